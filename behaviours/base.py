@@ -1,0 +1,66 @@
+"""What every rowpilot leaf shares: py_trees ports wired to the keys in ``keys.py``.
+
+Leaves declare their blackboard access as py_trees ``INPUT_PORTS`` /
+``OUTPUT_PORTS`` (py_trees.ports registers them by class name, checks remaps
+and registers each key with the access it needs) and their constants as typed
+keyword arguments of ``__init__``, which the tree loader checks and the JSON
+Schema describes. ``WIRING`` names the key each port uses unless a tree file
+remaps it.
+
+In ``update()`` leaves read and write their ports through the ports' own
+blackboard client (``self.bb.<port>``) rather than ``get_input`` /
+``_set_output``: the client honours the remapping and the access registered,
+while the per-call type checks of ``get_input`` cost about 5 µs a port, a
+third of the whole tick budget of the mission (benchmarks/tick.py).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, NewType
+
+import py_trees
+from py_trees.ports import PortInformation, PortsMixin
+
+#: A parameter that names a blackboard key (checked and remapped by the loader).
+KeyName = NewType("KeyName", str)
+#: A parameter that names a flag from ``values.FLAG_NAMES``.
+FlagName = NewType("FlagName", str)
+
+Status = py_trees.common.Status
+
+__all__ = ["Leaf", "KeyName", "FlagName", "PortInformation", "Status"]
+
+
+class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
+    """Base class of rowpilot leaves (abstract: declares no ports itself)."""
+
+    WIRING: ClassVar[dict[str, str]] = {}
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name=name or type(self).__name__)
+
+    def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
+        """Register the ports: ``WIRING`` overridden by ``remap`` (port -> key)."""
+        mapping = dict(self.WIRING)
+        mapping.update(remap or {})
+        self.setup_ports(mapping, subtree_namespace=namespace)
+        self.bb = self.blackboard_client
+
+    def key_of(self, port: str) -> str:
+        """The blackboard key a port is wired to."""
+        return self.bb.remappings[self.bb.absolute_name(port)] if hasattr(self, "bb") else self.WIRING[port]
+
+    def register_extra(self, alias: str, key: str, access: py_trees.common.Access) -> None:
+        """Register a key chosen by a parameter (not a fixed port) on the same client."""
+        self.bb.register_key(key=alias, access=access, remap_to=key)
+
+
+def binding(kwargs: dict[str, Any], name: str, leaf: py_trees.behaviour.Behaviour, what: str) -> Any:
+    """Fetch a source or sink passed to ``tree.setup(**bindings)``, or say clearly what is missing."""
+    try:
+        return kwargs[name]
+    except KeyError:
+        raise RuntimeError(
+            f"{leaf.name}: no {what} bound as {name!r}; the command that runs the tree must bind one "
+            f"(bound: {', '.join(sorted(kwargs)) or 'nothing'})"
+        ) from None

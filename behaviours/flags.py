@@ -1,0 +1,90 @@
+"""Flags: read from a flag source into the blackboard, and tested by the priority selector."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import FlagName, KeyName, Leaf, PortInformation, Status, binding
+from rowpilot.behaviours.io import FlagSource
+from rowpilot.behaviours.values import FLAG_NAMES
+
+
+class FlagsIn(Leaf):
+    """Clear the flags and set them afresh from the flag source, as the original did each tick.
+
+    Reads: the flag source bound as ``source``.
+    Writes: ``flags`` (a frozenset of flag names; unknown names are dropped and
+    counted in ``self.unknown``).
+    Returns: SUCCESS.
+
+    Args:
+        source: binding name of the flag source.
+    """
+
+    INPUT_PORTS: dict[str, PortInformation] = {}
+    OUTPUT_PORTS = {"flags": PortInformation(frozenset)}
+    WIRING = {"flags": keys.FLAGS}
+    KNOWN = frozenset(FLAG_NAMES)
+
+    def __init__(self, name: str | None = None, source: str = "flags") -> None:
+        super().__init__(name)
+        self.source_name = source
+        self.source: FlagSource | None = None
+        self.unknown = 0
+
+    def setup(self, **kwargs: Any) -> None:
+        self.source = binding(kwargs, self.source_name, self, "flag source")
+        self.bb.flags = frozenset()
+
+    def update(self) -> Status:
+        assert self.source is not None, "setup() binds the source"
+        flags = self.source.read()
+        if not flags <= self.KNOWN:
+            self.unknown += len(flags - self.KNOWN)
+            flags = flags & self.KNOWN
+        self.bb.flags = flags
+        return Status.SUCCESS
+
+
+class AnyFlag(Leaf):
+    """Test whether any of the named flags, or any of the named fault keys, is set.
+
+    Reads: ``flags``; each key in ``faults`` (a key never written counts as False).
+    Returns: SUCCESS if a named flag is set or a fault key is True, else FAILURE.
+
+    Args:
+        flags: flag names to test.
+        faults: blackboard keys holding fault booleans (``/faults/...``).
+    """
+
+    INPUT_PORTS = {"flags": PortInformation(frozenset)}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"flags": keys.FLAGS}
+
+    def __init__(self, name: str | None = None, flags: list[FlagName] = [], faults: list[KeyName] = []) -> None:
+        super().__init__(name)
+        self.wanted = frozenset(flags)
+        self.fault_keys = list(faults)
+
+    def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
+        super().wire(remap, namespace)
+        self._fault_aliases = []
+        for i, key in enumerate(self.fault_keys):
+            alias = f"fault_{i}"
+            self.register_extra(alias, key, py_trees.common.Access.READ)
+            self._fault_aliases.append(alias)
+
+    def update(self) -> Status:
+        bb = self.bb
+        if not self.wanted.isdisjoint(bb.flags):
+            self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
+            return Status.SUCCESS
+        for alias in self._fault_aliases:
+            if bb.exists(alias) and bb.get(alias):
+                self.feedback_message = f"fault {self.bb.remappings[self.bb.absolute_name(alias)]}"
+                return Status.SUCCESS
+        self.feedback_message = ""
+        return Status.FAILURE

@@ -1,0 +1,62 @@
+"""Every blackboard key rowpilot uses, named in one place.
+
+Leaves default their ports to these keys; a tree file may remap a port to any
+other key listed here (or declared in the tree file's ``keys:`` section).
+The README's key table is generated from :data:`KEYS`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Key:
+    name: str  # absolute blackboard name
+    type: str  # what the value is, for the docs
+    doc: str
+
+
+def _k(name: str, type_: str, doc: str) -> str:
+    KEYS[name] = Key(name, type_, doc)
+    return name
+
+
+KEYS: dict[str, Key] = {}
+
+# LIDAR input
+LIDAR_TABLE = _k("/lidar/table", "numpy int32[360]", "distance in mm per whole degree, CCW, 0 = ahead; never wiped")
+READINGS = _k("/lidar/readings", "tuple[int, ...] (9)", "feeler readings, in arduino-semantics.md order")
+LIDAR_ACCEPTED = _k("/lidar/accepted", "int", "well-formed packets decoded since start")
+LIDAR_DROPPED = _k("/lidar/dropped", "int", "malformed or truncated frames dropped since start")
+LIDAR_BYTES_DROPPED = _k("/lidar/bytes_dropped", "int", "bytes that were not part of an accepted packet")
+LIDAR_LAST_PACKET = _k("/lidar/last_packet", "float", "monotonic time of the last accepted packet (-inf before any)")
+LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: no valid packet within the stale timeout, or no full turn since")
+
+# Flags
+FLAGS = _k("/flags", "frozenset[str]", "flags set this tick (basketFull, batteryLow, armBusy, ...)")
+
+# Shared navigation state (all modules share these, as on the original robot)
+DIRECTION = _k("/direction", "int", "current direction: -1 left, 0 straight, +1 right")
+NEXT_TURN = _k("/next_turn", "int", "the turn to take at the next row end")
+INITIAL_TURN = _k("/initial_turn", "int", "the first turn of the mission; GoHome compares next_turn with it")
+ROWS_PICKED = _k("/rows_picked", "int", "returns to 'in a row' counted so far")
+MODULE = _k("/module", "str", "the module that ran this tick: Idle, GoHome, Picking or Demo")
+
+# Goals and motors
+GOALS = _k("/goals", "Goals(turning, forward)", "movement goals: turning -1..1 (positive = left), forward 0..1")
+MOTORS = _k("/motors/command", "MotorCommand(left, right)", "the last servo command written to each motor")
+MOTORS_RAW = _k("/motors/raw", "tuple[float, float]", "the untruncated servo commands of this tick")
+
+# Module state machines (persist while other modules run)
+PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING")
+GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW")
+GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
+
+# Run-time safety (written by the runner, read by the tree)
+TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
+
+
+def describe(name: str) -> Key:
+    """The declaration of ``name``; KeyError names the unknown key."""
+    return KEYS[name]

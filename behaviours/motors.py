@@ -1,0 +1,109 @@
+"""Motor output: goals -> two servo commands, written to the motor sink only when changed."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import KeyName, Leaf, PortInformation, Status, binding
+from rowpilot.behaviours.io import MotorSink
+from rowpilot.behaviours.values import Goals, MotorCommand
+
+
+def servo_commands(
+    goals: Goals, center: int, span: int, speed_multiplier: float, turn_gain: float
+) -> tuple[float, float]:
+    """The untruncated commands: ``center - span * (forward*multiplier -/+ gain*turning)``."""
+    ahead = goals.forward * speed_multiplier
+    turn = turn_gain * goals.turning
+    return center - span * (ahead - turn), center - span * (ahead + turn)
+
+
+class MotorsOut(Leaf):
+    """Map the goals to two servo commands and write them when either changed.
+
+    ``left = int(center - span*(forward*speed_multiplier - turn_gain*turning))``
+    and ``right`` with ``+``, truncated toward zero as the original did. When
+    any key in ``stop_on`` is True the command is ``stop_command`` instead
+    (the controller's real stop; the original's Idle leaves 95, which some
+    controllers creep at). ``setup`` writes the stop, then the command for
+    zero goals, as the original's start-up (stop, then Idle once) did.
+
+    Reads: ``goals``, the ``stop_on`` fault keys (unwritten counts as False).
+    Writes: ``command`` (the last command written), ``raw`` (the untruncated
+    commands of this tick), the motor sink bound as ``sink``.
+    Returns: SUCCESS.
+
+    Args:
+        sink: binding name of the motor sink.
+        center: the command for zero goals (the original's 95).
+        span: command units per unit tread percent (70).
+        speed_multiplier: the original's SPEED_MULTI, fraction of full speed (0.35).
+        turn_gain: tread percent per unit turning goal (0.5).
+        stop_command: the controller's stop (90).
+        stop_on: fault keys that force the stop command.
+    """
+
+    INPUT_PORTS = {"goals": PortInformation(Goals)}
+    OUTPUT_PORTS = {"command": PortInformation(MotorCommand), "raw": PortInformation(tuple)}
+    WIRING = {"goals": keys.GOALS, "command": keys.MOTORS, "raw": keys.MOTORS_RAW}
+
+    def __init__(
+        self,
+        name: str | None = None,
+        sink: str = "motors",
+        center: int = 95,
+        span: int = 70,
+        speed_multiplier: float = 0.35,
+        turn_gain: float = 0.5,
+        stop_command: int = 90,
+        stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE],
+    ) -> None:
+        super().__init__(name)
+        self.sink_name = sink
+        self.center, self.span = center, span
+        self.speed_multiplier, self.turn_gain = speed_multiplier, turn_gain
+        self.stop_cmd = MotorCommand(stop_command, stop_command)
+        self.stop_keys = list(stop_on)
+        self.sink: MotorSink | None = None
+
+    def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
+        super().wire(remap, namespace)
+        self._stop_aliases = [f"stop_{i}" for i in range(len(self.stop_keys))]
+        for alias, key in zip(self._stop_aliases, self.stop_keys):
+            self.register_extra(alias, key, py_trees.common.Access.READ)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.sink = binding(kwargs, self.sink_name, self, "motor sink")
+        rest = MotorCommand(self.center, self.center)
+        self.sink.command(*self.stop_cmd)
+        self.sink.command(*rest)
+        self.last = rest
+        self.bb.command = rest
+        self.bb.raw = (float(self.center), float(self.center))
+
+    def _stopped(self) -> bool:
+        bb = self.bb
+        for alias in self._stop_aliases:
+            if bb.exists(alias) and bb.get(alias):
+                return True
+        return False
+
+    def update(self) -> Status:
+        assert self.sink is not None, "setup() binds the sink"
+        bb = self.bb
+        raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
+        bb.raw = raw
+        stopped = self._stopped()
+        cmd = self.stop_cmd if stopped else MotorCommand(int(raw[0]), int(raw[1]))
+        if cmd != self.last:
+            if stopped:
+                self.sink.stop()
+            else:
+                self.sink.command(*cmd)
+            self.last = cmd
+            bb.command = cmd
+        self.feedback_message = f"L{cmd.left} R{cmd.right}"
+        return Status.SUCCESS

@@ -1,0 +1,3 @@
+from rowpilot.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,102 @@
+"""Run a loaded tree: bind sources and sinks, tick, and report what it decided.
+
+The commands (replay, sim, run) build a :class:`Runner` with their bindings;
+nothing here knows where the bytes come from.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from rowpilot.behaviours import keys
+from rowpilot.trees import LoadedTree, load_tree
+
+_STORAGE = py_trees.blackboard.Blackboard.storage
+
+
+class Runner:
+    """One tree, bound and set up. The py_trees blackboard is global, so one Runner at a time.
+
+    ``bindings`` are passed to ``BehaviourTree.setup(**bindings)``: the
+    sources and sinks the leaves' ``source``/``sink`` parameters name, and
+    optionally ``clock``.
+    """
+
+    def __init__(self, tree: str | Path | LoadedTree, bindings: dict[str, Any], render: bool = False) -> None:
+        py_trees.blackboard.Blackboard.clear()
+        self.loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree)
+        self.tree = self.loaded.behaviour_tree()
+        self._writer = py_trees.blackboard.Client(name="Runner")
+        for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/"))):
+            self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
+        for key, value in self.loaded.initial.items():
+            self._writer.set(key, value)
+        self.snapshot: py_trees.visitors.SnapshotVisitor | None = None
+        if render:
+            self.snapshot = py_trees.visitors.SnapshotVisitor()
+            self.tree.visitors.append(self.snapshot)
+        self.tree.setup(**bindings)
+        self.count = 0
+        self._before: dict[str, Any] = {}
+
+    @property
+    def root(self) -> py_trees.behaviour.Behaviour:
+        return self.tree.root
+
+    def tick(self) -> None:
+        if self.snapshot is not None:
+            self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
+        self.tree.tick()
+        self.count += 1
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return _STORAGE.get(key, default)
+
+    def set_fault(self, key: str, value: bool) -> None:
+        """Raise or clear a run-time fault key (``/faults/...``) that the tree reads."""
+        self._writer.set(key, value)
+
+    def faults(self) -> frozenset[str]:
+        return frozenset(k for k in keys.KEYS if k.startswith("/faults/") and _STORAGE.get(k))
+
+    def trace(self) -> dict[str, Any]:
+        """The trace line of the tick just run (replay-format.md), plus ``motors_raw``."""
+        s = _STORAGE
+        goals = s.get(keys.GOALS)
+        motors = s.get(keys.MOTORS)
+        raw = s.get(keys.MOTORS_RAW)
+        return {
+            "tick": self.count - 1,
+            "module": s.get(keys.MODULE),
+            "direction": s.get(keys.DIRECTION),
+            "next_turn": s.get(keys.NEXT_TURN),
+            "rows_picked": s.get(keys.ROWS_PICKED),
+            "readings": list(s.get(keys.READINGS, ())),
+            "goals": None if goals is None else {"turning": goals.turning, "forward": goals.forward},
+            "motors": None if motors is None else {"left": motors.left, "right": motors.right},
+            "state": {"picking": s.get(keys.PICKING_STATE), "go_home": s.get(keys.GO_HOME_STATE)},
+            "motors_raw": None if raw is None else {"left": raw[0], "right": raw[1]},
+        }
+
+    def render(self) -> str:
+        """The tree with this tick's statuses (py_trees' unicode display) and the keys that changed."""
+        visited = self.snapshot.visited if self.snapshot else None
+        previously = self.snapshot.previously_visited if self.snapshot else None
+        tree = py_trees.display.unicode_tree(self.root, show_status=True, visited=visited, previously_visited=previously)
+        changed = [k for k, v in _STORAGE.items() if self._before.get(k, _MISSING) != _display_value(v)]
+        board = py_trees.display.unicode_blackboard(key_filter=changed) if changed else "  (no blackboard key changed)\n"
+        return f"── tick {self.count - 1} ──\n{tree}\n{board}"
+
+    def shutdown(self) -> None:
+        self.tree.shutdown()
+
+
+_MISSING = object()
+
+
+def _display_value(v: Any) -> Any:
+    # numpy arrays do not compare to a single bool; compare their bytes.
+    return v.tobytes() if hasattr(v, "tobytes") else v

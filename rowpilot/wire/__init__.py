@@ -1,0 +1,33 @@
+"""Wire formats shared by the leaves, the simulator and the serial drivers.
+
+Each LIDAR format has a decoder with the :class:`LidarDecoder` shape: bytes in
+any chunking go in, ``(angle, distance_mm)`` measurements come out, and frames
+that are not well formed are dropped and counted, never raised.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+
+class LidarDecoder(Protocol):
+    accepted: int  # well-formed frames decoded
+    dropped: int  # frames started but malformed or truncated
+    bytes_dropped: int  # bytes that belonged to no accepted frame
+
+    def feed(self, data: bytes) -> list[tuple[int, int]]:
+        """Decode ``data``; return measurements (angle 0..359 CCW, distance mm, 0 = no return)."""
+        ...
+
+
+def lidar_decoder(protocol: str) -> LidarDecoder:
+    """A fresh decoder for the named LIDAR wire format."""
+    if protocol == "ascii":
+        from rowpilot.wire.lidar_ascii import AsciiDecoder
+
+        return AsciiDecoder()
+    if protocol == "rplidar":
+        from rowpilot.wire.rplidar import ScanDecoder
+
+        return ScanDecoder()
+    raise ValueError(f"unknown LIDAR protocol {protocol!r} (known: ascii, rplidar)")

@@ -1,0 +1,17 @@
+# Idle: chosen first when the arm is busy, the battery is dead, an obstacle
+# appeared while turning, or a fault stopped the robot (faults are rowpilot's:
+# the original had none). Goals 0, 0: the motors rest at 95.
+tree:
+  sequence: Idle
+  memory: false
+  children:
+    - leaf: AnyFlag
+      name: Idle?
+      flags: [armBusy, batteryDead, obstacleWhileTurning]
+      faults: [/faults/lidar_stale, /faults/tick_late]
+    - leaf: Set
+      key: module
+      value: Idle
+    - leaf: SetGoals
+      turning: 0.0
+      forward: 0.0

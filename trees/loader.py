@@ -1,0 +1,504 @@
+"""Build a py_trees tree from a YAML tree file.
+
+The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)::
+
+    tree: <node>                # the root
+    subtrees: {Name: <node>}    # optional, used as {subtree: Name}
+    initial: {key: value}       # optional blackboard values written before the first tick
+    keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own
+
+A node is a mapping with one kind key:
+
+- ``sequence`` / ``selector`` / ``parallel``: NAME, with ``children``;
+  ``memory`` (default false) for sequence and selector; ``policy``
+  (success_on_all, success_on_one, success_on_selected), ``synchronise`` and
+  ``selected`` for parallel.
+- a decorator (``inverter``, ``timeout``, ``retry``, ``repeat``, ...): NAME,
+  with ``child`` and the decorator's own parameters.
+- ``leaf``: TYPE (a registered name or ``package.module:Class``), with
+  ``name``, ``remap`` (port -> key) and the leaf's parameters.
+- ``subtree``: ``file.yaml`` (relative to this file) or a name from
+  ``subtrees``, with ``name`` and ``remap`` (key -> key, applied to every
+  key inside).
+
+Every problem raises :class:`FileError` with ``file:line:col``.
+"""
+
+from __future__ import annotations
+
+import os
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import py_trees
+
+from rowpilot.behaviours import keys as keymod
+from rowpilot.behaviours.base import FlagName, KeyName, Leaf
+from rowpilot.behaviours.blackboard import OPERATORS
+from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
+from rowpilot.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
+from rowpilot.yamlfile import load as load_yaml
+
+COMPOSITES = ("sequence", "selector", "parallel")
+PARALLEL_POLICIES = ("success_on_all", "success_on_one", "success_on_selected")
+ONE_SHOT_POLICIES = {
+    "on_completion": py_trees.common.OneShotPolicy.ON_COMPLETION,
+    "on_successful_completion": py_trees.common.OneShotPolicy.ON_SUCCESSFUL_COMPLETION,
+}
+
+
+@dataclass(frozen=True)
+class DecoratorSpec:
+    cls: type
+    params: dict[str, Any]  # parameter -> annotation
+    doc: str
+
+
+_D = py_trees.decorators
+DECORATORS: dict[str, DecoratorSpec] = {
+    "inverter": DecoratorSpec(_D.Inverter, {}, "SUCCESS <-> FAILURE"),
+    "timeout": DecoratorSpec(_D.Timeout, {"duration": float}, "FAILURE if the child runs longer than duration s"),
+    "retry": DecoratorSpec(_D.Retry, {"attempts": int}, "re-run a failing child up to attempts times"),
+    "repeat": DecoratorSpec(_D.Repeat, {"count": int}, "run a succeeding child count times"),
+    "one_shot": DecoratorSpec(_D.OneShot, {"policy": Literal["on_completion", "on_successful_completion"]}, "run once"),
+    "eternal_guard": DecoratorSpec(_D.EternalGuard, {"condition": dict}, "re-check condition {key, op, value} every tick"),
+    "status_to_blackboard": DecoratorSpec(_D.StatusToBlackboard, {"key": KeyName}, "write the child's status"),
+    "count": DecoratorSpec(_D.Count, {}, "count the child's statuses"),
+    "pass_through": DecoratorSpec(_D.PassThrough, {}, "the child's status unchanged"),
+    "success_is_failure": DecoratorSpec(_D.SuccessIsFailure, {}, "SUCCESS -> FAILURE"),
+    "success_is_running": DecoratorSpec(_D.SuccessIsRunning, {}, "SUCCESS -> RUNNING"),
+    "failure_is_success": DecoratorSpec(_D.FailureIsSuccess, {}, "FAILURE -> SUCCESS"),
+    "failure_is_running": DecoratorSpec(_D.FailureIsRunning, {}, "FAILURE -> RUNNING"),
+    "running_is_failure": DecoratorSpec(_D.RunningIsFailure, {}, "RUNNING -> FAILURE"),
+    "running_is_success": DecoratorSpec(_D.RunningIsSuccess, {}, "RUNNING -> SUCCESS"),
+}
+KINDS = COMPOSITES + tuple(DECORATORS) + ("leaf", "subtree")
+TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
+
+
+@dataclass
+class LoadedTree:
+    """A built tree: its root, the initial blackboard values, the files it came from."""
+
+    root: py_trees.behaviour.Behaviour
+    initial: dict[str, Any]
+    files: list[Path]
+    keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
+
+    def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
+        return py_trees.trees.BehaviourTree(self.root)
+
+
+def normalise_key(key: str) -> str:
+    return key if key.startswith("/") else "/" + key
+
+
+class _File:
+    """One tree file being built: its path, its named subtrees, the include stack."""
+
+    def __init__(self, path: Path, display: str, data: MarkedDict, stack: tuple[Path, ...]) -> None:
+        self.path = path
+        self.display = display
+        self.data = data
+        self.stack = stack
+
+
+class Builder:
+    def __init__(self, leaf_types: dict[str, LeafType] | None = None) -> None:
+        self.leaf_types = leaf_types if leaf_types is not None else builtin_leaf_types()
+        self.known_keys: dict[str, str] = {k: v.doc for k, v in keymod.KEYS.items()}
+        self.initial: dict[str, Any] = {}
+        self.files: list[Path] = []
+        self.extra_keys: dict[str, str] = {}
+        self._named_stack: list[tuple[str, str]] = []
+
+    # -- files -----------------------------------------------------------
+    def load(self, path: str | Path) -> LoadedTree:
+        root = self._build_file(Path(path), str(path), (), {}, where=None)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys)
+
+    def _build_file(
+        self, path: Path, display: str, stack: tuple[Path, ...], remap: dict[str, str], where: Where | None
+    ) -> py_trees.behaviour.Behaviour:
+        resolved = path.resolve()
+        if resolved in stack:
+            chain = " -> ".join(p.name for p in (*stack, resolved))
+            raise FileError(where or Where(display, 1, 1), f"include cycle: {chain}")
+        if where is not None and not resolved.exists():
+            raise FileError(where, f"no such tree file: {display}")
+        data = load_yaml(path, display)
+        f = _File(resolved, display, data, (*stack, resolved))
+        self.files.append(resolved)
+        for key in data:
+            if key not in TOP_LEVEL:
+                raise FileError(data.key_at(key), f"unknown top-level key {key!r}{did_you_mean(str(key), TOP_LEVEL)}"
+                                f"; a tree file has {', '.join(TOP_LEVEL)}")
+        if "tree" not in data:
+            raise FileError(data.where, "missing 'tree': the root node of this file")
+        self._declare_keys(f)
+        self._read_initial(f, remap)
+        subtrees = data.get("subtrees", MarkedDict())
+        if not isinstance(subtrees, dict):
+            raise FileError(data.at("subtrees"), "'subtrees' must map names to nodes")
+        return self._node(f, data["tree"], data.at("tree"), remap)
+
+    def _declare_keys(self, f: _File) -> None:
+        declared = f.data.get("keys")
+        if declared is None:
+            return
+        if not isinstance(declared, dict):
+            raise FileError(f.data.at("keys"), "'keys' must map key names to descriptions")
+        for name, doc in declared.items():
+            if not isinstance(name, str) or not name.strip("/"):
+                raise FileError(declared.key_at(name), "a key name is a non-empty string")
+            key = normalise_key(name)
+            self.known_keys[key] = str(doc)
+            self.extra_keys[key] = str(doc)
+
+    def _read_initial(self, f: _File, remap: dict[str, str]) -> None:
+        initial = f.data.get("initial")
+        if initial is None:
+            return
+        if not isinstance(initial, dict):
+            raise FileError(f.data.at("initial"), "'initial' must map keys to values")
+        for name, value in initial.items():
+            key = self._key(name, initial.key_at(name), remap)
+            self.initial[key] = value
+
+    # -- keys ------------------------------------------------------------
+    def _key(self, name: Any, where: Where, remap: dict[str, str]) -> str:
+        if not isinstance(name, str) or not name.strip("/"):
+            raise FileError(where, f"a blackboard key is a non-empty string, not {name!r}")
+        key = normalise_key(name)
+        key = remap.get(key, key)
+        if key not in self.known_keys:
+            raise FileError(where, f"unknown blackboard key {key!r}{did_you_mean(key, set(self.known_keys))}; "
+                            "declare keys of custom leaves under 'keys:'")
+        return key
+
+    def _subtree_remap(self, spec: MarkedDict, remap: dict[str, str]) -> dict[str, str]:
+        own = spec.get("remap")
+        if own is None:
+            return remap
+        if not isinstance(own, dict):
+            raise FileError(spec.at("remap"), "'remap' on a subtree maps keys to keys")
+        inner: dict[str, str] = {}
+        for src, dst in own.items():
+            if not isinstance(src, str):
+                raise FileError(own.key_at(src), "a remapped key is a string")
+            inner[normalise_key(src)] = self._key(dst, own.at(src), remap)
+        # Keys the subtree does not remap still go through the outer remap.
+        merged = dict(remap)
+        merged.update(inner)
+        return merged
+
+    # -- nodes -----------------------------------------------------------
+    def _node(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        if not isinstance(spec, MarkedDict):
+            raise FileError(where, f"a node is a mapping with one of: {', '.join(KINDS)}")
+        kinds = [k for k in spec if k in KINDS]
+        if not kinds:
+            guess = did_you_mean(str(next(iter(spec), "")), KINDS)
+            raise FileError(spec.where, f"a node needs one of: {', '.join(KINDS)}{guess}")
+        if len(kinds) > 1:
+            raise FileError(spec.key_at(kinds[1]), f"a node has one kind, not both {kinds[0]!r} and {kinds[1]!r}")
+        kind = kinds[0]
+        if kind in COMPOSITES:
+            return self._composite(f, kind, spec, remap)
+        if kind in DECORATORS:
+            return self._decorator(f, kind, spec, remap)
+        if kind == "leaf":
+            return self._leaf(f, spec, remap)
+        return self._subtree(f, spec, remap)
+
+    def _check_fields(self, spec: MarkedDict, allowed: tuple[str, ...], what: str) -> None:
+        for key in spec:
+            if key not in allowed:
+                raise FileError(spec.key_at(key), f"unknown field {key!r} for {what}{did_you_mean(str(key), allowed)}"
+                                f"; allowed: {', '.join(allowed)}")
+
+    def _name(self, spec: MarkedDict, kind: str, default: str) -> str:
+        value = spec.get(kind)
+        if value is None:
+            return default
+        if not isinstance(value, str):
+            raise FileError(spec.at(kind), f"the {kind}'s name is a string")
+        return value
+
+    def _children(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> list[py_trees.behaviour.Behaviour]:
+        children = spec.get("children")
+        if not isinstance(children, MarkedList) or not children:
+            raise FileError(spec.at("children"), "'children' must be a non-empty list of nodes")
+        return [self._node(f, c, children.at(i), remap) for i, c in enumerate(children)]
+
+    def _composite(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        name = self._name(spec, kind, kind.capitalize())
+        if kind == "parallel":
+            self._check_fields(spec, (kind, "children", "policy", "synchronise", "selected"), "a parallel")
+            policy = self._typed(spec, "policy", Literal[PARALLEL_POLICIES], "success_on_all")  # type: ignore[valid-type]
+            sync = self._typed(spec, "synchronise", bool, True)
+            children = self._children(f, spec, remap)
+            if policy == "success_on_all":
+                pol: py_trees.common.ParallelPolicy.Base = py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=sync)
+            elif policy == "success_on_one":
+                pol = py_trees.common.ParallelPolicy.SuccessOnOne()
+            else:
+                selected_names = self._typed(spec, "selected", list[str], None)
+                if not selected_names:
+                    raise FileError(spec.at("selected"), "success_on_selected needs 'selected': child names")
+                by_name = {c.name: c for c in children}
+                for i, n in enumerate(selected_names):
+                    if n not in by_name:
+                        raise FileError(spec["selected"].at(i), f"no child named {n!r}{did_you_mean(n, set(by_name))}")
+                pol = py_trees.common.ParallelPolicy.SuccessOnSelected(
+                    children=[by_name[n] for n in selected_names], synchronise=sync
+                )
+            return py_trees.composites.Parallel(name=name, policy=pol, children=children)
+        self._check_fields(spec, (kind, "children", "memory"), f"a {kind}")
+        memory = self._typed(spec, "memory", bool, False)
+        cls = py_trees.composites.Sequence if kind == "sequence" else py_trees.composites.Selector
+        return cls(name=name, memory=memory, children=self._children(f, spec, remap))
+
+    def _decorator(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        d = DECORATORS[kind]
+        self._check_fields(spec, (kind, "child", *d.params), f"a {kind} decorator")
+        if "child" not in spec:
+            raise FileError(spec.where, f"a {kind} decorator needs 'child': one node")
+        name = self._name(spec, kind, kind.replace("_", " ").capitalize())
+        child = self._node(f, spec["child"], spec.at("child"), remap)
+        kwargs: dict[str, Any] = {}
+        for param, annotation in d.params.items():
+            if param == "condition":
+                continue
+            if param not in spec:
+                raise FileError(spec.where, f"a {kind} decorator needs {param!r}")
+            kwargs[param] = self._typed(spec, param, annotation, None)
+        if kind == "timeout":
+            return d.cls(name=name, child=child, duration=kwargs["duration"])
+        if kind == "retry":
+            return d.cls(name=name, child=child, num_failures=kwargs["attempts"])
+        if kind == "repeat":
+            return d.cls(name=name, child=child, num_success=kwargs["count"])
+        if kind == "one_shot":
+            return d.cls(name=name, child=child, policy=ONE_SHOT_POLICIES[kwargs["policy"]])
+        if kind == "status_to_blackboard":
+            key = self._key(kwargs["key"], spec.at("key"), remap)
+            return d.cls(name=name, child=child, variable_name=key)
+        if kind == "eternal_guard":
+            return self._eternal_guard(spec, name, child, remap)
+        return d.cls(name=name, child=child)
+
+    def _eternal_guard(
+        self, spec: MarkedDict, name: str, child: py_trees.behaviour.Behaviour, remap: dict[str, str]
+    ) -> py_trees.behaviour.Behaviour:
+        cond = spec.get("condition")
+        if not isinstance(cond, MarkedDict):
+            raise FileError(spec.at("condition"), "'condition' is a mapping {key, op, value}")
+        self._check_fields(cond, ("key", "op", "value"), "a condition")
+        if "key" not in cond or "value" not in cond:
+            raise FileError(cond.where, "a condition needs 'key' and 'value' (and 'op', default ==)")
+        key = self._key(cond["key"], cond.at("key"), remap)
+        op = OPERATORS[self._typed(cond, "op", Literal[tuple(OPERATORS)], "==")]  # type: ignore[valid-type]
+        value = cond["value"]
+
+        def condition(blackboard: py_trees.blackboard.Client) -> bool:
+            return blackboard.exists(key) and bool(op(blackboard.get(key), value))
+
+        return py_trees.decorators.EternalGuard(name=name, child=child, condition=condition, blackboard_keys=[key])
+
+    def _leaf(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        type_name = spec["leaf"]
+        if not isinstance(type_name, str):
+            raise FileError(spec.at("leaf"), "'leaf' names a leaf type")
+        lt = self.leaf_types.get(type_name)
+        if lt is None and ":" in type_name:
+            try:
+                lt = import_leaf_type(type_name)
+            except LeafImportError as exc:
+                raise FileError(spec.at("leaf"), str(exc)) from None
+            self.leaf_types[type_name] = lt
+        if lt is None:
+            raise FileError(spec.at("leaf"), f"unknown leaf type {type_name!r}{did_you_mean(type_name, set(self.leaf_types))}"
+                            "; a custom leaf is named by import path, package.module:Class")
+        allowed = ("leaf", "name", "remap", *lt.params)
+        self._check_fields(spec, allowed, f"leaf {type_name}")
+        kwargs: dict[str, Any] = {}
+        for pname, param in lt.params.items():
+            if pname not in spec:
+                if param.required:
+                    raise FileError(spec.where, f"leaf {type_name} needs parameter {pname!r}")
+                default = param.default
+                if _is_key_type(param.annotation) and default not in (None, ""):
+                    default = self._resolve_key_value(default, param.annotation, spec.where, remap)
+                kwargs[pname] = default
+                continue
+            value = self._typed(spec, pname, param.annotation, None)
+            if _is_key_type(param.annotation):
+                value = self._resolve_key_value(value, param.annotation, spec.at(pname), remap, spec.get(pname))
+            kwargs[pname] = value
+        name = spec.get("name")
+        if name is not None and not isinstance(name, str):
+            raise FileError(spec.at("name"), "a leaf's name is a string")
+        port_remap = self._port_remap(spec, lt, remap)
+        try:
+            node = lt.factory(name=name, **kwargs)
+        except (ValueError, TypeError) as exc:
+            raise FileError(spec.where, f"leaf {type_name}: {exc}") from None
+        if not isinstance(node, py_trees.behaviour.Behaviour):
+            raise FileError(spec.at("leaf"), f"{type_name} did not make a py_trees Behaviour")
+        if isinstance(node, Leaf):
+            node.wire(port_remap)
+        elif hasattr(node, "setup_ports"):
+            node.setup_ports(port_remap)
+        return node
+
+    def _port_remap(self, spec: MarkedDict, lt: LeafType, remap: dict[str, str]) -> dict[str, str]:
+        own = spec.get("remap", MarkedDict())
+        if not isinstance(own, dict):
+            raise FileError(spec.at("remap"), "'remap' on a leaf maps its ports to keys")
+        for port in own:
+            if port not in lt.ports:
+                ports = ", ".join(sorted(lt.ports)) or "none"
+                raise FileError(own.key_at(port), f"leaf {lt.name} has no port {port!r}"
+                                f"{did_you_mean(str(port), set(lt.ports))}; its ports: {ports}")
+        out = {}
+        for port, default_key in lt.ports.items():
+            if port in own:
+                out[port] = self._key(own[port], own.at(port), remap)
+            elif default_key:
+                out[port] = self._key(default_key, spec.where, remap)
+        return out
+
+    def _resolve_key_value(self, value: Any, annotation: Any, where: Where, remap: dict[str, str], raw: Any = None) -> Any:
+        if isinstance(value, list):
+            items = value
+            wheres = [raw.at(i) if isinstance(raw, MarkedList) else where for i in range(len(items))]
+            return [self._key(v, w, remap) for v, w in zip(items, wheres)]
+        return self._key(value, where, remap)
+
+    def _subtree(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        self._check_fields(spec, ("subtree", "name", "remap"), "a subtree")
+        target = spec["subtree"]
+        if not isinstance(target, str) or not target:
+            raise FileError(spec.at("subtree"), "'subtree' names a file (x.yaml) or a subtree of this file")
+        inner = self._subtree_remap(spec, remap)
+        if target.endswith((".yaml", ".yml")):
+            path = Path(f.path).parent / target
+            display = os.path.join(os.path.dirname(f.display), target)
+            node = self._build_file(path, display, f.stack, inner, spec.at("subtree"))
+        else:
+            subtrees = f.data.get("subtrees") or {}
+            if target not in subtrees:
+                hint = did_you_mean(target, set(subtrees))
+                raise FileError(spec.at("subtree"), f"no subtree {target!r} in this file{hint}; a file include ends in .yaml")
+            marker = (str(f.path), target)
+            if marker in self._named_stack:
+                chain = " -> ".join(n for _, n in (*self._named_stack, marker))
+                raise FileError(spec.at("subtree"), f"subtree cycle: {chain}")
+            self._named_stack.append(marker)
+            try:
+                node = self._node(f, subtrees[target], subtrees.at(target), inner)
+            finally:
+                self._named_stack.pop()
+        if spec.get("name") is not None:
+            if not isinstance(spec["name"], str):
+                raise FileError(spec.at("name"), "a subtree's name is a string")
+            node.name = spec["name"]
+        return node
+
+    # -- values ----------------------------------------------------------
+    def _typed(self, spec: MarkedDict, field_name: str, annotation: Any, default: Any) -> Any:
+        if field_name not in spec:
+            return default
+        value = spec[field_name]
+        problem = type_problem(value, annotation)
+        if problem:
+            raise FileError(spec.at(field_name), f"{field_name!r} {problem}")
+        if annotation is float and isinstance(value, int):
+            return float(value)
+        return value
+
+
+def _is_key_type(annotation: Any) -> bool:
+    if annotation is KeyName:
+        return True
+    return typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,)
+
+
+def type_name(annotation: Any) -> str:
+    if annotation is KeyName:
+        return "a blackboard key"
+    if annotation is FlagName:
+        return "a flag name"
+    if annotation is Any:
+        return "any value"
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in args)
+    if origin is list:
+        return f"a list of {type_name(args[0])}" if args else "a list"
+    if origin in (Union, types.UnionType):
+        return " or ".join(type_name(a) for a in args if a is not type(None)) + " (or null)"
+    return {int: "an integer", float: "a number", bool: "true or false", str: "a string", dict: "a mapping"}.get(
+        annotation, getattr(annotation, "__name__", str(annotation))
+    )
+
+
+def type_problem(value: Any, annotation: Any) -> str | None:
+    """None if ``value`` fits ``annotation``, else what it should have been."""
+    if annotation is Any:
+        return None
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin in (Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        for a in args:
+            if a is not type(None) and type_problem(value, a) is None:
+                return None
+        return f"must be {type_name(annotation)}, not {value!r}"
+    if origin is Literal:
+        if value in args:
+            return None
+        guess = did_you_mean(str(value), [str(a) for a in args]) if isinstance(value, str) else ""
+        return f"must be {type_name(annotation)}, not {value!r}{guess}"
+    if origin is list:
+        if not isinstance(value, list):
+            return f"must be {type_name(annotation)}, not {value!r}"
+        for item in value:
+            p = type_problem(item, args[0]) if args else None
+            if p:
+                return f"item {item!r}: {p}"
+        return None
+    if annotation is FlagName:
+        if value in FLAG_NAMES:
+            return None
+        guess = did_you_mean(str(value), FLAG_NAMES) if isinstance(value, str) else ""
+        return f"must be a flag name ({', '.join(FLAG_NAMES)}), not {value!r}{guess}"
+    if annotation is KeyName:
+        return None if isinstance(value, str) and value.strip("/") else f"must be a blackboard key, not {value!r}"
+    if annotation is bool:
+        return None if isinstance(value, bool) else f"must be true or false, not {value!r}"
+    if annotation is int:
+        return None if isinstance(value, int) and not isinstance(value, bool) else f"must be an integer, not {value!r}"
+    if annotation is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        return None if ok else f"must be a number, not {value!r}"
+    if annotation is str:
+        return None if isinstance(value, str) else f"must be a string, not {value!r}"
+    if annotation is dict:
+        return None if isinstance(value, dict) else f"must be a mapping, not {value!r}"
+    return None
+
+
+def load_tree(path: str | Path) -> LoadedTree:
+    """Build the tree in ``path``; raises :class:`FileError` on any problem in the files."""
+    return Builder().load(path)
+
+
+__all__ = ["load_tree", "LoadedTree", "Builder", "FileError", "type_problem", "type_name"]

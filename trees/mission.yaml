@@ -1,0 +1,24 @@
+# The original strawberry-picking robot, tick for tick (arduino-semantics.md).
+# One tick: read the LIDAR, read the flags, compute goals from the readings and
+# the direction the last tick left, let the highest-priority module run (it may
+# change the direction for the next tick, or overwrite the goals), drive.
+initial:
+  direction: 0        # straight
+  next_turn: 1        # right
+  initial_turn: 1     # right: the first row end turns right
+  rows_picked: 0
+
+tree:
+  sequence: Mission
+  memory: false
+  children:
+    - leaf: LidarIn
+    - leaf: FlagsIn
+    - leaf: GoalHandler
+    - selector: Module
+      memory: false
+      children:
+        - subtree: idle.yaml
+        - subtree: go_home.yaml
+        - subtree: picking.yaml
+    - leaf: MotorsOut

@@ -1,0 +1,133 @@
+"""The JSON Schema of tree files, generated from the registered leaves and their parameters.
+
+Point a YAML language server at it (README, "Editor support") to complete
+and check tree files while typing.
+"""
+
+from __future__ import annotations
+
+import types
+import typing
+from typing import Any, Literal, Union
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import FlagName, KeyName
+from rowpilot.behaviours.blackboard import OPERATORS
+from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES
+from rowpilot.trees.registry import LeafType, builtin_leaf_types
+
+SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
+
+
+def json_type(annotation: Any) -> dict[str, Any]:
+    if annotation is Any:
+        return {}
+    if annotation is KeyName:
+        return {"type": "string", "description": "a blackboard key", "examples": sorted(keys.KEYS)}
+    if annotation is FlagName:
+        return {"enum": list(FLAG_NAMES)}
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is Literal:
+        return {"enum": list(args)}
+    if origin is list:
+        return {"type": "array", "items": json_type(args[0]) if args else {}}
+    if origin in (Union, types.UnionType):
+        return {"anyOf": [json_type(a) if a is not type(None) else {"type": "null"} for a in args]}
+    simple = {int: "integer", float: "number", bool: "boolean", str: "string", dict: "object"}
+    return {"type": simple[annotation]} if annotation in simple else {}
+
+
+def _leaf_schema(lt: LeafType) -> dict[str, Any]:
+    props: dict[str, Any] = {
+        "leaf": {"const": lt.name, "description": lt.summary},
+        "name": {"type": "string", "description": "the node's name in displays"},
+    }
+    if lt.ports:
+        props["remap"] = {
+            "type": "object",
+            "description": "ports to blackboard keys",
+            "properties": {p: {"type": "string", "description": f"{lt.port_access[p]}s {k or '(no default)'}"}
+                           for p, k in lt.ports.items()},
+            "additionalProperties": False,
+        }
+    for name, param in lt.params.items():
+        s = json_type(param.annotation)
+        if param.doc:
+            s["description"] = param.doc
+        if not param.required and param.default is not None and not callable(param.default):
+            s["default"] = param.default
+        props[name] = s
+    required = ["leaf"] + [n for n, p in lt.params.items() if p.required]
+    return {"type": "object", "properties": props, "required": required, "additionalProperties": False,
+            "description": lt.summary}
+
+
+def tree_schema() -> dict[str, Any]:
+    node_ref = {"$ref": "#/$defs/node"}
+    defs: dict[str, Any] = {}
+    kinds: list[dict[str, Any]] = []
+    for kind in COMPOSITES:
+        props: dict[str, Any] = {kind: {"type": ["string", "null"], "description": f"the {kind}'s name"},
+                                 "children": {"type": "array", "items": node_ref, "minItems": 1}}
+        if kind == "parallel":
+            props["policy"] = {"enum": list(PARALLEL_POLICIES), "default": "success_on_all"}
+            props["synchronise"] = {"type": "boolean", "default": True}
+            props["selected"] = {"type": "array", "items": {"type": "string"}}
+        else:
+            props["memory"] = {"type": "boolean", "default": False,
+                               "description": "resume from the running child (py_trees memory)"}
+        defs[kind] = {"type": "object", "properties": props, "required": [kind, "children"], "additionalProperties": False}
+        kinds.append({"$ref": f"#/$defs/{kind}"})
+    for kind, spec in DECORATORS.items():
+        props = {kind: {"type": ["string", "null"], "description": spec.doc}, "child": node_ref}
+        for param, annotation in spec.params.items():
+            if param == "condition":
+                props[param] = {"type": "object", "properties": {"key": {"type": "string"}, "op": {"enum": list(OPERATORS)},
+                                "value": {}}, "required": ["key", "value"], "additionalProperties": False}
+            else:
+                props[param] = json_type(annotation)
+        defs[kind] = {"type": "object", "properties": props, "required": [kind, "child", *spec.params],
+                      "additionalProperties": False}
+        kinds.append({"$ref": f"#/$defs/{kind}"})
+    leaf_types = builtin_leaf_types()
+    leaf_refs = []
+    for name, lt in leaf_types.items():
+        defs[f"leaf_{name}"] = _leaf_schema(lt)
+        leaf_refs.append({"if": {"properties": {"leaf": {"const": name}}, "required": ["leaf"]},
+                          "then": {"$ref": f"#/$defs/leaf_{name}"}})
+    defs["leaf"] = {
+        "type": "object",
+        "properties": {"leaf": {"anyOf": [{"enum": list(leaf_types)},
+                                          {"type": "string", "pattern": r"^[\w.]+:\w+$", "description": "package.module:Class"}]}},
+        "required": ["leaf"],
+        "allOf": leaf_refs,
+    }
+    kinds.append({"$ref": "#/$defs/leaf"})
+    defs["subtree"] = {
+        "type": "object",
+        "properties": {"subtree": {"type": "string", "description": "a file (x.yaml, relative) or a name under subtrees"},
+                       "name": {"type": "string"},
+                       "remap": {"type": "object", "additionalProperties": {"type": "string"},
+                                 "description": "keys used inside -> keys outside"}},
+        "required": ["subtree"],
+        "additionalProperties": False,
+    }
+    kinds.append({"$ref": "#/$defs/subtree"})
+    defs["node"] = {"oneOf": kinds}
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": SCHEMA_ID,
+        "title": "rowpilot tree file",
+        "type": "object",
+        "properties": {
+            "tree": node_ref,
+            "subtrees": {"type": "object", "additionalProperties": node_ref},
+            "initial": {"type": "object", "description": "blackboard values before the first tick"},
+            "keys": {"type": "object", "additionalProperties": {"type": "string"},
+                     "description": "blackboard keys of custom leaves: name -> description"},
+        },
+        "required": ["tree"],
+        "additionalProperties": False,
+        "$defs": defs,
+    }
