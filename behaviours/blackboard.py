@@ -25,7 +25,7 @@ OPERATORS = {
 }
 
 
-def Set(name: str | None = None, key: KeyName = KeyName(""), value: Any = None) -> py_trees.behaviour.Behaviour:  # noqa: N802
+def Set(name: str | None = None, *, key: KeyName, value: Any) -> py_trees.behaviour.Behaviour:  # noqa: N802
     """Write ``value`` to ``key`` (py_trees SetBlackboardVariable). Returns SUCCESS.
 
     Args:
@@ -38,7 +38,7 @@ def Set(name: str | None = None, key: KeyName = KeyName(""), value: Any = None) 
 
 
 def Check(  # noqa: N802
-    name: str | None = None, key: KeyName = KeyName(""), op: Operator = "==", value: Any = None
+    name: str | None = None, *, key: KeyName, op: Operator = "==", value: Any
 ) -> py_trees.behaviour.Behaviour:
     """Compare ``key`` with a value (py_trees CheckBlackboardVariableValue).
 
@@ -56,7 +56,7 @@ def Check(  # noqa: N802
 
 
 def Compare(  # noqa: N802
-    name: str | None = None, key: KeyName = KeyName(""), op: Operator = "==", other: KeyName = KeyName("")
+    name: str | None = None, *, key: KeyName, op: Operator = "==", other: KeyName
 ) -> py_trees.behaviour.Behaviour:
     """Compare two keys (py_trees CompareBlackboardVariables). SUCCESS if ``key op other``.
 

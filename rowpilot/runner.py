@@ -49,7 +49,15 @@ class Runner:
     def tick(self) -> None:
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
-        self.tree.tick()
+        if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
+            self.tree.tick()
+        else:
+            # BehaviourTree.tick() walks the whole tree once more after the
+            # tick for "full" visitors even when there are none: a third of
+            # the mission's tick. With no visitors or handlers, ticking the
+            # root is the same tick without that walk.
+            self.tree.root.tick_once()
+            self.tree.count += 1
         self.count += 1
 
     def get(self, key: str, default: Any = None) -> Any:

@@ -1,0 +1,82 @@
+"""The rowpilot command as a user runs it: exit codes, one-line errors, no tracebacks."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from rowpilot.trees import TREES_DIR
+
+
+def rowpilot(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "rowpilot", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def test_validate_ok_and_error(tmp_path: Path) -> None:
+    ok = rowpilot("validate", TREES_DIR / "mission.yaml", TREES_DIR / "demo.yaml")
+    assert ok.returncode == 0 and "mission.yaml: ok" in ok.stdout
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("tree:\n  leaf: GoalHandler\n  side_goal: wide\n")
+    r = rowpilot("validate", bad)
+    assert r.returncode == 2
+    assert r.stderr.strip() == f"{bad}:3:14: 'side_goal' must be an integer, not 'wide'"
+    assert "Traceback" not in r.stderr
+
+
+def test_show_draws_the_tree() -> None:
+    r = rowpilot("show", TREES_DIR / "mission.yaml")
+    assert r.returncode == 0
+    for name in ("Mission", "LidarIn", "Idle", "GoHome", "TURNTOHOME", "Picking", "MotorsOut"):
+        assert name in r.stdout
+
+
+def test_show_of_a_missing_file_is_one_line() -> None:
+    r = rowpilot("show", "no/such.yaml")
+    assert r.returncode == 2 and r.stderr.strip() == "no/such.yaml:1:1: no such file"
+
+
+def test_schema_is_valid_and_accepts_the_shipped_trees_only(tmp_path: Path) -> None:
+    r = rowpilot("schema")
+    schema = json.loads(r.stdout)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    for f in TREES_DIR.glob("*.yaml"):
+        jsonschema.validate(yaml.safe_load(f.read_text()), schema)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate({"tree": {"leaf": "InRow", "threshold": "far"}}, schema)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate({"tree": {"sequence": "S", "children": [{"leaf": "InRow", "bogus": 1}]}}, schema)
+
+
+def test_replay_writes_a_trace_and_renders(tmp_path: Path) -> None:
+    cap = tmp_path / "c.jsonl"
+    cap.write_text('{"lidar": "A,000,1234,ZA,001,1240,ZA,00", "flags": []}\n{"lidar": "2,1251,Z", "flags": ["armBusy"]}\n')
+    trace = tmp_path / "t.jsonl"
+    r = rowpilot("replay", cap, "--trace", trace, "--render")
+    assert r.returncode == 0, r.stderr
+    lines = [json.loads(x) for x in trace.read_text().splitlines()]
+    assert [x["module"] for x in lines] == ["Picking", "Idle"]
+    assert "tick 1" in r.stdout and "/module" in r.stdout and "Idle" in r.stdout
+
+
+@pytest.mark.parametrize(
+    "line,message",
+    [
+        ("not json", "c.jsonl:2: not JSON"),
+        ('["a list"]', "c.jsonl:2: a capture line is a JSON object"),
+        ('{"lidar": 5}', "c.jsonl:2: 'lidar' must be a string"),
+        ('{"lidar": "", "flags": ["laser"]}', "c.jsonl:2: unknown flag 'laser'"),
+    ],
+)
+def test_malformed_capture_names_the_line(tmp_path: Path, line: str, message: str) -> None:
+    cap = tmp_path / "c.jsonl"
+    cap.write_text('{"lidar": ""}\n' + line + "\n")
+    r = rowpilot("replay", cap)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
