@@ -60,3 +60,10 @@ TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more t
 def describe(name: str) -> Key:
     """The declaration of ``name``; KeyError names the unknown key."""
     return KEYS[name]
+
+
+def markdown_table() -> str:
+    """The README's key table, generated so it cannot drift from this module."""
+    rows = ["| key | value | meaning |", "|---|---|---|"]
+    rows += [f"| `{k.name}` | {k.type} | {k.doc} |" for k in KEYS.values()]
+    return "\n".join(rows)

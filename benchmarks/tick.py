@@ -142,7 +142,7 @@ def main() -> None:
     ap.add_argument("--capture", type=Path, default=Path(__file__).resolve().parents[1].parent / "shared/conformance/noise.capture.jsonl")
     args = ap.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"py_trees {py_trees.__version__ if hasattr(py_trees, '__version__') else ''}")
+          f"py_trees {version('py_trees')}")
     data = chunks(args.ticks)
     results = {}
     for rnd in range(3):  # interleave the two to share any drift of the machine

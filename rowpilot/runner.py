@@ -94,7 +94,9 @@ class Runner:
         visited = self.snapshot.visited if self.snapshot else None
         previously = self.snapshot.previously_visited if self.snapshot else None
         tree = py_trees.display.unicode_tree(self.root, show_status=True, visited=visited, previously_visited=previously)
-        changed = [k for k, v in _STORAGE.items() if self._before.get(k, _MISSING) != _display_value(v)]
+        # The 360-entry table would fill the screen; its readings are shown instead.
+        changed = [k for k, v in _STORAGE.items()
+                   if not hasattr(v, "tobytes") and self._before.get(k, _MISSING) != _display_value(v)]
         board = py_trees.display.unicode_blackboard(key_filter=changed) if changed else "  (no blackboard key changed)\n"
         return f"── tick {self.count - 1} ──\n{tree}\n{board}"
 

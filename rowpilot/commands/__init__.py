@@ -17,7 +17,7 @@ class UsageError(Exception):
 def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
     from rowpilot.commands import replay, tree_tools
 
-    return [tree_tools.register_validate, tree_tools.register_show, tree_tools.register_schema, replay.register]
+    return [tree_tools.register_validate, tree_tools.register_show, tree_tools.register_schema, tree_tools.register_keys, replay.register]
 
 
 COMMANDS = _commands()

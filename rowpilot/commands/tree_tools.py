@@ -9,6 +9,7 @@ from pathlib import Path
 
 import py_trees
 
+from rowpilot.behaviours import keys
 from rowpilot.trees import load_tree
 from rowpilot.trees.schema import tree_schema
 from rowpilot.yamlfile import FileError
@@ -31,6 +32,11 @@ def register_schema(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("schema", help="print the JSON Schema of tree files (for editors)")
     p.add_argument("--output", "-o", type=Path, help="write to a file instead of standard output")
     p.set_defaults(func=schema)
+
+
+def register_keys(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("keys", help="list every blackboard key (a Markdown table)")
+    p.set_defaults(func=lambda args: print(keys.markdown_table()))
 
 
 def validate(args: argparse.Namespace) -> int:
