@@ -136,6 +136,41 @@ def replay_rate(capture: Path) -> tuple[int, float]:
     return runner.count, runner.count / (time.perf_counter() - t0)
 
 
+def port_access_cost(n: int = 50_000) -> tuple[float, float]:
+    """µs per update of a leaf reading two ports and writing one: py_trees.ports get_input/_set_output vs the client."""
+    from rowpilot.behaviours.base import Leaf, PortInformation, Status
+
+    class ViaPorts(Leaf, register=False):
+        INPUT_PORTS = {"readings": PortInformation(tuple), "direction": PortInformation(int)}
+        OUTPUT_PORTS = {"goals": PortInformation(tuple)}
+        WIRING = {"readings": keys.READINGS, "direction": keys.DIRECTION, "goals": keys.GOALS}
+
+        def update(self) -> Status:
+            self._set_output("goals", (self.get_input("readings")[0], self.get_input("direction")))
+            return Status.SUCCESS
+
+    class ViaClient(ViaPorts, register=False):
+        def update(self) -> Status:
+            bb = self.bb
+            bb.goals = (bb.readings[0], bb.direction)
+            return Status.SUCCESS
+
+    py_trees.blackboard.Blackboard.clear()
+    client = py_trees.blackboard.Client(name="bench")
+    for k, v in ((keys.READINGS, (0,) * 9), (keys.DIRECTION, 0)):
+        client.register_key(k, access=py_trees.common.Access.WRITE)
+        client.set(k, v)
+    out = []
+    for cls in (ViaPorts, ViaClient):
+        leaf = cls()
+        leaf.wire()
+        t0 = time.perf_counter()
+        for _ in range(n):
+            leaf.update()
+        out.append((time.perf_counter() - t0) / n * 1e6)
+    return out[0], out[1]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--ticks", type=int, default=20_000)
@@ -152,6 +187,8 @@ def main() -> None:
         print(f"{name:24s} median {statistics.median(xs):6.1f} µs   p99 {pct(xs, 99):6.1f} µs   ({len(xs)} ticks)")
     a, b = (statistics.median(results[n]) for n in results)
     print(f"framework overhead over hand-built: {100 * (a - b) / b:+.1f} % (median)")
+    ports, client = port_access_cost()
+    print(f"leaf update, 2 reads + 1 write: get_input/_set_output {ports:.1f} µs, ports' client {client:.1f} µs")
     if args.capture.exists():
         n, rate = replay_rate(args.capture)
         print(f"replay of {args.capture.name}: {n} ticks at {rate:,.0f} ticks/s (trace written)")

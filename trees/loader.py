@@ -348,6 +348,8 @@ class Builder:
             node = lt.factory(name=name, **kwargs)
         except (ValueError, TypeError) as exc:
             raise FileError(spec.where, f"leaf {type_name}: {exc}") from None
+        except Exception as exc:  # noqa: BLE001 - a custom leaf's bug still gets file:line:col
+            raise FileError(spec.where, f"leaf {type_name} failed to build: {type(exc).__name__}: {exc}") from None
         if not isinstance(node, py_trees.behaviour.Behaviour):
             raise FileError(spec.at("leaf"), f"{type_name} did not make a py_trees Behaviour")
         if isinstance(node, Leaf):
