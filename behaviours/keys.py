@@ -55,6 +55,7 @@ GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
 
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
+LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
 
 
 def describe(name: str) -> Key:

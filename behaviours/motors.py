@@ -59,7 +59,7 @@ class MotorsOut(Leaf):
         speed_multiplier: float = 0.35,
         turn_gain: float = 0.5,
         stop_command: int = 90,
-        stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE],
+        stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE, keys.LINK_DOWN],
     ) -> None:
         super().__init__(name)
         self.sink_name = sink

@@ -59,7 +59,7 @@ def check(name: str, key: str, value, op=operator.eq):
 def hand_built() -> py_trees.behaviour.Behaviour:
     """mission.yaml's nodes, written directly in py_trees (no loader)."""
     idle = Seq("Idle", memory=False, children=[
-        wired(AnyFlag(flags=["armBusy", "batteryDead", "obstacleWhileTurning"], faults=[keys.LIDAR_STALE, keys.TICK_LATE])),
+        wired(AnyFlag(flags=["armBusy", "batteryDead", "obstacleWhileTurning"], faults=[keys.LIDAR_STALE, keys.TICK_LATE, keys.LINK_DOWN])),
         put("m", keys.MODULE, "Idle"), wired(SetGoals())])
     inrow = Seq("INROW", memory=False, children=[check("s", keys.GO_HOME_STATE, "INROW"), Sel("x", memory=False, children=[
         Seq("f", memory=False, children=[wired(InRow()), Sel("c", memory=False, children=[check("d", keys.DIRECTION, 0), wired(FlipNextTurn())]),

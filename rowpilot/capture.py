@@ -1,8 +1,9 @@
 """Captures and traces (shared/spec/replay-format.md): reading, writing, and replay sources.
 
 A capture line is one control tick of inputs: ``lidar`` (bytes as Latin-1
-text), ``flags``, optional ``t``. rowpilot writers add two optional keys the
-spec allows ("writers may add keys"): ``clock``, the monotonic seconds the
+text), ``flags``, optional ``t``. rowpilot writers add three optional keys the
+spec allows ("writers may add keys"): ``protocol`` (``rplidar`` when the
+bytes are RPLIDAR samples; absent means ascii), ``clock``, the monotonic seconds the
 leaves saw at that tick (live runs and the simulator bind a clock, so a replay
 of their capture makes the same staleness decisions), and ``faults``, the
 run-time fault keys the runner set that tick (a late tick, say). Captures
@@ -31,6 +32,7 @@ class CaptureTick:
     t: float | None = None
     clock: float | None = None
     faults: frozenset[str] = frozenset()
+    protocol: str = "ascii"  # the LIDAR wire format of ``lidar``
 
     def to_json(self) -> str:
         line: dict[str, Any] = {}
@@ -42,6 +44,8 @@ class CaptureTick:
             line["clock"] = self.clock
         if self.faults:
             line["faults"] = sorted(self.faults)
+        if self.protocol != "ascii":
+            line["protocol"] = self.protocol
         return json.dumps(line)
 
 
@@ -74,7 +78,10 @@ def parse_line(text: str, where: str) -> CaptureTick:
     faults = obj.get("faults", [])
     if not isinstance(faults, list) or not all(f in keys.KEYS and f.startswith("/faults/") for f in faults):
         raise CaptureError(f"{where}: 'faults' must be a list of /faults/ keys")
-    return CaptureTick(data, frozenset(flags), t, clock, frozenset(faults))
+    protocol = obj.get("protocol", "ascii")
+    if protocol not in ("ascii", "rplidar"):
+        raise CaptureError(f"{where}: 'protocol' must be ascii or rplidar, not {protocol!r}")
+    return CaptureTick(data, frozenset(flags), t, clock, frozenset(faults), protocol)
 
 
 def read_capture(path: str | Path) -> list[CaptureTick]:
@@ -107,9 +114,12 @@ class CapturePlayer:
     """The LIDAR, flag and clock sources of a capture, advanced one tick at a time."""
 
     ticks: list[CaptureTick]
-    protocol: str = "ascii"
     index: int = -1
     current: CaptureTick = field(default_factory=lambda: CaptureTick(b""))
+
+    @property
+    def protocol(self) -> str:
+        return self.ticks[0].protocol if self.ticks else "ascii"
 
     def advance(self) -> CaptureTick:
         self.index += 1

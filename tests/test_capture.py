@@ -36,3 +36,21 @@ def test_player_binds_a_clock_only_when_the_capture_has_one(tmp_path) -> None:
     assert "clock" not in CapturePlayer(read_capture(p)).bindings()
     with pytest.raises(CaptureError, match="no such capture"):
         read_capture(tmp_path / "missing.jsonl")
+
+
+def test_an_rplidar_capture_replays_through_the_rplidar_decoder(tmp_path) -> None:
+    import io
+    import json
+
+    from rowpilot.commands.replay import replay
+    from rowpilot.trees import MISSION
+    from rowpilot.wire.rplidar import encode_sample
+
+    # RPLIDAR angles run clockwise: 90° clockwise is our 270 (right side).
+    samples = b"".join(encode_sample(a, 800, start=(a == 0)) for a in range(0, 360))
+    p = tmp_path / "rp.jsonl"
+    p.write_text(CaptureTick(samples, protocol="rplidar").to_json() + "\n" + CaptureTick(b"", protocol="rplidar").to_json() + "\n")
+    out = io.StringIO()
+    runner = replay(p, MISSION, out=out)
+    assert runner.get("/lidar/accepted") > 300
+    assert json.loads(out.getvalue().splitlines()[-1])["readings"][7] == 800

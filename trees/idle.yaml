@@ -8,7 +8,7 @@ tree:
     - leaf: AnyFlag
       name: Idle?
       flags: [armBusy, batteryDead, obstacleWhileTurning]
-      faults: [/faults/lidar_stale, /faults/tick_late]
+      faults: [/faults/lidar_stale, /faults/tick_late, /faults/link_down]
     - leaf: Set
       key: module
       value: Idle

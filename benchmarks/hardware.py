@@ -1,0 +1,117 @@
+"""Hardware-path figures: decoder throughput, tick timing over real ptys, and stop latency on faults.
+
+    .venv/bin/python benchmarks/hardware.py [--trials N]
+
+Everything runs against the device emulators on pseudo-terminals (no hardware
+needed). Stop latency is measured from the moment a fault becomes detectable
+(LIDAR pty closed; or 0.5 s after the LIDAR's last packet) to the moment the
+servo-bridge emulator, polling every millisecond, has the stop line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import random
+import statistics
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from rowpilot.cli import main
+from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, RplidarDevice, ServoBridgeDevice, SpinningScan
+from rowpilot.trees import DEMO
+from rowpilot.wire import flag_line
+from rowpilot.wire import rplidar as rp
+
+
+def wall(angle: int) -> int:
+    return 450 if 60 <= angle <= 120 or 240 <= angle <= 300 else 2500
+
+
+def decoder_throughput() -> None:
+    rng = random.Random(0)
+    samples = b"".join(rp.encode_sample(i % 360, rng.randrange(150, 6000)) for i in range(36000))
+    chunks = [samples[i : i + 512] for i in range(0, len(samples), 512)]
+    for label, data in (("clean", chunks), ("noise in 5% of chunks", [c[:-1] + bytes((rng.randrange(256),)) if rng.random() < 0.05 else c for c in chunks])):
+        d = rp.ScanDecoder()
+        t = time.perf_counter()
+        n = sum(len(d.feed(c)) for c in data)
+        dt = time.perf_counter() - t
+        print(f"rplidar ScanDecoder ({label}): {n / dt / 1e3:8.0f} k samples/s ({dt / n * 1e6:.2f} us/sample; an A1 sends 2-4 k/s, an A2 8 k/s)")
+    lines = b"".join(flag_line.encode(["armBusy", "batteryLow"]) for _ in range(20000))
+    d = flag_line.FlagLineDecoder()
+    t = time.perf_counter()
+    d.feed(lines)
+    dt = time.perf_counter() - t
+    print(f"flag line decoder: {20000 / dt / 1e3:8.0f} k lines/s")
+
+
+def _run(args: list[str]) -> int:
+    logging.disable(logging.CRITICAL)
+    try:
+        return main(args)
+    finally:
+        logging.disable(logging.NOTSET)
+
+
+def tick_timing(rate: float, protocol: str) -> None:
+    scan = SpinningScan(wall, rate=3600 if protocol == "ascii" else 4000)
+    lidar = AsciiLidarDevice(scan) if protocol == "ascii" else RplidarDevice(scan)
+    motors = ServoBridgeDevice()
+    with tempfile.TemporaryDirectory() as tmp, DeviceThread(lidar, motors):
+        capture = Path(tmp) / "c.jsonl"
+        _run(["run", str(DEMO), "--lidar", f"{protocol}:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--rate", str(rate), "--duration", "4", "--record", str(capture)])
+        clocks = [json.loads(x)["clock"] for x in capture.read_text().splitlines()]
+    gaps = [(b - a) * 1e3 for a, b in zip(clocks, clocks[1:])]
+    period = 1e3 / rate
+    print(f"tick period at {rate:g} Hz ({protocol} + servo-bridge, ptys): mean {statistics.mean(gaps):.2f} ms, "
+          f"stdev {statistics.pstdev(gaps):.2f} ms, worst {max(gaps):.2f} ms (nominal {period:.1f} ms), {len(clocks)} ticks")
+
+
+def stop_latency(kind: str, trials: int, rate: float) -> list[float]:
+    out = []
+    for _ in range(trials):
+        with tempfile.TemporaryDirectory() as tmp:
+            lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600), link=Path(tmp) / "lidar")
+            motors = ServoBridgeDevice()
+            with DeviceThread(lidar, motors):
+                mark: dict[str, float] = {}
+
+                def fault() -> None:
+                    if kind == "unplug":
+                        mark["t"] = time.monotonic()
+                        lidar.unplug()
+                    else:
+                        lidar.silent = True
+                        mark["t"] = time.monotonic() + 0.5  # detectable once the 0.5 s timeout passes
+
+                timer = threading.Timer(1.0 + random.random() * 0.05, fault)
+                timer.start()
+                _run(["run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--rate", str(rate), "--duration", "2.0"])
+                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= mark["t"] - 0.05]
+                out.append((stops[0] - mark["t"]) * 1e3)
+    print(f"stop latency, LIDAR {kind:7s} at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs (bound 100 ms)")
+    return out
+
+
+def main_() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--trials", type=int, default=8)
+    args = parser.parse_args()
+    print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    decoder_throughput()
+    for rate in (50, 100):
+        tick_timing(rate, "ascii")
+    tick_timing(50, "rplidar")
+    for rate in (20, 50):
+        stop_latency("unplug", args.trials, rate)
+        stop_latency("silence", args.trials, rate)
+
+
+if __name__ == "__main__":
+    main_()

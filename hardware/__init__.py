@@ -1,0 +1,12 @@
+"""Real serial devices: LIDAR and motor drivers, flag sources, safety, and device emulators.
+
+- :mod:`~rowpilot.hardware.lidar`: ``ascii`` and ``rplidar`` ByteSources.
+- :mod:`~rowpilot.hardware.motors`: ``servo-bridge`` and ``sabertooth`` MotorSinks.
+- :mod:`~rowpilot.hardware.flags`: flags from a serial controller and from keys.
+- :mod:`~rowpilot.hardware.safety`: motor holds and the tick schedule.
+- :mod:`~rowpilot.hardware.link`: unplug detection and reconnection with backoff.
+- :mod:`~rowpilot.hardware.emulators`: the devices on pseudo-terminals (tests, ``sim serve``).
+
+Wire formats live in :mod:`rowpilot.wire`, shared with the simulator. Nothing
+here imports :mod:`rowpilot.sim`.
+"""

@@ -1,0 +1,200 @@
+"""Motor drivers: the MotorSink that MotorsOut writes, on a real serial port.
+
+MotorsOut writes only when a command changes, so each driver resends its
+current frame as a keepalive from :meth:`SerialMotors.service` (the control
+loop calls it every tick): the servo bridge's watchdog stops the servos when
+the host is silent for 500 ms, and a resent frame also restores the command
+after a controller brown-out. ``stop()`` writes the controller's own stop at
+once. A write error means the port is gone: one log line, reconnect with
+backoff (the bridge's watchdog stops the servos meanwhile), and after
+reconnecting the first frame written is the stop.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from typing import Any, Callable
+
+import serial
+
+from rowpilot.hardware.link import Link
+from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available
+from rowpilot.wire import sabertooth as st
+from rowpilot.wire import servo_bridge as sb
+
+log = logging.getLogger("rowpilot.hardware")
+
+KEEPALIVE_S = 0.1
+
+
+class SerialMotors:
+    """Base of the motor drivers: keeps the current frame, writes it, resends it as a keepalive."""
+
+    name = "motors"
+    stop_frame = b""
+
+    def __init__(self, url: str, baud: int, keepalive: float = KEEPALIVE_S, clock: Callable[[], float] = time.monotonic) -> None:
+        self.url = url
+        self.baud = baud
+        self.keepalive = keepalive
+        self.clock = clock
+        self.link: Link[serial.SerialBase] = Link(f"motors {url}", self._connect, self._disconnect)
+        self.link.on_change.append(self._link_changed)
+        self.frame = self.stop_frame  # what the controller should be doing now
+        self.last_write = float("-inf")
+        self.writes = 0
+
+    def open(self) -> None:
+        self.link.open()
+        self._write(self.stop_frame)
+
+    # MotorSink
+    def command(self, left: int, right: int) -> None:
+        self.frame = self.encode(left, right)
+        self._write(self.frame)
+
+    def stop(self) -> None:
+        self.frame = self.stop_frame
+        self._write(self.stop_frame)
+
+    def service(self) -> None:
+        """Resend the current frame if the keepalive period passed; drain what the controller says."""
+        port = self.link.current()
+        if port is None:
+            return
+        if self.clock() - self.last_write >= self.keepalive:
+            self._write(self.frame)
+        self._drain()
+
+    def close(self) -> None:
+        """Stop, then close the port."""
+        self.stop()
+        self.link.close()
+
+    def encode(self, left: int, right: int) -> bytes:
+        raise NotImplementedError
+
+    def _write(self, frame: bytes) -> None:
+        port = self.link.current()
+        if port is None:
+            return
+        try:
+            port.write(frame)
+            port.flush()
+        except PORT_ERRORS as exc:
+            self.link.lost(exc)
+            return
+        self.last_write = self.clock()
+        self.writes += 1
+
+    def _drain(self) -> None:
+        pass
+
+    def _link_changed(self, up: bool) -> None:
+        if up:
+            # A reconnected controller starts from stop; the tree's command follows at the next keepalive.
+            self._write(self.stop_frame)
+            self.last_write = self.clock()
+
+    def _connect(self) -> serial.SerialBase:
+        return open_port(self.url, self.baud, self.name)
+
+    def _disconnect(self, port: serial.SerialBase) -> None:
+        close_quietly(port)
+
+
+class ServoBridge(SerialMotors):
+    """Two R/C servo signals from a microcontroller running ``firmware/servo_bridge``.
+
+    The protocol is in :mod:`rowpilot.wire.servo_bridge`. Opening the port
+    resets most Arduinos, so connecting waits for the sketch's ready line
+    (``ready_timeout``), then asks once with ``?`` for boards that do not reset.
+    """
+
+    name = "servo-bridge"
+    stop_frame = sb.STOP
+
+    def __init__(self, url: str, baud: int = sb.BAUD, ready_timeout: float = 3.0, **kwargs: Any) -> None:
+        self.ready_timeout = ready_timeout
+        self.errors = 0
+        self._rx = b""
+        super().__init__(url, baud, **kwargs)
+
+    def encode(self, left: int, right: int) -> bytes:
+        return sb.encode_command(min(max(left, 0), 180), min(max(right, 0), 180))
+
+    def _connect(self) -> serial.SerialBase:
+        port = super()._connect()
+        try:
+            self._await_ready(port)
+        except BaseException:
+            close_quietly(port)
+            raise
+        return port
+
+    def _await_ready(self, port: serial.SerialBase) -> None:
+        deadline = time.monotonic() + self.ready_timeout
+        asked = False
+        seen = b""
+        while True:
+            now = time.monotonic()
+            if now >= deadline:
+                if asked:
+                    raise PortError(f"servo-bridge on {self.url}: no ready line within {self.ready_timeout + 0.5:g} s (is the sketch loaded?)")
+                port.write(sb.HELLO)  # a board that did not reset on open answers this
+                port.flush()
+                asked = True
+                deadline = now + 0.5
+            seen = (seen + read_available(port))[-256:]
+            if sb.READY_PREFIX in seen:
+                return
+            time.sleep(0.005)
+
+    def _drain(self) -> None:
+        port = self.link.device
+        if port is None:
+            return
+        try:
+            data = read_available(port)
+        except PORT_ERRORS as exc:
+            self.link.lost(exc)
+            return
+        if not data:
+            return
+        lines = (self._rx + data).split(b"\n")
+        self._rx = lines.pop()[-64:]
+        for line in lines:
+            if line.startswith(b"E"):
+                self.errors += 1
+                log.warning("servo-bridge: the bridge dropped a line: %s", line.decode("ascii", "replace").strip())
+            elif line.startswith(sb.READY_PREFIX):
+                log.warning("servo-bridge: the bridge restarted; resending the command")
+                self.last_write = float("-inf")
+
+
+class Sabertooth(SerialMotors):
+    """A Dimension Engineering Sabertooth in Simplified Serial mode (:mod:`rowpilot.wire.sabertooth`).
+
+    ``left_motor`` says which of the controller's motors (1 or 2) is the left
+    tread. Servo commands within ``deadband`` of 90 are a stop.
+    """
+
+    name = "sabertooth"
+    stop_frame = bytes((st.STOP_BOTH,))
+
+    def __init__(self, url: str, baud: int = st.DEFAULT_BAUD, left_motor: int = 1, deadband: int = st.DEFAULT_DEADBAND, **kwargs: Any) -> None:
+        if baud not in st.BAUDS:
+            raise PortError(f"sabertooth: baud {baud} is not one the controller supports ({', '.join(map(str, st.BAUDS))})")
+        if left_motor not in (1, 2):
+            raise PortError(f"sabertooth: left motor must be 1 or 2, got {left_motor}")
+        self.left_motor = left_motor
+        self.deadband = deadband
+        super().__init__(url, baud, **kwargs)
+
+    def encode(self, left: int, right: int) -> bytes:
+        right_motor = 3 - self.left_motor
+        return bytes((st.servo_to_byte(left, self.left_motor, self.deadband), st.servo_to_byte(right, right_motor, self.deadband)))
+
+
+MOTOR_DRIVERS: dict[str, type[SerialMotors]] = {"servo-bridge": ServoBridge, "sabertooth": Sabertooth}

@@ -1,0 +1,65 @@
+"""The live view: keys from a terminal (a pty standing in for the operator's), redraws."""
+
+from __future__ import annotations
+
+import io
+import os
+import termios
+import time
+
+from rowpilot.hardware.live import LiveView
+
+
+def test_keys_arrive_without_enter_and_the_terminal_is_restored():
+    master, slave = os.openpty()
+    inp = os.fdopen(slave, "r", closefd=False)
+    before = termios.tcgetattr(slave)
+    out = io.StringIO()
+    view = LiveView(out=out, inp=inp)
+    view.start()
+    assert not termios.tcgetattr(slave)[3] & termios.ICANON  # cbreak: one key at a time
+    os.write(master, b"b q")
+    deadline = time.monotonic() + 2
+    got = ""
+    while "q" not in got and time.monotonic() < deadline:
+        got += view.keys()
+    assert got == "b q"
+    view.show("TREE")
+    assert "TREE" in out.getvalue() and "b=basketFull" in out.getvalue()
+    view.close()
+    assert termios.tcgetattr(slave) == before
+    os.close(master)
+    os.close(slave)
+
+
+def test_without_a_terminal_there_are_no_keys_and_no_error():
+    view = LiveView(out=io.StringIO(), inp=io.StringIO())
+    view.start()
+    assert view.keys() == ""
+    view.close()
+
+
+class Keys:
+    def __init__(self, keys: str) -> None:
+        self._keys = keys
+
+    def keys(self) -> str:
+        out, self._keys = self._keys, ""
+        return out
+
+    def due(self) -> bool:
+        return False
+
+
+def test_live_keys_toggle_flags_hold_the_motors_and_quit():
+    from rowpilot.cli import build_parser
+    from rowpilot.commands.run import Robot, _live_step
+
+    args = build_parser().parse_args(["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"])
+    robot = Robot(args)
+    assert _live_step(Keys("ba "), None, robot, None) is False
+    assert robot.keyboard.read() == {"basketFull", "armBusy"}
+    assert robot.safe.holds == {"operator"}
+    _live_step(Keys(" "), None, robot, None)
+    assert robot.safe.holds == set()
+    assert _live_step(Keys("q"), None, robot, None) is True

@@ -1,0 +1,120 @@
+"""The motor drivers against an emulated servo bridge and Sabertooth on pseudo-terminals."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from rowpilot.hardware.emulators import SabertoothDevice, ServoBridgeDevice
+from rowpilot.hardware.motors import Sabertooth, ServoBridge
+from rowpilot.hardware.ports import PortError
+from rowpilot.wire import servo_bridge as sb
+
+from .conftest import wait_until
+
+
+def test_servo_bridge_waits_for_the_ready_line_after_the_reset(devices):
+    device = ServoBridgeDevice(boot_time=0.4)  # opening the port "resets" the board
+    devices(device)
+    bridge = ServoBridge(device.path)
+    t0 = time.monotonic()
+    bridge.open()
+    assert time.monotonic() - t0 >= 0.35  # it waited for the sketch
+    bridge.command(70, 110)
+    assert wait_until(lambda: (device.left, device.right) == (70, 110))
+    bridge.stop()
+    assert wait_until(lambda: device.events[-1].why == "stop")
+    bridge.close()
+    # Nothing was lost to the bootloader: every line the bridge read was valid.
+    assert device.parser.errors == [] and [c for _, c in device.lines][:2] == [sb.Command(90, 90, stop=True), sb.Command(70, 110)]
+
+
+def test_servo_bridge_asks_a_board_that_did_not_reset(devices):
+    device = ServoBridgeDevice(resets=False)
+    devices(device)
+    bridge = ServoBridge(device.path, ready_timeout=0.3)
+    t0 = time.monotonic()
+    bridge.open()  # no banner: after the wait it sends the hello, which the sketch answers
+    assert 0.3 <= time.monotonic() - t0 < 1.0
+    assert bytes(device.pty.received).startswith(sb.HELLO)
+    bridge.close()
+
+
+def test_servo_bridge_that_never_answers_is_a_clear_error(devices):
+    device = ServoBridgeDevice(answers=False)
+    devices(device)
+    bridge = ServoBridge(device.path, ready_timeout=0.3)
+    t0 = time.monotonic()
+    with pytest.raises(PortError, match="no ready line"):
+        bridge.open()
+    assert 0.7 < time.monotonic() - t0 < 2.0  # the wait, then one hello
+    assert sb.HELLO in bytes(device.pty.received)
+
+
+def test_keepalive_holds_the_command_and_silence_trips_the_firmware_watchdog(devices):
+    device = ServoBridgeDevice()
+    devices(device)
+    bridge = ServoBridge(device.path)
+    bridge.open()
+    bridge.command(71, 71)
+    for _ in range(80):  # 0.8 s of ticks that never change the command
+        bridge.service()
+        time.sleep(0.01)
+    assert not any(e.why == "watchdog" for e in device.events)
+    assert sum(1 for _, c in device.lines if (c.left, c.right) == (71, 71)) >= 6  # ~ every 100 ms
+    assert wait_until(lambda: device.events[-1].why == "watchdog", timeout=2)
+    last_line = device.lines[-1][0]
+    assert 0.5 <= device.events[-1].t - last_line < 0.6
+    assert (device.left, device.right) == (90, 90)
+    bridge.close()
+
+
+def test_bridge_error_lines_are_counted(devices, caplog):
+    device = ServoBridgeDevice()
+    devices(device)
+    bridge = ServoBridge(device.path)
+    bridge.open()
+    bridge.link.device.write(b"M,070,070*00\n")  # line noise on the way to the bridge
+    assert wait_until(lambda: (bridge.service(), bridge.errors)[1] == 1)
+    assert "dropped a line" in caplog.text
+    bridge.close()
+
+
+def test_sabertooth_bytes_on_the_wire(devices):
+    device = SabertoothDevice()
+    devices(device)
+    motors = Sabertooth(device.path, baud=38400, left_motor=2)
+    motors.open()
+    motors.command(70, 95)  # left on motor 2: forward 14; right (motor 1) 95 is inside the deadband
+    motors.stop()
+    motors.close()
+    assert wait_until(lambda: len(device.bytes) >= 5)
+    assert [b for _, b in device.bytes][:4] == [0, 192 + 14, 64, 0]
+    assert device.speed == {1: 0, 2: 0}
+
+
+def test_sabertooth_refuses_a_baud_it_does_not_have():
+    with pytest.raises(PortError, match="baud 115200"):
+        Sabertooth("/dev/null", baud=115200)
+
+
+def test_unplugged_motor_port_is_survived_and_the_first_frame_after_reconnect_is_stop(tmp_path, devices, caplog):
+    device = ServoBridgeDevice(link=tmp_path / "motors")
+    devices(device)
+    bridge = ServoBridge(device.path)
+    bridge.link.backoff = (0.05, 0.2)
+    bridge.open()
+    bridge.command(70, 70)
+    assert wait_until(lambda: device.left == 70)
+    device.unplug()
+    assert wait_until(lambda: (bridge.service(), not bridge.link.up)[1], timeout=1)  # the keepalive write fails
+    assert "lost" in caplog.text
+    bridge.command(60, 60)  # the tree keeps deciding; nothing raises
+    device.plug()
+    received_before = len(device.pty.received)
+    assert wait_until(lambda: (bridge.service(), bridge.link.up)[1], timeout=3)
+    assert wait_until(lambda: (bridge.service(), device.left == 60)[1], timeout=2)  # the keepalive resumes it
+    after = bytes(device.pty.received[received_before:])
+    assert after.startswith(sb.STOP)
+    bridge.close()
