@@ -15,9 +15,9 @@ class UsageError(Exception):
 
 
 def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
-    from rowpilot.commands import replay, tree_tools
+    from rowpilot.commands import replay, sim, tree_tools
 
-    return [tree_tools.register_validate, tree_tools.register_show, tree_tools.register_schema, tree_tools.register_keys, replay.register]
+    return [tree_tools.register_validate, tree_tools.register_show, tree_tools.register_schema, tree_tools.register_keys, replay.register, sim.register]
 
 
 COMMANDS = _commands()

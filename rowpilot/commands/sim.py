@@ -1,0 +1,166 @@
+"""``rowpilot sim [FIELD] [--tree TREE] [--duration S] [--rate HZ] [--seed N] ...``: a tree drives the simulated robot.
+
+Lockstep and deterministic for a seed: the same field, tree, rate and seed
+give the same run, the same trace and the same capture. ``--record`` writes
+a capture that ``rowpilot replay CAPTURE --trace OUT`` turns into exactly
+this run's ``--trace``.
+
+``rowpilot sim NAME ...`` runs a sub-command instead when NAME is one of
+:data:`SUBCOMMANDS` (``serve``: the simulated robot as serial devices).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from rowpilot.commands import UsageError
+
+#: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
+#: The module is imported only when its name is given; the function takes the
+#: subparsers action of ``rowpilot sim`` and adds the sub-command's parser
+#: (setting ``func``), as the top-level commands' ``register`` functions do.
+SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
+    "serve": ("rowpilot.commands.sim_serve", "register_serve",
+              "expose the simulated robot as serial devices on pseudo-terminals"),
+}
+
+
+class _SimParser(argparse.ArgumentParser):
+    """``rowpilot sim``'s parser: a first argument naming a sub-command hands the rest to it."""
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if args and args[0] in SUBCOMMANDS:
+            return _subcommand_parser(self.prog, args[0]).parse_known_args(args, namespace)
+        return super().parse_known_args(args, namespace)
+
+
+def _subcommand_parser(prog: str, name: str) -> argparse.ArgumentParser:
+    """A parser for ``rowpilot sim NAME ...`` holding just that sub-command."""
+    module, function, help_ = SUBCOMMANDS[name]
+    holder = argparse.ArgumentParser(prog=prog)
+    sub = holder.add_subparsers(dest="sim_command", metavar="COMMAND")
+    try:
+        mod = __import__(module, fromlist=[function])
+    except ImportError as exc:
+        if exc.name != module:
+            raise
+        sub.add_parser(name, help=help_).set_defaults(func=lambda args: _missing(name))
+        return holder
+    getattr(mod, function)(sub)
+    return holder
+
+
+def _missing(name: str) -> int:
+    raise UsageError(f"'rowpilot sim {name}' is not available in this installation")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    epilog = "sub-commands:\n" + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items())
+    p = sub.add_parser(
+        "sim",
+        help="drive the simulated robot through a strawberry field with a tree",
+        description="Run a tree against the simulated robot in a field, lockstep, and report what it did.",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.__class__ = _SimParser
+    p.add_argument("field", type=Path, nargs="?", metavar="FIELD",
+                   help="field file (default: the packaged sim/fields/default.yaml)")
+    p.add_argument("--tree", type=Path, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated seconds (default: the field's 'duration', else 300)")
+    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="control ticks per simulated second (default 100)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the sensor noise (default 0)")
+    p.add_argument("--live", action="store_true", help="redraw the run in the terminal, in place")
+    p.add_argument("--speed", type=float, default=1.0, metavar="X",
+                   help="with --live: simulated seconds per wall second (0 = as fast as possible; default 1)")
+    p.add_argument("--record", type=Path, metavar="CAPTURE", help="write a capture for 'rowpilot replay'")
+    p.add_argument("--trace", type=Path, metavar="OUT", help="write the trace ('-' for standard output)")
+    p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
+    p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.sim.metrics import summary_text
+    from rowpilot.sim.session import Simulation
+    from rowpilot.trees import MISSION, load_tree
+
+    if args.rate <= 0:
+        raise UsageError("--rate must be above 0")
+    if args.duration is not None and args.duration <= 0:
+        raise UsageError("--duration must be above 0")
+    if args.plot is not None:
+        from rowpilot.sim.plot import PlotUnavailable, require
+
+        try:
+            require()
+        except PlotUnavailable as exc:
+            raise UsageError(str(exc)) from None
+    field_path = args.field or DEFAULT_FIELD
+    field = load_field(field_path)
+    tree_path = args.tree or MISSION
+    tree = load_tree(tree_path)
+    duration = args.duration or field.duration or 300.0
+    stdout_taken = "-" in (str(args.trace), str(args.metrics))
+    report = sys.stderr if stdout_taken or args.live else sys.stdout
+
+    files: list[Any] = []
+
+    def open_out(path: Path | None):
+        if path is None:
+            return None
+        if str(path) == "-":
+            return sys.stdout
+        try:
+            fh = open(path, "w", encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"{path}: cannot write: {exc.strerror}") from None
+        files.append(fh)
+        return fh
+
+    try:
+        record = open_out(args.record)
+        trace = open_out(args.trace)
+        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        if args.live:
+            from rowpilot.sim.live import LiveView
+
+            result = LiveView(sim, speed=args.speed).run(duration)
+        else:
+            result = sim.run(duration)
+        sim.close()
+    finally:
+        for fh in files:
+            fh.close()
+    result["tree"] = str(tree_path)
+    result["seed"] = args.seed
+    result["rate"] = args.rate
+    if args.metrics is not None:
+        text = json.dumps(result, indent=2)
+        if str(args.metrics) == "-":
+            print(text)
+        else:
+            try:
+                args.metrics.write_text(text + "\n", encoding="utf-8")
+            except OSError as exc:
+                raise UsageError(f"{args.metrics}: cannot write: {exc.strerror}") from None
+    if args.plot is not None:
+        from rowpilot.sim.plot import plot
+
+        plot(sim, result, args.plot)
+    if not args.quiet:
+        name = field_path if args.field else "default.yaml"
+        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
+              f"at {args.rate:g} Hz, seed {args.seed}", file=report)
+        print(summary_text(result), file=report)
+        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
+            if path is not None and str(path) != "-":
+                print(f"  wrote {what} {path}", file=report)
+    return 0

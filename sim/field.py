@@ -1,0 +1,548 @@
+"""Field files: beds, aisles, plants, obstacles, the robot, its LIDAR and a flag schedule, in YAML.
+
+A field file describes one scenario (``sim/fields/default.yaml`` is the
+documented example). Lengths are metres, angles degrees, times seconds.
+Coordinates: ``x`` runs along the beds (x = 0 where the beds begin, x =
+``beds.length`` where they end, headlands beyond both ends), ``y`` is to the
+left of a robot driving +x. Aisle 0 is the top aisle, centred on y = 0;
+aisle ``k`` is centred on ``y = -k * (aisle_width + beds.width)``. Bed 0 lies
+above aisle 0, bed ``k`` between aisles ``k-1`` and ``k``; each bed has an
+``upper`` and a ``lower`` plant line (the canopy edge facing the aisle).
+
+Every error in the file is a :class:`rowpilot.yamlfile.FileError` that names
+``file:line:col``; the ``rowpilot`` command prints it and exits 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
+from rowpilot.yamlfile import load as load_yaml
+
+FIELDS_DIR = Path(__file__).resolve().parent / "fields"
+DEFAULT_FIELD = FIELDS_DIR / "default.yaml"
+
+__all__ = [
+    "DEFAULT_FIELD",
+    "FIELDS_DIR",
+    "Field",
+    "RobotSpec",
+    "LidarSpec",
+    "FlagWindow",
+    "Aisle",
+    "load_field",
+    "field_from_dict",
+]
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The tank: servo commands -> tread speeds -> motion (README "The simulated robot")."""
+
+    tread_speed: float = 0.5  # m/s of a tread at tread percent 1 (the seed's MAX_FORWARD_SPEED)
+    track_width: float = 0.40  # m between the tread centre lines
+    length: float = 0.60  # m, footprint along the heading, centred on the reference point
+    width: float = 0.50  # m, footprint across
+    neutral: float = 95.0  # command of zero tread speed in the original's formula
+    span: float = 70.0  # command units per unit tread percent
+    deadband: tuple[float, float] | None = (90.0, 95.0)  # commands that leave a tread at rest
+    accel: float | None = None  # m/s^2 per tread; None = speeds change at once
+    slip: float = 0.0  # fraction of tread speed lost to longitudinal slip
+    skid: float = 1.0  # effective track width / track width (skid-steer turning loss, >= 1)
+
+
+@dataclass(frozen=True)
+class LidarSpec:
+    baud: int = 115200
+    range: float = 3.0  # m; no return (0) beyond it
+    min_range: float = 0.10  # m; no return (0) closer than this
+    offset: tuple[float, float] = (0.0, 0.0)  # m, sensor position in the robot frame (forward, left)
+    rotation: str = "ccw"  # the order angles are sampled in: ccw (0, 1, 2, ...) or cw
+    start_angle: int = 0  # angle of the first sample
+    noise: float = 0.0  # m, standard deviation of the range noise
+    dropout: float = 0.0  # probability that a sample reports no return (0)
+    missed: float = 0.0  # probability that a sample sends no packet at all
+
+    @property
+    def packet_rate(self) -> float:
+        """Packets per second: 12-byte packets on an 8N1 line (10 bits a byte)."""
+        return self.baud / 10.0 / 12.0
+
+
+@dataclass(frozen=True)
+class FlagWindow:
+    flag: str
+    start: float
+    end: float | None  # None: until the end of the run
+
+    def active(self, t: float) -> bool:
+        return self.start <= t and (self.end is None or t < self.end)
+
+
+@dataclass(frozen=True)
+class Aisle:
+    index: int
+    y: float  # centre line
+    half_width: float  # centre line to plant line
+    x0: float  # where the beds begin
+    x1: float  # where they end
+
+
+@dataclass(frozen=True, eq=False)
+class Field:
+    """A loaded field: its parameters and the geometry the simulator casts rays against."""
+
+    name: str
+    path: Path | None
+    bed_count: int
+    bed_width: float
+    bed_length: float
+    aisle_width: float
+    headland: float
+    margin: float
+    layout: str
+    segments: np.ndarray  # (n, 4) x0, y0, x1, y1: plant-line segments and obstacle box sides
+    circles: np.ndarray  # (m, 3) x, y, r: plants and round obstacles
+    segment_kinds: tuple[str, ...]  # what each segment is, for collision reports
+    circle_kinds: tuple[str, ...]
+    start: tuple[float, float, float]  # x, y, heading (rad)
+    home: tuple[float, float]
+    robot: RobotSpec
+    lidar: LidarSpec
+    flags: tuple[FlagWindow, ...]
+    duration: float | None
+    layout_seed: int
+    aisles: tuple[Aisle, ...] = field(default=())
+
+    @property
+    def pitch(self) -> float:
+        """Aisle centre to aisle centre."""
+        return self.aisle_width + self.bed_width
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """xmin, ymin, xmax, ymax of the field: beds, headlands, and ``margin`` beyond the outer beds."""
+        top = self.aisle_width / 2 + self.bed_width
+        bottom = -(self.bed_count - 1) * self.pitch + self.aisle_width / 2
+        return (-self.headland, bottom - self.margin, self.bed_length + self.headland, top + self.margin)
+
+    def plant_lines(self) -> list[tuple[int, str, float]]:
+        """(bed, 'upper' or 'lower', y) of every plant line."""
+        return _plant_lines(_Shape(self.bed_count, self.bed_width, self.bed_length, self.aisle_width))
+
+    def aisle_at(self, x: float, y: float) -> int | None:
+        """The aisle whose strip between plant lines holds (x, y), or None."""
+        if not 0.0 <= x <= self.bed_length:
+            return None
+        k = round(-y / self.pitch)
+        if 0 <= k < self.bed_count - 1 and abs(y + k * self.pitch) <= self.aisle_width / 2:
+            return k
+        return None
+
+
+# ---------------------------------------------------------------------------
+# Loading
+
+
+def load_field(path: str | Path | None = None) -> Field:
+    """Load a field file (default: the packaged ``default.yaml``). Errors are FileError."""
+    path = Path(DEFAULT_FIELD if path is None else path)
+    data = load_yaml(path)
+    return field_from_dict(data, path)
+
+
+def field_from_dict(data: MarkedDict, path: Path | None = None) -> Field:
+    return _Reader(data, path).field()
+
+
+_TOP = ("name", "seed", "beds", "aisle_width", "headland", "margin", "plants", "obstacles", "start", "home",
+        "robot", "lidar", "flags", "duration")
+_BEDS = ("count", "width", "length")
+_PLANTS = ("layout", "spacing", "radius", "missing", "gaps", "random_gaps")
+_ROBOT = ("tread_speed", "track_width", "length", "width", "command", "accel", "slip", "skid")
+_COMMAND = ("neutral", "span", "deadband")
+_LIDAR = ("baud", "range", "min_range", "offset", "rotation", "start_angle", "noise", "dropout", "missed")
+_POSE = ("aisle", "x", "y", "heading", "offset")
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+class _Reader:
+    def __init__(self, data: MarkedDict, path: Path | None) -> None:
+        self.data = data
+        self.path = path
+
+    # -- small checked getters -------------------------------------------------
+    @staticmethod
+    def _fields(m: Any, where: Where, allowed: tuple[str, ...], what: str) -> MarkedDict:
+        if not isinstance(m, MarkedDict):
+            raise FileError(where, f"{what} must be a mapping")
+        for key in m:
+            if key not in allowed:
+                raise FileError(m.key_at(key), f"unknown key {key!r} in {what}{did_you_mean(str(key), allowed)}")
+        return m
+
+    @staticmethod
+    def _num(m: MarkedDict, key: str, default: Any = ..., lo: float | None = None, hi: float | None = None,
+             lo_open: bool = False, what: str = "") -> Any:
+        if key not in m:
+            if default is ...:
+                raise FileError(m.where, f"missing {key!r}{what}")
+            return default
+        v = m[key]
+        if v is None and default is None:
+            return None
+        if not _number(v):
+            raise FileError(m.at(key), f"{key!r} must be a number, not {v!r}")
+        if lo is not None and (v <= lo if lo_open else v < lo):
+            raise FileError(m.at(key), f"{key!r} must be {'>' if lo_open else '>='} {lo}, not {v}")
+        if hi is not None and v > hi:
+            raise FileError(m.at(key), f"{key!r} must be <= {hi}, not {v}")
+        return float(v)
+
+    @staticmethod
+    def _int(m: MarkedDict, key: str, default: Any = ..., lo: int | None = None) -> int:
+        if key not in m:
+            if default is ...:
+                raise FileError(m.where, f"missing {key!r}")
+            return default
+        v = m[key]
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise FileError(m.at(key), f"{key!r} must be a whole number, not {v!r}")
+        if lo is not None and v < lo:
+            raise FileError(m.at(key), f"{key!r} must be >= {lo}, not {v}")
+        return v
+
+    @staticmethod
+    def _pair(m: MarkedDict, key: str, default: Any = ...) -> tuple[float, float]:
+        if key not in m:
+            if default is ...:
+                raise FileError(m.where, f"missing {key!r}")
+            return default
+        v = m[key]
+        if not isinstance(v, list) or len(v) != 2 or not all(_number(x) for x in v):
+            raise FileError(m.at(key), f"{key!r} must be a list of two numbers, not {v!r}")
+        return float(v[0]), float(v[1])
+
+    # -- the file ------------------------------------------------------------
+    def field(self) -> Field:
+        d = self._fields(self.data, self.data.where, _TOP, "a field file")
+        name = d.get("name", self.path.stem if self.path else "field")
+        if not isinstance(name, str):
+            raise FileError(d.at("name"), "'name' must be a string")
+        seed = self._int(d, "seed", 0, lo=0)
+        if "beds" not in d:
+            raise FileError(d.where, "missing 'beds': {count, width, length}")
+        beds = self._fields(d["beds"], d.at("beds"), _BEDS, "'beds'")
+        count = self._int(beds, "count", lo=2)
+        bed_width = self._num(beds, "width", lo=0, lo_open=True)
+        length = self._num(beds, "length", lo=0, lo_open=True)
+        aisle = self._num(d, "aisle_width", lo=0, lo_open=True)
+        headland = self._num(d, "headland", lo=0)
+        margin = self._num(d, "margin", aisle, lo=0)
+        duration = self._num(d, "duration", None, lo=0, lo_open=True)
+        shape = _Shape(count, bed_width, length, aisle)
+
+        rng = np.random.default_rng(seed)
+        layout, segs, seg_kinds, circles, circle_kinds = self._plants(d, shape, rng)
+        osegs, okinds, ocircles, ockinds = self._obstacles(d)
+        segs += osegs
+        seg_kinds += okinds
+        circles += ocircles
+        circle_kinds += ockinds
+
+        start = self._pose(d, "start", shape, need_heading=True)
+        home = self._pose(d, "home", shape, need_heading=False)
+        robot = self._robot(d)
+        lidar = self._lidar(d)
+        flags = self._flags(d)
+        aisles = tuple(
+            Aisle(k, -k * shape.pitch, aisle / 2, 0.0, length) for k in range(count - 1)
+        )
+        f = Field(
+            name=name,
+            path=self.path,
+            bed_count=count,
+            bed_width=bed_width,
+            bed_length=length,
+            aisle_width=aisle,
+            headland=headland,
+            margin=margin,
+            layout=layout,
+            segments=np.array(segs, dtype=float).reshape(-1, 4),
+            circles=np.array(circles, dtype=float).reshape(-1, 3),
+            segment_kinds=tuple(seg_kinds),
+            circle_kinds=tuple(circle_kinds),
+            start=start,
+            home=(home[0], home[1]),
+            robot=robot,
+            lidar=lidar,
+            flags=flags,
+            duration=duration,
+            layout_seed=seed,
+            aisles=aisles,
+        )
+        self._check_start(f, d)
+        return f
+
+    def _plants(self, d: MarkedDict, s: "_Shape", rng: np.random.Generator):
+        p = self._fields(d.get("plants", _empty_at(d)), d.at("plants"), _PLANTS, "'plants'")
+        layout = p.get("layout", "edges")
+        if layout not in ("edges", "plants"):
+            raise FileError(p.at("layout"), f"'layout' is 'edges' (continuous bed edges) or 'plants', not {layout!r}")
+        if layout == "edges":
+            for key in ("spacing", "radius", "missing"):
+                if key in p:
+                    raise FileError(p.key_at(key), f"{key!r} is for layout 'plants'; layout 'edges' is a continuous line")
+        lines = _plant_lines(s)
+        # gaps: per line, a list of (x0, x1) intervals with no plants
+        gaps: dict[tuple[int, str], list[tuple[float, float]]] = {(k, side): [] for k, side, _ in lines}
+        if "gaps" in p:
+            g = p["gaps"]
+            if not isinstance(g, MarkedList):
+                raise FileError(p.at("gaps"), "'gaps' must be a list of {bed, edge, from, to}")
+            for i, item in enumerate(g):
+                item = self._fields(item, g.at(i), ("bed", "edge", "from", "to"), "a gap")
+                bed = self._int(item, "bed", lo=0)
+                if bed >= s.count:
+                    raise FileError(item.at("bed"), f"no bed {bed}: beds are 0..{s.count - 1}")
+                edge = item.get("edge")
+                if edge not in ("upper", "lower"):
+                    raise FileError(item.at("edge") if "edge" in item else item.where, "'edge' is 'upper' or 'lower'")
+                a = self._num(item, "from", lo=0, hi=s.length)
+                b = self._num(item, "to", lo=0, hi=s.length)
+                if b <= a:
+                    raise FileError(item.at("to"), f"a gap ends after it starts ({b} <= {a})")
+                gaps[(bed, edge)].append((a, b))
+        if "random_gaps" in p:
+            rg = self._fields(p["random_gaps"], p.at("random_gaps"), ("per_line", "length"), "'random_gaps'")
+            per_line = self._num(rg, "per_line", lo=0)
+            lo, hi = self._pair(rg, "length")
+            if not 0 < lo <= hi:
+                raise FileError(rg.at("length"), "'length' is [min, max] with 0 < min <= max")
+            for k, side, _ in lines:
+                for _ in range(int(rng.poisson(per_line))):
+                    glen = float(rng.uniform(lo, hi))
+                    a = float(rng.uniform(0, max(s.length - glen, 0)))
+                    gaps[(k, side)].append((a, a + glen))
+        segs: list[list[float]] = []
+        kinds: list[str] = []
+        circles: list[list[float]] = []
+        ckinds: list[str] = []
+        if layout == "edges":
+            for k, side, y in lines:
+                for a, b in _subtract([(0.0, s.length)], gaps[(k, side)]):
+                    segs.append([a, y, b, y])
+                    kinds.append(f"plant line (bed {k} {side})")
+        else:
+            spacing = self._num(p, "spacing", lo=0, lo_open=True)
+            radius = self._num(p, "radius", lo=0, lo_open=True)
+            missing = self._num(p, "missing", 0.0, lo=0, hi=1)
+            n = int(math.floor(s.length / spacing + 1e-9))
+            xs = (np.arange(n) + 0.5) * spacing
+            for k, side, y in lines:
+                # The canopy edge facing the aisle lies on the plant line; centres are inside the bed.
+                cy = y + radius if side == "lower" else y - radius
+                keep = rng.random(n) >= missing
+                for x, ok in zip(xs, keep):
+                    if ok and not any(a <= x <= b for a, b in gaps[(k, side)]):
+                        circles.append([float(x), cy, radius])
+                        ckinds.append(f"plant (bed {k} {side}, x {x:.2f})")
+        return layout, segs, kinds, circles, ckinds
+
+    def _obstacles(self, d: MarkedDict):
+        segs: list[list[float]] = []
+        kinds: list[str] = []
+        circles: list[list[float]] = []
+        ckinds: list[str] = []
+        obs = d.get("obstacles", [])
+        if obs is None:
+            obs = []
+        if not isinstance(obs, list):
+            raise FileError(d.at("obstacles"), "'obstacles' must be a list of {circle: [x, y], radius} or {box: [x0, y0, x1, y1]}")
+        for i, o in enumerate(obs):
+            where = obs.at(i) if isinstance(obs, MarkedList) else d.at("obstacles")
+            o = self._fields(o, where, ("circle", "radius", "box", "name"), "an obstacle")
+            label = o.get("name", f"obstacle {i}")
+            if not isinstance(label, str):
+                raise FileError(o.at("name"), "'name' must be a string")
+            if "circle" in o and "box" in o:
+                raise FileError(o.key_at("box"), "an obstacle is a circle or a box, not both")
+            if "circle" in o:
+                x, y = self._pair(o, "circle")
+                r = self._num(o, "radius", lo=0, lo_open=True, what=" for a circle obstacle")
+                circles.append([x, y, r])
+                ckinds.append(label)
+            elif "box" in o:
+                if "radius" in o:
+                    raise FileError(o.key_at("radius"), "'radius' is for circle obstacles")
+                b = o["box"]
+                if not isinstance(b, list) or len(b) != 4 or not all(_number(v) for v in b):
+                    raise FileError(o.at("box"), "'box' is [x0, y0, x1, y1]")
+                x0, y0, x1, y1 = (float(v) for v in b)
+                if x1 <= x0 or y1 <= y0:
+                    raise FileError(o.at("box"), "'box' is [x0, y0, x1, y1] with x0 < x1 and y0 < y1")
+                for seg in ([x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1], [x0, y1, x0, y0]):
+                    segs.append(seg)
+                    kinds.append(label)
+            else:
+                raise FileError(where, "an obstacle needs 'circle: [x, y]' with 'radius', or 'box: [x0, y0, x1, y1]'")
+        return segs, kinds, circles, ckinds
+
+    def _pose(self, d: MarkedDict, key: str, s: "_Shape", need_heading: bool) -> tuple[float, float, float]:
+        if key not in d:
+            raise FileError(d.where, f"missing {key!r}: {{aisle, x}} or {{x, y}}" + (", with heading" if need_heading else ""))
+        allowed = _POSE if need_heading else ("aisle", "x", "y", "offset")
+        m = self._fields(d[key], d.at(key), allowed, repr(key))
+        x = self._num(m, "x")
+        if "aisle" in m:
+            if "y" in m:
+                raise FileError(m.key_at("y"), "give 'aisle' (and 'offset') or 'y', not both")
+            k = self._int(m, "aisle", lo=0)
+            if k >= s.count - 1:
+                raise FileError(m.at("aisle"), f"no aisle {k}: {s.count} beds make aisles 0..{s.count - 2}")
+            y = -k * s.pitch + self._num(m, "offset", 0.0)
+        else:
+            if "offset" in m:
+                raise FileError(m.key_at("offset"), "'offset' goes with 'aisle'")
+            y = self._num(m, "y")
+        heading = math.radians(self._num(m, "heading", 0.0)) if need_heading else 0.0
+        return x, y, heading
+
+    def _robot(self, d: MarkedDict) -> RobotSpec:
+        r = self._fields(d.get("robot", _empty_at(d)), d.at("robot"), _ROBOT, "'robot'")
+        base = RobotSpec()
+        c = self._fields(r.get("command", _empty_at(r)), r.at("command"), _COMMAND, "'command'")
+        deadband = base.deadband
+        if "deadband" in c:
+            if c["deadband"] is None:
+                deadband = None
+            else:
+                lo, hi = self._pair(c, "deadband")
+                if hi < lo:
+                    raise FileError(c.at("deadband"), "'deadband' is [low, high] with low <= high")
+                deadband = (lo, hi)
+        spec = RobotSpec(
+            tread_speed=self._num(r, "tread_speed", base.tread_speed, lo=0, lo_open=True),
+            track_width=self._num(r, "track_width", base.track_width, lo=0, lo_open=True),
+            length=self._num(r, "length", base.length, lo=0, lo_open=True),
+            width=self._num(r, "width", base.width, lo=0, lo_open=True),
+            neutral=self._num(c, "neutral", base.neutral),
+            span=self._num(c, "span", base.span, lo=0, lo_open=True),
+            deadband=deadband,
+            accel=self._num(r, "accel", None, lo=0, lo_open=True),
+            slip=self._num(r, "slip", base.slip, lo=0, hi=0.95),
+            skid=self._num(r, "skid", base.skid, lo=1.0),
+        )
+        if spec.track_width > spec.width:
+            raise FileError(r.at("track_width"), f"'track_width' {spec.track_width} is wider than the footprint {spec.width}")
+        return spec
+
+    def _lidar(self, d: MarkedDict) -> LidarSpec:
+        m = self._fields(d.get("lidar", _empty_at(d)), d.at("lidar"), _LIDAR, "'lidar'")
+        base = LidarSpec()
+        rotation = m.get("rotation", base.rotation)
+        if rotation not in ("ccw", "cw"):
+            raise FileError(m.at("rotation"), f"'rotation' is 'ccw' or 'cw', not {rotation!r}")
+        start = self._int(m, "start_angle", base.start_angle, lo=0)
+        if start > 359:
+            raise FileError(m.at("start_angle"), "'start_angle' is 0..359")
+        spec = LidarSpec(
+            baud=self._int(m, "baud", base.baud, lo=1200),
+            range=self._num(m, "range", base.range, lo=0, lo_open=True, hi=9.999),
+            min_range=self._num(m, "min_range", base.min_range, lo=0),
+            offset=self._pair(m, "offset", base.offset),
+            rotation=rotation,
+            start_angle=start,
+            noise=self._num(m, "noise", base.noise, lo=0),
+            dropout=self._num(m, "dropout", base.dropout, lo=0, hi=1),
+            missed=self._num(m, "missed", base.missed, lo=0, hi=1),
+        )
+        if spec.min_range >= spec.range:
+            raise FileError(m.at("min_range"), "'min_range' must be below 'range'")
+        return spec
+
+    def _flags(self, d: MarkedDict) -> tuple[FlagWindow, ...]:
+        fl = d.get("flags")
+        if fl is None:
+            return ()
+        if not isinstance(fl, MarkedList):
+            raise FileError(d.at("flags"), "'flags' must be a list of {flag, from, to}")
+        out = []
+        for i, item in enumerate(fl):
+            item = self._fields(item, fl.at(i), ("flag", "from", "to", "at"), "a flag entry")
+            name = item.get("flag")
+            if name not in FLAG_NAMES:
+                where = item.at("flag") if "flag" in item else item.where
+                raise FileError(where, f"unknown flag {name!r}{did_you_mean(str(name), FLAG_NAMES)}; flags are {', '.join(FLAG_NAMES)}")
+            if "at" in item and "from" in item:
+                raise FileError(item.key_at("at"), "'at' is another name for 'from'; give one")
+            start = self._num(item, "at" if "at" in item else "from", lo=0)
+            end = self._num(item, "to", None, lo=0)
+            if end is not None and end <= start:
+                raise FileError(item.at("to"), f"'to' ({end}) must be after 'from' ({start})")
+            out.append(FlagWindow(name, start, end))
+        return tuple(out)
+
+    def _check_start(self, f: Field, d: MarkedDict) -> None:
+        from rowpilot.sim.geometry import Footprint
+
+        fp = Footprint(f)
+        x, y, h = f.start
+        clearance, _ = fp.clearance(x, y, h)
+        if clearance <= 0.0:
+            raise FileError(d.at("start"), f"the robot's footprint at the start pose ({x:.2f}, {y:.2f}) touches a plant or an obstacle")
+
+
+@dataclass(frozen=True)
+class _Shape:
+    count: int
+    bed_width: float
+    length: float
+    aisle: float
+
+    @property
+    def pitch(self) -> float:
+        return self.aisle + self.bed_width
+
+
+def _plant_lines(s: _Shape) -> list[tuple[int, str, float]]:
+    out = []
+    for k in range(s.count):
+        lower = -k * s.pitch + s.aisle / 2
+        out.append((k, "upper", lower + s.bed_width))
+        out.append((k, "lower", lower))
+    return out
+
+
+def _subtract(spans: list[tuple[float, float]], holes: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The parts of ``spans`` outside every hole."""
+    for a, b in sorted(holes):
+        nxt = []
+        for x0, x1 in spans:
+            if b <= x0 or a >= x1:
+                nxt.append((x0, x1))
+                continue
+            if a > x0:
+                nxt.append((x0, a))
+            if b < x1:
+                nxt.append((b, x1))
+        spans = nxt
+    return [(a, b) for a, b in spans if b - a > 1e-9]
+
+
+def _empty_at(parent: MarkedDict) -> MarkedDict:
+    """An empty mapping located at ``parent`` (for optional sections)."""
+    m = MarkedDict()
+    m.where = parent.where
+    m.key_where, m.value_where = {}, {}
+    return m

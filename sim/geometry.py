@@ -1,0 +1,270 @@
+"""Exact 2-D geometry of a field: LIDAR rays against plant lines and plants, and the robot's footprint.
+
+Everything is vectorised with numpy over (rays x objects) and reuses its
+buffers: the simulator casts about ten rays a tick, each from its own pose,
+and a fresh set of large temporaries per call would cost more in allocation
+than in arithmetic. Objects more than ``reach`` from the last cull centre are
+left out of the arrays until the robot has moved ``slack`` metres.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from rowpilot.sim.field import Field
+
+_EPS = 1e-12
+
+
+def _segment_point_distance(seg: np.ndarray, x: float, y: float) -> np.ndarray:
+    ax, ay, bx, by = seg[:, 0], seg[:, 1], seg[:, 2], seg[:, 3]
+    ex, ey = bx - ax, by - ay
+    den = ex * ex + ey * ey
+    u = np.clip(((x - ax) * ex + (y - ay) * ey) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+    return np.hypot(ax + u * ex - x, ay + u * ey - y)
+
+
+class _Buffers:
+    """Scratch arrays of shape (rows, cols), grown when a call needs more."""
+
+    def __init__(self, names: tuple[str, ...]) -> None:
+        self.names = names
+        self.shape = (0, 0)
+        self.arrays: dict[str, np.ndarray] = {}
+
+    def get(self, rows: int, cols: int) -> dict[str, np.ndarray]:
+        if rows > self.shape[0] or cols != self.shape[1]:
+            r = max(rows, self.shape[0] if cols == self.shape[1] else 0, 16)
+            self.shape = (r, cols)
+            self.arrays = {n: np.empty((r, cols)) for n in self.names}
+        if rows == self.shape[0]:
+            return self.arrays
+        return {n: a[:rows] for n, a in self.arrays.items()}
+
+
+class RayCaster:
+    """Distances along rays to the nearest plant line, plant or obstacle.
+
+    ``cast(ox, oy, angle)`` takes arrays of ray origins and world angles
+    (radians, CCW from +x) and returns the distance in metres to the first
+    hit, ``inf`` where nothing lies within ``max_range``.
+    """
+
+    def __init__(self, segments: np.ndarray, circles: np.ndarray, max_range: float, slack: float = 0.5) -> None:
+        self.all_segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+        self.all_circles = np.asarray(circles, dtype=float).reshape(-1, 3)
+        self.max_range = float(max_range)
+        self.slack = slack
+        self.reach = max_range + slack
+        self._centre: tuple[float, float] | None = None
+        self._sbuf = _Buffers(("den", "t", "u", "tmp"))
+        self._cbuf = _Buffers(("fx", "fy", "b", "c", "tmp"))
+        self.set_cull(None)
+
+    def set_cull(self, centre: tuple[float, float] | None) -> None:
+        """Keep only objects within ``reach`` of ``centre`` (None: keep all)."""
+        segs, circ = self.all_segments, self.all_circles
+        if centre is not None:
+            x, y = centre
+            if len(segs):
+                segs = segs[_segment_point_distance(segs, x, y) <= self.reach]
+            if len(circ):
+                circ = circ[np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2] <= self.reach]
+        self._centre = centre
+        # Per segment, as (1, n) rows for broadcasting: start a, direction e, and a x e.
+        ax, ay = segs[:, 0], segs[:, 1]
+        ex, ey = segs[:, 2] - ax, segs[:, 3] - ay
+        self.sax, self.say = ax[None, :].copy(), ay[None, :].copy()
+        self.sex, self.sey = ex[None, :].copy(), ey[None, :].copy()
+        self.saxe = (ax * ey - ay * ex)[None, :].copy()
+        self.ccx = circ[:, 0][None, :].copy()
+        self.ccy = circ[:, 1][None, :].copy()
+        self.cr2 = (circ[:, 2] ** 2)[None, :].copy()
+        self.n_segments = len(segs)
+        self.n_circles = len(circ)
+
+    def follow(self, x: float, y: float) -> None:
+        """Re-cull around (x, y) once it is ``slack`` from the last centre; rays must start within slack of it."""
+        c = self._centre
+        if c is None or (x - c[0]) ** 2 + (y - c[1]) ** 2 > self.slack * self.slack:
+            self.set_cull((x, y))
+
+    def cast(self, ox: np.ndarray, oy: np.ndarray, angle: np.ndarray) -> np.ndarray:
+        ox = np.asarray(ox, dtype=float).reshape(-1, 1)
+        oy = np.asarray(oy, dtype=float).reshape(-1, 1)
+        angle = np.asarray(angle, dtype=float).reshape(-1, 1)
+        k = max(len(ox), len(angle))
+        dx = np.cos(angle)
+        dy = np.sin(angle)
+        if self.n_segments:
+            best = self._segments(ox, oy, dx, dy, k)
+            if self.n_circles:
+                np.minimum(best, self._circles(ox, oy, dx, dy, k), out=best)
+        elif self.n_circles:
+            best = self._circles(ox, oy, dx, dy, k)
+        else:
+            best = np.full(k, np.inf)
+        best[best > self.max_range] = np.inf
+        return best
+
+    def _segments(self, ox, oy, dx, dy, k) -> np.ndarray:
+        # Ray o + t d, segment a + u e:  t = ((a - o) x e) / (d x e),  u = ((a - o) x d) / (d x e),
+        # with (a - o) x e = a x e - o x e  and  (a - o) x d = a x d - o x d  (o x d per ray).
+        b = self._sbuf.get(k, self.n_segments)
+        den, t, u, tmp = b["den"], b["t"], b["u"], b["tmp"]
+        np.multiply(dx, self.sey, out=den)
+        np.multiply(dy, self.sex, out=tmp)
+        np.subtract(den, tmp, out=den)  # d x e
+        np.multiply(ox, self.sey, out=t)
+        np.multiply(oy, self.sex, out=tmp)
+        np.subtract(t, tmp, out=t)
+        np.subtract(self.saxe, t, out=t)  # (a - o) x e
+        np.multiply(self.sax, dy, out=u)
+        np.multiply(self.say, dx, out=tmp)
+        np.subtract(u, tmp, out=u)
+        np.subtract(u, ox * dy - oy * dx, out=u)  # (a - o) x d
+        # A ray parallel to a segment (d x e == 0) never hits it here.
+        parallel = den == 0.0
+        den[parallel] = 1.0
+        np.divide(t, den, out=t)
+        np.divide(u, den, out=u)
+        miss = parallel | (t < 0.0) | (u < 0.0) | (u > 1.0)
+        t[miss] = np.inf
+        return t.min(axis=1)
+
+    def _circles(self, ox, oy, dx, dy, k) -> np.ndarray:
+        # |o + t d - c|^2 = r^2 with |d| = 1: t = b - sqrt(b^2 - c), b = d.(c - o), c = |c - o|^2 - r^2.
+        buf = self._cbuf.get(k, self.n_circles)
+        fx, fy, bb, cc, tmp = buf["fx"], buf["fy"], buf["b"], buf["c"], buf["tmp"]
+        np.subtract(self.ccx, ox, out=fx)
+        np.subtract(self.ccy, oy, out=fy)
+        np.multiply(fx, dx, out=bb)
+        np.multiply(fy, dy, out=tmp)
+        np.add(bb, tmp, out=bb)
+        np.multiply(fx, fx, out=cc)
+        np.multiply(fy, fy, out=tmp)
+        np.add(cc, tmp, out=cc)
+        np.subtract(cc, self.cr2, out=cc)
+        # discriminant into tmp
+        np.multiply(bb, bb, out=tmp)
+        np.subtract(tmp, cc, out=tmp)
+        miss = tmp < 0.0
+        tmp[miss] = 0.0
+        np.sqrt(tmp, out=tmp)
+        np.subtract(bb, tmp, out=tmp)
+        # an origin inside a circle (cc < 0) sees it at distance 0
+        inside = cc < 0.0
+        tmp[inside] = 0.0
+        miss |= (tmp < 0.0)
+        miss &= ~inside
+        tmp[miss] = np.inf
+        return tmp.min(axis=1)
+
+
+class Footprint:
+    """The robot's rectangular footprint against the field's objects: clearance and contact.
+
+    ``clearance(x, y, heading)`` is the distance from the rectangle (centred
+    on the robot's reference point, ``length`` along the heading) to the
+    nearest plant line, plant or obstacle: 0 when they touch or overlap. The
+    centre lies inside the rectangle, so an object ``d`` from the centre is
+    between ``d - reach`` and ``d`` from the rectangle (``reach`` is the half
+    diagonal); only objects that could be nearest get the exact test.
+    """
+
+    def __init__(self, field: "Field", slack: float = 0.5) -> None:
+        self.hx = field.robot.length / 2
+        self.hy = field.robot.width / 2
+        self.rmax = math.hypot(self.hx, self.hy)
+        self.all_segments = field.segments
+        self.all_circles = field.circles
+        self.segment_kinds = field.segment_kinds
+        self.circle_kinds = field.circle_kinds
+        self.slack = slack
+        self.reach = self.rmax + 2 * slack + 1.0
+        self._centre: tuple[float, float] | None = None
+
+    def _cull(self, x: float, y: float) -> None:
+        segs, circ = self.all_segments, self.all_circles
+        si = np.nonzero(_segment_point_distance(segs, x, y) <= self.reach)[0] if len(segs) else np.zeros(0, int)
+        ci = (
+            np.nonzero(np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2] <= self.reach)[0]
+            if len(circ)
+            else np.zeros(0, int)
+        )
+        self._segs = [(tuple(segs[i].tolist()), self.segment_kinds[i]) for i in si.tolist()]
+        self._circ = circ[ci]
+        self._circ_kinds = [self.circle_kinds[i] for i in ci.tolist()]
+        self._centre = (x, y)
+
+    def clearance(self, x: float, y: float, heading: float) -> tuple[float, str | None]:
+        """(clearance in m, what is nearest) at this pose; ``inf, None`` with nothing in reach."""
+        c = self._centre
+        if c is None or (x - c[0]) ** 2 + (y - c[1]) ** 2 > self.slack * self.slack:
+            self._cull(x, y)
+        rmax = self.rmax
+        # Centre distances: an upper bound on the clearance, and the candidates.
+        near: list[tuple[float, int, Any]] = []
+        upper = math.inf
+        for seg, kind in self._segs:
+            d = _point_segment(x, y, *seg)
+            near.append((d, 0, (seg, kind)))
+            if d < upper:
+                upper = d
+        circ = self._circ
+        if len(circ):
+            dc = np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2]
+            i = int(np.argmin(dc))
+            if dc[i] < upper:
+                upper = float(dc[i])
+            for j in np.nonzero(dc - rmax <= upper)[0].tolist():
+                near.append((float(dc[j]), 1, j))
+        ch, sh = math.cos(heading), math.sin(heading)
+        hx, hy = self.hx, self.hy
+        best, what = math.inf, None
+        for d, kind, obj in near:
+            if d - rmax > upper or d - rmax >= best:
+                continue
+            if kind == 0:
+                (ax, ay, bx, by), label = obj
+                ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+                e = _rect_segment(hx, hy, ax * ch + ay * sh, -ax * sh + ay * ch, bx * ch + by * sh, -bx * sh + by * ch)
+            else:
+                cx, cy, r = circ[obj].tolist()
+                label = self._circ_kinds[obj]
+                cx, cy = cx - x, cy - y
+                lx = abs(cx * ch + cy * sh) - hx
+                ly = abs(-cx * sh + cy * ch) - hy
+                e = math.hypot(max(lx, 0.0), max(ly, 0.0)) - r
+            if e < best:
+                best, what = e, label
+        return max(best, 0.0), what
+
+
+def _point_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    ex, ey = bx - ax, by - ay
+    den = ex * ex + ey * ey
+    u = ((x - ax) * ex + (y - ay) * ey) / den if den > 0 else 0.0
+    u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
+    return math.hypot(ax + u * ex - x, ay + u * ey - y)
+
+
+def _rect_segment(hx: float, hy: float, px: float, py: float, qx: float, qy: float) -> float:
+    """Distance from the box [-hx, hx] x [-hy, hy] to the segment p-q (0 if they meet)."""
+    ex, ey = qx - px, qy - py
+    # Separating axes of a box and a segment: the box's two axes and the segment's normal.
+    if (min(px, qx) <= hx and max(px, qx) >= -hx and min(py, qy) <= hy and max(py, qy) >= -hy
+            and abs(px * ey - py * ex) <= hx * abs(ey) + hy * abs(ex)):
+        return 0.0
+    # Apart: the nearest pair is a segment end to the box or a box corner to the segment.
+    d = min(math.hypot(max(abs(px) - hx, 0.0), max(abs(py) - hy, 0.0)),
+            math.hypot(max(abs(qx) - hx, 0.0), max(abs(qy) - hy, 0.0)))
+    for cx, cy in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)):
+        e = _point_segment(cx, cy, px, py, qx, qy)
+        if e < d:
+            d = e
+    return d

@@ -1,0 +1,132 @@
+"""The spinning LIDAR and the byte stream it sends.
+
+The seed's sensor is a 360-degree LIDAR with 1-degree bins and a 3 m range,
+bridged to the robot as 12-byte ASCII packets ``A,ddd,dddd,Z`` on a 115200
+baud line. Eight data bits, no parity and one stop bit make 10 bits a byte,
+so the line carries 11 520 bytes/s: 960 packets/s, one per angle, 2.67 turns
+a second. Sample ``k`` (counting from the start of the run) is taken at
+``k / 960`` s at angle ``start_angle + k`` (``ccw``) or ``start_angle - k``
+(``cw``), from the pose the robot has at that moment, and its 12 bytes
+follow on the line during the next 1/960 s. A missed angle sends nothing in
+its slot; a dropout sends distance 0 (no return), as does anything beyond
+``range`` or closer than ``min_range``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from rowpilot.sim.field import LidarSpec
+from rowpilot.wire.lidar_ascii import PACKET_SIZE, encode
+
+
+class SpinningLidar:
+    """Sample slots, angles and noise of the sensor; the world supplies poses and ray casts."""
+
+    def __init__(self, spec: LidarSpec, seed: int) -> None:
+        self.spec = spec
+        self.rate = spec.packet_rate
+        self.next_slot = 0
+        self.step = 1 if spec.rotation == "ccw" else -1
+        noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
+        self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal)
+        self._drop = _Draws(np.random.default_rng(drop), np.random.Generator.random)
+        self._miss = _Draws(np.random.default_rng(miss), np.random.Generator.random)
+
+    def slots_before(self, t_end: float) -> range:
+        """The slots whose sample time is before ``t_end``, from the next unsampled one; consumes them."""
+        first = self.next_slot
+        last = math.ceil(t_end * self.rate - 1e-9)  # first slot at or after t_end
+        if last < first:
+            last = first
+        self.next_slot = last
+        return range(first, last)
+
+    def angles(self, slots: range) -> np.ndarray:
+        """Angles (whole degrees, CCW from ahead) of these slots."""
+        return (self.spec.start_angle + self.step * np.arange(slots.start, slots.stop)) % 360
+
+    def measure(self, distances_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(distance mm as int, mask of samples that send a packet) for true distances (inf = nothing).
+
+        Each of the three random streams gives one draw to every sample,
+        whatever the settings and however the time is cut into ``advance``
+        calls: sample k's noise depends only on the seed and k.
+        """
+        spec = self.spec
+        n = len(distances_m)
+        noisy = distances_m + spec.noise * self._noise.take(n)
+        mm = np.rint(noisy * 1000.0)
+        no_return = ~np.isfinite(mm) | (mm > spec.range * 1000.0) | (mm < spec.min_range * 1000.0)
+        no_return |= self._drop.take(n) < spec.dropout
+        mm[no_return] = 0.0
+        sent = self._miss.take(n) >= spec.missed
+        return mm.astype(np.int64), sent
+
+
+class _Draws:
+    """A random stream drawn in blocks and handed out in order (fewer, larger calls into numpy)."""
+
+    BLOCK = 4096
+
+    def __init__(self, rng: np.random.Generator, draw) -> None:
+        self.rng = rng
+        self.draw = draw
+        self.buf = np.empty(0)
+        self.pos = 0
+
+    def take(self, n: int) -> np.ndarray:
+        if self.pos + n > len(self.buf):
+            self.buf = np.concatenate([self.buf[self.pos:], self.draw(self.rng, max(self.BLOCK, n))])
+            self.pos = 0
+        out = self.buf[self.pos:self.pos + n]
+        self.pos += n
+        return out
+
+
+class LidarByteSource:
+    """A ByteSource that delivers the world's LIDAR packets as a 115200-baud line would.
+
+    ``push`` queues the packets of one ``World.advance``; ``read`` returns
+    every byte whose transmission has finished by ``clock()`` (the simulation
+    time), so a packet can be split across two reads as on the real line.
+    ``last`` holds what the last ``read`` returned (the simulator records it).
+    """
+
+    protocol = "ascii"
+
+    def __init__(self, spec: LidarSpec, clock) -> None:
+        self.clock = clock
+        self.byte_time = 10.0 / spec.baud
+        self._queue: deque[tuple[float, bytes]] = deque()
+        self._sent = 0  # bytes of the queue's first packet already delivered
+        self.last = b""
+
+    def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
+        q = self._queue
+        for (angle, mm), t in zip(measurements, times):
+            q.append((t, encode(angle, mm)))
+
+    def read(self) -> bytes:
+        now = self.clock()
+        q = self._queue
+        out = []
+        bt = self.byte_time
+        while q:
+            t, packet = q[0]
+            done = int((now - t) / bt + 1e-9)
+            if done <= self._sent:
+                break
+            if done >= PACKET_SIZE:
+                out.append(packet[self._sent:] if self._sent else packet)
+                q.popleft()
+                self._sent = 0
+                continue
+            out.append(packet[self._sent:done])
+            self._sent = done
+            break
+        self.last = b"".join(out)
+        return self.last

@@ -1,0 +1,309 @@
+"""What a run did, measured from the true pose: aisles, headland turns, clearance, tracking error.
+
+Regions: the strip between the plant lines of aisle ``k`` (for 0 <= x <=
+length) is "aisle k"; beyond the bed ends are the two headlands (``start``
+side x < 0, ``far`` side x > length); anything else inside the field bounds
+is "beds" (over a bed or beside the outer ones), and outside them "out".
+
+- An aisle is **completed** when the robot leaves it through the end
+  opposite the one it entered by (the start pose counts as entering by the
+  nearer end).
+- A **headland turn** is attempted each time the robot leaves an aisle into a
+  headland; it is **completed** when the next aisle the robot enters is a
+  neighbour of the one it left, entered from that same headland.
+- **Cross-track error** is ``y`` minus the aisle's centre line, over every
+  tick the robot moved in an aisle; **heading error** is the heading against
+  the direction the aisle is being driven. Both are also given for the
+  aisle's interior (more than ``interior`` m from either end), where a row
+  follower has settled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from typing import TYPE_CHECKING
+
+from rowpilot.sim.field import Field
+
+if TYPE_CHECKING:
+    from rowpilot.sim.world import World
+
+INTERIOR = 1.0  # m from the bed ends
+
+
+@dataclass
+class _Stats:
+    n: int = 0
+    sq: float = 0.0
+    peak: float = 0.0
+
+    def add(self, v: float) -> None:
+        self.n += 1
+        self.sq += v * v
+        a = abs(v)
+        if a > self.peak:
+            self.peak = a
+
+    def summary(self, scale: float, digits: int = 1) -> dict[str, Any]:
+        if not self.n:
+            return {"rms": None, "max": None, "samples": 0}
+        return {"rms": round(math.sqrt(self.sq / self.n) * scale, digits), "max": round(self.peak * scale, digits),
+                "samples": self.n}
+
+
+@dataclass
+class TurnAttempt:
+    start: float  # s
+    from_aisle: int
+    headland: str  # 'start' or 'far'
+    x: float
+    y: float
+    end: float | None = None
+    end_at: tuple[float, float] | None = None  # where it entered the next aisle
+    to_aisle: int | None = None
+    completed: bool = False
+    outcome: str = "unfinished"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"t": round(self.start, 2), "from_aisle": self.from_aisle, "headland": self.headland,
+                "completed": self.completed, "outcome": self.outcome,
+                "to_aisle": self.to_aisle, "t_end": None if self.end is None else round(self.end, 2)}
+
+
+@dataclass
+class Metrics:
+    field: Field
+    interior: float = INTERIOR
+    distance: float = 0.0
+    ticks: int = 0
+    region: str = ""
+    aisles_completed: list[dict[str, Any]] = field(default_factory=list)
+    turns: list[TurnAttempt] = field(default_factory=list)
+    cross: _Stats = field(default_factory=_Stats)
+    cross_in: _Stats = field(default_factory=_Stats)
+    head: _Stats = field(default_factory=_Stats)
+    head_in: _Stats = field(default_factory=_Stats)
+    min_clearance: float = math.inf
+    min_clearance_where: tuple[float, float] | None = None
+    min_clearance_aisle: float = math.inf
+    left_field: tuple[float, float, float] | None = None  # t, x, y
+    module_ticks: dict[str, int] = field(default_factory=dict)
+    module_changes: list[tuple[float, str]] = field(default_factory=list)
+    go_home_states: list[tuple[float, str]] = field(default_factory=list)
+    go_home_start: tuple[float, float, float] | None = None  # t, x, y when GoHome first ran
+    go_home_min_dist: float = math.inf
+    go_home_min_at: float | None = None
+    trail: list[tuple[float, float, float]] = field(default_factory=list)  # x, y, heading per tick
+    trail_modules: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        f = self.field
+        self._length = f.bed_length
+        self._bounds = f.bounds
+        self._visit: tuple[int, str, float] | None = None  # aisle, end entered by, time
+        self._last: tuple[float, float] | None = None
+        self._module = None
+        self._go_home_state = None
+        x, y, _ = f.start
+        self._enter(self._region(x, y), x, y, 0.0)
+        self.region = self._region(x, y)
+
+    # -- per tick --------------------------------------------------------------
+    def update(self, world: "World", module: str | None, go_home_state: str | None) -> None:
+        """Account for the tick just simulated (the world's pose is the one after it)."""
+        t = world.time
+        st = world.tank.state
+        x, y, heading = st.x, st.y, st.heading
+        self.ticks += 1
+        last = self._last
+        step = 0.0 if last is None else math.hypot(x - last[0], y - last[1])
+        self.distance += step
+        self._last = (x, y)
+        self.trail.append((x, y, heading))
+        self.trail_modules.append(module or "")
+        if module != self._module:
+            self.module_changes.append((t, module or ""))
+            self._module = module
+        self.module_ticks[module or ""] = self.module_ticks.get(module or "", 0) + 1
+        # The exact clearance only when it could be a new minimum (the bound is free).
+        bound = world.clearance_bound
+        clearance = math.inf
+        if bound < self.min_clearance or bound < self.min_clearance_aisle:
+            clearance = world.clearance
+            if clearance < self.min_clearance:
+                self.min_clearance = clearance
+                self.min_clearance_where = (x, y)
+        if module == "GoHome":
+            if self.go_home_start is None:
+                self.go_home_start = (t, x, y)
+            d = math.hypot(x - self.field.home[0], y - self.field.home[1])
+            if d < self.go_home_min_dist:
+                self.go_home_min_dist = d
+                self.go_home_min_at = t
+        if go_home_state != self._go_home_state:
+            if self._go_home_state is not None:
+                self.go_home_states.append((t, go_home_state or ""))
+            self._go_home_state = go_home_state
+
+        region = self._region(x, y)
+        if region != self.region:
+            self._leave(self.region, region, x, y, t)
+            self._enter(region, x, y, t)
+            self.region = region
+        if self._visit is not None and region.startswith("aisle"):
+            k, entered, _ = self._visit
+            if clearance < self.min_clearance_aisle:
+                self.min_clearance_aisle = clearance
+            if step == 0.0:
+                return  # a robot at rest (Idle, or pinned against a plant) is not tracking the row
+            e = y - self.field.aisles[k].y
+            want = 0.0 if entered == "start" else math.pi
+            he = math.remainder(heading - want, math.tau)
+            self.cross.add(e)
+            self.head.add(he)
+            if self.interior <= x <= self._length - self.interior:
+                self.cross_in.add(e)
+                self.head_in.add(he)
+
+    def _region(self, x: float, y: float) -> str:
+        xmin, ymin, xmax, ymax = self._bounds
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            return "out"
+        if x < 0.0:
+            return "headland start"
+        if x > self._length:
+            return "headland far"
+        k = self.field.aisle_at(x, y)
+        return "beds" if k is None else f"aisle {k}"
+
+    def _enter(self, region: str, x: float, y: float, t: float) -> None:
+        if region.startswith("aisle"):
+            k = int(region.split()[1])
+            entered = "start" if x < self._length / 2 else "far"
+            self._visit = (k, entered, t)
+            open_turn = self.turns[-1] if self.turns and self.turns[-1].end is None else None
+            if open_turn is not None:
+                open_turn.end, open_turn.end_at, open_turn.to_aisle = t, (x, y), k
+                if entered != open_turn.headland:
+                    open_turn.outcome = f"entered aisle {k} from the other end"
+                elif abs(k - open_turn.from_aisle) == 1:
+                    open_turn.completed, open_turn.outcome = True, f"into aisle {k}"
+                elif k == open_turn.from_aisle:
+                    open_turn.outcome = f"back into aisle {k}"
+                else:
+                    open_turn.outcome = f"into aisle {k}, skipping {abs(k - open_turn.from_aisle) - 1}"
+        elif region == "out" and self.left_field is None:
+            self.left_field = (t, x, y)
+
+    def _leave(self, region: str, new: str, x: float, y: float, t: float) -> None:
+        if not region.startswith("aisle") or self._visit is None:
+            return
+        k, entered, t_in = self._visit
+        self._visit = None
+        if new.startswith("headland"):
+            end = new.split()[1]
+            if end != entered:
+                self.aisles_completed.append({"aisle": k, "direction": "+x" if entered == "start" else "-x",
+                                              "t_in": round(t_in, 2), "t_out": round(t, 2)})
+            self.turns.append(TurnAttempt(t, k, end, x, y))
+
+    # -- the result ------------------------------------------------------------
+    def result(self, time: float, collisions: list, rows_picked: Any, wall: float | None,
+               final_pose: tuple[float, float, float]) -> dict[str, Any]:
+        f = self.field
+        home = f.home
+        go_home: dict[str, Any] | None = None
+        if self.go_home_start is not None:
+            t, x, y = self.go_home_start
+            go_home = {
+                "first_ran": round(t, 2),
+                "at": [round(x, 3), round(y, 3)],
+                "distance_to_home_then": round(math.hypot(x - home[0], y - home[1]), 3),
+                "min_distance_to_home": round(self.go_home_min_dist, 3),
+                "min_distance_at": None if self.go_home_min_at is None else round(self.go_home_min_at, 2),
+                "final_distance_to_home": round(math.hypot(final_pose[0] - home[0], final_pose[1] - home[1]), 3),
+                "states": [[round(t, 2), s] for t, s in self.go_home_states],
+            }
+        turns_done = sum(1 for a in self.turns if a.completed)
+        return {
+            "field": f.name,
+            "sim_time": round(time, 3),
+            "wall_time": None if wall is None else round(wall, 3),
+            "real_time_factor": None if not wall else round(time / wall, 1),
+            "ticks": self.ticks,
+            "aisles": f.bed_count - 1,
+            "aisles_completed": len(self.aisles_completed),
+            "aisle_runs": self.aisles_completed,
+            "headland_turns_attempted": len(self.turns),
+            "headland_turns_completed": turns_done,
+            "headland_turns": [a.to_json() for a in self.turns],
+            "collisions": len(collisions),
+            "collision_list": [c.to_json() for c in collisions],
+            "min_clearance_cm": None if math.isinf(self.min_clearance) else round(self.min_clearance * 100, 1),
+            "min_clearance_at": None if self.min_clearance_where is None else [round(v, 3) for v in self.min_clearance_where],
+            "min_clearance_in_aisles_cm": None if math.isinf(self.min_clearance_aisle) else round(self.min_clearance_aisle * 100, 1),
+            "cross_track_cm": self.cross.summary(100.0),
+            "cross_track_interior_cm": self.cross_in.summary(100.0),
+            "heading_error_deg": self.head.summary(180.0 / math.pi),
+            "heading_error_interior_deg": self.head_in.summary(180.0 / math.pi),
+            "distance_m": round(self.distance, 2),
+            "rows_picked": rows_picked,
+            "left_field": None if self.left_field is None else {
+                "t": round(self.left_field[0], 2), "x": round(self.left_field[1], 2), "y": round(self.left_field[2], 2)},
+            "final_pose": {"x": round(final_pose[0], 3), "y": round(final_pose[1], 3),
+                           "heading_deg": round(math.degrees(final_pose[2]), 1), "region": self.region},
+            "module_seconds": {m: round(n / max(self.ticks, 1) * time, 2) for m, n in sorted(self.module_ticks.items())},
+            "go_home": go_home,
+        }
+
+
+def summary_text(r: dict[str, Any]) -> str:
+    """The end-of-run summary, for people."""
+    lines = []
+    runs = ", ".join(f"{a['aisle']} {a['direction']} ({a['t_in']:.0f}-{a['t_out']:.0f} s)" for a in r["aisle_runs"])
+    lines.append(f"  aisles completed       {r['aisles_completed']} of {r['aisles']}" + (f": {runs}" if runs else ""))
+    turns = "; ".join(f"{a['t']:.0f} s from aisle {a['from_aisle']}: {a['outcome']}" for a in r["headland_turns"])
+    lines.append(f"  headland turns         {r['headland_turns_completed']} completed of {r['headland_turns_attempted']} attempted"
+                 + (f" ({turns})" if turns else ""))
+    if r["collisions"]:
+        first = r["collision_list"][0]
+        more = f" (+{r['collisions'] - 1} more)" if r["collisions"] > 1 else ""
+        lines.append(f"  collisions             {r['collisions']}: first at {first['t']:.1f} s, "
+                     f"({first['x']:.2f}, {first['y']:.2f}), {first['what']}{more}")
+    else:
+        lines.append("  collisions             0")
+    lines.append(f"  min clearance          {_cm(r['min_clearance_cm'])} (in aisles {_cm(r['min_clearance_in_aisles_cm'])})")
+    c, ci = r["cross_track_cm"], r["cross_track_interior_cm"]
+    lines.append(f"  cross-track in aisles  RMS {_cm(c['rms'])}, max {_cm(c['max'])}; "
+                 f"interior RMS {_cm(ci['rms'])}, max {_cm(ci['max'])}")
+    h, hi = r["heading_error_deg"], r["heading_error_interior_deg"]
+    lines.append(f"  heading error          RMS {_deg(h['rms'])}, max {_deg(h['max'])}; "
+                 f"interior RMS {_deg(hi['rms'])}, max {_deg(hi['max'])}")
+    lines.append(f"  distance               {r['distance_m']:.1f} m; rows picked (the tree's count) {r['rows_picked']}")
+    mods = ", ".join(f"{m} {s:.0f} s" for m, s in r["module_seconds"].items())
+    lines.append(f"  modules                {mods}")
+    g = r["go_home"]
+    if g:
+        states = ", ".join(f"{s} at {t:.0f} s" for t, s in g["states"]) or "no state change"
+        lines.append(f"  GoHome                 from {g['first_ran']:.0f} s at ({g['at'][0]:.2f}, {g['at'][1]:.2f}), "
+                     f"{g['distance_to_home_then']:.1f} m from home; {states}; closest to home "
+                     f"{g['min_distance_to_home']:.1f} m at {g['min_distance_at']:.0f} s, final {g['final_distance_to_home']:.1f} m")
+    if r["left_field"]:
+        lf = r["left_field"]
+        lines.append(f"  left the field         at {lf['t']:.1f} s, ({lf['x']:.2f}, {lf['y']:.2f})")
+    fp = r["final_pose"]
+    lines.append(f"  final pose             ({fp['x']:.2f}, {fp['y']:.2f}) heading {fp['heading_deg']:.0f} deg, {fp['region']}")
+    wall = r["wall_time"]
+    lines.append(f"  sim time {r['sim_time']:.1f} s, wall time " + (f"{wall:.1f} s ({r['real_time_factor']}x real time)" if wall else "-"))
+    return "\n".join(lines)
+
+
+def _cm(v: Any) -> str:
+    return "-" if v is None else f"{v:.1f} cm"
+
+
+def _deg(v: Any) -> str:
+    return "-" if v is None else f"{v:.1f} deg"

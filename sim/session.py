@@ -1,0 +1,143 @@
+"""A tree driving the simulated robot, in lockstep: one control tick, then ``1/rate`` s of world.
+
+Each tick the tree reads what the world produced during the previous
+interval: the LIDAR bytes whose transmission finished by now, the flags
+scheduled now (and any toggled by hand), and the clock, which is simulation
+time. Its motor commands then drive the world for the next interval. Nothing
+depends on the wall clock, so a run is a function of the field, the tree, the
+rate and the seed.
+
+With ``record`` the run writes a capture (replay-format.md) holding exactly
+what the tree read each tick, including the ``clock``; ``rowpilot replay``
+of it with the same tree writes the same trace as ``trace`` here.
+"""
+
+from __future__ import annotations
+
+import json
+import time as _time
+from pathlib import Path
+from typing import IO, Any, Callable
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.values import FEELER_INDEX
+from rowpilot.capture import CaptureTick, CaptureWriter
+from rowpilot.runner import Runner
+from rowpilot.sim.field import Field
+from rowpilot.sim.lidar import LidarByteSource
+from rowpilot.sim.metrics import Metrics
+from rowpilot.sim.world import World
+from rowpilot.trees import MISSION, LoadedTree
+
+STOP = 90  # the controller's own stop
+_LF, _RF = FEELER_INDEX["leftSideFront"], FEELER_INDEX["rightSideFront"]
+
+
+class SimMotors:
+    """The MotorSink of the simulated tank: holds the servo commands the world is driven by."""
+
+    def __init__(self) -> None:
+        self.left = self.right = STOP
+        self.writes = 0
+
+    def command(self, left: int, right: int) -> None:
+        self.left, self.right = int(left), int(right)
+        self.writes += 1
+
+    def stop(self) -> None:
+        self.command(STOP, STOP)
+
+
+class SimFlags:
+    """The FlagSource: the world's schedule, with ``toggle(name)`` flipping a flag by hand."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.manual: set[str] = set()
+        self.last: frozenset[str] = frozenset()
+
+    def toggle(self, name: str) -> None:
+        self.manual ^= {name}
+
+    def read(self) -> frozenset[str]:
+        flags = self.world.flags()
+        if self.manual:
+            flags = flags ^ frozenset(self.manual)
+        self.last = flags
+        return flags
+
+
+class Simulation:
+    def __init__(
+        self,
+        field: Field,
+        tree: str | Path | LoadedTree = MISSION,
+        rate: float = 100.0,
+        seed: int = 0,
+        record: IO[str] | None = None,
+        trace: IO[str] | None = None,
+        render: bool = False,
+    ) -> None:
+        if rate <= 0:
+            raise ValueError("rate must be > 0")
+        self.field = field
+        self.rate = rate
+        self.dt = 1.0 / rate
+        self.seed = seed
+        self.world = World(field, seed)
+        world = self.world
+        self.clock: Callable[[], float] = lambda: world.time
+        self.lidar = LidarByteSource(field.lidar, self.clock)
+        self.flags = SimFlags(world)
+        self.motors = SimMotors()
+        self.runner = Runner(
+            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render
+        )
+        self.metrics = Metrics(field)
+        #: Per tick, for the plot's time series: t, leftSideFront, rightSideFront,
+        #: turning goal, direction, rows picked, heading (rad).
+        self.timeline: list[tuple[float, int, int, float, int, int, float]] = []
+        self.capture = CaptureWriter(record) if record is not None else None
+        self.trace_out = trace
+        self.wall = 0.0
+
+    def step(self) -> None:
+        """One control tick, then one interval of the world."""
+        runner, world = self.runner, self.world
+        runner.tick()
+        if self.capture is not None:
+            t = world.time
+            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t))
+        if self.trace_out is not None:
+            self.trace_out.write(json.dumps(runner.trace()) + "\n")
+        motors = self.motors
+        measurements = world.advance(self.dt, motors.left, motors.right)
+        self.lidar.push(measurements, world.sample_times)
+        self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE))
+        get = runner.get
+        r = get(keys.READINGS)
+        self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
+                              get(keys.ROWS_PICKED), world.tank.state.heading))
+
+    def run(self, duration: float, on_tick: Callable[["Simulation"], bool | None] | None = None) -> dict[str, Any]:
+        """Run ``duration`` s of simulation time; ``on_tick`` returning True stops early. The result dict."""
+        n = int(round(duration * self.rate))
+        start = _time.perf_counter()
+        step = self.step
+        if on_tick is None:
+            for _ in range(n):
+                step()
+        else:
+            for _ in range(n):
+                step()
+                if on_tick(self):
+                    break
+        self.wall += _time.perf_counter() - start
+        return self.result()
+
+    def result(self) -> dict[str, Any]:
+        w = self.world
+        return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+
+    def close(self) -> None:
+        self.runner.shutdown()

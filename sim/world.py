@@ -1,0 +1,217 @@
+"""The simulated world: a field, the tank in it, its spinning LIDAR and the flag schedule.
+
+The public API (``rowpilot sim`` and ``rowpilot sim serve`` both build on it)::
+
+    world = World(field, seed=0)
+    meas = world.advance(dt, left, right)   # LIDAR measurements sampled during dt, in order
+    world.time, world.pose, world.flags(), world.collisions
+
+``advance`` drives ``dt`` seconds under two servo commands (90 = stop), each
+LIDAR angle measured from the pose the robot has when that angle is sampled.
+The footprint touching a plant or an obstacle is a collision: it is recorded
+(time, where, what) and the robot stops there; motion that would push on
+into the object is refused, motion that frees it is allowed, and touching
+again after being free is a new collision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rowpilot.sim.field import Field
+from rowpilot.sim.geometry import Footprint, RayCaster
+from rowpilot.sim.lidar import SpinningLidar
+from rowpilot.sim.robot import Tank
+
+__all__ = ["World", "Collision"]
+
+
+@dataclass(frozen=True)
+class Collision:
+    time: float  # s
+    x: float  # m, the robot's reference point where it stopped
+    y: float
+    heading: float  # rad
+    what: str  # the plant line, plant or obstacle touched
+
+    def to_json(self) -> dict:
+        return {"t": round(self.time, 3), "x": round(self.x, 3), "y": round(self.y, 3),
+                "heading_deg": round(math.degrees(self.heading), 1), "what": self.what}
+
+
+class World:
+    def __init__(self, field: Field, seed: int = 0) -> None:
+        self.field = field
+        self.seed = seed
+        x, y, h = field.start
+        self.tank = Tank(field.robot, x, y, h)
+        self.lidar = SpinningLidar(field.lidar, seed)
+        self.caster = RayCaster(field.segments, field.circles, field.lidar.range)
+        self.footprint = Footprint(field)
+        self.time = 0.0
+        self.collisions: list[Collision] = []
+        self.in_contact = False
+        # The last exact clearance, when it was computed and the tank's travel then:
+        # clearance now >= that - (travel since), so most ticks need no exact test.
+        self._exact = self.footprint.clearance(x, y, h)
+        self._exact_time = 0.0
+        self._exact_travel = 0.0
+        self.sample_times: list[float] = []  # times of the measurements the last advance returned
+        self._refused: tuple[float, float, float, float, float] | None = None  # targets and pose refused
+        self._offset = field.lidar.offset
+        self._windows = field.flags
+
+    # -- state -----------------------------------------------------------------
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """(x m, y m, heading rad in -pi..pi)."""
+        s = self.tank.state
+        return s.x, s.y, math.remainder(s.heading, math.tau)
+
+    @property
+    def clearance(self) -> float:
+        """Distance (m) from the footprint to the nearest plant or obstacle now; 0 in contact."""
+        return self._exact_now()[0]
+
+    @property
+    def nearest(self) -> str | None:
+        """What the nearest plant line, plant or obstacle is."""
+        return self._exact_now()[1]
+
+    @property
+    def clearance_bound(self) -> float:
+        """A lower bound on :attr:`clearance` that costs nothing to read."""
+        return self._exact[0] - (self.tank.travel - self._exact_travel)
+
+    def _exact_now(self) -> tuple[float, str | None]:
+        if self._exact_time != self.time:
+            s = self.tank.state
+            self._exact = self.footprint.clearance(s.x, s.y, s.heading)
+            self._exact_time = self.time
+            self._exact_travel = self.tank.travel
+        return self._exact
+
+    def flags(self) -> frozenset[str]:
+        """The scheduled flags active now."""
+        t = self.time
+        return frozenset(w.flag for w in self._windows if w.active(t))
+
+    # -- stepping ----------------------------------------------------------------
+    def advance(self, dt: float, left: int, right: int) -> list[tuple[int, int]]:
+        """Drive ``dt`` s under servo commands ``left``/``right``; the LIDAR measurements sampled meanwhile."""
+        if dt < 0:
+            raise ValueError("dt must be >= 0")
+        t0 = self.time
+        t1 = t0 + dt
+        tank = self.tank
+        tank.command(left, right)
+        slots = self.lidar.slots_before(t1)
+        rate = self.lidar.rate
+        times = [k / rate for k in slots]
+        s = tank.state
+        if self.in_contact and self._refused == (tank.target_left, tank.target_right, s.x, s.y, s.heading):
+            # Pinned, and told to push the way that was refused from this very pose: refused again.
+            self.time = t1
+            self.sample_times = times
+            n = len(times)
+            return self._measure(slots, [s.x] * n, [s.y] * n, [s.heading] * n) if times else []
+        self._refused = None
+        saved = (s.x, s.y, s.heading, s.v_left, s.v_right)
+        if self.field.robot.accel is None:
+            xs, ys, hs = tank.sweep(np.array(times) - t0, dt)
+        else:
+            xs, ys, hs = self._drive(t0, t1, times, check=False)
+        self.time = t1
+        if self.clearance_bound <= 0.0 and self.clearance <= 0.0:
+            # Contact somewhere in this interval: drive it again, testing every piece.
+            s.x, s.y, s.heading, s.v_left, s.v_right = saved
+            xs, ys, hs = self._drive(t0, t1, times, check=True)
+            self._exact_time = -1.0  # the pose changed: recompute on demand
+            if abs(s.x - saved[0]) + abs(s.y - saved[1]) + abs(s.heading - saved[2]) < 1e-6:
+                # Refused at once (under a micrometre): the same push from here is refused again.
+                self._refused = (tank.target_left, tank.target_right, s.x, s.y, s.heading)
+        else:
+            self.in_contact = False
+        self.sample_times = times
+        if not times:
+            return []
+        return self._measure(slots, xs, ys, hs)
+
+    def _drive(self, t0: float, t1: float, times: list[float], check: bool):
+        """Integrate to each sample time and to t1; the sensor poses at the sample times.
+
+        With ``check``, test the footprint after every piece. In the first
+        piece that ends in contact, find the moment of contact (bisection, to
+        a microsecond), stop there, record the collision (unless already in
+        contact) and stay put for the rest of the interval. Where the robot
+        stops does not depend on how the interval is cut into pieces.
+        """
+        tank = self.tank
+        s = tank.state
+        xs, ys, hs = [], [], []
+        t = t0
+        stuck = False
+        for tk in (*times, t1):
+            h = tk - t
+            if h > 0 and not stuck:
+                before = (s.x, s.y, s.heading, s.v_left, s.v_right)
+                tank.step(h)
+                if check:
+                    clearance, what = self.footprint.clearance(s.x, s.y, s.heading)
+                    if clearance <= 0.0:
+                        contact = t + self._free_for(before, h)
+                        tank.halt()
+                        stuck = True
+                        if not self.in_contact:
+                            self.collisions.append(
+                                Collision(contact, s.x, s.y, math.remainder(s.heading, math.tau), what or "?")
+                            )
+                        self.in_contact = True
+            t = tk
+            xs.append(s.x)
+            ys.append(s.y)
+            hs.append(s.heading)
+        if stuck:
+            tank.halt()
+        xs.pop(), ys.pop(), hs.pop()  # the pose at t1 is not a sample
+        return xs, ys, hs
+
+    def _free_for(self, before: tuple[float, float, float, float, float], h: float) -> float:
+        """From state ``before``, how long the robot can drive before contact; leaves it there."""
+        tank = self.tank
+        s = tank.state
+        lo, hi = 0.0, h  # free after lo, in contact after hi
+        while hi - lo > 1e-6:
+            mid = 0.5 * (lo + hi)
+            s.x, s.y, s.heading, s.v_left, s.v_right = before
+            tank.step(mid)
+            if self.footprint.clearance(s.x, s.y, s.heading)[0] > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        s.x, s.y, s.heading, s.v_left, s.v_right = before
+        if lo > 0.0:
+            tank.step(lo)
+        return lo
+
+    def _measure(self, slots: range, xs, ys, hs) -> list[tuple[int, int]]:
+        angles = self.lidar.angles(slots)
+        h = np.asarray(hs, dtype=float)
+        ox, oy = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+        fx, fy = self._offset
+        if fx or fy:
+            ch, sh = np.cos(h), np.sin(h)
+            ox = ox + fx * ch - fy * sh
+            oy = oy + fx * sh + fy * ch
+        s = self.tank.state
+        self.caster.follow(s.x, s.y)
+        dist = self.caster.cast(ox, oy, h + np.radians(angles))
+        mm, sent = self.lidar.measure(dist)
+        if sent.all():
+            return list(zip(angles.tolist(), mm.tolist()))
+        keep = np.nonzero(sent)[0]
+        self.sample_times = [self.sample_times[i] for i in keep.tolist()]
+        return list(zip(angles[keep].tolist(), mm[keep].tolist()))
