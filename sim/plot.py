@@ -49,6 +49,9 @@ def plot(sim: "Simulation", result: dict[str, Any], path: str | Path, title: str
         _draw_trail(a, m.trail, m.trail_modules)
         _draw_events(a, result, m)
     xmin, ymin, xmax, ymax = field.bounds
+    if m.trail:  # the whole trail, if it left the field
+        xmin, xmax = min(xmin, min(p[0] for p in m.trail)), max(xmax, max(p[0] for p in m.trail))
+        ymin, ymax = min(ymin, min(p[1] for p in m.trail)), max(ymax, max(p[1] for p in m.trail))
     ax.set_xlim(xmin - 0.3, xmax + 0.3)
     ax.set_ylim(ymin - 0.3, ymax + 0.3)
     ax.set_title("the whole run")

@@ -12,6 +12,7 @@ this run's ``--trace``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -75,6 +76,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="simulated seconds (default: the field's 'duration', else 300)")
     p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="control ticks per simulated second (default 100)")
     p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the sensor noise (default 0)")
+    p.add_argument("--flag", action="append", metavar="NAME@FROM[-TO]", dest="flags",
+                   help="raise flag NAME from FROM s (to TO s); repeatable; replaces the field's flag schedule")
     p.add_argument("--live", action="store_true", help="redraw the run in the terminal, in place")
     p.add_argument("--speed", type=float, default=1.0, metavar="X",
                    help="with --live: simulated seconds per wall second (0 = as fast as possible; default 1)")
@@ -84,6 +87,26 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
     p.set_defaults(func=run)
+
+
+def _flag_window(spec: str):
+    """``NAME@FROM`` or ``NAME@FROM-TO`` -> a FlagWindow; UsageError otherwise."""
+    from rowpilot.behaviours.values import FLAG_NAMES
+    from rowpilot.sim.field import FlagWindow
+    from rowpilot.yamlfile import did_you_mean
+
+    name, _, times = spec.partition("@")
+    if name not in FLAG_NAMES:
+        raise UsageError(f"--flag {spec}: unknown flag {name!r}{did_you_mean(name, FLAG_NAMES)}; "
+                         f"flags are {', '.join(FLAG_NAMES)}")
+    start, _, end = times.partition("-")
+    try:
+        window = FlagWindow(name, float(start), float(end) if end else None)
+    except ValueError:
+        raise UsageError(f"--flag {spec}: give NAME@FROM or NAME@FROM-TO, times in seconds") from None
+    if window.start < 0 or (window.end is not None and window.end <= window.start):
+        raise UsageError(f"--flag {spec}: times must be >= 0 with TO after FROM")
+    return window
 
 
 def run(args: argparse.Namespace) -> int:
@@ -105,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(str(exc)) from None
     field_path = args.field or DEFAULT_FIELD
     field = load_field(field_path)
+    if args.flags:
+        field = dataclasses.replace(field, flags=tuple(_flag_window(spec) for spec in args.flags))
     tree_path = args.tree or MISSION
     tree = load_tree(tree_path)
     duration = args.duration or field.duration or 300.0

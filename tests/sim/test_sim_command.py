@@ -76,9 +76,19 @@ def test_metrics_and_summary(tmp_path: Path) -> None:
 
 
 def test_bad_arguments_exit_2() -> None:
-    for args in (["--rate", "0"], ["--duration", "-1"]):
+    for args in (["--rate", "0"], ["--duration", "-1"], ["--flag", "basketful@3"], ["--flag", "armBusy@4-2"],
+                 ["--flag", "armBusy@soon"]):
         r = rowpilot("sim", *args)
         assert r.returncode == 2 and r.stderr.startswith("rowpilot: --") and "Traceback" not in r.stderr
+
+
+def test_flags_on_the_command_line_replace_the_schedule(tmp_path: Path) -> None:
+    cap = tmp_path / "c.jsonl"
+    r = rowpilot("sim", "--duration", 2, "--flag", "goHomeRequest@0.5", "--flag", "armBusy@1-1.5", "--record", cap, "-q")
+    assert r.returncode == 0, r.stderr
+    flags = [json.loads(x)["flags"] for x in cap.read_text().splitlines()]
+    assert flags[49] == [] and flags[50] == ["goHomeRequest"] and flags[120] == ["armBusy", "goHomeRequest"]
+    assert flags[150] == ["goHomeRequest"]
 
 
 def test_plot_writes_a_png(tmp_path: Path) -> None:
