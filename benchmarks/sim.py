@@ -11,7 +11,6 @@ ray checked against a plain-Python reference, to the millimetre).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import platform
 import subprocess
@@ -22,31 +21,10 @@ from importlib.metadata import version
 import numpy as np
 
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
-from rowpilot.sim.geometry import RayCaster
+from rowpilot.sim.geometry import RayCaster, reference_distance
 from rowpilot.sim.session import Simulation
 from rowpilot.sim.world import World
 from rowpilot.trees import MISSION
-
-
-def reference_ray(segments, circles, max_range, x, y, angle) -> float:
-    """One ray in plain Python (the same independent reference as tests/sim/test_sim_raycast.py)."""
-    dx, dy = math.cos(angle), math.sin(angle)
-    best = math.inf
-    for ax, ay, bx, by in segments:
-        ex, ey = bx - ax, by - ay
-        den = dx * ey - dy * ex
-        if den:
-            t = ((ax - x) * ey - (ay - y) * ex) / den
-            u = ((ax - x) * dy - (ay - y) * dx) / den
-            if t >= 0 and 0 <= u <= 1:
-                best = min(best, t)
-    for cx, cy, r in circles:
-        fx, fy = x - cx, y - cy
-        b = fx * dx + fy * dy
-        disc = b * b - (fx * fx + fy * fy - r * r)
-        if disc >= 0 and -b - math.sqrt(disc) >= 0:
-            best = min(best, -b - math.sqrt(disc))
-    return best if best <= max_range else math.inf
 
 
 def bench_scans(name: str, n: int) -> tuple[float, int, int]:
@@ -63,7 +41,7 @@ def bench_scans(name: str, n: int) -> tuple[float, int, int]:
     for x, y, h in poses:
         caster.follow(x, y)
         got = caster.cast(np.array([x]), np.array([y]), h + degrees)
-        want = np.array([reference_ray(segs, circ, field.lidar.range, x, y, a) for a in (h + degrees).tolist()])
+        want = np.array([reference_distance(segs, circ, field.lidar.range, x, y, a) for a in (h + degrees).tolist()])
         both = np.isfinite(got) & np.isfinite(want)
         bad += int(np.sum(np.isfinite(got) != np.isfinite(want)))
         bad += int(np.sum(np.rint(got[both] * 1000) != np.rint(want[both] * 1000)))

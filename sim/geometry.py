@@ -268,3 +268,32 @@ def _rect_segment(hx: float, hy: float, px: float, py: float, qx: float, qy: flo
         if e < d:
             d = e
     return d
+
+
+def reference_distance(segments, circles, max_range: float, x: float, y: float, angle: float) -> float:
+    """One ray in plain Python, written independently of :class:`RayCaster`, to check it against.
+
+    ``segments`` as (x0, y0, x1, y1) and ``circles`` as (x, y, r) rows;
+    the distance to the first hit in metres, ``inf`` beyond ``max_range``.
+    """
+    dx, dy = math.cos(angle), math.sin(angle)
+    best = math.inf
+    for ax, ay, bx, by in segments:
+        ex, ey = bx - ax, by - ay
+        den = dx * ey - dy * ex
+        if den == 0:
+            continue
+        t = ((ax - x) * ey - (ay - y) * ex) / den
+        u = ((ax - x) * dy - (ay - y) * dx) / den
+        if t >= 0 and 0 <= u <= 1:
+            best = min(best, t)
+    for cx, cy, r in circles:
+        # |p + t d - c| = r
+        fx, fy = x - cx, y - cy
+        b = fx * dx + fy * dy
+        disc = b * b - (fx * fx + fy * fy - r * r)
+        if disc >= 0:
+            t = -b - math.sqrt(disc)
+            if t >= 0:
+                best = min(best, t)
+    return best if best <= max_range else math.inf

@@ -38,11 +38,9 @@ class SimMotors:
 
     def __init__(self) -> None:
         self.left = self.right = STOP
-        self.writes = 0
 
     def command(self, left: int, right: int) -> None:
         self.left, self.right = int(left), int(right)
-        self.writes += 1
 
     def stop(self) -> None:
         self.command(STOP, STOP)

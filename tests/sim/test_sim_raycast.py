@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
-from rowpilot.sim.geometry import Footprint, RayCaster
+from rowpilot.sim.geometry import Footprint, RayCaster, reference_distance
 
 
 def mm(caster: RayCaster, x: float, y: float, degrees: float) -> float:
@@ -54,31 +54,6 @@ def test_nearest_of_several() -> None:
     assert mm(c, 0, 0, 180) == math.inf
 
 
-def _reference(segments, circles, max_range, x, y, angle) -> float:
-    """One ray, in plain Python, written independently of the vectorised caster."""
-    dx, dy = math.cos(angle), math.sin(angle)
-    best = math.inf
-    for ax, ay, bx, by in segments:
-        ex, ey = bx - ax, by - ay
-        den = dx * ey - dy * ex
-        if den == 0:
-            continue
-        t = ((ax - x) * ey - (ay - y) * ex) / den
-        u = ((ax - x) * dy - (ay - y) * dx) / den
-        if t >= 0 and 0 <= u <= 1:
-            best = min(best, t)
-    for cx, cy, r in circles:
-        # solve |p + t d - c| = r
-        fx, fy = x - cx, y - cy
-        b = fx * dx + fy * dy
-        disc = b * b - (fx * fx + fy * fy - r * r)
-        if disc >= 0:
-            t = -b - math.sqrt(disc)
-            if t >= 0:
-                best = min(best, t)
-    return best if best <= max_range else math.inf
-
-
 @pytest.mark.parametrize("name", ["default.yaml", "plants.yaml"])
 def test_vectorised_matches_the_reference_to_the_millimetre(name: str) -> None:
     field = load_field(FIELDS_DIR / name)
@@ -93,7 +68,7 @@ def test_vectorised_matches_the_reference_to_the_millimetre(name: str) -> None:
         angles = h + np.radians(np.arange(360))
         caster.follow(x, y)
         got = caster.cast(np.full(360, x), np.full(360, y), angles)
-        want = np.array([_reference(segs, circ, field.lidar.range, x, y, a) for a in angles.tolist()])
+        want = np.array([reference_distance(segs, circ, field.lidar.range, x, y, a) for a in angles.tolist()])
         assert np.array_equal(np.isinf(got), np.isinf(want))
         finite = np.isfinite(want)
         assert np.abs(got[finite] - want[finite]).max(initial=0) < 1e-9
