@@ -15,9 +15,17 @@ class UsageError(Exception):
 
 
 def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
-    from rowpilot.commands import replay, sim, tree_tools
+    from rowpilot.commands import replay, run, sim, tree_tools
 
-    return [tree_tools.register_validate, tree_tools.register_show, tree_tools.register_schema, tree_tools.register_keys, replay.register, sim.register]
+    return [
+        sim.register,
+        run.register,
+        replay.register,
+        tree_tools.register_validate,
+        tree_tools.register_show,
+        tree_tools.register_schema,
+        tree_tools.register_keys,
+    ]
 
 
 COMMANDS = _commands()
