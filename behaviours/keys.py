@@ -16,6 +16,11 @@ class Key:
     type: str  # what the value is, for the docs
     doc: str
 
+    @property
+    def scalar(self) -> type | None:
+        """The Python type of a scalar key (int, float, bool, str), for checking tree files' ``initial:``."""
+        return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
+
 
 def _k(name: str, type_: str, doc: str) -> str:
     KEYS[name] = Key(name, type_, doc)

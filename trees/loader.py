@@ -167,6 +167,11 @@ class Builder:
             raise FileError(f.data.at("initial"), "'initial' must map keys to values")
         for name, value in initial.items():
             key = self._key(name, initial.key_at(name), remap)
+            declared = keymod.KEYS.get(key)
+            if declared is not None and declared.scalar is not None:
+                problem = type_problem(value, declared.scalar)
+                if problem:
+                    raise FileError(initial.at(name), f"initial value of {key} {problem}")
             self.initial[key] = value
 
     # -- keys ------------------------------------------------------------
