@@ -57,6 +57,8 @@ MOTORS_RAW = _k("/motors/raw", "tuple[float, float]", "the untruncated servo com
 PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING")
 GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW")
 GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
+HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED")
+HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: seconds spent in the current timed phase")
 
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")

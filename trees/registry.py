@@ -22,7 +22,7 @@ from py_trees.ports import PortsMixin, get_ports_registry
 from rowpilot.behaviours import blackboard as bb_leaves
 
 # Importing the leaf modules registers their classes with py_trees.ports.
-from rowpilot.behaviours import counters, direction, flags, goals, lidar, motors, readings  # noqa: F401
+from rowpilot.behaviours import counters, direction, flags, goals, headland, lidar, motors, readings  # noqa: F401
 
 REQUIRED = inspect.Parameter.empty
 

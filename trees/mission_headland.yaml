@@ -1,0 +1,26 @@
+# Opt-in: the original mission (mission.yaml) with a headland turn at each row
+# end. The row following is the original's (GoalHandler, constants
+# unchanged); at a row end headland_rows.yaml runs out past the bed end,
+# drives a half circle into the neighbouring aisle and picks up the row
+# again. Idle is the original's; GoHome finishes the row and waits in the
+# headland. Needs a clock (the simulator and `rowpilot run` bind one).
+initial:
+  direction: 0        # straight
+  next_turn: 1        # right
+  initial_turn: 1
+  rows_picked: 0
+
+tree:
+  sequence: Mission
+  memory: false
+  children:
+    - leaf: LidarIn
+    - leaf: FlagsIn
+    - leaf: GoalHandler
+    - selector: Module
+      memory: false
+      children:
+        - subtree: idle.yaml
+        - subtree: go_home_headland.yaml
+        - subtree: picking_headland.yaml
+    - leaf: MotorsOut
