@@ -54,6 +54,17 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
         """Register a key chosen by a parameter (not a fixed port) on the same client."""
         self.bb.register_key(key=alias, access=access, remap_to=key)
 
+    def first_true(self, aliases: list[str]) -> str | None:
+        """The first of these registered keys holding a true value (an unwritten key is false)."""
+        bb = self.bb
+        for alias in aliases:
+            try:
+                if getattr(bb, alias):
+                    return alias
+            except KeyError:  # never written: one lookup instead of exists() + get() on the tick path
+                continue
+        return None
+
 
 def binding(kwargs: dict[str, Any], name: str, leaf: py_trees.behaviour.Behaviour, what: str) -> Any:
     """Fetch a source or sink passed to ``tree.setup(**bindings)``, or say clearly what is missing."""

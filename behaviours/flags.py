@@ -82,9 +82,9 @@ class AnyFlag(Leaf):
         if not self.wanted.isdisjoint(bb.flags):
             self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
             return Status.SUCCESS
-        for alias in self._fault_aliases:
-            if bb.exists(alias) and bb.get(alias):
-                self.feedback_message = f"fault {self.bb.remappings[self.bb.absolute_name(alias)]}"
-                return Status.SUCCESS
+        fault = self.first_true(self._fault_aliases)
+        if fault is not None:
+            self.feedback_message = f"fault {bb.remappings[bb.absolute_name(fault)]}"
+            return Status.SUCCESS
         self.feedback_message = ""
         return Status.FAILURE

@@ -90,9 +90,9 @@ class LidarIn(Leaf):
         self.needed_angles = int(np.ceil(turn_coverage * 360))
         self.source: ByteSource | None = None
         self.clock: Clock | None = None
-        # A Python list: indexing it per packet and per feeler is several
-        # times cheaper than numpy scalar access; ``table`` on the blackboard
-        # is a numpy view refreshed once per tick.
+        # The readings index a Python list (several times cheaper than numpy
+        # scalar access); ``table`` on the blackboard is a numpy copy written
+        # per packet (copying the whole list each tick cost 10 µs).
         self._table = [0] * 360
         self._seen = bytearray(360)
         self._seen_count = 0
@@ -112,16 +112,15 @@ class LidarIn(Leaf):
 
     def update(self) -> Status:
         assert self.source is not None, "setup() binds the source"
-        table = self._table
+        table, array = self._table, self._array
         measurements = self.decoder.feed(self.source.read())
         max_range = self.max_range
         for angle, distance in measurements:
-            table[angle] = max_range if distance == 0 or distance > max_range else distance
+            table[angle] = array[angle] = max_range if distance == 0 or distance > max_range else distance
             if angle == 1 and self.angle1_quirk:
-                table[1] = table[0]
+                table[1] = array[1] = table[0]
         bb = self.bb
         if measurements:
-            self._array[:] = table
             bb.accepted = self.decoder.accepted
         n = self.window_len
         bb.readings = tuple(sum([table[i] for i in w]) // n for w in self.windows)

@@ -84,19 +84,12 @@ class MotorsOut(Leaf):
         self.bb.command = rest
         self.bb.raw = (float(self.center), float(self.center))
 
-    def _stopped(self) -> bool:
-        bb = self.bb
-        for alias in self._stop_aliases:
-            if bb.exists(alias) and bb.get(alias):
-                return True
-        return False
-
     def update(self) -> Status:
         assert self.sink is not None, "setup() binds the sink"
         bb = self.bb
         raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
         bb.raw = raw
-        stopped = self._stopped()
+        stopped = self.first_true(self._stop_aliases) is not None
         cmd = self.stop_cmd if stopped else MotorCommand(int(raw[0]), int(raw[1]))
         if cmd != self.last:
             if stopped:

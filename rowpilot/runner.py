@@ -32,6 +32,9 @@ class Runner:
         self._writer = py_trees.blackboard.Client(name="Runner")
         for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/"))):
             self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
+        for key in keys.KEYS:
+            if key.startswith("/faults/"):
+                self._writer.set(key, False)
         for key, value in self.loaded.initial.items():
             self._writer.set(key, value)
         self.snapshot: py_trees.visitors.SnapshotVisitor | None = None
