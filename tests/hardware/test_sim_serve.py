@@ -12,7 +12,7 @@ import pytest
 
 from rowpilot.cli import main
 from rowpilot.commands.sim_serve import SimServer
-from rowpilot.trees import MISSION
+from rowpilot.trees import TREES_DIR
 
 from .conftest import wait_until, wall
 from .test_run import demo_tree
@@ -113,29 +113,31 @@ def short_field(tmp_path: Path) -> Path:
 @pytest.mark.slow
 @pytest.mark.parametrize("lidar, motors", [("ascii", "servo-bridge"), ("rplidar", "sabertooth")])
 def test_hardware_in_the_loop_completes_one_aisle(tmp_path, lidar, motors):
+    # The shipped mission cannot leave an aisle without touching the plant line in its last
+    # ~0.4 m (README, "What the original algorithm does"; lockstep and served alike), so the
+    # aisle is driven by the opt-in headland mission: through the serial link it must leave the
+    # aisle past the bed end with no contact at all.
     pytest.importorskip("rowpilot.sim.world")
     field = short_field(tmp_path)
     links = tmp_path / "dev"
     links.mkdir()
     serve = subprocess.Popen(
-        [sys.executable, "-m", "rowpilot", "sim", "serve", str(field), "--lidar", lidar, "--motors", motors, "--link-dir", str(links), "--duration", "40"],
+        [sys.executable, "-m", "rowpilot", "sim", "serve", str(field), "--lidar", lidar, "--motors", motors, "--link-dir", str(links), "--duration", "45"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:
         assert wait_until(lambda: (links / "flags").exists(), timeout=20), serve.stderr.read() if serve.poll() is not None else "no ptys"
         capture = tmp_path / "hil.capture.jsonl"
-        rc = main(["run", str(MISSION), "--lidar", f"{lidar}:{links / 'lidar'}", "--motors", f"{motors}:{links / 'motors'}",
-                   "--flags", str(links / "flags"), "--duration", "24", "--record", str(capture)])
+        rc = main(["run", str(TREES_DIR / "mission_headland.yaml"), "--lidar", f"{lidar}:{links / 'lidar'}",
+                   "--motors", f"{motors}:{links / 'motors'}", "--flags", str(links / "flags"), "--duration", "26",
+                   "--record", str(capture)])
         assert rc == 0
     finally:
         serve.terminate()
         out, err = serve.communicate(timeout=10)
     # sim serve's status lines report the pose every 5 s and at exit, and every collision as it happens.
     xs = [float(line.split("x ")[1].split(" m")[0]) for line in err.splitlines() if line.startswith("t ")]
-    hits = [float(line.split("x ")[1].split(" m")[0]) for line in err.splitlines() if line.startswith("collision")]
-    aisle_end = 3.0 - 0.3  # where the row-end turn begins on the 3 m beds
-    assert xs and max(xs) >= aisle_end, err
-    # The mission drove the aisle without touching a plant; at the row end the shipped mission's
-    # turn grazes the plant line in the lockstep simulator too (rowpilot.sim.session), so a
-    # contact there is the mission's, not the serial link's.
-    assert all(x >= aisle_end for x in hits), err
+    hits = [line for line in err.splitlines() if line.startswith("collision")]
+    assert xs and max(xs) >= 3.0, err  # past the end of the 3 m beds
+    assert not hits, err
+    assert len(capture.read_text().splitlines()) > 26 * 40  # about 50 Hz for 26 s, recorded
