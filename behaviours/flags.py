@@ -84,7 +84,7 @@ class AnyFlag(Leaf):
             return Status.SUCCESS
         fault = self.first_true(self._fault_aliases)
         if fault is not None:
-            self.feedback_message = f"fault {bb.remappings[bb.absolute_name(fault)]}"
+            self.feedback_message = f"fault {self.key_of(fault)}"
             return Status.SUCCESS
         self.feedback_message = ""
         return Status.FAILURE
