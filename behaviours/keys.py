@@ -36,6 +36,7 @@ LIDAR_ACCEPTED = _k("/lidar/accepted", "int", "well-formed packets decoded since
 LIDAR_DROPPED = _k("/lidar/dropped", "int", "malformed or truncated frames dropped since start")
 LIDAR_BYTES_DROPPED = _k("/lidar/bytes_dropped", "int", "bytes that were not part of an accepted packet")
 LIDAR_LAST_PACKET = _k("/lidar/last_packet", "float", "monotonic time of the last accepted packet (-inf before any)")
+LIDAR_STAMPS = _k("/lidar/stamps", "numpy float64[360]", "clock time each table angle was last refreshed (-inf never; see freshness.py)")
 LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: no valid packet within the stale timeout, or no full turn since")
 
 # Flags

@@ -23,7 +23,9 @@ class LidarIn(Leaf):
 
     Reads: the byte source bound as ``source`` (its ``protocol`` picks the
     decoder), the ``clock`` binding if there is one.
-    Writes: ``table`` (360 distances, never wiped), ``readings`` (each the
+    Writes: ``table`` (360 distances, never wiped), ``stamps`` (the clock
+    time each angle was last refreshed, -inf before; the rule that uses them is
+    ``freshness.fresh_mask``), ``readings`` (each the
     truncated mean of the table over the feeler angle +-``spread``),
     ``accepted`` / ``dropped`` / ``bytes_dropped`` counts, ``last_packet``, and
     ``stale``: True when a clock is bound and no valid packet came for
@@ -48,6 +50,7 @@ class LidarIn(Leaf):
     INPUT_PORTS: dict[str, PortInformation] = {}
     OUTPUT_PORTS = {
         "table": PortInformation(np.ndarray, description="distance per degree, mm"),
+        "stamps": PortInformation(np.ndarray, description="clock time each angle was last refreshed"),
         "readings": PortInformation(tuple, description="nine feeler readings"),
         "accepted": PortInformation(int),
         "dropped": PortInformation(int),
@@ -57,6 +60,7 @@ class LidarIn(Leaf):
     }
     WIRING = {
         "table": keys.LIDAR_TABLE,
+        "stamps": keys.LIDAR_STAMPS,
         "readings": keys.READINGS,
         "accepted": keys.LIDAR_ACCEPTED,
         "dropped": keys.LIDAR_DROPPED,
@@ -105,6 +109,8 @@ class LidarIn(Leaf):
         self._last_packet = float("-inf")
         self._stale = self.clock is not None
         self.bb.table = self._array
+        self._stamps = np.full(360, float("-inf"))
+        self.bb.stamps = self._stamps
         self.bb.readings = (0,) * 9
         self.bb.accepted = self.bb.dropped = self.bb.bytes_dropped = 0
         self.bb.last_packet = self._last_packet
@@ -127,7 +133,11 @@ class LidarIn(Leaf):
         bb.dropped = self.decoder.dropped
         bb.bytes_dropped = self.decoder.bytes_dropped
         if self.clock is not None:
-            self._track_staleness(measurements, self.clock())
+            now = self.clock()
+            stamps = self._stamps
+            for angle, _ in measurements:
+                stamps[angle] = now
+            self._track_staleness(measurements, now)
         return Status.SUCCESS
 
     def _track_staleness(self, measurements: list[tuple[int, int]], now: float) -> None:
