@@ -174,7 +174,7 @@ def port_access_cost(n: int = 50_000) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--ticks", type=int, default=20_000)
-    ap.add_argument("--capture", type=Path, default=Path(__file__).resolve().parents[1].parent / "shared/conformance/noise.capture.jsonl")
+    ap.add_argument("--capture", type=Path, default=Path(__file__).resolve().parents[1] / "tests/data/conformance/noise.capture.jsonl")
     args = ap.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"py_trees {version('py_trees')}")

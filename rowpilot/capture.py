@@ -1,4 +1,4 @@
-"""Captures and traces (shared/spec/replay-format.md): reading, writing, and replay sources.
+"""Captures and traces (tests/data/spec/replay-format.md): reading, writing, and replay sources.
 
 A capture line is one control tick of inputs: ``lidar`` (bytes as Latin-1
 text), ``flags``, optional ``t``. rowpilot writers add three optional keys the

@@ -9,7 +9,8 @@ import py_trees
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-CONFORMANCE = Path(os.environ.get("ROWPILOT_CONFORMANCE", REPO.parent / "shared" / "conformance"))
+# Copied from shared/conformance/ so a fresh clone runs every conformance test.
+CONFORMANCE = Path(os.environ.get("ROWPILOT_CONFORMANCE", REPO / "tests" / "data" / "conformance"))
 
 
 @pytest.fixture(autouse=True)
@@ -22,8 +23,6 @@ def clean_blackboard():
 
 @pytest.fixture
 def conformance_dir() -> Path:
-    if not CONFORMANCE.is_dir():
-        if os.environ.get("CI"):
-            pytest.fail(f"conformance captures not found at {CONFORMANCE}")
-        pytest.skip(f"conformance captures not found at {CONFORMANCE} (set ROWPILOT_CONFORMANCE)")
+    if not any(CONFORMANCE.glob("*.capture.jsonl")):
+        pytest.fail(f"conformance captures not found at {CONFORMANCE}")
     return CONFORMANCE
