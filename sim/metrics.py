@@ -16,6 +16,17 @@ is "beds" (over a bed or beside the outer ones), and outside them "out".
   the direction the aisle is being driven. Both are also given for the
   aisle's interior (more than ``interior`` m from either end), where a row
   follower has settled.
+- A **go-home episode** (:class:`GoHomeEpisodes`) runs from the tick GoHome
+  first runs until a module other than GoHome and Idle runs again (Idle, an
+  arm busy or a fault, does not end it). The robot **stopped at home** if it
+  was at rest (``REST_S`` or longer, the pose still) when the go-home flag
+  cleared, or at the end of the run if the flag never cleared: it waits
+  while the flag is raised. ``arrived_s`` is when that rest began and
+  ``stop_error_m`` how far the reference point was from the field's home;
+  both are null if the robot was moving then. ``left_s`` is when it moved
+  again; ``resumed_aisle`` the aisle it was in when the episode ended (null
+  if not in an aisle, or never ended), to compare with ``from_aisle``, the
+  aisle it was in (or last in) when the episode began.
 """
 
 from __future__ import annotations
@@ -32,6 +43,111 @@ if TYPE_CHECKING:
     from rowpilot.sim.world import World
 
 INTERIOR = 1.0  # m from the bed ends
+REST_S = 0.5  # s the pose must be still to count as stopped at home
+GO_HOME_FLAGS = ("basketFull", "batteryLow", "goHomeRequest")
+_STILL_M = 2e-4  # m per tick: a pose that moves less is at rest (cruise moves 1.8 mm a tick at 100 Hz)
+_STILL_RAD = 5e-4  # rad per tick
+
+
+@dataclass
+class Episode:
+    flag: str
+    start: float
+    from_aisle: int | None
+    start_pose: tuple[float, float, float]
+    arrived: float | None = None
+    stop_at: tuple[float, float] | None = None
+    cleared: float | None = None  # when the flag cleared (None: never)
+    left: float | None = None
+    end: float | None = None
+    resumed_aisle: int | None = None
+    resume_pose: tuple[float, float, float] | None = None
+
+    def to_json(self, home: tuple[float, float]) -> dict[str, Any]:
+        def r(v: float | None, digits: int = 2) -> float | None:
+            return None if v is None else round(v, digits)
+
+        err = None if self.stop_at is None else math.hypot(self.stop_at[0] - home[0], self.stop_at[1] - home[1])
+        back = None
+        if self.resume_pose is not None:
+            back = math.hypot(self.resume_pose[0] - self.start_pose[0], self.resume_pose[1] - self.start_pose[1])
+        return {
+            "flag": self.flag, "start_s": r(self.start), "arrived_s": r(self.arrived), "stop_error_m": r(err, 3),
+            "left_s": r(self.left), "resumed_aisle": self.resumed_aisle, "from_aisle": self.from_aisle,
+            "resumed_s": r(self.end), "flag_cleared_s": r(self.cleared),
+            "resume_offset_m": r(back, 3),
+            "resumed_in_aisle_left": self.end is not None and self.resumed_aisle is not None
+            and self.resumed_aisle == self.from_aisle,
+        }
+
+
+class GoHomeEpisodes:
+    """Go-home episodes from the true trail (the module docstring has the definitions).
+
+    ``update(t, x, y, heading, module, flags, aisle, last_aisle)`` once a
+    tick with the pose after the tick; ``episodes`` holds them, the last one
+    perhaps still open; ``finish(t)`` closes the books at the end of a run.
+    """
+
+    def __init__(self, home: tuple[float, float], rest: float = REST_S) -> None:
+        self.home = home
+        self.rest = rest
+        self.episodes: list[Episode] = []
+        self._open: Episode | None = None
+        self._prev: tuple[float, float, float] | None = None
+        self._still_since: float | None = None  # time of the first still tick of the current rest
+        self._last_t = 0.0
+        self._rest_before: tuple[float | None, tuple[float, float, float] | None, float] = (None, None, 0.0)
+
+    def update(self, t: float, x: float, y: float, heading: float, module: str | None,
+               flags: frozenset[str], aisle: int | None, last_aisle: int | None) -> None:
+        prev = self._prev
+        moved = prev is None or (abs(x - prev[0]) + abs(y - prev[1]) > _STILL_M
+                                 or abs(math.remainder(heading - prev[2], math.tau)) > _STILL_RAD)
+        # The flags were read at the start of this tick, before its motion: a flag that clears
+        # now is judged against the rest as it stood at the end of the previous tick.
+        self._rest_before = (self._still_since, prev, self._last_t)
+        self._prev = (x, y, heading)
+        if moved:
+            self._still_since = None
+        elif self._still_since is None:
+            self._still_since = self._last_t  # still since the end of the previous tick
+        ep = self._open
+        if ep is None:
+            if module == "GoHome":
+                raised = [f for f in GO_HOME_FLAGS if f in flags]
+                ep = Episode(raised[0] if raised else "?", t, aisle if aisle is not None else last_aisle, (x, y, heading))
+                self.episodes.append(ep)
+                self._open = ep
+            self._last_t = t
+            return
+        if module not in ("GoHome", "Idle"):
+            ep.end, ep.resumed_aisle, ep.resume_pose = t, aisle, (x, y, heading)
+            if ep.cleared is None:
+                ep.cleared = t
+                self._judge(ep, *self._rest_before)
+            self._open = None
+        else:
+            if ep.cleared is None and ep.flag not in flags:
+                ep.cleared = t
+                self._judge(ep, *self._rest_before)
+            if ep.arrived is not None and ep.left is None and moved:
+                ep.left = t
+        self._last_t = t
+
+    def _judge(self, ep: Episode, since: float | None, pose: tuple[float, float, float] | None, t: float) -> None:
+        """The flag cleared (or the run ended) at ``t``: at rest long enough there = stopped at home."""
+        if since is not None and pose is not None and t - since >= self.rest - 1e-9 and since >= ep.start - 1e-9:
+            ep.arrived = since
+            ep.stop_at = (pose[0], pose[1])
+
+    def finish(self, t: float) -> None:
+        ep = self._open
+        if ep is not None and ep.cleared is None and ep.arrived is None:
+            self._judge(ep, self._still_since, self._prev, t)
+
+    def to_json(self) -> list[dict[str, Any]]:
+        return [e.to_json(self.home) for e in self.episodes]
 
 
 @dataclass
@@ -98,9 +214,11 @@ class Metrics:
     go_home_min_at: float | None = None
     trail: list[tuple[float, float, float]] = field(default_factory=list)  # x, y, heading per tick
     trail_modules: list[str] = field(default_factory=list)
+    last_aisle: int | None = None  # the aisle the robot was last in
 
     def __post_init__(self) -> None:
         f = self.field
+        self.episodes = GoHomeEpisodes(f.home)
         self._length = f.bed_length
         self._bounds = f.bounds
         self._visit: tuple[int, str, float] | None = None  # aisle, end entered by, time
@@ -112,8 +230,12 @@ class Metrics:
         self.region = self._region(x, y)
 
     # -- per tick --------------------------------------------------------------
-    def update(self, world: "World", module: str | None, go_home_state: str | None) -> None:
-        """Account for the tick just simulated (the world's pose is the one after it)."""
+    def update(self, world: "World", module: str | None, go_home_state: str | None,
+               flags: frozenset[str] | None = None) -> None:
+        """Account for the tick just simulated (the world's pose is the one after it).
+
+        ``flags``: the flags the tree read this tick (default: the world's schedule).
+        """
         t = world.time
         st = world.tank.state
         x, y, heading = st.x, st.y, st.heading
@@ -153,6 +275,11 @@ class Metrics:
             self._leave(self.region, region, x, y, t)
             self._enter(region, x, y, t)
             self.region = region
+        aisle = int(region.split()[1]) if region.startswith("aisle") else None
+        if aisle is not None:
+            self.last_aisle = aisle
+        self.episodes.update(t, x, y, heading, module, world.flags() if flags is None else flags, aisle,
+                             self.last_aisle)
         if self._visit is not None and region.startswith("aisle"):
             k, entered, _ = self._visit
             if clearance < self.min_clearance_aisle:
@@ -215,6 +342,7 @@ class Metrics:
                final_pose: tuple[float, float, float]) -> dict[str, Any]:
         f = self.field
         home = f.home
+        self.episodes.finish(time)
         go_home: dict[str, Any] | None = None
         if self.go_home_start is not None:
             t, x, y = self.go_home_start
@@ -257,6 +385,7 @@ class Metrics:
                            "heading_deg": round(math.degrees(final_pose[2]), 1), "region": self.region},
             "module_seconds": {m: round(n / max(self.ticks, 1) * time, 2) for m, n in sorted(self.module_ticks.items())},
             "go_home": go_home,
+            "go_home_episodes": self.episodes.to_json(),
         }
 
 
@@ -291,6 +420,19 @@ def summary_text(r: dict[str, Any]) -> str:
         lines.append(f"  GoHome                 from {g['first_ran']:.0f} s at ({g['at'][0]:.2f}, {g['at'][1]:.2f}), "
                      f"{g['distance_to_home_then']:.1f} m from home; {states}; closest to home "
                      f"{g['min_distance_to_home']:.1f} m at {g['min_distance_at']:.0f} s, final {g['final_distance_to_home']:.1f} m")
+    for i, e in enumerate(r.get("go_home_episodes") or []):
+        if e["arrived_s"] is None:
+            home = "never stopped at home"
+        else:
+            home = f"stopped {e['stop_error_m'] * 100:.0f} cm from home at {e['arrived_s']:.0f} s"
+            home += f", left at {e['left_s']:.0f} s" if e["left_s"] is not None else ", still there"
+        if e["resumed_s"] is None:
+            back = "not resumed"
+        else:
+            where = f"aisle {e['resumed_aisle']}" if e["resumed_aisle"] is not None else "outside an aisle"
+            back = (f"resumed at {e['resumed_s']:.0f} s in {where} (left from aisle {e['from_aisle']}, "
+                    f"{e['resume_offset_m']:.2f} m from where it left)")
+        lines.append(f"  go-home episode {i + 1}      {e['flag']} at {e['start_s']:.0f} s: {home}; {back}")
     if r["left_field"]:
         lf = r["left_field"]
         lines.append(f"  left the field         at {lf['t']:.1f} s, ({lf['x']:.2f}, {lf['y']:.2f})")

@@ -111,7 +111,7 @@ class Simulation:
         motors = self.motors
         measurements = world.advance(self.dt, motors.left, motors.right)
         self.lidar.push(measurements, world.sample_times)
-        self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE))
+        self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE), self.flags.last)
         get = runner.get
         r = get(keys.READINGS)
         self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
