@@ -15,6 +15,7 @@ of it with the same tree writes the same trace as ``trace`` here.
 from __future__ import annotations
 
 import json
+import math
 import time as _time
 from pathlib import Path
 from typing import IO, Any, Callable
@@ -27,10 +28,29 @@ from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
 from rowpilot.sim.metrics import Metrics
 from rowpilot.sim.world import World
-from rowpilot.trees import MISSION, LoadedTree
+from rowpilot.trees import MISSION, LoadedTree, load_tree
 
 STOP = 90  # the controller's own stop
 _LF, _RF = FEELER_INDEX["leftSideFront"], FEELER_INDEX["rightSideFront"]
+
+
+def tell_home(tree: LoadedTree, field: Field) -> None:
+    """Tell the tree where home is, as an operator would, if it declares the keys (trees/field_go_home.yaml).
+
+    The tree's ``/go_home/home_x`` and ``/go_home/home_aisle`` are relative
+    to the start pose: metres along the rows the way the robot starts facing,
+    and aisles to its right. Only initial values the tree declares are set.
+    """
+    if keys.HOME_X not in tree.initial and keys.HOME_AISLE not in tree.initial:
+        return
+    x0, y0, h0 = field.start
+    hx, hy = field.home
+    facing = 1 if math.cos(h0) >= 0 else -1
+    aisle = lambda y: round(-y / field.pitch)  # noqa: E731
+    if keys.HOME_X in tree.initial:
+        tree.initial[keys.HOME_X] = float(facing * (hx - x0))
+    if keys.HOME_AISLE in tree.initial:
+        tree.initial[keys.HOME_AISLE] = int(facing * (aisle(hy) - aisle(y0)))
 
 
 class SimMotors:
@@ -88,6 +108,8 @@ class Simulation:
         self.lidar = LidarByteSource(field.lidar, self.clock)
         self.flags = SimFlags(world)
         self.motors = SimMotors()
+        tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
+        tell_home(tree, field)
         self.runner = Runner(
             tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render
         )

@@ -23,6 +23,7 @@ from rowpilot.behaviours import blackboard as bb_leaves
 
 # Importing the leaf modules registers their classes with py_trees.ports.
 from rowpilot.behaviours import counters, direction, flags, goals, headland, lidar, motors, readings  # noqa: F401
+from rowpilot.behaviours import homing, pose  # noqa: F401
 
 REQUIRED = inspect.Parameter.empty
 

@@ -1,0 +1,457 @@
+"""Where the robot is, without GPS: dead reckoning from its own motor commands, corrected by the rows.
+
+The robot has its LIDAR and the commands it sent. :class:`Localise`
+integrates the commands (the original motor formula inverted, as
+``sim/robot.py`` documents) and corrects the estimate from what every field
+of beds looks like to a LIDAR: plant lines, all parallel, a known lattice
+across, ending where the beds end.
+
+- **Heading**: the scan is searched for the direction in which its points
+  line up best (a small Hough search round the predicted heading); plant
+  lines are parallel, so this is the heading against the rows, in an aisle
+  (two lines) as in a headland (the ends of many).
+- **Across the rows**: the lines found are matched to the lattice of plant
+  lines, ``-j * pitch +- aisle_width / 2`` for aisle ``j``; the residual
+  corrects ``y``. The aisle width is measured in the aisle (the two lines
+  beside the robot), the pitch in a headland (consecutive lines), starting
+  from the ``pitch`` parameter.
+- **Along the rows**: where the lines seen near the robot end together is a
+  bed end. The first sighting of each end (the start side, the far side) is
+  remembered as a landmark; later sightings correct ``x``.
+
+The frame ("rows frame") is fixed at the first scan: ``x`` along the rows,
+0 at the start, positive the way the robot faced; ``y`` to the left, 0 on
+the start aisle's centre line; heading 0 along +x. Aisle ``j`` (0 the start
+aisle, counting to the right) is centred on ``y = -j * pitch``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.freshness import fresh_mask
+from rowpilot.behaviours.io import Clock
+from rowpilot.behaviours.values import MotorCommand
+
+__all__ = ["Pose", "Lattice", "Localise", "tread_speeds", "fit_rows", "RowFit"]
+
+
+class Pose(NamedTuple):
+    x: float  # m along the rows from the start
+    y: float  # m to the left of the start aisle's centre line
+    heading: float  # rad, -pi..pi, 0 = along +x
+
+
+class Lattice(NamedTuple):
+    """What the localiser has learnt of the field (None: not seen yet)."""
+
+    aisle_width: float  # m, plant line to plant line across an aisle
+    pitch: float  # m, aisle centre to aisle centre
+    x_lo: float | None  # x of the bed ends where the beds begin behind the start (the start side)
+    x_hi: float | None  # x of the far bed ends
+
+
+def tread_speeds(cmd: MotorCommand | tuple[int, int], neutral: float, span: float,
+                 deadband: tuple[float, float] | None, tread_speed: float) -> tuple[float, float]:
+    """(left, right) tread speeds in m/s for two servo commands: the original's formula inverted."""
+    out = []
+    for c in cmd:
+        if deadband is not None and deadband[0] <= c <= deadband[1]:
+            out.append(0.0)
+            continue
+        p = (neutral - c) / span
+        out.append(max(-1.0, min(1.0, p)) * tread_speed)
+    return out[0], out[1]
+
+
+def _arc(x: float, y: float, th: float, v: float, w: float, dt: float) -> tuple[float, float, float]:
+    """The pose after ``dt`` s at speed ``v`` and turn rate ``w``: an exact arc."""
+    if abs(w * dt) < 1e-9:
+        return x + v * dt * math.cos(th), y + v * dt * math.sin(th), th
+    th2 = th + w * dt
+    return (x + v / w * (math.sin(th2) - math.sin(th)), y - v / w * (math.cos(th2) - math.cos(th)),
+            math.remainder(th2, math.tau))
+
+
+class RowFit(NamedTuple):
+    heading: float  # rad: the heading (rows frame) at which the points line up best
+    lines: list[tuple[float, int, float, float]]  # per plant line: v (m, across, robot-centred), points, u min, u max
+    score: float
+
+
+def _rows_frame(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: np.ndarray,
+                x: float, y: float, heading_shift: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (u, v) in the rows frame, centred on (x, y), from ranges ``r`` at angles ``a`` taken from poses p."""
+    ang = ph + heading_shift + a
+    return px + r * np.cos(ang) - x, py + r * np.sin(ang) - y
+
+
+def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: np.ndarray, x: float, y: float,
+             search: float, step: float, bin_m: float = 0.03, min_points: int = 8,
+             min_span: float = 0.3) -> RowFit | None:
+    """The heading correction and the plant lines of one scan.
+
+    ``r`` (m) and ``a`` (rad) are the scan's ranges and angles, ``px, py,
+    ph`` the estimated pose each was taken from. Headings ``-search ..
+    search`` (rad, in ``step``) are added to ``ph``; the one whose points
+    bunch best across the rows (the sum of squared histogram counts of
+    ``v`` in ``bin_m`` bins) wins. Then lines are the histogram's peaks with
+    ``min_points`` or more points spanning ``min_span`` m along, and the
+    shared slope of the points about their lines refines the heading.
+    Returns None when no line is found.
+    """
+    if len(r) < 2 * min_points:
+        return None
+    shifts = np.arange(-search, search + step / 2, step)
+    ang = ph[None, :] + shifts[:, None] + a[None, :]
+    v = py[None, :] + r[None, :] * np.sin(ang) - y
+    nb = int(math.ceil(8.0 / bin_m))
+    idx = np.clip(((v + 4.0) / bin_m).astype(np.int64), 0, nb - 1)
+    counts = np.bincount((idx + nb * np.arange(len(shifts))[:, None]).ravel(), minlength=nb * len(shifts))
+    counts = counts.reshape(len(shifts), nb).astype(float)
+    score = (counts * counts).sum(axis=1)
+    best = int(np.argmax(score))
+    shift = float(shifts[best])
+    u, v1 = _rows_frame(r, a, px, py, ph, x, y, shift)
+    hist = counts[best]
+    smooth = np.convolve(hist, [1.0, 2.0, 1.0], mode="same") / 4.0
+    order = np.argsort(-smooth)
+    taken = np.zeros(nb, dtype=bool)
+    lines = []
+    slope_num = slope_den = 0.0
+    half = max(2, int(round(0.06 / bin_m)))
+    for i in order.tolist():
+        if smooth[i] < min_points / 4.0:
+            break
+        if taken[max(0, i - half):i + half + 1].any():
+            continue
+        taken[max(0, i - 3 * half):i + 3 * half + 1] = True  # lines are at least ~0.4 m apart
+        centre = (i + 0.5) * bin_m - 4.0
+        sel = np.abs(v1 - centre) <= 2.0 * bin_m
+        n = int(sel.sum())
+        if n < min_points:
+            continue
+        us, vs = u[sel], v1[sel]
+        if float(us.max() - us.min()) < min_span:
+            continue
+        du, dv = us - us.mean(), vs - vs.mean()
+        slope_num += float(du @ dv)
+        slope_den += float(du @ du)
+        lines.append((float(vs.mean()), n, float(us.min()), float(us.max()), float(us.mean())))
+    if not lines:
+        return None
+    # The points of every line share one slope: what is left of the heading error.
+    slope = slope_num / slope_den if slope_den > 1e-9 else 0.0
+    tilt = math.atan(slope)
+    shift += tilt
+    # The line positions at u = 0 after removing the tilt.
+    out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
+    out.sort()
+    return RowFit(shift, out, float(score[best]))
+
+
+class Localise(Leaf):
+    """Dead reckoning from the motor commands, corrected from the rows in the LIDAR table.
+
+    Each tick integrates the motor command written last tick (it drove the
+    robot since) over the bound clock's time step: tread speeds from the
+    original's motor formula inverted (``neutral``, ``span``, ``deadband``,
+    ``tread_speed``), ``v = (vL + vR) / 2``, ``omega = (vR - vL) /
+    track_width``. Every ``fix_every`` s, with enough fresh table angles,
+    each angle's point is placed from the pose estimated when it was
+    sampled (so a turning robot's scan is not smeared), and
+    :func:`fit_rows` gives the heading; the lines it finds correct ``y``
+    against the lattice and, where they end together near the robot,
+    ``x`` against the bed ends (module docstring).
+
+    Reads: ``table``, ``stamps``, ``command``, the clock bound as ``clock``.
+    Writes: ``pose`` (Pose in the rows frame), ``lattice`` (Lattice),
+    ``aisle`` (the nearest aisle's index, 0 = start aisle, counting to the
+    right). Returns: SUCCESS (RUNNING-free: it never holds the tree).
+
+    Args:
+        neutral, span, deadband: the motor formula, as ``MotorsOut`` and the controller use it.
+        tread_speed: m/s of a tread at tread percent 1 (the seed's MAX_FORWARD_SPEED).
+        track_width: m between the tread centre lines.
+        pitch: m, aisle centre to aisle centre, until measured in a headland.
+        fix_every: s between corrections from the scan.
+        heading_gain, lateral_gain, along_gain: fraction of each measured error corrected per fix.
+        search: degrees either side of the predicted heading searched for the rows.
+        end_reach: m; bed ends farther along than this are not used (sparse points there).
+        window: s; table angles older than this are not used (a LIDAR turn is 0.375 s).
+        max_range: mm the table stores for no return.
+    """
+
+    INPUT_PORTS = {
+        "table": PortInformation(object),
+        "stamps": PortInformation(object),
+        "command": PortInformation(MotorCommand),
+    }
+    OUTPUT_PORTS = {"pose": PortInformation(Pose), "lattice": PortInformation(Lattice), "aisle": PortInformation(int)}
+    WIRING = {"table": keys.LIDAR_TABLE, "stamps": keys.LIDAR_STAMPS, "command": keys.MOTORS,
+              "pose": keys.POSE, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE}
+
+    def __init__(
+        self,
+        name: str | None = None,
+        neutral: float = 95.0,
+        span: float = 70.0,
+        deadband: list[float] = [90.0, 95.0],
+        tread_speed: float = 0.5,
+        track_width: float = 0.40,
+        pitch: float = 1.7,
+        fix_every: float = 0.1,
+        heading_gain: float = 1.0,
+        lateral_gain: float = 0.4,
+        along_gain: float = 0.3,
+        search: float = 25.0,
+        end_reach: float = 1.5,
+        window: float = 0.25,
+        max_range: int = 3000,
+    ) -> None:
+        super().__init__(name or "Localise")
+        if span <= 0 or tread_speed <= 0 or track_width <= 0 or pitch <= 0 or fix_every <= 0:
+            raise ValueError("span, tread_speed, track_width, pitch and fix_every must be > 0")
+        if deadband and len(deadband) != 2:
+            raise ValueError("deadband is [low, high] or empty")
+        self.neutral, self.span = float(neutral), float(span)
+        self.deadband = (float(deadband[0]), float(deadband[1])) if deadband else None
+        self.tread_speed, self.track_width = float(tread_speed), float(track_width)
+        self.pitch0 = float(pitch)
+        self.fix_every = float(fix_every)
+        self.heading_gain, self.lateral_gain, self.along_gain = heading_gain, lateral_gain, along_gain
+        self.search = math.radians(search)
+        self.end_reach = end_reach
+        self.max_range = max_range
+        self.window = window
+        self.clock: Clock | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        self.x = self.y = self.heading = 0.0
+        self.started = False  # the first fix sets the frame
+        self.aisle_width: float | None = None
+        self.pitch = self.pitch0
+        self.x_lo: float | None = None
+        self.x_hi: float | None = None
+        self._quality: dict[str, float] = {}
+        self._pending: dict[str, list[float]] = {}  # per landmark: how far along it was sighted from
+        self._last: float | None = None
+        self._last_fix = -math.inf
+        self._odo = (0.0, 0.0, 0.0)
+        # Skid steering turns less than the treads say: the ratio, learnt from the heading fixes.
+        self.turn_scale = 1.0
+        self._odo_at_fix = 0.0
+        self._search = self.search  # dead reckoning alone, never corrected: the motion between two times
+        self._history: deque[tuple[float, float, float, float]] = deque(maxlen=400)
+
+    def setup(self, **kwargs: Any) -> None:
+        clock = kwargs.get("clock")
+        if clock is None:
+            raise RuntimeError(f"{self.name}: Localise needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+        self.clock = clock
+
+    # -- dead reckoning --------------------------------------------------------
+    def _predict(self, dt: float, cmd: MotorCommand) -> None:
+        vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
+        v = 0.5 * (vl + vr)
+        w = (vr - vl) / self.track_width * self.turn_scale
+        self.x, self.y, self.heading = _arc(self.x, self.y, self.heading, v, w, dt)
+        self._odo = _arc(*self._odo, v, w, dt)
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        now = self.clock()
+        bb = self.bb
+        if self._last is not None and self.started:
+            dt = now - self._last
+            if 0.0 < dt < 1.0:
+                try:
+                    cmd = bb.command
+                except KeyError:
+                    cmd = MotorCommand(int(self.neutral), int(self.neutral))
+                self._predict(dt, cmd)
+        self._last = now
+        self._history.append((now, *self._odo))
+        if now - self._last_fix >= self.fix_every:
+            self._last_fix = now
+            self._fix(now)
+        bb.pose = Pose(self.x, self.y, self.heading)
+        bb.lattice = Lattice(self.aisle_width or 0.0, self.pitch, self.x_lo, self.x_hi)
+        bb.aisle = int(round(-self.y / self.pitch))
+        self.feedback_message = (f"x {self.x:+.2f} y {self.y:+.2f} h {math.degrees(self.heading):+.1f} "
+                                 f"aisle {bb.aisle} pitch {self.pitch:.2f}")
+        return Status.SUCCESS
+
+    # -- corrections from the scan ----------------------------------------------
+    def _scan(self, now: float, window: float):
+        try:
+            table, stamps = self.bb.table, self.bb.stamps
+        except KeyError:
+            return None
+        r = np.asarray(table, dtype=float)
+        st = np.asarray(stamps, dtype=float)
+        # Only the last part-turn: the older a point, the more the dead reckoning's error smears it.
+        ok = (r > 0) & (r < self.max_range) & fresh_mask(st, now, window)
+        if int(ok.sum()) < 90:
+            return None
+        ang = np.radians(np.nonzero(ok)[0].astype(float))
+        r, st = r[ok] / 1000.0, st[ok]
+        h = np.array(self._history)
+        # The pose each point was taken from: the estimate now, moved back by the odometry's
+        # motion between the point's stamp and now (corrections since do not smear the scan).
+        if self.started and len(h) > 1:
+            oth = np.unwrap(h[:, 3])
+            ox, oy, on = np.interp(st, h[:, 0], h[:, 1]), np.interp(st, h[:, 0], h[:, 2]), np.interp(st, h[:, 0], oth)
+            nx, ny, nth = h[-1, 1], h[-1, 2], oth[-1]
+            c, s = math.cos(nth), math.sin(nth)
+            fx, fy = c * (ox - nx) + s * (oy - ny), -s * (ox - nx) + c * (oy - ny)  # in the odometry's frame now
+            c, s = math.cos(self.heading), math.sin(self.heading)
+            px, py = self.x + c * fx - s * fy, self.y + s * fx + c * fy
+            ph = self.heading + (on - nth)
+        else:
+            px, py, ph = np.full(len(r), self.x), np.full(len(r), self.y), np.full(len(r), self.heading)
+        return r, ang, px, py, ph
+
+    def _fix(self, now: float) -> None:
+        scan = self._scan(now, self.window if self.started else 0.45)
+        if scan is None:
+            return
+        r, ang, px, py, ph = scan
+        first = not self.started
+        search = math.radians(25.0) if first else self._search
+        step = math.radians(1.0)
+        fit = fit_rows(r, ang, px, py, ph, self.x, self.y, search, step)
+        turned = self._odo[2] - self._odo_at_fix  # odometry's turn since the last fix
+        self._odo_at_fix = self._odo[2]
+        if fit is None:
+            self._search = min(math.radians(25.0), 2 * self._search)
+            return
+        if first:
+            self._start(fit)
+            return
+        # A correction at the edge of the search may be cut short: search wider next time.
+        at_edge = abs(fit.heading) > 0.8 * search
+        self._search = min(math.radians(25.0), 2 * search) if at_edge else self.search
+        turned = math.remainder(turned, math.tau)
+        if abs(turned) > math.radians(2.0) and not at_edge:
+            ratio = (turned + fit.heading) / turned
+            self.turn_scale = min(1.1, max(0.5, self.turn_scale + 0.05 * (ratio - self.turn_scale)))
+        self.heading = math.remainder(self.heading + self.heading_gain * fit.heading, math.tau)
+        near = [(v, n, lo, hi) for v, n, lo, hi in fit.lines if abs(v) < 1.6]
+        self._correct_across(near)
+        if abs(fit.heading) > math.radians(1.5):
+            return
+        # Widths and ends from the whole turn (a part-turn cuts lines short: false ends), and
+        # only when it lines up with the estimate (a tilted scan merges, splits and cuts lines).
+        full = self._scan(now, 0.45)
+        if full is None or len(full[0]) < 250:
+            return
+        whole = fit_rows(*full, self.x, self.y, math.radians(1.0), math.radians(0.5))
+        if whole is None or abs(whole.heading) > math.radians(1.0):
+            return
+        self._measure_widths(whole.lines)
+        self._correct_along([ln for ln in whole.lines if abs(ln[0]) < 1.6 and ln[1] >= 20])
+
+    def _start(self, fit: RowFit) -> None:
+        """The first scan fixes the frame: heading along the rows, y = 0 midway between the two lines beside."""
+        left = [v for v, *_ in fit.lines if v > 0]
+        right = [v for v, *_ in fit.lines if v < 0]
+        self.heading = fit.heading
+        if left and right:
+            cl, cr = min(left), max(right)
+            if 0.4 < cl - cr < 1.6:
+                self.aisle_width = cl - cr
+                self.y = -(cl + cr) / 2.0
+        self.started = True
+        self._correct_along([(v, n, lo, hi) for v, n, lo, hi in fit.lines if abs(v) < 1.6])
+
+    def _measure_widths(self, lines: list[tuple[float, int, float, float]]) -> None:
+        vs = [v for v, *_ in lines]
+        left = [v for v in vs if v > 0]
+        right = [v for v in vs if v < 0]
+        if left and right and self._in_rows():
+            w = min(left) - max(right)
+            if self.aisle_width is None:
+                if 0.4 < w < 1.6:
+                    self.aisle_width = w
+            elif abs(w - self.aisle_width) < 0.15:
+                self.aisle_width += 0.2 * (w - self.aisle_width)
+        # Consecutive lines in a headland: every second gap adds up to the pitch.
+        if len(vs) >= 3 and not self._in_rows():
+            gaps = np.diff(vs)
+            sums = [gaps[i] + gaps[i + 1] for i in range(len(gaps) - 1)
+                    if 0.3 < gaps[i] < 1.6 and 0.3 < gaps[i + 1] < 1.6]
+            if sums:
+                p = float(np.median(sums))
+                if 0.7 < p < 3.2:
+                    self.pitch += 0.2 * (p - self.pitch)
+
+    def _in_rows(self) -> bool:
+        lo, hi = self.x_lo, self.x_hi
+        return (lo is None or self.x > lo + 0.3) and (hi is None or self.x < hi - 0.3)
+
+    def _correct_across(self, near: list[tuple[float, int, float, float]]) -> None:
+        if self.aisle_width is None or not near:
+            return
+        half, p = self.aisle_width / 2.0, self.pitch
+        tol = max(0.12, min(0.25, 0.3 * min(self.aisle_width, p - self.aisle_width)))
+        res = []
+        for v, *_ in near:
+            yy = self.y + v
+            best = None
+            for side in (1.0, -1.0):
+                j = round((side * half - yy) / p)
+                e = yy - (-j * p + side * half)
+                if best is None or abs(e) < abs(best):
+                    best = e
+            if best is not None and abs(best) < tol:
+                res.append(best)
+        if res:
+            self.y -= self.lateral_gain * float(np.median(res))
+
+    def _correct_along(self, near: list[tuple[float, int, float, float]]) -> None:
+        """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.
+
+        The points of a line thin out with distance along it, so an end seen
+        from afar is seen short: each landmark keeps its nearest sighting,
+        and only sightings within ``end_reach / 2`` correct ``x``.
+        """
+        reach = self.end_reach
+        starts = [lo for v, n, lo, hi in near if -reach < lo < reach]  # lines begin here: the beds go on in +x
+        ends = [hi for v, n, lo, hi in near if -reach < hi < reach]  # lines end here
+        for found, which in ((starts, "x_lo"), (ends, "x_hi")):
+            if len(found) < 2:
+                continue
+            found.sort()
+            at = float(np.median(found))
+            if found[-1] - found[0] > 0.3 and len(found) < 3:
+                continue  # two lines that do not end together: a gap, not a bed end
+            seen = self.x + at
+            mark = getattr(self, which)
+            quality = self._quality.get(which, math.inf)
+            if mark is not None and abs(seen - mark) >= 1.5:
+                continue  # not this end
+            if abs(at) < reach / 2 and mark is not None:
+                self.x += self.along_gain * (mark - seen)
+                seen = self.x + at
+            if mark is None:
+                # A new landmark only from sightings that agree, fix after fix (not a gap's edge,
+                # not a tilted scan), and a far end well beyond the start side's.
+                if which == "x_hi" and self.x_lo is not None and seen < self.x_lo + 3.0:
+                    continue
+                pending = self._pending.setdefault(which, [])
+                pending.append(seen)
+                if len(pending) < 3 or max(pending[-3:]) - min(pending[-3:]) > 0.1:
+                    continue
+                seen = float(np.median(pending[-3:]))
+            if abs(at) < quality:
+                # A nearer sighting than the one the landmark has: it is the better figure.
+                setattr(self, which, seen if mark is None else mark + 0.5 * (seen - mark))
+                self._quality[which] = abs(at)
