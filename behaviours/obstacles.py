@@ -102,7 +102,7 @@ class ObstacleStop(Leaf):
     def setup(self, **kwargs: object) -> None:
         self._stopped = False
         self._points: np.ndarray | None = None
-        self._ahead = self._clearance = math.inf
+        self._ahead = self._clearance = self._behind = math.inf
         self.bb.ahead = math.inf
         self.bb.blocked = False
 
@@ -114,8 +114,14 @@ class ObstacleStop(Leaf):
             self._ahead = path_distance(points, self.front, self.half_width, self.look)
             self._clearance = pivot_clearance(points, self.radius)
             bb.ahead = self._ahead
+            # Reversing (GoHome backs out of an aisle): the same strip behind the robot.
+            self._behind = path_distance(-points, self.front, self.half_width, self.look)
         ahead = self._ahead
-        if goals.forward >= self.pivot_below:
+        if goals.forward <= -self.pivot_below:
+            limit = self.resume_gap if self._stopped else self.stop_gap
+            stop = self._behind <= limit
+            ahead = self._behind
+        elif goals.forward >= self.pivot_below:
             limit = self.resume_gap if self._stopped else self.stop_gap
             stop = ahead <= limit
         elif abs(goals.turning) > 0:

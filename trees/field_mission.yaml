@@ -32,8 +32,7 @@ tree:
         memory: false
         children:
           - subtree: idle.yaml
-          # GoHome (issue 8's go-home half) goes here:
-          # - subtree: field_go_home.yaml
+          - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
           - subtree: field_picking.yaml
     - leaf: ObstacleStop  # stop short of anything in the path the goals ask for
     - leaf: MotorsOut     # the original's goals -> servo commands mapping
