@@ -117,8 +117,10 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
         h = line(lane_x(side), y_a, h, reverse=not forward)
         s_side = side
     else:
-        # In a headland: onto the lane first.
-        h = line(lane_x(s_side), y, h)
+        # In a headland: onto the lane first, unless it stands farther out already (at home).
+        base = lane_x(s_side)
+        out = -1.0 if s_side == "lo" else 1.0
+        h = line(x if (x - base) * out >= 0 else base, y, h)
     if g_side in ("lo", "hi") and g_side != s_side:
         # Across the field through the aisle beside the robot.
         j = round(-y / p)

@@ -148,8 +148,8 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
         return None
     # The points of every line share one slope: what is left of the heading error.
     slope = slope_num / slope_den if slope_den > 1e-9 else 0.0
-    tilt = math.atan(slope)
-    shift += tilt
+    # Lines still rising by ``slope`` in the rows frame: the points are turned that much too far.
+    shift -= math.atan(slope)
     # The line positions at u = 0 after removing the tilt.
     out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
     out.sort()
@@ -241,7 +241,8 @@ class Localise(Leaf):
         self.x_lo: float | None = None
         self.x_hi: float | None = None
         self._quality: dict[str, float] = {}
-        self._pending: dict[str, list[float]] = {}  # per landmark: how far along it was sighted from
+        self._pending: dict[str, list[float]] = {}
+        self._fixes = 0  # per landmark: how far along it was sighted from
         self._last: float | None = None
         self._last_fix = -math.inf
         self._odo = (0.0, 0.0, 0.0)
@@ -249,7 +250,7 @@ class Localise(Leaf):
         self.turn_scale = 1.0
         self._odo_at_fix = 0.0
         self._search = self.search  # dead reckoning alone, never corrected: the motion between two times
-        self._history: deque[tuple[float, float, float, float]] = deque(maxlen=400)
+        self._history: deque[tuple[float, float, float, float]] = deque(maxlen=80)
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -326,7 +327,7 @@ class Localise(Leaf):
         r, ang, px, py, ph = scan
         first = not self.started
         search = math.radians(25.0) if first else self._search
-        step = math.radians(1.0)
+        step = math.radians(2.0)  # coarse: the shared slope of the lines found refines it
         fit = fit_rows(r, ang, px, py, ph, self.x, self.y, search, step)
         turned = self._odo[2] - self._odo_at_fix  # odometry's turn since the last fix
         self._odo_at_fix = self._odo[2]
@@ -350,6 +351,9 @@ class Localise(Leaf):
             return
         # Widths and ends from the whole turn (a part-turn cuts lines short: false ends), and
         # only when it lines up with the estimate (a tilted scan merges, splits and cuts lines).
+        self._fixes += 1
+        if self._fixes % 3:
+            return  # the lattice changes slowly: every third fix is enough
         full = self._scan(now, 0.45)
         if full is None or len(full[0]) < 250:
             return

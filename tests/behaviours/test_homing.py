@@ -1,0 +1,132 @@
+"""The route home and back (plan_route), and the leaves that use it: InAisle, PlanRoute, FollowRoute."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.homing import FollowRoute, InAisle, Leg, PlanRoute, plan_route
+from rowpilot.behaviours.pose import Lattice, Pose
+from rowpilot.behaviours.testing import LeafHarness, Status
+
+LAT = Lattice(aisle_width=0.9, pitch=1.7, x_lo=-0.5, x_hi=9.5)
+HOME = Pose(-1.5, 0.0, 0.0)  # default.yaml: 1 m beyond the start-side bed ends, in line with aisle 0
+
+
+def kinds(legs: list[Leg]) -> list[str]:
+    return [("R" if leg.reverse else "L") if leg.kind == "line" else "T" for leg in legs]
+
+
+def test_facing_away_from_home_it_reverses_out_then_drives_the_headland() -> None:
+    legs = plan_route(Pose(5.0, -3.4, 0.0), HOME, LAT, goal_is_home=True)  # aisle 2, facing the far end
+    assert kinds(legs) == ["R", "T", "L"]
+    out, turn, along = legs
+    assert (out.x0, out.y0, out.x1, out.y1) == pytest.approx((5.0, -3.4, -1.5, -3.4))  # the lane at home's x
+    assert turn.heading == pytest.approx(math.pi / 2)  # to the left, towards aisle 0
+    assert (along.x1, along.y1) == pytest.approx((-1.5, 0.0))
+
+
+def test_facing_home_it_drives_out_forward() -> None:
+    legs = plan_route(Pose(5.0, -3.4, math.pi), HOME, LAT, goal_is_home=True)
+    assert kinds(legs) == ["L", "T", "L"]
+    assert legs[1].heading == pytest.approx(math.pi / 2)
+
+
+def test_home_in_its_own_aisle_is_one_leg_and_a_lane_nearer_than_home() -> None:
+    legs = plan_route(Pose(4.0, 0.01, 0.0), HOME, LAT, goal_is_home=True)
+    assert kinds(legs) == ["R"] and (legs[0].x1, legs[0].y1) == pytest.approx((-1.5, 0.0))
+    near = Pose(-0.7, 0.0, 0.0)  # home closer to the bed ends than the 0.7 m lane
+    legs = plan_route(Pose(4.0, -1.7, 0.0), near, LAT, goal_is_home=True)
+    assert legs[0].x1 == pytest.approx(-1.2)  # the lane, 0.7 m out
+    assert (legs[-1].x1, legs[-1].y1) == pytest.approx((-0.7, 0.0))  # then on to home
+
+
+def test_back_to_where_it_left_facing_the_way_it_picked() -> None:
+    left = Pose(5.0, -3.4, 0.02)
+    at_home = Pose(-1.5, 0.0, math.pi / 2)
+    legs = plan_route(at_home, left, LAT)
+    assert kinds(legs) == ["T", "L", "T", "L"]  # along the lane, turn into aisle 2, drive in to x = 5
+    assert legs[0].heading == pytest.approx(-math.pi / 2)
+    assert legs[2].heading == pytest.approx(0.0)
+    assert (legs[3].x1, legs[3].y1) == pytest.approx((5.0, -3.4)) and not legs[3].reverse
+    # Left facing home (picking towards the start side): it backs in, so it faces the same way again.
+    legs = plan_route(at_home, Pose(5.0, -3.4, math.pi), LAT)
+    assert legs[-1].reverse and legs[-2].heading == pytest.approx(math.pi)
+
+
+def test_home_across_the_field_goes_through_an_aisle() -> None:
+    far_home = Pose(10.5, -1.7, 0.0)
+    legs = plan_route(Pose(-1.2, -1.7, math.pi / 2), far_home, LAT, goal_is_home=True)
+    xs = [leg.x1 for leg in legs if leg.kind == "line"]
+    assert xs[-1] == pytest.approx(10.5) and max(xs) == pytest.approx(10.5)
+
+
+def test_in_aisle() -> None:
+    def check(pose: Pose, lat: Lattice = LAT) -> Status:
+        return LeafHarness(InAisle(), {keys.POSE: pose, keys.POSE_LATTICE: lat}).tick()
+
+    assert check(Pose(5.0, -1.72, math.pi + 0.1)) == Status.SUCCESS
+    assert check(Pose(-0.3, -1.7, 0.0)) == Status.FAILURE  # in the headland
+    assert check(Pose(9.3, -1.7, 0.0)) == Status.FAILURE  # too near the far end
+    assert check(Pose(5.0, -1.2, 0.0)) == Status.FAILURE  # between aisles
+    assert check(Pose(5.0, 0.0, 1.0)) == Status.FAILURE  # across the rows
+    assert check(Pose(25.0, 0.0, 0.0), LAT._replace(x_hi=None)) == Status.SUCCESS  # far end not seen yet
+
+
+def test_plan_route_home_remembers_where_it_left() -> None:
+    here = Pose(5.0, -3.4, 0.0)
+    h = LeafHarness(PlanRoute(to="home"), {keys.POSE: here, keys.POSE_LATTICE: LAT, keys.HOME_X: -1.5,
+                                          keys.HOME_AISLE: 0, keys.GO_HOME_LEG: 3})
+    assert h.tick() == Status.SUCCESS
+    assert h.get(keys.GO_HOME_LEFT) == here and h.get(keys.GO_HOME_LEG) == 0
+    assert kinds(list(h.get(keys.GO_HOME_ROUTE))) == ["R", "T", "L"]
+    h.set_key(keys.POSE_LATTICE, Lattice(0.9, 1.7, None, None))
+    assert h.tick() == Status.FAILURE  # no bed end seen: no lane to plan
+
+
+def follow(route: list[Leg], pose: Pose, table: np.ndarray | None = None, t: float = 10.0):
+    clock = lambda: t  # noqa: E731
+    bb = {keys.POSE: pose, keys.GO_HOME_ROUTE: tuple(route), keys.GO_HOME_LEG: 0,
+          keys.LIDAR_TABLE: np.zeros(360, dtype=np.int32) if table is None else table,
+          keys.LIDAR_STAMPS: np.full(360, t)}
+    h = LeafHarness(FollowRoute(), bb, bindings={"clock": clock})
+    return h, h.tick()
+
+
+def test_follow_route_steers_onto_a_line_forward_and_in_reverse() -> None:
+    line = Leg("line", x0=0.0, y0=0.0, x1=5.0, y1=0.0)
+    h, status = follow([line], Pose(1.0, 0.05, 0.0))  # 5 cm left of the line
+    goals = h.get(keys.GOALS)
+    assert status == Status.FAILURE and goals.forward == 1.0 and goals.turning < 0  # not there yet; steer right
+    back = line._replace(reverse=True)
+    h, _ = follow([back], Pose(1.0, 0.05, math.pi))  # facing -x, backing along +x, 5 cm left
+    goals = h.get(keys.GOALS)
+    assert goals.forward == -1.0 and goals.turning < 0  # tail leads: turning right swings the tail right
+    h, _ = follow([line], Pose(4.9, 0.0, 0.0))
+    assert 0.2 < h.get(keys.GOALS).forward < 1.0  # slows over the last 0.4 m
+
+
+def test_follow_route_moves_to_the_next_leg_and_succeeds_at_the_end() -> None:
+    route = [Leg("line", x0=0.0, y0=0.0, x1=1.0, y1=0.0), Leg("turn", heading=math.pi / 2)]
+    h, status = follow(route, Pose(1.001, 0.0, 0.0))
+    assert status == Status.FAILURE and h.get(keys.GO_HOME_LEG) == 1
+    assert h.get(keys.GOALS).turning > 0 and h.get(keys.GOALS).forward == 0.0  # pivots left
+    h, status = follow(route[1:], Pose(1.0, 0.0, math.pi / 2 - 0.01))
+    assert status == Status.FAILURE and h.get(keys.GOALS) == (0.0, 0.0)  # within tolerance: settles first
+    leaf = h.leaf
+    assert isinstance(leaf, FollowRoute)
+    leaf.clock = lambda: 10.6
+    assert h.tick() == Status.SUCCESS
+
+
+def test_follow_route_waits_for_something_in_the_way() -> None:
+    table = np.zeros(360, dtype=np.int32)
+    table[0] = 450  # 15 cm ahead of the front
+    line = Leg("line", x0=0.0, y0=0.0, x1=5.0, y1=0.0)
+    h, _ = follow([line], Pose(1.0, 0.0, 0.0), table)
+    assert h.get(keys.GOALS) == (0.0, 0.0)
+    h, _ = follow([line._replace(reverse=True)], Pose(1.0, 0.0, math.pi), table)  # behind it when reversing:
+    assert h.get(keys.GOALS).forward == -1.0  # ahead does not matter
