@@ -40,6 +40,7 @@ class Leg(NamedTuple):
     x1: float = 0.0
     y1: float = 0.0
     reverse: bool = False  # a line driven backwards
+    aisle: int | None = None  # a line that ends in line with this aisle: y1 follows the pitch as it is measured
 
 
 def _side(x: float, lat: Lattice) -> str:
@@ -80,7 +81,7 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
             return goal.x  # home lies beyond the lane: drive the lane at home's x
         return base
 
-    def line(x1: float, y1: float, heading_now: float, reverse: bool | None = None) -> float:
+    def line(x1: float, y1: float, heading_now: float, reverse: bool | None = None, aisle: int | None = None) -> float:
         nonlocal x, y
         if math.hypot(x1 - x, y1 - y) < 0.02:
             return heading_now
@@ -90,13 +91,13 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
         face = math.remainder(along + (math.pi if reverse else 0.0), math.tau)
         if abs(math.remainder(face - heading_now, math.tau)) > math.radians(4):
             legs.append(Leg("turn", heading=face))
-        legs.append(Leg("line", x0=x, y0=y, x1=x1, y1=y1, reverse=reverse))
+        legs.append(Leg("line", x0=x, y0=y, x1=x1, y1=y1, reverse=reverse, aisle=aisle))
         x, y = x1, y1
         return face
 
     j_start = round(-y / p)
     if s_side == "rows":
-        y_a = -j_start * p
+        y_a = y  # the robot is on the aisle's centre line (Localise holds y to the lines beside it)
         if g_side == "rows" and round(-goal.y / p) == j_start:
             # The same aisle: straight along it, keeping the heading.
             forward = (goal.x - x) * _facing(h) >= 0
@@ -128,11 +129,9 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
         h = line(lane_x(g_side), -j * p, h)
         s_side = g_side
     side = s_side
-    if g_side == "rows":
-        y_goal = -round(-goal.y / p) * p
-    else:
-        y_goal = goal.y
-    h = line(x, y_goal, h)
+    y_goal = goal.y
+    # Home is an aisle's worth of pitches away: the lane leg ends where the measured pitch puts it.
+    h = line(x, y_goal, h, aisle=round(-goal.y / p) if goal_is_home else None)
     if g_side == "rows":
         # Into the aisle, facing the goal's heading: forward if that heading points into it.
         into = 1 if side == "lo" else -1
@@ -240,7 +239,9 @@ class FollowRoute(Leaf):
     ``stop_distance`` of the footprint in the way it moves (or within the
     pivot circle, turning) stop it until they go.
 
-    Reads: ``pose``, ``route``, ``leg``, ``table``, ``stamps``, the clock.
+    Reads: ``pose``, ``route``, ``leg``, ``table``, ``stamps``, ``lattice``
+    (a leg that ends in line with an aisle ends where the pitch measured
+    now puts it), the clock.
     Writes: ``goals``, ``leg``. Returns: SUCCESS when the last leg is done,
     FAILURE while legs remain (never RUNNING: the mission's sequence must
     go on to MotorsOut; a tree puts ``inverter: Not there yet`` over it, as
@@ -260,10 +261,10 @@ class FollowRoute(Leaf):
     """
 
     INPUT_PORTS = {"pose": PortInformation(Pose), "route": PortInformation(tuple), "table": PortInformation(object),
-                   "stamps": PortInformation(object)}
+                   "stamps": PortInformation(object), "lattice": PortInformation(Lattice)}
     OUTPUT_PORTS = {"goals": PortInformation(Goals), "leg": PortInformation(int)}
     WIRING = {"pose": keys.POSE, "route": keys.GO_HOME_ROUTE, "leg": keys.GO_HOME_LEG, "goals": keys.GOALS,
-              "table": keys.LIDAR_TABLE, "stamps": keys.LIDAR_STAMPS}
+              "table": keys.LIDAR_TABLE, "stamps": keys.LIDAR_STAMPS, "lattice": keys.POSE_LATTICE}
 
     def __init__(
         self,
@@ -345,6 +346,13 @@ class FollowRoute(Leaf):
                 bb.goals = Goals(turning, 0.0)
                 self.feedback_message = f"leg {i}: turn, {math.degrees(err):+.1f} deg to go"
                 break
+            if leg.aisle is not None:
+                try:
+                    pitch = bb.lattice.pitch
+                except KeyError:
+                    pitch = None
+                if pitch:
+                    leg = leg._replace(y1=-leg.aisle * pitch)
             dx, dy = leg.x1 - leg.x0, leg.y1 - leg.y0
             length = math.hypot(dx, dy)
             ux, uy = dx / length, dy / length

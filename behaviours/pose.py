@@ -355,7 +355,7 @@ class Localise(Leaf):
         if self._fixes % 3:
             return  # the lattice changes slowly: every third fix is enough
         full = self._scan(now, 0.45)
-        if full is None or len(full[0]) < 250:
+        if full is None or len(full[0]) < 120:  # a headland leaves many angles without a return
             return
         whole = fit_rows(*full, self.x, self.y, math.radians(1.0), math.radians(0.5))
         if whole is None or abs(whole.heading) > math.radians(1.0):

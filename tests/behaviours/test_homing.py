@@ -37,7 +37,7 @@ def test_facing_home_it_drives_out_forward() -> None:
 
 def test_home_in_its_own_aisle_is_one_leg_and_a_lane_nearer_than_home() -> None:
     legs = plan_route(Pose(4.0, 0.01, 0.0), HOME, LAT, goal_is_home=True)
-    assert kinds(legs) == ["R"] and (legs[0].x1, legs[0].y1) == pytest.approx((-1.5, 0.0))
+    assert kinds(legs) == ["R"] and (legs[0].x1, legs[0].y1) == pytest.approx((-1.5, 0.01))  # along its centre line
     near = Pose(-0.7, 0.0, 0.0)  # home closer to the bed ends than the 0.7 m lane
     legs = plan_route(Pose(4.0, -1.7, 0.0), near, LAT, goal_is_home=True)
     assert legs[0].x1 == pytest.approx(-1.2)  # the lane, 0.7 m out
@@ -87,9 +87,9 @@ def test_plan_route_home_remembers_where_it_left() -> None:
     assert h.tick() == Status.FAILURE  # no bed end seen: no lane to plan
 
 
-def follow(route: list[Leg], pose: Pose, table: np.ndarray | None = None, t: float = 10.0):
+def follow(route: list[Leg], pose: Pose, table: np.ndarray | None = None, t: float = 10.0, lattice: Lattice = LAT):
     clock = lambda: t  # noqa: E731
-    bb = {keys.POSE: pose, keys.GO_HOME_ROUTE: tuple(route), keys.GO_HOME_LEG: 0,
+    bb = {keys.POSE: pose, keys.GO_HOME_ROUTE: tuple(route), keys.GO_HOME_LEG: 0, keys.POSE_LATTICE: lattice,
           keys.LIDAR_TABLE: np.zeros(360, dtype=np.int32) if table is None else table,
           keys.LIDAR_STAMPS: np.full(360, t)}
     h = LeafHarness(FollowRoute(), bb, bindings={"clock": clock})
@@ -130,3 +130,13 @@ def test_follow_route_waits_for_something_in_the_way() -> None:
     assert h.get(keys.GOALS) == (0.0, 0.0)
     h, _ = follow([line._replace(reverse=True)], Pose(1.0, 0.0, math.pi), table)  # behind it when reversing:
     assert h.get(keys.GOALS).forward == -1.0  # ahead does not matter
+
+
+def test_a_lane_leg_to_home_s_aisle_ends_where_the_measured_pitch_puts_it() -> None:
+    legs = plan_route(Pose(5.0, 0.0, math.pi), Pose(-1.5, -3.4, 0.0), LAT, goal_is_home=True)  # home: aisle 2
+    along = legs[-1]
+    assert along.aisle == 2 and along.y1 == pytest.approx(-3.4)
+    h, status = follow([along], Pose(-1.5, -3.7, -math.pi / 2))
+    assert status == Status.SUCCESS  # by the pitch planned with, it is past aisle 2
+    h, status = follow([along], Pose(-1.5, -3.7, -math.pi / 2), lattice=LAT._replace(pitch=1.9))
+    assert status == Status.FAILURE and h.get(keys.GOALS).forward > 0.2  # measured since: 0.1 m to go
