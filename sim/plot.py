@@ -30,8 +30,11 @@ def require() -> None:
         ) from None
 
 
-def plot(sim: "Simulation", result: dict[str, Any], path: str | Path, title: str = "") -> None:
-    """Draw the run into a PNG at ``path``: the whole field, and a close-up of where it went wrong."""
+def plot(sim: "Simulation", result: dict[str, Any], path: str | Path, title: str = "", focus_home: bool = False) -> None:
+    """Draw the run into a PNG at ``path``: the whole field, and a close-up of where it went wrong.
+
+    ``focus_home``: the close-up is home, when the run stopped there (a go-home episode), unless it collided.
+    """
     require()
     import matplotlib
 
@@ -57,12 +60,19 @@ def plot(sim: "Simulation", result: dict[str, Any], path: str | Path, title: str
     ax.set_title("the whole run")
     # The close-up: the first collision, else the first headland turn, else the end of the run.
     focus, what = _focus(result, m)
+    arrived = [e for e in result.get("go_home_episodes") or [] if e["arrived_s"] is not None]
+    if focus_home and arrived and not result["collision_list"]:
+        e = arrived[0]
+        focus = sim.field.home
+        what = (f"home: {e['flag']} at {e['start_s']:.0f} s, stopped {e['stop_error_m'] * 100:.0f} cm from it "
+                f"at {e['arrived_s']:.0f} s")
     zx, zy = focus
     zoom.set_xlim(zx - 1.6, zx + 1.6)
     zoom.set_ylim(zy - 1.3, zy + 1.3)
     zoom.set_title(f"close-up: {what}")
     _draw_footprints(zoom, sim, result, focus)
-    _draw_series(series, sim, _focus_time(result, m))
+    _draw_series(series, sim, arrived[0]["arrived_s"] if focus_home and arrived and not result["collision_list"]
+                 else _focus_time(result, m))
     handles = [plt.Line2D([], [], color=c, lw=2, label=n) for n, c in MODULE_COLOURS.items() if n in m.module_ticks]
     handles += [
         plt.Line2D([], [], color="tab:green", lw=2, label="plant line / plant"),

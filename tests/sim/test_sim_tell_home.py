@@ -1,0 +1,36 @@
+"""rowpilot sim tells a tree where home is, relative to the start, when the tree declares the keys."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+from rowpilot.behaviours import keys
+from rowpilot.sim.field import DEFAULT_FIELD, load_field
+from rowpilot.sim.session import tell_home
+from rowpilot.trees import load_tree
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+
+
+def test_the_field_s_home_relative_to_the_start() -> None:
+    tree = load_tree(TREES / "field_mission.yaml")
+    assert tree.initial[keys.HOME_X] == 0.0 and tree.initial[keys.HOME_AISLE] == 0  # the start, by default
+    field = load_field(DEFAULT_FIELD)  # start aisle 0 x 0.5; home aisle 0 x -1.0
+    tell_home(tree, field)
+    assert tree.initial[keys.HOME_X] == -1.5 and tree.initial[keys.HOME_AISLE] == 0
+    # Started in aisle 2 facing -x from x = 9: home is 10 m ahead and two aisles to the robot's right.
+    turned = dataclasses.replace(field, start=(9.0, -2 * field.pitch, math.pi))
+    tell_home(tree, turned)
+    assert tree.initial[keys.HOME_X] == 10.0 and tree.initial[keys.HOME_AISLE] == 2
+    home3 = dataclasses.replace(field, home=(-1.0, -3 * field.pitch))
+    tell_home(tree, home3)
+    assert tree.initial[keys.HOME_AISLE] == 3 and isinstance(tree.initial[keys.HOME_AISLE], int)
+
+
+def test_a_tree_without_the_keys_is_left_alone() -> None:
+    tree = load_tree(TREES / "mission.yaml")
+    before = dict(tree.initial)
+    tell_home(tree, load_field(DEFAULT_FIELD))
+    assert tree.initial == before and keys.HOME_X not in tree.initial
