@@ -137,8 +137,8 @@ class GoHomeEpisodes:
 
     def _judge(self, ep: Episode, since: float | None, pose: tuple[float, float, float] | None, t: float) -> None:
         """The flag cleared (or the run ended) at ``t``: at rest long enough there = stopped at home."""
-        if since is not None and pose is not None and t - since >= self.rest - 1e-9 and since >= ep.start - 1e-9:
-            ep.arrived = since
+        if since is not None and pose is not None and t - since >= self.rest - 1e-9:
+            ep.arrived = max(since, ep.start)  # at rest since before the flag: it was there already
             ep.stop_at = (pose[0], pose[1])
 
     def finish(self, t: float) -> None:

@@ -4,8 +4,9 @@
 #   - subtree: field_go_home.yaml
 #
 # Chosen when basketFull, batteryLow or goHomeRequest is raised while the
-# robot is in an aisle (a turn under way is finished first), or while a trip
-# home is under way. Phases, in /go_home/phase:
+# robot is in an aisle (a turn under way is finished first) or standing at
+# the field's end, or while a trip home is under way. Phases, in
+# /go_home/phase:
 #   IDLE     not going home: plan the route home, remember where the robot
 #            left its row
 #   OUT      drive the route: out of the aisle (forward if facing home's
@@ -45,6 +46,14 @@ tree:
             - leaf: AnyFlag
               flags: [basketFull, batteryLow, goHomeRequest]
             - leaf: InAisle
+        - sequence: Flag raised at the field's end
+          memory: false
+          children:
+            - leaf: AnyFlag
+              flags: [basketFull, batteryLow, goHomeRequest]
+            - leaf: Check
+              key: field/state
+              value: END
     - leaf: Set
       key: module
       value: GoHome
