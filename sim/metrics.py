@@ -9,7 +9,7 @@ is "beds" (over a bed or beside the outer ones), and outside them "out".
   opposite the one it entered by (the start pose counts as entering by the
   nearer end).
 - A **headland turn** is attempted each time the robot leaves an aisle into a
-  headland; it is **completed** when the next aisle the robot enters is a
+  headland (but not when GoHome drives it out); it is **completed** when the next aisle the robot enters is a
   neighbour of the one it left, entered from that same headland.
 - **Cross-track error** is ``y`` minus the aisle's centre line, over every
   tick the robot moved in an aisle; **heading error** is the heading against
@@ -272,7 +272,7 @@ class Metrics:
 
         region = self._region(x, y)
         if region != self.region:
-            self._leave(self.region, region, x, y, t)
+            self._leave(self.region, region, x, y, t, module)
             self._enter(region, x, y, t)
             self.region = region
         aisle = int(region.split()[1]) if region.startswith("aisle") else None
@@ -325,7 +325,7 @@ class Metrics:
         elif region == "out" and self.left_field is None:
             self.left_field = (t, x, y)
 
-    def _leave(self, region: str, new: str, x: float, y: float, t: float) -> None:
+    def _leave(self, region: str, new: str, x: float, y: float, t: float, module: str | None = None) -> None:
         if not region.startswith("aisle") or self._visit is None:
             return
         k, entered, t_in = self._visit
@@ -335,7 +335,8 @@ class Metrics:
             if end != entered:
                 self.aisles_completed.append({"aisle": k, "direction": "+x" if entered == "start" else "-x",
                                               "t_in": round(t_in, 2), "t_out": round(t, 2)})
-            self.turns.append(TurnAttempt(t, k, end, x, y))
+            if module != "GoHome":  # leaving to go home is not a headland turn
+                self.turns.append(TurnAttempt(t, k, end, x, y))
 
     # -- the result ------------------------------------------------------------
     def result(self, time: float, collisions: list, rows_picked: Any, wall: float | None,
