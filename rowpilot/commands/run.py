@@ -27,7 +27,7 @@ from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SerialMotors
 from rowpilot.hardware.ports import PortError
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 from rowpilot.runner import Runner
-from rowpilot.trees import MISSION, load_tree
+from rowpilot.trees import FIELD_MISSION, load_tree
 from rowpilot.wire import flag_line, sabertooth
 
 log = logging.getLogger("rowpilot.run")
@@ -46,7 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="drive a robot: a tree bound to serial LIDAR, motor and flag devices",
         description="Drive a robot. DRIVER:URL takes any pyserial URL: /dev/ttyUSB0, socket://127.0.0.1:7000, ...",
     )
-    p.add_argument("tree", nargs="?", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("tree", nargs="?", type=Path, default=FIELD_MISSION,
+                   help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
     p.add_argument("--lidar", required=True, metavar="DRIVER:URL", help=f"LIDAR driver ({', '.join(LIDAR_DRIVERS)}) and port")
     p.add_argument("--motors", required=True, metavar="DRIVER:URL", help=f"motor driver ({', '.join(MOTOR_DRIVERS)}) and port")
     p.add_argument("--flags", metavar="URL", help="port of a controller sending flag lines (README: flag line protocol)")
