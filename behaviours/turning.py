@@ -48,15 +48,11 @@ def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_g
     """Across positions of plant lines: peaks of the histogram of the points' ``c``, at least ``min_gap`` apart."""
     if c.size < min_count:
         return []
-    lo = float(c.min())
+    lo = float(c.min()) - 3 * bin_width  # three empty bins each side: no peak at an edge
     idx = ((c - lo) / bin_width).astype(np.int64)
-    counts = np.bincount(idx).astype(float)
-    if counts.size < 3:
-        return [float(np.mean(c))] if c.size >= min_count else []
+    counts = np.bincount(idx, minlength=int(idx.max()) + 4).astype(float)
     smooth = np.convolve(counts, [1.0, 2.0, 3.0, 2.0, 1.0], "same")
     peak = (smooth >= np.roll(smooth, 1)) & (smooth > np.roll(smooth, -1))
-    peak[0] = peak[0] and smooth[0] > smooth[1]
-    peak[-1] = peak[-1] and smooth[-1] >= smooth[-2]
     order = np.flatnonzero(peak & (smooth >= 3 * min_count))
     order = order[np.argsort(-smooth[order])]
     lines: list[float] = []
@@ -83,7 +79,7 @@ class HeadlandTurn(Leaf):
 
     Reads: ``points``, ``time``, ``fit``, ``goals`` (what was asked last
     tick, for the prediction), ``next_turn``, ``aisles``, ``aisles_done``,
-    ``headland``, ``ahead`` (ObstacleStop's distance), the clock bound as
+    ``headland``, ``ahead`` and ``blocked`` (ObstacleStop's), the clock bound as
     ``clock``. Writes: ``goals``, ``phase``, ``pose`` (s, c, psi).
     Returns: RUNNING while turning, SUCCESS once inside the next aisle,
     FAILURE at the field's end (no next aisle).
@@ -99,6 +95,7 @@ class HeadlandTurn(Leaf):
         across_tolerance: m; the crossing is done within it of the target.
         enter_depth: m inside the bed ends the robot's middle must reach.
         min_aisle: m; a corridor narrower than this is no aisle.
+        max_aisle: m; nor is one wider than this (a bed and an aisle together, a line not seen between).
         half_width: m, half the footprint across (for detours).
         speed_per_forward: m/s a forward goal of 1 drives at (prediction only).
         rate_per_turning: rad/s a turning goal of 1 turns at (prediction and goals).
@@ -115,6 +112,7 @@ class HeadlandTurn(Leaf):
         "aisles_done": PortInformation(int),
         "headland": PortInformation(float),
         "ahead": PortInformation(float),
+        "blocked": PortInformation(bool),
     }
     OUTPUT_PORTS = {"goals": PortInformation(Goals), "phase": PortInformation(str), "pose": PortInformation(tuple)}
     WIRING = {
@@ -126,6 +124,7 @@ class HeadlandTurn(Leaf):
         "aisles_done": keys.AISLES_DONE,
         "headland": keys.FIELD_HEADLAND,
         "ahead": keys.OBSTACLE_AHEAD,
+        "blocked": keys.OBSTACLE_BLOCKED,
         "goals": keys.GOALS,
         "phase": keys.TURN_PHASE,
         "pose": keys.TURN_POSE,
@@ -144,11 +143,12 @@ class HeadlandTurn(Leaf):
         across_tolerance: float = 0.01,
         enter_depth: float = 0.1,
         min_aisle: float = 0.6,
+        max_aisle: float = 1.5,
         half_width: float = 0.25,
         speed_per_forward: float = 0.175,
         rate_per_turning: float = 1.25,
         sight: float = 2.6,
-        end_votes: int = 10,
+        end_votes: int = 20,
     ) -> None:
         super().__init__(name or "Headland turn")
         if not 0 < min_lane <= lane or not 0 < cruise <= 1 or not 0 < min_pivot_rate <= pivot_rate:
@@ -158,6 +158,7 @@ class HeadlandTurn(Leaf):
         self.pivot_rate, self.min_pivot_rate = pivot_rate, min_pivot_rate
         self.heading_tolerance, self.across_tolerance = heading_tolerance, across_tolerance
         self.enter_depth, self.min_aisle, self.half_width = enter_depth, min_aisle, half_width
+        self.max_aisle = max_aisle
         self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
         self.sight, self.end_votes = sight, end_votes
         self.clock: Clock | None = None
@@ -173,6 +174,8 @@ class HeadlandTurn(Leaf):
         self._last_t: float | None = None
         self._scan_t: float | None = None
         self._end_votes = 0
+        self._detour_until: float | None = None
+        self._lane_t: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -186,13 +189,16 @@ class HeadlandTurn(Leaf):
         self._reset()
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = fit.middle()
-        if not ends or middle is None:
-            return False
-        self.s = -float(np.mean(ends))
-        self.c = -middle
-        self.psi = -fit.heading
         self.side = -1 if next_turn > 0 else 1
         self.width = fit.width
+        if not ends or middle is None:
+            # No line left beside (something in line with a plant line carried the run-out on):
+            # start from the lane; the bed ends and plant lines correct the pose from the first scan.
+            self.s = self.lane
+            return True
+        self.s = -max(ends)  # a gap can end one line early; the bed end is the farther end
+        self.c = -middle
+        self.psi = -fit.heading
         return True
 
     def _to_frame(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -226,9 +232,15 @@ class HeadlandTurn(Leaf):
             dpsi = math.atan(sxy / sxx)
             self.psi -= dpsi
         # Along: the line ends lie at s = 0 (only ends near it: a line seen from afar may show no end).
-        near_end = [e for e in ends if -0.3 < e < 0.3]
-        if near_end:
-            self.s -= 0.5 * float(np.median(near_end))
+        # The median over the lines seen: one line cut short by a gap, or an object in line
+        # with one, is outvoted by the others.
+        # Used only when three or more line ends agree: single plants with the last ones missing
+        # end lines anywhere in the last metre, and that is no bed end to correct on.
+        near_end = [e for e in ends if -0.8 < e < 0.8]
+        if len(near_end) >= 3:
+            med = float(np.median(near_end))
+            if sum(abs(e - med) < 0.1 for e in near_end) >= 3:
+                self.s -= 0.3 * med
         # Across: offsets from the map.
         if self.map:
             offsets = []
@@ -244,25 +256,29 @@ class HeadlandTurn(Leaf):
                 self.map.append(corrected)
         self.map.sort()
 
-    def _plan(self) -> str | None:
-        """Set the target from the map; 'end' when no next aisle is seen where one would be."""
+    def _plan(self, judge_end: bool) -> str | None:
+        """Set the target from the map; 'end' when no next aisle is seen where one would be.
+
+        The field's end is judged only along the headland (``judge_end``), where the heading is settled.
+        """
         side = self.side
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
         beyond = sorted((m for m in self.map if side * m > own), key=lambda m: side * m)
-        if len(beyond) >= 2 and abs(beyond[1] - beyond[0]) >= self.min_aisle:
+        if len(beyond) >= 2 and self.min_aisle <= abs(beyond[1] - beyond[0]) <= self.max_aisle:
             self.target = 0.5 * (beyond[0] + beyond[1])
             self._end_votes = 0
             return None
         last = beyond[-1] if beyond else side * 0.5 * self.width
         # A next line would lie within 1.5 m beyond the last one seen; once that is in sight, it is missing.
         probe = last + side * 1.5
-        if math.hypot(self.s + 0.2, probe - self.c) < self.sight:
+        if judge_end and math.hypot(self.s + 0.2, probe - self.c) < self.sight:
             self._end_votes += 1
             if self._end_votes >= self.end_votes:
                 return "end"
         else:
             self._end_votes = 0
-        self.target = last + side * 0.5 * self.width if len(beyond) == 1 else None
+        # Provisional, until the next aisle's far line shows: half the measured width beyond the first line.
+        self.target = beyond[0] + side * 0.5 * self.width if beyond else None
         return None
 
     # -- the tree's tick -----------------------------------------------------------
@@ -296,7 +312,7 @@ class HeadlandTurn(Leaf):
         if t != self._scan_t:
             self._scan_t = t
             self._correct(bb.points)
-            if self._plan() == "end":
+            if self._plan(phase == "CROSS") == "end":
                 return self._finish("END", "no next aisle beyond the bed")
         side = self.side
         goals = Goals(0.0, 0.0)
@@ -304,6 +320,10 @@ class HeadlandTurn(Leaf):
             goals, done = self._pivot(side * math.pi / 2)
             if done:
                 phase = "CROSS"
+            elif self._get("blocked", False) and self._get("ahead", math.inf) > 0.45:
+                # The pivot would touch something (plants missing to the bed end made the row end
+                # early, a crate beside): creep on until there is room to turn.
+                goals = Goals(0.0, 0.5)
         elif phase == "CROSS":
             goals, done = self._cross()
             if done:
@@ -357,21 +377,39 @@ class HeadlandTurn(Leaf):
         if togo <= self.across_tolerance:
             return Goals(0.0, 0.0), True
         lane = self._lane()
-        # Hold the lane: turn towards the beds when beyond it.
-        want = side * (math.pi / 2 + max(-0.5, min(0.5, 1.5 * (self.s - lane))))
-        rate = 1.5 * (want - self.psi)
+        # Hold the lane: head towards the beds when beyond it, out into the headland when short of
+        # it (up to straight out, to step past an obstacle).
+        want = side * (math.pi / 2 + max(-math.pi / 2, min(0.5, 3.0 * (self.s - lane))))
+        err = want - self.psi
+        if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
+            return self._pivot(want)[0], False
         forward = max(0.3, min(self.cruise, togo / 0.25 * self.cruise))
-        return Goals(self._turning(rate), forward), False
+        return Goals(self._turning(1.5 * err), forward), False
 
     def _lane(self) -> float:
-        """The lane along the headland: ``lane``, or one that passes an obstacle ahead when there is room."""
-        ahead = self._get("ahead", math.inf)
-        if ahead > 1.0:
-            self.target_lane = self.lane if ahead > 1.5 else self.target_lane
-            return self.target_lane
-        s, c = self._to_frame(self.bb.points)
+        """The lane along the headland: ``lane``, or one that passes an obstacle ahead when there is room.
+
+        A detour lane is kept until the robot's middle is past the obstacle's
+        far side (re-measured every scan while passing: its far side shows
+        only once the robot is beside it).
+        """
         side = self.side
+        if self._detour_until is not None and side * self.c > self._detour_until:
+            self._detour_until = None
+            self.target_lane = self.lane
+        ahead = self._get("ahead", math.inf)
+        if (ahead > 1.0 and self._detour_until is None) or self._lane_t == self._scan_t:
+            return self.target_lane
+        self._lane_t = self._scan_t
+        s, c = self._to_frame(self.bb.points)
         rel = side * (c - self.c)
+        if self._detour_until is not None:
+            # Passing: the obstacle is whatever stands in the usual lane's strip, beside or ahead.
+            beside = (s > 0.1) & (rel > -0.6) & (rel < 1.6) & (np.abs(s - self.lane) < self.half_width + self.clearance)
+            if beside.any():
+                far = float((side * c[beside]).max())
+                self._detour_until = max(self._detour_until, far + self.half_width + self.clearance)
+            return self.target_lane
         blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - self.target_lane) < self.half_width + self.clearance)
         if not blockers.any():
             return self.target_lane
@@ -383,6 +421,10 @@ class HeadlandTurn(Leaf):
             self.target_lane = inner
         elif outer <= room:
             self.target_lane = outer
+        else:
+            return self.target_lane  # no room: ObstacleStop holds the robot until it is gone
+        far = float((side * c[blockers]).max())
+        self._detour_until = far + self.half_width + self.clearance
         return self.target_lane
 
     def _enter(self) -> tuple[Goals, bool]:
