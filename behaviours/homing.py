@@ -81,13 +81,12 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
             return goal.x  # home lies beyond the lane: drive the lane at home's x
         return base
 
-    def line(x1: float, y1: float, heading_now: float, reverse: bool | None = None, aisle: int | None = None) -> float:
+    def line(x1: float, y1: float, heading_now: float, reverse: bool = False, aisle: int | None = None) -> float:
+        """Add a straight leg to (x1, y1), with the turn onto it first; the heading it leaves the robot at."""
         nonlocal x, y
         if math.hypot(x1 - x, y1 - y) < 0.02:
             return heading_now
         along = math.atan2(y1 - y, x1 - x)
-        if reverse is None:
-            reverse = False
         face = math.remainder(along + (math.pi if reverse else 0.0), math.tau)
         if abs(math.remainder(face - heading_now, math.tau)) > math.radians(4):
             legs.append(Leg("turn", heading=face))
@@ -95,13 +94,12 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
         x, y = x1, y1
         return face
 
-    j_start = round(-y / p)
     if s_side == "rows":
         y_a = y  # the robot is on the aisle's centre line (Localise holds y to the lines beside it)
-        if g_side == "rows" and round(-goal.y / p) == j_start:
+        if g_side == "rows" and round(-goal.y / p) == round(-y / p):
             # The same aisle: straight along it, keeping the heading.
             forward = (goal.x - x) * _facing(h) >= 0
-            h = line(goal.x, y_a, h if forward else h, reverse=not forward)
+            h = line(goal.x, y_a, h, reverse=not forward)
             if not goal_is_home and abs(math.remainder(goal.heading - h, math.tau)) > math.radians(4):
                 legs.append(Leg("turn", heading=goal.heading))
             return legs
@@ -128,13 +126,12 @@ def plan_route(start: Pose, goal: Pose, lat: Lattice, lane: float = 0.7, goal_is
         h = line(x, -j * p, h)
         h = line(lane_x(g_side), -j * p, h)
         s_side = g_side
-    side = s_side
     y_goal = goal.y
     # Home is an aisle's worth of pitches away: the lane leg ends where the measured pitch puts it.
     h = line(x, y_goal, h, aisle=round(-goal.y / p) if goal_is_home else None)
     if g_side == "rows":
         # Into the aisle, facing the goal's heading: forward if that heading points into it.
-        into = 1 if side == "lo" else -1
+        into = 1 if s_side == "lo" else -1
         forward = _facing(goal.heading) == into
         h = line(goal.x, y_goal, h, reverse=not forward)
         if not goal_is_home and abs(math.remainder(goal.heading - h, math.tau)) > math.radians(4):

@@ -9,8 +9,9 @@ is "beds" (over a bed or beside the outer ones), and outside them "out".
   opposite the one it entered by (the start pose counts as entering by the
   nearer end).
 - A **headland turn** is attempted each time the robot leaves an aisle into a
-  headland (but not when GoHome drives it out); it is **completed** when the next aisle the robot enters is a
-  neighbour of the one it left, entered from that same headland.
+  headland (not when GoHome drives it out); it is **completed** when the next
+  aisle the robot enters is a neighbour of the one it left, entered from that
+  same headland.
 - **Cross-track error** is ``y`` minus the aisle's centre line, over every
   tick the robot moved in an aisle; **heading error** is the heading against
   the direction the aisle is being driven. Both are also given for the
