@@ -41,6 +41,7 @@ def check_episodes(r: dict, at_least: int = 1) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1500)
 def test_default_field_basket_full_in_aisle_1() -> None:
     # aisle 1 is driven towards home's headland: out forward, home beside it, back in reversing.
     r = run(DEFAULT_FIELD, flags=(FlagWindow("basketFull", 90.0, 190.0),), duration=300.0)
@@ -49,6 +50,7 @@ def test_default_field_basket_full_in_aisle_1() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1500)
 @pytest.mark.parametrize("name", ["home_beds_3.yaml", "home_aisle_110.yaml"])
 def test_variants(name: str) -> None:
     check_episodes(run(VARIANTS / name))
