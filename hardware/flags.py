@@ -106,6 +106,10 @@ class KeyboardFlags:
         self.current = self.current ^ {flag}
         return True
 
+    def toggle(self, name: str) -> None:
+        """Toggle flag ``name`` (the web view's buttons)."""
+        self.current = self.current ^ {name}
+
     def read(self) -> frozenset[str]:
         return self.current
 

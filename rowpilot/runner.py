@@ -7,7 +7,7 @@ nothing here knows where the bytes come from.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import py_trees
 
@@ -42,6 +42,8 @@ class Runner:
             self.snapshot = py_trees.visitors.SnapshotVisitor()
             self.tree.visitors.append(self.snapshot)
         self.tree.setup(**bindings)
+        # Called with the runner after every tick (monitors take their snapshot here).
+        self.after_tick: list[Callable[["Runner"], None]] = []
         self.count = 0
         self._before: dict[str, Any] = {}
 
@@ -62,6 +64,18 @@ class Runner:
             self.tree.root.tick_once()
             self.tree.count += 1
         self.count += 1
+        for handler in self.after_tick:
+            handler(self)
+
+    def visited(self) -> set[Any] | None:
+        """The py_trees ids (``node.id``) of the nodes the last tick visited, once :meth:`watch_visits` was called."""
+        return set(self.snapshot.visited) if self.snapshot is not None else None
+
+    def watch_visits(self) -> None:
+        """Track which nodes each tick visits (py_trees' SnapshotVisitor; ticks take the visitor path)."""
+        if self.snapshot is None:
+            self.snapshot = py_trees.visitors.SnapshotVisitor()
+            self.tree.visitors.append(self.snapshot)
 
     def get(self, key: str, default: Any = None) -> Any:
         return _STORAGE.get(key, default)

@@ -38,6 +38,10 @@ class SimMotors:
 
     def __init__(self) -> None:
         self.left = self.right = STOP
+        self.held = False  # an operator stop (the web view's button): the treads get STOP whatever the tree says
+
+    def output(self) -> tuple[int, int]:
+        return (STOP, STOP) if self.held else (self.left, self.right)
 
     def command(self, left: int, right: int) -> None:
         self.left, self.right = int(left), int(right)
@@ -109,7 +113,7 @@ class Simulation:
         if self.trace_out is not None:
             self.trace_out.write(json.dumps(runner.trace()) + "\n")
         motors = self.motors
-        measurements = world.advance(self.dt, motors.left, motors.right)
+        measurements = world.advance(self.dt, *motors.output())
         self.lidar.push(measurements, world.sample_times)
         self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE))
         get = runner.get
@@ -136,6 +140,10 @@ class Simulation:
     def result(self) -> dict[str, Any]:
         w = self.world
         return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+
+    def hold(self, held: bool) -> None:
+        """Hold the motors at stop (True) or give them back to the tree (False)."""
+        self.motors.held = held
 
     def close(self) -> None:
         self.runner.shutdown()

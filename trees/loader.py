@@ -80,6 +80,29 @@ KINDS = COMPOSITES + tuple(DECORATORS) + ("leaf", "subtree")
 TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
 
 
+@dataclass(frozen=True)
+class LeafOrigin:
+    """What a leaf was built from, as written in its file (keys before any subtree remap).
+
+    Attached to each built leaf as ``rowpilot_leaf`` so exporters and displays
+    can show the tree as its author wrote it.
+    """
+
+    type: str  # the leaf type as written: a registered name or package.module:Class
+    leaf_type: LeafType
+    params: dict[str, Any]  # the parameters the file gives (defaults left out)
+    ports: dict[str, str]  # port -> key, in the file's own namespace
+
+
+@dataclass(frozen=True)
+class SubtreeOrigin:
+    """A subtree include, attached to the subtree's root node (``rowpilot_subtrees``, innermost first)."""
+
+    id: str  # the file's stem, or the name under ``subtrees:``
+    source: str  # the file that defines it, as displayed in errors
+    remap: dict[str, str]  # key inside -> key outside, as written on the include
+
+
 @dataclass
 class LoadedTree:
     """A built tree: its root, the initial blackboard values, the files it came from."""
@@ -357,6 +380,9 @@ class Builder:
             raise FileError(spec.where, f"leaf {type_name} failed to build: {type(exc).__name__}: {exc}") from None
         if not isinstance(node, py_trees.behaviour.Behaviour):
             raise FileError(spec.at("leaf"), f"{type_name} did not make a py_trees Behaviour")
+        own_remap = spec.get("remap") or {}
+        local_ports = {p: normalise_key(str(own_remap.get(p, d))) for p, d in lt.ports.items() if own_remap.get(p, d)}
+        node.rowpilot_leaf = LeafOrigin(type_name, lt, {p: spec[p] for p in lt.params if p in spec}, local_ports)
         if isinstance(node, Leaf):
             node.wire(port_remap)
         elif hasattr(node, "setup_ports"):
@@ -415,6 +441,11 @@ class Builder:
             if not isinstance(spec["name"], str):
                 raise FileError(spec.at("name"), "a subtree's name is a string")
             node.name = spec["name"]
+        own = spec.get("remap") or {}
+        source = display if target.endswith((".yaml", ".yml")) else f.display
+        origin = SubtreeOrigin(Path(target).stem if target.endswith((".yaml", ".yml")) else target, source,
+                               {normalise_key(str(k)): normalise_key(str(v)) for k, v in own.items()})
+        node.__dict__.setdefault("rowpilot_subtrees", []).append(origin)
         return node
 
     # -- values ----------------------------------------------------------

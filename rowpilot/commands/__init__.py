@@ -15,7 +15,7 @@ class UsageError(Exception):
 
 
 def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
-    from rowpilot.commands import replay, run, sim, tree_tools
+    from rowpilot.commands import export, replay, run, sim, tree_tools
 
     return [
         sim.register,
@@ -25,6 +25,7 @@ def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
         tree_tools.register_show,
         tree_tools.register_schema,
         tree_tools.register_keys,
+        export.register,
     ]
 
 

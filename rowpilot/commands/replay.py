@@ -10,6 +10,7 @@ from pathlib import Path
 from rowpilot.behaviours.io import RecordingSink
 from rowpilot.capture import CaptureError, CapturePlayer, read_capture
 from rowpilot.commands import UsageError
+from rowpilot.monitor import attach as monitor
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
 
@@ -20,10 +21,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
     p.add_argument("--render", action="store_true", help="after each tick print the tree's statuses and changed keys")
+    p.add_argument("--speed", type=float, metavar="X",
+                   help="replay at X times the capture's pace (default: as fast as possible; 1 with --web or --groot)")
+    monitor.add_arguments(p)
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None) -> Runner:
+def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None) -> Runner:
     """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``."""
     try:
         ticks = read_capture(capture)
@@ -31,6 +35,27 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
         raise UsageError(str(exc)) from None
     player = CapturePlayer(ticks)
     runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render)
+    monitors = None
+
+    def capture_clock() -> float:
+        tick = player.current
+        return tick.clock if tick.clock is not None else (tick.t or 0.0)
+
+    speed = getattr(args, "speed", None)
+    if args is not None and monitor.wanted(args):
+        monitors = monitor.Monitors(args, runner, clock=capture_clock)
+        speed = 1.0 if speed is None else speed
+    if speed:
+        runner.after_tick.append(monitor.Pacer(capture_clock, speed))
+    try:
+        _play(player, runner, render, out, render_out)
+    finally:
+        if monitors is not None:
+            monitors.close()
+    return runner
+
+
+def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out) -> None:
     for tick in player:
         for key in tick.faults:
             runner.set_fault(key, True)
@@ -41,7 +66,6 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
             render_out.write(runner.render() + "\n")
         for key in tick.faults:
             runner.set_fault(key, False)
-    return runner
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     if args.trace is not None:
         out = sys.stdout if str(args.trace) == "-" else open(args.trace, "w", encoding="utf-8")
     try:
-        runner = replay(args.capture, args.tree, args.render, out, sys.stdout)
+        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args)
     finally:
         if out is not None and out is not sys.stdout:
             out.close()

@@ -20,6 +20,7 @@ from typing import Any, Callable
 from rowpilot.behaviours import keys
 from rowpilot.capture import CaptureTick, CaptureWriter
 from rowpilot.commands import UsageError
+from rowpilot.monitor import attach as monitor
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
 from rowpilot.hardware.lidar import LIDAR_DRIVERS, SerialLidar
 from rowpilot.hardware.live import LiveView
@@ -53,6 +54,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ", help=f"control ticks per second (default {DEFAULT_RATE_HZ:g})")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")
+    monitor.add_arguments(p)
     p.add_argument("--lidar-baud", type=int, metavar="BAUD", help="override the LIDAR driver's baud rate")
     p.add_argument("--motors-baud", type=int, metavar="BAUD", help="override the motor driver's baud rate")
     p.add_argument("--flags-baud", type=int, default=flag_line.DEFAULT_BAUD, metavar="BAUD", help="flag port baud rate (default 9600)")
@@ -182,10 +184,14 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     schedule = TickSchedule(args.rate)
     code = 0
     runner: Runner | None = None
+    monitors: Any = None
     start = now[0]
     previous_int = signal.getsignal(signal.SIGINT)
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live))
+        if monitor.wanted(args):
+            monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
+                                        on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))
         if live is not None:
             live.start()
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")
@@ -235,6 +241,8 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                     log.exception("tree shutdown failed")
         finally:
             robot.close()
+            if monitors is not None:
+                monitors.close()
             if live is not None:
                 live.close()
             signal.signal(signal.SIGINT, previous_int)

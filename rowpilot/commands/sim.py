@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from rowpilot.commands import UsageError
+from rowpilot.monitor import attach as monitor
 
 #: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
 #: The module is imported only when its name is given; the function takes the
@@ -80,12 +81,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="raise flag NAME from FROM s (to TO s); repeatable; replaces the field's flag schedule")
     p.add_argument("--live", action="store_true", help="redraw the run in the terminal, in place")
     p.add_argument("--speed", type=float, default=1.0, metavar="X",
-                   help="with --live: simulated seconds per wall second (0 = as fast as possible; default 1)")
+                   help="with --live, --web or --groot: simulated seconds per wall second (0 = as fast as possible; default 1)")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write a capture for 'rowpilot replay'")
     p.add_argument("--trace", type=Path, metavar="OUT", help="write the trace ('-' for standard output)")
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    monitor.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -154,6 +156,13 @@ def run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        if monitor.wanted(args):
+            monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
+                                        pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
+                                        out=report if report is not sys.stdout else sys.stderr)
+            files.append(monitors)
+            if not args.live:
+                sim.runner.after_tick.append(monitor.Pacer(sim.clock, args.speed))
         if args.live:
             from rowpilot.sim.live import LiveView
 

@@ -1,0 +1,129 @@
+// rowpilot's live page: plain JavaScript, no build step. The server pushes the
+// state 10 times a second over server-sent events (/events).
+"use strict";
+
+const token = new URLSearchParams(location.search).get("token");
+const $ = (id) => document.getElementById(id);
+let tree = null, field = null, trail = [], expanded = new Set(), last = null;
+
+function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]); }
+
+function control(body) {
+  return fetch("/control", { method: "POST", headers: { "Content-Type": "application/json" },
+                             body: JSON.stringify({ token: token || "", ...body }) })
+    .then((r) => r.json().then((j) => ({ status: r.status, body: j })));
+}
+
+// -- the tree: each node's status; branches not visited this tick collapsed --
+function renderTree(state) {
+  const visited = new Set(state.visited);
+  const html = (n) => {
+    const st = visited.has(n.id) ? (state.statuses[n.id] || "-") : "-";
+    const kids = n.children || [];
+    const open = kids.length && (expanded.has(n.id) || kids.some((c) => visited.has(c.id)));
+    const why = state.feedback[n.id] ? `<span class="why">${esc(state.feedback[n.id])}</span>` : "";
+    const kind = n.subtree ? `subtree ${n.subtree}` : n.kind;
+    const cls = `node ${st} ${visited.has(n.id) ? "" : "idle"} ${kids.length && !open ? "collapsed" : ""}`;
+    let out = `<li><div class="${cls}" data-id="${n.id}" data-status="${st}"><span class="st">${st}</span>` +
+              `<span class="name ${kids.length ? "toggle" : ""}">${esc(n.name)}</span><span class="kind">${esc(kind)}</span>${why}</div>`;
+    if (open) out += "<ul>" + kids.map(html).join("") + "</ul>";
+    return out + "</li>";
+  };
+  $("tree").innerHTML = "<ul>" + html(tree) + "</ul>";
+}
+
+$("tree").addEventListener("click", (e) => {
+  const div = e.target.closest(".node");
+  if (!div || !e.target.classList.contains("toggle")) return;
+  const id = Number(div.dataset.id);
+  expanded.has(id) ? expanded.delete(id) : expanded.add(id);
+  if (last) renderTree(last);
+});
+
+// -- values, flags, timeline --
+const SHOWN = ["/module", "/direction", "/next_turn", "/rows_picked", "/goals", "/motors/command", "/lidar/readings",
+               "/lidar/accepted", "/lidar/dropped"];
+function renderValues(state) {
+  const bb = state.blackboard;
+  const keys = SHOWN.concat(Object.keys(bb).filter((k) => k.endsWith("/state") || k.startsWith("/faults/")).sort());
+  $("values").innerHTML = keys.filter((k) => k in bb)
+    .map((k) => `<tr><td>${esc(k)}</td><td>${esc(JSON.stringify(bb[k]))}</td></tr>`).join("");
+  $("tick").textContent = `tick ${state.tick}` + (state.clock != null ? `  t ${state.clock.toFixed(2)} s` : "");
+  $("module").textContent = bb["/module"] || "–";
+  $("states").textContent = Object.keys(bb).filter((k) => k.endsWith("/state")).map((k) => `${k.slice(1, -6)}: ${bb[k]}`).join("  ");
+  const flags = new Set(state.flags);
+  $("flags").innerHTML = state.flag_names.map((f) =>
+    `<button class="flag ${flags.has(f) ? "on" : ""}" data-flag="${f}" ${token ? "" : "disabled"}>${f}</button>`).join("");
+  const stop = $("stop");
+  stop.textContent = state.held ? "RELEASE" : "STOP";
+  stop.classList.toggle("held", state.held);
+  stop.disabled = !token;
+  $("timeline").innerHTML = state.timeline.slice().reverse().map((e) => {
+    const what = Object.entries(e).filter(([k]) => k !== "tick" && k !== "clock").map(([k, v]) => `${k.slice(1)}=${v}`).join(" ");
+    return `<li>${e.clock != null ? e.clock.toFixed(1) + " s" : "tick " + e.tick}: ${esc(what)}</li>`;
+  }).join("");
+}
+
+$("flags").addEventListener("click", (e) => {
+  const flag = e.target.dataset && e.target.dataset.flag;
+  if (flag) control({ flag });
+});
+$("stop").addEventListener("click", () => control({ stop: !(last && last.held) }));
+
+// -- the scan around the robot (0 deg ahead = up, counter-clockwise) --
+function renderScan(state) {
+  const c = $("scan"), g = c.getContext("2d"), r = c.width / 2, scale = r / 3000;
+  g.clearRect(0, 0, c.width, c.height);
+  g.strokeStyle = "#ddd";
+  for (const m of [1000, 2000, 3000]) { g.beginPath(); g.arc(r, r, m * scale, 0, 2 * Math.PI); g.stroke(); }
+  g.fillStyle = "#2a7";
+  (state.scan || []).forEach((d, a) => {
+    if (d <= 0 || d >= 3000) return;
+    const t = (a * Math.PI) / 180;
+    g.fillRect(r - Math.sin(t) * d * scale - 1.5, r - Math.cos(t) * d * scale - 1.5, 3, 3);
+  });
+  g.fillStyle = "#333"; g.beginPath(); g.moveTo(r, r - 8); g.lineTo(r - 5, r + 5); g.lineTo(r + 5, r + 5); g.fill();
+}
+
+// -- in sim: the field, the trail and the robot --
+function renderMap(state) {
+  if (!field) return;
+  const c = $("map"), g = c.getContext("2d");
+  const [x0, y0, x1, y1] = field.bounds, s = Math.min(c.width / (x1 - x0), c.height / (y1 - y0));
+  const X = (x) => (x - x0) * s, Y = (y) => c.height - (y - y0) * s;
+  g.clearRect(0, 0, c.width, c.height);
+  g.strokeStyle = "#3a3"; g.lineWidth = 2;
+  for (const [a, b, cc, d] of field.segments) { g.beginPath(); g.moveTo(X(a), Y(b)); g.lineTo(X(cc), Y(d)); g.stroke(); }
+  g.fillStyle = "#3a3";
+  for (const [x, y, r] of field.circles) { g.beginPath(); g.arc(X(x), Y(y), Math.max(r * s, 1.5), 0, 2 * Math.PI); g.fill(); }
+  g.fillStyle = "#c60"; g.fillRect(X(field.home[0]) - 4, Y(field.home[1]) - 4, 8, 8);
+  trail = trail.concat(state.trail);
+  g.strokeStyle = "#36c"; g.lineWidth = 1; g.beginPath();
+  trail.forEach(([x, y], i) => (i ? g.lineTo(X(x), Y(y)) : g.moveTo(X(x), Y(y)))); g.stroke();
+  if (state.pose) {
+    const [x, y, h] = state.pose;
+    g.fillStyle = "#000"; g.beginPath();
+    g.moveTo(X(x + 0.4 * Math.cos(h)), Y(y + 0.4 * Math.sin(h)));
+    g.lineTo(X(x + 0.25 * Math.cos(h + 2.5)), Y(y + 0.25 * Math.sin(h + 2.5)));
+    g.lineTo(X(x + 0.25 * Math.cos(h - 2.5)), Y(y + 0.25 * Math.sin(h - 2.5)));
+    g.fill();
+  }
+}
+
+async function start() {
+  tree = await (await fetch("/tree")).json();
+  field = await (await fetch("/field")).json();
+  if (!field) $("map-panel").style.display = "none";
+  if (token) $("mode").textContent = "controls enabled";
+  const events = new EventSource("/events");
+  events.onopen = () => { $("conn").textContent = "live"; $("conn").className = "pill ok"; };
+  events.onerror = () => { $("conn").textContent = "disconnected"; $("conn").className = "pill bad"; };
+  events.onmessage = (e) => {
+    const state = JSON.parse(e.data);
+    if (state.tick === undefined) return;  // nothing ticked yet
+    last = state;
+    document.body.dataset.tick = state.tick;
+    renderTree(state); renderValues(state); renderScan(state); renderMap(state);
+  };
+}
+start();

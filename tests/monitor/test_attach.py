@@ -1,0 +1,85 @@
+"""``rowpilot run --groot --web`` against emulated devices on pseudo-terminals: watched, and stopped from the page."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+import urllib.error
+import urllib.request
+
+import pytest
+
+from rowpilot.cli import main
+from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, ServoBridgeDevice, SpinningScan
+from rowpilot.monitor.attach import TOKEN_ENV
+from rowpilot.trees import TREES_DIR
+
+from .groot2_client import Groot2Client
+from .test_btcpp import free_port
+
+DRIVE = (70, 70)  # the Demo mission with a clear front
+
+
+def wall(angle: int) -> int:
+    return 450 if 60 <= angle <= 120 or 240 <= angle <= 300 else 2500  # an aisle seen from its middle
+
+
+def wait_until(condition, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not condition():
+        time.sleep(0.005)
+    return bool(condition())
+
+
+def post(url: str, body: dict) -> int:
+    req = urllib.request.Request(url + "control", json.dumps(body).encode(), {"Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(req, timeout=2) as r:
+            return r.status
+    except urllib.error.HTTPError as exc:
+        return exc.code
+
+
+def test_run_serves_groot2_and_the_pages_stop_button_holds_the_motors(monkeypatch) -> None:
+    monkeypatch.setenv(TOKEN_ENV, "field-token")
+    lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
+    emulated = DeviceThread(lidar, motors).__enter__()
+    groot, web = free_port(), free_port()
+    url = f"http://127.0.0.1:{web}/"
+    seen: dict[str, object] = {}
+
+    def drives_after(t: float) -> bool:
+        return any((e.left, e.right) == DRIVE and e.t > t for e in motors.events)
+
+    def operator() -> None:  # what a person does while the run goes on (run itself needs the main thread)
+        seen["drove"] = wait_until(lambda: drives_after(0), timeout=3)
+        client = Groot2Client(groot)
+        try:
+            seen["tree"] = client.full_tree()
+            seen["statuses"] = client.statuses()
+        finally:
+            client.close()
+        seen["no token"] = post(url, {"stop": True})
+        seen["hold"] = post(url, {"stop": True, "token": "field-token"})
+        held = time.monotonic()
+        seen["stopped"] = wait_until(lambda: motors.events[-1].why == "stop", timeout=1)
+        time.sleep(0.5)
+        seen["drove while held"] = drives_after(held + 0.1)
+        seen["release"] = post(url, {"stop": False, "token": "field-token"})
+        released = time.monotonic()
+        seen["drove after release"] = wait_until(lambda: drives_after(released), timeout=1)
+
+    person = threading.Thread(target=operator)
+    person.start()
+    try:
+        rc = main(["run", str(TREES_DIR / "demo.yaml"), "--lidar", f"ascii:{lidar.path}",
+                   "--motors", f"servo-bridge:{motors.path}", "--duration", "4", "--groot", str(groot), "--web", str(web)])
+    finally:
+        person.join(timeout=10)
+        emulated.close()
+    assert rc == 0 and seen["drove"]
+    assert "<BehaviorTree" in seen["tree"] and 2 in seen["statuses"].values()  # something succeeded this tick
+    assert seen["no token"] == 403 and seen["hold"] == 200 and seen["stopped"]
+    assert not seen["drove while held"]
+    assert seen["release"] == 200 and seen["drove after release"]
