@@ -34,12 +34,12 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def served():
+def served(browser):  # the browser first: on a loaded machine it takes seconds to start
     if not Path(CHROMIUM).exists():
         pytest.fail(f"no Chromium at {CHROMIUM}: .ci/run installs Debian's chromium")
     port = free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rowpilot", "sim", "--duration", "120", "--speed", "2", "--flag", "armBusy@0-6",
+        [sys.executable, "-m", "rowpilot", "sim", "--duration", "120", "--speed", "4", "--flag", "armBusy@0-40",
          "--web", str(port), "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
@@ -79,11 +79,11 @@ def test_the_page_loads_and_node_statuses_change_as_the_tree_ticks(served, brows
     page = browser.new_page()
     page.goto(served["plain"])
     page.wait_for_function("document.body.dataset.tick > 0", timeout=20000)
-    # armBusy holds the robot in Idle for the first 6 simulated seconds, then Picking drives.
+    # armBusy holds the robot in Idle for the first 40 simulated seconds (10 s here), then Picking drives.
     page.wait_for_function("document.getElementById('module').textContent === 'Idle'", timeout=20000)
     first_tick, first = int(page.evaluate("document.body.dataset.tick")), statuses(page)
     assert first and set(first.values()) <= {"S", "F", "R", "-"}
-    page.wait_for_function("document.getElementById('module').textContent === 'Picking'", timeout=30000)
+    page.wait_for_function("document.getElementById('module').textContent === 'Picking'", timeout=60000)
     later_tick, later = int(page.evaluate("document.body.dataset.tick")), statuses(page)
     assert later_tick > first_tick
     assert any(first.get(k) != v for k, v in later.items()), "no node changed status between the two looks"
@@ -103,7 +103,7 @@ def test_without_the_token_the_page_is_read_only_and_controls_are_refused(served
 def test_a_flag_toggled_with_the_token_reaches_the_tree(served, browser) -> None:
     page = browser.new_page()
     page.goto(served["token"])
-    page.wait_for_function("document.getElementById('module').textContent === 'Picking'", timeout=30000)
+    page.wait_for_function("document.getElementById('module').textContent === 'Picking'", timeout=60000)
     page.click("button[data-flag=armBusy]")
     # armBusy is an Idle flag: the tree's Module selector picks Idle while it is raised.
     page.wait_for_function("document.getElementById('module').textContent === 'Idle'", timeout=10000)
