@@ -111,6 +111,17 @@ def _flag_window(spec: str):
     return window
 
 
+def _looks_like_tree(path: Path) -> bool:
+    """A tree file has a top-level ``tree:`` and no ``beds:`` (read as text: a broken file is load_field's to report)."""
+    import re
+
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    return bool(re.search(r"^tree\s*:", text, re.M)) and not re.search(r"^beds\s*:", text, re.M)
+
+
 def run(args: argparse.Namespace) -> int:
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
@@ -129,6 +140,8 @@ def run(args: argparse.Namespace) -> int:
         except PlotUnavailable as exc:
             raise UsageError(str(exc)) from None
     field_path = args.field or DEFAULT_FIELD
+    if args.field is not None and args.field.suffix in (".yaml", ".yml") and args.field.is_file() and _looks_like_tree(args.field):
+        raise UsageError(f"{args.field} is a tree file, not a field: did you mean --tree {args.field}?")
     field = load_field(field_path)
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(_flag_window(spec) for spec in args.flags))

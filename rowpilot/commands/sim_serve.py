@@ -38,7 +38,7 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--motors", choices=("servo-bridge", "sabertooth"), default="servo-bridge", help="motor controller protocol")
     p.add_argument("--left-motor", type=int, choices=(1, 2), default=1, help="sabertooth: the motor (1 or 2) on the left tread")
     p.add_argument("--seed", type=int, default=0, help="random seed of the field's noise")
-    p.add_argument("--link-dir", type=Path, metavar="DIR", help="also make stable symlinks DIR/lidar, DIR/motors, DIR/flags")
+    p.add_argument("--link-dir", type=Path, metavar="DIR", help="also make stable symlinks DIR/lidar, DIR/motors, DIR/flags (DIR is created)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of simulated (= real) time")
     p.set_defaults(func=serve)
 
@@ -97,8 +97,11 @@ def serve(args: argparse.Namespace) -> int:
     from rowpilot.sim.world import World
 
     field = load_field(args.field or DEFAULT_FIELD)
-    if args.link_dir is not None and not args.link_dir.is_dir():
-        raise UsageError(f"--link-dir: {args.link_dir} is not a directory")
+    if args.link_dir is not None:
+        try:
+            args.link_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"--link-dir: cannot create {args.link_dir}: {exc.strerror}") from None
     server = SimServer(World(field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor)
     print(server.describe(), flush=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)

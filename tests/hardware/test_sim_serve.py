@@ -119,8 +119,8 @@ def test_hardware_in_the_loop_completes_one_aisle(tmp_path, lidar, motors):
     # aisle past the bed end with no contact at all.
     pytest.importorskip("rowpilot.sim.world")
     field = short_field(tmp_path)
-    links = tmp_path / "dev"
-    links.mkdir()
+    links = tmp_path / "serve" / "dev"
+    # --link-dir creates the folder (and its parents)
     serve = subprocess.Popen(
         [sys.executable, "-m", "rowpilot", "sim", "serve", str(field), "--lidar", lidar, "--motors", motors, "--link-dir", str(links), "--duration", "45"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

@@ -149,3 +149,8 @@ def test_sub_commands_are_handed_the_rest(monkeypatch, capsys) -> None:
     assert main(["sim", "fake", "--level", "7"]) == 0 and seen == {"level": 7}
     assert main(["sim", "gone"]) == 2
     assert capsys.readouterr().err == "rowpilot: 'rowpilot sim gone' is not available in this installation\n"
+
+
+def test_a_tree_given_where_the_field_goes_suggests_tree(capsys) -> None:
+    assert main(["sim", str(MISSION), "--duration", "1"]) == 2
+    assert f"did you mean --tree {MISSION}" in capsys.readouterr().err
