@@ -11,22 +11,28 @@ import sys
 from typing import Sequence
 
 from rowpilot import __version__
-from rowpilot.commands import COMMANDS, UsageError
-from rowpilot.yamlfile import FileError
+from rowpilot.commands import COMMANDS, UsageError, register
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rowpilot", description="A behaviour-tree autopilot for row-crop robots.")
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; only the command named in ``argv`` (if any) has its module imported."""
+    parser = argparse.ArgumentParser(
+        prog="rowpilot",
+        description="A behaviour-tree autopilot for row-crop robots. 'rowpilot COMMAND --help' tells more.",
+        epilog="example: rowpilot sim    (the shipped mission in the default simulated field)",
+    )
     parser.add_argument("--version", action="version", version=f"rowpilot {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for register in COMMANDS:
-        register(sub)
+    words = [a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")]
+    register(sub, words[0] if words and words[0] in COMMANDS else None)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)  # --help exits here, before anything heavy is imported
+    from rowpilot.yamlfile import FileError
+
     try:
         return int(args.func(args) or 0)
     except (FileError, UsageError) as exc:

@@ -71,3 +71,11 @@ def test_malformed_capture_names_the_line(tmp_path: Path, line: str, message: st
     r = rowpilot("replay", cap)
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_help_imports_no_heavy_module() -> None:
+    # `rowpilot --help` must start fast: the commands' modules (numpy, py_trees, serial) load only when named.
+    code = ("import sys\nfrom rowpilot.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('numpy', 'py_trees', 'serial', 'yaml') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip().splitlines()[-1] == "[]"

@@ -12,11 +12,12 @@ import argparse
 import os
 import sys
 import time
-from typing import IO, Any, Callable
+from typing import IO, TYPE_CHECKING, Any, Callable
 
-from rowpilot.behaviours import keys
 from rowpilot.commands import UsageError
-from rowpilot.runner import Runner
+
+if TYPE_CHECKING:  # the commands import this module for its arguments; the runner only when monitoring
+    from rowpilot.runner import Runner
 
 
 #: An operator may choose the web view's token; otherwise a random one is printed at start-up.
@@ -72,6 +73,7 @@ class Monitors:
         on_stop: Callable[[bool], None] | None = None,
         out: IO[str] = sys.stderr,
     ) -> None:
+        from rowpilot.behaviours import keys
         from rowpilot.monitor.snapshot import SnapshotTaker
 
         self.closers: list[Callable[[], None]] = []

@@ -55,7 +55,8 @@ def test_live_keys_toggle_flags_hold_the_motors_and_quit():
     from rowpilot.cli import build_parser
     from rowpilot.commands.run import Robot, _live_step
 
-    args = build_parser().parse_args(["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"])
+    argv = ["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"]
+    args = build_parser(argv).parse_args(argv)
     robot = Robot(args)
     assert _live_step(Keys("ba "), None, robot, None) is False
     assert robot.keyboard.read() == {"basketFull", "armBusy"}
