@@ -41,7 +41,10 @@ class Runner:
         if render:
             self.snapshot = py_trees.visitors.SnapshotVisitor()
             self.tree.visitors.append(self.snapshot)
+        self.bindings = dict(bindings)
         self.tree.setup(**bindings)
+        #: Called with the runner after a new tree replaced the old one (hot reload).
+        self.on_swap: list[Callable[["Runner"], None]] = []
         # Called with the runner after every tick (monitors take their snapshot here).
         self.after_tick: list[Callable[["Runner"], None]] = []
         self.count = 0
@@ -65,6 +68,19 @@ class Runner:
             self.tree.count += 1
         self.count += 1
         for handler in self.after_tick:
+            handler(self)
+
+    def replace_tree(self, loaded: LoadedTree) -> None:
+        """Tick ``loaded`` from now on, keeping the blackboard (see rowpilot.reload; its leaves are set up)."""
+        visitors = self.tree.visitors
+        self.loaded = loaded
+        self.tree = loaded.behaviour_tree()
+        self.tree.visitors.extend(visitors)
+        for key, value in loaded.initial.items():
+            if key not in _STORAGE:  # a key the old tree never had: its initial value
+                self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
+                self._writer.set(key, value)
+        for handler in self.on_swap:
             handler(self)
 
     def visited(self) -> set[Any] | None:

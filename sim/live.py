@@ -208,6 +208,7 @@ class LiveView:
             f"pose ({x:6.2f}, {y:6.2f}) {math.degrees(h):6.1f} deg   clearance {w.clearance * 100:5.1f} cm   "
             f"collisions {len(w.collisions)}   aisles completed {len(sim.metrics.aisles_completed)}   "
             f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}",
+            *(w.status for w in getattr(r, "watchers", ())),  # --watch: the last reload, or why not
             "",
         ]
         body_rows = max(rows - len(head) - 1, 5)

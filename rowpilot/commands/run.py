@@ -55,6 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")
     monitor.add_arguments(p)
+    monitor.add_watch_argument(p)
     p.add_argument("--lidar-baud", type=int, metavar="BAUD", help="override the LIDAR driver's baud rate")
     p.add_argument("--motors-baud", type=int, metavar="BAUD", help="override the motor driver's baud rate")
     p.add_argument("--flags-baud", type=int, default=flag_line.DEFAULT_BAUD, metavar="BAUD", help="flag port baud rate (default 9600)")
@@ -185,10 +186,12 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     code = 0
     runner: Runner | None = None
     monitors: Any = None
+    watched: list[Any] = []
     start = now[0]
     previous_int = signal.getsignal(signal.SIGINT)
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live))
+        monitor.watch(args, runner, args.tree or MISSION, watched)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
                                         on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))
@@ -243,6 +246,8 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
             robot.close()
             if monitors is not None:
                 monitors.close()
+            for watcher in watched:
+                watcher.close()
             if live is not None:
                 live.close()
             signal.signal(signal.SIGINT, previous_int)
@@ -262,7 +267,8 @@ def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSched
         else:
             robot.keyboard.key(ch)
     if live.due():
-        live.show(runner.render() + "\n" + _status(runner, robot, schedule))
+        reload = "".join(f"\n{w.status}" for w in getattr(runner, "watchers", ()))
+        live.show(runner.render() + "\n" + _status(runner, robot, schedule) + reload)
     return False
 
 

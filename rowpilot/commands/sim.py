@@ -88,6 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
     monitor.add_arguments(p)
+    monitor.add_watch_argument(p)
     p.set_defaults(func=run)
 
 
@@ -169,6 +170,7 @@ def run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
                                         pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,

@@ -31,6 +31,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="serve Groot2's monitor protocol on PORT and PORT+1 (default 1667)")
 
 
+def add_watch_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--watch", action="store_true",
+                   help="reload the tree when one of its files is saved: a valid tree is swapped in between two ticks, "
+                        "keeping the blackboard; an invalid one leaves the running tree alone")
+
+
+def watch(args: argparse.Namespace, runner: Runner, path: Any, closers: list[Any]) -> Any:
+    """Start watching the tree's files when ``--watch`` was given; the watcher is polled after every tick."""
+    if not getattr(args, "watch", False):
+        return None
+    from rowpilot.reload import TreeWatcher
+
+    watcher = TreeWatcher(runner, path).start()
+    runner.after_tick.append(watcher.poll)
+    runner.watchers = [*getattr(runner, "watchers", ()), watcher]  # the live views show their status
+    closers.append(watcher)
+    return watcher
+
+
 def wanted(args: argparse.Namespace) -> bool:
     return bool(getattr(args, "web", None)) or getattr(args, "groot", None) is not None
 
@@ -82,6 +101,7 @@ class Monitors:
         runner.watch_visits()
         self.snapshots = SnapshotTaker(runner.root, frozenset({keys.LIDAR_TABLE, keys.LIDAR_STAMPS}))
         runner.after_tick.append(lambda r: self.snapshots.take(r.count - 1, clock() if clock else None, r.visited()))
+        runner.on_swap.append(self._retarget)
         try:
             if getattr(args, "groot", None) is not None:
                 self._start_groot(args.groot, runner, out)
@@ -123,6 +143,16 @@ class Monitors:
         if on_flag is not None or on_stop is not None:
             print(f"web view with controls: {self.web.url}?token={self.web.token}", file=out)
         out.flush()
+
+    def _retarget(self, runner: Runner) -> None:
+        """Hot reload swapped the tree: every server follows it."""
+        self.snapshots.retarget(runner.root)
+        if self.groot is not None:
+            from rowpilot.trees.btcpp import export
+
+            self.groot.retarget(export(runner.loaded, metadata=True))
+        if self.web is not None:
+            self.web.retarget()
 
     def close(self) -> None:
         for close in reversed(self.closers):

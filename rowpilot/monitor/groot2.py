@@ -70,6 +70,12 @@ class Groot2Server:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, name="groot2", daemon=True)
 
+    def retarget(self, exported: Export) -> None:
+        """Serve another tree (hot reload): a new tree id tells Groot2 to ask for the tree again."""
+        self.exported = exported
+        self.tree_id = uuid.uuid4().bytes
+        self._last = {}
+
     def start(self) -> "Groot2Server":
         self._thread.start()
         return self

@@ -53,13 +53,19 @@ class SnapshotTaker:
     """
 
     def __init__(self, root: py_trees.behaviour.Behaviour, array_keys: frozenset[str] = frozenset()) -> None:
-        self.root = root
         self.array_keys = array_keys
-        self.nodes = list(root.iterate())
+        self.version = 0
+        self.retarget(root)
         self._lock = threading.Lock()
         self._latest = Snapshot()
         #: Called in the tick thread after each snapshot (the web view builds its page state here).
         self.after: list[Callable[[], None]] = []
+
+    def retarget(self, root: py_trees.behaviour.Behaviour) -> None:
+        """Watch another tree (after a hot reload swapped it in); ``version`` counts the trees."""
+        self.root = root
+        self.nodes = list(root.iterate())
+        self.version += 1
 
     def take(self, tick: int, clock: float | None, visited: set[Any] | None = None) -> None:
         """Copy the tree's statuses and the blackboard; ``visited`` holds the ``node.id`` of the nodes ticked."""

@@ -125,6 +125,10 @@ class WebServer:
     def url(self) -> str:
         return f"http://{self.host}:{self.port}/"
 
+    def retarget(self) -> None:
+        """The tree was swapped (hot reload): the page fetches /tree again when ``tree_version`` changes."""
+        self.tree, self.ids = tree_json(self.snapshots.root)
+
     def start(self) -> "WebServer":
         self._thread.start()
         return self
@@ -177,6 +181,7 @@ class WebServer:
             "scan": None if table is None else np.asarray(table).tolist(),
             "pose": pose,
             "trail_len": len(self.trail),
+            "tree_version": self.snapshots.version,
         }
         with self._lock:
             self._state = state

@@ -83,3 +83,44 @@ def test_run_serves_groot2_and_the_pages_stop_button_holds_the_motors(monkeypatc
     assert seen["no token"] == 403 and seen["hold"] == 200 and seen["stopped"]
     assert not seen["drove while held"]
     assert seen["release"] == 200 and seen["drove after release"]
+
+
+def test_run_watch_swaps_a_saved_tree_with_no_gap_and_no_stale_command_on_the_wire(tmp_path) -> None:
+    tree = tmp_path / "mission.yaml"
+    text = (TREES_DIR / "demo.yaml").read_text().replace("demo_module.yaml", str(TREES_DIR / "demo_module.yaml"))
+    tree.write_text(text)
+    lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
+    emulated = DeviceThread(lidar, motors).__enter__()
+    module = tmp_path / "demo_module.yaml"
+    module.write_text((TREES_DIR / "demo_module.yaml").read_text())
+    tree.write_text(text.replace(str(TREES_DIR / "demo_module.yaml"), str(module)))
+    marks: dict[str, float] = {}
+
+    def edit() -> None:  # the operator saves the subtree with a slower forward goal
+        time.sleep(1.2)
+        marks["saved"] = time.monotonic()
+        module.write_text(module.read_text().replace("forward: 1.0", "forward: 0.5"))
+
+    editor = threading.Thread(target=edit)
+    editor.start()
+    try:
+        rc = main(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}",
+                   "--duration", "3", "--watch"])
+    finally:
+        editor.join()
+        emulated.close()
+    assert rc == 0
+    # Every frame the bridge received (keepalives included), from the first drive to the end-of-run stop.
+    frames = [(t, cmd) for t, cmd in motors.lines if not cmd.hello]
+    first = next(i for i, (_, c) in enumerate(frames) if (c.left, c.right) == DRIVE and not c.stop)
+    last = max(i for i, (_, c) in enumerate(frames) if not c.stop)
+    during = frames[first:last + 1]
+    commands = [(c.left, c.right) for _, c in during]
+    assert not any(c.stop for _, c in during), "a stop frame while driving"
+    slower = next(c for c in commands if c != DRIVE)
+    assert slower[0] > DRIVE[0]  # forward 0.5 is a command nearer the 95 rest
+    swapped = commands.index(slower)
+    assert set(commands[:swapped]) == {DRIVE} and set(commands[swapped:]) == {slower}, "a stale command after the swap"
+    assert marks["saved"] < during[swapped][0] < marks["saved"] + 1.0
+    gaps = [b[0] - a[0] for a, b in zip(during, during[1:])]
+    assert max(gaps) < 0.15  # the host's 100 ms keepalive never missed a beat across the swap

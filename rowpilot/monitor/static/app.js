@@ -4,7 +4,7 @@
 
 const token = new URLSearchParams(location.search).get("token");
 const $ = (id) => document.getElementById(id);
-let tree = null, field = null, trail = [], expanded = new Set(), last = null;
+let tree = null, field = null, trail = [], expanded = new Set(), last = null, treeVersion = null;
 
 function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]); }
 
@@ -118,9 +118,11 @@ async function start() {
   const events = new EventSource("/events");
   events.onopen = () => { $("conn").textContent = "live"; $("conn").className = "pill ok"; };
   events.onerror = () => { $("conn").textContent = "disconnected"; $("conn").className = "pill bad"; };
-  events.onmessage = (e) => {
+  events.onmessage = async (e) => {
     const state = JSON.parse(e.data);
     if (state.tick === undefined) return;  // nothing ticked yet
+    if (treeVersion !== null && state.tree_version !== treeVersion) tree = await (await fetch("/tree")).json();
+    treeVersion = state.tree_version;
     last = state;
     document.body.dataset.tick = state.tick;
     renderTree(state); renderValues(state); renderScan(state); renderMap(state);
