@@ -15,6 +15,7 @@ class Key:
     name: str  # absolute blackboard name
     type: str  # what the value is, for the docs
     doc: str
+    values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
 
     @property
     def scalar(self) -> type | None:
@@ -22,8 +23,8 @@ class Key:
         return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
 
 
-def _k(name: str, type_: str, doc: str) -> str:
-    KEYS[name] = Key(name, type_, doc)
+def _k(name: str, type_: str, doc: str, values: tuple | None = None) -> str:
+    KEYS[name] = Key(name, type_, doc, values)
     return name
 
 
@@ -55,10 +56,11 @@ MOTORS = _k("/motors/command", "MotorCommand(left, right)", "the last servo comm
 MOTORS_RAW = _k("/motors/raw", "tuple[float, float]", "the untruncated servo commands of this tick")
 
 # Module state machines (persist while other modules run)
-PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING")
-GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW")
+PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING", ("STRAIGHT", "TURNING"))
+GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW", ("INROW", "TURNTOHOME", "OUTOFROW"))
 GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
-HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED")
+HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED",
+                    ("FOLLOW", "RUNOUT", "CLEAR", "ARC", "ENTER", "PARKED"))
 HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: seconds spent in the current timed phase")
 
 # Run-time safety (written by the runner, read by the tree)

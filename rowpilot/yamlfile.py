@@ -34,6 +34,23 @@ class FileError(Exception):
         self.message = message
 
 
+class FileErrors(FileError):
+    """Several errors in one file (or its includes), one ``file:line:col: message`` line each."""
+
+    def __init__(self, errors: list[FileError]) -> None:
+        Exception.__init__(self, "\n".join(str(e) for e in errors))
+        self.errors = errors
+        self.where = errors[0].where
+        self.message = errors[0].message
+
+
+#: Bounds on what one YAML file may expand to: a few hundred bytes of nested
+#: aliases ("billion laughs") would otherwise build millions of nodes, and
+#: PyYAML's composer recurses once per nesting level.
+MAX_NODES = 100_000
+MAX_DEPTH = 100
+
+
 class MarkedDict(dict):
     """A mapping that knows where it, each key and each value stood in the file."""
 
@@ -94,6 +111,71 @@ def _loader_for(file: str) -> type[yaml.SafeLoader]:
     return Loader
 
 
+def _check_bounds(text: str, file: str) -> None:
+    """Refuse alias bombs and deep nesting before PyYAML composes (recursively) a single node.
+
+    One pass over the parser's events (the parser is iterative): the nodes
+    the document expands to, counting every alias as the size of its anchor,
+    and the nesting depth.
+    """
+    total = 0
+    sizes: dict[str, int] = {}
+    stack: list[tuple[str | None, int]] = []
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            stack.append((event.anchor, total))
+            total += 1
+            if len(stack) > MAX_DEPTH:
+                raise FileError(Where(file, event.start_mark.line + 1, event.start_mark.column + 1),
+                                f"nested more than {MAX_DEPTH} levels deep; a tree file needs far fewer")
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            anchor, start = stack.pop()
+            if anchor is not None:
+                sizes[anchor] = total - start
+        elif isinstance(event, yaml.ScalarEvent):
+            total += 1
+            if event.anchor is not None:
+                sizes[event.anchor] = 1
+        elif isinstance(event, yaml.AliasEvent):
+            total += sizes.get(event.anchor, 1)
+        else:
+            continue
+        if total > MAX_NODES:
+            raise FileError(Where(file, event.start_mark.line + 1, event.start_mark.column + 1),
+                            f"the file expands to more than {MAX_NODES:,} YAML nodes here (aliases repeat what they "
+                            "name); a tree file needs far fewer")
+
+
+_OPENERS = {
+    "while parsing a flow sequence": "the '[' opened here is never closed",
+    "while parsing a flow mapping": "the '{' opened here is never closed",
+    "while scanning a quoted scalar": "the quote opened here is never closed",
+    "while scanning a block scalar": "the block text started here is malformed",
+    "while scanning a simple key": "this key has no ':' after it",
+}
+
+
+def _syntax_error(exc: yaml.MarkedYAMLError, name: str) -> FileError:
+    """Where a syntax problem starts, in words: an unclosed bracket at its opening, not at the file's end."""
+    problem, context = exc.problem or "", exc.context or ""
+    problem = problem.replace("but got '<stream end>'", "but the file ended").replace("'<stream end>'", "the end of the file")
+    pm, cm = exc.problem_mark, exc.context_mark
+    found = f"line {pm.line + 1}, column {pm.column + 1}" if pm else "the end"
+    if cm is not None and context in _OPENERS and (pm is None or pm.line != cm.line):
+        where = Where(name, cm.line + 1, cm.column + 1)
+        return FileError(where, f"YAML syntax: {_OPENERS[context]} ({problem} at {found})")
+    mark = pm or cm
+    where = Where(name, mark.line + 1, mark.column + 1) if mark else Where(name, 1, 1)
+    text = problem or context
+    if cm is not None and context.startswith("while parsing a flow"):
+        text += f"; inside the {'[' if 'sequence' in context else '{'} opened at column {cm.column + 1}, quote a value holding ? : , [ ] {{ }}"
+    if cm is not None and context and pm is not None and cm.line != pm.line:
+        text += f" ({context} started at line {cm.line + 1}, column {cm.column + 1})"
+    if "mapping values are not allowed" in problem:
+        text += "; a value with ': ' in it needs quotes, or the line is indented too far"
+    return FileError(where, f"YAML syntax: {text}")
+
+
 def load(path: str | Path, display: str | None = None) -> Any:
     """Load one YAML document from ``path``; every problem is a :class:`FileError`.
 
@@ -107,13 +189,12 @@ def load(path: str | Path, display: str | None = None) -> Any:
     except (OSError, UnicodeDecodeError) as exc:
         raise FileError(Where(name, 1, 1), f"cannot read: {exc}") from None
     try:
+        _check_bounds(text, name)
         data = yaml.load(text, Loader=_loader_for(name))  # noqa: S506 - a SafeLoader subclass
     except FileError:
         raise
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = Where(name, mark.line + 1, mark.column + 1) if mark else Where(name, 1, 1)
-        raise FileError(where, f"YAML syntax: {exc.problem or exc.context}") from None
+        raise _syntax_error(exc, name) from None
     except yaml.YAMLError as exc:
         raise FileError(Where(name, 1, 1), f"YAML: {exc}") from None
     if not isinstance(data, MarkedDict):

@@ -9,98 +9,41 @@ initial:
 
 tree:
   sequence: GoHome
-  memory: false
   children:
-    - leaf: AnyFlag
-      name: GoHome?
-      flags: [basketFull, batteryLow, goHomeRequest]
-    - leaf: Set
-      key: module
-      value: GoHome
-    - selector: GoHome state
-      memory: false
-      children:
-        - sequence: INROW
-          memory: false
+    - {leaf: AnyFlag, name: "GoHome?", flags: [basketFull, batteryLow, goHomeRequest]}
+    - {leaf: Set, key: module, value: GoHome}
+    - switch: GoHome state
+      key: go_home/state
+      cases:
+        INROW:
+          selector: In row or at row end
           children:
-            - leaf: Check
-              key: go_home/state
-              value: INROW
-            - selector: In row or at row end
-              memory: false
+            - sequence: Follow row
               children:
-                - sequence: Follow row
-                  memory: false
-                  children:
-                    - leaf: InRow
-                    - selector: Came out of a turn?
-                      memory: false
-                      children:
-                        - leaf: Check
-                          key: direction
-                          value: 0
-                        - leaf: FlipNextTurn
-                    - leaf: SetDirection
-                      to: straight
-                - sequence: Turn home
-                  memory: false
-                  children:
-                    - leaf: Compare
-                      key: next_turn
-                      op: "!="
-                      other: initial_turn
-                    - leaf: SetDirection
-                      to: initial_turn
-                    - leaf: Set
-                      key: go_home/state
-                      value: TURNTOHOME
-                - leaf: SetDirection
-                  to: next_turn
-        - sequence: TURNTOHOME
-          memory: false
-          children:
-            - leaf: Check
-              key: go_home/state
-              value: TURNTOHOME
-            - selector: Headland seen?
-              memory: false
+                - leaf: InRow
+                - unless: {leaf: Check, key: direction, value: 0}
+                  name: Came out of a turn?
+                  do: {leaf: FlipNextTurn}
+                - {leaf: SetDirection, to: straight}
+            - sequence: Turn home
               children:
-                - inverter: Not yet
-                  child:
-                    leaf: ReadingInRange
-                    feeler: sideFrontOfDirection
-                    above: 1000
-                    below: 2500
-                - leaf: Set
-                  key: go_home/state
-                  value: OUTOFROW
-        - sequence: OUTOFROW
-          memory: false
-          children:
-            - leaf: Increment
-              name: Count
-              remap: {counter: go_home/counter}
-            - selector: Heading
-              memory: false
-              children:
-                - sequence: Turn after 900
-                  memory: false
-                  children:
-                    - leaf: Check
-                      key: go_home/counter
-                      op: ">"
-                      value: 900
-                    - leaf: SetDirection
-                      to: next_turn
-                - leaf: SetDirection
-                  to: straight
-            - selector: Wrap at 1000
-              memory: false
-              children:
-                - leaf: Check
-                  key: go_home/counter
-                  op: "<"
-                  value: 1000
-                - leaf: Set
-                  key: go_home/counter
-                  value: 0
+                - {leaf: Compare, key: next_turn, op: "!=", other: initial_turn}
+                - {leaf: SetDirection, to: initial_turn}
+                - goto: TURNTOHOME
+            - {leaf: SetDirection, to: next_turn}
+        TURNTOHOME:
+          when: {leaf: ReadingInRange, feeler: sideFrontOfDirection, above: 1000, below: 2500}
+          name: Headland seen?
+          goto: OUTOFROW
+        OUTOFROW:
+          - {leaf: Increment, name: Count, remap: {counter: go_home/counter}}
+          - selector: Heading
+            children:
+              - sequence: Turn after 900
+                children:
+                  - {leaf: Check, key: go_home/counter, op: ">", value: 900}
+                  - {leaf: SetDirection, to: next_turn}
+              - {leaf: SetDirection, to: straight}
+          - unless: {leaf: Check, key: go_home/counter, op: "<", value: 1000}
+            name: Wrap at 1000
+            do: {leaf: Set, key: go_home/counter, value: 0}

@@ -27,6 +27,7 @@ Every problem raises :class:`FileError` with ``file:line:col``.
 from __future__ import annotations
 
 import os
+import re
 import types
 import typing
 from dataclasses import dataclass, field
@@ -39,8 +40,10 @@ from rowpilot.behaviours import keys as keymod
 from rowpilot.behaviours.base import FlagName, KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.trees import decorators as clocked
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
-from rowpilot.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
+from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
+from rowpilot.yamlfile import FileError, FileErrors, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.yamlfile import load as load_yaml
 
 COMPOSITES = ("sequence", "selector", "parallel")
@@ -61,7 +64,8 @@ class DecoratorSpec:
 _D = py_trees.decorators
 DECORATORS: dict[str, DecoratorSpec] = {
     "inverter": DecoratorSpec(_D.Inverter, {}, "SUCCESS <-> FAILURE"),
-    "timeout": DecoratorSpec(_D.Timeout, {"duration": float}, "FAILURE if the child runs longer than duration s"),
+    "timeout": DecoratorSpec(clocked.Timeout, {"duration": float},
+                             "FAILURE if the child runs longer than duration s of the bound clock"),
     "retry": DecoratorSpec(_D.Retry, {"attempts": int}, "re-run a failing child up to attempts times"),
     "repeat": DecoratorSpec(_D.Repeat, {"count": int}, "run a succeeding child count times"),
     "one_shot": DecoratorSpec(_D.OneShot, {"policy": Literal["on_completion", "on_successful_completion"]}, "run once"),
@@ -76,8 +80,11 @@ DECORATORS: dict[str, DecoratorSpec] = {
     "running_is_failure": DecoratorSpec(_D.RunningIsFailure, {}, "RUNNING -> FAILURE"),
     "running_is_success": DecoratorSpec(_D.RunningIsSuccess, {}, "RUNNING -> SUCCESS"),
 }
-KINDS = COMPOSITES + tuple(DECORATORS) + ("leaf", "subtree")
+TRANSITIONS = ("when", "unless")
+KINDS = COMPOSITES + ("switch",) + TRANSITIONS + ("goto",) + tuple(DECORATORS) + ("leaf", "subtree")
 TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
+#: Includes nested deeper than this are refused (a chain of files, not a tree, would exhaust the stack).
+MAX_INCLUDE_DEPTH = 32
 
 
 @dataclass(frozen=True)
@@ -111,6 +118,7 @@ class LoadedTree:
     initial: dict[str, Any]
     files: list[Path]
     keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
+    warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -130,19 +138,54 @@ class _File:
         self.stack = stack
 
 
+@dataclass(frozen=True)
+class _Switch:
+    """An enclosing ``switch`` while its cases are built: where ``goto`` writes, and what it may write."""
+
+    key: str
+    cases: tuple[Any, ...]
+    allowed: tuple[Any, ...] | None  # the values goto may name: the cases, or every declared value with a default
+
+
 class Builder:
-    def __init__(self, leaf_types: dict[str, LeafType] | None = None) -> None:
+    """Builds one tree file (and its includes); with ``collect`` it gathers every error instead of the first."""
+
+    def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False) -> None:
         self.leaf_types = leaf_types if leaf_types is not None else builtin_leaf_types()
         self.known_keys: dict[str, str] = {k: v.doc for k, v in keymod.KEYS.items()}
+        self.key_values: dict[str, tuple[Any, ...]] = {k: v.values for k, v in keymod.KEYS.items() if v.values}
         self.initial: dict[str, Any] = {}
         self.files: list[Path] = []
         self.extra_keys: dict[str, str] = {}
         self._named_stack: list[tuple[str, str]] = []
+        self._switches: list[_Switch] = []
+        self.collect = collect
+        self.errors: list[FileError] = []
+        self.warnings: list[FileError] = []
 
     # -- files -----------------------------------------------------------
     def load(self, path: str | Path) -> LoadedTree:
-        root = self._build_file(Path(path), str(path), (), {}, where=None)
-        return LoadedTree(root, self.initial, self.files, self.extra_keys)
+        try:
+            root = self._build_file(Path(path), str(path), (), {}, where=None)
+        except FileError as exc:
+            self.errors.append(exc)
+        except RecursionError:  # a last guard: the YAML depth and include limits should stop it first
+            self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
+        if self.errors:
+            raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, self.warnings)
+
+    def _fail(self, exc: FileError) -> None:
+        """Record an error and go on (collect mode), or raise it."""
+        if not self.collect:
+            raise exc
+        if isinstance(exc, FileErrors):
+            self.errors.extend(exc.errors)
+        else:
+            self.errors.append(exc)
+
+    def warn(self, where: Where, message: str) -> None:
+        self.warnings.append(FileError(where, f"warning: {message}"))
 
     def _build_file(
         self, path: Path, display: str, stack: tuple[Path, ...], remap: dict[str, str], where: Where | None
@@ -151,15 +194,28 @@ class Builder:
         if resolved in stack:
             chain = " -> ".join(p.name for p in (*stack, resolved))
             raise FileError(where or Where(display, 1, 1), f"include cycle: {chain}")
-        if where is not None and not resolved.exists():
+        if where is not None and not resolved.is_file():
             raise FileError(where, f"no such tree file: {display}")
-        data = load_yaml(path, display)
+        if len(stack) >= MAX_INCLUDE_DEPTH:
+            raise FileError(where or Where(display, 1, 1), f"includes nested more than {MAX_INCLUDE_DEPTH} files deep")
+        if where is None:
+            data = load_yaml(path, display)
+        else:
+            # An included file that is not a tree file is named, never quoted: it may be any file.
+            try:
+                data = load_yaml(path, display)
+            except FileError as exc:
+                if exc.message.startswith(("YAML", "the file must", "cannot read")) and not _looks_like_tree(resolved):
+                    raise FileError(where, f"{display} is not a tree file (it is not a YAML mapping with 'tree:')") from None
+                raise
+            if "tree" not in data:
+                raise FileError(where, f"{display} is not a tree file (it has no top-level 'tree:')")
         f = _File(resolved, display, data, (*stack, resolved))
         self.files.append(resolved)
         for key in data:
             if key not in TOP_LEVEL:
-                raise FileError(data.key_at(key), f"unknown top-level key {key!r}{did_you_mean(str(key), TOP_LEVEL)}"
-                                f"; a tree file has {', '.join(TOP_LEVEL)}")
+                self._fail(FileError(data.key_at(key), f"unknown top-level key {key!r}{did_you_mean(str(key), TOP_LEVEL)}"
+                                     f"; a tree file has {', '.join(TOP_LEVEL)}"))
         if "tree" not in data:
             raise FileError(data.where, "missing 'tree': the root node of this file")
         self._declare_keys(f)
@@ -179,6 +235,14 @@ class Builder:
             if not isinstance(name, str) or not name.strip("/"):
                 raise FileError(declared.key_at(name), "a key name is a non-empty string")
             key = normalise_key(name)
+            if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B]}: a state key and its values
+                self._check_fields(doc, ("doc", "values"), f"key {key}")
+                values = doc.get("values")
+                if values is not None:
+                    if not isinstance(values, list) or not values or not all(isinstance(v, (str, int)) for v in values):
+                        raise FileError(doc.at("values"), "'values' is a non-empty list of strings or integers")
+                    self.key_values[key] = tuple(values)
+                doc = doc.get("doc", "")
             self.known_keys[key] = str(doc)
             self.extra_keys[key] = str(doc)
 
@@ -195,9 +259,19 @@ class Builder:
                 problem = type_problem(value, declared.scalar)
                 if problem:
                     raise FileError(initial.at(name), f"initial value of {key} {problem}")
+            self.check_value(key, value, initial.at(name), "initial value")
             self.initial[key] = value
 
     # -- keys ------------------------------------------------------------
+    def check_value(self, key: str, value: Any, where: Where, what: str, allowed: tuple[Any, ...] | None = None) -> None:
+        """A value written to (or compared with) a state key must be one of its declared values."""
+        values = allowed if allowed is not None else self.key_values.get(key)
+        if values is None or value in values:
+            return
+        guess = did_you_mean(str(value), [str(v) for v in values]) if isinstance(value, str) else ""
+        listed = ", ".join(str(v) for v in values)
+        raise FileError(where, f"{what} {value!r} is not a value of {key} ({listed}){guess}")
+
     def _key(self, name: Any, where: Where, remap: dict[str, str]) -> str:
         if not isinstance(name, str) or not name.strip("/"):
             raise FileError(where, f"a blackboard key is a non-empty string, not {name!r}")
@@ -226,9 +300,18 @@ class Builder:
 
     # -- nodes -----------------------------------------------------------
     def _node(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        try:
+            return self._build_node(f, spec, where, remap)
+        except FileError as exc:
+            self._fail(exc)  # collect mode: record it, stand a placeholder in, build the siblings
+            return py_trees.behaviours.Dummy(name="(error)")
+
+    def _build_node(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         if not isinstance(spec, MarkedDict):
             raise FileError(where, f"a node is a mapping with one of: {', '.join(KINDS)}")
         kinds = [k for k in spec if k in KINDS]
+        if "goto" in kinds and any(k in TRANSITIONS for k in kinds):
+            kinds.remove("goto")  # when/unless take goto as a field
         if not kinds:
             guess = did_you_mean(str(next(iter(spec), "")), KINDS)
             raise FileError(spec.where, f"a node needs one of: {', '.join(KINDS)}{guess}")
@@ -241,7 +324,78 @@ class Builder:
             return self._decorator(f, kind, spec, remap)
         if kind == "leaf":
             return self._leaf(f, spec, remap)
+        if kind == "switch":
+            return self._switch(f, spec, remap)
+        if kind in TRANSITIONS:
+            return self._transition(f, kind, spec, remap)
+        if kind == "goto":
+            return self._goto(f, spec, remap)
         return self._subtree(f, spec, remap)
+
+    # -- state machines --------------------------------------------------
+    def _switch(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        self._check_fields(spec, ("switch", "key", "cases", "default"), "a switch")
+        name = self._name(spec, "switch", "Switch")
+        if "key" not in spec:
+            raise FileError(spec.where, "a switch needs 'key': the blackboard key whose value picks the case")
+        key = self._key(spec["key"], spec.at("key"), remap)
+        cases = spec.get("cases")
+        if not isinstance(cases, MarkedDict) or not cases:
+            raise FileError(spec.at("cases"), "'cases' maps each value of the key to a node (or a list of nodes)")
+        declared = self.key_values.get(key)
+        for value in cases:
+            if not isinstance(value, (str, int)) or isinstance(value, bool):
+                raise FileError(cases.key_at(value), f"a case is a value of {key}: a string or an integer")
+            self.check_value(key, value, cases.key_at(value), "case")
+        has_default = "default" in spec
+        if declared and not has_default:
+            missing = [v for v in declared if v not in cases]
+            if missing:
+                self.warn(spec.where, f"switch {name!r} has no case for {', '.join(map(str, missing))} and no "
+                          "default: it fails (and its parent moves on) while the key holds that value")
+        # goto may name a case; with a default, any declared value (any value at all if none are declared).
+        allowed = (declared or None) if has_default else tuple(cases)
+        self._switches.append(_Switch(key, tuple(cases), allowed))
+        try:
+            built = [CaseSpec(value, self._body(f, cases[value], cases.at(value), remap)) for value in cases]
+            default = self._body(f, spec["default"], spec.at("default"), remap) if has_default else None
+        finally:
+            self._switches.pop()
+        return build_switch(name, key, built, default)
+
+    def _body(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> list[py_trees.behaviour.Behaviour]:
+        """A case: one node, or a list of nodes run in order (a sequence named after the case)."""
+        if isinstance(spec, MarkedList):
+            if not spec:
+                raise FileError(where, "a case's list of nodes is empty")
+            return [self._node(f, c, spec.at(i), remap) for i, c in enumerate(spec)]
+        return [self._node(f, spec, where, remap)]
+
+    def _target(self, spec: MarkedDict) -> tuple[_Switch, Any]:
+        if not self._switches:
+            raise FileError(spec.key_at("goto"), "'goto' changes the state of an enclosing switch, and there is "
+                            "none here; write a Set leaf to set a key")
+        sw = self._switches[-1]
+        value = spec["goto"]
+        self.check_value(sw.key, value, spec.at("goto"), "goto", sw.allowed)
+        return sw, value
+
+    def _goto(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        self._check_fields(spec, ("goto", "name"), "a goto")
+        sw, value = self._target(spec)
+        return build_goto(sw.key, value, self._name(spec, "name", ""))
+
+    def _transition(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
+        self._check_fields(spec, (kind, "do", "goto", "name"), f"a {kind!r} transition")
+        if "do" not in spec and "goto" not in spec:
+            raise FileError(spec.where, f"a {kind!r} transition needs 'goto: STATE', 'do: [nodes]', or both")
+        condition = self._node(f, spec[kind], spec.at(kind), remap)
+        actions = self._body(f, spec["do"], spec.at("do"), remap) if "do" in spec else []
+        goto = None
+        if "goto" in spec:
+            sw, value = self._target(spec)
+            goto = (sw.key, value)
+        return build_transition(self._name(spec, "name", ""), kind == "when", condition, actions, goto)
 
     def _check_fields(self, spec: MarkedDict, allowed: tuple[str, ...], what: str) -> None:
         for key in spec:
@@ -261,6 +415,7 @@ class Builder:
         children = spec.get("children")
         if not isinstance(children, MarkedList) or not children:
             raise FileError(spec.at("children"), "'children' must be a non-empty list of nodes")
+
         return [self._node(f, c, children.at(i), remap) for i, c in enumerate(children)]
 
     def _composite(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
@@ -306,6 +461,8 @@ class Builder:
                 raise FileError(spec.where, f"a {kind} decorator needs {param!r}")
             kwargs[param] = self._typed(spec, param, annotation, None)
         if kind == "timeout":
+            if not clocked.may_run(child):
+                self.warn(spec.where, f"timeout {name!r} can never fire: its child never returns RUNNING")
             return d.cls(name=name, child=child, duration=kwargs["duration"])
         if kind == "retry":
             return d.cls(name=name, child=child, num_failures=kwargs["attempts"])
@@ -345,7 +502,8 @@ class Builder:
         lt = self.leaf_types.get(type_name)
         if lt is None and ":" in type_name:
             try:
-                lt = import_leaf_type(type_name)
+                # Resolved against the tree file's folder and the current folder, then the installed packages.
+                lt = import_leaf_type(type_name, search=(str(Path(f.path).parent), os.getcwd()))
             except LeafImportError as exc:
                 raise FileError(spec.at("leaf"), str(exc)) from None
             self.leaf_types[type_name] = lt
@@ -372,8 +530,13 @@ class Builder:
         if name is not None and not isinstance(name, str):
             raise FileError(spec.at("name"), "a leaf's name is a string")
         port_remap = self._port_remap(spec, lt, remap)
+        self._check_written_values(spec, lt, kwargs, port_remap)
+        if name is not None:
+            kwargs["name"] = name
+        elif lt.name_param == "required":
+            kwargs["name"] = type_name.rpartition(":")[2]
         try:
-            node = lt.factory(name=name, **kwargs)
+            node = lt.factory(**kwargs)
         except (ValueError, TypeError) as exc:
             raise FileError(spec.where, f"leaf {type_name}: {exc}") from None
         except Exception as exc:  # noqa: BLE001 - a custom leaf's bug still gets file:line:col
@@ -383,11 +546,24 @@ class Builder:
         own_remap = spec.get("remap") or {}
         local_ports = {p: normalise_key(str(own_remap.get(p, d))) for p, d in lt.ports.items() if own_remap.get(p, d)}
         node.rowpilot_leaf = LeafOrigin(type_name, lt, {p: spec[p] for p in lt.params if p in spec}, local_ports)
-        if isinstance(node, Leaf):
-            node.wire(port_remap)
-        elif hasattr(node, "setup_ports"):
-            node.setup_ports(port_remap)
+        try:
+            if isinstance(node, Leaf):
+                node.wire(port_remap)
+            elif hasattr(node, "setup_ports"):
+                node.setup_ports(port_remap)
+        except Exception as exc:  # noqa: BLE001 - likewise for a custom leaf's ports
+            raise FileError(spec.where, f"leaf {type_name}: its ports: {type(exc).__name__}: {exc}") from None
         return node
+
+    def _check_written_values(self, spec: MarkedDict, lt: LeafType, kwargs: dict[str, Any], ports: dict[str, str]) -> None:
+        """A parameter the leaf writes to a state key (Set's value, ...) must be one of the key's values."""
+        checks = [(p, t, "value") for p, t in lt.value_writes.items()]
+        if kwargs.get("op", "==") in ("==", "!="):
+            checks += [(p, t, "compared value") for p, t in lt.value_compares.items()]
+        for param, target, what in checks:
+            key = kwargs.get(target) if target in lt.params else ports.get(target)
+            if isinstance(key, str) and param in kwargs:
+                self.check_value(key, kwargs[param], spec.at(param) if param in spec else spec.where, what)
 
     def _port_remap(self, spec: MarkedDict, lt: LeafType, remap: dict[str, str]) -> dict[str, str]:
         own = spec.get("remap", MarkedDict())
@@ -534,9 +710,33 @@ def type_problem(value: Any, annotation: Any) -> str | None:
     return None
 
 
-def load_tree(path: str | Path) -> LoadedTree:
-    """Build the tree in ``path``; raises :class:`FileError` on any problem in the files."""
-    return Builder().load(path)
+_TREE_LINE = re.compile(rb"^tree\s*:", re.MULTILINE)
+
+
+def _looks_like_tree(path: Path) -> bool:
+    """Whether a file that failed to load has a top-level ``tree:`` line (then its own error is shown)."""
+    try:
+        return _TREE_LINE.search(path.read_bytes()[:1_000_000]) is not None
+    except OSError:
+        return False
+
+
+def _unique(errors: list[FileError]) -> list[FileError]:
+    seen: set[str] = set()
+    out = []
+    for e in errors:
+        if str(e) not in seen:
+            seen.add(str(e))
+            out.append(e)
+    return out
+
+
+def load_tree(path: str | Path, collect: bool = False) -> LoadedTree:
+    """Build the tree in ``path``; raises :class:`FileError` on any problem in the files.
+
+    With ``collect`` every error found is raised at once (:class:`FileErrors`), as ``validate`` reports them.
+    """
+    return Builder(collect=collect).load(path)
 
 
 __all__ = ["load_tree", "LoadedTree", "Builder", "FileError", "type_problem", "type_name"]

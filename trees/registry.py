@@ -12,6 +12,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import re
+import sys
 import typing
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -47,6 +48,13 @@ class LeafType:
     ports: dict[str, str] = field(default_factory=dict)  # port -> default key
     port_access: dict[str, str] = field(default_factory=dict)  # port -> "read" / "write"
     doc: str = ""
+    #: parameter -> the key parameter or port it is written to (checked against the key's declared values)
+    value_writes: dict[str, str] = field(default_factory=dict)
+    #: parameter -> the key parameter it is compared with for equality (Check)
+    value_compares: dict[str, str] = field(default_factory=dict)
+    #: how the factory takes ``name``: "optional" (passed only when the tree gives one, so a plain
+    #: py_trees behaviour keeps its own default), "required" (the type's name when the tree gives none), "none"
+    name_param: str = "optional"
 
     @property
     def summary(self) -> str:
@@ -76,7 +84,10 @@ def _arg_docs(doc: str) -> dict[str, str]:
 
 def describe(name: str, factory: Callable[..., Any]) -> LeafType:
     target = factory.__init__ if inspect.isclass(factory) else factory
-    hints = typing.get_type_hints(target)
+    try:
+        hints = typing.get_type_hints(target)
+    except Exception:  # noqa: BLE001 - an unresolvable annotation only loses the type check
+        hints = {}
     doc = inspect.getdoc(factory) or ""
     docs = _arg_docs(doc)
     params = {}
@@ -88,11 +99,27 @@ def describe(name: str, factory: Callable[..., Any]) -> LeafType:
     access: dict[str, str] = {}
     if inspect.isclass(factory) and issubclass(factory, PortsMixin):
         wiring = getattr(factory, "WIRING", {})
+        for attr in ("INPUT_PORTS", "OUTPUT_PORTS"):
+            if not isinstance(getattr(factory, attr, None), dict):
+                raise LeafImportError(f"{name} declares no {attr}: a ports leaf declares both "
+                                      "(an empty dict when it has none)")
         for port in factory.input_ports():
             ports[port], access[port] = wiring.get(port, ""), "read"
         for port in factory.output_ports():
             ports[port], access[port] = wiring.get(port, ""), "write"
-    return LeafType(name, factory, params, ports, access, doc)
+    signature = inspect.signature(target).parameters
+    name_param = "none"
+    if "name" in signature:
+        name_param = "required" if signature["name"].default is REQUIRED else "optional"
+    elif any(p.kind is p.VAR_KEYWORD for p in signature.values()):
+        name_param = "optional"
+    writes = dict(_VALUE_WRITES.get(name, getattr(factory, "VALUE_WRITES", {})))
+    return LeafType(name, factory, params, ports, access, doc, writes, dict(_VALUE_COMPARES.get(name, {})), name_param)
+
+
+# Which parameter of py_trees' blackboard leaves writes (or compares) the value of which key parameter.
+_VALUE_WRITES = {"Set": {"value": "key"}}
+_VALUE_COMPARES = {"Check": {"value": "key"}}
 
 
 _PY_TREES_LEAVES = (bb_leaves.Set, bb_leaves.Check, bb_leaves.Compare, bb_leaves.Success, bb_leaves.Failure, bb_leaves.Running)
@@ -113,21 +140,48 @@ class LeafImportError(Exception):
     pass
 
 
-def import_leaf_type(path: str) -> LeafType:
-    """Resolve ``package.module:Class`` to a leaf type (a py_trees Behaviour class or factory)."""
+_MODULE_NAME = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$")
+
+
+def import_leaf_type(path: str, search: tuple[str, ...] = ()) -> LeafType:
+    """Resolve ``package.module:Class`` to a leaf type: a py_trees Behaviour subclass, nothing else.
+
+    The module is imported (which runs its top-level code, as pytest runs a
+    conftest) with the folders in ``search`` (the tree file's folder, the
+    current folder) in front of ``sys.path``; then only a class that
+    subclasses py_trees' Behaviour is accepted, so nothing else in the module
+    is ever called with the tree's parameters.
+    """
     module_name, _, attr = path.partition(":")
-    if not module_name or not attr:
-        raise LeafImportError(f"an import path is 'package.module:Name', not {path!r}")
+    if not _MODULE_NAME.match(module_name) or not attr.isidentifier():
+        raise LeafImportError(f"an import path is 'package.module:Class', not {path!r}")
+    added = [d for d in search if d not in sys.path]
+    sys.path[:0] = added
     try:
         module = importlib.import_module(module_name)
     except Exception as exc:  # noqa: BLE001 - any import failure is the user's to see
-        raise LeafImportError(f"cannot import {module_name!r}: {exc}") from None
-    try:
-        factory = getattr(module, attr)
-    except AttributeError:
-        raise LeafImportError(f"module {module_name!r} has no {attr!r}") from None
-    if inspect.isclass(factory) and not issubclass(factory, py_trees.behaviour.Behaviour):
-        raise LeafImportError(f"{path} is not a py_trees Behaviour")
-    if not callable(factory):
-        raise LeafImportError(f"{path} is not a class or a factory")
+        hint = ""
+        if "appears in both input and output ports" in str(exc):
+            hint = ("; a port the leaf reads and writes is declared once, in OUTPUT_PORTS "
+                    "(py_trees' write access includes reading)")
+        where = ", ".join(search) or "sys.path"
+        raise LeafImportError(f"cannot import {module_name!r}: {type(exc).__name__}: {exc}{hint} "
+                              f"(looked in {where} and the installed packages)") from None
+    finally:
+        for d in added:
+            if d in sys.path:
+                sys.path.remove(d)
+    factory = getattr(module, attr, None)
+    if factory is None:
+        classes = [n for n, v in vars(module).items() if inspect.isclass(v) and issubclass(v, py_trees.behaviour.Behaviour)
+                   and v.__module__ == module.__name__]
+        raise LeafImportError(f"module {module_name!r} has no {attr!r}{_guess(attr, classes)}")
+    if not (inspect.isclass(factory) and issubclass(factory, py_trees.behaviour.Behaviour)):
+        raise LeafImportError(f"{path} is not a py_trees Behaviour subclass; a custom leaf must be one")
     return describe(path, factory)
+
+
+def _guess(word: str, choices: list[str]) -> str:
+    from rowpilot.yamlfile import did_you_mean
+
+    return did_you_mean(word, choices)

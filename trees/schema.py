@@ -14,7 +14,7 @@ from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import FlagName, KeyName
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.behaviours.values import FLAG_NAMES
-from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES
+from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types
 
 SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
@@ -66,7 +66,6 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
 def tree_schema() -> dict[str, Any]:
     node_ref = {"$ref": "#/$defs/node"}
     defs: dict[str, Any] = {}
-    kinds: list[dict[str, Any]] = []
     for kind in COMPOSITES:
         props: dict[str, Any] = {kind: {"type": ["string", "null"], "description": f"the {kind}'s name"},
                                  "children": {"type": "array", "items": node_ref, "minItems": 1}}
@@ -78,7 +77,6 @@ def tree_schema() -> dict[str, Any]:
             props["memory"] = {"type": "boolean", "default": False,
                                "description": "resume from the running child (py_trees memory)"}
         defs[kind] = {"type": "object", "properties": props, "required": [kind, "children"], "additionalProperties": False}
-        kinds.append({"$ref": f"#/$defs/{kind}"})
     for kind, spec in DECORATORS.items():
         props = {kind: {"type": ["string", "null"], "description": spec.doc}, "child": node_ref}
         for param, annotation in spec.params.items():
@@ -89,7 +87,6 @@ def tree_schema() -> dict[str, Any]:
                 props[param] = json_type(annotation)
         defs[kind] = {"type": "object", "properties": props, "required": [kind, "child", *spec.params],
                       "additionalProperties": False}
-        kinds.append({"$ref": f"#/$defs/{kind}"})
     leaf_types = builtin_leaf_types()
     leaf_refs = []
     for name, lt in leaf_types.items():
@@ -103,7 +100,6 @@ def tree_schema() -> dict[str, Any]:
         "required": ["leaf"],
         "allOf": leaf_refs,
     }
-    kinds.append({"$ref": "#/$defs/leaf"})
     defs["subtree"] = {
         "type": "object",
         "properties": {"subtree": {"type": "string", "description": "a file (x.yaml, relative) or a name under subtrees"},
@@ -113,8 +109,48 @@ def tree_schema() -> dict[str, Any]:
         "required": ["subtree"],
         "additionalProperties": False,
     }
-    kinds.append({"$ref": "#/$defs/subtree"})
-    defs["node"] = {"oneOf": kinds}
+    case_body = {"anyOf": [node_ref, {"type": "array", "items": node_ref, "minItems": 1}],
+                 "description": "a node, or a list of nodes run in order"}
+    defs["switch"] = {
+        "type": "object",
+        "description": "a state machine: the case whose value the key holds runs (BehaviorTree.CPP's SwitchN)",
+        "properties": {"switch": {"type": ["string", "null"], "description": "the switch's name"},
+                       "key": {"type": "string", "description": "the blackboard key whose value picks the case"},
+                       "cases": {"type": "object", "additionalProperties": case_body, "minProperties": 1},
+                       "default": case_body},
+        "required": ["switch", "key", "cases"],
+        "additionalProperties": False,
+    }
+    for kind in TRANSITIONS:
+        defs[kind] = {
+            "type": "object",
+            "description": f"{kind} the condition holds, run 'do' then go to state 'goto' of the enclosing switch",
+            "properties": {kind: node_ref, "do": case_body, "name": {"type": "string"},
+                           "goto": {"type": ["string", "integer"], "description": "a case of the enclosing switch"}},
+            "required": [kind],
+            "anyOf": [{"required": ["do"]}, {"required": ["goto"]}],
+            "additionalProperties": False,
+        }
+    defs["goto"] = {
+        "type": "object",
+        "description": "go to this state of the enclosing switch (the next tick runs that case)",
+        "properties": {"goto": {"type": ["string", "integer"]}, "name": {"type": "string"}},
+        "required": ["goto"],
+        "additionalProperties": False,
+    }
+    # Dispatched on the kind key (if/then), so each node is checked against one definition: a oneOf
+    # over the kinds re-validated every subtree once per kind (9.8 s for go_home.yaml).
+    node_kinds = [*COMPOSITES, "switch", *TRANSITIONS, *DECORATORS, "leaf", "subtree"]
+    dispatch: list[dict[str, Any]] = [
+        {"if": {"required": [kind]}, "then": {"$ref": f"#/$defs/{kind}"}} for kind in node_kinds
+    ]
+    dispatch.append({"if": {"required": ["goto"], "not": {"anyOf": [{"required": [k]} for k in TRANSITIONS]}},
+                     "then": {"$ref": "#/$defs/goto"}})
+    defs["node"] = {
+        "type": "object",
+        "anyOf": [{"required": [kind]} for kind in (*node_kinds, "goto")],
+        "allOf": dispatch,
+    }
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": SCHEMA_ID,

@@ -136,7 +136,7 @@ def test_custom_leaf_by_import_path(tmp_path: Path, monkeypatch: pytest.MonkeyPa
 # -- errors: file:line:col for each ------------------------------------------
 
 ERRORS = {
-    "yaml syntax": ("tree:\n  sequence: [unclosed\n", r"t\.yaml:3:1: YAML syntax"),
+    "yaml syntax": ("tree:\n  sequence: [unclosed\n", r"t\.yaml:2:13: YAML syntax: the '\[' opened here is never closed"),
     "unknown type": ("tree:\n  leaf: GoalHandlr\n", r"t\.yaml:2:9: unknown leaf type 'GoalHandlr' \(did you mean 'GoalHandler'\?\)"),
     "missing parameter": ("tree:\n  leaf: Set\n  key: module\n", r"t\.yaml:2:3: leaf Set needs parameter 'value'"),
     "unknown parameter": ("tree:\n  leaf: InRow\n  treshold: 5\n", r"t\.yaml:3:3: unknown field 'treshold' for leaf InRow \(did you mean 'threshold'\?\)"),
