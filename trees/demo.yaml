@@ -11,7 +11,6 @@ initial:
 
 tree:
   sequence: Demo mission
-  memory: false
   children:
     - leaf: LidarIn
     - leaf: FlagsIn

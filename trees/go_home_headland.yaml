@@ -4,7 +4,6 @@
 # not drive home.
 tree:
   sequence: GoHome
-  memory: false
   children:
     - leaf: AnyFlag
       name: GoHome?

@@ -3,15 +3,10 @@
 # the original had none). Goals 0, 0: the motors rest at 95.
 tree:
   sequence: Idle
-  memory: false
   children:
     - leaf: AnyFlag
       name: Idle?
       flags: [armBusy, batteryDead, obstacleWhileTurning]
       faults: [/faults/lidar_stale, /faults/tick_late, /faults/link_down]
-    - leaf: Set
-      key: module
-      value: Idle
-    - leaf: SetGoals
-      turning: 0.0
-      forward: 0.0
+    - {leaf: Set, key: module, value: Idle}
+    - {leaf: SetGoals, turning: 0.0, forward: 0.0}

@@ -239,8 +239,11 @@ class Builder:
                 self._check_fields(doc, ("doc", "values"), f"key {key}")
                 values = doc.get("values")
                 if values is not None:
-                    if not isinstance(values, list) or not values or not all(isinstance(v, (str, int)) for v in values):
+                    if not isinstance(values, list) or not values:
                         raise FileError(doc.at("values"), "'values' is a non-empty list of strings or integers")
+                    if not all(isinstance(v, (str, int)) and not isinstance(v, bool) for v in values):
+                        raise FileError(doc.at("values"), "'values' are strings or integers; ON, OFF, yes and no "
+                                        "are YAML booleans: quote them")
                     self.key_values[key] = tuple(values)
                 doc = doc.get("doc", "")
             self.known_keys[key] = str(doc)

@@ -10,13 +10,11 @@ initial:
 
 tree:
   sequence: Mission
-  memory: false
   children:
     - leaf: LidarIn
     - leaf: FlagsIn
     - leaf: GoalHandler
     - selector: Module
-      memory: false
       children:
         - subtree: idle.yaml
         - subtree: go_home.yaml

@@ -12,13 +12,11 @@ initial:
 
 tree:
   sequence: Mission
-  memory: false
   children:
     - leaf: LidarIn
     - leaf: FlagsIn
     - leaf: GoalHandler
     - selector: Module
-      memory: false
       children:
         - subtree: idle.yaml
         - subtree: go_home_headland.yaml

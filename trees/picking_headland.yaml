@@ -2,7 +2,6 @@
 # a headland turn at each row end (headland_rows.yaml), serpentine as before.
 tree:
   sequence: Picking
-  memory: false
   children:
     - leaf: Set
       key: module

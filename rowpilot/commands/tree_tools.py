@@ -43,11 +43,13 @@ def validate(args: argparse.Namespace) -> int:
     status = 0
     for path in args.trees:
         try:
-            loaded = load_tree(path)
+            loaded = load_tree(path, collect=True)  # every error of the file, one line each
         except FileError as exc:
             print(exc, file=sys.stderr)
             status = 2
             continue
+        for warning in loaded.warnings:
+            print(warning, file=sys.stderr)
         nodes = sum(1 for _ in loaded.root.iterate())
         print(f"{path}: ok ({nodes} nodes, {len(loaded.files)} files)")
     return status

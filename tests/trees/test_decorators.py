@@ -1,0 +1,103 @@
+"""Time-based decorators on the bound clock (trees/decorators.py), and the warning for one that can never fire."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+from pathlib import Path
+
+import py_trees
+import pytest
+
+from rowpilot.behaviours.testing import Status
+from rowpilot.cli import main
+from rowpilot.trees import TREES_DIR, load_tree
+from rowpilot.trees.decorators import Timeout, may_run
+
+
+def write(tmp_path: Path, text: str, name: str = "t.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text).lstrip("\n"))
+    return p
+
+
+def test_timeout_reads_the_bound_clock_not_the_wall_clock(tmp_path: Path) -> None:
+    root = load_tree(write(tmp_path, "tree: {timeout: Wait, duration: 2, child: {leaf: Running}}\n")).root
+    assert isinstance(root, Timeout)
+    now = [100.0]
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup(clock=lambda: now[0])
+    statuses = []
+    for t in (100.0, 101.0, 102.0, 102.01, 102.02):  # the wall clock barely moves; the bound clock says 2 s passed
+        now[0] = t
+        root.tick_once()
+        statuses.append(root.status)
+    assert statuses == [Status.RUNNING, Status.RUNNING, Status.RUNNING, Status.FAILURE, Status.RUNNING]
+
+
+def test_timeout_without_a_clock_says_so_at_setup(tmp_path: Path) -> None:
+    root = load_tree(write(tmp_path, "tree: {timeout: Wait, duration: 2, child: {leaf: Running}}\n")).root
+    with pytest.raises(RuntimeError, match="needs a clock bound as 'clock'"):
+        py_trees.trees.BehaviourTree(root).setup()
+
+
+def test_validate_warns_when_a_timeout_can_never_fire(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = write(tmp_path, """
+        tree:
+          sequence: S
+          children:
+            - timeout: Never fires
+              duration: 1
+              child: {sequence: Quick, children: [{leaf: InRow}, {leaf: Set, key: module, value: Idle}]}
+            - timeout: Can fire
+              duration: 1
+              child: {retry: Again, attempts: 2, child: {leaf: InRow}}
+        """)
+    assert main(["validate", str(p)]) == 0  # a warning, not an error
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].endswith("t.yaml:4:7: warning: timeout 'Never fires' can never fire: "
+                                             "its child never returns RUNNING")
+
+
+def test_may_run_follows_the_tree_shape() -> None:
+    d, b = py_trees.decorators, py_trees.behaviours
+    assert not may_run(d.Inverter("i", b.Success("s")))
+    assert may_run(d.Inverter("i", b.Running("r")))
+    assert may_run(d.FailureIsRunning("f", b.Failure("x")))
+    assert not may_run(d.RunningIsSuccess("r", b.Running("r")))
+    assert may_run(py_trees.composites.Sequence("s", memory=False, children=[b.Success("a"), b.Running("b")]))
+    assert not may_run(load_tree(TREES_DIR / "mission.yaml").root)  # no shipped leaf ever returns RUNNING
+
+
+# The root stays RUNNING while the timeout runs (py_trees re-initialises a timeout whose parent finishes);
+# every 1.5 s of the bound clock it fails once, and the module is written as Idle on that one tick.
+TIMED = """
+initial: {direction: 0, next_turn: 1, initial_turn: 1, rows_picked: 0}
+tree:
+  sequence: Timed mission
+  children:
+    - leaf: LidarIn
+    - leaf: FlagsIn
+    - leaf: GoalHandler
+    - subtree: {picking}
+    - leaf: MotorsOut
+    - selector: Every 1.5 s
+      children:
+        - {timeout: Wait, duration: 1.5, child: {leaf: Running}}
+        - {leaf: Set, key: module, value: Idle}
+"""
+
+
+def test_two_identical_sim_runs_with_timeouts_give_identical_traces(tmp_path: Path) -> None:
+    tree = write(tmp_path, TIMED.replace("{picking}", str(TREES_DIR / "picking.yaml")))
+    traces = []
+    for run in range(2):
+        out = tmp_path / f"trace{run}.jsonl"
+        assert main(["sim", "--tree", str(tree), "--duration", "5", "--seed", "1", "--trace", str(out), "--quiet"]) == 0
+        traces.append(out.read_text())
+    assert traces[0] == traces[1]
+    lines = [json.loads(line) for line in traces[0].splitlines()]
+    idle = [i for i, line in enumerate(lines) if line["module"] == "Idle"]
+    # Simulated time at 100 Hz: the timeout fires on the first tick more than 1.5 s after it started, then
+    # restarts; wall-clock time (the sim runs far faster than real time) would not have fired in 5 s at all.
+    assert idle == [150, 302, 454], idle
