@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.vocabulary import is_number, type_problem
 from rowpilot.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.yamlfile import load as load_yaml
 
@@ -173,7 +174,7 @@ _POSE = ("aisle", "x", "y", "heading", "offset")
 
 
 def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    return is_number(v)  # the vocabulary tree files use too (rowpilot/vocabulary.py)
 
 
 class _Reader:
@@ -202,7 +203,7 @@ class _Reader:
         if v is None and default is None:
             return None
         if not _number(v):
-            raise FileError(m.at(key), f"{key!r} must be a number, not {v!r}")
+            raise FileError(m.at(key), f"{key!r} {type_problem(v, float)}")
         if lo is not None and (v <= lo if lo_open else v < lo):
             raise FileError(m.at(key), f"{key!r} must be {'>' if lo_open else '>='} {lo}, not {v}")
         if hi is not None and v > hi:
@@ -216,8 +217,8 @@ class _Reader:
                 raise FileError(m.where, f"missing {key!r}")
             return default
         v = m[key]
-        if not isinstance(v, int) or isinstance(v, bool):
-            raise FileError(m.at(key), f"{key!r} must be a whole number, not {v!r}")
+        if type_problem(v, int):
+            raise FileError(m.at(key), f"{key!r} {type_problem(v, int)}")
         if lo is not None and v < lo:
             raise FileError(m.at(key), f"{key!r} must be >= {lo}, not {v}")
         return v
@@ -229,8 +230,8 @@ class _Reader:
                 raise FileError(m.where, f"missing {key!r}")
             return default
         v = m[key]
-        if not isinstance(v, list) or len(v) != 2 or not all(_number(x) for x in v):
-            raise FileError(m.at(key), f"{key!r} must be a list of two numbers, not {v!r}")
+        if type_problem(v, tuple[float, float]):
+            raise FileError(m.at(key), f"{key!r} {type_problem(v, tuple[float, float])}")
         return float(v[0]), float(v[1])
 
     # -- the file ------------------------------------------------------------

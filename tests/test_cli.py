@@ -24,7 +24,7 @@ def test_validate_ok_and_error(tmp_path: Path) -> None:
     bad.write_text("tree:\n  leaf: GoalHandler\n  side_goal: wide\n")
     r = rowpilot("validate", bad)
     assert r.returncode == 2
-    assert r.stderr.strip() == f"{bad}:3:14: 'side_goal' must be an integer, not 'wide'"
+    assert r.stderr.strip() == f"{bad}:3:14: 'side_goal' must be a whole number, not 'wide'"
     assert "Traceback" not in r.stderr
 
 

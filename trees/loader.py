@@ -28,21 +28,20 @@ from __future__ import annotations
 
 import os
 import re
-import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Any, Literal
 
 import py_trees
 
 from rowpilot.behaviours import keys as keymod
-from rowpilot.behaviours.base import FlagName, KeyName, Leaf
+from rowpilot.behaviours.base import KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
-from rowpilot.behaviours.values import FLAG_NAMES
 from rowpilot.trees import decorators as clocked
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
 from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
+from rowpilot.vocabulary import type_name, type_problem  # noqa: F401 - re-exported
 from rowpilot.yamlfile import FileError, FileErrors, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.yamlfile import load as load_yaml
 
@@ -644,73 +643,6 @@ def _is_key_type(annotation: Any) -> bool:
     if annotation is KeyName:
         return True
     return typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,)
-
-
-def type_name(annotation: Any) -> str:
-    if annotation is KeyName:
-        return "a blackboard key"
-    if annotation is FlagName:
-        return "a flag name"
-    if annotation is Any:
-        return "any value"
-    origin = typing.get_origin(annotation)
-    args = typing.get_args(annotation)
-    if origin is Literal:
-        return "one of " + ", ".join(repr(a) for a in args)
-    if origin is list:
-        return f"a list of {type_name(args[0])}" if args else "a list"
-    if origin in (Union, types.UnionType):
-        return " or ".join(type_name(a) for a in args if a is not type(None)) + " (or null)"
-    return {int: "an integer", float: "a number", bool: "true or false", str: "a string", dict: "a mapping"}.get(
-        annotation, getattr(annotation, "__name__", str(annotation))
-    )
-
-
-def type_problem(value: Any, annotation: Any) -> str | None:
-    """None if ``value`` fits ``annotation``, else what it should have been."""
-    if annotation is Any:
-        return None
-    origin = typing.get_origin(annotation)
-    args = typing.get_args(annotation)
-    if origin in (Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        for a in args:
-            if a is not type(None) and type_problem(value, a) is None:
-                return None
-        return f"must be {type_name(annotation)}, not {value!r}"
-    if origin is Literal:
-        if value in args:
-            return None
-        guess = did_you_mean(str(value), [str(a) for a in args]) if isinstance(value, str) else ""
-        return f"must be {type_name(annotation)}, not {value!r}{guess}"
-    if origin is list:
-        if not isinstance(value, list):
-            return f"must be {type_name(annotation)}, not {value!r}"
-        for item in value:
-            p = type_problem(item, args[0]) if args else None
-            if p:
-                return f"item {item!r}: {p}"
-        return None
-    if annotation is FlagName:
-        if value in FLAG_NAMES:
-            return None
-        guess = did_you_mean(str(value), FLAG_NAMES) if isinstance(value, str) else ""
-        return f"must be a flag name ({', '.join(FLAG_NAMES)}), not {value!r}{guess}"
-    if annotation is KeyName:
-        return None if isinstance(value, str) and value.strip("/") else f"must be a blackboard key, not {value!r}"
-    if annotation is bool:
-        return None if isinstance(value, bool) else f"must be true or false, not {value!r}"
-    if annotation is int:
-        return None if isinstance(value, int) and not isinstance(value, bool) else f"must be an integer, not {value!r}"
-    if annotation is float:
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-        return None if ok else f"must be a number, not {value!r}"
-    if annotation is str:
-        return None if isinstance(value, str) else f"must be a string, not {value!r}"
-    if annotation is dict:
-        return None if isinstance(value, dict) else f"must be a mapping, not {value!r}"
-    return None
 
 
 _TREE_LINE = re.compile(rb"^tree\s*:", re.MULTILINE)

@@ -6,14 +6,11 @@ and check tree files while typing.
 
 from __future__ import annotations
 
-import types
-import typing
-from typing import Any, Literal, Union
+from typing import Any
 
+from rowpilot import vocabulary
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import FlagName, KeyName
 from rowpilot.behaviours.blackboard import OPERATORS
-from rowpilot.behaviours.values import FLAG_NAMES
 from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types
 
@@ -21,21 +18,7 @@ SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
 
 
 def json_type(annotation: Any) -> dict[str, Any]:
-    if annotation is Any:
-        return {}
-    if annotation is KeyName:
-        return {"type": "string", "description": "a blackboard key", "examples": sorted(keys.KEYS)}
-    if annotation is FlagName:
-        return {"enum": list(FLAG_NAMES)}
-    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
-    if origin is Literal:
-        return {"enum": list(args)}
-    if origin is list:
-        return {"type": "array", "items": json_type(args[0]) if args else {}}
-    if origin in (Union, types.UnionType):
-        return {"anyOf": [json_type(a) if a is not type(None) else {"type": "null"} for a in args]}
-    simple = {int: "integer", float: "number", bool: "boolean", str: "string", dict: "object"}
-    return {"type": simple[annotation]} if annotation in simple else {}
+    return vocabulary.json_type(annotation, sorted(keys.KEYS))
 
 
 def _leaf_schema(lt: LeafType) -> dict[str, Any]:

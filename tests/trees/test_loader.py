@@ -140,7 +140,7 @@ ERRORS = {
     "unknown type": ("tree:\n  leaf: GoalHandlr\n", r"t\.yaml:2:9: unknown leaf type 'GoalHandlr' \(did you mean 'GoalHandler'\?\)"),
     "missing parameter": ("tree:\n  leaf: Set\n  key: module\n", r"t\.yaml:2:3: leaf Set needs parameter 'value'"),
     "unknown parameter": ("tree:\n  leaf: InRow\n  treshold: 5\n", r"t\.yaml:3:3: unknown field 'treshold' for leaf InRow \(did you mean 'threshold'\?\)"),
-    "mistyped parameter": ("tree:\n  leaf: InRow\n  threshold: far\n", r"t\.yaml:3:14: 'threshold' must be an integer, not 'far'"),
+    "mistyped parameter": ("tree:\n  leaf: InRow\n  threshold: far\n", r"t\.yaml:3:14: 'threshold' must be a whole number, not 'far'"),
     "bad literal": ("tree:\n  leaf: SetDirection\n  to: rigth\n", r"t\.yaml:3:7: 'to' must be one of .* \(did you mean 'right'\?\)"),
     "bad flag": ("tree:\n  leaf: AnyFlag\n  flags: [basketFul]\n", r"t\.yaml:3:10: 'flags' item 'basketFul': must be a flag name .*did you mean 'basketFull'"),
     "bad remap port": ("tree:\n  leaf: InRow\n  remap: {reading: lidar/readings}\n", r"t\.yaml:3:11: leaf InRow has no port 'reading' \(did you mean 'readings'\?\)"),
@@ -159,7 +159,7 @@ ERRORS = {
     "named cycle": ("subtrees:\n  A: {subtree: B}\n  B: {subtree: A}\ntree:\n  subtree: A\n", r"t\.yaml:\d+:\d+: subtree cycle: A -> B -> A"),
     "bad import": ("tree:\n  leaf: no_such_pkg.x:Leaf\n", r"t\.yaml:2:9: cannot import 'no_such_pkg.x'"),
     "leaf rejects value": ("tree:\n  leaf: SetGoals\n  forward: 3\n", r"t\.yaml:2:3: leaf SetGoals: turning must be in -1..1 and forward in 0..1"),
-    "mistyped initial": ("initial:\n  direction: left\ntree: {leaf: InRow}\n", r"t\.yaml:2:14: initial value of /direction must be an integer, not 'left'"),
+    "mistyped initial": ("initial:\n  direction: left\ntree: {leaf: InRow}\n", r"t\.yaml:2:14: initial value of /direction must be a whole number, not 'left'"),
     "not a mapping": ("- just\n- a list\n", r"t\.yaml:1:1: the file must hold a YAML mapping"),
 }
 
