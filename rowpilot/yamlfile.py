@@ -78,8 +78,12 @@ def _where(file: str, node: yaml.Node) -> Where:
     return Where(file, node.start_mark.line + 1, node.start_mark.column + 1)
 
 
-def _loader_for(file: str) -> type[yaml.SafeLoader]:
-    class Loader(yaml.SafeLoader):
+# libyaml's parser when PyYAML was built with it (ten times faster; the marks and messages are the same kind).
+_BASE: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _loader_for(file: str) -> type:
+    class Loader(_BASE):  # type: ignore[misc, valid-type]
         pass
 
     def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> MarkedDict:
@@ -121,7 +125,7 @@ def _check_bounds(text: str, file: str) -> None:
     total = 0
     sizes: dict[str, int] = {}
     stack: list[tuple[str | None, int]] = []
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=_BASE):
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             stack.append((event.anchor, total))
             total += 1
@@ -155,14 +159,21 @@ _OPENERS = {
 }
 
 
-def _syntax_error(exc: yaml.MarkedYAMLError, name: str) -> FileError:
+def _syntax_error(exc: yaml.MarkedYAMLError, name: str, text: str) -> FileError:
     """Where a syntax problem starts, in words: an unclosed bracket at its opening, not at the file's end."""
     problem, context = exc.problem or "", exc.context or ""
+    if "maximum nesting depth" in problem:  # libyaml's own limit, met while scanning ahead of our count
+        mark = exc.problem_mark
+        where = Where(name, mark.line + 1, mark.column + 1) if mark else Where(name, 1, 1)
+        return FileError(where, f"nested more than {MAX_DEPTH} levels deep; a tree file needs far fewer")
     problem = problem.replace("but got '<stream end>'", "but the file ended").replace("'<stream end>'", "the end of the file")
     pm, cm = exc.problem_mark, exc.context_mark
     found = f"line {pm.line + 1}, column {pm.column + 1}" if pm else "the end"
-    if cm is not None and context in _OPENERS and (pm is None or pm.line != cm.line):
+    at_end = pm is None or not text[pm.index:].strip()
+    if cm is not None and context in _OPENERS and (at_end or pm.line != cm.line):
         where = Where(name, cm.line + 1, cm.column + 1)
+        if at_end:
+            return FileError(where, f"YAML syntax: {_OPENERS[context]}: the file ends first")
         return FileError(where, f"YAML syntax: {_OPENERS[context]} ({problem} at {found})")
     mark = pm or cm
     where = Where(name, mark.line + 1, mark.column + 1) if mark else Where(name, 1, 1)
@@ -172,6 +183,7 @@ def _syntax_error(exc: yaml.MarkedYAMLError, name: str) -> FileError:
     if cm is not None and context and pm is not None and cm.line != pm.line:
         text += f" ({context} started at line {cm.line + 1}, column {cm.column + 1})"
     if "mapping values are not allowed" in problem:
+        problem = text = "mapping values are not allowed here"
         text += "; a value with ': ' in it needs quotes, or the line is indented too far"
     return FileError(where, f"YAML syntax: {text}")
 
@@ -194,7 +206,7 @@ def load(path: str | Path, display: str | None = None) -> Any:
     except FileError:
         raise
     except yaml.MarkedYAMLError as exc:
-        raise _syntax_error(exc, name) from None
+        raise _syntax_error(exc, name, text) from None
     except yaml.YAMLError as exc:
         raise FileError(Where(name, 1, 1), f"YAML: {exc}") from None
     if not isinstance(data, MarkedDict):

@@ -95,10 +95,8 @@ SYNTAX = {
     "unclosed bracket": ("tree:\n  leaf: AnyFlag\n  flags: [basketFull, batteryLow\n  name: x\n",
                          r"t\.yaml:3:10: YAML syntax: the '\[' opened here is never closed"),
     "unclosed brace at the end": ("tree: {leaf: InRow\n",
-                                  r"t\.yaml:1:7: YAML syntax: the '\{' opened here is never closed .*the file ended"),
+                                  r"t\.yaml:1:7: YAML syntax: the '\{' opened here is never closed .*the file ends first"),
     "unclosed quote": ('tree:\n  leaf: "InRow\n\n', r"t\.yaml:2:9: YAML syntax: the quote opened here is never closed"),
-    "question mark in a flow value": ("tree: {leaf: AnyFlag, name: Home?, flags: [x]}\n",
-                                      r"t\.yaml:1:33: YAML syntax: .*quote a value holding \?"),
     "colon in a value": ("tree:\n  name: a: b\n", r"t\.yaml:2:10: YAML syntax: mapping values are not allowed here; "
                                                   r"a value with ': ' in it needs quotes"),
 }

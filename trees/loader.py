@@ -109,6 +109,17 @@ class SubtreeOrigin:
     remap: dict[str, str]  # key inside -> key outside, as written on the include
 
 
+@dataclass(frozen=True)
+class NodeDetails:
+    """What a tree file gave one node: its type, its parameters (defaults filled in), its ports' keys."""
+
+    type: str
+    params: dict[str, Any]
+    ports: dict[str, str]
+    where: Where
+    access: dict[str, str] = field(default_factory=dict)  # port -> "read" / "write"
+
+
 @dataclass
 class LoadedTree:
     """A built tree: its root, the initial blackboard values, the files it came from."""
@@ -118,6 +129,7 @@ class LoadedTree:
     files: list[Path]
     keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
+    details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -161,6 +173,7 @@ class Builder:
         self.collect = collect
         self.errors: list[FileError] = []
         self.warnings: list[FileError] = []
+        self.details: dict[Any, NodeDetails] = {}  # node id -> what the file gave it (``show --params``)
 
     # -- files -----------------------------------------------------------
     def load(self, path: str | Path) -> LoadedTree:
@@ -172,7 +185,7 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, self.warnings)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, self.warnings, self.details)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -363,7 +376,9 @@ class Builder:
             default = self._body(f, spec["default"], spec.at("default"), remap) if has_default else None
         finally:
             self._switches.pop()
-        return build_switch(name, key, built, default)
+        node = build_switch(name, key, built, default)
+        self.details[node.id] = NodeDetails("switch", {"key": key}, {}, spec.where)
+        return node
 
     def _body(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> list[py_trees.behaviour.Behaviour]:
         """A case: one node, or a list of nodes run in order (a sequence named after the case)."""
@@ -462,6 +477,16 @@ class Builder:
             if param not in spec:
                 raise FileError(spec.where, f"a {kind} decorator needs {param!r}")
             kwargs[param] = self._typed(spec, param, annotation, None)
+        node = self._make_decorator(kind, d, spec, name, child, kwargs, remap)
+        shown = dict(kwargs)
+        if kind == "eternal_guard":
+            shown = {"condition": dict(spec.get("condition") or {})}
+        self.details[node.id] = NodeDetails(kind, shown, {}, spec.where)
+        return node
+
+    def _make_decorator(self, kind: str, d: DecoratorSpec, spec: MarkedDict, name: str,
+                        child: py_trees.behaviour.Behaviour, kwargs: dict[str, Any],
+                        remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         if kind == "timeout":
             if not clocked.may_run(child):
                 self.warn(spec.where, f"timeout {name!r} can never fire: its child never returns RUNNING")
@@ -555,6 +580,8 @@ class Builder:
                 node.setup_ports(port_remap)
         except Exception as exc:  # noqa: BLE001 - likewise for a custom leaf's ports
             raise FileError(spec.where, f"leaf {type_name}: its ports: {type(exc).__name__}: {exc}") from None
+        params = {k: v for k, v in kwargs.items() if k != "name"}
+        self.details[node.id] = NodeDetails(type_name, params, port_remap, spec.where, lt.port_access)
         return node
 
     def _check_written_values(self, spec: MarkedDict, lt: LeafType, kwargs: dict[str, Any], ports: dict[str, str]) -> None:

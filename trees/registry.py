@@ -9,6 +9,7 @@ A custom leaf is named by import path, ``my_pkg.leaves:Sprayer``.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import inspect
 import re
@@ -126,7 +127,13 @@ _PY_TREES_LEAVES = (bb_leaves.Set, bb_leaves.Check, bb_leaves.Compare, bb_leaves
 
 
 def builtin_leaf_types() -> dict[str, LeafType]:
-    """Every leaf type a tree file can name without an import path."""
+    """Every leaf type a tree file can name without an import path (a fresh dict: callers add to it)."""
+    return dict(_builtin_leaf_types())
+
+
+@functools.lru_cache(maxsize=1)
+def _builtin_leaf_types() -> dict[str, LeafType]:
+    # Described once per process: reading every signature and docstring is most of a small tree's load time.
     out = {}
     for tag, cls in get_ports_registry().items():
         if cls.__module__.startswith("rowpilot."):

@@ -46,7 +46,8 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
             "description": lt.summary}
 
 
-def tree_schema() -> dict[str, Any]:
+def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, Any]:
+    """The schema of tree files: rowpilot's leaves, and ``extra_leaves`` (custom ones, by import path)."""
     node_ref = {"$ref": "#/$defs/node"}
     defs: dict[str, Any] = {}
     for kind in COMPOSITES:
@@ -70,7 +71,7 @@ def tree_schema() -> dict[str, Any]:
                 props[param] = json_type(annotation)
         defs[kind] = {"type": "object", "properties": props, "required": [kind, "child", *spec.params],
                       "additionalProperties": False}
-    leaf_types = builtin_leaf_types()
+    leaf_types = {**builtin_leaf_types(), **(extra_leaves or {})}
     leaf_refs = []
     for name, lt in leaf_types.items():
         defs[f"leaf_{name}"] = _leaf_schema(lt)
