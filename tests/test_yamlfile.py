@@ -95,7 +95,7 @@ SYNTAX = {
     "unclosed bracket": ("tree:\n  leaf: AnyFlag\n  flags: [basketFull, batteryLow\n  name: x\n",
                          r"t\.yaml:3:10: YAML syntax: the '\[' opened here is never closed"),
     "unclosed brace at the end": ("tree: {leaf: InRow\n",
-                                  r"t\.yaml:1:7: YAML syntax: the '\{' opened here is never closed .*the file ends first"),
+                                  r"t\.yaml:1:7: YAML syntax: the '\{' opened here is never closed: the file ends first"),
     "unclosed quote": ('tree:\n  leaf: "InRow\n\n', r"t\.yaml:2:9: YAML syntax: the quote opened here is never closed"),
     "colon in a value": ("tree:\n  name: a: b\n", r"t\.yaml:2:10: YAML syntax: mapping values are not allowed here; "
                                                   r"a value with ': ' in it needs quotes"),
