@@ -590,7 +590,7 @@ class Builder:
         if kwargs.get("op", "==") in ("==", "!="):
             checks += [(p, t, "compared value") for p, t in lt.value_compares.items()]
         for param, target, what in checks:
-            key = kwargs.get(target) if target in lt.params else ports.get(target)
+            key = ports.get(target) if target in lt.ports else kwargs.get(target)
             if isinstance(key, str) and param in kwargs:
                 self.check_value(key, kwargs[param], spec.at(param) if param in spec else spec.where, what)
 

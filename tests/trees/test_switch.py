@@ -174,3 +174,28 @@ def test_the_shipped_state_machines_are_switches_without_default_memory() -> Non
     assert lines <= 0.6 * 337, lines
     for path in TREES_DIR.glob("*.yaml"):
         assert "memory: false" not in path.read_text(), path.name
+
+
+def test_a_leaf_parameter_that_writes_a_state_key_is_checked(tmp_path: Path) -> None:
+    (tmp_path / "state_leaves.py").write_text(textwrap.dedent('''
+        from rowpilot.behaviours.base import Leaf, PortInformation, Status
+
+        class Enter(Leaf):
+            """Write ``state`` to the state port."""
+            INPUT_PORTS = {}
+            OUTPUT_PORTS = {"state": PortInformation(str)}
+            WIRING = {"state": "/picking/state"}
+            VALUE_WRITES = {"state": "state"}  # the parameter 'state' is written through the port 'state'
+
+            def __init__(self, name=None, state: str = "STRAIGHT"):
+                super().__init__(name)
+                self.value = state
+
+            def update(self):
+                self.bb.state = self.value
+                return Status.SUCCESS
+        '''))
+    ok = write(tmp_path, "tree: {leaf: 'state_leaves:Enter', state: TURNING}\n", "ok.yaml")
+    load_tree(ok)
+    bad = write(tmp_path, "tree: {leaf: 'state_leaves:Enter', state: TURNING, remap: {state: go_home/state}}\n", "bad.yaml")
+    assert re.search(r"bad\.yaml:1:43: value 'TURNING' is not a value of /go_home/state", error_of(bad))
