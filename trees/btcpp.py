@@ -148,6 +148,8 @@ class _Writer:
             parent.append(ET.Element("SubTree", attrs))
             self.behaviour_tree(tid, fullpath, node, depth + 1)
             return
+        for client in node.blackboards:  # every key a node touches, whoever built it
+            keys.update(client.remappings.values())
         tag, attrs = self.describe(node, keys)
         attrs = {"name": node.name, **attrs}
         if self.metadata:
