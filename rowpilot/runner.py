@@ -12,6 +12,7 @@ from typing import Any
 import py_trees
 
 from rowpilot.behaviours import keys
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES, Engine
 from rowpilot.trees import LoadedTree, load_tree
 
 _STORAGE = py_trees.blackboard.Blackboard.storage
@@ -22,10 +23,15 @@ class Runner:
 
     ``bindings`` are passed to ``BehaviourTree.setup(**bindings)``: the
     sources and sinks the leaves' ``source``/``sink`` parameters name, and
-    optionally ``clock``.
+    optionally ``clock``. ``engine`` chooses the tick path: ``"rowpilot"``
+    (rowpilot.engine: py_trees' semantics, compiled once) or ``"py_trees"``
+    (py_trees' own generators).
     """
 
-    def __init__(self, tree: str | Path | LoadedTree, bindings: dict[str, Any], render: bool = False) -> None:
+    def __init__(self, tree: str | Path | LoadedTree, bindings: dict[str, Any], render: bool = False,
+                 engine: str = DEFAULT_ENGINE) -> None:
+        if engine not in ENGINES:
+            raise ValueError(f"unknown engine {engine!r} (one of: {', '.join(ENGINES)})")
         py_trees.blackboard.Blackboard.clear()
         self.loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         self.tree = self.loaded.behaviour_tree()
@@ -42,6 +48,7 @@ class Runner:
             self.snapshot = py_trees.visitors.SnapshotVisitor()
             self.tree.visitors.append(self.snapshot)
         self.tree.setup(**bindings)
+        self.engine = Engine(self.tree.root) if engine == "rowpilot" else None
         self.count = 0
         self._before: dict[str, Any] = {}
 
@@ -52,7 +59,13 @@ class Runner:
     def tick(self) -> None:
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
-        if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
+        if self.engine is not None:
+            if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
+                self.engine.tick_tree(self.tree)
+            else:
+                self.engine.tick()
+                self.tree.count += 1
+        elif self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
             self.tree.tick()
         else:
             # BehaviourTree.tick() walks the whole tree once more after the

@@ -1,0 +1,261 @@
+"""Blackboard access bound to storage keys once, after setup.
+
+A py_trees :class:`~py_trees.blackboard.Client` resolves every access anew:
+the namespace, the access sets, the remapping, the activity stream, about
+1–2 µs a read or write. Once a tree is set up, a client's registrations no
+longer change, so each registered key can be resolved to its storage key once.
+
+:func:`bound_view` makes that view of a client: reading or writing a
+registered key is one dictionary operation on ``Blackboard.storage``. The
+access checks are kept: they were made when the view was built (a key
+registered read-only is read-only in the view, an unregistered one is not
+there), and everything else (a missing key, a denied write, a method such as
+``register_key``, any key registered after the view was made) goes to the real
+client, which raises its own errors. While py_trees' activity stream is on,
+every access goes to the real client so the stream records it.
+
+:func:`fast_update` gives the same treatment to py_trees' own blackboard
+leaves (``CheckBlackboardVariableValue``, ``SetBlackboardVariable``,
+``CompareBlackboardVariables``) and the function behaviours (``Success``,
+``Failure``, ``Running``, ``Dummy``): the same status and
+``feedback_message``, without the debug string py_trees formats whether or not
+logging is on.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import py_trees
+from py_trees.blackboard import Blackboard, Client
+from py_trees.common import Status
+
+__all__ = ["BoundClient", "bound_view", "fast_update"]
+
+_SUCCESS, _FAILURE = Status.SUCCESS, Status.FAILURE
+# Values whose str() cannot change while the object stays the same: a
+# feedback message formatted from them can be reused when they recur.
+_IMMUTABLE = frozenset({int, float, str, bool, type(None)})
+
+
+class BoundClient:
+    """A view of one py_trees Client with its registered keys bound to their storage keys.
+
+    Subclassed once per client by :func:`bound_view`: the subclass has one
+    property per registered key (by the name the behaviour uses and by its
+    absolute name) and ``_writers``, the storage key of each writable one.
+    """
+
+    __slots__ = ("_client",)
+    _writers: dict[str, str] = {}
+
+    def __init__(self, client: Client) -> None:
+        object.__setattr__(self, "_client", client)
+
+    def __getattr__(self, name: str) -> Any:
+        # Anything not bound (methods, later registrations, denied keys): the client itself.
+        return getattr(object.__getattribute__(self, "_client"), name)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        key = self._writers.get(name)
+        if key is not None and Blackboard.activity_stream is None:
+            _STORAGE[key] = value
+        else:
+            setattr(object.__getattribute__(self, "_client"), name, value)
+
+    @property
+    def client(self) -> Client:
+        """The py_trees client this view reads through."""
+        return object.__getattribute__(self, "_client")
+
+    def __repr__(self) -> str:
+        return f"<bound {object.__getattribute__(self, '_client')!r}>"
+
+
+_STORAGE = Blackboard.storage  # cleared in place by Blackboard.clear(), never replaced
+
+
+def _registered(client: Client) -> dict[str, tuple[str, bool]]:
+    """absolute registered name -> (storage key, writable)."""
+    out = {}
+    for name in client.read:
+        out[name] = (client.remappings[name], False)
+    for name in (*client.write, *client.exclusive):
+        out[name] = (client.remappings[name], True)
+    return out
+
+
+def _reader(client: Client, attr: str, key: str) -> property:
+    def get(self: BoundClient) -> Any:
+        if Blackboard.activity_stream is None:
+            try:
+                return _STORAGE[key]
+            except KeyError:
+                pass  # the client raises py_trees' own KeyError
+        return getattr(client, attr)
+
+    return property(get)
+
+
+def _names(absolute: str, namespace: str) -> list[str]:
+    """The attribute names a behaviour may use for a registered key (relative and absolute)."""
+    names = [absolute]
+    prefix = namespace if namespace.endswith("/") else namespace + "/"
+    if absolute.startswith(prefix) and len(absolute) > len(prefix):
+        names.append(absolute[len(prefix):])
+    return names
+
+
+def bound_view(client: Client) -> BoundClient:
+    """A :class:`BoundClient` for the keys ``client`` has registered now."""
+    namespace = client.namespace
+    props: dict[str, Any] = {}
+    writers: dict[str, str] = {}
+    for absolute, (key, writable) in _registered(client).items():
+        for attr in _names(absolute, namespace):
+            if hasattr(Client, attr):  # a key named like a Client attribute: leave it to the client
+                continue
+            props[attr] = _reader(client, attr, key)
+            if writable:
+                writers[attr] = key
+    cls = type(f"Bound_{client.name}", (BoundClient,), {"__slots__": (), "_writers": writers, **props})
+    return cls(client)
+
+
+# --- py_trees' blackboard leaves -------------------------------------------------------------
+
+
+def _storage_key(client: Client, name: str, write: bool) -> str | None:
+    """The storage key ``client.get(name)`` / ``client.set(name)`` would use, if the access is allowed."""
+    if "." in name or hasattr(Client, name):
+        return None  # nested attributes, or a name the client would shadow: leave to py_trees
+    absolute = Blackboard.absolute_name(client.namespace, name)
+    allowed = client.write | client.exclusive if write else client.read | client.write | client.exclusive
+    return client.remappings[absolute] if absolute in allowed else None
+
+
+class _Message:
+    """The last feedback message formatted, reused while its immutable inputs are the same objects."""
+
+    __slots__ = ("a", "b", "ok", "text")
+
+    def __init__(self) -> None:
+        self.a = self.b = self.ok = self.text = None
+
+
+def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Callable[[], Status] | None:
+    if node.key_attributes:
+        return None
+    key = _storage_key(node.blackboard, node.key, write=False)
+    if key is None:
+        return None
+    stock = node.update
+    check = node.check
+    variable = check.variable
+    last = _Message()
+
+    def update() -> Status:
+        if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
+            return stock()
+        try:
+            lhs = _STORAGE[key]
+        except KeyError:
+            node.feedback_message = f"key '{variable}' does not yet exist on the blackboard"
+            return _FAILURE
+        rhs = check.value_generator()
+        ok = check.operator(lhs, rhs)
+        if not (lhs is last.a and rhs is last.b and ok is last.ok):
+            verb = "succeeded" if ok else "failed"
+            text = f"'{variable}' comparison {verb} [v: {lhs}][e: {rhs}]"
+            if lhs.__class__ in _IMMUTABLE and rhs.__class__ in _IMMUTABLE and ok.__class__ is bool:
+                last.a, last.b, last.ok, last.text = lhs, rhs, ok, text
+            else:
+                last.a = last.b = last.ok = None
+            node.feedback_message = text
+        else:
+            node.feedback_message = last.text
+        return _SUCCESS if ok else _FAILURE
+
+    return update
+
+
+def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[], Status] | None:
+    k1 = _storage_key(node.blackboard, node.var1_key, write=False)
+    k2 = _storage_key(node.blackboard, node.var2_key, write=False)
+    if k1 is None or k2 is None:
+        return None
+    stock = node.update
+    names = f"'{node.var1_key}, {node.var2_key}' comparison"
+    last = _Message()
+
+    def update() -> Status:
+        if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
+            return stock()
+        try:
+            lhs, rhs = _STORAGE[k1], _STORAGE[k2]
+        except KeyError:
+            return stock()  # py_trees logs the client's error; reads have no side effects
+        ok = node.operator(lhs, rhs)
+        if not (lhs is last.a and rhs is last.b and ok is last.ok):
+            text = f"{names} {'succeeded' if ok else 'failed'} [v1: {lhs}][v2: {rhs}]"
+            if lhs.__class__ in _IMMUTABLE and rhs.__class__ in _IMMUTABLE and ok.__class__ is bool:
+                last.a, last.b, last.ok, last.text = lhs, rhs, ok, text
+            else:
+                last.a = last.b = last.ok = None
+            node.feedback_message = text
+        else:
+            node.feedback_message = last.text
+        return _SUCCESS if ok else _FAILURE
+
+    return update
+
+
+def _set_value(node: py_trees.behaviours.SetBlackboardVariable) -> Callable[[], Status] | None:
+    if node.key_attributes or node.variable_name != node.key:
+        return None
+    key = _storage_key(node.blackboard, node.key, write=True)
+    if key is None:
+        return None
+    stock = node.update
+    generate = node.variable_value_generator
+
+    def update() -> Status:
+        if Blackboard.activity_stream is not None:
+            return stock()
+        value = generate()
+        if not node.overwrite and key in _STORAGE:
+            return _FAILURE
+        _STORAGE[key] = value
+        return _SUCCESS
+
+    return update
+
+
+def _constant(message: str, status: Status) -> Callable[[py_trees.behaviour.Behaviour], Callable[[], Status] | None]:
+    def make(node: py_trees.behaviour.Behaviour) -> Callable[[], Status]:
+        def update() -> Status:
+            node.feedback_message = message
+            return status
+
+        return update
+
+    return make
+
+
+_FAST_UPDATES: dict[Any, Callable[[Any], Callable[[], Status] | None]] = {
+    py_trees.behaviours.CheckBlackboardVariableValue.update: _check_value,
+    py_trees.behaviours.CompareBlackboardVariables.update: _compare,
+    py_trees.behaviours.SetBlackboardVariable.update: _set_value,
+    py_trees.behaviours.success: _constant("success", Status.SUCCESS),
+    py_trees.behaviours.failure: _constant("failure", Status.FAILURE),
+    py_trees.behaviours.running: _constant("running", Status.RUNNING),
+    py_trees.behaviours.dummy: _constant("crash test dummy", Status.RUNNING),
+}
+
+
+def fast_update(node: py_trees.behaviour.Behaviour) -> Callable[[], Status] | None:
+    """A debug-string-free ``update`` for py_trees' own leaf classes, or None (use ``node.update``)."""
+    if "update" in vars(node):  # patched on the instance: respect it
+        return None
+    make = _FAST_UPDATES.get(type(node).update)
+    return make(node) if make is not None else None

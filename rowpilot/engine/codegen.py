@@ -1,0 +1,278 @@
+"""Sequences, selectors and plain leaves written out as one Python function per block of the tree.
+
+The closures of ``ticks.py`` cost a call per node and per stop. For the common
+nodes (stock ``Sequence`` and ``Selector`` without memory, leaves that keep
+``Behaviour.tick``) this module writes their tick as straight-line Python: the
+statements of the closures, inlined, in the same order, with each node held
+in a global of the generated function. The stop cascade that resets last
+tick's nodes is inlined the same way where stopping a node only sets its
+status (``Behaviour``'s empty ``terminate``). Every other node is ticked or
+stopped by its closure, so the generated code is an optimisation of
+``Compiled`` and never a second semantics: the equivalence tests run both
+against stock py_trees.
+
+Blocks are bounded (``MAX_DEPTH`` nested statements): a deeper subtree gets a
+function of its own, so neither Python's parser limits nor its frame stack
+grow with the depth of the tree beyond one frame per block.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from py_trees import behaviour, composites
+from py_trees.common import Status
+
+from rowpilot.engine.bound import fast_update
+from rowpilot.engine.ticks import KNOWN_STOPS, KNOWN_TICKS, Compiled, _checked, _method
+
+__all__ = ["generate"]
+
+#: Nested statement levels in one generated function before a subtree gets its own.
+MAX_DEPTH = 24
+
+
+class _Gen:
+    def __init__(self, compiled: Compiled) -> None:
+        self.c = compiled
+        self.env: dict[str, Any] = {
+            "RUNNING": Status.RUNNING, "SUCCESS": Status.SUCCESS, "FAILURE": Status.FAILURE,
+            "INVALID": Status.INVALID, "Status": Status, "_checked": _checked,
+        }
+        self.names: dict[tuple[str, int], str] = {}
+        self.count = 0
+        self.sources: list[str] = []
+
+    def ref(self, prefix: str, obj: Any) -> str:
+        key = (prefix, id(obj))
+        name = self.names.get(key)
+        if name is None:
+            name = f"{prefix}{len(self.names)}"
+            self.names[key] = name
+            self.env[name] = obj
+        return name
+
+    # -- what can be inlined -----------------------------------------------------------
+
+    def kind(self, node: behaviour.Behaviour) -> str | None:
+        if "tick" in vars(node) or self.c.hook is not None:
+            return None
+        kind = KNOWN_TICKS.get(type(node).tick)
+        if kind == "leaf":
+            return "leaf"
+        if kind in ("sequence", "selector") and not node.memory:
+            return kind
+        return None
+
+    def pure(self, node: behaviour.Behaviour) -> bool:
+        """Stopping the node only resets statuses (and composites' current_child), calling nothing."""
+        if id(node) in self.c.plain:
+            return True
+        return ("stop" not in vars(node) and KNOWN_STOPS.get(type(node).stop) == "composite_stop"
+                and _method(node, "terminate") is None)
+
+    # -- functions ----------------------------------------------------------------------
+
+    def function(self, body: Callable[[list[str], int], None], label: str, params: str = "") -> str:
+        lines: list[str] = []
+        body(lines, 1)
+        name = f"_{label}{self.count}"
+        self.count += 1
+        src = f"def {name}({params}):\n" + "\n".join(lines) + "\n"
+        self.sources.append(src)
+        code = compile(src, f"<rowpilot.engine {name}>", "exec")
+        exec(code, self.env)  # noqa: S102 - our own generated source
+        return name
+
+    def tick_function(self, node: behaviour.Behaviour) -> str:
+        def body(lines: list[str], ind: int) -> None:
+            self.tick(node, lines, ind)
+            lines.append("    " * ind + "return s")
+
+        return self.function(body, "tick")
+
+    def reset_function(self, node: behaviour.Behaviour) -> str:
+        def body(lines: list[str], ind: int) -> None:
+            self.reset_body(node, lines, ind)
+
+        return self.function(body, "reset")
+
+    # -- ticks --------------------------------------------------------------------------------
+
+    def tick(self, node: behaviour.Behaviour, out: list[str], ind: int) -> None:
+        """Statements that tick ``node`` and leave its status in ``s``."""
+        pad = "    " * ind
+        kind = self.kind(node)
+        if kind is None:
+            out.append(f"{pad}s = {self.ref('t', self.c.ticks[id(node)])}()")
+        elif ind > MAX_DEPTH and kind != "leaf":
+            out.append(f"{pad}s = {self.tick_function(node)}()")
+        elif kind == "leaf":
+            self.leaf(node, out, pad)
+        elif kind == "sequence":
+            self.sequence(node, out, ind)
+        else:
+            self.selector(node, out, ind)
+
+    def leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
+        n = self.ref("n", node)
+        initialise = _method(node, "initialise")
+        update = self.ref("u", fast_update(node) or node.update)
+        if initialise is not None:
+            out.append(f"{pad}if {n}.status is not RUNNING:")
+            out.append(f"{pad}    {self.ref('i', initialise)}()")
+        out.append(f"{pad}s = {update}()")
+        out.append(f"{pad}if s.__class__ is not Status:")
+        out.append(f"{pad}    s = _checked({n}, s)")
+        if id(node) not in self.c.plain:
+            out.append(f"{pad}if s is not RUNNING:")
+            out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
+        out.append(f"{pad}{n}.status = s")
+
+    def end(self, node: composites.Composite, status: str, out: list[str], pad: str) -> None:
+        """``self.stop(status)`` for SUCCESS/FAILURE, then ``s`` = the node's status."""
+        n = self.ref("n", node)
+        if self.pure(node):
+            out.append(f"{pad}{n}.status = s = {status}")
+        else:
+            out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}({status})")
+            out.append(f"{pad}s = {n}.status")
+
+    def initialise(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
+        initialise = _method(node, "initialise")
+        if initialise is not None:
+            out.append(f"{pad}{self.ref('i', initialise)}()")
+
+    def sequence(self, node: composites.Sequence, out: list[str], ind: int) -> None:
+        pad = "    " * ind
+        n = self.ref("n", node)
+        children = node.children
+        first = self.ref("n", children[0]) if children else "None"
+        out.append(f"{pad}if {n}.status is not RUNNING:")
+        out.append(f"{pad}    {n}.current_child = {first}")
+        self.resets(children, out, ind + 1)
+        self.initialise(node, out, pad + "    ")
+        out.append(f"{pad}else:")
+        out.append(f"{pad}    {n}.current_child = {first}")
+        if not children:
+            out.append(f"{pad}{n}.current_child = None")
+            self.end(node, "SUCCESS", out, pad)
+            return
+        self.sequence_from(node, 0, out, ind)
+
+    def sequence_from(self, node: composites.Sequence, i: int, out: list[str], ind: int) -> None:
+        pad = "    " * ind
+        if ind > MAX_DEPTH:  # the rest of a long sequence: a function of its own
+
+            def body(lines: list[str], at: int) -> None:
+                self.sequence_from(node, i, lines, at)
+                lines.append("    " * at + "return s")
+
+            out.append(f"{pad}s = {self.function(body, 'rest')}()")
+            return
+        n = self.ref("n", node)
+        children = node.children
+        self.tick(children[i], out, ind)
+        out.append(f"{pad}if s is SUCCESS:")
+        if i + 1 < len(children):
+            out.append(f"{pad}    {n}.current_child = {self.ref('n', children[i + 1])}")
+            self.sequence_from(node, i + 1, out, ind + 1)
+        else:
+            self.end(node, "SUCCESS", out, pad + "    ")
+        out.append(f"{pad}else:")
+        self.resets(children[i + 1:], out, ind + 1)
+        out.append(f"{pad}    if s is not RUNNING:")
+        self.end(node, "s", out, pad + "        ")
+        out.append(f"{pad}    else:")
+        out.append(f"{pad}        {n}.status = s")
+
+    def selector(self, node: composites.Selector, out: list[str], ind: int) -> None:
+        pad = "    " * ind
+        n = self.ref("n", node)
+        children = node.children
+        first = self.ref("n", children[0]) if children else "None"
+        out.append(f"{pad}if {n}.status is not RUNNING:")
+        out.append(f"{pad}    {n}.current_child = {first}")
+        self.initialise(node, out, pad + "    ")
+        if not children:
+            out.append(f"{pad}{n}.current_child = None")
+            self.end(node, "FAILURE", out, pad)
+            return
+        previous = f"p_{n}"
+        out.append(f"{pad}{previous} = {n}.current_child")
+        self.selector_from(node, 0, previous, out, ind)
+
+    def selector_from(self, node: composites.Selector, i: int, previous: str, out: list[str], ind: int) -> None:
+        pad = "    " * ind
+        if ind > MAX_DEPTH:
+
+            def body(lines: list[str], at: int) -> None:
+                self.selector_from(node, i, previous, lines, at)
+                lines.append("    " * at + "return s")
+
+            out.append(f"{pad}s = {self.function(body, 'rest', params=previous)}({previous})")
+            return
+        n = self.ref("n", node)
+        children = node.children
+        child = self.ref("n", children[i])
+        self.tick(children[i], out, ind)
+        out.append(f"{pad}if s is RUNNING or s is SUCCESS:")
+        out.append(f"{pad}    {n}.current_child = {child}")
+        if i + 1 < len(children):
+            out.append(f"{pad}    if {previous} is None or {previous} is not {child}:")
+            self.resets(children[i + 1:], out, ind + 2)
+        out.append(f"{pad}    if s is SUCCESS:")
+        self.end(node, "SUCCESS", out, pad + "        ")
+        out.append(f"{pad}    else:")
+        out.append(f"{pad}        {n}.status = s")
+        out.append(f"{pad}else:")
+        if i + 1 < len(children):
+            self.selector_from(node, i + 1, previous, out, ind + 1)
+        else:
+            self.end(node, "FAILURE", out, pad + "    ")
+            out.append(f"{pad}    {n}.current_child = {self.ref('n', children[-1])}")
+
+    # -- the stop cascade ---------------------------------------------------------------------
+
+    def resets(self, children: list[behaviour.Behaviour], out: list[str], ind: int) -> None:
+        """``if child.status is not INVALID: child.stop(INVALID)`` for each child, inlined where pure."""
+        pad = "    " * ind
+        if not children:
+            out.append(f"{pad}pass")
+            return
+        for child in children:
+            c = self.ref("n", child)
+            out.append(f"{pad}if {c}.status is not INVALID:")
+            self.reset(child, out, ind + 1)
+
+    def reset(self, node: behaviour.Behaviour, out: list[str], ind: int) -> None:
+        pad = "    " * ind
+        n = self.ref("n", node)
+        if id(node) in self.c.plain:
+            out.append(f"{pad}{n}.status = INVALID")
+        elif not self.pure(node):
+            out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}(INVALID)")
+        elif ind > MAX_DEPTH:
+            out.append(f"{pad}{self.reset_function(node)}()")
+        else:
+            self.reset_body(node, out, ind)
+
+    def reset_body(self, node: behaviour.Behaviour, out: list[str], ind: int) -> None:
+        # Composite.stop(INVALID) with nothing to call: children first, as py_trees does.
+        pad = "    " * ind
+        n = self.ref("n", node)
+        out.append(f"{pad}{n}.current_child = None")
+        for child in node.children:
+            c = self.ref("n", child)
+            out.append(f"{pad}if {c}.status is not INVALID:")
+            self.reset(child, out, ind + 1)
+        out.append(f"{pad}{n}.status = INVALID")
+
+
+def generate(compiled: Compiled, root: behaviour.Behaviour) -> tuple[Callable[[], Status], list[str]]:
+    """A generated tick function for ``root`` (and its source, for reading), over ``compiled``'s closures."""
+    gen = _Gen(compiled)
+    if gen.kind(root) is None:
+        return compiled.ticks[id(root)], []
+    name = gen.tick_function(root)
+    return gen.env[name], gen.sources
