@@ -22,6 +22,7 @@ from typing import IO, Any, Callable
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.values import FEELER_INDEX
 from rowpilot.capture import CaptureTick, CaptureWriter
+from rowpilot.engine import DEFAULT_ENGINE
 from rowpilot.runner import Runner
 from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
@@ -75,6 +76,7 @@ class Simulation:
         record: IO[str] | None = None,
         trace: IO[str] | None = None,
         render: bool = False,
+        engine: str = DEFAULT_ENGINE,
     ) -> None:
         if rate <= 0:
             raise ValueError("rate must be > 0")
@@ -89,7 +91,8 @@ class Simulation:
         self.flags = SimFlags(world)
         self.motors = SimMotors()
         self.runner = Runner(
-            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render
+            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render,
+            engine=engine,
         )
         self.metrics = Metrics(field)
         #: Per tick, for the plot's time series: t, leftSideFront, rightSideFront,

@@ -10,6 +10,7 @@ from pathlib import Path
 from rowpilot.behaviours.io import RecordingSink
 from rowpilot.capture import CaptureError, CapturePlayer, read_capture
 from rowpilot.commands import UsageError
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
 
@@ -20,17 +21,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
     p.add_argument("--render", action="store_true", help="after each tick print the tree's statuses and changed keys")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None) -> Runner:
+def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None,
+           engine: str = DEFAULT_ENGINE) -> Runner:
     """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``."""
     try:
         ticks = read_capture(capture)
     except CaptureError as exc:
         raise UsageError(str(exc)) from None
     player = CapturePlayer(ticks)
-    runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render)
+    runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render, engine=engine)
     for tick in player:
         for key in tick.faults:
             runner.set_fault(key, True)
@@ -49,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     if args.trace is not None:
         out = sys.stdout if str(args.trace) == "-" else open(args.trace, "w", encoding="utf-8")
     try:
-        runner = replay(args.capture, args.tree, args.render, out, sys.stdout)
+        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, engine=args.engine)
     finally:
         if out is not None and out is not sys.stdout:
             out.close()

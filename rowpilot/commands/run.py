@@ -20,6 +20,7 @@ from typing import Any, Callable
 from rowpilot.behaviours import keys
 from rowpilot.capture import CaptureTick, CaptureWriter
 from rowpilot.commands import UsageError
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
 from rowpilot.hardware.lidar import LIDAR_DRIVERS, SerialLidar
 from rowpilot.hardware.live import LiveView
@@ -60,6 +61,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--left-motor", type=int, choices=(1, 2), default=1, help="sabertooth: the motor (1 or 2) driving the left tread")
     p.add_argument("--deadband", type=int, default=sabertooth.DEFAULT_DEADBAND, metavar="DEG", help="sabertooth: servo commands within DEG of 90 stop (default 5)")
     p.add_argument("--duration", type=float, metavar="S", help="end the run (motors stopped) after S seconds")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     p.add_argument("--verbose", "-v", action="store_true", help="log the devices' handshakes and reconnect attempts")
     p.set_defaults(func=run)
 
@@ -185,7 +188,8 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     start = now[0]
     previous_int = signal.getsignal(signal.SIGINT)
     try:
-        runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live))
+        runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
+                        engine=args.engine)
         if live is not None:
             live.start()
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")

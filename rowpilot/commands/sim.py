@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from rowpilot.commands import UsageError
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
 #: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
 #: The module is imported only when its name is given; the function takes the
@@ -86,6 +87,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     p.set_defaults(func=run)
 
 
@@ -153,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         record = open_out(args.record)
         trace = open_out(args.trace)
-        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
+                         engine=args.engine)
         if args.live:
             from rowpilot.sim.live import LiveView
 
