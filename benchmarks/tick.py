@@ -1,25 +1,46 @@
-"""Tick cost of mission.yaml, against the same nodes built by hand, and replay throughput.
+"""Tick cost of mission.yaml on both engines and on peer frameworks, depth scaling, replay and sim speed.
 
-    python benchmarks/tick.py [--ticks N]
+    python benchmarks/tick.py [--ticks N] [--rounds R] [--quick]
 
-Prints figures for the README; it asserts nothing. Each tick decodes one
-64-byte LIDAR chunk (five packets and a split one) and maps goals to motors.
+Prints figures for the README; it asserts nothing. Everything is CPU time of
+this thread (``time.thread_time_ns``) over batches of ticks, the variants
+interleaved round by round so they share the machine's drift; figures are the
+median over batches with the 10th–90th percentile spread.
+
+The mission tick: the shipped ``mission.yaml`` on in-row input (each tick one
+64-byte LIDAR chunk: five packets and a split one), the same ~18 of its 62
+nodes ticked every time. Variants, all running the *same leaf objects*:
+
+- rowpilot runner on stock py_trees (``--engine py_trees``);
+- rowpilot runner on rowpilot.engine (the default);
+- the same nodes built by hand in py_trees, ``root.tick_once()``;
+- BehaviorTree.CPP 4 (behaviortreepy) and bonsai-bt, when installed: the same
+  tree structure, each leaf a Python callback running the leaf's ``update()``;
+- the floor: the leaves' ``update()`` called in plain Python in the order the
+  tree ticks them, ``Set``/``Check`` as dictionary operations, no framework.
+  Leaves read the blackboard through bound views (rowpilot.engine.bound)
+  here, in the engine and in the peers alike.
 """
 
 from __future__ import annotations
 
 import argparse
-from importlib.metadata import version
 import io
+import json
 import operator
 import os
 import platform
+import resource
 import statistics
+import subprocess
+import sys
 import time
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from typing import Any, Callable
 
 import py_trees
-from py_trees.common import ComparisonExpression
+from py_trees.common import ComparisonExpression, Status
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.counters import Increment
@@ -30,11 +51,16 @@ from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.behaviours.readings import InRow, ReadingInRange
+from rowpilot.engine import Engine, bind_clients
+from rowpilot.engine.bound import fast_update
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
 from rowpilot.wire.lidar_ascii import encode
 
 Seq, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
+STORAGE = py_trees.blackboard.Blackboard.storage
+REPO = Path(__file__).resolve().parents[1]
+BATCH = 250
 
 
 def chunks(n: int) -> list[bytes]:
@@ -94,25 +120,16 @@ def hand_built() -> py_trees.behaviour.Behaviour:
 INITIAL = {keys.DIRECTION: 0, keys.NEXT_TURN: 1, keys.INITIAL_TURN: 1, keys.ROWS_PICKED: 0,
            keys.PICKING_STATE: "STRAIGHT", keys.GO_HOME_STATE: "INROW", keys.GO_HOME_COUNTER: 0}
 
-
-def time_ticks(tick, src: BufferSource, data: list[bytes]) -> list[float]:
-    out = []
-    clock = time.perf_counter_ns
-    for chunk in data:
-        src.push(chunk)
-        t0 = clock()
-        tick()
-        out.append((clock() - t0) / 1000)
-    return out
+# --- the variants: each returns (tick function, source) ---------------------------------------
 
 
-def loaded_tree(data: list[bytes]) -> list[float]:
+def runner_variant(engine: str) -> tuple[Callable[[], Any], BufferSource, Any]:
     src = BufferSource()
-    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
-    return time_ticks(runner.tick, src, data)
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine=engine)
+    return runner.tick, src, runner.root
 
 
-def by_hand(data: list[bytes]) -> list[float]:
+def by_hand() -> tuple[Callable[[], Any], BufferSource, Any]:
     py_trees.blackboard.Blackboard.clear()
     client = py_trees.blackboard.Client(name="bench")
     for k, v in INITIAL.items():
@@ -121,77 +138,302 @@ def by_hand(data: list[bytes]) -> list[float]:
     tree = py_trees.trees.BehaviourTree(hand_built())
     src = BufferSource()
     tree.setup(lidar=src, flags=StaticFlags(), motors=RecordingSink())
-    return time_ticks(tree.root.tick_once, src, data)
+    return tree.root.tick_once, src, tree.root
 
 
-def pct(xs: list[float], q: float) -> float:
-    return statistics.quantiles(xs, n=100)[int(q) - 1]
+def leaf_call(node: py_trees.behaviour.Behaviour) -> Callable[[], Status]:
+    """The cheapest call of a leaf's logic: its update, py_trees' blackboard leaves without debug strings."""
+    return fast_update(node) or node.update
 
 
-def replay_rate(capture: Path) -> tuple[int, float]:
-    from rowpilot.commands.replay import replay
+def floor() -> tuple[Callable[[], Any], BufferSource, Any]:
+    """mission.yaml's in-row path with no framework: the leaves' updates and plain Python control flow."""
+    _, src, root = runner_variant("py_trees")
+    bind_clients(root)
+    lidar, flags, goals, module, motors = root.children
+    idle, go_home, picking = module.children
+    straight = picking.children[1].children[0]
+    lu, fu, gu, mu = lidar.update, flags.update, goals.update, motors.update
+    iu, hu = idle.children[0].update, go_home.children[0].update
+    su, ru = straight.children[1].update, straight.children[2].children[0].update
+    success, s, module_key, state_key = Status.SUCCESS, STORAGE, keys.MODULE, keys.PICKING_STATE
 
-    t0 = time.perf_counter()
-    runner = replay(capture, MISSION, out=io.StringIO())
-    return runner.count, runner.count / (time.perf_counter() - t0)
+    def tick() -> None:
+        lu()
+        fu()
+        gu()
+        if iu() is success or hu() is success:
+            raise RuntimeError("the floor covers the in-row path only")
+        s[module_key] = "Picking"
+        if s[state_key] == "STRAIGHT":
+            su()
+            if ru() is not success:
+                s[state_key] = "TURNING"
+        mu()
+
+    return tick, src, root
 
 
-def port_access_cost(n: int = 50_000) -> tuple[float, float]:
-    """µs per update of a leaf reading two ports and writing one: py_trees.ports get_input/_set_output vs the client."""
-    from rowpilot.behaviours.base import Leaf, PortInformation, Status
+def behaviortreepy_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
+    import behaviortreepy as bt
 
-    class ViaPorts(Leaf, register=False):
-        INPUT_PORTS = {"readings": PortInformation(tuple), "direction": PortInformation(int)}
-        OUTPUT_PORTS = {"goals": PortInformation(tuple)}
-        WIRING = {"readings": keys.READINGS, "direction": keys.DIRECTION, "goals": keys.GOALS}
+    _, src, root = runner_variant("py_trees")
+    bind_clients(root)
+    factory = bt.BehaviorTreeFactory()
+    to_bt = {Status.SUCCESS: bt.NodeStatus.SUCCESS, Status.FAILURE: bt.NodeStatus.FAILURE, Status.RUNNING: bt.NodeStatus.RUNNING}
+    count = [0]
 
-        def update(self) -> Status:
-            self._set_output("goals", (self.get_input("readings")[0], self.get_input("direction")))
-            return Status.SUCCESS
+    def xml(node: py_trees.behaviour.Behaviour) -> str:
+        if isinstance(node, Seq):
+            return "<Sequence>" + "".join(map(xml, node.children)) + "</Sequence>"
+        if isinstance(node, Sel):
+            return "<Fallback>" + "".join(map(xml, node.children)) + "</Fallback>"
+        if isinstance(node, py_trees.decorators.Inverter):
+            return "<Inverter>" + xml(node.decorated) + "</Inverter>"
+        assert not node.children, type(node)
+        name = f"Leaf{count[0]}"
+        count[0] += 1
+        call = leaf_call(node)
+        factory.register_simple_action(name, lambda _node=None, call=call: to_bt[call()])
+        return f"<{name}/>"
 
-    class ViaClient(ViaPorts, register=False):
-        def update(self) -> Status:
-            bb = self.bb
-            bb.goals = (bb.readings[0], bb.direction)
-            return Status.SUCCESS
+    tree = factory.create_tree_from_text(f'<root BTCPP_format="4"><BehaviorTree ID="Main">{xml(root)}</BehaviorTree></root>')
+    return tree.tick_once, src, tree
 
-    py_trees.blackboard.Blackboard.clear()
-    client = py_trees.blackboard.Client(name="bench")
-    for k, v in ((keys.READINGS, (0,) * 9), (keys.DIRECTION, 0)):
-        client.register_key(k, access=py_trees.common.Access.WRITE)
-        client.set(k, v)
+
+def bonsai_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
+    import bonsai_bt as bs
+
+    _, src, root = runner_variant("py_trees")
+    bind_clients(root)
+    to_bs = {Status.SUCCESS: (bs.Status.Success, 0.0), Status.FAILURE: (bs.Status.Failure, 0.0), Status.RUNNING: bs.RUNNING}
+    calls: list[Callable[[], Status]] = []
+
+    def build(node: py_trees.behaviour.Behaviour) -> Any:
+        if isinstance(node, Seq):
+            return bs.Sequence([build(c) for c in node.children], memory=False)
+        if isinstance(node, Sel):
+            return bs.Select([build(c) for c in node.children], memory=False)
+        if isinstance(node, py_trees.decorators.Inverter):
+            return bs.Invert(build(node.decorated))
+        calls.append(leaf_call(node))
+        return bs.Action(len(calls) - 1)
+
+    tree = bs.BT(build(root), {})
+
+    def callback(args: Any, _board: Any) -> Any:
+        return to_bs[calls[args.action]()]
+
+    def tick() -> None:
+        tree.tick(0.0, callback)
+        if tree.is_finished():  # bonsai stops ticking a finished root until it is reset
+            tree.reset_bt()
+
+    return tick, src, tree
+
+
+def peer_versions() -> dict[str, str]:
+    out = {}
+    for dist in ("behaviortreepy", "bonsai-bt"):
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:
+            pass
+    return out
+
+
+# --- measuring ------------------------------------------------------------------------------------
+
+
+def batches(tick: Callable[[], Any], src: BufferSource, data: list[bytes], warm: int = 500) -> list[float]:
+    """µs of CPU per tick, one figure per batch of BATCH ticks (after ``warm`` warm-up ticks)."""
+    clock = time.thread_time_ns
+    push = src.push
+    for chunk in data[:warm]:
+        push(chunk)
+        tick()
     out = []
-    for cls in (ViaPorts, ViaClient):
-        leaf = cls()
-        leaf.wire()
-        t0 = time.perf_counter()
+    for i in range(warm, len(data) - BATCH + 1, BATCH):
+        part = data[i:i + BATCH]
+        t0 = clock()
+        for chunk in part:
+            push(chunk)
+            tick()
+        out.append((clock() - t0) / BATCH / 1000)
+    return out
+
+
+def spread(xs: list[float]) -> str:
+    q = statistics.quantiles(xs, n=10)
+    return f"{statistics.median(xs):7.1f} µs  (p10–p90 {q[0]:.1f}–{q[-1]:.1f}, {len(xs)} batches)"
+
+
+def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
+    data = chunks(ticks)
+    variants: dict[str, Callable[[], tuple]] = {
+        "runner, stock py_trees (--engine py_trees)": lambda: runner_variant("py_trees"),
+        "runner, rowpilot.engine (default)": lambda: runner_variant("rowpilot"),
+        "same nodes by hand, py_trees tick_once": by_hand,
+        "leaf logic in plain Python (floor)": floor,
+    }
+    peers = peer_versions()
+    if "behaviortreepy" in peers:
+        variants[f"BehaviorTree.CPP (behaviortreepy {peers['behaviortreepy']})"] = behaviortreepy_variant
+    if "bonsai-bt" in peers:
+        variants[f"bonsai-bt {peers['bonsai-bt']}"] = bonsai_variant
+    results: dict[str, list[float]] = {}
+    for _ in range(rounds):
+        for name, make in variants.items():
+            tick, src, _ = make()
+            results.setdefault(name, []).extend(batches(tick, src, data))
+    return results
+
+
+def chain(depth: int, leaf: type = py_trees.behaviours.Success) -> py_trees.behaviour.Behaviour:
+    node: py_trees.behaviour.Behaviour = leaf(name="leaf")
+    for i in range(depth):
+        node = Seq(f"s{i}", memory=False, children=[node])
+    return node
+
+
+def per_node(tick: Callable[[], Any], nodes: int, budget_ns: int) -> list[float]:
+    """ns of CPU per node per tick, over batches sized to about ``budget_ns`` each."""
+    clock = time.thread_time_ns
+    t0 = clock()
+    tick()
+    n = max(3, int(budget_ns / max(clock() - t0, 1)))
+    out = []
+    for _ in range(7):
+        t0 = clock()
         for _ in range(n):
-            leaf.update()
-        out.append((time.perf_counter() - t0) / n * 1e6)
-    return out[0], out[1]
+            tick()
+        out.append((clock() - t0) / n / nodes)
+    return out
+
+
+def depth_scaling(depths: list[int], rounds: int) -> dict[tuple[str, int], list[float]]:
+    sys.setrecursionlimit(max(10_000, 4 * max(depths) + 1000))  # py_trees' generators nest one frame per level
+    out: dict[tuple[str, int], list[float]] = {}
+    for _ in range(rounds):
+        for depth in depths:
+            root = chain(depth)
+            engine = Engine(root)
+            out.setdefault(("rowpilot.engine", depth), []).extend(per_node(engine.tick, depth + 1, 20_000_000))
+            root = chain(depth)
+            out.setdefault(("py_trees", depth), []).extend(per_node(root.tick_once, depth + 1, 20_000_000))
+    return out
+
+
+def replay_rates(capture: Path, rounds: int) -> dict[str, list[float]]:
+    """Ticks per CPU second of the replay loop (trace written), not counting loading the tree."""
+    from rowpilot.capture import CapturePlayer, read_capture
+
+    lines = read_capture(capture)
+    out: dict[str, list[float]] = {}
+    for _ in range(rounds):
+        for engine in ("py_trees", "rowpilot"):
+            player = CapturePlayer(lines)
+            runner = Runner(MISSION, {**player.bindings(), "motors": RecordingSink()}, engine=engine)
+            sink = io.StringIO()
+            t0 = time.thread_time_ns()
+            for tick in player:
+                for key in tick.faults:
+                    runner.set_fault(key, True)
+                runner.tick()
+                sink.write(json.dumps(runner.trace()) + "\n")
+                for key in tick.faults:
+                    runner.set_fault(key, False)
+            out.setdefault(engine, []).append(runner.count / ((time.thread_time_ns() - t0) / 1e9))
+    return out
+
+
+def sim_figures(duration: float, engine: str) -> dict[str, float]:
+    """Headless mission.yaml on the default field at 100 Hz: real-time factor, and the tree and world per tick."""
+    from rowpilot.sim.field import load_field
+    from rowpilot.sim.session import Simulation
+
+    sim = Simulation(load_field(), MISSION, rate=100.0, seed=0, engine=engine)
+    tree_ns: list[int] = []
+    world_ns: list[int] = []
+    clock = time.perf_counter_ns
+    tick, advance = sim.runner.tick, sim.world.advance
+
+    def timed_tick() -> None:
+        t0 = clock()
+        tick()
+        tree_ns.append(clock() - t0)
+
+    def timed_advance(*args: Any) -> Any:
+        t0 = clock()
+        r = advance(*args)
+        world_ns.append(clock() - t0)
+        return r
+
+    t0 = time.thread_time_ns()
+    sim.run(duration)  # untimed first: the real-time factor
+    cpu = (time.thread_time_ns() - t0) / 1e9
+    sim.runner.tick, sim.world.advance = timed_tick, timed_advance  # type: ignore[method-assign]
+    sim.run(min(30.0, duration))
+    sim.close()
+    return {"x_real_time": duration / cpu, "tree_us": statistics.median(tree_ns) / 1000,
+            "world_us": statistics.median(world_ns) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6}
+
+
+def sim_process(engine: str) -> float:
+    """`rowpilot sim` as a user runs it (300 s at 100 Hz, imports included): simulated s per CPU s."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--quiet", "--engine", engine], check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--ticks", type=int, default=20_000)
-    ap.add_argument("--capture", type=Path, default=Path(__file__).resolve().parents[1] / "tests/data/conformance/noise.capture.jsonl")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
+    ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
+    ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, no sim")
+    ap.add_argument("--capture", type=Path, default=REPO / "tests/data/conformance/noise.capture.jsonl")
     args = ap.parse_args()
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"py_trees {version('py_trees')}")
-    data = chunks(args.ticks)
-    results = {}
-    for rnd in range(3):  # interleave the two to share any drift of the machine
-        for name, fn in (("mission.yaml (loader)", loaded_tree), ("same nodes by hand", by_hand)):
-            results.setdefault(name, []).extend(fn(data)[1000:])  # drop warm-up
+    if args.quick:
+        args.ticks, args.rounds = 2_000, 2
+    peers = peer_versions()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"py_trees {version('py_trees')}; peers: {', '.join(f'{k} {v}' for k, v in peers.items()) or 'none installed'}")
+    print("CPU time of this thread; median over batches (10th–90th percentile), variants interleaved.\n")
+
+    print(f"mission.yaml tick, in-row input ({args.rounds} rounds × {args.ticks} ticks, batches of {BATCH}):")
+    results = mission(args.ticks, args.rounds)
+    engine_name = "runner, rowpilot.engine (default)"
+    base = statistics.median(results[engine_name])
+    floor_m = statistics.median(results["leaf logic in plain Python (floor)"])
     for name, xs in results.items():
-        print(f"{name:24s} median {statistics.median(xs):6.1f} µs   p99 {pct(xs, 99):6.1f} µs   ({len(xs)} ticks)")
-    a, b = (statistics.median(results[n]) for n in results)
-    print(f"framework overhead over hand-built: {100 * (a - b) / b:+.1f} % (median)")
-    ports, client = port_access_cost()
-    print(f"leaf update, 2 reads + 1 write: get_input/_set_output {ports:.1f} µs, ports' client {client:.1f} µs")
+        m = statistics.median(xs)
+        print(f"  {name:44s} {spread(xs)}   ×{m / base:5.2f} of the engine, ×{m / floor_m:5.2f} of the floor")
+    print(f"  engine / floor: {base / floor_m:.2f}   stock / engine: "
+          f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
+
+    depths = [10, 100, 1000]
+    print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")
+    scaling = depth_scaling(depths, rounds=max(1, args.rounds // 2))
+    for engine in ("rowpilot.engine", "py_trees"):
+        row = {d: statistics.median(scaling[(engine, d)]) for d in depths}
+        cells = "   ".join(f"depth {d}: {row[d]:7.0f}" for d in depths)
+        print(f"  {engine:16s} {cells}   1000-deep / 10-deep: ×{row[1000] / row[10]:.2f}")
+
     if args.capture.exists():
-        n, rate = replay_rate(args.capture)
-        print(f"replay of {args.capture.name}: {n} ticks at {rate:,.0f} ticks/s (trace written)")
+        rates = replay_rates(args.capture, rounds=max(3, args.rounds))
+        print(f"\nreplay of {args.capture.name} (tick loop with the trace written; CPU):")
+        for engine, xs in rates.items():
+            print(f"  {engine:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
+
+    if not args.quick:
+        print("\nrowpilot sim: mission.yaml, default field, 300 s at 100 Hz, headless (CPU):")
+        for engine in ("py_trees", "rowpilot"):
+            f = sim_figures(300.0, engine)
+            print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
+                  f"tree {f['tree_us']:6.1f} µs, world {f['world_us']:6.1f} µs (medians over 30 s)")
+        for engine in ("py_trees", "rowpilot"):
+            print(f"  `rowpilot sim --engine {engine}` as a process, imports included: {sim_process(engine):6.1f}× real time")
 
 
 if __name__ == "__main__":
