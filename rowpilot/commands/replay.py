@@ -11,6 +11,7 @@ from rowpilot.behaviours.io import RecordingSink
 from rowpilot.capture import CaptureError, CapturePlayer, read_capture
 from rowpilot.commands import UsageError
 from rowpilot.monitor import attach as monitor
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
 
@@ -23,18 +24,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--render", action="store_true", help="after each tick print the tree's statuses and changed keys")
     p.add_argument("--speed", type=float, metavar="X",
                    help="replay at X times the capture's pace (default: as fast as possible; 1 with --web or --groot)")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     monitor.add_arguments(p)
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None) -> Runner:
+def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None,
+           engine: str = DEFAULT_ENGINE) -> Runner:
     """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``."""
     try:
         ticks = read_capture(capture)
     except CaptureError as exc:
         raise UsageError(str(exc)) from None
     player = CapturePlayer(ticks)
-    runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render)
+    runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render, engine=engine)
     monitors = None
 
     def capture_clock() -> float:
@@ -73,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     if args.trace is not None:
         out = sys.stdout if str(args.trace) == "-" else open(args.trace, "w", encoding="utf-8")
     try:
-        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args)
+        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args, engine=args.engine)
     finally:
         if out is not None and out is not sys.stdout:
             out.close()

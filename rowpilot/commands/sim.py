@@ -20,6 +20,7 @@ from typing import Any
 
 from rowpilot.commands import UsageError
 from rowpilot.monitor import attach as monitor
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
 #: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
 #: The module is imported only when its name is given; the function takes the
@@ -87,6 +88,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
     p.set_defaults(func=run)
@@ -169,7 +172,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         record = open_out(args.record)
         trace = open_out(args.trace)
-        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
+                         engine=args.engine)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
