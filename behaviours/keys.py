@@ -66,6 +66,7 @@ HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: se
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
+TREE_FAILED = _k("/faults/tree_failed", "bool", "fault: no module ran this tick, or the last tick's root failed or did not tick MotorsOut")
 
 
 def describe(name: str) -> Key:

@@ -34,7 +34,8 @@ class MotorsOut(Leaf):
     Reads: ``goals``, the ``stop_on`` fault keys (unwritten counts as False).
     Writes: ``command`` (the last command written), ``raw`` (the untruncated
     commands of this tick), the motor sink bound as ``sink``.
-    Returns: SUCCESS.
+    Returns: SUCCESS. ``updates`` counts its ticks: the runner checks after
+    each tick that one MotorsOut per sink ran (rowpilot/tree_guard.py).
 
     Args:
         sink: binding name of the motor sink.
@@ -59,7 +60,7 @@ class MotorsOut(Leaf):
         speed_multiplier: float = 0.35,
         turn_gain: float = 0.5,
         stop_command: int = 90,
-        stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE, keys.LINK_DOWN],
+        stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED],
     ) -> None:
         super().__init__(name)
         self.sink_name = sink
@@ -68,6 +69,7 @@ class MotorsOut(Leaf):
         self.stop_cmd = MotorCommand(stop_command, stop_command)
         self.stop_keys = list(stop_on)
         self.sink: MotorSink | None = None
+        self.updates = 0  # ticks run; the runner's guard compares it before and after a tick
 
     def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
         super().wire(remap, namespace)
@@ -86,6 +88,7 @@ class MotorsOut(Leaf):
 
     def update(self) -> Status:
         assert self.sink is not None, "setup() binds the sink"
+        self.updates += 1
         bb = self.bb
         raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
         bb.raw = raw
@@ -100,3 +103,8 @@ class MotorsOut(Leaf):
             bb.command = cmd
         self.feedback_message = f"L{cmd.left} R{cmd.right}"
         return Status.SUCCESS
+
+    def note_external_stop(self) -> None:
+        """The sink was stopped from outside the tree (the runner's guard): the stop is now the last command."""
+        self.last = self.stop_cmd
+        self.bb.command = self.stop_cmd

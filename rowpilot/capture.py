@@ -8,21 +8,46 @@ leaves saw at that tick (live runs and the simulator bind a clock, so a replay
 of their capture makes the same staleness decisions), and ``faults``, the
 run-time fault keys the runner set that tick (a late tick, say). Captures
 without them replay with no clock and no faults, as the original had none.
+``/faults/tree_failed`` is recorded too but is the tree's own outcome: replay
+derives it again rather than imposing it.
+
+Reading is strict and streamed: every line is checked against the format
+(types, flag and fault names, no NaN or Infinity, bounded integers, depth and
+length, a clock that never goes backwards); the first bad line is one
+``file:line:col: message`` error. Writing is in whole lines (:class:`LineFile`).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+import math
+import os
+import re
+import time
+from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, Iterable, Iterator
+from typing import IO, Any, Callable, Iterable, Iterator
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.yamlfile import FileError, Where
 
 
-class CaptureError(Exception):
-    """A malformed capture line; the message names the file and line."""
+#: Bounds on what a capture line may hold, so no file can exhaust memory or the stack.
+MAX_LINE_BYTES = 8 << 20  # a 1 Hz tick of a 256,000-baud RPLIDAR, JSON-escaped, is about 160 KB
+MAX_DEPTH = 4  # a capture line nests two deep (the object, its lists); unknown keys get a little more
+MAX_INT_DIGITS = 19  # fits an int64; Python would parse a 4,300-digit integer, then refuse to print it
+
+# A JSON string (unterminated ones run to the end of the line) or a bracket: the depth scan's tokens.
+_TOKENS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"?|[\[\]{}]')
+
+
+class CaptureError(FileError):
+    """A malformed capture line: ``file:line:col: message`` (exit status 2)."""
+
+    def __init__(self, where: Where, message: str, torn: bool = False) -> None:
+        super().__init__(where, message)
+        self.torn = torn  # a JSON syntax error: a line cut short would give one
 
 
 @dataclass(frozen=True)
@@ -49,94 +74,320 @@ class CaptureTick:
         return json.dumps(line)
 
 
-def parse_line(text: str, where: str) -> CaptureTick:
+class _Bad(Exception):
+    """Raised by the JSON hooks; ``find`` locates the offending text for the column."""
+
+    def __init__(self, message: str, find: str | None = None) -> None:
+        super().__init__(message)
+        self.find = find
+
+
+def _no_constant(name: str) -> Any:
+    raise _Bad(f"{name} is not a number JSON allows", find=name)
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise _Bad(f"the number {text} is out of range", find=text)
+    return value
+
+
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise _Bad(f"an integer of {len(text.lstrip('-'))} digits is out of range", find=text)
+    return int(text)
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _Bad(f"duplicate key {key!r}", find=json.dumps(key))
+        out[key] = value
+    return out
+
+
+_DECODER = json.JSONDecoder(parse_float=_finite_float, parse_int=_bounded_int, parse_constant=_no_constant,
+                            object_pairs_hook=_no_duplicates)
+
+
+def _column(text: str, key: str | None) -> int:
+    """1-based column of ``"key":`` in the line (the value's key), else 1."""
+    if key is not None:
+        m = re.search(r'(?<!\\)' + re.escape(json.dumps(key)) + r'\s*:', text)
+        if m:
+            return m.start() + 1
+    return 1
+
+
+def _decode(text: str, file: str, line: int) -> Any:
+    """The JSON value of one line, depth-bounded, with no NaN, Infinity, huge integer or duplicate key."""
+    depth = 0
+    for m in _TOKENS.finditer(text):
+        ch = m.group()
+        if ch in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise CaptureError(Where(file, line, m.start() + 1), f"nested deeper than {MAX_DEPTH} levels")
+        elif ch in "]}":
+            depth -= 1
     try:
-        obj = json.loads(text)
+        return _DECODER.decode(text)
     except json.JSONDecodeError as exc:
-        raise CaptureError(f"{where}: not JSON: {exc.msg}") from None
+        raise CaptureError(Where(file, line, exc.colno), f"not JSON: {exc.msg}", torn=True) from None
+    except _Bad as exc:
+        col = text.find(exc.find) + 1 if exc.find else 1
+        raise CaptureError(Where(file, line, max(col, 1)), str(exc)) from None
+    except (RecursionError, ValueError) as exc:  # belt and braces: the scan above bounds both
+        raise CaptureError(Where(file, line, 1), f"not a usable JSON line ({type(exc).__name__})") from None
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick:
+    """One capture line, checked strictly against replay-format.md (and rowpilot's optional keys)."""
+    obj = _decode(text, file, line)
+
+    def bad(key: str | None, message: str) -> CaptureError:
+        return CaptureError(Where(file, line, _column(text, key)), message)
+
     if not isinstance(obj, dict):
-        raise CaptureError(f"{where}: a capture line is a JSON object")
-    lidar = obj.get("lidar", "")
+        raise bad(None, f"a capture line is a JSON object, not {_json_type(obj)}")
+    if "lidar" not in obj:
+        raise bad(None, "no 'lidar' key (the bytes of the tick; \"\" when none)")
+    lidar = obj["lidar"]
     if not isinstance(lidar, str):
-        raise CaptureError(f"{where}: 'lidar' must be a string")
+        raise bad("lidar", f"'lidar' must be a string, not {_json_type(lidar)}")
     try:
         data = lidar.encode("latin-1")
     except UnicodeEncodeError:
-        raise CaptureError(f"{where}: 'lidar' holds a character above U+00FF; bytes are Latin-1") from None
+        raise bad("lidar", "'lidar' holds a character above U+00FF; bytes are Latin-1") from None
     flags = obj.get("flags", [])
     if not isinstance(flags, list) or not all(isinstance(f, str) for f in flags):
-        raise CaptureError(f"{where}: 'flags' must be a list of flag names")
+        raise bad("flags", "'flags' must be a list of flag names")
     unknown = [f for f in flags if f not in FLAG_NAMES]
     if unknown:
-        raise CaptureError(f"{where}: unknown flag {unknown[0]!r}; flags are {', '.join(FLAG_NAMES)}")
+        raise bad("flags", f"unknown flag {unknown[0]!r}; flags are {', '.join(FLAG_NAMES)}")
     t = obj.get("t")
-    if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float))):
-        raise CaptureError(f"{where}: 't' must be a number")
+    if t is not None and not _is_number(t):
+        raise bad("t", f"'t' must be a number, not {_json_type(t)}")
     clock = obj.get("clock")
-    if clock is not None and (isinstance(clock, bool) or not isinstance(clock, (int, float))):
-        raise CaptureError(f"{where}: 'clock' must be a number")
+    if clock is not None and not _is_number(clock):
+        raise bad("clock", f"'clock' must be a number, not {_json_type(clock)}")
     faults = obj.get("faults", [])
-    if not isinstance(faults, list) or not all(f in keys.KEYS and f.startswith("/faults/") for f in faults):
-        raise CaptureError(f"{where}: 'faults' must be a list of /faults/ keys")
+    if not isinstance(faults, list) or not all(isinstance(f, str) and f in keys.KEYS and f.startswith("/faults/") for f in faults):
+        raise bad("faults", "'faults' must be a list of /faults/ keys")
     protocol = obj.get("protocol", "ascii")
     if protocol not in ("ascii", "rplidar"):
-        raise CaptureError(f"{where}: 'protocol' must be ascii or rplidar, not {protocol!r}")
-    return CaptureTick(data, frozenset(flags), t, clock, frozenset(faults), protocol)
+        raise bad("protocol", f"'protocol' must be ascii or rplidar, not {json.dumps(protocol)[:40]}")
+    return CaptureTick(data, frozenset(flags), t, None if clock is None else float(clock), frozenset(faults), protocol)
+
+
+def _json_type(v: Any) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    return "a list" if isinstance(v, list) else "an object"
+
+
+class CaptureReader:
+    """The ticks of a capture file, one line at a time: memory stays flat with the file's length.
+
+    Each line is checked as it is read (:func:`parse_line`) and against the
+    lines before it: the ``clock`` never goes backwards and is on every line
+    or none, and the ``protocol`` never changes. The first bad line raises
+    :class:`CaptureError`. A last line cut short (no newline at the end, and
+    not whole JSON: a writer killed mid-line) ends the ticks instead, and
+    :attr:`torn` says so in one line. Blank lines are skipped.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = path
+        self.torn: str | None = None
+        self.ticks = 0
+
+    def _open(self) -> IO[bytes]:
+        try:
+            return open(self.path, "rb")
+        except FileNotFoundError:
+            raise CaptureError(Where(str(self.path), 1, 1), "no such capture") from None
+        except OSError as exc:
+            raise CaptureError(Where(str(self.path), 1, 1), f"cannot read: {exc.strerror}") from None
+
+    def __iter__(self) -> Iterator[CaptureTick]:
+        file = str(self.path)
+        self.torn, self.ticks = None, 0
+        first: CaptureTick | None = None
+        last_clock = -math.inf
+        with self._open() as fh:
+            n = 0
+            while True:
+                try:
+                    raw = fh.readline(MAX_LINE_BYTES + 1)
+                except OSError as exc:
+                    raise CaptureError(Where(file, n + 1, 1), f"cannot read: {exc.strerror}") from None
+                if not raw:
+                    return
+                n += 1
+                whole = raw.endswith(b"\n")
+                if len(raw) > MAX_LINE_BYTES:
+                    raise CaptureError(Where(file, n, 1), f"a line longer than {MAX_LINE_BYTES} bytes")
+                try:
+                    text = raw.decode("utf-8")
+                except UnicodeDecodeError as exc:
+                    if not whole:
+                        self._tear(file, n, "not UTF-8")
+                        return
+                    raise CaptureError(Where(file, n, exc.start + 1), f"not UTF-8 text ({exc.reason})") from None
+                if not text.strip():
+                    continue
+                try:
+                    tick = parse_line(text.rstrip("\r\n"), file, n)
+                except CaptureError as exc:
+                    if exc.torn and not whole:
+                        self._tear(file, n, exc.message)
+                        return
+                    raise
+                if first is None:
+                    first = tick
+                else:
+                    if (tick.clock is None) != (first.clock is None):
+                        raise CaptureError(Where(file, n, _column(text, "clock") if tick.clock is not None else 1),
+                                           "'clock' must be on every line or on none (line 1 " +
+                                           ("has" if first.clock is not None else "has not") + " one)")
+                    if tick.protocol != first.protocol:
+                        raise CaptureError(Where(file, n, _column(text, "protocol")),
+                                           f"'protocol' changed from {first.protocol} to {tick.protocol}")
+                if tick.clock is not None:
+                    if tick.clock < last_clock:
+                        raise CaptureError(Where(file, n, _column(text, "clock")),
+                                           f"'clock' goes backwards: {tick.clock!r} after {last_clock!r}")
+                    last_clock = tick.clock
+                self.ticks += 1
+                yield tick
+
+    def _tear(self, file: str, line: int, why: str) -> None:
+        # ``why`` is the decoder's complaint; a cut line has no better one to give.
+        self.torn = (f"{file}:{line}: warning: the last line is cut short, as a writer killed mid-line "
+                     f"leaves it; replaying the {self.ticks} ticks before it")
+
+    def check(self) -> int:
+        """Read the whole capture once, checking every line; the number of ticks."""
+        for _ in self:
+            pass
+        return self.ticks
 
 
 def read_capture(path: str | Path) -> list[CaptureTick]:
-    """Every tick of a capture; CaptureError names the first bad line. Blank lines are skipped."""
-    out = []
-    try:
-        with open(path, encoding="utf-8") as fh:
-            for n, line in enumerate(fh, 1):
-                if line.strip():
-                    out.append(parse_line(line, f"{path}:{n}"))
-    except FileNotFoundError:
-        raise CaptureError(f"{path}: no such capture") from None
-    except UnicodeDecodeError as exc:
-        raise CaptureError(f"{path}: not UTF-8 text ({exc.reason})") from None
-    return out
+    """Every tick of a capture in a list (small captures and tests; replay streams a CaptureReader)."""
+    return list(CaptureReader(path))
+
+
+class LineFile:
+    """A text file written in whole lines, flushed at least every ``flush_every`` s of wall time.
+
+    Lines wait in memory and go to the file in one ``os.write`` of whole lines,
+    so a process killed at any moment (SIGKILL, power to the host cut) leaves
+    a file that ends on a whole line and lacks at most the lines of the last
+    ``flush_every`` s. Python's own buffering would flush 8 KB blocks that end
+    mid-line. The flush is timed by the wall clock even in the simulator: it
+    bounds what a kill loses, not what the run decides.
+    """
+
+    def __init__(self, path: str | Path, flush_every: float = 0.1, clock: Callable[[], float] = time.monotonic) -> None:
+        self.name = str(path)
+        self.fd: int | None = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        self.flush_every = flush_every
+        self.clock = clock
+        self._pending: list[str] = []
+        self._flushed = clock()
+
+    def write(self, text: str) -> None:
+        """Queue ``text``, whole lines ending in a newline; flush when the last flush is ``flush_every`` old."""
+        self._pending.append(text)
+        if self.clock() - self._flushed >= self.flush_every:
+            self.flush()
+
+    def flush(self) -> None:
+        self._flushed = self.clock()
+        if not self._pending or self.fd is None:
+            return
+        data = memoryview("".join(self._pending).encode("utf-8"))
+        self._pending.clear()
+        while data:  # a regular file takes it all at once; a full disk or a pipe may take part
+            data = data[os.write(self.fd, data):]
+
+    def close(self) -> None:
+        if self.fd is None:
+            return
+        try:
+            self.flush()
+        finally:
+            os.close(self.fd)
+            self.fd = None
+
+    def __enter__(self) -> "LineFile":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 class CaptureWriter:
     """Writes one capture line per tick."""
 
-    def __init__(self, out: IO[str]) -> None:
+    def __init__(self, out: IO[str] | LineFile) -> None:
         self.out = out
 
     def write(self, tick: CaptureTick) -> None:
         self.out.write(tick.to_json() + "\n")
 
 
-@dataclass
 class CapturePlayer:
-    """The LIDAR, flag and clock sources of a capture, advanced one tick at a time."""
+    """The LIDAR, flag and clock sources of a capture, advanced one tick at a time.
 
-    ticks: list[CaptureTick]
-    index: int = -1
-    current: CaptureTick = field(default_factory=lambda: CaptureTick(b""))
+    ``ticks`` is any iterable, read once and in order (a :class:`CaptureReader`
+    streams the file); the first tick decides the protocol and whether a
+    clock is bound.
+    """
+
+    def __init__(self, ticks: Iterable[CaptureTick]) -> None:
+        self._rest = iter(ticks)
+        self._first = next(self._rest, None)
+        self.index = -1
+        self.current = CaptureTick(b"")
 
     @property
     def protocol(self) -> str:
-        return self.ticks[0].protocol if self.ticks else "ascii"
+        return self._first.protocol if self._first is not None else self.current.protocol
 
-    def advance(self) -> CaptureTick:
-        self.index += 1
-        self.current = self.ticks[self.index]
-        return self.current
+    @property
+    def has_clock(self) -> bool:
+        tick = self._first if self._first is not None else self.current
+        return tick.clock is not None
 
     def __iter__(self) -> Iterator[CaptureTick]:
-        while self.index + 1 < len(self.ticks):
-            yield self.advance()
+        if self._first is not None and self.index < 0:
+            yield self._advance(self._first)
+        for tick in self._rest:
+            yield self._advance(tick)
+
+    def _advance(self, tick: CaptureTick) -> CaptureTick:
+        self.index += 1
+        self.current = tick
+        return tick
 
     # ByteSource
     def read(self) -> bytes:
         return self.current.lidar
-
-    @property
-    def has_clock(self) -> bool:
-        return bool(self.ticks) and self.ticks[0].clock is not None
 
     def clock(self) -> float:
         c = self.current.clock

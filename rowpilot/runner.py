@@ -12,6 +12,7 @@ from typing import Any, Callable
 import py_trees
 
 from rowpilot.behaviours import keys
+from rowpilot.tree_guard import TreeGuard
 from rowpilot.trees import LoadedTree, load_tree
 
 _STORAGE = py_trees.blackboard.Blackboard.storage
@@ -47,6 +48,8 @@ class Runner:
         self.on_swap: list[Callable[["Runner"], None]] = []
         # Called with the runner after every tick (monitors take their snapshot here).
         self.after_tick: list[Callable[["Runner"], None]] = []
+        #: After each tick: a failed root, or no MotorsOut ticked -> the stop and /faults/tree_failed.
+        self.guard = TreeGuard(self.tree.root, bindings, self.set_fault)
         self.count = 0
         self._before: dict[str, Any] = {}
 
@@ -57,6 +60,7 @@ class Runner:
     def tick(self) -> None:
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
+        self.guard.before_tick()
         if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
             self.tree.tick()
         else:
@@ -66,6 +70,7 @@ class Runner:
             # root is the same tick without that walk.
             self.tree.root.tick_once()
             self.tree.count += 1
+        self.guard.after_tick()
         self.count += 1
         for handler in self.after_tick:
             handler(self)
@@ -80,6 +85,7 @@ class Runner:
             if key not in _STORAGE:  # a key the old tree never had: its initial value
                 self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
                 self._writer.set(key, value)
+        self.guard = TreeGuard(self.tree.root, self.bindings, self.set_fault)  # the new tree's MotorsOut
         for handler in self.on_swap:
             handler(self)
 

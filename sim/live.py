@@ -203,7 +203,8 @@ class LiveView:
             "readings " + "  ".join(f"{_SHORT[n]} {v}" for n, v in zip(FEELERS, readings)),
             (f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -")
             + (f"   motors L {mc.left} R {mc.right}" if mc else "")
-            + f"   LIDAR {'STALE' if r.get(keys.LIDAR_STALE) else 'ok'}",
+            + f"   LIDAR {'STALE' if r.get(keys.LIDAR_STALE) else 'ok'}"
+            + ("   TREE FAILED: motors stopped" if r.get(keys.TREE_FAILED) else ""),
             "flags " + "  ".join(f"[{i + 1}]{'*' if n in active else ' '}{n}" for i, n in enumerate(FLAG_NAMES)),
             f"pose ({x:6.2f}, {y:6.2f}) {math.degrees(h):6.1f} deg   clearance {w.clearance * 100:5.1f} cm   "
             f"collisions {len(w.collisions)}   aisles completed {len(sim.metrics.aisles_completed)}   "

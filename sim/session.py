@@ -109,7 +109,8 @@ class Simulation:
         runner.tick()
         if self.capture is not None:
             t = world.time
-            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t))
+            failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
+            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
         if self.trace_out is not None:
             self.trace_out.write(json.dumps(runner.trace()) + "\n")
         motors = self.motors

@@ -59,10 +59,10 @@ def test_replay_writes_a_trace_and_renders(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "line,message",
     [
-        ("not json", "c.jsonl:2: not JSON"),
-        ('["a list"]', "c.jsonl:2: a capture line is a JSON object"),
-        ('{"lidar": 5}', "c.jsonl:2: 'lidar' must be a string"),
-        ('{"lidar": "", "flags": ["laser"]}', "c.jsonl:2: unknown flag 'laser'"),
+        ("not json", "c.jsonl:2:1: not JSON"),
+        ('["a list"]', "c.jsonl:2:1: a capture line is a JSON object"),
+        ('{"lidar": 5}', "c.jsonl:2:2: 'lidar' must be a string"),
+        ('{"lidar": "", "flags": ["laser"]}', "c.jsonl:2:15: unknown flag 'laser'"),
     ],
 )
 def test_malformed_capture_names_the_line(tmp_path: Path, line: str, message: str) -> None:

@@ -12,8 +12,16 @@ initial:
 tree:
   sequence: Demo mission
   children:
-    - leaf: LidarIn
-    - leaf: FlagsIn
-    - leaf: GoalHandler
-    - subtree: demo_module.yaml
+    - selector: Decide or stop   # MotorsOut, below, ticks whatever the modules did
+      children:
+        - sequence: Decide
+          children:
+            - leaf: LidarIn
+            - leaf: FlagsIn
+            - leaf: GoalHandler
+            - subtree: demo_module.yaml
+        - leaf: Set              # no module ran (a state no branch handles): raise
+          name: Nothing decided  # the fault, so MotorsOut writes the stop
+          key: faults/tree_failed
+          value: true
     - leaf: MotorsOut

@@ -11,12 +11,20 @@ initial:
 tree:
   sequence: Mission
   children:
-    - leaf: LidarIn
-    - leaf: FlagsIn
-    - leaf: GoalHandler
-    - selector: Module
+    - selector: Decide or stop   # MotorsOut, below, ticks whatever the modules did
       children:
-        - subtree: idle.yaml
-        - subtree: go_home.yaml
-        - subtree: picking.yaml
+        - sequence: Decide
+          children:
+            - leaf: LidarIn
+            - leaf: FlagsIn
+            - leaf: GoalHandler
+            - selector: Module
+              children:
+                - subtree: idle.yaml
+                - subtree: go_home.yaml
+                - subtree: picking.yaml
+        - leaf: Set              # no module ran (a state no branch handles): raise
+          name: Nothing decided  # the fault, so MotorsOut writes the stop
+          key: faults/tree_failed
+          value: true
     - leaf: MotorsOut

@@ -7,9 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from rowpilot.behaviours.io import RecordingSink
-from rowpilot.capture import CaptureError, CapturePlayer, read_capture
-from rowpilot.commands import UsageError
+from rowpilot.behaviours import keys
+from rowpilot.capture import CapturePlayer, CaptureReader
 from rowpilot.monitor import attach as monitor
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
@@ -27,14 +26,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None) -> Runner:
-    """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``."""
-    try:
-        ticks = read_capture(capture)
-    except CaptureError as exc:
-        raise UsageError(str(exc)) from None
-    player = CapturePlayer(ticks)
-    runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, render=render)
+def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None, warn=None) -> Runner:
+    """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``.
+
+    The capture is read twice, a line at a time (memory stays flat with its
+    length): once to check every line, so a bad one is a CaptureError before
+    any trace is written, then to replay. A torn last line is reported once
+    to ``warn`` (standard error) and the ticks before it are replayed.
+    """
+    reader = CaptureReader(capture)
+    reader.check()
+    if reader.torn is not None:
+        print(reader.torn, file=warn or sys.stderr)
+    player = CapturePlayer(reader)
+    runner = Runner(tree, {**player.bindings(), "motors": _Discard()}, render=render)
     monitors = None
 
     def capture_clock() -> float:
@@ -57,15 +62,27 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
 
 def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out) -> None:
     for tick in player:
-        for key in tick.faults:
+        # Run-time faults are inputs; /faults/tree_failed is the tree's outcome, derived again here.
+        faults = tick.faults - {keys.TREE_FAILED}
+        for key in faults:
             runner.set_fault(key, True)
         runner.tick()
         if out is not None:
             out.write(json.dumps(runner.trace()) + "\n")
         if render and render_out is not None:
             render_out.write(runner.render() + "\n")
-        for key in tick.faults:
+        for key in faults:
             runner.set_fault(key, False)
+
+
+class _Discard:
+    """The MotorSink of a replay: the trace holds the commands, so nothing is kept (memory stays flat)."""
+
+    def command(self, left: int, right: int) -> None:
+        pass
+
+    def stop(self) -> None:
+        pass
 
 
 def run(args: argparse.Namespace) -> int:

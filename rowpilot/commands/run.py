@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import Any, Callable
 
 from rowpilot.behaviours import keys
-from rowpilot.capture import CaptureTick, CaptureWriter
+from rowpilot.capture import CaptureTick, CaptureWriter, LineFile
 from rowpilot.commands import UsageError
 from rowpilot.monitor import attach as monitor
+from rowpilot.commands.signals import StopSignals, Terminated
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
 from rowpilot.hardware.lidar import LIDAR_DRIVERS, SerialLidar
 from rowpilot.hardware.live import LiveView
@@ -139,14 +140,6 @@ class Robot:
         self.opened.clear()
 
 
-class _Terminated(Exception):
-    """SIGTERM arrived."""
-
-
-def _on_sigterm(signum: int, frame: Any) -> None:
-    raise _Terminated()
-
-
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="rowpilot: %(message)s", stream=sys.stderr)
     tree = load_tree(args.tree)  # a bad tree file is a FileError (exit 2) before any port opens
@@ -154,25 +147,24 @@ def run(args: argparse.Namespace) -> int:
     record = None
     if args.record is not None:
         try:
-            record = open(args.record, "w", encoding="utf-8")
+            record = LineFile(args.record)  # whole lines, flushed every 100 ms: a SIGKILL loses at most that
         except OSError as exc:
             raise UsageError(f"--record: cannot write {args.record}: {exc.strerror}") from None
-    previous_term = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
+    with StopSignals():  # the first SIGINT/SIGTERM raises; repeats are ignored so the stop and close finish
         try:
-            robot.open()
-        except BaseException:  # Ctrl-C or SIGTERM during a handshake: stop what is open, then go
-            robot.close()
-            raise
-        return _drive(args, tree, robot, record)
-    except KeyboardInterrupt:
-        return 130
-    except _Terminated:
-        return 143
-    finally:
-        signal.signal(signal.SIGTERM, previous_term)
-        if record is not None:
-            record.close()
+            try:
+                robot.open()
+            except BaseException:  # Ctrl-C or SIGTERM during a handshake: stop what is open, then go
+                robot.close()
+                raise
+            return _drive(args, tree, robot, record)
+        except KeyboardInterrupt:
+            return 130
+        except Terminated:
+            return 143
+        finally:
+            if record is not None:
+                record.close()
 
 
 def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> int:
@@ -209,7 +201,7 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
             runner.tick()
             robot.motors.service()
             if writer is not None:
-                set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN) if runner.get(k))
+                set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED) if runner.get(k))
                 writer.write(CaptureTick(lidar.last or b"", flags.last or frozenset(), now[0] - start, now[0], set_faults, lidar.protocol))
             if live is not None and _live_step(live, runner, robot, schedule):
                 break
@@ -221,15 +213,17 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                 next_status = now[0] + STATUS_EVERY_S
             schedule.done()
         log.info("run ended after %.1f s", time.monotonic() - start)
+        _ignore_signals()  # a first signal from here on must not cut the stop short
     except KeyboardInterrupt:
         code = 130
         log.info("interrupted: motors stopped")
-    except _Terminated:
+    except Terminated:
         code = 143
         log.info("terminated: motors stopped")
     except Exception:
         code = 1
         log.exception("an error in the tree stopped the run; motors stopped")
+        _ignore_signals()
     finally:
         # Nothing may interrupt the stop.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -252,6 +246,13 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                 live.close()
             signal.signal(signal.SIGINT, previous_int)
     return code
+
+
+def _ignore_signals() -> None:
+    # Called at the end of the try and of the error branch, not first in the finally: a signal
+    # landing before these calls raises where the except clauses (or the finally) still stop.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSchedule) -> bool:

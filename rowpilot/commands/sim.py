@@ -124,6 +124,20 @@ def _looks_like_tree(path: Path) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``rowpilot sim``: SIGINT and SIGTERM end it alike (exit 130, 143), files closed on a whole line."""
+    from rowpilot.commands.signals import StopSignals, Terminated
+
+    with StopSignals():  # the first signal raises; repeats are ignored while the files close
+        try:
+            return _run(args)
+        except (KeyboardInterrupt, Terminated) as exc:
+            what = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+            print(f"rowpilot sim: {what}; the capture and trace written so far end on a whole tick", file=sys.stderr)
+            return StopSignals.exit_code(exc)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rowpilot.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
     from rowpilot.sim.session import Simulation
@@ -160,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         if str(path) == "-":
             return sys.stdout
         try:
-            fh = open(path, "w", encoding="utf-8")
+            fh = LineFile(path)  # whole lines, flushed every 100 ms of wall time: a SIGKILL loses at most that
         except OSError as exc:
             raise UsageError(f"{path}: cannot write: {exc.strerror}") from None
         files.append(fh)

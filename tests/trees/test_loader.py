@@ -67,9 +67,11 @@ def test_composites_decorators_and_parameters(tmp_path: Path) -> None:
 
 def test_shipped_mission_shape() -> None:
     loaded = load_tree(MISSION)
-    names = [c.name for c in loaded.root.children]
-    assert names == ["LidarIn", "FlagsIn", "GoalHandler", "Module", "MotorsOut"]
-    assert [c.name for c in loaded.root.children[3].children] == ["Idle", "GoHome", "Picking"]
+    assert [c.name for c in loaded.root.children] == ["Decide or stop", "MotorsOut"]
+    decide, nothing = loaded.root.children[0].children  # MotorsOut ticks even when no module ran
+    assert [c.name for c in decide.children] == ["LidarIn", "FlagsIn", "GoalHandler", "Module"]
+    assert [c.name for c in decide.children[3].children] == ["Idle", "GoHome", "Picking"]
+    assert nothing.name == "Nothing decided"
     assert loaded.initial["/next_turn"] == 1 and loaded.initial["/picking/state"] == "STRAIGHT"
     assert {p.name for p in loaded.files} == {"mission.yaml", "idle.yaml", "go_home.yaml", "picking.yaml"}
 

@@ -23,9 +23,10 @@ def test_rowpilot_validate_accepts_the_headland_files() -> None:
 
 def test_the_headland_mission_keeps_the_original_row_following_and_idle() -> None:
     loaded = load_tree(TREES_DIR / "mission_headland.yaml")
-    names = [c.name for c in loaded.root.children]
-    assert names == ["LidarIn", "FlagsIn", "GoalHandler", "Module", "MotorsOut"]
-    assert [c.name for c in loaded.root.children[3].children] == ["Idle", "GoHome", "Picking"]
+    assert [c.name for c in loaded.root.children] == ["Decide or stop", "MotorsOut"]
+    decide = loaded.root.children[0].children[0]
+    assert [c.name for c in decide.children] == ["LidarIn", "FlagsIn", "GoalHandler", "Module"]
+    assert [c.name for c in decide.children[3].children] == ["Idle", "GoHome", "Picking"]
     assert TREES_DIR / "idle.yaml" in loaded.files  # the original Idle, unchanged
     assert TREES_DIR / "picking.yaml" not in loaded.files and TREES_DIR / "go_home.yaml" not in loaded.files
     assert loaded.initial[keys.HEADLAND_STATE] == "FOLLOW"

@@ -1,0 +1,78 @@
+"""``rowpilot sim`` and signals: SIGTERM like SIGINT, Ctrl-C again and again, SIGKILL while writing."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rowpilot.cli import main
+
+
+def start_sim(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path]:
+    capture, trace = tmp_path / "sim.capture.jsonl", tmp_path / "sim.trace.jsonl"
+    cmd = [sys.executable, "-m", "rowpilot", "sim", "--duration", "3000", "--record", str(capture), "--trace", str(trace)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while not (capture.exists() and capture.stat().st_size > 0):  # imports done, ticking, first flush out
+        assert time.monotonic() < deadline and proc.poll() is None, "the sim never wrote"
+        time.sleep(0.01)
+    return proc, capture, trace
+
+
+def whole_lines(path: Path) -> list[dict]:
+    data = path.read_bytes()
+    assert data.endswith(b"\n"), f"{path.name} ends mid-line"
+    return [json.loads(x) for x in data.splitlines()]
+
+
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_sigint_and_sigterm_end_the_sim_alike_repeats_ignored(tmp_path, sig, code, word) -> None:
+    proc, capture, trace = start_sim(tmp_path)
+    try:
+        proc.send_signal(sig)
+        for _ in range(30):
+            time.sleep(0.002)
+            if proc.poll() is not None:
+                break
+            proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert err.strip() == f"rowpilot sim: {word}; the capture and trace written so far end on a whole tick"
+    recorded, traced = whole_lines(capture), whole_lines(trace)
+    assert len(recorded) == len(traced) > 0  # closed at the same tick
+    assert main(["replay", str(capture), "--trace", str(tmp_path / "replayed.jsonl")]) == 0
+    assert (tmp_path / "replayed.jsonl").read_text() == trace.read_text()
+
+
+def test_a_sigkill_leaves_whole_lines_flushed_at_least_every_100_ms(tmp_path) -> None:
+    proc, capture, trace = start_sim(tmp_path)
+    sizes: list[tuple[float, int, int]] = []
+    try:
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            sizes.append((time.monotonic(), capture.stat().st_size, trace.stat().st_size))
+            time.sleep(0.005)
+        proc.kill()
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    for i in (1, 2):
+        changes = [a[0] for a, b in zip(sizes, sizes[1:]) if a[i] != b[i]]
+        gaps = [b - a for a, b in zip(changes, changes[1:])]
+        assert len(changes) >= 6 and max(gaps) < 0.1 + 0.05, f"flush gaps {gaps}"
+    recorded, traced = whole_lines(capture), whole_lines(trace)
+    assert recorded and traced
+    assert main(["replay", str(capture), "--trace", str(tmp_path / "replayed.jsonl")]) == 0
+    replayed = (tmp_path / "replayed.jsonl").read_text().splitlines()
+    assert replayed[: len(traced)] == trace.read_text().splitlines()[: len(replayed)]
