@@ -86,9 +86,10 @@ def hand_built() -> py_trees.behaviour.Behaviour:
         Seq("r", memory=False, children=[wired(FlipNextTurn()), wired(Increment()), put("s", keys.PICKING_STATE, "STRAIGHT")])])])
     picking = Seq("Picking", memory=False, children=[put("m", keys.MODULE, "Picking"),
                                                      Sel("state", memory=False, children=[straight, turning])])
+    decide = Seq("Decide", memory=False, children=[
+        wired(LidarIn()), wired(FlagsIn()), wired(GoalHandler()), Sel("Module", memory=False, children=[idle, go_home, picking])])
     return Seq("Mission", memory=False, children=[
-        wired(LidarIn()), wired(FlagsIn()), wired(GoalHandler()), Sel("Module", memory=False, children=[idle, go_home, picking]),
-        wired(MotorsOut())])
+        Sel("Decide or stop", memory=False, children=[decide, put("f", keys.TREE_FAILED, True)]), wired(MotorsOut())])
 
 
 INITIAL = {keys.DIRECTION: 0, keys.NEXT_TURN: 1, keys.INITIAL_TURN: 1, keys.ROWS_PICKED: 0,
@@ -171,6 +172,15 @@ def port_access_cost(n: int = 50_000) -> tuple[float, float]:
     return out[0], out[1]
 
 
+def guard_cost(data: list[bytes]) -> tuple[list[float], list[float]]:
+    """The mission's tick through the Runner with and without the tree guard's check (rowpilot/tree_guard.py)."""
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
+    with_guard = time_ticks(runner.tick, src, data)
+    runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
+    return with_guard, time_ticks(runner.tick, src, data)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--ticks", type=int, default=20_000)
@@ -187,6 +197,13 @@ def main() -> None:
         print(f"{name:24s} median {statistics.median(xs):6.1f} µs   p99 {pct(xs, 99):6.1f} µs   ({len(xs)} ticks)")
     a, b = (statistics.median(results[n]) for n in results)
     print(f"framework overhead over hand-built: {100 * (a - b) / b:+.1f} % (median)")
+    guarded, unguarded = [], []
+    for rnd in range(3):
+        g, u = guard_cost(data)
+        guarded += g[1000:]
+        unguarded += u[1000:]
+    print(f"tree guard after each tick: median {statistics.median(guarded) - statistics.median(unguarded):+.1f} µs "
+          f"({statistics.median(guarded):.1f} vs {statistics.median(unguarded):.1f} µs)")
     ports, client = port_access_cost()
     print(f"leaf update, 2 reads + 1 write: get_input/_set_output {ports:.1f} µs, ports' client {client:.1f} µs")
     if args.capture.exists():

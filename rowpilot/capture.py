@@ -124,7 +124,8 @@ def _column(text: str, key: str | None) -> int:
 def _decode(text: str, file: str, line: int) -> Any:
     """The JSON value of one line, depth-bounded, with no NaN, Infinity, huge integer or duplicate key."""
     depth = 0
-    for m in _TOKENS.finditer(text):
+    # Nothing can nest deeper than its count of brackets (a capture line has two): scan only when it might.
+    for m in _TOKENS.finditer(text) if text.count("[") + text.count("{") > MAX_DEPTH else ():
         ch = m.group()
         if ch in "[{":
             depth += 1
@@ -147,9 +148,34 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+_FLAG_SET = frozenset(FLAG_NAMES)
+_FAULT_SET = frozenset(k for k in keys.KEYS if k.startswith("/faults/"))
+_PROTOCOLS = frozenset({"ascii", "rplidar"})
+_NUMBERS = (int, float)  # by type(), so a boolean is not a number
+_NONE: list[str] = []
+
+
 def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick:
     """One capture line, checked strictly against replay-format.md (and rowpilot's optional keys)."""
     obj = _decode(text, file, line)
+    # The fast path takes a good line in a few set and type tests; any doubt goes to _diagnose.
+    try:
+        if type(obj) is dict:
+            lidar, flags, faults = obj["lidar"], obj.get("flags", _NONE), obj.get("faults", _NONE)
+            t, clock, protocol = obj.get("t"), obj.get("clock"), obj.get("protocol", "ascii")
+            if (type(lidar) is str and type(flags) is list and _FLAG_SET.issuperset(flags)
+                    and type(faults) is list and _FAULT_SET.issuperset(faults) and protocol in _PROTOCOLS
+                    and (t is None or type(t) in _NUMBERS) and (clock is None or type(clock) in _NUMBERS)):
+                return CaptureTick(lidar.encode("latin-1"), frozenset(flags), t, None if clock is None else float(clock),
+                                   frozenset(faults), protocol)
+    except (KeyError, TypeError, UnicodeEncodeError):  # a missing key, an unhashable list item, a char above U+00FF
+        pass
+    _diagnose(obj, text, file, line)
+    raise CaptureError(Where(file, line, 1), "not a capture line")  # _diagnose names every case above
+
+
+def _diagnose(obj: Any, text: str, file: str, line: int) -> None:
+    """Raise the error that says what is wrong with a line the fast path refused."""
 
     def bad(key: str | None, message: str) -> CaptureError:
         return CaptureError(Where(file, line, _column(text, key)), message)
@@ -162,7 +188,7 @@ def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick
     if not isinstance(lidar, str):
         raise bad("lidar", f"'lidar' must be a string, not {_json_type(lidar)}")
     try:
-        data = lidar.encode("latin-1")
+        lidar.encode("latin-1")
     except UnicodeEncodeError:
         raise bad("lidar", "'lidar' holds a character above U+00FF; bytes are Latin-1") from None
     flags = obj.get("flags", [])
@@ -171,19 +197,16 @@ def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick
     unknown = [f for f in flags if f not in FLAG_NAMES]
     if unknown:
         raise bad("flags", f"unknown flag {unknown[0]!r}; flags are {', '.join(FLAG_NAMES)}")
-    t = obj.get("t")
-    if t is not None and not _is_number(t):
-        raise bad("t", f"'t' must be a number, not {_json_type(t)}")
-    clock = obj.get("clock")
-    if clock is not None and not _is_number(clock):
-        raise bad("clock", f"'clock' must be a number, not {_json_type(clock)}")
+    for key in ("t", "clock"):
+        value = obj.get(key)
+        if value is not None and not _is_number(value):
+            raise bad(key, f"'{key}' must be a number, not {_json_type(value)}")
     faults = obj.get("faults", [])
-    if not isinstance(faults, list) or not all(isinstance(f, str) and f in keys.KEYS and f.startswith("/faults/") for f in faults):
+    if not isinstance(faults, list) or not all(isinstance(f, str) and f in _FAULT_SET for f in faults):
         raise bad("faults", "'faults' must be a list of /faults/ keys")
     protocol = obj.get("protocol", "ascii")
-    if protocol not in ("ascii", "rplidar"):
+    if not isinstance(protocol, str) or protocol not in _PROTOCOLS:
         raise bad("protocol", f"'protocol' must be ascii or rplidar, not {json.dumps(protocol)[:40]}")
-    return CaptureTick(data, frozenset(flags), t, None if clock is None else float(clock), frozenset(faults), protocol)
 
 
 def _json_type(v: Any) -> str:
