@@ -99,6 +99,37 @@ def stop_latency(kind: str, trials: int, rate: float) -> list[float]:
     return out
 
 
+def tree_failed_latency(arrangement: str, trials: int, rate: float) -> list[float]:
+    """From the start of the first tick in which no module ran to the stop on the wire.
+
+    The trees are tests/data/trees/: Picking with no TURNING branch, driven to a
+    row end (the scan turns open) so that no module runs. ``shipped`` is the
+    shipped missions' arrangement (their fallback raises the fault, MotorsOut
+    stops); ``bare`` has no fallback (the runner's check after the tick stops).
+    """
+    trees = Path(__file__).resolve().parents[1] / "tests" / "data" / "trees"
+    tree = trees / ("mission_straight_only.yaml" if arrangement == "shipped" else "bare_mission.yaml")
+    out = []
+    for _ in range(trials):
+        with tempfile.TemporaryDirectory() as tmp:
+            scene = {"open": False}
+            lidar = AsciiLidarDevice(SpinningScan(lambda a: 2500 if scene["open"] else wall(a), rate=3600))
+            motors = ServoBridgeDevice()
+            with DeviceThread(lidar, motors):
+                timer = threading.Timer(1.0 + random.random() * 0.05, lambda: scene.update(open=True))
+                timer.start()
+                capture = Path(tmp) / "c.jsonl"
+                _run(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}",
+                      "--rate", str(rate), "--duration", "2.0", "--record", str(capture)])
+                lines = [json.loads(x) for x in capture.read_text().splitlines()]
+                failed = next(x["clock"] for x in lines if "/faults/tree_failed" in x.get("faults", []))
+                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= failed]
+                out.append((stops[0] - failed) * 1e3)
+    print(f"stop latency, no module ran ({arrangement}) at {rate:g} Hz: median {statistics.median(out):5.1f} ms, "
+          f"worst {max(out):5.1f} ms over {trials} runs, from the failing tick's start")
+    return out
+
+
 def main_() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--trials", type=int, default=8)
@@ -111,6 +142,8 @@ def main_() -> None:
     for rate in (20, 50):
         stop_latency("unplug", args.trials, rate)
         stop_latency("silence", args.trials, rate)
+        for arrangement in ("shipped", "bare"):
+            tree_failed_latency(arrangement, args.trials, rate)
 
 
 if __name__ == "__main__":
