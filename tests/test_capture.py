@@ -228,13 +228,20 @@ def test_reading_a_capture_holds_one_line_at_a_time(tmp_path) -> None:
 
 @pytest.mark.slow
 def test_a_180000_tick_capture_replays_in_under_60_mb(tmp_path) -> None:
+    """The capture's side of replay (its reading, the LIDAR and flag leaves, the trace) over 180,000 ticks.
+
+    The tree is only the leaves that read the capture, so the test takes seconds, not the minutes
+    the whole mission would (the README's figure, 35 MB, is the mission's).
+    """
     p = tmp_path / "long.jsonl"
     write_capture(p, 180_000)
+    tree = tmp_path / "inputs.yaml"
+    tree.write_text("tree:\n  sequence: Inputs\n  children:\n    - leaf: LidarIn\n    - leaf: FlagsIn\n")
     trace = tmp_path / "trace.jsonl"
     code = (
         "import resource, sys\n"
         "from rowpilot.cli import main\n"
-        f"rc = main(['replay', {str(p)!r}, '--tree', {str(TREES_DIR / 'demo.yaml')!r}, '--trace', {str(trace)!r}])\n"
+        f"rc = main(['replay', {str(p)!r}, '--tree', {str(tree)!r}, '--trace', {str(trace)!r}])\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
         "sys.exit(rc)\n"
     )
