@@ -151,3 +151,23 @@ def test_the_shipped_missions_never_raise_the_fault_on_a_normal_run() -> None:
         runner.tick()
         assert not runner.faults()
     assert runner.guard.failed_ticks == 0
+
+
+def test_the_shipped_mission_with_a_state_no_case_handles_writes_the_stop() -> None:
+    """The issue's case: Picking (the last module) in a state no case of its switch handles.
+
+    validate refuses such a typo in a tree file; a custom leaf or a remap can still write one.
+    """
+    src, sink = BufferSource(), RecordingSink()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": sink})
+    src.push(ROW)
+    runner.tick()
+    assert runner.get(keys.MOTORS)[0] < 90 and not runner.faults()
+    writer = py_trees.blackboard.Client(name="custom leaf")
+    writer.register_key(key=keys.PICKING_STATE, access=py_trees.common.Access.WRITE)
+    writer.set(keys.PICKING_STATE, "TRUNING")
+    runner.tick()
+    assert runner.get(keys.MOTORS) == STOP and sink.stops == 1 and runner.faults() == {keys.TREE_FAILED}
+    writer.set(keys.PICKING_STATE, "STRAIGHT")
+    runner.tick()
+    assert runner.get(keys.MOTORS)[0] < 90 and not runner.faults()  # handled again: drives at once
