@@ -171,3 +171,22 @@ def test_the_shipped_mission_with_a_state_no_case_handles_writes_the_stop() -> N
     writer.set(keys.PICKING_STATE, "STRAIGHT")
     runner.tick()
     assert runner.get(keys.MOTORS)[0] < 90 and not runner.faults()  # handled again: drives at once
+
+
+def test_after_a_hot_reload_the_guard_checks_the_new_tree(tmp_path) -> None:
+    from rowpilot.reload import swap
+    from rowpilot.trees import load_tree
+
+    runner, src, sink, _ = start(MISSION_STRAIGHT_ONLY)
+    drive_then_reach_the_row_end(runner, src, sink)
+    swap(runner, load_tree(BARE))  # the same Picking, no fallback: only the guard can stop it now
+    stops = sink.stops
+    runner.tick()
+    assert runner.root.status == py_trees.common.Status.FAILURE
+    assert sink.stops == stops + 1 and runner.get(keys.MOTORS) == STOP and runner.guard.failed_ticks == 1
+    swap(runner, load_tree(MISSION))  # and a good tree: the guard follows it, no false stop
+    for _ in range(3):
+        src.push(ROW)
+        runner.tick()
+    assert runner.guard.root is runner.root and runner.get(keys.TREE_FAILED) is False
+    assert runner.get(keys.MOTORS)[0] < 90
