@@ -112,9 +112,10 @@ def hand_built() -> py_trees.behaviour.Behaviour:
         Seq("r", memory=False, children=[wired(FlipNextTurn()), wired(Increment()), put("s", keys.PICKING_STATE, "STRAIGHT")])])])
     picking = Seq("Picking", memory=False, children=[put("m", keys.MODULE, "Picking"),
                                                      Sel("state", memory=False, children=[straight, turning])])
+    decide = Seq("Decide", memory=False, children=[
+        wired(LidarIn()), wired(FlagsIn()), wired(GoalHandler()), Sel("Module", memory=False, children=[idle, go_home, picking])])
     return Seq("Mission", memory=False, children=[
-        wired(LidarIn()), wired(FlagsIn()), wired(GoalHandler()), Sel("Module", memory=False, children=[idle, go_home, picking]),
-        wired(MotorsOut())])
+        Sel("Decide or stop", memory=False, children=[decide, put("f", keys.TREE_FAILED, True)]), wired(MotorsOut())])
 
 
 INITIAL = {keys.DIRECTION: 0, keys.NEXT_TURN: 1, keys.INITIAL_TURN: 1, keys.ROWS_PICKED: 0,

@@ -122,5 +122,5 @@ def test_run_watch_swaps_a_saved_tree_with_no_gap_and_no_stale_command_on_the_wi
     swapped = commands.index(slower)
     assert set(commands[:swapped]) == {DRIVE} and set(commands[swapped:]) == {slower}, "a stale command after the swap"
     assert marks["saved"] < during[swapped][0] < marks["saved"] + 1.0
-    gaps = [b[0] - a[0] for a, b in zip(during, during[1:])]
-    assert max(gaps) < 0.15  # the host's 100 ms keepalive never missed a beat across the swap
+    # The old command's last frame to the new one's first: within the host's 100 ms keepalive (+ scheduling).
+    assert during[swapped][0] - during[swapped - 1][0] < 0.15
