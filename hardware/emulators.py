@@ -23,6 +23,7 @@ from rowpilot.hardware.pty_device import PtyDevice
 from rowpilot.wire import flag_line
 from rowpilot.wire import rplidar as rp
 from rowpilot.wire import sabertooth as st
+from rowpilot.wire import sabertooth_simple as sts
 from rowpilot.wire import servo_bridge as sb
 from rowpilot.wire.lidar_ascii import encode as ascii_packet
 
@@ -250,23 +251,101 @@ class ServoBridgeDevice(Emulator):
         self.left, self.right = left, right
 
 
+@dataclass(frozen=True)
+class MotorEvent:
+    """A Sabertooth's motor outputs changed at ``t``: speeds of motors 1 and 2, and ``why``."""
+
+    t: float
+    m1: int
+    m2: int
+    why: str  # "command", "stop-both", "timeout"
+
+
 class SabertoothDevice(Emulator):
-    """A Sabertooth in Simplified Serial mode: bytes in, motor speeds (-63..63) out; it never answers."""
+    """A Sabertooth in Packetized Serial mode (:mod:`rowpilot.wire.sabertooth`), byte for byte.
+
+    It ignores everything until the autobaud byte; then it reads 4-byte
+    packets, drops bad checksums (``bad_checksum``) and packets for other
+    addresses (``other_address``), and obeys commands 0/1, 4/5, 6/7 and 14
+    (the serial timeout, off at power-up). When the timeout is set and no
+    valid packet has arrived within it, both motors stop (a ``timeout``
+    event) until the next motor command. Like the controller, it never
+    answers and knows nothing of the host's port: a host that dies or a
+    pulled cable just means silence. ``speed`` is -127..127 per motor.
+    """
+
+    def __init__(self, link: str | Path | None = None, address: int = st.DEFAULT_ADDRESS) -> None:
+        super().__init__(link)
+        self.address = address
+        self.parser = st.PacketParser()
+        self.speed = {1: 0, 2: 0}
+        self.timeout = 0.0  # seconds; 0 = off, as at power-up
+        self.packets: list[tuple[float, st.Packet]] = []  # valid packets to this address, with when they were read
+        self.events: list[MotorEvent] = []
+        self.other_address = 0
+        self.unknown_commands = 0
+        self._last_valid: float | None = None
+
+    @property
+    def bad_checksum(self) -> int:
+        return self.parser.bad_checksum
+
+    def poll(self, now: float) -> None:
+        with self.lock:
+            for packet in self.parser.feed(self.pty.read()):
+                if packet.address != self.address:
+                    self.other_address += 1
+                    continue
+                self.packets.append((now, packet))
+                self._last_valid = now
+                self._obey(now, packet)
+            if self.timeout and self._last_valid is not None and now - self._last_valid > self.timeout and any(self.speed.values()):
+                self._set(now, {1: 0, 2: 0}, "timeout")
+
+    def _obey(self, now: float, packet: st.Packet) -> None:
+        cmd, data = packet.command, packet.data
+        speed = dict(self.speed)
+        if cmd in (st.MOTOR1_FORWARD, st.MOTOR1_BACKWARD):
+            speed[1] = data if cmd == st.MOTOR1_FORWARD else -data
+        elif cmd in (st.MOTOR2_FORWARD, st.MOTOR2_BACKWARD):
+            speed[2] = data if cmd == st.MOTOR2_FORWARD else -data
+        elif cmd in (st.MOTOR1_7BIT, st.MOTOR2_7BIT):
+            speed[1 if cmd == st.MOTOR1_7BIT else 2] = st.seven_bit_to_speed(data)
+        elif cmd == st.SERIAL_TIMEOUT:
+            self.timeout = data * st.TIMEOUT_UNIT_S
+            return
+        else:
+            self.unknown_commands += 1  # voltage limits, mixed mode, baud, ramping: not emulated
+            return
+        self._set(now, speed, "command")
+
+    def _set(self, now: float, speed: dict[int, int], why: str) -> None:
+        if speed != self.speed or why != "command":
+            self.events.append(MotorEvent(now, speed[1], speed[2], why))
+        self.speed = speed
+
+
+class SabertoothSimpleDevice(Emulator):
+    """A Sabertooth in Simplified Serial mode: bytes in, motor speeds (-64..63) out; no answer, no watchdog."""
 
     def __init__(self, link: str | Path | None = None) -> None:
         super().__init__(link)
         self.speed = {1: 0, 2: 0}
         self.bytes: list[tuple[float, int]] = []
+        self.events: list[MotorEvent] = []
 
     def poll(self, now: float) -> None:
         with self.lock:
             for byte in self.pty.read():
                 self.bytes.append((now, byte))
-                motor, speed = st.byte_to_speed(byte)
+                motor, speed = sts.byte_to_speed(byte)
+                before = dict(self.speed)
                 if motor is None:
                     self.speed = {1: 0, 2: 0}
                 else:
                     self.speed[motor] = speed
+                if self.speed != before or motor is None:
+                    self.events.append(MotorEvent(now, self.speed[1], self.speed[2], "stop-both" if motor is None else "command"))
 
 
 class FlagDevice(Emulator):

@@ -29,6 +29,15 @@ class Link(Generic[T]):
     ``on_change(up)`` is called in the control thread: with False when
     :meth:`lost` is called, with True when :meth:`current` adopts a new
     connection.
+
+    Stop first, then close: :meth:`lost` runs the ``on_change(False)``
+    callbacks (which hold the motors, so the stop is on the motor wire) before
+    anything that can block, and hands the failed device to the reconnect
+    thread, which says ``farewell(device)`` (a motor driver's last stop on the
+    failing port itself, in case it still carries bytes) and only then
+    closes it. Closing can take long: pyserial's ``socket://`` close sleeps
+    0.3 s, an RPLIDAR's close writes STOP and drains, a tty with unsent bytes
+    drains on close; none of it delays a stop or a tick.
     """
 
     def __init__(
@@ -37,15 +46,19 @@ class Link(Generic[T]):
         connect: Callable[[], T],
         close: Callable[[T], None],
         backoff: tuple[float, float] = BACKOFF,
+        farewell: Callable[[T], None] | None = None,
     ) -> None:
         self.name = name
         self._connect = connect
         self._close = close
+        self._farewell = farewell
         self.backoff = backoff
         self.device: T | None = None
         self.losses = 0
         self.on_change: list[Callable[[bool], None]] = []
         self._ready: T | None = None
+        self._failed: list[T] = []  # lost devices the reconnect thread has yet to close
+        self._recovering = False
         self._lock = threading.Lock()
         self._closed = threading.Event()
         self._thread: threading.Thread | None = None
@@ -70,43 +83,66 @@ class Link(Generic[T]):
         return self.device
 
     def lost(self, exc: BaseException) -> None:
-        """The device failed: close it, log one line, start reconnecting."""
+        """The device failed: the callbacks (the stop) first, one log line, then close and reconnect in the background."""
         device, self.device = self.device, None
         if device is None:
             return
         self.losses += 1
-        log.error("%s: lost (%s); motors stopped, reconnecting", self.name, reason(exc))
-        try:
-            self._close(device)
-        except PORT_ERRORS:
-            pass
         for callback in self.on_change:
             callback(False)
-        if not self._closed.is_set() and (self._thread is None or not self._thread.is_alive()):
-            self._thread = threading.Thread(target=self._reconnect, name=f"reconnect {self.name}", daemon=True)
+        log.error("%s: lost (%s); motors stopped, reconnecting", self.name, reason(exc))
+        with self._lock:
+            self._failed.append(device)
+            start = not self._recovering and not self._closed.is_set()
+            self._recovering = self._recovering or start
+        if start:
+            self._thread = threading.Thread(target=self._recover, name=f"reconnect {self.name}", daemon=True)
             self._thread.start()
+        elif self._closed.is_set():
+            self._retire_failed()
 
-    def _reconnect(self) -> None:
-        delay = self.backoff[0]
-        while not self._closed.wait(delay):
+    def _retire_failed(self) -> None:
+        with self._lock:
+            failed, self._failed = self._failed, []
+        for device in failed:
             try:
-                device = self._connect()
-            except (PortError, *PORT_ERRORS) as exc:
-                log.debug("%s: reconnect failed: %s", self.name, exc)
-                delay = min(delay * 2, self.backoff[1])
-                continue
+                if self._farewell is not None:
+                    self._farewell(device)
+            except PORT_ERRORS:
+                pass
+            try:
+                self._close(device)
+            except PORT_ERRORS:
+                pass
+
+    def _recover(self) -> None:
+        self._retire_failed()
+        delay = self.backoff[0]
+        try:
+            while not self._closed.wait(delay):
+                try:
+                    device = self._connect()
+                except (PortError, *PORT_ERRORS) as exc:
+                    log.debug("%s: reconnect failed: %s", self.name, exc)
+                    delay = min(delay * 2, self.backoff[1])
+                    continue
+                with self._lock:
+                    if self._closed.is_set():
+                        self._close(device)
+                    else:
+                        self._ready = device
+                    self._recovering = False
+                return
+        finally:
             with self._lock:
-                if self._closed.is_set():
-                    self._close(device)
-                else:
-                    self._ready = device
-            return
+                self._recovering = False
 
     def close(self) -> None:
-        """Stop reconnecting and close whatever is connected."""
+        """Stop reconnecting and close whatever is connected (a failed device still closing is waited for)."""
         self._closed.set()
         if self._thread is not None:
             self._thread.join(timeout=5)
+        self._retire_failed()
         with self._lock:
             for device in (self.device, self._ready):
                 if device is not None:

@@ -3,11 +3,14 @@
 MotorsOut writes only when a command changes, so each driver resends its
 current frame as a keepalive from :meth:`SerialMotors.service` (the control
 loop calls it every tick): the servo bridge's watchdog stops the servos when
-the host is silent for 500 ms, and a resent frame also restores the command
-after a controller brown-out. ``stop()`` writes the controller's own stop at
-once. A write error means the port is gone: one log line, reconnect with
-backoff (the bridge's watchdog stops the servos meanwhile), and after
-reconnecting the first frame written is the stop.
+the host is silent for 500 ms, a Sabertooth in Packetized Serial stops on
+its serial timeout (set to 500 ms at connect), and a resent frame also
+restores the command after a controller brown-out. ``stop()`` writes the
+controller's own stop at once. A write error means the port is gone: one
+log line, a last stop on the failing port, close, reconnect with backoff
+(the controller's watchdog stops the motors meanwhile), and after
+reconnecting the first frame written is the stop. Only Simplified Serial
+(``sabertooth-simple``) has no watchdog: it warns at start.
 """
 
 from __future__ import annotations
@@ -19,8 +22,9 @@ from typing import Any, Callable
 import serial
 
 from rowpilot.hardware.link import Link
-from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available
+from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available, reason
 from rowpilot.wire import sabertooth as st
+from rowpilot.wire import sabertooth_simple as sts
 from rowpilot.wire import servo_bridge as sb
 
 log = logging.getLogger("rowpilot.hardware")
@@ -39,7 +43,7 @@ class SerialMotors:
         self.baud = baud
         self.keepalive = keepalive
         self.clock = clock
-        self.link: Link[serial.SerialBase] = Link(f"motors {url}", self._connect, self._disconnect)
+        self.link: Link[serial.SerialBase] = Link(f"motors {url}", self._connect, self._disconnect, farewell=self._farewell)
         self.link.on_change.append(self._link_changed)
         self.frame = self.stop_frame  # what the controller should be doing now
         self.last_write = float("-inf")
@@ -99,6 +103,11 @@ class SerialMotors:
 
     def _connect(self) -> serial.SerialBase:
         return open_port(self.url, self.baud, self.name)
+
+    def _farewell(self, port: serial.SerialBase) -> None:
+        """The stop on a port that failed, before it is closed (it may still reach the controller)."""
+        port.write(self.stop_frame)
+        port.flush()
 
     def _disconnect(self, port: serial.SerialBase) -> None:
         close_quietly(port)
@@ -174,27 +183,105 @@ class ServoBridge(SerialMotors):
 
 
 class Sabertooth(SerialMotors):
-    """A Dimension Engineering Sabertooth in Simplified Serial mode (:mod:`rowpilot.wire.sabertooth`).
+    """A Dimension Engineering Sabertooth in Packetized Serial mode (:mod:`rowpilot.wire.sabertooth`).
 
-    ``left_motor`` says which of the controller's motors (1 or 2) is the left
-    tread. Servo commands within ``deadband`` of 90 are a stop.
+    Each connection starts with the autobaud byte, the serial timeout
+    (command 14, ``timeout`` seconds, at most 0.5) and the stop; after that
+    each tread is one independent motor command (0/1 motor 1, 4/5 motor 2)
+    at ``address``, both resent every ``keepalive``. The timeout setting is
+    resent every :data:`SETTINGS_EVERY_S`, so one setting lost to line noise,
+    or a controller that restarted, gets its watchdog back within a second.
+    ``left_motor`` says which motor (1 or 2) is the left tread; servo
+    commands within ``deadband`` of 90 are a stop.
     """
 
     name = "sabertooth"
-    stop_frame = bytes((st.STOP_BOTH,))
+    SETTINGS_EVERY_S = 1.0
 
-    def __init__(self, url: str, baud: int = st.DEFAULT_BAUD, left_motor: int = 1, deadband: int = st.DEFAULT_DEADBAND, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        url: str,
+        baud: int = st.DEFAULT_BAUD,
+        address: int = st.DEFAULT_ADDRESS,
+        timeout: float = st.DEFAULT_TIMEOUT_S,
+        left_motor: int = 1,
+        deadband: int = st.DEFAULT_DEADBAND,
+        **kwargs: Any,
+    ) -> None:
         if baud not in st.BAUDS:
-            raise PortError(f"sabertooth: baud {baud} is not one the controller supports ({', '.join(map(str, st.BAUDS))})")
+            raise PortError(f"sabertooth: baud {baud} is not one Packetized Serial supports ({', '.join(map(str, st.BAUDS))})")
+        if address not in st.ADDRESSES:
+            raise PortError(f"sabertooth: address must be 128-135 (DIP switches 4-6), got {address}")
+        if not 0 < timeout <= st.MAX_TIMEOUT_S:
+            raise PortError(f"sabertooth: serial timeout must be above 0 and at most {st.MAX_TIMEOUT_S:g} s, got {timeout:g}")
         if left_motor not in (1, 2):
             raise PortError(f"sabertooth: left motor must be 1 or 2, got {left_motor}")
+        self.address = address
+        self.timeout = timeout
+        self.left_motor = left_motor
+        self.deadband = deadband
+        self.stop_frame = st.stop_frames(address)
+        self.settings_frame = st.timeout_frame(address, timeout)
+        super().__init__(url, baud, **kwargs)
+        self.last_settings = float("-inf")
+
+    def encode(self, left: int, right: int) -> bytes:
+        right_motor = 3 - self.left_motor
+        return st.motor_frame(self.address, self.left_motor, st.servo_to_speed(left, self.deadband)) + st.motor_frame(
+            self.address, right_motor, st.servo_to_speed(right, self.deadband)
+        )
+
+    def service(self) -> None:
+        if self.link.current() is not None and self.clock() - self.last_settings >= self.SETTINGS_EVERY_S:
+            self.last_settings = self.clock()
+            self._write(self.settings_frame + self.frame)  # also this period's keepalive
+        super().service()
+
+    def _connect(self) -> serial.SerialBase:
+        port = super()._connect()
+        try:
+            # Autobaud first (the controller ignores everything before it), then its watchdog, then the stop.
+            port.write(bytes((st.AUTOBAUD,)) + self.settings_frame + self.stop_frame)
+            port.flush()
+        except PORT_ERRORS as exc:
+            close_quietly(port)
+            raise PortError(f"sabertooth: cannot write to {self.url}: {reason(exc)}") from None
+        self.last_settings = self.clock()
+        return port
+
+
+class SabertoothSimple(SerialMotors):
+    """A Sabertooth in Simplified Serial mode (:mod:`rowpilot.wire.sabertooth_simple`): no watchdog.
+
+    ``left_motor`` says which of the controller's motors (1 or 2) is the left
+    tread. Servo commands within ``deadband`` of 90 are a stop. The mode has
+    no serial timeout, so a host that dies leaves the motors at their last
+    speed: :meth:`open` says so in one warning line.
+    """
+
+    name = "sabertooth-simple"
+    stop_frame = bytes((sts.STOP_BOTH,))
+    WARNING = (
+        "sabertooth-simple: Simplified Serial has no watchdog: if rowpilot dies or the cable is pulled the motors keep "
+        "their last speed; set the controller to Packetized Serial and use --motors sabertooth"
+    )
+
+    def __init__(self, url: str, baud: int = sts.DEFAULT_BAUD, left_motor: int = 1, deadband: int = sts.DEFAULT_DEADBAND, **kwargs: Any) -> None:
+        if baud not in sts.BAUDS:
+            raise PortError(f"sabertooth-simple: baud {baud} is not one the controller supports ({', '.join(map(str, sts.BAUDS))})")
+        if left_motor not in (1, 2):
+            raise PortError(f"sabertooth-simple: left motor must be 1 or 2, got {left_motor}")
         self.left_motor = left_motor
         self.deadband = deadband
         super().__init__(url, baud, **kwargs)
 
+    def open(self) -> None:
+        log.warning("%s", self.WARNING)
+        super().open()
+
     def encode(self, left: int, right: int) -> bytes:
         right_motor = 3 - self.left_motor
-        return bytes((st.servo_to_byte(left, self.left_motor, self.deadband), st.servo_to_byte(right, right_motor, self.deadband)))
+        return bytes((sts.servo_to_byte(left, self.left_motor, self.deadband), sts.servo_to_byte(right, right_motor, self.deadband)))
 
 
-MOTOR_DRIVERS: dict[str, type[SerialMotors]] = {"servo-bridge": ServoBridge, "sabertooth": Sabertooth}
+MOTOR_DRIVERS: dict[str, type[SerialMotors]] = {"servo-bridge": ServoBridge, "sabertooth": Sabertooth, "sabertooth-simple": SabertoothSimple}

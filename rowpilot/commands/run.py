@@ -25,7 +25,7 @@ from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
 from rowpilot.hardware.lidar import LIDAR_DRIVERS, SerialLidar
 from rowpilot.hardware.live import LiveView
-from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SerialMotors
+from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SabertoothSimple, SerialMotors
 from rowpilot.hardware.ports import PortError
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 from rowpilot.runner import Runner
@@ -39,7 +39,7 @@ STATUS_EVERY_S = 10.0
 
 #: Per-driver default baud rates (the ones the devices ship with).
 LIDAR_BAUDS = {"ascii": 115200, "rplidar": 115200}
-MOTOR_BAUDS = {"servo-bridge": 115200, "sabertooth": sabertooth.DEFAULT_BAUD}
+MOTOR_BAUDS = {"servo-bridge": 115200, "sabertooth": sabertooth.DEFAULT_BAUD, "sabertooth-simple": sabertooth.DEFAULT_BAUD}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -63,6 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--flags-timeout", type=float, default=FLAG_TIMEOUT_S, metavar="S", help="stop when no flag line for S seconds (default 1)")
     p.add_argument("--left-motor", type=int, choices=(1, 2), default=1, help="sabertooth: the motor (1 or 2) driving the left tread")
     p.add_argument("--deadband", type=int, default=sabertooth.DEFAULT_DEADBAND, metavar="DEG", help="sabertooth: servo commands within DEG of 90 stop (default 5)")
+    p.add_argument("--sabertooth-address", type=int, default=sabertooth.DEFAULT_ADDRESS, metavar="ADDR", help="sabertooth: Packetized Serial address 128-135 (default 128)")
     p.add_argument("--duration", type=float, metavar="S", help="end the run (motors stopped) after S seconds")
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
@@ -102,10 +103,13 @@ class Robot:
             raise UsageError(f"--rate must be positive, got {args.rate:g}")
         self.lidar: SerialLidar = LIDAR_DRIVERS[lidar_driver](lidar_url, args.lidar_baud or LIDAR_BAUDS[lidar_driver])
         try:
+            baud = args.motors_baud or MOTOR_BAUDS[motor_driver]
             if motor_driver == "sabertooth":
-                self.motors: SerialMotors = Sabertooth(motor_url, args.motors_baud or MOTOR_BAUDS[motor_driver], left_motor=args.left_motor, deadband=args.deadband)
+                self.motors: SerialMotors = Sabertooth(motor_url, baud, address=args.sabertooth_address, left_motor=args.left_motor, deadband=args.deadband)
+            elif motor_driver == "sabertooth-simple":  # warns at open: no watchdog
+                self.motors = SabertoothSimple(motor_url, baud, left_motor=args.left_motor, deadband=args.deadband)
             else:
-                self.motors = MOTOR_DRIVERS[motor_driver](motor_url, args.motors_baud or MOTOR_BAUDS[motor_driver])
+                self.motors = MOTOR_DRIVERS[motor_driver](motor_url, baud)
         except PortError as exc:
             raise UsageError(str(exc)) from None
         self.serial_flags = SerialFlags(args.flags, args.flags_baud, args.flags_timeout) if args.flags else None

@@ -2,7 +2,8 @@
 
 Hardware in the loop: the simulator's LIDAR, motor controller and flag
 controller appear as ptys that speak the real protocols (``ascii`` or
-``rplidar``; ``servo-bridge`` or ``sabertooth``; flag lines) in real time,
+``rplidar``; ``servo-bridge``, ``sabertooth`` (Packetized Serial, with its
+serial timeout) or ``sabertooth-simple``; flag lines) in real time,
 so ``rowpilot run`` drives the simulated robot through real serial I/O,
 exactly as it drives the real one. The device side is
 :mod:`rowpilot.hardware.emulators`, the same code the hardware tests use.
@@ -21,9 +22,11 @@ from pathlib import Path
 from typing import Any
 
 from rowpilot.commands import UsageError
-from rowpilot.hardware.emulators import AsciiLidarDevice, Emulator, FlagDevice, RplidarDevice, SabertoothDevice, ServoBridgeDevice
+from rowpilot.hardware.emulators import AsciiLidarDevice, Emulator, FlagDevice, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice
 from rowpilot.wire import sabertooth as st
+from rowpilot.wire import sabertooth_simple as sts
 
+MOTOR_DEVICES = ("servo-bridge", "sabertooth", "sabertooth-simple")
 POLL_S = 0.002  # the device loop's period: 2 ms keeps LIDAR bytes flowing smoothly at 960 packets/s
 
 
@@ -35,8 +38,9 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("field", nargs="?", type=Path, help="field file (default: the shipped default field)")
     p.add_argument("--lidar", choices=("ascii", "rplidar"), default="ascii", help="LIDAR protocol (default ascii)")
-    p.add_argument("--motors", choices=("servo-bridge", "sabertooth"), default="servo-bridge", help="motor controller protocol")
+    p.add_argument("--motors", choices=MOTOR_DEVICES, default="servo-bridge", help="motor controller protocol")
     p.add_argument("--left-motor", type=int, choices=(1, 2), default=1, help="sabertooth: the motor (1 or 2) on the left tread")
+    p.add_argument("--sabertooth-address", type=int, choices=st.ADDRESSES, default=st.DEFAULT_ADDRESS, metavar="ADDR", help="sabertooth: Packetized Serial address 128-135 (default 128)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the field's noise")
     p.add_argument("--link-dir", type=Path, metavar="DIR", help="also make stable symlinks DIR/lidar, DIR/motors, DIR/flags (DIR is created)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of simulated (= real) time")
@@ -46,7 +50,7 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
 class SimServer:
     """A World behind emulated devices; :meth:`poll` advances it to ``now`` and moves the bytes."""
 
-    def __init__(self, world: Any, lidar: str = "ascii", motors: str = "servo-bridge", link_dir: Path | None = None, left_motor: int = 1) -> None:
+    def __init__(self, world: Any, lidar: str = "ascii", motors: str = "servo-bridge", link_dir: Path | None = None, left_motor: int = 1, sabertooth_address: int = st.DEFAULT_ADDRESS) -> None:
         self.world = world
         self.left_motor = left_motor
         link = (lambda name: link_dir / name) if link_dir is not None else (lambda name: None)
@@ -54,7 +58,15 @@ class SimServer:
         self.lidar_protocol, self.motor_protocol = lidar, motors
         source = self._measure
         self.lidar: Emulator = AsciiLidarDevice(source, link("lidar")) if lidar == "ascii" else RplidarDevice(source, link("lidar"))
-        self.motors: ServoBridgeDevice | SabertoothDevice = ServoBridgeDevice(link("motors")) if motors == "servo-bridge" else SabertoothDevice(link("motors"))
+        self.motors: ServoBridgeDevice | SabertoothDevice | SabertoothSimpleDevice
+        if motors == "servo-bridge":
+            self.motors = ServoBridgeDevice(link("motors"))
+        elif motors == "sabertooth":
+            self.motors = SabertoothDevice(link("motors"), address=sabertooth_address)
+        elif motors == "sabertooth-simple":
+            self.motors = SabertoothSimpleDevice(link("motors"))
+        else:
+            raise ValueError(f"unknown motor controller {motors!r} (known: {', '.join(MOTOR_DEVICES)})")
         self.flags = FlagDevice(lambda: world.flags(), link("flags"))
         self.devices: list[Emulator] = [self.motors, self.lidar, self.flags]
 
@@ -64,7 +76,9 @@ class SimServer:
             return float(self.motors.left), float(self.motors.right)
         speed = self.motors.speed
         right_motor = 3 - self.left_motor
-        return st.speed_to_servo(speed[self.left_motor], self.left_motor), st.speed_to_servo(speed[right_motor], right_motor)
+        if isinstance(self.motors, SabertoothSimpleDevice):
+            return sts.speed_to_servo(speed[self.left_motor], self.left_motor), sts.speed_to_servo(speed[right_motor], right_motor)
+        return st.speed_to_servo(speed[self.left_motor]), st.speed_to_servo(speed[right_motor])
 
     def _measure(self, now: float) -> list[tuple[int, int]]:
         if self._last is None:
@@ -84,8 +98,16 @@ class SimServer:
             f"motors ({self.motor_protocol}): {self.motors.path}\n"
             f"flags  (flag lines): {self.flags.path}\n"
             f"drive it with:\n  rowpilot run --lidar {self.lidar_protocol}:{self.lidar.path} "
-            f"--motors {self.motor_protocol}:{self.motors.path} --flags {self.flags.path}"
+            f"--motors {self.motor_protocol}:{self.motors.path} --flags {self.flags.path}{self._motor_options()}"
         )
+
+    def _motor_options(self) -> str:
+        options = ""
+        if isinstance(self.motors, (SabertoothDevice, SabertoothSimpleDevice)) and self.left_motor != 1:
+            options += f" --left-motor {self.left_motor}"
+        if isinstance(self.motors, SabertoothDevice) and self.motors.address != st.DEFAULT_ADDRESS:
+            options += f" --sabertooth-address {self.motors.address}"
+        return options
 
     def close(self) -> None:
         for device in self.devices:
@@ -102,7 +124,7 @@ def serve(args: argparse.Namespace) -> int:
             args.link_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise UsageError(f"--link-dir: cannot create {args.link_dir}: {exc.strerror}") from None
-    server = SimServer(World(field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor)
+    server = SimServer(World(field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor, args.sabertooth_address)
     print(server.describe(), flush=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     start = time.monotonic()

@@ -1,4 +1,7 @@
-"""The motor drivers against an emulated servo bridge and Sabertooth on pseudo-terminals."""
+"""The motor drivers against an emulated servo bridge and a Simplified Serial Sabertooth on pseudo-terminals.
+
+Packetized Serial (``sabertooth``) has its own file, test_sabertooth.py.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +9,8 @@ import time
 
 import pytest
 
-from rowpilot.hardware.emulators import SabertoothDevice, ServoBridgeDevice
-from rowpilot.hardware.motors import Sabertooth, ServoBridge
+from rowpilot.hardware.emulators import SabertoothSimpleDevice, ServoBridgeDevice
+from rowpilot.hardware.motors import SabertoothSimple, ServoBridge
 from rowpilot.hardware.ports import PortError
 from rowpilot.wire import servo_bridge as sb
 
@@ -81,11 +84,13 @@ def test_bridge_error_lines_are_counted(devices, caplog):
     bridge.close()
 
 
-def test_sabertooth_bytes_on_the_wire(devices):
-    device = SabertoothDevice()
+def test_sabertooth_simple_bytes_on_the_wire_and_its_warning(devices, caplog):
+    device = SabertoothSimpleDevice()
     devices(device)
-    motors = Sabertooth(device.path, baud=38400, left_motor=2)
+    motors = SabertoothSimple(device.path, baud=38400, left_motor=2)
     motors.open()
+    assert [r.getMessage() for r in caplog.records if "no watchdog" in r.getMessage()] == [SabertoothSimple.WARNING]
+    assert "\n" not in SabertoothSimple.WARNING
     motors.command(70, 95)  # left on motor 2: forward 14; right (motor 1) 95 is inside the deadband
     motors.stop()
     motors.close()
@@ -94,9 +99,9 @@ def test_sabertooth_bytes_on_the_wire(devices):
     assert device.speed == {1: 0, 2: 0}
 
 
-def test_sabertooth_refuses_a_baud_it_does_not_have():
+def test_sabertooth_simple_refuses_a_baud_it_does_not_have():
     with pytest.raises(PortError, match="baud 115200"):
-        Sabertooth("/dev/null", baud=115200)
+        SabertoothSimple("/dev/null", baud=115200)
 
 
 def test_unplugged_motor_port_is_survived_and_the_first_frame_after_reconnect_is_stop(tmp_path, devices, caplog):

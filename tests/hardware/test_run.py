@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from rowpilot.cli import main
-from rowpilot.hardware.emulators import AsciiLidarDevice, FlagDevice, RplidarDevice, SabertoothDevice, ServoBridgeDevice, SpinningScan
+from rowpilot.hardware.emulators import AsciiLidarDevice, FlagDevice, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.trees import TREES_DIR
 from rowpilot.wire import servo_bridge as sb
 
@@ -166,14 +166,27 @@ def test_unplugged_motor_port_reconnects_with_the_stop_first(tmp_path, devices, 
 
 def test_rplidar_and_sabertooth_drive_too(tmp_path, devices):
     lidar = RplidarDevice(SpinningScan(wall, rate=3600))
-    motors = SabertoothDevice()
+    motors = SabertoothDevice(address=130)
     devices(lidar, motors)
-    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"rplidar:{lidar.path}", "--motors", f"sabertooth:{motors.path}", "--motors-baud", "38400", "--duration", "1"])
+    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"rplidar:{lidar.path}", "--motors", f"sabertooth:{motors.path}",
+               "--sabertooth-address", "130", "--motors-baud", "38400", "--duration", "1"])
+    assert rc == 0
+    assert motors.timeout == 0.5 and motors.bad_checksum == 0 and motors.other_address == 0
+    assert (28, 28) in [(e.m1, e.m2) for e in motors.events]  # servo 70 on both treads: 20 * 127 / 90
+    assert wait_until(lambda: (motors.events[-1].m1, motors.events[-1].m2) == (0, 0))  # and the stop at the end
+
+
+def test_sabertooth_simple_drives_and_warns_once(tmp_path, devices, caplog):
+    lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
+    motors = SabertoothSimpleDevice()
+    devices(lidar, motors)
+    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"ascii:{lidar.path}", "--motors", f"sabertooth-simple:{motors.path}", "--duration", "1"])
     assert rc == 0
     sent = [b for _, b in motors.bytes]
     assert sent[0] == 0  # stop on open
     assert 64 + 14 in sent and 192 + 14 in sent  # servo 70 on both treads
     assert wait_until(lambda: motors.bytes[-1][1] == 0)  # and the stop at the end
+    assert caplog.text.count("no watchdog") == 1
 
 
 def test_an_exception_in_a_leaf_stops_the_motors_before_exit(tmp_path, devices, caplog):

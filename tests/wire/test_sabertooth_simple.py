@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rowpilot.wire import sabertooth as st
+from rowpilot.wire import sabertooth_simple as st
 
 
 @pytest.mark.parametrize("angle", [85, 88, 90, 92, 95])
