@@ -6,6 +6,12 @@ Everything runs against the device emulators on pseudo-terminals (no hardware
 needed). Stop latency is measured from the moment a fault becomes detectable
 (LIDAR pty closed; or 0.5 s after the LIDAR's last packet) to the moment the
 servo-bridge emulator, polling every millisecond, has the stop line.
+
+When the host dies (issue 7) nothing of rowpilot runs, so the figure is how
+long the emulated controller's own watchdog takes: from the SIGKILL or
+SIGSTOP of a ``rowpilot run`` subprocess (or the motor pty's unplug) to the
+moment the emulated motor outputs are zero. The socket:// case is a LIDAR
+served over TCP whose peer closes the connection.
 """
 
 from __future__ import annotations
@@ -15,7 +21,9 @@ import json
 import logging
 import os
 import random
+import signal
 import statistics
+import subprocess
 import sys
 import tempfile
 import threading
@@ -23,7 +31,9 @@ import time
 from pathlib import Path
 
 from rowpilot.cli import main
-from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, RplidarDevice, ServoBridgeDevice, SpinningScan
+from rowpilot.hardware.emulators import (AsciiLidarDevice, DeviceThread, Emulator, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice,
+                                        ServoBridgeDevice, SpinningScan)
+from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.trees import DEMO
 from rowpilot.wire import flag_line
 from rowpilot.wire import rplidar as rp
@@ -99,18 +109,144 @@ def stop_latency(kind: str, trials: int, rate: float) -> list[float]:
     return out
 
 
+CONTROLLERS = {"servo-bridge": ServoBridgeDevice, "sabertooth": SabertoothDevice, "sabertooth-simple": SabertoothSimpleDevice}
+
+
+def _driving(device: Emulator) -> bool:
+    if isinstance(device, ServoBridgeDevice):
+        return (device.left, device.right) == (70, 70)
+    if isinstance(device, SabertoothSimpleDevice):
+        return device.speed == {1: 14, 2: 14}
+    return device.speed == {1: 28, 2: 28}  # type: ignore[attr-defined]
+
+
+def _stopped_at(device: Emulator, after: float) -> float | None:
+    """When the emulated outputs first went to zero after driving at ``after`` (poll stamps can precede it by a poll)."""
+    events = device.events  # type: ignore[attr-defined]
+    zero = (lambda e: (e.left, e.right) == (90, 90)) if isinstance(device, ServoBridgeDevice) else (lambda e: e.m1 == e.m2 == 0)
+    driving = [i for i, e in enumerate(events) if e.t < after and not zero(e)]
+    if not driving:
+        return None
+    later = [e.t for e in events[driving[-1] + 1 :] if zero(e)]
+    return later[0] if later else None
+
+
+def _wait(condition, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.002)
+    return bool(condition())
+
+
+def _summary(label: str, out: list[float | None], bound: str, watched: str = "2 s") -> None:
+    stopped = [x for x in out if x is not None]
+    never = len(out) - len(stopped)
+    if stopped:
+        print(f"{label}: median {statistics.median(stopped):5.1f} ms, worst {max(stopped):5.1f} ms over {len(stopped)} runs ({bound})"
+              + (f"; never stopped in {never}" if never else ""))
+    else:
+        print(f"{label}: never stopped ({never} of {never} runs still driving {watched} later)")
+
+
+def host_death(kind: str, sig: signal.Signals, trials: int) -> list[float | None]:
+    """SIGKILL or SIGSTOP of a ``rowpilot run`` subprocess while it drives: ms until the controller's outputs are zero."""
+    out: list[float | None] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(trials):
+            lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
+            motors = CONTROLLERS[kind]()
+            with DeviceThread(lidar, motors):
+                proc = subprocess.Popen([sys.executable, "-m", "rowpilot", "run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"{kind}:{motors.path}"],
+                                        stderr=subprocess.DEVNULL)
+                try:
+                    if not _wait(lambda: _driving(motors), 20):
+                        raise SystemExit(f"{kind}: the run never drove")
+                    time.sleep(0.3 + random.random() * 0.1)  # keepalives flowing, a random phase
+                    killed = time.monotonic()
+                    os.kill(proc.pid, sig)
+                    _wait(lambda: _stopped_at(motors, killed) is not None, 2.0)
+                    stop = _stopped_at(motors, killed)
+                    out.append(None if stop is None else (stop - killed) * 1e3)
+                finally:
+                    proc.kill()
+                    proc.wait()
+    _summary(f"wheels stop after {sig.name:7s} of run, {kind:17s}", out, "bound 600 ms", "2 s")
+    return out
+
+
+def motor_unplug(kind: str, trials: int) -> list[float | None]:
+    """The motor port's pty closed while driving (a pulled cable): ms until the controller's outputs are zero."""
+    out: list[float | None] = []
+    for _ in range(trials):
+        with tempfile.TemporaryDirectory() as tmp:
+            lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
+            motors = CONTROLLERS[kind](Path(tmp) / "motors")
+            with DeviceThread(lidar, motors):
+                mark: dict[str, float] = {}
+
+                def unplug() -> None:
+                    if not _wait(lambda: _driving(motors), 10):
+                        return
+                    time.sleep(0.2 + random.random() * 0.1)  # keepalives flowing, a random phase
+                    mark["t"] = time.monotonic()
+                    motors.unplug()
+
+                timer = threading.Timer(0.0, unplug)
+                timer.start()
+                _run(["run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"{kind}:{motors.path}", "--duration", "3.0"])
+                timer.join()
+                if "t" not in mark:
+                    raise SystemExit(f"{kind}: the run never drove")
+                stop = _stopped_at(motors, mark["t"])
+                out.append(None if stop is None or stop - mark["t"] > 1.0 else (stop - mark["t"]) * 1e3)
+    _summary(f"wheels stop after the motor cable is pulled, {kind:17s}", out, "bound 600 ms", "1 s")
+    return out
+
+
+def socket_peer_close(trials: int, rate: float) -> list[float]:
+    """A socket:// LIDAR whose peer closes the connection: ms until the stop is on the motor wire."""
+    out = []
+    for _ in range(trials):
+        lidar = serve_on_socket(AsciiLidarDevice(SpinningScan(wall, rate=3600)))
+        motors = ServoBridgeDevice()
+        with DeviceThread(lidar, motors):
+            mark: dict[str, float] = {}
+
+            def hang_up() -> None:
+                mark["t"] = time.monotonic()
+                lidar.pty.hang_up()
+
+            timer = threading.Timer(1.0 + random.random() * 0.05, hang_up)
+            timer.start()
+            _run(["run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--rate", str(rate), "--duration", "2.0"])
+            stop = _stopped_at(motors, mark["t"])
+            out.append((stop - mark["t"]) * 1e3 if stop is not None else float("inf"))
+    print(f"stop latency, socket:// LIDAR peer closes at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs (bound 100 ms; 314 ms before issue 7)")
+    return out
+
+
 def main_() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--trials", type=int, default=8)
+    parser.add_argument("--trials", type=int, default=10)
+    parser.add_argument("--only", choices=("all", "host-death"), default="all", help="host-death: only the issue-7 cases")
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
-    decoder_throughput()
-    for rate in (50, 100):
-        tick_timing(rate, "ascii")
-    tick_timing(50, "rplidar")
+    if args.only == "all":
+        decoder_throughput()
+        for rate in (50, 100):
+            tick_timing(rate, "ascii")
+        tick_timing(50, "rplidar")
+        for rate in (20, 50):
+            stop_latency("unplug", args.trials, rate)
+            stop_latency("silence", args.trials, rate)
     for rate in (20, 50):
-        stop_latency("unplug", args.trials, rate)
-        stop_latency("silence", args.trials, rate)
+        socket_peer_close(args.trials, rate)
+    for kind in ("servo-bridge", "sabertooth", "sabertooth-simple"):
+        for sig in (signal.SIGKILL, signal.SIGSTOP):
+            host_death(kind, sig, args.trials if kind != "sabertooth-simple" else min(args.trials, 3))
+        motor_unplug(kind, args.trials if kind != "sabertooth-simple" else min(args.trials, 3))
 
 
 if __name__ == "__main__":

@@ -37,6 +37,7 @@ class SerialMotors:
 
     name = "motors"
     stop_frame = b""
+    watchdog = 0.5  # seconds of silence after which the controller has stopped on its own
 
     def __init__(self, url: str, baud: int, keepalive: float = KEEPALIVE_S, clock: Callable[[], float] = time.monotonic) -> None:
         self.url = url
@@ -63,13 +64,25 @@ class SerialMotors:
         self._write(self.stop_frame)
 
     def service(self) -> None:
-        """Resend the current frame if the keepalive period passed; drain what the controller says."""
+        """Resend the current frame if the keepalive period passed; drain what the controller says.
+
+        After a silence longer than the controller's watchdog (the host was
+        stopped or starved) the controller has stopped on its own, and a
+        keepalive must not restart it on a decision made before the stall:
+        the frame written then is the stop, and the tree's command follows
+        at the next keepalive, by when the tree has ticked on fresh inputs.
+        """
         port = self.link.current()
         if port is None:
             return
-        if self.clock() - self.last_write >= self.keepalive:
-            self._write(self.frame)
+        silent = self.clock() - self.last_write
+        if silent >= self.keepalive:
+            self._write(self._keepalive_prefix() + (self.stop_frame if silent > self.watchdog else self.frame))
         self._drain()
+
+    def _keepalive_prefix(self) -> bytes:
+        """Bytes to send ahead of a keepalive frame (a controller setting to refresh)."""
+        return b""
 
     def close(self) -> None:
         """Stop, then close the port."""
@@ -123,6 +136,7 @@ class ServoBridge(SerialMotors):
 
     name = "servo-bridge"
     stop_frame = sb.STOP
+    watchdog = sb.WATCHDOG_S
 
     def __init__(self, url: str, baud: int = sb.BAUD, ready_timeout: float = 3.0, **kwargs: Any) -> None:
         self.ready_timeout = ready_timeout
@@ -189,8 +203,9 @@ class Sabertooth(SerialMotors):
     (command 14, ``timeout`` seconds, at most 0.5) and the stop; after that
     each tread is one independent motor command (0/1 motor 1, 4/5 motor 2)
     at ``address``, both resent every ``keepalive``. The timeout setting is
-    resent every :data:`SETTINGS_EVERY_S`, so one setting lost to line noise,
-    or a controller that restarted, gets its watchdog back within a second.
+    resent with the first keepalive after each :data:`SETTINGS_EVERY_S`, so
+    one setting lost to line noise, or a controller that restarted, gets its
+    watchdog back within a second.
     ``left_motor`` says which motor (1 or 2) is the left tread; servo
     commands within ``deadband`` of 90 are a stop.
     """
@@ -217,7 +232,7 @@ class Sabertooth(SerialMotors):
         if left_motor not in (1, 2):
             raise PortError(f"sabertooth: left motor must be 1 or 2, got {left_motor}")
         self.address = address
-        self.timeout = timeout
+        self.timeout = self.watchdog = timeout
         self.left_motor = left_motor
         self.deadband = deadband
         self.stop_frame = st.stop_frames(address)
@@ -231,11 +246,11 @@ class Sabertooth(SerialMotors):
             self.address, right_motor, st.servo_to_speed(right, self.deadband)
         )
 
-    def service(self) -> None:
-        if self.link.current() is not None and self.clock() - self.last_settings >= self.SETTINGS_EVERY_S:
-            self.last_settings = self.clock()
-            self._write(self.settings_frame + self.frame)  # also this period's keepalive
-        super().service()
+    def _keepalive_prefix(self) -> bytes:
+        if self.clock() - self.last_settings < self.SETTINGS_EVERY_S:
+            return b""
+        self.last_settings = self.clock()
+        return self.settings_frame
 
     def _connect(self) -> serial.SerialBase:
         port = super()._connect()

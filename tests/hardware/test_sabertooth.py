@@ -94,8 +94,35 @@ def test_keepalive_resends_the_command_every_100_ms_and_the_timeout_setting_ever
     gaps = [b - a for a, b in zip(drive, drive[1:])]
     assert len(drive) >= 18 and max(gaps) < 0.15 and min(gaps) > 0.08  # every 100 ms (+ one 20 ms tick)
     settings = [t for t, p in device.packets if p.command == st.SERIAL_TIMEOUT]
-    assert len(settings) == 3  # at connect, then at 1 s and 2 s
-    assert all(0.95 < b - a < 1.1 for a, b in zip(settings, settings[1:]))
+    assert len(settings) == 3  # at connect, then with the first keepalives after 1 s and 2 s
+    assert all(0.99 < b - a < 1.15 for a, b in zip(settings, settings[1:]))
+
+
+def test_after_a_host_stall_past_the_timeout_the_first_keepalive_is_the_stop(devices):
+    # A host stopped or starved for longer than the controller's timeout: the controller stopped on its
+    # own, and the keepalive of a command decided before the stall must not restart it.
+    device = SabertoothDevice()
+    devices(device)
+    motors = Sabertooth(device.path)
+    motors.open()
+    motors.command(70, 70)
+    for _ in range(10):
+        motors.service()
+        time.sleep(0.02)
+    time.sleep(0.7)  # the stall
+    assert wait_until(lambda: device.events[-1].why == "timeout")
+    before = len(device.packets)
+    resumed = time.monotonic()
+    motors.service()
+    assert wait_until(lambda: len(device.packets) > before)
+    first = [p for _, p in device.packets[before:] if p.command != st.SERIAL_TIMEOUT][:2]
+    assert first == [st.Packet(128, 0, 0), st.Packet(128, 4, 0)]
+    while time.monotonic() - resumed < 0.25:  # the tree still says 70/70: the next keepalive carries it
+        motors.service()
+        time.sleep(0.02)
+    drive = [t for t, p in device.packets[before:] if p == st.Packet(128, 0, 28)]
+    assert drive and drive[0] - resumed >= 0.09
+    motors.close()
 
 
 def test_silence_trips_the_controllers_serial_timeout_and_a_new_command_restarts_it(devices):
