@@ -193,3 +193,11 @@ def test_unplugged_port_the_controller_stops_on_its_timeout_and_the_reconnect_st
     assert wait_until(lambda: (motors.service(), device.speed == {1: 28, 2: 28})[1], timeout=2)  # the keepalive resumes it
     assert bytes(device.pty.received[received_before:]).startswith(CONNECT)
     motors.close()
+
+
+def test_run_refuses_an_address_outside_128_135_in_one_line(capsys):
+    from rowpilot.cli import main
+
+    assert main(["run", "--lidar", "ascii:/dev/x", "--motors", "sabertooth:/dev/y", "--sabertooth-address", "140"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "address must be 128-135" in err

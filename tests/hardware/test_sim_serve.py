@@ -64,14 +64,14 @@ class Polling:
         self.server.close()
 
 
-@pytest.mark.parametrize("lidar, motors", [("ascii", "servo-bridge"), ("rplidar", "sabertooth")])
+@pytest.mark.parametrize("lidar, motors", [("ascii", "servo-bridge"), ("rplidar", "sabertooth"), ("ascii", "sabertooth-simple")])
 def test_run_drives_the_served_robot_through_its_ptys(tmp_path, lidar, motors):
     world = CorridorWorld()
     server = SimServer(world, lidar, motors)
     poller = Polling(server)
     try:
         args = ["run", str(demo_tree(tmp_path)), "--lidar", f"{lidar}:{server.lidar.path}", "--motors", f"{motors}:{server.motors.path}", "--flags", server.flags.path, "--duration", "1.5"]
-        if motors == "sabertooth":
+        if motors.startswith("sabertooth"):
             args += ["--motors-baud", "9600"]
         assert main(args) == 0
     finally:
