@@ -77,12 +77,13 @@ def test_the_wheels_stop_within_600_ms_of_the_host_dying_or_hanging(tmp_path, de
         os.kill(proc.pid, sig)
         assert wait_until(lambda: stopped_at(motors, killed) is not None, timeout=2), f"{kind}: still driving 2 s after {sig.name}"
         latency = stopped_at(motors, killed) - killed
-        assert latency <= HOST_DEATH_BOUND_S
+        after = [(round(e.t - killed, 4), e.why) for e in motors.events if e.t >= killed - 0.05]
+        assert latency <= HOST_DEATH_BOUND_S, after
         # The controller's own watchdog did it: nothing came from the host after the signal.
         if isinstance(motors, ServoBridgeDevice):
-            assert [e.why for e in motors.events if e.t >= killed][0] == "watchdog"
+            assert [e.why for e in motors.events if e.t >= killed][0] == "watchdog", after
         else:
-            assert [e.why for e in motors.events if e.t >= killed][0] == "timeout"
+            assert [e.why for e in motors.events if e.t >= killed][0] == "timeout", after
             assert motors.timeout == st.DEFAULT_TIMEOUT_S
     finally:
         proc.kill()
@@ -123,8 +124,8 @@ def test_sabertooth_port_unplugged_while_driving_stops_on_the_controllers_timeou
         marks["received"] = len(motors.pty.received)
 
     at(1.0, unplug)
-    at(2.5, plug)
-    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"ascii:{lidar.path}", "--motors", f"sabertooth:{motors.path}", "--duration", "4"])
+    at(1.65, plug)  # past the 500 ms timeout, and before the reconnect attempt 0.7 s after the loss (backoff 0.1, 0.2, 0.4 s)
+    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"ascii:{lidar.path}", "--motors", f"sabertooth:{motors.path}", "--duration", "3.5"])
     assert rc == 0 and "lost" in caplog.text and "reconnected" in caplog.text
     stop = stopped_at(motors, marks["unplug"])
     assert stop is not None and stop - marks["unplug"] <= st.DEFAULT_TIMEOUT_S + 0.02
