@@ -204,8 +204,9 @@ class Sabertooth(SerialMotors):
     each tread is one independent motor command (0/1 motor 1, 4/5 motor 2)
     at ``address``, both resent every ``keepalive``. The timeout setting is
     resent with the first keepalive after each :data:`SETTINGS_EVERY_S`, so
-    one setting lost to line noise, or a controller that restarted, gets its
-    watchdog back within a second.
+    a setting lost to line noise is back within a second. (A controller that
+    restarts needs the autobaud byte again, which only a reconnect sends: until
+    then it ignores every packet, and the motors stay stopped.)
     ``left_motor`` says which motor (1 or 2) is the left tread; servo
     commands within ``deadband`` of 90 are a stop.
     """
