@@ -26,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "schema": ("rowpilot.commands.tree_tools", "register_schema", "print the JSON Schema of tree files (for editors)"),
     "keys": ("rowpilot.commands.tree_tools", "register_keys", "list every blackboard key (a Markdown table)"),
     "export": ("rowpilot.commands.export", "register", "write a tree as BehaviorTree.CPP v4 XML, which Groot2 opens"),
+    "sweep": ("rowpilot.commands.sweep", "register", "run fields x trees x seeds x parameters in the simulator on Dask"),
 }
 
 

@@ -31,6 +31,7 @@ def register_show(sub: argparse._SubParsersAction) -> None:
 def register_schema(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("schema", help="print the JSON Schema of tree files (for editors)")
     p.add_argument("--output", "-o", type=Path, help="write to a file instead of standard output")
+    p.add_argument("--sweep", action="store_true", help="the schema of sweep spec files instead (rowpilot sweep)")
     p.set_defaults(func=schema)
 
 
@@ -61,7 +62,12 @@ def show(args: argparse.Namespace) -> int:
 
 
 def schema(args: argparse.Namespace) -> int:
-    text = json.dumps(tree_schema(), indent=2)
+    if getattr(args, "sweep", False):
+        from rowpilot.sweep.schema import sweep_schema
+
+        text = json.dumps(sweep_schema(), indent=2)
+    else:
+        text = json.dumps(tree_schema(), indent=2)
     if args.output:
         args.output.write_text(text + "\n", encoding="utf-8")
     else:
