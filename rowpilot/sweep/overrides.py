@@ -1,9 +1,10 @@
 """Set a leaf's parameter or an ``initial:`` value of a tree file for one run, without editing the files.
 
 A sweep varies a tree's constants: ``GoalHandler.side_goal: [400, 450]``
-names a leaf (by its node name, or a path of node names as ``rowpilot show``
-draws them, ``Mission/Module/Picking/SetDirection``, any tail of it will do)
-and one of its parameters; ``initial: {next_turn: [1, -1]}`` names a
+names leaves (by node name; by a path of node names as ``rowpilot show``
+draws them, ``Mission/Module/Picking/Picking state/STRAIGHT/In row?``, whose
+any tail will do; or by leaf type, ``InRow``: every leaf that matches) and one
+of their parameters; ``initial: {next_turn: [1, -1]}`` names a
 blackboard value the tree starts with.
 
 A leaf parameter is set where the loader builds the leaf, so the value goes
@@ -149,7 +150,8 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
         if ov.initial:
             initial[ov.param] = _check_initial(ov, value, loaded, tree_name)
             continue
-        hits = [k for k, (_, node) in enumerate(rec.calls) if _matches(ov.target, paths.get(id(node), ""))]
+        hits = [k for k, (lt, node) in enumerate(rec.calls)
+                if _matches(ov.target, paths.get(id(node), "")) or ov.target == lt.name]
         if not hits:
             names = {node.name for _, node in rec.calls}
             raise FileError(ov.where, f"{ov.name}: no leaf {ov.target!r} in {tree_name}{did_you_mean(ov.target, names)}"

@@ -53,7 +53,16 @@ class Bundle:
     files: tuple[tuple[str, bytes], ...]  # (relative path, content)
 
     @property
+    def content_digest(self) -> str:
+        """What a run's result depends on: the entry file's content, and the other files' (they are named by it)."""
+        h = hashlib.sha256()
+        for rel, data in sorted(self.files, key=lambda f: (f[0] != self.entry, f[0])):
+            h.update((b"" if rel == self.entry else rel.encode()) + b"\0" + hashlib.sha256(data).digest())
+        return h.hexdigest()[:16]
+
+    @property
     def digest(self) -> str:
+        """The bundle's identity (names too): workers extract each bundle once under it."""
         h = hashlib.sha256()
         for rel, data in self.files:
             h.update(rel.encode() + b"\0" + hashlib.sha256(data).digest())
@@ -336,11 +345,13 @@ def load_spec(path: str | Path) -> Spec:
         raise FileError(data.where, f"{total} runs is more than {MAX_RUNS}; split the sweep")
 
     bundles: dict[str, Bundle] = {}
+    contents: dict[str, str] = {}  # bundle digest -> content digest
     field_digests = []
     for _, fpath, _ in fields:
         load_field(fpath)  # its own errors, at their own file:line:col
         b = Bundle.of(fpath, [])
         bundles[b.digest] = b
+        contents[b.digest] = b.content_digest
         field_digests.append(b.digest)
     tree_digests = []
     for tname, tpath, _ in trees:
@@ -348,6 +359,7 @@ def load_spec(path: str | Path) -> Spec:
             loaded = build_tree(tpath, dict(combo), display=tname)
         b = Bundle.of(tpath, list(loaded.files))
         bundles[b.digest] = b
+        contents[b.digest] = b.content_digest
         tree_digests.append(b.digest)
 
     runs: list[Run] = []
@@ -357,7 +369,7 @@ def load_spec(path: str | Path) -> Spec:
                 for combo in combos:
                     values = tuple((ov.name, v) for ov, v in combo)
                     for seed in seeds:
-                        key = run_key(fd, td, seed, duration, rate, sched, values)
+                        key = run_key(contents[fd], contents[td], seed, duration, rate, sched, values)
                         runs.append(Run(len(runs), key, fname, tname, seed, duration, rate, sched, values, fd, td))
     return Spec(path, name, runs, overrides, bundles, batch)
 
