@@ -16,9 +16,11 @@ sees the same streams whichever worker runs it and whatever ran before it.
 
 from __future__ import annotations
 
+import atexit
 import dataclasses
 import os
 import random
+import shutil
 import tempfile
 import time
 import traceback
@@ -46,6 +48,7 @@ def _extract(digest: str, bundle: Bundle) -> Path:
     where = _EXTRACTED.get(digest)
     if where is None:
         where = Path(tempfile.mkdtemp(prefix=f"rowpilot-sweep-{digest}-"))
+        atexit.register(shutil.rmtree, where, True)
         for rel, data in bundle.files:
             target = where / rel
             target.parent.mkdir(parents=True, exist_ok=True)
