@@ -44,8 +44,10 @@ def client_for(scheduler: str | None, workers: int | None, dashboard: str | None
     with dask.config.set({"distributed.worker.daemon": False, "distributed.admin.tick.limit": "30s"}):
         if scheduler is None:
             n = workers or os.cpu_count() or 1
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=dashboard, silence_logs=40)
+            # Without a dashboard the scheduler still serves HTTP (health checks): on any free port.
+            quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=dashboard, silence_logs=40, **quiet)
             try:
                 with Client(cluster) as client:
                     yield client
