@@ -5,9 +5,10 @@
 Each repetition times, interleaved: N runs of ``mission.yaml`` in the
 default field (seeds 0..N-1, S simulated s each, 100 Hz) in a plain loop
 in this process; the same N runs through ``rowpilot sweep``'s engine on a
-LocalCluster of 1 worker process; and on 2. The clusters are started before
-the clock starts and warmed with one short run (their start-up is printed
-apart). Figures: overhead per run (1 worker against the loop) as seconds and
+LocalCluster of 1 worker process; and on 2. Each cluster is started and
+warmed with a short run before the clock starts (start-up, 2-4 s, is once
+per sweep). Wall time, and CPU time of every process involved (a machine
+shared with other work stretches wall time, not CPU time). Figures: overhead per run (1 worker against the loop) as seconds and
 as a share of one run, and the speed-up of 2 workers over the loop. Goals:
 overhead at most 2 % of a 60 s simulated run, speed-up at least 1.8 on 2
 cores. Prints medians and ranges; asserts nothing.
@@ -29,36 +30,56 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 
-def plain_loop(runs) -> float:
-    """The runs one after another in this process, as a script calling the simulator would."""
+def cpu_seconds() -> float:
+    """CPU time of this process and all its children (the LocalCluster's scheduler runs in here, its workers below)."""
+    import psutil
+
+    me = psutil.Process()
+    total = 0.0
+    for p in (me, *me.children(recursive=True)):
+        try:
+            t = p.cpu_times()
+        except psutil.NoSuchProcess:
+            continue
+        total += t.user + t.system
+    return total
+
+
+def plain_loop(runs) -> tuple[float, float]:
+    """(wall s, CPU s) of the runs one after another in this process, as a script calling the simulator would."""
     from rowpilot.sim.field import load_field
     from rowpilot.sim.session import Simulation
     from rowpilot.trees import load_tree
 
-    start = time.perf_counter()
+    cpu, start = cpu_seconds(), time.perf_counter()
     for run in runs:
         sim = Simulation(load_field(run.field), load_tree(run.tree), rate=run.rate, seed=run.seed)
         sim.run(run.duration)
         sim.close()
-    return time.perf_counter() - start
+    return time.perf_counter() - start, cpu_seconds() - cpu
 
 
-def on_cluster(client, spec, runs) -> float:
-    from rowpilot.sweep.engine import execute
+def on_cluster(workers: int, spec, runs, warm) -> tuple[float, float]:
+    """(wall s, CPU s of every process) of the runs through the sweep engine on a new, warmed LocalCluster."""
+    from rowpilot.sweep.engine import check_workers, client_for, execute
 
     rows: list[dict] = []
-    start = time.perf_counter()
-    execute(client, runs, spec.bundles, spec.overrides, rows.extend)
-    elapsed = time.perf_counter() - start
+    with client_for(None, workers, dashboard=None) as client:
+        check_workers(client)
+        execute(client, warm * workers, spec.bundles, spec.overrides, rows.extend)
+        rows.clear()
+        cpu, start = cpu_seconds(), time.perf_counter()
+        execute(client, runs, spec.bundles, spec.overrides, rows.extend)
+        wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     bad = [r["error"] for r in rows if r.get("error")]
     if bad or len(rows) != len(runs):
         raise SystemExit(f"sweep failed: {bad[:1]} ({len(rows)} rows of {len(runs)})")
-    return elapsed
+    return wall, cpu
 
 
 def spread(values: list[float], fmt: str = "{:.2f}") -> str:
     med = statistics.median(values)
-    return f"{fmt.format(med)} (range {fmt.format(min(values))}-{fmt.format(max(values))})"
+    return f"{fmt.format(med)} ({fmt.format(min(values))} to {fmt.format(max(values))})"
 
 
 def main() -> None:
@@ -68,7 +89,6 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    from rowpilot.sweep.engine import check_workers, client_for
     from rowpilot.sweep.spec import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -77,39 +97,35 @@ def main() -> None:
                         f"seeds: {{from: 0, to: {args.runs - 1}}}\nduration: {args.duration}\nbatch: 1\n")
         spec = load_spec(path)
     runs = spec.runs  # their field and tree are absolute paths, which the plain loop reads
-    short = [dataclasses.replace(runs[0], duration=1.0)]  # warms each process's imports and caches
+    warm = [dataclasses.replace(runs[0], duration=1.0)]  # each process's imports and caches, before the clock
 
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"dask {version('dask')}, distributed {version('distributed')}, numpy {version('numpy')}")
+          f"dask {version('dask')}, distributed {version('distributed')}, numpy {version('numpy')}; "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
     print(f"{len(runs)} runs of mission.yaml, default field, {args.duration:g} simulated s at 100 Hz each; "
-          f"{args.repeat} repetitions\n")
-    t0 = time.perf_counter()
-    with client_for(None, 1, dashboard=None) as one:
-        t1 = time.perf_counter()
-        with client_for(None, 2, dashboard=None) as two:
-            t2 = time.perf_counter()
-            for c in (one, two):
-                check_workers(c)
-                on_cluster(c, spec, short * 2)
-            plain_loop(short)
-            loop, w1, w2 = [], [], []
-            for i in range(args.repeat):
-                loop.append(plain_loop(runs))
-                w1.append(on_cluster(one, spec, runs))
-                w2.append(on_cluster(two, spec, runs))
-                print(f"  repetition {i + 1}: loop {loop[-1]:.2f} s, 1 worker {w1[-1]:.2f} s, 2 workers {w2[-1]:.2f} s",
-                      file=sys.stderr)
+          f"{args.repeat} repetitions, interleaved\n")
+    plain_loop(warm)
+    loop, w1, w2 = [], [], []
+    for i in range(args.repeat):
+        loop.append(plain_loop(runs))
+        w1.append(on_cluster(1, spec, runs, warm))
+        w2.append(on_cluster(2, spec, runs, warm))
+        print(f"  repetition {i + 1}: wall (CPU) s: loop {loop[-1][0]:.2f} ({loop[-1][1]:.2f}), "
+              f"1 worker {w1[-1][0]:.2f} ({w1[-1][1]:.2f}), 2 workers {w2[-1][0]:.2f} ({w2[-1][1]:.2f})", file=sys.stderr)
     n = len(runs)
-    per_run = [t / n for t in loop]
-    overhead = [(a - b) / n for a, b in zip(w1, loop)]
-    share = [o / p * 100 for o, p in zip(overhead, per_run)]
-    speedup = [a / b for a, b in zip(loop, w2)]
-    print(f"LocalCluster start-up: 1 worker {t1 - t0:.1f} s, 2 workers {t2 - t1:.1f} s (once per sweep)")
-    print(f"one run in a plain loop:        {spread(per_run)} s  ({args.duration / statistics.median(per_run):.0f}x real time)")
-    print(f"sweep on 1 worker, per run:     {spread([t / n for t in w1])} s")
-    print(f"overhead per run (1 worker):    {spread(overhead, '{:+.3f}')} s = {spread(share, '{:+.1f}')} % of a run   (goal <= 2 %)")
-    print(f"speed-up on 2 workers vs loop:  {spread(speedup)}x   (goal >= 1.8x)")
-    print(f"2 workers vs 1 worker:          {spread([a / b for a, b in zip(w1, w2)])}x")
+    per_run = [w / n for w, _ in loop]
+    over_wall = [(a[0] - b[0]) / n for a, b in zip(w1, loop)]
+    over_cpu = [(a[1] - b[1]) / n for a, b in zip(w1, loop)]
+    print(f"one run in a plain loop:             {spread(per_run)} s wall, "
+          f"{spread([c / n for _, c in loop])} s CPU ({args.duration / statistics.median(per_run):.0f}x real time)")
+    print(f"overhead per run, 1 worker, wall:    {spread(over_wall, '{:+.3f}')} s = "
+          f"{spread([o / p * 100 for o, p in zip(over_wall, per_run)], '{:+.1f}')} % of a run   (goal <= 2 %)")
+    print(f"overhead per run, 1 worker, CPU:     {spread(over_cpu, '{:+.3f}')} s = "
+          f"{spread([o / (c / n) * 100 for o, (_, c) in zip(over_cpu, loop)], '{:+.1f}')} % of a run "
+          "(all processes: scheduler, nanny, worker)")
+    print(f"speed-up, 2 workers vs the loop:     {spread([a[0] / b[0] for a, b in zip(loop, w2)])}x   (goal >= 1.8x)")
+    print(f"speed-up, 2 workers vs 1 worker:     {spread([a[0] / b[0] for a, b in zip(w1, w2)])}x")
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} (other work on the machine slows the parallel runs)")
 
 
 if __name__ == "__main__":

@@ -37,35 +37,34 @@ def require_dask() -> None:
 def client_for(scheduler: str | None, workers: int | None, dashboard: str | None = ":8787") -> Iterator[Any]:
     """A Dask client: on a new LocalCluster (one single-threaded worker process per core) or ``scheduler``."""
     require_dask()
-    import dask
     from distributed import Client, LocalCluster
 
-    # Runs are CPU-bound Python: one thread per worker process, and no spilling or work stealing surprises.
-    with dask.config.set({"distributed.worker.daemon": False, "distributed.admin.tick.limit": "30s"}):
-        if scheduler is None:
-            n = workers or os.cpu_count() or 1
-            # Without a dashboard the scheduler still serves HTTP (health checks): on any free port.
-            quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=dashboard, silence_logs=40, **quiet)
-            try:
-                with Client(cluster) as client:
-                    yield client
-            finally:
-                cluster.close()
-        else:
-            try:
-                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as exc:
-                raise UsageError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
-            try:
-                if workers:
-                    client.wait_for_workers(workers, timeout=CONNECT_TIMEOUT * 3)
+    if scheduler is None:
+        n = workers or os.cpu_count() or 1
+        # Without a dashboard the scheduler still serves HTTP (health checks): on any free port.
+        quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
+        # Runs are CPU-bound Python: processes, one thread each.
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=dashboard, silence_logs=40, **quiet)
+        try:
+            with Client(cluster) as client:
                 yield client
+        finally:
+            cluster.close()
+        return
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise UsageError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
+    try:
+        if workers:
+            try:
+                client.wait_for_workers(workers, timeout=CONNECT_TIMEOUT * 3)
             except TimeoutError:
                 raise UsageError(f"--scheduler {scheduler}: fewer than {workers} workers came") from None
-            finally:
-                client.close()
+        yield client
+    finally:
+        client.close()
 
 
 def check_workers(client: Any) -> dict[str, dict[str, Any]]:
