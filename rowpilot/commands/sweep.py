@@ -107,12 +107,12 @@ def run(args: argparse.Namespace) -> int:
                 progress.update(len(new), sum(1 for r in new if r.get("error")))
 
             try:
-                execute(client, todo, spec.bundles, spec.overrides, on_rows, spec.batch)
+                with progress:
+                    execute(client, todo, spec.bundles, spec.overrides, on_rows, spec.batch)
             except KeyboardInterrupt:
                 interrupted = True
             finally:
                 journal.close()
-            progress.finish()
         if interrupted:
             print(f"rowpilot sweep: interrupted; {len(rows)} of {len(spec.runs)} runs are in {journal.path}; "
                   "--resume runs the rest", file=report)

@@ -1,7 +1,9 @@
 """Progress of a sweep: runs done of total, failures, rate and time left.
 
-On a terminal one line redrawn in place (a bar); otherwise (a log, CI) a
-plain line every ``every`` seconds and one at the end. Written by hand
+On a terminal one line redrawn in place (a bar), every second and at each
+result; otherwise (a log, CI) a plain line every ``every`` seconds and one at
+the end. Used as a context manager, a thread keeps the line coming while
+long runs produce no result. Written by hand
 because the line carries the sweep's own counts (failures, runs skipped by
 ``--resume``), which Dask's progress bar, counting tasks, does not know; the
 wall clock is right here: this is about the people waiting, not the runs.
@@ -10,6 +12,7 @@ wall clock is right here: this is about the people waiting, not the runs.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from typing import IO, Callable
 
@@ -37,6 +40,9 @@ class Progress:
         self.clock = clock
         self.start = clock()
         self._last = self.start
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
 
     @property
     def todo(self) -> int:
@@ -61,15 +67,43 @@ class Progress:
         return text
 
     def update(self, done: int = 1, failed: int = 0) -> None:
-        self.done += done
-        self.failed += failed
+        """Count finished runs and show them (at once on a terminal, when a line is due otherwise)."""
+        with self._lock:
+            self.done += done
+            self.failed += failed
+            self._show(force=self.tty)
+
+    def tick(self) -> None:
+        """Called every second or so while runs go on: the bar's clock moves, a plain line comes when due."""
+        with self._lock:
+            self._show(force=False)
+
+    def _show(self, force: bool) -> None:
         now = self.clock()
         if self.tty:
-            self.stream.write("\r\x1b[K" + self.line())
-            self.stream.flush()
+            if force or now - self._last >= 1.0:
+                self._last = now
+                self.stream.write("\r\x1b[K" + self.line())
+                self.stream.flush()
         elif now - self._last >= self.every:
             self._last = now
             print(self.line(), file=self.stream, flush=True)
+
+    def __enter__(self) -> "Progress":
+        """Start a thread that calls :meth:`tick` every second (runs can take minutes between results)."""
+        def loop() -> None:
+            while not self._stop.wait(1.0):
+                self.tick()
+
+        self._thread = threading.Thread(target=loop, name="sweep-progress", daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        self.finish()
 
     def finish(self) -> None:
         if self.tty:

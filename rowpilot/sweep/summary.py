@@ -72,8 +72,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
     return out
 
 
-def _label(g: dict[str, Any]) -> str:
-    parts = [g["tree"]]
+def _label(g: dict[str, Any], short: bool = False) -> str:
+    parts = [Path(g["tree"]).stem if short else g["tree"]]
     if g["flags"] is not None:
         parts.append(f"flags {g['flags'] or 'none'}")
     parts.extend(f"{n}={v}" for n, v in g["overrides"].items() if v not in (None, ""))
@@ -135,9 +135,9 @@ def plot(groups: list[dict[str, Any]], rows: list[dict[str, Any]], override_name
                     grid[fields.index(g["field"])][values.index(str(g["overrides"][name]))] = g["aisles_pct"]
             im = ax.imshow(grid, vmin=0, vmax=100, cmap="viridis", aspect="auto")
             ax.set_xticks(range(len(values)), values)
-            ax.set_yticks(range(len(fields)), fields)
+            ax.set_yticks(range(len(fields)), [Path(f).name for f in fields])
             ax.set_xlabel(name)
-            ax.set_title(tree, fontsize=9)
+            ax.set_title(Path(tree).stem, fontsize=9)
             for i, line in enumerate(grid):
                 for j, v in enumerate(line):
                     if v == v:
@@ -145,10 +145,11 @@ def plot(groups: list[dict[str, Any]], rows: list[dict[str, Any]], override_name
         fig.colorbar(im, ax=axes[0].tolist(), label="aisles %")
     else:
         metrics = (("aisles_pct", "aisles %"), ("contact_runs", "runs with contact"), ("rms_median", "cross-track RMS cm"))
-        fig, axes = plt.subplots(len(metrics), len(fields), figsize=(3.2 * len(fields) + 1, 7), squeeze=False)
+        width = max(3.2, 0.5 * max(sum(g["field"] == f for g in groups) for f in fields) + 1.5)
+        fig, axes = plt.subplots(len(metrics), len(fields), figsize=(width * len(fields) + 1, 8), squeeze=False)
         for j, fname in enumerate(fields):
             mine = [g for g in groups if g["field"] == fname]
-            labels = [_label(g) for g in mine]
+            labels = [_label(g, short=True) for g in mine]
             for i, (key, title) in enumerate(metrics):
                 ax = axes[i][j]
                 ax.bar(range(len(mine)), [g[key] or 0 for g in mine], color=[f"C{k}" for k in range(len(mine))])
@@ -156,7 +157,7 @@ def plot(groups: list[dict[str, Any]], rows: list[dict[str, Any]], override_name
                 if j == 0:
                     ax.set_ylabel(title)
                 if i == 0:
-                    ax.set_title(fname, fontsize=9)
+                    ax.set_title(Path(fname).name, fontsize=9)
         fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

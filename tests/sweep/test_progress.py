@@ -40,3 +40,25 @@ def test_a_bar_redrawn_in_place_on_a_terminal():
     assert out.getvalue() == "\r\x1b[K[##......] 1/4 runs, 0 failed, 2.0 runs/min, 1m30s left"
     p.finish()
     assert out.getvalue().endswith("\n")
+
+
+def test_a_line_comes_every_few_seconds_even_without_results():
+    out, clock = io.StringIO(), Clock()
+    p = Progress(3, stream=out, tty=False, every=5.0, clock=clock)
+    for _ in range(12):  # the thread's ticks, one a second
+        clock.t += 1
+        p.tick()
+    assert out.getvalue().splitlines() == ["0/3 runs, 0 failed, -- runs/min, 5s elapsed",
+                                           "0/3 runs, 0 failed, -- runs/min, 10s elapsed"]
+
+
+def test_as_a_context_its_thread_ticks_and_it_finishes():
+    out = io.StringIO()
+    import time
+
+    with Progress(2, stream=out, tty=False, every=0.0) as p:
+        time.sleep(1.5)
+        p.update(2)
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("0/2 runs") and lines[-1].startswith("2/2 runs, 0 failed")
+    assert not p._thread.is_alive()
