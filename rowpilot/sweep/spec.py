@@ -216,6 +216,8 @@ class _Reader:
             return [None]
         value = self.d["flags"]
         where = self.d.at("flags")
+        if value == FIELD_SCHEDULE:
+            return [None]
         if isinstance(value, str):
             return [self._schedule(_one(value, where), where)]
         if not isinstance(value, MarkedList):

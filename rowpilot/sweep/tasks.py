@@ -22,6 +22,7 @@ import os
 import random
 import shutil
 import tempfile
+import threading
 import time
 import traceback
 from pathlib import Path
@@ -35,6 +36,9 @@ from rowpilot.sweep.results import base_row, flatten_metrics
 from rowpilot.sweep.spec import Bundle, Run
 
 _EXTRACTED: dict[str, Path] = {}  # bundle digest -> its directory, per worker process
+# py_trees' blackboard is one per process: a worker started with several
+# threads (dask worker --nthreads N) must still run one simulation at a time.
+_ONE_AT_A_TIME = threading.Lock()
 
 
 def worker_info() -> dict[str, Any]:
@@ -97,6 +101,11 @@ def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, O
 
 def run_one(run: Run, bundles: dict[str, Bundle], overrides: dict[str, Override]) -> dict[str, Any]:
     """One row: the run's identity, its flattened metrics (or its error), wall_s and worker."""
+    with _ONE_AT_A_TIME:
+        return _run_one(run, bundles, overrides)
+
+
+def _run_one(run: Run, bundles: dict[str, Bundle], overrides: dict[str, Override]) -> dict[str, Any]:
     row = base_row(run)
     start = time.perf_counter()
     try:

@@ -83,3 +83,17 @@ def test_bundles_are_written_once_per_worker_and_do_not_need_the_spec_folder(wri
     for p in extracted.values():
         shutil.rmtree(p)
     tasks._EXTRACTED.clear()
+
+
+def test_runs_in_one_worker_process_are_one_at_a_time(write_spec):
+    """A worker with several threads shares py_trees' one blackboard: its runs must not overlap."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    spec = load_spec(write_spec(SPEC.replace("seeds: [4]", "seeds: [4, 5, 6]").replace(
+        "    - {MotorsOut.sink: nowhere}\n", "")))
+    alone = [tasks.run_one(r, spec.bundles, spec.overrides) for r in spec.runs]
+    with ThreadPoolExecutor(3) as pool:
+        together = list(pool.map(lambda r: tasks.run_one(r, spec.bundles, spec.overrides), spec.runs))
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in WALL_COLUMNS} for r in rows]  # noqa: E731
+    assert strip(together) == strip(alone)
+    assert all(r["error"] == "" for r in together)
