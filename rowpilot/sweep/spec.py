@@ -6,7 +6,7 @@
     fields: [../sim/fields/*.yaml]          # files or globs, relative to this file
     trees: [../trees/mission.yaml, ../trees/mission_headland.yaml]
     seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included
-    duration: 120               # simulated seconds per run
+    duration: 120               # simulated seconds per run; 'field': each field's own
     rate: 100                   # optional, control ticks per second (sim --rate)
     flags:                      # optional; absent: each field's own schedule
       - []                      #   a list of schedules, one run each: none,
@@ -43,6 +43,7 @@ from rowpilot.yamlfile import load as load_yaml
 TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch")
 FIELD_SCHEDULE = "field"  # a flags entry: the field's own schedule
 MAX_RUNS = 100_000
+DEFAULT_DURATION = 300.0  # rowpilot sim's, for a field without 'duration'
 
 
 @dataclass(frozen=True)
@@ -149,9 +150,10 @@ class _Reader:
     def _number(self, key: str, default: float | None) -> float:
         value = self.d.get(key, default)
         if value is None:
-            raise FileError(self.d.where, f"missing {key!r} (simulated seconds per run)")
+            raise FileError(self.d.where, f"missing {key!r} (simulated seconds per run, or 'field')")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-            raise FileError(self.d.at(key), f"{key!r} must be a number above 0, not {value!r}")
+            also = " (or 'field': each field's own)" if key == "duration" else ""
+            raise FileError(self.d.at(key), f"{key!r} must be a number above 0{also}, not {value!r}")
         return float(value)
 
     # -- sections ----------------------------------------------------------
@@ -335,7 +337,8 @@ def load_spec(path: str | Path) -> Spec:
     fields = r.files("fields", "field")
     trees = r.files("trees", "tree")
     seeds = r.seeds()
-    duration = r._number("duration", None)
+    # 'field': each field file's own 'duration', else 300 s, as rowpilot sim without --duration.
+    duration = None if data.get("duration") == FIELD_SCHEDULE else r._number("duration", None)
     rate = r._number("rate", 100.0)
     schedules = r.flag_schedules()
     overrides, combos = r.overrides()
@@ -348,9 +351,10 @@ def load_spec(path: str | Path) -> Spec:
 
     bundles: dict[str, Bundle] = {}
     contents: dict[str, str] = {}  # bundle digest -> content digest
-    field_digests = []
+    field_digests, durations = [], []
     for _, fpath, _ in fields:
-        load_field(fpath)  # its own errors, at their own file:line:col
+        f = load_field(fpath)  # its own errors, at their own file:line:col
+        durations.append(duration or f.duration or DEFAULT_DURATION)
         b = Bundle.of(fpath, [])
         bundles[b.digest] = b
         contents[b.digest] = b.content_digest
@@ -365,14 +369,14 @@ def load_spec(path: str | Path) -> Spec:
         tree_digests.append(b.digest)
 
     runs: list[Run] = []
-    for (fname, _, _), fd in zip(fields, field_digests):
+    for (fname, _, _), fd, dur in zip(fields, field_digests, durations):
         for (tname, _, _), td in zip(trees, tree_digests):
             for sched in schedules:
                 for combo in combos:
                     values = tuple((ov.name, v) for ov, v in combo)
                     for seed in seeds:
-                        key = run_key(contents[fd], contents[td], seed, duration, rate, sched, values)
-                        runs.append(Run(len(runs), key, fname, tname, seed, duration, rate, sched, values, fd, td))
+                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values)
+                        runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td))
     return Spec(path, name, runs, overrides, bundles, batch)
 
 

@@ -163,3 +163,16 @@ def test_the_schema_accepts_the_example_and_refuses_mistakes(study: Path):
     for bad in (dict(full, durration=1), dict(full, seeds=[-1]), dict(full, flags=["basketFul@1"]),
                 dict(full, overrides={"GoalHandler": [1]}), {k: full[k] for k in ("fields", "trees", "seeds")}):
         assert list(v.iter_errors(bad)), bad
+
+
+def test_duration_and_flags_from_each_field(write_spec, study: Path):
+    (study / "fields" / "short.yaml").write_text((study / "fields" / "default.yaml").read_text()
+                                                 .replace("\nduration:", "\n# duration:") + "\nduration: 42\n")
+    text = BASE.replace("duration: 5", "duration: field").replace("fields/default.yaml", "fields/*.yaml")
+    spec = load_spec(write_spec(text + "flags: field\n"))
+    from rowpilot.sim.field import load_field
+
+    want = {f"fields/{p.name}": load_field(p).duration or 300.0 for p in (study / "fields").glob("*.yaml")}
+    assert want["fields/short.yaml"] == 42
+    assert {r.field: r.duration for r in spec.runs} == want
+    assert {r.flags for r in spec.runs} == {None}
