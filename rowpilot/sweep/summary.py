@@ -11,7 +11,8 @@
 
 Failed runs count only in ``runs``. ``--plot`` draws ``summary.png``: per
 field, bars of aisles %, contacts and cross-track RMS for each tree, or, when
-one override takes several values, a heatmap of aisles % over its values.
+one override takes several values (and the flag schedule does not vary), a
+heatmap of aisles % over its values per tree.
 """
 
 from __future__ import annotations
@@ -122,11 +123,11 @@ def plot(groups: list[dict[str, Any]], rows: list[dict[str, Any]], override_name
 
     fields = list(dict.fromkeys(g["field"] for g in groups))
     varied = [n for n in override_names if len({str(r.get(n)) for r in rows}) > 1]
-    if len(varied) == 1:
+    if len(varied) == 1 and all(g["flags"] is None for g in groups):  # one cell per field, value and tree
         name = varied[0]
         values = list(dict.fromkeys(str(g["overrides"][name]) for g in groups))
         trees = list(dict.fromkeys(g["tree"] for g in groups))
-        fig, axes = plt.subplots(1, len(trees), figsize=(1.2 + 0.9 * len(values) * len(trees), 1.5 + 0.5 * len(fields)),
+        fig, axes = plt.subplots(1, len(trees), figsize=(2.5 + 1.2 * len(values) * len(trees), 1.8 + 0.5 * len(fields)),
                                  squeeze=False)
         for ax, tree in zip(axes[0], trees):
             grid = [[float("nan")] * len(values) for _ in fields]
@@ -159,5 +160,5 @@ def plot(groups: list[dict[str, Any]], rows: list[dict[str, Any]], override_name
                 if i == 0:
                     ax.set_title(Path(fname).name, fontsize=9)
         fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
