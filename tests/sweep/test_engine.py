@@ -157,3 +157,32 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(write_spec, study: Path
     assert [bool(r["error"]) for r in rows] == [False, True, False, True]
     assert all(r["aisles_completed"] for r in rows if not r["error"])
     assert "1 (1 failed)" in (study / "out" / "summary.md").read_text()
+
+
+class _Workers:
+    """What check_workers asks of a client: the scheduler's worker list and client.run's answers."""
+
+    def __init__(self, answers):
+        self.answers = answers
+
+    def scheduler_info(self):
+        return {"workers": dict.fromkeys(self.answers)}
+
+    def run(self, fn, on_error):
+        assert on_error == "return"
+        return self.answers
+
+
+def test_workers_without_rowpilot_or_with_another_version_are_refused():
+    from rowpilot import __version__
+    from rowpilot.commands import UsageError
+    from rowpilot.sweep.engine import check_workers
+    from rowpilot.sweep.tasks import worker_info
+
+    good = worker_info()
+    assert check_workers(_Workers({"tcp://a:1": good})) == {"tcp://a:1": good}
+    with pytest.raises(UsageError, match=r"worker tcp://b:2 cannot run rowpilot \(ModuleNotFoundError: No module named "
+                                         r"'rowpilot'\); install the project on every worker"):
+        check_workers(_Workers({"tcp://a:1": good, "tcp://b:2": ModuleNotFoundError("No module named 'rowpilot'")}))
+    with pytest.raises(UsageError, match=f"worker tcp://b:2 runs rowpilot 0.0.1, this is {__version__}"):
+        check_workers(_Workers({"tcp://b:2": dict(good, rowpilot="0.0.1")}))
