@@ -43,6 +43,7 @@ class Progress:
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._printed = ""
 
     @property
     def todo(self) -> int:
@@ -87,7 +88,12 @@ class Progress:
                 self.stream.flush()
         elif now - self._last >= self.every:
             self._last = now
-            print(self.line(), file=self.stream, flush=True)
+            self._print(self.line())
+
+    def _print(self, line: str) -> None:
+        if line != self._printed:  # the closing line may say what the last one said
+            self._printed = line
+            print(line, file=self.stream, flush=True)
 
     def __enter__(self) -> "Progress":
         """Start a thread that calls :meth:`tick` every second (runs can take minutes between results)."""
@@ -110,4 +116,5 @@ class Progress:
             self.stream.write("\r\x1b[K" + self.line() + "\n")
             self.stream.flush()
         else:
-            print(self.line(), file=self.stream, flush=True)
+            with self._lock:
+                self._print(self.line())

@@ -62,3 +62,12 @@ def test_as_a_context_its_thread_ticks_and_it_finishes():
     lines = out.getvalue().splitlines()
     assert lines[0].startswith("0/2 runs") and lines[-1].startswith("2/2 runs, 0 failed")
     assert not p._thread.is_alive()
+
+
+def test_the_closing_line_is_not_printed_twice():
+    out, clock = io.StringIO(), Clock()
+    p = Progress(1, stream=out, tty=False, every=5.0, clock=clock)
+    clock.t += 6
+    p.update()
+    p.finish()
+    assert out.getvalue() == "1/1 runs, 0 failed, 10.0 runs/min, 6s elapsed\n"
