@@ -1,7 +1,7 @@
 # For editors: rowpilot schema --sweep -o sweep.schema.json writes the spec's JSON Schema
 # (name it in a first line "# yaml-language-server: $schema=...", as for tree files).
 # The shipped missions over the shipped fields: rowpilot sweep sweeps/example.yaml
-# 2 fields x 2 trees x 5 seeds = 20 runs of 300 simulated s, about 2 minutes on 2 cores.
+# 2 fields x 2 trees x 5 seeds = 20 runs of 300 simulated s: about 2 minutes on 2 idle cores.
 name: example
 fields: [../sim/fields/*.yaml]          # default.yaml, plants.yaml
 trees:
