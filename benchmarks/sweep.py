@@ -8,8 +8,12 @@ in this process; the same N runs through ``rowpilot sweep``'s engine on a
 LocalCluster of 1 worker process; and on 2. Each cluster is started and
 warmed with a short run before the clock starts (start-up, 2-4 s, is once
 per sweep). Wall time, and CPU time of every process involved (a machine
-shared with other work stretches wall time, not CPU time). Figures: overhead per run (1 worker against the loop) as seconds and
-as a share of one run, and the speed-up of 2 workers over the loop. Goals:
+shared with other work stretches wall time, not CPU time). Figures: the
+overhead per run (1 worker against the loop) in wall and CPU time, as
+seconds and as a share of one run; the dispatch per run (the 1-worker
+sweep's wall time less the time its rows say the runs took inside the
+worker, which other work on the machine inflates least); and the speed-up
+of 2 workers over the loop and over 1 worker. Goals:
 overhead at most 2 % of a 60 s simulated run, speed-up at least 1.8 on 2
 cores. Prints medians and ranges; asserts nothing.
 """
@@ -59,8 +63,8 @@ def plain_loop(runs) -> tuple[float, float]:
     return time.perf_counter() - start, cpu_seconds() - cpu
 
 
-def on_cluster(workers: int, spec, runs, warm) -> tuple[float, float]:
-    """(wall s, CPU s of every process) of the runs through the sweep engine on a new, warmed LocalCluster."""
+def on_cluster(workers: int, spec, runs, warm) -> tuple[float, float, float]:
+    """(wall s, CPU s of every process, wall s inside the tasks' runs) through the sweep engine on a new, warmed LocalCluster."""
     from rowpilot.sweep.engine import check_workers, client_for, execute
 
     rows: list[dict] = []
@@ -74,7 +78,7 @@ def on_cluster(workers: int, spec, runs, warm) -> tuple[float, float]:
     bad = [r["error"] for r in rows if r.get("error")]
     if bad or len(rows) != len(runs):
         raise SystemExit(f"sweep failed: {bad[:1]} ({len(rows)} rows of {len(runs)})")
-    return wall, cpu
+    return wall, cpu, sum(r["wall_s"] for r in rows)
 
 
 def spread(values: list[float], fmt: str = "{:.2f}") -> str:
@@ -123,6 +127,10 @@ def main() -> None:
     print(f"overhead per run, 1 worker, CPU:     {spread(over_cpu, '{:+.3f}')} s = "
           f"{spread([o / (c / n) * 100 for o, (_, c) in zip(over_cpu, loop)], '{:+.1f}')} % of a run "
           "(all processes: scheduler, nanny, worker)")
+    dispatch = [(w - inside) / n for w, _, inside in w1]
+    print(f"dispatch per run, 1 worker:          {spread(dispatch, '{:.3f}')} s = "
+          f"{spread([d / p * 100 for d, p in zip(dispatch, per_run)], '{:.2f}')} % of a run "
+          "(the sweep's wall time less the time inside the runs)")
     print(f"speed-up, 2 workers vs the loop:     {spread([a[0] / b[0] for a, b in zip(loop, w2)])}x   (goal >= 1.8x)")
     print(f"speed-up, 2 workers vs 1 worker:     {spread([a[0] / b[0] for a, b in zip(w1, w2)])}x")
     print(f"load average at the end: {os.getloadavg()[0]:.1f} (other work on the machine slows the parallel runs)")
