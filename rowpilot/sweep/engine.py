@@ -24,6 +24,15 @@ from rowpilot.sweep.spec import Bundle, Run
 TASK_SECONDS = 1.0  # the least work worth one task: Dask's own cost per task is a few ms
 SIM_SPEED = 25.0  # simulated seconds per CPU second, a low estimate (benchmarks/sim.py)
 CONNECT_TIMEOUT = 20.0
+#: Dask settings for the LocalCluster: its processes' own periodic work (the event-loop
+#: watchdog every 20 ms, the statistical profiler every 10 ms, the system and memory
+#: monitors) took 5.8 % of a core beside the runs with 2 workers, 1.6 % with these.
+QUIET = {
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def require_dask() -> None:
@@ -37,6 +46,7 @@ def require_dask() -> None:
 def client_for(scheduler: str | None, workers: int | None, dashboard: str | None = ":8787") -> Iterator[Any]:
     """A Dask client: on a new LocalCluster (one single-threaded worker process per core) or ``scheduler``."""
     require_dask()
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is None:
@@ -44,13 +54,14 @@ def client_for(scheduler: str | None, workers: int | None, dashboard: str | None
         # Without a dashboard the scheduler still serves HTTP (health checks): on any free port.
         quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
         # Runs are CPU-bound Python: processes, one thread each.
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=dashboard, silence_logs=40, **quiet)
-        try:
-            with Client(cluster) as client:
-                yield client
-        finally:
-            cluster.close()
+        with dask.config.set(QUIET):  # the nannies hand the config to the worker processes
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=dashboard, silence_logs=40, **quiet)
+            try:
+                with Client(cluster) as client:
+                    yield client
+            finally:
+                cluster.close()
         return
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT)

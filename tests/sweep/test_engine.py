@@ -186,3 +186,17 @@ def test_workers_without_rowpilot_or_with_another_version_are_refused():
         check_workers(_Workers({"tcp://a:1": good, "tcp://b:2": ModuleNotFoundError("No module named 'rowpilot'")}))
     with pytest.raises(UsageError, match=f"worker tcp://b:2 runs rowpilot 0.0.1, this is {__version__}"):
         check_workers(_Workers({"tcp://b:2": dict(good, rowpilot="0.0.1")}))
+
+
+@pytest.mark.slow
+def test_the_local_workers_run_with_the_quiet_settings():
+    from rowpilot.sweep.engine import QUIET, client_for
+
+    def settings():
+        import dask
+
+        return {k: dask.config.get(k) for k in QUIET}
+
+    with client_for(None, 1, dashboard=None) as client:
+        [got] = client.run(settings).values()
+    assert got == QUIET
