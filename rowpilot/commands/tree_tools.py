@@ -48,6 +48,7 @@ def register_schema(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--leaves", action="append", default=[], metavar="MODULE",
                    help="also describe the py_trees Behaviour classes of this module (repeatable), "
                         "named in trees as MODULE:Class")
+    p.add_argument("--sweep", action="store_true", help="the schema of sweep spec files instead (rowpilot sweep)")
     p.set_defaults(func=schema)
 
 
@@ -150,8 +151,12 @@ def draw_with_params(loaded: LoadedTree, ascii_only: bool = False) -> str:
 
 
 def schema(args: argparse.Namespace) -> int:
-    extra = leaves_of_modules(args.leaves)
-    text = json.dumps(tree_schema(extra), indent=2)
+    if getattr(args, "sweep", False):
+        from rowpilot.sweep.schema import sweep_schema
+
+        text = json.dumps(sweep_schema(), indent=2)
+    else:
+        text = json.dumps(tree_schema(leaves_of_modules(args.leaves)), indent=2)
     if args.output:
         args.output.write_text(text + "\n", encoding="utf-8")
     else:
