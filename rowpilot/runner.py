@@ -143,22 +143,44 @@ class Runner:
             "motors_raw": None if raw is None else {"left": raw[0], "right": raw[1]},
         }
 
-    def render(self) -> str:
-        """The tree with this tick's statuses (py_trees' unicode display) and the keys that changed."""
+    def render(self, clock: float | None = None, collapse: bool = True) -> str:
+        """This tick as text: its number and clock, the tree with each node's status, the keys that changed.
+
+        ``collapse`` draws only the nodes this tick visited (py_trees'
+        ``show_only_visited``, as the live view does when the tree does not
+        fit); the changed keys are ``key = value`` lines.
+        """
         visited = self.snapshot.visited if self.snapshot else None
         previously = self.snapshot.previously_visited if self.snapshot else None
-        tree = py_trees.display.unicode_tree(self.root, show_status=True, visited=visited, previously_visited=previously)
-        # The 360-entry table would fill the screen; its readings are shown instead.
-        changed = [k for k, v in _STORAGE.items()
-                   if not hasattr(v, "tobytes") and self._before.get(k, _MISSING) != _display_value(v)]
-        board = py_trees.display.unicode_blackboard(key_filter=changed) if changed else "  (no blackboard key changed)\n"
-        return f"── tick {self.count - 1} ──\n{tree}\n{board}"
+        tree = py_trees.display.unicode_tree(self.root, show_status=True, visited=visited, previously_visited=previously,
+                                             show_only_visited=collapse and visited is not None)
+        board = "\n".join(f"  {k} = {show_value(v)}" for k, v in self.changed().items()) or "  (no blackboard key changed)"
+        when = f"  t {clock:.3f} s" if clock is not None else ""
+        return f"── tick {self.count - 1}{when} ──\n{tree}\n{board}\n"
+
+    def changed(self) -> dict[str, Any]:
+        """The keys this tick changed (with a render snapshot; the 360-entry arrays are left out)."""
+        return {k: v for k, v in sorted(_STORAGE.items())
+                if not hasattr(v, "tobytes") and self._before.get(k, _MISSING) != _display_value(v)}
 
     def shutdown(self) -> None:
         self.tree.shutdown()
 
 
 _MISSING = object()
+
+
+def show_value(v: Any) -> str:
+    """A blackboard value as a person reads it: sets sorted without Python's set syntax, floats to 4 places."""
+    if isinstance(v, (set, frozenset)):
+        return "{" + ", ".join(sorted(map(str, v))) + "}"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if hasattr(v, "_asdict"):
+        return f"{type(v).__name__}(" + ", ".join(f"{k}={show_value(x)}" for k, x in v._asdict().items()) + ")"
+    if isinstance(v, tuple):
+        return "(" + ", ".join(show_value(x) for x in v) + ")"
+    return str(v)
 
 
 def _display_value(v: Any) -> Any:

@@ -79,3 +79,30 @@ def test_help_imports_no_heavy_module() -> None:
             "print(sorted(m for m in ('numpy', 'py_trees', 'serial', 'yaml') if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_replay_render_window_every_and_changed(tmp_path: Path) -> None:
+    capture = Path(__file__).parent / "data" / "conformance" / "mock.capture.jsonl"
+    n = sum(1 for _ in capture.open())
+    ticks = [json.loads(line).get("t") for line in capture.open()]
+
+    def rendered(*extra: str) -> list[str]:
+        r = rowpilot("replay", capture, "--render", *extra)
+        assert r.returncode == 0, r.stderr
+        return [line for line in r.stdout.splitlines() if line.startswith("── tick")]
+
+    every = rendered("--every", "10")
+    assert len(every) == -(-n // 10) and every[1].startswith("── tick 10 ")
+    lo, hi = ticks[n // 4], ticks[n // 2]
+    window = rendered("--from", str(lo), "--to", str(hi))
+    assert len(window) == sum(lo <= t <= hi for t in ticks)
+    assert window[0] == f"── tick {ticks.index(lo)}  t {lo:.3f} s ──"
+    assert 0 < len(rendered("--changed")) < n
+    text = rowpilot("replay", capture, "--render", "--every", "50").stdout
+    assert "  /module = Picking" in text and "frozenset(" not in text
+
+
+def test_replay_render_every_must_be_positive(tmp_path: Path) -> None:
+    capture = Path(__file__).parent / "data" / "conformance" / "mock.capture.jsonl"
+    r = rowpilot("replay", capture, "--render", "--every", "0")
+    assert r.returncode == 2 and "--every" in r.stderr and "Traceback" not in r.stderr

@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from rowpilot.behaviours import keys
 from rowpilot.capture import CapturePlayer, CaptureReader
+from rowpilot.commands import UsageError
 from rowpilot.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.runner import Runner
@@ -20,7 +22,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("capture", type=Path, help="capture file (JSON Lines, replay-format.md)")
     p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
-    p.add_argument("--render", action="store_true", help="after each tick print the tree's statuses and changed keys")
+    p.add_argument("--render", action="store_true",
+                   help="after each tick print the tree (the nodes it visited, with their statuses) and the keys that changed")
+    p.add_argument("--from", dest="render_from", type=float, metavar="T", help="with --render: from T s on the capture's clock")
+    p.add_argument("--to", dest="render_to", type=float, metavar="T", help="with --render: up to T s")
+    p.add_argument("--every", type=int, default=1, metavar="N", help="with --render: every Nth tick of the window")
+    p.add_argument("--changed", action="store_true",
+                   help="with --render: only ticks in which a node's status, a state or a command changed")
+    p.add_argument("--full", action="store_true", help="with --render: draw every node, not only the visited ones")
     p.add_argument("--speed", type=float, metavar="X",
                    help="replay at X times the capture's pace (default: as fast as possible; 1 with --web or --groot)")
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
@@ -57,14 +66,44 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
     if speed:
         runner.after_tick.append(monitor.Pacer(capture_clock, speed))
     try:
-        _play(player, runner, render, out, render_out)
+        _play(player, runner, render, out, render_out, _window(args))
     finally:
         if monitors is not None:
             monitors.close()
     return runner
 
 
-def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out) -> None:
+#: Keys that change nearly every tick with the scan: a change of these alone is not news for ``--changed``.
+_CONTINUOUS = ("/lidar/", "/goals", "/motors/raw")
+
+
+@dataclass
+class RenderWindow:
+    """Which ticks ``--render`` prints: a clock window, every Nth, only those where something changed."""
+
+    start: float | None = None
+    end: float | None = None
+    every: int = 1
+    changed_only: bool = False
+    full: bool = False
+    _seen: int = 0
+    _statuses: tuple = ()
+
+    def wants(self, runner: Runner, clock: float) -> bool:
+        if (self.start is not None and clock < self.start) or (self.end is not None and clock > self.end):
+            return False
+        self._seen += 1
+        if (self._seen - 1) % self.every:
+            return False
+        if not self.changed_only:
+            return True
+        statuses = tuple(n.status for n in runner.root.iterate())
+        moved, self._statuses = statuses != self._statuses, statuses
+        return moved or any(not k.startswith(_CONTINUOUS) for k in runner.changed())
+
+
+def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, window: RenderWindow | None = None) -> None:
+    window = window or RenderWindow()
     for tick in player:
         # Run-time faults are inputs; /faults/tree_failed is the tree's outcome, derived again here.
         faults = tick.faults - {keys.TREE_FAILED}
@@ -74,9 +113,20 @@ def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out) 
         if out is not None:
             out.write(json.dumps(runner.trace()) + "\n")
         if render and render_out is not None:
-            render_out.write(runner.render() + "\n")
+            clock = tick.clock if tick.clock is not None else tick.t
+            if window.wants(runner, clock if clock is not None else float(runner.count - 1)):
+                render_out.write(runner.render(clock, collapse=not window.full) + "\n")
         for key in faults:
             runner.set_fault(key, False)
+
+
+def _window(args: argparse.Namespace | None) -> RenderWindow:
+    if args is None:
+        return RenderWindow()
+    if getattr(args, "every", 1) < 1:
+        raise UsageError("--every must be 1 or more")
+    return RenderWindow(getattr(args, "render_from", None), getattr(args, "render_to", None), getattr(args, "every", 1),
+                        getattr(args, "changed", False), getattr(args, "full", False))
 
 
 class _Discard:
