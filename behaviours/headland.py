@@ -19,6 +19,7 @@ import numpy as np
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.freshness import register_windows, window
 from rowpilot.behaviours.io import Clock
 from rowpilot.behaviours.values import Goals
 
@@ -45,7 +46,12 @@ class TableBeyond(Leaf):
     bed end: the row ends ahead), with ``any`` one is enough (one side
     feeler has run off the plant line).
 
-    Reads: ``table``. Returns: SUCCESS if the windows are beyond, else FAILURE.
+    The windows are registered at setup in ``windows``, so LidarIn judges
+    their freshness before any module runs (``freshness.py``): this leaf never
+    sees a stale window while the LIDAR is not stale.
+
+    Reads: ``table``. Writes: ``windows`` (at setup). Returns: SUCCESS if the
+    windows are beyond, else FAILURE.
 
     Args:
         angles: window centres, degrees CCW from ahead.
@@ -55,8 +61,8 @@ class TableBeyond(Leaf):
     """
 
     INPUT_PORTS = {"table": PortInformation(object)}
-    OUTPUT_PORTS: dict[str, PortInformation] = {}
-    WIRING = {"table": keys.LIDAR_TABLE}
+    OUTPUT_PORTS = {"windows": PortInformation(tuple, description="table windows LidarIn judges")}
+    WIRING = {"table": keys.LIDAR_TABLE, "windows": keys.LIDAR_WINDOWS}
 
     def __init__(
         self,
@@ -72,6 +78,9 @@ class TableBeyond(Leaf):
         self.spread = spread
         self.beyond = beyond
         self.combine = all if require == "all" else any
+
+    def setup(self, **kwargs: Any) -> None:
+        register_windows(self.bb, [window(a, self.spread) for a in self.angles])
 
     def update(self) -> Status:
         table = self.bb.table

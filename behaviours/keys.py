@@ -38,7 +38,8 @@ LIDAR_DROPPED = _k("/lidar/dropped", "int", "malformed or truncated frames dropp
 LIDAR_BYTES_DROPPED = _k("/lidar/bytes_dropped", "int", "bytes that were not part of an accepted packet")
 LIDAR_LAST_PACKET = _k("/lidar/last_packet", "float", "monotonic time of the last accepted packet (-inf before any)")
 LIDAR_STAMPS = _k("/lidar/stamps", "numpy float64[360]", "clock time each table angle was last refreshed (-inf never; see freshness.py)")
-LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: no valid packet within the stale timeout, or no full turn since")
+LIDAR_WINDOWS = _k("/lidar/windows", "tuple[tuple[int, ...], ...]", "table windows leaves other than LidarIn read (registered at setup); LidarIn judges them too")
+LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: a window a leaf reads has no fresh majority, or no fresh full turn since it had (see freshness.py)")
 
 # Flags
 FLAGS = _k("/flags", "frozenset[str]", "flags set this tick (basketFull, batteryLow, armBusy, ...)")

@@ -8,6 +8,7 @@ import numpy as np
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status, binding
+from rowpilot.behaviours.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn, WindowSet, window
 from rowpilot.behaviours.io import ByteSource, Clock
 from rowpilot.behaviours.values import FEELER_ANGLES
 from rowpilot.wire import lidar_decoder
@@ -15,24 +16,28 @@ from rowpilot.wire import lidar_decoder
 
 def feeler_indices(angles: list[int] | tuple[int, ...], spread: int) -> list[tuple[int, ...]]:
     """For each feeler, the table indices it averages: its angle +-spread, wrapping at 360."""
-    return [tuple((a + d) % 360 for d in range(-spread, spread + 1)) for a in angles]
+    return [window(a, spread) for a in angles]
 
 
 class LidarIn(Leaf):
-    """Read the LIDAR, update the distance table and the feeler readings.
+    """Read the LIDAR, update the distance table and the feeler readings, judge their freshness.
 
     Reads: the byte source bound as ``source`` (its ``protocol`` picks the
-    decoder), the ``clock`` binding if there is one.
-    Writes: ``table`` (360 distances, never wiped), ``stamps`` (the clock
-    time each angle was last refreshed, -inf before; the rule that uses them is
-    ``freshness.fresh_mask``), ``readings`` (each the
+    decoder), the ``clock`` binding if there is one, ``tick_late`` (the
+    runner's stall fault) and ``windows`` (table windows other leaves read,
+    registered at their setup).
+    Writes: ``table`` (360 distances, never wiped), ``readings`` (each the
     truncated mean of the table over the feeler angle +-``spread``),
-    ``accepted`` / ``dropped`` / ``bytes_dropped`` counts, ``last_packet``, and
-    ``stale``: True when a clock is bound and no valid packet came for
-    ``stale_after`` seconds, until angles covering ``turn_coverage`` of a full
-    turn have arrived since (so it is True from start-up until the first
-    turn). With no clock bound (capture replay, whose ``t`` is display only)
-    ``stale`` stays False.
+    ``accepted`` / ``dropped`` / ``bytes_dropped`` counts, ``last_packet``,
+    ``stamps`` (the clock time each angle was last refreshed by a *believed*
+    sample, -inf before) and ``stale``, by the one rule of
+    :mod:`rowpilot.behaviours.freshness`: True while any feeler window or
+    registered window has no fresh majority, from start-up, and from a stall
+    on; False again only once a fresh full turn (``turn_coverage`` of the
+    angles, refreshed since) has arrived and every window is fresh. A stall
+    (``tick_late``) voids every stamp: bytes read after it arrived at unknown
+    times. With no clock bound (capture replay, whose ``t`` is display only)
+    nothing is stamped and ``stale`` stays False.
     Returns: SUCCESS every tick; a fault is data for the tree, not a failure.
 
     Args:
@@ -42,12 +47,15 @@ class LidarIn(Leaf):
         feeler_angles: the nine feeler angles, in readings order.
         angle1_quirk: the original sensor's quirk: after a packet for angle 1,
             the table entry for angle 1 is overwritten with the entry for angle 0.
-        stale_after: seconds without a valid packet before the LIDAR is stale.
-        turn_coverage: fraction of the 360 angles that must arrive before a
-            stale LIDAR counts as fresh again.
+        stale_after: seconds after which a table angle is no longer fresh.
+        turn_coverage: fraction of the 360 angles that must be refreshed
+            before a stale LIDAR counts as fresh again.
     """
 
-    INPUT_PORTS: dict[str, PortInformation] = {}
+    INPUT_PORTS = {
+        "tick_late": PortInformation(bool, description="the runner's stall fault"),
+        "windows": PortInformation(tuple, description="table windows other leaves read"),
+    }
     OUTPUT_PORTS = {
         "table": PortInformation(np.ndarray, description="distance per degree, mm"),
         "stamps": PortInformation(np.ndarray, description="clock time each angle was last refreshed"),
@@ -59,6 +67,8 @@ class LidarIn(Leaf):
         "stale": PortInformation(bool),
     }
     WIRING = {
+        "tick_late": keys.TICK_LATE,
+        "windows": keys.LIDAR_WINDOWS,
         "table": keys.LIDAR_TABLE,
         "stamps": keys.LIDAR_STAMPS,
         "readings": keys.READINGS,
@@ -77,29 +87,27 @@ class LidarIn(Leaf):
         spread: int = 2,
         feeler_angles: list[int] = list(FEELER_ANGLES),
         angle1_quirk: bool = True,
-        stale_after: float = 0.5,
-        turn_coverage: float = 0.9,
+        stale_after: float = STALE_AFTER,
+        turn_coverage: float = TURN_COVERAGE,
     ) -> None:
         super().__init__(name)
         if len(feeler_angles) != 9 or not all(0 <= a < 360 for a in feeler_angles):
             raise ValueError("feeler_angles must be nine angles in 0..359")
-        if not 0.0 < turn_coverage <= 1.0:
-            raise ValueError("turn_coverage must be in (0, 1]")
+        if stale_after <= 0:
+            raise ValueError("stale_after must be positive")
         self.source_name = source
         self.max_range = max_range
         self.windows = feeler_indices(feeler_angles, spread)
         self.window_len = 2 * spread + 1
         self.angle1_quirk = angle1_quirk
         self.stale_after = stale_after
-        self.needed_angles = int(np.ceil(turn_coverage * 360))
+        self.fresh_turn = FreshTurn(turn_coverage, stale_after)  # raises on a bad coverage
         self.source: ByteSource | None = None
         self.clock: Clock | None = None
         # The readings index a Python list (several times cheaper than numpy
         # scalar access); ``table`` on the blackboard is a numpy copy written
         # per packet (copying the whole list each tick cost 10 µs).
         self._table = [0] * 360
-        self._seen = bytearray(360)
-        self._seen_count = 0
 
     def setup(self, **kwargs: Any) -> None:
         self.source = binding(kwargs, self.source_name, self, "LIDAR byte source")
@@ -108,6 +116,9 @@ class LidarIn(Leaf):
         self._array = np.zeros(360, dtype=np.int32)
         self._last_packet = float("-inf")
         self._stale = self.clock is not None
+        self.fresh_turn.restart(float("-inf"))
+        self._void = float("-inf")  # stamps at or before this time do not count (a stall ended then)
+        self._judged: WindowSet | None = None  # built at the first tick, once every leaf has registered
         self.bb.table = self._array
         self._stamps = np.full(360, float("-inf"))
         self.bb.stamps = self._stamps
@@ -119,7 +130,12 @@ class LidarIn(Leaf):
     def update(self) -> Status:
         assert self.source is not None, "setup() binds the source"
         table, array = self._table, self._array
-        measurements = self.decoder.feed(self.source.read())
+        clock = self.clock
+        if clock is None:
+            measurements = self.decoder.feed(self.source.read())
+        else:
+            now = clock()
+            measurements, believed = self.decoder.feed_proven(self.source.read(), now)
         max_range = self.max_range
         for angle, distance in measurements:
             table[angle] = array[angle] = max_range if distance == 0 or distance > max_range else distance
@@ -132,31 +148,54 @@ class LidarIn(Leaf):
         bb.readings = tuple(sum([table[i] for i in w]) // n for w in self.windows)
         bb.dropped = self.decoder.dropped
         bb.bytes_dropped = self.decoder.bytes_dropped
-        if self.clock is not None:
-            now = self.clock()
-            stamps = self._stamps
-            for angle, _ in measurements:
-                stamps[angle] = now
-            self._track_staleness(measurements, now)
+        if clock is not None:
+            if measurements:
+                self._last_packet = now
+                bb.last_packet = now
+            self._judge(believed, now)
         return Status.SUCCESS
 
-    def _track_staleness(self, measurements: list[tuple[int, int]], now: float) -> None:
-        if measurements:
-            self._last_packet = now
-            self.bb.last_packet = now
-        if not self._stale and now - self._last_packet > self.stale_after:
-            self._stale = True
-            self._seen = bytearray(360)
-            self._seen_count = 0
-            self.feedback_message = "LIDAR stale"
-        if self._stale:
-            seen = self._seen
-            for angle, _ in measurements:
-                if not seen[angle]:
-                    seen[angle] = 1
-                    self._seen_count += 1
-            if self._seen_count >= self.needed_angles and now - self._last_packet <= self.stale_after:
+    def _judge(self, believed: list[tuple[int, float]], now: float) -> None:
+        stamps = self._stamps
+        if self._flag("tick_late"):
+            # A stall: what this tick read piled up at unknown times during it,
+            # and what was stamped before it is as old as the stall. None counts.
+            stamps.fill(float("-inf"))
+            self.decoder.proof.reset()
+            self._void = now
+            self._raise(now)
+        else:
+            void = self._void
+            for angle, t in believed:
+                if t > void:
+                    stamps[angle] = t
+        judged = self._judged
+        if judged is None:
+            judged = self._judged = WindowSet(self.windows)
+            try:
+                judged.add(self.bb.windows)
+            except KeyError:  # no other leaf registered a window
+                pass
+        stale = judged.stale(stamps, now, self.stale_after)
+        if stale:
+            if not self._stale:
+                self._raise(now)
+            w = judged.windows[stale[0]]
+            self.feedback_message = f"LIDAR stale: window {w[0]}..{w[-1]} deg has no fresh majority"
+        elif self._stale:
+            if self.fresh_turn.complete(stamps, now):
                 self._stale = False
                 self.feedback_message = ""
+            else:
+                self.feedback_message = f"LIDAR stale: {self.fresh_turn.count(stamps, now)} of {self.fresh_turn.needed} angles of a fresh turn"
         self.bb.stale = self._stale
 
+    def _raise(self, now: float) -> None:
+        self._stale = True
+        self.fresh_turn.restart(now)
+
+    def _flag(self, port: str) -> bool:
+        try:
+            return bool(getattr(self.bb, port))
+        except KeyError:  # never written (a leaf tested alone): not set
+            return False

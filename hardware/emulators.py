@@ -140,7 +140,8 @@ class RplidarDevice(Emulator):
 
     def _sample(self, angle_ccw: int, mm: int) -> bytes:
         cw = (360 - angle_ccw) % 360
-        start = self._last_cw is not None and cw < self._last_cw
+        # The first sample of each turn: where the angle wraps, whichever way the source turns.
+        start = self._last_cw is not None and abs(cw - self._last_cw) > 180
         self._last_cw = cw
         return rp.encode_sample(cw, mm, quality=0 if mm == 0 else 47, start=start)
 

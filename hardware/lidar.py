@@ -5,8 +5,10 @@ decoder to use), so a recorded capture holds exactly what the sensor sent.
 A read error means the sensor is gone: the driver reports it to its
 :class:`~rowpilot.hardware.link.Link` (one log line, the motors stop, reconnect
 with backoff) and returns no bytes. After a reconnection the driver says it is
-healthy again only once a fresh full turn has arrived (``turn_coverage`` of the
-360 angles), the same rule LidarIn applies after a stale spell.
+healthy again only once a fresh full turn of believed samples has arrived: the
+same proof (``rowpilot.wire.scan_proof``) and the same :class:`FreshTurn` rule
+(``rowpilot.behaviours.freshness``, a pure helper of the leaves, imported here
+so that the two can never disagree) that LidarIn applies after a stale spell.
 """
 
 from __future__ import annotations
@@ -15,8 +17,10 @@ import logging
 import time
 from typing import Any, Callable
 
+import numpy as np
 import serial
 
+from rowpilot.behaviours.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn
 from rowpilot.hardware.link import Link
 from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available, read_exactly, set_dtr
 from rowpilot.wire import LidarDecoder, lidar_decoder
@@ -37,15 +41,17 @@ class SerialLidar:
 
     protocol = "ascii"
 
-    def __init__(self, url: str, baud: int, turn_coverage: float = 0.9) -> None:
+    def __init__(self, url: str, baud: int, turn_coverage: float = TURN_COVERAGE, stale_after: float = STALE_AFTER,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.url = url
         self.baud = baud
+        self.clock = clock
         self.link: Link[serial.SerialBase] = Link(f"LIDAR {url}", self._connect, self._disconnect)
         self.link.on_change.append(self._link_changed)
         self.on_health: list[Callable[[bool], None]] = []
-        self.needed_angles = int(turn_coverage * 360 + 0.999)
-        self._recovering: LidarDecoder | None = None  # counts fresh angles after a reconnect
-        self._seen: set[int] = set()
+        self.fresh_turn = FreshTurn(turn_coverage, stale_after)
+        self._recovering: LidarDecoder | None = None  # proves the stream after a reconnect
+        self._stamps = np.full(360, float("-inf"))
         self.bytes_read = 0
 
     def open(self) -> None:
@@ -75,18 +81,21 @@ class SerialLidar:
     def _link_changed(self, up: bool) -> None:
         if up:
             self._recovering = lidar_decoder(self.protocol)
-            self._seen = set()
+            self._stamps = np.full(360, float("-inf"))
+            self.fresh_turn.restart(self.clock())
         else:
             self._recovering = None
             for callback in self.on_health:
                 callback(False)
 
     def _count_fresh(self, data: bytes) -> None:
-        # A second decode of the same bytes, only until the first full turn after a reconnect.
+        # A second decode of the same bytes, only until the first fresh turn after a reconnect.
         assert self._recovering is not None
-        for angle, _ in self._recovering.feed(data):
-            self._seen.add(angle)
-        if len(self._seen) >= self.needed_angles:
+        now = self.clock()
+        stamps = self._stamps
+        for angle, t in self._recovering.feed_proven(data, now)[1]:
+            stamps[angle] = t
+        if self.fresh_turn.complete(stamps, now):
             self._recovering = None
             for callback in self.on_health:
                 callback(True)

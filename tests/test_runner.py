@@ -10,7 +10,7 @@ from rowpilot.runner import Runner
 from rowpilot.trees import MISSION
 from rowpilot.wire.lidar_ascii import encode
 
-ROW = b"".join(encode(a, 1200) for a in range(360))  # a full turn, plants on both sides
+ROW = b"".join(encode(a % 360, 1200) for a in range(361))  # a full turn, plants on both sides, proven as it comes round
 
 
 def mission(clock=None) -> tuple[Runner, BufferSource, RecordingSink]:

@@ -2,7 +2,9 @@
 
 Each LIDAR format has a decoder with the :class:`LidarDecoder` shape: bytes in
 any chunking go in, ``(angle, distance_mm)`` measurements come out, and frames
-that are not well formed are dropped and counted, never raised.
+that are not well formed are dropped and counted, never raised. A well-formed
+frame is not yet a believed one: ``feed_proven`` also says which measurements
+belong to a stream proven to be a scan (:mod:`rowpilot.wire.scan_proof`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,10 @@ class LidarDecoder(Protocol):
 
     def feed(self, data: bytes) -> list[tuple[int, int]]:
         """Decode ``data``; return measurements (angle 0..359 CCW, distance mm, 0 = no return)."""
+        ...
+
+    def feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:
+        """``feed``; also ``(angle, arrival time)`` of each believed measurement (``now`` is the clock)."""
         ...
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import re
 
+from rowpilot.wire.scan_proof import ASCII_LIMITS, ScanProof
+
 PACKET_SIZE = 12
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
 MAX_ANGLE = 359
@@ -27,10 +29,16 @@ def encode(angle: int, distance_mm: int) -> bytes:
 
 
 class AsciiDecoder:
-    """Stream decoder for ASCII packets; see the module docstring for the rule."""
+    """Stream decoder for ASCII packets; see the module docstring for the rule.
+
+    ``feed_proven`` also runs :attr:`proof`: a well-formed packet is not yet a
+    believed one. Random bytes that happen to form packets carry random
+    angles; the bridge's packets walk round the turn one degree at a time.
+    """
 
     def __init__(self) -> None:
         self._pending = b""  # an unfinished packet: from its 'A', under 12 bytes
+        self.proof = ScanProof(ASCII_LIMITS)
         self.accepted = 0
         self.dropped = 0
         self.bytes_dropped = 0
@@ -58,3 +66,12 @@ class AsciiDecoder:
         self.dropped += starts - len(out)
         self.bytes_dropped += len(buf) - len(pending) - used
         return out
+
+    def feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:
+        """``feed``, and the ``(angle, arrival time)`` of the packets believed by :attr:`proof`."""
+        out = self.feed(data)
+        believed: list[tuple[int, float]] = []
+        sample = self.proof.sample
+        for angle, _ in out:
+            sample(angle, False, angle, now, believed)
+        return out, believed

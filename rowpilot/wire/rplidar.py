@@ -22,6 +22,8 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
+from rowpilot.wire.scan_proof import RPLIDAR_LIMITS, ScanProof
+
 SYNC = 0xA5
 SYNC2 = 0x5A
 
@@ -164,6 +166,10 @@ class ScanDecoder:
     each valid sample is accepted and an invalid one drops one byte and
     unlocks. ``dropped`` counts losses of sync, ``bytes_dropped`` the bytes
     skipped. Angles come out counter-clockwise, whole degrees.
+
+    Sync is not belief: ``feed_proven`` also runs :attr:`proof`, which
+    believes samples only while they form a plausible scan (start-flag
+    cadence, angles advancing through a turn, samples and time per turn).
     """
 
     def __init__(self) -> None:
@@ -173,8 +179,26 @@ class ScanDecoder:
         self.dropped = 0
         self.bytes_dropped = 0
         self.starts = 0  # samples flagged as the first of a new turn
+        self.proof = ScanProof(RPLIDAR_LIMITS)
 
     def feed(self, data: bytes) -> list[tuple[int, int]]:
+        return self._feed(data, None)
+
+    def feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:
+        """``feed``, and the ``(angle, arrival time)`` of the samples believed by :attr:`proof`.
+
+        The proof sees the sensor's own clockwise angles at full resolution
+        and its start flags (``rowpilot.wire.scan_proof``).
+        """
+        raw: list[tuple[float, bool]] = []
+        out = self._feed(data, raw)
+        believed: list[tuple[int, float]] = []
+        sample = self.proof.sample
+        for (angle_ccw, _), (angle_cw, start) in zip(out, raw):
+            sample(angle_cw, start, angle_ccw, now, believed)
+        return out, believed
+
+    def _feed(self, data: bytes, raw: list[tuple[float, bool]] | None) -> list[tuple[int, int]]:
         buf = self._buf + data if self._buf else data
         out: list[tuple[int, int]] = []
         i, n = 0, len(buf)
@@ -198,6 +222,8 @@ class ScanDecoder:
                     continue
                 locked = True
             out.append(self._measurement(buf, i))
+            if raw is not None:
+                raw.append((((b2 << 7) | (b1 >> 1)) / 64.0, bool(b0 & 1)))
             i += SAMPLE_LEN
         self._buf = buf[i:]
         self._locked = locked

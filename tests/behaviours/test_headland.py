@@ -78,6 +78,28 @@ def test_side_windows_run_off_at_the_bed_end() -> None:
     assert tick_beyond(aisle_table(x=10.05), **kwargs) == Status.SUCCESS
 
 
+def test_table_beyond_registers_its_windows_for_lidar_in_to_judge() -> None:
+    h = LeafHarness(TableBeyond(angles=[25, 335], spread=5), {keys.LIDAR_WINDOWS: ((88, 89, 90, 91, 92),)})
+    assert h.get(keys.LIDAR_WINDOWS) == ((88, 89, 90, 91, 92), tuple(range(20, 31)), tuple(range(330, 341)))
+    LeafHarness(TableBeyond(angles=[0], spread=1))  # the first to register
+    assert h.get(keys.LIDAR_WINDOWS) == ((359, 0, 1),)
+
+
+def test_the_headland_mission_judges_every_window_its_leaves_read() -> None:
+    from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+    from rowpilot.behaviours.lidar import LidarIn
+    from rowpilot.runner import Runner
+    from rowpilot.trees import TREES_DIR
+
+    runner = Runner(TREES_DIR / "mission_headland.yaml", {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink(), "clock": lambda: 0.0})
+    runner.tick()
+    lidar = next(n for n in runner.root.iterate() if isinstance(n, LidarIn))
+    centres = sorted({w[len(w) // 2] for w in lidar._judged.windows})
+    # The nine feelers, FOLLOW's 25/335 and RUNOUT's and ENTER's 90/130/230/270.
+    assert centres == sorted({130, 90, 35, 12, 0, 348, 325, 270, 230, 25, 335})
+    assert len(lidar._judged.windows) == 9 + 2  # 90/130/230/270 at spread 2 are the feelers' own windows
+
+
 def test_table_beyond_rejects_bad_angles() -> None:
     with pytest.raises(ValueError):
         TableBeyond(angles=[400])

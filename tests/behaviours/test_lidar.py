@@ -75,15 +75,20 @@ def test_stale_without_packets_until_a_fresh_turn() -> None:
     src.push(b"".join(encode(a, 1500) for a in range(360)))
     now[0] = 0.1
     h.tick()
-    assert h.get(keys.LIDAR_STALE) is False
+    assert h.get(keys.LIDAR_STALE) is True  # 359 degrees: the turn is not proven until it comes round
+    src.push(encode(0, 1500))
+    now[0] = 0.12
+    h.tick()
+    assert h.get(keys.LIDAR_STALE) is False  # proven: the whole turn is believed, with the times it came
+    assert h.get(keys.LIDAR_STAMPS)[359] == 0.1
     now[0] = 0.7  # 0.6 s of silence
     h.tick()
     assert h.get(keys.LIDAR_STALE) is True
-    src.push(b"".join(encode(a, 1500) for a in range(180)))
+    src.push(b"".join(encode(a, 1500) for a in range(1, 181)))
     now[0] = 0.75
     h.tick()
     assert h.get(keys.LIDAR_STALE) is True  # half a turn is not enough
-    src.push(b"".join(encode(a, 1500) for a in range(180, 360)))
+    src.push(b"".join(encode(a, 1500) for a in range(181, 360)) + encode(0, 1500) + encode(1, 1500))
     now[0] = 0.8
     h.tick()
     assert h.get(keys.LIDAR_STALE) is False
@@ -134,3 +139,104 @@ def test_arbitrary_bytes_keep_the_table_in_range(chunks: list[bytes]) -> None:
         assert h.tick() == Status.SUCCESS
     table = h.get(keys.LIDAR_TABLE)
     assert table.shape == (360,) and table.min() >= 0 and table.max() <= 3000
+
+
+# -- Freshness per angle (behaviours/freshness.py) ---------------------------------
+
+PERIOD = 0.02  # 50 Hz ticks, as `rowpilot run`
+RATE = 960  # packets/s at 115200 baud: 19.2 a tick
+
+
+class Scan:
+    """A LidarIn under test fed ``angle(k)`` for packet k at RATE; the clock steps PERIOD a tick."""
+
+    def __init__(self, **params) -> None:
+        self.now = 0.0
+        self.h, self.src = harness(clock=lambda: self.now, **params)
+        self.k = 0
+
+    def run(self, seconds: float, angle=lambda k: k % 360, tick_late: bool = False) -> list[tuple[float, bool]]:
+        """Tick for ``seconds``; (time, stale) after each tick."""
+        out = []
+        for _ in range(int(round(seconds / PERIOD))):
+            self.now = round(self.now + PERIOD, 9)
+            due = int(self.now * RATE)
+            packets = [angle(k) for k in range(self.k, due)]
+            self.k = due
+            self.src.push(b"".join(encode(a % 360, 1500) for a in packets if a is not None))
+            self.h.set_key(keys.TICK_LATE, tick_late)
+            tick_late = False  # a stall is one late tick
+            self.h.tick()
+            out.append((self.now, self.h.get(keys.LIDAR_STALE)))
+        return out
+
+
+def first_stale(log: list[tuple[float, bool]]) -> float:
+    return next(t for t, stale in log if stale)
+
+
+def test_a_clean_scan_is_fresh_after_one_turn_and_stays_fresh() -> None:
+    s = Scan()
+    log = s.run(5.0)
+    fresh_at = next(t for t, stale in log if not stale)
+    assert fresh_at <= 0.4  # one turn (0.375 s), proven when it comes round
+    assert all(not stale for t, stale in log if t >= fresh_at)
+
+
+def test_one_missed_angle_in_every_window_does_not_stop_the_robot() -> None:
+    s = Scan()
+    missed = {130, 90, 35, 12, 0, 348, 325, 270, 230}  # the centre of every feeler window, every turn
+    log = s.run(5.0, lambda k: None if k % 360 in missed else k % 360)
+    assert not log[-1][1] and sum(stale for t, stale in log if t > 0.5) == 0
+
+
+@pytest.mark.parametrize("bad", [
+    lambda k: 90,  # a stuck encoder: valid packets, all one angle
+    lambda k: k % 180,  # half the turn, 0..179
+    lambda k: 325,  # one repeated packet (a feeler angle)
+    lambda k: k % 360 if k % 360 < 300 else None,  # a sector missing (the right side)
+])
+def test_stuck_half_and_repeated_scans_stop_within_half_a_second_and_never_resume(bad) -> None:
+    s = Scan()
+    assert not s.run(1.0)[-1][1]
+    bad_from = s.now
+    offset = s.k
+    log = s.run(3.0, lambda k: bad(k - offset))
+    assert first_stale(log) - bad_from <= 0.5 + PERIOD
+    assert all(stale for t, stale in log if t >= first_stale(log))  # no fresh full turn ever comes
+
+
+def test_a_stall_voids_every_stamp_and_driving_waits_for_a_fresh_turn_after_it() -> None:
+    s = Scan()
+    assert not s.run(1.0)[-1][1]
+    log = s.run(0.02, tick_late=True)  # the tick after SIGCONT reads bytes that piled up
+    assert log[-1][1] is True
+    assert np.isneginf(s.h.get(keys.LIDAR_STAMPS)).all()
+    stalled_at = s.now
+    log = s.run(1.0)
+    resumed = next(t for t, stale in log if not stale)
+    assert resumed - stalled_at >= 0.9 * 0.375 - PERIOD  # a fresh turn read after the stall, not before
+    assert resumed - stalled_at <= 0.4 + 2 * PERIOD
+
+
+def test_a_stale_window_another_leaf_registered_stops_the_robot_too() -> None:
+    from rowpilot.behaviours.freshness import window
+
+    gap = lambda k: None if k % 360 in (159, 160, 161) else k % 360  # the feelers never look at 160
+    s = Scan()
+    assert not s.run(2.0, gap)[-1][1]  # three missed angles: still a scan, every feeler fresh
+    s = Scan()
+    s.h.set_key(keys.LIDAR_WINDOWS, (window(160, 2),))
+    log = s.run(2.0, gap)
+    assert all(stale for _, stale in log)
+    assert "160" in s.h.leaf.feedback_message or "158" in s.h.leaf.feedback_message
+
+
+def test_random_packets_never_clear_a_stale_lidar() -> None:
+    import random
+
+    rng = random.Random(7)
+    s = Scan()
+    log = s.run(10.0, lambda k: rng.randrange(360))
+    assert all(stale for _, stale in log)
+    assert np.isneginf(s.h.get(keys.LIDAR_STAMPS)).all()  # nothing was believed

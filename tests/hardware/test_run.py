@@ -1,8 +1,9 @@
 """``rowpilot run`` end to end against emulated devices: driving, recording, and stopping on every fault.
 
 The stop bound: the stop must be on the motor wire within 100 ms of the fault
-becoming detectable (a read error at once for an unplugged LIDAR; 0.5 s after
-the last packet for a silent one). The emulators timestamp what they receive
+becoming detectable (a read error at once for an unplugged LIDAR; for a silent
+one, once a feeler window's angles are 0.5 s old, at most 0.5 s after the last
+packet). The emulators timestamp what they receive
 in a thread polling every millisecond.
 """
 
@@ -131,7 +132,9 @@ def test_silent_lidar_goes_stale_and_stops_within_100_ms_of_the_timeout(tmp_path
     rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "3"])
     assert rc == 0
     stop = stops_after(motors, marks["silent"])[0]
-    assert 0.5 - 0.02 < stop - marks["silent"] < 0.5 + STOP_BOUND_S  # stale after 0.5 s (LidarIn's stale_after)
+    # Stale once a feeler window's angles are 0.5 s old (LidarIn's stale_after): they were
+    # refreshed 0 to 0.1 s (one turn at 3600 angles/s) before the LIDAR went silent.
+    assert 0.5 - 0.1 - 0.02 < stop - marks["silent"] < 0.5 + STOP_BOUND_S
     resumed = drives_after(motors, marks["silent"])
     assert resumed and resumed[0] > marks["speak"] + 0.09  # only after a fresh full turn
 
