@@ -13,6 +13,7 @@ call (0 mm = no return). :class:`SpinningScan` is a simple one for tests.
 
 from __future__ import annotations
 
+import random
 import threading
 import time
 from dataclasses import dataclass
@@ -30,21 +31,46 @@ MeasurementSource = Callable[[float], list[tuple[int, int]]]
 
 
 class SpinningScan:
-    """A sensor turning at ``rate`` measurements a second, one degree apart, ``distance(angle)`` mm each."""
+    """A sensor turning at ``rate`` measurements a second, one degree apart, ``distance(angle)`` mm each.
 
-    def __init__(self, distance: Callable[[int], int], rate: float = 3600.0, start: float | None = None) -> None:
+    ``angle_of(k)`` is the angle of measurement k (k % 360 for a sound
+    sensor); tests assign a broken one mid-run (``lambda k: 90``, a stuck
+    encoder; ``lambda k: k % 180``, half a turn). None sends nothing for k.
+    """
+
+    def __init__(self, distance: Callable[[int], int], rate: float = 3600.0, start: float | None = None,
+                 angle_of: Callable[[int], int | None] | None = None) -> None:
         self.distance = distance
         self.rate = rate
         self.t0 = start
         self.sent = 0
+        self.angle_of: Callable[[int], int | None] = angle_of or (lambda k: k % 360)
 
     def __call__(self, now: float) -> list[tuple[int, int]]:
         if self.t0 is None:
             self.t0 = now
         due = int((now - self.t0) * self.rate)
-        out = [(i % 360, self.distance(i % 360)) for i in range(self.sent, due)]
+        angles = [self.angle_of(i) for i in range(self.sent, due)]
+        out = [(a % 360, self.distance(a % 360)) for a in angles if a is not None]
         self.sent = max(self.sent, due)
         return out
+
+
+class LineNoise:
+    """Random bytes at ``baud`` (8N1: baud/10 bytes a second), seeded: line noise, or a sensor at the wrong baud."""
+
+    def __init__(self, baud: int = 115200, seed: int = 0) -> None:
+        self.rate = baud / 10.0
+        self.rng = random.Random(seed)
+        self.t0: float | None = None
+        self.sent = 0
+
+    def __call__(self, now: float) -> bytes:
+        if self.t0 is None:
+            self.t0 = now
+        due = int((now - self.t0) * self.rate)
+        n, self.sent = max(0, due - self.sent), max(self.sent, due)
+        return self.rng.randbytes(n)
 
 
 class Emulator:
@@ -91,13 +117,18 @@ class AsciiLidarDevice(Emulator):
         super().__init__(link)
         self.source = source
         self.silent = silent  # a bridge that never sends
+        self.noise: Callable[[float], bytes] | None = None  # when set, the line carries this instead (LineNoise)
         self.packets = 0
 
     def poll(self, now: float) -> None:
         with self.lock:
             self.pty.read()
             measurements = self.source(now)
+            noise = self.noise(now) if self.noise is not None else None
             if self.silent or not self.pty.host_connected:
+                return
+            if noise is not None:
+                self._send(noise)
                 return
             self._send(b"".join(ascii_packet(a, d) for a, d in measurements))
             self.packets += len(measurements)
@@ -109,7 +140,9 @@ class RplidarDevice(Emulator):
     ``answers=False`` makes a sensor that never answers; ``health`` sets what
     GET_HEALTH reports. Scan samples mirror the source's counter-clockwise
     angles to the sensor's clockwise ones, quality 0 on no return, and set
-    the start flag on the first sample of each turn.
+    the start flag on the first sample of each turn. ``silent`` stops the
+    samples (the requests are still answered); ``noise`` (a :class:`LineNoise`)
+    replaces them with what it returns while scanning.
     """
 
     INFO = rp.Info(model=0x18, firmware=(1, 29), hardware=7, serial=bytes(range(16)))
@@ -120,6 +153,8 @@ class RplidarDevice(Emulator):
         self.answers = answers
         self.health = health
         self.scanning = False
+        self.silent = False
+        self.noise: Callable[[float], bytes] | None = None
         self.requests: list[int] = []
         self.samples = 0
         self._rx = b""
@@ -134,7 +169,11 @@ class RplidarDevice(Emulator):
                 self.scanning = False
                 self._rx = b""
             measurements = self.source(now)
-            if self.scanning and self.pty.host_connected:
+            noise = self.noise(now) if self.noise is not None else None
+            if self.scanning and self.pty.host_connected and not self.silent:
+                if noise is not None:
+                    self._send(noise)
+                    return
                 self._send(b"".join(self._sample(a, d) for a, d in measurements))
                 self.samples += len(measurements)
 

@@ -7,6 +7,13 @@ between MotorsOut and the motor driver; while any *hold* is active every
 command from the tree is remembered but not written, and the stop is written
 the moment the first hold begins. When the last hold ends, the tree's latest
 command is written.
+
+A stall (SIGSTOP, CPU starvation) can also fall inside a tick, between the
+LIDAR read and the motor write. The run command gives each tick a
+``deadline`` (its start plus the late-tick bound); a command that comes after
+it was computed from data as old as the stall, so the stop is written instead,
+and :class:`TickSchedule` marks the next tick late, which makes LidarIn void
+its data and wait for a fresh turn.
 """
 
 from __future__ import annotations
@@ -24,14 +31,28 @@ LATE_PERIODS = 5
 class SafeSink:
     """A MotorSink wrapper with holds: named reasons that force the stop."""
 
-    def __init__(self, sink: object) -> None:
+    def __init__(self, sink: object, clock: Callable[[], float] = time.monotonic) -> None:
         self.sink = sink
+        self.clock = clock
         self.holds: set[str] = set()
+        self.deadline = float("inf")  # a command after this (clock) time comes from a stalled tick
+        self.late_writes = 0
         self._wanted: tuple[int, int] | None = None  # None = the tree asked for the stop
+
+    def overdue(self) -> bool:
+        """True once the current tick's deadline has passed: its data is too old to drive on."""
+        return self.clock() > self.deadline
 
     def command(self, left: int, right: int) -> None:
         self._wanted = (left, right)
         if not self.holds:
+            self._drive(left, right)
+
+    def _drive(self, left: int, right: int) -> None:
+        if self.overdue():
+            self.late_writes += 1
+            self.sink.stop()  # type: ignore[attr-defined]
+        else:
             self.sink.command(left, right)  # type: ignore[attr-defined]
 
     def stop(self) -> None:
@@ -51,7 +72,7 @@ class SafeSink:
             return
         self.holds.discard(reason)
         if not self.holds and self._wanted is not None:
-            self.sink.command(*self._wanted)  # type: ignore[attr-defined]
+            self._drive(*self._wanted)
 
     def health_callback(self, reason: str) -> Callable[[bool], None]:
         """A callback for a device's ``on_health``/``on_change``: False holds, True releases."""
@@ -67,8 +88,9 @@ class TickSchedule:
 
     A tick that runs longer than the period is an *overrun* (counted). A tick
     that starts more than ``late_periods`` periods after its slot is *late*:
-    :meth:`wait` returns True for it so the caller sets ``/faults/tick_late``.
-    Missed slots are skipped, never run back to back.
+    :meth:`wait` returns True for it so the caller sets ``/faults/tick_late``;
+    so is the tick after one that itself ran longer than that (a stall inside
+    a tick). Missed slots are skipped, never run back to back.
     """
 
     def __init__(self, rate_hz: float, late_periods: int = LATE_PERIODS, clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep) -> None:
@@ -85,6 +107,7 @@ class TickSchedule:
         self.skipped = 0
         self.longest = 0.0
         self.latest_lateness = 0.0
+        self._stalled = False  # the last tick ran longer than late_after
 
     def wait(self) -> bool:
         """Sleep until the next slot; True if this tick starts late enough to stop the motors."""
@@ -96,7 +119,8 @@ class TickSchedule:
             now = self.clock()
         lateness = now - self.next
         self.latest_lateness = lateness
-        late = lateness > self.late_after
+        late = lateness > self.late_after or self._stalled
+        self._stalled = False
         if late:
             self.late_ticks += 1
         self.next += self.period
@@ -110,6 +134,7 @@ class TickSchedule:
         """End of the tick: count an overrun; returns the tick's duration."""
         duration = self.clock() - self.started
         self.longest = max(self.longest, duration)
+        self._stalled = duration > self.late_after
         if duration > self.period:
             self.overruns += 1
         return duration

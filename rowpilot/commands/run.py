@@ -202,8 +202,10 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
             runner.set_fault(keys.TICK_LATE, late)
             # The tree sees a failed port too, so no module decides on its stale data.
             runner.set_fault(keys.LINK_DOWN, bool(robot.safe.holds - {"operator"}))
+            robot.safe.deadline = now[0] + schedule.late_after  # a stall inside the tick: stop, not drive on old data
             runner.tick()
-            robot.motors.service()
+            if not robot.safe.overdue():  # nor resend an old command as a keepalive
+                robot.motors.service()
             if writer is not None:
                 set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED) if runner.get(k))
                 writer.write(CaptureTick(lidar.last or b"", flags.last or frozenset(), now[0] - start, now[0], set_faults, lidar.protocol))

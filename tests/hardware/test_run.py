@@ -75,7 +75,9 @@ def test_a_run_drives_records_and_stops_at_the_end(tmp_path, devices):
     assert drives_after(motors, 0)
     # Stale from start-up until the first full turn: the first thing after the setup commands is the stop.
     applied = [(e.left, e.right) for e in motors.events if e.why != "boot"]
-    assert applied[:4] == [(90, 90), (95, 95), (90, 90), DRIVE]
+    assert applied[:3] == [(90, 90), (95, 95), (90, 90)]
+    # (A tick delayed 100 ms by a loaded machine writes one more stop: SafeSink's deadline.)
+    assert [a for a in applied[3:] if a != (90, 90)][0] == DRIVE
     # The capture replays to the same decisions (the clock and the bytes are recorded).
     lines = [json.loads(x) for x in capture.read_text().splitlines()]
     assert len(lines) >= 20 and all("clock" in x for x in lines)

@@ -76,3 +76,30 @@ def test_a_tick_a_little_late_is_not_a_fault():
     ft.t += 0.2  # four periods
     s.done()
     assert s.wait() is False
+
+
+def test_a_command_after_the_ticks_deadline_is_written_as_the_stop():
+    ft = FakeTime()
+    sink = RecordingSink()
+    safe = SafeSink(sink, clock=ft.clock)
+    safe.deadline = ft.t + 0.1
+    safe.command(70, 70)
+    assert sink.writes == [(70, 70)] and not safe.overdue()
+    ft.t += 1.5  # SIGSTOP between the LIDAR read and the motor write
+    safe.command(60, 60)
+    assert sink.writes == [(70, 70)] and sink.stops == 1 and safe.late_writes == 1 and safe.overdue()
+    safe.hold("LIDAR port")
+    safe.deadline = ft.t + 0.1  # the next tick, on time
+    safe.release("LIDAR port")
+    assert sink.writes[-1] == (60, 60)
+
+
+def test_the_tick_after_one_that_stalled_inside_is_late():
+    ft = FakeTime()
+    s = TickSchedule(50, clock=ft.clock, sleep=ft.sleep)
+    s.wait()
+    ft.t += 0.11  # the tick itself ran 5.5 periods: the next slot is only 4.5 periods behind
+    s.done()
+    assert s.wait() is True
+    s.done()
+    assert s.wait() is False
