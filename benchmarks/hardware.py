@@ -5,13 +5,19 @@
 Everything runs against the device emulators on pseudo-terminals (no hardware
 needed). Stop latency is measured from the moment a fault becomes detectable
 (LIDAR pty closed; or 0.5 s after the LIDAR's last packet) to the moment the
-servo-bridge emulator, polling every millisecond, has the stop line.
+servo-bridge emulator, polling every millisecond, has the stop line. For the
+LIDAR cases of issue 7 (``--only-lidar-faults`` runs just those) it is
+measured from the moment the data goes bad: a stuck encoder, half a turn, the
+sensor going silent; random bytes count the drive frames (there must be none),
+and SIGSTOP/SIGCONT times the stop and the first drive after SIGCONT.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
+import subprocess
 import logging
 import os
 import random
@@ -23,8 +29,8 @@ import time
 from pathlib import Path
 
 from rowpilot.cli import main
-from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, RplidarDevice, ServoBridgeDevice, SpinningScan
-from rowpilot.trees import DEMO
+from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, LineNoise, RplidarDevice, ServoBridgeDevice, SpinningScan
+from rowpilot.trees import DEMO, MISSION
 from rowpilot.wire import flag_line
 from rowpilot.wire import rplidar as rp
 
@@ -130,10 +136,122 @@ def tree_failed_latency(arrangement: str, trials: int, rate: float) -> list[floa
     return out
 
 
+REST = {(90, 90), (95, 95)}
+
+
+def _drives(motors: ServoBridgeDevice, after: float) -> list[float]:
+    return [t for t, c in motors.lines if not c.hello and not c.stop and (c.left, c.right) not in REST and t >= after]
+
+
+def _stops(motors: ServoBridgeDevice, after: float) -> list[float]:
+    return [t for t, c in motors.lines if c.stop and t >= after]
+
+
+def _figure(label: str, values: list[float], bound: str) -> None:
+    print(f"{label}: median {statistics.median(values):5.1f} ms, worst {max(values):5.1f} ms over {len(values)} runs ({bound})")
+
+
+BROKEN = {"stuck encoder": lambda k: 90, "half turn (0-179)": lambda k: k % 180}
+
+
+def broken_scan_latency(case: str, protocol: str, trials: int) -> None:
+    """mission.yaml at 50 Hz drives an aisle; at 1 s the scan breaks. Stop latency from the break."""
+    out = []
+    for _ in range(trials):
+        scan = SpinningScan(wall, rate=3600)
+        lidar = AsciiLidarDevice(scan) if protocol == "ascii" else RplidarDevice(scan)
+        motors = ServoBridgeDevice()
+        mark: dict[str, float] = {}
+
+        def breaks() -> None:
+            offset = scan.sent
+            scan.angle_of = lambda k: BROKEN[case](k - offset)
+            mark["t"] = time.monotonic()
+
+        with DeviceThread(lidar, motors):
+            timer = threading.Timer(1.0 + random.random() * 0.05, breaks)
+            timer.start()
+            _run(["run", str(MISSION), "--lidar", f"{protocol}:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "2.2"])
+        stop = _stops(motors, mark["t"])[0]
+        out.append((stop - mark["t"]) * 1e3)
+        assert not _drives(motors, stop), "drove again on a broken scan"
+    _figure(f"stop latency, {protocol} {case}", out, "bound 600 ms; never drove again")
+
+
+def garbage_runs(protocol: str, baud: int, trials: int, stale_first: bool) -> None:
+    """Random bytes on the LIDAR line (from the start, or after a sound scan went silent): drive frames seen."""
+    drives, latencies = 0, []
+    for seed in range(trials):
+        lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600)) if protocol == "ascii" else RplidarDevice(SpinningScan(wall, rate=3600))
+        motors = ServoBridgeDevice()
+        mark: dict[str, float] = {"t": 0.0}
+
+        def hush() -> None:
+            lidar.silent = True
+            mark["t"] = time.monotonic()
+
+        def noise() -> None:
+            lidar.noise = LineNoise(baud, seed=seed)
+            lidar.silent = False
+
+        if not stale_first:
+            noise()
+        with DeviceThread(lidar, motors):
+            timers = [threading.Timer(1.0, hush), threading.Timer(1.6, noise)] if stale_first else []
+            for timer in timers:
+                timer.start()
+            _run(["run", str(MISSION), "--lidar", f"{protocol}:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "5"])
+        if stale_first:
+            stop = _stops(motors, mark["t"])[0]
+            latencies.append((stop - mark["t"]) * 1e3)
+            drives += len(_drives(motors, stop))
+        else:
+            drives += len(_drives(motors, 0))
+    what = "stale, then random bytes" if stale_first else "random bytes from the start"
+    print(f"{protocol} at {baud} baud, {what}: {drives} drive frames in {trials} runs of 5 s")
+    if latencies:
+        _figure(f"  stop latency after the sensor went silent", latencies, "bound 600 ms")
+
+
+def sigstop_runs(trials: int, pause: float = 1.5) -> None:
+    """SIGSTOP ``pause`` s, SIGCONT: latency of the first line (the stop) and of the first drive after SIGCONT."""
+    first, resumed = [], []
+    for _ in range(trials):
+        lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
+        with DeviceThread(lidar, motors):
+            cmd = [sys.executable, "-m", "rowpilot", "run", str(MISSION), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}"]
+            proc = subprocess.Popen(cmd, stderr=subprocess.DEVNULL)
+            try:
+                deadline = time.monotonic() + 20
+                while not _drives(motors, 0) and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                time.sleep(0.5 + random.random() * 0.05)
+                proc.send_signal(signal.SIGSTOP)
+                time.sleep(pause)
+                cont = time.monotonic()
+                proc.send_signal(signal.SIGCONT)
+                time.sleep(1.0)
+                proc.send_signal(signal.SIGINT)
+                proc.wait(timeout=10)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+        after = [(t, c) for t, c in motors.lines if t >= cont]
+        assert after[0][1].stop, "drove after SIGCONT before the stop"
+        first.append((after[0][0] - cont) * 1e3)
+        resumed.append((_drives(motors, cont)[0] - cont) * 1e3)
+    _figure(f"SIGSTOP {pause:g} s / SIGCONT: the stop after SIGCONT", first, "the first line is the stop")
+    _figure(f"SIGSTOP {pause:g} s / SIGCONT: driving again after SIGCONT", resumed, "at least a fresh turn, 90 ms")
+
+
 def main_() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--trials", type=int, default=8)
+    parser.add_argument("--only-lidar-faults", action="store_true", help="only the LIDAR fault cases of issue 7 (10 runs each)")
     args = parser.parse_args()
+    if args.only_lidar_faults:
+        lidar_faults(10)
+        return
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     decoder_throughput()
     for rate in (50, 100):
@@ -144,6 +262,18 @@ def main_() -> None:
         stop_latency("silence", args.trials, rate)
         for arrangement in ("shipped", "bare"):
             tree_failed_latency(arrangement, args.trials, rate)
+    lidar_faults(10)
+
+
+def lidar_faults(trials: int) -> None:
+    """The LIDAR cases of issue 7, mission.yaml at 50 Hz, median and worst of ``trials`` runs."""
+    for case in BROKEN:
+        for protocol in ("ascii", "rplidar"):
+            broken_scan_latency(case, protocol, trials)
+    garbage_runs("rplidar", 256000, trials, stale_first=False)
+    garbage_runs("rplidar", 256000, trials, stale_first=True)
+    garbage_runs("ascii", 115200, trials, stale_first=False)
+    sigstop_runs(trials)
 
 
 if __name__ == "__main__":

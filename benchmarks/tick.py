@@ -130,6 +130,21 @@ def runner_variant(engine: str) -> tuple[Callable[[], Any], BufferSource, Any]:
     return runner.tick, src, runner.root
 
 
+def clock_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
+    """The engine runner with a clock bound: LidarIn also proves the scan, stamps angles, judges windows.
+
+    The clock steps 5 ms a tick: 5.3 packets a tick is then a turn in 0.34 s, the simulator's LIDAR."""
+    src = BufferSource()
+    now = [0.0]
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink(), "clock": lambda: now[0]}, engine="rowpilot")
+
+    def tick() -> None:
+        now[0] += 0.005
+        runner.tick()
+
+    return tick, src, runner.root
+
+
 def by_hand() -> tuple[Callable[[], Any], BufferSource, Any]:
     py_trees.blackboard.Blackboard.clear()
     client = py_trees.blackboard.Client(name="bench")
@@ -274,6 +289,7 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
     variants: dict[str, Callable[[], tuple]] = {
         "runner, stock py_trees (--engine py_trees)": lambda: runner_variant("py_trees"),
         "runner, rowpilot.engine (default)": lambda: runner_variant("rowpilot"),
+        "the same, clock bound (LIDAR freshness judged)": clock_variant,
         "same nodes by hand, py_trees tick_once": by_hand,
         "leaf logic in plain Python (floor)": floor,
     }

@@ -9,10 +9,14 @@ belong to a stream proven to be a scan (:mod:`rowpilot.wire.scan_proof`).
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from rowpilot.wire.scan_proof import ScanProof
 
 
 class LidarDecoder(Protocol):
+    proof: "ScanProof"  # believes measurements only inside a proven scan
     accepted: int  # well-formed frames decoded
     dropped: int  # frames started but malformed or truncated
     bytes_dropped: int  # bytes that belonged to no accepted frame

@@ -116,6 +116,8 @@ class ScanProof:
         if step > 180.0:
             step -= 360.0
         if self._dir == 0 and step != 0.0:
+            # The first step sets the direction (a wrong guess from backward
+            # jitter fails within a turn, and the next turn learns again).
             self._dir = 1 if step > 0 else -1
         if self._dir < 0:
             step = -step
