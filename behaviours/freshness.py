@@ -78,13 +78,11 @@ def register_windows(bb: Any, windows: list[tuple[int, ...]]) -> None:
 
 
 class WindowSet:
-    """Windows of the table judged together: which of them are stale now."""
+    """Windows of the table judged together: which of them are stale now, and until when none can be."""
 
     def __init__(self, windows: Iterable[Sequence[int]] = ()) -> None:
         self.windows: list[Window] = []
-        self._flat = np.zeros(0, dtype=np.intp)
-        self._starts = np.zeros(0, dtype=np.intp)
-        self._needs = np.zeros(0, dtype=np.intp)
+        self._groups: list[tuple[np.ndarray, np.ndarray, int]] = []  # per window size: positions, indices, need
         self.add(windows)
 
     def add(self, windows: Iterable[Sequence[int]]) -> None:
@@ -92,17 +90,33 @@ class WindowSet:
             w = tuple(int(a) % 360 for a in w)
             if w and w not in self.windows:
                 self.windows.append(w)
-        self._flat = np.array([a for w in self.windows for a in w], dtype=np.intp)
-        self._starts = np.cumsum([0] + [len(w) for w in self.windows[:-1]], dtype=np.intp)
-        self._needs = np.array([window_needs(len(w)) for w in self.windows], dtype=np.intp)
+        sizes = sorted({len(w) for w in self.windows})
+        self._groups = []
+        for n in sizes:
+            at = [i for i, w in enumerate(self.windows) if len(w) == n]
+            self._groups.append((np.array(at, dtype=np.intp), np.array([self.windows[i] for i in at], dtype=np.intp), window_needs(n)))
 
     def stale(self, stamps: np.ndarray, now: float, stale_after: float = STALE_AFTER) -> list[int]:
         """Indices (into ``windows``) of the windows with fewer fresh angles than :func:`window_needs`."""
-        if not self.windows:
-            return []
-        fresh = (now - stamps[self._flat]) <= stale_after
-        counts = np.add.reduceat(fresh.astype(np.intp), self._starts)
-        return np.flatnonzero(counts < self._needs).tolist()
+        out: list[int] = []
+        for at, idx, need in self._groups:
+            counts = np.count_nonzero((now - stamps[idx]) <= stale_after, axis=1)
+            out += at[counts < need].tolist()
+        return sorted(out)
+
+    def fresh_until(self, stamps: np.ndarray, stale_after: float = STALE_AFTER) -> float:
+        """The last moment at which every window is still fresh if no stamp changes (stamps only grow).
+
+        A window stays fresh while its ``need``-th newest stamp is within
+        ``stale_after``; LidarIn judges again only after this moment or when a
+        stamp was voided, which saves the judgement on most ticks.
+        """
+        until = float("inf")
+        for _, idx, need in self._groups:
+            n = idx.shape[1]
+            kth = np.partition(stamps[idx], n - need, axis=1)[:, n - need]
+            until = min(until, float(kth.min()) + stale_after)
+        return until
 
 
 class FreshTurn:

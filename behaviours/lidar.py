@@ -118,6 +118,7 @@ class LidarIn(Leaf):
         self._stale = self.clock is not None
         self.fresh_turn.restart(float("-inf"))
         self._void = float("-inf")  # stamps at or before this time do not count (a stall ended then)
+        self._fresh_until = float("-inf")  # until then no window can go stale (WindowSet.fresh_until)
         self._judged: WindowSet | None = None  # built at the first tick, once every leaf has registered
         self.bb.table = self._array
         self._stamps = np.full(360, float("-inf"))
@@ -176,7 +177,11 @@ class LidarIn(Leaf):
                 judged.add(self.bb.windows)
             except KeyError:  # no other leaf registered a window
                 pass
+        if not self._stale and now <= self._fresh_until:
+            return  # no window can have gone stale since the last judgement (stamps only grew)
         stale = judged.stale(stamps, now, self.stale_after)
+        if not stale:
+            self._fresh_until = judged.fresh_until(stamps, self.stale_after)
         if stale:
             if not self._stale:
                 self._raise(now)

@@ -57,3 +57,13 @@ def test_a_fresh_turn_counts_only_angles_refreshed_since_the_fault_and_fresh_now
     stamps[179] = 1.25
     assert turn.complete(stamps, 1.3)
     assert not turn.complete(stamps, 1.71)  # no longer fresh
+
+
+def test_fresh_until_is_the_last_moment_every_window_is_fresh() -> None:
+    rng = np.random.default_rng(1)
+    ws = WindowSet([window(a, 2) for a in (0, 35, 90)] + [window(25, 5)])
+    for _ in range(50):
+        stamps = rng.uniform(0.0, 1.0, 360)
+        until = ws.fresh_until(stamps, 0.5)
+        assert ws.stale(stamps, until, 0.5) == []
+        assert ws.stale(stamps, until + 1e-9, 0.5) != []
