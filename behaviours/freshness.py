@@ -116,7 +116,8 @@ class WindowSet:
             n = idx.shape[1]
             kth = np.partition(stamps[idx], n - need, axis=1)[:, n - need]
             until = min(until, float(kth.min()) + stale_after)
-        return until
+        # One ulp early: (kth + stale_after) - kth may round above stale_after.
+        return float(np.nextafter(until, -np.inf))
 
 
 class FreshTurn:

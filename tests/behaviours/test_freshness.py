@@ -66,4 +66,4 @@ def test_fresh_until_is_the_last_moment_every_window_is_fresh() -> None:
         stamps = rng.uniform(0.0, 1.0, 360)
         until = ws.fresh_until(stamps, 0.5)
         assert ws.stale(stamps, until, 0.5) == []
-        assert ws.stale(stamps, until + 1e-9, 0.5) != []
+        assert ws.stale(stamps, until + 1e-9, 0.5) != []  # and not a nanosecond more
