@@ -4,7 +4,8 @@
 
 Everything runs against the device emulators on pseudo-terminals (no hardware
 needed). Stop latency is measured from the moment a fault becomes detectable
-(LIDAR pty closed; or 0.5 s after the LIDAR's last packet) to the moment the
+(LIDAR pty closed; or the LIDAR's last packet: stale once a feeler window's
+angles are 0.5 s old) to the moment the
 servo-bridge emulator, polling every millisecond, has the stop line. For the
 LIDAR cases of issue 7 (``--only-lidar-faults`` runs just those) it is
 measured from the moment the data goes bad: a stuck encoder, half a turn, the
@@ -49,6 +50,11 @@ def decoder_throughput() -> None:
         n = sum(len(d.feed(c)) for c in data)
         dt = time.perf_counter() - t
         print(f"rplidar ScanDecoder ({label}): {n / dt / 1e3:8.0f} k samples/s ({dt / n * 1e6:.2f} us/sample; an A1 sends 2-4 k/s, an A2 8 k/s)")
+        d = rp.ScanDecoder()
+        t = time.perf_counter()
+        n = sum(len(d.feed_proven(c, i * 0.02)[0]) for i, c in enumerate(data))
+        dt = time.perf_counter() - t
+        print(f"  the same with the scan proof (feed_proven): {n / dt / 1e3:8.0f} k samples/s")
     lines = b"".join(flag_line.encode(["armBusy", "batteryLow"]) for _ in range(20000))
     d = flag_line.FlagLineDecoder()
     t = time.perf_counter()
@@ -94,14 +100,15 @@ def stop_latency(kind: str, trials: int, rate: float) -> list[float]:
                         lidar.unplug()
                     else:
                         lidar.silent = True
-                        mark["t"] = time.monotonic() + 0.5  # detectable once the 0.5 s timeout passes
+                        mark["t"] = time.monotonic()  # stale once a feeler window's angles are 0.5 s old
 
                 timer = threading.Timer(1.0 + random.random() * 0.05, fault)
                 timer.start()
                 _run(["run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--rate", str(rate), "--duration", "2.0"])
-                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= mark["t"] - 0.05]
+                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= mark["t"]]
                 out.append((stops[0] - mark["t"]) * 1e3)
-    print(f"stop latency, LIDAR {kind:7s} at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs (bound 100 ms)")
+    bound = "bound 100 ms" if kind == "unplug" else "from the last packet; bound 0.5 s + 100 ms"
+    print(f"stop latency, LIDAR {kind:7s} at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs ({bound})")
     return out
 
 
