@@ -120,6 +120,7 @@ class LidarIn(Leaf):
         self._void = float("-inf")  # stamps at or before this time do not count (a stall ended then)
         self._fresh_until = float("-inf")  # until then no window can go stale (WindowSet.fresh_until)
         self._judged: WindowSet | None = None  # built at the first tick, once every leaf has registered
+        self._registered: tuple = ()
         self.bb.table = self._array
         self._stamps = np.full(360, float("-inf"))
         self.bb.stamps = self._stamps
@@ -170,13 +171,15 @@ class LidarIn(Leaf):
             for angle, t in believed:
                 if t > void:
                     stamps[angle] = t
+        try:
+            registered = self.bb.windows
+        except KeyError:  # no other leaf registered a window
+            registered = ()
         judged = self._judged
-        if judged is None:
-            judged = self._judged = WindowSet(self.windows)
-            try:
-                judged.add(self.bb.windows)
-            except KeyError:  # no other leaf registered a window
-                pass
+        if judged is None or registered is not self._registered:  # the first tick, or a reloaded tree registered more
+            judged = self._judged = WindowSet([*self.windows, *registered])
+            self._registered = registered
+            self._fresh_until = float("-inf")
         if not self._stale and now <= self._fresh_until:
             return  # no window can have gone stale since the last judgement (stamps only grew)
         stale = judged.stale(stamps, now, self.stale_after)

@@ -14,7 +14,7 @@ from rowpilot.runner import Runner
 from rowpilot.trees import TREES_DIR, load_tree
 from rowpilot.wire.lidar_ascii import encode
 
-ROW = b"".join(encode(a, 1200) for a in range(360))
+ROW = b"".join(encode(a % 360, 1200) for a in range(361))  # a full turn, proven as it comes round
 
 
 def tree_text(forward: float, name: str = "Drive") -> str:

@@ -229,6 +229,11 @@ def test_a_stale_window_another_leaf_registered_stops_the_robot_too() -> None:
     s.h.set_key(keys.LIDAR_WINDOWS, (window(160, 2),))
     log = s.run(2.0, gap)
     assert all(stale for _, stale in log)
+    # A window registered later (a hot-reloaded tree) is judged from the next tick on.
+    s = Scan()
+    assert not s.run(1.0, gap)[-1][1]
+    s.h.set_key(keys.LIDAR_WINDOWS, (window(160, 2),))
+    assert s.run(0.02, gap)[-1][1]
     assert "160" in s.h.leaf.feedback_message or "158" in s.h.leaf.feedback_message
 
 

@@ -137,7 +137,7 @@ def test_silent_lidar_goes_stale_and_stops_within_100_ms_of_the_timeout(tmp_path
     # Stale once a feeler window's angles are 0.5 s old (LidarIn's stale_after): they were
     # refreshed 0 to 0.1 s (one turn at 3600 angles/s) before the LIDAR went silent.
     assert 0.5 - 0.1 - 0.02 < stop - marks["silent"] < 0.5 + STOP_BOUND_S
-    resumed = drives_after(motors, marks["silent"])
+    resumed = drives_after(motors, stop)
     assert resumed and resumed[0] > marks["speak"] + 0.09  # only after a fresh full turn
 
 
