@@ -12,6 +12,12 @@ long the emulated controller's own watchdog takes: from the SIGKILL or
 SIGSTOP of a ``rowpilot run`` subprocess (or the motor pty's unplug) to the
 moment the emulated motor outputs are zero. The socket:// case is a LIDAR
 served over TCP whose peer closes the connection.
+
+For the
+LIDAR cases of issue 7 (``--only-lidar-faults`` runs just those) it is
+measured from the moment the data goes bad: a stuck encoder, half a turn, the
+sensor going silent; random bytes count the drive frames (there must be none),
+and SIGSTOP/SIGCONT times the stop and the first drive after SIGCONT.
 """
 
 from __future__ import annotations
@@ -31,8 +37,8 @@ import time
 from pathlib import Path
 
 from rowpilot.cli import main
-from rowpilot.hardware.emulators import (AsciiLidarDevice, DeviceThread, Emulator, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice,
-                                        ServoBridgeDevice, SpinningScan)
+from rowpilot.hardware.emulators import (AsciiLidarDevice, DeviceThread, Emulator, LineNoise, RplidarDevice, SabertoothDevice,
+                                        SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan)
 from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.trees import DEMO
 from rowpilot.wire import flag_line
@@ -53,6 +59,11 @@ def decoder_throughput() -> None:
         n = sum(len(d.feed(c)) for c in data)
         dt = time.perf_counter() - t
         print(f"rplidar ScanDecoder ({label}): {n / dt / 1e3:8.0f} k samples/s ({dt / n * 1e6:.2f} us/sample; an A1 sends 2-4 k/s, an A2 8 k/s)")
+        d = rp.ScanDecoder()
+        t = time.perf_counter()
+        n = sum(len(d.feed_proven(c, i * 0.02)[0]) for i, c in enumerate(data))
+        dt = time.perf_counter() - t
+        print(f"  the same with the scan proof (feed_proven): {n / dt / 1e3:8.0f} k samples/s")
     lines = b"".join(flag_line.encode(["armBusy", "batteryLow"]) for _ in range(20000))
     d = flag_line.FlagLineDecoder()
     t = time.perf_counter()
@@ -98,14 +109,15 @@ def stop_latency(kind: str, trials: int, rate: float) -> list[float]:
                         lidar.unplug()
                     else:
                         lidar.silent = True
-                        mark["t"] = time.monotonic() + 0.5  # detectable once the 0.5 s timeout passes
+                        mark["t"] = time.monotonic()  # stale once a feeler window's angles are 0.5 s old
 
                 timer = threading.Timer(1.0 + random.random() * 0.05, fault)
                 timer.start()
                 _run(["run", str(DEMO), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--rate", str(rate), "--duration", "2.0"])
-                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= mark["t"] - 0.05]
+                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= mark["t"]]
                 out.append((stops[0] - mark["t"]) * 1e3)
-    print(f"stop latency, LIDAR {kind:7s} at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs (bound 100 ms)")
+    bound = "bound 100 ms" if kind == "unplug" else "from the last packet; bound 0.5 s + 100 ms"
+    print(f"stop latency, LIDAR {kind:7s} at {rate:g} Hz: median {statistics.median(out):5.1f} ms, worst {max(out):5.1f} ms over {trials} runs ({bound})")
     return out
 
 
@@ -256,12 +268,135 @@ def socket_peer_close(trials: int, rate: float) -> list[float]:
     return out
 
 
+REST = {(90, 90), (95, 95)}
+
+
+def _drives(motors: ServoBridgeDevice, after: float) -> list[float]:
+    return [t for t, c in motors.lines if not c.hello and not c.stop and (c.left, c.right) not in REST and t >= after]
+
+
+def _stops(motors: ServoBridgeDevice, after: float) -> list[float]:
+    return [t for t, c in motors.lines if c.stop and t >= after]
+
+
+def _figure(label: str, values: list[float], bound: str) -> None:
+    print(f"{label}: median {statistics.median(values):5.1f} ms, worst {max(values):5.1f} ms over {len(values)} runs ({bound})")
+
+
+BROKEN = {"stuck encoder": lambda k: 90, "half turn (0-179)": lambda k: k % 180}
+
+
+def broken_scan_latency(case: str, protocol: str, trials: int) -> None:
+    """mission.yaml at 50 Hz drives an aisle; at 1 s the scan breaks. Stop latency from the break."""
+    out = []
+    for _ in range(trials):
+        scan = SpinningScan(wall, rate=3600)
+        lidar = AsciiLidarDevice(scan) if protocol == "ascii" else RplidarDevice(scan)
+        motors = ServoBridgeDevice()
+        mark: dict[str, float] = {}
+
+        def breaks() -> None:
+            offset = scan.sent
+            scan.angle_of = lambda k: BROKEN[case](k - offset)
+            mark["t"] = time.monotonic()
+
+        with DeviceThread(lidar, motors):
+            timer = threading.Timer(1.0 + random.random() * 0.05, breaks)
+            timer.start()
+            _run(["run", str(MISSION), "--lidar", f"{protocol}:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "2.2"])
+        stop = _stops(motors, mark["t"])[0]
+        out.append((stop - mark["t"]) * 1e3)
+        assert not _drives(motors, stop), "drove again on a broken scan"
+    _figure(f"stop latency, {protocol} {case}", out, "bound 600 ms; never drove again")
+
+
+def garbage_runs(protocol: str, baud: int, trials: int, stale_first: bool) -> None:
+    """Random bytes on the LIDAR line (from the start, or after a sound scan went silent): drive frames seen."""
+    drives, latencies = 0, []
+    for seed in range(trials):
+        lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600)) if protocol == "ascii" else RplidarDevice(SpinningScan(wall, rate=3600))
+        motors = ServoBridgeDevice()
+        mark: dict[str, float] = {"t": 0.0}
+
+        def hush() -> None:
+            lidar.silent = True
+            mark["t"] = time.monotonic()
+
+        def noise() -> None:
+            lidar.noise = LineNoise(baud, seed=seed)
+            lidar.silent = False
+
+        if not stale_first:
+            noise()
+        with DeviceThread(lidar, motors):
+            timers = [threading.Timer(1.0, hush), threading.Timer(1.6, noise)] if stale_first else []
+            for timer in timers:
+                timer.start()
+            _run(["run", str(MISSION), "--lidar", f"{protocol}:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "5"])
+        if stale_first:
+            stop = _stops(motors, mark["t"])[0]
+            latencies.append((stop - mark["t"]) * 1e3)
+            drives += len(_drives(motors, stop))
+        else:
+            drives += len(_drives(motors, 0))
+    what = "stale, then random bytes" if stale_first else "random bytes from the start"
+    print(f"{protocol} at {baud} baud, {what}: {drives} drive frames in {trials} runs of 5 s")
+    if latencies:
+        _figure(f"  stop latency after the sensor went silent", latencies, "bound 600 ms")
+
+
+def sigstop_runs(trials: int, pause: float = 1.5) -> None:
+    """SIGSTOP ``pause`` s, SIGCONT: latency of the first line (the stop) and of the first drive after SIGCONT."""
+    first, resumed = [], []
+    for _ in range(trials):
+        lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
+        with DeviceThread(lidar, motors):
+            cmd = [sys.executable, "-m", "rowpilot", "run", str(MISSION), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}"]
+            proc = subprocess.Popen(cmd, stderr=subprocess.DEVNULL)
+            try:
+                deadline = time.monotonic() + 20
+                while not _drives(motors, 0) and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                time.sleep(0.5 + random.random() * 0.05)
+                proc.send_signal(signal.SIGSTOP)
+                time.sleep(pause)
+                cont = time.monotonic()
+                proc.send_signal(signal.SIGCONT)
+                time.sleep(1.0)
+                proc.send_signal(signal.SIGINT)
+                proc.wait(timeout=10)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+        after = [(t, c) for t, c in motors.lines if t >= cont]
+        assert after[0][1].stop, "drove after SIGCONT before the stop"
+        first.append((after[0][0] - cont) * 1e3)
+        resumed.append((_drives(motors, cont)[0] - cont) * 1e3)
+    _figure(f"SIGSTOP {pause:g} s / SIGCONT: the stop after SIGCONT", first, "the first line is the stop")
+    _figure(f"SIGSTOP {pause:g} s / SIGCONT: driving again after SIGCONT", resumed, "at least a fresh turn, 90 ms")
+
+
+def lidar_faults(trials: int) -> None:
+    """The LIDAR cases of issue 7, mission.yaml at 50 Hz, median and worst of ``trials`` runs."""
+    for case in BROKEN:
+        for protocol in ("ascii", "rplidar"):
+            broken_scan_latency(case, protocol, trials)
+    garbage_runs("rplidar", 256000, trials, stale_first=False)
+    garbage_runs("rplidar", 256000, trials, stale_first=True)
+    garbage_runs("ascii", 115200, trials, stale_first=False)
+    sigstop_runs(trials)
+
+
 def main_() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--trials", type=int, default=10)
-    parser.add_argument("--only", choices=("all", "host-death"), default="all", help="host-death: only the issue-7 cases")
+    parser.add_argument("--only", choices=("all", "host-death"), default="all", help="host-death: only the issue-7 motor cases")
+    parser.add_argument("--only-lidar-faults", action="store_true", help="only the LIDAR fault cases of issue 7 (10 runs each)")
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    if args.only_lidar_faults:
+        lidar_faults(10)
+        return
     if args.only == "all":
         decoder_throughput()
         for rate in (50, 100):
@@ -270,13 +405,10 @@ def main_() -> None:
         for rate in (20, 50):
             stop_latency("unplug", args.trials, rate)
             stop_latency("silence", args.trials, rate)
-    for rate in (20, 50):
-        stop_latency("unplug", args.trials, rate)
-        stop_latency("silence", args.trials, rate)
-        for arrangement in ("shipped", "bare"):
-            tree_failed_latency(arrangement, args.trials, rate)
-
-        socket_peer_close(args.trials, rate)
+            for arrangement in ("shipped", "bare"):
+                tree_failed_latency(arrangement, args.trials, rate)
+            socket_peer_close(args.trials, rate)
+        lidar_faults(args.trials)
     for kind in ("servo-bridge", "sabertooth", "sabertooth-simple"):
         for sig in (signal.SIGKILL, signal.SIGSTOP):
             host_death(kind, sig, args.trials if kind != "sabertooth-simple" else min(args.trials, 3))
