@@ -14,6 +14,8 @@ from typing import Callable, Iterable
 
 import serial
 
+from rowpilot import liveview
+
 from rowpilot.behaviours.values import FLAG_NAMES
 from rowpilot.hardware.link import Link
 from rowpilot.hardware.ports import PORT_ERRORS, close_quietly, open_port, read_available
@@ -81,15 +83,8 @@ class SerialFlags:
         return open_port(self.url, self.baud, "flags")
 
 
-#: Live-view keys that toggle a flag.
-FLAG_KEYS: dict[str, str] = {
-    "b": "basketFull",
-    "l": "batteryLow",
-    "a": "armBusy",
-    "h": "goHomeRequest",
-    "d": "batteryDead",
-    "o": "obstacleWhileTurning",
-}
+#: Live-view keys that toggle a flag (one set for sim and run, in rowpilot.liveview).
+FLAG_KEYS = liveview.FLAG_KEYS
 
 
 class KeyboardFlags:

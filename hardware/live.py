@@ -1,8 +1,9 @@
 """The live view of ``rowpilot run --live``: the tree redrawn a few times a second, and flag keys.
 
-Keys (single presses, no Enter): the flag keys of
-:data:`rowpilot.hardware.flags.FLAG_KEYS` toggle a flag, space holds or
-releases the motors (an operator stop), ``q`` ends the run (motors stop).
+Keys (single presses, no Enter) are ``sim --live``'s (``rowpilot.liveview``):
+a flag's letter or number toggles it, space holds or releases the motors (an
+operator stop), ``q`` ends the run (motors stop). The frame is the same
+header and fixed-width tree panel, with the run's status line below.
 With a terminal on stdin it switches to cbreak mode and restores it on close.
 """
 
@@ -16,14 +17,13 @@ import time
 import tty
 from typing import IO
 
-from rowpilot.hardware.flags import FLAG_KEYS
+from rowpilot import liveview
 
 CLEAR = "\x1b[H\x1b[2J"
 
 
 def help_line() -> str:
-    flags = "  ".join(f"{k}={v}" for k, v in FLAG_KEYS.items())
-    return f"keys: {flags}  space=hold motors  q=quit"
+    return liveview.help_line()
 
 
 class LiveView:

@@ -2,13 +2,14 @@
 
 A frame shows the key blackboard values (module, direction, readings, goals,
 motor commands, flags), the tree with each node's status this tick (py_trees'
-own display) and a top-down map of the field: plants ``#``, obstacles
-``O``, home ``H``, the trail ``.``, the current scan (the LIDAR table as the
-robot now sees it) ``+``, collisions ``X`` and the robot as an arrow.
+own display, in a panel of fixed width) and a top-down map of the field:
+beds ``░``, plants ``#``, obstacles ``O``, home ``H``, the trail ``.``, the current scan (the LIDAR table as the
+robot now sees it) ``+``, collisions ``X`` and the robot as an arrow (at the map's edge when it is off it).
 
-Keys (when standard input is a terminal): ``1``-``6`` toggle the six flags,
-space pauses, ``+``/``-`` double or halve the speed, ``q`` stops the run.
-The run stays lockstep: the view only decides how many ticks to run
+Keys (when standard input is a terminal) are ``rowpilot run --live``'s
+(``rowpilot.liveview``): a flag's letter or number toggles it, space holds the
+motors, ``q`` stops the run; and ``p`` pauses, ``+``/``-`` double or halve the
+speed. The run stays lockstep: the view only decides how many ticks to run
 between frames.
 """
 
@@ -16,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 import select
 import shutil
 import sys
@@ -24,16 +24,15 @@ import time
 from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
-import py_trees
 
+from rowpilot import liveview
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.values import FEELERS, FLAG_NAMES
+from rowpilot.behaviours.values import FEELERS
 
 if TYPE_CHECKING:
     from rowpilot.sim.session import Simulation
 
 ARROWS = "→↗↑↖←↙↓↘"
-_ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 _SHORT = {"leftSideBack": "LSB", "leftSide": "LS", "leftSideFront": "LSF", "frontLeft": "FL", "front": "F",
           "frontRight": "FR", "rightSideFront": "RSF", "rightSide": "RS", "rightSideBack": "RSB"}
 
@@ -86,6 +85,7 @@ class FieldMap:
         self.rows = max(int(math.ceil((ymax - ymin) / self.sy)), 1)
         self.x0, self.y1 = xmin, ymax
         self.base = [[" "] * self.cols for _ in range(self.rows)]
+        self._shade_beds(field)
         for x0, y0, x1, y1 in field.segments.tolist():
             n = max(int(math.hypot(x1 - x0, y1 - y0) / (self.sx / 2)), 1)
             for i in range(n + 1):
@@ -93,6 +93,24 @@ class FieldMap:
         for i, (x, y, r) in enumerate(field.circles.tolist()):
             self._put(self.base, x, y, "#" if field.circle_kinds[i].startswith("plant") else "O")
         self._put(self.base, *field.home, "H")
+
+    def _shade_beds(self, field) -> None:
+        """Beds ``░``, so beds and aisles differ; plants are drawn over them."""
+        for k in range(field.bed_count):
+            y0 = field.aisle_width / 2 - k * field.pitch
+            for r in range(self.rows):
+                cy = self.y1 - (r + 0.5) * self.sy
+                if not y0 <= cy <= y0 + field.bed_width:
+                    continue
+                for c in range(self.cols):
+                    if 0.0 <= self.x0 + (c + 0.5) * self.sx <= field.bed_length:
+                        self.base[r][c] = "░"
+
+    def _edge_cell(self, x: float, y: float) -> tuple[int, int]:
+        """The cell of (x, y), or the nearest one on the map's edge when it is off the map."""
+        c = min(max(int((x - self.x0) / self.sx), 0), self.cols - 1)
+        r = min(max(int((self.y1 - y) / self.sy), 0), self.rows - 1)
+        return r, c
 
     def _cell(self, x: float, y: float) -> tuple[int, int] | None:
         c = int((x - self.x0) / self.sx)
@@ -111,7 +129,7 @@ class FieldMap:
         step = max(len(trail) // 2000, 1)
         for x, y, _ in trail[::step]:
             cell = self._cell(x, y)
-            if cell is not None and grid[cell[0]][cell[1]] == " ":
+            if cell is not None and grid[cell[0]][cell[1]] in " ░":
                 grid[cell[0]][cell[1]] = "."
         x, y, h = pose
         if table is not None:
@@ -122,7 +140,8 @@ class FieldMap:
                 self._put(grid, px, py, "+")
         for c in collisions:
             self._put(grid, c.x, c.y, "X")
-        self._put(grid, x, y, ARROWS[int(round(h / (math.pi / 4))) % 8])
+        r, c = self._edge_cell(x, y)  # a robot off the map is drawn at its edge
+        grid[r][c] = ARROWS[int(round(h / (math.pi / 4))) % 8]
         return ["".join(row) for row in grid]
 
 
@@ -172,77 +191,50 @@ class LiveView:
         return sim.result()
 
     def _keys(self, pressed: str) -> None:
-        for ch in pressed:
-            if ch in "123456":
-                self.sim.flags.toggle(FLAG_NAMES[int(ch) - 1])
-            elif ch == " ":
+        sim = self.sim
+
+        def other(ch: str) -> None:
+            if ch in "pP":
                 self.paused = not self.paused
             elif ch == "+":
                 self.speed = min(self.speed * 2, 64.0) if self.speed > 0 else self.speed
             elif ch == "-":
                 self.speed = max(self.speed / 2, 1 / 16) if self.speed > 0 else 1.0
-            elif ch in "qQ":
-                self.quit = True
+
+        if liveview.handle_keys(pressed, sim.flags.toggle, lambda: sim.hold(not sim.motors.held), other):
+            self.quit = True
 
     def frame(self, cols: int, rows: int) -> str:
-        """One frame as text, for a terminal of ``cols`` x ``rows``."""
+        """One frame as text, for a terminal of ``cols`` x ``rows`` (80 x 24 fits)."""
         sim = self.sim
         r = sim.runner
         w = sim.world
         x, y, h = w.pose
-        g = r.get(keys.GOALS)
-        mc = r.get(keys.MOTORS)
         readings = r.get(keys.READINGS) or (0,) * 9
-        active = sim.flags.last
         speed = "max" if self.speed <= 0 else f"x{self.speed:g}"
+        title = f"rowpilot sim  {sim.field.name}  t {w.time:7.2f} s  {speed}{'  PAUSED' if self.paused else ''}   "
         head = [
-            f"rowpilot sim  {sim.field.name}  t {w.time:7.2f} s  {speed}{'  PAUSED' if self.paused else ''}"
-            f"   keys: 1-6 flags, space pause, +/- speed, q quit",
-            f"module {r.get(keys.MODULE)!s:8} direction {r.get(keys.DIRECTION):+d}  next turn {r.get(keys.NEXT_TURN):+d}  "
-            f"rows picked {r.get(keys.ROWS_PICKED)}  picking {r.get(keys.PICKING_STATE)}  go_home {r.get(keys.GO_HOME_STATE)}",
-            "readings " + "  ".join(f"{_SHORT[n]} {v}" for n, v in zip(FEELERS, readings)),
-            (f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -")
-            + (f"   motors L {mc.left} R {mc.right}" if mc else "")
-            + f"   LIDAR {'STALE' if r.get(keys.LIDAR_STALE) else 'ok'}"
-            + ("   TREE FAILED: motors stopped" if r.get(keys.TREE_FAILED) else ""),
-            "flags " + "  ".join(f"[{i + 1}]{'*' if n in active else ' '}{n}" for i, n in enumerate(FLAG_NAMES)),
-            f"pose ({x:6.2f}, {y:6.2f}) {math.degrees(h):6.1f} deg   clearance {w.clearance * 100:5.1f} cm   "
-            f"collisions {len(w.collisions)}   aisles completed {len(sim.metrics.aisles_completed)}   "
-            f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}",
-            *(w.status for w in getattr(r, "watchers", ())),  # --watch: the last reload, or why not
-            "",
+            # On a narrow terminal the keys are named on the flags line instead.
+            title + (liveview.help_line(", p pauses, +/- speed") if cols >= 110 else ""),
+            *liveview.header(r.get, sim.flags.last, sim.motors.held, cols),
+            f"pose ({x:5.2f}, {y:5.2f}) {math.degrees(h):5.0f} deg  clearance {w.clearance * 100:4.1f} cm  "
+            f"collisions {len(w.collisions)}  aisles {len(sim.metrics.aisles_completed)}  "
+            f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}  "
+            + " ".join(f"{_SHORT[n]} {v}" for n, v in zip(FEELERS, readings)),
+            *(wt.status for wt in getattr(r, "watchers", ())),  # --watch: the last reload, or why not
         ]
+        head = [line[:cols] for line in head]
         body_rows = max(rows - len(head) - 1, 5)
-        tree = self._tree(body_rows)
-        tree_w = min(max((len(t) for t in tree), default=0), 60)
+        tree_w = liveview.tree_width(cols)
+        tree = liveview.tree_panel(r.root, r.snapshot, tree_w, body_rows)
         map_cols = max(cols - tree_w - 3, 20)
         if self._size != (map_cols, body_rows):
             self._map = FieldMap(sim.field, map_cols, body_rows)
             self._size = (map_cols, body_rows)
         assert self._map is not None
         field = self._map.render(sim.metrics.trail, w.pose, r.get(keys.LIDAR_TABLE), w.collisions)
-        body = []
-        for i in range(body_rows):
-            left = tree[i][:tree_w] if i < len(tree) else ""
-            right = field[i] if i < len(field) else ""
-            body.append(f"{left:<{tree_w}} | {right}")
+        body = [f"{tree[i]} | {field[i] if i < len(field) else ''}" for i in range(body_rows)]
         return "\n".join(line[:cols] for line in head + body)
-
-    def _tree(self, rows: int) -> list[str]:
-        """The tree with this tick's statuses; only the nodes ticked this tick if the whole does not fit."""
-        r = self.sim.runner
-        snap = r.snapshot
-        visited = snap.visited if snap else {}
-        lines: list[str] = []
-        for only_visited in (False, True):
-            text = py_trees.display.unicode_tree(
-                r.root, show_status=True, show_only_visited=only_visited,
-                visited=visited, previously_visited=snap.previously_visited if snap else {},
-            )
-            lines = _ANSI.sub("", text).splitlines()  # py_trees colours statuses; the [✓] [✕] [*] marks stay
-            if len(lines) <= rows:
-                break
-        return lines
 
     def draw(self) -> None:
         cols, rows = shutil.get_terminal_size((140, 50))

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import argparse
 import logging
+import shutil
 import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any, Callable
 
+from rowpilot import liveview
 from rowpilot.behaviours import keys
 from rowpilot.capture import CaptureTick, CaptureWriter, LineFile
 from rowpilot.commands import UsageError
@@ -267,20 +269,26 @@ def _ignore_signals() -> None:
 
 def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSchedule) -> bool:
     """Handle keys and redraw; True when the operator asked to quit."""
-    for ch in live.keys():
-        if ch in "qQ":
-            return True
-        if ch == " ":
-            if "operator" in robot.safe.holds:
-                robot.safe.release("operator")
-            else:
-                robot.safe.hold("operator")
+
+    def hold() -> None:
+        if "operator" in robot.safe.holds:
+            robot.safe.release("operator")
         else:
-            robot.keyboard.key(ch)
+            robot.safe.hold("operator")
+
+    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold):
+        return True
     if live.due():
-        reload = "".join(f"\n{w.status}" for w in getattr(runner, "watchers", ()))
-        live.show(runner.render() + "\n" + _status(runner, robot, schedule) + reload)
+        live.show(_frame(runner, robot, schedule, *shutil.get_terminal_size((100, 30))))
     return False
+
+
+def _frame(runner: Runner, robot: Robot, schedule: TickSchedule, cols: int, rows: int) -> str:
+    """The live frame: sim --live's header and tree panel, the run's status line below."""
+    head = liveview.header(runner.get, runner.get(keys.FLAGS) or frozenset(), "operator" in robot.safe.holds, cols)
+    tail = [_status(runner, robot, schedule)[:cols], *(w.status[:cols] for w in getattr(runner, "watchers", ()))]
+    tree = liveview.tree_panel(runner.root, runner.snapshot, cols, max(rows - len(head) - len(tail) - 2, 5))
+    return "\n".join([*head, *(t.rstrip() for t in tree), *tail])
 
 
 def _status(runner: Runner, robot: Robot, schedule: TickSchedule) -> str:

@@ -25,7 +25,7 @@ def test_keys_arrive_without_enter_and_the_terminal_is_restored():
         got += view.keys()
     assert got == "b q"
     view.show("TREE")
-    assert "TREE" in out.getvalue() and "b=basketFull" in out.getvalue()
+    assert "TREE" in out.getvalue() and "flag letter or 1-6" in out.getvalue()
     view.close()
     assert termios.tcgetattr(slave) == before
     os.close(master)
@@ -64,3 +64,23 @@ def test_live_keys_toggle_flags_hold_the_motors_and_quit():
     _live_step(Keys(" "), None, robot, None)
     assert robot.safe.holds == set()
     assert _live_step(Keys("q"), None, robot, None) is True
+
+
+def test_run_live_frame_is_the_sim_views_header_and_tree_panel():
+    from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+    from rowpilot.cli import build_parser
+    from rowpilot.commands.run import Robot, _frame
+    from rowpilot.hardware.safety import TickSchedule
+    from rowpilot.runner import Runner
+    from rowpilot.trees import MISSION
+
+    argv = ["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"]
+    robot = Robot(build_parser(argv).parse_args(argv))
+    runner = Runner(MISSION, {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink()}, render=True)
+    runner.tick()
+    robot.safe.hold("operator")
+    lines = _frame(runner, robot, TickSchedule(50), 80, 24).splitlines()
+    assert len(lines) <= 24 and max(map(len, lines)) <= 80
+    assert lines[0].startswith("module ") and "picking STRAIGHT" in lines[0] and "HELD" in lines[1]
+    assert any(line.startswith("flags on: none") for line in lines) and any("Mission" in line for line in lines)
+    assert lines[-1].startswith("tick 1:")

@@ -115,7 +115,7 @@ def test_live_view_frame_and_a_live_run() -> None:
     frame = view.frame(150, 60)
     lines = frame.splitlines()
     assert len(lines) <= 60 and max(len(x) for x in lines) <= 150
-    assert "module Picking" in frame and "readings LSB" in frame and "motors L" in frame
+    assert "module Picking" in frame and " LSB " in frame and "motors L" in frame
     assert "LidarIn" in frame and "GoalHandler" in frame  # the tree
     assert "#" in frame and "+" in frame and "→" in frame  # plants, the scan, the robot heading +x
     view._keys("3")
