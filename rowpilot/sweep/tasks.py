@@ -2,8 +2,8 @@
 
 A task carries its runs and the bundles (file contents) of their fields and
 trees, so a worker on another machine needs rowpilot installed but not our
-files: each bundle is written once per worker process under a temporary
-directory and loaded from there. A run that raises becomes a row with its
+files: each bundle is written once per machine, under the temporary
+directory in a folder named by its content digest, and loaded from there. A run that raises becomes a row with its
 ``error``; it never ends the batch or the sweep.
 
 Seeding: the simulator's sensor noise takes the run's ``seed`` exactly as
@@ -16,7 +16,6 @@ sees the same streams whichever worker runs it and whatever ran before it.
 
 from __future__ import annotations
 
-import atexit
 import dataclasses
 import os
 import random
@@ -48,15 +47,29 @@ def worker_info() -> dict[str, Any]:
     return {"rowpilot": __version__, "python": sys.version.split()[0], "numpy": np.__version__}
 
 
+def bundle_root() -> Path:
+    """Where workers keep bundles: one folder per content digest, shared by every process and sweep."""
+    return Path(tempfile.gettempdir()) / f"rowpilot-sweep-{os.getuid()}"
+
+
 def _extract(digest: str, bundle: Bundle) -> Path:
+    # Content-addressed, so a folder once written is right for every later run: worker
+    # processes end without running atexit hooks, and a folder per process would pile up.
     where = _EXTRACTED.get(digest)
-    if where is None:
-        where = Path(tempfile.mkdtemp(prefix=f"rowpilot-sweep-{digest}-"))
-        atexit.register(shutil.rmtree, where, True)
-        for rel, data in bundle.files:
-            target = where / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(data)
+    if where is None or not where.is_dir():
+        root = bundle_root()
+        root.mkdir(mode=0o700, exist_ok=True)
+        where = root / digest
+        if not where.is_dir():
+            part = Path(tempfile.mkdtemp(prefix=f"{digest}.", dir=root))
+            for rel, data in bundle.files:
+                target = part / rel
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(data)
+            try:
+                part.rename(where)  # whole or not at all, whichever process gets there first
+            except OSError:
+                shutil.rmtree(part, ignore_errors=True)
         _EXTRACTED[digest] = where
     return where / bundle.entry
 

@@ -67,22 +67,24 @@ def test_the_process_generators_are_seeded_per_run_not_per_worker(write_spec):
     assert draws(b) != first
 
 
-def test_bundles_are_written_once_per_worker_and_do_not_need_the_spec_folder(write_spec, study: Path):
+def test_bundles_are_written_once_and_do_not_need_the_spec_folder(write_spec, study: Path, tmp_path: Path, monkeypatch):
     import shutil
 
     spec = load_spec(write_spec(SPEC))
     shutil.rmtree(study / "trees")  # a worker on another machine has none of these files
     shutil.rmtree(study / "fields")
-    tasks._EXTRACTED.clear()
+    monkeypatch.setattr(tasks.tempfile, "gettempdir", lambda: str(tmp_path))
+    monkeypatch.setattr(tasks, "_EXTRACTED", {})
     rows = tasks.run_batch(spec.runs[:1], spec.bundles, spec.overrides)
     assert rows[0]["error"] == ""
-    extracted = dict(tasks._EXTRACTED)
-    assert len(extracted) == 2 and all(p.is_dir() for p in extracted.values())
-    tasks.run_batch(spec.runs[:1], spec.bundles, spec.overrides)
-    assert tasks._EXTRACTED == extracted
-    for p in extracted.values():
-        shutil.rmtree(p)
-    tasks._EXTRACTED.clear()
+    root = tasks.bundle_root()
+    assert root.parent == tmp_path
+    assert sorted(p.name for p in root.iterdir()) == sorted({spec.runs[0].field_bundle, spec.runs[0].tree_bundle})
+    tasks._EXTRACTED.clear()  # another worker process on the same machine
+    assert tasks.run_batch(spec.runs[:1], spec.bundles, spec.overrides)[0]["error"] == ""
+    assert len(list(root.iterdir())) == 2  # reused, not written again
+    tree = root / spec.runs[0].tree_bundle
+    assert (tree / "mission.yaml").read_bytes() == dict(spec.bundles[spec.runs[0].tree_bundle].files)["mission.yaml"]
 
 
 def test_runs_in_one_worker_process_are_one_at_a_time(write_spec):
