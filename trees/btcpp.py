@@ -169,7 +169,7 @@ class _Writer:
         if isinstance(node, _C.Parallel):
             return self.parallel(node)
         if isinstance(node, _D.Decorator):
-            builtin = _BUILTIN_DECORATORS.get(type(node))
+            builtin = next((_BUILTIN_DECORATORS[c] for c in type(node).__mro__ if c in _BUILTIN_DECORATORS), None)
             if builtin is not None:
                 return builtin[0], builtin[1](node)
             tag = type(node).__name__

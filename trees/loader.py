@@ -156,6 +156,7 @@ class _Switch:
     key: str
     cases: tuple[Any, ...]
     allowed: tuple[Any, ...] | None  # the values goto may name: the cases, or every declared value with a default
+    local_key: str = ""  # the key as the file writes it (before subtree remaps), for exporters
 
 
 class Builder:
@@ -370,15 +371,22 @@ class Builder:
                           "default: it fails (and its parent moves on) while the key holds that value")
         # goto may name a case; with a default, any declared value (any value at all if none are declared).
         allowed = (declared or None) if has_default else tuple(cases)
-        self._switches.append(_Switch(key, tuple(cases), allowed))
+        local_key = normalise_key(str(spec["key"]))
+        self._switches.append(_Switch(key, tuple(cases), allowed, local_key))
         try:
             built = [CaseSpec(value, self._body(f, cases[value], cases.at(value), remap)) for value in cases]
             default = self._body(f, spec["default"], spec.at("default"), remap) if has_default else None
         finally:
             self._switches.pop()
         node = build_switch(name, key, built, default)
+        for case, sequence in zip(built, node.children):  # the guards are Check leaves, as if written so
+            self._origin(sequence.children[0], "Check", {"key": local_key, "value": case.value})
         self.details[node.id] = NodeDetails("switch", {"key": key}, {}, spec.where)
         return node
+
+    def _origin(self, node: py_trees.behaviour.Behaviour, type_: str, params: dict[str, Any]) -> None:
+        """Mark a leaf the loader generated with what it would have been written as (for exporters)."""
+        node.rowpilot_leaf = LeafOrigin(type_, self.leaf_types[type_], params, {})
 
     def _body(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> list[py_trees.behaviour.Behaviour]:
         """A case: one node, or a list of nodes run in order (a sequence named after the case)."""
@@ -400,7 +408,9 @@ class Builder:
     def _goto(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         self._check_fields(spec, ("goto", "name"), "a goto")
         sw, value = self._target(spec)
-        return build_goto(sw.key, value, self._name(spec, "name", ""))
+        node = build_goto(sw.key, value, self._name(spec, "name", ""))
+        self._origin(node, "Set", {"key": sw.local_key, "value": value})
+        return node
 
     def _transition(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         self._check_fields(spec, (kind, "do", "goto", "name"), f"a {kind!r} transition")
@@ -412,7 +422,12 @@ class Builder:
         if "goto" in spec:
             sw, value = self._target(spec)
             goto = (sw.key, value)
-        return build_transition(self._name(spec, "name", ""), kind == "when", condition, actions, goto)
+        node = build_transition(self._name(spec, "name", ""), kind == "when", condition, actions, goto)
+        if goto is not None:
+            last = node.children[1]
+            setter = last.children[-1] if isinstance(last, py_trees.composites.Composite) else last
+            self._origin(setter, "Set", {"key": sw.local_key, "value": goto[1]})
+        return node
 
     def _check_fields(self, spec: MarkedDict, allowed: tuple[str, ...], what: str) -> None:
         for key in spec:

@@ -101,3 +101,10 @@ def test_two_identical_sim_runs_with_timeouts_give_identical_traces(tmp_path: Pa
     # Simulated time at 100 Hz: the timeout fires on the first tick more than 1.5 s after it started, then
     # restarts; wall-clock time (the sim runs far faster than real time) would not have fired in 5 s at all.
     assert idle == [150, 302, 454], idle
+
+
+def test_the_clocked_timeout_exports_as_behaviortree_cpps_timeout(tmp_path: Path) -> None:
+    from rowpilot.trees.btcpp import export
+
+    loaded = load_tree(write(tmp_path, "tree: {timeout: Wait, duration: 2.5, child: {leaf: Running}}\n"))
+    assert '<Timeout name="Wait" msec="2500">' in export(loaded).xml
