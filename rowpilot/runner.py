@@ -12,11 +12,16 @@ from typing import Any, Callable
 import py_trees
 
 from rowpilot.behaviours import keys
+from rowpilot.commands import UsageError
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES, Engine
 from rowpilot.tree_guard import TreeGuard
 from rowpilot.trees import LoadedTree, load_tree
 
 _STORAGE = py_trees.blackboard.Blackboard.storage
+
+
+class TreeSetupError(UsageError, RuntimeError):
+    """A leaf's setup() refused the bindings (no clock for a timer, no port): one line, exit status 2."""
 
 
 class Runner:
@@ -49,7 +54,10 @@ class Runner:
             self.snapshot = py_trees.visitors.SnapshotVisitor()
             self.tree.visitors.append(self.snapshot)
         self.bindings = dict(bindings)
-        self.tree.setup(**bindings)
+        try:
+            self.tree.setup(**bindings)
+        except RuntimeError as exc:  # a leaf needs a binding this command has not got (a clock, a port): one line
+            raise TreeSetupError(f"the tree cannot start here: {exc}") from None
         self.engine = Engine(self.tree.root) if engine == "rowpilot" else None
         #: Called with the runner after a new tree replaced the old one (hot reload).
         self.on_swap: list[Callable[["Runner"], None]] = []

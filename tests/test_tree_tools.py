@@ -74,3 +74,15 @@ def test_the_schema_accepts_switch_trees_and_rejects_a_bad_case(tmp_path: Path) 
     bad = {"tree": {"switch": "S", "key": "k", "cases": {"A": [{"leaf": "InRow", "treshold": 1}]}}}
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(bad, schema)
+
+
+def test_the_schema_accepts_declared_state_values() -> None:
+    from rowpilot.trees.schema import tree_schema
+
+    schema = tree_schema()
+    tree = {"keys": {"/door/state": {"doc": "the door", "values": ["SHUT", "OPEN"]}, "/door/log": "a note"},
+            "tree": {"leaf": "Success"}}
+    jsonschema.validate(tree, schema)
+    tree["keys"]["/door/state"]["valeus"] = ["X"]
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(tree, schema)

@@ -186,7 +186,7 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, self.warnings, self.details)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""

@@ -144,8 +144,15 @@ def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, An
             "tree": node_ref,
             "subtrees": {"type": "object", "additionalProperties": node_ref},
             "initial": {"type": "object", "description": "blackboard values before the first tick"},
-            "keys": {"type": "object", "additionalProperties": {"type": "string"},
-                     "description": "blackboard keys of custom leaves: name -> description"},
+            "keys": {"type": "object",
+                     "additionalProperties": {"anyOf": [
+                         {"type": "string"},
+                         {"type": "object", "properties": {
+                             "doc": {"type": "string"},
+                             "values": {"type": "array", "minItems": 1, "items": {"type": ["string", "integer"]},
+                                        "description": "the only values the key may hold (a state key)"}},
+                          "additionalProperties": False}]},
+                     "description": "blackboard keys of custom leaves: name -> description, or {doc, values}"},
         },
         "required": ["tree"],
         "additionalProperties": False,

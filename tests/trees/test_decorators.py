@@ -108,3 +108,16 @@ def test_the_clocked_timeout_exports_as_behaviortree_cpps_timeout(tmp_path: Path
 
     loaded = load_tree(write(tmp_path, "tree: {timeout: Wait, duration: 2.5, child: {leaf: Running}}\n"))
     assert '<Timeout name="Wait" msec="2500">' in export(loaded).xml
+
+
+def test_replaying_a_capture_without_a_clock_through_a_timed_tree_is_one_line(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from rowpilot.trees import TREES_DIR as trees
+
+    capture = Path(__file__).resolve().parents[1] / "data" / "conformance" / "mock.capture.jsonl"
+    r = subprocess.run([sys.executable, "-m", "rowpilot", "replay", str(capture), "--tree", str(trees / "mission_headland.yaml")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().endswith("needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
