@@ -22,7 +22,10 @@ from rowpilot.yamlfile import FileError
 
 
 def register_validate(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("validate", help="check tree files; print file:line:col for each error")
+    p = sub.add_parser("validate", help="check tree files; print file:line:col for each error",
+                       description="Build each tree file without running it and report every error, one "
+                                   "file:line:col line each (exit status 2), and every warning (exit status 0).",
+                       epilog="example: rowpilot validate trees/*.yaml")
     p.add_argument("trees", type=Path, nargs="+", metavar="TREE")
     p.set_defaults(func=validate)
 
@@ -43,6 +46,8 @@ def register_show(sub: argparse._SubParsersAction) -> None:
 
 def register_schema(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("schema", help="print the JSON Schema of tree files (for editors)",
+                       description="The JSON Schema (draft 2020-12) of tree files, generated from the registered "
+                                   "leaves and their parameters, for a YAML language server.",
                        epilog="example: rowpilot schema --leaves my_pkg.leaves -o tree.schema.json")
     p.add_argument("--output", "-o", type=Path, help="write to a file instead of standard output")
     p.add_argument("--leaves", action="append", default=[], metavar="MODULE",
@@ -53,7 +58,10 @@ def register_schema(sub: argparse._SubParsersAction) -> None:
 
 
 def register_keys(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("keys", help="list every blackboard key (a Markdown table)")
+    p = sub.add_parser("keys", help="list every blackboard key (a Markdown table)",
+                       description="Every blackboard key declared in behaviours/keys.py: its value and meaning "
+                                   "(the README's table is this output).",
+                       epilog="example: rowpilot keys > keys.md")
     p.set_defaults(func=lambda args: print(keys.markdown_table()))
 
 
