@@ -18,7 +18,6 @@ SUCCESS either way, the actions and the state change only when C holds.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,26 +43,11 @@ def _short(key: str) -> str:
     return key.rsplit("/", 1)[-1]
 
 
-def _as_written(node: Behaviour, leaf_type: str, **params: Any) -> Behaviour:
-    """Record the leaf as if the file had written it (``rowpilot_leaf``), for exporters and displays."""
-    from rowpilot.trees.loader import LeafOrigin  # the loader imports this module
-
-    node.rowpilot_leaf = LeafOrigin(leaf_type, _blackboard_leaf_types()[leaf_type], params, {})
-    return node
-
-
-@functools.cache
-def _blackboard_leaf_types() -> dict[str, Any]:
-    from rowpilot.trees.registry import builtin_leaf_types
-
-    return builtin_leaf_types()
-
-
 def build_switch(name: str, key: str, cases: list[CaseSpec], default: list[Behaviour] | None) -> Behaviour:
     """A selector of guarded sequences, one per case (and the default, guarded by 'none of the cases')."""
     children: list[Behaviour] = []
     for case in cases:
-        guard = _as_written(Check(key=key, value=case.value), "Check", key=key, value=case.value)
+        guard = Check(key=key, value=case.value)
         children.append(py_trees.composites.Sequence(name=str(case.value), memory=False, children=[guard, *case.body]))
     if default is not None:
         values = tuple(c.value for c in cases)
@@ -77,7 +61,7 @@ def build_switch(name: str, key: str, cases: list[CaseSpec], default: list[Behav
 
 def build_goto(key: str, value: Any, name: str = "") -> Behaviour:
     """Set the enclosing switch's key: the next tick runs that case."""
-    return _as_written(Set(name or f"goto {value}", key=key, value=value), "Set", key=key, value=value)
+    return Set(name or f"goto {value}", key=key, value=value)
 
 
 def build_transition(
