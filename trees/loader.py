@@ -492,6 +492,8 @@ class Builder:
             if param not in spec:
                 raise FileError(spec.where, f"a {kind} decorator needs {param!r}")
             kwargs[param] = self._typed(spec, param, annotation, None)
+            if param in ("duration", "attempts", "count") and kwargs[param] <= 0:
+                raise FileError(spec.at(param), f"{param!r} must be more than 0, not {kwargs[param]}")
         node = self._make_decorator(kind, d, spec, name, child, kwargs, remap)
         shown = dict(kwargs)
         if kind == "eternal_guard":
@@ -529,8 +531,11 @@ class Builder:
         if "key" not in cond or "value" not in cond:
             raise FileError(cond.where, "a condition needs 'key' and 'value' (and 'op', default ==)")
         key = self._key(cond["key"], cond.at("key"), remap)
-        op = OPERATORS[self._typed(cond, "op", Literal[tuple(OPERATORS)], "==")]  # type: ignore[valid-type]
+        op_name = self._typed(cond, "op", Literal[tuple(OPERATORS)], "==")  # type: ignore[valid-type]
+        op = OPERATORS[op_name]
         value = cond["value"]
+        if op_name in ("==", "!="):
+            self.check_value(key, value, cond.at("value"), "compared value")
 
         def condition(blackboard: py_trees.blackboard.Client) -> bool:
             return blackboard.exists(key) and bool(op(blackboard.get(key), value))

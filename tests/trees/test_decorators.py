@@ -121,3 +121,10 @@ def test_replaying_a_capture_without_a_clock_through_a_timed_tree_is_one_line(tm
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().endswith("needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+
+
+def test_a_timeout_of_no_time_is_an_error(tmp_path: Path) -> None:
+    from rowpilot.yamlfile import FileError
+
+    with pytest.raises(FileError, match=r"t\.yaml:1:30: 'duration' must be more than 0, not -1"):
+        load_tree(write(tmp_path, "tree: {timeout: W, duration: -1, child: {leaf: Running}}\n"))

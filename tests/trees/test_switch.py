@@ -135,6 +135,9 @@ ERRORS = {
                                    r"t\.yaml:4:10: value 'OUTOFRWO' is not a value of /go_home/state .*did you mean 'OUTOFROW'"),
     "Check of an undeclared state": ("tree:\n  leaf: Check\n  key: picking/state\n  value: STRAIGT\n",
                                      r"t\.yaml:4:10: compared value 'STRAIGT' is not a value of /picking/state"),
+    "eternal_guard of an undeclared state": (
+        "tree:\n  eternal_guard: G\n  condition: {key: go_home/state, value: INROWW}\n  child: {leaf: Success}\n",
+        r"t\.yaml:3:42: compared value 'INROWW' is not a value of /go_home/state .*did you mean 'INROW'"),
     "initial undeclared state": ("initial: {headland/state: CLAER}\ntree: {leaf: Success}\n",
                                  r"t\.yaml:1:27: initial value 'CLAER' is not a value of /headland/state .*did you mean 'CLEAR'"),
     "YAML booleans as values": ("keys: {/x/s: {values: [ON, OFF]}}\ntree: {leaf: Success}\n",
