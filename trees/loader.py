@@ -5,7 +5,8 @@ The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)
     tree: <node>                # the root
     subtrees: {Name: <node>}    # optional, used as {subtree: Name}
     initial: {key: value}       # optional blackboard values written before the first tick
-    keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own
+    keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own;
+                                # {/my/state: {doc: "what", values: [A, B]}} for a state key
 
 A node is a mapping with one kind key:
 
@@ -20,8 +21,15 @@ A node is a mapping with one kind key:
 - ``subtree``: ``file.yaml`` (relative to this file) or a name from
   ``subtrees``, with ``name`` and ``remap`` (key -> key, applied to every
   key inside).
+- ``switch``: NAME, with ``key``, ``cases: {VALUE: node or [nodes]}`` and
+  ``default``; ``when`` / ``unless``: a condition node, with ``do`` and
+  ``goto``; ``goto``: a case of the enclosing switch (trees/switch.py
+  expands them to py_trees composites).
 
-Every problem raises :class:`FileError` with ``file:line:col``.
+Every problem raises :class:`FileError` with ``file:line:col``; with
+``collect`` (``rowpilot validate``) every problem of the files is raised at
+once as :class:`FileErrors`. Values written to or compared with a state key
+must be among its declared values (``keys.py``'s ``values``, or ``keys:``).
 """
 
 from __future__ import annotations
