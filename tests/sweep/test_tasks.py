@@ -49,7 +49,8 @@ def test_a_failing_run_is_a_row_with_its_error(write_spec):
     rows = tasks.run_batch(spec.runs, spec.bundles, spec.overrides)
     assert [r["key"] for r in rows] == [r.key for r in spec.runs]
     assert rows[0]["error"] == "" and rows[0]["MotorsOut.speed_multiplier"] == 0.3
-    assert rows[1]["error"].startswith("RuntimeError: MotorsOut: no motor sink bound as 'nowhere'")
+    # The runner's TreeSetupError (a RuntimeError) names the leaf that could not set up.
+    assert rows[1]["error"].startswith("TreeSetupError: the tree cannot start here: MotorsOut: no motor sink bound as 'nowhere'")
     assert rows[1]["MotorsOut.sink"] == "nowhere" and "aisles_completed" not in rows[1]
 
 
