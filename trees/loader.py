@@ -5,7 +5,8 @@ The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)
     tree: <node>                # the root
     subtrees: {Name: <node>}    # optional, used as {subtree: Name}
     initial: {key: value}       # optional blackboard values written before the first tick
-    keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own
+    keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own;
+                                # {/my/state: {doc: "what", values: [A, B]}} for a state key
 
 A node is a mapping with one kind key:
 
@@ -20,8 +21,15 @@ A node is a mapping with one kind key:
 - ``subtree``: ``file.yaml`` (relative to this file) or a name from
   ``subtrees``, with ``name`` and ``remap`` (key -> key, applied to every
   key inside).
+- ``switch``: NAME, with ``key``, ``cases: {VALUE: node or [nodes]}`` and
+  ``default``; ``when`` / ``unless``: a condition node, with ``do`` and
+  ``goto``; ``goto``: a case of the enclosing switch (trees/switch.py
+  expands them to py_trees composites).
 
-Every problem raises :class:`FileError` with ``file:line:col``.
+Every problem raises :class:`FileError` with ``file:line:col``; with
+``collect`` (``rowpilot validate``) every problem of the files is raised at
+once as :class:`FileErrors`. Values written to or compared with a state key
+must be among its declared values (``keys.py``'s ``values``, or ``keys:``).
 """
 
 from __future__ import annotations
@@ -156,6 +164,7 @@ class _Switch:
     key: str
     cases: tuple[Any, ...]
     allowed: tuple[Any, ...] | None  # the values goto may name: the cases, or every declared value with a default
+    local_key: str = ""  # the key as the file writes it (before subtree remaps), for exporters
 
 
 class Builder:
@@ -185,7 +194,7 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, self.warnings, self.details)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -370,15 +379,22 @@ class Builder:
                           "default: it fails (and its parent moves on) while the key holds that value")
         # goto may name a case; with a default, any declared value (any value at all if none are declared).
         allowed = (declared or None) if has_default else tuple(cases)
-        self._switches.append(_Switch(key, tuple(cases), allowed))
+        local_key = normalise_key(str(spec["key"]))
+        self._switches.append(_Switch(key, tuple(cases), allowed, local_key))
         try:
             built = [CaseSpec(value, self._body(f, cases[value], cases.at(value), remap)) for value in cases]
             default = self._body(f, spec["default"], spec.at("default"), remap) if has_default else None
         finally:
             self._switches.pop()
         node = build_switch(name, key, built, default)
+        for case, sequence in zip(built, node.children):  # the guards are Check leaves, as if written so
+            self._origin(sequence.children[0], "Check", {"key": local_key, "value": case.value})
         self.details[node.id] = NodeDetails("switch", {"key": key}, {}, spec.where)
         return node
+
+    def _origin(self, node: py_trees.behaviour.Behaviour, type_: str, params: dict[str, Any]) -> None:
+        """Mark a leaf the loader generated with what it would have been written as (for exporters)."""
+        node.rowpilot_leaf = LeafOrigin(type_, self.leaf_types[type_], params, {})
 
     def _body(self, f: _File, spec: Any, where: Where, remap: dict[str, str]) -> list[py_trees.behaviour.Behaviour]:
         """A case: one node, or a list of nodes run in order (a sequence named after the case)."""
@@ -400,7 +416,9 @@ class Builder:
     def _goto(self, f: _File, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         self._check_fields(spec, ("goto", "name"), "a goto")
         sw, value = self._target(spec)
-        return build_goto(sw.key, value, self._name(spec, "name", ""))
+        node = build_goto(sw.key, value, self._name(spec, "name", ""))
+        self._origin(node, "Set", {"key": sw.local_key, "value": value})
+        return node
 
     def _transition(self, f: _File, kind: str, spec: MarkedDict, remap: dict[str, str]) -> py_trees.behaviour.Behaviour:
         self._check_fields(spec, (kind, "do", "goto", "name"), f"a {kind!r} transition")
@@ -412,7 +430,12 @@ class Builder:
         if "goto" in spec:
             sw, value = self._target(spec)
             goto = (sw.key, value)
-        return build_transition(self._name(spec, "name", ""), kind == "when", condition, actions, goto)
+        node = build_transition(self._name(spec, "name", ""), kind == "when", condition, actions, goto)
+        if goto is not None:
+            last = node.children[1]
+            setter = last.children[-1] if isinstance(last, py_trees.composites.Composite) else last
+            self._origin(setter, "Set", {"key": sw.local_key, "value": goto[1]})
+        return node
 
     def _check_fields(self, spec: MarkedDict, allowed: tuple[str, ...], what: str) -> None:
         for key in spec:
@@ -477,6 +500,8 @@ class Builder:
             if param not in spec:
                 raise FileError(spec.where, f"a {kind} decorator needs {param!r}")
             kwargs[param] = self._typed(spec, param, annotation, None)
+            if param in ("duration", "attempts", "count") and kwargs[param] <= 0:
+                raise FileError(spec.at(param), f"{param!r} must be more than 0, not {kwargs[param]}")
         node = self._make_decorator(kind, d, spec, name, child, kwargs, remap)
         shown = dict(kwargs)
         if kind == "eternal_guard":
@@ -514,8 +539,11 @@ class Builder:
         if "key" not in cond or "value" not in cond:
             raise FileError(cond.where, "a condition needs 'key' and 'value' (and 'op', default ==)")
         key = self._key(cond["key"], cond.at("key"), remap)
-        op = OPERATORS[self._typed(cond, "op", Literal[tuple(OPERATORS)], "==")]  # type: ignore[valid-type]
+        op_name = self._typed(cond, "op", Literal[tuple(OPERATORS)], "==")  # type: ignore[valid-type]
+        op = OPERATORS[op_name]
         value = cond["value"]
+        if op_name in ("==", "!="):
+            self.check_value(key, value, cond.at("value"), "compared value")
 
         def condition(blackboard: py_trees.blackboard.Client) -> bool:
             return blackboard.exists(key) and bool(op(blackboard.get(key), value))

@@ -101,3 +101,30 @@ def test_two_identical_sim_runs_with_timeouts_give_identical_traces(tmp_path: Pa
     # Simulated time at 100 Hz: the timeout fires on the first tick more than 1.5 s after it started, then
     # restarts; wall-clock time (the sim runs far faster than real time) would not have fired in 5 s at all.
     assert idle == [150, 302, 454], idle
+
+
+def test_the_clocked_timeout_exports_as_behaviortree_cpps_timeout(tmp_path: Path) -> None:
+    from rowpilot.trees.btcpp import export
+
+    loaded = load_tree(write(tmp_path, "tree: {timeout: Wait, duration: 2.5, child: {leaf: Running}}\n"))
+    assert '<Timeout name="Wait" msec="2500">' in export(loaded).xml
+
+
+def test_replaying_a_capture_without_a_clock_through_a_timed_tree_is_one_line(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from rowpilot.trees import TREES_DIR as trees
+
+    capture = Path(__file__).resolve().parents[1] / "data" / "conformance" / "mock.capture.jsonl"
+    r = subprocess.run([sys.executable, "-m", "rowpilot", "replay", str(capture), "--tree", str(trees / "mission_headland.yaml")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().endswith("needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+
+
+def test_a_timeout_of_no_time_is_an_error(tmp_path: Path) -> None:
+    from rowpilot.yamlfile import FileError
+
+    with pytest.raises(FileError, match=r"t\.yaml:1:30: 'duration' must be more than 0, not -1"):
+        load_tree(write(tmp_path, "tree: {timeout: W, duration: -1, child: {leaf: Running}}\n"))
