@@ -106,3 +106,13 @@ def test_replay_render_every_must_be_positive(tmp_path: Path) -> None:
     capture = Path(__file__).parent / "data" / "conformance" / "mock.capture.jsonl"
     r = rowpilot("replay", capture, "--render", "--every", "0")
     assert r.returncode == 2 and "--every" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", ["sim", "run", "replay", "validate", "show", "schema", "keys", "export", "sweep",
+                                     "sim serve"])
+def test_every_subcommand_help_has_a_description_and_an_example(command: str) -> None:
+    r = rowpilot(*command.split(), "--help")
+    assert r.returncode == 0
+    usage, _, rest = r.stdout.partition("\n\n")
+    assert rest.strip() and not rest.lstrip().startswith(("positional", "options")), f"{command}: no description"
+    assert "example" in r.stdout.lower() and f"rowpilot {command}" in r.stdout.split("xample", 1)[1]

@@ -18,7 +18,15 @@ from rowpilot.trees import MISSION
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("replay", help="run a tree over a recorded capture and write its trace")
+    p = sub.add_parser(
+        "replay",
+        help="run a tree over a recorded capture and write its trace",
+        description="Run a tree over a capture (JSON Lines, tests/data/spec/replay-format.md): no hardware, "
+                    "the same decisions the recorded run made.",
+        epilog="examples:\n  rowpilot replay run.capture.jsonl --trace run.trace.jsonl\n"
+               "  rowpilot replay run.capture.jsonl --render --from 50 --to 60 --changed",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("capture", type=Path, help="capture file (JSON Lines, replay-format.md)")
     p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")

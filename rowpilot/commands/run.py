@@ -50,6 +50,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "run",
         help="drive a robot: a tree bound to serial LIDAR, motor and flag devices",
         description="Drive a robot. DRIVER:URL takes any pyserial URL: /dev/ttyUSB0, socket://127.0.0.1:7000, ...",
+        epilog="examples:\n"
+               "  rowpilot run --lidar rplidar:/dev/ttyUSB0 --motors sabertooth:/dev/ttyUSB1 --flags /dev/ttyACM0 --live\n"
+               "  rowpilot run trees/mission.yaml --lidar ascii:/tmp/robot/lidar --motors servo-bridge:/tmp/robot/motors",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("tree", nargs="?", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
     p.add_argument("--lidar", required=True, metavar="DRIVER:URL", help=f"LIDAR driver ({', '.join(LIDAR_DRIVERS)}) and port")

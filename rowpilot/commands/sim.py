@@ -62,7 +62,9 @@ def _missing(name: str) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    epilog = "sub-commands:\n" + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items())
+    epilog = ("examples:\n  rowpilot sim\n  rowpilot sim sim/fields/plants.yaml --tree trees/mission.yaml --live\n"
+              "  rowpilot sim --flag basketFull@20 --metrics - --quiet\n\nsub-commands:\n"
+              + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items()))
     p = sub.add_parser(
         "sim",
         help="drive the simulated robot through a strawberry field with a tree",

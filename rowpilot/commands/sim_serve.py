@@ -35,6 +35,9 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
         "serve",
         help="expose the simulated robot as serial devices on pseudo-terminals (hardware in the loop)",
         description="Print the device paths, then run the field in real time until Ctrl-C.",
+        epilog="example:\n  rowpilot sim serve --lidar rplidar --motors sabertooth --link-dir /tmp/robot &\n"
+               "  rowpilot run --lidar rplidar:/tmp/robot/lidar --motors sabertooth:/tmp/robot/motors --flags /tmp/robot/flags",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("field", nargs="?", type=Path, help="field file (default: the shipped default field)")
     p.add_argument("--lidar", choices=("ascii", "rplidar"), default="ascii", help="LIDAR protocol (default ascii)")

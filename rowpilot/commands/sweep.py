@@ -28,6 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "sweep",
         help="run fields x trees x seeds x parameters in the simulator on Dask (local or a cluster)",
         description="Run a sweep spec's simulated runs on Dask distributed and tabulate them per field and tree.",
+        epilog="examples:\n  rowpilot sweep sweeps/example.yaml --out results/\n"
+               "  rowpilot sweep sweeps/example.yaml --scheduler tcp://10.0.0.5:8786 --out results/ --resume",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep spec (rowpilot schema --sweep describes it)")
     p.add_argument("--scheduler", metavar="ADDRESS",
