@@ -15,6 +15,7 @@ class Key:
     name: str  # absolute blackboard name
     type: str  # what the value is, for the docs
     doc: str
+    values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
 
     @property
     def scalar(self) -> type | None:
@@ -22,8 +23,8 @@ class Key:
         return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
 
 
-def _k(name: str, type_: str, doc: str) -> str:
-    KEYS[name] = Key(name, type_, doc)
+def _k(name: str, type_: str, doc: str, values: tuple | None = None) -> str:
+    KEYS[name] = Key(name, type_, doc, values)
     return name
 
 
@@ -37,7 +38,8 @@ LIDAR_DROPPED = _k("/lidar/dropped", "int", "malformed or truncated frames dropp
 LIDAR_BYTES_DROPPED = _k("/lidar/bytes_dropped", "int", "bytes that were not part of an accepted packet")
 LIDAR_LAST_PACKET = _k("/lidar/last_packet", "float", "monotonic time of the last accepted packet (-inf before any)")
 LIDAR_STAMPS = _k("/lidar/stamps", "numpy float64[360]", "clock time each table angle was last refreshed (-inf never; see freshness.py)")
-LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: no valid packet within the stale timeout, or no full turn since")
+LIDAR_WINDOWS = _k("/lidar/windows", "tuple[tuple[int, ...], ...]", "table windows leaves other than LidarIn read (registered at setup); LidarIn judges them too")
+LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: a window a leaf reads has no fresh majority, or no fresh full turn since it had (see freshness.py)")
 
 # Flags
 FLAGS = _k("/flags", "frozenset[str]", "flags set this tick (basketFull, batteryLow, armBusy, ...)")
@@ -55,10 +57,11 @@ MOTORS = _k("/motors/command", "MotorCommand(left, right)", "the last servo comm
 MOTORS_RAW = _k("/motors/raw", "tuple[float, float]", "the untruncated servo commands of this tick")
 
 # Module state machines (persist while other modules run)
-PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING")
-GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW")
+PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING", ("STRAIGHT", "TURNING"))
+GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW", ("INROW", "TURNTOHOME", "OUTOFROW"))
 GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
-HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED")
+HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED",
+                    ("FOLLOW", "RUNOUT", "CLEAR", "ARC", "ENTER", "PARKED"))
 HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: seconds spent in the current timed phase")
 
 # The field mission (trees/field_mission.yaml): scan points, plant lines, headland turns, obstacles
@@ -88,6 +91,7 @@ GO_HOME_LEFT = _k("/go_home/left", "Pose(x, y, heading)", "field GoHome: the pos
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
+TREE_FAILED = _k("/faults/tree_failed", "bool", "fault: no module ran this tick, or the last tick's root failed or did not tick MotorsOut")
 
 
 def describe(name: str) -> Key:

@@ -13,6 +13,7 @@ call (0 mm = no return). :class:`SpinningScan` is a simple one for tests.
 
 from __future__ import annotations
 
+import random
 import threading
 import time
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ from rowpilot.hardware.pty_device import PtyDevice
 from rowpilot.wire import flag_line
 from rowpilot.wire import rplidar as rp
 from rowpilot.wire import sabertooth as st
+from rowpilot.wire import sabertooth_simple as sts
 from rowpilot.wire import servo_bridge as sb
 from rowpilot.wire.lidar_ascii import encode as ascii_packet
 
@@ -30,21 +32,46 @@ MeasurementSource = Callable[[float], list[tuple[int, int]]]
 
 
 class SpinningScan:
-    """A sensor turning at ``rate`` measurements a second, one degree apart, ``distance(angle)`` mm each."""
+    """A sensor turning at ``rate`` measurements a second, one degree apart, ``distance(angle)`` mm each.
 
-    def __init__(self, distance: Callable[[int], int], rate: float = 3600.0, start: float | None = None) -> None:
+    ``angle_of(k)`` is the angle of measurement k (k % 360 for a sound
+    sensor); tests assign a broken one mid-run (``lambda k: 90``, a stuck
+    encoder; ``lambda k: k % 180``, half a turn). None sends nothing for k.
+    """
+
+    def __init__(self, distance: Callable[[int], int], rate: float = 3600.0, start: float | None = None,
+                 angle_of: Callable[[int], int | None] | None = None) -> None:
         self.distance = distance
         self.rate = rate
         self.t0 = start
         self.sent = 0
+        self.angle_of: Callable[[int], int | None] = angle_of or (lambda k: k % 360)
 
     def __call__(self, now: float) -> list[tuple[int, int]]:
         if self.t0 is None:
             self.t0 = now
         due = int((now - self.t0) * self.rate)
-        out = [(i % 360, self.distance(i % 360)) for i in range(self.sent, due)]
+        angles = [self.angle_of(i) for i in range(self.sent, due)]
+        out = [(a % 360, self.distance(a % 360)) for a in angles if a is not None]
         self.sent = max(self.sent, due)
         return out
+
+
+class LineNoise:
+    """Random bytes at ``baud`` (8N1: baud/10 bytes a second), seeded: line noise, or a sensor at the wrong baud."""
+
+    def __init__(self, baud: int = 115200, seed: int = 0) -> None:
+        self.rate = baud / 10.0
+        self.rng = random.Random(seed)
+        self.t0: float | None = None
+        self.sent = 0
+
+    def __call__(self, now: float) -> bytes:
+        if self.t0 is None:
+            self.t0 = now
+        due = int((now - self.t0) * self.rate)
+        n, self.sent = max(0, due - self.sent), max(self.sent, due)
+        return self.rng.randbytes(n)
 
 
 class Emulator:
@@ -91,13 +118,18 @@ class AsciiLidarDevice(Emulator):
         super().__init__(link)
         self.source = source
         self.silent = silent  # a bridge that never sends
+        self.noise: Callable[[float], bytes] | None = None  # when set, the line carries this instead (LineNoise)
         self.packets = 0
 
     def poll(self, now: float) -> None:
         with self.lock:
             self.pty.read()
             measurements = self.source(now)
+            noise = self.noise(now) if self.noise is not None else None
             if self.silent or not self.pty.host_connected:
+                return
+            if noise is not None:
+                self._send(noise)
                 return
             self._send(b"".join(ascii_packet(a, d) for a, d in measurements))
             self.packets += len(measurements)
@@ -109,7 +141,9 @@ class RplidarDevice(Emulator):
     ``answers=False`` makes a sensor that never answers; ``health`` sets what
     GET_HEALTH reports. Scan samples mirror the source's counter-clockwise
     angles to the sensor's clockwise ones, quality 0 on no return, and set
-    the start flag on the first sample of each turn.
+    the start flag on the first sample of each turn. ``silent`` stops the
+    samples (the requests are still answered); ``noise`` (a :class:`LineNoise`)
+    replaces them with what it returns while scanning.
     """
 
     INFO = rp.Info(model=0x18, firmware=(1, 29), hardware=7, serial=bytes(range(16)))
@@ -120,6 +154,8 @@ class RplidarDevice(Emulator):
         self.answers = answers
         self.health = health
         self.scanning = False
+        self.silent = False
+        self.noise: Callable[[float], bytes] | None = None
         self.requests: list[int] = []
         self.samples = 0
         self._rx = b""
@@ -134,13 +170,18 @@ class RplidarDevice(Emulator):
                 self.scanning = False
                 self._rx = b""
             measurements = self.source(now)
-            if self.scanning and self.pty.host_connected:
+            noise = self.noise(now) if self.noise is not None else None
+            if self.scanning and self.pty.host_connected and not self.silent:
+                if noise is not None:
+                    self._send(noise)
+                    return
                 self._send(b"".join(self._sample(a, d) for a, d in measurements))
                 self.samples += len(measurements)
 
     def _sample(self, angle_ccw: int, mm: int) -> bytes:
         cw = (360 - angle_ccw) % 360
-        start = self._last_cw is not None and cw < self._last_cw
+        # The first sample of each turn: where the angle wraps, whichever way the source turns.
+        start = self._last_cw is not None and abs(cw - self._last_cw) > 180
         self._last_cw = cw
         return rp.encode_sample(cw, mm, quality=0 if mm == 0 else 47, start=start)
 
@@ -250,23 +291,101 @@ class ServoBridgeDevice(Emulator):
         self.left, self.right = left, right
 
 
+@dataclass(frozen=True)
+class MotorEvent:
+    """A Sabertooth's motor outputs changed at ``t``: speeds of motors 1 and 2, and ``why``."""
+
+    t: float
+    m1: int
+    m2: int
+    why: str  # "command", "stop-both", "timeout"
+
+
 class SabertoothDevice(Emulator):
-    """A Sabertooth in Simplified Serial mode: bytes in, motor speeds (-63..63) out; it never answers."""
+    """A Sabertooth in Packetized Serial mode (:mod:`rowpilot.wire.sabertooth`), byte for byte.
+
+    It ignores everything until the autobaud byte; then it reads 4-byte
+    packets, drops bad checksums (``bad_checksum``) and packets for other
+    addresses (``other_address``), and obeys commands 0/1, 4/5, 6/7 and 14
+    (the serial timeout, off at power-up). When the timeout is set and no
+    valid packet has arrived within it, both motors stop (a ``timeout``
+    event) until the next motor command. Like the controller, it never
+    answers and knows nothing of the host's port: a host that dies or a
+    pulled cable just means silence. ``speed`` is -127..127 per motor.
+    """
+
+    def __init__(self, link: str | Path | None = None, address: int = st.DEFAULT_ADDRESS) -> None:
+        super().__init__(link)
+        self.address = address
+        self.parser = st.PacketParser()
+        self.speed = {1: 0, 2: 0}
+        self.timeout = 0.0  # seconds; 0 = off, as at power-up
+        self.packets: list[tuple[float, st.Packet]] = []  # valid packets to this address, with when they were read
+        self.events: list[MotorEvent] = []
+        self.other_address = 0
+        self.unknown_commands = 0
+        self._last_valid: float | None = None
+
+    @property
+    def bad_checksum(self) -> int:
+        return self.parser.bad_checksum
+
+    def poll(self, now: float) -> None:
+        with self.lock:
+            for packet in self.parser.feed(self.pty.read()):
+                if packet.address != self.address:
+                    self.other_address += 1
+                    continue
+                self.packets.append((now, packet))
+                self._last_valid = now
+                self._obey(now, packet)
+            if self.timeout and self._last_valid is not None and now - self._last_valid > self.timeout and any(self.speed.values()):
+                self._set(now, {1: 0, 2: 0}, "timeout")
+
+    def _obey(self, now: float, packet: st.Packet) -> None:
+        cmd, data = packet.command, packet.data
+        speed = dict(self.speed)
+        if cmd in (st.MOTOR1_FORWARD, st.MOTOR1_BACKWARD):
+            speed[1] = data if cmd == st.MOTOR1_FORWARD else -data
+        elif cmd in (st.MOTOR2_FORWARD, st.MOTOR2_BACKWARD):
+            speed[2] = data if cmd == st.MOTOR2_FORWARD else -data
+        elif cmd in (st.MOTOR1_7BIT, st.MOTOR2_7BIT):
+            speed[1 if cmd == st.MOTOR1_7BIT else 2] = st.seven_bit_to_speed(data)
+        elif cmd == st.SERIAL_TIMEOUT:
+            self.timeout = data * st.TIMEOUT_UNIT_S
+            return
+        else:
+            self.unknown_commands += 1  # voltage limits, mixed mode, baud, ramping: not emulated
+            return
+        self._set(now, speed, "command")
+
+    def _set(self, now: float, speed: dict[int, int], why: str) -> None:
+        if speed != self.speed or why != "command":
+            self.events.append(MotorEvent(now, speed[1], speed[2], why))
+        self.speed = speed
+
+
+class SabertoothSimpleDevice(Emulator):
+    """A Sabertooth in Simplified Serial mode: bytes in, motor speeds (-64..63) out; no answer, no watchdog."""
 
     def __init__(self, link: str | Path | None = None) -> None:
         super().__init__(link)
         self.speed = {1: 0, 2: 0}
         self.bytes: list[tuple[float, int]] = []
+        self.events: list[MotorEvent] = []
 
     def poll(self, now: float) -> None:
         with self.lock:
             for byte in self.pty.read():
                 self.bytes.append((now, byte))
-                motor, speed = st.byte_to_speed(byte)
+                motor, speed = sts.byte_to_speed(byte)
+                before = dict(self.speed)
                 if motor is None:
                     self.speed = {1: 0, 2: 0}
                 else:
                     self.speed[motor] = speed
+                if self.speed != before or motor is None:
+                    self.events.append(MotorEvent(now, self.speed[1], self.speed[2], "stop-both" if motor is None else "command"))
 
 
 class FlagDevice(Emulator):

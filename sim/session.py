@@ -23,6 +23,7 @@ from typing import IO, Any, Callable
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.values import FEELER_INDEX
 from rowpilot.capture import CaptureTick, CaptureWriter
+from rowpilot.engine import DEFAULT_ENGINE
 from rowpilot.runner import Runner
 from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
@@ -58,6 +59,10 @@ class SimMotors:
 
     def __init__(self) -> None:
         self.left = self.right = STOP
+        self.held = False  # an operator stop (the web view's button): the treads get STOP whatever the tree says
+
+    def output(self) -> tuple[int, int]:
+        return (STOP, STOP) if self.held else (self.left, self.right)
 
     def command(self, left: int, right: int) -> None:
         self.left, self.right = int(left), int(right)
@@ -95,6 +100,7 @@ class Simulation:
         record: IO[str] | None = None,
         trace: IO[str] | None = None,
         render: bool = False,
+        engine: str = DEFAULT_ENGINE,
     ) -> None:
         if rate <= 0:
             raise ValueError("rate must be > 0")
@@ -111,7 +117,8 @@ class Simulation:
         tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         tell_home(tree, field)
         self.runner = Runner(
-            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render
+            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render,
+            engine=engine,
         )
         self.metrics = Metrics(field)
         #: Per tick, for the plot's time series: t, leftSideFront, rightSideFront,
@@ -127,11 +134,12 @@ class Simulation:
         runner.tick()
         if self.capture is not None:
             t = world.time
-            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t))
+            failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
+            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
         if self.trace_out is not None:
             self.trace_out.write(json.dumps(runner.trace()) + "\n")
         motors = self.motors
-        measurements = world.advance(self.dt, motors.left, motors.right)
+        measurements = world.advance(self.dt, *motors.output())
         self.lidar.push(measurements, world.sample_times)
         self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE), self.flags.last)
         get = runner.get
@@ -158,6 +166,10 @@ class Simulation:
     def result(self) -> dict[str, Any]:
         w = self.world
         return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+
+    def hold(self, held: bool) -> None:
+        """Hold the motors at stop (True) or give them back to the tree (False)."""
+        self.motors.held = held
 
     def close(self) -> None:
         self.runner.shutdown()

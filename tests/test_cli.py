@@ -24,7 +24,7 @@ def test_validate_ok_and_error(tmp_path: Path) -> None:
     bad.write_text("tree:\n  leaf: GoalHandler\n  side_goal: wide\n")
     r = rowpilot("validate", bad)
     assert r.returncode == 2
-    assert r.stderr.strip() == f"{bad}:3:14: 'side_goal' must be an integer, not 'wide'"
+    assert r.stderr.strip() == f"{bad}:3:14: 'side_goal' must be a whole number, not 'wide'"
     assert "Traceback" not in r.stderr
 
 
@@ -59,10 +59,10 @@ def test_replay_writes_a_trace_and_renders(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "line,message",
     [
-        ("not json", "c.jsonl:2: not JSON"),
-        ('["a list"]', "c.jsonl:2: a capture line is a JSON object"),
-        ('{"lidar": 5}', "c.jsonl:2: 'lidar' must be a string"),
-        ('{"lidar": "", "flags": ["laser"]}', "c.jsonl:2: unknown flag 'laser'"),
+        ("not json", "c.jsonl:2:1: not JSON"),
+        ('["a list"]', "c.jsonl:2:1: a capture line is a JSON object"),
+        ('{"lidar": 5}', "c.jsonl:2:2: 'lidar' must be a string"),
+        ('{"lidar": "", "flags": ["laser"]}', "c.jsonl:2:15: unknown flag 'laser'"),
     ],
 )
 def test_malformed_capture_names_the_line(tmp_path: Path, line: str, message: str) -> None:
@@ -71,3 +71,48 @@ def test_malformed_capture_names_the_line(tmp_path: Path, line: str, message: st
     r = rowpilot("replay", cap)
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_help_imports_no_heavy_module() -> None:
+    # `rowpilot --help` must start fast: the commands' modules (numpy, py_trees, serial) load only when named.
+    code = ("import sys\nfrom rowpilot.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('numpy', 'py_trees', 'serial', 'yaml') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_replay_render_window_every_and_changed(tmp_path: Path) -> None:
+    capture = Path(__file__).parent / "data" / "conformance" / "mock.capture.jsonl"
+    n = sum(1 for _ in capture.open())
+    ticks = [json.loads(line).get("t") for line in capture.open()]
+
+    def rendered(*extra: str) -> list[str]:
+        r = rowpilot("replay", capture, "--render", *extra)
+        assert r.returncode == 0, r.stderr
+        return [line for line in r.stdout.splitlines() if line.startswith("── tick")]
+
+    every = rendered("--every", "10")
+    assert len(every) == -(-n // 10) and every[1].startswith("── tick 10 ")
+    lo, hi = ticks[n // 4], ticks[n // 2]
+    window = rendered("--from", str(lo), "--to", str(hi))
+    assert len(window) == sum(lo <= t <= hi for t in ticks)
+    assert window[0] == f"── tick {ticks.index(lo)}  t {lo:.3f} s ──"
+    assert 0 < len(rendered("--changed")) < n
+    text = rowpilot("replay", capture, "--render", "--every", "50").stdout
+    assert "  /module = Picking" in text and "frozenset(" not in text
+
+
+def test_replay_render_every_must_be_positive(tmp_path: Path) -> None:
+    capture = Path(__file__).parent / "data" / "conformance" / "mock.capture.jsonl"
+    r = rowpilot("replay", capture, "--render", "--every", "0")
+    assert r.returncode == 2 and "--every" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", ["sim", "run", "replay", "validate", "show", "schema", "keys", "export", "sweep",
+                                     "sim serve"])
+def test_every_subcommand_help_has_a_description_and_an_example(command: str) -> None:
+    r = rowpilot(*command.split(), "--help")
+    assert r.returncode == 0
+    usage, _, rest = r.stdout.partition("\n\n")
+    assert rest.strip() and not rest.lstrip().startswith(("positional", "options")), f"{command}: no description"
+    assert "example" in r.stdout.lower() and f"rowpilot {command}" in r.stdout.split("xample", 1)[1]

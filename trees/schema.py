@@ -6,36 +6,19 @@ and check tree files while typing.
 
 from __future__ import annotations
 
-import types
-import typing
-from typing import Any, Literal, Union
+from typing import Any
 
+from rowpilot import vocabulary
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import FlagName, KeyName
 from rowpilot.behaviours.blackboard import OPERATORS
-from rowpilot.behaviours.values import FLAG_NAMES
-from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES
+from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types
 
 SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
 
 
 def json_type(annotation: Any) -> dict[str, Any]:
-    if annotation is Any:
-        return {}
-    if annotation is KeyName:
-        return {"type": "string", "description": "a blackboard key", "examples": sorted(keys.KEYS)}
-    if annotation is FlagName:
-        return {"enum": list(FLAG_NAMES)}
-    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
-    if origin is Literal:
-        return {"enum": list(args)}
-    if origin is list:
-        return {"type": "array", "items": json_type(args[0]) if args else {}}
-    if origin in (Union, types.UnionType):
-        return {"anyOf": [json_type(a) if a is not type(None) else {"type": "null"} for a in args]}
-    simple = {int: "integer", float: "number", bool: "boolean", str: "string", dict: "object"}
-    return {"type": simple[annotation]} if annotation in simple else {}
+    return vocabulary.json_type(annotation, sorted(keys.KEYS))
 
 
 def _leaf_schema(lt: LeafType) -> dict[str, Any]:
@@ -63,10 +46,10 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
             "description": lt.summary}
 
 
-def tree_schema() -> dict[str, Any]:
+def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, Any]:
+    """The schema of tree files: rowpilot's leaves, and ``extra_leaves`` (custom ones, by import path)."""
     node_ref = {"$ref": "#/$defs/node"}
     defs: dict[str, Any] = {}
-    kinds: list[dict[str, Any]] = []
     for kind in COMPOSITES:
         props: dict[str, Any] = {kind: {"type": ["string", "null"], "description": f"the {kind}'s name"},
                                  "children": {"type": "array", "items": node_ref, "minItems": 1}}
@@ -78,7 +61,6 @@ def tree_schema() -> dict[str, Any]:
             props["memory"] = {"type": "boolean", "default": False,
                                "description": "resume from the running child (py_trees memory)"}
         defs[kind] = {"type": "object", "properties": props, "required": [kind, "children"], "additionalProperties": False}
-        kinds.append({"$ref": f"#/$defs/{kind}"})
     for kind, spec in DECORATORS.items():
         props = {kind: {"type": ["string", "null"], "description": spec.doc}, "child": node_ref}
         for param, annotation in spec.params.items():
@@ -89,8 +71,7 @@ def tree_schema() -> dict[str, Any]:
                 props[param] = json_type(annotation)
         defs[kind] = {"type": "object", "properties": props, "required": [kind, "child", *spec.params],
                       "additionalProperties": False}
-        kinds.append({"$ref": f"#/$defs/{kind}"})
-    leaf_types = builtin_leaf_types()
+    leaf_types = {**builtin_leaf_types(), **(extra_leaves or {})}
     leaf_refs = []
     for name, lt in leaf_types.items():
         defs[f"leaf_{name}"] = _leaf_schema(lt)
@@ -103,7 +84,6 @@ def tree_schema() -> dict[str, Any]:
         "required": ["leaf"],
         "allOf": leaf_refs,
     }
-    kinds.append({"$ref": "#/$defs/leaf"})
     defs["subtree"] = {
         "type": "object",
         "properties": {"subtree": {"type": "string", "description": "a file (x.yaml, relative) or a name under subtrees"},
@@ -113,8 +93,48 @@ def tree_schema() -> dict[str, Any]:
         "required": ["subtree"],
         "additionalProperties": False,
     }
-    kinds.append({"$ref": "#/$defs/subtree"})
-    defs["node"] = {"oneOf": kinds}
+    case_body = {"anyOf": [node_ref, {"type": "array", "items": node_ref, "minItems": 1}],
+                 "description": "a node, or a list of nodes run in order"}
+    defs["switch"] = {
+        "type": "object",
+        "description": "a state machine: the case whose value the key holds runs (BehaviorTree.CPP's SwitchN)",
+        "properties": {"switch": {"type": ["string", "null"], "description": "the switch's name"},
+                       "key": {"type": "string", "description": "the blackboard key whose value picks the case"},
+                       "cases": {"type": "object", "additionalProperties": case_body, "minProperties": 1},
+                       "default": case_body},
+        "required": ["switch", "key", "cases"],
+        "additionalProperties": False,
+    }
+    for kind in TRANSITIONS:
+        defs[kind] = {
+            "type": "object",
+            "description": f"{kind} the condition holds, run 'do' then go to state 'goto' of the enclosing switch",
+            "properties": {kind: node_ref, "do": case_body, "name": {"type": "string"},
+                           "goto": {"type": ["string", "integer"], "description": "a case of the enclosing switch"}},
+            "required": [kind],
+            "anyOf": [{"required": ["do"]}, {"required": ["goto"]}],
+            "additionalProperties": False,
+        }
+    defs["goto"] = {
+        "type": "object",
+        "description": "go to this state of the enclosing switch (the next tick runs that case)",
+        "properties": {"goto": {"type": ["string", "integer"]}, "name": {"type": "string"}},
+        "required": ["goto"],
+        "additionalProperties": False,
+    }
+    # Dispatched on the kind key (if/then), so each node is checked against one definition: a oneOf
+    # over the kinds re-validated every subtree once per kind (9.8 s for go_home.yaml).
+    node_kinds = [*COMPOSITES, "switch", *TRANSITIONS, *DECORATORS, "leaf", "subtree"]
+    dispatch: list[dict[str, Any]] = [
+        {"if": {"required": [kind]}, "then": {"$ref": f"#/$defs/{kind}"}} for kind in node_kinds
+    ]
+    dispatch.append({"if": {"required": ["goto"], "not": {"anyOf": [{"required": [k]} for k in TRANSITIONS]}},
+                     "then": {"$ref": "#/$defs/goto"}})
+    defs["node"] = {
+        "type": "object",
+        "anyOf": [{"required": [kind]} for kind in (*node_kinds, "goto")],
+        "allOf": dispatch,
+    }
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": SCHEMA_ID,
@@ -124,8 +144,15 @@ def tree_schema() -> dict[str, Any]:
             "tree": node_ref,
             "subtrees": {"type": "object", "additionalProperties": node_ref},
             "initial": {"type": "object", "description": "blackboard values before the first tick"},
-            "keys": {"type": "object", "additionalProperties": {"type": "string"},
-                     "description": "blackboard keys of custom leaves: name -> description"},
+            "keys": {"type": "object",
+                     "additionalProperties": {"anyOf": [
+                         {"type": "string"},
+                         {"type": "object", "properties": {
+                             "doc": {"type": "string"},
+                             "values": {"type": "array", "minItems": 1, "items": {"type": ["string", "integer"]},
+                                        "description": "the only values the key may hold (a state key)"}},
+                          "additionalProperties": False}]},
+                     "description": "blackboard keys of custom leaves: name -> description, or {doc, values}"},
         },
         "required": ["tree"],
         "additionalProperties": False,

@@ -11,19 +11,24 @@ from __future__ import annotations
 
 import argparse
 import logging
+import shutil
 import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any, Callable
 
+from rowpilot import liveview
 from rowpilot.behaviours import keys
-from rowpilot.capture import CaptureTick, CaptureWriter
+from rowpilot.capture import CaptureTick, CaptureWriter, LineFile
 from rowpilot.commands import UsageError
+from rowpilot.monitor import attach as monitor
+from rowpilot.commands.signals import StopSignals, Terminated
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
 from rowpilot.hardware.lidar import LIDAR_DRIVERS, SerialLidar
 from rowpilot.hardware.live import LiveView
-from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SerialMotors
+from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SabertoothSimple, SerialMotors
 from rowpilot.hardware.ports import PortError
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 from rowpilot.runner import Runner
@@ -37,7 +42,7 @@ STATUS_EVERY_S = 10.0
 
 #: Per-driver default baud rates (the ones the devices ship with).
 LIDAR_BAUDS = {"ascii": 115200, "rplidar": 115200}
-MOTOR_BAUDS = {"servo-bridge": 115200, "sabertooth": sabertooth.DEFAULT_BAUD}
+MOTOR_BAUDS = {"servo-bridge": 115200, "sabertooth": sabertooth.DEFAULT_BAUD, "sabertooth-simple": sabertooth.DEFAULT_BAUD}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,6 +50,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "run",
         help="drive a robot: a tree bound to serial LIDAR, motor and flag devices",
         description="Drive a robot. DRIVER:URL takes any pyserial URL: /dev/ttyUSB0, socket://127.0.0.1:7000, ...",
+        epilog="examples:\n"
+               "  rowpilot run --lidar rplidar:/dev/ttyUSB0 --motors sabertooth:/dev/ttyUSB1 --flags /dev/ttyACM0 --live\n"
+               "  rowpilot run trees/mission.yaml --lidar ascii:/tmp/robot/lidar --motors servo-bridge:/tmp/robot/motors",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("tree", nargs="?", type=Path, default=FIELD_MISSION,
                    help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
@@ -54,13 +63,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ", help=f"control ticks per second (default {DEFAULT_RATE_HZ:g})")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")
+    monitor.add_arguments(p)
+    monitor.add_watch_argument(p)
     p.add_argument("--lidar-baud", type=int, metavar="BAUD", help="override the LIDAR driver's baud rate")
     p.add_argument("--motors-baud", type=int, metavar="BAUD", help="override the motor driver's baud rate")
     p.add_argument("--flags-baud", type=int, default=flag_line.DEFAULT_BAUD, metavar="BAUD", help="flag port baud rate (default 9600)")
     p.add_argument("--flags-timeout", type=float, default=FLAG_TIMEOUT_S, metavar="S", help="stop when no flag line for S seconds (default 1)")
     p.add_argument("--left-motor", type=int, choices=(1, 2), default=1, help="sabertooth: the motor (1 or 2) driving the left tread")
     p.add_argument("--deadband", type=int, default=sabertooth.DEFAULT_DEADBAND, metavar="DEG", help="sabertooth: servo commands within DEG of 90 stop (default 5)")
+    p.add_argument("--sabertooth-address", type=int, default=sabertooth.DEFAULT_ADDRESS, metavar="ADDR", help="sabertooth: Packetized Serial address 128-135 (default 128)")
     p.add_argument("--duration", type=float, metavar="S", help="end the run (motors stopped) after S seconds")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     p.add_argument("--verbose", "-v", action="store_true", help="log the devices' handshakes and reconnect attempts")
     p.set_defaults(func=run)
 
@@ -97,10 +111,13 @@ class Robot:
             raise UsageError(f"--rate must be positive, got {args.rate:g}")
         self.lidar: SerialLidar = LIDAR_DRIVERS[lidar_driver](lidar_url, args.lidar_baud or LIDAR_BAUDS[lidar_driver])
         try:
+            baud = args.motors_baud or MOTOR_BAUDS[motor_driver]
             if motor_driver == "sabertooth":
-                self.motors: SerialMotors = Sabertooth(motor_url, args.motors_baud or MOTOR_BAUDS[motor_driver], left_motor=args.left_motor, deadband=args.deadband)
+                self.motors: SerialMotors = Sabertooth(motor_url, baud, address=args.sabertooth_address, left_motor=args.left_motor, deadband=args.deadband)
+            elif motor_driver == "sabertooth-simple":  # warns at open: no watchdog
+                self.motors = SabertoothSimple(motor_url, baud, left_motor=args.left_motor, deadband=args.deadband)
             else:
-                self.motors = MOTOR_DRIVERS[motor_driver](motor_url, args.motors_baud or MOTOR_BAUDS[motor_driver])
+                self.motors = MOTOR_DRIVERS[motor_driver](motor_url, baud)
         except PortError as exc:
             raise UsageError(str(exc)) from None
         self.serial_flags = SerialFlags(args.flags, args.flags_baud, args.flags_timeout) if args.flags else None
@@ -137,14 +154,6 @@ class Robot:
         self.opened.clear()
 
 
-class _Terminated(Exception):
-    """SIGTERM arrived."""
-
-
-def _on_sigterm(signum: int, frame: Any) -> None:
-    raise _Terminated()
-
-
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="rowpilot: %(message)s", stream=sys.stderr)
     tree = load_tree(args.tree)  # a bad tree file is a FileError (exit 2) before any port opens
@@ -152,25 +161,24 @@ def run(args: argparse.Namespace) -> int:
     record = None
     if args.record is not None:
         try:
-            record = open(args.record, "w", encoding="utf-8")
+            record = LineFile(args.record)  # whole lines, flushed every 100 ms: a SIGKILL loses at most that
         except OSError as exc:
             raise UsageError(f"--record: cannot write {args.record}: {exc.strerror}") from None
-    previous_term = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
+    with StopSignals():  # the first SIGINT/SIGTERM raises; repeats are ignored so the stop and close finish
         try:
-            robot.open()
-        except BaseException:  # Ctrl-C or SIGTERM during a handshake: stop what is open, then go
-            robot.close()
-            raise
-        return _drive(args, tree, robot, record)
-    except KeyboardInterrupt:
-        return 130
-    except _Terminated:
-        return 143
-    finally:
-        signal.signal(signal.SIGTERM, previous_term)
-        if record is not None:
-            record.close()
+            try:
+                robot.open()
+            except BaseException:  # Ctrl-C or SIGTERM during a handshake: stop what is open, then go
+                robot.close()
+                raise
+            return _drive(args, tree, robot, record)
+        except KeyboardInterrupt:
+            return 130
+        except Terminated:
+            return 143
+        finally:
+            if record is not None:
+                record.close()
 
 
 def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> int:
@@ -183,10 +191,17 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     schedule = TickSchedule(args.rate)
     code = 0
     runner: Runner | None = None
+    monitors: Any = None
+    watched: list[Any] = []
     start = now[0]
     previous_int = signal.getsignal(signal.SIGINT)
     try:
-        runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live))
+        runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
+                        engine=args.engine)
+        monitor.watch(args, runner, args.tree or MISSION, watched)
+        if monitor.wanted(args):
+            monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
+                                        on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))
         if live is not None:
             live.start()
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")
@@ -198,10 +213,12 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
             runner.set_fault(keys.TICK_LATE, late)
             # The tree sees a failed port too, so no module decides on its stale data.
             runner.set_fault(keys.LINK_DOWN, bool(robot.safe.holds - {"operator"}))
+            robot.safe.deadline = now[0] + schedule.late_after  # a stall inside the tick: stop, not drive on old data
             runner.tick()
-            robot.motors.service()
+            if not robot.safe.overdue():  # nor resend an old command as a keepalive
+                robot.motors.service()
             if writer is not None:
-                set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN) if runner.get(k))
+                set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED) if runner.get(k))
                 writer.write(CaptureTick(lidar.last or b"", flags.last or frozenset(), now[0] - start, now[0], set_faults, lidar.protocol))
             if live is not None and _live_step(live, runner, robot, schedule):
                 break
@@ -213,15 +230,17 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                 next_status = now[0] + STATUS_EVERY_S
             schedule.done()
         log.info("run ended after %.1f s", time.monotonic() - start)
+        _ignore_signals()  # a first signal from here on must not cut the stop short
     except KeyboardInterrupt:
         code = 130
         log.info("interrupted: motors stopped")
-    except _Terminated:
+    except Terminated:
         code = 143
         log.info("terminated: motors stopped")
     except Exception:
         code = 1
         log.exception("an error in the tree stopped the run; motors stopped")
+        _ignore_signals()
     finally:
         # Nothing may interrupt the stop.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -236,27 +255,45 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                     log.exception("tree shutdown failed")
         finally:
             robot.close()
+            if monitors is not None:
+                monitors.close()
+            for watcher in watched:
+                watcher.close()
             if live is not None:
                 live.close()
             signal.signal(signal.SIGINT, previous_int)
     return code
 
 
+def _ignore_signals() -> None:
+    # Called at the end of the try and of the error branch, not first in the finally: a signal
+    # landing before these calls raises where the except clauses (or the finally) still stop.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
 def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSchedule) -> bool:
     """Handle keys and redraw; True when the operator asked to quit."""
-    for ch in live.keys():
-        if ch in "qQ":
-            return True
-        if ch == " ":
-            if "operator" in robot.safe.holds:
-                robot.safe.release("operator")
-            else:
-                robot.safe.hold("operator")
+
+    def hold() -> None:
+        if "operator" in robot.safe.holds:
+            robot.safe.release("operator")
         else:
-            robot.keyboard.key(ch)
+            robot.safe.hold("operator")
+
+    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold):
+        return True
     if live.due():
-        live.show(runner.render() + "\n" + _status(runner, robot, schedule))
+        live.show(_frame(runner, robot, schedule, *shutil.get_terminal_size((100, 30))))
     return False
+
+
+def _frame(runner: Runner, robot: Robot, schedule: TickSchedule, cols: int, rows: int) -> str:
+    """The live frame: sim --live's header and tree panel, the run's status line below."""
+    head = liveview.header(runner.get, runner.get(keys.FLAGS) or frozenset(), "operator" in robot.safe.holds, cols)
+    tail = [_status(runner, robot, schedule)[:cols], *(w.status[:cols] for w in getattr(runner, "watchers", ()))]
+    tree = liveview.tree_panel(runner.root, runner.snapshot, cols, max(rows - len(head) - len(tail) - 2, 5))
+    return "\n".join([*head, *(t.rstrip() for t in tree), *tail])
 
 
 def _status(runner: Runner, robot: Robot, schedule: TickSchedule) -> str:

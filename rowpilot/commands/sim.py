@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from rowpilot.commands import UsageError
+from rowpilot.monitor import attach as monitor
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
 #: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
 #: The module is imported only when its name is given; the function takes the
@@ -60,7 +62,9 @@ def _missing(name: str) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    epilog = "sub-commands:\n" + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items())
+    epilog = ("examples:\n  rowpilot sim\n  rowpilot sim sim/fields/plants.yaml --tree trees/mission.yaml --live\n"
+              "  rowpilot sim --flag basketFull@20 --metrics - --quiet\n\nsub-commands:\n"
+              + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items()))
     p = sub.add_parser(
         "sim",
         help="drive the simulated robot through a strawberry field with a tree",
@@ -80,12 +84,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="raise flag NAME from FROM s (to TO s); repeatable; replaces the field's flag schedule")
     p.add_argument("--live", action="store_true", help="redraw the run in the terminal, in place")
     p.add_argument("--speed", type=float, default=1.0, metavar="X",
-                   help="with --live: simulated seconds per wall second (0 = as fast as possible; default 1)")
+                   help="with --live, --web or --groot: simulated seconds per wall second (0 = as fast as possible; default 1)")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write a capture for 'rowpilot replay'")
     p.add_argument("--trace", type=Path, metavar="OUT", help="write the trace ('-' for standard output)")
     p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
     p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    monitor.add_arguments(p)
+    monitor.add_watch_argument(p)
     p.set_defaults(func=run)
 
 
@@ -109,7 +117,32 @@ def _flag_window(spec: str):
     return window
 
 
+def _looks_like_tree(path: Path) -> bool:
+    """A tree file has a top-level ``tree:`` and no ``beds:`` (read as text: a broken file is load_field's to report)."""
+    import re
+
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    return bool(re.search(r"^tree\s*:", text, re.M)) and not re.search(r"^beds\s*:", text, re.M)
+
+
 def run(args: argparse.Namespace) -> int:
+    """``rowpilot sim``: SIGINT and SIGTERM end it alike (exit 130, 143), files closed on a whole line."""
+    from rowpilot.commands.signals import StopSignals, Terminated
+
+    with StopSignals():  # the first signal raises; repeats are ignored while the files close
+        try:
+            return _run(args)
+        except (KeyboardInterrupt, Terminated) as exc:
+            what = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+            print(f"rowpilot sim: {what}; the capture and trace written so far end on a whole tick", file=sys.stderr)
+            return StopSignals.exit_code(exc)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rowpilot.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
     from rowpilot.sim.session import Simulation
@@ -127,6 +160,8 @@ def run(args: argparse.Namespace) -> int:
         except PlotUnavailable as exc:
             raise UsageError(str(exc)) from None
     field_path = args.field or DEFAULT_FIELD
+    if args.field is not None and args.field.suffix in (".yaml", ".yml") and args.field.is_file() and _looks_like_tree(args.field):
+        raise UsageError(f"{args.field} is a tree file, not a field: did you mean --tree {args.field}?")
     field = load_field(field_path)
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(_flag_window(spec) for spec in args.flags))
@@ -144,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         if str(path) == "-":
             return sys.stdout
         try:
-            fh = open(path, "w", encoding="utf-8")
+            fh = LineFile(path)  # whole lines, flushed every 100 ms of wall time: a SIGKILL loses at most that
         except OSError as exc:
             raise UsageError(f"{path}: cannot write: {exc.strerror}") from None
         files.append(fh)
@@ -153,7 +188,16 @@ def run(args: argparse.Namespace) -> int:
     try:
         record = open_out(args.record)
         trace = open_out(args.trace)
-        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live)
+        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
+                         engine=args.engine)
+        monitor.watch(args, sim.runner, tree_path, files)
+        if monitor.wanted(args):
+            monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
+                                        pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
+                                        out=report if report is not sys.stdout else sys.stderr)
+            files.append(monitors)
+            if not args.live:
+                sim.runner.after_tick.append(monitor.Pacer(sim.clock, args.speed))
         if args.live:
             from rowpilot.sim.live import LiveView
 

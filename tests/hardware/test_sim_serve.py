@@ -64,14 +64,14 @@ class Polling:
         self.server.close()
 
 
-@pytest.mark.parametrize("lidar, motors", [("ascii", "servo-bridge"), ("rplidar", "sabertooth")])
+@pytest.mark.parametrize("lidar, motors", [("ascii", "servo-bridge"), ("rplidar", "sabertooth"), ("ascii", "sabertooth-simple")])
 def test_run_drives_the_served_robot_through_its_ptys(tmp_path, lidar, motors):
     world = CorridorWorld()
     server = SimServer(world, lidar, motors)
     poller = Polling(server)
     try:
         args = ["run", str(demo_tree(tmp_path)), "--lidar", f"{lidar}:{server.lidar.path}", "--motors", f"{motors}:{server.motors.path}", "--flags", server.flags.path, "--duration", "1.5"]
-        if motors == "sabertooth":
+        if motors.startswith("sabertooth"):
             args += ["--motors-baud", "9600"]
         assert main(args) == 0
     finally:
@@ -119,8 +119,8 @@ def test_hardware_in_the_loop_completes_one_aisle(tmp_path, lidar, motors):
     # aisle past the bed end with no contact at all.
     pytest.importorskip("rowpilot.sim.world")
     field = short_field(tmp_path)
-    links = tmp_path / "dev"
-    links.mkdir()
+    links = tmp_path / "serve" / "dev"
+    # --link-dir creates the folder (and its parents)
     serve = subprocess.Popen(
         [sys.executable, "-m", "rowpilot", "sim", "serve", str(field), "--lidar", lidar, "--motors", motors, "--link-dir", str(links), "--duration", "45"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

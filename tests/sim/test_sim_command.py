@@ -115,7 +115,7 @@ def test_live_view_frame_and_a_live_run() -> None:
     frame = view.frame(150, 60)
     lines = frame.splitlines()
     assert len(lines) <= 60 and max(len(x) for x in lines) <= 150
-    assert "module Picking" in frame and "readings LSB" in frame and "motors L" in frame
+    assert "module Picking" in frame and " LSB " in frame and "motors L" in frame
     assert "LidarIn" in frame and "GoalHandler" in frame  # the tree
     assert "#" in frame and "+" in frame and "→" in frame  # plants, the scan, the robot heading +x
     view._keys("3")
@@ -149,3 +149,8 @@ def test_sub_commands_are_handed_the_rest(monkeypatch, capsys) -> None:
     assert main(["sim", "fake", "--level", "7"]) == 0 and seen == {"level": 7}
     assert main(["sim", "gone"]) == 2
     assert capsys.readouterr().err == "rowpilot: 'rowpilot sim gone' is not available in this installation\n"
+
+
+def test_a_tree_given_where_the_field_goes_suggests_tree(capsys) -> None:
+    assert main(["sim", str(MISSION), "--duration", "1"]) == 2
+    assert f"did you mean --tree {MISSION}" in capsys.readouterr().err

@@ -67,9 +67,11 @@ def test_composites_decorators_and_parameters(tmp_path: Path) -> None:
 
 def test_shipped_mission_shape() -> None:
     loaded = load_tree(MISSION)
-    names = [c.name for c in loaded.root.children]
-    assert names == ["LidarIn", "FlagsIn", "GoalHandler", "Module", "MotorsOut"]
-    assert [c.name for c in loaded.root.children[3].children] == ["Idle", "GoHome", "Picking"]
+    assert [c.name for c in loaded.root.children] == ["Decide or stop", "MotorsOut"]
+    decide, nothing = loaded.root.children[0].children  # MotorsOut ticks even when no module ran
+    assert [c.name for c in decide.children] == ["LidarIn", "FlagsIn", "GoalHandler", "Module"]
+    assert [c.name for c in decide.children[3].children] == ["Idle", "GoHome", "Picking"]
+    assert nothing.name == "Nothing decided"
     assert loaded.initial["/next_turn"] == 1 and loaded.initial["/picking/state"] == "STRAIGHT"
     assert {p.name for p in loaded.files} == {"mission.yaml", "idle.yaml", "go_home.yaml", "picking.yaml"}
 
@@ -136,11 +138,11 @@ def test_custom_leaf_by_import_path(tmp_path: Path, monkeypatch: pytest.MonkeyPa
 # -- errors: file:line:col for each ------------------------------------------
 
 ERRORS = {
-    "yaml syntax": ("tree:\n  sequence: [unclosed\n", r"t\.yaml:3:1: YAML syntax"),
+    "yaml syntax": ("tree:\n  sequence: [unclosed\n", r"t\.yaml:2:13: YAML syntax: the '\[' opened here is never closed"),
     "unknown type": ("tree:\n  leaf: GoalHandlr\n", r"t\.yaml:2:9: unknown leaf type 'GoalHandlr' \(did you mean 'GoalHandler'\?\)"),
     "missing parameter": ("tree:\n  leaf: Set\n  key: module\n", r"t\.yaml:2:3: leaf Set needs parameter 'value'"),
     "unknown parameter": ("tree:\n  leaf: InRow\n  treshold: 5\n", r"t\.yaml:3:3: unknown field 'treshold' for leaf InRow \(did you mean 'threshold'\?\)"),
-    "mistyped parameter": ("tree:\n  leaf: InRow\n  threshold: far\n", r"t\.yaml:3:14: 'threshold' must be an integer, not 'far'"),
+    "mistyped parameter": ("tree:\n  leaf: InRow\n  threshold: far\n", r"t\.yaml:3:14: 'threshold' must be a whole number, not 'far'"),
     "bad literal": ("tree:\n  leaf: SetDirection\n  to: rigth\n", r"t\.yaml:3:7: 'to' must be one of .* \(did you mean 'right'\?\)"),
     "bad flag": ("tree:\n  leaf: AnyFlag\n  flags: [basketFul]\n", r"t\.yaml:3:10: 'flags' item 'basketFul': must be a flag name .*did you mean 'basketFull'"),
     "bad remap port": ("tree:\n  leaf: InRow\n  remap: {reading: lidar/readings}\n", r"t\.yaml:3:11: leaf InRow has no port 'reading' \(did you mean 'readings'\?\)"),
@@ -159,7 +161,7 @@ ERRORS = {
     "named cycle": ("subtrees:\n  A: {subtree: B}\n  B: {subtree: A}\ntree:\n  subtree: A\n", r"t\.yaml:\d+:\d+: subtree cycle: A -> B -> A"),
     "bad import": ("tree:\n  leaf: no_such_pkg.x:Leaf\n", r"t\.yaml:2:9: cannot import 'no_such_pkg.x'"),
     "leaf rejects value": ("tree:\n  leaf: SetGoals\n  forward: 3\n", r"t\.yaml:2:3: leaf SetGoals: turning must be in -1..1 and forward in 0..1"),
-    "mistyped initial": ("initial:\n  direction: left\ntree: {leaf: InRow}\n", r"t\.yaml:2:14: initial value of /direction must be an integer, not 'left'"),
+    "mistyped initial": ("initial:\n  direction: left\ntree: {leaf: InRow}\n", r"t\.yaml:2:14: initial value of /direction must be a whole number, not 'left'"),
     "not a mapping": ("- just\n- a list\n", r"t\.yaml:1:1: the file must hold a YAML mapping"),
 }
 
