@@ -280,14 +280,17 @@ class Localise(Leaf):
                 self._predict(dt, cmd)
         self._last = now
         self._history.append((now, *self._odo))
-        if now - self._last_fix >= self.fix_every:
+        fixed = now - self._last_fix >= self.fix_every
+        if fixed:
             self._last_fix = now
             self._fix(now)
         bb.pose = Pose(self.x, self.y, self.heading)
-        bb.lattice = Lattice(self.aisle_width or 0.0, self.pitch, self.x_lo, self.x_hi)
-        bb.aisle = int(round(-self.y / self.pitch))
-        self.feedback_message = (f"x {self.x:+.2f} y {self.y:+.2f} h {math.degrees(self.heading):+.1f} "
-                                 f"aisle {bb.aisle} pitch {self.pitch:.2f}")
+        bb.aisle = aisle = int(round(-self.y / self.pitch))
+        if fixed or not self.started:
+            # What it learnt changes only at a fix; so does the message (formatting costs, every tick).
+            bb.lattice = Lattice(self.aisle_width or 0.0, self.pitch, self.x_lo, self.x_hi)
+            self.feedback_message = (f"x {self.x:+.2f} y {self.y:+.2f} h {math.degrees(self.heading):+.1f} "
+                                     f"aisle {aisle} pitch {self.pitch:.2f}")
         return Status.SUCCESS
 
     # -- corrections from the scan ----------------------------------------------

@@ -41,24 +41,25 @@ def without_go_home(tmp: Path) -> Path:
 def run(tree_path: Path, seconds: float) -> tuple[float, float, int]:
     """(real-time factor, Localise seconds, ticks) of one headless run."""
     field = dataclasses.replace(load_field(DEFAULT_FIELD), flags=())
-    sim = Simulation(field, load_tree(tree_path), rate=100.0)
     spent = [0.0]
-    for node in sim.runner.tree.root.iterate():
-        if isinstance(node, Localise):
-            inner = node.update
+    inner = Localise.update
 
-            def timed(inner=inner):
-                t0 = time.perf_counter()
-                try:
-                    return inner()
-                finally:
-                    spent[0] += time.perf_counter() - t0
+    def timed(self):  # the class's method, patched before the engine binds it
+        t0 = time.perf_counter()
+        try:
+            return inner(self)
+        finally:
+            spent[0] += time.perf_counter() - t0
 
-            node.update = timed  # type: ignore[method-assign]
-    t0 = time.perf_counter()
-    sim.run(seconds)
-    wall = time.perf_counter() - t0
-    sim.close()
+    Localise.update = timed  # type: ignore[method-assign]
+    try:
+        sim = Simulation(field, load_tree(tree_path), rate=100.0)
+        t0 = time.perf_counter()
+        sim.run(seconds)
+        wall = time.perf_counter() - t0
+        sim.close()
+    finally:
+        Localise.update = inner  # type: ignore[method-assign]
     return seconds / wall, spent[0], int(seconds * 100)
 
 
