@@ -239,14 +239,15 @@ def test_a_180000_tick_capture_replays_in_under_60_mb(tmp_path) -> None:
     tree.write_text("tree:\n  sequence: Inputs\n  children:\n    - leaf: LidarIn\n    - leaf: FlagsIn\n")
     trace = tmp_path / "trace.jsonl"
     code = (
-        "import resource, sys\n"
+        "import sys\n"
         "from rowpilot.cli import main\n"
         f"rc = main(['replay', {str(p)!r}, '--tree', {str(tree)!r}, '--trace', {str(trace)!r}])\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+        # VmHWM is this process's own peak: ru_maxrss would carry the forking pytest's over execve.
+        "print(next(l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM:')))\n"
         "sys.exit(rc)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    peak_mb = int(done.stdout.split()[-1]) / 1024  # ru_maxrss is in KiB on Linux
+    peak_mb = int(done.stdout.split()[-1]) / 1024  # VmHWM is in kB
     assert sum(1 for _ in open(trace)) == 180_000
     assert peak_mb < 60, f"replay peaked at {peak_mb:.0f} MB"
