@@ -242,6 +242,9 @@ def motor_unplug(kind: str, trials: int) -> list[float | None]:
                     raise SystemExit(f"{kind}: the run never drove")
                 stop = _stopped_at(motors, mark["t"])
                 out.append(None if stop is None or stop - mark["t"] > 1.0 else (stop - mark["t"]) * 1e3)
+                if out[-1] is None and kind != "sabertooth-simple":  # say what the controller saw
+                    seen = [(round(e.t - mark["t"], 3), *[v for k, v in vars(e).items() if k not in ("t",)]) for e in motors.events[-4:]]  # type: ignore[attr-defined]
+                    print(f"  {kind}: no stop within 1 s of the unplug; last events (s after the unplug): {seen}")
     _summary(f"wheels stop after the motor cable is pulled, {kind:17s}", out, "bound 600 ms", "1 s")
     return out
 
