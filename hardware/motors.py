@@ -193,7 +193,7 @@ class ServoBridge(SerialMotors):
                 log.warning("servo-bridge: the bridge dropped a line: %s", line.decode("ascii", "replace").strip())
             elif line.startswith(sb.READY_PREFIX):
                 log.warning("servo-bridge: the bridge restarted; resending the command")
-                self.last_write = float("-inf")
+                self.last_write = self.clock() - self.keepalive  # due now (not a stall: the host never stopped)
 
 
 class Sabertooth(SerialMotors):

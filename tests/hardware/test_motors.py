@@ -123,3 +123,41 @@ def test_unplugged_motor_port_is_survived_and_the_first_frame_after_reconnect_is
     after = bytes(device.pty.received[received_before:])
     assert after.startswith(sb.STOP)
     bridge.close()
+
+
+def test_after_a_host_stall_past_the_watchdog_the_first_line_is_the_stop(devices):
+    device = ServoBridgeDevice()
+    devices(device)
+    bridge = ServoBridge(device.path)
+    bridge.open()
+    bridge.command(71, 71)
+    time.sleep(0.7)  # the host stalled: the bridge's watchdog stopped the servos
+    assert wait_until(lambda: device.events[-1].why == "watchdog")
+    before = len(device.lines)
+    bridge.service()
+    assert wait_until(lambda: len(device.lines) > before)
+    assert device.lines[before][1] == sb.Command(90, 90, stop=True)  # not the 71/71 decided before the stall
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 0.2:
+        bridge.service()
+        time.sleep(0.02)
+    assert (device.left, device.right) == (71, 71)  # the tree's command at the next keepalive
+    bridge.close()
+
+
+def test_a_bridge_that_restarts_gets_the_command_again_at_once(devices):
+    device = ServoBridgeDevice()
+    devices(device)
+    bridge = ServoBridge(device.path)
+    bridge.open()
+    bridge.command(72, 72)
+    assert wait_until(lambda: (device.left, device.right) == (72, 72))
+    bridge.command(72, 72)  # just written: the next keepalive is 100 ms away
+    before = len(device.lines)
+    t0 = time.monotonic()
+    with device.lock:
+        device.pty.write(sb.READY_LINE)  # a brown-out: the sketch starts again and says so
+    assert wait_until(lambda: (bridge.service(), len(device.lines) > before + 1)[1], timeout=1)
+    assert device.lines[before + 1][1] == sb.Command(72, 72)
+    assert device.lines[before + 1][0] - t0 < 0.06  # at once, not at the next keepalive
+    bridge.close()
