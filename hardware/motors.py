@@ -85,8 +85,14 @@ class SerialMotors:
         return b""
 
     def close(self) -> None:
-        """Stop, then close the port."""
+        """Stop, wait until the stop has left the port, then close it."""
         self.stop()
+        port = self.link.current()
+        if port is not None:
+            try:
+                port.flush()
+            except PORT_ERRORS:
+                pass
         self.link.close()
 
     def encode(self, left: int, right: int) -> bytes:
@@ -97,8 +103,9 @@ class SerialMotors:
         if port is None:
             return
         try:
+            # No drain here: the kernel sends the bytes at once either way, and at 9600 baud
+            # waiting for two packets to leave (tcdrain) would hold the tick for 8 ms.
             port.write(frame)
-            port.flush()
         except PORT_ERRORS as exc:
             self.link.lost(exc)
             return
