@@ -1,4 +1,4 @@
-"""Stop first, then close: a failing port, on every URL scheme rowpilot opens.
+"""Stop first, then close: a failing port on a tty (by its path and by a by-id style symlink), socket:// and loop://.
 
 pyserial's ``socket://`` close sleeps 0.3 s, an RPLIDAR's close writes STOP
 and drains, a tty drains unsent bytes on close. Before issue 7 the LIDAR's
@@ -6,7 +6,9 @@ failed port was closed before the stop was written (a socket:// LIDAR whose
 peer closed stopped the motors after 314 ms). Now the stop is on the motor
 wire first and the close happens in the reconnect thread. Each test drives,
 makes a port fail for real, and checks what the emulated controller saw and
-when against when the close was called.
+when against when the close was called. (rfc2217:// takes the same path in
+:class:`~rowpilot.hardware.link.Link`; it has no test here, for want of an
+RFC 2217 server emulator.)
 """
 
 from __future__ import annotations
