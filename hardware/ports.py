@@ -26,7 +26,10 @@ class PortError(Exception):
 def open_port(url: str, baud: int, what: str) -> serial.SerialBase:
     """Open ``url`` at ``baud`` 8N1, non-blocking reads; PortError says which port and why."""
     try:
-        port = serial.serial_for_url(url, baudrate=baud, timeout=0, write_timeout=0.5)
+        try:
+            port = serial.serial_for_url(url, baudrate=baud, timeout=0, write_timeout=0.5)
+        except NotImplementedError:  # pyserial's rfc2217:// has no write timeout
+            port = serial.serial_for_url(url, baudrate=baud, timeout=0)
     except PORT_ERRORS as exc:
         raise PortError(f"{what}: cannot open {url}: {reason(exc)}") from None
     return port

@@ -7,7 +7,8 @@ bridge). It accepts one host at a time. ``hang_up()`` is the peer closing the
 connection (the host sees EOF on its next read, and may connect again);
 ``unplug()`` also stops listening until ``plug()``. ``host_closed_at`` is when
 the host's own close arrived (its FIN), for tests of what the host does
-before it closes.
+before it closes. :class:`Rfc2217Device` is the same behind an RFC 2217
+(Telnet COM port control) server, for ``rfc2217://`` URLs.
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ import socket
 import threading
 import time
 from typing import TYPE_CHECKING, Callable
+
+import serial
+from serial import rfc2217
 
 if TYPE_CHECKING:
     from rowpilot.hardware.emulators import Emulator
@@ -125,9 +129,47 @@ class SocketDevice:
         self.connections += 1
 
 
-def serve_on_socket(emulator: "Emulator", port: int = 0) -> "Emulator":
-    """Move ``emulator`` from its pty to a TCP socket; its ``path`` becomes the ``socket://`` URL."""
+class Rfc2217Device(SocketDevice):
+    """A :class:`SocketDevice` speaking RFC 2217: pyserial's own PortManager does the Telnet side.
+
+    The port settings the host negotiates (baud rate, DTR, ...) land on a
+    ``loop://`` port that only holds them; the emulator sees the data bytes.
+    """
+
+    @property
+    def path(self) -> str:
+        return f"rfc2217://{self.host}:{self.port}"
+
+    def _accept(self) -> None:
+        had = self.conn
+        super()._accept()
+        if self.conn is not None and self.conn is not had:
+            conn = self.conn
+
+            class _Raw:  # the PortManager's replies go straight to the socket
+                def write(self, data: bytes) -> None:
+                    try:
+                        conn.sendall(data)
+                    except OSError:
+                        pass
+
+            self.manager = rfc2217.PortManager(serial.serial_for_url("loop://"), _Raw())
+
+    def read(self) -> bytes:
+        with self._lock:
+            raw = super().read()
+            return b"".join(self.manager.filter(raw)) if raw else b""
+
+    def write(self, data: bytes) -> int:
+        with self._lock:
+            if self.conn is None or not data:
+                return 0
+            return super().write(b"".join(self.manager.escape(data)))
+
+
+def serve_on_socket(emulator: "Emulator", port: int = 0, rfc2217: bool = False) -> "Emulator":
+    """Move ``emulator`` from its pty to a TCP socket; its ``path`` becomes the ``socket://`` (or ``rfc2217://``) URL."""
     with emulator.lock:
         emulator.pty.close()
-        emulator.pty = SocketDevice(port=port)  # type: ignore[assignment]
+        emulator.pty = (Rfc2217Device if rfc2217 else SocketDevice)(port=port)  # type: ignore[assignment]
     return emulator

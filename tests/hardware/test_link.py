@@ -1,4 +1,4 @@
-"""Stop first, then close: a failing port on a tty (by its path and by a by-id style symlink), socket:// and loop://.
+"""Stop first, then close: a failing port on a tty (by its path and by a by-id style symlink), socket://, rfc2217:// and loop://.
 
 pyserial's ``socket://`` close sleeps 0.3 s, an RPLIDAR's close writes STOP
 and drains, a tty drains unsent bytes on close. Before issue 7 the LIDAR's
@@ -6,9 +6,8 @@ failed port was closed before the stop was written (a socket:// LIDAR whose
 peer closed stopped the motors after 314 ms). Now the stop is on the motor
 wire first and the close happens in the reconnect thread. Each test drives,
 makes a port fail for real, and checks what the emulated controller saw and
-when against when the close was called. (rfc2217:// takes the same path in
-:class:`~rowpilot.hardware.link.Link`; it has no test here, for want of an
-RFC 2217 server emulator.)
+when against when the close was called. (pyserial's rfc2217:// close joins
+its reader thread and sleeps 0.3 s too.)
 """
 
 from __future__ import annotations
@@ -57,11 +56,12 @@ def stopped_at(device: SabertoothDevice, after: float) -> float | None:
     return times[0] if times else None
 
 
-@pytest.mark.parametrize("scheme", ["tty", "tty-symlink", "socket"])
+@pytest.mark.filterwarnings("ignore::DeprecationWarning:serial.rfc2217")  # pyserial 3.5's own setDaemon()
+@pytest.mark.parametrize("scheme", ["tty", "tty-symlink", "socket", "rfc2217"])
 def test_a_failed_lidar_port_stops_the_motors_before_it_is_closed(tmp_path, devices, scheme):
     lidar_device = AsciiLidarDevice(SpinningScan(wall, rate=3600), link=tmp_path / "lidar" if scheme == "tty-symlink" else None)
-    if scheme == "socket":
-        serve_on_socket(lidar_device)
+    if scheme in ("socket", "rfc2217"):
+        serve_on_socket(lidar_device, rfc2217=scheme == "rfc2217")
     motor_device = SabertoothDevice()
     devices(lidar_device, motor_device)
     lidar, motors = AsciiLidar(lidar_device.path), Sabertooth(motor_device.path)
@@ -75,7 +75,7 @@ def test_a_failed_lidar_port_stops_the_motors_before_it_is_closed(tmp_path, devi
     assert wait_until(lambda: lidar.read() != b"")
 
     failed = time.monotonic()
-    if scheme == "socket":
+    if scheme in ("socket", "rfc2217"):
         lidar_device.pty.hang_up()  # the peer closes the connection
     else:
         lidar_device.unplug()
@@ -94,7 +94,7 @@ def test_a_failed_lidar_port_stops_the_motors_before_it_is_closed(tmp_path, devi
     assert wait_until(lambda: stopped_at(motor_device, failed) is not None, timeout=1)
     stop = stopped_at(motor_device, failed)
     assert stop - failed < STOP_BOUND_S 
-    if scheme == "socket":
+    if scheme in ("socket", "rfc2217"):
         assert closes[0] - stop < 0.3 + 0.05  # the close ran in the background, after the stop
     lidar.close()
     motors.close()
