@@ -25,7 +25,7 @@ class LidarIn(Leaf):
     Reads: the byte source bound as ``source`` (its ``protocol`` picks the
     decoder), the ``clock`` binding if there is one, ``tick_late`` (the
     runner's stall fault) and ``windows`` (table windows other leaves read,
-    registered at their setup).
+    registered at their setup; LidarIn writes ``()`` there at setup if none is).
     Writes: ``table`` (360 distances, never wiped), ``readings`` (each the
     truncated mean of the table over the feeler angle +-``spread``),
     ``accepted`` / ``dropped`` / ``bytes_dropped`` counts, ``last_packet``,
@@ -54,9 +54,10 @@ class LidarIn(Leaf):
 
     INPUT_PORTS = {
         "tick_late": PortInformation(bool, description="the runner's stall fault"),
-        "windows": PortInformation(tuple, description="table windows other leaves read"),
     }
     OUTPUT_PORTS = {
+        # Read each tick; written only at setup, as () if no leaf registered a window yet.
+        "windows": PortInformation(tuple, description="table windows other leaves read"),
         "table": PortInformation(np.ndarray, description="distance per degree, mm"),
         "stamps": PortInformation(np.ndarray, description="clock time each angle was last refreshed"),
         "readings": PortInformation(tuple, description="nine feeler readings"),
@@ -128,6 +129,10 @@ class LidarIn(Leaf):
         self.bb.accepted = self.bb.dropped = self.bb.bytes_dropped = 0
         self.bb.last_packet = self._last_packet
         self.bb.stale = self._stale
+        try:
+            self.bb.windows
+        except KeyError:  # a key that exists reads in one lookup on the tick path
+            self.bb.windows = ()
 
     def update(self) -> Status:
         assert self.source is not None, "setup() binds the source"

@@ -71,7 +71,6 @@ class AsciiDecoder:
         """``feed``, and the ``(angle, arrival time)`` of the packets believed by :attr:`proof`."""
         out = self.feed(data)
         believed: list[tuple[int, float]] = []
-        sample = self.proof.sample
-        for angle, _ in out:
-            sample(angle, False, angle, now, believed)
+        if out:
+            self.proof.feed([(angle, False, angle) for angle, _ in out], now, believed)
         return out, believed

@@ -193,9 +193,8 @@ class ScanDecoder:
         raw: list[tuple[float, bool]] = []
         out = self._feed(data, raw)
         believed: list[tuple[int, float]] = []
-        sample = self.proof.sample
-        for (angle_ccw, _), (angle_cw, start) in zip(out, raw):
-            sample(angle_cw, start, angle_ccw, now, believed)
+        if out:
+            self.proof.feed([(angle_cw, start, angle_ccw) for (angle_ccw, _), (angle_cw, start) in zip(out, raw)], now, believed)
         return out, believed
 
     def _feed(self, data: bytes, raw: list[tuple[float, bool]] | None) -> list[tuple[int, int]]:
