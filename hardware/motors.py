@@ -85,8 +85,14 @@ class SerialMotors:
         return b""
 
     def close(self) -> None:
-        """Stop, then close the port."""
+        """Stop, wait until the stop has left the port, then close it."""
         self.stop()
+        port = self.link.current()
+        if port is not None:
+            try:
+                port.flush()
+            except PORT_ERRORS:
+                pass
         self.link.close()
 
     def encode(self, left: int, right: int) -> bytes:
@@ -97,8 +103,9 @@ class SerialMotors:
         if port is None:
             return
         try:
+            # No drain here: the kernel sends the bytes at once either way, and at 9600 baud
+            # waiting for two packets to leave (tcdrain) would hold the tick for 8 ms.
             port.write(frame)
-            port.flush()
         except PORT_ERRORS as exc:
             self.link.lost(exc)
             return
@@ -193,7 +200,7 @@ class ServoBridge(SerialMotors):
                 log.warning("servo-bridge: the bridge dropped a line: %s", line.decode("ascii", "replace").strip())
             elif line.startswith(sb.READY_PREFIX):
                 log.warning("servo-bridge: the bridge restarted; resending the command")
-                self.last_write = float("-inf")
+                self.last_write = self.clock() - self.keepalive  # due now (not a stall: the host never stopped)
 
 
 class Sabertooth(SerialMotors):
