@@ -29,9 +29,12 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser(argv)
-    args = parser.parse_args(argv)  # --help exits here, before anything heavy is imported
-    from rowpilot.yamlfile import FileError
+    try:  # importing the command's module takes a moment: Ctrl-C then is exit 130 too, not a traceback
+        parser = build_parser(argv)
+        args = parser.parse_args(argv)  # --help exits here, before anything heavy is imported
+        from rowpilot.yamlfile import FileError
+    except KeyboardInterrupt:
+        return 130
 
     try:
         return int(args.func(args) or 0)

@@ -61,3 +61,23 @@ def test_with_no_signal_the_previous_handlers_come_back() -> None:
 def test_exit_codes() -> None:
     assert StopSignals.exit_code(KeyboardInterrupt()) == 130
     assert StopSignals.exit_code(Terminated()) == 143
+
+
+def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() -> None:
+    """SIGINTs from the moment the process starts: during the imports, the tree's loading, the run."""
+    for delay in (0.2, 0.4, 0.6, 0.8):
+        proc = subprocess.Popen([sys.executable, "-m", "rowpilot", "sim", "--duration", "3000"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            time.sleep(delay)
+            for _ in range(10):
+                if proc.poll() is not None:
+                    break
+                proc.send_signal(signal.SIGINT)
+                time.sleep(0.01)
+            err = proc.communicate(timeout=20)[1]
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert "Traceback" not in err, f"after {delay} s: {err}"
+        assert proc.returncode in (130, -signal.SIGINT), (delay, proc.returncode, err)  # -2: before Python's own handler
