@@ -6,6 +6,7 @@ is STRAIGHT, so at a row end (state TURNING) no module runs.
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import py_trees
@@ -13,6 +14,7 @@ import pytest
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.engine import ENGINES
 from rowpilot.runner import Runner
 from rowpilot.trees import MISSION, TREES_DIR
 from rowpilot.wire.lidar_ascii import encode
@@ -41,6 +43,13 @@ def test_the_test_mission_is_the_shipped_text_but_for_the_subtree_paths() -> Non
     ours = MISSION_STRAIGHT_ONLY.read_text().split("\n", 2)[2]  # past its two comment lines
     ours = ours.replace("../../../trees/", "").replace("straight_only_picking.yaml", "picking.yaml")
     assert ours == MISSION.read_text()
+
+
+@pytest.fixture(autouse=True, params=ENGINES)
+def engine(request, monkeypatch) -> str:
+    """Every test here on both tick paths: the guard only reads statuses and counts after the tick."""
+    monkeypatch.setattr(Runner, "__init__", functools.partialmethod(Runner.__init__, engine=request.param))
+    return request.param
 
 
 def start(path: Path) -> tuple[Runner, BufferSource, RecordingSink, StaticFlags]:
@@ -78,14 +87,14 @@ def test_the_shipped_arrangement_makes_motors_out_write_the_stop_in_the_failing_
 @pytest.mark.parametrize("tree", [MISSION, TREES_DIR / "mission_headland.yaml", TREES_DIR / "demo.yaml"])
 def test_every_shipped_mission_ticks_motors_out_when_nothing_is_decided(tree) -> None:
     """Make the Decide branch fail after its module ran: MotorsOut must still tick and write the stop."""
-    src, sink = BufferSource(), RecordingSink()
-    runner = Runner(tree, {"lidar": src, "flags": StaticFlags(), "motors": sink, "clock": lambda: 0.0})
-    src.push(ROW)
-    runner.tick()
-    decide = next(n for n in runner.root.iterate() if n.name == "Decide")
+    from rowpilot.trees import load_tree
+
+    loaded = load_tree(tree)
+    decide = next(n for n in loaded.root.iterate() if n.name == "Decide")
     decide.add_child(py_trees.behaviours.Failure(name="Boom"))
-    if runner.engine is not None:
-        runner.engine.recompile()  # the engine compiles the tree once: a changed tree is compiled again
+    src, sink = BufferSource(), RecordingSink()
+    runner = Runner(loaded, {"lidar": src, "flags": StaticFlags(), "motors": sink, "clock": lambda: 0.0})
+    src.push(ROW)
     runner.tick()
     assert runner.get(keys.MOTORS) == STOP and runner.faults() >= {keys.TREE_FAILED}
     assert runner.guard.failed_ticks == 0  # MotorsOut ticked: the tree handled it itself

@@ -11,6 +11,7 @@ driving command kept being sent.
 from __future__ import annotations
 
 import json
+import logging
 import threading
 import time
 from pathlib import Path
@@ -29,7 +30,7 @@ TURN_S = 0.1  # a full turn at 3600 angles/s: the table sees the row end within 
 
 
 @pytest.mark.parametrize("arrangement", ["shipped", "bare"])
-def test_a_state_no_branch_handles_stops_the_motors_and_keeps_them_stopped(tmp_path, devices, arrangement):
+def test_a_state_no_branch_handles_stops_the_motors_and_keeps_them_stopped(tmp_path, devices, caplog, arrangement):
     tree = DATA / ("mission_straight_only.yaml" if arrangement == "shipped" else "bare_mission.yaml")
     scene = {"distance": wall}
     lidar = AsciiLidarDevice(SpinningScan(lambda a: scene["distance"](a), rate=3600))
@@ -41,18 +42,25 @@ def test_a_state_no_branch_handles_stops_the_motors_and_keeps_them_stopped(tmp_p
         scene["distance"] = lambda a: 2500  # past the bed end: nothing on either side
         marks["row_end"] = time.monotonic()
 
-    threading.Timer(1.2, row_end).start()
+    def drive_then_row_end() -> None:  # relative to the first drive: start-up is slow on a loaded machine
+        if wait_until(lambda: any(e.why == "command" and e.left < 90 for e in motors.events), timeout=10):
+            time.sleep(0.5)
+            row_end()
+
+    caplog.set_level(logging.INFO, logger="rowpilot")
+    threading.Thread(target=drive_then_row_end, daemon=True).start()
     capture = tmp_path / "run.capture.jsonl"
     rc = main(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}",
-               "--duration", "2.5", "--record", str(capture)])
+               "--duration", "3.5", "--record", str(capture)])
     assert rc == 0
     assert wait_until(lambda: motors.events[-1].why == "stop")
-    driving = [e for e in motors.events if e.why == "command" and e.left < 90 and e.t < marks["row_end"]]
-    assert driving, "the robot never drove down the aisle"
+    assert "row_end" in marks, "the robot never drove down the aisle"
+    assert [e for e in motors.events if e.why == "command" and e.left < 90 and e.t < marks["row_end"]]
     stop = [e for e in motors.events if e.why == "stop" and e.t >= marks["row_end"]][0]
     assert stop.t - marks["row_end"] < TURN_S + STOP_BOUND_S
     # Nothing but the stop after it, to the end of the run.
     assert [(e.left, e.right) for e in motors.events if e.t >= stop.t] == [(90, 90)] * len([e for e in motors.events if e.t >= stop.t])
+    assert "faults: tree_failed" in caplog.text  # the status line (and the live view, which shows it)
     lines = [json.loads(x) for x in capture.read_text().splitlines()]
     failed = [i for i, x in enumerate(lines) if "/faults/tree_failed" in x.get("faults", [])]
     assert failed and failed == list(range(failed[0], len(lines)))  # raised, and up to the end
