@@ -166,7 +166,8 @@ def floor() -> tuple[Callable[[], Any], BufferSource, Any]:
     """mission.yaml's in-row path with no framework: the leaves' updates and plain Python control flow."""
     _, src, root = runner_variant("py_trees")
     bind_clients(root)
-    lidar, flags, goals, module, motors = root.children
+    decide_or_stop, motors = root.children
+    lidar, flags, goals, module = decide_or_stop.children[0].children
     idle, go_home, picking = module.children
     straight = picking.children[1].children[0]
     lu, fu, gu, mu = lidar.update, flags.update, goals.update, motors.update
@@ -404,6 +405,24 @@ def sim_process(engine: str) -> float:
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
+def guard_cost(ticks: int, rounds: int) -> tuple[list[float], list[float]]:
+    """µs of CPU per mission tick through the Runner, with and without the tree guard (rowpilot/tree_guard.py)."""
+    data = chunks(ticks)
+    out: tuple[list[float], list[float]] = ([], [])
+    for _ in range(rounds):
+        for guarded in (True, False):
+            src = BufferSource()
+            runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
+            if not guarded:
+                runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
+            t0 = time.thread_time_ns()
+            for chunk in data:
+                src.push(chunk)
+                runner.tick()
+            out[0 if guarded else 1].append((time.thread_time_ns() - t0) / 1e3 / ticks)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
@@ -428,6 +447,10 @@ def main() -> None:
         print(f"  {name:44s} {spread(xs)}   ×{m / base:5.2f} of the engine, ×{m / floor_m:5.2f} of the floor")
     print(f"  engine / floor: {base / floor_m:.2f}   stock / engine: "
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
+
+    with_guard, without = guard_cost(args.ticks, args.rounds)
+    print(f"  the tree guard's check after each tick: {statistics.median(with_guard) - statistics.median(without):+.1f} µs "
+          f"({statistics.median(with_guard):.1f} vs {statistics.median(without):.1f} µs a tick, medians of {args.rounds} rounds)")
 
     depths = [10, 100, 1000]
     print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")
