@@ -405,22 +405,20 @@ def sim_process(engine: str) -> float:
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
-def guard_cost(ticks: int, rounds: int) -> tuple[list[float], list[float]]:
-    """µs of CPU per mission tick through the Runner, with and without the tree guard (rowpilot/tree_guard.py)."""
-    data = chunks(ticks)
-    out: tuple[list[float], list[float]] = ([], [])
-    for _ in range(rounds):
-        for guarded in (True, False):
-            src = BufferSource()
-            runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
-            if not guarded:
-                runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
-            t0 = time.thread_time_ns()
-            for chunk in data:
-                src.push(chunk)
-                runner.tick()
-            out[0 if guarded else 1].append((time.thread_time_ns() - t0) / 1e3 / ticks)
-    return out
+def guard_cost(n: int = 200_000) -> float:
+    """µs of CPU per tick for the tree guard's check (rowpilot/tree_guard.py) on mission.yaml, measured alone."""
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
+    src.push(chunks(1)[0])
+    runner.tick()
+    guard, motors_out = runner.guard, runner.guard.motor_leaves[0][0]
+    before, after = guard.before_tick, guard.after_tick
+    t0 = time.thread_time_ns()
+    for _ in range(n):
+        before()
+        motors_out.updates += 1  # as if MotorsOut ticked
+        after()
+    return (time.thread_time_ns() - t0) / 1e3 / n
 
 
 def main() -> None:
@@ -448,9 +446,7 @@ def main() -> None:
     print(f"  engine / floor: {base / floor_m:.2f}   stock / engine: "
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
 
-    with_guard, without = guard_cost(args.ticks, args.rounds)
-    print(f"  the tree guard's check after each tick: {statistics.median(with_guard) - statistics.median(without):+.1f} µs "
-          f"({statistics.median(with_guard):.1f} vs {statistics.median(without):.1f} µs a tick, medians of {args.rounds} rounds)")
+    print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
 
     depths = [10, 100, 1000]
     print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")

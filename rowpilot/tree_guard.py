@@ -33,6 +33,7 @@ from rowpilot.behaviours.motors import MotorsOut
 log = logging.getLogger("rowpilot.runner")
 
 _STORAGE = py_trees.blackboard.Blackboard.storage
+_FAILURE = py_trees.common.Status.FAILURE
 
 
 class TreeGuard:
@@ -58,20 +59,29 @@ class TreeGuard:
         self.failed_ticks = 0
         self._carry = False  # the last tick failed: keep the fault raised for one more tick
         self._counts: list[list[int]] = []
+        # The shipped trees have one MotorsOut: a plain attribute compare, not lists (the tick is ~25 µs).
+        self._one = self.motor_leaves[0][0] if len(self.motor_leaves) == 1 and len(self.motor_leaves[0]) == 1 else None
+        self._one_count = 0
 
     def before_tick(self) -> None:
         if self._carry:
             self._carry = False
         elif _STORAGE.get(keys.TREE_FAILED):
             self.set_fault(keys.TREE_FAILED, False)
-        self._counts = [[leaf.updates for leaf in group] for group in self.motor_leaves]
+        if self._one is not None:
+            self._one_count = self._one.updates
+        else:
+            self._counts = [[leaf.updates for leaf in group] for group in self.motor_leaves]
 
     def after_tick(self) -> bool:
         """Check the tick just run; True (and the stop written) when it failed."""
         why = None
-        if self.root.status == py_trees.common.Status.FAILURE:
+        if self.root.status is _FAILURE:
             tip = self.root.tip()
             why = f"the root failed (at {tip.name!r})" if tip is not None and tip is not self.root else "the root failed"
+        elif self._one is not None:
+            if self._one.updates == self._one_count:
+                why = f"{self._one.name} did not tick"
         else:
             for group, before in zip(self.motor_leaves, self._counts):
                 if all(leaf.updates == n for leaf, n in zip(group, before)):
