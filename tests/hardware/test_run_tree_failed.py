@@ -57,7 +57,7 @@ def test_a_state_no_branch_handles_stops_the_motors_and_keeps_them_stopped(tmp_p
     assert "row_end" in marks, "the robot never drove down the aisle"
     assert [e for e in motors.events if e.why == "command" and e.left < 90 and e.t < marks["row_end"]]
     stop = [e for e in motors.events if e.why == "stop" and e.t >= marks["row_end"]][0]
-    assert stop.t - marks["row_end"] < TURN_S + STOP_BOUND_S
+    assert stop.t - marks["row_end"] < TURN_S + 2 * 0.02 + STOP_BOUND_S  # the turn that sees it, two 50 Hz ticks
     # Nothing but the stop after it, to the end of the run.
     assert [(e.left, e.right) for e in motors.events if e.t >= stop.t] == [(90, 90)] * len([e for e in motors.events if e.t >= stop.t])
     assert "faults: tree_failed" in caplog.text  # the status line (and the live view, which shows it)
