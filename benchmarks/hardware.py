@@ -131,7 +131,8 @@ def tree_failed_latency(arrangement: str, trials: int, rate: float) -> list[floa
     """
     trees = Path(__file__).resolve().parents[1] / "tests" / "data" / "trees"
     tree = trees / ("mission_straight_only.yaml" if arrangement == "shipped" else "bare_mission.yaml")
-    out = []
+    out: list[float] = []
+    already = 0
     for _ in range(trials):
         with tempfile.TemporaryDirectory() as tmp:
             scene = {"open": False}
@@ -145,10 +146,15 @@ def tree_failed_latency(arrangement: str, trials: int, rate: float) -> list[floa
                       "--rate", str(rate), "--duration", "2.0", "--record", str(capture)])
                 lines = [json.loads(x) for x in capture.read_text().splitlines()]
                 failed = next(x["clock"] for x in lines if "/faults/tree_failed" in x.get("faults", []))
-                stops = [e.t for e in motors.events if e.why == "stop" and e.t >= failed]
+                before = [e for e in motors.events if e.t < failed]
+                if before and (before[-1].left, before[-1].right) == (90, 90):
+                    already += 1  # stopped for another reason (the LIDAR's freshness) when the tree failed
+                    continue
+                stops = [e.t for e in motors.events if (e.left, e.right) == (90, 90) and e.t >= failed]
                 out.append((stops[0] - failed) * 1e3)
     print(f"stop latency, no module ran ({arrangement}) at {rate:g} Hz: median {statistics.median(out):5.1f} ms, "
-          f"worst {max(out):5.1f} ms over {trials} runs, from the failing tick's start")
+          f"worst {max(out):5.1f} ms over {len(out)} runs, from the failing tick's start"
+          + (f" ({already} more runs already stopped)" if already else ""))
 
 CONTROLLERS = {"servo-bridge": ServoBridgeDevice, "sabertooth": SabertoothDevice, "sabertooth-simple": SabertoothSimpleDevice}
 
