@@ -24,7 +24,7 @@ def test_at_the_row_end_no_module_runs_the_tank_stops_and_the_view_says_so() -> 
         if sim.runner.get(keys.TREE_FAILED):
             break
     assert sim.runner.get(keys.TREE_FAILED), "never reached a state no branch handles"
-    assert "TREE FAILED: motors stopped" in view.frame(160, 60)
+    assert "tree_failed  -> motors stopped" in view.frame(160, 60)  # rowpilot/liveview.py: the faults line
     assert (sim.motors.left, sim.motors.right) == (90, 90)
     x = sim.world.pose[0]
     for _ in range(100):  # 2 s more: it stays stopped where it is
