@@ -64,6 +64,19 @@ HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, 
                     ("FOLLOW", "RUNOUT", "CLEAR", "ARC", "ENTER", "PARKED"))
 HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: seconds spent in the current timed phase")
 
+# The field mission (trees/field_mission.yaml): scan points, plant lines, headland turns, obstacles
+SCAN_POINTS = _k("/scan/points", "numpy float64[2, n]", "field mission: fresh LIDAR points in the robot frame, m (x ahead, y left), de-skewed")
+SCAN_TIME = _k("/scan/time", "float", "field mission: clock time /scan/points was computed at")
+ROW_FIT = _k("/rows/fit", "RowFit", "field mission: the plant lines either side fitted from the scan (rows.py)")
+FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END")
+FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in the field, 0 = find the last from the scan")
+FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
+AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
+TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END")
+TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
+OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in its path (inf: none)")
+OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
+
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")

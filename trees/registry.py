@@ -25,6 +25,7 @@ from rowpilot.behaviours import blackboard as bb_leaves
 
 # Importing the leaf modules registers their classes with py_trees.ports.
 from rowpilot.behaviours import counters, direction, flags, goals, headland, lidar, motors, readings  # noqa: F401
+from rowpilot.behaviours import obstacles, rows, scan, turning  # noqa: F401  (the field mission)
 
 REQUIRED = inspect.Parameter.empty
 

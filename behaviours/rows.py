@@ -1,0 +1,286 @@
+"""Row following on fitted plant lines: fit the lines either side, steer on them, tell a row end from a gap.
+
+``fit_rows`` fits the plant line on each side of the robot from the scan
+points (scan.py) as two parallel lines (one shared slope, least squares)
+with outlier rejection: points farther than ``tolerance`` from the fitted
+line are dropped and the fit repeated, so a stray return, a plant leaning
+out or the far side of a gap does not pull it. Single plants with missing
+ones are fine: a line is many points, not one feeler.
+
+A gap is not a row end: with one side missing the fit goes on with the
+other line and the aisle width measured so far. A row end is not missed:
+both lines end (their farthest points are behind the robot) and nothing is
+seen in the side bands ahead, where a gap's far side would be (the LIDAR
+reaches 3 m; gaps of up to 2.5 m are seen across).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.values import Goals
+
+
+class RowFit(NamedTuple):
+    """The plant lines either side, in the robot frame (m; x ahead, y left)."""
+
+    slope: float | None  # dy/dx of both lines; positive: the rows point left of the robot's heading
+    left: float | None  # y of the left line at x = 0 (None: not seen)
+    right: float | None  # y of the right line at x = 0
+    left_end: float | None  # x of the farthest left-line point ahead
+    right_end: float | None
+    ahead: int  # points in the side bands ahead of the robot beyond reach of the fit or past the ends
+    width: float  # the aisle width measured so far (left - right), m
+
+    @property
+    def heading(self) -> float:
+        """The rows' direction in the robot frame, rad (the robot's heading error is minus this)."""
+        return 0.0 if self.slope is None else math.atan(self.slope)
+
+    def middle(self) -> float | None:
+        """y of the aisle's middle at x = 0, from both lines or from one and the measured width."""
+        if self.left is not None and self.right is not None:
+            return 0.5 * (self.left + self.right)
+        if self.left is not None:
+            return self.left - 0.5 * self.width
+        if self.right is not None:
+            return self.right + 0.5 * self.width
+        return None
+
+
+NO_FIT = RowFit(None, None, None, None, None, 0, 0.9)
+
+
+def _shared_slope(xs: list[np.ndarray], ys: list[np.ndarray]) -> float | None:
+    sxx = sxy = 0.0
+    for x, y in zip(xs, ys):
+        if len(x) >= 2:
+            dx, dy = x - x.mean(), y - y.mean()
+            sxx += float(dx @ dx)
+            sxy += float(dx @ dy)
+    return sxy / sxx if sxx > 1e-6 else None
+
+
+def fit_rows(
+    points: np.ndarray,
+    width: float,
+    near: float = 0.2,
+    far: float = 0.8,
+    reach: float = 1.5,
+    min_points: int = 6,
+    tolerance: float = 0.05,
+    iterations: int = 2,
+) -> RowFit:
+    """Fit the left and right plant lines to robot-frame ``points`` ((2, n), m).
+
+    Points with ``near <= |y| <= far`` and ``|x| <= reach`` are the
+    candidates; each side needs ``min_points``. ``width`` is the aisle width
+    to report (the caller's running measure). ``ahead`` counts band points
+    with x beyond the robot's reach of the fit, ahead, where a row that goes
+    on after a gap shows.
+    """
+    x, y = points
+    ay = np.abs(y)
+    band = (ay >= near) & (ay <= far)
+    ahead = int(np.count_nonzero(band & (x > reach)))
+    near_x = band & (np.abs(x) <= reach)
+    sides = [near_x & (y > 0), near_x & (y < 0)]
+    xs = [x[s] for s in sides]
+    ys = [y[s] for s in sides]
+    used = [len(sx) >= min_points for sx in xs]
+    if not any(used):
+        return RowFit(None, None, None, None, None, ahead, width)
+    slope = None
+    cs: list[float | None] = [None, None]
+    for _ in range(iterations + 1):
+        slope = _shared_slope([sx for sx, u in zip(xs, used) if u], [sy for sy, u in zip(ys, used) if u])
+        if slope is None:
+            return RowFit(None, None, None, None, None, ahead, width)
+        for i in (0, 1):
+            if used[i]:
+                cs[i] = float(np.median(ys[i] - slope * xs[i]))
+                keep = np.abs(ys[i] - slope * xs[i] - cs[i]) <= tolerance
+                xs[i], ys[i] = xs[i][keep], ys[i][keep]
+                used[i] = len(xs[i]) >= min_points
+                if not used[i]:
+                    cs[i] = None
+        if not any(used):
+            return RowFit(None, None, None, None, None, ahead, width)
+    # The intercepts as least squares of the inliers (the median steered the rejection).
+    for i in (0, 1):
+        if used[i]:
+            cs[i] = float(np.mean(ys[i] - slope * xs[i]))
+    ends = [float(xs[i].max()) if used[i] else None for i in (0, 1)]
+    return RowFit(slope, cs[0], cs[1], ends[0], ends[1], ahead, width)
+
+
+class FitRows(Leaf):
+    """Fit the plant lines either side from the scan points, when the points are new.
+
+    Keeps a running measure of the aisle width (``left - right`` of the fits
+    that see both lines, averaged with weight ``width_gain``), so one line
+    plus the measured width still gives the aisle's middle. ``band``
+    (``near..far`` across) is wide enough for aisles 0.6–1.5 m and does not
+    reach the next bed's far plant line.
+
+    Reads: ``points``, ``time``. Writes: ``fit`` (RowFit). Returns: SUCCESS.
+
+    Args:
+        near: m; points nearer the robot's axis are not plant-line points.
+        far: m; points farther across are another bed's lines.
+        reach: m ahead and behind the robot that the fit uses.
+        min_points: points a side needs to be fitted.
+        tolerance: m; points farther from a fitted line are outliers.
+        width: m, the aisle width assumed until both lines have been seen.
+        width_gain: weight of each new width measurement in the running mean.
+    """
+
+    INPUT_PORTS = {"points": PortInformation(np.ndarray), "time": PortInformation(float)}
+    OUTPUT_PORTS = {"fit": PortInformation(RowFit)}
+    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "fit": keys.ROW_FIT}
+
+    def __init__(
+        self,
+        name: str | None = None,
+        near: float = 0.2,
+        far: float = 0.8,
+        reach: float = 1.5,
+        min_points: int = 6,
+        tolerance: float = 0.05,
+        width: float = 0.9,
+        width_gain: float = 0.05,
+    ) -> None:
+        super().__init__(name or "Fit rows")
+        if not 0 <= near < far or reach <= 0 or min_points < 2 or tolerance <= 0 or not 0 < width_gain <= 1:
+            raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2, tolerance > 0, 0 < width_gain <= 1")
+        self.near, self.far, self.reach = near, far, reach
+        self.min_points, self.tolerance = min_points, tolerance
+        self.width0, self.width_gain = width, width_gain
+
+    def setup(self, **kwargs: object) -> None:
+        self.width = self.width0
+        self._measured = False
+        self._time = None
+        self.bb.fit = NO_FIT._replace(width=self.width)
+
+    def update(self) -> Status:
+        bb = self.bb
+        t = bb.time
+        if t == self._time:
+            return Status.SUCCESS
+        self._time = t
+        fit = fit_rows(bb.points, self.width, self.near, self.far, self.reach, self.min_points, self.tolerance)
+        if fit.left is not None and fit.right is not None:
+            w = fit.left - fit.right
+            if not self._measured:
+                self.width, self._measured = w, True
+            else:
+                self.width += self.width_gain * (w - self.width)
+            fit = fit._replace(width=self.width)
+        bb.fit = fit
+        m = fit.middle()
+        self.feedback_message = "no line" if m is None else f"middle {m:+.3f} m, heading {math.degrees(fit.heading):+.1f} deg"
+        return Status.SUCCESS
+
+
+def steer_rate(fit: RowFit, lateral_gain: float, heading_gain: float) -> float:
+    """rad/s to turn to hold the aisle's middle: ``lateral_gain * middle + heading_gain * heading``."""
+    m = fit.middle()
+    if m is None:
+        return 0.0
+    return lateral_gain * m + heading_gain * fit.heading
+
+
+class FollowRow(Leaf):
+    """Drive along the aisle, steering on the fitted plant lines (closed loop on offset and heading).
+
+    The turn rate asked is ``lateral_gain * middle + heading_gain * heading``
+    (``middle``: where the aisle's middle is, m to the left; ``heading``: the
+    rows' direction in the robot frame), as a turning goal ``rate /
+    rate_per_turning`` clipped to ±``max_turning``. With no line seen it
+    drives straight on.
+
+    Reads: ``fit``. Writes: ``goals``. Returns: SUCCESS.
+
+    Args:
+        forward: the forward goal, 0..1.
+        lateral_gain: rad/s per m of offset (5.6 and 2.0: critically damped
+            at 1 rad/s for the 0.175 m/s cruise, wn^2/v and 2 wn).
+        heading_gain: rad/s per rad of heading error.
+        rate_per_turning: rad/s a turning goal of 1 gives (MotorsOut defaults, 0.40 m treads).
+        max_turning: the largest turning goal it asks.
+    """
+
+    INPUT_PORTS = {"fit": PortInformation(RowFit)}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    WIRING = {"fit": keys.ROW_FIT, "goals": keys.GOALS}
+
+    def __init__(
+        self,
+        name: str | None = None,
+        forward: float = 1.0,
+        lateral_gain: float = 5.6,
+        heading_gain: float = 2.0,
+        rate_per_turning: float = 1.25,
+        max_turning: float = 0.5,
+    ) -> None:
+        super().__init__(name or "Follow row")
+        if not 0.0 <= forward <= 1.0 or rate_per_turning <= 0 or not 0 < max_turning <= 1:
+            raise ValueError("need forward in 0..1, rate_per_turning > 0, max_turning in (0, 1]")
+        self.forward = float(forward)
+        self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
+        self.rate_per_turning, self.max_turning = rate_per_turning, max_turning
+
+    def update(self) -> Status:
+        rate = steer_rate(self.bb.fit, self.lateral_gain, self.heading_gain)
+        turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
+        self.bb.goals = Goals(turning, self.forward)
+        return Status.SUCCESS
+
+
+class RowEnded(Leaf):
+    """Test whether the row has ended behind the robot: both plant lines end ``out`` m behind, nothing ahead.
+
+    A line's end is its farthest fitted point ahead. The row has ended when
+    every line seen ends more than ``out`` m behind the robot's reference
+    point and fewer than ``min_ahead`` points lie in the side bands ahead
+    (where the plant lines would go on after a gap). An obstacle in the path
+    (``blocked``) ends the run-out early, once the lines end ``min_out`` m behind.
+
+    Reads: ``fit``, ``blocked``. Returns: SUCCESS when the row has ended, else FAILURE.
+
+    Args:
+        out: m past the line ends to drive before turning.
+        min_out: m past the line ends that is enough when an obstacle stops the run-out.
+        min_ahead: band points ahead that mean the row goes on.
+    """
+
+    INPUT_PORTS = {"fit": PortInformation(RowFit), "blocked": PortInformation(bool)}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"fit": keys.ROW_FIT, "blocked": keys.OBSTACLE_BLOCKED}
+
+    def __init__(self, name: str | None = None, out: float = 0.5, min_out: float = 0.35, min_ahead: int = 4) -> None:
+        super().__init__(name or "Row ended?")
+        if not 0 <= min_out <= out or min_ahead < 1:
+            raise ValueError("need 0 <= min_out <= out and min_ahead >= 1")
+        self.out, self.min_out, self.min_ahead = out, min_out, min_ahead
+
+    def update(self) -> Status:
+        fit = self.bb.fit
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        if not ends or fit.ahead >= self.min_ahead:
+            self.feedback_message = "no line" if not ends else f"{fit.ahead} points ahead"
+            return Status.FAILURE
+        try:
+            blocked = bool(self.bb.blocked)
+        except KeyError:
+            blocked = False
+        out = self.min_out if blocked else self.out
+        last = max(ends)
+        self.feedback_message = f"lines end {last:+.2f} m"
+        return Status.SUCCESS if last < -out else Status.FAILURE

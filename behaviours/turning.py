@@ -1,0 +1,397 @@
+"""A closed-loop headland turn: out of one aisle, along the bed ends, into the next, steered by the scan.
+
+No timed arc: the turn keeps a pose in a *headland frame* fixed to the
+field, and corrects it from what the LIDAR sees every scan. The frame's
+``s`` axis runs along the rows in the direction the robot was driving
+(0 at the bed ends, positive into the headland), ``c`` across them (0 on
+the middle of the aisle just left, positive to the left) and ``psi`` is the
+robot's heading in it (0 along +s, positive to the left).
+
+- **Prediction** by the goals asked (dead reckoning), tick by tick.
+- **Correction** by the plant lines: the scan points are put in the frame
+  with the predicted pose; the points on the bed side (``s`` below a few cm)
+  fall on the plant lines, which are parallel to ``s``. A histogram of their
+  ``c`` finds each line; the lines' common slope is the heading error, the
+  line ends (their largest ``s``) the error along ``s``, and the lines'
+  offsets from the map made at the row end the error across. Slip, skid and
+  acceleration limits change how far a goal drives, not what the lines are,
+  so they are corrected away.
+- **The map**: the lines' across positions, measured (and extended as the
+  robot sees farther). The next aisle is the corridor between the second
+  and third line beyond the current aisle on the turn side (the first is
+  the current aisle's own line, the second the bed's far edge): its middle
+  is the target, so the aisle pitch is measured, not assumed. No third
+  line where one would be seen: this was the last aisle (the field's end).
+
+Phases (``/turn/phase``): START (make the frame and map), PIVOT_OUT (turn
+on the spot to face along the headland), CROSS (drive along the bed ends
+``lane`` m off them to the next aisle's middle, passing an obstacle on the
+open side when the headland has room), PIVOT_IN (face the next aisle),
+ENTER (drive in until the robot is inside it), DONE; END is the field's end.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.io import Clock
+from rowpilot.behaviours.rows import RowFit
+from rowpilot.behaviours.values import Goals
+
+
+def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_gap: float = 0.25) -> list[float]:
+    """Across positions of plant lines: peaks of the histogram of the points' ``c``, at least ``min_gap`` apart."""
+    if c.size < min_count:
+        return []
+    lo = float(c.min())
+    idx = ((c - lo) / bin_width).astype(np.int64)
+    counts = np.bincount(idx).astype(float)
+    if counts.size < 3:
+        return [float(np.mean(c))] if c.size >= min_count else []
+    smooth = np.convolve(counts, [1.0, 2.0, 3.0, 2.0, 1.0], "same")
+    peak = (smooth >= np.roll(smooth, 1)) & (smooth > np.roll(smooth, -1))
+    peak[0] = peak[0] and smooth[0] > smooth[1]
+    peak[-1] = peak[-1] and smooth[-1] >= smooth[-2]
+    order = np.flatnonzero(peak & (smooth >= 3 * min_count))
+    order = order[np.argsort(-smooth[order])]
+    lines: list[float] = []
+    for i in order:
+        centre = lo + (i + 0.5) * bin_width
+        if all(abs(centre - other) >= min_gap for other in lines):
+            lines.append(centre)
+    out = []
+    for centre in sorted(lines):
+        near = np.abs(c - centre) <= 0.08
+        if np.count_nonzero(near) >= min_count:
+            out.append(float(c[near].mean()))
+    return out
+
+
+class HeadlandTurn(Leaf):
+    """Turn from the aisle just ended into the next one, closed loop on the plant lines (module docstring).
+
+    Runs while ``phase`` is not DONE or END; the tree sets ``phase`` to
+    START at a row end. The frame is made from the row fit at START (the
+    lines are then behind the robot). ``next_turn`` (+1 right, -1 left, as
+    the original's) picks the side. With ``aisles`` > 0 the turn after that
+    many aisles (``aisles_done``) is the field's end.
+
+    Reads: ``points``, ``time``, ``fit``, ``goals`` (what was asked last
+    tick, for the prediction), ``next_turn``, ``aisles``, ``aisles_done``,
+    ``headland``, ``ahead`` (ObstacleStop's distance), the clock bound as
+    ``clock``. Writes: ``goals``, ``phase``, ``pose`` (s, c, psi).
+    Returns: RUNNING while turning, SUCCESS once inside the next aisle,
+    FAILURE at the field's end (no next aisle).
+
+    Args:
+        lane: m from the bed ends the robot drives along the headland (its middle).
+        min_lane: m; the nearest lane a detour may take (footprint half width + clearance).
+        clearance: m kept between the footprint and an obstacle it passes.
+        cruise: the forward goal along the headland and into the aisle, 0..1.
+        pivot_rate: rad/s, the fastest pivot asked.
+        min_pivot_rate: rad/s, the slowest (below it one tread stays in the controller's deadband).
+        heading_tolerance: rad; a pivot is done within it.
+        across_tolerance: m; the crossing is done within it of the target.
+        enter_depth: m inside the bed ends the robot's middle must reach.
+        min_aisle: m; a corridor narrower than this is no aisle.
+        half_width: m, half the footprint across (for detours).
+        speed_per_forward: m/s a forward goal of 1 drives at (prediction only).
+        rate_per_turning: rad/s a turning goal of 1 turns at (prediction and goals).
+        sight: m within which a plant line is surely seen (the LIDAR reaches 3 m).
+        end_votes: scans in a row that must miss the next aisle before it is the field's end.
+    """
+
+    INPUT_PORTS = {
+        "points": PortInformation(np.ndarray),
+        "time": PortInformation(float),
+        "fit": PortInformation(RowFit),
+        "next_turn": PortInformation(int),
+        "aisles": PortInformation(int),
+        "aisles_done": PortInformation(int),
+        "headland": PortInformation(float),
+        "ahead": PortInformation(float),
+    }
+    OUTPUT_PORTS = {"goals": PortInformation(Goals), "phase": PortInformation(str), "pose": PortInformation(tuple)}
+    WIRING = {
+        "points": keys.SCAN_POINTS,
+        "time": keys.SCAN_TIME,
+        "fit": keys.ROW_FIT,
+        "next_turn": keys.NEXT_TURN,
+        "aisles": keys.FIELD_AISLES,
+        "aisles_done": keys.AISLES_DONE,
+        "headland": keys.FIELD_HEADLAND,
+        "ahead": keys.OBSTACLE_AHEAD,
+        "goals": keys.GOALS,
+        "phase": keys.TURN_PHASE,
+        "pose": keys.TURN_POSE,
+    }
+
+    def __init__(
+        self,
+        name: str | None = None,
+        lane: float = 0.5,
+        min_lane: float = 0.4,
+        clearance: float = 0.15,
+        cruise: float = 0.8,
+        pivot_rate: float = 0.45,
+        min_pivot_rate: float = 0.25,
+        heading_tolerance: float = 0.03,
+        across_tolerance: float = 0.01,
+        enter_depth: float = 0.1,
+        min_aisle: float = 0.6,
+        half_width: float = 0.25,
+        speed_per_forward: float = 0.175,
+        rate_per_turning: float = 1.25,
+        sight: float = 2.6,
+        end_votes: int = 10,
+    ) -> None:
+        super().__init__(name or "Headland turn")
+        if not 0 < min_lane <= lane or not 0 < cruise <= 1 or not 0 < min_pivot_rate <= pivot_rate:
+            raise ValueError("need 0 < min_lane <= lane, cruise in (0, 1], 0 < min_pivot_rate <= pivot_rate")
+        self.lane, self.min_lane, self.clearance = lane, min_lane, clearance
+        self.cruise = cruise
+        self.pivot_rate, self.min_pivot_rate = pivot_rate, min_pivot_rate
+        self.heading_tolerance, self.across_tolerance = heading_tolerance, across_tolerance
+        self.enter_depth, self.min_aisle, self.half_width = enter_depth, min_aisle, half_width
+        self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
+        self.sight, self.end_votes = sight, end_votes
+        self.clock: Clock | None = None
+        self._reset()
+
+    def _reset(self) -> None:
+        self.s = self.c = self.psi = 0.0
+        self.side = -1  # +1: the next aisle is to the left (c > 0)
+        self.map: list[float] = []
+        self.width = 0.9
+        self.target: float | None = None
+        self.target_lane = self.lane
+        self._last_t: float | None = None
+        self._scan_t: float | None = None
+        self._end_votes = 0
+
+    def setup(self, **kwargs: Any) -> None:
+        clock = kwargs.get("clock")
+        if clock is None:
+            raise RuntimeError(f"{self.name}: HeadlandTurn needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+        self.clock = clock
+
+    # -- the frame ---------------------------------------------------------------
+    def _start(self, fit: RowFit, next_turn: int) -> bool:
+        """Make the frame from the row fit; False when the fit has no line."""
+        self._reset()
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        middle = fit.middle()
+        if not ends or middle is None:
+            return False
+        self.s = -float(np.mean(ends))
+        self.c = -middle
+        self.psi = -fit.heading
+        self.side = -1 if next_turn > 0 else 1
+        self.width = fit.width
+        return True
+
+    def _to_frame(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x, y = points
+        cp, sp = math.cos(self.psi), math.sin(self.psi)
+        return self.s + cp * x - sp * y, self.c + sp * x + cp * y
+
+    def _correct(self, points: np.ndarray) -> None:
+        """Correct the pose from the plant lines on the bed side; extend the map."""
+        s, c = self._to_frame(points)
+        bed = (s < 0.08) & (s > -2.5)
+        sb, cb = s[bed], c[bed]
+        lines = find_lines(cb)
+        if not lines:
+            return
+        # Heading: the lines' common slope ds -> dc (they run along s).
+        sxx = sxy = 0.0
+        ends = []
+        members = []
+        for line in lines:
+            on = np.abs(cb - line) <= 0.06
+            ls, lc = sb[on], cb[on]
+            members.append((line, ls, lc))
+            if ls.size >= 5 and np.ptp(ls) > 0.3:
+                ds, dc = ls - ls.mean(), lc - lc.mean()
+                sxx += float(ds @ ds)
+                sxy += float(ds @ dc)
+            if ls.size >= 3:
+                ends.append(float(np.sort(ls)[-2]))
+        if sxx > 0.05:
+            dpsi = math.atan(sxy / sxx)
+            self.psi -= dpsi
+        # Along: the line ends lie at s = 0 (only ends near it: a line seen from afar may show no end).
+        near_end = [e for e in ends if -0.3 < e < 0.3]
+        if near_end:
+            self.s -= 0.5 * float(np.median(near_end))
+        # Across: offsets from the map.
+        if self.map:
+            offsets = []
+            for line, _, _ in members:
+                nearest = min(self.map, key=lambda m: abs(m - line))
+                if abs(nearest - line) < 0.2:
+                    offsets.append(line - nearest)
+            if offsets:
+                self.c -= 0.5 * float(np.median(offsets))
+        for line, _, _ in members:
+            corrected = line  # close enough for a new entry; corrected next scan
+            if all(abs(corrected - m) >= 0.3 for m in self.map):
+                self.map.append(corrected)
+        self.map.sort()
+
+    def _plan(self) -> str | None:
+        """Set the target from the map; 'end' when no next aisle is seen where one would be."""
+        side = self.side
+        own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
+        beyond = sorted((m for m in self.map if side * m > own), key=lambda m: side * m)
+        if len(beyond) >= 2 and abs(beyond[1] - beyond[0]) >= self.min_aisle:
+            self.target = 0.5 * (beyond[0] + beyond[1])
+            self._end_votes = 0
+            return None
+        last = beyond[-1] if beyond else side * 0.5 * self.width
+        # A next line would lie within 1.5 m beyond the last one seen; once that is in sight, it is missing.
+        probe = last + side * 1.5
+        if math.hypot(self.s + 0.2, probe - self.c) < self.sight:
+            self._end_votes += 1
+            if self._end_votes >= self.end_votes:
+                return "end"
+        else:
+            self._end_votes = 0
+        self.target = last + side * 0.5 * self.width if len(beyond) == 1 else None
+        return None
+
+    # -- the tree's tick -----------------------------------------------------------
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        bb = self.bb
+        now = self.clock()
+        phase = bb.phase
+        if phase in ("DONE", "END"):
+            return Status.SUCCESS if phase == "DONE" else Status.FAILURE
+        if phase == "START":
+            aisles = self._get("aisles", 0)
+            if aisles > 0 and self._get("aisles_done", 0) >= aisles:
+                return self._finish("END", "the last aisle (field/aisles)")
+            if not self._start(bb.fit, bb.next_turn):
+                bb.goals = Goals(0.0, 0.0)
+                self.feedback_message = "no plant line to turn from"
+                return Status.RUNNING
+            self._last_t = now
+            phase = "PIVOT_OUT"
+        # Prediction from what was asked last tick.
+        if self._last_t is not None:
+            dt = min(max(now - self._last_t, 0.0), 0.2)
+            g = self._get("goals", Goals(0.0, 0.0))
+            v, w = g.forward * self.speed_per_forward, g.turning * self.rate_per_turning
+            self.s += v * dt * math.cos(self.psi + 0.5 * w * dt)
+            self.c += v * dt * math.sin(self.psi + 0.5 * w * dt)
+            self.psi += w * dt
+        self._last_t = now
+        t = bb.time
+        if t != self._scan_t:
+            self._scan_t = t
+            self._correct(bb.points)
+            if self._plan() == "end":
+                return self._finish("END", "no next aisle beyond the bed")
+        side = self.side
+        goals = Goals(0.0, 0.0)
+        if phase == "PIVOT_OUT":
+            goals, done = self._pivot(side * math.pi / 2)
+            if done:
+                phase = "CROSS"
+        elif phase == "CROSS":
+            goals, done = self._cross()
+            if done:
+                phase = "PIVOT_IN"
+        elif phase == "PIVOT_IN":
+            goals, done = self._pivot(side * math.pi)
+            if done:
+                phase = "ENTER"
+        elif phase == "ENTER":
+            goals, done = self._enter()
+            if done:
+                bb.phase = "DONE"
+                bb.goals = goals
+                bb.pose = (self.s, self.c, self.psi)
+                return Status.SUCCESS
+        bb.goals = goals
+        bb.phase = phase
+        bb.pose = (self.s, self.c, self.psi)
+        self.feedback_message = (f"{phase}: s {self.s:+.2f} c {self.c:+.2f} psi {math.degrees(self.psi):+.0f} deg, "
+                                 f"target {self.target if self.target is None else round(self.target, 2)}")
+        return Status.RUNNING
+
+    def _get(self, port: str, default: Any) -> Any:
+        try:
+            value = getattr(self.bb, port)
+        except KeyError:
+            return default
+        return default if value is None else value
+
+    def _finish(self, phase: str, why: str) -> Status:
+        self.bb.phase = phase
+        self.bb.goals = Goals(0.0, 0.0)
+        self.feedback_message = why
+        return Status.SUCCESS if phase == "DONE" else Status.FAILURE
+
+    def _turning(self, rate: float) -> float:
+        return max(-1.0, min(1.0, rate / self.rate_per_turning))
+
+    def _pivot(self, heading: float) -> tuple[Goals, bool]:
+        err = heading - self.psi
+        if abs(err) <= self.heading_tolerance:
+            return Goals(0.0, 0.0), True
+        rate = max(self.min_pivot_rate, min(self.pivot_rate, 1.2 * abs(err)))
+        return Goals(self._turning(math.copysign(rate, err)), 0.0), False
+
+    def _cross(self) -> tuple[Goals, bool]:
+        side = self.side
+        if self.target is None:
+            return Goals(0.0, 0.0), False
+        togo = side * (self.target - self.c)
+        if togo <= self.across_tolerance:
+            return Goals(0.0, 0.0), True
+        lane = self._lane()
+        # Hold the lane: turn towards the beds when beyond it.
+        want = side * (math.pi / 2 + max(-0.5, min(0.5, 1.5 * (self.s - lane))))
+        rate = 1.5 * (want - self.psi)
+        forward = max(0.3, min(self.cruise, togo / 0.25 * self.cruise))
+        return Goals(self._turning(rate), forward), False
+
+    def _lane(self) -> float:
+        """The lane along the headland: ``lane``, or one that passes an obstacle ahead when there is room."""
+        ahead = self._get("ahead", math.inf)
+        if ahead > 1.0:
+            self.target_lane = self.lane if ahead > 1.5 else self.target_lane
+            return self.target_lane
+        s, c = self._to_frame(self.bb.points)
+        side = self.side
+        rel = side * (c - self.c)
+        blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - self.target_lane) < self.half_width + self.clearance)
+        if not blockers.any():
+            return self.target_lane
+        lo, hi = float(s[blockers].min()), float(s[blockers].max())
+        inner = lo - self.half_width - self.clearance
+        outer = hi + self.half_width + self.clearance
+        room = self._get("headland", 1.5) - self.half_width - 0.1
+        if inner >= self.min_lane:
+            self.target_lane = inner
+        elif outer <= room:
+            self.target_lane = outer
+        return self.target_lane
+
+    def _enter(self) -> tuple[Goals, bool]:
+        if self.target is None:
+            return Goals(0.0, 0.0), False
+        # The new pass runs along -s; its left is -c.
+        y = self.c - self.target  # the target's offset to the robot's left in the new pass
+        heading_err = self.psi - self.side * math.pi
+        rate = 5.6 * y - 2.0 * heading_err
+        if self.s <= -self.enter_depth:
+            return Goals(self._turning(rate), self.cruise), True
+        return Goals(self._turning(rate), self.cruise), False
