@@ -91,7 +91,6 @@ class ObstacleStop(Leaf):
         self.radius = math.hypot(length / 2, width / 2) + margin
         self.stop_gap, self.resume_gap, self.look = stop_gap, resume_gap, look
         self.pivot_below = pivot_below
-        # goals is written as well as read: the port is an input, so register write access too.
         self._stopped = False
 
     def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
@@ -102,19 +101,25 @@ class ObstacleStop(Leaf):
 
     def setup(self, **kwargs: object) -> None:
         self._stopped = False
+        self._points: np.ndarray | None = None
+        self._ahead = self._clearance = math.inf
         self.bb.ahead = math.inf
         self.bb.blocked = False
 
     def update(self) -> Status:
         bb = self.bb
         goals, points = bb.goals, bb.points
-        ahead = path_distance(points, self.front, self.half_width, self.look)
-        bb.ahead = ahead
+        if points is not self._points:  # new points (ScanPoints writes a new array): measure again
+            self._points = points
+            self._ahead = path_distance(points, self.front, self.half_width, self.look)
+            self._clearance = pivot_clearance(points, self.radius)
+            bb.ahead = self._ahead
+        ahead = self._ahead
         if goals.forward >= self.pivot_below:
             limit = self.resume_gap if self._stopped else self.stop_gap
             stop = ahead <= limit
         elif abs(goals.turning) > 0:
-            stop = pivot_clearance(points, self.radius) < 0
+            stop = self._clearance < 0
         else:
             stop = False
         self._stopped = stop

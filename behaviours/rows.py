@@ -56,14 +56,22 @@ class RowFit(NamedTuple):
 NO_FIT = RowFit(None, None, None, None, None, 0, 0.9)
 
 
-def _shared_slope(xs: list[np.ndarray], ys: list[np.ndarray]) -> float | None:
-    sxx = sxy = 0.0
-    for x, y in zip(xs, ys):
-        if len(x) >= 2:
-            dx, dy = x - x.mean(), y - y.mean()
-            sxx += float(dx @ dx)
-            sxy += float(dx @ dy)
-    return sxy / sxx if sxx > 1e-6 else None
+def _fit_once(x: np.ndarray, y: np.ndarray, side: np.ndarray) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """Two parallel lines by least squares: (slope, intercept per side, points per side); None if degenerate.
+
+    ``side`` is 0 (left) or 1 (right) per point. Vectorised over both sides
+    (bincount sums): a fit is a dozen numpy calls, however many points.
+    """
+    n = np.bincount(side, minlength=2).astype(float)
+    safe = np.maximum(n, 1.0)
+    mx = np.bincount(side, x, 2) / safe
+    my = np.bincount(side, y, 2) / safe
+    dx, dy = x - mx[side], y - my[side]
+    sxx = float(dx @ dx)
+    if sxx <= 1e-6:
+        return None
+    slope = float(dx @ dy) / sxx
+    return slope, my - slope * mx, n
 
 
 def fit_rows(
@@ -79,44 +87,44 @@ def fit_rows(
     """Fit the left and right plant lines to robot-frame ``points`` ((2, n), m).
 
     Points with ``near <= |y| <= far`` and ``|x| <= reach`` are the
-    candidates; each side needs ``min_points``. ``width`` is the aisle width
-    to report (the caller's running measure). ``ahead`` counts band points
-    with x beyond the robot's reach of the fit, ahead, where a row that goes
-    on after a gap shows.
+    candidates; each side needs ``min_points``. The first fit uses them all;
+    each of ``iterations`` refits drops the points farther from their line
+    than a tolerance that shrinks to ``tolerance`` (3x, then 1x), so a far
+    outlier cannot hold the first fit away from the line. ``width`` is the
+    aisle width to report (the caller's running measure). ``ahead`` counts
+    band points beyond ``reach`` ahead, where a row that goes on after a gap shows.
     """
     x, y = points
     ay = np.abs(y)
     band = (ay >= near) & (ay <= far)
     ahead = int(np.count_nonzero(band & (x > reach)))
-    near_x = band & (np.abs(x) <= reach)
-    sides = [near_x & (y > 0), near_x & (y < 0)]
-    xs = [x[s] for s in sides]
-    ys = [y[s] for s in sides]
-    used = [len(sx) >= min_points for sx in xs]
-    if not any(used):
-        return RowFit(None, None, None, None, None, ahead, width)
-    slope = None
-    cs: list[float | None] = [None, None]
-    for _ in range(iterations + 1):
-        slope = _shared_slope([sx for sx, u in zip(xs, used) if u], [sy for sy, u in zip(ys, used) if u])
-        if slope is None:
+    sel = band & (np.abs(x) <= reach)
+    x, y = x[sel], y[sel]
+    side = (y < 0).astype(np.int64)
+    fit = None
+    tolerances = [3.0 * tolerance] + [tolerance] * max(0, iterations - 1)
+    for i in range(iterations + 1):
+        n = np.bincount(side, minlength=2)
+        if n.max(initial=0) < min_points:
             return RowFit(None, None, None, None, None, ahead, width)
-        for i in (0, 1):
-            if used[i]:
-                cs[i] = float(np.median(ys[i] - slope * xs[i]))
-                keep = np.abs(ys[i] - slope * xs[i] - cs[i]) <= tolerance
-                xs[i], ys[i] = xs[i][keep], ys[i][keep]
-                used[i] = len(xs[i]) >= min_points
-                if not used[i]:
-                    cs[i] = None
-        if not any(used):
+        # A side with too few points is left out of the fit.
+        if n.min() < min_points:
+            keep = n[side] >= min_points
+            x, y, side = x[keep], y[keep], side[keep]
+        fit = _fit_once(x, y, side)
+        if fit is None:
             return RowFit(None, None, None, None, None, ahead, width)
-    # The intercepts as least squares of the inliers (the median steered the rejection).
-    for i in (0, 1):
-        if used[i]:
-            cs[i] = float(np.mean(ys[i] - slope * xs[i]))
-    ends = [float(xs[i].max()) if used[i] else None for i in (0, 1)]
-    return RowFit(slope, cs[0], cs[1], ends[0], ends[1], ahead, width)
+        if i == iterations:
+            break
+        slope, cs, _ = fit
+        keep = np.abs(y - slope * x - cs[side]) <= tolerances[i]
+        x, y, side = x[keep], y[keep], side[keep]
+    assert fit is not None
+    slope, cs, n = fit
+    used = [n[0] >= min_points, n[1] >= min_points]
+    ends = [float(x[side == k].max()) if used[k] else None for k in (0, 1)]
+    return RowFit(slope, float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None,
+                  ends[0], ends[1], ahead, width)
 
 
 class FitRows(Leaf):

@@ -23,6 +23,7 @@ from rowpilot.behaviours.io import Clock
 from rowpilot.behaviours.values import Goals
 
 _ANGLES = np.radians(np.arange(360, dtype=float))
+_COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
 
 
 def table_points(
@@ -47,9 +48,8 @@ def table_points(
     if now is not None:
         ok &= fresh_mask(stamps, now, stale_after)
     idx = np.flatnonzero(ok)
-    d = r[idx] / 1000.0
-    a = _ANGLES[idx]
-    x, y = d * np.cos(a), d * np.sin(a)
+    d = r[idx] * 0.001
+    x, y = d * _COS[idx], d * _SIN[idx]
     if now is not None and (speed or rate):
         age = now - stamps[idx]
         x = x - speed * age
@@ -94,7 +94,7 @@ class ScanPoints(Leaf):
     def __init__(
         self,
         name: str | None = None,
-        period: float = 0.05,
+        period: float = 0.1,
         stale_after: float = STALE_AFTER,
         max_range: int = 3000,
         min_range: int = 100,
