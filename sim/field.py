@@ -16,7 +16,7 @@ Every error in the file is a :class:`rowpilot.yamlfile.FileError` that names
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -121,6 +121,42 @@ class Field:
     duration: float | None
     layout_seed: int
     aisles: tuple[Aisle, ...] = field(default=())
+    # (n, 2) and (m, 2): from, to (s) of each segment and circle; -inf/inf for plants and
+    # obstacles that are always there. Timed obstacles (a person who walks away) have finite ones.
+    segment_times: np.ndarray | None = None
+    circle_times: np.ndarray | None = None
+
+    @property
+    def timed(self) -> bool:
+        """True if some obstacle is there only part of the run."""
+        return bool(self.change_times())
+
+    def change_times(self) -> tuple[float, ...]:
+        """The times (s, sorted) at which an obstacle appears or goes."""
+        out: set[float] = set()
+        for w in (self.segment_times, self.circle_times):
+            if w is not None and len(w):
+                out.update(v for v in w.ravel().tolist() if math.isfinite(v))
+        return tuple(sorted(out))
+
+    def present(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Masks of the segments and circles there at time ``t`` (from <= t < to)."""
+        def mask(w: np.ndarray | None, n: int) -> np.ndarray:
+            if w is None or not len(w):
+                return np.ones(n, dtype=bool)
+            return (w[:, 0] <= t) & (t < w[:, 1])
+        return mask(self.segment_times, len(self.segments)), mask(self.circle_times, len(self.circles))
+
+    def at_time(self, t: float) -> "Field":
+        """This field with only the objects present at ``t`` (and no timed ones left)."""
+        sm, cm = self.present(t)
+        return replace(
+            self,
+            segments=self.segments[sm], circles=self.circles[cm],
+            segment_kinds=tuple(k for k, m in zip(self.segment_kinds, sm.tolist()) if m),
+            circle_kinds=tuple(k for k, m in zip(self.circle_kinds, cm.tolist()) if m),
+            segment_times=None, circle_times=None,
+        )
 
     @property
     def pitch(self) -> float:
@@ -255,7 +291,12 @@ class _Reader:
 
         rng = np.random.default_rng(seed)
         layout, segs, seg_kinds, circles, circle_kinds = self._plants(d, shape, rng)
-        osegs, okinds, ocircles, ockinds = self._obstacles(d)
+        always = [-math.inf, math.inf]
+        seg_times = [always] * len(segs)
+        circle_times = [always] * len(circles)
+        osegs, okinds, ocircles, ockinds, oseg_times, ocircle_times = self._obstacles(d)
+        seg_times += oseg_times
+        circle_times += ocircle_times
         segs += osegs
         seg_kinds += okinds
         circles += ocircles
@@ -291,6 +332,8 @@ class _Reader:
             duration=duration,
             layout_seed=seed,
             aisles=aisles,
+            segment_times=np.array(seg_times, dtype=float).reshape(-1, 2),
+            circle_times=np.array(circle_times, dtype=float).reshape(-1, 2),
         )
         self._check_start(f, d)
         return f
@@ -365,14 +408,23 @@ class _Reader:
         kinds: list[str] = []
         circles: list[list[float]] = []
         ckinds: list[str] = []
+        seg_times: list[list[float]] = []
+        circle_times: list[list[float]] = []
         obs = d.get("obstacles", [])
         if obs is None:
             obs = []
         if not isinstance(obs, list):
-            raise FileError(d.at("obstacles"), "'obstacles' must be a list of {circle: [x, y], radius} or {box: [x0, y0, x1, y1]}")
+            raise FileError(d.at("obstacles"), "'obstacles' must be a list of {circle: [x, y], radius} or "
+                                               "{box: [x0, y0, x1, y1]}, each with optional 'from' and 'to' (s)")
         for i, o in enumerate(obs):
             where = obs.at(i) if isinstance(obs, MarkedList) else d.at("obstacles")
-            o = self._fields(o, where, ("circle", "radius", "box", "name"), "an obstacle")
+            o = self._fields(o, where, ("circle", "radius", "box", "name", "from", "to"), "an obstacle")
+            # A timed obstacle is there from 'from' (default: the start) until 'to' (default: the end).
+            t_from = self._num(o, "from", None, lo=0)
+            t_to = self._num(o, "to", None, lo=0)
+            if t_from is not None and t_to is not None and t_to <= t_from:
+                raise FileError(o.at("to"), f"'to' ({t_to}) must be after 'from' ({t_from})")
+            window = [-math.inf if t_from is None else t_from, math.inf if t_to is None else t_to]
             label = o.get("name", f"obstacle {i}")
             if not isinstance(label, str):
                 raise FileError(o.at("name"), "'name' must be a string")
@@ -383,6 +435,7 @@ class _Reader:
                 r = self._num(o, "radius", lo=0, lo_open=True, what=" for a circle obstacle")
                 circles.append([x, y, r])
                 ckinds.append(label)
+                circle_times.append(window)
             elif "box" in o:
                 if "radius" in o:
                     raise FileError(o.key_at("radius"), "'radius' is for circle obstacles")
@@ -395,9 +448,10 @@ class _Reader:
                 for seg in ([x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1], [x0, y1, x0, y0]):
                     segs.append(seg)
                     kinds.append(label)
+                    seg_times.append(window)
             else:
                 raise FileError(where, "an obstacle needs 'circle: [x, y]' with 'radius', or 'box: [x0, y0, x1, y1]'")
-        return segs, kinds, circles, ckinds
+        return segs, kinds, circles, ckinds, seg_times, circle_times
 
     def _pose(self, d: MarkedDict, key: str, s: "_Shape", need_heading: bool) -> tuple[float, float, float]:
         if key not in d:
@@ -497,7 +551,7 @@ class _Reader:
     def _check_start(self, f: Field, d: MarkedDict) -> None:
         from rowpilot.sim.geometry import Footprint
 
-        fp = Footprint(f)
+        fp = Footprint(f.at_time(0.0))
         x, y, h = f.start
         clearance, _ = fp.clearance(x, y, h)
         if clearance <= 0.0:

@@ -12,6 +12,11 @@ The footprint touching a plant or an obstacle is a collision: it is recorded
 (time, where, what) and the robot stops there; motion that would push on
 into the object is refused, motion that frees it is allowed, and touching
 again after being free is a new collision.
+
+Obstacles with ``from``/``to`` in the field file (a person who walks away)
+are seen by the LIDAR and collided with only while present; one that
+appears on the robot counts as a collision, and the robot is held until it
+goes.
 """
 
 from __future__ import annotations
@@ -49,8 +54,12 @@ class World:
         x, y, h = field.start
         self.tank = Tank(field.robot, x, y, h)
         self.lidar = SpinningLidar(field.lidar, seed)
-        self.caster = RayCaster(field.segments, field.circles, field.lidar.range)
-        self.footprint = Footprint(field)
+        # Timed obstacles: the caster and the footprint see the objects present now,
+        # rebuilt at each time one appears or goes (at the first tick that starts after it).
+        self._changes = [t for t in field.change_times() if t > 0.0]
+        present = field.at_time(0.0) if field.timed else field
+        self.caster = RayCaster(present.segments, present.circles, field.lidar.range)
+        self.footprint = Footprint(present)
         self.time = 0.0
         self.collisions: list[Collision] = []
         self.in_contact = False
@@ -106,6 +115,8 @@ class World:
             raise ValueError("dt must be >= 0")
         t0 = self.time
         t1 = t0 + dt
+        if self._changes and t0 >= self._changes[0]:
+            self._objects_changed(t0)
         tank = self.tank
         tank.command(left, right)
         slots = self.lidar.slots_before(t1)
@@ -139,6 +150,22 @@ class World:
         if not times:
             return []
         return self._measure(slots, xs, ys, hs)
+
+    def _objects_changed(self, t: float) -> None:
+        """A timed obstacle appeared or went: cast and collide against the objects present at ``t``."""
+        while self._changes and self._changes[0] <= t:
+            self._changes.pop(0)
+        present = self.field.at_time(t)
+        self.caster = RayCaster(present.segments, present.circles, self.field.lidar.range)
+        self.footprint = Footprint(present)
+        s = self.tank.state
+        # The clearance bound holds only for the old objects: take an exact one now.
+        self._exact = self.footprint.clearance(s.x, s.y, s.heading)
+        self._exact_time = self.time
+        self._exact_travel = self.tank.travel
+        self._refused = None
+        if self._exact[0] > 0.0:
+            self.in_contact = False  # what it was pinned against has gone
 
     def _drive(self, t0: float, t1: float, times: list[float], check: bool):
         """Integrate to each sample time and to t1; the sensor poses at the sample times.
