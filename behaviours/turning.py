@@ -48,15 +48,11 @@ def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_g
     """Across positions of plant lines: peaks of the histogram of the points' ``c``, at least ``min_gap`` apart."""
     if c.size < min_count:
         return []
-    lo = float(c.min())
+    lo = float(c.min()) - 3 * bin_width  # three empty bins each side: no peak at an edge
     idx = ((c - lo) / bin_width).astype(np.int64)
-    counts = np.bincount(idx).astype(float)
-    if counts.size < 3:
-        return [float(np.mean(c))] if c.size >= min_count else []
+    counts = np.bincount(idx, minlength=int(idx.max()) + 4).astype(float)
     smooth = np.convolve(counts, [1.0, 2.0, 3.0, 2.0, 1.0], "same")
     peak = (smooth >= np.roll(smooth, 1)) & (smooth > np.roll(smooth, -1))
-    peak[0] = peak[0] and smooth[0] > smooth[1]
-    peak[-1] = peak[-1] and smooth[-1] >= smooth[-2]
     order = np.flatnonzero(peak & (smooth >= 3 * min_count))
     order = order[np.argsort(-smooth[order])]
     lines: list[float] = []

@@ -1,0 +1,92 @@
+"""HeadlandTurn: closed loop on the plant lines, into the next aisle's middle, whatever the tank does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rowpilot.behaviours import keys
+from rowpilot.behaviours.rows import fit_rows
+from rowpilot.behaviours.testing import LeafHarness, Status
+from rowpilot.behaviours.turning import HeadlandTurn, find_lines
+from rowpilot.behaviours.values import Goals
+
+from .field_points import field_lines, segment_points
+
+
+class Clock:
+    t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def drive_turn(next_turn: int = 1, aisle: float = 0.9, bed_width: float = 0.8, beds: int = 7, start_aisle: int = 0,
+               skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0, done: int = 0):
+    """Run the turn from 0.5 m past the far bed end of ``start_aisle`` on an ideal unicycle that turns
+    ``1/skid`` and drives ``1 - slip`` of what the goals ask. (status, x, y, heading deg, phases seen)."""
+    lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle)
+    pitch = aisle + bed_width
+    x, y, h = 10.5, -start_aisle * pitch, 0.0
+    clock = Clock()
+    pts = segment_points(lines, x, y, 0.0, noise=0.005)
+    fit = fit_rows(pts, aisle)._replace(width=aisle)
+    harness = LeafHarness(HeadlandTurn(), {
+        keys.SCAN_POINTS: pts, keys.SCAN_TIME: 0.0, keys.ROW_FIT: fit, keys.NEXT_TURN: next_turn,
+        keys.TURN_PHASE: "START", keys.GOALS: Goals(0.0, 0.0), keys.FIELD_AISLES: aisles,
+        keys.AISLES_DONE: done, keys.FIELD_HEADLAND: 1.5, keys.OBSTACLE_AHEAD: math.inf}, bindings={"clock": clock})
+    phases = []
+    dt = 0.01
+    status = Status.RUNNING
+    for i in range(int(seconds / dt)):
+        status = harness.tick()
+        phase = harness.get(keys.TURN_PHASE)
+        if not phases or phases[-1] != phase:
+            phases.append(phase)
+        if status != Status.RUNNING:
+            break
+        g = harness.get(keys.GOALS)
+        v, w = g.forward * 0.175 * (1 - slip), g.turning * 1.25 / skid
+        x += v * dt * math.cos(h)
+        y += v * dt * math.sin(h)
+        h += w * dt
+        clock.t += dt
+        if i % 10 == 9:
+            harness.set_key(keys.SCAN_POINTS, segment_points(lines, x, y, math.degrees(h), noise=0.005, seed=i))
+            harness.set_key(keys.SCAN_TIME, clock.t)
+    return status, x, y, math.degrees(h), phases
+
+
+@pytest.mark.parametrize("aisle", [0.75, 1.10])
+@pytest.mark.parametrize("skid,slip", [(1.0, 0.0), (1.5, 0.1)])
+def test_it_enters_the_next_aisle_in_its_middle(aisle: float, skid: float, slip: float) -> None:
+    status, x, y, heading, phases = drive_turn(aisle=aisle, skid=skid, slip=slip)
+    assert status == Status.SUCCESS
+    assert phases == ["PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE"]
+    assert x < 10.0  # inside the bed ends
+    assert y == pytest.approx(-(aisle + 0.8), abs=0.04)  # the next aisle's middle: the pitch was measured
+    assert abs(abs(heading) - 180.0) < 5.0
+
+
+def test_a_left_turn_goes_up_the_field() -> None:
+    status, x, y, heading, _ = drive_turn(next_turn=-1, start_aisle=2)
+    assert status == Status.SUCCESS and y == pytest.approx(-1.7, abs=0.04)
+
+
+def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_ends() -> None:
+    status, x, y, _, phases = drive_turn(start_aisle=5)  # 7 beds: aisle 5 is the last; beyond it the outer bed
+    assert status == Status.FAILURE and phases[-1] == "END"
+    assert 10.0 < x < 11.2 and y > -5 * 1.7 - 0.9  # stopped in the headland before the outer bed's far line
+
+
+def test_a_given_number_of_aisles_ends_the_field_without_turning() -> None:
+    status, x, y, _, phases = drive_turn(aisles=3, done=3)
+    assert status == Status.FAILURE and phases == ["END"] and (x, y) == (10.5, 0.0)
+
+
+def test_find_lines_separates_plant_lines() -> None:
+    rng = np.random.default_rng(0)
+    c = np.concatenate([rng.normal(m, 0.01, 40) for m in (-1.25, -0.45, 0.45, 1.25)])
+    assert find_lines(c) == pytest.approx([-1.25, -0.45, 0.45, 1.25], abs=0.01)
