@@ -56,21 +56,29 @@ class RowFit(NamedTuple):
 NO_FIT = RowFit(None, None, None, None, None, 0, 0.9)
 
 
-def _fit_once(x: np.ndarray, y: np.ndarray, side: np.ndarray) -> tuple[float, np.ndarray, np.ndarray] | None:
+def _fit_once(x: np.ndarray, y: np.ndarray, side: np.ndarray, min_span: float
+              ) -> tuple[float, np.ndarray, np.ndarray] | None:
     """Two parallel lines by least squares: (slope, intercept per side, points per side); None if degenerate.
 
-    ``side`` is 0 (left) or 1 (right) per point. Vectorised over both sides
-    (bincount sums): a fit is a dozen numpy calls, however many points.
+    ``side`` is 0 (left) or 1 (right) per point. Only a side whose points
+    span ``min_span`` m along x sets the slope (a short stub, a crate's side,
+    says little about the direction); None when neither does. Vectorised over
+    both sides (bincount sums): a fit is a dozen numpy calls, however many points.
     """
     n = np.bincount(side, minlength=2).astype(float)
     safe = np.maximum(n, 1.0)
     mx = np.bincount(side, x, 2) / safe
     my = np.bincount(side, y, 2) / safe
     dx, dy = x - mx[side], y - my[side]
-    sxx = float(dx @ dx)
+    spans = [np.ptp(x[side == k]) if n[k] else 0.0 for k in (0, 1)]
+    long_ = np.array([spans[0] >= min_span, spans[1] >= min_span])
+    if not long_.any():
+        return None
+    w = long_[side]
+    sxx = float(dx[w] @ dx[w])
     if sxx <= 1e-6:
         return None
-    slope = float(dx @ dy) / sxx
+    slope = float(dx[w] @ dy[w]) / sxx
     return slope, my - slope * mx, n
 
 
@@ -83,6 +91,9 @@ def fit_rows(
     min_points: int = 6,
     tolerance: float = 0.05,
     iterations: int = 2,
+    min_span: float = 0.6,
+    prior: RowFit | None = None,
+    gate: float = 0.08,
 ) -> RowFit:
     """Fit the left and right plant lines to robot-frame ``points`` ((2, n), m).
 
@@ -90,15 +101,24 @@ def fit_rows(
     candidates; each side needs ``min_points``. The first fit uses them all;
     each of ``iterations`` refits drops the points farther from their line
     than a tolerance that shrinks to ``tolerance`` (3x, then 1x), so a far
-    outlier cannot hold the first fit away from the line. ``width`` is the
+    outlier cannot hold the first fit away from the line. A line needs points
+    spanning ``min_span`` m along x to be fitted at all: what remains beside
+    the robot past a bed end, or an object's side, is no line to steer on. ``width`` is the
     aisle width to report (the caller's running measure). ``ahead`` counts
     band points beyond ``reach`` ahead, where a row that goes on after a gap shows.
+    With a ``prior`` (the last fit: the robot moves a few cm between two),
+    a side it saw takes only the points within ``gate`` of that line: a crate
+    or a leaning plant a hand's width off the line never enters the fit.
     """
     x, y = points
     ay = np.abs(y)
     band = (ay >= near) & (ay <= far)
     ahead = int(np.count_nonzero(band & (x > reach)))
     sel = band & (np.abs(x) <= reach)
+    if prior is not None and prior.slope is not None:
+        for c, on_side in ((prior.left, y > 0), (prior.right, y < 0)):
+            if c is not None:
+                sel &= ~on_side | (np.abs(y - prior.slope * x - c) <= gate)
     x, y = x[sel], y[sel]
     side = (y < 0).astype(np.int64)
     fit = None
@@ -111,7 +131,7 @@ def fit_rows(
         if n.min() < min_points:
             keep = n[side] >= min_points
             x, y, side = x[keep], y[keep], side[keep]
-        fit = _fit_once(x, y, side)
+        fit = _fit_once(x, y, side, min_span)
         if fit is None:
             return RowFit(None, None, None, None, None, ahead, width)
         if i == iterations:
@@ -121,7 +141,9 @@ def fit_rows(
         x, y, side = x[keep], y[keep], side[keep]
     assert fit is not None
     slope, cs, n = fit
-    used = [n[0] >= min_points, n[1] >= min_points]
+    used = [n[k] >= min_points and np.ptp(x[side == k]) >= min_span for k in (0, 1)]
+    if not any(used):
+        return RowFit(None, None, None, None, None, ahead, width)
     ends = [float(x[side == k].max()) if used[k] else None for k in (0, 1)]
     return RowFit(slope, float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None,
                   ends[0], ends[1], ahead, width)
@@ -174,6 +196,7 @@ class FitRows(Leaf):
         self.width = self.width0
         self._measured = False
         self._time = None
+        self._prior: RowFit | None = None
         self.bb.fit = NO_FIT._replace(width=self.width)
 
     def update(self) -> Status:
@@ -182,7 +205,9 @@ class FitRows(Leaf):
         if t == self._time:
             return Status.SUCCESS
         self._time = t
-        fit = fit_rows(bb.points, self.width, self.near, self.far, self.reach, self.min_points, self.tolerance)
+        fit = fit_rows(bb.points, self.width, self.near, self.far, self.reach, self.min_points, self.tolerance,
+                       prior=self._prior)
+        self._prior = fit if fit.slope is not None else None
         if fit.left is not None and fit.right is not None:
             w = fit.left - fit.right
             if not self._measured:
@@ -211,7 +236,9 @@ class FollowRow(Leaf):
     (``middle``: where the aisle's middle is, m to the left; ``heading``: the
     rows' direction in the robot frame), as a turning goal ``rate /
     rate_per_turning`` clipped to ±``max_turning``. With no line seen it
-    drives straight on.
+    stops: it never drives blind (RowEnded then ends the row). Once every
+    line ends behind the robot (the run-out past a bed end) it drives
+    straight on.
 
     Reads: ``fit``. Writes: ``goals``. Returns: SUCCESS.
 
@@ -245,7 +272,19 @@ class FollowRow(Leaf):
         self.rate_per_turning, self.max_turning = rate_per_turning, max_turning
 
     def update(self) -> Status:
-        rate = steer_rate(self.bb.fit, self.lateral_gain, self.heading_gain)
+        fit = self.bb.fit
+        if fit.middle() is None:  # no plant line: never drive blind
+            self.bb.goals = Goals(0.0, 0.0)
+            self.feedback_message = "no plant line: stopped"
+            return Status.SUCCESS
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        if max(ends, default=1.0) < 0.0:
+            # Past the line ends: what is left beside is a stub (or an object in line with one);
+            # drive straight out rather than steer on it.
+            self.bb.goals = Goals(0.0, self.forward)
+            self.feedback_message = "past the line ends: straight out"
+            return Status.SUCCESS
+        rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
         turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
         self.bb.goals = Goals(turning, self.forward)
         return Status.SUCCESS
@@ -257,7 +296,8 @@ class RowEnded(Leaf):
     A line's end is its farthest fitted point ahead. The row has ended when
     every line seen ends more than ``out`` m behind the robot's reference
     point and fewer than ``min_ahead`` points lie in the side bands ahead
-    (where the plant lines would go on after a gap). An obstacle in the path
+    (where the plant lines would go on after a gap); so has it when no line
+    is seen at all and none ahead. An obstacle in the path
     (``blocked``) ends the run-out early, once the lines end ``min_out`` m behind.
 
     Reads: ``fit``, ``blocked``. Returns: SUCCESS when the row has ended, else FAILURE.
@@ -281,9 +321,12 @@ class RowEnded(Leaf):
     def update(self) -> Status:
         fit = self.bb.fit
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
-        if not ends or fit.ahead >= self.min_ahead:
-            self.feedback_message = "no line" if not ends else f"{fit.ahead} points ahead"
+        if fit.ahead >= self.min_ahead:
+            self.feedback_message = f"{fit.ahead} points ahead"
             return Status.FAILURE
+        if not ends:  # no line left to follow and none ahead: past the row's end
+            self.feedback_message = "no line"
+            return Status.SUCCESS
         try:
             blocked = bool(self.bb.blocked)
         except KeyError:

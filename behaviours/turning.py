@@ -95,6 +95,7 @@ class HeadlandTurn(Leaf):
         across_tolerance: m; the crossing is done within it of the target.
         enter_depth: m inside the bed ends the robot's middle must reach.
         min_aisle: m; a corridor narrower than this is no aisle.
+        max_aisle: m; nor is one wider than this (a bed and an aisle together, a line not seen between).
         half_width: m, half the footprint across (for detours).
         speed_per_forward: m/s a forward goal of 1 drives at (prediction only).
         rate_per_turning: rad/s a turning goal of 1 turns at (prediction and goals).
@@ -140,11 +141,12 @@ class HeadlandTurn(Leaf):
         across_tolerance: float = 0.01,
         enter_depth: float = 0.1,
         min_aisle: float = 0.6,
+        max_aisle: float = 1.5,
         half_width: float = 0.25,
         speed_per_forward: float = 0.175,
         rate_per_turning: float = 1.25,
         sight: float = 2.6,
-        end_votes: int = 10,
+        end_votes: int = 20,
     ) -> None:
         super().__init__(name or "Headland turn")
         if not 0 < min_lane <= lane or not 0 < cruise <= 1 or not 0 < min_pivot_rate <= pivot_rate:
@@ -154,6 +156,7 @@ class HeadlandTurn(Leaf):
         self.pivot_rate, self.min_pivot_rate = pivot_rate, min_pivot_rate
         self.heading_tolerance, self.across_tolerance = heading_tolerance, across_tolerance
         self.enter_depth, self.min_aisle, self.half_width = enter_depth, min_aisle, half_width
+        self.max_aisle = max_aisle
         self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
         self.sight, self.end_votes = sight, end_votes
         self.clock: Clock | None = None
@@ -169,6 +172,8 @@ class HeadlandTurn(Leaf):
         self._last_t: float | None = None
         self._scan_t: float | None = None
         self._end_votes = 0
+        self._detour_until: float | None = None
+        self._lane_t: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -182,13 +187,16 @@ class HeadlandTurn(Leaf):
         self._reset()
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = fit.middle()
-        if not ends or middle is None:
-            return False
-        self.s = -float(np.mean(ends))
-        self.c = -middle
-        self.psi = -fit.heading
         self.side = -1 if next_turn > 0 else 1
         self.width = fit.width
+        if not ends or middle is None:
+            # No line left beside (something in line with a plant line carried the run-out on):
+            # start from the lane; the bed ends and plant lines correct the pose from the first scan.
+            self.s = self.lane
+            return True
+        self.s = -max(ends)  # a gap can end one line early; the bed end is the farther end
+        self.c = -middle
+        self.psi = -fit.heading
         return True
 
     def _to_frame(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -222,7 +230,9 @@ class HeadlandTurn(Leaf):
             dpsi = math.atan(sxy / sxx)
             self.psi -= dpsi
         # Along: the line ends lie at s = 0 (only ends near it: a line seen from afar may show no end).
-        near_end = [e for e in ends if -0.3 < e < 0.3]
+        # The median over the lines seen: one line cut short by a gap, or an object in line
+        # with one, is outvoted by the others.
+        near_end = [e for e in ends if -0.8 < e < 0.8]
         if near_end:
             self.s -= 0.5 * float(np.median(near_end))
         # Across: offsets from the map.
@@ -240,25 +250,29 @@ class HeadlandTurn(Leaf):
                 self.map.append(corrected)
         self.map.sort()
 
-    def _plan(self) -> str | None:
-        """Set the target from the map; 'end' when no next aisle is seen where one would be."""
+    def _plan(self, judge_end: bool) -> str | None:
+        """Set the target from the map; 'end' when no next aisle is seen where one would be.
+
+        The field's end is judged only along the headland (``judge_end``), where the heading is settled.
+        """
         side = self.side
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
         beyond = sorted((m for m in self.map if side * m > own), key=lambda m: side * m)
-        if len(beyond) >= 2 and abs(beyond[1] - beyond[0]) >= self.min_aisle:
+        if len(beyond) >= 2 and self.min_aisle <= abs(beyond[1] - beyond[0]) <= self.max_aisle:
             self.target = 0.5 * (beyond[0] + beyond[1])
             self._end_votes = 0
             return None
         last = beyond[-1] if beyond else side * 0.5 * self.width
         # A next line would lie within 1.5 m beyond the last one seen; once that is in sight, it is missing.
         probe = last + side * 1.5
-        if math.hypot(self.s + 0.2, probe - self.c) < self.sight:
+        if judge_end and math.hypot(self.s + 0.2, probe - self.c) < self.sight:
             self._end_votes += 1
             if self._end_votes >= self.end_votes:
                 return "end"
         else:
             self._end_votes = 0
-        self.target = last + side * 0.5 * self.width if len(beyond) == 1 else None
+        # Provisional, until the next aisle's far line shows: half the measured width beyond the first line.
+        self.target = beyond[0] + side * 0.5 * self.width if beyond else None
         return None
 
     # -- the tree's tick -----------------------------------------------------------
@@ -292,7 +306,7 @@ class HeadlandTurn(Leaf):
         if t != self._scan_t:
             self._scan_t = t
             self._correct(bb.points)
-            if self._plan() == "end":
+            if self._plan(phase == "CROSS") == "end":
                 return self._finish("END", "no next aisle beyond the bed")
         side = self.side
         goals = Goals(0.0, 0.0)
@@ -353,21 +367,39 @@ class HeadlandTurn(Leaf):
         if togo <= self.across_tolerance:
             return Goals(0.0, 0.0), True
         lane = self._lane()
-        # Hold the lane: turn towards the beds when beyond it.
-        want = side * (math.pi / 2 + max(-0.5, min(0.5, 1.5 * (self.s - lane))))
-        rate = 1.5 * (want - self.psi)
+        # Hold the lane: head towards the beds when beyond it, out into the headland when short of
+        # it (up to straight out, to step past an obstacle).
+        want = side * (math.pi / 2 + max(-math.pi / 2, min(0.5, 3.0 * (self.s - lane))))
+        err = want - self.psi
+        if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
+            return self._pivot(want)[0], False
         forward = max(0.3, min(self.cruise, togo / 0.25 * self.cruise))
-        return Goals(self._turning(rate), forward), False
+        return Goals(self._turning(1.5 * err), forward), False
 
     def _lane(self) -> float:
-        """The lane along the headland: ``lane``, or one that passes an obstacle ahead when there is room."""
-        ahead = self._get("ahead", math.inf)
-        if ahead > 1.0:
-            self.target_lane = self.lane if ahead > 1.5 else self.target_lane
-            return self.target_lane
-        s, c = self._to_frame(self.bb.points)
+        """The lane along the headland: ``lane``, or one that passes an obstacle ahead when there is room.
+
+        A detour lane is kept until the robot's middle is past the obstacle's
+        far side (re-measured every scan while passing: its far side shows
+        only once the robot is beside it).
+        """
         side = self.side
+        if self._detour_until is not None and side * self.c > self._detour_until:
+            self._detour_until = None
+            self.target_lane = self.lane
+        ahead = self._get("ahead", math.inf)
+        if (ahead > 1.0 and self._detour_until is None) or self._lane_t == self._scan_t:
+            return self.target_lane
+        self._lane_t = self._scan_t
+        s, c = self._to_frame(self.bb.points)
         rel = side * (c - self.c)
+        if self._detour_until is not None:
+            # Passing: the obstacle is whatever stands in the usual lane's strip, beside or ahead.
+            beside = (s > 0.1) & (rel > -0.6) & (rel < 1.6) & (np.abs(s - self.lane) < self.half_width + self.clearance)
+            if beside.any():
+                far = float((side * c[beside]).max())
+                self._detour_until = max(self._detour_until, far + self.half_width + self.clearance)
+            return self.target_lane
         blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - self.target_lane) < self.half_width + self.clearance)
         if not blockers.any():
             return self.target_lane
@@ -379,6 +411,10 @@ class HeadlandTurn(Leaf):
             self.target_lane = inner
         elif outer <= room:
             self.target_lane = outer
+        else:
+            return self.target_lane  # no room: ObstacleStop holds the robot until it is gone
+        far = float((side * c[blockers]).max())
+        self._detour_until = far + self.half_width + self.clearance
         return self.target_lane
 
     def _enter(self) -> tuple[Goals, bool]:

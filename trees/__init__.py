@@ -10,6 +10,8 @@ from rowpilot.trees.loader import LoadedTree, load_tree
 
 TREES_DIR = Path(__file__).resolve().parent
 MISSION = TREES_DIR / "mission.yaml"
+#: The default of `rowpilot sim` and `rowpilot run`: the mission that does the job in the field.
+FIELD_MISSION = TREES_DIR / "field_mission.yaml"
 DEMO = TREES_DIR / "demo.yaml"
 
-__all__ = ["LoadedTree", "load_tree", "TREES_DIR", "MISSION", "DEMO"]
+__all__ = ["LoadedTree", "load_tree", "TREES_DIR", "MISSION", "FIELD_MISSION", "DEMO"]

@@ -32,7 +32,7 @@ from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SabertoothSimple
 from rowpilot.hardware.ports import PortError
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 from rowpilot.runner import Runner
-from rowpilot.trees import MISSION, load_tree
+from rowpilot.trees import FIELD_MISSION, load_tree
 from rowpilot.wire import flag_line, sabertooth
 
 log = logging.getLogger("rowpilot.run")
@@ -55,7 +55,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                "  rowpilot run trees/mission.yaml --lidar ascii:/tmp/robot/lidar --motors servo-bridge:/tmp/robot/motors",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("tree", nargs="?", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("tree", nargs="?", type=Path, default=FIELD_MISSION,
+                   help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
     p.add_argument("--lidar", required=True, metavar="DRIVER:URL", help=f"LIDAR driver ({', '.join(LIDAR_DRIVERS)}) and port")
     p.add_argument("--motors", required=True, metavar="DRIVER:URL", help=f"motor driver ({', '.join(MOTOR_DRIVERS)}) and port")
     p.add_argument("--flags", metavar="URL", help="port of a controller sending flag lines (README: flag line protocol)")

@@ -75,7 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.__class__ = _SimParser
     p.add_argument("field", type=Path, nargs="?", metavar="FIELD",
                    help="field file (default: the packaged sim/fields/default.yaml)")
-    p.add_argument("--tree", type=Path, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("--tree", type=Path, help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
     p.add_argument("--duration", type=float, metavar="S",
                    help="simulated seconds (default: the field's 'duration', else 300)")
     p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="control ticks per simulated second (default 100)")
@@ -146,7 +146,7 @@ def _run(args: argparse.Namespace) -> int:
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
     from rowpilot.sim.session import Simulation
-    from rowpilot.trees import MISSION, load_tree
+    from rowpilot.trees import FIELD_MISSION, load_tree
 
     if args.rate <= 0:
         raise UsageError("--rate must be above 0")
@@ -165,7 +165,7 @@ def _run(args: argparse.Namespace) -> int:
     field = load_field(field_path)
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(_flag_window(spec) for spec in args.flags))
-    tree_path = args.tree or MISSION
+    tree_path = args.tree or FIELD_MISSION
     tree = load_tree(tree_path)
     duration = args.duration or field.duration or 300.0
     stdout_taken = "-" in (str(args.trace), str(args.metrics))

@@ -65,4 +65,5 @@ flags:
   - {flag: armBusy, from: 30, to: 34}
   - {flag: basketFull, from: 150}
 
-duration: 300
+# Long enough for the field mission (trees/field_mission.yaml) to drive all six aisles (about 520 s).
+duration: 600

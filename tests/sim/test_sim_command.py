@@ -40,14 +40,14 @@ def rowpilot(*args: object) -> subprocess.CompletedProcess[str]:
 def test_record_then_replay_gives_the_identical_trace(write_field, tmp_path: Path) -> None:
     field = write_field(FLAGGED)
     cap, trace, again = tmp_path / "run.capture.jsonl", tmp_path / "sim.trace.jsonl", tmp_path / "replay.trace.jsonl"
-    r = rowpilot("sim", field, "--duration", 6, "--seed", 3, "--record", cap, "--trace", trace)
+    r = rowpilot("sim", field, "--tree", MISSION, "--duration", 6, "--seed", 3, "--record", cap, "--trace", trace)
     assert r.returncode == 0, r.stderr
     lines = [json.loads(x) for x in cap.read_text().splitlines()]
     assert len(lines) == 600
     assert all(set(x) >= {"t", "lidar", "flags", "clock"} for x in lines)
     assert lines[120]["flags"] == ["armBusy"] and lines[150]["flags"] == [] and lines[-1]["flags"] == ["basketFull"]
     # the CLI
-    r = rowpilot("replay", cap, "--trace", again)
+    r = rowpilot("replay", cap, "--tree", MISSION, "--trace", again)
     assert r.returncode == 0, r.stderr
     assert again.read_text() == trace.read_text()
     # and the function the CLI calls
@@ -60,7 +60,7 @@ def test_record_then_replay_gives_the_identical_trace(write_field, tmp_path: Pat
 
 def test_metrics_and_summary(tmp_path: Path) -> None:
     metrics = tmp_path / "m.json"
-    r = rowpilot("sim", "--duration", 20, "--metrics", metrics)
+    r = rowpilot("sim", "--tree", MISSION, "--duration", 20, "--metrics", metrics)
     assert r.returncode == 0, r.stderr
     m = json.loads(metrics.read_text())
     for key in ("aisles_completed", "headland_turns_attempted", "headland_turns_completed", "collisions",

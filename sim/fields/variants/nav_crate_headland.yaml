@@ -9,4 +9,4 @@ duration: 700
 aisle_width: 0.90
 headland: 2.0
 obstacles:
-  - {name: crate, box: [10.30, -4.45, 10.70, -3.85]}
+  - {name: crate, box: [10.30, -4.55, 10.70, -3.95]}

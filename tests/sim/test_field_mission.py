@@ -1,0 +1,67 @@
+"""End to end: the field mission (trees/field_mission.yaml) drives every aisle of fields it was not tuned on.
+
+The targets of issue 8: every aisle, no contact, never off the field, interior
+cross-track RMS at most 3 cm, stopped in a headland after the last aisle.
+Each run stops once the mission has reached the field's end.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from rowpilot.behaviours import keys
+from rowpilot.sim.field import FIELDS_DIR, load_field
+from rowpilot.sim.session import Simulation
+from rowpilot.trees import FIELD_MISSION
+
+VARIANTS = FIELDS_DIR / "variants"
+
+
+def run_to_the_end(field: str, seed: int = 0, limit: float = 900.0) -> dict:
+    sim = Simulation(load_field(FIELDS_DIR / field), FIELD_MISSION, rate=100.0, seed=seed)
+    result = sim.run(limit, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
+    sim.close()
+    return result
+
+
+def assert_the_job_is_done(r: dict) -> None:
+    assert r["aisles_completed"] == r["aisles"], r["aisle_runs"]
+    assert r["headland_turns_completed"] == r["aisles"] - 1
+    assert r["collisions"] == 0, r["collision_list"]
+    assert r["left_field"] is None
+    assert r["cross_track_interior_cm"]["rms"] <= 3.0
+    assert r["final_pose"]["region"].startswith("headland")
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1200)
+@pytest.mark.parametrize("field", [
+    "default.yaml",
+    "plants.yaml",
+    "variants/nav_single_plants.yaml",  # single plants, 10 % missing, gaps of 1-2.5 m
+    "variants/nav_tank_worst.yaml",  # 0.75 m aisles, 1.5 m headlands, accel 0.5, slip 0.1, skid 1.5
+    "variants/nav_aisle_110.yaml",
+    "variants/nav_crate_headland.yaml",  # a crate on the way along the headland: passed
+    "variants/nav_post_aisle.yaml",  # a post in an aisle, a person crossing one: stop, wait, go on
+])
+def test_every_aisle_no_contact_never_off_the_field(field: str) -> None:
+    assert_the_job_is_done(run_to_the_end(field))
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1200)
+def test_it_stops_short_of_the_post_waits_and_goes_on() -> None:
+    # The post stands at (5.0, -1.7), r 0.05, on aisle 1's centre line until 150 s; aisle 1 is driven towards -x.
+    sim = Simulation(load_field(VARIANTS / "nav_post_aisle.yaml"), FIELD_MISSION, rate=100.0, seed=1)
+    gaps = []
+
+    def watch(s: Simulation) -> bool:
+        st = s.world.tank.state
+        if s.world.time < 150.0 and abs(st.y + 1.7) < 0.3 and st.x > 5.0:
+            gaps.append((st.x - 0.3) - 5.05)  # the footprint's front (0.30 m ahead) to the post
+        return s.runner.get(keys.FIELD_STATE) == "END"
+
+    r = sim.run(900.0, on_tick=watch)
+    sim.close()
+    assert_the_job_is_done(r)
+    assert gaps and 0.2 <= min(gaps) < 0.4  # it stopped, at least 0.2 m short
