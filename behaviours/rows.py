@@ -110,11 +110,12 @@ def fit_rows(
     a side it saw takes only the points within ``gate`` of that line: a crate
     or a leaning plant a hand's width off the line never enters the fit.
     """
-    x, y = points
+    px, py = x, y = points
     ay = np.abs(y)
     band = (ay >= near) & (ay <= far)
     ahead = int(np.count_nonzero(band & (x > reach)))
     sel = band & (np.abs(x) <= reach)
+    within = sel
     if prior is not None and prior.slope is not None:
         for c, on_side in ((prior.left, y > 0), (prior.right, y < 0)):
             if c is not None:
@@ -144,9 +145,19 @@ def fit_rows(
     used = [n[k] >= min_points and np.ptp(x[side == k]) >= min_span for k in (0, 1)]
     if not any(used):
         return RowFit(None, None, None, None, None, ahead, width)
-    ends = [float(x[side == k].max()) if used[k] else None for k in (0, 1)]
-    return RowFit(slope, float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None,
-                  ends[0], ends[1], ahead, width)
+    lines = [float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None]
+    # A line's end: the farthest point on it (within tolerance), short stubs past a gap included:
+    # the last plants of a line are part of the row even when too few to fit.
+    ends: list[float | None] = [None, None]
+    for k, sign in ((0, 1.0), (1, -1.0)):
+        c = lines[k] if lines[k] is not None else (lines[1 - k] + sign * width if lines[1 - k] is not None else None)
+        if c is None:
+            continue
+        on = within & (np.abs(py - slope * px - c) <= tolerance)
+        if on.any():
+            end = float(px[on].max())
+            ends[k] = end if lines[k] is not None or end > float(x[side == 1 - k].max()) else None
+    return RowFit(slope, lines[0], lines[1], ends[0], ends[1], ahead, width)
 
 
 class FitRows(Leaf):

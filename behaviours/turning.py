@@ -79,7 +79,7 @@ class HeadlandTurn(Leaf):
 
     Reads: ``points``, ``time``, ``fit``, ``goals`` (what was asked last
     tick, for the prediction), ``next_turn``, ``aisles``, ``aisles_done``,
-    ``headland``, ``ahead`` (ObstacleStop's distance), the clock bound as
+    ``headland``, ``ahead`` and ``blocked`` (ObstacleStop's), the clock bound as
     ``clock``. Writes: ``goals``, ``phase``, ``pose`` (s, c, psi).
     Returns: RUNNING while turning, SUCCESS once inside the next aisle,
     FAILURE at the field's end (no next aisle).
@@ -112,6 +112,7 @@ class HeadlandTurn(Leaf):
         "aisles_done": PortInformation(int),
         "headland": PortInformation(float),
         "ahead": PortInformation(float),
+        "blocked": PortInformation(bool),
     }
     OUTPUT_PORTS = {"goals": PortInformation(Goals), "phase": PortInformation(str), "pose": PortInformation(tuple)}
     WIRING = {
@@ -123,6 +124,7 @@ class HeadlandTurn(Leaf):
         "aisles_done": keys.AISLES_DONE,
         "headland": keys.FIELD_HEADLAND,
         "ahead": keys.OBSTACLE_AHEAD,
+        "blocked": keys.OBSTACLE_BLOCKED,
         "goals": keys.GOALS,
         "phase": keys.TURN_PHASE,
         "pose": keys.TURN_POSE,
@@ -232,9 +234,13 @@ class HeadlandTurn(Leaf):
         # Along: the line ends lie at s = 0 (only ends near it: a line seen from afar may show no end).
         # The median over the lines seen: one line cut short by a gap, or an object in line
         # with one, is outvoted by the others.
+        # Used only when three or more line ends agree: single plants with the last ones missing
+        # end lines anywhere in the last metre, and that is no bed end to correct on.
         near_end = [e for e in ends if -0.8 < e < 0.8]
-        if near_end:
-            self.s -= 0.5 * float(np.median(near_end))
+        if len(near_end) >= 3:
+            med = float(np.median(near_end))
+            if sum(abs(e - med) < 0.1 for e in near_end) >= 3:
+                self.s -= 0.3 * med
         # Across: offsets from the map.
         if self.map:
             offsets = []
@@ -314,6 +320,10 @@ class HeadlandTurn(Leaf):
             goals, done = self._pivot(side * math.pi / 2)
             if done:
                 phase = "CROSS"
+            elif self._get("blocked", False) and self._get("ahead", math.inf) > 0.45:
+                # The pivot would touch something (plants missing to the bed end made the row end
+                # early, a crate beside): creep on until there is room to turn.
+                goals = Goals(0.0, 0.5)
         elif phase == "CROSS":
             goals, done = self._cross()
             if done:
