@@ -308,7 +308,7 @@ class RowEnded(Leaf):
     every line seen ends more than ``out`` m behind the robot's reference
     point and fewer than ``min_ahead`` points lie in the side bands ahead
     (where the plant lines would go on after a gap); so has it when no line
-    is seen at all and none ahead. An obstacle in the path
+    is seen at all and none ahead, once this row had shown one. An obstacle in the path
     (``blocked``) ends the run-out early, once the lines end ``min_out`` m behind.
 
     Reads: ``fit``, ``blocked``. Returns: SUCCESS when the row has ended, else FAILURE.
@@ -328,6 +328,7 @@ class RowEnded(Leaf):
         if not 0 <= min_out <= out or min_ahead < 1:
             raise ValueError("need 0 <= min_out <= out and min_ahead >= 1")
         self.out, self.min_out, self.min_ahead = out, min_out, min_ahead
+        self._seen = False  # a plant line was seen since the last row end
 
     def update(self) -> Status:
         fit = self.bb.fit
@@ -335,9 +336,15 @@ class RowEnded(Leaf):
         if fit.ahead >= self.min_ahead:
             self.feedback_message = f"{fit.ahead} points ahead"
             return Status.FAILURE
-        if not ends:  # no line left to follow and none ahead: past the row's end
+        if not ends:
+            # No line left to follow and none ahead: past the row's end, if this row showed one
+            # (not before the first scan, not where no row was ever seen).
             self.feedback_message = "no line"
-            return Status.SUCCESS
+            if self._seen:
+                self._seen = False
+                return Status.SUCCESS
+            return Status.FAILURE
+        self._seen = True
         try:
             blocked = bool(self.bb.blocked)
         except KeyError:
@@ -345,4 +352,7 @@ class RowEnded(Leaf):
         out = self.min_out if blocked else self.out
         last = max(ends)
         self.feedback_message = f"lines end {last:+.2f} m"
-        return Status.SUCCESS if last < -out else Status.FAILURE
+        if last < -out:
+            self._seen = False
+            return Status.SUCCESS
+        return Status.FAILURE

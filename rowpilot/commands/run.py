@@ -198,7 +198,7 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
                         engine=args.engine)
-        monitor.watch(args, runner, args.tree or MISSION, watched)
+        monitor.watch(args, runner, args.tree or FIELD_MISSION, watched)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
                                         on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))

@@ -94,3 +94,13 @@ def test_a_gap_on_both_sides_is_not_a_row_end() -> None:
 def test_an_obstacle_ends_the_run_out_early() -> None:
     assert not ended(10.4)
     assert ended(10.4, blocked=True)
+
+
+def test_no_line_ends_a_row_only_after_one_was_seen() -> None:
+    h = LeafHarness(RowEnded(), {keys.ROW_FIT: NO_FIT, keys.OBSTACLE_BLOCKED: False})
+    assert h.tick() == Status.FAILURE  # start-up: no scan yet, no row seen
+    h.set_key(keys.ROW_FIT, fit_rows(aisle_points(9.0), 0.9))
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.ROW_FIT, NO_FIT)  # the lines are gone (something carried the run-out on)
+    assert h.tick() == Status.SUCCESS
+    assert h.tick() == Status.FAILURE  # and only once
