@@ -1,0 +1,11 @@
+# The field mission over the shipped fields and the nav_ variants (issue 8's targets):
+# rowpilot sweep sweeps/field_mission.yaml
+# 13 fields x 5 seeds = 65 runs of 600 simulated s (the mission ends at 470-560 s and then
+# stands in the headland): about 15 minutes on 2 idle cores.
+# benchmarks/field_mission.py runs the same, each run stopped at the field's end.
+name: field_mission
+fields: [../sim/fields/*.yaml, ../sim/fields/variants/nav_*.yaml]
+trees:
+  - ../trees/field_mission.yaml
+seeds: {from: 0, to: 4}
+duration: 600
