@@ -23,7 +23,7 @@ from rowpilot.commands.replay import replay
 from rowpilot.runner import Runner
 from rowpilot.sim.field import FlagWindow, load_field
 from rowpilot.sim.session import Simulation
-from rowpilot.trees import DEMO, MISSION, TREES_DIR
+from rowpilot.trees import DEMO, FIELD_MISSION, MISSION, TREES_DIR
 
 HEADLAND = TREES_DIR / "mission_headland.yaml"
 CONFORMANCE = [("mock", MISSION), ("noise", MISSION), ("demo", DEMO)]
@@ -96,10 +96,12 @@ SIM_CASES = [
     (MISSION, 40.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 20.0, None))),
     (DEMO, 20.0, (FlagWindow("armBusy", 5.0, 6.0),)),
     pytest.param(HEADLAND, 75.0, (FlagWindow("armBusy", 3.0, 3.5),), marks=pytest.mark.slow),
+    # Into the first headland turn (its RUNNING leaf under running_is_success), with an Idle spell.
+    pytest.param(FIELD_MISSION, 65.0, (FlagWindow("armBusy", 3.0, 3.5),), marks=pytest.mark.slow),
 ]
 
 
-@pytest.mark.parametrize("tree,seconds,flags", SIM_CASES, ids=["mission", "demo", "mission_headland"])
+@pytest.mark.parametrize("tree,seconds,flags", SIM_CASES, ids=["mission", "demo", "mission_headland", "field_mission"])
 def test_simulator_captures_of_every_shipped_mission_tick_like_py_trees(
         tmp_path: Path, tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> None:
     capture = record(tmp_path, tree, seconds, flags)
@@ -108,7 +110,7 @@ def test_simulator_captures_of_every_shipped_mission_tick_like_py_trees(
 
 def test_every_shipped_mission_is_covered() -> None:
     missions = {p for p in TREES_DIR.glob("*.yaml") if "MotorsOut" in p.read_text() and "LidarIn" in p.read_text()}
-    assert missions == {MISSION, DEMO, HEADLAND}
+    assert missions == {MISSION, DEMO, HEADLAND, FIELD_MISSION}
 
 
 def test_render_is_the_same_on_both_engines(conformance_dir: Path) -> None:

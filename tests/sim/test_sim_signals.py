@@ -12,11 +12,13 @@ from pathlib import Path
 import pytest
 
 from rowpilot.cli import main
+from rowpilot.trees import MISSION  # replay's default tree: the sim must run the same one
 
 
 def start_sim(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path]:
     capture, trace = tmp_path / "sim.capture.jsonl", tmp_path / "sim.trace.jsonl"
-    cmd = [sys.executable, "-m", "rowpilot", "sim", "--duration", "3000", "--record", str(capture), "--trace", str(trace)]
+    cmd = [sys.executable, "-m", "rowpilot", "sim", "--tree", str(MISSION), "--duration", "3000", "--record", str(capture),
+           "--trace", str(trace)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 30
     while not (capture.exists() and capture.stat().st_size > 0):  # imports done, ticking, first flush out
