@@ -166,7 +166,8 @@ def floor() -> tuple[Callable[[], Any], BufferSource, Any]:
     """mission.yaml's in-row path with no framework: the leaves' updates and plain Python control flow."""
     _, src, root = runner_variant("py_trees")
     bind_clients(root)
-    lidar, flags, goals, module, motors = root.children
+    decide_or_stop, motors = root.children
+    lidar, flags, goals, module = decide_or_stop.children[0].children
     idle, go_home, picking = module.children
     straight = picking.children[1].children[0]
     lu, fu, gu, mu = lidar.update, flags.update, goals.update, motors.update
@@ -404,6 +405,22 @@ def sim_process(engine: str) -> float:
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
+def guard_cost(n: int = 200_000) -> float:
+    """µs of CPU per tick for the tree guard's check (rowpilot/tree_guard.py) on mission.yaml, measured alone."""
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
+    src.push(chunks(1)[0])
+    runner.tick()
+    guard, motors_out = runner.guard, runner.guard.motor_leaves[0][0]
+    before, after = guard.before_tick, guard.after_tick
+    t0 = time.thread_time_ns()
+    for _ in range(n):
+        before()
+        motors_out.updates += 1  # as if MotorsOut ticked
+        after()
+    return (time.thread_time_ns() - t0) / 1e3 / n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
@@ -428,6 +445,8 @@ def main() -> None:
         print(f"  {name:44s} {spread(xs)}   ×{m / base:5.2f} of the engine, ×{m / floor_m:5.2f} of the floor")
     print(f"  engine / floor: {base / floor_m:.2f}   stock / engine: "
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
+
+    print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
 
     depths = [10, 100, 1000]
     print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")
