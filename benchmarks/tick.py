@@ -405,20 +405,43 @@ def sim_process(engine: str) -> float:
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
-def guard_cost(n: int = 200_000) -> float:
-    """µs of CPU per tick for the tree guard's check (rowpilot/tree_guard.py) on mission.yaml, measured alone."""
-    src = BufferSource()
-    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
-    src.push(chunks(1)[0])
-    runner.tick()
-    guard, motors_out = runner.guard, runner.guard.motor_leaves[0][0]
-    before, after = guard.before_tick, guard.after_tick
-    t0 = time.thread_time_ns()
-    for _ in range(n):
-        before()
-        motors_out.updates += 1  # as if MotorsOut ticked
-        after()
-    return (time.thread_time_ns() - t0) / 1e3 / n
+def port_access_cost(n: int = 50_000) -> dict[str, float]:
+    """µs of CPU per update of a leaf reading two ports and writing one, three ways."""
+    from rowpilot.behaviours.base import Leaf, PortInformation
+    from rowpilot.engine.bound import bound_view
+
+    class ViaPorts(Leaf, register=False):
+        INPUT_PORTS = {"readings": PortInformation(tuple), "direction": PortInformation(int)}
+        OUTPUT_PORTS = {"goals": PortInformation(tuple)}
+        WIRING = {"readings": keys.READINGS, "direction": keys.DIRECTION, "goals": keys.GOALS}
+
+        def update(self) -> Status:
+            self._set_output("goals", (self.get_input("readings")[0], self.get_input("direction")))
+            return Status.SUCCESS
+
+    class ViaClient(ViaPorts, register=False):
+        def update(self) -> Status:
+            bb = self.bb
+            bb.goals = (bb.readings[0], bb.direction)
+            return Status.SUCCESS
+
+    py_trees.blackboard.Blackboard.clear()
+    client = py_trees.blackboard.Client(name="bench")
+    for k, v in ((keys.READINGS, (0,) * 9), (keys.DIRECTION, 0)):
+        client.register_key(k, access=py_trees.common.Access.WRITE)
+        client.set(k, v)
+    out = {}
+    for name, cls, bind in (("get_input/_set_output", ViaPorts, False), ("the ports' py_trees client", ViaClient, False),
+                            ("a bound view (the engine)", ViaClient, True)):
+        leaf = cls()
+        leaf.wire()
+        if bind:
+            leaf.bb = bound_view(leaf.bb)
+        t0 = time.thread_time_ns()
+        for _ in range(n):
+            leaf.update()
+        out[name] = (time.thread_time_ns() - t0) / n / 1000
+    return out
 
 
 def main() -> None:
@@ -461,6 +484,10 @@ def main() -> None:
         print(f"\nreplay of {args.capture.name} (tick loop with the trace written; CPU):")
         for engine, xs in rates.items():
             print(f"  {engine:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
+
+    print("\na leaf's update with 2 port reads and 1 write:")
+    for name, us in port_access_cost().items():
+        print(f"  {name:28s} {us:5.2f} µs")
 
     if not args.quick:
         print("\nrowpilot sim: mission.yaml, default field, 300 s at 100 Hz, headless (CPU):")
