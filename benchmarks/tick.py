@@ -342,26 +342,28 @@ def depth_scaling(depths: list[int], rounds: int) -> dict[tuple[str, int], list[
     return out
 
 
-def replay_rates(capture: Path, rounds: int) -> dict[str, list[float]]:
-    """Ticks per CPU second of the replay loop (trace written), not counting loading the tree."""
+def replay_rates(capture: Path, rounds: int) -> dict[tuple[str, bool], list[float]]:
+    """Ticks per CPU second of ``replay()``'s loop, without and with the trace written (tree loading not counted)."""
     from rowpilot.capture import CapturePlayer, read_capture
 
     lines = read_capture(capture)
-    out: dict[str, list[float]] = {}
+    out: dict[tuple[str, bool], list[float]] = {}
     for _ in range(rounds):
         for engine in ("py_trees", "rowpilot"):
-            player = CapturePlayer(lines)
-            runner = Runner(MISSION, {**player.bindings(), "motors": RecordingSink()}, engine=engine)
-            sink = io.StringIO()
-            t0 = time.thread_time_ns()
-            for tick in player:
-                for key in tick.faults:
-                    runner.set_fault(key, True)
-                runner.tick()
-                sink.write(json.dumps(runner.trace()) + "\n")
-                for key in tick.faults:
-                    runner.set_fault(key, False)
-            out.setdefault(engine, []).append(runner.count / ((time.thread_time_ns() - t0) / 1e9))
+            for trace in (False, True):
+                player = CapturePlayer(lines)
+                runner = Runner(MISSION, {**player.bindings(), "motors": RecordingSink()}, engine=engine)
+                sink = io.StringIO()
+                t0 = time.thread_time_ns()
+                for tick in player:
+                    for key in tick.faults:
+                        runner.set_fault(key, True)
+                    runner.tick()
+                    if trace:
+                        sink.write(json.dumps(runner.trace()) + "\n")
+                    for key in tick.faults:
+                        runner.set_fault(key, False)
+                out.setdefault((engine, trace), []).append(runner.count / ((time.thread_time_ns() - t0) / 1e9))
     return out
 
 
@@ -444,6 +446,12 @@ def port_access_cost(n: int = 50_000) -> dict[str, float]:
     return out
 
 
+def read_capture_lines(capture: Path) -> list[Any]:
+    from rowpilot.capture import read_capture
+
+    return read_capture(capture)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
@@ -481,9 +489,10 @@ def main() -> None:
 
     if args.capture.exists():
         rates = replay_rates(args.capture, rounds=max(3, args.rounds))
-        print(f"\nreplay of {args.capture.name} (tick loop with the trace written; CPU):")
-        for engine, xs in rates.items():
-            print(f"  {engine:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
+        print(f"\nreplay of {args.capture.name} ({len(read_capture_lines(args.capture))} ticks; the tick loop, CPU):")
+        for (engine, trace), xs in rates.items():
+            what = "--trace written" if trace else "no --trace"
+            print(f"  {engine:16s} {what:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
 
     print("\na leaf's update with 2 port reads and 1 write:")
     for name, us in port_access_cost().items():
