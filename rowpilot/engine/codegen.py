@@ -30,6 +30,11 @@ __all__ = ["generate"]
 
 #: Nested statement levels in one generated function before a subtree gets its own.
 MAX_DEPTH = 24
+#: Levels of a stop cascade written inline before the subtree's own reset function is called:
+#: enough to cover a mission's resets with few calls, few enough that the code stays O(nodes).
+INLINE_RESETS = 2
+#: Later siblings reset by statements written out up to this many; beyond it, by a loop (code stays O(nodes)).
+INLINE_SIBLINGS = 4
 
 
 class _Gen:
@@ -42,6 +47,8 @@ class _Gen:
         self.names: dict[tuple[str, int], str] = {}
         self.count = 0
         self.sources: list[str] = []
+        self.reset_functions: dict[int, str] = {}
+        self.pairs: dict[int, str] = {}
 
     def ref(self, prefix: str, obj: Any) -> str:
         key = (prefix, id(obj))
@@ -92,10 +99,14 @@ class _Gen:
         return self.function(body, "tick")
 
     def reset_function(self, node: behaviour.Behaviour) -> str:
-        def body(lines: list[str], ind: int) -> None:
-            self.reset_body(node, lines, ind)
+        """The node's own stop(INVALID) cascade as a function, written once and shared by every caller."""
+        name = self.reset_functions.get(id(node))
+        if name is None:
+            def body(lines: list[str], ind: int) -> None:
+                self.reset_body(node, lines, ind, INLINE_RESETS)
 
-        return self.function(body, "reset")
+            name = self.reset_functions[id(node)] = self.function(body, "reset")
+        return name
 
     # -- ticks --------------------------------------------------------------------------------
 
@@ -180,7 +191,7 @@ class _Gen:
         else:
             self.end(node, "SUCCESS", out, pad + "    ")
         out.append(f"{pad}else:")
-        self.resets(children[i + 1:], out, ind + 1)
+        self.later(node, i + 1, out, ind + 1)
         out.append(f"{pad}    if s is not RUNNING:")
         self.end(node, "s", out, pad + "        ")
         out.append(f"{pad}    else:")
@@ -220,7 +231,7 @@ class _Gen:
         out.append(f"{pad}    {n}.current_child = {child}")
         if i + 1 < len(children):
             out.append(f"{pad}    if {previous} is None or {previous} is not {child}:")
-            self.resets(children[i + 1:], out, ind + 2)
+            self.later(node, i + 1, out, ind + 2)
         out.append(f"{pad}    if s is SUCCESS:")
         self.end(node, "SUCCESS", out, pad + "        ")
         out.append(f"{pad}    else:")
@@ -234,7 +245,7 @@ class _Gen:
 
     # -- the stop cascade ---------------------------------------------------------------------
 
-    def resets(self, children: list[behaviour.Behaviour], out: list[str], ind: int) -> None:
+    def resets(self, children: list[behaviour.Behaviour], out: list[str], ind: int, budget: int = INLINE_RESETS) -> None:
         """``if child.status is not INVALID: child.stop(INVALID)`` for each child, inlined where pure."""
         pad = "    " * ind
         if not children:
@@ -243,21 +254,41 @@ class _Gen:
         for child in children:
             c = self.ref("n", child)
             out.append(f"{pad}if {c}.status is not INVALID:")
-            self.reset(child, out, ind + 1)
+            self.reset(child, out, ind + 1, budget)
 
-    def reset(self, node: behaviour.Behaviour, out: list[str], ind: int) -> None:
+    def later(self, node: composites.Composite, start: int, out: list[str], ind: int) -> None:
+        """Reset the children from ``start`` on: written out when few, a loop over their stops when many."""
+        children = node.children
+        if len(children) - start <= INLINE_SIBLINGS:
+            # Later siblings are usually INVALID already: a check each, their cascades in functions.
+            self.resets(children[start:], out, ind, budget=0)
+            return
+        pad = "    " * ind
+        pairs = self.pairs.get(id(node))
+        if pairs is None:
+            pairs = self.pairs[id(node)] = self.ref(
+                "r", [(c, None if id(c) in self.c.plain else self.c.stop_of(c)) for c in children])
+        out.append(f"{pad}for j in range({start}, {len(children)}):")
+        out.append(f"{pad}    c, cs = {pairs}[j]")
+        out.append(f"{pad}    if c.status is not INVALID:")
+        out.append(f"{pad}        if cs is None:")
+        out.append(f"{pad}            c.status = INVALID")
+        out.append(f"{pad}        else:")
+        out.append(f"{pad}            cs(INVALID)")
+
+    def reset(self, node: behaviour.Behaviour, out: list[str], ind: int, budget: int) -> None:
         pad = "    " * ind
         n = self.ref("n", node)
         if id(node) in self.c.plain:
             out.append(f"{pad}{n}.status = INVALID")
         elif not self.pure(node):
             out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}(INVALID)")
-        elif ind > MAX_DEPTH:
+        elif budget <= 0 or ind > MAX_DEPTH:
             out.append(f"{pad}{self.reset_function(node)}()")
         else:
-            self.reset_body(node, out, ind)
+            self.reset_body(node, out, ind, budget - 1)
 
-    def reset_body(self, node: behaviour.Behaviour, out: list[str], ind: int) -> None:
+    def reset_body(self, node: behaviour.Behaviour, out: list[str], ind: int, budget: int) -> None:
         # Composite.stop(INVALID) with nothing to call: children first, as py_trees does.
         pad = "    " * ind
         n = self.ref("n", node)
@@ -265,7 +296,7 @@ class _Gen:
         for child in node.children:
             c = self.ref("n", child)
             out.append(f"{pad}if {c}.status is not INVALID:")
-            self.reset(child, out, ind + 1)
+            self.reset(child, out, ind + 1, budget)
         out.append(f"{pad}{n}.status = INVALID")
 
 
