@@ -494,6 +494,16 @@ def main() -> None:
             what = "--trace written" if trace else "no --trace"
             print(f"  {engine:16s} {what:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
 
+    _, _, root = runner_variant("rowpilot")
+    builds = []
+    for _ in range(7):
+        t0 = time.thread_time_ns()
+        engine = Engine(root)
+        builds.append((time.thread_time_ns() - t0) / 1e6)
+    lines = sum(src.count("\n") for src in engine.sources)
+    print(f"\nbuilding the engine for mission.yaml (binding, closures, {lines} generated lines): "
+          f"{statistics.median(builds):.1f} ms (once at start, and at each hot reload)")
+
     print("\na leaf's update with 2 port reads and 1 write:")
     for name, us in port_access_cost().items():
         print(f"  {name:28s} {us:5.2f} µs")
