@@ -389,14 +389,28 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
         world_ns.append(clock() - t0)
         return r
 
+    lidar_ns: list[int] = []
+    lidar = next(n for n in sim.runner.root.iterate() if isinstance(n, LidarIn))
+    lidar_update = lidar.update
+
+    def timed_lidar() -> Status:
+        t0 = clock()
+        r = lidar_update()
+        lidar_ns.append(clock() - t0)
+        return r
+
     t0 = time.thread_time_ns()
     sim.run(duration)  # untimed first: the real-time factor
     cpu = (time.thread_time_ns() - t0) / 1e9
     sim.runner.tick, sim.world.advance = timed_tick, timed_advance  # type: ignore[method-assign]
+    lidar.update = timed_lidar  # type: ignore[method-assign]
+    if sim.runner.engine is not None:
+        sim.runner.engine.recompile()  # the engine calls the update it found when built
     sim.run(min(30.0, duration))
     sim.close()
     return {"x_real_time": duration / cpu, "tree_us": statistics.median(tree_ns) / 1000,
-            "world_us": statistics.median(world_ns) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6}
+            "world_us": statistics.median(world_ns) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6,
+            "lidar_us": statistics.median(lidar_ns) / 1000}
 
 
 def sim_process(engine: str) -> float:
@@ -513,7 +527,7 @@ def main() -> None:
         for engine in ("py_trees", "rowpilot"):
             f = sim_figures(300.0, engine)
             print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
-                  f"tree {f['tree_us']:6.1f} µs, world {f['world_us']:6.1f} µs (medians over 30 s)")
+                  f"tree {f['tree_us']:6.1f} µs (LidarIn {f['lidar_us']:5.1f}), world {f['world_us']:6.1f} µs (medians over 30 s)")
         for engine in ("py_trees", "rowpilot"):
             print(f"  `rowpilot sim --engine {engine}` as a process, imports included: {sim_process(engine):6.1f}× real time")
 
