@@ -142,6 +142,17 @@ class _Message:
     def __init__(self) -> None:
         self.a = self.b = self.ok = self.text = None
 
+    def text_for(self, lhs: Any, rhs: Any, ok: Any, fmt: Callable[[Any, Any, bool], str]) -> str:
+        """``fmt(lhs, rhs, ok)``, or the last one's text when all three are the same immutable objects."""
+        if lhs is self.a and rhs is self.b and ok is self.ok:
+            return self.text  # type: ignore[return-value]
+        text = fmt(lhs, rhs, bool(ok))
+        if lhs.__class__ in _IMMUTABLE and rhs.__class__ in _IMMUTABLE and ok.__class__ is bool:
+            self.a, self.b, self.ok, self.text = lhs, rhs, ok, text
+        else:
+            self.a = self.b = self.ok = None
+        return text
+
 
 def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Callable[[], Status] | None:
     if node.key_attributes:
@@ -154,6 +165,9 @@ def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Call
     variable = check.variable
     last = _Message()
 
+    def fmt(lhs: Any, rhs: Any, ok: bool) -> str:
+        return f"'{variable}' comparison {'succeeded' if ok else 'failed'} [v: {lhs}][e: {rhs}]"
+
     def update() -> Status:
         if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
             return stock()
@@ -164,16 +178,7 @@ def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Call
             return _FAILURE
         rhs = check.value_generator()
         ok = check.operator(lhs, rhs)
-        if not (lhs is last.a and rhs is last.b and ok is last.ok):
-            verb = "succeeded" if ok else "failed"
-            text = f"'{variable}' comparison {verb} [v: {lhs}][e: {rhs}]"
-            if lhs.__class__ in _IMMUTABLE and rhs.__class__ in _IMMUTABLE and ok.__class__ is bool:
-                last.a, last.b, last.ok, last.text = lhs, rhs, ok, text
-            else:
-                last.a = last.b = last.ok = None
-            node.feedback_message = text
-        else:
-            node.feedback_message = last.text
+        node.feedback_message = last.text_for(lhs, rhs, ok, fmt)
         return _SUCCESS if ok else _FAILURE
 
     return update
@@ -188,6 +193,9 @@ def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[
     names = f"'{node.var1_key}, {node.var2_key}' comparison"
     last = _Message()
 
+    def fmt(lhs: Any, rhs: Any, ok: bool) -> str:
+        return f"{names} {'succeeded' if ok else 'failed'} [v1: {lhs}][v2: {rhs}]"
+
     def update() -> Status:
         if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
             return stock()
@@ -196,15 +204,7 @@ def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[
         except KeyError:
             return stock()  # py_trees logs the client's error; reads have no side effects
         ok = node.operator(lhs, rhs)
-        if not (lhs is last.a and rhs is last.b and ok is last.ok):
-            text = f"{names} {'succeeded' if ok else 'failed'} [v1: {lhs}][v2: {rhs}]"
-            if lhs.__class__ in _IMMUTABLE and rhs.__class__ in _IMMUTABLE and ok.__class__ is bool:
-                last.a, last.b, last.ok, last.text = lhs, rhs, ok, text
-            else:
-                last.a = last.b = last.ok = None
-            node.feedback_message = text
-        else:
-            node.feedback_message = last.text
+        node.feedback_message = last.text_for(lhs, rhs, ok, fmt)
         return _SUCCESS if ok else _FAILURE
 
     return update

@@ -154,6 +154,14 @@ class _Gen:
         if initialise is not None:
             out.append(f"{pad}{self.ref('i', initialise)}()")
 
+    def rest(self, emit: Callable[[list[str], int], None], out: list[str], pad: str, params: str = "") -> None:
+        """``s = <function of its own>(params)`` for the rest of a composite too deep for this block."""
+        def body(lines: list[str], at: int) -> None:
+            emit(lines, at)
+            lines.append("    " * at + "return s")
+
+        out.append(f"{pad}s = {self.function(body, 'rest', params=params)}({params})")
+
     def sequence(self, node: composites.Sequence, out: list[str], ind: int) -> None:
         pad = "    " * ind
         n = self.ref("n", node)
@@ -174,12 +182,7 @@ class _Gen:
     def sequence_from(self, node: composites.Sequence, i: int, out: list[str], ind: int) -> None:
         pad = "    " * ind
         if ind > MAX_DEPTH:  # the rest of a long sequence: a function of its own
-
-            def body(lines: list[str], at: int) -> None:
-                self.sequence_from(node, i, lines, at)
-                lines.append("    " * at + "return s")
-
-            out.append(f"{pad}s = {self.function(body, 'rest')}()")
+            self.rest(lambda lines, at: self.sequence_from(node, i, lines, at), out, pad)
             return
         n = self.ref("n", node)
         children = node.children
@@ -216,12 +219,7 @@ class _Gen:
     def selector_from(self, node: composites.Selector, i: int, previous: str, out: list[str], ind: int) -> None:
         pad = "    " * ind
         if ind > MAX_DEPTH:
-
-            def body(lines: list[str], at: int) -> None:
-                self.selector_from(node, i, previous, lines, at)
-                lines.append("    " * at + "return s")
-
-            out.append(f"{pad}s = {self.function(body, 'rest', params=previous)}({previous})")
+            self.rest(lambda lines, at: self.selector_from(node, i, previous, lines, at), out, pad, previous)
             return
         n = self.ref("n", node)
         children = node.children

@@ -64,6 +64,24 @@ def _checked(node: behaviour.Behaviour, status: Any) -> Status:
     return INVALID
 
 
+def _behaviour_tick(node: behaviour.Behaviour, initialise: Callable[[], None] | None,
+                    update: Callable[[], Any], stop: Stop) -> Tick:
+    """Behaviour.tick(): initialise unless RUNNING, update, check the status, stop unless RUNNING."""
+
+    def tick() -> Status:
+        if node.status is not RUNNING and initialise is not None:
+            initialise()
+        status = update()
+        if status.__class__ is not Status:
+            status = _checked(node, status)
+        if status is not RUNNING:
+            stop(status)
+        node.status = status
+        return status
+
+    return tick
+
+
 class Compiled:
     """The tick and stop functions of every node under a root, for one hook (or none)."""
 
@@ -221,18 +239,7 @@ class Compiled:
 
             return self.finish(node, tick)
 
-        def tick() -> Status:
-            if node.status is not RUNNING and initialise is not None:
-                initialise()
-            status = update()
-            if status.__class__ is not Status:
-                status = _checked(node, status)
-            if status is not RUNNING:
-                stop(status)
-            node.status = status
-            return status
-
-        return self.finish(node, tick)
+        return self.finish(node, _behaviour_tick(node, initialise, update, stop))
 
     # -- composites --------------------------------------------------------------------------
 
@@ -464,23 +471,12 @@ class Compiled:
 
     def oneshot(self, node: decorators.OneShot) -> Tick:
         decorated = self._decorated(node)
-        initialise = _method(node, "initialise")
-        update = _fast_decorator_update(node) or node.update
-        stop = self.stop_of(node)
+        # Once final, Behaviour.tick() on the decorator itself: the child is not ticked.
+        bounce = _behaviour_tick(node, _method(node, "initialise"),
+                                 _fast_decorator_update(node) or node.update, self.stop_of(node))
 
         def tick() -> Status:
-            if not node.final_status:
-                return decorated()
-            # Behaviour.tick() on the decorator itself: the child is not ticked.
-            if node.status is not RUNNING and initialise is not None:
-                initialise()
-            status = update()
-            if status.__class__ is not Status:
-                status = _checked(node, status)
-            if status is not RUNNING:
-                stop(status)
-            node.status = status
-            return status
+            return bounce() if node.final_status else decorated()
 
         return self.finish(node, tick)
 
