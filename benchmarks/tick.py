@@ -12,7 +12,8 @@ The mission tick: the shipped ``mission.yaml`` on in-row input (each tick one
 nodes ticked every time. Variants, all running the *same leaf objects*:
 
 - rowpilot runner on stock py_trees (``--engine py_trees``);
-- rowpilot runner on rowpilot.engine (the default);
+- rowpilot runner on rowpilot.engine (the default), and the same with the
+  tree guard's checks around each tick switched off (their cost);
 - the same nodes built by hand in py_trees, ``root.tick_once()``;
 - BehaviorTree.CPP 4 (behaviortreepy) and bonsai-bt, when installed: the same
   tree structure, each leaf a Python callback running the leaf's ``update()``;
@@ -124,9 +125,11 @@ INITIAL = {keys.DIRECTION: 0, keys.NEXT_TURN: 1, keys.INITIAL_TURN: 1, keys.ROWS
 # --- the variants: each returns (tick function, source) ---------------------------------------
 
 
-def runner_variant(engine: str) -> tuple[Callable[[], Any], BufferSource, Any]:
+def runner_variant(engine: str, guard: bool = True) -> tuple[Callable[[], Any], BufferSource, Any]:
     src = BufferSource()
     runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine=engine)
+    if not guard:  # the tree guard's checks around each tick (rowpilot/tree_guard.py) switched off
+        runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
     return runner.tick, src, runner.root
 
 
@@ -291,6 +294,7 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         "runner, stock py_trees (--engine py_trees)": lambda: runner_variant("py_trees"),
         "runner, rowpilot.engine (default)": lambda: runner_variant("rowpilot"),
         "the same, clock bound (LIDAR freshness judged)": clock_variant,
+        "the same without the tree guard's checks": lambda: runner_variant("rowpilot", guard=False),
         "same nodes by hand, py_trees tick_once": by_hand,
         "leaf logic in plain Python (floor)": floor,
     }
