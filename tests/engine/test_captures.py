@@ -11,6 +11,7 @@ nothing-to-call paths) and compares the calls, in order, tick by tick.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 from pathlib import Path
 from typing import Any
@@ -46,7 +47,12 @@ def instrument(runner: Runner, log: list[tuple[str, str, Any]]) -> None:
         runner.engine.recompile()  # methods replaced on the instances: compile again
 
 
-def run(capture: Path, tree: Path, engine: str, lifecycle: bool) -> list[Any]:
+def run(capture: Path, tree: Path, engine: str, lifecycle: bool, upto: int | None = None) -> list[Any]:
+    """Per tick, a digest of every node's status and message, the trace line and (``lifecycle``) the calls.
+
+    Digests keep a long capture's comparison small in memory; with ``upto`` the run stops there and
+    returns that tick's full record instead, to show what differs.
+    """
     player = CapturePlayer(read_capture(capture))
     runner = Runner(tree, {**player.bindings(), "motors": RecordingSink()}, engine=engine)
     log: list[tuple[str, str, Any]] = []
@@ -54,15 +60,17 @@ def run(capture: Path, tree: Path, engine: str, lifecycle: bool) -> list[Any]:
         instrument(runner, log)
     nodes = list(runner.root.iterate())
     ticks = []
-    for tick in player:
+    for t, tick in enumerate(player):
         for key in tick.faults:
             runner.set_fault(key, True)
         log.clear()
         runner.tick()
         for key in tick.faults:
             runner.set_fault(key, False)
-        statuses = [(n.name, n.status, n.feedback_message) for n in nodes]
-        ticks.append((statuses, runner.trace(), list(log)) if lifecycle else (statuses, runner.trace()))
+        record = ([(n.name, n.status, n.feedback_message) for n in nodes], runner.trace(), list(log))
+        if t == upto:
+            return [record]
+        ticks.append(hashlib.blake2b(repr(record).encode(), digest_size=16).digest())
     return ticks
 
 
@@ -72,7 +80,9 @@ def assert_same(capture: Path, tree: Path) -> int:
         fast = run(capture, tree, "rowpilot", lifecycle)
         assert len(fast) == len(stock) > 0
         for t, (a, b) in enumerate(zip(fast, stock)):
-            assert a == b, f"{capture.name} ({tree.name}), tick {t}, lifecycle={lifecycle}"
+            if a != b:
+                got, want = run(capture, tree, "rowpilot", lifecycle, t), run(capture, tree, "py_trees", lifecycle, t)
+                assert got == want, f"{capture.name} ({tree.name}), tick {t}, lifecycle={lifecycle}"
     return len(stock)
 
 
