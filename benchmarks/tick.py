@@ -425,6 +425,22 @@ def sim_process(engine: str) -> float:
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
+def guard_cost(n: int = 200_000) -> float:
+    """µs of CPU per tick for the tree guard's check (rowpilot/tree_guard.py) on mission.yaml, measured alone."""
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
+    src.push(chunks(1)[0])
+    runner.tick()
+    guard, motors_out = runner.guard, runner.guard.motor_leaves[0][0]
+    before, after = guard.before_tick, guard.after_tick
+    t0 = time.thread_time_ns()
+    for _ in range(n):
+        before()
+        motors_out.updates += 1  # as if MotorsOut ticked
+        after()
+    return (time.thread_time_ns() - t0) / 1e3 / n
+
+
 def port_access_cost(n: int = 50_000) -> dict[str, float]:
     """µs of CPU per update of a leaf reading two ports and writing one, three ways."""
     from rowpilot.behaviours.base import Leaf, PortInformation
