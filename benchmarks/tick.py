@@ -418,9 +418,10 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
 
 
 def sim_process(engine: str) -> float:
-    """`rowpilot sim` as a user runs it (300 s at 100 Hz, imports included): simulated s per CPU s."""
+    """`rowpilot sim --tree mission.yaml` as a user runs it (300 s at 100 Hz, imports included): simulated s per CPU s."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--quiet", "--engine", engine], check=True)
+    subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--quiet", "--engine", engine, "--tree", str(MISSION),
+                    "--duration", "300"], check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
