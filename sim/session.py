@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import IO, Any, Callable
 
 from rowpilot.behaviours import keys
+from rowpilot.deferral import atomic
 from rowpilot.behaviours.values import FEELER_INDEX
 from rowpilot.capture import CaptureTick, CaptureWriter
 from rowpilot.engine import DEFAULT_ENGINE
@@ -132,12 +133,13 @@ class Simulation:
         """One control tick, then one interval of the world."""
         runner, world = self.runner, self.world
         runner.tick()
-        if self.capture is not None:
-            t = world.time
-            failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
-            self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
-        if self.trace_out is not None:
-            self.trace_out.write(json.dumps(runner.trace()) + "\n")
+        with atomic:  # a stop signal never lands between this tick's capture line and its trace line
+            if self.capture is not None:
+                t = world.time
+                failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
+                self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
+            if self.trace_out is not None:
+                self.trace_out.write(json.dumps(runner.trace()) + "\n")
         motors = self.motors
         measurements = world.advance(self.dt, *motors.output())
         self.lidar.push(measurements, world.sample_times)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import signal
 from types import FrameType, TracebackType
 
+from rowpilot import deferral
+
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
@@ -40,9 +42,14 @@ class StopSignals:
         if self.caught is not None:
             return  # already stopping: let the cleanup finish
         self.caught = signum
-        if signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        raise Terminated
+
+        def stop() -> None:
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            raise Terminated
+
+        if not deferral.defer(stop):  # inside an atomic section it is raised at the section's end
+            stop()
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
         if self.caught is None:
