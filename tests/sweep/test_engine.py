@@ -152,7 +152,7 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(write_spec, study: Path
     err = capsys.readouterr().err
     assert "2 of 4 runs failed:" in err
     assert "rowpilot sim fields/default.yaml --tree trees/mission.yaml --seed 0 --duration 3 --rate 100 " \
-           "[MotorsOut.sink='nowhere']: RuntimeError: MotorsOut: no motor sink bound as 'nowhere'" in err
+           "[MotorsOut.sink='nowhere']: TreeSetupError: the tree cannot start here: MotorsOut: no motor sink bound as 'nowhere'" in err
     rows = read_csv(study / "out" / "runs.csv")
     assert [bool(r["error"]) for r in rows] == [False, True, False, True]
     assert all(r["aisles_completed"] for r in rows if not r["error"])
