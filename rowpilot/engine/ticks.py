@@ -28,7 +28,6 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-import py_trees
 from py_trees import behaviour, composites, decorators
 from py_trees.common import ParallelPolicy, Status
 

@@ -23,7 +23,7 @@ from rowpilot.hardware.emulators import AsciiLidarDevice, SabertoothDevice, Spin
 from rowpilot.hardware.lidar import AsciiLidar
 from rowpilot.hardware.motors import Sabertooth
 from rowpilot.hardware.safety import SafeSink
-from rowpilot.hardware.socket_device import SocketDevice, serve_on_socket
+from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.wire import sabertooth as st
 
 from .conftest import wait_until, wall

@@ -8,7 +8,6 @@ import time
 import urllib.error
 import urllib.request
 
-import pytest
 
 from rowpilot.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, ServoBridgeDevice, SpinningScan

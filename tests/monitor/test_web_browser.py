@@ -9,8 +9,6 @@ is refused.
 
 from __future__ import annotations
 
-import json
-import os
 import re
 import shutil
 import signal

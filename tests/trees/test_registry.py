@@ -7,7 +7,6 @@ import shutil
 import textwrap
 from pathlib import Path
 
-import py_trees
 import pytest
 
 from rowpilot.behaviours import keys
