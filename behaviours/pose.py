@@ -13,7 +13,7 @@ across, ending where the beds end.
 - **Across the rows**: the lines found are matched to the lattice of plant
   lines, ``-j * pitch +- aisle_width / 2`` for aisle ``j``; the residual
   corrects ``y``. The aisle width is measured in the aisle (the two lines
-  beside the robot), the pitch in a headland (consecutive lines), starting
+  beside the robot), the pitch in a headland (between the middles of two aisles seen whole), starting
   from the ``pitch`` parameter.
 - **Along the rows**: where the lines seen near the robot end together is a
   bed end. The first sighting of each end (the start side, the far side) is
@@ -154,6 +154,22 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
     out.sort()
     return RowFit(shift, out, float(score[best]))
+
+
+def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float = 0.08) -> float | None:
+    """Median distance between the middles of two neighbouring aisles in ``lines`` (sorted offsets, m).
+
+    An aisle is two consecutive lines ``aisle_width`` (within ``tol``) apart; two aisles are
+    neighbours when one bed (a gap of 0.3-2.0 m) lies between them. None when no such pair is seen.
+    """
+    if aisle_width is None or len(lines) < 4:
+        return None
+    v = np.asarray(lines, dtype=float)
+    g = np.diff(v)
+    found = [0.5 * (v[i + 2] + v[i + 3]) - 0.5 * (v[i] + v[i + 1]) for i in range(len(v) - 3)
+             if abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
+    found = [p for p in found if 0.7 < p < 3.2]
+    return float(np.median(found)) if found else None
 
 
 class Localise(Leaf):
@@ -390,20 +406,15 @@ class Localise(Leaf):
                     self.aisle_width = w
             elif abs(w - self.aisle_width) < 0.15:
                 self.aisle_width += 0.2 * (w - self.aisle_width)
-        # Consecutive lines in a headland: an aisle's gap and a bed's add up to the pitch. Only
-        # lines seen along half a metre or more, and pairs with one gap the aisle's width: a crate's
-        # side is a short line too, and would make two short gaps.
+        # The pitch, from a headland: the distance between the middles of two neighbouring aisles,
+        # each seen whole (its two lines one aisle's width apart). Only aisle-facing edges are
+        # used: a bed's far edge seen across its end is seen short by a plant's radius (a single
+        # plant shows its near side), which made bed + aisle gaps 0.2 m short on plants.yaml.
+        # Only lines seen along half a metre or more: a crate's side is a short line too.
         long = [v for v, n, lo, hi in lines if hi - lo >= 0.45 and n >= 10]
-        a = self.aisle_width
-        if len(long) >= 3 and a is not None and not self._in_rows():
-            gaps = np.diff(long)
-            sums = [gaps[i] + gaps[i + 1] for i in range(len(gaps) - 1)
-                    if 0.3 < gaps[i] < 1.6 and 0.3 < gaps[i + 1] < 1.6
-                    and min(abs(gaps[i] - a), abs(gaps[i + 1] - a)) < 0.08]
-            if sums:
-                p = float(np.median(sums))
-                if 0.7 < p < 3.2:
-                    self.pitch += 0.2 * (p - self.pitch)
+        pitch = aisle_pair_pitch(long, self.aisle_width) if not self._in_rows() else None
+        if pitch is not None:
+            self.pitch += 0.2 * (pitch - self.pitch)
 
     def _in_rows(self) -> bool:
         lo, hi = self.x_lo, self.x_hi

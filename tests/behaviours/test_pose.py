@@ -127,3 +127,17 @@ def test_needs_a_clock() -> None:
 def test_pose_and_lattice_are_plain_values() -> None:
     assert Pose(1.0, 2.0, 0.5).heading == 0.5
     assert Lattice(0.9, 1.7, None, 9.5).x_hi == 9.5
+
+
+def test_pitch_from_two_whole_aisles_not_from_a_bed_edge_seen_across_its_end() -> None:
+    from rowpilot.behaviours.pose import aisle_pair_pitch
+
+    # Aisles 0.9 m wide, beds 0.8 m: lines of aisle 0 at +-0.45, aisle 1 at -1.25 and -2.15.
+    assert aisle_pair_pitch([-2.15, -1.25, -0.45, 0.45], 0.9) == pytest.approx(1.7)
+    # plants.yaml seen from aisle 0's mouth: aisle 1's near edge is a plant's near side, 0.22 m
+    # short. Bed + aisle would give 1.48 m; an aisle-pair measure refuses to guess.
+    assert aisle_pair_pitch([-1.974, -0.831, -0.27, 0.677], 0.941) is None
+    # Only bed, aisle, bed (a solid field seen from an aisle's mouth): no pair of aisles, no pitch.
+    assert aisle_pair_pitch([-1.35, -0.55, 0.55, 1.35], 1.10) is None
+    assert aisle_pair_pitch([-2.45, -1.35, -0.55, 0.55, 1.35], 1.10) == pytest.approx(1.9)  # and one more bed
+    assert aisle_pair_pitch([-2.15, -1.25, -0.45, 0.45], None) is None
