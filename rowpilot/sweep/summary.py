@@ -8,6 +8,7 @@
 | left field | runs that left the field / runs |
 | cross-track RMS cm | the interior cross-track RMS: median over runs (worst run) |
 | go-home error m | the worst distance from home at a go-home stop (``go_home_episodes``), stops / episodes; ``-`` when no run had one |
+| resumed | go-home episodes that resumed in the aisle they left / episodes whose flag cleared; ``-`` when none cleared |
 
 Failed runs count only in ``runs``. ``--plot`` draws ``summary.png``: per
 field, bars of aisles %, contacts and cross-track RMS for each tree, or, when
@@ -21,7 +22,7 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m")
+HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m", "resumed")
 
 
 def _num(row: dict[str, Any], col: str) -> float | None:
@@ -58,6 +59,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         episodes = sum(_num(r, "go_home_episodes.count") or 0 for r in ok)
         no_stop = sum(_num(r, "go_home_episodes.stop_error_m.null") or 0 for r in ok)
         errors = [v for r in ok if (v := _num(r, "go_home_episodes.stop_error_m.max")) is not None]
+        never_cleared = sum(_num(r, "go_home_episodes.flag_cleared_s.null") or 0 for r in ok)
+        resumed = sum(_num(r, "go_home_episodes.resumed_in_aisle_left.true") or 0 for r in ok)
         g: dict[str, Any] = {
             "field": members[0]["field"], "tree": members[0]["tree"],
             "flags": members[0]["flags"] if several_flags else None,
@@ -68,6 +71,7 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
             "rms_median": statistics.median(rms) if rms else None, "rms_max": max(rms) if rms else None,
             "go_home_max": max(errors) if errors else None, "episodes": int(episodes),
             "stops": int(episodes - no_stop),
+            "cleared": int(episodes - never_cleared), "resumed": int(resumed),
         }
         out.append(g)
     return out
@@ -93,7 +97,8 @@ def table_rows(groups: list[dict[str, Any]]) -> list[tuple[str, ...]]:
         home = "-" if not g["episodes"] else (
             f"{g['go_home_max']:.2f} ({g['stops']}/{g['episodes']})" if g["go_home_max"] is not None
             else f"- (0/{g['episodes']})")
-        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home))
+        resumed = f"{g['resumed']}/{g['cleared']}" if g["cleared"] else "-"
+        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home, resumed))
     return out
 
 

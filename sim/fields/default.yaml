@@ -58,10 +58,11 @@ lidar:
   missed: 0.002         # 0.2% of angles send no packet
 
 # The scenario: the picking arm is busy for four seconds (Idle), then the
-# basket is full from 150 s on (GoHome).
+# basket is full from 150 s to 250 s (GoHome: the basket is emptied at home).
 flags:
   - {flag: armBusy, from: 30, to: 34}
-  - {flag: basketFull, from: 150}
+  - {flag: basketFull, from: 150, to: 250}
 
-# Long enough for the field mission (trees/field_mission.yaml) to drive all six aisles (about 520 s).
-duration: 600
+# Long enough for the field mission (trees/field_mission.yaml) to drive all six aisles with the
+# go-home episode (about 610 s); the original mission.yaml collides at the end of aisle 0.
+duration: 800

@@ -18,7 +18,9 @@ ROWS = [
     row(aisles_completed=3, collisions=2, **{"cross_track_interior_cm.rms": 1.2, "left_field.t": 80.0}),
     row(aisles_completed=0, collisions=1, **{"cross_track_interior_cm.rms": 3.0, "go_home_episodes.count": 2,
                                              "go_home_episodes.stop_error_m.max": 0.21,
-                                             "go_home_episodes.stop_error_m.null": 1}),
+                                             "go_home_episodes.stop_error_m.null": 1,
+                                             "go_home_episodes.flag_cleared_s.null": 0,
+                                             "go_home_episodes.resumed_in_aisle_left.true": 1}),
     row(error="RuntimeError: boom"),
     row(tree="u.yaml", aisles_completed=6, collisions=0),
 ]
@@ -33,9 +35,10 @@ def test_groups_pool_runs_and_count_failures_apart():
     assert (g["contact_runs"], g["contacts"], g["left_runs"]) == (2, 3, 1)
     assert (g["rms_median"], g["rms_max"]) == (1.2, 3.0)
     assert (g["go_home_max"], g["stops"], g["episodes"]) == (0.21, 1, 2)
+    assert (g["resumed"], g["cleared"]) == (1, 2)  # one of the two episodes whose flag cleared went back
     assert summary.table_rows(groups) == [
-        ("f.yaml", "t.yaml", "4 (1 failed)", "50", "2/3 (3)", "1/3", "1.2 (3.0)", "0.21 (1/2)"),
-        ("f.yaml", "u.yaml", "1", "100", "0/1 (0)", "0/1", "-", "-"),
+        ("f.yaml", "t.yaml", "4 (1 failed)", "50", "2/3 (3)", "1/3", "1.2 (3.0)", "0.21 (1/2)", "1/2"),
+        ("f.yaml", "u.yaml", "1", "100", "0/1 (0)", "0/1", "-", "-", "-"),
     ]
 
 
@@ -51,7 +54,7 @@ def test_markdown_and_text_tables():
     md = summary.markdown(groups, "study").splitlines()
     assert md[0] == "# study"
     assert md[2] == "| " + " | ".join(summary.HEADER) + " |"
-    assert md[4] == "| f.yaml | t.yaml | 4 (1 failed) | 50 | 2/3 (3) | 1/3 | 1.2 (3.0) | 0.21 (1/2) |"
+    assert md[4] == "| f.yaml | t.yaml | 4 (1 failed) | 50 | 2/3 (3) | 1/3 | 1.2 (3.0) | 0.21 (1/2) | 1/2 |"
     text = summary.text(groups).splitlines()
     assert text[0].split()[:2] == ["field", "tree"] and len(text) == 4
 
