@@ -8,4 +8,4 @@ fields: [../sim/fields/*.yaml, ../sim/fields/variants/nav_*.yaml]
 trees:
   - ../trees/field_mission.yaml
 seeds: {from: 0, to: 4}
-duration: 600
+duration: field        # each field file's own: 800 s for the shipped fields (a go-home episode), 700 s for nav_
