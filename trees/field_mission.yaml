@@ -11,7 +11,7 @@ initial:
   direction: 0          # kept for the original's modules (Idle, GoHome)
   next_turn: 1          # the first headland turn: +1 right, -1 left
   initial_turn: 1
-  rows_picked: 0        # headland turns completed into a next aisle
+  rows_picked: 0        # aisles driven to their end (a row picked is an aisle picked)
   field/aisles: 0       # aisles in the field; 0: the last is found from the scan (no next bed)
   field/headland: 1.5   # m of headland beyond the bed ends it may use to pass an obstacle
   field/aisles_done: 0

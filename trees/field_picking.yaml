@@ -4,8 +4,8 @@
 #   FOLLOW  steer on the fitted plant lines until both lines end behind the
 #           robot and nothing ahead says the row goes on (a gap is not an end)
 #   TURN    the closed-loop headland turn (HeadlandTurn, phases in
-#           /turn/phase); inside the next aisle: count it, flip the turn,
-#           FOLLOW; no next aisle: END
+#           /turn/phase); inside the next aisle: flip the turn, FOLLOW;
+#           no next aisle: END
 #   END     the field's end: stand in the headland
 initial:
   field/state: FOLLOW
@@ -40,6 +40,9 @@ tree:
                     - leaf: Increment
                       name: Count the aisle
                       remap: {counter: field/aisles_done}
+                    - leaf: Increment
+                      name: Count the row picked
+                      remap: {counter: rows_picked}
                     - leaf: Set
                       key: turn/phase
                       value: START
@@ -60,9 +63,6 @@ tree:
                   children:
                     - leaf: HeadlandTurn
                     - leaf: FlipNextTurn
-                    - leaf: Increment
-                      name: Count the turn
-                      remap: {counter: rows_picked}
                     - leaf: Set
                       key: field/state
                       value: FOLLOW

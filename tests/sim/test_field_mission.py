@@ -20,8 +20,8 @@ VARIANTS = FIELDS_DIR / "variants"
 
 
 def run_to_the_end(field: str, seed: int = 0, limit: float = 900.0) -> dict:
-    # Navigation only: the field's flag schedule (default.yaml raises basketFull at 150 s for good) would send
-    # the robot home to wait; GoHome has its own end-to-end tests (test_sim_go_home.py).
+    # Navigation only: the field's flag schedule (default.yaml's basketFull from 150 to 250 s) would send
+    # the robot home and back; GoHome has its own end-to-end tests (test_sim_go_home.py).
     sim = Simulation(dataclasses.replace(load_field(FIELDS_DIR / field), flags=()), FIELD_MISSION, rate=100.0, seed=seed)
     result = sim.run(limit, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
     sim.close()
@@ -31,6 +31,7 @@ def run_to_the_end(field: str, seed: int = 0, limit: float = 900.0) -> dict:
 def assert_the_job_is_done(r: dict) -> None:
     assert r["aisles_completed"] == r["aisles"], r["aisle_runs"]
     assert r["headland_turns_completed"] == r["aisles"] - 1
+    assert r["rows_picked"] == r["aisles"]  # the tree's own count: a row picked is an aisle driven to its end
     assert r["collisions"] == 0, r["collision_list"]
     assert r["left_field"] is None
     assert r["cross_track_interior_cm"]["rms"] <= 3.0
