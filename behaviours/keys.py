@@ -75,7 +75,7 @@ AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to t
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
 TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
-OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in its path (inf: none)")
+OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
 
 # Where the robot is, without GPS (behaviours/pose.py) and the field GoHome (trees/field_go_home.yaml)

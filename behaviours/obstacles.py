@@ -1,14 +1,20 @@
 """Obstacles in the path: stop short of anything the motion asked for would run into.
 
 ``ObstacleStop`` sits between the module that chose the goals and
-``MotorsOut``: it looks at the scan points in the strip the robot's
-footprint sweeps ahead (its width plus a margin) and, when one is within
-``stop_gap`` of the robot's front, replaces the goals with a stop. A pivot
-(turning with no forward goal) is stopped when a point lies within the
-circle the footprint sweeps. Driving resumes by itself when the path is
-clear again (``resume_gap`` > ``stop_gap``: a hysteresis), so a person who
-walks away lets the robot go on. The distance is written for the modules
-that plan around it (a headland turn passes an obstacle when there is room).
+``MotorsOut``. It moves the robot's footprint (grown by a margin) along the
+path the goals ask for, over the scan points: a straight strip, an arc of
+the curvature asked (a robot steering away from a plant line is not
+driving into it, and a tight arc's swinging tail is seen), or, for a pivot,
+the sector it turns through. When a point would be touched within
+``stop_gap`` of travel (``pivot_stop`` of turn), it replaces the goals: driving on a curve that
+would touch becomes the nearest straighter curve that is clear (the module's
+closed loop turns again once past: a headland turn that steps out round a
+crate and turns back too soon is held off it), else a stop; finding another
+way then is the module's (it reads ``blocked``). Driving resumes by itself when the path is clear again
+(``resume_gap`` > ``stop_gap``: a hysteresis), so a person who walks away
+lets the robot go on. The distance straight ahead is written for the
+modules that plan around it (a headland turn passes an obstacle when there
+is room).
 """
 
 from __future__ import annotations
@@ -36,8 +42,77 @@ def path_distance(points: np.ndarray, front: float, half_width: float, look: flo
     return max(0.0, float(x[inside].min()) - front)
 
 
+def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndarray, front: float,
+                half_width: float, margin: float, front_band: bool) -> int | None:
+    """Index of the first pose (``px``, ``py``, ``pth`` in the robot frame) at which the footprint touches a point.
+
+    The footprint is ``|x| <= front``, ``|y| <= half_width + margin``: the
+    margin widens the way ahead, as the strip of :func:`path_distance` does.
+    A point beside or behind the robot at the start (``x < front - 0.05``
+    with ``front_band``, else any point within the grown footprint) is being
+    passed, not driven at: it counts only when the body itself
+    (``|y| <= half_width``) would reach it, as a tight arc's swinging tail
+    can. With ``front_band`` a point inside just behind the front edge is
+    touched at once. None when nothing is touched.
+    """
+    x, y = points
+    grown = half_width + margin
+    start_in = (np.abs(y) <= grown) & (np.abs(x) <= front)
+    passed = (x < front - 0.05) if front_band else start_in
+    c, s = np.cos(pth)[:, None], np.sin(pth)[:, None]
+    dx, dy = x[None, :] - px[:, None], y[None, :] - py[:, None]
+    u, v = c * dx + s * dy, c * dy - s * dx  # each point in the footprint's frame at each pose
+    along = np.abs(u) <= front
+    touched = np.where(passed[None, :], along & (np.abs(v) <= half_width), along & (np.abs(v) <= grown))
+    if front_band and (start_in & (x >= front - 0.05)).any():
+        return 0
+    rows = touched.any(axis=1)
+    return int(np.argmax(rows)) if rows.any() else None
+
+
+def arc_distance(points: np.ndarray, curvature: float, front: float, half_width: float, margin: float,
+                 look: float, step: float = 0.02) -> float:
+    """m the reference point travels along an arc of ``curvature`` (1/m, positive left) before the footprint touches a point.
+
+    The footprint (:func:`first_touch`) is moved along the arc up to
+    ``look``, in steps that move no corner more than ``step`` m; ``inf`` when nothing is touched. Nearly straight
+    arcs (radius over 100 m) are the strip of :func:`path_distance`.
+    """
+    if abs(curvature) < 0.01:
+        return path_distance(points, front, half_width + margin, look)
+    x, y = points
+    reach = look + math.hypot(front, half_width + margin)
+    near = x * x + y * y <= reach * reach
+    if not near.any():
+        return math.inf
+    # Sampled rather than solved: the footprint's edges against each point's circle about the turn
+    # centre is four cases per point; a few hundred points by a few dozen poses is one numpy pass.
+    # The step is the farthest corner's: on a tight arc the tail swings faster than the middle goes.
+    step /= 1.0 + abs(curvature) * math.hypot(front, half_width + margin)
+    d = np.arange(0.0, look + 0.5 * step, step)
+    th = curvature * d
+    i = first_touch(points[:, near], np.sin(th) / curvature, (1.0 - np.cos(th)) / curvature, th,
+                    front, half_width, margin, front_band=True)
+    return math.inf if i is None else float(d[i])
+
+
+def pivot_distance(points: np.ndarray, direction: float, front: float, half_width: float, margin: float,
+                   look: float, step: float = 0.02) -> float:
+    """rad a pivot (``direction`` > 0: left) turns before the footprint (:func:`first_touch`) touches a point; inf within ``look`` rad."""
+    x, y = points
+    reach = math.hypot(front, half_width + margin)
+    near = x * x + y * y <= reach * reach
+    if not near.any():
+        return math.inf
+    step /= math.hypot(front, half_width + margin)  # rad: no corner moves more than ``step`` m
+    th = math.copysign(1.0, direction) * np.arange(0.0, look + 0.5 * step, step)
+    zero = np.zeros_like(th)
+    i = first_touch(points[:, near], zero, zero, th, front, half_width, margin, front_band=False)
+    return math.inf if i is None else float(abs(th[i]))
+
+
 def pivot_clearance(points: np.ndarray, radius: float) -> float:
-    """m from the circle of ``radius`` the footprint sweeps in a pivot to the nearest point (negative: inside)."""
+    """m from the circle of ``radius`` the footprint sweeps in a full turn on the spot to the nearest point (negative: inside)."""
     x, y = points
     if x.size == 0:
         return math.inf
@@ -45,28 +120,41 @@ def pivot_clearance(points: np.ndarray, radius: float) -> float:
 
 
 class ObstacleStop(Leaf):
-    """Replace the goals with a stop when the motion they ask for would run into something.
+    """Replace the goals when the motion they ask for would run into something (module docstring).
 
-    Forward motion is stopped when a scan point lies in the strip ahead
-    (``half_width + margin`` either side of the axis) within ``stop_gap`` of
-    the front; it resumes when the nearest is farther than ``resume_gap``.
-    A pivot (forward goal below ``pivot_below``) is stopped when a point is
-    within ``margin`` of the circle the footprint sweeps.
+    Driving (forward or back) is blocked when the footprint, grown by
+    ``margin`` either side, moved along the arc the goals ask for (their
+    curvature, :func:`arc_distance`; behind the robot when reversing) would
+    touch a scan point within ``stop_gap`` of travel; it resumes when that is
+    farther than ``resume_gap``. A pivot (forward goal below
+    ``pivot_below``) is blocked when the footprint turning the way asked
+    would touch a point within ``pivot_stop`` rad (resumes beyond
+    ``pivot_resume``). Blocked driving on a curve becomes the same forward
+    goal with the turning goal cut to ``straighten`` (3/4, 1/2, 1/4, 0) of
+    it when that path is clear for ``resume_gap``, else a stop.
 
-    Reads: ``goals``, ``points``. Writes: ``goals`` (unchanged or a stop),
-    ``ahead`` (m from the front to the nearest point in the strip, within
-    ``look``; inf none), ``blocked``. Returns: SUCCESS.
+    Reads: ``goals``, ``points``. Writes: ``goals`` (unchanged, straightened or a stop), ``ahead`` (m from the front to the nearest point in the
+    straight strip ahead, within ``look``; inf none: what the planners go
+    round), ``blocked`` (the robot was stopped). Returns: SUCCESS.
 
     Args:
         length: m, the footprint along the heading (centred on the reference point).
         width: m, the footprint across.
-        margin: m added to the half width for the strip, and to the pivot circle.
-        stop_gap: m from the front at which it stops (0.2 m clearance plus
+        margin: m added to the half width either side.
+        stop_gap: m of travel within which a touch stops it (0.2 m clearance plus
             the distance driven on one LIDAR turn's latency and braking).
-        resume_gap: m the nearest point must be beyond to drive again.
+        resume_gap: m the path must be clear for to drive again.
         look: m ahead of the front it reports obstacles within.
         pivot_below: forward goal below which a motion counts as a pivot.
+        pivot_stop: rad of turn within which a touch stops a pivot (a LIDAR turn's
+            latency and a scan at the fastest pivot, 0.45 rad/s, with room to spare).
+        pivot_resume: rad the pivot must be clear for to turn again.
+        speed_per_forward: m/s a forward goal of 1 drives at (MotorsOut's defaults: 0.35 x 0.5 m/s).
+        rate_per_turning: rad/s a turning goal of 1 turns at (0.5 x 0.5 m/s x 2 / 0.40 m treads);
+            with ``speed_per_forward``, the curvature of the path asked.
     """
+
+    STRAIGHTEN = (0.75, 0.5, 0.25, 0.0)  # the fractions of a blocked curve's turning tried, nearest first
 
     INPUT_PORTS = {"goals": PortInformation(Goals), "points": PortInformation(np.ndarray)}
     OUTPUT_PORTS = {"ahead": PortInformation(float), "blocked": PortInformation(bool)}
@@ -83,15 +171,21 @@ class ObstacleStop(Leaf):
         resume_gap: float = 0.38,
         look: float = 1.2,
         pivot_below: float = 0.2,
+        pivot_stop: float = 0.25,
+        pivot_resume: float = 0.30,
+        speed_per_forward: float = 0.175,
+        rate_per_turning: float = 1.25,
     ) -> None:
         super().__init__(name or "Obstacle stop")
         if length <= 0 or width <= 0 or margin < 0 or not 0 < stop_gap < resume_gap <= look:
             raise ValueError("need length, width > 0, margin >= 0, 0 < stop_gap < resume_gap <= look")
-        self.front, self.half_width = length / 2, width / 2 + margin
-        self.radius = math.hypot(length / 2, width / 2) + margin
+        if not 0 < pivot_stop < pivot_resume or speed_per_forward <= 0 or rate_per_turning <= 0:
+            raise ValueError("need 0 < pivot_stop < pivot_resume, speed_per_forward, rate_per_turning > 0")
+        self.front, self.half_width, self.margin = length / 2, width / 2, margin
         self.stop_gap, self.resume_gap, self.look = stop_gap, resume_gap, look
-        self.pivot_below = pivot_below
-        self._stopped = False
+        self.pivot_below, self.pivot_stop, self.pivot_resume = pivot_below, pivot_stop, pivot_resume
+        self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
+        self._stopped = self._pivot_stopped = False
 
     def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
         super().wire(remap, namespace)
@@ -100,39 +194,72 @@ class ObstacleStop(Leaf):
         self.register_extra("goals_out", self.key_of("goals"), py_trees.common.Access.WRITE)
 
     def setup(self, **kwargs: object) -> None:
-        self._stopped = False
+        self._stopped = self._pivot_stopped = False
         self._points: np.ndarray | None = None
-        self._ahead = self._clearance = self._behind = math.inf
+        self._ahead = math.inf
+        self._cache: dict[tuple[float, float], float] = {}  # travel per goals, for the current points
         self.bb.ahead = math.inf
         self.bb.blocked = False
+
+    def _travel(self, goals: Goals) -> float:
+        """m (driving) or rad (a pivot) the motion ``goals`` ask for goes before the footprint touches a point."""
+        key = (goals.turning, goals.forward)
+        if key not in self._cache:
+            points = self._points
+            assert points is not None
+            if abs(goals.forward) < self.pivot_below:
+                travel = pivot_distance(points, goals.turning, self.front, self.half_width, self.margin,
+                                        self.pivot_resume + 0.05)
+            else:
+                curvature = goals.turning * self.rate_per_turning / (goals.forward * self.speed_per_forward)
+                if goals.forward < 0:  # reversing: the same, mirrored (x -> -x keeps k = rate / signed speed)
+                    points = points * np.array([[-1.0], [1.0]])
+                travel = arc_distance(points, curvature, self.front, self.half_width, self.margin,
+                                      self.resume_gap + 0.05)
+            self._cache[key] = travel
+        return self._cache[key]
+
+    def _pivot_clear(self, goals: Goals) -> bool:
+        limit = self.pivot_resume if self._pivot_stopped else self.pivot_stop
+        clear = self._travel(goals) > limit
+        self._pivot_stopped = not clear
+        return clear
 
     def update(self) -> Status:
         bb = self.bb
         goals, points = bb.goals, bb.points
         if points is not self._points:  # new points (ScanPoints writes a new array): measure again
             self._points = points
-            self._ahead = path_distance(points, self.front, self.half_width, self.look)
-            self._clearance = pivot_clearance(points, self.radius)
+            self._cache.clear()
+            self._ahead = path_distance(points, self.front, self.half_width + self.margin, self.look)
             bb.ahead = self._ahead
-            # Reversing (GoHome backs out of an aisle): the same strip behind the robot.
-            self._behind = path_distance(-points, self.front, self.half_width, self.look)
-        ahead = self._ahead
-        if goals.forward <= -self.pivot_below:
+        out = goals
+        if abs(goals.forward) >= self.pivot_below:
             limit = self.resume_gap if self._stopped else self.stop_gap
-            stop = self._behind <= limit
-            ahead = self._behind
-        elif goals.forward >= self.pivot_below:
-            limit = self.resume_gap if self._stopped else self.stop_gap
-            stop = ahead <= limit
-        elif abs(goals.turning) > 0:
-            stop = self._clearance < 0
+            travel = self._travel(goals)
+            stop = travel <= limit
+            why = f"{travel:.2f} m along the path"
+            if stop and goals.turning != 0:
+                for cut in self.STRAIGHTEN:
+                    straighter = Goals(goals.turning * cut, goals.forward)
+                    if self._travel(straighter) > self.resume_gap:
+                        out, stop = straighter, False
+                        break
+            self._stopped = stop
+        elif goals.turning != 0:
+            self._stopped = False
+            stop = not self._pivot_clear(goals)
+            why = "in the pivot's sweep"
         else:
-            stop = False
-        self._stopped = stop
+            self._stopped = self._pivot_stopped = stop = False
+            why = "standing"
         bb.blocked = stop
         if stop:
             bb.goals_out = Goals(0.0, 0.0)
-            self.feedback_message = f"stopped: obstacle {ahead:.2f} m ahead"
+            self.feedback_message = f"stopped: obstacle {why}"
+        elif out is not goals:
+            bb.goals_out = out
+            self.feedback_message = f"the curve asked would touch ({why}): straightened to turning {out.turning:.2f}"
         else:
-            self.feedback_message = "clear" if math.isinf(ahead) else f"nearest {ahead:.2f} m ahead"
+            self.feedback_message = "clear" if math.isinf(self._ahead) else f"nearest {self._ahead:.2f} m ahead"
         return Status.SUCCESS

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.obstacles import ObstacleStop, path_distance, pivot_clearance
+from rowpilot.behaviours.obstacles import ObstacleStop, arc_distance, path_distance, pivot_clearance, pivot_distance
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.behaviours.values import Goals
 
@@ -69,3 +69,74 @@ def test_a_pivot_stops_when_the_swept_circle_would_touch() -> None:
 def test_standing_still_is_never_blocked() -> None:
     h = run(post(0.2), Goals(0.0, 0.0))
     assert not h.get(keys.OBSTACLE_BLOCKED)
+
+
+# -- the path asked: arcs, reversing, pivots ---------------------------------------------------------
+
+def askew(offset: float = 0.10, heading_deg: float = 10.0) -> np.ndarray:
+    """The aisle seen from a robot put down ``offset`` m left of its middle, turned ``heading_deg`` left."""
+    return segment_points(field_lines(), 0.6, offset, heading_deg, noise=0.003)
+
+
+def test_a_plant_line_the_robot_steers_away_from_is_not_in_its_path() -> None:
+    # 10 cm off, 10 degrees towards the left line: straight on, the line is in the strip 5 cm from the front.
+    pts = askew()
+    assert path_distance(pts, 0.3, 0.29, 1.2) < 0.1
+    # Steering right, as the row follower asks (a turning goal of -0.5 at full forward: 0.28 m radius).
+    assert arc_distance(pts, -0.5 * 1.25 / 0.175, 0.3, 0.25, 0.04, 0.43) > 0.38
+    h = run(pts, Goals(-0.5, 1.0))
+    assert h.get(keys.GOALS) == Goals(-0.5, 1.0) and not h.get(keys.OBSTACLE_BLOCKED)
+    # Steering further into it is stopped.
+    h = run(pts, Goals(0.3, 1.0))
+    assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED)
+
+
+def test_an_arc_measures_the_travel_to_a_post_on_it() -> None:
+    # A post on the arc of radius 1 m to the left, 1.2 m along it: out of the straight strip, on the arc.
+    r, a = 1.0, 1.2
+    pts = post(r * math.sin(a), r * (1 - math.cos(a)), 0.02)
+    assert math.isinf(path_distance(pts, 0.3, 0.29, 1.2))
+    d = arc_distance(pts, 1 / r, 0.3, 0.25, 0.04, 1.2)
+    assert r * a - 0.3 - 0.1 <= d <= r * a - 0.3  # the front meets it a little before its middle is there
+    assert math.isinf(arc_distance(pts, -1 / r, 0.3, 0.25, 0.04, 1.2))  # the other way: nowhere near it
+
+
+def test_a_tight_arc_sees_its_swinging_tail() -> None:
+    # Something 2 cm beside the right side near the tail: driving straight passes it, a tight left arc
+    # swings the tail (the outer side) into it.
+    pts = post(-0.25, -0.275, 0.005)
+    assert math.isinf(arc_distance(pts, 0.0, 0.3, 0.25, 0.04, 0.43))
+    assert arc_distance(pts, 1 / 0.3, 0.3, 0.25, 0.04, 0.43) < 0.3
+
+
+def test_reversing_is_stopped_by_what_is_behind_on_its_arc() -> None:
+    behind = post(-0.3 - 0.05 - 0.2)  # 0.2 m behind the tail
+    h = run(behind, Goals(0.0, -0.5))
+    assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED)
+    h = run(behind, Goals(0.0, 0.5))  # forward: away from it
+    assert h.get(keys.GOALS) == Goals(0.0, 0.5)
+
+
+def test_a_pivot_is_judged_on_the_way_it_turns() -> None:
+    # A post beside the left front corner, 6 cm off: turning left swings the corner into it, turning right away.
+    pts = post(0.22, 0.33, 0.02)
+    assert pivot_clearance(pts, 0.43) < 0  # inside the full circle either way
+    assert pivot_distance(pts, +1.0, 0.3, 0.25, 0.04, 0.35) < 0.25
+    assert math.isinf(pivot_distance(pts, -1.0, 0.3, 0.25, 0.04, 0.35))
+    assert run(pts, Goals(0.3, 0.0)).get(keys.GOALS) == Goals(0.0, 0.0)
+    assert run(pts, Goals(-0.3, 0.0)).get(keys.GOALS) == Goals(-0.3, 0.0)
+
+
+def test_a_curve_that_would_touch_is_straightened_to_the_nearest_that_is_clear() -> None:
+    # Stepping out round a crate on its right, the turn asks to swing back right too soon: the front right
+    # corner would catch the crate's corner. Straight on is clear: it drives the nearest clear curve.
+    crate = post(0.15, -0.36, 0.02)
+    ask = Goals(-0.35, 0.8)
+    h = run(crate, ask)
+    out = h.get(keys.GOALS)
+    assert not h.get(keys.OBSTACLE_BLOCKED) and out.forward == 0.8 and -0.35 < out.turning <= 0.0
+    k = out.turning * 1.25 / (0.8 * 0.175)
+    assert arc_distance(crate, k, 0.3, 0.25, 0.04, 0.43) > 0.38
+    # Something straight ahead as well: nothing is clear, it stops.
+    h = run(np.hstack((crate, post(0.6))), ask)
+    assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED)

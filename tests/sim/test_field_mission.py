@@ -41,10 +41,9 @@ def assert_the_job_is_done(r: dict) -> None:
 @pytest.mark.timeout(1200)
 @pytest.mark.parametrize("field", [
     "default.yaml",
-    pytest.param("plants.yaml", marks=pytest.mark.xfail(strict=True, reason=(
-        "measured on the merged mission (GoHome in, ObstacleStop guarding reversing): after aisle 2 the headland "
-        "turn stops at (10.4, -5.0) facing back, beside the post in the far headland, and never goes on; 3 of 6 "
-        "aisles, no contact (issue 8 stays open)"))),
+    # 529 single plants, gaps, a post in the far headland: it once stopped for good at an aisle's mouth
+    # (ObstacleStop took the bed end in a straight strip for an obstacle, and the tight arc back for a contact).
+    "plants.yaml",
     "variants/nav_single_plants.yaml",  # single plants, 10 % missing, gaps of 1-2.5 m
     "variants/nav_tank_worst.yaml",  # 0.75 m aisles, 1.5 m headlands, accel 0.5, slip 0.1, skid 1.5
     "variants/nav_aisle_110.yaml",
@@ -53,6 +52,19 @@ def assert_the_job_is_done(r: dict) -> None:
 ])
 def test_every_aisle_no_contact_never_off_the_field(field: str) -> None:
     assert_the_job_is_done(run_to_the_end(field))
+
+
+def test_put_down_off_centre_and_askew_it_steers_into_the_aisle_without_contact() -> None:
+    # 10 cm left of the middle, turned 10 degrees towards the left line: the straight strip ahead holds that
+    # line 5 cm from the front, but the arc the row follower asks steers away from it.
+    field = dataclasses.replace(load_field(VARIANTS / "home_start_off.yaml"), flags=())
+    sim = Simulation(field, FIELD_MISSION, rate=100.0, seed=0)
+    r = sim.run(15.0)
+    st = sim.world.tank.state
+    sim.close()
+    assert r["collisions"] == 0, r["collision_list"]
+    assert st.x > 2.0  # it drove on (1.5 m and more)
+    assert abs(st.y) < 0.03 and abs(st.heading) < 0.03  # on the aisle's middle, along it
 
 
 @pytest.mark.slow

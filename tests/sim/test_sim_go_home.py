@@ -51,6 +51,9 @@ def test_default_field_basket_full_in_aisle_1() -> None:
 
 @pytest.mark.slow
 @pytest.mark.timeout(1500)
-@pytest.mark.parametrize("name", ["home_beds_3.yaml", "home_aisle_110.yaml"])
+@pytest.mark.parametrize("name", [
+    "home_beds_3.yaml", "home_aisle_110.yaml",
+    "home_start_off.yaml",  # put down 10 cm / 10 degrees off: once never moved (its first arc taken for a contact)
+])
 def test_variants(name: str) -> None:
     check_episodes(run(VARIANTS / name))
