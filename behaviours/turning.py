@@ -176,6 +176,8 @@ class HeadlandTurn(Leaf):
         self._end_votes = 0
         self._detour_until: float | None = None
         self._lane_t: float | None = None
+        self._enter_mode = "drive"  # ENTER: drive in, face the aisle on the spot, or back off (see _enter)
+        self._faced = False  # ENTER: the last turn on the spot faced the aisle, and driving in was stopped after it
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -428,12 +430,57 @@ class HeadlandTurn(Leaf):
         return self.target_lane
 
     def _enter(self) -> tuple[Goals, bool]:
+        """Drive into the next aisle: on its plant lines once the row fit sees them, else on the pose.
+
+        At the aisle's mouth the row fit measures the aisle's middle and
+        direction directly, where the pose (from a map of line positions made
+        across the headland, biased by single plants' canopies) can be a
+        dozen cm off. When ObstacleStop still stops the way in (``blocked``:
+        a bed end in the path asked), it turns on the spot to face the
+        aisle, then drives in again; when it already faces it, or the turn on
+        the spot would touch, it backs out to the lane and tries again.
+        """
         if self.target is None:
             return Goals(0.0, 0.0), False
-        # The new pass runs along -s; its left is -c.
-        y = self.c - self.target  # the target's offset to the robot's left in the new pass
-        heading_err = self.psi - self.side * math.pi
-        rate = 5.6 * y - 2.0 * heading_err
+        blocked = self._get("blocked", False)
+        if self._enter_mode == "drive" and blocked:
+            self._enter_mode = "back" if self._faced else "face"
+            self._faced = False
+        elif self._enter_mode == "face" and blocked:
+            self._enter_mode = "back"
+        elif self._enter_mode == "back" and (blocked or self.s >= self.lane):
+            self._enter_mode = "face"
+        if self._enter_mode == "back":
+            return Goals(0.0, -0.5 * self.cruise), False
+        fit = self._aisle_ahead()
+        if self._enter_mode == "face":
+            if fit is not None:
+                want = self.psi + fit.heading + math.atan(fit.middle() or 0.0)  # a metre into the aisle, on its middle
+            else:
+                aim = math.atan2(self.target - self.c, -1.0)  # along -s, a metre into the aisle
+                want = self.side * math.pi + math.remainder(aim - self.side * math.pi, 2 * math.pi)
+            goals, done = self._pivot(want)
+            if not done:
+                return goals, False
+            self._enter_mode, self._faced = "drive", True
+        if fit is not None:
+            rate = 5.6 * (fit.middle() or 0.0) + 2.0 * fit.heading  # as FollowRow steers
+        else:
+            # The new pass runs along -s; its left is -c.
+            y = self.c - self.target  # the target's offset to the robot's left in the new pass
+            heading_err = self.psi - self.side * math.pi
+            rate = 5.6 * y - 2.0 * heading_err
         if self.s <= -self.enter_depth:
             return Goals(self._turning(rate), self.cruise), True
         return Goals(self._turning(rate), self.cruise), False
+
+    def _aisle_ahead(self) -> RowFit | None:
+        """The row fit, when it shows the aisle being entered: both plant lines, an aisle's width apart, running on ahead."""
+        fit = self._get("fit", None)
+        if fit is None or fit.left is None or fit.right is None or fit.left_end is None or fit.right_end is None:
+            return None
+        if not self.min_aisle <= fit.left - fit.right <= self.max_aisle or min(fit.left_end, fit.right_end) < 0.5:
+            return None
+        if abs(fit.heading) > 0.5 or abs(fit.middle() or 0.0) > 0.5 * (fit.left - fit.right):
+            return None  # not the aisle ahead, or not one the robot is in front of
+        return fit

@@ -90,3 +90,43 @@ def test_find_lines_separates_plant_lines() -> None:
     rng = np.random.default_rng(0)
     c = np.concatenate([rng.normal(m, 0.01, 40) for m in (-1.25, -0.45, 0.45, 1.25)])
     assert find_lines(c) == pytest.approx([-1.25, -0.45, 0.45, 1.25], abs=0.01)
+
+
+def entering(pose_c_error: float, blocked: bool = False, heading_deg: float = 180.0):
+    """A HeadlandTurn in ENTER at aisle 1's mouth (far headland, 0.25 m out, on its middle, facing it), whose
+    pose puts it ``pose_c_error`` m off across; the row fit from the true pose. (leaf, harness)."""
+    lines = field_lines()
+    x, y = 10.25, -1.7
+    pts = segment_points(lines, x, y, heading_deg, noise=0.003)
+    leaf = HeadlandTurn()
+    harness = LeafHarness(leaf, {
+        keys.SCAN_POINTS: pts, keys.SCAN_TIME: 0.0, keys.ROW_FIT: fit_rows(pts, 0.9), keys.NEXT_TURN: 1,
+        keys.TURN_PHASE: "ENTER", keys.GOALS: Goals(0.0, 0.0), keys.FIELD_AISLES: 0, keys.AISLES_DONE: 1,
+        keys.FIELD_HEADLAND: 1.5, keys.OBSTACLE_AHEAD: math.inf, keys.OBSTACLE_BLOCKED: blocked},
+        bindings={"clock": Clock()})
+    # The headland frame of the turn from aisle 0 (s out of the bed ends, c left of aisle 0's middle).
+    leaf.side, leaf.target, leaf.width = -1, -1.7, 0.9
+    leaf.s, leaf.c, leaf.psi = 0.25, -1.7 + pose_c_error, math.radians(heading_deg) - 2 * math.pi
+    leaf._scan_t = 0.0  # this scan is corrected for already
+    return leaf, harness
+
+
+def test_at_the_aisle_mouth_it_steers_on_the_plant_lines_not_on_a_pose_that_is_off() -> None:
+    _, h = entering(pose_c_error=0.15)
+    h.tick()
+    g = h.get(keys.GOALS)
+    # The pose alone asks a hard turn (5.6 rad/s per m: 0.84 rad/s); the lines say it is on the middle, facing it.
+    assert g.forward > 0 and abs(g.turning) < 0.1
+
+
+def test_stopped_at_the_mouth_it_faces_the_aisle_then_backs_off_and_tries_again() -> None:
+    leaf, h = entering(pose_c_error=0.0, blocked=True, heading_deg=172.0)  # askew; ObstacleStop stopped the way in
+    h.tick()
+    g = h.get(keys.GOALS)
+    assert leaf._enter_mode == "face" and g.forward == 0.0 and g.turning > 0  # 8 degrees short of 180: turns left
+    h.tick()  # the turn on the spot was stopped too
+    assert leaf._enter_mode == "back" and h.get(keys.GOALS).forward < 0
+    leaf.s = leaf.lane  # backed out to the lane
+    h.set_key(keys.OBSTACLE_BLOCKED, False)
+    h.tick()
+    assert leaf._enter_mode == "face" and h.get(keys.GOALS).forward == 0.0
