@@ -68,13 +68,14 @@ HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: se
 SCAN_POINTS = _k("/scan/points", "numpy float64[2, n]", "field mission: fresh LIDAR points in the robot frame, m (x ahead, y left), de-skewed")
 SCAN_TIME = _k("/scan/time", "float", "field mission: clock time /scan/points was computed at")
 ROW_FIT = _k("/rows/fit", "RowFit", "field mission: the plant lines either side fitted from the scan (rows.py)")
-FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END")
+FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END", ("FOLLOW", "TURN", "END"))
 FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in the field, 0 = find the last from the scan")
 FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
-TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END")
+TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
+                ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
 TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
-OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in its path (inf: none)")
+OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
 
 # Where the robot is, without GPS (behaviours/pose.py) and the field GoHome (trees/field_go_home.yaml)
@@ -83,7 +84,8 @@ POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "w
 POSE_AISLE = _k("/pose/aisle", "int", "the nearest aisle by the pose estimate: 0 the start aisle, counting to the right")
 HOME_X = _k("/go_home/home_x", "float", "where home is: m along the rows from the start pose (an operator's figure; rowpilot sim passes the field's)")
 HOME_AISLE = _k("/go_home/home_aisle", "int", "where home is: aisles to the right of the start aisle")
-GO_HOME_PHASE = _k("/go_home/phase", "str", "field GoHome: IDLE, OUT (to home), AT_HOME (waiting while the flag is raised) or BACK")
+GO_HOME_PHASE = _k("/go_home/phase", "str", "field GoHome: IDLE, OUT (to home), AT_HOME (waiting while the flag is raised) or BACK",
+                   ("IDLE", "OUT", "AT_HOME", "BACK"))
 GO_HOME_ROUTE = _k("/go_home/route", "tuple[Leg, ...]", "field GoHome: the legs (turns and straight lines, rows frame) of the route being driven")
 GO_HOME_LEG = _k("/go_home/leg", "int", "field GoHome: index of the leg being driven")
 GO_HOME_LEFT = _k("/go_home/left", "Pose(x, y, heading)", "field GoHome: the pose the robot left its aisle from, to return to")
