@@ -19,6 +19,9 @@ from rowpilot.wire.scan_proof import ASCII_LIMITS, ScanProof
 PACKET_SIZE = 12
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
 MAX_ANGLE = 359
+# The three angle digits and four distance digits of a packet, as their values (None: no such angle).
+_ANGLES = {b"%03d" % a: (a if a <= MAX_ANGLE else None) for a in range(1000)}
+_DISTANCES = {b"%04d" % d: d for d in range(10_000)}
 
 
 def encode(angle: int, distance_mm: int) -> bytes:
@@ -45,14 +48,13 @@ class AsciiDecoder:
 
     def feed(self, data: bytes) -> list[tuple[int, int]]:
         buf = self._pending + data if self._pending else data
-        out: list[tuple[int, int]] = []
+        # findall hands back the digit groups as bytes; the tables turn them
+        # into ints in one lookup each (int() on bytes costs several times that)
+        # and drop angles over 359 (the original wrote out of bounds there).
+        angles, distances = _ANGLES, _DISTANCES
+        found = PACKET.findall(buf)
+        out = [(angle, distances[d]) for a, d in found if (angle := angles[a]) is not None]
         starts = buf.count(b"A")
-        used = 0
-        for m in PACKET.finditer(buf):
-            angle = int(m.group(1))
-            if angle > MAX_ANGLE:
-                continue  # the original wrote out of bounds here; we drop it
-            out.append((angle, int(m.group(2))))
         # Keep a possibly unfinished packet: the tail from the last 'A' if it
         # is shorter than a packet and not itself a complete match.
         last_a = buf.rfind(b"A")
@@ -61,10 +63,10 @@ class AsciiDecoder:
             pending = buf[last_a:]
             starts -= 1
         self._pending = pending
-        self.accepted += len(out)
-        used = len(out) * PACKET_SIZE
-        self.dropped += starts - len(out)
-        self.bytes_dropped += len(buf) - len(pending) - used
+        n = len(out)
+        self.accepted += n
+        self.dropped += starts - n
+        self.bytes_dropped += len(buf) - len(pending) - n * PACKET_SIZE
         return out
 
     def feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rowpilot.wire.lidar_ascii import AsciiDecoder, encode
+from tests.plain_paths import PlainAsciiDecoder
 
 WELL_FORMED = re.compile(rb"A,\d{3},\d{4},Z")
 
@@ -80,3 +81,14 @@ def test_arbitrary_bytes_never_raise_or_leave_the_turn(stream: bytes, cuts: list
     got, d = feed_chunks(stream, cuts)
     assert all(0 <= angle <= 359 and 0 <= mm <= 9999 for angle, mm in got)
     assert d.bytes_dropped <= len(stream)
+
+
+@settings(max_examples=300)
+@given(streams, st.lists(st.integers(0, 10_000), max_size=12))
+def test_table_lookups_decode_and_count_as_the_plain_decoder(stream: bytes, cuts: list[int]) -> None:
+    edges = sorted({c % (len(stream) + 1) for c in cuts} | {0, len(stream)})
+    new, old = AsciiDecoder(), PlainAsciiDecoder()
+    for a, b in zip(edges, edges[1:]):
+        assert new.feed(stream[a:b]) == old.feed(stream[a:b])
+        assert (new.accepted, new.dropped, new.bytes_dropped, new._pending) == \
+            (old.accepted, old.dropped, old.bytes_dropped, old._pending)

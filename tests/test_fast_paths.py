@@ -1,0 +1,70 @@
+"""The fast hot paths decide exactly as their plain formulations (tests/plain_paths.py), tick for tick.
+
+A simulated run depends only on its inputs and seed; making the LIDAR path
+cheaper must not change one byte of what a run records. Each case runs twice,
+once as shipped and once with the plain references patched in, and compares
+the capture, the trace and the metrics (all but the wall time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from rowpilot.behaviours.lidar import LidarIn
+from rowpilot.commands.replay import replay
+from rowpilot.sim.field import FlagWindow, load_field
+from rowpilot.sim.session import Simulation
+from rowpilot.trees import FIELD_MISSION, MISSION
+from rowpilot.wire.lidar_ascii import AsciiDecoder
+from rowpilot.wire.scan_proof import ScanProof
+from tests import plain_paths
+
+
+def plain(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
+    monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
+    monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
+
+
+def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any]]:
+    field = dataclasses.replace(load_field(), flags=flags)
+    record, trace = io.StringIO(), io.StringIO()
+    sim = Simulation(field, tree, seed=3, record=record, trace=trace)
+    result = sim.run(seconds)
+    sim.close()
+    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
+    return record.getvalue(), trace.getvalue(), result
+
+
+@pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), (FIELD_MISSION, 40.0)], ids=["mission", "field_mission"])
+def test_a_simulated_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch, tree: Path,
+                                                                   seconds: float) -> None:
+    flags = (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None))
+    fast = simulate(tree, seconds, flags)
+    with monkeypatch.context() as m:
+        plain(m)
+        slow = simulate(tree, seconds, flags)
+    assert fast[0].count("\n") == int(seconds * 100)
+    assert fast[0] == slow[0], "captures differ"
+    assert fast[1] == slow[1], "traces differ"
+    assert fast[2] == slow[2]
+    assert fast[2]["go_home_episodes"], "the run reached GoHome"
+
+
+@pytest.mark.parametrize("name", ["noise", "mock"])
+def test_a_conformance_replay_writes_the_same_trace_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch,
+                                                                       conformance_dir: Path, name: str) -> None:
+    def trace() -> str:
+        out = io.StringIO()
+        replay(conformance_dir / f"{name}.capture.jsonl", MISSION, out=out)
+        return out.getvalue()
+
+    fast = trace()
+    with monkeypatch.context() as m:
+        plain(m)
+        assert trace() == fast
