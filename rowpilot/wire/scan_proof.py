@@ -165,31 +165,43 @@ class ScanProof:
         """:meth:`sample` for each ``(angle, start, key)``, with the steady state of a believed scan inline.
 
         A believed stream's next sample that steps ahead by at most ``max_step``
-        within its turn is the common case; anything else takes :meth:`sample`.
+        within its turn is the common case: a run of them is taken in one loop
+        over local variables (the state is written back once, after the run);
+        anything else takes :meth:`sample`.
         """
         lim = self.limits
         max_step, max_samples, max_turn_s = lim.max_step, lim.max_samples, lim.max_turn_s
         # Inside a turn: ASCII closes a turn at 360 degrees, RPLIDAR at its next start flag.
         limit = 360.0 if not lim.start_flags else 360.0 + max_step
         closed = not lim.start_flags
-        sample = self.sample
-        for angle, start, key in samples:
-            prev, d = self._prev, self._dir
-            if self.locked and d and prev is not None and not start:
-                step = (angle - prev) % 360.0
-                if step > 180.0:
-                    step -= 360.0
-                step *= d
-                progress = self._progress + step
-                if 0.0 < step <= max_step and (progress < limit if closed else progress <= limit) \
-                        and self._n < max_samples and now - self._t0 <= max_turn_s:
-                    self._progress = progress
-                    self._n += 1
-                    self._prev = angle
-                    self._repeats = 0
-                    believed.append((key, now))
-                    continue
+        sample, append = self.sample, believed.append
+        i, end = 0, len(samples)
+        while i < end:
+            d, prev = self._dir, self._prev
+            # ``now`` and the turn's start are the same for the whole run: its time check is made once.
+            if self.locked and d and prev is not None and now - self._t0 <= max_turn_s:
+                progress, count, first = self._progress, self._n, i
+                while i < end:
+                    angle, start, key = samples[i]
+                    if start:
+                        break
+                    step = (angle - prev) % 360.0
+                    if step > 180.0:
+                        step -= 360.0
+                    step *= d
+                    ahead = progress + step
+                    if not (0.0 < step <= max_step and (ahead < limit if closed else ahead <= limit) and count < max_samples):
+                        break
+                    progress, count, prev = ahead, count + 1, angle
+                    append((key, now))
+                    i += 1
+                if i > first:
+                    self._progress, self._n, self._prev, self._repeats = progress, count, prev, 0
+                if i == end:
+                    break
+            angle, start, key = samples[i]
             sample(angle, start, key, now, believed)
+            i += 1
 
     def _proven(self, believed: list[tuple[int, float]]) -> None:
         self.turns += 1
