@@ -109,6 +109,16 @@ class LidarIn(Leaf):
         # scalar access); ``table`` on the blackboard is a numpy copy written
         # per packet (copying the whole list each tick cost 10 µs).
         self._table = [0] * 360
+        # A feeler's reading is computed again only when a packet changed an
+        # angle of its window: ``_masks[angle]`` has bit i set when feeler i's
+        # window holds that angle, ``_dirty[mask]`` lists the feelers of a mask.
+        self._masks = [0] * 360
+        for i, w in enumerate(self.windows):
+            for a in w:
+                self._masks[a] |= 1 << i
+        self._dirty = [tuple(i for i in range(len(self.windows)) if m >> i & 1) for m in range(1 << len(self.windows))]
+        self._feelers = [sum([self._table[a] for a in w]) // self.window_len for w in self.windows]
+        self._readings = tuple(self._feelers)
 
     def setup(self, **kwargs: Any) -> None:
         self.source = binding(kwargs, self.source_name, self, "LIDAR byte source")
@@ -143,16 +153,29 @@ class LidarIn(Leaf):
         else:
             now = clock()
             measurements, believed = self.decoder.feed_proven(self.source.read(), now)
-        max_range = self.max_range
-        for angle, distance in measurements:
-            table[angle] = array[angle] = max_range if distance == 0 or distance > max_range else distance
-            if angle == 1 and self.angle1_quirk:
-                table[1] = array[1] = table[0]
         bb = self.bb
         if measurements:
+            max_range, masks, quirk = self.max_range, self._masks, self.angle1_quirk
+            changed = 0  # the feeler windows whose angles this tick changed
+            for angle, distance in measurements:
+                if distance == 0 or distance > max_range:
+                    distance = max_range
+                if table[angle] != distance:
+                    table[angle] = distance
+                    changed |= masks[angle]
+                array[angle] = distance
+                if angle == 1 and quirk:
+                    if table[1] != table[0]:
+                        table[1] = table[0]
+                        changed |= masks[1]
+                    array[1] = table[0]
+            if changed:
+                feelers, windows, n = self._feelers, self.windows, self.window_len
+                for i in self._dirty[changed]:
+                    feelers[i] = sum([table[a] for a in windows[i]]) // n
+                self._readings = tuple(feelers)
             bb.accepted = self.decoder.accepted
-        n = self.window_len
-        bb.readings = tuple(sum([table[i] for i in w]) // n for w in self.windows)
+        bb.readings = self._readings
         bb.dropped = self.decoder.dropped
         bb.bytes_dropped = self.decoder.bytes_dropped
         if clock is not None:

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness, Status
+from rowpilot.behaviours.values import FEELER_ANGLES
 from rowpilot.wire.lidar_ascii import encode
 
 
@@ -245,3 +246,22 @@ def test_random_packets_never_clear_a_stale_lidar() -> None:
     log = s.run(10.0, lambda k: rng.randrange(360))
     assert all(stale for _, stale in log)
     assert np.isneginf(s.h.get(keys.LIDAR_STAMPS)).all()  # nothing was believed
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(st.lists(st.tuples(st.sampled_from([0, 1, 2, 3, 43, 45, 47, 88, 90, 180, 270, 314, 357, 358, 359]),
+                                st.sampled_from([0, 700, 1200, 1201, 2999, 3000, 3001, 9999])), max_size=8), max_size=30),
+    st.booleans(), st.sampled_from([1, 2, 4]),
+)
+# Angle 1's packet repeats the value the quirk copied there, and the quirk copies a new angle 0.
+@example([[(0, 700), (1, 1200)], [(0, 1200)], [(1, 700)]], True, 2)
+def test_readings_kept_per_window_equal_the_whole_table_averaged_every_tick(ticks, quirk: bool, spread: int) -> None:
+    # LidarIn computes a reading again only when a packet changed an angle of its window.
+    h, src = harness(angle1_quirk=quirk, spread=spread)
+    windows = [[(a + d) % 360 for d in range(-spread, spread + 1)] for a in FEELER_ANGLES]
+    for packets in ticks:
+        src.push(b"".join(encode(a, d) for a, d in packets))
+        h.tick()
+        table = h.get(keys.LIDAR_TABLE)
+        assert h.get(keys.READINGS) == tuple(int(sum(int(table[i]) for i in w)) // len(w) for w in windows)
