@@ -2,16 +2,20 @@
 
 Each function here is the straightforward formulation of a fast path in the
 package (a match object and ``int()`` per packet, every sample through
-``ScanProof.sample``, every feeler reading averaged afresh each tick). The
-tests patch them in and check that a run decides exactly as with the fast
-paths, tick for tick (tests/test_fast_paths.py).
+``ScanProof.sample``, every feeler reading averaged afresh each tick, a new
+motor command and message each tick, the trace line through ``json.dumps``).
+The tests patch them in and check that a run decides and writes exactly as
+with the fast paths, tick for tick (tests/test_fast_paths.py).
 """
 
 from __future__ import annotations
 
+import json
 import re
 
 from rowpilot.behaviours.base import Status
+from rowpilot.behaviours.motors import servo_commands
+from rowpilot.behaviours.values import MotorCommand
 
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
 
@@ -75,4 +79,28 @@ def lidar_update(self) -> Status:
             self._last_packet = now
             bb.last_packet = now
         self._judge(believed, now)
+    return Status.SUCCESS
+
+
+def trace_line(self, runner) -> str:
+    """``TraceEncoder.__call__``: the trace dict through ``json.dumps``."""
+    return json.dumps(runner.trace())
+
+
+def motors_update(self) -> Status:
+    """``MotorsOut.update``: a new command and message every tick, compared with the last one."""
+    self.updates += 1
+    bb = self.bb
+    raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
+    bb.raw = raw
+    stopped = self.first_true(self._stop_aliases) is not None
+    cmd = self.stop_cmd if stopped else MotorCommand(int(raw[0]), int(raw[1]))
+    if cmd != self.last:
+        if stopped:
+            self.sink.stop()
+        else:
+            self.sink.command(*cmd)
+        self.last = cmd
+        bb.command = cmd
+    self.feedback_message = f"L{cmd.left} R{cmd.right}"
     return Status.SUCCESS

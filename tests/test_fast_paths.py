@@ -3,12 +3,14 @@
 A simulated run depends only on its inputs and seed; making the LIDAR path
 cheaper must not change one byte of what a run records. Each case runs twice,
 once as shipped and once with the plain references patched in, and compares
-the capture, the trace and the metrics (all but the wall time).
+the capture, the trace, the metrics (all but the wall time) and every node's
+status and feedback message at every tick.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 from pathlib import Path
 from typing import Any
@@ -16,9 +18,11 @@ from typing import Any
 import pytest
 
 from rowpilot.behaviours.lidar import LidarIn
+from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.commands.replay import replay
 from rowpilot.sim.field import FlagWindow, load_field
 from rowpilot.sim.session import Simulation
+from rowpilot.trace_line import TraceEncoder
 from rowpilot.trees import FIELD_MISSION, MISSION
 from rowpilot.wire.lidar_ascii import AsciiDecoder
 from rowpilot.wire.scan_proof import ScanProof
@@ -29,16 +33,25 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
     monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
     monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
+    monkeypatch.setattr(MotorsOut, "update", plain_paths.motors_update)
+    monkeypatch.setattr(TraceEncoder, "__call__", plain_paths.trace_line)
 
 
-def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any]]:
+def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
+    """The capture, the trace, the metrics and a digest of every node's status and message at every tick."""
     field = dataclasses.replace(load_field(), flags=flags)
     record, trace = io.StringIO(), io.StringIO()
     sim = Simulation(field, tree, seed=3, record=record, trace=trace)
-    result = sim.run(seconds)
+    nodes = list(sim.runner.root.iterate())
+    digest = hashlib.sha256()
+
+    def statuses(_: Simulation) -> None:
+        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
+
+    result = sim.run(seconds, statuses)
     sim.close()
     result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result
+    return record.getvalue(), trace.getvalue(), result, digest.hexdigest()
 
 
 @pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), (FIELD_MISSION, 40.0)], ids=["mission", "field_mission"])
@@ -53,6 +66,7 @@ def test_a_simulated_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: 
     assert fast[0] == slow[0], "captures differ"
     assert fast[1] == slow[1], "traces differ"
     assert fast[2] == slow[2]
+    assert fast[3] == slow[3], "a node's status or feedback message differs"
     assert fast[2]["go_home_episodes"], "the run reached GoHome"
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +13,7 @@ from rowpilot.commands import UsageError
 from rowpilot.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.runner import Runner
+from rowpilot.trace_line import TraceEncoder
 from rowpilot.trees import MISSION
 
 
@@ -110,16 +110,20 @@ class RenderWindow:
         return moved or any(not k.startswith(_CONTINUOUS) for k in runner.changed())
 
 
+_DERIVED = frozenset({keys.TREE_FAILED})
+
+
 def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, window: RenderWindow | None = None) -> None:
     window = window or RenderWindow()
+    trace_line = TraceEncoder()  # json.dumps(runner.trace()), byte for byte
     for tick in player:
         # Run-time faults are inputs; /faults/tree_failed is the tree's outcome, derived again here.
-        faults = tick.faults - {keys.TREE_FAILED}
+        faults = tick.faults - _DERIVED if tick.faults else tick.faults
         for key in faults:
             runner.set_fault(key, True)
         runner.tick()
         if out is not None:
-            out.write(json.dumps(runner.trace()) + "\n")
+            out.write(trace_line(runner) + "\n")
         if render and render_out is not None:
             clock = tick.clock if tick.clock is not None else tick.t
             if window.wants(runner, clock if clock is not None else float(runner.count - 1)):
