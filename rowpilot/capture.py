@@ -74,6 +74,18 @@ class CaptureTick:
         return json.dumps(line)
 
 
+def _tick(lidar: bytes, flags: frozenset[str], t: float | None, clock: float | None, faults: frozenset[str],
+          protocol: str) -> CaptureTick:
+    """``CaptureTick(...)`` for the readers: the same object, without the frozen dataclass's
+    ``object.__setattr__`` per field (half the cost of reading a short line's values)."""
+    tick = _new(CaptureTick)
+    tick.__dict__.update(lidar=lidar, flags=flags, t=t, clock=clock, faults=faults, protocol=protocol)
+    return tick
+
+
+_new = object.__new__
+
+
 class _Bad(Exception):
     """Raised by the JSON hooks; ``find`` locates the offending text for the column."""
 
@@ -155,8 +167,59 @@ _NUMBERS = (int, float)  # by type(), so a boolean is not a number
 _NONE: list[str] = []
 
 
+# The shape writers give a line (CaptureTick.to_json, the conformance captures): its keys in this
+# order, json.dumps' separators. A line of this shape has no duplicate key, nests two deep and
+# holds JSON numbers only (digits are [0-9]: the JSON decoder takes no other digits either).
+_NUMBER = r"(-?(?:0|[1-9][0-9]*)(\.[0-9]+)?([eE][-+]?[0-9]+)?)"
+_NAMES = r'\[((?:"[^"\\\x00-\x1f]*"(?:, "[^"\\\x00-\x1f]*")*)?)\]'
+_SHAPE = re.compile(r'\{(?:"t": ' + _NUMBER + r', )?"lidar": ("[^"\\\x00-\x1f]*(?:\\.[^"\\\x00-\x1f]*)*"), "flags": ' + _NAMES
+                    + r'(?:, "clock": ' + _NUMBER + r')?(?:, "faults": ' + _NAMES + r')?(?:, "protocol": "(ascii|rplidar)")?\}')
+_scanstring = json.decoder.scanstring  # the JSON decoder's own string reader (strict: no raw control character)
+
+
+def _number(text: str, fraction: str | None, exponent: str | None) -> int | float:
+    """A JSON number as the strict decoder gives it: an int if written as one (bounded), else a finite float."""
+    return _bounded_int(text) if fraction is None and exponent is None else _finite_float(text)
+
+
+def _shaped(text: str) -> CaptureTick | None:
+    """The tick of a line of the writers' shape, exactly as the strict path reads it; None for anything else.
+
+    One regular expression instead of the JSON decoder with the strict hooks
+    and the checks of the object (2 µs a line instead of 3); every line it does
+    not take (another key order, spacing, an unknown key, any doubt at all)
+    goes the strict way, which gives its own error.
+    """
+    m = _SHAPE.fullmatch(text)
+    if m is None:
+        return None
+    t_text, t_frac, t_exp, lidar_json, flags_text, c_text, c_frac, c_exp, faults_text, protocol = m.groups()
+    try:
+        if "\\" in lidar_json:  # escapes: the JSON decoder's own reading of them
+            lidar, end = _scanstring(text, m.start(4) + 1)
+            if end != m.end(4):
+                return None
+        else:  # no escape, no quote, no control character: the text between the quotes is the string
+            lidar = lidar_json[1:-1]
+        flags = frozenset(flags_text[1:-1].split('", "')) if flags_text else frozenset()
+        faults = frozenset(faults_text[1:-1].split('", "')) if faults_text else frozenset()
+        if not (_FLAG_SET.issuperset(flags) and _FAULT_SET.issuperset(faults)):
+            return None
+        t = None if t_text is None else _number(t_text, t_frac, t_exp)
+        clock = None if c_text is None else float(_number(c_text, c_frac, c_exp))
+        return _tick(lidar.encode("latin-1"), flags, t, clock, faults, protocol or "ascii")
+    except (ValueError, _Bad, UnicodeEncodeError):  # a bad escape, a number out of range, a char above U+00FF
+        return None
+
+
 def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick:
     """One capture line, checked strictly against replay-format.md (and rowpilot's optional keys)."""
+    tick = _shaped(text)
+    return tick if tick is not None else parse_line_strictly(text, file, line)
+
+
+def parse_line_strictly(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick:
+    """:func:`parse_line` without the shortcut for the writers' shape: the line decoded as JSON and checked."""
     obj = _decode(text, file, line)
     # The fast path takes a good line in a few set and type tests; any doubt goes to _diagnose.
     try:
@@ -166,8 +229,8 @@ def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick
             if (type(lidar) is str and type(flags) is list and _FLAG_SET.issuperset(flags)
                     and type(faults) is list and _FAULT_SET.issuperset(faults) and protocol in _PROTOCOLS
                     and (t is None or type(t) in _NUMBERS) and (clock is None or type(clock) in _NUMBERS)):
-                return CaptureTick(lidar.encode("latin-1"), frozenset(flags), t, None if clock is None else float(clock),
-                                   frozenset(faults), protocol)
+                return _tick(lidar.encode("latin-1"), frozenset(flags), t, None if clock is None else float(clock),
+                             frozenset(faults), protocol)
     except (KeyError, TypeError, UnicodeEncodeError):  # a missing key, an unhashable list item, a char above U+00FF
         pass
     _diagnose(obj, text, file, line)
@@ -252,9 +315,10 @@ class CaptureReader:
         last_clock = -math.inf
         with self._open() as fh:
             n = 0
+            readline = fh.readline
             while True:
                 try:
-                    raw = fh.readline(MAX_LINE_BYTES + 1)
+                    raw = readline(MAX_LINE_BYTES + 1)
                 except OSError as exc:
                     raise CaptureError(Where(file, n + 1, 1), f"cannot read: {exc.strerror}") from None
                 if not raw:
@@ -270,7 +334,7 @@ class CaptureReader:
                         self._tear(file, n, "not UTF-8")
                         return
                     raise CaptureError(Where(file, n, exc.start + 1), f"not UTF-8 text ({exc.reason})") from None
-                if not text.strip():
+                if text.isspace():  # a blank line (what strip() would empty, without the copy)
                     continue
                 try:
                     tick = parse_line(text.rstrip("\r\n"), file, n)

@@ -12,8 +12,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rowpilot.capture import (MAX_DEPTH, CaptureError, CapturePlayer, CaptureReader, CaptureTick, LineFile,
-                              parse_line, read_capture)
+from rowpilot.behaviours.keys import KEYS
+from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.capture import (MAX_DEPTH, CaptureError, CapturePlayer, CaptureReader, CaptureTick, LineFile, _shaped,
+                              parse_line, parse_line_strictly, read_capture)
 from rowpilot.cli import main
 from rowpilot.trees import TREES_DIR
 from rowpilot.wire.lidar_ascii import encode
@@ -249,3 +251,58 @@ def test_a_180000_tick_capture_replays_in_under_60_mb(tmp_path) -> None:
     peak_mb = int(done.stdout.split()[-1]) / 1024  # VmHWM is in kB
     assert sum(1 for _ in open(trace)) == 180_000
     assert peak_mb < 60, f"replay peaked at {peak_mb:.0f} MB"
+
+
+# --- the writers' shape, read without the JSON decoder ------------------------------------------------
+
+names = st.sampled_from(sorted(FLAG_NAMES) + ["armbusy", "", "a\\u0062", "é"])
+fault_names = st.sampled_from(sorted(k for k in KEYS if k.startswith("/faults/")) + ["/faults/nope"])
+numbers = st.one_of(st.floats(allow_nan=False, allow_infinity=False), st.integers(-10**20, 10**20),
+                    st.sampled_from(["1e999", "-0", "0.5e-3", "1E+2", "01", "1.", ".5", "٣", "NaN", "-Infinity"]))
+
+
+def number_text(value) -> str:
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+@st.composite
+def shaped_lines(draw) -> str:
+    """Lines in the shape CaptureTick.to_json writes, with any values, then perhaps one character changed."""
+    parts = []
+    if draw(st.booleans()):
+        parts.append(f'"t": {number_text(draw(numbers))}')
+    lidar = draw(st.text(st.characters(max_codepoint=0x110), max_size=20) | st.sampled_from(['\\"', "\\u00cd", "\\x", "\\ud800"]))
+    parts.append('"lidar": ' + (json.dumps(lidar) if draw(st.booleans()) else f'"{lidar}"'))
+    parts.append('"flags": ' + "[" + ", ".join(f'"{n}"' for n in draw(st.lists(names, max_size=3))) + "]")
+    if draw(st.booleans()):
+        parts.append(f'"clock": {number_text(draw(numbers))}')
+    if draw(st.booleans()):
+        parts.append('"faults": [' + ", ".join(f'"{n}"' for n in draw(st.lists(fault_names, max_size=2))) + "]")
+    if draw(st.booleans()):
+        parts.append(f'"protocol": "{draw(st.sampled_from(["ascii", "rplidar", "ASCII"]))}"')
+    line = "{" + ", ".join(parts) + "}"
+    if draw(st.booleans()) and line:
+        at = draw(st.integers(0, len(line) - 1))
+        line = line[:at] + draw(st.sampled_from(['"', "\\", ",", " ", "}", "\x01", "0", "[", "é", ""])) + line[at + 1:]
+    return line
+
+
+def outcome(parse, line: str):
+    try:
+        return parse(line)
+    except CaptureError as exc:
+        return str(exc)
+
+
+@settings(max_examples=600, deadline=None)
+@given(shaped_lines())
+def test_a_line_of_the_writers_shape_reads_as_the_strict_decoder_reads_it(line: str) -> None:
+    assert outcome(parse_line, line) == outcome(parse_line_strictly, line)
+
+
+def test_the_writers_lines_take_the_shortcut(conformance_dir) -> None:
+    lines = [CaptureTick(b"A,001,0100,Z\xcd\x00", frozenset({"armBusy"}), 1.25, 3.0, frozenset({"/faults/tick_late"}),
+                         "rplidar").to_json(), CaptureTick(b"").to_json()]
+    lines += (conformance_dir / "noise.capture.jsonl").read_text().splitlines()
+    for line in lines:
+        assert _shaped(line) is not None and _shaped(line) == parse_line_strictly(line)
