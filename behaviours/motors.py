@@ -83,6 +83,8 @@ class MotorsOut(Leaf):
         self.sink.command(*self.stop_cmd)
         self.sink.command(*rest)
         self.last = rest
+        self._message_of: MotorCommand | None = None  # the command self._message was written for
+        self._message = ""
         self.bb.command = rest
         self.bb.raw = (float(self.center), float(self.center))
 
@@ -93,15 +95,24 @@ class MotorsOut(Leaf):
         raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
         bb.raw = raw
         stopped = self.first_true(self._stop_aliases) is not None
-        cmd = self.stop_cmd if stopped else MotorCommand(int(raw[0]), int(raw[1]))
-        if cmd != self.last:
+        if stopped:
+            cmd = self.stop_cmd
+        else:
+            left, right = int(raw[0]), int(raw[1])
+            last = self.last
+            # The same command as last tick (most ticks): keep its object and its message.
+            cmd = last if left == last.left and right == last.right else MotorCommand(left, right)
+        if cmd is not self.last and cmd != self.last:
             if stopped:
                 self.sink.stop()
             else:
                 self.sink.command(*cmd)
             self.last = cmd
             bb.command = cmd
-        self.feedback_message = f"L{cmd.left} R{cmd.right}"
+        if cmd is not self._message_of:
+            self._message = f"L{cmd.left} R{cmd.right}"
+            self._message_of = cmd
+        self.feedback_message = self._message
         return Status.SUCCESS
 
     def note_external_stop(self) -> None:
