@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,12 @@ from rowpilot.wire import lidar_decoder
 def feeler_indices(angles: list[int] | tuple[int, ...], spread: int) -> list[tuple[int, ...]]:
     """For each feeler, the table indices it averages: its angle +-spread, wrapping at 360."""
     return [window(a, spread) for a in angles]
+
+
+@functools.lru_cache(maxsize=None)
+def _bits_set(n: int) -> tuple[tuple[int, ...], ...]:
+    """For each mask of ``n`` bits, the positions of its set bits (built once: 512 masks for nine feelers)."""
+    return tuple(tuple(i for i in range(n) if m >> i & 1) for m in range(1 << n))
 
 
 class LidarIn(Leaf):
@@ -116,7 +123,7 @@ class LidarIn(Leaf):
         for i, w in enumerate(self.windows):
             for a in w:
                 self._masks[a] |= 1 << i
-        self._dirty = [tuple(i for i in range(len(self.windows)) if m >> i & 1) for m in range(1 << len(self.windows))]
+        self._dirty = _bits_set(len(self.windows))
         self._feelers = [sum([self._table[a] for a in w]) // self.window_len for w in self.windows]
         self._readings = tuple(self._feelers)
 
