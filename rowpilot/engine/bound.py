@@ -97,6 +97,21 @@ def _reader(client: Client, attr: str, key: str) -> property:
     return property(get)
 
 
+def _writer(client: Client, writers: dict[str, str]) -> Callable[[BoundClient, str, Any], None]:
+    """``BoundClient.__setattr__`` with this view's client and writable keys at hand (a leaf writes
+    several keys a tick; the lookups of ``_writers`` and ``_client`` were a third of each write)."""
+    find = writers.get
+
+    def __setattr__(self: BoundClient, name: str, value: Any) -> None:
+        key = find(name)
+        if key is not None and Blackboard.activity_stream is None:
+            _STORAGE[key] = value
+        else:
+            setattr(client, name, value)
+
+    return __setattr__
+
+
 def _names(absolute: str, namespace: str) -> list[str]:
     """The attribute names a behaviour may use for a registered key (relative and absolute)."""
     names = [absolute]
@@ -118,7 +133,8 @@ def bound_view(client: Client) -> BoundClient:
             props[attr] = _reader(client, attr, key)
             if writable:
                 writers[attr] = key
-    cls = type(f"Bound_{client.name}", (BoundClient,), {"__slots__": (), "_writers": writers, **props})
+    cls = type(f"Bound_{client.name}", (BoundClient,),
+               {"__slots__": (), "_writers": writers, "__setattr__": _writer(client, writers), **props})
     return cls(client)
 
 
