@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 from json.encoder import encode_basestring_ascii
 from typing import Any
 
@@ -23,23 +22,17 @@ from rowpilot.behaviours import keys
 from rowpilot.behaviours.values import Goals, MotorCommand
 
 _STORAGE = py_trees.blackboard.Blackboard.storage  # cleared in place, never replaced
-_isfinite = math.isfinite
-
-
+_MODULE, _PICKING, _GO_HOME = keys.MODULE, keys.PICKING_STATE, keys.GO_HOME_STATE
+_DIRECTION, _NEXT_TURN, _ROWS = keys.DIRECTION, keys.NEXT_TURN, keys.ROWS_PICKED
+_GOALS, _MOTORS, _RAW, _READINGS = keys.GOALS, keys.MOTORS, keys.MOTORS_RAW, keys.READINGS
 _INT_ONLY = frozenset({int})
+_INF = float("inf")
 
 
 @functools.lru_cache(maxsize=None)
 def _int_list(n: int) -> str:
     """The %-format of a JSON list of ``n`` ints: ``[%d, %d, ...]``."""
     return "[" + ", ".join(["%d"] * n) + "]"
-
-
-def _text(value: Any) -> str | None:
-    """A string or None as JSON; None for any other type (the caller falls back)."""
-    if type(value) is str:
-        return encode_basestring_ascii(value)
-    return "null" if value is None else None
 
 
 class TraceEncoder:
@@ -50,20 +43,41 @@ class TraceEncoder:
         # tuple of ints cannot change, so its text is kept by identity.
         self._readings: Any = None
         self._readings_text = ""
+        # The JSON of the module and state names seen (a handful): None and exact strs only.
+        self._names: dict[str | None, str] = {None: "null"}
+
+    def _name(self, value: Any) -> str | None:
+        """A string or None as JSON (remembered); None for any other type (the caller falls back)."""
+        if value is None:
+            return "null"
+        if type(value) is not str:
+            return None
+        text = self._names.get(value)
+        if text is None:
+            text = encode_basestring_ascii(value)
+            if len(self._names) < 64:
+                self._names[value] = text
+        return text
 
     def __call__(self, runner: Any) -> str:
         s = _STORAGE
-        module, picking, go_home = _text(s.get(keys.MODULE)), _text(s.get(keys.PICKING_STATE)), _text(s.get(keys.GO_HOME_STATE))
-        direction, next_turn, rows = s.get(keys.DIRECTION), s.get(keys.NEXT_TURN), s.get(keys.ROWS_PICKED)
-        goals, motors, raw = s.get(keys.GOALS), s.get(keys.MOTORS), s.get(keys.MOTORS_RAW)
-        readings = s.get(keys.READINGS, ())
-        tick = runner.count - 1
+        names = self._names
+        module, picking, go_home = s.get(_MODULE), s.get(_PICKING), s.get(_GO_HOME)
+        module = names.get(module) if type(module) is str or module is None else None
+        picking = names.get(picking) if type(picking) is str or picking is None else None
+        go_home = names.get(go_home) if type(go_home) is str or go_home is None else None
+        if module is None or picking is None or go_home is None:  # a name not seen yet, or not a name
+            module, picking, go_home = self._name(s.get(_MODULE)), self._name(s.get(_PICKING)), self._name(s.get(_GO_HOME))
+        readings = s.get(_READINGS, ())
         if readings is not self._readings:
             if type(readings) is tuple and set(map(type, readings)) <= _INT_ONLY:  # ints, no bool: %d writes them as JSON
                 self._readings_text = _int_list(len(readings)) % readings
             else:
                 self._readings_text = ""
             self._readings = readings
+        direction, next_turn, rows = s.get(_DIRECTION), s.get(_NEXT_TURN), s.get(_ROWS)
+        goals, motors, raw = s.get(_GOALS), s.get(_MOTORS), s.get(_RAW)
+        tick = runner.count - 1
         if (module is None or picking is None or go_home is None or not self._readings_text or type(tick) is not int
                 or type(direction) is not int or type(next_turn) is not int or type(rows) is not int
                 or type(goals) is not Goals or type(motors) is not MotorCommand or type(raw) is not tuple or len(raw) != 2):
@@ -73,8 +87,8 @@ class TraceEncoder:
         raw_left, raw_right = raw
         if (type(turning) is not float or type(forward) is not float or type(raw_left) is not float
                 or type(raw_right) is not float or type(left) is not int or type(right) is not int
-                or not (_isfinite(turning) and _isfinite(forward) and _isfinite(raw_left) and _isfinite(raw_right))):
-            return json.dumps(runner.trace())
+                or not (-_INF < turning < _INF and -_INF < forward < _INF and -_INF < raw_left < _INF and -_INF < raw_right < _INF)):
+            return json.dumps(runner.trace())  # NaN and the infinities: json.dumps' own spelling
         return (f'{{"tick": {tick}, "module": {module}, "direction": {direction}, "next_turn": {next_turn}, '
                 f'"rows_picked": {rows}, "readings": {self._readings_text}, '
                 f'"goals": {{"turning": {turning!r}, "forward": {forward!r}}}, "motors": {{"left": {left}, "right": {right}}}, '
