@@ -3,9 +3,10 @@
 Each function here is the straightforward formulation of a fast path in the
 package (a match object and ``int()`` per packet, every sample through
 ``ScanProof.sample``, every feeler reading averaged afresh each tick, a new
-motor command and message each tick, the trace line through ``json.dumps``).
-The tests patch them in and check that a run decides and writes exactly as
-with the fast paths, tick for tick (tests/test_fast_paths.py).
+motor command and message each tick, the trace line through ``json.dumps``,
+a capture read a line at a time). The tests patch them in and check that a
+run decides and writes exactly as with the fast paths, tick for tick
+(tests/test_fast_paths.py).
 """
 
 from __future__ import annotations
@@ -104,3 +105,8 @@ def motors_update(self) -> Status:
         bb.command = cmd
     self.feedback_message = f"L{cmd.left} R{cmd.right}"
     return Status.SUCCESS
+
+
+def batched(ticks, n: int):
+    """``capture._batched``: no reading ahead, one tick read at a time."""
+    return ticks

@@ -18,6 +18,7 @@ from rowpilot.capture import (MAX_DEPTH, CaptureError, CapturePlayer, CaptureRea
                               parse_line, parse_line_strictly, read_capture)
 from rowpilot.cli import main
 from rowpilot.trees import TREES_DIR
+from rowpilot.yamlfile import Where
 from rowpilot.wire.lidar_ascii import encode
 
 
@@ -306,3 +307,28 @@ def test_the_writers_lines_take_the_shortcut(conformance_dir) -> None:
     lines += (conformance_dir / "noise.capture.jsonl").read_text().splitlines()
     for line in lines:
         assert _shaped(line) is not None and _shaped(line) == parse_line_strictly(line)
+
+
+# --- reading ahead in the replay -----------------------------------------------------------------------
+
+
+def test_a_player_reading_ahead_gives_the_same_ticks_each_current_when_its_turn_comes(conformance_dir) -> None:
+    path = conformance_dir / "mock.capture.jsonl"
+    one, ahead = CapturePlayer(CaptureReader(path)), CapturePlayer(CaptureReader(path), read_ahead=64)
+    seen = [(tick, one.current.lidar, one.index) for tick in one]
+    assert [(tick, ahead.current.lidar, ahead.index) for tick in ahead] == seen
+    assert len(seen) == 2376 and seen[100][2] == 100 and seen[100][1] == seen[100][0].lidar
+
+
+def test_a_bad_line_met_while_reading_ahead_comes_after_the_ticks_before_it() -> None:
+    def ticks():
+        for i in range(100):
+            yield CaptureTick(b"%d" % i)
+        raise CaptureError(Where("c.jsonl", 102, 1), "not JSON: Expecting value")
+
+    player = CapturePlayer(ticks(), read_ahead=64)
+    got = []
+    with pytest.raises(CaptureError, match="c.jsonl:102:1"):
+        for tick in player:
+            got.append(tick.lidar)
+    assert got == [b"%d" % i for i in range(100)]

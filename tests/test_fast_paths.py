@@ -18,6 +18,7 @@ from typing import Any
 import pytest
 
 from rowpilot.behaviours.lidar import LidarIn
+from rowpilot import capture
 from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.commands.replay import replay
 from rowpilot.sim.field import FlagWindow, load_field
@@ -35,6 +36,7 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
     monkeypatch.setattr(MotorsOut, "update", plain_paths.motors_update)
     monkeypatch.setattr(TraceEncoder, "__call__", plain_paths.trace_line)
+    monkeypatch.setattr(capture, "_batched", plain_paths.batched)
 
 
 def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:

@@ -73,6 +73,8 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
         speed = 1.0 if speed is None else speed
     if speed:
         runner.after_tick.append(monitor.Pacer(capture_clock, speed))
+    else:
+        player.read_ahead = 64  # as fast as it goes: read a batch of lines, then tick them
     try:
         _play(player, runner, render, out, render_out, _window(args))
     finally:
