@@ -21,13 +21,21 @@ nodes ticked every time. Variants, all running the *same leaf objects*:
   tree ticks them, ``Set``/``Check`` as dictionary operations, no framework.
   Leaves read the blackboard through bound views (rowpilot.engine.bound)
   here, in the engine and in the peers alike.
+
+The engine and the floor also run on a scan whose distances change a little
+every turn: LidarIn averages a feeler window again only when a packet changed
+one of its angles, which the steady scan never does.
+
+Replay: the tick loop over a capture read beforehand (as in earlier runs), and
+``rowpilot replay CAPTURE --trace OUT`` as the command runs it in the process
+(the strict check of every line, the streamed replay, the trace written), with
+its start-up (tree loading, setup, the engine's build) measured apart.
 """
 
 from __future__ import annotations
 
 import argparse
 import io
-import json
 import operator
 import os
 import platform
@@ -64,9 +72,14 @@ REPO = Path(__file__).resolve().parents[1]
 BATCH = 250
 
 
-def chunks(n: int) -> list[bytes]:
-    """n chunks of 64 bytes of a steady row scan (side-fronts ~1200 mm: in a row)."""
-    stream = b"".join(encode(a % 360, 1200 if a % 360 in range(20, 340) else 2500) for a in range(n * 6))
+def chunks(n: int, varying: bool = False) -> list[bytes]:
+    """n chunks of 64 bytes of a steady row scan (side-fronts ~1200 mm: in a row).
+
+    ``varying``: every distance a few mm different each turn (a real scan), so
+    LidarIn averages its feeler windows again (it does so only when a packet
+    changed an angle of the window)."""
+    stream = b"".join(encode(a % 360, (1200 if a % 360 in range(20, 340) else 2500) + (a * 7919 % 41 if varying else 0))
+                      for a in range(n * 6))
     return [stream[i * 64:(i + 1) * 64] for i in range(n)]
 
 
@@ -288,15 +301,21 @@ def spread(xs: list[float]) -> str:
     return f"{statistics.median(xs):7.1f} µs  (p10–p90 {q[0]:.1f}–{q[-1]:.1f}, {len(xs)} batches)"
 
 
+VARYING = "the same, distances varying every turn"
+FLOOR_VARYING = "the floor, distances varying every turn"
+
+
 def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
-    data = chunks(ticks)
+    data, varying = chunks(ticks), chunks(ticks, varying=True)
     variants: dict[str, Callable[[], tuple]] = {
         "runner, stock py_trees (--engine py_trees)": lambda: runner_variant("py_trees"),
         "runner, rowpilot.engine (default)": lambda: runner_variant("rowpilot"),
+        VARYING: lambda: runner_variant("rowpilot"),
         "the same, clock bound (LIDAR freshness judged)": clock_variant,
         "the same without the tree guard's checks": lambda: runner_variant("rowpilot", guard=False),
         "same nodes by hand, py_trees tick_once": by_hand,
         "leaf logic in plain Python (floor)": floor,
+        FLOOR_VARYING: floor,
     }
     peers = peer_versions()
     if "behaviortreepy" in peers:
@@ -307,7 +326,7 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
     for _ in range(rounds):
         for name, make in variants.items():
             tick, src, _ = make()
-            results.setdefault(name, []).extend(batches(tick, src, data))
+            results.setdefault(name, []).extend(batches(tick, src, varying if name in (VARYING, FLOOR_VARYING) else data))
     return results
 
 
@@ -347,8 +366,11 @@ def depth_scaling(depths: list[int], rounds: int) -> dict[tuple[str, int], list[
 
 
 def replay_rates(capture: Path, rounds: int) -> dict[tuple[str, bool], list[float]]:
-    """Ticks per CPU second of ``replay()``'s loop, without and with the trace written (tree loading not counted)."""
+    """Ticks per CPU second of ``replay()``'s loop, without and with the trace written (tree loading not counted).
+
+    The capture is read beforehand: this is the tick loop alone (see :func:`replay_command` for the reading)."""
     from rowpilot.capture import CapturePlayer, read_capture
+    from rowpilot.trace_line import TraceEncoder
 
     lines = read_capture(capture)
     out: dict[tuple[str, bool], list[float]] = {}
@@ -358,17 +380,41 @@ def replay_rates(capture: Path, rounds: int) -> dict[tuple[str, bool], list[floa
                 player = CapturePlayer(lines)
                 runner = Runner(MISSION, {**player.bindings(), "motors": RecordingSink()}, engine=engine)
                 sink = io.StringIO()
+                trace_line = TraceEncoder()  # what replay writes with: json.dumps(runner.trace())'s bytes
                 t0 = time.thread_time_ns()
                 for tick in player:
                     for key in tick.faults:
                         runner.set_fault(key, True)
                     runner.tick()
                     if trace:
-                        sink.write(json.dumps(runner.trace()) + "\n")
+                        sink.write(trace_line(runner) + "\n")
                     for key in tick.faults:
                         runner.set_fault(key, False)
                 out.setdefault((engine, trace), []).append(runner.count / ((time.thread_time_ns() - t0) / 1e9))
     return out
+
+
+def replay_command(capture: Path, rounds: int) -> tuple[list[float], list[float], list[float]]:
+    """``rowpilot replay CAPTURE --trace OUT`` as the command runs it, in the process: ``replay()`` (the strict
+    check of every line, then the streamed replay writing the trace, to /dev/null), CPU time. Ticks per second
+    with its start (loading the tree, setting it up, building the engine, measured alone and taken off) and
+    with it; and the start in ms."""
+    from rowpilot.capture import CapturePlayer, CaptureReader
+    from rowpilot.commands.replay import _Discard, replay
+
+    rates, whole, starts = [], [], []
+    for _ in range(rounds):
+        t0 = time.thread_time_ns()
+        Runner(MISSION, {**CapturePlayer(CaptureReader(capture)).bindings(), "motors": _Discard()})
+        start = time.thread_time_ns() - t0
+        with open(os.devnull, "w", encoding="utf-8") as out:
+            t0 = time.thread_time_ns()
+            runner = replay(capture, MISSION, out=out)
+            spent = time.thread_time_ns() - t0
+        rates.append(runner.count / ((spent - start) / 1e9))
+        whole.append(runner.count / (spent / 1e9))
+        starts.append(start / 1e6)
+    return rates, whole, starts
 
 
 def sim_figures(duration: float, engine: str) -> dict[str, float]:
@@ -509,7 +555,8 @@ def main() -> None:
     for name, xs in results.items():
         m = statistics.median(xs)
         print(f"  {name:44s} {spread(xs)}   ×{m / base:5.2f} of the engine, ×{m / floor_m:5.2f} of the floor")
-    print(f"  engine / floor: {base / floor_m:.2f}   stock / engine: "
+    print(f"  engine / floor: {base / floor_m:.2f} (distances varying: "
+          f"{statistics.median(results[VARYING]) / statistics.median(results[FLOOR_VARYING]):.2f})   stock / engine: "
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
 
     print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
@@ -528,6 +575,13 @@ def main() -> None:
         for (engine, trace), xs in rates.items():
             what = "--trace written" if trace else "no --trace"
             print(f"  {engine:16s} {what:16s} {statistics.median(xs):9,.0f} ticks/s  ({min(xs):,.0f}–{max(xs):,.0f})")
+        for capture in sorted(args.capture.parent.glob("*.capture.jsonl")):
+            if capture.name.startswith("demo"):
+                continue  # demo.yaml's capture: not mission.yaml's input
+            rates_c, whole, starts = replay_command(capture, rounds=max(3, args.rounds))
+            print(f"  `rowpilot replay {capture.name} --trace OUT` (replay(): check, replay, trace): "
+                  f"{statistics.median(rates_c):,.0f} ticks/s ({min(rates_c):,.0f}–{max(rates_c):,.0f}) past its start "
+                  f"of {statistics.median(starts):.1f} ms; {statistics.median(whole):,.0f} with it")
 
     _, _, root = runner_variant("rowpilot")
     builds = []
