@@ -12,6 +12,7 @@ faster on a 64-byte chunk), keeping an unfinished packet between chunks.
 
 from __future__ import annotations
 
+import functools
 import re
 
 from rowpilot.wire.scan_proof import ASCII_LIMITS, ScanProof
@@ -19,9 +20,15 @@ from rowpilot.wire.scan_proof import ASCII_LIMITS, ScanProof
 PACKET_SIZE = 12
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
 MAX_ANGLE = 359
-# The three angle digits and four distance digits of a packet, as their values (None: no such angle).
-_ANGLES = {b"%03d" % a: (a if a <= MAX_ANGLE else None) for a in range(1000)}
-_DISTANCES = {b"%04d" % d: d for d in range(10_000)}
+
+
+@functools.lru_cache(maxsize=None)
+def _digit_tables() -> tuple[dict[bytes, int | None], dict[bytes, int]]:
+    """The three angle digits and four distance digits of a packet, as their values (None: no such angle).
+
+    Built once, by the first decoder (3 ms; not at import, which the simulator and the tools pay)."""
+    angles = {b"%03d" % a: (a if a <= MAX_ANGLE else None) for a in range(1000)}
+    return angles, dict(zip([b"%04d" % d for d in range(10_000)], range(10_000)))
 
 
 def encode(angle: int, distance_mm: int) -> bytes:
@@ -41,6 +48,7 @@ class AsciiDecoder:
 
     def __init__(self) -> None:
         self._pending = b""  # an unfinished packet: from its 'A', under 12 bytes
+        self._angles, self._distances = _digit_tables()
         self.proof = ScanProof(ASCII_LIMITS)
         self.accepted = 0
         self.dropped = 0
@@ -51,7 +59,7 @@ class AsciiDecoder:
         # findall hands back the digit groups as bytes; the tables turn them
         # into ints in one lookup each (int() on bytes costs several times that)
         # and drop angles over 359 (the original wrote out of bounds there).
-        angles, distances = _ANGLES, _DISTANCES
+        angles, distances = self._angles, self._distances
         found = PACKET.findall(buf)
         out = [(angle, distances[d]) for a, d in found if (angle := angles[a]) is not None]
         starts = buf.count(b"A")
