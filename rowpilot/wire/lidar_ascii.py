@@ -26,7 +26,7 @@ MAX_ANGLE = 359
 def _digit_tables() -> tuple[dict[bytes, int | None], dict[bytes, int]]:
     """The three angle digits and four distance digits of a packet, as their values (None: no such angle).
 
-    Built once, by the first decoder (3 ms; not at import, which the simulator and the tools pay)."""
+    Built once, by the first decoder (a few ms; not at import, which the simulator and the tools pay)."""
     angles = {b"%03d" % a: (a if a <= MAX_ANGLE else None) for a in range(1000)}
     return angles, dict(zip([b"%04d" % d for d in range(10_000)], range(10_000)))
 
