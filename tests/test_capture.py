@@ -119,7 +119,20 @@ def test_a_bad_line_is_one_file_line_col_error_and_exit_2(tmp_path, capsys, line
     assert main(["replay", str(p), "--trace", str(tmp_path / "trace.jsonl")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith(f"{p}:2:{col}: ") and "Traceback" not in err
-    assert not (tmp_path / "trace.jsonl").exists() or not (tmp_path / "trace.jsonl").read_text()  # checked before replaying
+    assert not (tmp_path / "trace.jsonl").exists()  # checked before replaying: no trace file, not even an empty one
+
+
+def test_a_refused_capture_leaves_an_earlier_trace_alone(tmp_path) -> None:
+    p = tmp_path / "bad.jsonl"
+    p.write_text(GOOD + "\n" + '"lidar"' + "\n")
+    trace = tmp_path / "trace.jsonl"
+    trace.write_text("an earlier replay's trace\n")
+    assert main(["replay", str(p), "--trace", str(trace)]) == 2
+    assert trace.read_text() == "an earlier replay's trace\n"
+    good = tmp_path / "good.jsonl"
+    good.write_text(GOOD + "\n")
+    assert main(["replay", str(good), "--trace", str(trace)]) == 0
+    assert len(trace.read_text().splitlines()) == 1  # a good capture replaces it
 
 
 def test_bytes_that_are_not_utf8_name_their_column(tmp_path) -> None:

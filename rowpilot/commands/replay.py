@@ -6,6 +6,7 @@ import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 from rowpilot.behaviours import keys
 from rowpilot.capture import CapturePlayer, CaptureReader
@@ -153,14 +154,39 @@ class _Discard:
         pass
 
 
+class _TraceFile:
+    """The ``--trace`` file, opened at the first line: a capture or tree that is refused leaves no
+    empty trace behind (nor truncates the one an earlier replay wrote)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.file: IO[str] | None = None
+
+    def write(self, text: str) -> int:
+        if self.file is None:
+            self.file = open(self.path, "w", encoding="utf-8")
+        return self.file.write(text)
+
+    def finish(self) -> None:
+        """After a replay that ran: the file exists even when the capture had no tick."""
+        if self.file is None:
+            self.file = open(self.path, "w", encoding="utf-8")
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
+
+
 def run(args: argparse.Namespace) -> int:
-    out = None
+    out: IO[str] | _TraceFile | None = None
     if args.trace is not None:
-        out = sys.stdout if str(args.trace) == "-" else open(args.trace, "w", encoding="utf-8")
+        out = sys.stdout if str(args.trace) == "-" else _TraceFile(args.trace)
     try:
         runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args, engine=args.engine)
+        if isinstance(out, _TraceFile):
+            out.finish()
     finally:
-        if out is not None and out is not sys.stdout:
+        if isinstance(out, _TraceFile):
             out.close()
     lidar = runner.get("/lidar/accepted"), runner.get("/lidar/dropped"), runner.get("/lidar/bytes_dropped")
     print(
