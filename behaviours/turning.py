@@ -266,10 +266,19 @@ class HeadlandTurn(Leaf):
         side = self.side
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
         beyond = sorted((m for m in self.map if side * m > own), key=lambda m: side * m)
-        if len(beyond) >= 2 and self.min_aisle <= abs(beyond[1] - beyond[0]) <= self.max_aisle:
-            self.target = 0.5 * (beyond[0] + beyond[1])
-            self._end_votes = 0
-            return None
+        # The next aisle is the first corridor beyond that is wide enough for one. A pair of lines
+        # closer than an aisle is an object's two sides (a crate beside the aisle's mouth), not a
+        # bed's edge and the next aisle's far line: skip past it rather than aim half a width
+        # beyond its near side, into the crate.
+        for near, far in zip(beyond, beyond[1:]):
+            gap = abs(far - near)
+            if gap < self.min_aisle:
+                continue
+            if gap <= self.max_aisle:
+                self.target = 0.5 * (near + far)
+                self._end_votes = 0
+                return None
+            break
         last = beyond[-1] if beyond else side * 0.5 * self.width
         # A next line would lie within 1.5 m beyond the last one seen; once that is in sight, it is missing.
         probe = last + side * 1.5

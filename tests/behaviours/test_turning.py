@@ -130,3 +130,19 @@ def test_stopped_at_the_mouth_it_faces_the_aisle_then_backs_off_and_tries_again(
     h.set_key(keys.OBSTACLE_BLOCKED, False)
     h.tick()
     assert leaf._enter_mode == "face" and h.get(keys.GOALS).forward == 0.0
+
+
+@pytest.mark.parametrize("crate", [False, True])
+def test_the_next_aisle_is_the_first_corridor_wide_enough_for_one(crate: bool) -> None:
+    # The map across the headland, turning right (c < 0) out of an aisle 0.9 m wide between beds 0.8 m
+    # wide: own lines +-0.45, the next aisle between -1.25 and -2.15, the bed beyond to -2.95.
+    leaf = HeadlandTurn()
+    leaf.side, leaf.width = -1, 0.9
+    leaf.map = [-2.95, -2.15, -1.25, -0.45, 0.45]
+    if crate:
+        # nav_crate_headland, seed 1: a crate by the next bed's end shows two sides 0.3 m apart
+        # (and hides the bed's edge); the next aisle is still the corridor beyond them, not half a
+        # width past the crate's near side (-1.22), where the turn once stood for good.
+        leaf.map = [-2.94, -2.13, -1.07, -0.77, -0.46, 0.42]
+    assert leaf._plan(judge_end=False) is None
+    assert leaf.target == pytest.approx(-1.6 if crate else -1.7, abs=0.01)
