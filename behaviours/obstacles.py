@@ -6,11 +6,12 @@ path the goals ask for, over the scan points: a straight strip, an arc of
 the curvature asked (a robot steering away from a plant line is not
 driving into it, and a tight arc's swinging tail is seen), or, for a pivot,
 the sector it turns through. When a point would be touched within
-``stop_gap`` of travel (``pivot_stop`` of turn), it replaces the goals: driving on a curve that
-would touch becomes the nearest straighter curve that is clear (the module's
-closed loop turns again once past: a headland turn that steps out round a
-crate and turns back too soon is held off it), else a stop; finding another
-way then is the module's (it reads ``blocked``). Driving resumes by itself when the path is clear again
+``stop_gap`` of travel (``pivot_stop`` of turn), it replaces the goals:
+driving on a curve that would touch becomes the nearest straighter curve
+that is clear (the module's closed loop turns again once past: a headland
+turn that steps out round a crate and turns back too soon is held off it),
+else a stop; finding another way then is the module's (it reads
+``blocked``). Driving resumes by itself when the path is clear again
 (``resume_gap`` > ``stop_gap``: a hysteresis), so a person who walks away
 lets the robot go on. The distance straight ahead is written for the
 modules that plan around it (a headland turn passes an obstacle when there
@@ -58,14 +59,14 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     x, y = points
     grown = half_width + margin
     start_in = (np.abs(y) <= grown) & (np.abs(x) <= front)
+    if front_band and (start_in & (x >= front - 0.05)).any():
+        return 0
     passed = (x < front - 0.05) if front_band else start_in
     c, s = np.cos(pth)[:, None], np.sin(pth)[:, None]
     dx, dy = x[None, :] - px[:, None], y[None, :] - py[:, None]
     u, v = c * dx + s * dy, c * dy - s * dx  # each point in the footprint's frame at each pose
     along = np.abs(u) <= front
     touched = np.where(passed[None, :], along & (np.abs(v) <= half_width), along & (np.abs(v) <= grown))
-    if front_band and (start_in & (x >= front - 0.05)).any():
-        return 0
     rows = touched.any(axis=1)
     return int(np.argmax(rows)) if rows.any() else None
 
@@ -75,8 +76,9 @@ def arc_distance(points: np.ndarray, curvature: float, front: float, half_width:
     """m the reference point travels along an arc of ``curvature`` (1/m, positive left) before the footprint touches a point.
 
     The footprint (:func:`first_touch`) is moved along the arc up to
-    ``look``, in steps that move no corner more than ``step`` m; ``inf`` when nothing is touched. Nearly straight
-    arcs (radius over 100 m) are the strip of :func:`path_distance`.
+    ``look``, in steps that move no corner more than ``step`` m; ``inf`` when
+    nothing is touched. Nearly straight arcs (radius over 100 m) are the
+    strip of :func:`path_distance`.
     """
     if abs(curvature) < 0.01:
         return path_distance(points, front, half_width + margin, look)
@@ -98,7 +100,10 @@ def arc_distance(points: np.ndarray, curvature: float, front: float, half_width:
 
 def pivot_distance(points: np.ndarray, direction: float, front: float, half_width: float, margin: float,
                    look: float, step: float = 0.02) -> float:
-    """rad a pivot (``direction`` > 0: left) turns before the footprint (:func:`first_touch`) touches a point; inf within ``look`` rad."""
+    """rad a pivot (``direction`` > 0: left) turns before the footprint (:func:`first_touch`) touches a point.
+
+    ``inf`` when nothing is touched within ``look`` rad.
+    """
     x, y = points
     reach = math.hypot(front, half_width + margin)
     near = x * x + y * y <= reach * reach
@@ -130,10 +135,11 @@ class ObstacleStop(Leaf):
     ``pivot_below``) is blocked when the footprint turning the way asked
     would touch a point within ``pivot_stop`` rad (resumes beyond
     ``pivot_resume``). Blocked driving on a curve becomes the same forward
-    goal with the turning goal cut to ``straighten`` (3/4, 1/2, 1/4, 0) of
-    it when that path is clear for ``resume_gap``, else a stop.
+    goal with the turning goal cut to a fraction of it (``STRAIGHTEN``: 3/4,
+    1/2, 1/4, 0) when that path is clear for ``resume_gap``, else a stop.
 
-    Reads: ``goals``, ``points``. Writes: ``goals`` (unchanged, straightened or a stop), ``ahead`` (m from the front to the nearest point in the
+    Reads: ``goals``, ``points``. Writes: ``goals`` (unchanged, straightened
+    or a stop), ``ahead`` (m from the front to the nearest point in the
     straight strip ahead, within ``look``; inf none: what the planners go
     round), ``blocked`` (the robot was stopped). Returns: SUCCESS.
 
