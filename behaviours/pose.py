@@ -391,20 +391,15 @@ class Localise(Leaf):
             elif abs(w - self.aisle_width) < 0.15:
                 self.aisle_width += 0.2 * (w - self.aisle_width)
         # Consecutive lines in a headland: an aisle's gap and a bed's add up to the pitch. Only
-        # lines seen along half a metre or more, and pairs with one gap about the aisle's width: a
-        # crate's side is a short line too, and would make two short gaps. The three lines must lie
-        # on one side of the robot: a line is seen where its canopy faces the robot (single plants:
-        # a canopy radius off the line), so a pair astride the robot is two radii short, while lines
-        # on one side are all off the same way and their pitch is whole (the aisle's gap seen so is
-        # the width plus two radii: hence the loose match).
+        # lines seen along half a metre or more, and pairs with one gap the aisle's width: a crate's
+        # side is a short line too, and would make two short gaps.
         long = [v for v, n, lo, hi in lines if hi - lo >= 0.45 and n >= 10]
         a = self.aisle_width
         if len(long) >= 3 and a is not None and not self._in_rows():
             gaps = np.diff(long)
             sums = [gaps[i] + gaps[i + 1] for i in range(len(gaps) - 1)
-                    if (long[i] > 0) == (long[i + 2] > 0)
-                    and 0.3 < gaps[i] < 1.6 and 0.3 < gaps[i + 1] < 1.6
-                    and min(abs(gaps[i] - a), abs(gaps[i + 1] - a)) < 0.3 * a]
+                    if 0.3 < gaps[i] < 1.6 and 0.3 < gaps[i + 1] < 1.6
+                    and min(abs(gaps[i] - a), abs(gaps[i + 1] - a)) < 0.08]
             if sums:
                 p = float(np.median(sums))
                 if 0.7 < p < 3.2:

@@ -127,20 +127,3 @@ def test_needs_a_clock() -> None:
 def test_pose_and_lattice_are_plain_values() -> None:
     assert Pose(1.0, 2.0, 0.5).heading == 0.5
     assert Lattice(0.9, 1.7, None, 9.5).x_hi == 9.5
-
-
-def test_the_pitch_is_measured_on_lines_one_side_of_the_robot() -> None:
-    # Lines of single plants seen from the headland (plants.yaml, seed 0, 65.6 s): each line where its
-    # canopies face the robot, a canopy radius (0.12 m) off. The two astride the robot are two radii
-    # short of an aisle's pitch apart; the three on one side give the whole 1.70 m.
-    clock = Clock()
-    h = harness(table_at(0.5, 0.0, 0.0), clock)
-    h.tick()
-    loc = h.leaf
-    assert isinstance(loc, Localise)
-    loc.aisle_width, loc.x_lo, loc.x_hi, loc.x = 0.941, -0.43, 9.42, 9.9  # in the far headland
-    lines = [(-1.974, 13, -1.01, -0.52), (-0.831, 19, -1.0, -0.5), (-0.27, 28, -2.82, -0.51), (0.677, 43, -2.87, -0.5)]
-    loc.pitch = 1.5  # even from a wrong start
-    for _ in range(30):
-        loc._measure_widths(lines)
-    assert loc.pitch == pytest.approx(1.70, abs=0.01)
