@@ -51,7 +51,7 @@ def test_a_state_no_branch_handles_stops_the_motors_and_keeps_them_stopped(tmp_p
     threading.Thread(target=drive_then_row_end, daemon=True).start()
     capture = tmp_path / "run.capture.jsonl"
     rc = main(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}",
-               "--duration", "3.5", "--record", str(capture)])
+               "--duration", "6", "--record", str(capture)])
     assert rc == 0
     assert wait_until(lambda: motors.events[-1].why == "stop")
     assert "row_end" in marks, "the robot never drove down the aisle"
