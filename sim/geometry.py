@@ -75,6 +75,7 @@ class RayCaster:
             if len(circ):
                 circ = circ[np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2] <= self.reach]
         self._centre = centre
+        self._culled = (segs, circ)
         # Per segment, as (1, n) rows for broadcasting: start a, direction e, and a x e.
         ax, ay = segs[:, 0], segs[:, 1]
         ex, ey = segs[:, 2] - ax, segs[:, 3] - ay
@@ -86,6 +87,15 @@ class RayCaster:
         self.cr2 = (circ[:, 2] ** 2)[None, :].copy()
         self.n_segments = len(segs)
         self.n_circles = len(circ)
+
+    @property
+    def culled_around(self) -> tuple[float, float] | None:
+        """The centre the objects were last culled around (None: not culled)."""
+        return self._centre
+
+    def culled(self) -> tuple[np.ndarray, np.ndarray]:
+        """The segments and circles the caster tests now (after culling)."""
+        return self._culled
 
     def follow(self, x: float, y: float) -> None:
         """Re-cull around (x, y) once it is ``slack`` from the last centre; rays must start within slack of it."""

@@ -31,10 +31,19 @@ class SpinningLidar:
         self.rate = spec.packet_rate
         self.next_slot = 0
         self.step = 1 if spec.rotation == "ccw" else -1
+        # Slot k's angle is periodic in k with period 360: one turn of angles (and of their radians),
+        # laid out twice so that a run of up to 360 consecutive slots is one slice.
+        turn = (spec.start_angle + self.step * np.arange(720)) % 360
+        self._turn = turn
+        self._turn_radians = np.radians(turn)
         noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
-        self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal)
-        self._drop = _Draws(np.random.default_rng(drop), np.random.Generator.random)
-        self._miss = _Draws(np.random.default_rng(miss), np.random.Generator.random)
+        # The streams are drawn as before; what each sample needs of its draw is worked out per block.
+        self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal,
+                             lambda d: spec.noise * d)
+        self._drop = _Draws(np.random.default_rng(drop), np.random.Generator.random, lambda d: d >= spec.dropout)
+        self._miss = _Draws(np.random.default_rng(miss), np.random.Generator.random, lambda d: d >= spec.missed)
+        self._mm_min = spec.min_range * 1000.0
+        self._mm_max = spec.range * 1000.0
 
     def slots_before(self, t_end: float) -> range:
         """The slots whose sample time is before ``t_end``, from the next unsampled one; consumes them."""
@@ -47,7 +56,19 @@ class SpinningLidar:
 
     def angles(self, slots: range) -> np.ndarray:
         """Angles (whole degrees, CCW from ahead) of these slots."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn[i:i + n]
         return (self.spec.start_angle + self.step * np.arange(slots.start, slots.stop)) % 360
+
+    def radians(self, slots: range) -> np.ndarray:
+        """``np.radians(self.angles(slots))``."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn_radians[i:i + n]
+        return np.radians(self.angles(slots))
 
     def measure(self, distances_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(distance mm as int, mask of samples that send a packet) for true distances (inf = nothing).
@@ -56,33 +77,39 @@ class SpinningLidar:
         whatever the settings and however the time is cut into ``advance``
         calls: sample k's noise depends only on the seed and k.
         """
-        spec = self.spec
         n = len(distances_m)
-        noisy = distances_m + spec.noise * self._noise.take(n)
-        mm = np.rint(noisy * 1000.0)
-        no_return = ~np.isfinite(mm) | (mm > spec.range * 1000.0) | (mm < spec.min_range * 1000.0)
-        no_return |= self._drop.take(n) < spec.dropout
-        mm[no_return] = 0.0
-        sent = self._miss.take(n) >= spec.missed
-        return mm.astype(np.int64), sent
+        mm = distances_m + self._noise.take(n)  # + noise x the standard normal draw
+        np.multiply(mm, 1000.0, out=mm)
+        np.rint(mm, out=mm)
+        # No return: not finite, beyond range or under min_range (nan fails both tests), or a dropout.
+        keep = (mm >= self._mm_min) & (mm <= self._mm_max)
+        keep &= self._drop.take(n)
+        return np.where(keep, mm, 0.0).astype(np.int64), self._miss.take(n)
 
 
 class _Draws:
-    """A random stream drawn in blocks and handed out in order (fewer, larger calls into numpy)."""
+    """A random stream drawn in blocks and handed out in order (fewer, larger calls into numpy).
+
+    ``derive`` maps a block of draws, element by element, to what is handed
+    out (a scaled draw, a draw compared with a probability), once per block.
+    """
 
     BLOCK = 4096
 
-    def __init__(self, rng: np.random.Generator, draw) -> None:
+    def __init__(self, rng: np.random.Generator, draw, derive) -> None:
         self.rng = rng
         self.draw = draw
+        self.derive = derive
         self.buf = np.empty(0)
+        self.out = derive(self.buf)
         self.pos = 0
 
     def take(self, n: int) -> np.ndarray:
         if self.pos + n > len(self.buf):
             self.buf = np.concatenate([self.buf[self.pos:], self.draw(self.rng, max(self.BLOCK, n))])
+            self.out = self.derive(self.buf)
             self.pos = 0
-        out = self.buf[self.pos:self.pos + n]
+        out = self.out[self.pos:self.pos + n]
         self.pos += n
         return out
 

@@ -64,11 +64,19 @@ class Tank:
         # how far any footprint point has travelled (for cheap contact tests).
         self.reach = math.hypot(spec.length / 2, spec.width / 2)
         self.travel = 0.0
+        self._speeds: dict[float, float] = {}  # command -> tread speed target, filled as commands come
 
     def command(self, left: float, right: float) -> None:
         """Set the tread targets from two servo commands."""
-        self.target_left = tread_percent(left, self.spec) * self._scale
-        self.target_right = tread_percent(right, self.spec) * self._scale
+        speeds = self._speeds
+        vl = speeds.get(left)
+        if vl is None:
+            vl = speeds[left] = tread_percent(left, self.spec) * self._scale
+        vr = speeds.get(right)
+        if vr is None:
+            vr = speeds[right] = tread_percent(right, self.spec) * self._scale
+        self.target_left = vl
+        self.target_right = vr
 
     def halt(self) -> None:
         """Stop both treads at once (a collision)."""

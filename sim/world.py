@@ -72,6 +72,9 @@ class World:
         self._refused: tuple[float, float, float, float, float] | None = None  # targets and pose refused
         self._offset = field.lidar.offset
         self._windows = field.flags
+        # The true distance at each angle from the pose the robot rests at (see _measure_still).
+        self._still_key: tuple | None = None
+        self._still_dist = np.full(360, np.nan)
 
     # -- state -----------------------------------------------------------------
     @property
@@ -127,10 +130,11 @@ class World:
             # Pinned, and told to push the way that was refused from this very pose: refused again.
             self.time = t1
             self.sample_times = times
-            n = len(times)
-            return self._measure(slots, [s.x] * n, [s.y] * n, [s.heading] * n) if times else []
+            return self._measure_still(slots, s.x, s.y, s.heading) if times else []
         self._refused = None
         saved = (s.x, s.y, s.heading, s.v_left, s.v_right)
+        # At rest and told to stay: every sample of this interval is taken from the same pose.
+        still = s.v_left == 0.0 and s.v_right == 0.0 and tank.target_left == 0.0 and tank.target_right == 0.0
         if self.field.robot.accel is None:
             xs, ys, hs = tank.sweep(np.array(times) - t0, dt)
         else:
@@ -149,6 +153,8 @@ class World:
         self.sample_times = times
         if not times:
             return []
+        if still and (s.x, s.y, s.heading) == saved[:3]:
+            return self._measure_still(slots, s.x, s.y, s.heading)
         return self._measure(slots, xs, ys, hs)
 
     def _objects_changed(self, t: float) -> None:
@@ -225,7 +231,7 @@ class World:
         return lo
 
     def _measure(self, slots: range, xs, ys, hs) -> list[tuple[int, int]]:
-        angles = self.lidar.angles(slots)
+        lidar = self.lidar
         h = np.asarray(hs, dtype=float)
         ox, oy = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
         fx, fy = self._offset
@@ -235,8 +241,42 @@ class World:
             oy = oy + fx * sh + fy * ch
         s = self.tank.state
         self.caster.follow(s.x, s.y)
-        dist = self.caster.cast(ox, oy, h + np.radians(angles))
+        return self._packets(slots, self.caster.cast(ox, oy, h + lidar.radians(slots)))
+
+    def _measure_still(self, slots: range, x: float, y: float, heading: float) -> list[tuple[int, int]]:
+        """:meth:`_measure` with every sample from pose (x, y, heading): each angle is cast once per pose.
+
+        A robot at rest (Idle, waiting at home, pinned against a plant) sees
+        the same true distance at an angle every turn; only the noise differs.
+        The distances are those ``_measure`` would cast, ray for ray.
+        """
+        self.caster.follow(x, y)
+        key = (x, y, heading, self.caster, self.caster.culled_around)
+        if self._still_key != key:
+            self._still_key = key
+            self._still_dist = np.full(360, np.nan)
+        cache = self._still_dist
+        angles = self.lidar.angles(slots)
+        dist = cache[angles]
+        missing = np.isnan(dist)
+        if missing.any():
+            h = np.array([heading])
+            ox, oy = np.array([x]), np.array([y])
+            fx, fy = self._offset
+            if fx or fy:
+                ch, sh = np.cos(h), np.sin(h)
+                ox = ox + fx * ch - fy * sh
+                oy = oy + fx * sh + fy * ch
+            want = angles[missing]
+            got = self.caster.cast(ox, oy, heading + np.radians(want))
+            cache[want] = got
+            dist[missing] = got
+        return self._packets(slots, dist)
+
+    def _packets(self, slots: range, dist: np.ndarray) -> list[tuple[int, int]]:
+        """The (angle, mm) packets the samples send, given their true distances; drops missed angles' times."""
         mm, sent = self.lidar.measure(dist)
+        angles = self.lidar.angles(slots)
         if sent.all():
             return list(zip(angles.tolist(), mm.tolist()))
         keep = np.nonzero(sent)[0]
