@@ -14,8 +14,9 @@ its slot; a dropout sends distance 0 (no return), as does anything beyond
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
-from collections import deque
 
 import numpy as np
 
@@ -128,32 +129,40 @@ class LidarByteSource:
     def __init__(self, spec: LidarSpec, clock) -> None:
         self.clock = clock
         self.byte_time = 10.0 / spec.baud
-        self._queue: deque[tuple[float, bytes]] = deque()
-        self._sent = 0  # bytes of the queue's first packet already delivered
+        # The queued packets' start times, and their bytes end to end (every packet is PACKET_SIZE).
+        self._times: list[float] = []
+        self._bytes = b""
+        self._sent = 0  # bytes of the first queued packet already delivered
         self.last = b""
 
     def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
-        q = self._queue
-        for (angle, mm), t in zip(measurements, times):
-            q.append((t, encode(angle, mm)))
+        n = min(len(measurements), len(times))
+        if n:
+            self._times += times[:n]
+            self._bytes += b"".join([_encode(angle, mm) for angle, mm in measurements[:n]])
 
     def read(self) -> bytes:
         now = self.clock()
-        q = self._queue
-        out = []
+        times = self._times
         bt = self.byte_time
-        while q:
-            t, packet = q[0]
-            done = int((now - t) / bt + 1e-9)
-            if done <= self._sent:
-                break
-            if done >= PACKET_SIZE:
-                out.append(packet[self._sent:] if self._sent else packet)
-                q.popleft()
-                self._sent = 0
-                continue
-            out.append(packet[self._sent:done])
-            self._sent = done
-            break
-        self.last = b"".join(out)
-        return self.last
+        # Bytes of packet i done by now: int((now - t_i) / bt + 1e-9), falling along the queue (t_i
+        # rises): the packets before the first with fewer than PACKET_SIZE done are whole.
+        whole = bisect.bisect_right(times, -PACKET_SIZE, key=lambda t: -((now - t) / bt + 1e-9))
+        end = whole * PACKET_SIZE
+        sent = self._sent if whole == 0 else 0
+        if whole < len(times):
+            done = int((now - times[whole]) / bt + 1e-9)
+            if done > sent:
+                end += done
+                sent = done
+        out = self._bytes[self._sent:end]
+        if whole:
+            del times[:whole]
+            self._bytes = self._bytes[whole * PACKET_SIZE:]
+        self._sent = sent
+        self.last = out
+        return out
+
+
+# Encoding a packet costs more than looking it up; a robot sees the same (angle, mm) again and again.
+_encode = functools.lru_cache(maxsize=1 << 15)(encode)

@@ -222,6 +222,12 @@ class Metrics:
         self.episodes = GoHomeEpisodes(f.home)
         self._length = f.bed_length
         self._bounds = f.bounds
+        # Field.aisle_at's terms, worked out once; the region names, made once.
+        self._pitch = f.pitch
+        self._half_aisle = f.aisle_width / 2
+        self._aisle_count = f.bed_count - 1
+        self._aisle_names = tuple(f"aisle {k}" for k in range(self._aisle_count))
+        self._aisle_y = tuple(a.y for a in f.aisles)
         self._visit: tuple[int, str, float] | None = None  # aisle, end entered by, time
         self._last: tuple[float, float] | None = None
         self._module = None
@@ -271,23 +277,22 @@ class Metrics:
                 self.go_home_states.append((t, go_home_state or ""))
             self._go_home_state = go_home_state
 
-        region = self._region(x, y)
+        region, aisle = self._where(x, y)
         if region != self.region:
             self._leave(self.region, region, x, y, t, module)
             self._enter(region, x, y, t)
             self.region = region
-        aisle = int(region.split()[1]) if region.startswith("aisle") else None
         if aisle is not None:
             self.last_aisle = aisle
         self.episodes.update(t, x, y, heading, module, world.flags() if flags is None else flags, aisle,
                              self.last_aisle)
-        if self._visit is not None and region.startswith("aisle"):
+        if self._visit is not None and aisle is not None:
             k, entered, _ = self._visit
             if clearance < self.min_clearance_aisle:
                 self.min_clearance_aisle = clearance
             if step == 0.0:
                 return  # a robot at rest (Idle, or pinned against a plant) is not tracking the row
-            e = y - self.field.aisles[k].y
+            e = y - self._aisle_y[k]
             want = 0.0 if entered == "start" else math.pi
             he = math.remainder(heading - want, math.tau)
             self.cross.add(e)
@@ -295,6 +300,21 @@ class Metrics:
             if self.interior <= x <= self._length - self.interior:
                 self.cross_in.add(e)
                 self.head_in.add(he)
+
+    def _where(self, x: float, y: float) -> tuple[str, int | None]:
+        """(:meth:`_region`, the aisle's number or None)."""
+        xmin, ymin, xmax, ymax = self._bounds
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            return "out", None
+        if x < 0.0:
+            return "headland start", None
+        if x > self._length:
+            return "headland far", None
+        # Field.aisle_at (0 <= x <= length holds here)
+        k = round(-y / self._pitch)
+        if 0 <= k < self._aisle_count and abs(y + k * self._pitch) <= self._half_aisle:
+            return self._aisle_names[k], k
+        return "beds", None
 
     def _region(self, x: float, y: float) -> str:
         xmin, ymin, xmax, ymax = self._bounds

@@ -133,18 +133,18 @@ class Simulation:
         """One control tick, then one interval of the world."""
         runner, world = self.runner, self.world
         runner.tick()
-        with atomic:  # a stop signal never lands between this tick's capture line and its trace line
-            if self.capture is not None:
-                t = world.time
-                failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
-                self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
-            if self.trace_out is not None:
-                self.trace_out.write(json.dumps(runner.trace()) + "\n")
-        motors = self.motors
-        measurements = world.advance(self.dt, *motors.output())
+        if self.capture is not None or self.trace_out is not None:
+            with atomic:  # a stop signal never lands between this tick's capture line and its trace line
+                if self.capture is not None:
+                    t = world.time
+                    failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
+                    self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
+                if self.trace_out is not None:
+                    self.trace_out.write(json.dumps(runner.trace()) + "\n")
+        measurements = world.advance(self.dt, *self.motors.output())
         self.lidar.push(measurements, world.sample_times)
-        self.metrics.update(world, runner.get(keys.MODULE), runner.get(keys.GO_HOME_STATE), self.flags.last)
         get = runner.get
+        self.metrics.update(world, get(keys.MODULE), get(keys.GO_HOME_STATE), self.flags.last)
         r = get(keys.READINGS)
         self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
                               get(keys.ROWS_PICKED), world.tank.state.heading))
