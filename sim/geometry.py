@@ -207,7 +207,11 @@ class Footprint:
             else np.zeros(0, int)
         )
         self._segs = [(tuple(segs[i].tolist()), self.segment_kinds[i]) for i in si.tolist()]
+        # _point_segment's per-segment terms, worked out once per cull: (ax, ay, ex, ey, |e|^2, (seg, kind))
+        self._seg_terms = [(ax, ay, bx - ax, by - ay, (bx - ax) * (bx - ax) + (by - ay) * (by - ay), (seg, kind))
+                           for seg, kind in self._segs for ax, ay, bx, by in (seg,)]
         self._circ = circ[ci]
+        self._circ_list = self._circ.tolist()
         self._circ_kinds = [self.circle_kinds[i] for i in ci.tolist()]
         self._centre = (x, y)
 
@@ -220,19 +224,23 @@ class Footprint:
         # Centre distances: an upper bound on the clearance, and the candidates.
         near: list[tuple[float, int, Any]] = []
         upper = math.inf
-        for seg, kind in self._segs:
-            d = _point_segment(x, y, *seg)
-            near.append((d, 0, (seg, kind)))
+        hypot = math.hypot
+        for ax, ay, ex, ey, den, obj in self._seg_terms:  # _point_segment(x, y, *seg), inlined
+            u = ((x - ax) * ex + (y - ay) * ey) / den if den > 0 else 0.0
+            u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
+            d = hypot(ax + u * ex - x, ay + u * ey - y)
+            near.append((d, 0, obj))
             if d < upper:
                 upper = d
         circ = self._circ
         if len(circ):
             dc = np.hypot(circ[:, 0] - x, circ[:, 1] - y) - circ[:, 2]
+            dcl = dc.tolist()
             i = int(np.argmin(dc))
-            if dc[i] < upper:
-                upper = float(dc[i])
+            if dcl[i] < upper:
+                upper = dcl[i]
             for j in np.nonzero(dc - rmax <= upper)[0].tolist():
-                near.append((float(dc[j]), 1, j))
+                near.append((dcl[j], 1, j))
         ch, sh = math.cos(heading), math.sin(heading)
         hx, hy = self.hx, self.hy
         best, what = math.inf, None
@@ -244,12 +252,12 @@ class Footprint:
                 ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
                 e = _rect_segment(hx, hy, ax * ch + ay * sh, -ax * sh + ay * ch, bx * ch + by * sh, -bx * sh + by * ch)
             else:
-                cx, cy, r = circ[obj].tolist()
+                cx, cy, r = self._circ_list[obj]
                 label = self._circ_kinds[obj]
                 cx, cy = cx - x, cy - y
                 lx = abs(cx * ch + cy * sh) - hx
                 ly = abs(-cx * sh + cy * ch) - hy
-                e = math.hypot(max(lx, 0.0), max(ly, 0.0)) - r
+                e = hypot(0.0 if lx < 0.0 else lx, 0.0 if ly < 0.0 else ly) - r  # max(l, 0.0), written out
             if e < best:
                 best, what = e, label
         return max(best, 0.0), what
@@ -265,16 +273,25 @@ def _point_segment(x: float, y: float, ax: float, ay: float, bx: float, by: floa
 
 def _rect_segment(hx: float, hy: float, px: float, py: float, qx: float, qy: float) -> float:
     """Distance from the box [-hx, hx] x [-hy, hy] to the segment p-q (0 if they meet)."""
+    # (min and max written out as comparisons: the same results, without the builtins' calls)
     ex, ey = qx - px, qy - py
     # Separating axes of a box and a segment: the box's two axes and the segment's normal.
-    if (min(px, qx) <= hx and max(px, qx) >= -hx and min(py, qy) <= hy and max(py, qy) >= -hy
+    if ((px <= hx or qx <= hx) and (px >= -hx or qx >= -hx) and (py <= hy or qy <= hy) and (py >= -hy or qy >= -hy)
             and abs(px * ey - py * ex) <= hx * abs(ey) + hy * abs(ex)):
         return 0.0
     # Apart: the nearest pair is a segment end to the box or a box corner to the segment.
-    d = min(math.hypot(max(abs(px) - hx, 0.0), max(abs(py) - hy, 0.0)),
-            math.hypot(max(abs(qx) - hx, 0.0), max(abs(qy) - hy, 0.0)))
-    for cx, cy in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)):
-        e = _point_segment(cx, cy, px, py, qx, qy)
+    hypot = math.hypot
+    a, b = abs(px) - hx, abs(py) - hy
+    d = hypot(0.0 if a < 0.0 else a, 0.0 if b < 0.0 else b)
+    a, b = abs(qx) - hx, abs(qy) - hy
+    e = hypot(0.0 if a < 0.0 else a, 0.0 if b < 0.0 else b)
+    if e < d:
+        d = e
+    den = ex * ex + ey * ey
+    for cx, cy in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)):  # _point_segment(cx, cy, p, q), inlined
+        u = ((cx - px) * ex + (cy - py) * ey) / den if den > 0 else 0.0
+        u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
+        e = hypot(px + u * ex - cx, py + u * ey - cy)
         if e < d:
             d = e
     return d

@@ -1,4 +1,4 @@
-"""RayCaster gives, bit for bit, the distances of the plain formula it implements.
+"""RayCaster and Footprint give, bit for bit, what the plain formulas they implement give.
 
 A simulated run must not change when the caster is made faster: ``oracle``
 is the formula written plainly, one numpy expression per quantity (each
@@ -6,6 +6,8 @@ product and difference in the order the caster uses), and every distance
 must be the same float, not merely close. The random rays include the awkward ones: rays
 exactly parallel to the plant lines (heading 0, angle 0), origins on a
 line, inside a plant, at the range limit, and a ray batch from one origin.
+Footprint's clearance (and what is nearest) must equal a brute force over
+every object, poses in contact included.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 import pytest
 
 from rowpilot.sim.field import FIELDS_DIR, load_field
-from rowpilot.sim.geometry import RayCaster
+from rowpilot.sim.geometry import Footprint, RayCaster
 
 
 def oracle(segs: np.ndarray, circ: np.ndarray, max_range: float, ox, oy, angle) -> np.ndarray:
@@ -114,3 +116,60 @@ def test_parallel_rays_and_the_range_limit() -> None:
     far = RayCaster(np.array([[3.0, -1.0, 3.0, 1.0]]), np.zeros((0, 3)), 3.0)
     assert far.cast(np.array([0.0]), np.array([0.0]), np.array([0.0]))[0] == 3.0
     assert math.isinf(far.cast(np.array([-1e-9]), np.array([0.0]), np.array([0.0]))[0])
+
+
+def plain_clearance(field, x: float, y: float, heading: float) -> tuple[float, str | None]:
+    """Footprint.clearance by brute force: every object, the box-to-segment distance written plainly."""
+
+    def point_segment(px, py, ax, ay, bx, by):
+        ex, ey = bx - ax, by - ay
+        den = ex * ex + ey * ey
+        u = ((px - ax) * ex + (py - ay) * ey) / den if den > 0 else 0.0
+        u = min(max(u, 0.0), 1.0) if u == u else u
+        return math.hypot(ax + u * ex - px, ay + u * ey - py)
+
+    def box_segment(hx, hy, px, py, qx, qy):
+        ex, ey = qx - px, qy - py
+        if (min(px, qx) <= hx and max(px, qx) >= -hx and min(py, qy) <= hy and max(py, qy) >= -hy
+                and abs(px * ey - py * ex) <= hx * abs(ey) + hy * abs(ex)):
+            return 0.0
+        d = min(math.hypot(max(abs(px) - hx, 0.0), max(abs(py) - hy, 0.0)),
+                math.hypot(max(abs(qx) - hx, 0.0), max(abs(qy) - hy, 0.0)))
+        for cx, cy in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)):
+            d = min(d, point_segment(cx, cy, px, py, qx, qy))
+        return d
+
+    hx, hy = field.robot.length / 2, field.robot.width / 2
+    ch, sh = math.cos(heading), math.sin(heading)
+    best, what = math.inf, None
+    for (ax, ay, bx, by), kind in zip(field.segments.tolist(), field.segment_kinds):
+        ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+        e = box_segment(hx, hy, ax * ch + ay * sh, -ax * sh + ay * ch, bx * ch + by * sh, -bx * sh + by * ch)
+        if e < best:
+            best, what = e, kind
+    for (cx, cy, r), kind in zip(field.circles.tolist(), field.circle_kinds):
+        cx, cy = cx - x, cy - y
+        e = math.hypot(max(abs(cx * ch + cy * sh) - hx, 0.0), max(abs(-cx * sh + cy * ch) - hy, 0.0)) - r
+        if e < best:
+            best, what = e, kind
+    return max(best, 0.0), what
+
+
+@pytest.mark.parametrize("name", ["default.yaml", "plants.yaml", "variants/home_crate_headland.yaml"])
+def test_footprint_clearance_is_the_brute_force_one(name: str) -> None:
+    field = load_field(FIELDS_DIR / name)
+    footprint = Footprint(field)
+    rng = np.random.default_rng(5)
+    xmin, ymin, xmax, ymax = field.bounds
+    contacts = 0
+    for i in range(2000):
+        if i % 4 == 0:  # along an aisle, near a plant line: the poses the metrics ask about
+            x, y = rng.uniform(-0.5, field.bed_length + 0.5), -field.pitch * int(rng.integers(0, field.bed_count - 1))
+            y += rng.uniform(-0.3, 0.3)
+        else:
+            x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
+        heading = 0.0 if i % 9 == 0 else float(rng.uniform(-math.pi, math.pi))
+        got = footprint.clearance(x, y, heading)
+        assert got == plain_clearance(field, x, y, heading), (x, y, heading)
+        contacts += got[0] == 0.0
+    assert contacts > 50
