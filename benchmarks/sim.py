@@ -1,18 +1,30 @@
-"""Simulator speed: the headless mission against real time, and full LIDAR scans per second.
+"""Simulator speed: headless runs against real time, where a tick's time goes, full LIDAR scans per second.
 
-    python benchmarks/sim.py [--duration S] [--scans N]
+    python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON]
 
 Prints figures for the README; it asserts nothing. The targets: headless
-``rowpilot sim`` with mission.yaml at 100 Hz at least 20x real time, and a
-full 360-ray scan of the default field at least 2,000 scans/s, exact (every
-ray checked against a plain-Python reference, to the millimetre).
+``rowpilot sim`` at 100 Hz at least 100x real time on the default field
+with the default mission (issue 11), and a full 360-ray scan of the default
+field at least 2,000 scans/s, exact (every ray checked against a
+plain-Python reference, to the millimetre).
+
+The real-time factors are simulated seconds per CPU second of the run
+(``Simulation.run`` alone: no imports, no tree loading), each run in a
+fresh process, ``--rounds`` rounds, printed as median (min-max). With
+``--against PYTHON`` (the interpreter of another checkout, say the commit
+before a change, installed with ``pip install -e .``) every run is made
+with both, alternately, and the ratio of the medians printed: the machine's
+drift then hits both alike.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import time
@@ -24,7 +36,44 @@ from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
 from rowpilot.sim.geometry import RayCaster, reference_distance
 from rowpilot.sim.session import Simulation
 from rowpilot.sim.world import World
-from rowpilot.trees import MISSION
+from rowpilot.trees import FIELD_MISSION, MISSION
+
+#: name -> (tree, field file, simulated seconds, keep the field's flag schedule)
+RUNS = {
+    "mission.yaml, default field, 300 s": (MISSION, "default.yaml", 300.0, True),
+    "field_mission.yaml, default field, 600 s (`rowpilot sim`: GoHome from 150 s)": (FIELD_MISSION, "default.yaml", 600.0, True),
+    "field_mission.yaml, default field, first 100 s (no GoHome)": (FIELD_MISSION, "default.yaml", 100.0, False),
+    "mission.yaml, plants.yaml (529 plants), 300 s": (MISSION, "plants.yaml", 300.0, True),
+}
+
+
+def child(name: str) -> None:
+    """One run, in this process: prints {"sim_s", "cpu_s"} as JSON (the parent runs this script)."""
+    tree, field_name, duration, flags = RUNS[name]
+    field = load_field(FIELDS_DIR / field_name)
+    if not flags:
+        field = dataclasses.replace(field, flags=())
+    sim = Simulation(field, tree, rate=100.0, seed=0)
+    start = time.process_time()
+    result = sim.run(duration)
+    print(json.dumps({"sim_s": result["sim_time"], "cpu_s": time.process_time() - start}))
+
+
+def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, list[float]]]:
+    """name -> python -> the real-time factor of each round (the interpreters alternate within a round)."""
+    out: dict[str, dict[str, list[float]]] = {n: {p: [] for p in pythons} for n in RUNS}
+    for r in range(rounds):
+        for name in RUNS:
+            for py in (pythons if r % 2 == 0 else pythons[::-1]):
+                done = subprocess.run([py, os.path.abspath(__file__), "--child", name], capture_output=True,
+                                      text=True, check=True)
+                fig = json.loads(done.stdout.splitlines()[-1])
+                out[name][py].append(fig["sim_s"] / fig["cpu_s"])
+    return out
+
+
+def spread(values: list[float]) -> str:
+    return f"{statistics.median(values):.1f}× ({min(values):.1f}–{max(values):.1f})"
 
 
 def bench_scans(name: str, n: int) -> tuple[float, int, int]:
@@ -55,27 +104,43 @@ def bench_scans(name: str, n: int) -> tuple[float, int, int]:
     return n / elapsed, 360 * len(poses), bad
 
 
-def bench_mission(name: str, duration: float) -> tuple[float, dict]:
-    sim = Simulation(load_field(FIELDS_DIR / name), MISSION, rate=100.0, seed=0)
-    result = sim.run(duration)
-    return result["real_time_factor"], result
+def bench_parts(tree=MISSION, ticks: int = 6000) -> dict[str, float]:
+    """Mean µs per 10 ms tick of each part of ``Simulation.step`` over the first ``ticks`` ticks.
 
+    The parts are timed in one run and the whole step in another of the same seed (the same ticks):
+    ``rest`` is what the step spends beyond the parts (the timeline, the calls between them).
+    """
+    def run(timed: bool) -> dict[str, float]:
+        sim = Simulation(load_field(DEFAULT_FIELD), tree, rate=100.0, seed=0)
+        runner, world, metrics, line, flags = sim.runner, sim.world, sim.metrics, sim.lidar, sim.flags
+        clock = time.perf_counter_ns
+        total = {"tree": 0, "world": 0, "line": 0, "metrics": 0, "step": 0}
+        if not timed:
+            a = clock()
+            for _ in range(ticks):
+                sim.step()
+            total["step"] = clock() - a
+            return {k: v / ticks / 1000 for k, v in total.items()}
+        for _ in range(ticks):
+            a = clock()
+            runner.tick()
+            b = clock()
+            meas = world.advance(sim.dt, *sim.motors.output())
+            c = clock()
+            line.push(meas, world.sample_times)
+            d = clock()
+            metrics.update(world, runner.get("/module"), runner.get("/go_home/state"), flags.last)
+            e = clock()
+            total["tree"] += b - a
+            total["world"] += c - b
+            total["line"] += d - c
+            total["metrics"] += e - d
+        return {k: v / ticks / 1000 for k, v in total.items()}
 
-def bench_parts(ticks: int = 3000) -> tuple[float, float]:
-    """Median-free averages: (tree tick us, world step us) over a run in the first aisle."""
-    sim = Simulation(load_field(DEFAULT_FIELD), MISSION, rate=100.0, seed=0)
-    runner, world = sim.runner, sim.world
-    tree = step = 0.0
-    for _ in range(ticks):
-        t0 = time.perf_counter()
-        runner.tick()
-        t1 = time.perf_counter()
-        meas = world.advance(sim.dt, sim.motors.left, sim.motors.right)
-        sim.lidar.push(meas, world.sample_times)
-        t2 = time.perf_counter()
-        tree += t1 - t0
-        step += t2 - t1
-    return tree / ticks * 1e6, step / ticks * 1e6
+    parts = run(True)
+    parts["step"] = run(False)["step"]
+    parts["rest"] = parts["step"] - parts["tree"] - parts["world"] - parts["line"] - parts["metrics"]
+    return parts
 
 
 def bench_advance(n: int = 5000) -> float:
@@ -89,27 +154,39 @@ def bench_advance(n: int = 5000) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=300.0, help="simulated seconds of the mission run (default 300)")
+    ap.add_argument("--duration", type=float, default=300.0, help="simulated seconds of the `rowpilot sim` process run (default 300)")
     ap.add_argument("--scans", type=int, default=5000, help="full scans to time (default 5000)")
+    ap.add_argument("--rounds", type=int, default=5, help="runs of each headless figure (default 5)")
+    ap.add_argument("--against", metavar="PYTHON", help="also run every headless figure with this interpreter, alternately")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.child:
+        child(args.child)
+        return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, py_trees {version('py_trees')}")
+          f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
 
-    factor, r = bench_mission("default.yaml", args.duration)
-    print(f"mission.yaml, default field, {args.duration:.0f} s at 100 Hz, headless: {r['wall_time']:.2f} s wall, "
-          f"{factor:.1f}x real time (target >= 20x)")
+    pythons = [sys.executable] + ([args.against] if args.against else [])
+    figures = real_time_factors(args.rounds, pythons)
+    print(f"headless at 100 Hz, simulated s per CPU s of Simulation.run, median (min–max) of {args.rounds} runs:")
+    for name, by in figures.items():
+        line = f"  {name}: {spread(by[sys.executable])}"
+        if args.against:
+            other = by[args.against]
+            ratio = statistics.median(by[sys.executable]) / statistics.median(other)
+            line += f"; {args.against}: {spread(other)}; ratio {ratio:.2f}"
+        print(line)
     start = time.perf_counter()
-    cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--duration", str(args.duration), "-q"],
+    cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--tree", str(MISSION), "--duration", str(args.duration), "-q"],
                          capture_output=True, text=True)
     wall = time.perf_counter() - start
-    print(f"  the same as `rowpilot sim` (process start, imports, loading included): {wall:.2f} s, "
+    print(f"  `rowpilot sim --tree mission.yaml` as a process (start, imports, loading included): {wall:.2f} s wall, "
           f"{args.duration / wall:.1f}x real time" + ("" if cli.returncode == 0 else f" (exit {cli.returncode})"))
-    tree_us, world_us = bench_parts()
-    print(f"  per tick in the first aisle: tree {tree_us:.0f} us, world (10 ms: kinematics, ~10 rays, noise, bytes) "
-          f"{world_us:.0f} us")
-    factor, r = bench_mission("plants.yaml", args.duration)
-    print(f"mission.yaml, plant-by-plant field ({len(load_field(FIELDS_DIR / 'plants.yaml').circles)} plants): "
-          f"{factor:.1f}x real time")
+    for tree in (MISSION, FIELD_MISSION):
+        p = bench_parts(tree)
+        print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
+              f"{p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics {p['metrics']:.0f}, "
+              f"the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs")
     for name in ("default.yaml", "plants.yaml"):
         rate, rays, bad = bench_scans(name, args.scans)
         target = " (target >= 2,000)" if name == "default.yaml" else ""

@@ -29,21 +29,24 @@ def _segment_point_distance(seg: np.ndarray, x: float, y: float) -> np.ndarray:
 
 
 class _Buffers:
-    """Scratch arrays of shape (rows, cols), grown when a call needs more."""
+    """Scratch arrays of shape (rows, cols), grown when a call needs more; the views per row count kept."""
 
     def __init__(self, names: tuple[str, ...]) -> None:
         self.names = names
         self.shape = (0, 0)
         self.arrays: dict[str, np.ndarray] = {}
+        self._views: dict[int, dict[str, np.ndarray]] = {}
 
     def get(self, rows: int, cols: int) -> dict[str, np.ndarray]:
         if rows > self.shape[0] or cols != self.shape[1]:
             r = max(rows, self.shape[0] if cols == self.shape[1] else 0, 16)
             self.shape = (r, cols)
             self.arrays = {n: np.empty((r, cols)) for n in self.names}
-        if rows == self.shape[0]:
-            return self.arrays
-        return {n: a[:rows] for n, a in self.arrays.items()}
+            self._views = {}
+        views = self._views.get(rows)
+        if views is None:
+            views = self._views[rows] = {n: a[:rows] for n, a in self.arrays.items()}
+        return views
 
 
 class RayCaster:
