@@ -41,6 +41,8 @@ from rowpilot.trees import FIELD_MISSION, MISSION
 #: name -> (tree, field file, simulated seconds, keep the field's flag schedule)
 RUNS = {
     "mission.yaml, default field, 300 s": (MISSION, "default.yaml", 300.0, True),
+    "mission.yaml, default field, first 50 s (driving; it collides at 55 s and is pinned after)": (
+        MISSION, "default.yaml", 50.0, True),
     "field_mission.yaml, default field, 600 s (`rowpilot sim`: GoHome from 150 s)": (FIELD_MISSION, "default.yaml", 600.0, True),
     "field_mission.yaml, default field, first 100 s (no GoHome)": (FIELD_MISSION, "default.yaml", 100.0, False),
     "mission.yaml, plants.yaml (529 plants), 300 s": (MISSION, "plants.yaml", 300.0, True),
@@ -143,6 +145,32 @@ def bench_parts(tree=MISSION, ticks: int = 6000) -> dict[str, float]:
     return parts
 
 
+def leaf_costs(duration: float = 100.0) -> tuple[float, list[tuple[str, float]]]:
+    """field_mission.yaml, default field, no flags: (CPU µs a tick of the run, [(leaf class, CPU µs a tick of its updates)]).
+
+    The leaves' figures include the clock's own cost (about 0.3 µs an update)."""
+    import collections
+
+    field = dataclasses.replace(load_field(DEFAULT_FIELD), flags=())
+    sim = Simulation(field, FIELD_MISSION, rate=100.0, seed=0)
+    spent: collections.Counter[str] = collections.Counter()
+    clock = time.thread_time_ns  # CPU time: other jobs' preemption is not counted
+    for node in sim.runner.root.iterate():
+        if not node.children:
+            def timed(update=node.update, name=type(node).__name__):
+                t0 = clock()
+                status = update()
+                spent[name] += clock() - t0
+                return status
+            node.update = timed  # type: ignore[method-assign]
+    if sim.runner.engine is not None:
+        sim.runner.engine.recompile()  # the engine calls the update it found when built
+    start = time.process_time()
+    sim.run(duration)
+    ticks = duration * sim.rate
+    return (time.process_time() - start) / ticks * 1e6, [(n, ns / ticks / 1000) for n, ns in spent.most_common()]
+
+
 def bench_advance(n: int = 5000) -> float:
     """us per World.advance(0.002 s): the step rowpilot sim serve takes every 2 ms in real time."""
     world = World(load_field(DEFAULT_FIELD), seed=0)
@@ -187,6 +215,9 @@ def main() -> None:
         print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
               f"{p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics {p['metrics']:.0f}, "
               f"the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs")
+    step_us, leaves = leaf_costs()
+    print(f"  field_mission.yaml, first 100 s, no flags, each leaf's update timed: {step_us:.0f} µs a tick; "
+          + ", ".join(f"{n} {us:.1f}" for n, us in leaves[:8]) + " µs")
     for name in ("default.yaml", "plants.yaml"):
         rate, rays, bad = bench_scans(name, args.scans)
         target = " (target >= 2,000)" if name == "default.yaml" else ""
