@@ -14,7 +14,6 @@ of it with the same tree writes the same trace as ``trace`` here.
 
 from __future__ import annotations
 
-import json
 import math
 import time as _time
 from pathlib import Path
@@ -30,6 +29,7 @@ from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
 from rowpilot.sim.metrics import Metrics
 from rowpilot.sim.world import World
+from rowpilot.trace_line import TraceEncoder
 from rowpilot.trees import MISSION, LoadedTree, load_tree
 
 STOP = 90  # the controller's own stop
@@ -127,6 +127,7 @@ class Simulation:
         self.timeline: list[tuple[float, int, int, float, int, int, float]] = []
         self.capture = CaptureWriter(record) if record is not None else None
         self.trace_out = trace
+        self._trace_line = TraceEncoder()  # json.dumps(runner.trace()), byte for byte, a third of its cost
         self.wall = 0.0
 
     def step(self) -> None:
@@ -140,7 +141,7 @@ class Simulation:
                     failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
                     self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
                 if self.trace_out is not None:
-                    self.trace_out.write(json.dumps(runner.trace()) + "\n")
+                    self.trace_out.write(self._trace_line(runner) + "\n")
         measurements = world.advance(self.dt, *self.motors.output())
         self.lidar.push(measurements, world.sample_times)
         get = runner.get
