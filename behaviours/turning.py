@@ -40,8 +40,12 @@ import numpy as np
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.behaviours.io import Clock
-from rowpilot.behaviours.rows import RowFit
+from rowpilot.behaviours.rows import RowFit, steer_rate
 from rowpilot.behaviours.values import Goals
+
+
+# Steering into an aisle, as FollowRow's defaults steer along one (rad/s per m off its middle, per rad).
+_LATERAL_GAIN, _HEADING_GAIN = 5.6, 2.0
 
 
 def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_gap: float = 0.25) -> list[float]:
@@ -473,12 +477,12 @@ class HeadlandTurn(Leaf):
                 return goals, False
             self._enter_mode, self._faced = "drive", True
         if fit is not None:
-            rate = 5.6 * (fit.middle() or 0.0) + 2.0 * fit.heading  # as FollowRow steers
+            rate = steer_rate(fit, _LATERAL_GAIN, _HEADING_GAIN)
         else:
             # The new pass runs along -s; its left is -c.
             y = self.c - self.target  # the target's offset to the robot's left in the new pass
             heading_err = self.psi - self.side * math.pi
-            rate = 5.6 * y - 2.0 * heading_err
+            rate = _LATERAL_GAIN * y - _HEADING_GAIN * heading_err
         if self.s <= -self.enter_depth:
             return Goals(self._turning(rate), self.cruise), True
         return Goals(self._turning(rate), self.cruise), False

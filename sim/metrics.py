@@ -233,8 +233,8 @@ class Metrics:
         self._module = None
         self._go_home_state = None
         x, y, _ = f.start
-        self._enter(self._region(x, y), x, y, 0.0)
-        self.region = self._region(x, y)
+        self.region, _ = self._where(x, y)
+        self._enter(self.region, x, y, 0.0)
 
     # -- per tick --------------------------------------------------------------
     def update(self, world: "World", module: str | None, go_home_state: str | None,
@@ -302,7 +302,7 @@ class Metrics:
                 self.head_in.add(he)
 
     def _where(self, x: float, y: float) -> tuple[str, int | None]:
-        """(:meth:`_region`, the aisle's number or None)."""
+        """The region (x, y) lies in ("out", "headland start", "headland far", "aisle K" or "beds") and K or None."""
         xmin, ymin, xmax, ymax = self._bounds
         if not (xmin <= x <= xmax and ymin <= y <= ymax):
             return "out", None
@@ -315,17 +315,6 @@ class Metrics:
         if 0 <= k < self._aisle_count and abs(y + k * self._pitch) <= self._half_aisle:
             return self._aisle_names[k], k
         return "beds", None
-
-    def _region(self, x: float, y: float) -> str:
-        xmin, ymin, xmax, ymax = self._bounds
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            return "out"
-        if x < 0.0:
-            return "headland start"
-        if x > self._length:
-            return "headland far"
-        k = self.field.aisle_at(x, y)
-        return "beds" if k is None else f"aisle {k}"
 
     def _enter(self, region: str, x: float, y: float, t: float) -> None:
         if region.startswith("aisle"):
