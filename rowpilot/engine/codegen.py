@@ -20,11 +20,13 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from py_trees import behaviour, composites
+from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
 from rowpilot.engine.bound import fast_update
-from rowpilot.engine.ticks import KNOWN_STOPS, KNOWN_TICKS, Compiled, _checked, _method
+from rowpilot.engine.ticks import (
+    KNOWN_STOPS, KNOWN_TICKS, Compiled, _checked, _fast_decorator_update, _fast_terminate, _method,
+)
 
 __all__ = ["generate"]
 
@@ -68,6 +70,8 @@ class _Gen:
         if kind == "leaf":
             return "leaf"
         if kind in ("sequence", "selector") and not node.memory:
+            return kind
+        if kind == "decorator":  # Decorator.tick itself (EternalGuard and OneShot keep their closures)
             return kind
         return None
 
@@ -122,6 +126,8 @@ class _Gen:
             self.leaf(node, out, pad)
         elif kind == "sequence":
             self.sequence(node, out, ind)
+        elif kind == "decorator":
+            self.decorator(node, out, ind)
         else:
             self.selector(node, out, ind)
 
@@ -161,6 +167,47 @@ class _Gen:
             lines.append("    " * at + "return s")
 
         out.append(f"{pad}s = {self.function(body, 'rest', params=params)}({params})")
+
+    def decorator(self, node: decorators.Decorator, out: list[str], ind: int) -> None:
+        """Decorator.tick(): initialise, tick the child, update, stop on a result, as ``ticks._decorated``."""
+        pad = "    " * ind
+        n = self.ref("n", node)
+        initialise = _method(node, "initialise")
+        if initialise is not None:
+            out.append(f"{pad}if {n}.status is not RUNNING:")
+            out.append(f"{pad}    {self.ref('i', initialise)}()")
+        self.tick(node.decorated, out, ind)
+        out.append(f"{pad}s = {self.ref('u', _fast_decorator_update(node) or node.update)}()")
+        out.append(f"{pad}if s.__class__ is not Status:")
+        out.append(f"{pad}    s = _checked({n}, s)")
+        out.append(f"{pad}if s is not RUNNING:")
+        if self.plain_decorator_stop(node):
+            # Decorator.stop(s): RunningIsSuccess stops its running child this way every tick.
+            self.decorator_stop(node, "s", out, ind + 1, INLINE_RESETS)
+        else:
+            out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
+        out.append(f"{pad}{n}.status = s")
+
+    def plain_decorator_stop(self, node: behaviour.Behaviour) -> bool:
+        return "stop" not in vars(node) and KNOWN_STOPS.get(type(node).stop) == "decorator_stop"
+
+    def decorator_stop(self, node: decorators.Decorator, status: str, out: list[str], ind: int, budget: int) -> None:
+        """``ticks.decorator_stop`` written out: terminate, the child's reset where py_trees resets it."""
+        pad = "    " * ind
+        n = self.ref("n", node)
+        child = node.decorated
+        c = self.ref("n", child)
+        terminate = _fast_terminate(node) or _method(node, "terminate")
+        if terminate is not None:
+            out.append(f"{pad}{self.ref('te', terminate)}({status})")
+        if status == "INVALID":
+            self.reset(child, out, ind, budget)
+        else:
+            out.append(f"{pad}if {status} is INVALID:")
+            self.reset(child, out, ind + 1, budget)
+        out.append(f"{pad}if {c}.status is RUNNING:")
+        self.reset(child, out, ind + 1, budget)
+        out.append(f"{pad}{n}.status = {status}")
 
     def sequence(self, node: composites.Sequence, out: list[str], ind: int) -> None:
         pad = "    " * ind
@@ -279,6 +326,8 @@ class _Gen:
         n = self.ref("n", node)
         if id(node) in self.c.plain:
             out.append(f"{pad}{n}.status = INVALID")
+        elif budget > 0 and ind <= MAX_DEPTH and self.plain_decorator_stop(node):
+            self.decorator_stop(node, "INVALID", out, ind, budget - 1)
         elif not self.pure(node):
             out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}(INVALID)")
         elif budget <= 0 or ind > MAX_DEPTH:
