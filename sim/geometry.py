@@ -18,6 +18,10 @@ if TYPE_CHECKING:
     from rowpilot.sim.field import Field
 
 _EPS = 1e-12
+# cast_few keeps every object within a millimetre of its rays' bounding box (rounding is ~1e-15 m here).
+_CULL_MARGIN = 1e-3
+# Up to this many circles cast_few culls in a Python loop; beyond it, numpy's one pass is cheaper.
+_FEW_CIRCLES = 24
 
 
 def _segment_point_distance(seg: np.ndarray, x: float, y: float) -> np.ndarray:
@@ -90,6 +94,19 @@ class RayCaster:
         self.cr2 = (circ[:, 2] ** 2)[None, :].copy()
         self.n_segments = len(segs)
         self.n_circles = len(circ)
+        # cast_few's rows, as Python floats taken from the arrays above (the same values, bit for bit):
+        # per segment its bounding box and terms, per circle its bounding box and terms.
+        sx0, sy0, sx1, sy1 = (segs[:, i] for i in range(4))
+        self._seg_rows = list(zip(np.minimum(sx0, sx1).tolist(), np.maximum(sx0, sx1).tolist(),
+                                  np.minimum(sy0, sy1).tolist(), np.maximum(sy0, sy1).tolist(),
+                                  self.sax[0].tolist(), self.say[0].tolist(), self.sex[0].tolist(),
+                                  self.sey[0].tolist(), self.saxe[0].tolist()))
+        cr = circ[:, 2]
+        self._circ_lo_x, self._circ_hi_x = self.ccx[0] - cr, self.ccx[0] + cr
+        self._circ_lo_y, self._circ_hi_y = self.ccy[0] - cr, self.ccy[0] + cr
+        self._circ_rows = list(zip(self._circ_lo_x.tolist(), self._circ_hi_x.tolist(), self._circ_lo_y.tolist(),
+                                   self._circ_hi_y.tolist(), self.ccx[0].tolist(), self.ccy[0].tolist(),
+                                   self.cr2[0].tolist()))
 
     @property
     def culled_around(self) -> tuple[float, float] | None:
@@ -123,6 +140,79 @@ class RayCaster:
             best = np.full(k, np.inf)
         best[best > self.max_range] = np.inf
         return best
+
+    def cast_few(self, ox: list[float], oy: list[float], angle: np.ndarray) -> list[float]:
+        """:meth:`cast` for the handful of rays of one tick, in plain floats: the same distances, bit for bit.
+
+        ``ox``/``oy`` hold one origin per angle (or one for all). Numpy's cost
+        per call is most of a ten-ray cast, and most objects lie nowhere near
+        a tick's rays: only the objects whose bounding box meets the rays'
+        (with a millimetre to spare, far beyond any rounding) are tested,
+        each with the products and differences :meth:`_segments` and
+        :meth:`_circles` take, in their order (IEEE arithmetic, so the same
+        floats; the sines and cosines are numpy's, as there).
+        """
+        dx = np.cos(angle).tolist()
+        dy = np.sin(angle).tolist()
+        k = len(dx)
+        if len(ox) != k:
+            ox, oy = ox * k, oy * k
+        # The rays' bounding box: a ray is a segment from its origin to max_range along it.
+        far = self.max_range + _CULL_MARGIN
+        ex = [x + far * d for x, d in zip(ox, dx)]
+        ey = [y + far * d for y, d in zip(oy, dy)]
+        x0 = min(min(ox), min(ex)) - _CULL_MARGIN
+        x1 = max(max(ox), max(ex)) + _CULL_MARGIN
+        y0 = min(min(oy), min(ey)) - _CULL_MARGIN
+        y1 = max(max(oy), max(ey)) + _CULL_MARGIN
+        segs = [r[4:] for r in self._seg_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
+        circ = self._circles_in(x0, x1, y0, y1) if self.n_circles else []
+        inf = math.inf
+        if not segs and not circ:
+            return [inf] * k
+        sqrt = math.sqrt
+        out = []
+        for o_x, o_y, d_x, d_y in zip(ox, oy, dx, dy):
+            best = inf
+            if segs:
+                odx = o_x * d_y - o_y * d_x  # o x d
+                for ax, ay, ex_, ey_, axe in segs:
+                    den = d_x * ey_ - d_y * ex_  # d x e; parallel never hits
+                    if den == 0.0:
+                        continue
+                    t = (axe - (o_x * ey_ - o_y * ex_)) / den
+                    if t < 0.0 or t > best:
+                        continue
+                    u = ((ax * d_y - ay * d_x) - odx) / den
+                    if u < 0.0 or u > 1.0:
+                        continue
+                    best = t
+            for cx, cy, r2 in circ:
+                fx = cx - o_x
+                fy = cy - o_y
+                c = (fx * fx + fy * fy) - r2
+                if c < 0.0:
+                    t = 0.0  # the origin inside a circle sees it at distance 0
+                else:
+                    b = fx * d_x + fy * d_y
+                    disc = b * b - c
+                    if disc < 0.0:
+                        continue
+                    t = b - sqrt(disc)
+                    if t < 0.0:
+                        continue
+                if t < best:
+                    best = t
+            out.append(inf if best > self.max_range else best)
+        return out
+
+    def _circles_in(self, x0: float, x1: float, y0: float, y1: float) -> list[tuple[float, float, float]]:
+        """(x, y, r^2) of the circles whose bounding box meets [x0, x1] x [y0, y1]."""
+        if self.n_circles <= _FEW_CIRCLES:
+            return [r[4:] for r in self._circ_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
+        hit = (self._circ_lo_x <= x1) & (self._circ_hi_x >= x0) & (self._circ_lo_y <= y1) & (self._circ_hi_y >= y0)
+        rows = self._circ_rows
+        return [rows[i][4:] for i in np.flatnonzero(hit).tolist()]
 
     def _segments(self, ox, oy, dx, dy, k) -> np.ndarray:
         # Ray o + t d, segment a + u e:  t = ((a - o) x e) / (d x e),  u = ((a - o) x d) / (d x e),

@@ -15,7 +15,6 @@ its slot; a dropout sends distance 0 (no return), as does anything beyond
 from __future__ import annotations
 
 import bisect
-import functools
 import math
 
 import numpy as np
@@ -37,6 +36,7 @@ class SpinningLidar:
         turn = (spec.start_angle + self.step * np.arange(720)) % 360
         self._turn = turn
         self._turn_radians = np.radians(turn)
+        self._turn_list, self._turn_radian_list = turn.tolist(), self._turn_radians.tolist()
         noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
         # The streams are drawn as before; what each sample needs of its draw is worked out per block.
         self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal,
@@ -71,21 +71,45 @@ class SpinningLidar:
             return self._turn_radians[i:i + n]
         return np.radians(self.angles(slots))
 
-    def measure(self, distances_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(distance mm as int, mask of samples that send a packet) for true distances (inf = nothing).
+    def angle_list(self, slots: range) -> list[int]:
+        """``self.angles(slots).tolist()``."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn_list[i:i + n]
+        return self.angles(slots).tolist()
+
+    def radian_list(self, slots: range) -> list[float]:
+        """``self.radians(slots).tolist()``."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn_radian_list[i:i + n]
+        return self.radians(slots).tolist()
+
+    def measure(self, distances_m: list[float]) -> tuple[list[int], list[bool]]:
+        """(distance mm, whether the sample sends a packet) for true distances (inf = nothing).
 
         Each of the three random streams gives one draw to every sample,
         whatever the settings and however the time is cut into ``advance``
-        calls: sample k's noise depends only on the seed and k.
+        calls: sample k's noise depends only on the seed and k. A tick has
+        about ten samples: plain floats, the same IEEE steps as the array
+        form (tests/sim/plain_world.py), ``round`` halving to even as
+        ``np.rint`` does.
         """
         n = len(distances_m)
-        mm = distances_m + self._noise.take(n)  # + noise x the standard normal draw
-        np.multiply(mm, 1000.0, out=mm)
-        np.rint(mm, out=mm)
-        # No return: not finite, beyond range or under min_range (nan fails both tests), or a dropout.
-        keep = (mm >= self._mm_min) & (mm <= self._mm_max)
-        keep &= self._drop.take(n)
-        return np.where(keep, mm, 0.0).astype(np.int64), self._miss.take(n)
+        noise, drop = self._noise.take_list(n), self._drop.take_list(n)
+        lo, hi = self._mm_min, self._mm_max
+        mm = []
+        for d, e, ok in zip(distances_m, noise, drop):
+            m = (d + e) * 1000.0
+            # No return: not finite (the bracket fails for inf and nan), beyond range, under min_range, a dropout.
+            if ok and lo - 1.0 <= m <= hi + 1.0:
+                r = round(m)
+                mm.append(r if lo <= r <= hi else 0)
+            else:
+                mm.append(0)
+        return mm, self._miss.take_list(n)
 
 
 class _Draws:
@@ -102,13 +126,14 @@ class _Draws:
         self.draw = draw
         self.derive = derive
         self.buf = np.empty(0)
-        self.out = derive(self.buf)
+        self.out: list = []
         self.pos = 0
 
-    def take(self, n: int) -> np.ndarray:
+    def take_list(self, n: int) -> list:
+        """The next ``n`` derived draws, as Python floats or bools."""
         if self.pos + n > len(self.buf):
             self.buf = np.concatenate([self.buf[self.pos:], self.draw(self.rng, max(self.BLOCK, n))])
-            self.out = self.derive(self.buf)
+            self.out = self.derive(self.buf).tolist()
             self.pos = 0
         out = self.out[self.pos:self.pos + n]
         self.pos += n
@@ -138,8 +163,10 @@ class LidarByteSource:
     def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
         n = min(len(measurements), len(times))
         if n:
+            if n < len(measurements):
+                measurements = measurements[:n]
             self._times += times[:n]
-            self._bytes += b"".join([_encode(angle, mm) for angle, mm in measurements[:n]])
+            self._bytes += b"".join(map(_PACKETS.__getitem__, measurements))
 
     def read(self) -> bytes:
         now = self.clock()
@@ -164,5 +191,21 @@ class LidarByteSource:
         return out
 
 
-# Encoding a packet costs more than looking it up; a robot sees the same (angle, mm) again and again.
-_encode = functools.lru_cache(maxsize=1 << 15)(encode)
+class _PacketBytes(dict):
+    """(angle, mm) -> the packet's bytes, each encoded once: a robot sees the same (angle, mm) again and again.
+
+    Looked up per packet in one ``map`` over ``__getitem__`` (no Python
+    frame per packet seen before); an unseen packet is encoded by ``__missing__``. Bounded: it
+    starts afresh past ``LIMIT`` packets (the bytes do not depend on it).
+    """
+
+    LIMIT = 1 << 16
+
+    def __missing__(self, key: tuple[int, int]) -> bytes:
+        if len(self) >= self.LIMIT:
+            self.clear()
+        out = self[key] = encode(*key)
+        return out
+
+
+_PACKETS = _PacketBytes()

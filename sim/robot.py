@@ -107,11 +107,13 @@ class Tank:
             s.y -= r * (math.cos(th2) - math.cos(th))
             s.heading = th2
 
-    def sweep(self, taus: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sweep(self, taus: list[float], h: float) -> tuple[list[float], list[float], list[float]]:
         """Advance ``h`` s at the tread targets (no acceleration limit): the poses at offsets ``taus``.
 
         Constant tread speeds make the path one arc, so every pose is exact
-        and computed at once.
+        and computed at once. A tick has about ten samples: plain floats,
+        each the same IEEE expression the array form took (the sines and
+        cosines of an arc are numpy's, as they were).
         """
         s = self.state
         vl = s.v_left = self.target_left
@@ -124,15 +126,18 @@ class Tank:
             c, sn = math.cos(th0), math.sin(th0)
             s.x = x0 + v * h * c
             s.y = y0 + v * h * sn
-            return x0 + (v * c) * taus, y0 + (v * sn) * taus, np.full(len(taus), th0)
+            vc, vs = v * c, v * sn
+            return [x0 + vc * tau for tau in taus], [y0 + vs * tau for tau in taus], [th0] * len(taus)
         r = v / w
         s0, c0 = math.sin(th0), math.cos(th0)
         th1 = th0 + w * h
         s.x = x0 + r * (math.sin(th1) - s0)
         s.y = y0 - r * (math.cos(th1) - c0)
         s.heading = th1
-        hs = th0 + w * taus
-        return x0 + r * (np.sin(hs) - s0), y0 - r * (np.cos(hs) - c0), hs
+        hs = [th0 + w * tau for tau in taus]
+        arr = np.array(hs)
+        return ([x0 + r * (sn - s0) for sn in np.sin(arr).tolist()],
+                [y0 - r * (cs - c0) for cs in np.cos(arr).tolist()], hs)
 
     def speeds(self) -> tuple[float, float]:
         """(v, omega) of the reference point at the current tread speeds."""

@@ -136,7 +136,7 @@ class World:
         # At rest and told to stay: every sample of this interval is taken from the same pose.
         still = s.v_left == 0.0 and s.v_right == 0.0 and tank.target_left == 0.0 and tank.target_right == 0.0
         if self.field.robot.accel is None:
-            xs, ys, hs = tank.sweep(np.array(times) - t0, dt)
+            xs, ys, hs = tank.sweep([t - t0 for t in times], dt)
         else:
             xs, ys, hs = self._drive(t0, t1, times, check=False)
         self.time = t1
@@ -230,18 +230,18 @@ class World:
             tank.step(lo)
         return lo
 
-    def _measure(self, slots: range, xs, ys, hs) -> list[tuple[int, int]]:
-        lidar = self.lidar
-        h = np.asarray(hs, dtype=float)
-        ox, oy = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    def _measure(self, slots: range, xs: list[float], ys: list[float], hs: list[float]) -> list[tuple[int, int]]:
+        """The packets of samples ``slots`` taken from poses (xs, ys, hs), one each."""
         fx, fy = self._offset
         if fx or fy:
+            h = np.array(hs)
             ch, sh = np.cos(h), np.sin(h)
-            ox = ox + fx * ch - fy * sh
-            oy = oy + fx * sh + fy * ch
+            xs = (np.array(xs) + fx * ch - fy * sh).tolist()
+            ys = (np.array(ys) + fx * sh + fy * ch).tolist()
         s = self.tank.state
         self.caster.follow(s.x, s.y)
-        return self._packets(slots, self.caster.cast(ox, oy, h + lidar.radians(slots)))
+        angle = np.array([h + a for h, a in zip(hs, self.lidar.radian_list(slots))])
+        return self._packets(slots, self.caster.cast_few(xs, ys, angle))
 
     def _measure_still(self, slots: range, x: float, y: float, heading: float) -> list[tuple[int, int]]:
         """:meth:`_measure` with every sample from pose (x, y, heading): each angle is cast once per pose.
@@ -271,14 +271,14 @@ class World:
             got = self.caster.cast(ox, oy, heading + np.radians(want))
             cache[want] = got
             dist[missing] = got
-        return self._packets(slots, dist)
+        return self._packets(slots, dist.tolist())
 
-    def _packets(self, slots: range, dist: np.ndarray) -> list[tuple[int, int]]:
+    def _packets(self, slots: range, dist: list[float]) -> list[tuple[int, int]]:
         """The (angle, mm) packets the samples send, given their true distances; drops missed angles' times."""
         mm, sent = self.lidar.measure(dist)
-        angles = self.lidar.angles(slots)
-        if sent.all():
-            return list(zip(angles.tolist(), mm.tolist()))
-        keep = np.nonzero(sent)[0]
-        self.sample_times = [self.sample_times[i] for i in keep.tolist()]
-        return list(zip(angles[keep].tolist(), mm[keep].tolist()))
+        angles = self.lidar.angle_list(slots)
+        if all(sent):
+            return list(zip(angles, mm))
+        keep = [i for i, ok in enumerate(sent) if ok]
+        self.sample_times = [self.sample_times[i] for i in keep]
+        return [(angles[i], mm[i]) for i in keep]
