@@ -15,12 +15,13 @@ its slot; a dropout sends distance 0 (no return), as does anything beyond
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 
 import numpy as np
 
 from rowpilot.sim.field import LidarSpec
-from rowpilot.wire.lidar_ascii import PACKET_SIZE, encode
+from rowpilot.wire.lidar_ascii import MAX_ANGLE, PACKET_SIZE, encode
 
 
 class SpinningLidar:
@@ -159,6 +160,7 @@ class LidarByteSource:
         self._bytes = b""
         self._sent = 0  # bytes of the first queued packet already delivered
         self.last = b""
+        self._pieces = _packet_pieces()
 
     def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
         n = min(len(measurements), len(times))
@@ -166,7 +168,11 @@ class LidarByteSource:
             if n < len(measurements):
                 measurements = measurements[:n]
             self._times += times[:n]
-            self._bytes += b"".join(map(_PACKETS.__getitem__, measurements))
+            head, tail = self._pieces
+            try:
+                self._bytes += b"".join([head[angle] + tail[mm] for angle, mm in measurements])
+            except KeyError:
+                self._bytes += b"".join([encode(angle, mm) for angle, mm in measurements])
 
     def read(self) -> bytes:
         now = self.clock()
@@ -191,21 +197,13 @@ class LidarByteSource:
         return out
 
 
-class _PacketBytes(dict):
-    """(angle, mm) -> the packet's bytes, each encoded once: a robot sees the same (angle, mm) again and again.
+@functools.cache
+def _packet_pieces() -> tuple[dict[int, bytes], dict[int, bytes]]:
+    """A packet's two halves: ``b"A,ddd,"`` per angle and ``b"dddd,Z"`` per distance (built at the first push).
 
-    Looked up per packet in one ``map`` over ``__getitem__`` (no Python
-    frame per packet seen before); an unseen packet is encoded by ``__missing__``. Bounded: it
-    starts afresh past ``LIMIT`` packets (the bytes do not depend on it).
+    Two small-int lookups and a concatenation cost a third of formatting
+    the packet, and of a cache of whole packets, whose many entries the tree
+    pushes out of the processor's caches between ticks; any key outside
+    them (no such angle, a distance to clip) goes through ``encode``.
     """
-
-    LIMIT = 1 << 16
-
-    def __missing__(self, key: tuple[int, int]) -> bytes:
-        if len(self) >= self.LIMIT:
-            self.clear()
-        out = self[key] = encode(*key)
-        return out
-
-
-_PACKETS = _PacketBytes()
+    return {a: b"A,%03d," % a for a in range(MAX_ANGLE + 1)}, {d: b"%04d,Z" % d for d in range(10_000)}

@@ -146,9 +146,11 @@ def test_push_sends_the_bytes_the_encoder_gives() -> None:
     rng = np.random.default_rng(1)
     for _ in range(50):
         n = int(rng.integers(0, 12))
-        meas = list(zip(rng.integers(0, 360, n).tolist(), rng.integers(0, 12000, n).tolist()))
+        meas = list(zip(rng.integers(0, 360, n).tolist(), rng.integers(-50, 12000, n).tolist()))
         times = sorted(rng.uniform(0, 1, n - int(rng.integers(0, 2)) if n else 0).tolist())
         fast.push(meas, times)
         plain_world.push(plain, meas, times)
     assert fast._bytes == plain._bytes and fast._times == plain._times
     assert fast.read() == plain.read()
+    with pytest.raises(ValueError):
+        fast.push([(360, 500)], [2.0])  # no such angle, as encode says
