@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from rowpilot.sim.field import LidarSpec
-from rowpilot.wire.lidar_ascii import PACKET_SIZE, encode
+from rowpilot.wire.lidar_ascii import MAX_ANGLE, PACKET_SIZE, encode
 
 
 class SpinningLidar:
@@ -37,6 +37,7 @@ class SpinningLidar:
         turn = (spec.start_angle + self.step * np.arange(720)) % 360
         self._turn = turn
         self._turn_radians = np.radians(turn)
+        self._turn_list, self._turn_radian_list = turn.tolist(), self._turn_radians.tolist()
         noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
         # The streams are drawn as before; what each sample needs of its draw is worked out per block.
         self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal,
@@ -71,21 +72,45 @@ class SpinningLidar:
             return self._turn_radians[i:i + n]
         return np.radians(self.angles(slots))
 
-    def measure(self, distances_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(distance mm as int, mask of samples that send a packet) for true distances (inf = nothing).
+    def angle_list(self, slots: range) -> list[int]:
+        """``self.angles(slots).tolist()``."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn_list[i:i + n]
+        return self.angles(slots).tolist()
+
+    def radian_list(self, slots: range) -> list[float]:
+        """``self.radians(slots).tolist()``."""
+        n = len(slots)
+        if n <= 360:
+            i = slots.start % 360
+            return self._turn_radian_list[i:i + n]
+        return self.radians(slots).tolist()
+
+    def measure(self, distances_m: list[float]) -> tuple[list[int], list[bool]]:
+        """(distance mm, whether the sample sends a packet) for true distances (inf = nothing).
 
         Each of the three random streams gives one draw to every sample,
         whatever the settings and however the time is cut into ``advance``
-        calls: sample k's noise depends only on the seed and k.
+        calls: sample k's noise depends only on the seed and k. A tick has
+        about ten samples: plain floats, the same IEEE steps as the array
+        form (tests/sim/plain_world.py), ``round`` halving to even as
+        ``np.rint`` does.
         """
         n = len(distances_m)
-        mm = distances_m + self._noise.take(n)  # + noise x the standard normal draw
-        np.multiply(mm, 1000.0, out=mm)
-        np.rint(mm, out=mm)
-        # No return: not finite, beyond range or under min_range (nan fails both tests), or a dropout.
-        keep = (mm >= self._mm_min) & (mm <= self._mm_max)
-        keep &= self._drop.take(n)
-        return np.where(keep, mm, 0.0).astype(np.int64), self._miss.take(n)
+        noise, drop = self._noise.take_list(n), self._drop.take_list(n)
+        lo, hi = self._mm_min, self._mm_max
+        mm = []
+        for d, e, ok in zip(distances_m, noise, drop):
+            m = (d + e) * 1000.0
+            # No return: not finite (the bracket fails for inf and nan), beyond range, under min_range, a dropout.
+            if ok and lo - 1.0 <= m <= hi + 1.0:
+                r = round(m)
+                mm.append(r if lo <= r <= hi else 0)
+            else:
+                mm.append(0)
+        return mm, self._miss.take_list(n)
 
 
 class _Draws:
@@ -102,13 +127,14 @@ class _Draws:
         self.draw = draw
         self.derive = derive
         self.buf = np.empty(0)
-        self.out = derive(self.buf)
+        self.out: list = []
         self.pos = 0
 
-    def take(self, n: int) -> np.ndarray:
+    def take_list(self, n: int) -> list:
+        """The next ``n`` derived draws, as Python floats or bools."""
         if self.pos + n > len(self.buf):
             self.buf = np.concatenate([self.buf[self.pos:], self.draw(self.rng, max(self.BLOCK, n))])
-            self.out = self.derive(self.buf)
+            self.out = self.derive(self.buf).tolist()
             self.pos = 0
         out = self.out[self.pos:self.pos + n]
         self.pos += n
@@ -134,12 +160,19 @@ class LidarByteSource:
         self._bytes = b""
         self._sent = 0  # bytes of the first queued packet already delivered
         self.last = b""
+        self._pieces = _packet_pieces()
 
     def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
         n = min(len(measurements), len(times))
         if n:
+            if n < len(measurements):
+                measurements = measurements[:n]
             self._times += times[:n]
-            self._bytes += b"".join([_encode(angle, mm) for angle, mm in measurements[:n]])
+            head, tail = self._pieces
+            try:
+                self._bytes += b"".join([head[angle] + tail[mm] for angle, mm in measurements])
+            except KeyError:
+                self._bytes += b"".join([encode(angle, mm) for angle, mm in measurements])
 
     def read(self) -> bytes:
         now = self.clock()
@@ -164,5 +197,13 @@ class LidarByteSource:
         return out
 
 
-# Encoding a packet costs more than looking it up; a robot sees the same (angle, mm) again and again.
-_encode = functools.lru_cache(maxsize=1 << 15)(encode)
+@functools.cache
+def _packet_pieces() -> tuple[dict[int, bytes], dict[int, bytes]]:
+    """A packet's two halves: ``b"A,ddd,"`` per angle and ``b"dddd,Z"`` per distance (built at the first push).
+
+    Two small-int lookups and a concatenation cost a third of formatting
+    the packet, and of a cache of whole packets, whose many entries the tree
+    pushes out of the processor's caches between ticks; any key outside
+    them (no such angle, a distance to clip) goes through ``encode``.
+    """
+    return {a: b"A,%03d," % a for a in range(MAX_ANGLE + 1)}, {d: b"%04d,Z" % d for d in range(10_000)}
