@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from itertools import islice
+from functools import lru_cache
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -40,6 +42,8 @@ from rowpilot.behaviours.io import Clock
 from rowpilot.behaviours.values import MotorCommand
 
 __all__ = ["Pose", "Lattice", "Localise", "tread_speeds", "fit_rows", "RowFit"]
+
+_RADIANS = np.radians(np.arange(360, dtype=float))  # np.radians of each table index
 
 
 class Pose(NamedTuple):
@@ -92,6 +96,15 @@ def _rows_frame(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph
     return px + r * np.cos(ang) - x, py + r * np.sin(ang) - y
 
 
+@lru_cache(maxsize=16)
+def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """The heading shifts searched and each one's offset into the flat histogram (read-only, built once)."""
+    shifts = np.arange(-search, search + step / 2, step)
+    offsets = nb * np.arange(len(shifts), dtype=np.int64)[:, None]
+    shifts.flags.writeable = offsets.flags.writeable = False
+    return shifts, offsets
+
+
 def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: np.ndarray, x: float, y: float,
              search: float, step: float, bin_m: float = 0.03, min_points: int = 8,
              min_span: float = 0.3) -> RowFit | None:
@@ -105,45 +118,81 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     ``min_points`` or more points spanning ``min_span`` m along, and the
     shared slope of the points about their lines refines the heading.
     Returns None when no line is found.
+
+    Written for speed (it is most of Localise's cost), with the same floats
+    as the plain formulation (``tests/behaviours/plain_pose.py``): the same
+    elementwise operations in the same order, written into one buffer; the
+    scores summed as integers (squared counts: exact in any order); the
+    peaks' selection done for all candidates at once, each line's sums and
+    dot products on 1-D arrays as before (numpy's pairwise sums and BLAS's
+    dot give other bits on other layouts).
     """
     if len(r) < 2 * min_points:
         return None
-    shifts = np.arange(-search, search + step / 2, step)
-    ang = ph[None, :] + shifts[:, None] + a[None, :]
-    v = py[None, :] + r[None, :] * np.sin(ang) - y
     nb = int(math.ceil(8.0 / bin_m))
-    idx = np.clip(((v + 4.0) / bin_m).astype(np.int64), 0, nb - 1)
-    counts = np.bincount((idx + nb * np.arange(len(shifts))[:, None]).ravel(), minlength=nb * len(shifts))
-    counts = counts.reshape(len(shifts), nb).astype(float)
-    score = (counts * counts).sum(axis=1)
-    best = int(np.argmax(score))
+    shifts, offsets = _shift_table(search, step, nb)
+    k = len(shifts)
+    v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
+    np.add(v, a, out=v)
+    np.sin(v, out=v)
+    np.multiply(r, v, out=v)
+    np.add(py, v, out=v)
+    np.subtract(v, y, out=v)
+    q = np.add(v, 4.0)
+    np.divide(q, bin_m, out=q)
+    idx = q.astype(np.int64)
+    np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
+    np.minimum(idx, nb - 1, out=idx)
+    idx += offsets
+    counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
+    score = np.einsum("ij,ij->i", counts, counts)
+    best = int(score.argmax())
     shift = float(shifts[best])
-    u, v1 = _rows_frame(r, a, px, py, ph, x, y, shift)
+    # The rows frame at the best shift: its v is that row of v already (the same operations).
+    ang = np.add(ph, shift)
+    np.add(ang, a, out=ang)
+    np.cos(ang, out=ang)
+    np.multiply(r, ang, out=ang)
+    u = np.add(px, ang, out=ang)
+    np.subtract(u, x, out=u)
+    v1 = v[best]
     hist = counts[best]
-    smooth = np.convolve(hist, [1.0, 2.0, 1.0], mode="same") / 4.0
+    smooth = 2 * hist  # the [1, 2, 1] convolution, in integers: the same values as the plain floats
+    smooth[1:] += hist[:-1]
+    smooth[:-1] += hist[1:]
+    smooth = smooth / 4.0
     order = np.argsort(-smooth)
-    taken = np.zeros(nb, dtype=bool)
+    # The peaks tried, in the plain loop's order: it goes down the sorted smooth histogram and
+    # stops at the first below min_points / 4, and which bins are taken depends on that order alone.
+    tried = order[:int(np.count_nonzero(smooth >= min_points / 4.0))].tolist()
+    half = max(2, int(round(0.06 / bin_m)))
+    taken = bytearray(nb)
+    peaks = []
+    for i in tried:
+        if taken.find(1, max(0, i - half), i + half + 1) >= 0:
+            continue
+        lo, hi = max(0, i - 3 * half), min(nb, i + 3 * half + 1)
+        taken[lo:hi] = b"\x01" * (hi - lo)  # lines are at least ~0.4 m apart
+        peaks.append(i)
     lines = []
     slope_num = slope_den = 0.0
-    half = max(2, int(round(0.06 / bin_m)))
-    for i in order.tolist():
-        if smooth[i] < min_points / 4.0:
-            break
-        if taken[max(0, i - half):i + half + 1].any():
-            continue
-        taken[max(0, i - 3 * half):i + 3 * half + 1] = True  # lines are at least ~0.4 m apart
-        centre = (i + 0.5) * bin_m - 4.0
-        sel = np.abs(v1 - centre) <= 2.0 * bin_m
-        n = int(sel.sum())
-        if n < min_points:
-            continue
-        us, vs = u[sel], v1[sel]
-        if float(us.max() - us.min()) < min_span:
-            continue
-        du, dv = us - us.mean(), vs - vs.mean()
-        slope_num += float(du @ dv)
-        slope_den += float(du @ du)
-        lines.append((float(vs.mean()), n, float(us.min()), float(us.max()), float(us.mean())))
+    if peaks:
+        centres = (np.array(peaks, dtype=float) + 0.5) * bin_m - 4.0
+        near = np.abs(v1 - centres[:, None]) <= 2.0 * bin_m
+        counted = np.add.reduce(near, axis=1).tolist()
+        for sel, n in zip(near, counted):
+            if n < min_points:
+                continue
+            us = u[sel]
+            umin, umax = float(np.minimum.reduce(us)), float(np.maximum.reduce(us))
+            if umax - umin < min_span:
+                continue
+            vs = v1[sel]
+            um, vm = np.add.reduce(us) / n, np.add.reduce(vs) / n  # ndarray.mean's sum and division
+            du, dv = us - um, vs - vm
+            slope_num += float(du @ dv)
+            slope_den += float(du @ du)
+            lines.append((float(vm), n, umin, umax, float(um)))
     if not lines:
         return None
     # The points of every line share one slope: what is left of the heading error.
@@ -267,6 +316,11 @@ class Localise(Leaf):
         self._odo_at_fix = 0.0
         self._search = self.search  # dead reckoning alone, never corrected: the motion between two times
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=80)
+        # np.array(self._history) as the last _scan built it, and how many rows had been appended then:
+        # a fix converts only the rows appended since (keyed on the count, so never a stale row).
+        self._appended = 0
+        self._hist_arr: np.ndarray | None = None
+        self._hist_appended = 0
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -296,6 +350,7 @@ class Localise(Leaf):
                 self._predict(dt, cmd)
         self._last = now
         self._history.append((now, *self._odo))
+        self._appended += 1
         fixed = now - self._last_fix >= self.fix_every
         if fixed:
             self._last_fix = now
@@ -310,6 +365,19 @@ class Localise(Leaf):
         return Status.SUCCESS
 
     # -- corrections from the scan ----------------------------------------------
+    def _history_array(self) -> np.ndarray:
+        """``np.array(self._history)``: the last one built, its dropped rows cut, the rows appended since added."""
+        hist = self._history
+        new = self._appended - self._hist_appended
+        arr = self._hist_arr
+        if arr is None or not 0 <= new < len(hist):
+            arr = np.array(hist)
+        elif new:
+            keep = len(hist) - new  # rows of the last array still in the deque, its newest
+            arr = np.concatenate((arr[len(arr) - keep:], np.array(list(islice(hist, keep, None)))))
+        self._hist_arr, self._hist_appended = arr, self._appended
+        return arr
+
     def _scan(self, now: float, window: float):
         try:
             table, stamps = self.bb.table, self.bb.stamps
@@ -318,23 +386,42 @@ class Localise(Leaf):
         r = np.asarray(table, dtype=float)
         st = np.asarray(stamps, dtype=float)
         # Only the last part-turn: the older a point, the more the dead reckoning's error smears it.
-        ok = (r > 0) & (r < self.max_range) & fresh_mask(st, now, window)
-        if int(ok.sum()) < 90:
+        ok = r > 0
+        ok &= r < self.max_range
+        ok &= fresh_mask(st, now, window)
+        idx = np.flatnonzero(ok)
+        if len(idx) < 90:
             return None
-        ang = np.radians(np.nonzero(ok)[0].astype(float))
-        r, st = r[ok] / 1000.0, st[ok]
-        h = np.array(self._history)
+        # np.radians of each index, from a table of one turn (the same products).
+        ang = _RADIANS[idx] if len(r) <= len(_RADIANS) else np.radians(idx.astype(float))
+        r, st = r[idx] / 1000.0, st[idx]
+        h = self._history_array()
         # The pose each point was taken from: the estimate now, moved back by the odometry's
         # motion between the point's stamp and now (corrections since do not smear the scan).
         if self.started and len(h) > 1:
-            oth = np.unwrap(h[:, 3])
-            ox, oy, on = np.interp(st, h[:, 0], h[:, 1]), np.interp(st, h[:, 0], h[:, 2]), np.interp(st, h[:, 0], oth)
-            nx, ny, nth = h[-1, 1], h[-1, 2], oth[-1]
+            t, hx, hy, th = h.T.copy()  # contiguous columns, as np.interp wants them
+            dd = np.diff(th)
+            if np.maximum.reduce(np.abs(dd)) < math.pi:
+                # No step of half a turn: np.unwrap's correction is all zeros, and it returns th + 0.0.
+                oth = th + 0.0
+                oth[0] = th[0]
+            else:
+                oth = np.unwrap(th)
+            ox, oy, on = np.interp(st, t, hx), np.interp(st, t, hy), np.interp(st, t, oth)
+            nx, ny, nth = hx[-1], hy[-1], oth[-1]
             c, s = math.cos(nth), math.sin(nth)
-            fx, fy = c * (ox - nx) + s * (oy - ny), -s * (ox - nx) + c * (oy - ny)  # in the odometry's frame now
+            ox -= nx
+            oy -= ny
+            fx, fy = c * ox + s * oy, -s * ox + c * oy  # in the odometry's frame now
             c, s = math.cos(self.heading), math.sin(self.heading)
-            px, py = self.x + c * fx - s * fy, self.y + s * fx + c * fy
-            ph = self.heading + (on - nth)
+            px = c * fx
+            np.add(self.x, px, out=px)
+            px -= s * fy
+            py = s * fx
+            np.add(self.y, py, out=py)
+            py += c * fy
+            on -= nth
+            ph = np.add(self.heading, on, out=on)
         else:
             px, py, ph = np.full(len(r), self.x), np.full(len(r), self.y), np.full(len(r), self.heading)
         return r, ang, px, py, ph
