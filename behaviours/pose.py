@@ -205,6 +205,21 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     return RowFit(shift, out, float(score[best]))
 
 
+def median(values: list[float]) -> float:
+    """``float(np.median(values))`` of a short list of floats, without numpy's 10-20 us a call.
+
+    The middle value, or the two middle ones' sum halved, as numpy's mean of
+    them gives it. With a zero among them (numpy's partition may pick -0.0 or
+    0.0) or a NaN, numpy itself.
+    """
+    s = sorted(values)
+    n = len(s)
+    if not n or 0.0 in s or any(v != v for v in s):
+        return float(np.median(values))
+    m = n // 2
+    return float(s[m]) if n % 2 else float(s[m - 1] + s[m]) / 2.0
+
+
 def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float = 0.08) -> float | None:
     """Median distance between the middles of two neighbouring aisles in ``lines`` (sorted offsets, m).
 
@@ -218,7 +233,7 @@ def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float =
     found = [0.5 * (v[i + 2] + v[i + 3]) - 0.5 * (v[i] + v[i + 1]) for i in range(len(v) - 3)
              if abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
     found = [p for p in found if 0.7 < p < 3.2]
-    return float(np.median(found)) if found else None
+    return median(found) if found else None
 
 
 class Localise(Leaf):
@@ -524,7 +539,7 @@ class Localise(Leaf):
             if best is not None and abs(best) < tol:
                 res.append(best)
         if res:
-            self.y -= self.lateral_gain * float(np.median(res))
+            self.y -= self.lateral_gain * median(res)
 
     def _correct_along(self, near: list[tuple[float, int, float, float]]) -> None:
         """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.
@@ -540,7 +555,7 @@ class Localise(Leaf):
             if len(found) < 2:
                 continue
             found.sort()
-            at = float(np.median(found))
+            at = median(found)
             if found[-1] - found[0] > 0.3 and len(found) < 3:
                 continue  # two lines that do not end together: a gap, not a bed end
             seen = self.x + at
@@ -560,7 +575,7 @@ class Localise(Leaf):
                 pending.append(seen)
                 if len(pending) < 3 or max(pending[-3:]) - min(pending[-3:]) > 0.1:
                     continue
-                seen = float(np.median(pending[-3:]))
+                seen = median(pending[-3:])
             if abs(at) < quality:
                 # A nearer sighting than the one the landmark has: it is the better figure.
                 setattr(self, which, seen if mark is None else mark + 0.5 * (seen - mark))
