@@ -65,21 +65,48 @@ def _fit_once(x: np.ndarray, y: np.ndarray, side: np.ndarray, min_span: float
     says little about the direction); None when neither does. Vectorised over
     both sides (bincount sums): a fit is a dozen numpy calls, however many points.
     """
-    n = np.bincount(side, minlength=2).astype(float)
-    safe = np.maximum(n, 1.0)
+    n1 = int(np.count_nonzero(side))
+    fit = _fit_sides(x, y, side, min_span, len(side) - n1, n1)
+    return None if fit is None else fit[:3]
+
+
+def _fit_sides(x: np.ndarray, y: np.ndarray, side: np.ndarray, min_span: float, n0: int, n1: int
+               ) -> tuple[float, np.ndarray, np.ndarray, float, float] | None:
+    """:func:`_fit_once` given the points per side (``n0`` left, ``n1`` right), and each side's span along x.
+
+    The same floats as the plain formulation (``tests/behaviours/plain_pose.py``):
+    the same bincount sums and dot products of the same arrays, the spans as
+    max - min; a side's points are a slice, not a mask, when the left ones
+    come first (the table's angle order).
+    """
+    n = np.array((n0, n1), dtype=float)
+    safe = np.array((max(n0, 1), max(n1, 1)), dtype=float)
     mx = np.bincount(side, x, 2) / safe
     my = np.bincount(side, y, 2) / safe
     dx, dy = x - mx[side], y - my[side]
-    spans = [np.ptp(x[side == k]) if n[k] else 0.0 for k in (0, 1)]
-    long_ = np.array([spans[0] >= min_span, spans[1] >= min_span])
-    if not long_.any():
+    if n1 == 0 or n0 == 0:
+        sides = (x, None) if n1 == 0 else (None, x)
+    elif side[n0 - 1] == 0 and side[n0] == 1 and not np.count_nonzero(side[:n0]):
+        sides = (x[:n0], x[n0:])  # left points first: the left n0 are all left, the rest all right
+    else:
+        neg = side.astype(bool)
+        sides = (x[~neg], x[neg])
+    spans = [float(np.maximum.reduce(xs)) - float(np.minimum.reduce(xs)) if xs is not None else 0.0 for xs in sides]
+    long0, long1 = spans[0] >= min_span, spans[1] >= min_span
+    if not (long0 or long1):
         return None
-    w = long_[side]
-    sxx = float(dx[w] @ dx[w])
+    if long0 and long1:
+        sxx = float(dx @ dx)  # every point counts: dx itself, not a full mask's copy (the same values)
+        sxy = dx @ dy
+    else:
+        w = np.array((long0, long1))[side]
+        dxw = dx[w]
+        sxx = float(dxw @ dxw)
+        sxy = dxw @ dy[w]
     if sxx <= 1e-6:
         return None
-    slope = float(dx[w] @ dy[w]) / sxx
-    return slope, my - slope * mx, n
+    slope = float(sxy) / sxx
+    return slope, my - slope * mx, n, spans[0], spans[1]
 
 
 def fit_rows(
@@ -109,53 +136,74 @@ def fit_rows(
     With a ``prior`` (the last fit: the robot moves a few cm between two),
     a side it saw takes only the points within ``gate`` of that line: a crate
     or a leaning plant a hand's width off the line never enters the fit.
+
+    Written for speed with the same floats as the plain formulation
+    (``tests/behaviours/plain_pose.py``): a refit of the points the last one
+    kept whole is that fit again, so it is not done twice (most refits).
     """
     px, py = x, y = points
     ay = np.abs(y)
-    band = (ay >= near) & (ay <= far)
+    band = ay >= near
+    band &= ay <= far
     ahead = int(np.count_nonzero(band & (x > reach)))
-    sel = band & (np.abs(x) <= reach)
-    within = sel
+    sel = np.abs(x) <= reach
+    sel &= band
+    within = sel  # the gate below narrows ``within`` too (the same array): the line ends use the gated points
     if prior is not None and prior.slope is not None:
-        for c, on_side in ((prior.left, y > 0), (prior.right, y < 0)):
-            if c is not None:
-                sel &= ~on_side | (np.abs(y - prior.slope * x - c) <= gate)
+        t = y - prior.slope * x
+        if prior.left is not None and prior.right is not None and near > 0:
+            # Every band point is on one side (|y| >= near > 0): one gate, each point against its side's line.
+            sel &= np.abs(t - np.where(y > 0, prior.left, prior.right)) <= gate
+        else:
+            for c, on_side in ((prior.left, y > 0), (prior.right, y < 0)):
+                if c is not None:
+                    sel &= ~on_side | (np.abs(t - c) <= gate)
     x, y = x[sel], y[sel]
-    side = (y < 0).astype(np.int64)
+    side = (y < 0).astype(np.intp)
     fit = None
     tolerances = [3.0 * tolerance] + [tolerance] * max(0, iterations - 1)
+    fresh = True  # the points changed since the last fit
     for i in range(iterations + 1):
-        n = np.bincount(side, minlength=2)
-        if n.max(initial=0) < min_points:
-            return RowFit(None, None, None, None, None, ahead, width)
-        # A side with too few points is left out of the fit.
-        if n.min() < min_points:
-            keep = n[side] >= min_points
-            x, y, side = x[keep], y[keep], side[keep]
-        fit = _fit_once(x, y, side, min_span)
-        if fit is None:
-            return RowFit(None, None, None, None, None, ahead, width)
+        if fresh:
+            n1 = int(np.count_nonzero(side))
+            n0 = len(side) - n1
+            if max(n0, n1) < min_points:
+                return RowFit(None, None, None, None, None, ahead, width)
+            # A side with too few points is left out of the fit.
+            if min(n0, n1) < min_points:
+                keep = side == (0 if n0 >= min_points else 1)
+                x, y, side = x[keep], y[keep], side[keep]
+                n0, n1 = (n0, 0) if n0 >= min_points else (0, n1)
+            fit = _fit_sides(x, y, side, min_span, n0, n1)
+            if fit is None:
+                return RowFit(None, None, None, None, None, ahead, width)
         if i == iterations:
             break
-        slope, cs, _ = fit
+        slope, cs = fit[0], fit[1]
         keep = np.abs(y - slope * x - cs[side]) <= tolerances[i]
-        x, y, side = x[keep], y[keep], side[keep]
+        fresh = np.count_nonzero(keep) < len(keep)
+        if fresh:
+            x, y, side = x[keep], y[keep], side[keep]
     assert fit is not None
-    slope, cs, n = fit
-    used = [n[k] >= min_points and np.ptp(x[side == k]) >= min_span for k in (0, 1)]
+    slope, cs, n, span0, span1 = fit
+    used = [n[0] >= min_points and span0 >= min_span, n[1] >= min_points and span1 >= min_span]
     if not any(used):
         return RowFit(None, None, None, None, None, ahead, width)
     lines = [float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None]
     # A line's end: the farthest point on it (within tolerance), short stubs past a gap included:
     # the last plants of a line are part of the row even when too few to fit.
     ends: list[float | None] = [None, None]
+    off = None
     for k, sign in ((0, 1.0), (1, -1.0)):
         c = lines[k] if lines[k] is not None else (lines[1 - k] + sign * width if lines[1 - k] is not None else None)
         if c is None:
             continue
-        on = within & (np.abs(py - slope * px - c) <= tolerance)
+        if off is None:
+            off = py - slope * px
+        on = np.abs(off - c) <= tolerance
+        on &= within
         if on.any():
-            end = float(px[on].max())
+            end = float(np.maximum.reduce(px[on]))
             ends[k] = end if lines[k] is not None or end > float(x[side == 1 - k].max()) else None
     return RowFit(slope, lines[0], lines[1], ends[0], ends[1], ahead, width)
 
