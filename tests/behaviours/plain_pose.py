@@ -12,13 +12,11 @@ import math
 
 import numpy as np
 
-from rowpilot.behaviours.base import Status
 from rowpilot.behaviours.freshness import fresh_mask
 from rowpilot.behaviours.pose import RowFit as PoseFit
 from rowpilot.behaviours.pose import _rows_frame
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.scan import _COS, _SIN
-from rowpilot.behaviours.values import Goals, MotorCommand
 
 
 # -- behaviours/pose.py ------------------------------------------------------------
@@ -70,6 +68,11 @@ def pose_fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, 
     out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
     out.sort()
     return PoseFit(shift, out, float(score[best]))
+
+
+def np_median(values: list[float]) -> float:
+    """What Localise's corrections took of a list: numpy's median."""
+    return float(np.median(values))
 
 
 def localise_scan(self, now: float, window: float):
