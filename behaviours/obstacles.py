@@ -71,6 +71,32 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     return int(np.argmax(rows)) if rows.any() else None
 
 
+#: m the ring of :func:`_ring` is widened by on each side: the two computations it bounds (the sweep's
+#: footprint frames, the ring's distances) err by under 1e-11 m for any turn radius a curvature of at
+#: least 0.01/m gives (100 m) on points within a few metres.
+RING_SLACK = 1e-3
+
+
+def _ring(x: np.ndarray, y: np.ndarray, curvature: float, front: float, grown: float) -> np.ndarray:
+    """Points that a footprint (``|x| <= front``, ``|y| <= grown``) moved along an arc of ``curvature`` can touch.
+
+    Each pose on the arc is the start pose turned about the turn centre
+    ``(0, 1/curvature)``, so a point is touched at some pose only if its
+    distance from the centre is one the footprint has from it: between
+    ``|r| - grown`` (0 when the centre lies within, or within 1 cm of, the
+    footprint's width) and ``hypot(front, |r| + grown)``, widened by
+    :data:`RING_SLACK`. A superset of the touched points: the exact test is
+    :func:`first_touch`'s.
+    """
+    r = 1.0 / curvature
+    inner = abs(r) - grown
+    inner = inner - RING_SLACK if inner > 0.01 else 0.0
+    outer = math.hypot(front, abs(r) + grown) + RING_SLACK
+    dy = y - r
+    rho2 = x * x + dy * dy
+    return (rho2 >= inner * inner) & (rho2 <= outer * outer)
+
+
 def arc_distance(points: np.ndarray, curvature: float, front: float, half_width: float, margin: float,
                  look: float, step: float = 0.02) -> float:
     """m the reference point travels along an arc of ``curvature`` (1/m, positive left) before the footprint touches a point.
@@ -83,8 +109,16 @@ def arc_distance(points: np.ndarray, curvature: float, front: float, half_width:
     if abs(curvature) < 0.01:
         return path_distance(points, front, half_width + margin, look)
     x, y = points
+    # Fast path: most arcs asked for touch nothing (an aisle's plant lines lie beside the sweep), and the
+    # exact sweep below costs ~30 us. The footprint moved along the arc is turned about the turn centre,
+    # so only points in the ring it covers about that centre can be touched; the ring is widened by
+    # RING_SLACK, far beyond the float error of either computation, so the points left out are never
+    # touched and the sweep over the rest finds the same first pose (tests/behaviours/plain_leaves.py).
+    ring = _ring(x, y, curvature, front, half_width + margin)
+    if not ring.any():
+        return math.inf
     reach = look + math.hypot(front, half_width + margin)
-    near = x * x + y * y <= reach * reach
+    near = (x * x + y * y <= reach * reach) & ring
     if not near.any():
         return math.inf
     # Sampled rather than solved: the footprint's edges against each point's circle about the turn

@@ -1,0 +1,153 @@
+"""fastleaves' fast paths decide exactly as their plain formulations (plain_leaves.py): on generated inputs, and
+tick for tick in simulated runs.
+
+A simulated run depends only on its inputs and seed; making a leaf cheaper
+must not change one byte of what a run records. Each simulated case runs
+twice, once as shipped and once with the plain references patched in, and
+compares the capture, the trace, the metrics (all but the wall time) and every
+node's status and feedback message at every tick.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rowpilot.behaviours import obstacles
+from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
+from rowpilot.sim.session import Simulation
+from rowpilot.trees import FIELD_MISSION
+
+from . import plain_leaves
+from .field_points import field_lines, segment_points
+
+
+def plain(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Patch every plain reference in."""
+    monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
+
+
+def simulate(field_file: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
+    """The capture, the trace, the metrics and a digest of every node's status and message at every tick."""
+    field = dataclasses.replace(load_field(field_file), flags=flags)
+    record, trace = io.StringIO(), io.StringIO()
+    sim = Simulation(field, FIELD_MISSION, seed=3, record=record, trace=trace)
+    nodes = list(sim.runner.root.iterate())
+    digest = hashlib.sha256()
+
+    def statuses(_: Simulation) -> None:
+        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
+
+    result = sim.run(seconds, statuses)
+    sim.close()
+    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
+    return record.getvalue(), trace.getvalue(), result, digest.hexdigest()
+
+
+# The default field through a headland turn and a go-home episode; a crate in the headland and a
+# person in the lane home, where ObstacleStop straightens and stops.
+CASES = [
+    ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None))),
+    ("variants/nav_crate_headland.yaml", 45.0, ()),
+    ("variants/home_person_lane.yaml", 45.0, (FlagWindow("basketFull", 20.0, None),)),
+]
+
+
+@pytest.mark.parametrize("field_file,seconds,flags", CASES, ids=[c[0] for c in CASES])
+def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
+                                                                         field_file: str, seconds: float,
+                                                                         flags: tuple[FlagWindow, ...]) -> None:
+    fast = simulate(FIELDS_DIR / field_file, seconds, flags)
+    with monkeypatch.context() as m:
+        plain(m)
+        slow = simulate(FIELDS_DIR / field_file, seconds, flags)
+    assert fast[0].count("\n") == int(seconds * 100)
+    assert fast[0] == slow[0], "captures differ"
+    assert fast[1] == slow[1], "traces differ"
+    assert fast[2] == slow[2]
+    assert fast[3] == slow[3], "a node's status or feedback message differs"
+
+
+# --- ObstacleStop: the ring before the sweep --------------------------------------------------------------
+
+AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)
+
+
+def _same(a: float, b: float) -> bool:
+    return a == b or (math.isinf(a) and math.isinf(b))
+
+
+@st.composite
+def arc_cases(draw: st.DrawFn) -> tuple[np.ndarray, float, float, float, float, float]:
+    """Points of an aisle seen from a random pose, plus points on and next to the footprint's edges at poses
+    along the arc (where a pruning mistake would show), and a curvature from nearly straight to a pivot-like turn."""
+    sign = draw(st.sampled_from((-1.0, 1.0)))
+    curvature = sign * draw(st.one_of(st.floats(0.01, 0.05), st.floats(0.05, 2.0), st.floats(2.0, 40.0)))
+    front = draw(st.floats(0.1, 0.6))
+    half_width = draw(st.floats(0.1, 0.4))
+    margin = draw(st.floats(0.0, 0.1))
+    look = draw(st.floats(0.05, 1.5))
+    x, y, heading = draw(st.floats(0.5, 9.5)), draw(st.floats(-0.3, 0.3)), draw(st.floats(-40.0, 40.0))
+    pts = [segment_points(field_lines(), x, y, heading, step=draw(st.sampled_from((0.03, 0.1))), reach=2.0)]
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    grown = half_width + margin
+    for _ in range(draw(st.integers(0, 6))):
+        d = draw(st.floats(0.0, look + 0.1))
+        th = curvature * d
+        u = draw(st.sampled_from((front, -front))) * draw(st.sampled_from((1.0, 1.0 - 1e-12, 1.0 + 1e-12, 0.99, 1.01)))
+        v = draw(st.floats(-grown * 1.05, grown * 1.05))
+        if draw(st.booleans()):
+            u, v = draw(st.floats(-front * 1.05, front * 1.05)), draw(st.sampled_from((grown, -grown, half_width, -half_width)))
+        px, py = math.sin(th) / curvature, (1.0 - math.cos(th)) / curvature
+        c, s = math.cos(th), math.sin(th)
+        pts.append(np.array([[px + c * u - s * v], [py + s * u + c * v]]) + rng.normal(0.0, 1e-9, (2, 1)))
+    return np.hstack(pts), curvature, front, half_width, margin, look
+
+
+@settings(max_examples=400, deadline=None)
+@given(arc_cases())
+def test_arc_distance_is_the_plain_sweep(case: tuple[np.ndarray, float, float, float, float, float]) -> None:
+    points, curvature, front, half_width, margin, look = case
+    fast = obstacles.arc_distance(points, curvature, front, half_width, margin, look)
+    assert _same(fast, plain_leaves.arc_distance(points, curvature, front, half_width, margin, look))
+    mirrored = points * np.array([[-1.0], [1.0]])  # as ObstacleStop reverses
+    assert _same(obstacles.arc_distance(mirrored, curvature, front, half_width, margin, look),
+                 plain_leaves.arc_distance(mirrored, curvature, front, half_width, margin, look))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0.01, 40.0), st.sampled_from((-1.0, 1.0)), st.floats(0.0, 2 * math.pi), st.floats(0.0, 1.0))
+def test_the_ring_holds_every_point_of_the_footprint_at_every_pose(k: float, sign: float, th_frac: float,
+                                                                    where: float) -> None:
+    """The ring's claim itself: a point inside the grown footprint at any pose on the arc is in the ring."""
+    curvature, front, grown = sign * k, 0.3, 0.29
+    th = th_frac * sign
+    u = np.linspace(-front, front, 7)
+    v = np.linspace(-grown, grown, 7)
+    uu, vv = (a.ravel() for a in np.meshgrid(u, v))
+    px, py = math.sin(th) / curvature, (1.0 - math.cos(th)) / curvature
+    c, s = math.cos(th), math.sin(th)
+    x, y = px + c * uu - s * vv, py + s * uu + c * vv
+    assert obstacles._ring(x, y, curvature, front, grown).all()
+
+
+def test_an_arc_whose_ring_is_empty_touches_nothing_and_one_that_hits_is_measured() -> None:
+    # In the aisle the plant lines within reach lie outside the ring of a gentle arc: nothing to sweep.
+    near = AISLE[:, np.hypot(AISLE[0], AISLE[1]) <= 0.43 + math.hypot(0.3, 0.29)]
+    assert near.shape[1] > 20 and not obstacles._ring(near[0], near[1], 0.2, 0.3, 0.29).any()
+    assert math.isinf(obstacles.arc_distance(AISLE, 0.2, 0.3, 0.25, 0.04, 0.43))
+    # A post on the arc is inside it, and measured as the plain sweep measures it.
+    a = np.linspace(0, 2 * math.pi, 24, endpoint=False)
+    post = np.vstack((0.6 + 0.05 * np.cos(a), 0.05 + 0.05 * np.sin(a)))
+    pts = np.hstack((AISLE, post))
+    got = obstacles.arc_distance(pts, 0.2, 0.3, 0.25, 0.04, 0.43)
+    assert got == plain_leaves.arc_distance(pts, 0.2, 0.3, 0.25, 0.04, 0.43) and 0.1 < got < 0.43
