@@ -237,6 +237,7 @@ class ObstacleStop(Leaf):
         self._stopped = self._pivot_stopped = False
         self._points: np.ndarray | None = None
         self._ahead = math.inf
+        self._clear = "clear"
         self._cache: dict[tuple[float, float], float] = {}  # travel per goals, for the current points
         self.bb.ahead = math.inf
         self.bb.blocked = False
@@ -273,12 +274,14 @@ class ObstacleStop(Leaf):
             self._cache.clear()
             self._ahead = path_distance(points, self.front, self.half_width + self.margin, self.look)
             bb.ahead = self._ahead
+            # The message of most ticks, formatted once per scan rather than every tick.
+            self._clear = "clear" if math.isinf(self._ahead) else f"nearest {self._ahead:.2f} m ahead"
         out = goals
         if abs(goals.forward) >= self.pivot_below:
             limit = self.resume_gap if self._stopped else self.stop_gap
             travel = self._travel(goals)
             stop = travel <= limit
-            why = f"{travel:.2f} m along the path"
+            why = None  # f"{travel:.2f} m along the path", formatted only for a message that shows it
             if stop and goals.turning != 0:
                 for cut in self.STRAIGHTEN:
                     straighter = Goals(goals.turning * cut, goals.forward)
@@ -296,10 +299,14 @@ class ObstacleStop(Leaf):
         bb.blocked = stop
         if stop:
             bb.goals_out = Goals(0.0, 0.0)
+            if why is None:
+                why = f"{travel:.2f} m along the path"
             self.feedback_message = f"stopped: obstacle {why}"
         elif out is not goals:
             bb.goals_out = out
+            if why is None:
+                why = f"{travel:.2f} m along the path"
             self.feedback_message = f"the curve asked would touch ({why}): straightened to turning {out.turning:.2f}"
         else:
-            self.feedback_message = "clear" if math.isinf(self._ahead) else f"nearest {self._ahead:.2f} m ahead"
+            self.feedback_message = self._clear
         return Status.SUCCESS

@@ -13,7 +13,9 @@ import math
 
 import numpy as np
 
+from rowpilot.behaviours.base import Status
 from rowpilot.behaviours.obstacles import first_touch, path_distance
+from rowpilot.behaviours.values import Goals
 
 
 def arc_distance(points: np.ndarray, curvature: float, front: float, half_width: float, margin: float,
@@ -32,3 +34,44 @@ def arc_distance(points: np.ndarray, curvature: float, front: float, half_width:
     i = first_touch(points[:, near], np.sin(th) / curvature, (1.0 - np.cos(th)) / curvature, th,
                     front, half_width, margin, front_band=True)
     return math.inf if i is None else float(d[i])
+
+
+def obstacle_update(self) -> Status:
+    """``ObstacleStop.update``: every tick's messages formatted afresh."""
+    bb = self.bb
+    goals, points = bb.goals, bb.points
+    if points is not self._points:  # new points (ScanPoints writes a new array): measure again
+        self._points = points
+        self._cache.clear()
+        self._ahead = path_distance(points, self.front, self.half_width + self.margin, self.look)
+        bb.ahead = self._ahead
+    out = goals
+    if abs(goals.forward) >= self.pivot_below:
+        limit = self.resume_gap if self._stopped else self.stop_gap
+        travel = self._travel(goals)
+        stop = travel <= limit
+        why = f"{travel:.2f} m along the path"
+        if stop and goals.turning != 0:
+            for cut in self.STRAIGHTEN:
+                straighter = Goals(goals.turning * cut, goals.forward)
+                if self._travel(straighter) > self.resume_gap:
+                    out, stop = straighter, False
+                    break
+        self._stopped = stop
+    elif goals.turning != 0:
+        self._stopped = False
+        stop = not self._pivot_clear(goals)
+        why = "in the pivot's sweep"
+    else:
+        self._stopped = self._pivot_stopped = stop = False
+        why = "standing"
+    bb.blocked = stop
+    if stop:
+        bb.goals_out = Goals(0.0, 0.0)
+        self.feedback_message = f"stopped: obstacle {why}"
+    elif out is not goals:
+        bb.goals_out = out
+        self.feedback_message = f"the curve asked would touch ({why}): straightened to turning {out.turning:.2f}"
+    else:
+        self.feedback_message = "clear" if math.isinf(self._ahead) else f"nearest {self._ahead:.2f} m ahead"
+    return Status.SUCCESS

@@ -22,7 +22,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import obstacles
+from rowpilot.behaviours import keys, obstacles
+from rowpilot.behaviours.testing import LeafHarness
+from rowpilot.behaviours.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.sim.session import Simulation
 from rowpilot.trees import FIELD_MISSION
@@ -34,47 +36,76 @@ from .field_points import field_lines, segment_points
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     """Patch every plain reference in."""
     monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
+    monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
 
 
-def simulate(field_file: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
-    """The capture, the trace, the metrics and a digest of every node's status and message at every tick."""
-    field = dataclasses.replace(load_field(field_file), flags=flags)
+def simulate(field_file: Path, seconds: float,
+             flags: tuple[FlagWindow, ...] | None) -> tuple[str, str, dict[str, Any], str, set[str]]:
+    """The capture, the trace, the metrics, a digest of every node's status and message at every tick, and
+    the messages seen.
+
+    ``flags`` replaces the field's flag windows (None: the field's own)."""
+    field = load_field(field_file)
+    if flags is not None:
+        field = dataclasses.replace(field, flags=flags)
     record, trace = io.StringIO(), io.StringIO()
     sim = Simulation(field, FIELD_MISSION, seed=3, record=record, trace=trace)
     nodes = list(sim.runner.root.iterate())
     digest = hashlib.sha256()
+    messages: set[str] = set()
 
     def statuses(_: Simulation) -> None:
         digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
+        messages.update(n.feedback_message for n in nodes)
 
     result = sim.run(seconds, statuses)
     sim.close()
     result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result, digest.hexdigest()
+    return record.getvalue(), trace.getvalue(), result, digest.hexdigest(), messages
 
 
-# The default field through a headland turn and a go-home episode; a crate in the headland and a
-# person in the lane home, where ObstacleStop straightens and stops.
-CASES = [
-    ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None))),
-    ("variants/nav_crate_headland.yaml", 45.0, ()),
-    ("variants/home_person_lane.yaml", 45.0, (FlagWindow("basketFull", 20.0, None),)),
-]
-
-
-@pytest.mark.parametrize("field_file,seconds,flags", CASES, ids=[c[0] for c in CASES])
-def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
-                                                                         field_file: str, seconds: float,
-                                                                         flags: tuple[FlagWindow, ...]) -> None:
+def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,
+            shows: str) -> None:
     fast = simulate(FIELDS_DIR / field_file, seconds, flags)
     with monkeypatch.context() as m:
         plain(m)
         slow = simulate(FIELDS_DIR / field_file, seconds, flags)
     assert fast[0].count("\n") == int(seconds * 100)
+    assert shows in fast[1] or any(shows in m for m in fast[4]), f"the run never shows {shows!r}: it does not test what it is for"
     assert fast[0] == slow[0], "captures differ"
     assert fast[1] == slow[1], "traces differ"
     assert fast[2] == slow[2]
     assert fast[3] == slow[3], "a node's status or feedback message differs"
+
+
+# The default field through a headland turn and a go-home episode; a post in the aisle (ObstacleStop stops
+# the robot at 27 s).
+CASES = [
+    ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
+    ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
+]
+# A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
+SLOW_CASES = [
+    ("variants/nav_crate_headland.yaml", 252.0, None, "straightened to turning"),
+    ("variants/home_person_lane.yaml", 152.0, None, "stopped: obstacle"),
+]
+
+
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=[c[0] for c in CASES])
+def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
+                                                                         field_file: str, seconds: float,
+                                                                         flags: tuple[FlagWindow, ...] | None,
+                                                                         shows: str) -> None:
+    compare(monkeypatch, field_file, seconds, flags, shows)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("field_file,seconds,flags,shows", SLOW_CASES, ids=[c[0] for c in SLOW_CASES])
+def test_a_long_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
+                                                                              field_file: str, seconds: float,
+                                                                              flags: tuple[FlagWindow, ...] | None,
+                                                                              shows: str) -> None:
+    compare(monkeypatch, field_file, seconds, flags, shows)
 
 
 # --- ObstacleStop: the ring before the sweep --------------------------------------------------------------
@@ -151,3 +182,41 @@ def test_an_arc_whose_ring_is_empty_touches_nothing_and_one_that_hits_is_measure
     pts = np.hstack((AISLE, post))
     got = obstacles.arc_distance(pts, 0.2, 0.3, 0.25, 0.04, 0.43)
     assert got == plain_leaves.arc_distance(pts, 0.2, 0.3, 0.25, 0.04, 0.43) and 0.1 < got < 0.43
+
+
+def _obstacle_run(steps: list[tuple[np.ndarray, Goals]]) -> list[tuple[Any, ...]]:
+    leaf = obstacles.ObstacleStop()
+    h = LeafHarness(leaf, {keys.GOALS: steps[0][1], keys.SCAN_POINTS: steps[0][0]})
+    out = []
+    for points, goals in steps:
+        h.set_key(keys.GOALS, goals)
+        h.set_key(keys.SCAN_POINTS, points)
+        h.tick()
+        out.append((h.get(keys.GOALS), h.get(keys.OBSTACLE_AHEAD), h.get(keys.OBSTACLE_BLOCKED), leaf.feedback_message))
+    return out
+
+
+@st.composite
+def obstacle_steps(draw: st.DrawFn) -> list[tuple[np.ndarray, Goals]]:
+    """Ticks of an aisle with a post coming and going, the same points object kept for a few ticks as
+    ScanPoints keeps it, and goals that drive, curve, reverse, pivot and stand."""
+    goals = st.builds(Goals, st.sampled_from((0.0, 0.1, -0.1, 0.4, -0.4, 1.0, -1.0, 0.03)),
+                      st.sampled_from((0.0, 0.1, 0.19, 0.5, 1.0, -0.5, -1.0)))
+    steps = []
+    points = AISLE
+    for _ in range(draw(st.integers(1, 25))):
+        if draw(st.booleans()):
+            a = np.linspace(0, 2 * math.pi, 24, endpoint=False)
+            px, py = draw(st.floats(-1.0, 1.2)), draw(st.floats(-0.5, 0.5))
+            points = np.hstack((AISLE, np.vstack((px + 0.05 * np.cos(a), py + 0.05 * np.sin(a)))))
+        steps.append((points, draw(goals)))
+    return steps
+
+
+@settings(max_examples=150, deadline=None)
+@given(obstacle_steps())
+def test_obstacle_stop_decides_and_says_what_the_plain_leaf_does(steps: list[tuple[np.ndarray, Goals]]) -> None:
+    fast = _obstacle_run(steps)
+    with pytest.MonkeyPatch.context() as m:
+        plain(m)
+        assert _obstacle_run(steps) == fast
