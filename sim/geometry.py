@@ -9,6 +9,7 @@ left out of the arrays until the robot has moved ``slack`` metres.
 
 from __future__ import annotations
 
+import heapq
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -22,6 +23,8 @@ _EPS = 1e-12
 _CULL_MARGIN = 1e-3
 # Up to this many circles cast_few culls in a Python loop; beyond it, numpy's one pass is cheaper.
 _FEW_CIRCLES = 24
+# Footprint.at_least's allowance for rounding (distances here are good to ~1e-15 m).
+_BOUND_MARGIN = 1e-9
 
 
 def _segment_point_distance(seg: np.ndarray, x: float, y: float) -> np.ndarray:
@@ -290,8 +293,15 @@ class Footprint:
         self.slack = slack
         self.reach = self.rmax + 2 * slack + 1.0
         self._centre: tuple[float, float] | None = None
+        # Clearances up to this do not depend on where the objects were last culled around: an object
+        # left out lies more than reach - slack from the pose, and cannot be nearer than the one kept that
+        # gives such a clearance (see at_least, which may therefore skip calls of clearance).
+        self.cull_free = self.reach - slack - 2 * self.rmax - _BOUND_MARGIN
+        self._watch_centre: tuple[float, float] | None = None
+        self._watch_floor = -math.inf
 
-    def _cull(self, x: float, y: float) -> None:
+    def _near(self, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+        """Indices of the segments and circles within ``reach`` of (x, y)."""
         segs, circ = self.all_segments, self.all_circles
         si = np.nonzero(_segment_point_distance(segs, x, y) <= self.reach)[0] if len(segs) else np.zeros(0, int)
         ci = (
@@ -299,6 +309,11 @@ class Footprint:
             if len(circ)
             else np.zeros(0, int)
         )
+        return si, ci
+
+    def _cull(self, x: float, y: float) -> None:
+        segs, circ = self.all_segments, self.all_circles
+        si, ci = self._near(x, y)
         self._segs = [(tuple(segs[i].tolist()), self.segment_kinds[i]) for i in si.tolist()]
         # _point_segment's per-segment terms, worked out once per cull: (ax, ay, ex, ey, |e|^2, (seg, kind))
         self._seg_terms = [(ax, ay, bx - ax, by - ay, (bx - ax) * (bx - ax) + (by - ay) * (by - ay), (seg, kind))
@@ -354,6 +369,69 @@ class Footprint:
             if e < best:
                 best, what = e, label
         return max(best, 0.0), what
+
+
+    def at_least(self, x: float, y: float, heading: float, travel: float, floor: float) -> bool:
+        """True if ``clearance(x, y, heading)[0] >= floor`` is shown without computing it; False: not shown.
+
+        ``travel`` is the tank's travel counter, a bound on how far any
+        footprint point has moved since an earlier call's. Each object nearby
+        keeps its last exact distance; it is due again once the travel since
+        could have brought it under the floor (a heap ordered by that travel),
+        so a tick costs the objects that are near the floor, not all of them.
+        A robot that holds its line beside a plant line keeps its clearance
+        within millimetres of the run's minimum, where the tank's own bound
+        says nothing. The distances are :meth:`clearance`'s, object for
+        object. Floors from ``cull_free`` up are never shown (what is
+        nearest beyond it depends on where clearance last culled).
+        """
+        if not floor < self.cull_free:
+            return False
+        c = self._watch_centre
+        if c is None or (x - c[0]) ** 2 + (y - c[1]) ** 2 > self.slack * self.slack or floor > self._watch_floor:
+            self._watch(x, y)
+        self._watch_floor = floor
+        heap = self._watch_heap
+        items = self._watch_items
+        target = floor + _BOUND_MARGIN
+        ch = sh = 0.0
+        trig = False
+        hx, hy = self.hx, self.hy
+        done = []  # (due, i) of the objects tested now, back on the heap after the loop
+        while heap[0][0] <= travel:
+            i = heapq.heappop(heap)[1]
+            if not trig:
+                ch, sh, trig = math.cos(heading), math.sin(heading), True
+            kind, a, b, c_, d = items[i]
+            if kind == 0:  # as in clearance
+                ax, ay, bx, by = a - x, b - y, c_ - x, d - y
+                e = _rect_segment(hx, hy, ax * ch + ay * sh, -ax * sh + ay * ch, bx * ch + by * sh, -bx * sh + by * ch)
+            else:
+                cx, cy = a - x, b - y
+                lx = abs(cx * ch + cy * sh) - hx
+                ly = abs(-cx * sh + cy * ch) - hy
+                e = math.hypot(0.0 if lx < 0.0 else lx, 0.0 if ly < 0.0 else ly) - c_
+            if e < floor:  # clearance <= e: under the floor
+                done.append((-math.inf, i))  # due at once next time
+                for item in done:
+                    heapq.heappush(heap, item)
+                return False
+            # Due when the travel since could take it under the floor (with the rounding allowance):
+            # at once next time if it is that close already.
+            done.append((travel + (e - target), i))
+        for item in done:
+            heapq.heappush(heap, item)
+        return True
+
+    def _watch(self, x: float, y: float) -> None:
+        """at_least's objects: those within reach of (x, y), each due at once."""
+        si, ci = self._near(x, y)
+        segs, circ = self.all_segments, self.all_circles
+        self._watch_items = ([(0, *segs[i].tolist()) for i in si.tolist()]
+                             + [(1, *circ[j].tolist(), 0.0) for j in ci.tolist()])
+        # One sentinel never due, so the heap is never empty.
+        self._watch_heap = [(-math.inf, i) for i in range(len(self._watch_items))] + [(math.inf, -1)]
+        self._watch_centre = (x, y)
 
 
 def _point_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:

@@ -257,14 +257,6 @@ class Metrics:
             self.module_changes.append((t, module or ""))
             self._module = module
         self.module_ticks[module or ""] = self.module_ticks.get(module or "", 0) + 1
-        # The exact clearance only when it could be a new minimum (the bound is free).
-        bound = world.clearance_bound
-        clearance = math.inf
-        if bound < self.min_clearance or bound < self.min_clearance_aisle:
-            clearance = world.clearance
-            if clearance < self.min_clearance:
-                self.min_clearance = clearance
-                self.min_clearance_where = (x, y)
         if module == "GoHome":
             if self.go_home_start is None:
                 self.go_home_start = (t, x, y)
@@ -284,9 +276,19 @@ class Metrics:
             self.region = region
         if aisle is not None:
             self.last_aisle = aisle
+        # The exact clearance only when it could be a new minimum: in an aisle, of the aisles' (never
+        # under the run's), elsewhere of the run's.
+        in_aisle = self._visit is not None and aisle is not None
+        floor = self.min_clearance_aisle if in_aisle else self.min_clearance
+        clearance = math.inf
+        if world.clearance_may_be_below(floor):
+            clearance = world.clearance
+            if clearance < self.min_clearance:
+                self.min_clearance = clearance
+                self.min_clearance_where = (x, y)
         self.episodes.update(t, x, y, heading, module, world.flags() if flags is None else flags, aisle,
                              self.last_aisle)
-        if self._visit is not None and aisle is not None:
+        if in_aisle:
             k, entered, _ = self._visit
             if clearance < self.min_clearance_aisle:
                 self.min_clearance_aisle = clearance

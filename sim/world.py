@@ -98,6 +98,17 @@ class World:
         """A lower bound on :attr:`clearance` that costs nothing to read."""
         return self._exact[0] - (self.tank.travel - self._exact_travel)
 
+    def clearance_may_be_below(self, floor: float) -> bool:
+        """False if :attr:`clearance` is shown to be at least ``floor`` without computing it.
+
+        The tank's travel bound first (free), then the footprint's objects
+        near the floor (:meth:`Footprint.at_least`).
+        """
+        if self.clearance_bound >= floor:
+            return False
+        s = self.tank.state
+        return not self.footprint.at_least(s.x, s.y, s.heading, self.tank.travel, floor)
+
     def _exact_now(self) -> tuple[float, str | None]:
         if self._exact_time != self.time:
             s = self.tank.state

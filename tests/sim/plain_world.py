@@ -99,3 +99,9 @@ def patch(monkeypatch) -> None:
     monkeypatch.setattr(World, "_measure", world_measure)
     monkeypatch.setattr(World, "_packets", world_packets)
     monkeypatch.setattr(LidarByteSource, "push", push)
+    monkeypatch.setattr(World, "clearance_may_be_below", clearance_may_be_below)
+
+
+def clearance_may_be_below(self, floor: float) -> bool:
+    """``World.clearance_may_be_below``: the tank's travel bound alone (the exact clearance whenever it fails)."""
+    return self.clearance_bound < floor

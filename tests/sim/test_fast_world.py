@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rowpilot.sim.field import FIELDS_DIR, load_field
-from rowpilot.sim.geometry import RayCaster
+from rowpilot.sim.geometry import Footprint, RayCaster
 from rowpilot.sim.lidar import LidarByteSource, SpinningLidar
 from rowpilot.sim.robot import Tank
 from rowpilot.sim.session import Simulation
@@ -154,3 +154,30 @@ def test_push_sends_the_bytes_the_encoder_gives() -> None:
     assert fast.read() == plain.read()
     with pytest.raises(ValueError):
         fast.push([(360, 500)], [2.0])  # no such angle, as encode says
+
+
+@settings(max_examples=200, deadline=None)
+@given(segs=st.lists(st.one_of(segment, segment_on_grid), max_size=8), circ=st.lists(circle, max_size=20),
+       moves=st.lists(st.tuples(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(-0.2, 0.2),
+                                st.booleans()), min_size=1, max_size=60),
+       floor=st.floats(0.0, 1.5), shrink=st.floats(0.0, 0.01))
+def test_at_least_never_claims_a_clearance_it_does_not_have(segs, circ, moves, floor, shrink) -> None:
+    import dataclasses
+
+    field = load_field()
+    field = dataclasses.replace(field, segments=np.array(segs, dtype=float).reshape(-1, 4),
+                                circles=np.array(circ, dtype=float).reshape(-1, 3),
+                                segment_kinds=tuple("s" for _ in segs), circle_kinds=tuple("c" for _ in circ))
+    fp, exact = Footprint(field), Footprint(field)
+    x, y, heading, travel = 0.0, 0.0, 0.3, 0.0
+    shown = 0
+    for dx, dy, dh, still in moves:
+        if not still:  # a pose held still (pinned, at rest) is asked again with the same travel
+            x, y, heading = x + dx, y + dy, heading + dh
+            travel += math.hypot(dx, dy) + abs(dh) * fp.rmax  # a bound on any footprint point's motion
+        if fp.at_least(x, y, heading, travel, floor):
+            shown += 1
+            assert exact.clearance(x, y, heading)[0] >= floor
+        floor = max(0.0, floor - shrink)  # the floor only falls, as a run's minimum does
+    if floor >= fp.cull_free:
+        assert shown == 0
