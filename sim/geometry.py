@@ -160,14 +160,15 @@ class RayCaster:
         k = len(dx)
         if len(ox) != k:
             ox, oy = ox * k, oy * k
-        # The rays' bounding box: a ray is a segment from its origin to max_range along it.
+        # A box holding every ray (a segment from its origin to max_range along it): the origins' box
+        # stretched by max_range times the most negative and most positive direction components.
         far = self.max_range + _CULL_MARGIN
-        ex = [x + far * d for x, d in zip(ox, dx)]
-        ey = [y + far * d for y, d in zip(oy, dy)]
-        x0 = min(min(ox), min(ex)) - _CULL_MARGIN
-        x1 = max(max(ox), max(ex)) + _CULL_MARGIN
-        y0 = min(min(oy), min(ey)) - _CULL_MARGIN
-        y1 = max(max(oy), max(ey)) + _CULL_MARGIN
+        lo, hi = min(dx), max(dx)
+        x0 = min(ox) + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
+        x1 = max(ox) + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
+        lo, hi = min(dy), max(dy)
+        y0 = min(oy) + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
+        y1 = max(oy) + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
         segs = [r[4:] for r in self._seg_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
         circ = self._circles_in(x0, x1, y0, y1) if self.n_circles else []
         inf = math.inf

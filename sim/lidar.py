@@ -88,29 +88,33 @@ class SpinningLidar:
             return self._turn_radian_list[i:i + n]
         return self.radians(slots).tolist()
 
-    def measure(self, distances_m: list[float]) -> tuple[list[int], list[bool]]:
-        """(distance mm, whether the sample sends a packet) for true distances (inf = nothing).
+    def packets(self, slots: range, distances_m: list[float]) -> tuple[list[tuple[int, int]], list[bool] | None]:
+        """The (angle, mm) packets samples ``slots`` send, given their true distances (inf = nothing).
 
-        Each of the three random streams gives one draw to every sample,
-        whatever the settings and however the time is cut into ``advance``
-        calls: sample k's noise depends only on the seed and k. A tick has
-        about ten samples: plain floats, the same IEEE steps as the array
-        form (tests/sim/plain_world.py), ``round`` halving to even as
-        ``np.rint`` does.
+        Also which samples sent one, or None when all did (an angle missed
+        sends nothing). Each of the three random streams gives one draw to
+        every sample, whatever the settings and however the time is cut
+        into ``advance`` calls: sample k's noise depends only on the seed
+        and k. A tick has about ten samples: plain floats, the same IEEE
+        steps as the array form (tests/sim/plain_world.py), ``round``
+        halving to even as ``np.rint`` does.
         """
         n = len(distances_m)
-        noise, drop = self._noise.take_list(n), self._drop.take_list(n)
+        noise, drop, sent = self._noise.take_list(n), self._drop.take_list(n), self._miss.take_list(n)
+        angles = self.angle_list(slots)
         lo, hi = self._mm_min, self._mm_max
-        mm = []
-        for d, e, ok in zip(distances_m, noise, drop):
+        out = []
+        for angle, d, e, ok in zip(angles, distances_m, noise, drop):
             m = (d + e) * 1000.0
             # No return: not finite (the bracket fails for inf and nan), beyond range, under min_range, a dropout.
             if ok and lo - 1.0 <= m <= hi + 1.0:
                 r = round(m)
-                mm.append(r if lo <= r <= hi else 0)
+                out.append((angle, r if lo <= r <= hi else 0))
             else:
-                mm.append(0)
-        return mm, self._miss.take_list(n)
+                out.append((angle, 0))
+        if all(sent):
+            return out, None
+        return [p for p, s in zip(out, sent) if s], sent
 
 
 class _Draws:

@@ -21,6 +21,7 @@ goes.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -72,6 +73,8 @@ class World:
         self._refused: tuple[float, float, float, float, float] | None = None  # targets and pose refused
         self._offset = field.lidar.offset
         self._windows = field.flags
+        self._flag_edges = sorted({w.start for w in self._windows} | {w.end for w in self._windows if w.end is not None})
+        self._flags_span: tuple[float, float, frozenset[str]] = (0.0, -math.inf, frozenset())  # lo, hi, the set
         # The true distance at each angle from the pose the robot rests at (see _measure_still).
         self._still_key: tuple | None = None
         self._still_dist = np.full(360, np.nan)
@@ -120,7 +123,15 @@ class World:
     def flags(self) -> frozenset[str]:
         """The scheduled flags active now."""
         t = self.time
-        return frozenset(w.flag for w in self._windows if w.active(t))
+        lo, hi, active = self._flags_span
+        if lo <= t < hi:
+            return active
+        # The set changes only where a window starts or ends: work it out once per span between them.
+        active = frozenset(w.flag for w in self._windows if w.active(t))
+        i = bisect.bisect_right(self._flag_edges, t)
+        edges = self._flag_edges
+        self._flags_span = (edges[i - 1] if i else -math.inf, edges[i] if i < len(edges) else math.inf, active)
+        return active
 
     # -- stepping ----------------------------------------------------------------
     def advance(self, dt: float, left: int, right: int) -> list[tuple[int, int]]:
@@ -286,10 +297,7 @@ class World:
 
     def _packets(self, slots: range, dist: list[float]) -> list[tuple[int, int]]:
         """The (angle, mm) packets the samples send, given their true distances; drops missed angles' times."""
-        mm, sent = self.lidar.measure(dist)
-        angles = self.lidar.angle_list(slots)
-        if all(sent):
-            return list(zip(angles, mm))
-        keep = [i for i, ok in enumerate(sent) if ok]
-        self.sample_times = [self.sample_times[i] for i in keep]
-        return [(angles[i], mm[i]) for i in keep]
+        packets, sent = self.lidar.packets(slots, dist)
+        if sent is not None:
+            self.sample_times = [t for t, ok in zip(self.sample_times, sent) if ok]
+        return packets

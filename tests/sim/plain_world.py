@@ -44,15 +44,17 @@ def sweep(self: Tank, taus, h: float):
 
 
 def measure(self, distances_m):
-    """``SpinningLidar.measure``: the noise, the range test and the dropouts as array expressions."""
+    """What ``SpinningLidar.packets`` was built on: the noise, the range test and the dropouts as arrays."""
     distances_m = np.asarray(distances_m, dtype=float)
     n = len(distances_m)
     mm = distances_m + np.array(self._noise.take_list(n))
+    keep_drop = np.array(self._drop.take_list(n), dtype=bool)
+    sent = np.array(self._miss.take_list(n), dtype=bool)
     np.multiply(mm, 1000.0, out=mm)
     np.rint(mm, out=mm)
     keep = (mm >= self._mm_min) & (mm <= self._mm_max)
-    keep &= np.array(self._drop.take_list(n), dtype=bool)
-    return np.where(keep, mm, 0.0).astype(np.int64), np.array(self._miss.take_list(n), dtype=bool)
+    keep &= keep_drop
+    return np.where(keep, mm, 0.0).astype(np.int64), sent
 
 
 def world_measure(self, slots: range, xs, ys, hs):
@@ -91,17 +93,23 @@ def push(self, measurements: list[tuple[int, int]], times: list[float]) -> None:
 
 def patch(monkeypatch) -> None:
     """Put every plain formulation above in place of its fast path."""
-    from rowpilot.sim.lidar import LidarByteSource, SpinningLidar
+    from rowpilot.sim.lidar import LidarByteSource
     from rowpilot.sim.world import World
 
     monkeypatch.setattr(Tank, "sweep", sweep)
-    monkeypatch.setattr(SpinningLidar, "measure", measure)
     monkeypatch.setattr(World, "_measure", world_measure)
     monkeypatch.setattr(World, "_packets", world_packets)
     monkeypatch.setattr(LidarByteSource, "push", push)
     monkeypatch.setattr(World, "clearance_may_be_below", clearance_may_be_below)
+    monkeypatch.setattr(World, "flags", world_flags)
 
 
 def clearance_may_be_below(self, floor: float) -> bool:
     """``World.clearance_may_be_below``: the tank's travel bound alone (the exact clearance whenever it fails)."""
     return self.clearance_bound < floor
+
+
+def world_flags(self) -> frozenset[str]:
+    """``World.flags``: every window asked afresh."""
+    t = self.time
+    return frozenset(w.flag for w in self._windows if w.active(t))

@@ -113,17 +113,20 @@ def test_cast_few_on_the_shipped_fields_is_bit_identical_to_cast() -> None:
 @given(dist=st.lists(st.one_of(st.floats(0.0, 4.0), st.just(math.inf), st.just(0.0995), st.just(0.1005),
                                st.just(2.9995), st.just(3.0005), st.sampled_from([0.1, 3.0, 1.2345])),
                      min_size=1, max_size=30),
-       seed=st.integers(0, 50), min_range=st.sampled_from([0.0, 0.1]))
-def test_measure_is_bit_identical_to_the_array_form(dist, seed, min_range) -> None:
+       seed=st.integers(0, 50), min_range=st.sampled_from([0.0, 0.1]), first=st.integers(0, 2000))
+def test_packets_are_bit_identical_to_the_array_form(dist, seed, min_range, first) -> None:
     import dataclasses
 
     spec = dataclasses.replace(load_field().lidar, dropout=0.2, missed=0.2, min_range=min_range)
     fast, plain = SpinningLidar(spec, seed), SpinningLidar(spec, seed)
-    for _ in range(3):  # the draws go on across calls alike
-        mm, sent = fast.measure(dist)
+    for i in range(3):  # the draws go on across calls alike
+        slots = range(first + i * len(dist), first + (i + 1) * len(dist))
+        packets, sent = fast.packets(slots, dist)
         want_mm, want_sent = plain_world.measure(plain, dist)
-        assert mm == want_mm.tolist() and sent == want_sent.tolist()
-        assert all(type(v) is int for v in mm)
+        angles = plain.angles(slots)
+        assert packets == list(zip(angles[want_sent].tolist(), want_mm[want_sent].tolist()))
+        assert sent is None if want_sent.all() else sent == want_sent.tolist()
+        assert all(type(a) is int and type(mm) is int for a, mm in packets)
 
 
 @settings(max_examples=300, deadline=None)
