@@ -144,19 +144,19 @@ class RayCaster:
         best[best > self.max_range] = np.inf
         return best
 
-    def cast_few(self, ox: list[float], oy: list[float], angle: np.ndarray) -> list[float]:
+    def cast_few(self, ox: list[float], oy: list[float], dx: list[float], dy: list[float]) -> list[float]:
         """:meth:`cast` for the handful of rays of one tick, in plain floats: the same distances, bit for bit.
 
-        ``ox``/``oy`` hold one origin per angle (or one for all). Numpy's cost
+        ``dx``/``dy`` are the rays' directions, numpy's cosines and sines of
+        their angles (as :meth:`cast` takes them); ``ox``/``oy`` hold one
+        origin per ray (or one for all). Numpy's cost
         per call is most of a ten-ray cast, and most objects lie nowhere near
         a tick's rays: only the objects whose bounding box meets the rays'
         (with a millimetre to spare, far beyond any rounding) are tested,
         each with the products and differences :meth:`_segments` and
         :meth:`_circles` take, in their order (IEEE arithmetic, so the same
-        floats; the sines and cosines are numpy's, as there).
+        floats).
         """
-        dx = np.cos(angle).tolist()
-        dy = np.sin(angle).tolist()
         k = len(dx)
         if len(ox) != k:
             ox, oy = ox * k, oy * k

@@ -37,7 +37,7 @@ class SpinningLidar:
         turn = (spec.start_angle + self.step * np.arange(720)) % 360
         self._turn = turn
         self._turn_radians = np.radians(turn)
-        self._turn_list, self._turn_radian_list = turn.tolist(), self._turn_radians.tolist()
+        self._turn_list = turn.tolist()
         noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
         # The streams are drawn as before; what each sample needs of its draw is worked out per block.
         self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal,
@@ -80,13 +80,9 @@ class SpinningLidar:
             return self._turn_list[i:i + n]
         return self.angles(slots).tolist()
 
-    def radian_list(self, slots: range) -> list[float]:
-        """``self.radians(slots).tolist()``."""
-        n = len(slots)
-        if n <= 360:
-            i = slots.start % 360
-            return self._turn_radian_list[i:i + n]
-        return self.radians(slots).tolist()
+    def turn_radians(self, heading: float) -> np.ndarray:
+        """``heading + self.radians(range(k, k + n))`` for every k and n <= 360, as one array: index k % 360 on."""
+        return self._turn_radians + heading
 
     def packets(self, slots: range, distances_m: list[float]) -> tuple[list[tuple[int, int]], list[bool] | None]:
         """The (angle, mm) packets samples ``slots`` send, given their true distances (inf = nothing).

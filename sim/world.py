@@ -77,6 +77,10 @@ class World:
         self._flags_span: tuple[float, float, frozenset[str]] = (0.0, -math.inf, frozenset())  # lo, hi, the set
         # The true distance at each angle from the pose the robot rests at (see _measure_still).
         self._still_key: tuple | None = None
+        # The heading of the last tick driven straight, and the one whose turn of directions is worked out.
+        self._straight_heading: float | None = None
+        self._turn_heading: float | None = None
+        self._turn_directions: tuple[list[float], list[float]] = ([], [])
         self._still_dist = np.full(360, np.nan)
 
     # -- state -----------------------------------------------------------------
@@ -262,8 +266,29 @@ class World:
             ys = (np.array(ys) + fx * sh + fy * ch).tolist()
         s = self.tank.state
         self.caster.follow(s.x, s.y)
-        angle = np.array([h + a for h, a in zip(hs, self.lidar.radian_list(slots))])
-        return self._packets(slots, self.caster.cast_few(xs, ys, angle))
+        return self._packets(slots, self.caster.cast_few(xs, ys, *self._directions(slots, hs)))
+
+    def _directions(self, slots: range, hs: list[float]) -> tuple[list[float], list[float]]:
+        """cos and sin of each sample's world angle (its pose's heading + its LIDAR angle), numpy's.
+
+        A robot driving straight keeps one heading for seconds: from the
+        second such tick on, the directions of a whole turn at that heading
+        are worked out at once and sliced (the same angles, elementwise).
+        """
+        n = len(hs)
+        h0 = hs[0]
+        if n <= 360 and hs.count(h0) == n:
+            if self._turn_heading != h0 and self._straight_heading == h0:
+                a = self.lidar.turn_radians(h0)
+                self._turn_directions = (np.cos(a).tolist(), np.sin(a).tolist())
+                self._turn_heading = h0
+            self._straight_heading = h0
+            if self._turn_heading == h0:
+                i = slots.start % 360
+                c, sn = self._turn_directions
+                return c[i:i + n], sn[i:i + n]
+        angle = np.array(hs) + self.lidar.radians(slots)
+        return np.cos(angle).tolist(), np.sin(angle).tolist()
 
     def _measure_still(self, slots: range, x: float, y: float, heading: float) -> list[tuple[int, int]]:
         """:meth:`_measure` with every sample from pose (x, y, heading): each angle is cast once per pose.

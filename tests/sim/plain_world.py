@@ -113,3 +113,4 @@ def world_flags(self) -> frozenset[str]:
     """``World.flags``: every window asked afresh."""
     t = self.time
     return frozenset(w.flag for w in self._windows if w.active(t))
+

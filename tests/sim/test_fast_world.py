@@ -86,7 +86,7 @@ def test_cast_few_is_bit_identical_to_cast(segs, circ, x, y, heading, first, k, 
         oy = [y - 0.5 * step * i for i in range(k)]
     caster.follow(x, y)
     want = caster.cast(np.array(ox), np.array(oy), angle)
-    got = np.array(caster.cast_few(ox, oy, angle))
+    got = np.array(caster.cast_few(ox, oy, np.cos(angle).tolist(), np.sin(angle).tolist()))
     assert same_floats(got, want), (got, want)
 
 
@@ -103,7 +103,7 @@ def test_cast_few_on_the_shipped_fields_is_bit_identical_to_cast() -> None:
             ox = [x + 0.0018 * j for j in range(10)]
             caster.follow(x, y)
             want = caster.cast(np.array(ox), np.full(10, y), angle)
-            got = np.array(caster.cast_few(ox, [y] * 10, angle))
+            got = np.array(caster.cast_few(ox, [y] * 10, np.cos(angle).tolist(), np.sin(angle).tolist()))
             assert same_floats(got, want), (name, x, y, angle)
             hits += int(np.isfinite(got).sum())
         assert hits > 5000, name  # the rays do hit things
