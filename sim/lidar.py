@@ -37,7 +37,7 @@ class SpinningLidar:
         turn = (spec.start_angle + self.step * np.arange(720)) % 360
         self._turn = turn
         self._turn_radians = np.radians(turn)
-        self._turn_list, self._turn_radian_list = turn.tolist(), self._turn_radians.tolist()
+        self._turn_list = turn.tolist()
         noise, drop, miss = np.random.SeedSequence(seed).spawn(3)
         # The streams are drawn as before; what each sample needs of its draw is worked out per block.
         self._noise = _Draws(np.random.default_rng(noise), np.random.Generator.standard_normal,
@@ -80,37 +80,37 @@ class SpinningLidar:
             return self._turn_list[i:i + n]
         return self.angles(slots).tolist()
 
-    def radian_list(self, slots: range) -> list[float]:
-        """``self.radians(slots).tolist()``."""
-        n = len(slots)
-        if n <= 360:
-            i = slots.start % 360
-            return self._turn_radian_list[i:i + n]
-        return self.radians(slots).tolist()
+    def turn_radians(self, heading: float) -> np.ndarray:
+        """``heading + self.radians(range(k, k + n))`` for every k and n <= 360, as one array: index k % 360 on."""
+        return self._turn_radians + heading
 
-    def measure(self, distances_m: list[float]) -> tuple[list[int], list[bool]]:
-        """(distance mm, whether the sample sends a packet) for true distances (inf = nothing).
+    def packets(self, slots: range, distances_m: list[float]) -> tuple[list[tuple[int, int]], list[bool] | None]:
+        """The (angle, mm) packets samples ``slots`` send, given their true distances (inf = nothing).
 
-        Each of the three random streams gives one draw to every sample,
-        whatever the settings and however the time is cut into ``advance``
-        calls: sample k's noise depends only on the seed and k. A tick has
-        about ten samples: plain floats, the same IEEE steps as the array
-        form (tests/sim/plain_world.py), ``round`` halving to even as
-        ``np.rint`` does.
+        Also which samples sent one, or None when all did (an angle missed
+        sends nothing). Each of the three random streams gives one draw to
+        every sample, whatever the settings and however the time is cut
+        into ``advance`` calls: sample k's noise depends only on the seed
+        and k. A tick has about ten samples: plain floats, the same IEEE
+        steps as the array form (tests/sim/plain_world.py), ``round``
+        halving to even as ``np.rint`` does.
         """
         n = len(distances_m)
-        noise, drop = self._noise.take_list(n), self._drop.take_list(n)
+        noise, drop, sent = self._noise.take_list(n), self._drop.take_list(n), self._miss.take_list(n)
+        angles = self.angle_list(slots)
         lo, hi = self._mm_min, self._mm_max
-        mm = []
-        for d, e, ok in zip(distances_m, noise, drop):
+        out = []
+        for angle, d, e, ok in zip(angles, distances_m, noise, drop):
             m = (d + e) * 1000.0
             # No return: not finite (the bracket fails for inf and nan), beyond range, under min_range, a dropout.
             if ok and lo - 1.0 <= m <= hi + 1.0:
                 r = round(m)
-                mm.append(r if lo <= r <= hi else 0)
+                out.append((angle, r if lo <= r <= hi else 0))
             else:
-                mm.append(0)
-        return mm, self._miss.take_list(n)
+                out.append((angle, 0))
+        if all(sent):
+            return out, None
+        return [p for p, s in zip(out, sent) if s], sent
 
 
 class _Draws:

@@ -21,6 +21,7 @@ goes.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -72,8 +73,14 @@ class World:
         self._refused: tuple[float, float, float, float, float] | None = None  # targets and pose refused
         self._offset = field.lidar.offset
         self._windows = field.flags
+        self._flag_edges = sorted({w.start for w in self._windows} | {w.end for w in self._windows if w.end is not None})
+        self._flags_span: tuple[float, float, frozenset[str]] = (0.0, -math.inf, frozenset())  # lo, hi, the set
         # The true distance at each angle from the pose the robot rests at (see _measure_still).
         self._still_key: tuple | None = None
+        # The heading of the last tick driven straight, and the one whose turn of directions is worked out.
+        self._straight_heading: float | None = None
+        self._turn_heading: float | None = None
+        self._turn_directions: tuple[list[float], list[float]] = ([], [])
         self._still_dist = np.full(360, np.nan)
 
     # -- state -----------------------------------------------------------------
@@ -98,6 +105,17 @@ class World:
         """A lower bound on :attr:`clearance` that costs nothing to read."""
         return self._exact[0] - (self.tank.travel - self._exact_travel)
 
+    def clearance_may_be_below(self, floor: float) -> bool:
+        """False if :attr:`clearance` is shown to be at least ``floor`` without computing it.
+
+        The tank's travel bound first (free), then the footprint's objects
+        near the floor (:meth:`Footprint.at_least`).
+        """
+        if self.clearance_bound >= floor:
+            return False
+        s = self.tank.state
+        return not self.footprint.at_least(s.x, s.y, s.heading, self.tank.travel, floor)
+
     def _exact_now(self) -> tuple[float, str | None]:
         if self._exact_time != self.time:
             s = self.tank.state
@@ -109,7 +127,15 @@ class World:
     def flags(self) -> frozenset[str]:
         """The scheduled flags active now."""
         t = self.time
-        return frozenset(w.flag for w in self._windows if w.active(t))
+        lo, hi, active = self._flags_span
+        if lo <= t < hi:
+            return active
+        # The set changes only where a window starts or ends: work it out once per span between them.
+        active = frozenset(w.flag for w in self._windows if w.active(t))
+        i = bisect.bisect_right(self._flag_edges, t)
+        edges = self._flag_edges
+        self._flags_span = (edges[i - 1] if i else -math.inf, edges[i] if i < len(edges) else math.inf, active)
+        return active
 
     # -- stepping ----------------------------------------------------------------
     def advance(self, dt: float, left: int, right: int) -> list[tuple[int, int]]:
@@ -240,8 +266,29 @@ class World:
             ys = (np.array(ys) + fx * sh + fy * ch).tolist()
         s = self.tank.state
         self.caster.follow(s.x, s.y)
-        angle = np.array([h + a for h, a in zip(hs, self.lidar.radian_list(slots))])
-        return self._packets(slots, self.caster.cast_few(xs, ys, angle))
+        return self._packets(slots, self.caster.cast_few(xs, ys, *self._directions(slots, hs)))
+
+    def _directions(self, slots: range, hs: list[float]) -> tuple[list[float], list[float]]:
+        """cos and sin of each sample's world angle (its pose's heading + its LIDAR angle), numpy's.
+
+        A robot driving straight keeps one heading for seconds: from the
+        second such tick on, the directions of a whole turn at that heading
+        are worked out at once and sliced (the same angles, elementwise).
+        """
+        n = len(hs)
+        h0 = hs[0]
+        if n <= 360 and hs.count(h0) == n:
+            if self._turn_heading != h0 and self._straight_heading == h0:
+                a = self.lidar.turn_radians(h0)
+                self._turn_directions = (np.cos(a).tolist(), np.sin(a).tolist())
+                self._turn_heading = h0
+            self._straight_heading = h0
+            if self._turn_heading == h0:
+                i = slots.start % 360
+                c, sn = self._turn_directions
+                return c[i:i + n], sn[i:i + n]
+        angle = np.array(hs) + self.lidar.radians(slots)
+        return np.cos(angle).tolist(), np.sin(angle).tolist()
 
     def _measure_still(self, slots: range, x: float, y: float, heading: float) -> list[tuple[int, int]]:
         """:meth:`_measure` with every sample from pose (x, y, heading): each angle is cast once per pose.
@@ -275,10 +322,7 @@ class World:
 
     def _packets(self, slots: range, dist: list[float]) -> list[tuple[int, int]]:
         """The (angle, mm) packets the samples send, given their true distances; drops missed angles' times."""
-        mm, sent = self.lidar.measure(dist)
-        angles = self.lidar.angle_list(slots)
-        if all(sent):
-            return list(zip(angles, mm))
-        keep = [i for i, ok in enumerate(sent) if ok]
-        self.sample_times = [self.sample_times[i] for i in keep]
-        return [(angles[i], mm[i]) for i in keep]
+        packets, sent = self.lidar.packets(slots, dist)
+        if sent is not None:
+            self.sample_times = [t for t, ok in zip(self.sample_times, sent) if ok]
+        return packets

@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rowpilot.sim.field import FIELDS_DIR, load_field
-from rowpilot.sim.geometry import RayCaster
+from rowpilot.sim.geometry import Footprint, RayCaster
 from rowpilot.sim.lidar import LidarByteSource, SpinningLidar
 from rowpilot.sim.robot import Tank
 from rowpilot.sim.session import Simulation
@@ -86,7 +86,7 @@ def test_cast_few_is_bit_identical_to_cast(segs, circ, x, y, heading, first, k, 
         oy = [y - 0.5 * step * i for i in range(k)]
     caster.follow(x, y)
     want = caster.cast(np.array(ox), np.array(oy), angle)
-    got = np.array(caster.cast_few(ox, oy, angle))
+    got = np.array(caster.cast_few(ox, oy, np.cos(angle).tolist(), np.sin(angle).tolist()))
     assert same_floats(got, want), (got, want)
 
 
@@ -103,7 +103,7 @@ def test_cast_few_on_the_shipped_fields_is_bit_identical_to_cast() -> None:
             ox = [x + 0.0018 * j for j in range(10)]
             caster.follow(x, y)
             want = caster.cast(np.array(ox), np.full(10, y), angle)
-            got = np.array(caster.cast_few(ox, [y] * 10, angle))
+            got = np.array(caster.cast_few(ox, [y] * 10, np.cos(angle).tolist(), np.sin(angle).tolist()))
             assert same_floats(got, want), (name, x, y, angle)
             hits += int(np.isfinite(got).sum())
         assert hits > 5000, name  # the rays do hit things
@@ -113,17 +113,20 @@ def test_cast_few_on_the_shipped_fields_is_bit_identical_to_cast() -> None:
 @given(dist=st.lists(st.one_of(st.floats(0.0, 4.0), st.just(math.inf), st.just(0.0995), st.just(0.1005),
                                st.just(2.9995), st.just(3.0005), st.sampled_from([0.1, 3.0, 1.2345])),
                      min_size=1, max_size=30),
-       seed=st.integers(0, 50), min_range=st.sampled_from([0.0, 0.1]))
-def test_measure_is_bit_identical_to_the_array_form(dist, seed, min_range) -> None:
+       seed=st.integers(0, 50), min_range=st.sampled_from([0.0, 0.1]), first=st.integers(0, 2000))
+def test_packets_are_bit_identical_to_the_array_form(dist, seed, min_range, first) -> None:
     import dataclasses
 
     spec = dataclasses.replace(load_field().lidar, dropout=0.2, missed=0.2, min_range=min_range)
     fast, plain = SpinningLidar(spec, seed), SpinningLidar(spec, seed)
-    for _ in range(3):  # the draws go on across calls alike
-        mm, sent = fast.measure(dist)
+    for i in range(3):  # the draws go on across calls alike
+        slots = range(first + i * len(dist), first + (i + 1) * len(dist))
+        packets, sent = fast.packets(slots, dist)
         want_mm, want_sent = plain_world.measure(plain, dist)
-        assert mm == want_mm.tolist() and sent == want_sent.tolist()
-        assert all(type(v) is int for v in mm)
+        angles = plain.angles(slots)
+        assert packets == list(zip(angles[want_sent].tolist(), want_mm[want_sent].tolist()))
+        assert sent is None if want_sent.all() else sent == want_sent.tolist()
+        assert all(type(a) is int and type(mm) is int for a, mm in packets)
 
 
 @settings(max_examples=300, deadline=None)
@@ -154,3 +157,30 @@ def test_push_sends_the_bytes_the_encoder_gives() -> None:
     assert fast.read() == plain.read()
     with pytest.raises(ValueError):
         fast.push([(360, 500)], [2.0])  # no such angle, as encode says
+
+
+@settings(max_examples=200, deadline=None)
+@given(segs=st.lists(st.one_of(segment, segment_on_grid), max_size=8), circ=st.lists(circle, max_size=20),
+       moves=st.lists(st.tuples(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(-0.2, 0.2),
+                                st.booleans()), min_size=1, max_size=60),
+       floor=st.floats(0.0, 1.5), shrink=st.floats(0.0, 0.01))
+def test_at_least_never_claims_a_clearance_it_does_not_have(segs, circ, moves, floor, shrink) -> None:
+    import dataclasses
+
+    field = load_field()
+    field = dataclasses.replace(field, segments=np.array(segs, dtype=float).reshape(-1, 4),
+                                circles=np.array(circ, dtype=float).reshape(-1, 3),
+                                segment_kinds=tuple("s" for _ in segs), circle_kinds=tuple("c" for _ in circ))
+    fp, exact = Footprint(field), Footprint(field)
+    x, y, heading, travel = 0.0, 0.0, 0.3, 0.0
+    shown = 0
+    for dx, dy, dh, still in moves:
+        if not still:  # a pose held still (pinned, at rest) is asked again with the same travel
+            x, y, heading = x + dx, y + dy, heading + dh
+            travel += math.hypot(dx, dy) + abs(dh) * fp.rmax  # a bound on any footprint point's motion
+        if fp.at_least(x, y, heading, travel, floor):
+            shown += 1
+            assert exact.clearance(x, y, heading)[0] >= floor
+        floor = max(0.0, floor - shrink)  # the floor only falls, as a run's minimum does
+    if floor >= fp.cull_free:
+        assert shown == 0
