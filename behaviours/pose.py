@@ -97,12 +97,63 @@ def _rows_frame(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph
 
 
 @lru_cache(maxsize=16)
-def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray]:
-    """The heading shifts searched and each one's offset into the flat histogram (read-only, built once)."""
+def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The heading shifts searched, each one's offset into the flat histogram, and [cos, sin, 1] of each.
+
+    Read-only, built once per (search, step, bins).
+    """
     shifts = np.arange(-search, search + step / 2, step)
     offsets = nb * np.arange(len(shifts), dtype=np.int64)[:, None]
-    shifts.flags.writeable = offsets.flags.writeable = False
-    return shifts, offsets
+    trig = np.column_stack((np.cos(shifts), np.sin(shifts), np.ones(len(shifts))))
+    for arr in (shifts, offsets, trig):
+        arr.flags.writeable = False
+    return shifts, offsets, trig
+
+
+# The search's bins by the angle-sum formula (_search_bins) differ from the plain formula's values
+# by rounding alone: under 1e-9 of a bin within these bounds (about 4e-10 at worst). Nearer than
+# _BIN_MARGIN to a bin edge, or outside the bounds, the plain formula decides (one search in ~300).
+_BIN_MARGIN = 1e-7
+_BOUNDS = ((100.0, "r"), (1e3, "py"), (20.0, "ph"), (20.0, "a"))  # |r| m, |py| m, |ph| and |a| rad
+_BOUND_Y, _BOUND_BIN = 1e3, 0.01  # |y| m, the smallest bin_m
+
+
+def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y: float, bin_m: float,
+                 trig: np.ndarray, nb: int) -> np.ndarray | None:
+    """``clip(trunc((py + r * sin(ph + shift + a) - y + 4) / bin_m), 0, nb - 1)`` per shift and point, or None.
+
+    The plain formula takes a sine per shift and point (most of the
+    search's cost); ``sin(t + s) = sin t cos s + cos t sin s`` takes one per
+    point, and the shifts' terms are one matrix product. The two formulas'
+    values differ by rounding only, far less than ``_BIN_MARGIN`` of a bin:
+    where every value is farther than that from a bin edge they fall in the
+    same bins, which are returned. None where one is not, or the inputs are
+    outside the bounds the margin is proven for: the caller uses the plain
+    formula, whose rounding then decides.
+    """
+    if not (bin_m >= _BOUND_BIN and -_BOUND_Y <= y <= _BOUND_Y):
+        return None
+    for (bound, _), arr in zip(_BOUNDS, (r, py, ph, a)):
+        if not (np.maximum.reduce(arr) <= bound and np.minimum.reduce(arr) >= -bound):
+            return None  # (a NaN fails too)
+    t = ph + a
+    rb = r / bin_m
+    terms = np.empty((3, len(r)))  # per point: r sin t, r cos t, py - y + 4, in bins
+    np.multiply(np.sin(t), rb, out=terms[0])
+    np.multiply(np.cos(t, out=t), rb, out=terms[1])
+    base = np.subtract(py, y, out=terms[2])
+    base += 4.0
+    base /= bin_m
+    q = trig @ terms
+    # Beyond the first and last bin edges (1 and nb - 1) every value lands in the end bins.
+    np.maximum(q, 0.5, out=q)
+    np.minimum(q, nb - 0.5, out=q)
+    idx = q.astype(np.int64)
+    frac = np.subtract(q, idx, out=q)
+    if not (np.minimum.reduce(frac, axis=None) > _BIN_MARGIN
+            and np.maximum.reduce(frac, axis=None) < 1.0 - _BIN_MARGIN):
+        return None  # a value next to a bin edge: only the plain formula's rounding can say which side
+    return idx
 
 
 def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: np.ndarray, x: float, y: float,
@@ -120,9 +171,10 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     Returns None when no line is found.
 
     Written for speed (it is most of Localise's cost), with the same floats
-    as the plain formulation (``tests/behaviours/plain_pose.py``): the same
-    elementwise operations in the same order, written into one buffer; the
-    scores summed as integers (squared counts: exact in any order); the
+    as the plain formulation (``tests/behaviours/plain_pose.py``): the bins
+    of the search by one sine per point where that provably gives the same
+    bins (:func:`_search_bins`), else by the plain operations in their
+    order; the scores summed as integers (squared counts: exact in any order); the
     peaks' selection done for all candidates at once, each line's sums and
     dot products on 1-D arrays as before (numpy's pairwise sums and BLAS's
     dot give other bits on other layouts).
@@ -130,32 +182,27 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     if len(r) < 2 * min_points:
         return None
     nb = int(math.ceil(8.0 / bin_m))
-    shifts, offsets = _shift_table(search, step, nb)
+    shifts, offsets, trig = _shift_table(search, step, nb)
     k = len(shifts)
-    v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
-    np.add(v, a, out=v)
-    np.sin(v, out=v)
-    np.multiply(r, v, out=v)
-    np.add(py, v, out=v)
-    np.subtract(v, y, out=v)
-    q = np.add(v, 4.0)
-    np.divide(q, bin_m, out=q)
-    idx = q.astype(np.int64)
-    np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
-    np.minimum(idx, nb - 1, out=idx)
+    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb)
+    if idx is None:
+        v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
+        np.add(v, a, out=v)
+        np.sin(v, out=v)
+        np.multiply(r, v, out=v)
+        np.add(py, v, out=v)
+        np.subtract(v, y, out=v)
+        q = np.add(v, 4.0, out=v)
+        np.divide(q, bin_m, out=q)
+        idx = q.astype(np.int64)
+        np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
+        np.minimum(idx, nb - 1, out=idx)
     idx += offsets
     counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
     score = np.einsum("ij,ij->i", counts, counts)
     best = int(score.argmax())
     shift = float(shifts[best])
-    # The rows frame at the best shift: its v is that row of v already (the same operations).
-    ang = np.add(ph, shift)
-    np.add(ang, a, out=ang)
-    np.cos(ang, out=ang)
-    np.multiply(r, ang, out=ang)
-    u = np.add(px, ang, out=ang)
-    np.subtract(u, x, out=u)
-    v1 = v[best]
+    u, v1 = _rows_frame(r, a, px, py, ph, x, y, shift)
     hist = counts[best]
     smooth = 2 * hist  # the [1, 2, 1] convolution, in integers: the same values as the plain floats
     smooth[1:] += hist[:-1]

@@ -234,3 +234,64 @@ def test_the_history_array_is_always_the_history(steps: list[str]) -> None:
         arr = leaf._history_array()
         assert same(arr, np.array(leaf._history))
         assert same(leaf._history_array(), arr)  # twice at one fix: the same
+
+
+# -- the heading search's bins --------------------------------------------------------------
+def plain_bins(r, a, py, ph, y, bin_m, shifts, nb):
+    """The plain formulation's bins (pose_fit_rows' first lines)."""
+    v = py[None, :] + r[None, :] * np.sin(ph[None, :] + shifts[:, None] + a[None, :]) - y
+    return np.clip(((v + 4.0) / bin_m).astype(np.int64), 0, nb - 1)
+
+
+bin_cases = st.fixed_dictionaries({
+    "n": st.integers(1, 400), "seed": st.integers(0, 2**32 - 1),
+    "y": st.one_of(st.floats(-1e3, 1e3), st.sampled_from([0.0, -0.0, 999.9, -1e3])),
+    "spread": st.sampled_from([0.01, 1.0, 30.0, 900.0]), "r_max": st.sampled_from([0.5, 3.0, 100.0]),
+    "ph": st.sampled_from([0.0, 3.2, 19.0]), "bin_m": st.sampled_from([0.03, 0.01, 0.1, 0.5]),
+    "search": st.sampled_from([(25.0, 2.0), (1.0, 0.5), (60.0, 1.0)]),
+    "edge": st.sampled_from([None, 0.0, 1e-13, -1e-13, 1e-10, -1e-10, 1e-8, -1e-8, 3e-7, -3e-7]),
+})
+
+
+@settings(max_examples=400, deadline=None)
+@given(bin_cases)
+def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: dict[str, Any]) -> None:
+    """Where the angle-sum formula answers, its bins are the plain formula's, next to bin edges too."""
+    rng = np.random.default_rng(case["seed"])
+    n, bin_m = case["n"], case["bin_m"]
+    nb = int(math.ceil(8.0 / bin_m))
+    shifts, _, trig = pose._shift_table(math.radians(case["search"][0]), math.radians(case["search"][1]), nb)
+    r = rng.uniform(0.0, case["r_max"], n)
+    a = np.radians(rng.integers(0, 360, n).astype(float))
+    ph = rng.uniform(-case["ph"], case["ph"], n)
+    y = case["y"]
+    py = y + rng.uniform(-case["spread"], case["spread"], n) if case["spread"] < 900 else rng.uniform(-1e3, 1e3, n)
+    if case["edge"] is not None:
+        # Move every point next to a bin edge at one shift: the plain value there is an integer + edge.
+        k = int(rng.integers(0, len(shifts)))
+        s = np.sin(ph + shifts[k] + a)
+        target = (np.floor(rng.uniform(1, nb - 1, n)) + case["edge"]) * bin_m - 4.0
+        py = target - r * s + y
+        if np.abs(py).max() > 1e3:
+            return  # out of bounds: the other test's case
+    got = pose._search_bins(r, a, py, ph, y, bin_m, trig, nb)
+    if got is not None:
+        assert same(got, plain_bins(r, a, py, ph, y, bin_m, shifts, nb))
+    if case["edge"] == 0.0:
+        assert got is None  # every value on an edge: only the plain rounding decides
+
+
+def test_the_search_bins_leave_out_of_bounds_inputs_to_the_plain_formula() -> None:
+    rng = np.random.default_rng(9)
+    shifts, _, trig = pose._shift_table(math.radians(25.0), math.radians(2.0), 267)
+    r, a = rng.uniform(0.2, 2.9, 200), np.radians(np.arange(200.0))
+    ph, py = np.zeros(200), np.zeros(200)
+    assert pose._search_bins(r, a, py, ph, 0.0, 0.03, trig, 267) is not None
+    for args in ((r * 50, a, py, ph, 0.0, 0.03), (r, a, py + 2e3, ph, 2e3, 0.03), (r, a + 30.0, py, ph, 0.0, 0.03),
+                 (r, a, py, ph - 25.0, 0.0, 0.03), (r, a, py, ph, 0.0, 0.005), (r, a, py, ph, 1e4, 0.03),
+                 (np.where(r > 1.0, np.nan, r), a, py, ph, 0.0, 0.03)):
+        assert pose._search_bins(*args, trig, 267) is None
+    # Far from the start (a large field): the plain formula's bins, and the same fit as the plain one.
+    for y in (1e3 - 1.0, 5e3):
+        args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, math.radians(25.0), math.radians(2.0))
+        assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
