@@ -383,6 +383,8 @@ class Localise(Leaf):
         self._appended = 0
         self._hist_arr: np.ndarray | None = None
         self._hist_appended = 0
+        self._vw_key: tuple | None = None  # what _predict's (v, w) were worked out from
+        self._vw = (0.0, 0.0)
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -392,9 +394,13 @@ class Localise(Leaf):
 
     # -- dead reckoning --------------------------------------------------------
     def _predict(self, dt: float, cmd: MotorCommand) -> None:
-        vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
-        v = 0.5 * (vl + vr)
-        w = (vr - vl) / self.track_width * self.turn_scale
+        # The command changes a few times a second, the ratio at a fix: (v, w) kept for what they come from.
+        key = (cmd, self.turn_scale, self.neutral, self.span, self.deadband, self.tread_speed, self.track_width)
+        if key != self._vw_key:
+            vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
+            self._vw = (0.5 * (vl + vr), (vr - vl) / self.track_width * self.turn_scale)
+            self._vw_key = key
+        v, w = self._vw
         self.x, self.y, self.heading = _arc(self.x, self.y, self.heading, v, w, dt)
         self._odo = _arc(*self._odo, v, w, dt)
 

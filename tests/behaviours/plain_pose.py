@@ -14,7 +14,7 @@ import numpy as np
 
 from rowpilot.behaviours.freshness import fresh_mask
 from rowpilot.behaviours.pose import RowFit as PoseFit
-from rowpilot.behaviours.pose import _rows_frame
+from rowpilot.behaviours.pose import _arc, _rows_frame, tread_speeds
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.scan import _COS, _SIN
 
@@ -68,6 +68,14 @@ def pose_fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, 
     out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
     out.sort()
     return PoseFit(shift, out, float(score[best]))
+
+
+def localise_predict(self, dt: float, cmd) -> None:
+    vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
+    v = 0.5 * (vl + vr)
+    w = (vr - vl) / self.track_width * self.turn_scale
+    self.x, self.y, self.heading = _arc(self.x, self.y, self.heading, v, w, dt)
+    self._odo = _arc(*self._odo, v, w, dt)
 
 
 def np_median(values: list[float]) -> float:

@@ -52,6 +52,7 @@ def plain(m: pytest.MonkeyPatch) -> None:
     m.setattr(pose, "fit_rows", plain_pose.pose_fit_rows)
     m.setattr(pose, "median", plain_pose.np_median)
     m.setattr(Localise, "_scan", plain_pose.localise_scan)
+    m.setattr(Localise, "_predict", plain_pose.localise_predict)
     m.setattr(rows, "fit_rows", plain_pose.rows_fit_rows)
 
 
@@ -295,3 +296,21 @@ def test_the_search_bins_leave_out_of_bounds_inputs_to_the_plain_formula() -> No
     for y in (1e3 - 1.0, 5e3):
         args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, math.radians(25.0), math.radians(2.0))
         assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([(95, 95), (70, 70), (70, 80), (119, 89), (92, 93)]),
+                          st.sampled_from([None, 1.0, 0.8, 0.55]), st.sampled_from([None, 0.3, 0.45])),
+                min_size=1, max_size=60))
+def test_dead_reckoning_follows_every_change_of_command_and_turn_ratio(steps: list[tuple]) -> None:
+    """(v, w) kept from the last command are never used for another command, turn ratio or track."""
+    fast, slow = Localise(), Localise()
+    for cmd, scale, track in steps:
+        for leaf in (fast, slow):
+            if scale is not None:
+                leaf.turn_scale = scale
+            if track is not None:
+                leaf.track_width = track
+        fast._predict(0.01, MotorCommand(*cmd))
+        plain_pose.localise_predict(slow, 0.01, MotorCommand(*cmd))
+        assert same((fast.x, fast.y, fast.heading, fast._odo), (slow.x, slow.y, slow.heading, slow._odo))
