@@ -31,7 +31,7 @@ import math
 from collections import deque
 from itertools import chain, islice
 from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import Any, Iterable, NamedTuple
 
 import numpy as np
 
@@ -252,6 +252,11 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     return RowFit(shift, out, float(score[best]))
 
 
+def _columns(rows: Iterable[tuple[float, float, float, float]], n: int) -> np.ndarray:
+    """``n`` rows of four floats as four contiguous columns (np.fromiter: no type discovery per row)."""
+    return np.fromiter(chain.from_iterable(rows), np.float64, 4 * n).reshape(n, 4).T.copy()
+
+
 def median(values: list[float]) -> float:
     """``float(np.median(values))`` of a short list of floats, without numpy's 10-20 us a call.
 
@@ -378,8 +383,8 @@ class Localise(Leaf):
         self._odo_at_fix = 0.0
         self._search = self.search  # dead reckoning alone, never corrected: the motion between two times
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=80)
-        # np.array(self._history) as the last _scan built it, and how many rows had been appended then:
-        # a fix converts only the rows appended since (keyed on the count, so never a stale row).
+        # The history as columns (_history_array) as the last _scan built it, and how many rows had been
+        # appended then: a fix converts only the rows appended since (keyed on the count, never a stale row).
         self._appended = 0
         self._hist_arr: np.ndarray | None = None
         self._hist_appended = 0
@@ -434,26 +439,28 @@ class Localise(Leaf):
 
     # -- corrections from the scan ----------------------------------------------
     def _history_array(self) -> np.ndarray:
-        """``np.array(self._history)``: the last one built, its dropped rows cut, the rows appended since added."""
+        """``np.array(self._history, dtype=float).T``, C-contiguous: rows time, x, y, heading of the odometry.
+
+        The last one built, its dropped columns cut and the rows appended since
+        added (keyed on the count of rows appended, so never a stale or missing one).
+        """
         hist = self._history
         new = self._appended - self._hist_appended
-        arr = self._hist_arr
-        if arr is None or not 0 <= new < len(hist) or arr.dtype != np.float64:
-            arr = np.array(hist)
+        cols = self._hist_arr
+        if cols is None or not 0 <= new < len(hist):
+            cols = _columns(hist, len(hist))
         elif new:
             keep = len(hist) - new  # rows of the last array still in the deque, its newest
-            # Rows of four floats: np.fromiter takes them without np.array's type discovery (10 us less).
-            tail = np.fromiter(chain.from_iterable(islice(hist, keep, None)), np.float64, 4 * new).reshape(new, 4)
-            arr = np.concatenate((arr[len(arr) - keep:], tail))
-        self._hist_arr, self._hist_appended = arr, self._appended
-        return arr
+            cols = np.concatenate((cols[:, cols.shape[1] - keep:], _columns(islice(hist, keep, None), new)), axis=1)
+        self._hist_arr, self._hist_appended = cols, self._appended
+        return cols
 
     def _scan(self, now: float, window: float):
         try:
             table, stamps = self.bb.table, self.bb.stamps
         except KeyError:
             return None
-        r = np.asarray(table, dtype=float)
+        r = np.asarray(table)  # compared as it is, converted for the points taken only (the same values)
         st = np.asarray(stamps, dtype=float)
         # Only the last part-turn: the older a point, the more the dead reckoning's error smears it.
         ok = r > 0
@@ -464,13 +471,13 @@ class Localise(Leaf):
             return None
         # np.radians of each index, from a table of one turn (the same products).
         ang = _RADIANS[idx] if len(r) <= len(_RADIANS) else np.radians(idx.astype(float))
-        r, st = r[idx] / 1000.0, st[idx]
+        r, st = r[idx].astype(float) / 1000.0, st[idx]
         h = self._history_array()
         # The pose each point was taken from: the estimate now, moved back by the odometry's
         # motion between the point's stamp and now (corrections since do not smear the scan).
-        if self.started and len(h) > 1:
-            t, hx, hy, th = h.T.copy()  # contiguous columns, as np.interp wants them
-            dd = np.diff(th)
+        if self.started and h.shape[1] > 1:
+            t, hx, hy, th = h
+            dd = th[1:] - th[:-1]  # np.diff
             if np.maximum.reduce(np.abs(dd)) < math.pi:
                 # No step of half a turn: np.unwrap's correction is all zeros, and it returns th + 0.0.
                 oth = th + 0.0

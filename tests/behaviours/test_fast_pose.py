@@ -233,7 +233,8 @@ def test_the_history_array_is_always_the_history(steps: list[str]) -> None:
         elif step == "skip":
             clock.t += 0.3  # a tick the tree did not reach
         arr = leaf._history_array()
-        assert same(arr, np.array(leaf._history))
+        assert same(arr, np.array(leaf._history, dtype=float).reshape(-1, 4).T.copy())
+        assert arr.flags.c_contiguous
         assert same(leaf._history_array(), arr)  # twice at one fix: the same
 
 
