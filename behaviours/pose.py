@@ -184,7 +184,8 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     nb = int(math.ceil(8.0 / bin_m))
     shifts, offsets, trig = _shift_table(search, step, nb)
     k = len(shifts)
-    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb)
+    # One sine a point pays off from about 8 shifts (the 5 of a fine search: the plain path is cheaper).
+    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if k >= 8 else None
     if idx is None:
         v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
         np.add(v, a, out=v)
