@@ -29,9 +29,9 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from itertools import islice
+from itertools import chain, islice
 from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import Any, Iterable, NamedTuple
 
 import numpy as np
 
@@ -97,12 +97,63 @@ def _rows_frame(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph
 
 
 @lru_cache(maxsize=16)
-def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray]:
-    """The heading shifts searched and each one's offset into the flat histogram (read-only, built once)."""
+def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The heading shifts searched, each one's offset into the flat histogram, and [cos, sin, 1] of each.
+
+    Read-only, built once per (search, step, bins).
+    """
     shifts = np.arange(-search, search + step / 2, step)
     offsets = nb * np.arange(len(shifts), dtype=np.int64)[:, None]
-    shifts.flags.writeable = offsets.flags.writeable = False
-    return shifts, offsets
+    trig = np.column_stack((np.cos(shifts), np.sin(shifts), np.ones(len(shifts))))
+    for arr in (shifts, offsets, trig):
+        arr.flags.writeable = False
+    return shifts, offsets, trig
+
+
+# The search's bins by the angle-sum formula (_search_bins) differ from the plain formula's values
+# by rounding alone: under 1e-9 of a bin within these bounds (about 4e-10 at worst). Nearer than
+# _BIN_MARGIN to a bin edge, or outside the bounds, the plain formula decides (one search in ~300).
+_BIN_MARGIN = 1e-7
+_BOUNDS = ((100.0, "r"), (1e3, "py"), (20.0, "ph"), (20.0, "a"))  # |r| m, |py| m, |ph| and |a| rad
+_BOUND_Y, _BOUND_BIN = 1e3, 0.01  # |y| m, the smallest bin_m
+
+
+def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y: float, bin_m: float,
+                 trig: np.ndarray, nb: int) -> np.ndarray | None:
+    """``clip(trunc((py + r * sin(ph + shift + a) - y + 4) / bin_m), 0, nb - 1)`` per shift and point, or None.
+
+    The plain formula takes a sine per shift and point (most of the
+    search's cost); ``sin(t + s) = sin t cos s + cos t sin s`` takes one per
+    point, and the shifts' terms are one matrix product. The two formulas'
+    values differ by rounding only, far less than ``_BIN_MARGIN`` of a bin:
+    where every value is farther than that from a bin edge they fall in the
+    same bins, which are returned. None where one is not, or the inputs are
+    outside the bounds the margin is proven for: the caller uses the plain
+    formula, whose rounding then decides.
+    """
+    if not (bin_m >= _BOUND_BIN and -_BOUND_Y <= y <= _BOUND_Y):
+        return None
+    for (bound, _), arr in zip(_BOUNDS, (r, py, ph, a)):
+        if not (np.maximum.reduce(arr) <= bound and np.minimum.reduce(arr) >= -bound):
+            return None  # (a NaN fails too)
+    t = ph + a
+    rb = r / bin_m
+    terms = np.empty((3, len(r)))  # per point: r sin t, r cos t, py - y + 4, in bins
+    np.multiply(np.sin(t), rb, out=terms[0])
+    np.multiply(np.cos(t, out=t), rb, out=terms[1])
+    base = np.subtract(py, y, out=terms[2])
+    base += 4.0
+    base /= bin_m
+    q = trig @ terms
+    # Beyond the first and last bin edges (1 and nb - 1) every value lands in the end bins.
+    np.maximum(q, 0.5, out=q)
+    np.minimum(q, nb - 0.5, out=q)
+    idx = q.astype(np.int64)
+    frac = np.subtract(q, idx, out=q)
+    if not (np.minimum.reduce(frac, axis=None) > _BIN_MARGIN
+            and np.maximum.reduce(frac, axis=None) < 1.0 - _BIN_MARGIN):
+        return None  # a value next to a bin edge: only the plain formula's rounding can say which side
+    return idx
 
 
 def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: np.ndarray, x: float, y: float,
@@ -120,9 +171,10 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     Returns None when no line is found.
 
     Written for speed (it is most of Localise's cost), with the same floats
-    as the plain formulation (``tests/behaviours/plain_pose.py``): the same
-    elementwise operations in the same order, written into one buffer; the
-    scores summed as integers (squared counts: exact in any order); the
+    as the plain formulation (``tests/behaviours/plain_pose.py``): the bins
+    of the search by one sine per point where that provably gives the same
+    bins (:func:`_search_bins`), else by the plain operations in their
+    order; the scores summed as integers (squared counts: exact in any order); the
     peaks' selection done for all candidates at once, each line's sums and
     dot products on 1-D arrays as before (numpy's pairwise sums and BLAS's
     dot give other bits on other layouts).
@@ -130,32 +182,28 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     if len(r) < 2 * min_points:
         return None
     nb = int(math.ceil(8.0 / bin_m))
-    shifts, offsets = _shift_table(search, step, nb)
+    shifts, offsets, trig = _shift_table(search, step, nb)
     k = len(shifts)
-    v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
-    np.add(v, a, out=v)
-    np.sin(v, out=v)
-    np.multiply(r, v, out=v)
-    np.add(py, v, out=v)
-    np.subtract(v, y, out=v)
-    q = np.add(v, 4.0)
-    np.divide(q, bin_m, out=q)
-    idx = q.astype(np.int64)
-    np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
-    np.minimum(idx, nb - 1, out=idx)
+    # One sine a point pays off from about 8 shifts (the 5 of a fine search: the plain path is cheaper).
+    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if k >= 8 else None
+    if idx is None:
+        v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
+        np.add(v, a, out=v)
+        np.sin(v, out=v)
+        np.multiply(r, v, out=v)
+        np.add(py, v, out=v)
+        np.subtract(v, y, out=v)
+        q = np.add(v, 4.0, out=v)
+        np.divide(q, bin_m, out=q)
+        idx = q.astype(np.int64)
+        np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
+        np.minimum(idx, nb - 1, out=idx)
     idx += offsets
     counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
     score = np.einsum("ij,ij->i", counts, counts)
     best = int(score.argmax())
     shift = float(shifts[best])
-    # The rows frame at the best shift: its v is that row of v already (the same operations).
-    ang = np.add(ph, shift)
-    np.add(ang, a, out=ang)
-    np.cos(ang, out=ang)
-    np.multiply(r, ang, out=ang)
-    u = np.add(px, ang, out=ang)
-    np.subtract(u, x, out=u)
-    v1 = v[best]
+    u, v1 = _rows_frame(r, a, px, py, ph, x, y, shift)
     hist = counts[best]
     smooth = 2 * hist  # the [1, 2, 1] convolution, in integers: the same values as the plain floats
     smooth[1:] += hist[:-1]
@@ -203,6 +251,11 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     out = [(vm - slope * um, n, umin, umax) for vm, n, umin, umax, um in lines]
     out.sort()
     return RowFit(shift, out, float(score[best]))
+
+
+def _columns(rows: Iterable[tuple[float, float, float, float]], n: int) -> np.ndarray:
+    """``n`` rows of four floats as four contiguous columns (np.fromiter: no type discovery per row)."""
+    return np.fromiter(chain.from_iterable(rows), np.float64, 4 * n).reshape(n, 4).T.copy()
 
 
 def median(values: list[float]) -> float:
@@ -331,11 +384,13 @@ class Localise(Leaf):
         self._odo_at_fix = 0.0
         self._search = self.search  # dead reckoning alone, never corrected: the motion between two times
         self._history: deque[tuple[float, float, float, float]] = deque(maxlen=80)
-        # np.array(self._history) as the last _scan built it, and how many rows had been appended then:
-        # a fix converts only the rows appended since (keyed on the count, so never a stale row).
+        # The history as columns (_history_array) as the last _scan built it, and how many rows had been
+        # appended then: a fix converts only the rows appended since (keyed on the count, never a stale row).
         self._appended = 0
         self._hist_arr: np.ndarray | None = None
         self._hist_appended = 0
+        self._vw_key: tuple | None = None  # what _predict's (v, w) were worked out from
+        self._vw = (0.0, 0.0)
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -345,9 +400,13 @@ class Localise(Leaf):
 
     # -- dead reckoning --------------------------------------------------------
     def _predict(self, dt: float, cmd: MotorCommand) -> None:
-        vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
-        v = 0.5 * (vl + vr)
-        w = (vr - vl) / self.track_width * self.turn_scale
+        # The command changes a few times a second, the ratio at a fix: (v, w) kept for what they come from.
+        key = (cmd, self.turn_scale, self.neutral, self.span, self.deadband, self.tread_speed, self.track_width)
+        if key != self._vw_key:
+            vl, vr = tread_speeds(cmd, self.neutral, self.span, self.deadband, self.tread_speed)
+            self._vw = (0.5 * (vl + vr), (vr - vl) / self.track_width * self.turn_scale)
+            self._vw_key = key
+        v, w = self._vw
         self.x, self.y, self.heading = _arc(self.x, self.y, self.heading, v, w, dt)
         self._odo = _arc(*self._odo, v, w, dt)
 
@@ -381,24 +440,28 @@ class Localise(Leaf):
 
     # -- corrections from the scan ----------------------------------------------
     def _history_array(self) -> np.ndarray:
-        """``np.array(self._history)``: the last one built, its dropped rows cut, the rows appended since added."""
+        """``np.array(self._history, dtype=float).T``, C-contiguous: rows time, x, y, heading of the odometry.
+
+        The last one built, its dropped columns cut and the rows appended since
+        added (keyed on the count of rows appended, so never a stale or missing one).
+        """
         hist = self._history
         new = self._appended - self._hist_appended
-        arr = self._hist_arr
-        if arr is None or not 0 <= new < len(hist):
-            arr = np.array(hist)
+        cols = self._hist_arr
+        if cols is None or not 0 <= new < len(hist):
+            cols = _columns(hist, len(hist))
         elif new:
             keep = len(hist) - new  # rows of the last array still in the deque, its newest
-            arr = np.concatenate((arr[len(arr) - keep:], np.array(list(islice(hist, keep, None)))))
-        self._hist_arr, self._hist_appended = arr, self._appended
-        return arr
+            cols = np.concatenate((cols[:, cols.shape[1] - keep:], _columns(islice(hist, keep, None), new)), axis=1)
+        self._hist_arr, self._hist_appended = cols, self._appended
+        return cols
 
     def _scan(self, now: float, window: float):
         try:
             table, stamps = self.bb.table, self.bb.stamps
         except KeyError:
             return None
-        r = np.asarray(table, dtype=float)
+        r = np.asarray(table)  # compared as it is, converted for the points taken only (the same values)
         st = np.asarray(stamps, dtype=float)
         # Only the last part-turn: the older a point, the more the dead reckoning's error smears it.
         ok = r > 0
@@ -409,13 +472,13 @@ class Localise(Leaf):
             return None
         # np.radians of each index, from a table of one turn (the same products).
         ang = _RADIANS[idx] if len(r) <= len(_RADIANS) else np.radians(idx.astype(float))
-        r, st = r[idx] / 1000.0, st[idx]
+        r, st = r[idx].astype(float) / 1000.0, st[idx]
         h = self._history_array()
         # The pose each point was taken from: the estimate now, moved back by the odometry's
         # motion between the point's stamp and now (corrections since do not smear the scan).
-        if self.started and len(h) > 1:
-            t, hx, hy, th = h.T.copy()  # contiguous columns, as np.interp wants them
-            dd = np.diff(th)
+        if self.started and h.shape[1] > 1:
+            t, hx, hy, th = h
+            dd = th[1:] - th[:-1]  # np.diff
             if np.maximum.reduce(np.abs(dd)) < math.pi:
                 # No step of half a turn: np.unwrap's correction is all zeros, and it returns th + 0.0.
                 oth = th + 0.0
