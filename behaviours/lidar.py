@@ -131,6 +131,9 @@ class LidarIn(Leaf):
         self.source = binding(kwargs, self.source_name, self, "LIDAR byte source")
         self.clock = kwargs.get("clock")
         self.decoder = lidar_decoder(getattr(self.source, "protocol", "ascii"))
+        # The simulator's and the ASCII bridge's path: with a clock, a decoder that reports a believed
+        # scan's steady run as a count is read in one pass (_update_steady).
+        self._steady = self.clock is not None and hasattr(self.decoder, "feed_steady")
         self._array = np.zeros(360, dtype=np.int32)
         self._last_packet = float("-inf")
         self._stale = self.clock is not None
@@ -153,6 +156,8 @@ class LidarIn(Leaf):
 
     def update(self) -> Status:
         assert self.source is not None, "setup() binds the source"
+        if self._steady and not self._flag("tick_late"):
+            return self._update_steady()
         table, array = self._table, self._array
         clock = self.clock
         if clock is None:
@@ -192,6 +197,59 @@ class LidarIn(Leaf):
             self._judge(believed, now)
         return Status.SUCCESS
 
+    def _update_steady(self) -> Status:
+        """``update`` with a clock, no stall and a decoder with ``feed_steady``: the same table, readings,
+        stamps and judgement, in one pass over the tick's packets.
+
+        Most ticks' packets are all the steady run of a believed scan (about ten
+        in the simulator): each is written to the table and stamped with ``now``
+        as it comes, with no list of believed pairs built and walked again.
+        """
+        now = self.clock()  # type: ignore[misc]
+        measurements, steady, believed = self.decoder.feed_steady(self.source.read(), now)  # type: ignore[attr-defined, union-attr]
+        bb = self.bb
+        if measurements:
+            table, array, stamps = self._table, self._array, self._stamps
+            max_range, masks, quirk = self.max_range, self._masks, self.angle1_quirk
+            if now <= self._void:
+                steady = 0  # nothing arrived after a stall ended at or after now counts (as in _judge)
+            changed = 0  # the feeler windows whose angles this tick changed
+            i = 0
+            for angle, distance in measurements:
+                if i < steady:
+                    stamps[angle] = now
+                i += 1
+                if distance == 0 or distance > max_range:
+                    distance = max_range
+                if table[angle] != distance:
+                    table[angle] = distance
+                    changed |= masks[angle]
+                array[angle] = distance
+                if angle == 1 and quirk:
+                    if table[1] != table[0]:
+                        table[1] = table[0]
+                        changed |= masks[1]
+                    array[1] = table[0]
+            if believed:
+                void = self._void
+                for angle, t in believed:
+                    if t > void:
+                        stamps[angle] = t
+            if changed:
+                feelers, windows, n = self._feelers, self.windows, self.window_len
+                for i in self._dirty[changed]:
+                    feelers[i] = sum([table[a] for a in windows[i]]) // n
+                self._readings = tuple(feelers)
+            bb.accepted = self.decoder.accepted
+        bb.readings = self._readings
+        bb.dropped = self.decoder.dropped
+        bb.bytes_dropped = self.decoder.bytes_dropped
+        if measurements:
+            self._last_packet = now
+            bb.last_packet = now
+        self._verdict(now)
+        return Status.SUCCESS
+
     def _judge(self, believed: list[tuple[int, float]], now: float) -> None:
         stamps = self._stamps
         if self._flag("tick_late"):
@@ -206,6 +264,11 @@ class LidarIn(Leaf):
             for angle, t in believed:
                 if t > void:
                     stamps[angle] = t
+        self._verdict(now)
+
+    def _verdict(self, now: float) -> None:
+        """Judge the stamps: raise or clear ``stale`` (the rule of :mod:`rowpilot.behaviours.freshness`)."""
+        stamps = self._stamps
         try:
             registered = self.bb.windows
         except KeyError:  # no other leaf registered a window

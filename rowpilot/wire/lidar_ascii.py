@@ -79,8 +79,18 @@ class AsciiDecoder:
 
     def feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:
         """``feed``, and the ``(angle, arrival time)`` of the packets believed by :attr:`proof`."""
+        out, steady, believed = self.feed_steady(data, now)
+        if steady:
+            believed[:0] = [(angle, now) for angle, _ in out[:steady]]
+        return out, believed
+
+    def feed_steady(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], int, list[tuple[int, float]]]:
+        """:meth:`feed_proven` in the form LidarIn takes on every tick: the measurements, how many of the first
+        ones are believed at ``now`` (the steady state of a believed scan, :meth:`ScanProof.steady`), and the
+        ``(angle, arrival time)`` of the believed ones among the rest."""
         out = self.feed(data)
         believed: list[tuple[int, float]] = []
-        if out:
-            self.proof.feed([(angle, False, angle) for angle, _ in out], now, believed)
-        return out, believed
+        steady = self.proof.steady(out, now) if out else 0
+        if steady < len(out):
+            self.proof.feed([(angle, False, angle) for angle, _ in out[steady:]], now, believed)
+        return out, steady, believed

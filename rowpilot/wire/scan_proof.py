@@ -203,6 +203,36 @@ class ScanProof:
             sample(angle, start, key, now, believed)
             i += 1
 
+    def steady(self, measurements: list[tuple[int, int]], now: float) -> int:
+        """How many leading ``(angle, _)`` measurements a believed stream takes as the steady state of its turn.
+
+        For formats without start flags whose angles are whole degrees (ASCII):
+        the run :meth:`feed` takes inline, measured on the decoder's own pairs
+        so that no list of samples is built for it. Each of them is believed at ``now`` (the caller
+        reports them) and the proof state moves past them; the rest goes to
+        :meth:`feed`. 0 when the stream is not believed, its turn is overdue or
+        the first measurement leaves the steady state.
+        """
+        lim = self.limits
+        d, prev = self._dir, self._prev
+        if lim.start_flags or lim.max_step >= 180 or not (self.locked and d and prev is not None and now - self._t0 <= lim.max_turn_s):
+            return 0
+        max_step, max_samples = lim.max_step, lim.max_samples
+        progress, count, k = self._progress, self._n, 0
+        for angle, _ in measurements:
+            # :meth:`sample`'s step in whole degrees (the ASCII angles are ints): its fold of steps over
+            # 180 degrees into negative ones only turns a failed test into another failed test, as a
+            # steady step is at most max_step (< 180), and an int step adds to the progress exactly.
+            step = (angle - prev) * d % 360
+            ahead = progress + step
+            if not (0 < step <= max_step and ahead < 360.0 and count < max_samples):
+                break
+            progress, count, prev = ahead, count + 1, angle
+            k += 1
+        if k:
+            self._progress, self._n, self._prev, self._repeats = progress, count, prev, 0
+        return k
+
     def _proven(self, believed: list[tuple[int, float]]) -> None:
         self.turns += 1
         if not self.locked:

@@ -75,3 +75,12 @@ def obstacle_update(self) -> Status:
     else:
         self.feedback_message = "clear" if math.isinf(self._ahead) else f"nearest {self._ahead:.2f} m ahead"
     return Status.SUCCESS
+
+
+def ascii_feed_proven(self, data: bytes, now: float) -> tuple[list[tuple[int, int]], list[tuple[int, float]]]:
+    """``AsciiDecoder.feed_proven``: every measurement handed to ``ScanProof.feed`` as a sample."""
+    out = self.feed(data)
+    believed: list[tuple[int, float]] = []
+    if out:
+        self.proof.feed([(angle, False, angle) for angle, _ in out], now, believed)
+    return out, believed

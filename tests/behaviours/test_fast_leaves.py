@@ -14,27 +14,38 @@ import dataclasses
 import hashlib
 import io
 import math
+import random
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
 from rowpilot.behaviours import keys, obstacles
+from rowpilot.behaviours.io import BufferSource
+from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.behaviours.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.sim.session import Simulation
 from rowpilot.trees import FIELD_MISSION
+from rowpilot.wire.lidar_ascii import AsciiDecoder, encode
+from rowpilot.wire.scan_proof import ScanProof
+from tests import plain_paths
 
 from . import plain_leaves
 from .field_points import field_lines, segment_points
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Patch every plain reference in."""
+    """Patch every plain reference in (with the LIDAR path's older ones, tests/plain_paths.py)."""
+    monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
+    monkeypatch.setattr(AsciiDecoder, "feed_proven", plain_leaves.ascii_feed_proven)
+    monkeypatch.delattr(AsciiDecoder, "feed_steady")  # LidarIn takes its general path
+    monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
+    monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
     monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
     monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
 
@@ -220,3 +231,101 @@ def test_obstacle_stop_decides_and_says_what_the_plain_leaf_does(steps: list[tup
     with pytest.MonkeyPatch.context() as m:
         plain(m)
         assert _obstacle_run(steps) == fast
+
+
+# --- LidarIn: a believed scan's steady run in one pass ------------------------------------------------------
+
+@st.composite
+def lidar_ticks(draw: st.DrawFn) -> list[tuple[bytes, float, bool]]:
+    """Ticks of ASCII bytes (a turn either way round with missed, repeated and jumping angles, garbage,
+    no-returns, out-of-range angles, cut anywhere), the clock at each (gaps past a turn's limit too), and
+    the runner's stall flag. The stream is long enough to prove turns, so it is drawn from a seeded
+    generator with drawn odds rather than packet by packet."""
+    rng = random.Random(draw(st.integers(0, 2**32 - 1)))
+    odd = draw(st.sampled_from((0.0, 0.002, 0.02, 0.2)))  # odds of each kind of trouble
+    late = draw(st.sampled_from((0.0, 0.01, 0.05)))
+    direction = draw(st.sampled_from((1, -1)))
+    angle = rng.randrange(360)
+    stream = b""
+    for _ in range(draw(st.integers(0, 2500))):
+        kind = "step" if rng.random() >= 6 * odd else rng.choice(("skip", "repeat", "jump", "garbage", "far", "zero"))
+        if kind == "garbage":
+            stream += rng.choice((b"A,12", b"xyz", b"A,999,0100,Z", b"A,05,1000,Z", b"Z,A"))
+            continue
+        if kind == "jump":
+            angle = rng.randrange(360)
+        else:
+            angle = (angle + direction * {"step": 1, "skip": rng.randint(2, 7), "repeat": 0}.get(kind, 1)) % 360
+        mm = {"far": 4000, "zero": 0}.get(kind, 1000 + (angle * 7) % 900)
+        stream += encode(angle, mm)
+    ticks, i, now = [], 0, 0.0
+    while i < len(stream):
+        n = rng.randint(0, draw(st.sampled_from((30, 130, 400))))
+        now += 0.01 if rng.random() >= 4 * odd else rng.choice((0.0, 0.02, 0.3, 1.2))
+        ticks.append((stream[i:i + n], now, rng.random() < late))
+        i += n
+    return ticks
+
+
+def _lidar_run(ticks: list[tuple[bytes, float, bool]], windows: tuple = ()) -> list[tuple[Any, ...]]:
+    src, clock = BufferSource(), [0.0]
+    leaf = LidarIn()
+    h = LeafHarness(leaf, {keys.TICK_LATE: False, keys.LIDAR_WINDOWS: windows},
+                    bindings={"lidar": src, "clock": lambda: clock[0]})
+    out = []
+    for data, now, late in ticks:
+        src.push(data)
+        clock[0] = now
+        h.set_key(keys.TICK_LATE, late)
+        h.tick()
+        proof = leaf.decoder.proof
+        out.append((tuple(h.get(keys.LIDAR_TABLE)), tuple(h.get(keys.LIDAR_STAMPS)), h.get(keys.READINGS),
+                    h.get(keys.LIDAR_STALE), h.get(keys.LIDAR_ACCEPTED), h.get(keys.LIDAR_DROPPED),
+                    h.get(keys.LIDAR_BYTES_DROPPED), h.get(keys.LIDAR_LAST_PACKET), leaf.feedback_message,
+                    sorted(h.written), dict(vars(proof))))
+    return out
+
+
+lidar_locked: list[bool] = []
+
+
+# Shrinking a failure of these long generated streams takes minutes and says little: the seed reproduces it.
+@settings(max_examples=120, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
+@given(lidar_ticks(), st.sampled_from(((), ((88, 89, 90, 91, 92, 93, 94),), ((10,), (200, 201, 202)))))
+def test_lidar_in_writes_and_stamps_what_the_plain_leaf_does(ticks: list[tuple[bytes, float, bool]],
+                                                            windows: tuple) -> None:
+    fast = _lidar_run(ticks, windows)
+    with pytest.MonkeyPatch.context() as m:
+        plain(m)
+        slow = _lidar_run(ticks, windows)
+    for tick, (a, b) in enumerate(zip(fast, slow)):
+        assert a == b, f"tick {tick}"
+    lidar_locked.append(any(not row[3] for row in fast))
+
+
+def test_the_lidar_in_test_reached_fresh_believed_scans() -> None:
+    assert any(lidar_locked), "no generated stream was ever believed and fresh"
+
+
+@settings(max_examples=200, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
+@given(lidar_ticks())
+def test_feed_proven_believes_what_every_sample_through_the_proof_does(ticks: list[tuple[bytes, float, bool]]) -> None:
+    fast, slow = AsciiDecoder(), AsciiDecoder()
+    for data, now, _ in ticks:
+        out, believed = fast.feed_proven(data, now)
+        assert (out, believed) == plain_leaves.ascii_feed_proven(slow, data, now)
+        assert vars(fast.proof) == vars(slow.proof)
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_a_believed_scan_is_taken_as_its_steady_run(direction: int) -> None:
+    d = AsciiDecoder()
+    d.feed_proven(b"".join(encode(direction * a % 360, 1000) for a in range(400)), 1.0)
+    assert d.proof.locked
+    out, steady, rest = d.feed_steady(b"".join(encode(direction * a % 360, 1000) for a in range(400, 410)), 1.01)
+    assert len(out) == 10 and steady == 10 and rest == []
+    out, steady, rest = d.feed_steady(b"".join(encode(direction * a % 360, 1000) for a in (410, 412, 412, 413)), 1.02)
+    assert steady == 2 and rest == [(412 * direction % 360, 1.02), (413 * direction % 360, 1.02)]  # a repeat: sample()
+    out, steady, rest = d.feed_steady(b"".join(encode(direction * a % 360, 1000) for a in (414, 415, 450, 451)), 1.03)
+    # a jump breaks the belief
+    assert steady == 2 and rest == [] and not d.proof.locked and d.proof.breaks == 1
