@@ -114,8 +114,8 @@ def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.nd
 # by rounding alone: under 1e-9 of a bin within these bounds (about 4e-10 at worst). Nearer than
 # _BIN_MARGIN to a bin edge, or outside the bounds, the plain formula decides (one search in ~300).
 _BIN_MARGIN = 1e-7
-_BOUNDS = ((100.0, "r"), (1e3, "py"), (20.0, "ph"), (20.0, "a"))  # |r| m, |py| m, |ph| and |a| rad
-_BOUND_Y, _BOUND_BIN = 1e3, 0.01  # |y| m, the smallest bin_m
+_BOUNDS = (100.0, 1e3, 20.0, 20.0)  # |r| m, |py| m, |ph| rad, |a| rad
+_BOUND_Y, _BOUND_BIN, _BOUND_SEARCH = 1e3, 0.01, 6.0  # |y| m, the smallest bin_m, |search| rad (|step| <= 1)
 
 
 def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y: float, bin_m: float,
@@ -133,7 +133,7 @@ def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y
     """
     if not (bin_m >= _BOUND_BIN and -_BOUND_Y <= y <= _BOUND_Y):
         return None
-    for (bound, _), arr in zip(_BOUNDS, (r, py, ph, a)):
+    for bound, arr in zip(_BOUNDS, (r, py, ph, a)):
         if not (np.maximum.reduce(arr) <= bound and np.minimum.reduce(arr) >= -bound):
             return None  # (a NaN fails too)
     t = ph + a
@@ -185,7 +185,8 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     shifts, offsets, trig = _shift_table(search, step, nb)
     k = len(shifts)
     # One sine a point pays off from about 8 shifts (the 5 of a fine search: the plain path is cheaper).
-    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if k >= 8 else None
+    fast = k >= 8 and abs(search) <= _BOUND_SEARCH and abs(step) <= 1.0
+    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if fast else None
     if idx is None:
         v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
         np.add(v, a, out=v)

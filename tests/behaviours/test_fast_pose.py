@@ -293,10 +293,14 @@ def test_the_search_bins_leave_out_of_bounds_inputs_to_the_plain_formula() -> No
                  (r, a, py, ph - 25.0, 0.0, 0.03), (r, a, py, ph, 0.0, 0.005), (r, a, py, ph, 1e4, 0.03),
                  (np.where(r > 1.0, np.nan, r), a, py, ph, 0.0, 0.03)):
         assert pose._search_bins(*args, trig, 267) is None
-    # Far from the start (a large field): the plain formula's bins, and the same fit as the plain one.
-    for y in (1e3 - 1.0, 5e3):
-        args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, math.radians(25.0), math.radians(2.0))
+    # Far from the start (a large field), a search of more than a turn: the same fit as the plain one.
+    for y, search, step in ((1e3 - 1.0, 0.44, 0.035), (5e3, 0.44, 0.035), (0.0, 7.0, 1.0), (0.0, -0.4, -0.03)):
+        args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, search, step)
         assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
+    args = (r, a, np.zeros(200), np.zeros(200), np.zeros(200), 0.0, 0.0, 0.4, -0.03)  # no shift at all
+    for fit in (pose.fit_rows, plain_pose.pose_fit_rows):
+        with pytest.raises(ValueError):
+            fit(*args)
 
 
 @settings(max_examples=100, deadline=None)
