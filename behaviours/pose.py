@@ -98,38 +98,41 @@ def _rows_frame(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph
 
 @lru_cache(maxsize=16)
 def _shift_table(search: float, step: float, nb: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The heading shifts searched, each one's offset into the flat histogram, and [cos, sin, 1] of each.
+    """The heading shifts searched, each one's offset into the flat histogram, and [cos, sin, 1, offset] of each.
 
     Read-only, built once per (search, step, bins).
     """
     shifts = np.arange(-search, search + step / 2, step)
     offsets = nb * np.arange(len(shifts), dtype=np.int64)[:, None]
-    trig = np.column_stack((np.cos(shifts), np.sin(shifts), np.ones(len(shifts))))
+    trig = np.column_stack((np.cos(shifts), np.sin(shifts), np.ones(len(shifts)), offsets[:, 0].astype(float)))
     for arr in (shifts, offsets, trig):
         arr.flags.writeable = False
     return shifts, offsets, trig
 
 
 # The search's bins by the angle-sum formula (_search_bins) differ from the plain formula's values
-# by rounding alone: under 1e-9 of a bin within these bounds (about 4e-10 at worst). Nearer than
+# by rounding alone: under 1e-9 of a bin within these bounds (about 6e-10 at worst). Nearer than
 # _BIN_MARGIN to a bin edge, or outside the bounds, the plain formula decides (one search in ~300).
 _BIN_MARGIN = 1e-7
 _BOUNDS = (100.0, 1e3, 20.0, 20.0)  # |r| m, |py| m, |ph| rad, |a| rad
 _BOUND_Y, _BOUND_BIN, _BOUND_SEARCH = 1e3, 0.01, 6.0  # |y| m, the smallest bin_m, |search| rad (|step| <= 1)
+_BOUND_CELLS = 1 << 20  # shifts x bins: the flat histogram's bins, kept below 2**20 (their floats' ulp 2e-10)
 
 
 def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y: float, bin_m: float,
                  trig: np.ndarray, nb: int) -> np.ndarray | None:
-    """``clip(trunc((py + r * sin(ph + shift + a) - y + 4) / bin_m), 0, nb - 1)`` per shift and point, or None.
+    """``trunc((py + r * sin(ph + shift + a) - y + 4) / bin_m) + nb * shift index`` per shift and point, or None.
 
     The plain formula takes a sine per shift and point (most of the
     search's cost); ``sin(t + s) = sin t cos s + cos t sin s`` takes one per
-    point, and the shifts' terms are one matrix product. The two formulas'
-    values differ by rounding only, far less than ``_BIN_MARGIN`` of a bin:
-    where every value is farther than that from a bin edge they fall in the
-    same bins, which are returned. None where one is not, or the inputs are
-    outside the bounds the margin is proven for: the caller uses the plain
-    formula, whose rounding then decides.
+    point, and the shifts' terms (with each shift's offset into the flat
+    histogram) are one matrix product. The two formulas' values differ by
+    rounding only, far less than ``_BIN_MARGIN`` of a bin: where every value
+    is farther than that from a bin edge they fall in the same bins, which
+    are returned. None where one is not, or a value may fall outside the
+    histogram (the plain formula clips it), or the inputs are outside the
+    bounds the margin is proven for: the caller uses the plain formula, whose
+    rounding then decides.
     """
     if not (bin_m >= _BOUND_BIN and -_BOUND_Y <= y <= _BOUND_Y):
         return None
@@ -138,16 +141,18 @@ def _search_bins(r: np.ndarray, a: np.ndarray, py: np.ndarray, ph: np.ndarray, y
             return None  # (a NaN fails too)
     t = ph + a
     rb = r / bin_m
-    terms = np.empty((3, len(r)))  # per point: r sin t, r cos t, py - y + 4, in bins
+    terms = np.empty((4, len(r)))  # per point, in bins: r sin t, r cos t, py - y + 4; and 1 for the offset
     np.multiply(np.sin(t), rb, out=terms[0])
     np.multiply(np.cos(t, out=t), rb, out=terms[1])
     base = np.subtract(py, y, out=terms[2])
     base += 4.0
     base /= bin_m
+    terms[3] = 1.0
+    # |r sin(t + s)| <= |r|: every value a bin or more inside the histogram, the plain clipping does nothing.
+    reach = np.maximum.reduce(np.abs(rb))
+    if not (np.minimum.reduce(base) - reach >= 1.0 and np.maximum.reduce(base) + reach <= nb - 1.0):
+        return None
     q = trig @ terms
-    # Beyond the first and last bin edges (1 and nb - 1) every value lands in the end bins.
-    np.maximum(q, 0.5, out=q)
-    np.minimum(q, nb - 0.5, out=q)
     idx = q.astype(np.int64)
     frac = np.subtract(q, idx, out=q)
     if not (np.minimum.reduce(frac, axis=None) > _BIN_MARGIN
@@ -185,8 +190,8 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     shifts, offsets, trig = _shift_table(search, step, nb)
     k = len(shifts)
     # One sine a point pays off from about 8 shifts (the 5 of a fine search: the plain path is cheaper).
-    fast = k >= 8 and abs(search) <= _BOUND_SEARCH and abs(step) <= 1.0
-    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if fast else None
+    fast = k >= 8 and abs(search) <= _BOUND_SEARCH and abs(step) <= 1.0 and k * nb <= _BOUND_CELLS
+    idx = _search_bins(r, a, py, ph, y, bin_m, trig, nb) if fast else None  # the flat bins
     if idx is None:
         v = np.add(ph, shifts[:, None])  # ph + shift + a, then py + r * sin(.) - y: the plain order
         np.add(v, a, out=v)
@@ -199,7 +204,7 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
         idx = q.astype(np.int64)
         np.maximum(idx, 0, out=idx)  # np.clip's checks cost more than the clipping
         np.minimum(idx, nb - 1, out=idx)
-    idx += offsets
+        idx += offsets
     counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
     score = np.einsum("ij,ij->i", counts, counts)
     best = int(score.argmax())

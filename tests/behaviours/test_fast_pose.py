@@ -248,21 +248,21 @@ def plain_bins(r, a, py, ph, y, bin_m, shifts, nb):
 bin_cases = st.fixed_dictionaries({
     "n": st.integers(1, 400), "seed": st.integers(0, 2**32 - 1),
     "y": st.one_of(st.floats(-1e3, 1e3), st.sampled_from([0.0, -0.0, 999.9, -1e3])),
-    "spread": st.sampled_from([0.01, 1.0, 30.0, 900.0]), "r_max": st.sampled_from([0.5, 3.0, 100.0]),
+    "spread": st.sampled_from([0.01, 0.5, 1.0, 30.0, 900.0]), "r_max": st.sampled_from([0.5, 1.0, 3.0, 100.0]),
     "ph": st.sampled_from([0.0, 3.2, 19.0]), "bin_m": st.sampled_from([0.03, 0.01, 0.1, 0.5]),
     "search": st.sampled_from([(25.0, 2.0), (1.0, 0.5), (60.0, 1.0)]),
     "edge": st.sampled_from([None, 0.0, 1e-13, -1e-13, 1e-10, -1e-10, 1e-8, -1e-8, 3e-7, -3e-7]),
 })
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=600, deadline=None)
 @given(bin_cases)
 def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: dict[str, Any]) -> None:
     """Where the angle-sum formula answers, its bins are the plain formula's, next to bin edges too."""
     rng = np.random.default_rng(case["seed"])
     n, bin_m = case["n"], case["bin_m"]
     nb = int(math.ceil(8.0 / bin_m))
-    shifts, _, trig = pose._shift_table(math.radians(case["search"][0]), math.radians(case["search"][1]), nb)
+    shifts, offsets, trig = pose._shift_table(math.radians(case["search"][0]), math.radians(case["search"][1]), nb)
     r = rng.uniform(0.0, case["r_max"], n)
     a = np.radians(rng.integers(0, 360, n).astype(float))
     ph = rng.uniform(-case["ph"], case["ph"], n)
@@ -278,7 +278,7 @@ def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: di
             return  # out of bounds: the other test's case
     got = pose._search_bins(r, a, py, ph, y, bin_m, trig, nb)
     if got is not None:
-        assert same(got, plain_bins(r, a, py, ph, y, bin_m, shifts, nb))
+        assert same(got, plain_bins(r, a, py, ph, y, bin_m, shifts, nb) + offsets)
     if case["edge"] == 0.0:
         assert got is None  # every value on an edge: only the plain rounding decides
 
