@@ -109,7 +109,7 @@ class RayCaster:
         self._circ_lo_y, self._circ_hi_y = self.ccy[0] - cr, self.ccy[0] + cr
         self._circ_rows = list(zip(self._circ_lo_x.tolist(), self._circ_hi_x.tolist(), self._circ_lo_y.tolist(),
                                    self._circ_hi_y.tolist(), self.ccx[0].tolist(), self.ccy[0].tolist(),
-                                   self.cr2[0].tolist()))
+                                   self.cr2[0].tolist(), (cr + _CULL_MARGIN).tolist()))
 
     @property
     def culled_around(self) -> tuple[float, float] | None:
@@ -191,9 +191,14 @@ class RayCaster:
                     if u < 0.0 or u > 1.0:
                         continue
                     best = t
-            for cx, cy, r2 in circ:
+            for cx, cy, r2, reach in circ:
                 fx = cx - o_x
                 fy = cy - o_y
+                # The ray's line passes farther than r from the centre (by a margin far beyond
+                # rounding): the discriminant below is negative, and the origin is outside.
+                cross = fx * d_y - fy * d_x
+                if cross > reach or cross < -reach:
+                    continue
                 c = (fx * fx + fy * fy) - r2
                 if c < 0.0:
                     t = 0.0  # the origin inside a circle sees it at distance 0
@@ -211,7 +216,7 @@ class RayCaster:
         return out
 
     def _circles_in(self, x0: float, x1: float, y0: float, y1: float) -> list[tuple[float, float, float]]:
-        """(x, y, r^2) of the circles whose bounding box meets [x0, x1] x [y0, y1]."""
+        """(x, y, r^2, r + margin) of the circles whose bounding box meets [x0, x1] x [y0, y1]."""
         if self.n_circles <= _FEW_CIRCLES:
             return [r[4:] for r in self._circ_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
         hit = (self._circ_lo_x <= x1) & (self._circ_hi_x >= x0) & (self._circ_lo_y <= y1) & (self._circ_hi_y >= y0)

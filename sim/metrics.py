@@ -252,11 +252,13 @@ class Metrics:
         self.distance += step
         self._last = (x, y)
         self.trail.append((x, y, heading))
-        self.trail_modules.append(module or "")
+        name = module or ""
+        self.trail_modules.append(name)
         if module != self._module:
-            self.module_changes.append((t, module or ""))
+            self.module_changes.append((t, name))
             self._module = module
-        self.module_ticks[module or ""] = self.module_ticks.get(module or "", 0) + 1
+        ticks = self.module_ticks
+        ticks[name] = ticks.get(name, 0) + 1
         if module == "GoHome":
             if self.go_home_start is None:
                 self.go_home_start = (t, x, y)
