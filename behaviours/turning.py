@@ -40,12 +40,21 @@ import numpy as np
 from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.behaviours.io import Clock
+from rowpilot.behaviours.pose import median  # float(np.median(...)) of a short list, the same value
 from rowpilot.behaviours.rows import RowFit, steer_rate
 from rowpilot.behaviours.values import Goals
 
 
 # Steering into an aisle, as FollowRow's defaults steer along one (rad/s per m off its middle, per rad).
 _LATERAL_GAIN, _HEADING_GAIN = 5.6, 2.0
+
+
+_SMOOTH = np.array([1.0, 2.0, 3.0, 2.0, 1.0])
+
+
+def _mean(values: np.ndarray) -> float:
+    """``float(values.mean())``: numpy's own sum over the count, without ``mean``'s ~2 us of Python a call."""
+    return float(np.add.reduce(values) / values.size)
 
 
 def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_gap: float = 0.25) -> list[float]:
@@ -55,20 +64,29 @@ def find_lines(c: np.ndarray, bin_width: float = 0.03, min_count: int = 5, min_g
     lo = float(c.min()) - 3 * bin_width  # three empty bins each side: no peak at an edge
     idx = ((c - lo) / bin_width).astype(np.int64)
     counts = np.bincount(idx, minlength=int(idx.max()) + 4).astype(float)
-    smooth = np.convolve(counts, [1.0, 2.0, 3.0, 2.0, 1.0], "same")
-    peak = (smooth >= np.roll(smooth, 1)) & (smooth > np.roll(smooth, -1))
+    smooth = np.convolve(counts, _SMOOTH, "same")
+    # Each bin against its neighbours, wrapping round as np.roll(smooth, 1) and (smooth, -1) do
+    # (np.roll's Python costs ~4 us a call; these are the same arrays).
+    before = np.concatenate((smooth[-1:], smooth[:-1]))
+    after = np.concatenate((smooth[1:], smooth[:1]))
+    peak = (smooth >= before) & (smooth > after)
     order = np.flatnonzero(peak & (smooth >= 3 * min_count))
-    order = order[np.argsort(-smooth[order])]
+    order = order[np.argsort(-smooth[order])].tolist()  # Python ints: the same centres, without numpy scalars
     lines: list[float] = []
     for i in order:
         centre = lo + (i + 0.5) * bin_width
         if all(abs(centre - other) >= min_gap for other in lines):
             lines.append(centre)
+    if not lines:
+        return []
+    centres = sorted(lines)
+    # Every centre's points in one broadcast: the same differences as one centre at a time, in fewer calls.
+    near_all = np.abs(c - np.array(centres)[:, None]) <= 0.08
     out = []
-    for centre in sorted(lines):
-        near = np.abs(c - centre) <= 0.08
-        if np.count_nonzero(near) >= min_count:
-            out.append(float(c[near].mean()))
+    for near in near_all:
+        sel = c[near]
+        if sel.size >= min_count:
+            out.append(_mean(sel))
     return out
 
 
@@ -223,17 +241,21 @@ class HeadlandTurn(Leaf):
         # Heading: the lines' common slope ds -> dc (they run along s).
         sxx = sxy = 0.0
         ends = []
-        members = []
-        for line in lines:
-            on = np.abs(cb - line) <= 0.06
-            ls, lc = sb[on], cb[on]
-            members.append((line, ls, lc))
-            if ls.size >= 5 and np.ptp(ls) > 0.3:
-                ds, dc = ls - ls.mean(), lc - lc.mean()
+        # Each line's points, all lines in one broadcast (the same differences as line by line).
+        on_all = np.abs(cb - np.array(lines)[:, None]) <= 0.06
+        for on in on_all:
+            ls = sb[on]
+            n = ls.size
+            if n < 3:
+                continue
+            srt = np.sort(ls)  # its ends give np.ptp(ls) (the same max and min) and the second largest s
+            if n >= 5 and srt[-1] - srt[0] > 0.3:
+                lc = cb[on]
+                # The means as ls.mean() computes them (numpy's sum over the count), without its Python.
+                ds, dc = ls - np.add.reduce(ls) / n, lc - np.add.reduce(lc) / n
                 sxx += float(ds @ ds)
                 sxy += float(ds @ dc)
-            if ls.size >= 3:
-                ends.append(float(np.sort(ls)[-2]))
+            ends.append(float(srt[-2]))
         if sxx > 0.05:
             dpsi = math.atan(sxy / sxx)
             self.psi -= dpsi
@@ -244,19 +266,19 @@ class HeadlandTurn(Leaf):
         # end lines anywhere in the last metre, and that is no bed end to correct on.
         near_end = [e for e in ends if -0.8 < e < 0.8]
         if len(near_end) >= 3:
-            med = float(np.median(near_end))
+            med = median(near_end)
             if sum(abs(e - med) < 0.1 for e in near_end) >= 3:
                 self.s -= 0.3 * med
         # Across: offsets from the map.
         if self.map:
             offsets = []
-            for line, _, _ in members:
+            for line in lines:
                 nearest = min(self.map, key=lambda m: abs(m - line))
                 if abs(nearest - line) < 0.2:
                     offsets.append(line - nearest)
             if offsets:
-                self.c -= 0.5 * float(np.median(offsets))
-        for line, _, _ in members:
+                self.c -= 0.5 * median(offsets)
+        for line in lines:
             corrected = line  # close enough for a new entry; corrected next scan
             if all(abs(corrected - m) >= 0.3 for m in self.map):
                 self.map.append(corrected)

@@ -23,7 +23,7 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys, obstacles
+from rowpilot.behaviours import keys, obstacles, turning
 from rowpilot.behaviours.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
@@ -48,6 +48,8 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
     monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
     monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
+    monkeypatch.setattr(turning, "find_lines", plain_leaves.find_lines)
+    monkeypatch.setattr(turning.HeadlandTurn, "_correct", plain_leaves.headland_correct)
 
 
 def simulate(field_file: Path, seconds: float,
@@ -89,10 +91,11 @@ def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, fl
     assert fast[3] == slow[3], "a node's status or feedback message differs"
 
 
-# The default field through a headland turn and a go-home episode; a post in the aisle (ObstacleStop stops
-# the robot at 27 s).
+# The default field with a go-home episode, and through its first headland turn (56-80 s); a post in the
+# aisle (ObstacleStop stops the robot at 27 s).
 CASES = [
     ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
+    ("default.yaml", 82.0, None, "ENTER: s"),
     ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
 ]
 # A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
@@ -102,7 +105,7 @@ SLOW_CASES = [
 ]
 
 
-@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=[f"{c[0]}-{c[1]:g}s" for c in CASES])
 def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
                                                                          field_file: str, seconds: float,
                                                                          flags: tuple[FlagWindow, ...] | None,
@@ -329,3 +332,61 @@ def test_a_believed_scan_is_taken_as_its_steady_run(direction: int) -> None:
     out, steady, rest = d.feed_steady(b"".join(encode(direction * a % 360, 1000) for a in (414, 415, 450, 451)), 1.03)
     # a jump breaks the belief
     assert steady == 2 and rest == [] and not d.proof.locked and d.proof.breaks == 1
+
+
+# --- HeadlandTurn: the plant lines of a scan in fewer numpy calls ---------------------------------------------
+
+@st.composite
+def across_positions(draw: st.DrawFn) -> np.ndarray:
+    """``c`` of bed-side points: lines of points (some a plant apart, some merging), scatter, and values on a
+    coarse grid so that histogram bins tie."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    parts = [rng.uniform(-3.0, 3.0, draw(st.integers(0, 30)))]
+    for _ in range(draw(st.integers(0, 8))):
+        parts.append(rng.normal(draw(st.floats(-3.0, 3.0)), draw(st.sampled_from((0.0, 0.005, 0.02, 0.05))),
+                                draw(st.integers(0, 60))))
+    c = np.concatenate(parts)
+    if draw(st.booleans()):
+        c = np.round(c / 0.03) * 0.03 + draw(st.sampled_from((0.0, 0.015)))
+    return c
+
+
+@settings(max_examples=400, deadline=None)
+@given(across_positions(), st.sampled_from(((0.03, 5, 0.25), (0.05, 3, 0.1), (0.02, 8, 0.4))))
+def test_find_lines_finds_the_plain_lines(c: np.ndarray, params: tuple[float, int, float]) -> None:
+    assert turning.find_lines(c, *params) == plain_leaves.find_lines(c, *params)
+
+
+@st.composite
+def headland_scans(draw: st.DrawFn) -> tuple[np.ndarray, tuple[float, float, float], list[float]]:
+    """A scan at a bed end of the test field (robot in the headland or at an aisle's mouth, any heading), the
+    turn's pose estimate near the truth, and a map of lines near the scan's (or none)."""
+    gaps = draw(st.sampled_from((None, {2: [(8.5, 10.0)]}, {1: [(9.0, 9.6)], 4: [(9.7, 10.0)]})))
+    x, y = draw(st.floats(9.3, 11.0)), draw(st.floats(-3.0, 0.5))
+    heading = draw(st.floats(-200.0, 200.0))
+    points = segment_points(field_lines(gaps=gaps), x, y, heading, step=draw(st.sampled_from((0.03, 0.06))),
+                            noise=draw(st.sampled_from((0.0, 0.005, 0.02))), seed=draw(st.integers(0, 1000)))
+    pose = (draw(st.floats(-0.6, 1.5)), draw(st.floats(-1.0, 1.0)), math.radians(heading) + draw(st.floats(-0.1, 0.1)))
+    lines = [draw(st.floats(-4.0, 4.0)) for _ in range(draw(st.integers(0, 8)))]
+    return points, pose, lines
+
+
+@settings(max_examples=300, deadline=None)
+@given(headland_scans())
+def test_a_headland_correction_moves_the_pose_and_map_as_the_plain_one(
+        scan: tuple[np.ndarray, tuple[float, float, float], list[float]]) -> None:
+    points, (s, c, psi), lines = scan
+    fast, slow = turning.HeadlandTurn(), turning.HeadlandTurn()
+    for leaf in (fast, slow):
+        leaf.s, leaf.c, leaf.psi, leaf.map = s, c, psi, sorted(lines)
+    fast._correct(points)
+    plain_leaves.headland_correct(slow, points)
+    assert (fast.s, fast.c, fast.psi, fast.map) == (slow.s, slow.c, slow.psi, slow.map)
+    corrected.append((fast.s, fast.c, fast.psi) != (s, c, psi))
+
+
+corrected: list[bool] = []
+
+
+def test_the_headland_test_reached_corrections() -> None:
+    assert sum(corrected) > 10, "the generated scans seldom moved the pose: they test little"
