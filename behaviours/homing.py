@@ -29,6 +29,8 @@ from rowpilot.behaviours.values import Goals
 
 __all__ = ["Leg", "plan_route", "InAisle", "PlanRoute", "FollowRoute"]
 
+_RADIANS = np.radians(np.arange(360))  # each table angle, as _blocked computed it every call
+
 
 class Leg(NamedTuple):
     """A turn in place to ``heading`` (kind 'turn') or a straight line from (x0, y0) to (x1, y1) ('line')."""
@@ -288,6 +290,7 @@ class FollowRoute(Leaf):
         self.settle, self.slow_within = settle, slow_within
         self.half_length, self.half_width = length / 2, width / 2
         self.stop_distance = stop_distance
+        self._near = self._reach()
         self.clock: Clock | None = None
         self._settled_since: float | None = None
 
@@ -297,16 +300,48 @@ class FollowRoute(Leaf):
             raise RuntimeError(f"{self.name}: FollowRoute needs a clock bound as 'clock'")
         self.clock = clock
 
+    def _reach(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """Per direction, the table distances (mm, open bounds per angle) at which a point can be in the way.
+
+        Each angle's ray crosses the region :meth:`_blocked` tests (the box
+        ahead or behind, the pivot circle) grown by 1 mm on every side, over
+        an interval of distances, widened by another 1 mm: a point outside it
+        is never in the way, whatever the rounding of its coordinates.
+        """
+        hl, hw = self.half_length, self.half_width
+        xa, xb, yh = hl - 0.05 - 0.001, hl + self.stop_distance + 0.001, hw + 0.03 + 0.001
+        out = {0: (np.zeros(360), np.full(360, 1000.0 * (math.hypot(hl, hw) + 0.03 + 0.001) + 1.0))}
+        for direction in (1, -1):
+            lo, hi = np.full(360, math.inf), np.full(360, -math.inf)
+            for k in range(360):
+                c, s = direction * math.cos(math.radians(k)), abs(math.sin(math.radians(k)))
+                if c <= 0.0:
+                    continue
+                r_in, r_out = xa / c, xb / c
+                if s > 0.0:
+                    r_out = min(r_out, yh / s)
+                if r_in < r_out:
+                    lo[k], hi[k] = 1000.0 * r_in - 1.0, 1000.0 * r_out + 1.0
+            out[direction] = (lo, hi)
+        return out
+
     def _blocked(self, now: float, direction: int) -> bool:
         """Anything in the table (fresh) in the way: ahead (+1), behind (-1), or round a pivot (0)."""
         try:
             table, stamps = self.bb.table, self.bb.stamps
         except KeyError:
             return False
-        r = np.asarray(table, dtype=float) / 1000.0
-        ok = (r > 0) & fresh_mask(np.asarray(stamps, dtype=float), now)
-        a = np.radians(np.arange(360))[ok]
-        px, py = r[ok] * np.cos(a), r[ok] * np.sin(a)
+        t = np.asarray(table, dtype=float)
+        # Fast path: most ticks nothing is near the way at all; the exact test below (about 15 numpy
+        # calls) is made only over the angles whose distance could put a point in it (_reach).
+        lo, hi = self._near[direction]
+        near = (t > lo) & (t < hi)
+        if not near.any():
+            return False
+        ok = near & fresh_mask(np.asarray(stamps, dtype=float), now)
+        r = t[ok] / 1000.0
+        a = _RADIANS[ok]
+        px, py = r * np.cos(a), r * np.sin(a)
         if direction == 0:
             return bool((np.hypot(px, py) < math.hypot(self.half_length, self.half_width) + 0.03).any())
         ahead = px * direction

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from rowpilot.behaviours.base import Status
+from rowpilot.behaviours.freshness import fresh_mask
 from rowpilot.behaviours.obstacles import first_touch, path_distance
 from rowpilot.behaviours.values import Goals
 
@@ -160,3 +161,20 @@ def headland_correct(self, points: np.ndarray) -> None:
         if all(abs(corrected - m) >= 0.3 for m in self.map):
             self.map.append(corrected)
     self.map.sort()
+
+
+def follow_route_blocked(self, now: float, direction: int) -> bool:
+    """``FollowRoute._blocked``: every fresh table angle turned into a point and tested."""
+    try:
+        table, stamps = self.bb.table, self.bb.stamps
+    except KeyError:
+        return False
+    r = np.asarray(table, dtype=float) / 1000.0
+    ok = (r > 0) & fresh_mask(np.asarray(stamps, dtype=float), now)
+    a = np.radians(np.arange(360))[ok]
+    px, py = r[ok] * np.cos(a), r[ok] * np.sin(a)
+    if direction == 0:
+        return bool((np.hypot(px, py) < math.hypot(self.half_length, self.half_width) + 0.03).any())
+    ahead = px * direction
+    return bool(((ahead > self.half_length - 0.05) & (ahead < self.half_length + self.stop_distance)
+                 & (np.abs(py) < self.half_width + 0.03)).any())

@@ -23,7 +23,7 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys, obstacles, turning
+from rowpilot.behaviours import homing, keys, obstacles, turning
 from rowpilot.behaviours.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
@@ -50,6 +50,7 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
     monkeypatch.setattr(turning, "find_lines", plain_leaves.find_lines)
     monkeypatch.setattr(turning.HeadlandTurn, "_correct", plain_leaves.headland_correct)
+    monkeypatch.setattr(homing.FollowRoute, "_blocked", plain_leaves.follow_route_blocked)
 
 
 def simulate(field_file: Path, seconds: float,
@@ -390,3 +391,55 @@ corrected: list[bool] = []
 
 def test_the_headland_test_reached_corrections() -> None:
     assert sum(corrected) > 10, "the generated scans seldom moved the pose: they test little"
+
+
+# --- FollowRoute: only the angles whose distance could be in the way --------------------------------------
+
+@st.composite
+def route_tables(draw: st.DrawFn) -> tuple[dict[str, float], np.ndarray, np.ndarray, float, int]:
+    """A footprint, a table with distances on and about the edges of the region in the way (the box ahead
+    or behind, the pivot circle) and anywhere else, stamps fresh, stale and never, the clock, a direction."""
+    params = {"length": draw(st.floats(0.3, 0.9)), "width": draw(st.floats(0.3, 0.7)),
+              "stop_distance": draw(st.floats(0.05, 0.5))}
+    hl, hw, stop = params["length"] / 2, params["width"] / 2, params["stop_distance"]
+    direction = draw(st.sampled_from((-1, 0, 1)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    table = rng.integers(0, 3001, 360) if draw(st.booleans()) else rng.integers(1500, 3001, 360)  # or nothing near
+    edges = []  # (angle, distance) where a ray enters or leaves the region in the way
+    for k in range(360):
+        c, s = direction * math.cos(math.radians(k)), abs(math.sin(math.radians(k)))
+        if direction == 0:
+            edges.append((k, math.hypot(hl, hw) + 0.03))
+        elif c > 1e-9:
+            r_in, r_out = (hl - 0.05) / c, (hl + stop) / c
+            if s > 1e-9:
+                r_out = min(r_out, (hw + 0.03) / s)
+            if r_in < r_out:
+                edges += [(k, r_in), (k, r_out)]
+    for _ in range(draw(st.sampled_from((0, 1, 3, 60)))):
+        k, r = edges[int(rng.integers(len(edges)))]
+        table[k] = max(0, math.floor(1000 * r) + int(rng.integers(-1, 3)))  # the mm either side of the edge
+    if not draw(st.integers(0, 3)):
+        table[rng.random(360) < 0.5] = rng.integers(150, 700)  # a crowd near the robot
+    now = draw(st.floats(0.0, 100.0))
+    stamps = now - rng.choice([0.0, 0.1, 0.49, 0.5, 0.51, 2.0, math.inf], 360, p=[0.5] + [0.5 / 6] * 6)
+    return params, table.astype(np.int32), stamps, now, direction
+
+
+blocked_seen: list[bool] = []
+
+
+@settings(max_examples=500, deadline=None)
+@given(route_tables())
+def test_follow_route_is_blocked_when_the_plain_test_says_so(case: tuple[dict[str, float], np.ndarray, np.ndarray,
+                                                                        float, int]) -> None:
+    params, table, stamps, now, direction = case
+    leaf = homing.FollowRoute(**params)
+    LeafHarness(leaf, {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: stamps}, bindings={"clock": lambda: now})
+    got = leaf._blocked(now, direction)
+    assert got == plain_leaves.follow_route_blocked(leaf, now, direction)
+    blocked_seen.append(got)
+
+
+def test_the_follow_route_test_saw_both_answers() -> None:
+    assert 10 < sum(blocked_seen) < len(blocked_seen) - 10
