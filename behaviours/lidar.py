@@ -132,8 +132,10 @@ class LidarIn(Leaf):
         self.clock = kwargs.get("clock")
         self.decoder = lidar_decoder(getattr(self.source, "protocol", "ascii"))
         # The simulator's and the ASCII bridge's path: with a clock, a decoder that reports a believed
-        # scan's steady run as a count is read in one pass (_update_steady).
-        self._steady = self.clock is not None and hasattr(self.decoder, "feed_steady")
+        # scan's steady run as a count is read in one pass (_update_steady). It writes an angle of the
+        # table array only when its distance changes, so it needs the array to mirror the list from the
+        # start: a leaf set up again after it ran (the list kept, the array new) takes the general path.
+        self._steady = self.clock is not None and hasattr(self.decoder, "feed_steady") and not any(self._table)
         self._array = np.zeros(360, dtype=np.int32)
         self._last_packet = float("-inf")
         self._stale = self.clock is not None
@@ -221,15 +223,13 @@ class LidarIn(Leaf):
                 i += 1
                 if distance == 0 or distance > max_range:
                     distance = max_range
-                if table[angle] != distance:
-                    table[angle] = distance
+                if table[angle] != distance:  # the array mirrors the list (setup): it changes only with it
+                    table[angle] = array[angle] = distance
                     changed |= masks[angle]
-                array[angle] = distance
                 if angle == 1 and quirk:
                     if table[1] != table[0]:
-                        table[1] = table[0]
+                        table[1] = array[1] = table[0]
                         changed |= masks[1]
-                    array[1] = table[0]
             if believed:
                 void = self._void
                 for angle, t in believed:

@@ -443,3 +443,31 @@ def test_follow_route_is_blocked_when_the_plain_test_says_so(case: tuple[dict[st
 
 def test_the_follow_route_test_saw_both_answers() -> None:
     assert 10 < sum(blocked_seen) < len(blocked_seen) - 10
+
+
+def test_lidar_in_set_up_again_after_running_writes_what_the_plain_leaf_does() -> None:
+    """The array the steady path writes only on a change is new at every setup, the table list is kept: a
+    leaf set up again takes the general path (and writes every packet into the new array, as it always did)."""
+    stream = [b"".join(encode((a + 10 * k) % 360, 900 + a) for a in range(10)) for k in range(120)]
+
+    def run() -> list[tuple[Any, ...]]:
+        src, clock = BufferSource(), [0.0]
+        leaf = LidarIn()
+        bindings = {"lidar": src, "clock": lambda: clock[0]}
+        h = LeafHarness(leaf, {keys.TICK_LATE: False, keys.LIDAR_WINDOWS: ()}, bindings=bindings)
+        out = []
+        for k, data in enumerate(stream):
+            if k == 60:
+                leaf.setup(**bindings)
+            src.push(data)
+            clock[0] = 0.01 * k
+            h.tick()
+            out.append((tuple(h.get(keys.LIDAR_TABLE)), tuple(h.get(keys.LIDAR_STAMPS)), h.get(keys.READINGS),
+                        h.get(keys.LIDAR_STALE), leaf.feedback_message))
+        return out
+
+    fast = run()
+    assert not fast[59][3] and 0 in fast[60][0]  # fresh before; the new array is zeros where no packet came yet
+    with pytest.MonkeyPatch.context() as m:
+        plain(m)
+        assert run() == fast
