@@ -208,10 +208,11 @@ class ScanProof:
 
         For formats without start flags whose angles are whole degrees (ASCII):
         the run :meth:`feed` takes inline, measured on the decoder's own pairs
-        so that no list of samples is built for it. Each of them is believed at ``now`` (the caller
-        reports them) and the proof state moves past them; the rest goes to
-        :meth:`feed`. 0 when the stream is not believed, its turn is overdue or
-        the first measurement leaves the steady state.
+        so that no list of samples is built for it. Each of them is believed
+        at ``now`` (the caller reports them) and the proof state moves past
+        them; the rest goes to :meth:`feed`. 0 when the stream is not
+        believed, its turn is overdue or the first measurement leaves the
+        steady state.
         """
         lim = self.limits
         d, prev = self._dir, self._prev
