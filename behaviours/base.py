@@ -19,6 +19,7 @@ from __future__ import annotations
 from typing import Any, ClassVar, NewType
 
 import py_trees
+from py_trees.blackboard import Blackboard
 from py_trees.ports import PortInformation, PortsMixin
 
 #: A parameter that names a blackboard key (checked and remapped by the loader).
@@ -29,6 +30,8 @@ FlagName = NewType("FlagName", str)
 Status = py_trees.common.Status
 
 __all__ = ["Leaf", "KeyName", "FlagName", "PortInformation", "Status"]
+
+_STORAGE = Blackboard.storage  # cleared in place by Blackboard.clear(), never replaced
 
 
 class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
@@ -54,8 +57,29 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
         """Register a key chosen by a parameter (not a fixed port) on the same client."""
         self.bb.register_key(key=alias, access=access, remap_to=key)
 
-    def first_true(self, aliases: list[str]) -> str | None:
-        """The first of these registered keys holding a true value (an unwritten key is false)."""
+    def storage_keys(self, aliases: list[str]) -> tuple[str, ...]:
+        """The storage keys of these registered keys (their registrations do not change after wiring)."""
+        return tuple(self.key_of(alias) for alias in aliases)
+
+    def first_true(self, aliases: list[str], keys: tuple[str, ...] | None = None) -> str | None:
+        """The first of these registered keys holding a true value (an unwritten key is false).
+
+        ``keys`` (``storage_keys(aliases)``): while py_trees' activity stream
+        is off, the usual answer (none is true) comes from one pass over the
+        storage; a true value or an unwritten key takes the loop below.
+        """
+        if keys is not None and Blackboard.activity_stream is None:
+            # Fast path (a fault is tested by several leaves every tick): the keys are registered for reading,
+            # and with the stream off a read through the client is exactly this storage lookup.
+            storage = _STORAGE
+            try:
+                for key in keys:
+                    if storage[key]:
+                        break
+                else:
+                    return None
+            except KeyError:
+                pass
         bb = self.bb
         for alias in aliases:
             try:

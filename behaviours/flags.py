@@ -76,13 +76,14 @@ class AnyFlag(Leaf):
             alias = f"fault_{i}"
             self.register_extra(alias, key, py_trees.common.Access.READ)
             self._fault_aliases.append(alias)
+        self._fault_keys = self.storage_keys(self._fault_aliases)
 
     def update(self) -> Status:
         bb = self.bb
         if not self.wanted.isdisjoint(bb.flags):
             self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
             return Status.SUCCESS
-        fault = self.first_true(self._fault_aliases)
+        fault = self.first_true(self._fault_aliases, self._fault_keys) if self._fault_keys else None
         if fault is not None:
             self.feedback_message = f"fault {self.key_of(fault)}"
             return Status.SUCCESS

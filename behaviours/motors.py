@@ -76,6 +76,7 @@ class MotorsOut(Leaf):
         self._stop_aliases = [f"stop_{i}" for i in range(len(self.stop_keys))]
         for alias, key in zip(self._stop_aliases, self.stop_keys):
             self.register_extra(alias, key, py_trees.common.Access.READ)
+        self._stop_keys = self.storage_keys(self._stop_aliases)
 
     def setup(self, **kwargs: Any) -> None:
         self.sink = binding(kwargs, self.sink_name, self, "motor sink")
@@ -92,9 +93,14 @@ class MotorsOut(Leaf):
         assert self.sink is not None, "setup() binds the sink"
         self.updates += 1
         bb = self.bb
-        raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
+        # servo_commands(goals, ...) written out (a call a tick less; the same operations in the same order).
+        goals = bb.goals
+        ahead = goals.forward * self.speed_multiplier
+        turn = self.turn_gain * goals.turning
+        center, span = self.center, self.span
+        raw = (center - span * (ahead - turn), center - span * (ahead + turn))
         bb.raw = raw
-        stopped = self.first_true(self._stop_aliases) is not None
+        stopped = self.first_true(self._stop_aliases, self._stop_keys) is not None
         if stopped:
             cmd = self.stop_cmd
         else:

@@ -1,0 +1,83 @@
+"""fastsmall's per-tick paths written plainly, as they were before they were made cheaper: references for
+differential tests (test_fast_small.py patches them in and compares runs byte for byte, and holds each fast
+function equal to its reference on generated inputs).
+"""
+
+from __future__ import annotations
+
+from rowpilot.behaviours.base import Status
+from rowpilot.behaviours.motors import servo_commands
+from rowpilot.behaviours.rows import steer_rate
+from rowpilot.behaviours.values import Goals, MotorCommand
+
+
+def first_true(self, aliases: list[str], keys: tuple[str, ...] | None = None) -> str | None:
+    """``Leaf.first_true``: every key read through the leaf's client, ``keys`` ignored."""
+    bb = self.bb
+    for alias in aliases:
+        try:
+            if getattr(bb, alias):
+                return alias
+        except KeyError:
+            continue
+    return None
+
+
+def any_flag_update(self) -> Status:
+    """``AnyFlag.update``: the fault keys tested whether or not there are any."""
+    bb = self.bb
+    if not self.wanted.isdisjoint(bb.flags):
+        self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
+        return Status.SUCCESS
+    fault = self.first_true(self._fault_aliases)
+    if fault is not None:
+        self.feedback_message = f"fault {self.key_of(fault)}"
+        return Status.SUCCESS
+    self.feedback_message = ""
+    return Status.FAILURE
+
+
+def motors_update(self) -> Status:
+    """``MotorsOut.update``: the commands through ``servo_commands``, the stop keys through ``first_true``."""
+    assert self.sink is not None, "setup() binds the sink"
+    self.updates += 1
+    bb = self.bb
+    raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
+    bb.raw = raw
+    stopped = self.first_true(self._stop_aliases) is not None
+    if stopped:
+        cmd = self.stop_cmd
+    else:
+        left, right = int(raw[0]), int(raw[1])
+        last = self.last
+        cmd = last if left == last.left and right == last.right else MotorCommand(left, right)
+    if cmd is not self.last and cmd != self.last:
+        if stopped:
+            self.sink.stop()
+        else:
+            self.sink.command(*cmd)
+        self.last = cmd
+        bb.command = cmd
+    if cmd is not self._message_of:
+        self._message = f"L{cmd.left} R{cmd.right}"
+        self._message_of = cmd
+    self.feedback_message = self._message
+    return Status.SUCCESS
+
+
+def follow_row_update(self) -> Status:
+    """``FollowRow.update``: the ends as a list, ``max``/``min`` and ``steer_rate``."""
+    fit = self.bb.fit
+    if fit.middle() is None:
+        self.bb.goals = Goals(0.0, 0.0)
+        self.feedback_message = "no plant line: stopped"
+        return Status.SUCCESS
+    ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+    if max(ends, default=1.0) < 0.0:
+        self.bb.goals = Goals(0.0, self.forward)
+        self.feedback_message = "past the line ends: straight out"
+        return Status.SUCCESS
+    rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
+    turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
+    self.bb.goals = Goals(turning, self.forward)
+    return Status.SUCCESS
