@@ -28,8 +28,12 @@ KeyName = NewType("KeyName", str)
 FlagName = NewType("FlagName", str)
 
 Status = py_trees.common.Status
+# The same members as Status.SUCCESS etc., as module constants for the leaves' per-tick returns: on
+# Python 3.11 ``Status.SUCCESS`` is a ~65 ns lookup (EnumType's __getattr__ keeps it off the
+# interpreter's fast attribute path), a global ~5 ns.
+SUCCESS, FAILURE, RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
-__all__ = ["Leaf", "KeyName", "FlagName", "PortInformation", "Status"]
+__all__ = ["Leaf", "KeyName", "FlagName", "PortInformation", "Status", "SUCCESS", "FAILURE", "RUNNING"]
 
 _STORAGE = Blackboard.storage  # cleared in place by Blackboard.clear(), never replaced
 

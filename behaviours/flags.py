@@ -7,7 +7,7 @@ from typing import Any
 import py_trees
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import FlagName, KeyName, Leaf, PortInformation, Status, binding
+from rowpilot.behaviours.base import FAILURE, SUCCESS, FlagName, KeyName, Leaf, PortInformation, Status, binding
 from rowpilot.behaviours.io import FlagSource
 from rowpilot.behaviours.values import FLAG_NAMES
 
@@ -46,7 +46,7 @@ class FlagsIn(Leaf):
             self.unknown += len(flags - self.KNOWN)
             flags = flags & self.KNOWN
         self.bb.flags = flags
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class AnyFlag(Leaf):
@@ -82,10 +82,10 @@ class AnyFlag(Leaf):
         bb = self.bb
         if not self.wanted.isdisjoint(bb.flags):
             self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
-            return Status.SUCCESS
+            return SUCCESS
         fault = self.first_true(self._fault_aliases, self._fault_keys) if self._fault_keys else None
         if fault is not None:
             self.feedback_message = f"fault {self.key_of(fault)}"
-            return Status.SUCCESS
+            return SUCCESS
         self.feedback_message = ""
-        return Status.FAILURE
+        return FAILURE

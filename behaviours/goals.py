@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.base import SUCCESS, Leaf, PortInformation, Status
 from rowpilot.behaviours.values import FEELER_INDEX, Goals
 
 _L, _R = FEELER_INDEX["leftSide"], FEELER_INDEX["rightSide"]
@@ -114,4 +114,4 @@ class SetGoals(Leaf):
 
     def update(self) -> Status:
         self.bb.goals = self.goals
-        return Status.SUCCESS
+        return SUCCESS

@@ -21,7 +21,7 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.behaviours.freshness import fresh_mask
 from rowpilot.behaviours.io import Clock
 from rowpilot.behaviours.pose import Lattice, Pose
@@ -167,15 +167,15 @@ class InAisle(Leaf):
         try:
             pose, lat = self.bb.pose, self.bb.lattice
         except KeyError:
-            return Status.FAILURE
+            return FAILURE
         if lat.x_lo is not None and pose.x < lat.x_lo + self.margin:
-            return Status.FAILURE
+            return FAILURE
         if lat.x_hi is not None and pose.x > lat.x_hi - self.margin:
-            return Status.FAILURE
+            return FAILURE
         centre = -round(-pose.y / lat.pitch) * lat.pitch
         off_rows = abs(math.remainder(pose.heading, math.pi))
         ok = abs(pose.y - centre) <= self.off_centre and off_rows <= self.max_heading
-        return Status.SUCCESS if ok else Status.FAILURE
+        return SUCCESS if ok else FAILURE
 
 
 class PlanRoute(Leaf):

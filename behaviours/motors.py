@@ -7,7 +7,7 @@ from typing import Any
 import py_trees
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import KeyName, Leaf, PortInformation, Status, binding
+from rowpilot.behaviours.base import SUCCESS, KeyName, Leaf, PortInformation, Status, binding
 from rowpilot.behaviours.io import MotorSink
 from rowpilot.behaviours.values import Goals, MotorCommand
 
@@ -119,7 +119,7 @@ class MotorsOut(Leaf):
             self._message = f"L{cmd.left} R{cmd.right}"
             self._message_of = cmd
         self.feedback_message = self._message
-        return Status.SUCCESS
+        return SUCCESS
 
     def note_external_stop(self) -> None:
         """The sink was stopped from outside the tree (the runner's guard): the stop is now the last command."""

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rowpilot.behaviours import keys
-from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.behaviours.values import Goals
 
 
@@ -340,7 +340,7 @@ class FollowRow(Leaf):
         if m is None:  # no plant line: never drive blind
             bb.goals = Goals(0.0, 0.0)
             self.feedback_message = "no plant line: stopped"
-            return Status.SUCCESS
+            return SUCCESS
         le, re = fit.left_end, fit.right_end
         if le is None:
             past = re is not None and re < 0.0
@@ -351,7 +351,7 @@ class FollowRow(Leaf):
             # drive straight out rather than steer on it.
             bb.goals = Goals(0.0, self.forward)
             self.feedback_message = "past the line ends: straight out"
-            return Status.SUCCESS
+            return SUCCESS
         rate = self.lateral_gain * m + self.heading_gain * fit.heading  # steer_rate(fit, ...)
         top = self.max_turning
         turning = rate / self.rate_per_turning
@@ -361,7 +361,7 @@ class FollowRow(Leaf):
         if not turning > -top:
             turning = -top
         bb.goals = Goals(turning, self.forward)
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class RowEnded(Leaf):
@@ -398,15 +398,15 @@ class RowEnded(Leaf):
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
         if fit.ahead >= self.min_ahead:
             self.feedback_message = f"{fit.ahead} points ahead"
-            return Status.FAILURE
+            return FAILURE
         if not ends:
             # No line left to follow and none ahead: past the row's end, if this row showed one
             # (not before the first scan, not where no row was ever seen).
             self.feedback_message = "no line"
             if self._seen:
                 self._seen = False
-                return Status.SUCCESS
-            return Status.FAILURE
+                return SUCCESS
+            return FAILURE
         self._seen = True
         try:
             blocked = bool(self.bb.blocked)
@@ -417,5 +417,5 @@ class RowEnded(Leaf):
         self.feedback_message = f"lines end {last:+.2f} m"
         if last < -out:
             self._seen = False
-            return Status.SUCCESS
-        return Status.FAILURE
+            return SUCCESS
+        return FAILURE
