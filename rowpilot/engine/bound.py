@@ -33,6 +33,9 @@ from py_trees.common import Status
 __all__ = ["BoundClient", "bound_view", "fast_update"]
 
 _SUCCESS, _FAILURE = Status.SUCCESS, Status.FAILURE
+# py_trees' logging levels below this one print debug messages. A module constant: on Python 3.11 an
+# enum member looked up on its class (Level.INFO) costs ~65 ns, and these updates run every tick.
+_INFO = py_trees.logging.Level.INFO
 # Values whose str() cannot change while the object stays the same: a
 # feedback message formatted from them can be reused when they recur.
 _IMMUTABLE = frozenset({int, float, str, bool, type(None)})
@@ -185,7 +188,7 @@ def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Call
         return f"'{variable}' comparison {'succeeded' if ok else 'failed'} [v: {lhs}][e: {rhs}]"
 
     def update() -> Status:
-        if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
+        if Blackboard.activity_stream is not None or py_trees.logging.level < _INFO:
             return stock()
         try:
             lhs = _STORAGE[key]
@@ -213,7 +216,7 @@ def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[
         return f"{names} {'succeeded' if ok else 'failed'} [v1: {lhs}][v2: {rhs}]"
 
     def update() -> Status:
-        if Blackboard.activity_stream is not None or py_trees.logging.level < py_trees.logging.Level.INFO:
+        if Blackboard.activity_stream is not None or py_trees.logging.level < _INFO:
             return stock()
         try:
             lhs, rhs = _STORAGE[k1], _STORAGE[k2]
