@@ -262,7 +262,7 @@ class FitRows(Leaf):
         bb = self.bb
         t = bb.time
         if t == self._time:
-            return Status.SUCCESS
+            return SUCCESS
         self._time = t
         fit = fit_rows(bb.points, self.width, self.near, self.far, self.reach, self.min_points, self.tolerance,
                        prior=self._prior)
@@ -277,7 +277,7 @@ class FitRows(Leaf):
         bb.fit = fit
         m = fit.middle()
         self.feedback_message = "no line" if m is None else f"middle {m:+.3f} m, heading {math.degrees(fit.heading):+.1f} deg"
-        return Status.SUCCESS
+        return SUCCESS
 
 
 def steer_rate(fit: RowFit, lateral_gain: float, heading_gain: float) -> float:
