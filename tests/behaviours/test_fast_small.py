@@ -178,3 +178,20 @@ def test_motors_out_commands_as_the_plain_update(ticks: list[tuple[float, float,
         runs.append((seen, sink.calls, leaf.updates))
     assert runs[0] == runs[1]
     py_trees.blackboard.Blackboard.clear()
+
+
+def test_a_fault_key_named_relatively_reads_as_the_client_reads_it() -> None:
+    """py_trees keeps a relative remapping as written and finds no such key (unwritten, false); the storage
+    pass misses it too and leaves the answer to the loop through the client."""
+    py_trees.blackboard.Blackboard.clear()
+    leaf = MotorsOut(stop_on=["faults/relative", keys.TICK_LATE])
+    leaf.wire()
+    leaf.bb = bound_view(leaf.bb)
+    STORAGE.update({"/faults/relative": True, keys.TICK_LATE: False})
+    assert leaf._stop_keys[0] == "faults/relative"
+    assert leaf.first_true(leaf._stop_aliases, leaf._stop_keys) is None
+    assert plain_small.first_true(leaf, leaf._stop_aliases) is None
+    STORAGE[keys.TICK_LATE] = True
+    assert leaf.first_true(leaf._stop_aliases, leaf._stop_keys) == "stop_1"
+    assert plain_small.first_true(leaf, leaf._stop_aliases) == "stop_1"
+    py_trees.blackboard.Blackboard.clear()
