@@ -17,89 +17,11 @@ formulations live with the tests).
 
 from __future__ import annotations
 
-import argparse
-import json
-import statistics
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-LEAVES = ("Localise", "FitRows", "ScanPoints")
-
-
-def child(duration: float, plain: bool) -> None:
-    from rowpilot.sim.field import FIELDS_DIR, load_field
-    from rowpilot.sim.session import Simulation
-    from rowpilot.trees import FIELD_MISSION
-    from rowpilot.trees.loader import load_tree
-
-    if plain:
-        sys.path.insert(0, str(ROOT))
-        import pytest
-
-        from tests.behaviours import test_fast_pose
-
-        test_fast_pose.plain(pytest.MonkeyPatch())
-    tree = load_tree(FIELD_MISSION)
-    spent = dict.fromkeys(LEAVES, 0.0)
-    clock = time.thread_time
-    for cls in {type(n) for n in tree.root.iterate()}:
-        if cls.__name__ in LEAVES:
-            def timed(self, update=cls.update, name=cls.__name__):
-                start = clock()
-                status = update(self)
-                spent[name] += clock() - start
-                return status
-            cls.update = timed
-    sim = Simulation(load_field(FIELDS_DIR / "default.yaml"), tree, rate=100.0, seed=0)
-    start = clock()
-    sim.run(duration)
-    ticks = duration * 100.0
-    out = {name: t / ticks * 1e6 for name, t in spent.items()}
-    out["the three"] = sum(spent.values()) / ticks * 1e6
-    out["tick"] = (clock() - start) / ticks * 1e6
-    print(json.dumps(out))
-
-
-def run(python: str, duration: float, plain: bool) -> dict[str, float]:
-    cmd = [python, str(Path(__file__).resolve()), "--child", "--duration", str(duration)] + (["--plain"] if plain else [])
-    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=ROOT).stdout)
-
-
-def spread(values: list[float]) -> str:
-    return f"{statistics.median(values):.1f} ({min(values):.1f}-{max(values):.1f})"
-
-
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=100.0, help="simulated seconds a run (default 100)")
-    ap.add_argument("--rounds", type=int, default=5, help="runs of each variant (default 5)")
-    ap.add_argument("--against", metavar="PYTHON", help="also run another checkout's interpreter, alternately")
-    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
-    ap.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)
-    args = ap.parse_args()
-    if args.child:
-        child(args.duration, args.plain)
-        return
-    variants = {"fast": (sys.executable, False), "plain": (sys.executable, True)}
-    if args.against:
-        variants["against"] = (args.against, False)
-    results: dict[str, list[dict[str, float]]] = {name: [] for name in variants}
-    for _ in range(args.rounds):
-        for name, (python, plain) in variants.items():
-            results[name].append(run(python, args.duration, plain))
-    figures = list(LEAVES) + ["the three", "tick"]
-    print(f"field_mission.yaml, default field, {args.duration:g} s at 100 Hz; CPU us a tick, median (min-max) of "
-          f"{args.rounds} fresh processes")
-    print("| figure | " + " | ".join(variants) + " | fast / plain |")
-    print("|---|" + "---|" * (len(variants) + 1))
-    for f in figures:
-        cells = [spread([r[f] for r in results[name]]) for name in variants]
-        ratio = statistics.median(r[f] for r in results["fast"]) / statistics.median(r[f] for r in results["plain"])
-        print(f"| {f} | " + " | ".join(cells) + f" | {ratio:.2f} |")
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fast_vs_plain import main  # noqa: E402  (the shared harness, next to this script)
 
 if __name__ == "__main__":
-    main()
+    main(str(Path(__file__).resolve()), __doc__, ("Localise", "FitRows", "ScanPoints"), "tests.behaviours.test_fast_pose", duration=100.0, rounds=5)

@@ -10,7 +10,6 @@ status and feedback message at every tick.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import io
 from pathlib import Path
 from typing import Any
@@ -22,12 +21,12 @@ from rowpilot import capture
 from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.commands.replay import replay
 from rowpilot.sim.field import FlagWindow, load_field
-from rowpilot.sim.session import Simulation
 from rowpilot.trace_line import TraceEncoder
 from rowpilot.trees import FIELD_MISSION, MISSION
 from rowpilot.wire.lidar_ascii import AsciiDecoder
 from rowpilot.wire.scan_proof import ScanProof
 from tests import plain_paths
+from tests.recorded_run import record_run
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -41,19 +40,8 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
     """The capture, the trace, the metrics and a digest of every node's status and message at every tick."""
-    field = dataclasses.replace(load_field(), flags=flags)
-    record, trace = io.StringIO(), io.StringIO()
-    sim = Simulation(field, tree, seed=3, record=record, trace=trace)
-    nodes = list(sim.runner.root.iterate())
-    digest = hashlib.sha256()
-
-    def statuses(_: Simulation) -> None:
-        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
-
-    result = sim.run(seconds, statuses)
-    sim.close()
-    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result, digest.hexdigest()
+    run = record_run(dataclasses.replace(load_field(), flags=flags), tree, seconds)
+    return run.capture, run.trace, run.result, run.statuses
 
 
 @pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), (FIELD_MISSION, 40.0)], ids=["mission", "field_mission"])

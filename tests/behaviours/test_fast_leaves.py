@@ -11,8 +11,6 @@ node's status and feedback message at every tick.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import io
 import math
 import random
 from pathlib import Path
@@ -29,7 +27,6 @@ from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.behaviours.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
-from rowpilot.sim.session import Simulation
 from rowpilot.trees import FIELD_MISSION
 from rowpilot.wire.lidar_ascii import AsciiDecoder, encode
 from rowpilot.wire.scan_proof import ScanProof
@@ -37,6 +34,7 @@ from tests import plain_paths
 
 from . import plain_leaves
 from .field_points import field_lines, segment_points
+from tests.recorded_run import record_run
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -62,20 +60,8 @@ def simulate(field_file: Path, seconds: float,
     field = load_field(field_file)
     if flags is not None:
         field = dataclasses.replace(field, flags=flags)
-    record, trace = io.StringIO(), io.StringIO()
-    sim = Simulation(field, FIELD_MISSION, seed=3, record=record, trace=trace)
-    nodes = list(sim.runner.root.iterate())
-    digest = hashlib.sha256()
-    messages: set[str] = set()
-
-    def statuses(_: Simulation) -> None:
-        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
-        messages.update(n.feedback_message for n in nodes)
-
-    result = sim.run(seconds, statuses)
-    sim.close()
-    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result, digest.hexdigest(), messages
+    run = record_run(field, FIELD_MISSION, seconds)
+    return run.capture, run.trace, run.result, run.statuses, run.messages
 
 
 def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,

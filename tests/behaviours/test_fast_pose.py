@@ -11,11 +11,7 @@ float for float (``float.hex``, array bytes), None for None.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import io
 import math
-from collections import deque
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,17 +19,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys, pose, rows, scan
+from rowpilot.behaviours import keys, pose, rows
 from rowpilot.behaviours.pose import Localise
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.behaviours.values import MotorCommand
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
-from rowpilot.sim.session import Simulation
 from rowpilot.trees import FIELD_MISSION
 from tests.behaviours import plain_pose
 
 from .field_points import field_lines, segment_points
+from tests.recorded_run import record_run
 
 
 def same(a: Any, b: Any) -> bool:
@@ -57,19 +53,8 @@ def plain(m: pytest.MonkeyPatch) -> None:
 
 
 def simulate(field_name: str, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
-    field = dataclasses.replace(load_field(FIELDS_DIR / field_name), flags=flags)
-    record, trace = io.StringIO(), io.StringIO()
-    sim = Simulation(field, FIELD_MISSION, seed=3, record=record, trace=trace)
-    nodes = list(sim.runner.root.iterate())
-    digest = hashlib.sha256()
-
-    def statuses(_: Simulation) -> None:
-        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
-
-    result = sim.run(seconds, statuses)
-    sim.close()
-    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result, digest.hexdigest()
+    run = record_run(dataclasses.replace(load_field(FIELDS_DIR / field_name), flags=flags), FIELD_MISSION, seconds)
+    return run.capture, run.trace, run.result, run.statuses
 
 
 def compare_runs(monkeypatch: pytest.MonkeyPatch, field_name: str, seconds: float,

@@ -10,8 +10,6 @@ geometry, the distances and the motion where the shape of inputs matters.
 
 from __future__ import annotations
 
-import hashlib
-import io
 import math
 
 import numpy as np
@@ -23,27 +21,16 @@ from rowpilot.sim.field import FIELDS_DIR, load_field
 from rowpilot.sim.geometry import Footprint, RayCaster
 from rowpilot.sim.lidar import LidarByteSource, SpinningLidar
 from rowpilot.sim.robot import Tank
-from rowpilot.sim.session import Simulation
 from rowpilot.trees import FIELD_MISSION, MISSION
 from tests.sim import plain_world
 from tests.sim.test_sim_geometry_exact import same_floats
+from tests.recorded_run import record_run
 
 
 def simulate(tree, field_name: str, seconds: float) -> tuple:
     """Everything a run records: capture, trace, metrics (not the wall time), timeline, node statuses."""
-    field = load_field(FIELDS_DIR / field_name)
-    record, trace = io.StringIO(), io.StringIO()
-    sim = Simulation(field, tree, seed=3, record=record, trace=trace)
-    nodes = list(sim.runner.root.iterate())
-    digest = hashlib.sha256()
-
-    def statuses(_: Simulation) -> None:
-        digest.update(repr([(n.status, n.feedback_message) for n in nodes]).encode())
-
-    result = sim.run(seconds, statuses)
-    sim.close()
-    result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
-    return record.getvalue(), trace.getvalue(), result, repr(sim.timeline), digest.hexdigest()
+    run = record_run(load_field(FIELDS_DIR / field_name), tree, seconds)
+    return run.capture, run.trace, run.result, run.timeline, run.statuses
 
 
 @pytest.mark.parametrize("tree,field_name,seconds", [
