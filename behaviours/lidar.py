@@ -184,10 +184,7 @@ class LidarIn(Leaf):
                         changed |= masks[1]
                     array[1] = table[0]
             if changed:
-                feelers, windows, n = self._feelers, self.windows, self.window_len
-                for i in self._dirty[changed]:
-                    feelers[i] = sum([table[a] for a in windows[i]]) // n
-                self._readings = tuple(feelers)
+                self._average(changed)
             bb.accepted = self.decoder.accepted
         bb.readings = self._readings
         bb.dropped = self.decoder.dropped
@@ -198,6 +195,13 @@ class LidarIn(Leaf):
                 bb.last_packet = now
             self._judge(believed, now)
         return Status.SUCCESS
+
+    def _average(self, changed: int) -> None:
+        """Average again the feeler windows in ``changed`` (a bitmask of windows): the readings."""
+        table, feelers, windows, n = self._table, self._feelers, self.windows, self.window_len
+        for i in self._dirty[changed]:
+            feelers[i] = sum([table[a] for a in windows[i]]) // n
+        self._readings = tuple(feelers)
 
     def _update_steady(self) -> Status:
         """``update`` with a clock, no stall and a decoder with ``feed_steady``: the same table, readings,
@@ -236,10 +240,7 @@ class LidarIn(Leaf):
                     if t > void:
                         stamps[angle] = t
             if changed:
-                feelers, windows, n = self._feelers, self.windows, self.window_len
-                for i in self._dirty[changed]:
-                    feelers[i] = sum([table[a] for a in windows[i]]) // n
-                self._readings = tuple(feelers)
+                self._average(changed)
             bb.accepted = self.decoder.accepted
         bb.readings = self._readings
         bb.dropped = self.decoder.dropped
