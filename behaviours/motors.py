@@ -93,12 +93,7 @@ class MotorsOut(Leaf):
         assert self.sink is not None, "setup() binds the sink"
         self.updates += 1
         bb = self.bb
-        # servo_commands(goals, ...) written out (a call a tick less; the same operations in the same order).
-        goals = bb.goals
-        ahead = goals.forward * self.speed_multiplier
-        turn = self.turn_gain * goals.turning
-        center, span = self.center, self.span
-        raw = (center - span * (ahead - turn), center - span * (ahead + turn))
+        raw = servo_commands(bb.goals, self.center, self.span, self.speed_multiplier, self.turn_gain)
         bb.raw = raw
         stopped = self.first_true(self._stop_aliases, self._stop_keys) is not None
         if stopped:

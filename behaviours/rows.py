@@ -331,36 +331,21 @@ class FollowRow(Leaf):
         self.rate_per_turning, self.max_turning = rate_per_turning, max_turning
 
     def update(self) -> Status:
-        # Fast path (tests/behaviours/plain_small.py holds the plain one): one read of the fit, its
-        # middle once, the ends and the clip by comparisons rather than a list, max/min and
-        # steer_rate(); the same floats from the same operations.
-        bb = self.bb
-        fit = bb.fit
-        m = fit.middle()
-        if m is None:  # no plant line: never drive blind
-            bb.goals = Goals(0.0, 0.0)
+        fit = self.bb.fit
+        if fit.middle() is None:  # no plant line: never drive blind
+            self.bb.goals = Goals(0.0, 0.0)
             self.feedback_message = "no plant line: stopped"
             return SUCCESS
-        le, re = fit.left_end, fit.right_end
-        if le is None:
-            past = re is not None and re < 0.0
-        else:
-            past = (le if re is None else max(le, re)) < 0.0
-        if past:
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        if max(ends, default=1.0) < 0.0:
             # Past the line ends: what is left beside is a stub (or an object in line with one);
             # drive straight out rather than steer on it.
-            bb.goals = Goals(0.0, self.forward)
+            self.bb.goals = Goals(0.0, self.forward)
             self.feedback_message = "past the line ends: straight out"
             return SUCCESS
-        rate = self.lateral_gain * m + self.heading_gain * fit.heading  # steer_rate(fit, ...)
-        top = self.max_turning
-        turning = rate / self.rate_per_turning
-        # max(-top, min(top, turning)), comparison for comparison (the same object on ties and NaN)
-        if not turning < top:
-            turning = top
-        if not turning > -top:
-            turning = -top
-        bb.goals = Goals(turning, self.forward)
+        rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
+        turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
+        self.bb.goals = Goals(turning, self.forward)
         return SUCCESS
 
 

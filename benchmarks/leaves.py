@@ -2,18 +2,10 @@
 
     python benchmarks/leaves.py [--duration S] [--rounds N] [--against PYTHON]
 
-Runs ``trees/field_mission.yaml`` on the default field at 100 Hz for
-``--duration`` simulated seconds (default 300: picking, headland turns, and
-the go-home trip from 150 s) in a fresh process per run, and times each of
-the four leaves' ``update()`` by the thread's CPU time (``time.thread_time``;
-the timer adds about 0.5 us a call), with the shipped fast paths and with the
-plain formulations of ``tests/behaviours/plain_leaves.py`` (and the LIDAR
-path's older ones, ``tests/plain_paths.py``) patched in, alternately,
-``--rounds`` times: median (min-max) in us a tick, and the ratio of the
-medians. ``--against PYTHON`` adds a third column, another checkout's
-interpreter (say ``/work/main/.venv/bin/python``). Prints figures for the
-README; asserts nothing. Run it from the repository root (the plain
-formulations live with the tests).
+300 simulated s by default (picking, headland turns, the go-home trip from
+150 s); the plain formulations are those of ``tests/behaviours/plain_leaves.py``
+(and the LIDAR path's older ones, ``tests/plain_paths.py``). How it runs and
+what it prints: ``benchmarks/fast_vs_plain.py``. Run it from the repository root.
 """
 
 from __future__ import annotations

@@ -7,8 +7,7 @@ from __future__ import annotations
 
 from rowpilot.behaviours.base import Status
 from rowpilot.behaviours.motors import servo_commands
-from rowpilot.behaviours.rows import steer_rate
-from rowpilot.behaviours.values import Goals, MotorCommand
+from rowpilot.behaviours.values import MotorCommand
 
 
 def first_true(self, aliases: list[str], keys: tuple[str, ...] | None = None) -> str | None:
@@ -38,7 +37,7 @@ def any_flag_update(self) -> Status:
 
 
 def motors_update(self) -> Status:
-    """``MotorsOut.update``: the commands through ``servo_commands``, the stop keys through ``first_true``."""
+    """``MotorsOut.update`` with the stop keys read through the client (``first_true`` without storage keys)."""
     assert self.sink is not None, "setup() binds the sink"
     self.updates += 1
     bb = self.bb
@@ -62,22 +61,4 @@ def motors_update(self) -> Status:
         self._message = f"L{cmd.left} R{cmd.right}"
         self._message_of = cmd
     self.feedback_message = self._message
-    return Status.SUCCESS
-
-
-def follow_row_update(self) -> Status:
-    """``FollowRow.update``: the ends as a list, ``max``/``min`` and ``steer_rate``."""
-    fit = self.bb.fit
-    if fit.middle() is None:
-        self.bb.goals = Goals(0.0, 0.0)
-        self.feedback_message = "no plant line: stopped"
-        return Status.SUCCESS
-    ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
-    if max(ends, default=1.0) < 0.0:
-        self.bb.goals = Goals(0.0, self.forward)
-        self.feedback_message = "past the line ends: straight out"
-        return Status.SUCCESS
-    rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
-    turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
-    self.bb.goals = Goals(turning, self.forward)
     return Status.SUCCESS

@@ -4,7 +4,6 @@ and tick for tick in simulated runs (the capture, the trace, the metrics and eve
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import py_trees
@@ -16,7 +15,6 @@ from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf
 from rowpilot.behaviours.flags import AnyFlag
 from rowpilot.behaviours.motors import MotorsOut
-from rowpilot.behaviours.rows import FollowRow, RowFit
 from rowpilot.behaviours.values import Goals
 from rowpilot.engine.bound import bound_view
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow
@@ -31,7 +29,6 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(Leaf, "first_true", plain_small.first_true)
     monkeypatch.setattr(AnyFlag, "update", plain_small.any_flag_update)
     monkeypatch.setattr(MotorsOut, "update", plain_small.motors_update)
-    monkeypatch.setattr(FollowRow, "update", plain_small.follow_row_update)
 
 
 # A go-home episode (AnyFlag's flags true), a post in the aisle (stops, straight-out runs past the line ends).
@@ -106,36 +103,7 @@ def test_first_true_names_the_first_true_key_and_reads_no_further() -> None:
     py_trees.blackboard.Blackboard.clear()
 
 
-# --- FollowRow: comparisons for the list, max/min and steer_rate ------------------------------------------
-
-ends = st.one_of(st.none(), st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, -0.0, -1e-300]))
-sides = st.one_of(st.none(), st.floats(-2.0, 2.0), st.sampled_from([0.0, -0.0]))
-
-
-@settings(max_examples=500, deadline=None)
-@given(st.one_of(st.none(), st.floats(allow_nan=True), st.sampled_from([0.0, -0.0, 1e308])), sides, sides, ends, ends,
-       st.floats(0.3, 1.5), st.floats(0.0, 1.0), st.floats(-50.0, 50.0), st.floats(-10.0, 10.0),
-       st.sampled_from([0.1, 0.5, 1.0]))
-def test_follow_row_steers_as_the_plain_update(slope: float | None, left: float | None, right: float | None,
-                                              left_end: float | None, right_end: float | None, width: float,
-                                              forward: float, lateral: float, heading: float, top: float) -> None:
-    fit = RowFit(slope, left, right, left_end, right_end, 0, width)
-    got = []
-    for update in (FollowRow.update, plain_small.follow_row_update):
-        py_trees.blackboard.Blackboard.clear()
-        leaf = FollowRow(forward=forward, lateral_gain=lateral, heading_gain=heading, max_turning=top)
-        leaf.wire()
-        leaf.feedback_message = "before"
-        STORAGE[keys.ROW_FIT] = fit
-        status = update(leaf)
-        goals = STORAGE[keys.GOALS]
-        got.append((status, leaf.feedback_message, type(goals), [math.copysign(1.0, g) for g in goals], repr(goals)))
-    assert got[0] == got[1]
-    assert got[0][2] is Goals
-    py_trees.blackboard.Blackboard.clear()
-
-
-# --- MotorsOut: servo_commands written out, the stop keys through the storage pass -----------------------
+# --- MotorsOut: the stop keys through the storage pass -----------------------
 
 
 class Sink:
