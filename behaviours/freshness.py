@@ -28,6 +28,7 @@ stale, as the original robot had no clock.
 from __future__ import annotations
 
 import math
+from typing import Any
 from typing import Iterable, Sequence
 
 import numpy as np

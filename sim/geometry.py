@@ -215,7 +215,7 @@ class RayCaster:
             out.append(inf if best > self.max_range else best)
         return out
 
-    def _circles_in(self, x0: float, x1: float, y0: float, y1: float) -> list[tuple[float, float, float]]:
+    def _circles_in(self, x0: float, x1: float, y0: float, y1: float) -> list[tuple[float, float, float, float]]:
         """(x, y, r^2, r + margin) of the circles whose bounding box meets [x0, x1] x [y0, y1]."""
         if self.n_circles <= _FEW_CIRCLES:
             return [r[4:] for r in self._circ_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
@@ -358,16 +358,16 @@ class Footprint:
         ch, sh = math.cos(heading), math.sin(heading)
         hx, hy = self.hx, self.hy
         best, what = math.inf, None
-        for d, kind, obj in near:
+        for d, kind, what_ in near:
             if d - rmax > upper or d - rmax >= best:
                 continue
             if kind == 0:
-                (ax, ay, bx, by), label = obj
+                (ax, ay, bx, by), label = what_
                 ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
                 e = _rect_segment(hx, hy, ax * ch + ay * sh, -ax * sh + ay * ch, bx * ch + by * sh, -bx * sh + by * ch)
             else:
-                cx, cy, r = self._circ_list[obj]
-                label = self._circ_kinds[obj]
+                cx, cy, r = self._circ_list[what_]
+                label = self._circ_kinds[what_]
                 cx, cy = cx - x, cy - y
                 lx = abs(cx * ch + cy * sh) - hx
                 ly = abs(-cx * sh + cy * ch) - hy

@@ -33,7 +33,8 @@ is "beds" (over a bed or beside the outer ones), and outside them "out".
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from dataclasses import field as _field
 from typing import Any
 
 from typing import TYPE_CHECKING
@@ -197,24 +198,24 @@ class Metrics:
     distance: float = 0.0
     ticks: int = 0
     region: str = ""
-    aisles_completed: list[dict[str, Any]] = field(default_factory=list)
-    turns: list[TurnAttempt] = field(default_factory=list)
-    cross: _Stats = field(default_factory=_Stats)
-    cross_in: _Stats = field(default_factory=_Stats)
-    head: _Stats = field(default_factory=_Stats)
-    head_in: _Stats = field(default_factory=_Stats)
+    aisles_completed: list[dict[str, Any]] = _field(default_factory=list)
+    turns: list[TurnAttempt] = _field(default_factory=list)
+    cross: _Stats = _field(default_factory=_Stats)
+    cross_in: _Stats = _field(default_factory=_Stats)
+    head: _Stats = _field(default_factory=_Stats)
+    head_in: _Stats = _field(default_factory=_Stats)
     min_clearance: float = math.inf
     min_clearance_where: tuple[float, float] | None = None
     min_clearance_aisle: float = math.inf
     left_field: tuple[float, float, float] | None = None  # t, x, y
-    module_ticks: dict[str, int] = field(default_factory=dict)
-    module_changes: list[tuple[float, str]] = field(default_factory=list)
-    go_home_states: list[tuple[float, str]] = field(default_factory=list)
+    module_ticks: dict[str, int] = _field(default_factory=dict)
+    module_changes: list[tuple[float, str]] = _field(default_factory=list)
+    go_home_states: list[tuple[float, str]] = _field(default_factory=list)
     go_home_start: tuple[float, float, float] | None = None  # t, x, y when GoHome first ran
     go_home_min_dist: float = math.inf
     go_home_min_at: float | None = None
-    trail: list[tuple[float, float, float]] = field(default_factory=list)  # x, y, heading per tick
-    trail_modules: list[str] = field(default_factory=list)
+    trail: list[tuple[float, float, float]] = _field(default_factory=list)  # x, y, heading per tick
+    trail_modules: list[str] = _field(default_factory=list)
     last_aisle: int | None = None  # the aisle the robot was last in
 
     def __post_init__(self) -> None:
@@ -230,8 +231,8 @@ class Metrics:
         self._aisle_y = tuple(a.y for a in f.aisles)
         self._visit: tuple[int, str, float] | None = None  # aisle, end entered by, time
         self._last: tuple[float, float] | None = None
-        self._module = None
-        self._go_home_state = None
+        self._module: str | None = None
+        self._go_home_state: str | None = None
         x, y, _ = f.start
         self.region, _ = self._where(x, y)
         self._enter(self.region, x, y, 0.0)
@@ -290,7 +291,7 @@ class Metrics:
                 self.min_clearance_where = (x, y)
         self.episodes.update(t, x, y, heading, module, world.flags() if flags is None else flags, aisle,
                              self.last_aisle)
-        if in_aisle:
+        if in_aisle and self._visit is not None:  # (in_aisle holds only with a visit)
             k, entered, _ = self._visit
             if clearance < self.min_clearance_aisle:
                 self.min_clearance_aisle = clearance
