@@ -397,11 +397,14 @@ class LineFile:
         self._pending: list[str] = []
         self._flushed = clock()
 
-    def write(self, text: str) -> None:
-        """Queue ``text``, whole lines ending in a newline; flush when the last flush is ``flush_every`` old."""
+    def write(self, text: str) -> int:
+        """Queue ``text``, whole lines ending in a newline; flush when the last flush is ``flush_every`` old.
+
+        Returns ``len(text)``, as a text file's ``write`` does (it stands in for one: ``IO[str]``)."""
         self._pending.append(text)
         if self.clock() - self._flushed >= self.flush_every:
             self.flush()
+        return len(text)
 
     def flush(self) -> None:
         self._flushed = self.clock()

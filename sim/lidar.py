@@ -188,7 +188,8 @@ class LidarByteSource:
             if done > sent:
                 end += done
                 sent = done
-        out = self._bytes[self._sent:end]
+        # (end <= _sent gives b"" in Python; compiled by mypyc such a slice fails: no slice ends before it starts)
+        out = self._bytes[self._sent:end] if end > self._sent else b""
         if whole:
             del times[:whole]
             self._bytes = self._bytes[whole * PACKET_SIZE:]

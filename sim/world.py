@@ -138,7 +138,7 @@ class World:
         return active
 
     # -- stepping ----------------------------------------------------------------
-    def advance(self, dt: float, left: int, right: int) -> list[tuple[int, int]]:
+    def advance(self, dt: float, left: float, right: float) -> list[tuple[int, int]]:
         """Drive ``dt`` s under servo commands ``left``/``right``; the LIDAR measurements sampled meanwhile."""
         if dt < 0:
             raise ValueError("dt must be >= 0")

@@ -35,6 +35,7 @@ from tests import plain_paths
 from . import plain_leaves
 from .field_points import field_lines, segment_points
 from tests.recorded_run import record_run
+from tests.state import state
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -272,7 +273,7 @@ def _lidar_run(ticks: list[tuple[bytes, float, bool]], windows: tuple = ()) -> l
         out.append((tuple(h.get(keys.LIDAR_TABLE)), tuple(h.get(keys.LIDAR_STAMPS)), h.get(keys.READINGS),
                     h.get(keys.LIDAR_STALE), h.get(keys.LIDAR_ACCEPTED), h.get(keys.LIDAR_DROPPED),
                     h.get(keys.LIDAR_BYTES_DROPPED), h.get(keys.LIDAR_LAST_PACKET), leaf.feedback_message,
-                    sorted(h.written), dict(vars(proof))))
+                    sorted(h.written), state(proof)))
     return out
 
 
@@ -304,7 +305,7 @@ def test_feed_proven_believes_what_every_sample_through_the_proof_does(ticks: li
     for data, now, _ in ticks:
         out, believed = fast.feed_proven(data, now)
         assert (out, believed) == plain_leaves.ascii_feed_proven(slow, data, now)
-        assert vars(fast.proof) == vars(slow.proof)
+        assert state(fast.proof) == state(slow.proof)
 
 
 @pytest.mark.parametrize("direction", [1, -1])

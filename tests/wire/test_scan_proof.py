@@ -11,6 +11,7 @@ from rowpilot.wire import lidar_ascii
 from rowpilot.wire import rplidar as rp
 from rowpilot.wire.lidar_ascii import AsciiDecoder
 from rowpilot.wire.scan_proof import ASCII_LIMITS, RPLIDAR_LIMITS, ScanProof
+from tests.state import state
 
 
 def ascii_stream(angles) -> bytes:
@@ -166,7 +167,7 @@ def test_the_inline_steady_state_decides_exactly_as_sample_by_sample(n, base, pe
         for s in samples[k:k + per_tick]:
             one.sample(s[0], s[1], s[2], now, a)
         batch.feed(samples[k:k + per_tick], now, b)
-        assert vars(one) == vars(batch)  # the whole proof state, not only what it believed so far
+        assert state(one) == state(batch)  # the whole proof state, not only what it believed so far
     assert a == b and (one.turns, one.breaks, one.locked) == (batch.turns, batch.breaks, batch.locked)
     locked_runs.append(one.turns > 0)
 

@@ -1,0 +1,166 @@
+"""The compiled build: which modules mypyc compiles, and when their compiled form is the one imported.
+
+The simulator's per-tick code and the LIDAR wire decoders are plain Python,
+written out for speed (ray tests, packet tables, metrics). ``pip install``
+compiles the modules in :data:`MODULES` with mypyc (``setup.py``): the same
+source, as C, about 1.2x a simulated run, and the same floats bit for bit
+(IEEE double arithmetic and the same libm calls; ``tests/test_compiled.py``
+runs missions both ways and compares every byte). Where no C compiler is
+found, or ``ROWPILOT_PURE_PYTHON=1`` is set at install, the install is pure
+Python and works the same, slower.
+
+An editable install builds the extensions beside their sources (``sim/world.cpython-311-….so``
+next to ``sim/world.py``), and Python imports an extension before a ``.py``
+of the same name: an edited source would be shadowed by its old build. So the
+build records each source's SHA-256 in :data:`MANIFEST`, and :func:`install`
+(run by ``rowpilot/__init__.py``, before any of these modules is imported)
+puts a finder first on ``sys.meta_path`` that imports the sources instead, all
+of them, when:
+
+- ``ROWPILOT_PURE_PYTHON`` is set (to anything but ``""`` or ``0``) now;
+- any source differs from the one compiled (a warning says which, and to
+  run ``pip install -e .`` again), or any extension is missing.
+
+All or none: compiled code checks the native types of the other compiled
+modules, so one module from source beside compiled ones would break them.
+:func:`status` says which build is in use, and why.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.abc
+import importlib.machinery
+import importlib.util
+import json
+import os
+import sys
+import warnings
+from pathlib import Path
+from types import ModuleType
+from typing import Sequence
+
+__all__ = ["MODULES", "MANIFEST", "ENV", "Status", "status", "install", "source_digest"]
+
+#: The compiled modules, each with its source file relative to the project root (pyproject's package-dir).
+MODULES: dict[str, str] = {
+    "rowpilot.sim.geometry": "sim/geometry.py",
+    "rowpilot.sim.robot": "sim/robot.py",
+    "rowpilot.sim.world": "sim/world.py",
+    "rowpilot.sim.lidar": "sim/lidar.py",
+    "rowpilot.sim.metrics": "sim/metrics.py",
+    "rowpilot.sim.session": "sim/session.py",
+    "rowpilot.wire.scan_proof": "rowpilot/wire/scan_proof.py",
+    "rowpilot.wire.lidar_ascii": "rowpilot/wire/lidar_ascii.py",
+    "rowpilot.behaviours.freshness": "behaviours/freshness.py",
+}
+#: mypyc's shared library of the group (its runtime and every module's code): rowpilot/native__mypyc.*.so
+GROUP = "rowpilot.native"
+#: Written by the build beside this file: {"modules": {module: sha256 of the source compiled}}.
+MANIFEST = Path(__file__).with_name("compiled.json")
+#: Set to anything but "" or "0": the sources are imported (at install: nothing is compiled).
+ENV = "ROWPILOT_PURE_PYTHON"
+
+
+def pure_requested(environ: "os._Environ[str] | dict[str, str]" = os.environ) -> bool:
+    return environ.get(ENV, "") not in ("", "0")
+
+
+def source_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+class Status:
+    """Which build the compiled modules come from: ``compiled`` (bool) and ``reason`` (one line)."""
+
+    def __init__(self, compiled: bool, reason: str) -> None:
+        self.compiled, self.reason = compiled, reason
+
+    def __repr__(self) -> str:
+        return f"Status(compiled={self.compiled}, reason={self.reason!r})"
+
+
+def _locate(module: str) -> tuple[Path | None, Path | None]:
+    """(the source file, the extension file) of a compiled module where this install keeps them."""
+    package, _, leaf = module.rpartition(".")
+    spec = importlib.util.find_spec(package) if package not in sys.modules else sys.modules[package].__spec__
+    if spec is None or not spec.submodule_search_locations:
+        return None, None
+    source = extension = None
+    for folder in map(Path, spec.submodule_search_locations):
+        if source is None and (folder / f"{leaf}.py").is_file():
+            source = folder / f"{leaf}.py"
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            if extension is None and (folder / f"{leaf}{suffix}").is_file():
+                extension = folder / f"{leaf}{suffix}"
+    return source, extension
+
+
+def _judge() -> tuple[Status, dict[str, Path]]:
+    """The build to use, and each module's source (for the finder when it is the sources)."""
+    sources: dict[str, Path] = {}
+    extensions: dict[str, Path | None] = {}
+    for module in MODULES:
+        src, ext = _locate(module)
+        if src is not None:
+            sources[module] = src
+        extensions[module] = ext
+    if pure_requested():
+        return Status(False, f"{ENV} is set: the sources are imported"), sources
+    if not any(extensions.values()):
+        return Status(False, "not compiled (installed without mypyc or a C compiler): the sources are imported"), sources
+    missing = [m for m, e in extensions.items() if e is None]
+    if missing:
+        return Status(False, f"the compiled build lacks {', '.join(missing)}: the sources are imported"), sources
+    try:
+        recorded = json.loads(MANIFEST.read_text())["modules"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return Status(False, f"{MANIFEST.name} is missing or unreadable: the sources are imported"), sources
+    changed = [m for m in MODULES if m not in recorded or m not in sources or source_digest(sources[m]) != recorded[m]]
+    if changed:
+        reason = (f"{', '.join(changed)} changed since the build: the sources are imported "
+                  f"(pip install -e . compiles them again)")
+        return Status(False, reason), sources
+    return Status(True, f"compiled with mypyc ({len(MODULES)} modules)"), sources
+
+
+class _SourceFinder(importlib.abc.MetaPathFinder):
+    """Imports the compiled modules from their ``.py`` sources (the extension beside each is not used)."""
+
+    def __init__(self, sources: dict[str, Path]) -> None:
+        self.sources = sources
+
+    def find_spec(self, fullname: str, path: Sequence[str] | None = None,
+                  target: ModuleType | None = None) -> importlib.machinery.ModuleSpec | None:
+        src = self.sources.get(fullname)
+        if src is None:
+            return None
+        return importlib.util.spec_from_file_location(fullname, src)
+
+
+_status: Status | None = None
+
+
+def install() -> Status:
+    """Decide the build once per process and, when it is the sources, put their finder first."""
+    global _status
+    if _status is not None:
+        return _status
+    loaded = [m for m in MODULES if m in sys.modules]
+    if loaded:  # imported before rowpilot decided (not through rowpilot/__init__): leave them as they came
+        first = sys.modules[loaded[0]]
+        compiled = not str(getattr(first, "__file__", "")).endswith(".py")
+        _status = Status(compiled, "imported before rowpilot.compiled.install()")
+        return _status
+    status, sources = _judge()
+    if not status.compiled:
+        sys.meta_path.insert(0, _SourceFinder(sources))
+        if "changed since the build" in status.reason:
+            warnings.warn(f"rowpilot: {status.reason}", RuntimeWarning, stacklevel=2)
+    _status = status
+    return status
+
+
+def status() -> Status:
+    """The build in use in this process (deciding it if nothing has yet)."""
+    return install()

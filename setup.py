@@ -1,0 +1,110 @@
+"""Build: everything is in pyproject.toml except the compiled modules (rowpilot/compiled.py says which and why).
+
+``pip install`` compiles them with mypyc when it can; when it cannot (no C
+compiler, mypyc refuses a module) or ``ROWPILOT_PURE_PYTHON=1`` is set, the
+install is pure Python and says so. Either way rowpilot works the same.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import sys
+from pathlib import Path
+
+from setuptools import setup
+from setuptools.command.build_ext import build_ext
+
+ROOT = Path(__file__).resolve().parent
+# rowpilot/compiled.py alone (importing the package would need its dependencies, absent from a build).
+_spec = importlib.util.spec_from_file_location("_rowpilot_compiled", ROOT / "rowpilot" / "compiled.py")
+assert _spec is not None and _spec.loader is not None
+compiled = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(compiled)
+
+# pyproject's package-dir: the installed package name of each top-level source folder.
+PACKAGE_DIRS = {"rowpilot": "rowpilot", "rowpilot/behaviours": "behaviours", "rowpilot/trees": "trees",
+                "rowpilot/hardware": "hardware", "rowpilot/sim": "sim"}
+
+
+def say(message: str) -> None:
+    print(f"rowpilot build: {message}", file=sys.stderr)
+
+
+def staged_sources(stage: Path) -> list[str]:
+    """The compiled modules' paths in a tree laid out as installed (rowpilot/sim/world.py, …).
+
+    mypy names a module after its path; the source tree's folders (sim/,
+    behaviours/) are installed under rowpilot/, so mypyc reads them through
+    links that give them their installed names.
+    """
+    pkg = stage / "rowpilot"
+    pkg.mkdir(parents=True, exist_ok=True)
+    for entry in (ROOT / "rowpilot").iterdir():
+        link = pkg / entry.name
+        if not link.exists() and entry.name != "__pycache__":
+            link.symlink_to(entry)
+    for installed, folder in PACKAGE_DIRS.items():
+        link = stage / installed
+        if installed != "rowpilot" and not link.exists():
+            link.symlink_to(ROOT / folder, target_is_directory=True)
+    out = []
+    for module in compiled.MODULES:
+        out.append(str(stage.joinpath(*module.split(".")).with_suffix(".py")))
+    return out
+
+
+class OptionalBuildExt(build_ext):
+    """build_ext that leaves the install pure Python when compiling fails, instead of failing it."""
+
+    def run(self) -> None:
+        if compiled.MANIFEST.exists():
+            compiled.MANIFEST.unlink()  # written again only when every module has compiled
+        try:
+            super().run()
+        except Exception as exc:  # no compiler, a compile error: rowpilot runs from its sources
+            say(f"compiling failed ({exc}); the install is pure Python")
+            return
+        write_manifest()
+
+    def build_extension(self, ext) -> None:  # type: ignore[no-untyped-def]
+        try:
+            super().build_extension(ext)
+        except Exception as exc:
+            say(f"compiling {ext.name} failed ({exc}); the install is pure Python")
+            raise
+
+
+def write_manifest() -> None:
+    """Each compiled source's SHA-256, for rowpilot.compiled to tell an up-to-date build from a stale one."""
+    digests = {m: compiled.source_digest(ROOT / path) for m, path in compiled.MODULES.items()}
+    compiled.MANIFEST.write_text(json.dumps({"modules": digests}, indent=1, sort_keys=True) + "\n")
+
+
+def extensions() -> list:
+    if compiled.pure_requested():
+        say(f"{compiled.ENV} is set: nothing is compiled")
+        return []
+    try:
+        from mypyc.build import mypycify
+    except ImportError:
+        say("mypyc is not installed: nothing is compiled")
+        return []
+    build = ROOT / "build"
+    paths = staged_sources(build / "mypyc-src")
+    try:
+        exts = mypycify(
+            ["--follow-imports=silent", "--ignore-missing-imports", f"--cache-dir={build / 'mypy-cache'}", *paths],
+            opt_level="3", group_name=compiled.GROUP, target_dir=str(build / "mypyc"),
+        )
+    except (SystemExit, Exception) as exc:  # mypy's type errors end in SystemExit
+        say(f"mypyc refused the modules ({exc!r}); the install is pure Python")
+        return []
+    return exts
+
+
+exts = extensions()
+if not exts and compiled.MANIFEST.exists():
+    compiled.MANIFEST.unlink()  # a pure install: no record of an older build
+setup(ext_modules=exts, cmdclass={"build_ext": OptionalBuildExt})
