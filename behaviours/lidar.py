@@ -11,6 +11,7 @@ from rowpilot.behaviours import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status, binding
 from rowpilot.behaviours.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn, WindowSet, window
 from rowpilot.behaviours.io import ByteSource, Clock
+from rowpilot.behaviours.lidar_table import write_steady
 from rowpilot.behaviours.values import FEELER_ANGLES
 from rowpilot.wire import lidar_decoder
 
@@ -219,21 +220,7 @@ class LidarIn(Leaf):
             max_range, masks, quirk = self.max_range, self._masks, self.angle1_quirk
             if now <= self._void:
                 steady = 0  # nothing arrived after a stall ended at or after now counts (as in _judge)
-            changed = 0  # the feeler windows whose angles this tick changed
-            i = 0
-            for angle, distance in measurements:
-                if i < steady:
-                    stamps[angle] = now
-                i += 1
-                if distance == 0 or distance > max_range:
-                    distance = max_range
-                if table[angle] != distance:  # the array mirrors the list (setup): it changes only with it
-                    table[angle] = array[angle] = distance
-                    changed |= masks[angle]
-                if angle == 1 and quirk:
-                    if table[1] != table[0]:
-                        table[1] = array[1] = table[0]
-                        changed |= masks[1]
+            changed = write_steady(measurements, steady, now, table, array, stamps, max_range, masks, quirk)
             if believed:
                 void = self._void
                 for angle, t in believed:

@@ -53,6 +53,9 @@ MODULES: dict[str, str] = {
     "rowpilot.wire.scan_proof": "rowpilot/wire/scan_proof.py",
     "rowpilot.wire.lidar_ascii": "rowpilot/wire/lidar_ascii.py",
     "rowpilot.behaviours.freshness": "behaviours/freshness.py",
+    "rowpilot.behaviours.odometry": "behaviours/odometry.py",
+    "rowpilot.behaviours.rowfit": "behaviours/rowfit.py",
+    "rowpilot.behaviours.lidar_table": "behaviours/lidar_table.py",
 }
 #: mypyc's shared library of the group (its runtime and every module's code): rowpilot/native__mypyc.*.so
 GROUP = "rowpilot.native"

@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import re
 
+from rowpilot import compiled
 from rowpilot.wire.scan_proof import ASCII_LIMITS, ScanProof
 
 PACKET_SIZE = 12
@@ -29,6 +30,36 @@ def _digit_tables() -> tuple[dict[bytes, int | None], dict[bytes, int]]:
     Built once, by the first decoder (a few ms; not at import, which the simulator and the tools pay)."""
     angles = {b"%03d" % a: (a if a <= MAX_ANGLE else None) for a in range(1000)}
     return angles, dict(zip([b"%04d" % d for d in range(10_000)], range(10_000)))
+
+
+def whole_packets(buf: bytes) -> list[tuple[int, int]] | None:
+    """``feed``'s packets of ``buf``, byte by byte, when ``buf`` is whole packets and at most the start of one more.
+
+    That is the stream of a sensor in step (the simulator's, a bridge's):
+    every 12 bytes ``A,ddd,dddd,Z``, then nothing or an unfinished packet (an
+    ``A`` and no other). There the regular expression finds exactly these
+    packets and keeps exactly the tail. None for anything else, which the
+    regular expression decides. Compiled (``rowpilot/compiled.py``) this is
+    several times faster than the expression and its tables; interpreted it
+    is slower, so ``feed`` uses it only when compiled.
+    """
+    n = len(buf)
+    whole = n - n % PACKET_SIZE
+    out: list[tuple[int, int]] = []
+    for p in range(0, whole, PACKET_SIZE):
+        if buf[p] != 65 or buf[p + 1] != 44 or buf[p + 5] != 44 or buf[p + 10] != 44 or buf[p + 11] != 90:
+            return None  # not "A,", ",", ",Z" where they belong
+        a0, a1, a2 = buf[p + 2] - 48, buf[p + 3] - 48, buf[p + 4] - 48
+        d0, d1, d2, d3 = buf[p + 6] - 48, buf[p + 7] - 48, buf[p + 8] - 48, buf[p + 9] - 48
+        if not (0 <= a0 <= 9 and 0 <= a1 <= 9 and 0 <= a2 <= 9
+                and 0 <= d0 <= 9 and 0 <= d1 <= 9 and 0 <= d2 <= 9 and 0 <= d3 <= 9):
+            return None  # a digit that is not one
+        angle = a0 * 100 + a1 * 10 + a2
+        if angle <= MAX_ANGLE:  # (the tables drop the others)
+            out.append((angle, d0 * 1000 + d1 * 100 + d2 * 10 + d3))
+    if whole < n and (buf[whole] != 65 or buf.find(b"A", whole + 1) != -1):
+        return None  # the tail is not the start of one packet
+    return out
 
 
 def encode(angle: int, distance_mm: int) -> bytes:
@@ -53,9 +84,19 @@ class AsciiDecoder:
         self.accepted = 0
         self.dropped = 0
         self.bytes_dropped = 0
+        self.walk = compiled.status().compiled  # whole_packets first (worth it compiled only)
 
     def feed(self, data: bytes) -> list[tuple[int, int]]:
         buf = self._pending + data if self._pending else data
+        if self.walk:
+            walked = whole_packets(buf)
+            if walked is not None:
+                n = len(buf) // PACKET_SIZE  # whole packets; the rest, if any, is the unfinished one kept
+                self._pending = buf[n * PACKET_SIZE:]
+                self.accepted += len(walked)
+                self.dropped += n - len(walked)
+                self.bytes_dropped += (n - len(walked)) * PACKET_SIZE
+                return walked
         # findall hands back the digit groups as bytes; the tables turn them
         # into ints in one lookup each (int() on bytes costs several times that)
         # and drop angles over 359 (the original wrote out of bounds there).

@@ -19,7 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys, pose, rows
+from rowpilot.behaviours import keys, pose, rowfit, rows
 from rowpilot.behaviours.pose import Localise
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.testing import LeafHarness
@@ -247,7 +247,7 @@ def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: di
     rng = np.random.default_rng(case["seed"])
     n, bin_m = case["n"], case["bin_m"]
     nb = int(math.ceil(8.0 / bin_m))
-    shifts, offsets, trig = pose._shift_table(math.radians(case["search"][0]), math.radians(case["search"][1]), nb)
+    shifts, offsets, trig = rowfit._shift_table(math.radians(case["search"][0]), math.radians(case["search"][1]), nb)
     r = rng.uniform(0.0, case["r_max"], n)
     a = np.radians(rng.integers(0, 360, n).astype(float))
     ph = rng.uniform(-case["ph"], case["ph"], n)
@@ -261,7 +261,7 @@ def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: di
         py = target - r * s + y
         if np.abs(py).max() > 1e3:
             return  # out of bounds: the other test's case
-    got = pose._search_bins(r, a, py, ph, y, bin_m, trig, nb)
+    got = rowfit._search_bins(r, a, py, ph, y, bin_m, trig, nb)
     if got is not None:
         assert same(got, plain_bins(r, a, py, ph, y, bin_m, shifts, nb) + offsets)
     if case["edge"] == 0.0:
@@ -270,14 +270,14 @@ def test_the_search_bins_by_one_sine_a_point_are_the_plain_bins_or_none(case: di
 
 def test_the_search_bins_leave_out_of_bounds_inputs_to_the_plain_formula() -> None:
     rng = np.random.default_rng(9)
-    shifts, _, trig = pose._shift_table(math.radians(25.0), math.radians(2.0), 267)
+    shifts, _, trig = rowfit._shift_table(math.radians(25.0), math.radians(2.0), 267)
     r, a = rng.uniform(0.2, 2.9, 200), np.radians(np.arange(200.0))
     ph, py = np.zeros(200), np.zeros(200)
-    assert pose._search_bins(r, a, py, ph, 0.0, 0.03, trig, 267) is not None
+    assert rowfit._search_bins(r, a, py, ph, 0.0, 0.03, trig, 267) is not None
     for args in ((r * 50, a, py, ph, 0.0, 0.03), (r, a, py + 2e3, ph, 2e3, 0.03), (r, a + 30.0, py, ph, 0.0, 0.03),
                  (r, a, py, ph - 25.0, 0.0, 0.03), (r, a, py, ph, 0.0, 0.005), (r, a, py, ph, 1e4, 0.03),
                  (np.where(r > 1.0, np.nan, r), a, py, ph, 0.0, 0.03)):
-        assert pose._search_bins(*args, trig, 267) is None
+        assert rowfit._search_bins(*args, trig, 267) is None
     # Far from the start (a large field), a search of more than a turn: the same fit as the plain one.
     for y, search, step in ((1e3 - 1.0, 0.44, 0.035), (5e3, 0.44, 0.035), (0.0, 7.0, 1.0), (0.0, -0.4, -0.03)):
         args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, search, step)
