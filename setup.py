@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -59,14 +58,19 @@ class OptionalBuildExt(build_ext):
     """build_ext that leaves the install pure Python when compiling fails, instead of failing it."""
 
     def run(self) -> None:
-        if compiled.MANIFEST.exists():
-            compiled.MANIFEST.unlink()  # written again only when every module has compiled
+        # The build record goes where the extensions go: beside the sources (an editable install), or the wheel.
+        inplace = bool(self.inplace or getattr(self, "editable_mode", False))
+        record = compiled.MANIFEST if inplace else Path(self.build_lib) / "rowpilot" / compiled.MANIFEST.name
+        if record.exists():
+            record.unlink()  # written again only when every module has compiled
         try:
             super().run()
         except Exception as exc:  # no compiler, a compile error: rowpilot runs from its sources
             say(f"compiling failed ({exc}); the install is pure Python")
             return
-        write_manifest()
+        record.parent.mkdir(parents=True, exist_ok=True)
+        write_manifest(record)
+        say(f"compiled {len(compiled.MODULES)} modules with mypyc")
 
     def build_extension(self, ext) -> None:  # type: ignore[no-untyped-def]
         try:
@@ -76,10 +80,10 @@ class OptionalBuildExt(build_ext):
             raise
 
 
-def write_manifest() -> None:
+def write_manifest(path: Path) -> None:
     """Each compiled source's SHA-256, for rowpilot.compiled to tell an up-to-date build from a stale one."""
-    digests = {m: compiled.source_digest(ROOT / path) for m, path in compiled.MODULES.items()}
-    compiled.MANIFEST.write_text(json.dumps({"modules": digests}, indent=1, sort_keys=True) + "\n")
+    digests = {m: compiled.source_digest(ROOT / src) for m, src in compiled.MODULES.items()}
+    path.write_text(json.dumps({"modules": digests}, indent=1, sort_keys=True) + "\n")
 
 
 def extensions() -> list:

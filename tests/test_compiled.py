@@ -1,0 +1,106 @@
+"""The compiled build (rowpilot/compiled.py, setup.py): in use after install, and bit for bit the sources' runs.
+
+Every simulated run is made twice in fresh processes, compiled and with
+``ROWPILOT_PURE_PYTHON=1`` (the sources), and everything it recorded is
+compared: capture, trace, metrics, every node's status and message at every
+tick. The hypothesis tests of the fast paths against their plain references
+(tests/*/test_fast_*.py) run on whichever build is installed: compiled, in CI.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rowpilot import compiled
+from rowpilot.trees import FIELD_MISSION, MISSION
+
+RUN = Path(__file__).with_name("compiled_run.py")
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run(tree: Path, field: str, seconds: float, pure: bool) -> dict:
+    env = {k: v for k, v in os.environ.items() if k != compiled.ENV}
+    if pure:
+        env[compiled.ENV] = "1"
+    done = subprocess.run([sys.executable, str(RUN), str(tree), field, str(seconds)], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def both(tree: Path, field: str, seconds: float) -> None:
+    fast, plain = run(tree, field, seconds, pure=False), run(tree, field, seconds, pure=True)
+    assert fast["compiled"], f"the run was not compiled: {fast['reason']}"
+    assert not plain["compiled"]
+    assert fast["ticks"] == plain["ticks"] == round(seconds * 100)
+    assert fast["digest"] == plain["digest"]
+
+
+def test_the_install_runs_the_compiled_build() -> None:
+    """After ``pip install -e .`` on a machine with a C compiler (CI's), every listed module is an extension."""
+    if compiled.pure_requested():
+        pytest.fail(f"{compiled.ENV} is set: this test checks the compiled build (unset it)")
+    status = compiled.status()
+    assert status.compiled, f"not the compiled build: {status.reason}"
+    for module in compiled.MODULES:
+        __import__(module)
+        assert not sys.modules[module].__file__.endswith(".py"), module
+
+
+def test_the_sources_are_imported_when_asked() -> None:
+    code = "import rowpilot.compiled as c, rowpilot.sim.world as w; print(c.status().compiled, w.__file__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, compiled.ENV: "1"}).stdout.split()
+    assert out[0] == "False" and out[1].endswith("world.py")
+
+
+def test_an_edited_source_is_imported_not_its_old_build(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A build record whose digest is not the source's: the sources are imported (all of them), with the reason."""
+    recorded = json.loads(compiled.MANIFEST.read_text())
+    recorded["modules"]["rowpilot.sim.robot"] = "0" * 64
+    manifest = tmp_path / "compiled.json"
+    manifest.write_text(json.dumps(recorded))
+    monkeypatch.setattr(compiled, "MANIFEST", manifest)
+    monkeypatch.delenv(compiled.ENV, raising=False)
+    status, sources = compiled._judge()
+    assert not status.compiled and "rowpilot.sim.robot changed since the build" in status.reason
+    assert set(sources) == set(compiled.MODULES)
+    spec = compiled._SourceFinder(sources).find_spec("rowpilot.sim.world")
+    assert spec is not None and spec.origin.endswith("world.py")
+    assert compiled._SourceFinder(sources).find_spec("rowpilot.sim.field") is None  # not compiled: left alone
+    manifest.unlink()
+    status, _ = compiled._judge()
+    assert not status.compiled and "compiled.json is missing" in status.reason
+
+
+def test_the_build_record_names_every_compiled_module_and_its_source() -> None:
+    recorded = json.loads(compiled.MANIFEST.read_text())["modules"]
+    assert set(recorded) == set(compiled.MODULES)
+    for module, path in compiled.MODULES.items():
+        assert recorded[module] == compiled.source_digest(REPO / path), f"{path} changed since the build"
+
+
+def test_the_field_mission_runs_bit_for_bit_as_from_source() -> None:
+    both(FIELD_MISSION, "default.yaml", 60.0)
+
+
+def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
+    both(MISSION, "plants.yaml", 30.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("field, seconds", [
+    ("default.yaml", 600.0),  # GoHome from 150 s, home and back
+    ("variants/nav_crate_headland.yaml", 300.0),
+    ("variants/home_person_lane.yaml", 300.0),
+    ("variants/nav_single_plants.yaml", 200.0),
+    ("variants/nav_tank_worst.yaml", 200.0),
+])
+def test_field_mission_runs_bit_for_bit_as_from_source(field: str, seconds: float) -> None:
+    both(FIELD_MISSION, field, seconds)
