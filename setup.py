@@ -66,18 +66,11 @@ class OptionalBuildExt(build_ext):
         try:
             super().run()
         except Exception as exc:  # no compiler, a compile error: rowpilot runs from its sources
-            say(f"compiling failed ({exc}); the install is pure Python")
+            say(f"compiling failed ({str(exc)[:300]}); the install is pure Python")
             return
         record.parent.mkdir(parents=True, exist_ok=True)
         write_manifest(record)
         say(f"compiled {len(compiled.MODULES)} modules with mypyc")
-
-    def build_extension(self, ext) -> None:  # type: ignore[no-untyped-def]
-        try:
-            super().build_extension(ext)
-        except Exception as exc:
-            say(f"compiling {ext.name} failed ({exc}); the install is pure Python")
-            raise
 
 
 def write_manifest(path: Path) -> None:

@@ -1,6 +1,6 @@
 """Simulator speed: headless runs against real time, where a tick's time goes, full LIDAR scans per second.
 
-    python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON]
+    python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
 
 Prints figures for the README; it asserts nothing. The targets: headless
 ``rowpilot sim`` at 100 Hz at least 100x real time on the default field
@@ -14,7 +14,9 @@ fresh process, ``--rounds`` rounds, printed as median (min-max). With
 ``--against PYTHON`` (the interpreter of another checkout, say the commit
 before a change, installed with ``pip install -e .``) every run is made
 with both, alternately, and the ratio of the medians printed: the machine's
-drift then hits both alike.
+drift then hits both alike. ``--pure`` does the same with this interpreter
+importing the compiled modules' sources (``rowpilot/compiled.py``): the
+compiled build against the same code interpreted.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from importlib.metadata import version
 
 import numpy as np
 
+from rowpilot import compiled
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
 from rowpilot.sim.geometry import RayCaster, reference_distance
 from rowpilot.sim.session import Simulation
@@ -61,14 +64,22 @@ def child(name: str) -> None:
     print(json.dumps({"sim_s": result["sim_time"], "cpu_s": time.process_time() - start}))
 
 
+#: The interpreter's label for "this interpreter, the compiled modules' sources" (--pure).
+PURE = "the sources (ROWPILOT_PURE_PYTHON=1)"
+
+
 def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, list[float]]]:
-    """name -> python -> the real-time factor of each round (the interpreters alternate within a round)."""
+    """name -> python -> the real-time factor of each round (the interpreters alternate within a round).
+
+    :data:`PURE` among ``pythons`` is this interpreter importing the compiled modules' sources."""
     out: dict[str, dict[str, list[float]]] = {n: {p: [] for p in pythons} for n in RUNS}
+    base_env = {k: v for k, v in os.environ.items() if k != compiled.ENV}
     for r in range(rounds):
         for name in RUNS:
             for py in (pythons if r % 2 == 0 else pythons[::-1]):
-                done = subprocess.run([py, os.path.abspath(__file__), "--child", name], capture_output=True,
-                                      text=True, check=True)
+                env = {**base_env, compiled.ENV: "1"} if py == PURE else base_env
+                done = subprocess.run([sys.executable if py == PURE else py, os.path.abspath(__file__), "--child", name],
+                                      capture_output=True, text=True, check=True, env=env)
                 fig = json.loads(done.stdout.splitlines()[-1])
                 out[name][py].append(fig["sim_s"] / fig["cpu_s"])
     return out
@@ -186,6 +197,8 @@ def main() -> None:
     ap.add_argument("--scans", type=int, default=5000, help="full scans to time (default 5000)")
     ap.add_argument("--rounds", type=int, default=5, help="runs of each headless figure (default 5)")
     ap.add_argument("--against", metavar="PYTHON", help="also run every headless figure with this interpreter, alternately")
+    ap.add_argument("--pure", action="store_true",
+                    help="also run every headless figure from the compiled modules' sources (ROWPILOT_PURE_PYTHON=1), alternately")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -193,16 +206,17 @@ def main() -> None:
         return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
+    print(f"build: {compiled.status().reason}")
 
-    pythons = [sys.executable] + ([args.against] if args.against else [])
+    pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
     figures = real_time_factors(args.rounds, pythons)
     print(f"headless at 100 Hz, simulated s per CPU s of Simulation.run, median (min–max) of {args.rounds} runs:")
     for name, by in figures.items():
         line = f"  {name}: {spread(by[sys.executable])}"
-        if args.against:
-            other = by[args.against]
+        for against in pythons[1:]:
+            other = by[against]
             ratio = statistics.median(by[sys.executable]) / statistics.median(other)
-            line += f"; {args.against}: {spread(other)}; ratio {ratio:.2f}"
+            line += f"; {against}: {spread(other)}; ratio {ratio:.2f}"
         print(line)
     start = time.perf_counter()
     cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--tree", str(MISSION), "--duration", str(args.duration), "-q"],
