@@ -13,8 +13,10 @@ import math
 import numpy as np
 
 from rowpilot.behaviours.freshness import fresh_mask
-from rowpilot.behaviours.pose import RowFit as PoseFit
-from rowpilot.behaviours.pose import _arc, _rows_frame, tread_speeds
+from rowpilot.behaviours.odometry import arc as _arc
+from rowpilot.behaviours.odometry import tread_speeds
+from rowpilot.behaviours.rowfit import RowFit as PoseFit
+from rowpilot.behaviours.rowfit import _rows_frame
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.scan import _COS, _SIN
 

@@ -84,7 +84,7 @@ def test_longer_field_missions_record_the_same_bytes_on_the_plain_pose_paths(
     compare_runs(monkeypatch, field_name, seconds, (FlagWindow("basketFull", 80.0, 160.0),))
 
 
-# -- pose.fit_rows ---------------------------------------------------------------------------
+# -- rowfit.fit_rows ---------------------------------------------------------------------------
 def _line_scan(lines: list[float], x0: float, y0: float, heading: float, noise: float, outliers: int,
                angles: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Ranges (m) and angles (rad) of a LIDAR at (x0, y0, heading) that sees plant lines y = c, in 3 m."""
@@ -129,7 +129,7 @@ def test_localise_fit_rows_gives_the_plain_floats(case: dict[str, Any]) -> None:
     search, step = math.radians(case["search"][0]), math.radians(case["search"][1])
     for args in ((r, a, px, py, ph, x, y, search, step),
                  (r, a, np.full(n, x), np.full(n, y), np.full(n, h), x, y, search, step)):
-        assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
+        assert same(rowfit.fit_rows(*args), plain_pose.pose_fit_rows(*args))
 
 
 def test_localise_fit_rows_on_too_few_points_and_no_lines() -> None:
@@ -138,12 +138,12 @@ def test_localise_fit_rows_on_too_few_points_and_no_lines() -> None:
         r, a = rng.uniform(0.2, 2.9, n), np.sort(rng.uniform(0, 2 * math.pi, n))
         z = np.zeros(n)
         args = (r, a, z, z, z, 0.0, 0.0, math.radians(25.0), math.radians(2.0))
-        assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
+        assert same(rowfit.fit_rows(*args), plain_pose.pose_fit_rows(*args))
 
 
 @given(st.lists(st.one_of(st.floats(allow_nan=True), st.sampled_from([0.0, -0.0, 1.0, -1.0])), min_size=1, max_size=12))
 def test_median_is_numpys(values: list[float]) -> None:
-    fast, slow = pose.median(values), plain_pose.np_median(values)
+    fast, slow = rowfit.median(values), plain_pose.np_median(values)
     assert same(fast, slow) or (math.isnan(fast) and math.isnan(slow))
 
 
@@ -281,9 +281,9 @@ def test_the_search_bins_leave_out_of_bounds_inputs_to_the_plain_formula() -> No
     # Far from the start (a large field), a search of more than a turn: the same fit as the plain one.
     for y, search, step in ((1e3 - 1.0, 0.44, 0.035), (5e3, 0.44, 0.035), (0.0, 7.0, 1.0), (0.0, -0.4, -0.03)):
         args = (r, a, np.zeros(200), np.zeros(200) + y, np.zeros(200), 0.0, y, search, step)
-        assert same(pose.fit_rows(*args), plain_pose.pose_fit_rows(*args))
+        assert same(rowfit.fit_rows(*args), plain_pose.pose_fit_rows(*args))
     args = (r, a, np.zeros(200), np.zeros(200), np.zeros(200), 0.0, 0.0, 0.4, -0.03)  # no shift at all
-    for fit in (pose.fit_rows, plain_pose.pose_fit_rows):
+    for fit in (rowfit.fit_rows, plain_pose.pose_fit_rows):
         with pytest.raises(ValueError):
             fit(*args)
 
