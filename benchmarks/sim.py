@@ -34,7 +34,6 @@ from importlib.metadata import version
 
 import numpy as np
 
-from rowpilot import compiled
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
 from rowpilot.sim.geometry import RayCaster, reference_distance
 from rowpilot.sim.session import Simulation
@@ -72,6 +71,8 @@ def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, li
     """name -> python -> the real-time factor of each round (the interpreters alternate within a round).
 
     :data:`PURE` among ``pythons`` is this interpreter importing the compiled modules' sources."""
+    from rowpilot import compiled  # (here, not at the top: --against may run a checkout older than it)
+
     out: dict[str, dict[str, list[float]]] = {n: {p: [] for p in pythons} for n in RUNS}
     base_env = {k: v for k, v in os.environ.items() if k != compiled.ENV}
     for r in range(rounds):
@@ -206,6 +207,8 @@ def main() -> None:
         return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
+    from rowpilot import compiled
+
     print(f"build: {compiled.status().reason}")
 
     pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
