@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import sys
+import tomllib
 from pathlib import Path
 
 from setuptools import setup
@@ -22,9 +23,8 @@ assert _spec is not None and _spec.loader is not None
 compiled = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(compiled)
 
-# pyproject's package-dir: the installed package name of each top-level source folder.
-PACKAGE_DIRS = {"rowpilot": "rowpilot", "rowpilot/behaviours": "behaviours", "rowpilot/trees": "trees",
-                "rowpilot/hardware": "hardware", "rowpilot/sim": "sim"}
+# pyproject's package-dir: the folder of each installed package (sim/ is rowpilot.sim, …).
+PACKAGE_DIRS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-dir"]
 
 
 def say(message: str) -> None:
@@ -41,17 +41,25 @@ def staged_sources(stage: Path) -> list[str]:
     pkg = stage / "rowpilot"
     pkg.mkdir(parents=True, exist_ok=True)
     for entry in (ROOT / "rowpilot").iterdir():
-        link = pkg / entry.name
-        if not link.exists() and entry.name != "__pycache__":
-            link.symlink_to(entry)
+        if entry.name != "__pycache__":
+            link_to(pkg / entry.name, entry)
     for installed, folder in PACKAGE_DIRS.items():
-        link = stage / installed
-        if installed != "rowpilot" and not link.exists():
-            link.symlink_to(ROOT / folder, target_is_directory=True)
+        parts = installed.split(".")
+        if Path(folder) != Path(*parts):  # a folder not already where its name puts it under rowpilot/
+            link_to(stage.joinpath(*parts), ROOT / folder)
     out = []
     for module in compiled.MODULES:
         out.append(str(stage.joinpath(*module.split(".")).with_suffix(".py")))
     return out
+
+
+def link_to(link: Path, target: Path) -> None:
+    """``link`` -> ``target``, replacing a link left by an earlier build of a checkout elsewhere."""
+    if link.is_symlink():
+        if link.resolve() == target.resolve():
+            return
+        link.unlink()
+    link.symlink_to(target, target_is_directory=target.is_dir())
 
 
 class OptionalBuildExt(build_ext):
