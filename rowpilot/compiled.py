@@ -14,8 +14,9 @@ next to ``sim/world.py``), and Python imports an extension before a ``.py``
 of the same name: an edited source would be shadowed by its old build. So the
 build records each source's SHA-256 in :data:`MANIFEST`, and :func:`install`
 (run by ``rowpilot/__init__.py``, before any of these modules is imported)
-puts a finder first on ``sys.meta_path`` that imports the sources instead, all
-of them, when:
+puts a finder first on ``sys.meta_path``. At the first import of one of them
+(not before: ``rowpilot --help`` pays nothing) it decides the build, and
+imports the sources instead, all of them, when:
 
 - ``ROWPILOT_PURE_PYTHON`` is set (to anything but ``""`` or ``0``) now;
 - any source differs from the one compiled (a warning says which, and to
@@ -28,19 +29,11 @@ modules, so one module from source beside compiled ones would break them.
 
 from __future__ import annotations
 
-import hashlib
-import importlib.abc
-import importlib.machinery
-import importlib.util
-import json
 import os
 import sys
-import warnings
 from pathlib import Path
-from types import ModuleType
-from typing import Sequence
 
-__all__ = ["MODULES", "MANIFEST", "ENV", "Status", "status", "install", "source_digest"]
+__all__ = ["MODULES", "MANIFEST", "ENV", "Status", "status", "install", "source_digest", "pure_requested"]
 
 #: The compiled modules, each with its source file relative to the project root (pyproject's package-dir).
 MODULES: dict[str, str] = {
@@ -70,6 +63,8 @@ def pure_requested(environ: "os._Environ[str] | dict[str, str]" = os.environ) ->
 
 
 def source_digest(path: Path) -> str:
+    import hashlib  # (here: its OpenSSL import costs milliseconds that a command not simulating need not pay)
+
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
@@ -85,6 +80,9 @@ class Status:
 
 def _locate(module: str) -> tuple[Path | None, Path | None]:
     """(the source file, the extension file) of a compiled module where this install keeps them."""
+    import importlib.machinery
+    import importlib.util
+
     package, _, leaf = module.rpartition(".")
     spec = importlib.util.find_spec(package) if package not in sys.modules else sys.modules[package].__spec__
     if spec is None or not spec.submodule_search_locations:
@@ -115,6 +113,8 @@ def _judge() -> tuple[Status, dict[str, Path]]:
     missing = [m for m, e in extensions.items() if e is None]
     if missing:
         return Status(False, f"the compiled build lacks {', '.join(missing)}: the sources are imported"), sources
+    import json
+
     try:
         recorded = json.loads(MANIFEST.read_text())["modules"]
     except (OSError, ValueError, KeyError, TypeError):
@@ -127,43 +127,55 @@ def _judge() -> tuple[Status, dict[str, Path]]:
     return Status(True, f"compiled with mypyc ({len(MODULES)} modules)"), sources
 
 
-class _SourceFinder(importlib.abc.MetaPathFinder):
-    """Imports the compiled modules from their ``.py`` sources (the extension beside each is not used)."""
+class _SourceFinder:
+    """Imports the compiled modules from their ``.py`` sources (the extension beside each is not used).
+
+    A meta path finder (``find_spec``) without ``importlib.abc``'s base class, whose import costs ~10 ms."""
 
     def __init__(self, sources: dict[str, Path]) -> None:
         self.sources = sources
 
-    def find_spec(self, fullname: str, path: Sequence[str] | None = None,
-                  target: ModuleType | None = None) -> importlib.machinery.ModuleSpec | None:
+    def find_spec(self, fullname: str, path: object = None, target: object = None):  # -> ModuleSpec | None
         src = self.sources.get(fullname)
         if src is None:
             return None
+        import importlib.util
+
         return importlib.util.spec_from_file_location(fullname, src)
 
 
+class _Chooser:
+    """First on ``sys.meta_path``: at the first import of a compiled module, decides the build (:func:`status`)."""
+
+    def find_spec(self, fullname: str, path: object = None, target: object = None):  # -> ModuleSpec | None
+        if fullname not in MODULES:
+            return None
+        status()
+        finder = _finder
+        return None if finder is None else finder.find_spec(fullname, path, target)
+
+
 _status: Status | None = None
+_finder: _SourceFinder | None = None
+_chooser = _Chooser()
 
 
-def install() -> Status:
-    """Decide the build once per process and, when it is the sources, put their finder first."""
-    global _status
-    if _status is not None:
-        return _status
-    loaded = [m for m in MODULES if m in sys.modules]
-    if loaded:  # imported before rowpilot decided (not through rowpilot/__init__): leave them as they came
-        first = sys.modules[loaded[0]]
-        compiled = not str(getattr(first, "__file__", "")).endswith(".py")
-        _status = Status(compiled, "imported before rowpilot.compiled.install()")
-        return _status
-    status, sources = _judge()
-    if not status.compiled:
-        sys.meta_path.insert(0, _SourceFinder(sources))
-        if "changed since the build" in status.reason:
-            warnings.warn(f"rowpilot: {status.reason}", RuntimeWarning, stacklevel=2)
-    _status = status
-    return status
+def install() -> None:
+    """Put the chooser first on ``sys.meta_path`` (once): the build is decided when a compiled module is imported."""
+    if _chooser not in sys.meta_path:
+        sys.meta_path.insert(0, _chooser)
 
 
 def status() -> Status:
-    """The build in use in this process (deciding it if nothing has yet)."""
-    return install()
+    """The build in use in this process, deciding it (once) if no compiled module was imported yet."""
+    global _status, _finder
+    if _status is None:
+        decided, sources = _judge()
+        if not decided.compiled:
+            _finder = _SourceFinder(sources)
+            if "changed since the build" in decided.reason:
+                import warnings
+
+                warnings.warn(f"rowpilot: {decided.reason}", RuntimeWarning, stacklevel=2)
+        _status = decided
+    return _status
