@@ -26,6 +26,7 @@ import dataclasses
 import json
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -45,7 +46,9 @@ RUNS = {
     "mission.yaml, default field, 300 s": (MISSION, "default.yaml", 300.0, True),
     "mission.yaml, default field, first 50 s (driving; it collides at 55 s and is pinned after)": (
         MISSION, "default.yaml", 50.0, True),
-    "field_mission.yaml, default field, 600 s (`rowpilot sim`: GoHome from 150 s)": (FIELD_MISSION, "default.yaml", 600.0, True),
+    "field_mission.yaml, default field, 800 s (plain `rowpilot sim`: the field's duration; GoHome from 150 s)": (
+        FIELD_MISSION, "default.yaml", 800.0, True),
+    "field_mission.yaml, default field, 600 s (GoHome from 150 s)": (FIELD_MISSION, "default.yaml", 600.0, True),
     "field_mission.yaml, default field, first 100 s (no GoHome)": (FIELD_MISSION, "default.yaml", 100.0, False),
     "mission.yaml, plants.yaml (529 plants), 300 s": (MISSION, "plants.yaml", 300.0, True),
 }
@@ -227,6 +230,15 @@ def main() -> None:
     wall = time.perf_counter() - start
     print(f"  `rowpilot sim --tree mission.yaml` as a process (start, imports, loading included): {wall:.2f} s wall, "
           f"{args.duration / wall:.1f}x real time" + ("" if cli.returncode == 0 else f" (exit {cli.returncode})"))
+    # Plain `rowpilot sim` (the README's first command's run): the field mission, the default field's 800 s.
+    walls, told = [], []
+    for _ in range(args.rounds):
+        start = time.perf_counter()
+        cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim"], capture_output=True, text=True, check=True)
+        walls.append(time.perf_counter() - start)
+        told += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
+    print(f"  plain `rowpilot sim` ({args.rounds} runs): the real time it reports (its run's wall time) {spread(told)}; "
+          f"as a process, start and imports included, {spread([800.0 / w for w in walls])}")
     for tree in (MISSION, FIELD_MISSION):
         p = bench_parts(tree)
         print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
