@@ -230,7 +230,8 @@ def main() -> None:
     wall = time.perf_counter() - start
     print(f"  `rowpilot sim --tree mission.yaml` as a process (start, imports, loading included): {wall:.2f} s wall, "
           f"{args.duration / wall:.1f}x real time" + ("" if cli.returncode == 0 else f" (exit {cli.returncode})"))
-    # Plain `rowpilot sim` (the README's first command's run): the field mission, the default field's 800 s.
+    # Plain `rowpilot sim` (the README's first command's run): the field mission, the default field's duration.
+    length = load_field(DEFAULT_FIELD).duration or 300.0
     walls, told = [], []
     for _ in range(args.rounds):
         start = time.perf_counter()
@@ -238,7 +239,7 @@ def main() -> None:
         walls.append(time.perf_counter() - start)
         told += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
     print(f"  plain `rowpilot sim` ({args.rounds} runs): the real time it reports (its run's wall time) {spread(told)}; "
-          f"as a process, start and imports included, {spread([800.0 / w for w in walls])}")
+          f"as a process, start and imports included, {spread([length / w for w in walls])}")
     for tree in (MISSION, FIELD_MISSION):
         p = bench_parts(tree)
         print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
