@@ -35,8 +35,7 @@ def test_connect_sends_autobaud_then_the_timeout_then_the_stop_byte_for_byte(dev
     motors.command(110, 0)  # left backward 28, right full forward
     motors.stop()
     motors.close()
-    assert wait_until(lambda: len(device.pty.received) >= len(CONNECT) + 8 * 4)
-    assert bytes(device.pty.received) == (
+    expected = (
         CONNECT
         + st.stop_frames(128)  # open() writes the stop once more
         + st.frame(128, 4, 28) + st.frame(128, 0, 0)
@@ -44,6 +43,9 @@ def test_connect_sends_autobaud_then_the_timeout_then_the_stop_byte_for_byte(dev
         + st.stop_frames(128)  # stop()
         + st.stop_frames(128)  # close(): stop, then close
     )
+    # Every byte written, before comparing: the emulator's reader may still be behind the close (40 bytes after CONNECT).
+    assert wait_until(lambda: len(device.pty.received) >= len(expected))
+    assert bytes(device.pty.received) == expected
     assert device.parser.before_autobaud == 0 and device.bad_checksum == 0
     # Each packet takes effect as it arrives (motor 2's frame first: it is the left tread).
     assert [(e.m1, e.m2) for e in device.events] == [(0, 28), (0, -28), (127, -28), (0, -28), (0, 0)]
