@@ -10,6 +10,7 @@ periods late, an exception in a leaf, SIGINT, SIGTERM, and the end of the run.
 from __future__ import annotations
 
 import argparse
+import gc
 import logging
 import shutil
 import signal
@@ -207,6 +208,9 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")
         next_status = start + STATUS_EVERY_S
         overruns_shown, overruns_log_at = 0, start
+        # What setup built lives as long as the run: out of the cyclic collector's full passes, whose scan of
+        # every long-lived object (hundreds of ms in a large process) would be a stalled tick, so a stop.
+        gc.freeze()
         while args.duration is None or now[0] - start < args.duration:
             late = schedule.wait()
             now[0] = time.monotonic()
@@ -245,6 +249,7 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
         # Nothing may interrupt the stop.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        gc.unfreeze()  # (a tree replaced by a hot reload is collected from here on)
         try:
             robot.stop()
             if runner is not None:

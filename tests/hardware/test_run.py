@@ -89,6 +89,30 @@ def test_a_run_drives_records_and_stops_at_the_end(tmp_path, devices):
     assert 0.9 * lidar.pty.written < recorded <= lidar.pty.written  # all but the bytes after the last tick
 
 
+def test_the_tick_loop_runs_with_setup_frozen_out_of_the_collector(tmp_path, devices, monkeypatch):
+    """gc.freeze() before the first tick (a full collection scanning setup's objects would stall a tick), undone at the end."""
+    import gc
+
+    from rowpilot.commands import run as run_command
+
+    frozen: list[int] = []
+    wait = run_command.TickSchedule.wait
+
+    def spied(self):  # what the collector holds frozen as each tick starts
+        frozen.append(gc.get_freeze_count())
+        return wait(self)
+
+    monkeypatch.setattr(run_command.TickSchedule, "wait", spied)
+    lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
+    devices(lidar, motors)
+    before = gc.get_freeze_count()
+    rc = main(["run", str(demo_tree(tmp_path)), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}",
+               "--duration", "0.3"])
+    assert rc == 0 and len(frozen) >= 5
+    assert min(frozen) > before  # the tree, the drivers, the runner: frozen from the first tick on
+    assert gc.get_freeze_count() == 0  # and given back to the collector when the run ends
+
+
 def test_unplugged_lidar_stops_within_100_ms_and_resumes_after_a_full_turn(tmp_path, devices, caplog):
     lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600), link=tmp_path / "lidar")
     motors = ServoBridgeDevice()
