@@ -16,16 +16,15 @@ third of the whole tick budget of the mission (benchmarks/tick.py).
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, NewType
+from typing import Any, ClassVar
 
 import py_trees
 from py_trees.blackboard import Blackboard
 from py_trees.ports import PortInformation, PortsMixin
 
-#: A parameter that names a blackboard key (checked and remapped by the loader).
-KeyName = NewType("KeyName", str)
-#: A parameter that names a flag from ``values.FLAG_NAMES``.
-FlagName = NewType("FlagName", str)
+from rowpilot.core.keys import KeyName
+from rowpilot.core.values import FlagName
+
 
 Status = py_trees.common.Status
 # The same members as Status.SUCCESS etc., as module constants for the leaves' per-tick returns: on

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.values import LEFT, RIGHT, STRAIGHT
+from rowpilot.core.values import LEFT, RIGHT, STRAIGHT
 
 _FIXED = {"left": LEFT, "straight": STRAIGHT, "right": RIGHT}
 

@@ -6,10 +6,10 @@ from typing import Any
 
 import py_trees
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, FlagName, KeyName, Leaf, PortInformation, Status, binding
-from rowpilot.behaviours.io import FlagSource
-from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.core.io import FlagSource
+from rowpilot.core.values import FLAG_NAMES
 
 
 class FlagsIn(Leaf):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import SUCCESS, Leaf, PortInformation, Status
-from rowpilot.behaviours.values import FEELER_INDEX, Goals
+from rowpilot.core.values import FEELER_INDEX, Goals
 
 _L, _R = FEELER_INDEX["leftSide"], FEELER_INDEX["rightSide"]
 _LF, _RF = FEELER_INDEX["leftSideFront"], FEELER_INDEX["rightSideFront"]

@@ -17,11 +17,11 @@ from typing import Any, Literal
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.freshness import register_windows, window
-from rowpilot.behaviours.io import Clock
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.freshness import register_windows, window
+from rowpilot.core.io import Clock
+from rowpilot.core.values import Goals
 
 
 def window_median(table: Any, angle: int, spread: int) -> int:

@@ -20,12 +20,12 @@ from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
-from rowpilot.behaviours.freshness import fresh_mask
-from rowpilot.behaviours.io import Clock
+from rowpilot.core.freshness import fresh_mask
+from rowpilot.core.io import Clock
 from rowpilot.behaviours.pose import Lattice, Pose
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 __all__ = ["Leg", "plan_route", "InAisle", "PlanRoute", "FollowRoute"]
 

@@ -7,13 +7,13 @@ from typing import Any
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status, binding
-from rowpilot.behaviours.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn, WindowSet, window
-from rowpilot.behaviours.io import ByteSource, Clock
+from rowpilot.core.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn, WindowSet, window
+from rowpilot.core.io import ByteSource, Clock
 from rowpilot.behaviours.lidar_table import write_steady
-from rowpilot.behaviours.values import FEELER_ANGLES
-from rowpilot.wire import lidar_decoder
+from rowpilot.core.values import FEELER_ANGLES
+from rowpilot.core.wire import lidar_decoder
 
 
 def feeler_indices(angles: list[int] | tuple[int, ...], spread: int) -> list[tuple[int, ...]]:
@@ -39,7 +39,7 @@ class LidarIn(Leaf):
     ``accepted`` / ``dropped`` / ``bytes_dropped`` counts, ``last_packet``,
     ``stamps`` (the clock time each angle was last refreshed by a *believed*
     sample, -inf before) and ``stale``, by the one rule of
-    :mod:`rowpilot.behaviours.freshness`: True while any feeler window or
+    :mod:`rowpilot.core.freshness`: True while any feeler window or
     registered window has no fresh majority, from start-up, and from a stall
     on; False again only once a fresh full turn (``turn_coverage`` of the
     angles, refreshed since) has arrived and every window is fresh. A stall
@@ -255,7 +255,7 @@ class LidarIn(Leaf):
         self._verdict(now)
 
     def _verdict(self, now: float) -> None:
-        """Judge the stamps: raise or clear ``stale`` (the rule of :mod:`rowpilot.behaviours.freshness`)."""
+        """Judge the stamps: raise or clear ``stale`` (the rule of :mod:`rowpilot.core.freshness`)."""
         stamps = self._stamps
         try:
             registered = self.bb.windows

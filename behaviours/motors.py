@@ -6,10 +6,10 @@ from typing import Any
 
 import py_trees
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import SUCCESS, KeyName, Leaf, PortInformation, Status, binding
-from rowpilot.behaviours.io import MotorSink
-from rowpilot.behaviours.values import Goals, MotorCommand
+from rowpilot.core.io import MotorSink
+from rowpilot.core.values import Goals, MotorCommand
 
 
 def servo_commands(
@@ -35,7 +35,7 @@ class MotorsOut(Leaf):
     Writes: ``command`` (the last command written), ``raw`` (the untruncated
     commands of this tick), the motor sink bound as ``sink``.
     Returns: SUCCESS. ``updates`` counts its ticks: the runner checks after
-    each tick that one MotorsOut per sink ran (rowpilot/tree_guard.py).
+    each tick that one MotorsOut per sink ran (app/tree_guard.py).
 
     Args:
         sink: binding name of the motor sink.

@@ -24,9 +24,9 @@ import math
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 def path_distance(points: np.ndarray, front: float, half_width: float, look: float) -> float:

@@ -34,14 +34,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.freshness import fresh_mask
-from rowpilot.behaviours.io import Clock
-from rowpilot.behaviours.odometry import arc as _arc
-from rowpilot.behaviours.odometry import tread_speeds
-from rowpilot.behaviours.rowfit import RowFit, _columns, aisle_pair_pitch, fit_rows, median
-from rowpilot.behaviours.values import MotorCommand
+from rowpilot.core.freshness import fresh_mask
+from rowpilot.core.io import Clock
+from rowpilot.estimation.odometry import arc as _arc
+from rowpilot.estimation.odometry import tread_speeds
+from rowpilot.estimation.rowfit import RowFit, _columns, aisle_pair_pitch, fit_rows, median
+from rowpilot.core.values import MotorCommand
 
 __all__ = ["Pose", "Lattice", "Localise", "tread_speeds", "fit_rows", "RowFit"]
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.values import FEELER_INDEX, FEELERS
+from rowpilot.core.values import FEELER_INDEX, FEELERS
 
 FeelerName = Literal[FEELERS + ("sideFrontOfDirection",)]  # type: ignore[valid-type]
 

@@ -21,9 +21,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 class RowFit(NamedTuple):

@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.freshness import STALE_AFTER, fresh_mask
-from rowpilot.behaviours.io import Clock
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.freshness import STALE_AFTER, fresh_mask
+from rowpilot.core.io import Clock
+from rowpilot.core.values import Goals
 
 _ANGLES = np.radians(np.arange(360, dtype=float))
 _COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)

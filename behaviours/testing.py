@@ -3,7 +3,7 @@
 For rowpilot's own tests and for users testing their own leaves::
 
     from rowpilot.behaviours.testing import LeafHarness
-    from rowpilot.behaviours import keys
+    from rowpilot.core import keys
     from rowpilot.behaviours.goals import GoalHandler
 
     h = LeafHarness(GoalHandler(), {keys.READINGS: (0,) * 9, keys.DIRECTION: 0})

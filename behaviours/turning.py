@@ -37,12 +37,12 @@ from typing import Any
 
 import numpy as np
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.io import Clock
+from rowpilot.core.io import Clock
 from rowpilot.behaviours.pose import median  # float(np.median(...)) of a short list, the same value
 from rowpilot.behaviours.rows import RowFit, steer_rate
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 # Steering into an aisle, as FollowRow's defaults steer along one (rad/s per m off its middle, per rad).

@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def child(leaves: tuple[str, ...], plain_module: str | None, duration: float) -> None:
     """One run in this process: prints {leaf: us a tick, "together": ..., "tick": ...} as JSON."""
     from rowpilot.sim.field import FIELDS_DIR, load_field
-    from rowpilot.sim.session import Simulation
+    from rowpilot.app.sessions.sim import Simulation
     from rowpilot.trees import FIELD_MISSION
     from rowpilot.trees.loader import load_tree
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from rowpilot.behaviours.pose import Localise
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import load_tree
 
 TREES = Path(__file__).resolve().parents[1] / "trees"

@@ -36,13 +36,13 @@ import threading
 import time
 from pathlib import Path
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import (AsciiLidarDevice, DeviceThread, Emulator, LineNoise, RplidarDevice, SabertoothDevice,
                                         SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan)
 from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.trees import DEMO
-from rowpilot.wire import flag_line
-from rowpilot.wire import rplidar as rp
+from rowpilot.core.wire import flag_line
+from rowpilot.core.wire import rplidar as rp
 
 
 def wall(angle: int) -> int:

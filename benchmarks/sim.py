@@ -37,7 +37,7 @@ import numpy as np
 
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
 from rowpilot.sim.geometry import RayCaster, reference_distance
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.sim.world import World
 from rowpilot.trees import FIELD_MISSION, MISSION
 

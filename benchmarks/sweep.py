@@ -52,7 +52,7 @@ def cpu_seconds() -> float:
 def plain_loop(runs) -> tuple[float, float]:
     """(wall s, CPU s) of the runs one after another in this process, as a script calling the simulator would."""
     from rowpilot.sim.field import load_field
-    from rowpilot.sim.session import Simulation
+    from rowpilot.app.sessions.sim import Simulation
     from rowpilot.trees import load_tree
 
     cpu, start = cpu_seconds(), time.perf_counter()
@@ -65,7 +65,7 @@ def plain_loop(runs) -> tuple[float, float]:
 
 def on_cluster(workers: int, spec, runs, warm) -> tuple[float, float, float]:
     """(wall s, CPU s of every process, wall s inside the tasks' runs) through the sweep engine on a new, warmed LocalCluster."""
-    from rowpilot.sweep.engine import check_workers, client_for, execute
+    from rowpilot.app.sweep.engine import check_workers, client_for, execute
 
     rows: list[dict] = []
     with client_for(None, workers, dashboard=None) as client:
@@ -93,7 +93,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    from rowpilot.sweep.spec import load_spec
+    from rowpilot.app.sweep.spec import load_spec
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.yaml"

@@ -51,20 +51,20 @@ from typing import Any, Callable
 import py_trees
 from py_trees.common import ComparisonExpression, Status
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.counters import Increment
 from rowpilot.behaviours.direction import FlipNextTurn, SetDirection
 from rowpilot.behaviours.flags import AnyFlag, FlagsIn
 from rowpilot.behaviours.goals import GoalHandler, SetGoals
-from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.behaviours.readings import InRow, ReadingInRange
 from rowpilot.engine import Engine, bind_clients
 from rowpilot.engine.bound import fast_update
-from rowpilot.runner import Runner
+from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
-from rowpilot.wire.lidar_ascii import encode
+from rowpilot.core.wire.lidar_ascii import encode
 
 Seq, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
 STORAGE = py_trees.blackboard.Blackboard.storage
@@ -141,7 +141,7 @@ INITIAL = {keys.DIRECTION: 0, keys.NEXT_TURN: 1, keys.INITIAL_TURN: 1, keys.ROWS
 def runner_variant(engine: str, guard: bool = True) -> tuple[Callable[[], Any], BufferSource, Any]:
     src = BufferSource()
     runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine=engine)
-    if not guard:  # the tree guard's checks around each tick (rowpilot/tree_guard.py) switched off
+    if not guard:  # the tree guard's checks around each tick (app/tree_guard.py) switched off
         runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
     return runner.tick, src, runner.root
 
@@ -369,8 +369,8 @@ def replay_rates(capture: Path, rounds: int) -> dict[tuple[str, bool], list[floa
     """Ticks per CPU second of ``replay()``'s loop, without and with the trace written (tree loading not counted).
 
     The capture is read beforehand: this is the tick loop alone (see :func:`replay_command` for the reading)."""
-    from rowpilot.capture import CapturePlayer, read_capture
-    from rowpilot.trace_line import TraceEncoder
+    from rowpilot.core.capture import CapturePlayer, read_capture
+    from rowpilot.app.trace_line import TraceEncoder
 
     lines = read_capture(capture)
     out: dict[tuple[str, bool], list[float]] = {}
@@ -399,8 +399,8 @@ def replay_command(capture: Path, rounds: int) -> tuple[list[float], list[float]
     check of every line, then the streamed replay writing the trace, to /dev/null), CPU time. Ticks per second
     with its start (loading the tree, setting it up, building the engine, measured alone and taken off) and
     with it; and the start in ms."""
-    from rowpilot.capture import CapturePlayer, CaptureReader
-    from rowpilot.commands.replay import _Discard, replay
+    from rowpilot.core.capture import CapturePlayer, CaptureReader
+    from rowpilot.app.commands.replay import _Discard, replay
 
     rates, whole, starts = [], [], []
     for _ in range(rounds):
@@ -420,7 +420,7 @@ def replay_command(capture: Path, rounds: int) -> tuple[list[float], list[float]
 def sim_figures(duration: float, engine: str) -> dict[str, float]:
     """Headless mission.yaml on the default field at 100 Hz: real-time factor, and the tree and world per tick."""
     from rowpilot.sim.field import load_field
-    from rowpilot.sim.session import Simulation
+    from rowpilot.app.sessions.sim import Simulation
 
     sim = Simulation(load_field(), MISSION, rate=100.0, seed=0, engine=engine)
     tree_ns: list[int] = []
@@ -473,7 +473,7 @@ def sim_process(engine: str) -> float:
 
 
 def guard_cost(n: int = 200_000) -> float:
-    """µs of CPU per tick for the tree guard's check (rowpilot/tree_guard.py) on mission.yaml, measured alone."""
+    """µs of CPU per tick for the tree guard's check (app/tree_guard.py) on mission.yaml, measured alone."""
     src = BufferSource()
     runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()})
     src.push(chunks(1)[0])
@@ -528,7 +528,7 @@ def port_access_cost(n: int = 50_000) -> dict[str, float]:
 
 
 def read_capture_lines(capture: Path) -> list[Any]:
-    from rowpilot.capture import read_capture
+    from rowpilot.core.capture import read_capture
 
     return read_capture(capture)
 

@@ -8,6 +8,6 @@
 - :mod:`~rowpilot.hardware.emulators`: the devices on pseudo-terminals (tests, ``sim serve``);
   :mod:`~rowpilot.hardware.socket_device` serves one over TCP (``socket://``).
 
-Wire formats live in :mod:`rowpilot.wire`, shared with the simulator. Nothing
+Wire formats live in :mod:`rowpilot.core.wire`, shared with the simulator. Nothing
 here imports :mod:`rowpilot.sim`.
 """

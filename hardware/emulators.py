@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from rowpilot.hardware.pty_device import PtyDevice
-from rowpilot.wire import flag_line
-from rowpilot.wire import rplidar as rp
-from rowpilot.wire import sabertooth as st
-from rowpilot.wire import sabertooth_simple as sts
-from rowpilot.wire import servo_bridge as sb
-from rowpilot.wire.lidar_ascii import encode as ascii_packet
+from rowpilot.core.wire import flag_line
+from rowpilot.core.wire import rplidar as rp
+from rowpilot.core.wire import sabertooth as st
+from rowpilot.core.wire import sabertooth_simple as sts
+from rowpilot.core.wire import servo_bridge as sb
+from rowpilot.core.wire.lidar_ascii import encode as ascii_packet
 
 MeasurementSource = Callable[[float], list[tuple[int, int]]]
 
@@ -302,7 +302,7 @@ class MotorEvent:
 
 
 class SabertoothDevice(Emulator):
-    """A Sabertooth in Packetized Serial mode (:mod:`rowpilot.wire.sabertooth`), byte for byte.
+    """A Sabertooth in Packetized Serial mode (:mod:`rowpilot.core.wire.sabertooth`), byte for byte.
 
     It ignores everything until the autobaud byte; then it reads 4-byte
     packets, drops bad checksums (``bad_checksum``) and packets for other

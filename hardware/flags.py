@@ -1,6 +1,6 @@
 """Flag sources: an arm or battery controller on a serial line, and keys in the live view.
 
-:class:`SerialFlags` reads the flag line protocol (:mod:`rowpilot.wire.flag_line`):
+:class:`SerialFlags` reads the flag line protocol (:mod:`rowpilot.core.wire.flag_line`):
 each line is the whole current set. A controller that is unplugged, or silent
 for longer than ``timeout``, is unhealthy: the motors stop (the run command
 listens on ``on_health``) because a busy arm or a dead battery could go unseen.
@@ -14,12 +14,10 @@ from typing import Callable, Iterable
 
 import serial
 
-from rowpilot import liveview
-
-from rowpilot.behaviours.values import FLAG_NAMES
+from rowpilot.core.values import FLAG_KEYS, FLAG_NAMES
 from rowpilot.hardware.link import Link
 from rowpilot.hardware.ports import PORT_ERRORS, close_quietly, open_port, read_available
-from rowpilot.wire.flag_line import DEFAULT_BAUD, FlagLineDecoder
+from rowpilot.core.wire.flag_line import DEFAULT_BAUD, FlagLineDecoder
 
 log = logging.getLogger("rowpilot.hardware")
 
@@ -81,10 +79,6 @@ class SerialFlags:
 
     def _connect(self) -> serial.SerialBase:
         return open_port(self.url, self.baud, "flags")
-
-
-#: Live-view keys that toggle a flag (one set for sim and run, in rowpilot.liveview).
-FLAG_KEYS = liveview.FLAG_KEYS
 
 
 class KeyboardFlags:

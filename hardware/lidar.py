@@ -6,8 +6,8 @@ A read error means the sensor is gone: the driver reports it to its
 :class:`~rowpilot.hardware.link.Link` (one log line, the motors stop, reconnect
 with backoff) and returns no bytes. After a reconnection the driver says it is
 healthy again only once a fresh full turn of believed samples has arrived: the
-same proof (``rowpilot.wire.scan_proof``) and the same :class:`FreshTurn` rule
-(``rowpilot.behaviours.freshness``, a pure helper of the leaves, imported here
+same proof (``rowpilot.core.wire.scan_proof``) and the same :class:`FreshTurn` rule
+(``rowpilot.core.freshness``, a pure helper of the leaves, imported here
 so that the two can never disagree) that LidarIn applies after a stale spell.
 """
 
@@ -20,11 +20,11 @@ from typing import Any, Callable
 import numpy as np
 import serial
 
-from rowpilot.behaviours.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn
+from rowpilot.core.freshness import STALE_AFTER, TURN_COVERAGE, FreshTurn
 from rowpilot.hardware.link import Link
 from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available, read_exactly, set_dtr
-from rowpilot.wire import LidarDecoder, lidar_decoder
-from rowpilot.wire import rplidar as rp
+from rowpilot.core.wire import LidarDecoder, lidar_decoder
+from rowpilot.core.wire import rplidar as rp
 
 log = logging.getLogger("rowpilot.hardware")
 
@@ -129,7 +129,7 @@ class RplidarLidar(SerialLidar):
     Connect: motor on (DTR low on the A1/A2 USB adapter), STOP, wait, flush,
     GET_HEALTH and GET_INFO (logged; a health "error" refuses the sensor),
     SCAN and check its response descriptor. After that, ``read()`` returns
-    the raw 5-byte samples for :class:`rowpilot.wire.rplidar.ScanDecoder`.
+    the raw 5-byte samples for :class:`rowpilot.core.wire.rplidar.ScanDecoder`.
     Close: STOP, motor off.
     """
 

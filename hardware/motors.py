@@ -23,9 +23,9 @@ import serial
 
 from rowpilot.hardware.link import Link
 from rowpilot.hardware.ports import PORT_ERRORS, PortError, close_quietly, open_port, read_available, reason
-from rowpilot.wire import sabertooth as st
-from rowpilot.wire import sabertooth_simple as sts
-from rowpilot.wire import servo_bridge as sb
+from rowpilot.core.wire import sabertooth as st
+from rowpilot.core.wire import sabertooth_simple as sts
+from rowpilot.core.wire import servo_bridge as sb
 
 log = logging.getLogger("rowpilot.hardware")
 
@@ -136,7 +136,7 @@ class SerialMotors:
 class ServoBridge(SerialMotors):
     """Two R/C servo signals from a microcontroller running ``firmware/servo_bridge``.
 
-    The protocol is in :mod:`rowpilot.wire.servo_bridge`. Opening the port
+    The protocol is in :mod:`rowpilot.core.wire.servo_bridge`. Opening the port
     resets most Arduinos, so connecting waits for the sketch's ready line
     (``ready_timeout``), then asks once with ``?`` for boards that do not reset.
     """
@@ -204,7 +204,7 @@ class ServoBridge(SerialMotors):
 
 
 class Sabertooth(SerialMotors):
-    """A Dimension Engineering Sabertooth in Packetized Serial mode (:mod:`rowpilot.wire.sabertooth`).
+    """A Dimension Engineering Sabertooth in Packetized Serial mode (:mod:`rowpilot.core.wire.sabertooth`).
 
     Each connection starts with the autobaud byte, the serial timeout
     (command 14, ``timeout`` seconds, at most 0.5) and the stop; after that
@@ -274,7 +274,7 @@ class Sabertooth(SerialMotors):
 
 
 class SabertoothSimple(SerialMotors):
-    """A Sabertooth in Simplified Serial mode (:mod:`rowpilot.wire.sabertooth_simple`): no watchdog.
+    """A Sabertooth in Simplified Serial mode (:mod:`rowpilot.core.wire.sabertooth_simple`): no watchdog.
 
     ``left_motor`` says which of the controller's motors (1 or 2) is the left
     tread. Servo commands within ``deadband`` of 90 are a stop. The mode has

@@ -1,3 +1,3 @@
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 
 raise SystemExit(main())

@@ -42,12 +42,12 @@ MODULES: dict[str, str] = {
     "rowpilot.sim.world": "sim/world.py",
     "rowpilot.sim.lidar": "sim/lidar.py",
     "rowpilot.sim.metrics": "sim/metrics.py",
-    "rowpilot.sim.session": "sim/session.py",
-    "rowpilot.wire.scan_proof": "rowpilot/wire/scan_proof.py",
-    "rowpilot.wire.lidar_ascii": "rowpilot/wire/lidar_ascii.py",
-    "rowpilot.behaviours.freshness": "behaviours/freshness.py",
-    "rowpilot.behaviours.odometry": "behaviours/odometry.py",
-    "rowpilot.behaviours.rowfit": "behaviours/rowfit.py",
+    "rowpilot.app.sessions.sim": "app/sessions/sim.py",
+    "rowpilot.core.wire.scan_proof": "core/wire/scan_proof.py",
+    "rowpilot.core.wire.lidar_ascii": "core/wire/lidar_ascii.py",
+    "rowpilot.core.freshness": "core/freshness.py",
+    "rowpilot.estimation.odometry": "estimation/odometry.py",
+    "rowpilot.estimation.rowfit": "estimation/rowfit.py",
     "rowpilot.behaviours.lidar_table": "behaviours/lidar_table.py",
 }
 #: mypyc's shared library of the group (its runtime and every module's code): rowpilot/native__mypyc.*.so

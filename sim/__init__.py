@@ -11,9 +11,9 @@
       meas = world.advance(dt, left, right)   # [(angle CCW deg, mm; 0 = no return)], in sample order
       world.time, world.pose, world.flags(), world.collisions
 
-- :mod:`rowpilot.sim.session`: :class:`~rowpilot.sim.session.Simulation`, the
+- :mod:`rowpilot.app.sessions.sim`: :class:`~rowpilot.app.sessions.sim.Simulation`, the
   lockstep loop binding a World to a tree (``rowpilot sim``), with
-  :mod:`~rowpilot.sim.metrics`, :mod:`~rowpilot.sim.live` and
+  :mod:`~rowpilot.sim.metrics`, :mod:`~rowpilot.app.live.sim` and
   :mod:`~rowpilot.sim.plot` for what it reports.
 - :mod:`rowpilot.sim.geometry`, :mod:`rowpilot.sim.robot`,
   :mod:`rowpilot.sim.lidar`: ray casting and footprint clearance, tank

@@ -9,7 +9,7 @@ aisle ``k`` is centred on ``y = -k * (aisle_width + beds.width)``. Bed 0 lies
 above aisle 0, bed ``k`` between aisles ``k-1`` and ``k``; each bed has an
 ``upper`` and a ``lower`` plant line (the canopy edge facing the aisle).
 
-Every error in the file is a :class:`rowpilot.yamlfile.FileError` that names
+Every error in the file is a :class:`rowpilot.core.yamlfile.FileError` that names
 ``file:line:col``; the ``rowpilot`` command prints it and exits 2.
 """
 
@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from rowpilot.behaviours.values import FLAG_NAMES
-from rowpilot.vocabulary import is_number, type_problem
-from rowpilot.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
-from rowpilot.yamlfile import load as load_yaml
+from rowpilot.core.values import FLAG_NAMES
+from rowpilot.core.vocabulary import is_number, type_problem
+from rowpilot.core.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
+from rowpilot.core.yamlfile import load as load_yaml
 
 FIELDS_DIR = Path(__file__).resolve().parent / "fields"
 DEFAULT_FIELD = FIELDS_DIR / "default.yaml"
@@ -210,7 +210,7 @@ _POSE = ("aisle", "x", "y", "heading", "offset")
 
 
 def _number(v: Any) -> bool:
-    return is_number(v)  # the vocabulary tree files use too (rowpilot/vocabulary.py)
+    return is_number(v)  # the vocabulary tree files use too (core/vocabulary.py)
 
 
 class _Reader:

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from rowpilot.sim.field import LidarSpec
-from rowpilot.wire.lidar_ascii import MAX_ANGLE, PACKET_SIZE, encode
+from rowpilot.core.wire.lidar_ascii import MAX_ANGLE, PACKET_SIZE, encode
 
 
 class SpinningLidar:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from rowpilot.sim.session import Simulation
+    from rowpilot.app.sessions.sim import Simulation
 
 MODULE_COLOURS = {"Picking": "tab:blue", "GoHome": "tab:orange", "Idle": "0.55", "Demo": "tab:purple"}
 

@@ -18,7 +18,7 @@ import sys
 def main(tree: str, field_name: str, seconds: float) -> dict:
     from rowpilot import compiled
     from rowpilot.sim.field import FIELDS_DIR, load_field
-    from rowpilot.sim.session import Simulation
+    from rowpilot.app.sessions.sim import Simulation
 
     sim = Simulation(load_field(FIELDS_DIR / field_name), tree, seed=3, record=(record := io.StringIO()),
                      trace=(trace := io.StringIO()))

@@ -16,7 +16,7 @@ import re
 
 from rowpilot.behaviours.base import Status
 from rowpilot.behaviours.motors import servo_commands
-from rowpilot.behaviours.values import MotorCommand
+from rowpilot.core.values import MotorCommand
 
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
 

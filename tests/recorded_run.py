@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from rowpilot.sim.field import Field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 
 
 @dataclass

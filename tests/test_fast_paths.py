@@ -17,14 +17,14 @@ from typing import Any
 import pytest
 
 from rowpilot.behaviours.lidar import LidarIn
-from rowpilot import capture
+from rowpilot.core import capture
 from rowpilot.behaviours.motors import MotorsOut
-from rowpilot.commands.replay import replay
+from rowpilot.app.commands.replay import replay
 from rowpilot.sim.field import FlagWindow, load_field
-from rowpilot.trace_line import TraceEncoder
+from rowpilot.app.trace_line import TraceEncoder
 from rowpilot.trees import FIELD_MISSION, MISSION
-from rowpilot.wire.lidar_ascii import AsciiDecoder
-from rowpilot.wire.scan_proof import ScanProof
+from rowpilot.core.wire.lidar_ascii import AsciiDecoder
+from rowpilot.core.wire.scan_proof import ScanProof
 from tests import plain_paths
 from tests.recorded_run import record_run
 

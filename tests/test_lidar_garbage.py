@@ -16,12 +16,12 @@ import random
 
 import pytest
 
-from rowpilot.behaviours import keys
-from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
-from rowpilot.runner import Runner
+from rowpilot.core import keys
+from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
-from rowpilot.wire import lidar_ascii
-from rowpilot.wire import rplidar as rp
+from rowpilot.core.wire import lidar_ascii
+from rowpilot.core.wire import rplidar as rp
 
 RATE_HZ = 50
 SETUP = [(90, 90), (95, 95)]  # MotorsOut's set-up: the stop, then the original's rest

@@ -1,7 +1,7 @@
 """Tree files: the YAML format, its loader, its JSON Schema, and the shipped missions.
 
 ``load_tree(path)`` builds a py_trees tree from a file; every error in the file
-is a :class:`rowpilot.yamlfile.FileError` naming ``file:line:col``.
+is a :class:`rowpilot.core.yamlfile.FileError` naming ``file:line:col``.
 """
 
 from pathlib import Path

@@ -14,7 +14,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from rowpilot.behaviours.io import Clock
+from rowpilot.core.io import Clock
 
 
 class Timeout(py_trees.decorators.Timeout):

@@ -43,15 +43,15 @@ from typing import Any, Literal
 
 import py_trees
 
-from rowpilot.behaviours import keys as keymod
+from rowpilot.core import keys as keymod
 from rowpilot.behaviours.base import KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.trees import decorators as clocked
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
 from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
-from rowpilot.vocabulary import type_name, type_problem  # noqa: F401 - re-exported
-from rowpilot.yamlfile import FileError, FileErrors, MarkedDict, MarkedList, Where, did_you_mean
-from rowpilot.yamlfile import load as load_yaml
+from rowpilot.core.vocabulary import type_name, type_problem  # noqa: F401 - re-exported
+from rowpilot.core.yamlfile import FileError, FileErrors, MarkedDict, MarkedList, Where, did_you_mean
+from rowpilot.core.yamlfile import load as load_yaml
 
 COMPOSITES = ("sequence", "selector", "parallel")
 PARALLEL_POLICIES = ("success_on_all", "success_on_one", "success_on_selected")

@@ -191,6 +191,6 @@ def import_leaf_type(path: str, search: tuple[str, ...] = ()) -> LeafType:
 
 
 def _guess(word: str, choices: list[str]) -> str:
-    from rowpilot.yamlfile import did_you_mean
+    from rowpilot.core.yamlfile import did_you_mean
 
     return did_you_mean(word, choices)

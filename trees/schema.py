@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from rowpilot import vocabulary
-from rowpilot.behaviours import keys
+from rowpilot.core import vocabulary
+from rowpilot.core import keys
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types

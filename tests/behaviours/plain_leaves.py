@@ -14,9 +14,9 @@ import math
 import numpy as np
 
 from rowpilot.behaviours.base import Status
-from rowpilot.behaviours.freshness import fresh_mask
+from rowpilot.core.freshness import fresh_mask
 from rowpilot.behaviours.obstacles import first_touch, path_distance
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 def arc_distance(points: np.ndarray, curvature: float, front: float, half_width: float, margin: float,

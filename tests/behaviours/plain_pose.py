@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 
-from rowpilot.behaviours.freshness import fresh_mask
-from rowpilot.behaviours.odometry import arc as _arc
-from rowpilot.behaviours.odometry import tread_speeds
-from rowpilot.behaviours.rowfit import RowFit as PoseFit
-from rowpilot.behaviours.rowfit import _rows_frame
+from rowpilot.core.freshness import fresh_mask
+from rowpilot.estimation.odometry import arc as _arc
+from rowpilot.estimation.odometry import tread_speeds
+from rowpilot.estimation.rowfit import RowFit as PoseFit
+from rowpilot.estimation.rowfit import _rows_frame
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.scan import _COS, _SIN
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from rowpilot.behaviours.base import Status
 from rowpilot.behaviours.motors import servo_commands
-from rowpilot.behaviours.values import MotorCommand
+from rowpilot.core.values import MotorCommand
 
 
 def first_true(self, aliases: list[str], keys: tuple[str, ...] | None = None) -> str | None:

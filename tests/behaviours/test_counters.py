@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.counters import Increment
 from rowpilot.behaviours.testing import LeafHarness
 

@@ -21,15 +21,16 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import homing, keys, obstacles, turning
-from rowpilot.behaviours.io import BufferSource
+from rowpilot.behaviours import homing, obstacles, turning
+from rowpilot.core import keys
+from rowpilot.core.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.trees import FIELD_MISSION
-from rowpilot.wire.lidar_ascii import AsciiDecoder, encode
-from rowpilot.wire.scan_proof import ScanProof
+from rowpilot.core.wire.lidar_ascii import AsciiDecoder, encode
+from rowpilot.core.wire.scan_proof import ScanProof
 from tests import plain_paths
 
 from . import plain_leaves

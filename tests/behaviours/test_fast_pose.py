@@ -19,11 +19,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys, pose, rowfit, rows
+from rowpilot.behaviours import pose, rows
+from rowpilot.core import keys
+from rowpilot.estimation import rowfit
 from rowpilot.behaviours.pose import Localise
 from rowpilot.behaviours.rows import RowFit
 from rowpilot.behaviours.testing import LeafHarness
-from rowpilot.behaviours.values import MotorCommand
+from rowpilot.core.values import MotorCommand
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.trees import FIELD_MISSION
 from tests.behaviours import plain_pose

@@ -11,11 +11,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf
 from rowpilot.behaviours.flags import AnyFlag
 from rowpilot.behaviours.motors import MotorsOut
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 from rowpilot.engine.bound import bound_view
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow
 

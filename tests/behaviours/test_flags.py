@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.flags import AnyFlag, FlagsIn
-from rowpilot.behaviours.io import StaticFlags
+from rowpilot.core.io import StaticFlags
 from rowpilot.behaviours.testing import LeafHarness, Status
 
 

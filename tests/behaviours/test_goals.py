@@ -6,10 +6,10 @@ import math
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.goals import GoalHandler, SetGoals, balanced_logistic
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 #          LSB   LS   LSF  FL   F     FR  RSF   RS   RSB
 READINGS = (0, 1200, 900, 0, 2000, 0, 1500, 600, 0)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.headland import ArcGoals, FollowLines, PhaseTimer, TableBeyond, fit_side_lines, window_median
 from rowpilot.behaviours.testing import LeafHarness, Status
 
@@ -86,9 +86,9 @@ def test_table_beyond_registers_its_windows_for_lidar_in_to_judge() -> None:
 
 
 def test_the_headland_mission_judges_every_window_its_leaves_read() -> None:
-    from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+    from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
     from rowpilot.behaviours.lidar import LidarIn
-    from rowpilot.runner import Runner
+    from rowpilot.app.runner import Runner
     from rowpilot.trees import TREES_DIR
 
     runner = Runner(TREES_DIR / "mission_headland.yaml", {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink(), "clock": lambda: 0.0})

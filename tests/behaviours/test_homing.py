@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.homing import FollowRoute, InAisle, Leg, PlanRoute, plan_route
 from rowpilot.behaviours.pose import Lattice, Pose
 from rowpilot.behaviours.testing import LeafHarness, Status

@@ -7,12 +7,12 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys
-from rowpilot.behaviours.io import BufferSource
+from rowpilot.core import keys
+from rowpilot.core.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.values import FEELER_ANGLES
-from rowpilot.wire.lidar_ascii import encode
+from rowpilot.core.values import FEELER_ANGLES
+from rowpilot.core.wire.lidar_ascii import encode
 
 
 def harness(clock=None, **params) -> tuple[LeafHarness, BufferSource]:
@@ -142,7 +142,7 @@ def test_arbitrary_bytes_keep_the_table_in_range(chunks: list[bytes]) -> None:
     assert table.shape == (360,) and table.min() >= 0 and table.max() <= 3000
 
 
-# -- Freshness per angle (behaviours/freshness.py) ---------------------------------
+# -- Freshness per angle (core/freshness.py) ---------------------------------
 
 PERIOD = 0.02  # 50 Hz ticks, as `rowpilot run`
 RATE = 960  # packets/s at 115200 baud: 19.2 a tick
@@ -221,7 +221,7 @@ def test_a_stall_voids_every_stamp_and_driving_waits_for_a_fresh_turn_after_it()
 
 
 def test_a_stale_window_another_leaf_registered_stops_the_robot_too() -> None:
-    from rowpilot.behaviours.freshness import window
+    from rowpilot.core.freshness import window
 
     gap = lambda k: None if k % 360 in (159, 160, 161) else k % 360  # the feelers never look at 160
     s = Scan()

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from rowpilot.behaviours import keys
-from rowpilot.behaviours.io import RecordingSink
+from rowpilot.core import keys
+from rowpilot.core.io import RecordingSink
 from rowpilot.behaviours.motors import MotorsOut, servo_commands
 from rowpilot.behaviours.testing import LeafHarness
-from rowpilot.behaviours.values import Goals, MotorCommand
+from rowpilot.core.values import Goals, MotorCommand
 
 
 def harness(goals: Goals, **params) -> tuple[LeafHarness, RecordingSink]:

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.obstacles import ObstacleStop, arc_distance, path_distance, pivot_clearance, pivot_distance
 from rowpilot.behaviours.testing import LeafHarness
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 from .field_points import field_lines, segment_points
 

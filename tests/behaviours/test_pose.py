@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.pose import Lattice, Localise, Pose, fit_rows, tread_speeds
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.values import MotorCommand
+from rowpilot.core.values import MotorCommand
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.sim.geometry import RayCaster
 

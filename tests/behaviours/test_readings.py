@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.readings import InRow, ReadingInRange
 from rowpilot.behaviours.testing import LeafHarness, Status
 

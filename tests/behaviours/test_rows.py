@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.rows import NO_FIT, FitRows, FollowRow, RowEnded, RowFit, fit_rows
 from rowpilot.behaviours.testing import LeafHarness, Status
 

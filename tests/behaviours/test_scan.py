@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.scan import ScanPoints, table_points
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 def wall_table(distance_mm: int = 1000) -> np.ndarray:

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.rows import fit_rows
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.behaviours.turning import HeadlandTurn, find_lines
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 from .field_points import field_lines, segment_points
 

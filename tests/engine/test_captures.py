@@ -18,12 +18,12 @@ from typing import Any
 
 import pytest
 
-from rowpilot.behaviours.io import RecordingSink
-from rowpilot.capture import CapturePlayer, read_capture
-from rowpilot.commands.replay import replay
-from rowpilot.runner import Runner
+from rowpilot.core.io import RecordingSink
+from rowpilot.core.capture import CapturePlayer, read_capture
+from rowpilot.app.commands.replay import replay
+from rowpilot.app.runner import Runner
 from rowpilot.sim.field import FlagWindow, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import DEMO, FIELD_MISSION, MISSION, TREES_DIR
 
 HEADLAND = TREES_DIR / "mission_headland.yaml"

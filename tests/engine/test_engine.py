@@ -6,9 +6,9 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
-from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
 from rowpilot.engine import Engine
-from rowpilot.runner import Runner
+from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
 
 

@@ -22,9 +22,9 @@ from typing import Callable
 
 import pytest
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, Emulator, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan
-from rowpilot.wire import sabertooth as st
+from rowpilot.core.wire import sabertooth as st
 
 from .conftest import wait_until, wall
 from .test_run import demo_tree

@@ -12,9 +12,9 @@ import pytest
 from rowpilot.hardware.emulators import AsciiLidarDevice, RplidarDevice, SpinningScan
 from rowpilot.hardware.lidar import AsciiLidar, RplidarLidar
 from rowpilot.hardware.ports import PortError
-from rowpilot.wire import lidar_decoder
-from rowpilot.wire import rplidar as rp
-from rowpilot.wire.lidar_ascii import encode
+from rowpilot.core.wire import lidar_decoder
+from rowpilot.core.wire import rplidar as rp
+from rowpilot.core.wire.lidar_ascii import encode
 
 from .conftest import wait_until, wall
 

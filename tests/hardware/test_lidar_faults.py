@@ -23,10 +23,10 @@ import time
 
 import pytest
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, LineNoise, RplidarDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.trees import MISSION, TREES_DIR
-from rowpilot.wire import servo_bridge as sb
+from rowpilot.core.wire import servo_bridge as sb
 
 from .conftest import wait_until, wall
 

@@ -18,13 +18,13 @@ import time
 import pytest
 import serial
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, SabertoothDevice, SpinningScan
 from rowpilot.hardware.lidar import AsciiLidar
 from rowpilot.hardware.motors import Sabertooth
 from rowpilot.hardware.safety import SafeSink
 from rowpilot.hardware.socket_device import serve_on_socket
-from rowpilot.wire import sabertooth as st
+from rowpilot.core.wire import sabertooth as st
 
 from .conftest import wait_until, wall
 from .test_run import STOP_BOUND_S, demo_tree

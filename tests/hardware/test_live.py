@@ -7,7 +7,7 @@ import os
 import termios
 import time
 
-from rowpilot.hardware.live import LiveView
+from rowpilot.app.live.terminal import LiveView
 
 
 def test_keys_arrive_without_enter_and_the_terminal_is_restored():
@@ -52,8 +52,8 @@ class Keys:
 
 
 def test_live_keys_toggle_flags_hold_the_motors_and_quit():
-    from rowpilot.cli import build_parser
-    from rowpilot.commands.run import Robot, _live_step
+    from rowpilot.app.cli import build_parser
+    from rowpilot.app.commands.run import Robot, _live_step
 
     argv = ["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"]
     args = build_parser(argv).parse_args(argv)
@@ -67,11 +67,11 @@ def test_live_keys_toggle_flags_hold_the_motors_and_quit():
 
 
 def test_run_live_frame_is_the_sim_views_header_and_tree_panel():
-    from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
-    from rowpilot.cli import build_parser
-    from rowpilot.commands.run import Robot, _frame
+    from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
+    from rowpilot.app.cli import build_parser
+    from rowpilot.app.commands.run import Robot, _frame
     from rowpilot.hardware.safety import TickSchedule
-    from rowpilot.runner import Runner
+    from rowpilot.app.runner import Runner
     from rowpilot.trees import MISSION
 
     argv = ["run", "--lidar", "ascii:/dev/null", "--motors", "servo-bridge:/dev/null"]

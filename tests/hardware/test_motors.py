@@ -12,7 +12,7 @@ import pytest
 from rowpilot.hardware.emulators import SabertoothSimpleDevice, ServoBridgeDevice
 from rowpilot.hardware.motors import SabertoothSimple, ServoBridge
 from rowpilot.hardware.ports import PortError
-from rowpilot.wire import servo_bridge as sb
+from rowpilot.core.wire import servo_bridge as sb
 
 from .conftest import wait_until
 

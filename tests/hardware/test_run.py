@@ -21,10 +21,10 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, FlagDevice, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.trees import TREES_DIR
-from rowpilot.wire import servo_bridge as sb
+from rowpilot.core.wire import servo_bridge as sb
 
 from .conftest import wait_until, wall
 
@@ -93,7 +93,7 @@ def test_the_tick_loop_runs_with_setup_frozen_out_of_the_collector(tmp_path, dev
     """gc.freeze() before the first tick (a full collection scanning setup's objects would stall a tick), undone at the end."""
     import gc
 
-    from rowpilot.commands import run as run_command
+    from rowpilot.app.commands import run as run_command
 
     frozen: list[int] = []
     wait = run_command.TickSchedule.wait

@@ -9,10 +9,10 @@ import subprocess
 import sys
 import time
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.trees import TREES_DIR
-from rowpilot.wire import servo_bridge as sb
+from rowpilot.core.wire import servo_bridge as sb
 
 from .conftest import wait_until, wall
 

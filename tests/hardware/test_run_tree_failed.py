@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, SpinningScan
 
 from .conftest import wait_until, wall

@@ -14,7 +14,7 @@ import serial
 from rowpilot.hardware.emulators import SabertoothDevice
 from rowpilot.hardware.motors import Sabertooth
 from rowpilot.hardware.ports import PortError
-from rowpilot.wire import sabertooth as st
+from rowpilot.core.wire import sabertooth as st
 
 from .conftest import wait_until
 
@@ -198,7 +198,7 @@ def test_unplugged_port_the_controller_stops_on_its_timeout_and_the_reconnect_st
 
 
 def test_run_refuses_an_address_outside_128_135_in_one_line(capsys):
-    from rowpilot.cli import main
+    from rowpilot.app.cli import main
 
     assert main(["run", "--lidar", "ascii:/dev/x", "--motors", "sabertooth:/dev/y", "--sabertooth-address", "140"]) == 2
     err = capsys.readouterr().err

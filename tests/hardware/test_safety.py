@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rowpilot.behaviours.io import RecordingSink
+from rowpilot.core.io import RecordingSink
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.cli import main
-from rowpilot.commands.sim_serve import SimServer
+from rowpilot.app.cli import main
+from rowpilot.app.commands.sim_serve import SimServer
 from rowpilot.trees import TREES_DIR
 
 from .conftest import wait_until, wall

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from rowpilot.sim.robot import Tank
-from rowpilot.wire.lidar_ascii import encode
+from rowpilot.core.wire.lidar_ascii import encode
 
 
 def sweep(self: Tank, taus, h: float):

@@ -11,9 +11,9 @@ import dataclasses
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.sim.field import FIELDS_DIR, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import FIELD_MISSION
 
 VARIANTS = FIELDS_DIR / "variants"

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.cli import main
-from rowpilot.commands import sim as sim_command
-from rowpilot.commands.replay import replay
+from rowpilot.app.cli import main
+from rowpilot.app.commands import sim as sim_command
+from rowpilot.app.commands.replay import replay
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.sim.live import LiveView
-from rowpilot.sim.session import Simulation
+from rowpilot.app.live.sim import LiveView
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import MISSION
 
 # A short field whose schedule raises flags within the run, so the capture carries them.

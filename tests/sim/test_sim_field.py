@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 GOOD = """
 beds: {count: 3, width: 0.8, length: 10.0}

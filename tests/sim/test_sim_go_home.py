@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, FlagWindow, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import load_tree
 
 MISSION = Path(__file__).resolve().parents[2] / "trees" / "field_mission.yaml"

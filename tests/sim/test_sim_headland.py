@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import TREES_DIR
 
 TREE = TREES_DIR / "mission_headland.yaml"

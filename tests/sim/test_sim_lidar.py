@@ -10,7 +10,7 @@ import pytest
 from rowpilot.sim.field import LidarSpec
 from rowpilot.sim.lidar import LidarByteSource
 from rowpilot.sim.world import World
-from rowpilot.wire.lidar_ascii import AsciiDecoder
+from rowpilot.core.wire.lidar_ascii import AsciiDecoder
 
 V_CRUISE = 0.5 * 25 / 70  # m/s under commands 70/70
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.sim.lidar import LidarByteSource
-from rowpilot.wire.lidar_ascii import PACKET_SIZE, encode
+from rowpilot.core.wire.lidar_ascii import PACKET_SIZE, encode
 
 SPEC = load_field(DEFAULT_FIELD).lidar
 

@@ -20,7 +20,7 @@ import hashlib
 import io
 
 from rowpilot.sim.field import FlagWindow, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import MISSION
 
 # sim/fields/default.yaml's geometry, robot and LIDAR as they were when the digest was taken.

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.trees import MISSION  # replay's default tree: the sim must run the same one
 
 

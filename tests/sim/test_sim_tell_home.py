@@ -6,9 +6,9 @@ import dataclasses
 import math
 from pathlib import Path
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.sim.session import tell_home
+from rowpilot.app.sessions.sim import tell_home
 from rowpilot.trees import load_tree
 
 TREES = Path(__file__).resolve().parents[2] / "trees"

@@ -8,7 +8,7 @@ import pytest
 
 from rowpilot.sim.field import load_field
 from rowpilot.sim.world import World
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 # The wall fixture's field without the wall: the robot at x = 1.5 facing +x sees nothing ahead,
 # so whatever the front ray sees is the obstacle under test.

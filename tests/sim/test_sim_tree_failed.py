@@ -6,10 +6,10 @@ import io
 import json
 from pathlib import Path
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.sim.live import LiveView
-from rowpilot.sim.session import Simulation
+from rowpilot.app.live.sim import LiveView
+from rowpilot.app.sessions.sim import Simulation
 
 # tests/data/trees: the shipped mission's arrangement with a Picking that has no TURNING branch.
 TREE = Path(__file__).parents[1] / "data" / "trees" / "mission_straight_only.yaml"
@@ -24,7 +24,7 @@ def test_at_the_row_end_no_module_runs_the_tank_stops_and_the_view_says_so() -> 
         if sim.runner.get(keys.TREE_FAILED):
             break
     assert sim.runner.get(keys.TREE_FAILED), "never reached a state no branch handles"
-    assert "tree_failed  -> motors stopped" in view.frame(160, 60)  # rowpilot/liveview.py: the faults line
+    assert "tree_failed  -> motors stopped" in view.frame(160, 60)  # app/live/view.py: the faults line
     assert (sim.motors.left, sim.motors.right) == (90, 90)
     x = sim.world.pose[0]
     for _ in range(100):  # 2 s more: it stays stopped where it is

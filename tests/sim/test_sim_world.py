@@ -8,7 +8,7 @@ import math
 import pytest
 
 from rowpilot.sim.field import DEFAULT_FIELD, Field, load_field
-from rowpilot.sim.session import Simulation
+from rowpilot.app.sessions.sim import Simulation
 from rowpilot.sim.world import World
 
 V_CRUISE = 0.5 * 25 / 70

@@ -10,7 +10,7 @@ import py_trees
 import pytest
 
 from rowpilot.behaviours.testing import Status
-from rowpilot.cli import main
+from rowpilot.app.cli import main
 from rowpilot.trees import TREES_DIR, load_tree
 from rowpilot.trees.decorators import Timeout, may_run
 
@@ -124,7 +124,7 @@ def test_replaying_a_capture_without_a_clock_through_a_timed_tree_is_one_line(tm
 
 
 def test_a_timeout_of_no_time_is_an_error(tmp_path: Path) -> None:
-    from rowpilot.yamlfile import FileError
+    from rowpilot.core.yamlfile import FileError
 
     with pytest.raises(FileError, match=r"t\.yaml:1:30: 'duration' must be more than 0, not -1"):
         load_tree(write(tmp_path, "tree: {timeout: W, duration: -1, child: {leaf: Running}}\n"))

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.trees import TREES_DIR, load_tree
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 FIELD_TREES = ("field_mission.yaml", "field_picking.yaml", "field_go_home.yaml")
 

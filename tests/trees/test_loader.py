@@ -12,7 +12,7 @@ import pytest
 from rowpilot.behaviours.goals import GoalHandler
 from rowpilot.behaviours.testing import Status
 from rowpilot.trees import MISSION, load_tree
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 HERE = Path(__file__).resolve().parent
 

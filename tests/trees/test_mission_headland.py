@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.trees import TREES_DIR, load_tree
 
 FILES = ("mission_headland.yaml", "picking_headland.yaml", "go_home_headland.yaml", "headland_rows.yaml")

@@ -11,11 +11,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys
-from rowpilot.behaviours.io import BufferSource, RecordingSink, StaticFlags
-from rowpilot.runner import Runner
+from rowpilot.core import keys
+from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
-from rowpilot.wire.lidar_ascii import encode
+from rowpilot.core.wire.lidar_ascii import encode
 
 from tests.reference_robot import ReferenceRobot
 

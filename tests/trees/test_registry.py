@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.values import Goals
-from rowpilot.cli import main
+from rowpilot.core.values import Goals
+from rowpilot.app.cli import main
 from rowpilot.trees import load_tree
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 HERE = Path(__file__).resolve().parent
 

@@ -11,7 +11,7 @@ import pytest
 
 from rowpilot.behaviours.testing import Status
 from rowpilot.trees import TREES_DIR, load_tree
-from rowpilot.yamlfile import FileError
+from rowpilot.core.yamlfile import FileError
 
 MACHINE = """
 keys:

@@ -17,8 +17,8 @@ import py_trees
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import keys
-from rowpilot.behaviours.values import Goals
+from rowpilot.core import keys
+from rowpilot.core.values import Goals
 from rowpilot.trees import TREES_DIR, load_tree
 
 DATA = Path(__file__).resolve().parent / "data"

@@ -1,6 +1,6 @@
 // servo_bridge.ino - rowpilot's servo bridge: two R/C servo signals set over a serial line.
 //
-// Protocol (rowpilot/wire/servo_bridge.py is the host side and documents it too):
+// Protocol (core/wire/servo_bridge.py is the host side and documents it too):
 //   115200 8N1, ASCII lines ending in '\n' ('\r' ignored), each BODY*HH where HH is
 //   the XOR of the BODY bytes in two hex digits.
 //     host -> bridge:  M,LLL,RRR*HH   left and right servo angles, 0-180, three digits

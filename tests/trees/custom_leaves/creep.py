@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from rowpilot.behaviours import keys
+from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.behaviours.values import Goals
+from rowpilot.core.values import Goals
 
 
 class Creep(Leaf):

@@ -1,0 +1,197 @@
+"""``rowpilot replay CAPTURE [--tree TREE] [--trace OUT] [--render]``: a tree over a capture, no hardware."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO
+
+from rowpilot.core import keys
+from rowpilot.core.capture import CapturePlayer, CaptureReader
+from rowpilot.app.commands import UsageError
+from rowpilot.app.monitor import attach as monitor
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
+from rowpilot.app.runner import Runner
+from rowpilot.app.trace_line import TraceEncoder
+from rowpilot.trees import MISSION
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "replay",
+        help="run a tree over a recorded capture and write its trace",
+        description="Run a tree over a capture (JSON Lines, tests/data/spec/replay-format.md): no hardware, "
+                    "the same decisions the recorded run made.",
+        epilog="examples:\n  rowpilot replay run.capture.jsonl --trace run.trace.jsonl\n"
+               "  rowpilot replay run.capture.jsonl --render --from 50 --to 60 --changed",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("capture", type=Path, help="capture file (JSON Lines, replay-format.md)")
+    p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
+    p.add_argument("--render", action="store_true",
+                   help="after each tick print the tree (the nodes it visited, with their statuses) and the keys that changed")
+    p.add_argument("--from", dest="render_from", type=float, metavar="T", help="with --render: from T s on the capture's clock")
+    p.add_argument("--to", dest="render_to", type=float, metavar="T", help="with --render: up to T s")
+    p.add_argument("--every", type=int, default=1, metavar="N", help="with --render: every Nth tick of the window")
+    p.add_argument("--changed", action="store_true",
+                   help="with --render: only ticks in which a node's status, a state or a command changed")
+    p.add_argument("--full", action="store_true", help="with --render: draw every node, not only the visited ones")
+    p.add_argument("--speed", type=float, metavar="X",
+                   help="replay at X times the capture's pace (default: as fast as possible; 1 with --web or --groot)")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    monitor.add_arguments(p)
+    p.set_defaults(func=run)
+
+
+def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None, warn=None,
+           engine: str = DEFAULT_ENGINE) -> Runner:
+    """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``.
+
+    The capture is read twice, a line at a time (memory stays flat with its
+    length): once to check every line, so a bad one is a CaptureError before
+    any trace is written, then to replay. A torn last line is reported once
+    to ``warn`` (standard error) and the ticks before it are replayed.
+    """
+    reader = CaptureReader(capture)
+    reader.check()
+    if reader.torn is not None:
+        print(reader.torn, file=warn or sys.stderr)
+    player = CapturePlayer(reader)
+    runner = Runner(tree, {**player.bindings(), "motors": _Discard()}, render=render, engine=engine)
+    monitors = None
+
+    def capture_clock() -> float:
+        tick = player.current
+        return tick.clock if tick.clock is not None else (tick.t or 0.0)
+
+    speed = getattr(args, "speed", None)
+    if args is not None and monitor.wanted(args):
+        monitors = monitor.Monitors(args, runner, clock=capture_clock)
+        speed = 1.0 if speed is None else speed
+    if speed:
+        runner.after_tick.append(monitor.Pacer(capture_clock, speed))
+    else:
+        player.read_ahead = 64  # as fast as it goes: read a batch of lines, then tick them
+    try:
+        _play(player, runner, render, out, render_out, _window(args))
+    finally:
+        if monitors is not None:
+            monitors.close()
+    return runner
+
+
+#: Keys that change nearly every tick with the scan: a change of these alone is not news for ``--changed``.
+_CONTINUOUS = ("/lidar/", "/goals", "/motors/raw")
+
+
+@dataclass
+class RenderWindow:
+    """Which ticks ``--render`` prints: a clock window, every Nth, only those where something changed."""
+
+    start: float | None = None
+    end: float | None = None
+    every: int = 1
+    changed_only: bool = False
+    full: bool = False
+    _seen: int = 0
+    _statuses: tuple = ()
+
+    def wants(self, runner: Runner, clock: float) -> bool:
+        if (self.start is not None and clock < self.start) or (self.end is not None and clock > self.end):
+            return False
+        self._seen += 1
+        if (self._seen - 1) % self.every:
+            return False
+        if not self.changed_only:
+            return True
+        statuses = tuple(n.status for n in runner.root.iterate())
+        moved, self._statuses = statuses != self._statuses, statuses
+        return moved or any(not k.startswith(_CONTINUOUS) for k in runner.changed())
+
+
+_DERIVED = frozenset({keys.TREE_FAILED})
+
+
+def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, window: RenderWindow | None = None) -> None:
+    window = window or RenderWindow()
+    trace_line = TraceEncoder()  # json.dumps(runner.trace()), byte for byte
+    for tick in player:
+        # Run-time faults are inputs; /faults/tree_failed is the tree's outcome, derived again here.
+        faults = tick.faults - _DERIVED if tick.faults else tick.faults
+        for key in faults:
+            runner.set_fault(key, True)
+        runner.tick()
+        if out is not None:
+            out.write(trace_line(runner) + "\n")
+        if render and render_out is not None:
+            clock = tick.clock if tick.clock is not None else tick.t
+            if window.wants(runner, clock if clock is not None else float(runner.count - 1)):
+                render_out.write(runner.render(clock, collapse=not window.full) + "\n")
+        for key in faults:
+            runner.set_fault(key, False)
+
+
+def _window(args: argparse.Namespace | None) -> RenderWindow:
+    if args is None:
+        return RenderWindow()
+    if getattr(args, "every", 1) < 1:
+        raise UsageError("--every must be 1 or more")
+    return RenderWindow(getattr(args, "render_from", None), getattr(args, "render_to", None), getattr(args, "every", 1),
+                        getattr(args, "changed", False), getattr(args, "full", False))
+
+
+class _Discard:
+    """The MotorSink of a replay: the trace holds the commands, so nothing is kept (memory stays flat)."""
+
+    def command(self, left: int, right: int) -> None:
+        pass
+
+    def stop(self) -> None:
+        pass
+
+
+class _TraceFile:
+    """The ``--trace`` file, opened at the first line: a capture or tree that is refused leaves no
+    empty trace behind (nor truncates the one an earlier replay wrote)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.file: IO[str] | None = None
+
+    def write(self, text: str) -> int:
+        if self.file is None:
+            self.file = open(self.path, "w", encoding="utf-8")
+        return self.file.write(text)
+
+    def finish(self) -> None:
+        """After a replay that ran: the file exists even when the capture had no tick."""
+        if self.file is None:
+            self.file = open(self.path, "w", encoding="utf-8")
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
+
+
+def run(args: argparse.Namespace) -> int:
+    out: IO[str] | _TraceFile | None = None
+    if args.trace is not None:
+        out = sys.stdout if str(args.trace) == "-" else _TraceFile(args.trace)
+    try:
+        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args, engine=args.engine)
+        if isinstance(out, _TraceFile):
+            out.finish()
+    finally:
+        if isinstance(out, _TraceFile):
+            out.close()
+    lidar = runner.get("/lidar/accepted"), runner.get("/lidar/dropped"), runner.get("/lidar/bytes_dropped")
+    print(
+        f"replayed {runner.count} ticks: {lidar[0]} packets accepted, {lidar[1]} frames and "
+        f"{lidar[2]} bytes dropped; rows picked {runner.get('/rows_picked')}",
+        file=sys.stderr,
+    )
+    return 0

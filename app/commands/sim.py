@@ -1,0 +1,216 @@
+"""``rowpilot sim [FIELD] [--tree TREE] [--duration S] [--rate HZ] [--seed N] ...``: a tree drives the simulated robot.
+
+Lockstep and deterministic for a seed: the same field, tree, rate and seed
+give the same run, the same trace and the same capture. ``--record`` writes
+a capture that ``rowpilot replay CAPTURE --trace OUT`` turns into exactly
+this run's ``--trace``.
+
+``rowpilot sim NAME ...`` runs a sub-command instead when NAME is one of
+:data:`SUBCOMMANDS` (``serve``: the simulated robot as serial devices).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from rowpilot.app.commands import UsageError
+from rowpilot.app.flag_schedule import flag_window
+from rowpilot.app.monitor import attach as monitor
+from rowpilot.engine import DEFAULT_ENGINE, ENGINES
+
+#: Sub-commands of ``rowpilot sim``: name -> (module, function, one-line help).
+#: The module is imported only when its name is given; the function takes the
+#: subparsers action of ``rowpilot sim`` and adds the sub-command's parser
+#: (setting ``func``), as the top-level commands' ``register`` functions do.
+SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
+    "serve": ("rowpilot.app.commands.sim_serve", "register_serve",
+              "expose the simulated robot as serial devices on pseudo-terminals"),
+}
+
+
+class _SimParser(argparse.ArgumentParser):
+    """``rowpilot sim``'s parser: a first argument naming a sub-command hands the rest to it."""
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if args and args[0] in SUBCOMMANDS:
+            return _subcommand_parser(self.prog, args[0]).parse_known_args(args, namespace)
+        return super().parse_known_args(args, namespace)
+
+
+def _subcommand_parser(prog: str, name: str) -> argparse.ArgumentParser:
+    """A parser for ``rowpilot sim NAME ...`` holding just that sub-command."""
+    module, function, help_ = SUBCOMMANDS[name]
+    holder = argparse.ArgumentParser(prog=prog)
+    sub = holder.add_subparsers(dest="sim_command", metavar="COMMAND")
+    try:
+        mod = __import__(module, fromlist=[function])
+    except ImportError as exc:
+        if exc.name != module:
+            raise
+        sub.add_parser(name, help=help_).set_defaults(func=lambda args: _missing(name))
+        return holder
+    getattr(mod, function)(sub)
+    return holder
+
+
+def _missing(name: str) -> int:
+    raise UsageError(f"'rowpilot sim {name}' is not available in this installation")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    epilog = ("examples:\n  rowpilot sim\n  rowpilot sim sim/fields/plants.yaml --tree trees/mission.yaml --live\n"
+              "  rowpilot sim --flag basketFull@20 --metrics - --quiet\n\nsub-commands:\n"
+              + "\n".join(f"  rowpilot sim {n} ...  {h}" for n, (_, _, h) in SUBCOMMANDS.items()))
+    p = sub.add_parser(
+        "sim",
+        help="drive the simulated robot through a strawberry field with a tree",
+        description="Run a tree against the simulated robot in a field, lockstep, and report what it did.",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.__class__ = _SimParser
+    p.add_argument("field", type=Path, nargs="?", metavar="FIELD",
+                   help="field file (default: the packaged sim/fields/default.yaml)")
+    p.add_argument("--tree", type=Path, help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated seconds (default: the field's 'duration', else 300)")
+    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="control ticks per simulated second (default 100)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the sensor noise (default 0)")
+    p.add_argument("--flag", action="append", metavar="NAME@FROM[-TO]", dest="flags",
+                   help="raise flag NAME from FROM s (to TO s); repeatable; replaces the field's flag schedule")
+    p.add_argument("--live", action="store_true", help="redraw the run in the terminal, in place")
+    p.add_argument("--speed", type=float, default=1.0, metavar="X",
+                   help="with --live, --web or --groot: simulated seconds per wall second (0 = as fast as possible; default 1)")
+    p.add_argument("--record", type=Path, metavar="CAPTURE", help="write a capture for 'rowpilot replay'")
+    p.add_argument("--trace", type=Path, metavar="OUT", help="write the trace ('-' for standard output)")
+    p.add_argument("--plot", type=Path, metavar="PNG", help="draw field, trajectory, collisions and turns (needs matplotlib)")
+    p.add_argument("--metrics", type=Path, metavar="JSON", help="write the metrics as JSON ('-' for standard output)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary")
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    monitor.add_arguments(p)
+    monitor.add_watch_argument(p)
+    p.set_defaults(func=run)
+
+
+def _looks_like_tree(path: Path) -> bool:
+    """A tree file has a top-level ``tree:`` and no ``beds:`` (read as text: a broken file is load_field's to report)."""
+    import re
+
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    return bool(re.search(r"^tree\s*:", text, re.M)) and not re.search(r"^beds\s*:", text, re.M)
+
+
+def run(args: argparse.Namespace) -> int:
+    """``rowpilot sim``: SIGINT and SIGTERM end it alike (exit 130, 143), files closed on a whole line."""
+    from rowpilot.app.commands.signals import StopSignals, Terminated
+
+    with StopSignals():  # the first signal raises; repeats are ignored while the files close
+        try:
+            return _run(args)
+        except (KeyboardInterrupt, Terminated) as exc:
+            what = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+            print(f"rowpilot sim: {what}; the capture and trace written so far end on a whole tick", file=sys.stderr)
+            return StopSignals.exit_code(exc)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rowpilot.core.capture import LineFile
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.sim.metrics import summary_text
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.trees import FIELD_MISSION, load_tree
+
+    if args.rate <= 0:
+        raise UsageError("--rate must be above 0")
+    if args.duration is not None and args.duration <= 0:
+        raise UsageError("--duration must be above 0")
+    if args.plot is not None:
+        from rowpilot.sim.plot import PlotUnavailable, require
+
+        try:
+            require()
+        except PlotUnavailable as exc:
+            raise UsageError(str(exc)) from None
+    field_path = args.field or DEFAULT_FIELD
+    if args.field is not None and args.field.suffix in (".yaml", ".yml") and args.field.is_file() and _looks_like_tree(args.field):
+        raise UsageError(f"{args.field} is a tree file, not a field: did you mean --tree {args.field}?")
+    field = load_field(field_path)
+    if args.flags:
+        field = dataclasses.replace(field, flags=tuple(flag_window(spec) for spec in args.flags))
+    tree_path = args.tree or FIELD_MISSION
+    tree = load_tree(tree_path)
+    duration = args.duration or field.duration or 300.0
+    stdout_taken = "-" in (str(args.trace), str(args.metrics))
+    report = sys.stderr if stdout_taken or args.live else sys.stdout
+
+    files: list[Any] = []
+
+    def open_out(path: Path | None):
+        if path is None:
+            return None
+        if str(path) == "-":
+            return sys.stdout
+        try:
+            fh = LineFile(path)  # whole lines, flushed every 100 ms of wall time: a SIGKILL loses at most that
+        except OSError as exc:
+            raise UsageError(f"{path}: cannot write: {exc.strerror}") from None
+        files.append(fh)
+        return fh
+
+    try:
+        record = open_out(args.record)
+        trace = open_out(args.trace)
+        sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
+                         engine=args.engine)
+        monitor.watch(args, sim.runner, tree_path, files)
+        if monitor.wanted(args):
+            monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
+                                        pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
+                                        out=report if report is not sys.stdout else sys.stderr)
+            files.append(monitors)
+            if not args.live:
+                sim.runner.after_tick.append(monitor.Pacer(sim.clock, args.speed))
+        if args.live:
+            from rowpilot.app.live.sim import LiveView
+
+            result = LiveView(sim, speed=args.speed).run(duration)
+        else:
+            result = sim.run(duration)
+        sim.close()
+    finally:
+        for fh in files:
+            fh.close()
+    result["tree"] = str(tree_path)
+    result["seed"] = args.seed
+    result["rate"] = args.rate
+    if args.metrics is not None:
+        text = json.dumps(result, indent=2)
+        if str(args.metrics) == "-":
+            print(text)
+        else:
+            try:
+                args.metrics.write_text(text + "\n", encoding="utf-8")
+            except OSError as exc:
+                raise UsageError(f"{args.metrics}: cannot write: {exc.strerror}") from None
+    if args.plot is not None:
+        from rowpilot.sim.plot import plot
+
+        plot(sim, result, args.plot)
+    if not args.quiet:
+        name = field_path if args.field else "default.yaml"
+        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
+              f"at {args.rate:g} Hz, seed {args.seed}", file=report)
+        print(summary_text(result), file=report)
+        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
+            if path is not None and str(path) != "-":
+                print(f"  wrote {what} {path}", file=report)
+    return 0

@@ -1,0 +1,100 @@
+"""What ``sim --live`` and ``run --live`` share: one set of keys, one header, one tree panel.
+
+Keys (single presses): a flag's letter (``b`` basketFull, ``l`` batteryLow,
+``a`` armBusy, ``h`` goHomeRequest, ``d`` batteryDead, ``o``
+obstacleWhileTurning) or its number ``1``-``6`` toggles it; space holds or
+releases the motors (an operator stop: the treads get the controller's stop
+whatever the tree decides); ``q`` ends the run. The simulator adds ``p``
+(pause) and ``+``/``-`` (speed).
+
+The layout: a header of the key values (module and the state of whichever
+state machines the mission has, goals, motors, faults, flags), then the tree
+in a panel of fixed width (so whatever is drawn beside it does not jump),
+narrowed to the nodes this tick visited when the whole tree does not fit.
+At 80 x 24 the header takes 6 lines and the panel 36 columns.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any, Callable
+
+import py_trees
+
+from rowpilot.core import keys
+from rowpilot.core.values import FLAG_KEYS, FLAG_NAMES
+
+
+HOLD_KEY = " "
+QUIT_KEYS = "qQ"
+
+_ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
+_LETTER = {v: k for k, v in FLAG_KEYS.items() if k.isalpha()}
+
+
+def help_line(extra: str = "") -> str:
+    return f"keys: flag letter or 1-6 toggles it, space holds the motors{extra}, q quits"
+
+
+def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], None],
+                other: Callable[[str], None] | None = None) -> bool:
+    """Act on keys: flags, the operator hold, and ``other`` for the rest; True when a quit key came."""
+    for ch in pressed:
+        if ch in QUIT_KEYS:
+            return True
+        flag = FLAG_KEYS.get(ch.lower())
+        if flag is not None:
+            toggle(flag)
+        elif ch == HOLD_KEY:
+            hold()
+        elif other is not None:
+            other(ch)
+    return False
+
+
+def state_keys(storage: dict[str, Any] | None = None) -> list[str]:
+    """The state machines' keys of whichever mission runs: every ``*/state`` key on the blackboard."""
+    storage = py_trees.blackboard.Blackboard.storage if storage is None else storage
+    return sorted(k for k in storage if k.endswith("/state"))
+
+
+def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: int) -> list[str]:
+    """The key values, in lines of at most ``width`` columns."""
+    states = "  ".join(f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in state_keys())
+    g, mc = get(keys.GOALS), get(keys.MOTORS)
+    faults = [k.rsplit("/", 1)[-1] for k in keys.KEYS if k.startswith("/faults/") and get(k)]
+    lines = [
+        f"module {get(keys.MODULE)!s:8} {states}",
+        (f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -")
+        + (f"   motors L {mc.left} R {mc.right}" if mc else "")
+        + f"   rows {get(keys.ROWS_PICKED)}"
+        + ("   HELD (space releases)" if held else ""),
+        "faults " + (", ".join(faults) + "  -> motors stopped" if faults else "none"),
+        ("flags " + " ".join(f"{_LETTER[n]}{'*' if n in flags else ' '}{n}" for n in FLAG_NAMES)) if width >= 110
+        else f"flags on: {', '.join(n for n in FLAG_NAMES if n in flags) or 'none'}   keys {' '.join(_LETTER.values())}, "
+             "space hold, q quit",
+    ]
+    return [line[:width] for line in lines]
+
+
+def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.SnapshotVisitor | None,
+               width: int, rows: int) -> list[str]:
+    """The tree with this tick's statuses, each line cut or padded to ``width``; visited nodes only if too long."""
+    visited = snapshot.visited if snapshot else {}
+    previously = snapshot.previously_visited if snapshot else {}
+    lines: list[str] = []
+    for only_visited in (False, True):
+        text = py_trees.display.unicode_tree(root, show_status=True, show_only_visited=only_visited,
+                                             visited=visited, previously_visited=previously)
+        lines = _ANSI.sub("", text).splitlines()  # py_trees colours statuses; the [✓] [✕] [*] marks stay
+        if len(lines) <= rows:
+            break
+    lines = lines[:rows]
+    if len(lines) == rows and rows > 1:
+        lines[-1] = "..."
+    return [line[:width].ljust(width) for line in lines] + [" " * width] * (rows - len(lines))
+
+
+def tree_width(cols: int) -> int:
+    """The tree panel's fixed width for a terminal of ``cols`` columns."""
+    return max(24, min(60, cols * 9 // 20))

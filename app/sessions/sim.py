@@ -1,0 +1,178 @@
+"""A tree driving the simulated robot, in lockstep: one control tick, then ``1/rate`` s of world.
+
+Each tick the tree reads what the world produced during the previous
+interval: the LIDAR bytes whose transmission finished by now, the flags
+scheduled now (and any toggled by hand), and the clock, which is simulation
+time. Its motor commands then drive the world for the next interval. Nothing
+depends on the wall clock, so a run is a function of the field, the tree, the
+rate and the seed.
+
+With ``record`` the run writes a capture (replay-format.md) holding exactly
+what the tree read each tick, including the ``clock``; ``rowpilot replay``
+of it with the same tree writes the same trace as ``trace`` here.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from pathlib import Path
+from typing import IO, Any, Callable
+
+from rowpilot.core import keys
+from rowpilot.app.deferral import atomic
+from rowpilot.core.values import FEELER_INDEX
+from rowpilot.core.capture import CaptureTick, CaptureWriter
+from rowpilot.engine import DEFAULT_ENGINE
+from rowpilot.app.runner import Runner
+from rowpilot.sim.field import Field
+from rowpilot.sim.lidar import LidarByteSource
+from rowpilot.sim.metrics import Metrics
+from rowpilot.sim.world import World
+from rowpilot.app.trace_line import TraceEncoder
+from rowpilot.trees import MISSION, LoadedTree, load_tree
+
+STOP = 90  # the controller's own stop
+_LF, _RF = FEELER_INDEX["leftSideFront"], FEELER_INDEX["rightSideFront"]
+
+
+def tell_home(tree: LoadedTree, field: Field) -> None:
+    """Tell the tree where home is, as an operator would, if it declares the keys (trees/field_go_home.yaml).
+
+    The tree's ``/go_home/home_x`` and ``/go_home/home_aisle`` are relative
+    to the start pose: metres along the rows the way the robot starts facing,
+    and aisles to its right. Only initial values the tree declares are set.
+    """
+    if keys.HOME_X not in tree.initial and keys.HOME_AISLE not in tree.initial:
+        return
+    x0, y0, h0 = field.start
+    hx, hy = field.home
+    facing = 1 if math.cos(h0) >= 0 else -1
+    aisle = lambda y: round(-y / field.pitch)  # noqa: E731
+    if keys.HOME_X in tree.initial:
+        tree.initial[keys.HOME_X] = float(facing * (hx - x0))
+    if keys.HOME_AISLE in tree.initial:
+        tree.initial[keys.HOME_AISLE] = int(facing * (aisle(hy) - aisle(y0)))
+
+
+class SimMotors:
+    """The MotorSink of the simulated tank: holds the servo commands the world is driven by."""
+
+    def __init__(self) -> None:
+        self.left = self.right = STOP
+        self.held = False  # an operator stop (the web view's button): the treads get STOP whatever the tree says
+
+    def output(self) -> tuple[int, int]:
+        return (STOP, STOP) if self.held else (self.left, self.right)
+
+    def command(self, left: int, right: int) -> None:
+        self.left, self.right = int(left), int(right)
+
+    def stop(self) -> None:
+        self.command(STOP, STOP)
+
+
+class SimFlags:
+    """The FlagSource: the world's schedule, with ``toggle(name)`` flipping a flag by hand."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.manual: set[str] = set()
+        self.last: frozenset[str] = frozenset()
+
+    def toggle(self, name: str) -> None:
+        self.manual ^= {name}
+
+    def read(self) -> frozenset[str]:
+        flags = self.world.flags()
+        if self.manual:
+            flags = flags ^ frozenset(self.manual)
+        self.last = flags
+        return flags
+
+
+class Simulation:
+    def __init__(
+        self,
+        field: Field,
+        tree: str | Path | LoadedTree = MISSION,
+        rate: float = 100.0,
+        seed: int = 0,
+        record: IO[str] | None = None,
+        trace: IO[str] | None = None,
+        render: bool = False,
+        engine: str = DEFAULT_ENGINE,
+    ) -> None:
+        if rate <= 0:
+            raise ValueError("rate must be > 0")
+        self.field = field
+        self.rate = rate
+        self.dt = 1.0 / rate
+        self.seed = seed
+        self.world = World(field, seed)
+        world = self.world
+        self.clock: Callable[[], float] = lambda: world.time
+        self.lidar = LidarByteSource(field.lidar, self.clock)
+        self.flags = SimFlags(world)
+        self.motors = SimMotors()
+        tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
+        tell_home(tree, field)
+        self.runner = Runner(
+            tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render,
+            engine=engine,
+        )
+        self.metrics = Metrics(field)
+        #: Per tick, for the plot's time series: t, leftSideFront, rightSideFront,
+        #: turning goal, direction, rows picked, heading (rad).
+        self.timeline: list[tuple[float, int, int, float, int, int, float]] = []
+        self.capture = CaptureWriter(record) if record is not None else None
+        self.trace_out = trace
+        self._trace_line = TraceEncoder()  # json.dumps(runner.trace()), byte for byte, a third of its cost
+        self.wall = 0.0
+
+    def step(self) -> None:
+        """One control tick, then one interval of the world."""
+        runner, world = self.runner, self.world
+        runner.tick()
+        if self.capture is not None or self.trace_out is not None:
+            with atomic:  # a stop signal never lands between this tick's capture line and its trace line
+                if self.capture is not None:
+                    t = world.time
+                    failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
+                    self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
+                if self.trace_out is not None:
+                    self.trace_out.write(self._trace_line(runner) + "\n")
+        measurements = world.advance(self.dt, *self.motors.output())
+        self.lidar.push(measurements, world.sample_times)
+        get = runner.get
+        self.metrics.update(world, get(keys.MODULE), get(keys.GO_HOME_STATE), self.flags.last)
+        r = get(keys.READINGS)
+        self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
+                              get(keys.ROWS_PICKED), world.tank.state.heading))
+
+    def run(self, duration: float, on_tick: Callable[["Simulation"], bool | None] | None = None) -> dict[str, Any]:
+        """Run ``duration`` s of simulation time; ``on_tick`` returning True stops early. The result dict."""
+        n = int(round(duration * self.rate))
+        start = _time.perf_counter()
+        step = self.step
+        if on_tick is None:
+            for _ in range(n):
+                step()
+        else:
+            for _ in range(n):
+                step()
+                if on_tick(self):
+                    break
+        self.wall += _time.perf_counter() - start
+        return self.result()
+
+    def result(self) -> dict[str, Any]:
+        w = self.world
+        return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+
+    def hold(self, held: bool) -> None:
+        """Hold the motors at stop (True) or give them back to the tree (False)."""
+        self.motors.held = held
+
+    def close(self) -> None:
+        self.runner.shutdown()

@@ -1,0 +1,112 @@
+"""Every blackboard key rowpilot uses, named in one place.
+
+Leaves default their ports to these keys; a tree file may remap a port to any
+other key listed here (or declared in the tree file's ``keys:`` section).
+The README's key table is generated from :data:`KEYS`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NewType
+
+#: A parameter that names a blackboard key (checked and remapped by the loader).
+KeyName = NewType("KeyName", str)
+
+
+@dataclass(frozen=True)
+class Key:
+    name: str  # absolute blackboard name
+    type: str  # what the value is, for the docs
+    doc: str
+    values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
+
+    @property
+    def scalar(self) -> type | None:
+        """The Python type of a scalar key (int, float, bool, str), for checking tree files' ``initial:``."""
+        return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
+
+
+def _k(name: str, type_: str, doc: str, values: tuple | None = None) -> str:
+    KEYS[name] = Key(name, type_, doc, values)
+    return name
+
+
+KEYS: dict[str, Key] = {}
+
+# LIDAR input
+LIDAR_TABLE = _k("/lidar/table", "numpy int32[360]", "distance in mm per whole degree, CCW, 0 = ahead; never wiped")
+READINGS = _k("/lidar/readings", "tuple[int, ...] (9)", "feeler readings, in arduino-semantics.md order")
+LIDAR_ACCEPTED = _k("/lidar/accepted", "int", "well-formed packets decoded since start")
+LIDAR_DROPPED = _k("/lidar/dropped", "int", "malformed or truncated frames dropped since start")
+LIDAR_BYTES_DROPPED = _k("/lidar/bytes_dropped", "int", "bytes that were not part of an accepted packet")
+LIDAR_LAST_PACKET = _k("/lidar/last_packet", "float", "monotonic time of the last accepted packet (-inf before any)")
+LIDAR_STAMPS = _k("/lidar/stamps", "numpy float64[360]", "clock time each table angle was last refreshed (-inf never; see freshness.py)")
+LIDAR_WINDOWS = _k("/lidar/windows", "tuple[tuple[int, ...], ...]", "table windows leaves other than LidarIn read (registered at setup); LidarIn judges them too")
+LIDAR_STALE = _k("/faults/lidar_stale", "bool", "fault: a window a leaf reads has no fresh majority, or no fresh full turn since it had (see freshness.py)")
+
+# Flags
+FLAGS = _k("/flags", "frozenset[str]", "flags set this tick (basketFull, batteryLow, armBusy, ...)")
+
+# Shared navigation state (all modules share these, as on the original robot)
+DIRECTION = _k("/direction", "int", "current direction: -1 left, 0 straight, +1 right")
+NEXT_TURN = _k("/next_turn", "int", "the turn to take at the next row end")
+INITIAL_TURN = _k("/initial_turn", "int", "the first turn of the mission; GoHome compares next_turn with it")
+ROWS_PICKED = _k("/rows_picked", "int", "returns to 'in a row' counted so far")
+MODULE = _k("/module", "str", "the module that ran this tick: Idle, GoHome, Picking or Demo")
+
+# Goals and motors
+GOALS = _k("/goals", "Goals(turning, forward)", "movement goals: turning -1..1 (positive = left), forward 0..1")
+MOTORS = _k("/motors/command", "MotorCommand(left, right)", "the last servo command written to each motor")
+MOTORS_RAW = _k("/motors/raw", "tuple[float, float]", "the untruncated servo commands of this tick")
+
+# Module state machines (persist while other modules run)
+PICKING_STATE = _k("/picking/state", "str", "Picking state: STRAIGHT or TURNING", ("STRAIGHT", "TURNING"))
+GO_HOME_STATE = _k("/go_home/state", "str", "GoHome state: INROW, TURNTOHOME or OUTOFROW", ("INROW", "TURNTOHOME", "OUTOFROW"))
+GO_HOME_COUNTER = _k("/go_home/counter", "int", "GoHome's OUTOFROW counter")
+HEADLAND_STATE = _k("/headland/state", "str", "opt-in headland mission: FOLLOW, RUNOUT, CLEAR, ARC, ENTER or PARKED",
+                    ("FOLLOW", "RUNOUT", "CLEAR", "ARC", "ENTER", "PARKED"))
+HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: seconds spent in the current timed phase")
+
+# The field mission (trees/field_mission.yaml): scan points, plant lines, headland turns, obstacles
+SCAN_POINTS = _k("/scan/points", "numpy float64[2, n]", "field mission: fresh LIDAR points in the robot frame, m (x ahead, y left), de-skewed")
+SCAN_TIME = _k("/scan/time", "float", "field mission: clock time /scan/points was computed at")
+ROW_FIT = _k("/rows/fit", "RowFit", "field mission: the plant lines either side fitted from the scan (rows.py)")
+FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END", ("FOLLOW", "TURN", "END"))
+FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in the field, 0 = find the last from the scan")
+FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
+AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
+TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
+                ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
+TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
+OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
+OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
+
+# Where the robot is, without GPS (behaviours/pose.py) and the field GoHome (trees/field_go_home.yaml)
+POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")
+POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "what the localiser measured of the field: aisle width, pitch, bed ends' x (None until seen)")
+POSE_AISLE = _k("/pose/aisle", "int", "the nearest aisle by the pose estimate: 0 the start aisle, counting to the right")
+HOME_X = _k("/go_home/home_x", "float", "where home is: m along the rows from the start pose (an operator's figure; rowpilot sim passes the field's)")
+HOME_AISLE = _k("/go_home/home_aisle", "int", "where home is: aisles to the right of the start aisle")
+GO_HOME_PHASE = _k("/go_home/phase", "str", "field GoHome: IDLE, OUT (to home), AT_HOME (waiting while the flag is raised) or BACK",
+                   ("IDLE", "OUT", "AT_HOME", "BACK"))
+GO_HOME_ROUTE = _k("/go_home/route", "tuple[Leg, ...]", "field GoHome: the legs (turns and straight lines, rows frame) of the route being driven")
+GO_HOME_LEG = _k("/go_home/leg", "int", "field GoHome: index of the leg being driven")
+GO_HOME_LEFT = _k("/go_home/left", "Pose(x, y, heading)", "field GoHome: the pose the robot left its aisle from, to return to")
+
+# Run-time safety (written by the runner, read by the tree)
+TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
+LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
+TREE_FAILED = _k("/faults/tree_failed", "bool", "fault: no module ran this tick, or the last tick's root failed or did not tick MotorsOut")
+
+
+def describe(name: str) -> Key:
+    """The declaration of ``name``; KeyError names the unknown key."""
+    return KEYS[name]
+
+
+def markdown_table() -> str:
+    """The README's key table, generated so it cannot drift from this module."""
+    rows = ["| key | value | meaning |", "|---|---|---|"]
+    rows += [f"| `{k.name}` | {k.type} | {k.doc} |" for k in KEYS.values()]
+    return "\n".join(rows)

@@ -1,0 +1,88 @@
+"""rowpilot validate / show / schema (app/commands/tree_tools.py)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from rowpilot.app.cli import main
+from rowpilot.trees import TREES_DIR
+
+HERE = Path(__file__).resolve().parents[2]  # tests/
+
+
+def test_show_params_gives_each_nodes_parameters_and_ports(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", str(TREES_DIR / "go_home.yaml"), "--params", "--ascii"]) == 0
+    out = capsys.readouterr().out
+    assert "GoHome state  (switch)  key=/go_home/state" in out
+    assert "(ReadingInRange)  feeler=sideFrontOfDirection  above=1000  below=2500  readings<-/lidar/readings" in out
+    assert "Count  (Increment)  by=1  counter->/go_home/counter" in out
+
+
+def test_show_dot_is_py_trees_graph(tmp_path: Path) -> None:
+    out = tmp_path / "idle.dot"
+    assert main(["show", str(TREES_DIR / "idle.yaml"), "--format", "dot", "-o", str(out)]) == 0
+    text = out.read_text()
+    assert text.startswith("digraph") and '"Idle?"' in text and "SetGoals" in text
+
+
+def test_show_svg_or_says_what_it_needs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "idle.svg"
+    status = main(["show", str(TREES_DIR / "idle.yaml"), "--format", "svg", "-o", str(out)])
+    if shutil.which("dot"):  # .ci/run installs Graphviz
+        assert status == 0 and "<svg" in out.read_text()
+    else:
+        assert status == 2 and "needs Graphviz's dot program" in capsys.readouterr().err
+
+
+def test_png_needs_an_output_file(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", str(TREES_DIR / "idle.yaml"), "--format", "png"]) == 2
+    assert "give --output FILE" in capsys.readouterr().err
+
+
+def test_schema_leaves_describes_custom_leaves(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(HERE / "trees" / "custom_leaves")  # the module is found in the current folder
+    out = tmp_path / "schema.json"
+    assert main(["schema", "--leaves", "creep", "-o", str(out)]) == 0
+    schema = json.loads(out.read_text())
+    creep = schema["$defs"]["leaf_creep:Creep"]["properties"]
+    assert creep["near"] == {"type": "integer", "description": "mm; nearer than this ahead, creep.", "default": 800}
+    jsonschema.validate({"tree": {"leaf": "creep:Creep", "factor": 0.3}}, schema)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate({"tree": {"leaf": "creep:Creep", "facter": 0.3}}, schema)
+
+
+def test_schema_leaves_of_a_missing_module_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["schema", "--leaves", "no_such_leaves_module"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("rowpilot: --leaves no_such_leaves_module: cannot import it") and err.count("\n") == 1
+
+
+def test_the_schema_accepts_switch_trees_and_rejects_a_bad_case(tmp_path: Path) -> None:
+    from rowpilot.trees.schema import tree_schema
+
+    schema = tree_schema()
+    jsonschema.validate(yaml.safe_load((TREES_DIR / "headland_rows.yaml").read_text()), schema)
+    bad = {"tree": {"switch": "S", "key": "k", "cases": {"A": {"when": {"leaf": "InRow"}}}}}  # no goto, no do
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, schema)
+    bad = {"tree": {"switch": "S", "key": "k", "cases": {"A": [{"leaf": "InRow", "treshold": 1}]}}}
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, schema)
+
+
+def test_the_schema_accepts_declared_state_values() -> None:
+    from rowpilot.trees.schema import tree_schema
+
+    schema = tree_schema()
+    tree = {"keys": {"/door/state": {"doc": "the door", "values": ["SHUT", "OPEN"]}, "/door/log": "a note"},
+            "tree": {"leaf": "Success"}}
+    jsonschema.validate(tree, schema)
+    tree["keys"]["/door/state"]["valeus"] = ["X"]
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(tree, schema)

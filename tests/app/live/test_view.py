@@ -1,0 +1,47 @@
+"""The live views' shared keys and layout (app/live/view.py), in sim --live and run --live alike."""
+
+from __future__ import annotations
+
+import io
+
+from rowpilot.app.live import view as liveview
+from rowpilot.core.values import FLAG_NAMES
+from rowpilot.sim.field import DEFAULT_FIELD, load_field
+from rowpilot.app.live.sim import FieldMap, LiveView
+from rowpilot.app.sessions.sim import Simulation
+from rowpilot.trees import TREES_DIR
+
+
+def test_a_flags_letter_and_its_number_toggle_the_same_flag_space_holds_q_quits() -> None:
+    toggled, holds, rest = [], [], []
+    assert liveview.handle_keys("b1a3 xq", toggled.append, lambda: holds.append(1), rest.append) is True
+    assert toggled == ["basketFull", "basketFull", "armBusy", "armBusy"] and holds == [1] and rest == ["x"]
+    assert {liveview.FLAG_KEYS[str(i + 1)] for i in range(6)} == set(FLAG_NAMES)
+
+
+def test_the_sim_frame_fits_80_by_24_with_a_fixed_width_tree_panel() -> None:
+    sim = Simulation(load_field(DEFAULT_FIELD), TREES_DIR / "mission_headland.yaml", render=True)
+    view = LiveView(sim, out=io.StringIO(), keys_in=io.StringIO())
+    sim.run(2.0)
+    frame = view.frame(80, 24).splitlines()
+    assert len(frame) <= 24 and max(map(len, frame)) <= 80
+    body = [line for line in frame if " | " in line]
+    assert len({line.index(" | ") for line in body}) == 1  # the map starts in the same column on every line
+    assert "headland FOLLOW" in "\n".join(frame)  # the state keys of whichever mission runs
+
+
+def test_beds_are_shaded_and_a_robot_off_the_map_is_drawn_at_its_edge() -> None:
+    field = load_field(DEFAULT_FIELD)
+    fmap = FieldMap(field, 140, 60)  # beds several rows tall: their plant-line edges leave an inside to shade
+    lines = fmap.render([], (field.bounds[2] + 5.0, 0.0, 0.0), None, [])
+    assert any("░" in line for line in lines)
+    assert lines[fmap._edge_cell(field.bounds[2] + 5.0, 0.0)[0]].rstrip().endswith("→")
+
+
+def test_the_tree_panel_keeps_its_width_and_narrows_to_the_visited_nodes() -> None:
+    sim = Simulation(load_field(DEFAULT_FIELD), render=True)
+    sim.run(0.5)
+    full = liveview.tree_panel(sim.runner.root, sim.runner.snapshot, 40, 200)
+    short = liveview.tree_panel(sim.runner.root, sim.runner.snapshot, 40, 20)
+    assert {len(line) for line in full + short} == {40}
+    assert len(short) == 20 and sum(bool(line.strip()) for line in full) > 20

@@ -1,0 +1,83 @@
+"""StopSignals: the first SIGINT/SIGTERM raises, every later one is ignored while the cleanup runs."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from rowpilot.app.commands.signals import StopSignals, Terminated
+
+# A stand-in for a command: a loop, then a slow cleanup (the stop, the close) that must run to the end.
+SCRIPT = textwrap.dedent("""
+    import sys, time
+    from rowpilot.app.commands.signals import StopSignals, Terminated
+    with StopSignals():
+        try:
+            print("ready", flush=True)
+            while True:
+                time.sleep(0.001)
+        except (KeyboardInterrupt, Terminated) as exc:
+            code = StopSignals.exit_code(exc)
+        finally:
+            for _ in range(100):   # 0.3 s of cleanup under a hail of signals
+                time.sleep(0.003)
+            print("cleaned up", flush=True)
+    sys.exit(code)
+""")
+
+
+@pytest.mark.parametrize("first, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_repeated_signals_during_the_cleanup_are_ignored(first, code) -> None:
+    proc = subprocess.Popen([sys.executable, "-c", SCRIPT], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == "ready\n"
+        proc.send_signal(first)
+        for i in range(40):
+            time.sleep(0.005)
+            if proc.poll() is not None:
+                break
+            proc.send_signal(signal.SIGINT if i % 2 else signal.SIGTERM)
+        out, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == code
+    assert out == "cleaned up\n" and err == ""
+
+
+def test_with_no_signal_the_previous_handlers_come_back() -> None:
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    with StopSignals() as s:
+        assert signal.getsignal(signal.SIGINT) != before[0]
+    assert s.caught is None
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+def test_exit_codes() -> None:
+    assert StopSignals.exit_code(KeyboardInterrupt()) == 130
+    assert StopSignals.exit_code(Terminated()) == 143
+
+
+def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() -> None:
+    """SIGINTs from the moment the process starts: during the imports, the tree's loading, the run."""
+    for delay in (0.2, 0.4, 0.6, 0.8):
+        proc = subprocess.Popen([sys.executable, "-m", "rowpilot", "sim", "--duration", "3000"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            time.sleep(delay)
+            for _ in range(10):
+                if proc.poll() is not None:
+                    break
+                proc.send_signal(signal.SIGINT)
+                time.sleep(0.01)
+            err = proc.communicate(timeout=20)[1]
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert "Traceback" not in err, f"after {delay} s: {err}"
+        assert proc.returncode in (130, -signal.SIGINT), (delay, proc.returncode, err)  # -2: before Python's own handler
