@@ -8,6 +8,8 @@ from pathlib import Path
 import py_trees
 import pytest
 
+from tests.support.devices import devices  # noqa: F401  (the emulated-device fixture, for every folder)
+
 REPO = Path(__file__).resolve().parents[1]
 # Copied from shared/conformance/ so a fresh clone runs every conformance test.
 CONFORMANCE = Path(os.environ.get("ROWPILOT_CONFORMANCE", REPO / "tests" / "data" / "conformance"))
@@ -26,3 +28,4 @@ def conformance_dir() -> Path:
     if not any(CONFORMANCE.glob("*.capture.jsonl")):
         pytest.fail(f"conformance captures not found at {CONFORMANCE}")
     return CONFORMANCE
+

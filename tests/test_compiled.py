@@ -20,7 +20,7 @@ import pytest
 from rowpilot import compiled
 from rowpilot.trees import FIELD_MISSION, MISSION
 
-RUN = Path(__file__).with_name("compiled_run.py")
+RUN = Path(__file__).parent / "support" / "compiled_run.py"
 REPO = Path(__file__).resolve().parents[1]
 
 

@@ -26,7 +26,7 @@ from rowpilot.trees import FIELD_MISSION, MISSION
 from rowpilot.core.wire.lidar_ascii import AsciiDecoder
 from rowpilot.core.wire.scan_proof import ScanProof
 from tests import plain_paths
-from tests.recorded_run import record_run
+from tests.support.recorded_run import record_run
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:

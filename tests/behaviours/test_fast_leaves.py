@@ -34,9 +34,9 @@ from rowpilot.core.wire.scan_proof import ScanProof
 from tests import plain_paths
 
 from . import plain_leaves
-from .field_points import field_lines, segment_points
-from tests.recorded_run import record_run
-from tests.state import state
+from tests.support.field_points import field_lines, segment_points
+from tests.support.recorded_run import record_run
+from tests.support.state import state
 
 
 def plain(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -278,25 +278,23 @@ def _lidar_run(ticks: list[tuple[bytes, float, bool]], windows: tuple = ()) -> l
     return out
 
 
-lidar_locked: list[bool] = []
+def test_lidar_in_writes_and_stamps_what_the_plain_leaf_does() -> None:
+    locked: list[bool] = []  # whether a generated stream was ever believed and fresh: else it tests little
 
+    # Shrinking a failure of these long generated streams takes minutes and says little: the seed reproduces it.
+    @settings(max_examples=120, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
+    @given(lidar_ticks(), st.sampled_from(((), ((88, 89, 90, 91, 92, 93, 94),), ((10,), (200, 201, 202)))))
+    def same(ticks: list[tuple[bytes, float, bool]], windows: tuple) -> None:
+        fast = _lidar_run(ticks, windows)
+        with pytest.MonkeyPatch.context() as m:
+            plain(m)
+            slow = _lidar_run(ticks, windows)
+        for tick, (a, b) in enumerate(zip(fast, slow)):
+            assert a == b, f"tick {tick}"
+        locked.append(any(not row[3] for row in fast))
 
-# Shrinking a failure of these long generated streams takes minutes and says little: the seed reproduces it.
-@settings(max_examples=120, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
-@given(lidar_ticks(), st.sampled_from(((), ((88, 89, 90, 91, 92, 93, 94),), ((10,), (200, 201, 202)))))
-def test_lidar_in_writes_and_stamps_what_the_plain_leaf_does(ticks: list[tuple[bytes, float, bool]],
-                                                            windows: tuple) -> None:
-    fast = _lidar_run(ticks, windows)
-    with pytest.MonkeyPatch.context() as m:
-        plain(m)
-        slow = _lidar_run(ticks, windows)
-    for tick, (a, b) in enumerate(zip(fast, slow)):
-        assert a == b, f"tick {tick}"
-    lidar_locked.append(any(not row[3] for row in fast))
-
-
-def test_the_lidar_in_test_reached_fresh_believed_scans() -> None:
-    assert any(lidar_locked), "no generated stream was ever believed and fresh"
+    same()
+    assert any(locked), "no generated stream was ever believed and fresh"
 
 
 @settings(max_examples=200, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
@@ -360,24 +358,22 @@ def headland_scans(draw: st.DrawFn) -> tuple[np.ndarray, tuple[float, float, flo
     return points, pose, lines
 
 
-@settings(max_examples=300, deadline=None)
-@given(headland_scans())
-def test_a_headland_correction_moves_the_pose_and_map_as_the_plain_one(
-        scan: tuple[np.ndarray, tuple[float, float, float], list[float]]) -> None:
-    points, (s, c, psi), lines = scan
-    fast, slow = turning.HeadlandTurn(), turning.HeadlandTurn()
-    for leaf in (fast, slow):
-        leaf.s, leaf.c, leaf.psi, leaf.map = s, c, psi, sorted(lines)
-    fast._correct(points)
-    plain_leaves.headland_correct(slow, points)
-    assert (fast.s, fast.c, fast.psi, fast.map) == (slow.s, slow.c, slow.psi, slow.map)
-    corrected.append((fast.s, fast.c, fast.psi) != (s, c, psi))
+def test_a_headland_correction_moves_the_pose_and_map_as_the_plain_one() -> None:
+    corrected: list[bool] = []  # whether the correction moved the pose: a test of scans that never do tests little
 
+    @settings(max_examples=300, deadline=None)
+    @given(headland_scans())
+    def same(scan: tuple[np.ndarray, tuple[float, float, float], list[float]]) -> None:
+        points, (s, c, psi), lines = scan
+        fast, slow = turning.HeadlandTurn(), turning.HeadlandTurn()
+        for leaf in (fast, slow):
+            leaf.s, leaf.c, leaf.psi, leaf.map = s, c, psi, sorted(lines)
+        fast._correct(points)
+        plain_leaves.headland_correct(slow, points)
+        assert (fast.s, fast.c, fast.psi, fast.map) == (slow.s, slow.c, slow.psi, slow.map)
+        corrected.append((fast.s, fast.c, fast.psi) != (s, c, psi))
 
-corrected: list[bool] = []
-
-
-def test_the_headland_test_reached_corrections() -> None:
+    same()
     assert sum(corrected) > 10, "the generated scans seldom moved the pose: they test little"
 
 
@@ -414,23 +410,21 @@ def route_tables(draw: st.DrawFn) -> tuple[dict[str, float], np.ndarray, np.ndar
     return params, table.astype(np.int32), stamps, now, direction
 
 
-blocked_seen: list[bool] = []
+def test_follow_route_is_blocked_when_the_plain_test_says_so() -> None:
+    seen: list[bool] = []  # the answers given: both must come up often, or the test tests little
 
+    @settings(max_examples=500, deadline=None)
+    @given(route_tables())
+    def same(case: tuple[dict[str, float], np.ndarray, np.ndarray, float, int]) -> None:
+        params, table, stamps, now, direction = case
+        leaf = homing.FollowRoute(**params)
+        LeafHarness(leaf, {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: stamps}, bindings={"clock": lambda: now})
+        got = leaf._blocked(now, direction)
+        assert got == plain_leaves.follow_route_blocked(leaf, now, direction)
+        seen.append(got)
 
-@settings(max_examples=500, deadline=None)
-@given(route_tables())
-def test_follow_route_is_blocked_when_the_plain_test_says_so(case: tuple[dict[str, float], np.ndarray, np.ndarray,
-                                                                        float, int]) -> None:
-    params, table, stamps, now, direction = case
-    leaf = homing.FollowRoute(**params)
-    LeafHarness(leaf, {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: stamps}, bindings={"clock": lambda: now})
-    got = leaf._blocked(now, direction)
-    assert got == plain_leaves.follow_route_blocked(leaf, now, direction)
-    blocked_seen.append(got)
-
-
-def test_the_follow_route_test_saw_both_answers() -> None:
-    assert 10 < sum(blocked_seen) < len(blocked_seen) - 10
+    same()
+    assert 10 < sum(seen) < len(seen) - 10, f"blocked {sum(seen)} of {len(seen)}"
 
 
 def test_lidar_in_set_up_again_after_running_writes_what_the_plain_leaf_does() -> None:

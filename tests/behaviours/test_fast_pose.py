@@ -30,8 +30,8 @@ from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.trees import FIELD_MISSION
 from tests.behaviours import plain_pose
 
-from .field_points import field_lines, segment_points
-from tests.recorded_run import record_run
+from tests.support.field_points import field_lines, segment_points
+from tests.support.recorded_run import record_run
 
 
 def same(a: Any, b: Any) -> bool:

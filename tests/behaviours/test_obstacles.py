@@ -12,7 +12,7 @@ from rowpilot.behaviours.obstacles import ObstacleStop, arc_distance, path_dista
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.core.values import Goals
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)
 

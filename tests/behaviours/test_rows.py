@@ -11,7 +11,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.rows import NO_FIT, FitRows, FollowRow, RowEnded, RowFit, fit_rows
 from rowpilot.behaviours.testing import LeafHarness, Status
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 
 def aisle_points(x: float, y: float = 0.0, heading_deg: float = 0.0, gaps=None, noise: float = 0.01, **kw):

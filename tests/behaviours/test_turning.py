@@ -13,7 +13,7 @@ from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.behaviours.turning import HeadlandTurn, find_lines
 from rowpilot.core.values import Goals
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 
 class Clock:

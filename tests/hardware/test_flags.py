@@ -7,7 +7,7 @@ import time
 from rowpilot.hardware.emulators import FlagDevice
 from rowpilot.hardware.flags import KeyboardFlags, SerialFlags, UnionFlags
 
-from .conftest import wait_until
+from tests.support.waiting import wait_until
 
 
 def test_serial_flags_follow_the_controller_and_drop_garbage(devices):

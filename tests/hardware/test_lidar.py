@@ -16,7 +16,8 @@ from rowpilot.core.wire import lidar_decoder
 from rowpilot.core.wire import rplidar as rp
 from rowpilot.core.wire.lidar_ascii import encode
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
 
 
 def collect(source, decoder, seconds: float) -> list[tuple[int, int]]:

@@ -14,7 +14,7 @@ from rowpilot.hardware.motors import SabertoothSimple, ServoBridge
 from rowpilot.hardware.ports import PortError
 from rowpilot.core.wire import servo_bridge as sb
 
-from .conftest import wait_until
+from tests.support.waiting import wait_until
 
 
 def test_servo_bridge_waits_for_the_ready_line_after_the_reset(devices):

@@ -16,7 +16,7 @@ from rowpilot.hardware.motors import Sabertooth
 from rowpilot.hardware.ports import PortError
 from rowpilot.core.wire import sabertooth as st
 
-from .conftest import wait_until
+from tests.support.waiting import wait_until
 
 CONNECT = bytes((st.AUTOBAUD,)) + st.frame(128, st.SERIAL_TIMEOUT, 5) + st.stop_frames(128)
 

@@ -24,7 +24,7 @@ from rowpilot.sim.robot import Tank
 from rowpilot.trees import FIELD_MISSION, MISSION
 from tests.sim import plain_world
 from tests.sim.test_sim_geometry_exact import same_floats
-from tests.recorded_run import record_run
+from tests.support.recorded_run import record_run
 
 
 def simulate(tree, field_name: str, seconds: float) -> tuple:

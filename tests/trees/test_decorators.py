@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import textwrap
 from pathlib import Path
 
 import py_trees
@@ -14,11 +13,11 @@ from rowpilot.app.cli import main
 from rowpilot.trees import TREES_DIR, load_tree
 from rowpilot.trees.decorators import Timeout, may_run
 
+from tests.support.files import write_file
+
 
 def write(tmp_path: Path, text: str, name: str = "t.yaml") -> Path:
-    p = tmp_path / name
-    p.write_text(textwrap.dedent(text).lstrip("\n"))
-    return p
+    return write_file(tmp_path, name, text)
 
 
 def test_timeout_reads_the_bound_clock_not_the_wall_clock(tmp_path: Path) -> None:

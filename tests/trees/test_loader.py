@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-import textwrap
 from pathlib import Path
 
 import py_trees
@@ -12,21 +11,10 @@ import pytest
 from rowpilot.behaviours.goals import GoalHandler
 from rowpilot.behaviours.testing import Status
 from rowpilot.trees import MISSION, load_tree
-from rowpilot.core.yamlfile import FileError
+
+from tests.support.files import error_of, write_file as write
 
 HERE = Path(__file__).resolve().parent
-
-
-def write(tmp_path: Path, name: str, text: str) -> Path:
-    p = tmp_path / name
-    p.write_text(textwrap.dedent(text).lstrip("\n"))
-    return p
-
-
-def error_of(path: Path) -> str:
-    with pytest.raises(FileError) as info:
-        load_tree(path)
-    return str(info.value)
 
 
 # -- what it builds ----------------------------------------------------------

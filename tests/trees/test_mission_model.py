@@ -17,7 +17,7 @@ from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
 from rowpilot.core.wire.lidar_ascii import encode
 
-from tests.reference_robot import ReferenceRobot
+from tests.support.reference_robot import ReferenceRobot
 
 SIDE_FRONT = (*range(33, 38), *range(323, 328))
 

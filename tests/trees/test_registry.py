@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 import shutil
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -16,20 +15,9 @@ from rowpilot.app.cli import main
 from rowpilot.trees import load_tree
 from rowpilot.core.yamlfile import FileError
 
+from tests.support.files import error_of, write_file as write
+
 HERE = Path(__file__).resolve().parent
-
-
-def write(folder: Path, name: str, text: str) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    p = folder / name
-    p.write_text(textwrap.dedent(text).lstrip("\n"))
-    return p
-
-
-def error_of(path: Path) -> str:
-    with pytest.raises(FileError) as info:
-        load_tree(path)
-    return str(info.value)
 
 
 def test_an_import_path_is_found_next_to_the_tree_without_pythonpath(tmp_path: Path, monkeypatch) -> None:

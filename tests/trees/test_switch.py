@@ -11,7 +11,8 @@ import pytest
 
 from rowpilot.behaviours.testing import Status
 from rowpilot.trees import TREES_DIR, load_tree
-from rowpilot.core.yamlfile import FileError
+
+from tests.support.files import error_of, write_file
 
 MACHINE = """
 keys:
@@ -37,15 +38,7 @@ tree:
 
 
 def write(tmp_path: Path, text: str, name: str = "t.yaml") -> Path:
-    p = tmp_path / name
-    p.write_text(textwrap.dedent(text).lstrip("\n"))
-    return p
-
-
-def error_of(path: Path) -> str:
-    with pytest.raises(FileError) as info:
-        load_tree(path)
-    return str(info.value)
+    return write_file(tmp_path, name, text)
 
 
 @pytest.fixture

@@ -8,27 +8,17 @@ import time
 import urllib.error
 import urllib.request
 
-
 from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, ServoBridgeDevice, SpinningScan
 from rowpilot.app.monitor.attach import TOKEN_ENV
 from rowpilot.trees import TREES_DIR
 
-from .groot2_client import Groot2Client
-from .test_btcpp import free_port
+from tests.support.groot2_client import Groot2Client
+from tests.support.devices import wall
+from tests.support.ports import free_port
+from tests.support.waiting import wait_until
 
 DRIVE = (70, 70)  # the Demo mission with a clear front
-
-
-def wall(angle: int) -> int:
-    return 450 if 60 <= angle <= 120 or 240 <= angle <= 300 else 2500  # an aisle seen from its middle
-
-
-def wait_until(condition, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and not condition():
-        time.sleep(0.005)
-    return bool(condition())
 
 
 def post(url: str, body: dict) -> int:

@@ -11,7 +11,6 @@ and subtree paths must be the export's, node for node.
 
 from __future__ import annotations
 
-import socket
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -21,24 +20,11 @@ import pytest
 from rowpilot.trees import load_tree
 from rowpilot.trees.btcpp import export
 
-from .groot2_client import Groot2Client
+from tests.support.groot2_client import Groot2Client
+from tests.support.ports import free_port
 
 TREES = sorted((Path(__file__).resolve().parents[3] / "trees").glob("*.yaml"))
 MODEL_KINDS = ("Action", "Condition", "Decorator", "Control")
-
-
-def free_port() -> int:
-    # Groot2 binds PORT and PORT + 1.
-    while True:
-        with socket.socket() as a:
-            a.bind(("127.0.0.1", 0))
-            port = a.getsockname()[1]
-        with socket.socket() as b:
-            try:
-                b.bind(("127.0.0.1", port + 1))
-            except OSError:
-                continue
-        return port
 
 
 def main_trees() -> list[Path]:

@@ -14,8 +14,8 @@ from rowpilot.app.runner import Runner
 from rowpilot.trees import MISSION
 from rowpilot.core.wire.lidar_ascii import encode
 
-from .groot2_client import Groot2Client
-from .test_btcpp import free_port
+from tests.support.groot2_client import Groot2Client
+from tests.support.ports import free_port
 
 ROW = b"".join(encode(a, 1200) for a in range(360))  # a full turn, plants on both sides
 RUNNING, SUCCESS, FAILURE = 1, 2, 3

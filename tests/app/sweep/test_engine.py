@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -16,6 +15,8 @@ from rowpilot.app.cli import main
 from rowpilot.app.sweep.engine import batches
 from rowpilot.app.sweep.results import WALL_COLUMNS, Journal, read_csv
 from rowpilot.app.sweep.spec import load_spec
+
+from tests.support.ports import free_port
 
 # 16 short runs: 2 fields x 2 flag schedules x 2 values x 2 seeds, 3 simulated s each.
 SPEC = """
@@ -62,12 +63,6 @@ def test_two_workers_give_the_rows_of_one(write_spec, study: Path, monkeypatch, 
     assert (study / "two" / "summary.md").read_text().count("| fields/") == 8  # 2 fields x 2 schedules x 2 values
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _stop(procs: list[subprocess.Popen]) -> None:
     for p in reversed(procs):
         if p.poll() is None:
@@ -86,7 +81,7 @@ def test_a_dask_scheduler_and_two_workers_give_the_same_rows(write_spec, study: 
     write_spec(SPEC)
     monkeypatch.chdir(study)
     assert main(["sweep", "spec.yaml", "--workers", "1", "--out", "local", "--dashboard", "none"]) == 0
-    port = _free_port()
+    port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     elsewhere = tmp_path / "workers"  # the workers do not run where the spec's files are
     elsewhere.mkdir()

@@ -11,7 +11,7 @@ from rowpilot.core.wire import lidar_ascii
 from rowpilot.core.wire import rplidar as rp
 from rowpilot.core.wire.lidar_ascii import AsciiDecoder
 from rowpilot.core.wire.scan_proof import ASCII_LIMITS, RPLIDAR_LIMITS, ScanProof
-from tests.state import state
+from tests.support.state import state
 
 
 def ascii_stream(angles) -> bytes:

@@ -1,6 +1,6 @@
 # A mission with MotorsOut last in the root sequence and no fallback: when no
 # module runs the root fails before MotorsOut, and only the runner's check stops
-# the motors (tests/test_tree_guard.py, tests/hardware/test_run_tree_failed.py).
+# the motors (tests/app/test_tree_guard.py, tests/app/commands/test_run_tree_failed.py).
 initial: {direction: 0, next_turn: 1, initial_turn: 1, rows_picked: 0}
 tree:
   sequence: Bare

@@ -1,5 +1,5 @@
 # trees/mission.yaml, arrangement and all, with straight_only_picking.yaml for Picking
-# (tests/test_tree_guard.py checks that it stays the shipped text but for the subtree paths).
+# (tests/app/test_tree_guard.py checks that it stays the shipped text but for the subtree paths).
 # The original strawberry-picking robot, tick for tick (arduino-semantics.md).
 # One tick: read the LIDAR, read the flags, compute goals from the readings and
 # the direction the last tick left, let the highest-priority module run (it may

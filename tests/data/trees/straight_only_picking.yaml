@@ -1,5 +1,5 @@
 # Picking with no TURNING branch: at a row end it sets a state (TURNING) that no
-# branch handles, so no module runs (tests/test_tree_guard.py, tests/hardware/test_run_tree_failed.py).
+# branch handles, so no module runs (tests/app/test_tree_guard.py, tests/app/commands/test_run_tree_failed.py).
 initial:
   picking/state: STRAIGHT
 tree:

@@ -1,23 +1,12 @@
-"""Helpers for the hardware tests: emulated devices on pseudo-terminals, and waiting for things."""
+"""Emulated devices on pseudo-terminals for the hardware and command tests."""
 
 from __future__ import annotations
 
-import time
 from typing import Callable, Iterator
 
 import pytest
 
 from rowpilot.hardware.emulators import DeviceThread, Emulator
-
-
-def wait_until(condition: Callable[[], object], timeout: float = 5.0, interval: float = 0.005) -> bool:
-    """Poll ``condition`` until it is true or ``timeout`` passes; returns whether it became true."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(interval)
-    return bool(condition())
 
 
 def wall(angle: int) -> int:

@@ -26,8 +26,9 @@ from rowpilot.hardware.safety import SafeSink
 from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.core.wire import sabertooth as st
 
-from .conftest import wait_until, wall
-from .test_run import STOP_BOUND_S, demo_tree
+from tests.support.devices import wall
+from tests.support.runs import STOP_BOUND_S, demo_tree
+from tests.support.waiting import wait_until
 
 
 def watch_close(link) -> list[float]:

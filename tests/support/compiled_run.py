@@ -1,6 +1,6 @@
 """One simulated run, hashed, for tests/test_compiled.py (run in a fresh process: the build is chosen at import).
 
-    python tests/compiled_run.py TREE FIELD SECONDS
+    python tests/support/compiled_run.py TREE FIELD SECONDS
 
 Prints JSON: which build ran, and the SHA-256 of everything the run
 recorded: the capture, the trace, the metrics (less the wall-clock figures)

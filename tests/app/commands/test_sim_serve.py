@@ -14,8 +14,9 @@ from rowpilot.app.cli import main
 from rowpilot.app.commands.sim_serve import SimServer
 from rowpilot.trees import TREES_DIR
 
-from .conftest import wait_until, wall
-from .test_run import demo_tree
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
+from tests.support.runs import demo_tree
 
 
 class CorridorWorld:

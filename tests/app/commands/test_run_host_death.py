@@ -15,10 +15,8 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
-from typing import Callable
 
 import pytest
 
@@ -26,8 +24,9 @@ from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, Emulator, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.core.wire import sabertooth as st
 
-from .conftest import wait_until, wall
-from .test_run import demo_tree
+from tests.support.devices import wall
+from tests.support.runs import at, demo_tree
+from tests.support.waiting import wait_until
 
 HOST_DEATH_BOUND_S = 0.6
 
@@ -100,12 +99,6 @@ def test_sabertooth_simple_keeps_driving_after_sigkill_and_warned_at_start(tmp_p
     time.sleep(1.0)
     assert driving(motors)  # Simplified Serial has no watchdog: this is why it is not the default
     assert "no watchdog" in proc.stderr.read()
-
-
-def at(delay: float, action: Callable[[], None]) -> threading.Timer:
-    timer = threading.Timer(delay, action)
-    timer.start()
-    return timer
 
 
 def test_sabertooth_port_unplugged_while_driving_stops_on_the_controllers_timeout(tmp_path, devices, caplog):

@@ -1,4 +1,4 @@
-"""Leaves that misbehave on purpose, for the run tests (tree files name them as hardware.leaves:Name)."""
+"""Leaves that misbehave on purpose, for the run tests (tree files name them as tests.support.leaves:Name)."""
 
 from __future__ import annotations
 

@@ -14,7 +14,8 @@ from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, Spi
 from rowpilot.trees import TREES_DIR
 from rowpilot.core.wire import servo_bridge as sb
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
 
 DEMO = TREES_DIR / "demo.yaml"
 

@@ -28,7 +28,8 @@ from rowpilot.hardware.emulators import AsciiLidarDevice, LineNoise, RplidarDevi
 from rowpilot.trees import MISSION, TREES_DIR
 from rowpilot.core.wire import servo_bridge as sb
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
 
 STOP_WITHIN_S = 0.6  # issue 7: a stuck angle, a half turn, a repeated packet
 TURN_S = 0.1  # SpinningScan at 3600 angles/s
@@ -158,7 +159,7 @@ def test_a_stall_inside_a_tick_writes_the_stop_not_the_command_computed_before_i
     # Nap sleeps 0.4 s between GoalHandler and MotorsOut: the command that follows was computed on old data.
     tree = tmp_path / "napping.yaml"
     text = (TREES_DIR / "mission.yaml").read_text().replace("subtree: ", f"subtree: {TREES_DIR}/")
-    tree.write_text(text.replace("    - leaf: MotorsOut", "    - leaf: hardware.leaves:Nap\n      at: 60\n      seconds: 0.4\n    - leaf: MotorsOut"))
+    tree.write_text(text.replace("    - leaf: MotorsOut", "    - leaf: tests.support.leaves:Nap\n      at: 60\n      seconds: 0.4\n    - leaf: MotorsOut"))
     lidar, motors = AsciiLidarDevice(SpinningScan(wall, rate=3600)), ServoBridgeDevice()
     devices(lidar, motors)
     assert run("ascii", lidar, motors, 3.0, tree) == 0

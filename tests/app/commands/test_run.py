@@ -15,54 +15,17 @@ import logging
 import signal
 import subprocess
 import sys
-import threading
 import time
-from pathlib import Path
 
 import pytest
 
 from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, FlagDevice, RplidarDevice, SabertoothDevice, SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan
-from rowpilot.trees import TREES_DIR
 from rowpilot.core.wire import servo_bridge as sb
 
-from .conftest import wait_until, wall
-
-STOP_BOUND_S = 0.100
-DRIVE = (70, 70)  # the Demo mission with a clear front: forward goal 1
-
-
-def demo_tree(tmp_path: Path, extra: str = "") -> Path:
-    """The shipped Demo mission, plus an extra leaf after MotorsOut's inputs."""
-    path = tmp_path / "demo_plus.yaml"
-    path.write_text(
-        f"""initial: {{direction: 0, next_turn: 1, initial_turn: 1, rows_picked: 0}}
-tree:
-  sequence: Demo mission
-  children:
-    - leaf: LidarIn
-    - leaf: FlagsIn
-    - leaf: GoalHandler
-    - subtree: {TREES_DIR / 'demo_module.yaml'}
-{extra}    - leaf: MotorsOut
-"""
-    )
-    return path
-
-
-def at(delay: float, action) -> threading.Timer:
-    timer = threading.Timer(delay, action)
-    timer.start()
-    return timer
-
-
-def stops_after(device: ServoBridgeDevice, t: float) -> list[float]:
-    return [e.t for e in device.events if e.why == "stop" and e.t >= t]
-
-
-def drives_after(device: ServoBridgeDevice, t: float) -> list[float]:
-    return [e.t for e in device.events if (e.left, e.right) == DRIVE and e.t >= t]
-
+from tests.support.devices import wall
+from tests.support.runs import DRIVE, STOP_BOUND_S, at, demo_tree, drives_after, stops_after
+from tests.support.waiting import wait_until
 
 def test_a_run_drives_records_and_stops_at_the_end(tmp_path, devices):
     lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
@@ -222,7 +185,7 @@ def test_an_exception_in_a_leaf_stops_the_motors_before_exit(tmp_path, devices, 
     lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
     motors = ServoBridgeDevice()
     devices(lidar, motors)
-    tree = demo_tree(tmp_path, "    - leaf: hardware.leaves:Boom\n      after: 20\n")
+    tree = demo_tree(tmp_path, "    - leaf: tests.support.leaves:Boom\n      after: 20\n")
     rc = main(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "5"])
     assert rc == 1
     assert "a leaf failed" in caplog.text
@@ -235,7 +198,7 @@ def test_a_tick_far_too_late_stops_the_motors_until_ticks_are_on_time(tmp_path, 
     lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
     motors = ServoBridgeDevice()
     devices(lidar, motors)
-    tree = demo_tree(tmp_path, "    - leaf: hardware.leaves:Nap\n      at: 20\n      seconds: 0.4\n")
+    tree = demo_tree(tmp_path, "    - leaf: tests.support.leaves:Nap\n      at: 20\n      seconds: 0.4\n")
     rc = main(["run", str(tree), "--lidar", f"ascii:{lidar.path}", "--motors", f"servo-bridge:{motors.path}", "--duration", "2.5"])
     assert rc == 0
     first_drive = drives_after(motors, 0)[0]

@@ -21,7 +21,8 @@ import pytest
 from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, SpinningScan
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
 
 DATA = Path(__file__).parents[1] / "data" / "trees"
 
