@@ -40,7 +40,7 @@ from rowpilot.core.freshness import fresh_mask
 from rowpilot.core.io import Clock
 from rowpilot.estimation.odometry import arc as _arc
 from rowpilot.estimation.odometry import tread_speeds
-from rowpilot.estimation.rowfit import RowFit, _columns, aisle_pair_pitch, fit_rows, median
+from rowpilot.estimation.rowfit import RowFit, history_columns, aisle_pair_pitch, fit_rows, median
 from rowpilot.core.values import MotorCommand
 
 __all__ = ["Pose", "Lattice", "Localise", "tread_speeds", "fit_rows", "RowFit"]
@@ -223,10 +223,10 @@ class Localise(Leaf):
         new = self._appended - self._hist_appended
         cols = self._hist_arr
         if cols is None or not 0 <= new < len(hist):
-            cols = _columns(hist, len(hist))
+            cols = history_columns(hist, len(hist))
         elif new:
             keep = len(hist) - new  # rows of the last array still in the deque, its newest
-            cols = np.concatenate((cols[:, cols.shape[1] - keep:], _columns(islice(hist, keep, None), new)), axis=1)
+            cols = np.concatenate((cols[:, cols.shape[1] - keep:], history_columns(islice(hist, keep, None), new)), axis=1)
         self._hist_arr, self._hist_appended = cols, self._appended
         return cols
 

@@ -25,7 +25,7 @@ from py_trees.common import Status
 
 from rowpilot.engine.bound import fast_update
 from rowpilot.engine.ticks import (
-    KNOWN_STOPS, KNOWN_TICKS, Compiled, _checked, _fast_decorator_update, _fast_terminate, _method,
+    KNOWN_STOPS, KNOWN_TICKS, Compiled, checked_status, fast_decorator_update, fast_terminate, own_method,
 )
 
 __all__ = ["generate"]
@@ -44,7 +44,7 @@ class _Gen:
         self.c = compiled
         self.env: dict[str, Any] = {
             "RUNNING": Status.RUNNING, "SUCCESS": Status.SUCCESS, "FAILURE": Status.FAILURE,
-            "INVALID": Status.INVALID, "Status": Status, "_checked": _checked,
+            "INVALID": Status.INVALID, "Status": Status, "_checked": checked_status,
         }
         self.names: dict[tuple[str, int], str] = {}
         self.count = 0
@@ -80,7 +80,7 @@ class _Gen:
         if id(node) in self.c.plain:
             return True
         return ("stop" not in vars(node) and KNOWN_STOPS.get(type(node).stop) == "composite_stop"
-                and _method(node, "terminate") is None)
+                and own_method(node, "terminate") is None)
 
     # -- functions ----------------------------------------------------------------------
 
@@ -133,7 +133,7 @@ class _Gen:
 
     def leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
         n = self.ref("n", node)
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         update = self.ref("u", fast_update(node) or node.update)
         if initialise is not None:
             out.append(f"{pad}if {n}.status is not RUNNING:")
@@ -156,7 +156,7 @@ class _Gen:
             out.append(f"{pad}s = {n}.status")
 
     def initialise(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         if initialise is not None:
             out.append(f"{pad}{self.ref('i', initialise)}()")
 
@@ -172,12 +172,12 @@ class _Gen:
         """Decorator.tick(): initialise, tick the child, update, stop on a result, as ``ticks._decorated``."""
         pad = "    " * ind
         n = self.ref("n", node)
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         if initialise is not None:
             out.append(f"{pad}if {n}.status is not RUNNING:")
             out.append(f"{pad}    {self.ref('i', initialise)}()")
         self.tick(node.decorated, out, ind)
-        out.append(f"{pad}s = {self.ref('u', _fast_decorator_update(node) or node.update)}()")
+        out.append(f"{pad}s = {self.ref('u', fast_decorator_update(node) or node.update)}()")
         out.append(f"{pad}if s.__class__ is not Status:")
         out.append(f"{pad}    s = _checked({n}, s)")
         out.append(f"{pad}if s is not RUNNING:")
@@ -197,7 +197,7 @@ class _Gen:
         n = self.ref("n", node)
         child = node.decorated
         c = self.ref("n", child)
-        terminate = _fast_terminate(node) or _method(node, "terminate")
+        terminate = fast_terminate(node) or own_method(node, "terminate")
         if terminate is not None:
             out.append(f"{pad}{self.ref('te', terminate)}({status})")
         if status == "INVALID":

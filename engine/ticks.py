@@ -48,14 +48,14 @@ def _noop(*_: Any) -> None:
     return None
 
 
-def _method(node: behaviour.Behaviour, name: str) -> Callable[..., Any] | None:
+def own_method(node: behaviour.Behaviour, name: str) -> Callable[..., Any] | None:
     """The node's bound method, or None where it is Behaviour's empty one."""
     if name not in vars(node) and getattr(type(node), name) is getattr(_Behaviour, name):
         return None
     return getattr(node, name)
 
 
-def _checked(node: behaviour.Behaviour, status: Any) -> Status:
+def checked_status(node: behaviour.Behaviour, status: Any) -> Status:
     # Behaviour.tick(): a non-Status return is logged and becomes INVALID.
     if status.__class__ is Status or status in _VALID:
         return status
@@ -72,7 +72,7 @@ def _behaviour_tick(node: behaviour.Behaviour, initialise: Callable[[], None] | 
             initialise()
         status = update()
         if status.__class__ is not Status:
-            status = _checked(node, status)
+            status = checked_status(node, status)
         if status is not RUNNING:
             stop(status)
         node.status = status
@@ -153,7 +153,7 @@ class Compiled:
     # -- stops -------------------------------------------------------------------------------
 
     def leaf_stop(self, node: behaviour.Behaviour) -> Stop:
-        terminate = _fast_terminate(node) or _method(node, "terminate")
+        terminate = fast_terminate(node) or own_method(node, "terminate")
         if terminate is None:
 
             def stop(new_status: Status) -> None:
@@ -177,7 +177,7 @@ class Compiled:
         return out
 
     def composite_stop(self, node: composites.Composite) -> Stop:
-        terminate = _method(node, "terminate") or _noop
+        terminate = own_method(node, "terminate") or _noop
         resets = self.resets(node)
 
         def stop(new_status: Status = INVALID) -> None:
@@ -207,7 +207,7 @@ class Compiled:
         return stop
 
     def decorator_stop(self, node: decorators.Decorator) -> Stop:
-        terminate = _fast_terminate(node) or _method(node, "terminate") or _noop
+        terminate = fast_terminate(node) or own_method(node, "terminate") or _noop
         child = node.decorated
         child_stop = self.stop_of(child)
 
@@ -224,7 +224,7 @@ class Compiled:
     # -- leaves ------------------------------------------------------------------------------
 
     def leaf(self, node: behaviour.Behaviour) -> Tick:
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         update = fast_update(node) or node.update
         stop = self.stop_of(node)
         if initialise is None and id(node) in self.plain:
@@ -232,7 +232,7 @@ class Compiled:
             def tick() -> Status:
                 status = update()
                 if status.__class__ is not Status:
-                    status = _checked(node, status)
+                    status = checked_status(node, status)
                 node.status = status
                 return status
 
@@ -246,12 +246,12 @@ class Compiled:
         """The composite's stop for SUCCESS/FAILURE, or None where that only sets its status."""
         stop = self.stop_of(node)
         if KNOWN_STOPS.get(type(node).stop) == "composite_stop" and "stop" not in vars(node) \
-                and _method(node, "terminate") is None:
+                and own_method(node, "terminate") is None:
             return None
         return stop
 
     def sequence(self, node: composites.Sequence) -> Tick:
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         children = node.children
         end = self.ending(node)
         stop = self.stop_of(node)
@@ -310,7 +310,7 @@ class Compiled:
         return self.finish(node, tick)
 
     def selector(self, node: composites.Selector) -> Tick:
-        initialise = _method(node, "initialise")
+        initialise = own_method(node, "initialise")
         children = node.children
         end = self.ending(node)
         stop = self.stop_of(node)
@@ -370,7 +370,7 @@ class Compiled:
         return self.finish(node, tick)
 
     def parallel(self, node: composites.Parallel) -> Tick:
-        initialise = _method(node, "initialise") or _noop
+        initialise = own_method(node, "initialise") or _noop
         children = node.children
         stop = self.stop_of(node)
         pairs = list(zip(children, [self.ticks[id(c)] for c in children], [self.stop_of(c) for c in children]))
@@ -427,8 +427,8 @@ class Compiled:
 
     def _decorated(self, node: decorators.Decorator) -> Tick:
         """Decorator.tick() without the hook: initialise, tick the child, update, stop."""
-        initialise = _method(node, "initialise")
-        update = _fast_decorator_update(node) or node.update
+        initialise = own_method(node, "initialise")
+        update = fast_decorator_update(node) or node.update
         child_tick = self.ticks[id(node.decorated)]
         stop = self.stop_of(node)
 
@@ -438,7 +438,7 @@ class Compiled:
             child_tick()
             status = update()
             if status.__class__ is not Status:
-                status = _checked(node, status)
+                status = checked_status(node, status)
             if status is not RUNNING:
                 stop(status)
             node.status = status
@@ -471,8 +471,8 @@ class Compiled:
     def oneshot(self, node: decorators.OneShot) -> Tick:
         decorated = self._decorated(node)
         # Once final, Behaviour.tick() on the decorator itself: the child is not ticked.
-        bounce = _behaviour_tick(node, _method(node, "initialise"),
-                                 _fast_decorator_update(node) or node.update, self.stop_of(node))
+        bounce = _behaviour_tick(node, own_method(node, "initialise"),
+                                 fast_decorator_update(node) or node.update, self.stop_of(node))
 
         def tick() -> Status:
             return bounce() if node.final_status else decorated()
@@ -548,14 +548,14 @@ _TERMINATES: dict[Any, Callable[[Any], Stop]] = {
 }
 
 
-def _fast_decorator_update(node: decorators.Decorator) -> Callable[[], Status] | None:
+def fast_decorator_update(node: decorators.Decorator) -> Callable[[], Status] | None:
     if "update" in vars(node):
         return None
     make = _DECORATOR_UPDATES.get(type(node).update)
     return make(node) if make is not None else None
 
 
-def _fast_terminate(node: behaviour.Behaviour) -> Stop | None:
+def fast_terminate(node: behaviour.Behaviour) -> Stop | None:
     if "terminate" in vars(node):
         return None
     make = _TERMINATES.get(type(node).terminate)

@@ -195,7 +195,7 @@ def fit_rows(r: np.ndarray, a: np.ndarray, px: np.ndarray, py: np.ndarray, ph: n
     return RowFit(shift, out, float(score[best]))
 
 
-def _columns(rows: Iterable[tuple[float, float, float, float]], n: int) -> np.ndarray:
+def history_columns(rows: Iterable[tuple[float, float, float, float]], n: int) -> np.ndarray:
     """``n`` rows of four floats as four contiguous columns (np.fromiter: no type discovery per row)."""
     return np.fromiter(chain.from_iterable(rows), np.float64, 4 * n).reshape(n, 4).T.copy()
 

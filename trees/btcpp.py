@@ -38,7 +38,7 @@ from typing import Any
 
 import py_trees
 
-from rowpilot.trees.loader import LeafOrigin, LoadedTree, SubtreeOrigin, _is_key_type, type_name
+from rowpilot.trees.loader import LeafOrigin, LoadedTree, SubtreeOrigin, is_key_type, type_name
 from rowpilot.trees.registry import LeafType
 
 _C = py_trees.composites
@@ -232,7 +232,7 @@ def _abs(key: str) -> str:
 
 
 def _is_key_param(lt: LeafType, pname: str) -> bool:
-    return _is_key_type(lt.params[pname].annotation)
+    return is_key_type(lt.params[pname].annotation)
 
 
 def _ports_of(lt: LeafType) -> list[tuple[str, str, str, Any, str]]:

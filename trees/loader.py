@@ -573,12 +573,12 @@ class Builder:
                 if param.required:
                     raise FileError(spec.where, f"leaf {type_name} needs parameter {pname!r}")
                 default = param.default
-                if _is_key_type(param.annotation) and default not in (None, ""):
+                if is_key_type(param.annotation) and default not in (None, ""):
                     default = self._resolve_key_value(default, param.annotation, spec.where, remap)
                 kwargs[pname] = default
                 continue
             value = self._typed(spec, pname, param.annotation, None)
-            if _is_key_type(param.annotation):
+            if is_key_type(param.annotation):
                 value = self._resolve_key_value(value, param.annotation, spec.at(pname), remap, spec.get(pname))
             kwargs[pname] = value
         name = spec.get("name")
@@ -694,7 +694,7 @@ class Builder:
         return value
 
 
-def _is_key_type(annotation: Any) -> bool:
+def is_key_type(annotation: Any) -> bool:
     if annotation is KeyName:
         return True
     return typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,)

@@ -14,6 +14,8 @@ from rowpilot.app.runner import Runner
 from rowpilot.trees import TREES_DIR, load_tree
 from rowpilot.core.wire.lidar_ascii import encode
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 ROW = b"".join(encode(a % 360, 1200) for a in range(361))  # a full turn, proven as it comes round
 
 

@@ -31,6 +31,7 @@ def one_error_line(result: subprocess.CompletedProcess) -> str:
     return lines[0]
 
 
+@pytest.mark.wallclock  # refused within 1 s of wall time
 def test_an_alias_bomb_is_refused_before_it_is_built(tmp_path: Path) -> None:
     p = tmp_path / "bomb.yaml"
     p.write_text(BOMB)

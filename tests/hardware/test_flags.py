@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import time
 
+import pytest
+
 from rowpilot.hardware.emulators import FlagDevice
 from rowpilot.hardware.flags import KeyboardFlags, SerialFlags, UnionFlags
 
 from tests.support.waiting import wait_until
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 
 def test_serial_flags_follow_the_controller_and_drop_garbage(devices):

@@ -19,6 +19,8 @@ from rowpilot.core.wire.lidar_ascii import encode
 from tests.support.devices import wall
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 
 def collect(source, decoder, seconds: float) -> list[tuple[int, int]]:
     out: list[tuple[int, int]] = []

@@ -16,6 +16,8 @@ from rowpilot.core.wire import servo_bridge as sb
 
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 
 def test_servo_bridge_waits_for_the_ready_line_after_the_reset(devices):
     device = ServoBridgeDevice(boot_time=0.4)  # opening the port "resets" the board

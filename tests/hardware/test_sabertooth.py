@@ -18,6 +18,8 @@ from rowpilot.core.wire import sabertooth as st
 
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 CONNECT = bytes((st.AUTOBAUD,)) + st.frame(128, st.SERIAL_TIMEOUT, 5) + st.stop_frames(128)
 
 

@@ -27,6 +27,8 @@ from tests.support.devices import wall
 from tests.support.runs import DRIVE, STOP_BOUND_S, at, demo_tree, drives_after, stops_after
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 def test_a_run_drives_records_and_stops_at_the_end(tmp_path, devices):
     lidar = AsciiLidarDevice(SpinningScan(wall, rate=3600))
     motors = ServoBridgeDevice()

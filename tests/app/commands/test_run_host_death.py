@@ -28,6 +28,8 @@ from tests.support.devices import wall
 from tests.support.runs import at, demo_tree
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 HOST_DEATH_BOUND_S = 0.6
 
 

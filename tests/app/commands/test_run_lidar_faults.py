@@ -31,6 +31,8 @@ from rowpilot.core.wire import servo_bridge as sb
 from tests.support.devices import wall
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 STOP_WITHIN_S = 0.6  # issue 7: a stuck angle, a half turn, a repeated packet
 TURN_S = 0.1  # SpinningScan at 3600 angles/s
 REST = {(90, 90), (95, 95)}  # MotorsOut's set-up writes the stop, then the original's rest at 95

@@ -30,6 +30,8 @@ from tests.support.devices import wall
 from tests.support.runs import STOP_BOUND_S, demo_tree
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 
 def watch_close(link) -> list[float]:
     """Record when ``link`` closes a device (the real close still runs)."""

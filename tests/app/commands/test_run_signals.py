@@ -9,6 +9,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, SpinningScan
 from rowpilot.trees import TREES_DIR
@@ -16,6 +18,8 @@ from rowpilot.core.wire import servo_bridge as sb
 
 from tests.support.devices import wall
 from tests.support.waiting import wait_until
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 DEMO = TREES_DIR / "demo.yaml"
 

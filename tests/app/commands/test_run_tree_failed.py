@@ -24,6 +24,8 @@ from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, Spi
 from tests.support.devices import wall
 from tests.support.waiting import wait_until
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 DATA = Path(__file__).parents[1] / "data" / "trees"
 
 STOP_BOUND_S = 0.100

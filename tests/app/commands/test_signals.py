@@ -12,6 +12,8 @@ import pytest
 
 from rowpilot.app.commands.signals import StopSignals, Terminated
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 # A stand-in for a command: a loop, then a slow cleanup (the stop, the close) that must run to the end.
 SCRIPT = textwrap.dedent("""
     import sys, time

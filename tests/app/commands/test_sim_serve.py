@@ -18,6 +18,8 @@ from tests.support.devices import wall
 from tests.support.waiting import wait_until
 from tests.support.runs import demo_tree
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 
 class CorridorWorld:
     """A stand-in World: a straight corridor; forward speed from the mean servo command below 90."""

@@ -15,6 +15,8 @@ import pytest
 from rowpilot.app.cli import main
 from rowpilot.trees import MISSION  # replay's default tree: the sim must run the same one
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 
 def start_sim(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path]:
     capture, trace = tmp_path / "sim.capture.jsonl", tmp_path / "sim.trace.jsonl"

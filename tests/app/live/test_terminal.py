@@ -7,7 +7,11 @@ import os
 import termios
 import time
 
+import pytest
+
 from rowpilot.app.live.terminal import LiveView
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 
 def test_keys_arrive_without_enter_and_the_terminal_is_restored():

@@ -8,6 +8,8 @@ import time
 import urllib.error
 import urllib.request
 
+import pytest
+
 from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import AsciiLidarDevice, DeviceThread, ServoBridgeDevice, SpinningScan
 from rowpilot.app.monitor.attach import TOKEN_ENV
@@ -17,6 +19,8 @@ from tests.support.groot2_client import Groot2Client
 from tests.support.devices import wall
 from tests.support.ports import free_port
 from tests.support.waiting import wait_until
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 DRIVE = (70, 70)  # the Demo mission with a clear front
 

@@ -17,6 +17,8 @@ from rowpilot.core.wire.lidar_ascii import encode
 from tests.support.groot2_client import Groot2Client
 from tests.support.ports import free_port
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 ROW = b"".join(encode(a, 1200) for a in range(360))  # a full turn, plants on both sides
 RUNNING, SUCCESS, FAILURE = 1, 2, 3
 

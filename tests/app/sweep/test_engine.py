@@ -18,6 +18,8 @@ from rowpilot.app.sweep.spec import load_spec
 
 from tests.support.ports import free_port
 
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
+
 # 16 short runs: 2 fields x 2 flag schedules x 2 values x 2 seeds, 3 simulated s each.
 SPEC = """
 fields: [fields/*.yaml]

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import io
 
+import pytest
+
 from rowpilot.app.sweep.progress import Progress
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 
 class Clock:

@@ -1,0 +1,144 @@
+"""Every code block of the README and the docs pages runs, or is checked for what it claims.
+
+Each page is one test: its blocks, in order, in a fresh folder holding copies of the repository's
+trees/, sim/ and sweeps/ (and tests/ linked), with this environment's ``rowpilot`` first on PATH and
+``.venv`` pointing at it, so ``rowpilot ...`` and ``.venv/bin/rowpilot ...`` both run what is
+installed. What a block's ``docs-test`` comment means: tests/support/doc_blocks.py. A page with slow
+blocks runs without them in the fast set and whole in the slow set.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.support.doc_blocks import REPO, Block, blocks, pages, problem
+
+BLOCK_TIMEOUT_S = 900
+PAGES = pages()
+
+
+def _id(page: Path) -> str:
+    return str(page.relative_to(REPO))
+
+
+def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
+    work = tmp_path / "work"
+    work.mkdir()
+    for folder in ("trees", "sweeps"):
+        shutil.copytree(REPO / folder, work / folder, ignore=shutil.ignore_patterns("*.py", "__pycache__", "*.so"))
+    shutil.copytree(REPO / "sim" / "fields", work / "sim" / "fields")
+    (work / "tests").symlink_to(REPO / "tests")
+    (work / ".venv").symlink_to(Path(sys.prefix))
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env.pop("PYTHONPATH", None)
+    env["MPLBACKEND"] = "Agg"
+    return work, env
+
+
+def _run_page(page: Path, tmp_path: Path, with_slow: bool) -> int:
+    work, env = _workspace(tmp_path)
+    ran = 0
+    last_output: str | None = None
+    for block in blocks(page):
+        why = problem(block)
+        assert why is None, why
+        notes = block.notes
+        if block.slow and not with_slow:
+            last_output = None
+            continue
+        if "file" in notes:
+            target = work / notes["file"]
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(block.text, encoding="utf-8")
+        elif "in" in notes:
+            text = (work / notes["in"]).read_text(encoding="utf-8")
+            assert block.text.strip("\n") in text, f"{block.where}: not in {notes['in']} as the page shows it"
+        elif "output" in notes:
+            assert last_output is not None, f"{block.where}: an output block with no command block before it"
+            assert last_output.rstrip() == block.text.rstrip(), f"{block.where}: the command printed\n{last_output}"
+        elif "synopsis" in notes:
+            _check_synopsis(block, env)
+        elif "ci" in notes or "ci-installs" in notes:
+            _check_ci(block)
+        elif block.lang in ("bash", "sh"):
+            last_output = _run(block, ["bash", "-euo", "pipefail", "-c", block.text], work, env)
+            ran += 1
+        elif block.lang == "python":
+            script = tmp_path / f"block_{block.line}.py"
+            script.write_text(block.text, encoding="utf-8")
+            last_output = _run(block, [sys.executable, str(script)], work, env)
+            ran += 1
+        else:
+            pytest.fail(f"{block.where}: docs-test {notes} does not apply to a ```{block.lang} block")
+    return ran
+
+
+def _run(block: Block, argv: list[str], work: Path, env: dict[str, str]) -> str:
+    want = int(block.notes.get("exit", "0"))
+    # A session of its own, so what the block started in the background ends with it.
+    proc = subprocess.Popen(argv, cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            stdin=subprocess.DEVNULL, start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=BLOCK_TIMEOUT_S)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    output = stdout + stderr
+    assert proc.returncode == want, (f"{block.where}: exit status {proc.returncode}, the page says {want}\n"
+                                     f"$ {block.text}\n{output[-4000:]}")
+    assert "Traceback (most recent call last)" not in stderr, f"{block.where}: a traceback\n{stderr[-4000:]}"
+    return output
+
+
+def _check_synopsis(block: Block, env: dict[str, str]) -> None:
+    words = block.text.split()
+    assert words[:1] == ["rowpilot"], f"{block.where}: a synopsis is of a rowpilot command"
+    command = [w for w in words[1:3] if re.fullmatch(r"[a-z]+", w)]
+    helped = subprocess.run(["rowpilot", *command, "--help"], capture_output=True, text=True, env=env, timeout=60)
+    assert helped.returncode == 0, helped.stderr
+    for option in sorted(set(re.findall(r"(--[a-z][a-z0-9-]*)", block.text))):
+        assert re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", helped.stdout), \
+            f"{block.where}: `rowpilot {' '.join(command)} --help` has no {option}"
+
+
+def _check_ci(block: Block) -> None:
+    ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
+    if "ci-installs" in block.notes:
+        package = block.notes["ci-installs"]
+        assert re.search(rf"apt-get install [^\n]*\b{re.escape(package)}\b", ci), f"{block.where}: .ci/run does not install {package}"
+        return
+    for line in block.text.strip().splitlines():
+        assert line.strip() in ci, f"{block.where}: .ci/run does not run `{line.strip()}` as the page writes it"
+
+
+def _has_slow(page: Path) -> bool:
+    return any(b.slow for b in blocks(page))
+
+
+@pytest.mark.parametrize("page", PAGES, ids=_id)
+def test_every_block_of_the_page_runs_or_holds(page: Path, tmp_path: Path) -> None:
+    _run_page(page, tmp_path, with_slow=False)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", [p for p in PAGES if _has_slow(p)], ids=_id)
+def test_every_block_of_the_page_runs_with_its_slow_ones(page: Path, tmp_path: Path) -> None:
+    _run_page(page, tmp_path, with_slow=True)
+
+
+def test_a_block_that_says_nothing_of_itself_is_an_error(tmp_path: Path) -> None:
+    page = REPO / "docs" / "_probe.md"
+    block = Block(page, 3, "yaml", "a: 1\n")
+    assert problem(block) and "docs-test" in problem(block)
+    assert problem(Block(page, 3, "bash", "true\n")) is None
