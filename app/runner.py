@@ -17,7 +17,6 @@ from rowpilot.engine import DEFAULT_ENGINE, ENGINES, Engine
 from rowpilot.app.tree_guard import TreeGuard
 from rowpilot.trees import LoadedTree, load_tree
 
-_STORAGE = py_trees.blackboard.Blackboard.storage
 
 
 class TreeSetupError(UsageError, RuntimeError):
@@ -74,7 +73,7 @@ class Runner:
 
     def tick(self) -> None:
         if self.snapshot is not None:
-            self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
+            self._before = {k: _display_value(v) for k, v in py_trees.blackboard.Blackboard.storage.items()}
         self.guard.before_tick()
         if self.engine is not None:
             if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
@@ -105,7 +104,7 @@ class Runner:
         if self.engine is not None:
             self.engine = Engine(self.tree.root)
         for key, value in loaded.initial.items():
-            if key not in _STORAGE:  # a key the old tree never had: its initial value
+            if key not in py_trees.blackboard.Blackboard.storage:  # a key the old tree never had: its initial value
                 self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
                 self._writer.set(key, value)
         self.guard = TreeGuard(self.tree.root, self.bindings, self.set_fault)  # the new tree's MotorsOut
@@ -123,18 +122,18 @@ class Runner:
             self.tree.visitors.append(self.snapshot)
 
     def get(self, key: str, default: Any = None) -> Any:
-        return _STORAGE.get(key, default)
+        return py_trees.blackboard.Blackboard.storage.get(key, default)
 
     def set_fault(self, key: str, value: bool) -> None:
         """Raise or clear a run-time fault key (``/faults/...``) that the tree reads."""
         self._writer.set(key, value)
 
     def faults(self) -> frozenset[str]:
-        return frozenset(k for k in keys.KEYS if k.startswith("/faults/") and _STORAGE.get(k))
+        return frozenset(k for k in keys.KEYS if k.startswith("/faults/") and py_trees.blackboard.Blackboard.storage.get(k))
 
     def trace(self) -> dict[str, Any]:
         """The trace line of the tick just run (replay-format.md), plus ``motors_raw``."""
-        s = _STORAGE
+        s = py_trees.blackboard.Blackboard.storage
         goals = s.get(keys.GOALS)
         motors = s.get(keys.MOTORS)
         raw = s.get(keys.MOTORS_RAW)
@@ -168,7 +167,7 @@ class Runner:
 
     def changed(self) -> dict[str, Any]:
         """The keys this tick changed (with a render snapshot; the 360-entry arrays are left out)."""
-        return {k: v for k, v in sorted(_STORAGE.items())
+        return {k: v for k, v in sorted(py_trees.blackboard.Blackboard.storage.items())
                 if not hasattr(v, "tobytes") and self._before.get(k, _MISSING) != _display_value(v)}
 
     def shutdown(self) -> None:

@@ -21,7 +21,6 @@ import py_trees
 from rowpilot.core import keys
 from rowpilot.core.values import Goals, MotorCommand
 
-_STORAGE = py_trees.blackboard.Blackboard.storage  # cleared in place, never replaced
 _MODULE, _PICKING, _GO_HOME = keys.MODULE, keys.PICKING_STATE, keys.GO_HOME_STATE
 _DIRECTION, _NEXT_TURN, _ROWS = keys.DIRECTION, keys.NEXT_TURN, keys.ROWS_PICKED
 _GOALS, _MOTORS, _RAW, _READINGS = keys.GOALS, keys.MOTORS, keys.MOTORS_RAW, keys.READINGS
@@ -60,7 +59,7 @@ class TraceEncoder:
         return text
 
     def __call__(self, runner: Any) -> str:
-        s = _STORAGE
+        s = py_trees.blackboard.Blackboard.storage
         names = self._names
         module, picking, go_home = s.get(_MODULE), s.get(_PICKING), s.get(_GO_HOME)
         module = names.get(module) if type(module) is str or module is None else None

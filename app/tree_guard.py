@@ -32,7 +32,6 @@ from rowpilot.behaviours.motors import MotorsOut
 
 log = logging.getLogger("rowpilot.app.runner")
 
-_STORAGE = py_trees.blackboard.Blackboard.storage
 _FAILURE = py_trees.common.Status.FAILURE
 
 
@@ -66,7 +65,7 @@ class TreeGuard:
     def before_tick(self) -> None:
         if self._carry:
             self._carry = False
-        elif _STORAGE.get(keys.TREE_FAILED):
+        elif py_trees.blackboard.Blackboard.storage.get(keys.TREE_FAILED):
             self.set_fault(keys.TREE_FAILED, False)
         if self._one is not None:
             self._one_count = self._one.updates

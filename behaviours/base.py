@@ -34,7 +34,6 @@ SUCCESS, FAILURE, RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
 __all__ = ["Leaf", "KeyName", "FlagName", "PortInformation", "Status", "SUCCESS", "FAILURE", "RUNNING"]
 
-_STORAGE = Blackboard.storage  # cleared in place by Blackboard.clear(), never replaced
 
 
 class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
@@ -74,7 +73,7 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
         if keys is not None and Blackboard.activity_stream is None:
             # Fast path (a fault is tested by several leaves every tick): the keys are registered for reading,
             # and with the stream off a read through the client is exactly this storage lookup.
-            storage = _STORAGE
+            storage = Blackboard.storage
             try:
                 for key in keys:
                     if storage[key]:

@@ -70,7 +70,10 @@ def main(script: str, doc: str, leaves: tuple[str, ...], plain_module: str, dura
     ap.add_argument("--against", metavar="PYTHON", help="also run another checkout's interpreter, alternately")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick and not args.child:
+        args.duration, args.rounds = 3.0, 1
     if args.child:
         child(leaves, plain_module if args.plain else None, args.duration)
         return

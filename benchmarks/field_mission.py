@@ -49,7 +49,10 @@ def main() -> None:
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--limit", type=float, default=900.0)
     p.add_argument("--out", type=Path)
+    p.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = p.parse_args()
+    if args.quick:
+        args.seeds, args.jobs, args.limit, args.fields = "0", 1, 5.0, args.fields or [str(FIELDS_DIR / "default.yaml")]
     fields = args.fields or [str(FIELDS_DIR / "default.yaml"), str(FIELDS_DIR / "plants.yaml")] + sorted(
         str(f) for f in (FIELDS_DIR / "variants").glob("nav_*.yaml"))
     jobs = [(f, s) for f in fields for s in seeds(args.seeds)]

@@ -67,7 +67,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick:
+        args.seconds, args.repeats = 3.0, 1
     with tempfile.TemporaryDirectory() as tmp:
         bare = without_go_home(Path(tmp))
         with_home, without, per_tick = [], [], []

@@ -403,7 +403,10 @@ def main_() -> None:
     parser.add_argument("--trials", type=int, default=10)
     parser.add_argument("--only", choices=("all", "host-death"), default="all", help="host-death: only the issue-7 motor cases")
     parser.add_argument("--only-lidar-faults", action="store_true", help="only the LIDAR fault cases of issue 7 (10 runs each)")
+    parser.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = parser.parse_args()
+    if args.quick:
+        args.trials = 1
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     if args.only_lidar_faults:
         lidar_faults(10)

@@ -204,7 +204,10 @@ def main() -> None:
     ap.add_argument("--pure", action="store_true",
                     help="also run every headless figure from the compiled modules' sources (ROWPILOT_PURE_PYTHON=1), alternately")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick and not args.child:
+        args.duration, args.scans, args.rounds = 5.0, 20, 1
     if args.child:
         child(args.child)
         return

@@ -11,13 +11,15 @@ import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
-ROUNDS = 15
+ROUNDS = 2 if "--quick" in sys.argv[1:] else 15  # --quick: a smoke run (tests/benchmarks/), not figures
+MISSION = str(Path(__file__).resolve().parents[1] / "trees" / "mission.yaml")
 CASES = {
     "python -c pass": [sys.executable, "-c", "pass"],
     "rowpilot --help": [sys.executable, "-m", "rowpilot", "--help"],
     "rowpilot sim --help": [sys.executable, "-m", "rowpilot", "sim", "--help"],
-    "rowpilot validate trees/mission.yaml": [sys.executable, "-m", "rowpilot", "validate", "trees/mission.yaml"],
+    "rowpilot validate trees/mission.yaml": [sys.executable, "-m", "rowpilot", "validate", MISSION],
 }
 
 

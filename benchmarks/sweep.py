@@ -91,7 +91,10 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=8)
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick:
+        args.runs, args.duration, args.repeat = 2, 2.0, 1
 
     from rowpilot.app.sweep.spec import load_spec
 

@@ -424,20 +424,13 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
 
     sim = Simulation(load_field(), MISSION, rate=100.0, seed=0, engine=engine)
     tree_ns: list[int] = []
-    world_ns: list[int] = []
     clock = time.perf_counter_ns
-    tick, advance = sim.runner.tick, sim.world.advance
+    tick = sim.runner.tick
 
     def timed_tick() -> None:
         t0 = clock()
         tick()
         tree_ns.append(clock() - t0)
-
-    def timed_advance(*args: Any) -> Any:
-        t0 = clock()
-        r = advance(*args)
-        world_ns.append(clock() - t0)
-        return r
 
     lidar_ns: list[int] = []
     lidar = next(n for n in sim.runner.root.iterate() if isinstance(n, LidarIn))
@@ -452,24 +445,29 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
     t0 = time.thread_time_ns()
     sim.run(duration)  # untimed first: the real-time factor
     cpu = (time.thread_time_ns() - t0) / 1e9
-    sim.runner.tick, sim.world.advance = timed_tick, timed_advance  # type: ignore[method-assign]
+    # The world is timed as the step less the tree: the compiled build's World and Simulation are native
+    # classes whose methods cannot be wrapped on an instance (their attributes are read-only).
+    sim.runner.tick = timed_tick  # type: ignore[method-assign]
     lidar.update = timed_lidar  # type: ignore[method-assign]
     if sim.runner.engine is not None:
         sim.runner.engine.recompile()  # the engine calls the update it found when built
-    sim.run(min(30.0, duration))
+    timed = min(30.0, duration)
+    t1 = clock()
+    sim.run(timed)
+    step_ns = (clock() - t1) / (timed * 100)
     sim.close()
     return {"x_real_time": duration / cpu, "tree_us": statistics.median(tree_ns) / 1000,
-            "world_us": statistics.median(world_ns) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6,
+            "world_us": (step_ns - statistics.mean(tree_ns)) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6,
             "lidar_us": statistics.median(lidar_ns) / 1000}
 
 
-def sim_process(engine: str) -> float:
-    """`rowpilot sim --tree mission.yaml` as a user runs it (300 s at 100 Hz, imports included): simulated s per CPU s."""
+def sim_process(engine: str, duration: float = 300.0) -> float:
+    """`rowpilot sim --tree mission.yaml` as a user runs it (at 100 Hz, imports included): simulated s per CPU s."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--quiet", "--engine", engine, "--tree", str(MISSION),
-                    "--duration", "300"], check=True)
+                    "--duration", f"{duration:g}"], check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    return duration / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
 def guard_cost(n: int = 200_000) -> float:
@@ -537,7 +535,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
     ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
-    ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, no sim")
+    ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, 10 simulated s: a smoke run, not figures")
     ap.add_argument("--capture", type=Path, default=REPO / "tests/data/conformance/noise.capture.jsonl")
     args = ap.parse_args()
     if args.quick:
@@ -597,14 +595,16 @@ def main() -> None:
     for name, us in port_access_cost().items():
         print(f"  {name:28s} {us:5.2f} µs")
 
-    if not args.quick:
-        print("\nrowpilot sim: mission.yaml, default field, 300 s at 100 Hz, headless (CPU):")
-        for engine in ("py_trees", "rowpilot"):
-            f = sim_figures(300.0, engine)
-            print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
-                  f"tree {f['tree_us']:6.1f} µs (LidarIn {f['lidar_us']:5.1f}), world {f['world_us']:6.1f} µs (medians over 30 s)")
-        for engine in ("py_trees", "rowpilot"):
-            print(f"  `rowpilot sim --engine {engine}` as a process, imports included: {sim_process(engine):6.1f}× real time")
+    seconds = 10.0 if args.quick else 300.0
+    print(f"\nrowpilot sim: mission.yaml, default field, {seconds:g} s at 100 Hz, headless (CPU):")
+    for engine in ("py_trees", "rowpilot"):
+        f = sim_figures(seconds, engine)
+        print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
+              f"tree {f['tree_us']:6.1f} µs (LidarIn {f['lidar_us']:5.1f}, medians), world and the rest "
+              f"{f['world_us']:6.1f} µs (mean), over {min(30.0, seconds):g} s")
+    for engine in ("py_trees", "rowpilot"):
+        print(f"  `rowpilot sim --engine {engine}` as a process, imports included: "
+              f"{sim_process(engine, seconds):6.1f}× real time")
 
 
 if __name__ == "__main__":

@@ -52,7 +52,10 @@ def fmt(xs: list[float], unit: float = 1e3, suffix: str = "ms") -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick:
+        args.runs = 1
     print(f"machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
           f"jsonschema {version('jsonschema')}, py_trees {version('py_trees')}")
     schema = tree_schema()

@@ -38,6 +38,10 @@ _SUCCESS, _FAILURE = Status.SUCCESS, Status.FAILURE
 _INFO = py_trees.logging.Level.INFO
 # Values whose str() cannot change while the object stays the same: a
 # feedback message formatted from them can be reused when they recur.
+#
+# Every access reads ``Blackboard.storage`` anew, never a reference taken once: py_trees' own tests
+# (``tests.clear_blackboard()``), and any caller, may rebind the class attribute to a new dict, and a
+# kept reference would read and write the old one silently (py_trees' upstream suite caught it).
 _IMMUTABLE = frozenset({int, float, str, bool, type(None)})
 
 
@@ -62,7 +66,7 @@ class BoundClient:
     def __setattr__(self, name: str, value: Any) -> None:
         key = self._writers.get(name)
         if key is not None and Blackboard.activity_stream is None:
-            _STORAGE[key] = value
+            Blackboard.storage[key] = value
         else:
             setattr(object.__getattribute__(self, "_client"), name, value)
 
@@ -75,7 +79,6 @@ class BoundClient:
         return f"<bound {object.__getattribute__(self, '_client')!r}>"
 
 
-_STORAGE = Blackboard.storage  # cleared in place by Blackboard.clear(), never replaced
 
 
 def _registered(client: Client) -> dict[str, tuple[str, bool]]:
@@ -92,7 +95,7 @@ def _reader(client: Client, attr: str, key: str) -> property:
     def get(self: BoundClient) -> Any:
         if Blackboard.activity_stream is None:
             try:
-                return _STORAGE[key]
+                return Blackboard.storage[key]
             except KeyError:
                 pass  # the client raises py_trees' own KeyError
         return getattr(client, attr)
@@ -108,7 +111,7 @@ def _writer(client: Client, writers: dict[str, str]) -> Callable[[BoundClient, s
     def __setattr__(self: BoundClient, name: str, value: Any) -> None:
         key = find(name)
         if key is not None and Blackboard.activity_stream is None:
-            _STORAGE[key] = value
+            Blackboard.storage[key] = value
         else:
             setattr(client, name, value)
 
@@ -191,7 +194,7 @@ def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Call
         if Blackboard.activity_stream is not None or py_trees.logging.level < _INFO:
             return stock()
         try:
-            lhs = _STORAGE[key]
+            lhs = Blackboard.storage[key]
         except KeyError:
             node.feedback_message = f"key '{variable}' does not yet exist on the blackboard"
             return _FAILURE
@@ -219,7 +222,8 @@ def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[
         if Blackboard.activity_stream is not None or py_trees.logging.level < _INFO:
             return stock()
         try:
-            lhs, rhs = _STORAGE[k1], _STORAGE[k2]
+            storage = Blackboard.storage
+            lhs, rhs = storage[k1], storage[k2]
         except KeyError:
             return stock()  # py_trees logs the client's error; reads have no side effects
         ok = node.operator(lhs, rhs)
@@ -242,9 +246,10 @@ def _set_value(node: py_trees.behaviours.SetBlackboardVariable) -> Callable[[], 
         if Blackboard.activity_stream is not None:
             return stock()
         value = generate()
-        if not node.overwrite and key in _STORAGE:
+        storage = Blackboard.storage
+        if not node.overwrite and key in storage:
             return _FAILURE
-        _STORAGE[key] = value
+        storage[key] = value
         return _SUCCESS
 
     return update

@@ -27,7 +27,13 @@ is "beds" (over a bed or beside the outer ones), and outside them "out".
   both are null if the robot was moving then. ``left_s`` is when it moved
   again; ``resumed_aisle`` the aisle it was in when the episode ended (null
   if not in an aisle, or never ended), to compare with ``from_aisle``, the
-  aisle it was in (or last in) when the episode began.
+  aisle it was in (or last in) when the episode began. A resume needs a
+  trip: an episode that ends with the robot never farther than ``TRIP_M``
+  from where it began (pinned against a plant, say, as the original's GoHome
+  leaves it) did not go home and come back, so ``resumed_s`` and
+  ``resumed_aisle`` are null and it is not ``resumed_in_aisle_left``;
+  ``ended_s`` is when another module ran again, and ``farthest_m`` how far
+  from its start the robot got during the episode.
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ if TYPE_CHECKING:
 
 INTERIOR = 1.0  # m from the bed ends
 REST_S = 0.5  # s the pose must be still to count as stopped at home
+TRIP_M = 0.1  # m: an episode whose robot never got this far from where it began made no trip to resume from
 GO_HOME_FLAGS = ("basketFull", "batteryLow", "goHomeRequest")
 _STILL_M = 2e-4  # m per tick: a pose that moves less is at rest (cruise moves 1.8 mm a tick at 100 Hz)
 _STILL_RAD = 5e-4  # rad per tick
@@ -64,6 +71,8 @@ class Episode:
     end: float | None = None
     resumed_aisle: int | None = None
     resume_pose: tuple[float, float, float] | None = None
+    farthest: float = 0.0  # m: the farthest the robot got from start_pose during the episode
+    ended_by: str | None = None  # the module whose run ended the episode
 
     def to_json(self, home: tuple[float, float]) -> dict[str, Any]:
         def r(v: float | None, digits: int = 2) -> float | None:
@@ -71,15 +80,17 @@ class Episode:
 
         err = None if self.stop_at is None else math.hypot(self.stop_at[0] - home[0], self.stop_at[1] - home[1])
         back = None
-        if self.resume_pose is not None:
+        resumed = self.end is not None and self.farthest >= TRIP_M  # a trip, then back to work
+        if resumed and self.resume_pose is not None:
             back = math.hypot(self.resume_pose[0] - self.start_pose[0], self.resume_pose[1] - self.start_pose[1])
+        aisle = self.resumed_aisle if resumed else None
         return {
             "flag": self.flag, "start_s": r(self.start), "arrived_s": r(self.arrived), "stop_error_m": r(err, 3),
-            "left_s": r(self.left), "resumed_aisle": self.resumed_aisle, "from_aisle": self.from_aisle,
-            "resumed_s": r(self.end), "flag_cleared_s": r(self.cleared),
-            "resume_offset_m": r(back, 3),
-            "resumed_in_aisle_left": self.end is not None and self.resumed_aisle is not None
-            and self.resumed_aisle == self.from_aisle,
+            "left_s": r(self.left), "resumed_aisle": aisle, "from_aisle": self.from_aisle,
+            "resumed_s": r(self.end) if resumed else None, "ended_s": r(self.end), "ended_by": self.ended_by,
+            "flag_cleared_s": r(self.cleared),
+            "resume_offset_m": r(back, 3), "farthest_m": r(self.farthest, 3),
+            "resumed_in_aisle_left": resumed and aisle is not None and aisle == self.from_aisle,
         }
 
 
@@ -123,8 +134,11 @@ class GoHomeEpisodes:
                 self._open = ep
             self._last_t = t
             return
+        far = math.hypot(x - ep.start_pose[0], y - ep.start_pose[1])
+        if far > ep.farthest:
+            ep.farthest = far
         if module not in ("GoHome", "Idle"):
-            ep.end, ep.resumed_aisle, ep.resume_pose = t, aisle, (x, y, heading)
+            ep.end, ep.resumed_aisle, ep.resume_pose, ep.ended_by = t, aisle, (x, y, heading), module
             if ep.cleared is None:
                 ep.cleared = t
                 self._judge(ep, *self._rest_before)
@@ -442,7 +456,10 @@ def summary_text(r: dict[str, Any]) -> str:
         else:
             home = f"stopped {e['stop_error_m'] * 100:.0f} cm from home at {e['arrived_s']:.0f} s"
             home += f", left at {e['left_s']:.0f} s" if e["left_s"] is not None else ", still there"
-        if e["resumed_s"] is None:
+        if e["resumed_s"] is None and e.get("ended_s") is not None:
+            back = (f"not resumed: it never got {TRIP_M:g} m from where GoHome took over (at most "
+                    f"{e['farthest_m']:.2f} m); {e['ended_by']} ran again at {e['ended_s']:.0f} s")
+        elif e["resumed_s"] is None:
             back = "not resumed"
         else:
             where = f"aisle {e['resumed_aisle']}" if e["resumed_aisle"] is not None else "outside an aisle"

@@ -251,39 +251,51 @@ class Builder:
         if declared is None:
             return
         if not isinstance(declared, dict):
-            raise FileError(f.data.at("keys"), "'keys' must map key names to descriptions")
+            self._fail(FileError(f.data.at("keys"), "'keys' must map key names to descriptions"))
+            return
         for name, doc in declared.items():
-            if not isinstance(name, str) or not name.strip("/"):
-                raise FileError(declared.key_at(name), "a key name is a non-empty string")
-            key = normalise_key(name)
-            if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B]}: a state key and its values
-                self._check_fields(doc, ("doc", "values"), f"key {key}")
-                values = doc.get("values")
-                if values is not None:
-                    if not isinstance(values, list) or not values:
-                        raise FileError(doc.at("values"), "'values' is a non-empty list of strings or integers")
-                    if not all(isinstance(v, (str, int)) and not isinstance(v, bool) for v in values):
-                        raise FileError(doc.at("values"), "'values' are strings or integers; ON, OFF, yes and no "
-                                        "are YAML booleans: quote them")
-                    self.key_values[key] = tuple(values)
-                doc = doc.get("doc", "")
-            self.known_keys[key] = str(doc)
-            self.extra_keys[key] = str(doc)
+            try:  # each declaration on its own, as _read_initial does
+                self._declare_key(declared, name, doc)
+            except FileError as exc:
+                self._fail(exc)
+
+    def _declare_key(self, declared: MarkedDict, name: Any, doc: Any) -> None:
+        if not isinstance(name, str) or not name.strip("/"):
+            raise FileError(declared.key_at(name), "a key name is a non-empty string")
+        key = normalise_key(name)
+        if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B]}: a state key and its values
+            self._check_fields(doc, ("doc", "values"), f"key {key}")
+            values = doc.get("values")
+            if values is not None:
+                if not isinstance(values, list) or not values:
+                    raise FileError(doc.at("values"), "'values' is a non-empty list of strings or integers")
+                if not all(isinstance(v, (str, int)) and not isinstance(v, bool) for v in values):
+                    raise FileError(doc.at("values"), "'values' are strings or integers; ON, OFF, yes and no "
+                                    "are YAML booleans: quote them")
+                self.key_values[key] = tuple(values)
+            doc = doc.get("doc", "")
+        self.known_keys[key] = str(doc)
+        self.extra_keys[key] = str(doc)
 
     def _read_initial(self, f: _File, remap: dict[str, str]) -> None:
         initial = f.data.get("initial")
         if initial is None:
             return
         if not isinstance(initial, dict):
-            raise FileError(f.data.at("initial"), "'initial' must map keys to values")
+            self._fail(FileError(f.data.at("initial"), "'initial' must map keys to values"))
+            return
         for name, value in initial.items():
-            key = self._key(name, initial.key_at(name), remap)
-            declared = keymod.KEYS.get(key)
-            if declared is not None and declared.scalar is not None:
-                problem = type_problem(value, declared.scalar)
-                if problem:
-                    raise FileError(initial.at(name), f"initial value of {key} {problem}")
-            self.check_value(key, value, initial.at(name), "initial value")
+            try:  # each entry on its own: collect mode reports every bad one, and the tree's errors after them
+                key = self._key(name, initial.key_at(name), remap)
+                declared = keymod.KEYS.get(key)
+                if declared is not None and declared.scalar is not None:
+                    problem = type_problem(value, declared.scalar)
+                    if problem:
+                        raise FileError(initial.at(name), f"initial value of {key} {problem}")
+                self.check_value(key, value, initial.at(name), "initial value")
+            except FileError as exc:
+                self._fail(exc)
+                continue
             self.initial[key] = value
 
     # -- keys ------------------------------------------------------------

@@ -73,38 +73,51 @@ class _Keys:
 
 
 class FieldMap:
-    """A character raster of the field, with the static parts drawn once."""
+    """A character raster of the field, with the static parts drawn once.
+
+    A terminal cell is about twice as tall as it is wide, which sets the scale; on a small terminal
+    the rows are coarser than a bed. Where a row cannot hold a bed's two plant lines apart, the
+    plants are not drawn (they would fill every row): each row is shaded ``░`` when beds cover most
+    of it and left blank for an aisle, so beds and aisles stay apart at 80 x 24.
+    """
 
     def __init__(self, field, cols: int, rows: int) -> None:
         self.field = field
         xmin, ymin, xmax, ymax = field.bounds
-        # A terminal cell is about twice as tall as it is wide.
         self.sx = max((xmax - xmin) / max(cols, 10), (ymax - ymin) / (2 * max(rows, 5)))
         self.sy = 2 * self.sx
+        if (ymax - ymin) / self.sy < rows * 0.8 and field.bed_count:
+            self.sy = (ymax - ymin) / rows  # rows to spare: spend them on telling beds from aisles
         self.cols = max(int(math.ceil((xmax - xmin) / self.sx)), 1)
         self.rows = max(int(math.ceil((ymax - ymin) / self.sy)), 1)
         self.x0, self.y1 = xmin, ymax
         self.base = [[" "] * self.cols for _ in range(self.rows)]
         self._shade_beds(field)
-        for x0, y0, x1, y1 in field.segments.tolist():
-            n = max(int(math.hypot(x1 - x0, y1 - y0) / (self.sx / 2)), 1)
-            for i in range(n + 1):
-                self._put(self.base, x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n, "#")
+        coarse = field.bed_count > 0 and self.sy > field.bed_width / 2
+        if not coarse:
+            for x0, y0, x1, y1 in field.segments.tolist():
+                n = max(int(math.hypot(x1 - x0, y1 - y0) / (self.sx / 2)), 1)
+                for i in range(n + 1):
+                    self._put(self.base, x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n, "#")
         for i, (x, y, r) in enumerate(field.circles.tolist()):
-            self._put(self.base, x, y, "#" if field.circle_kinds[i].startswith("plant") else "O")
+            plant = field.circle_kinds[i].startswith("plant")
+            if not (plant and coarse):
+                self._put(self.base, x, y, "#" if plant else "O")
         self._put(self.base, *field.home, "H")
 
     def _shade_beds(self, field) -> None:
-        """Beds ``░``, so beds and aisles differ; plants are drawn over them."""
-        for k in range(field.bed_count):
-            y0 = field.aisle_width / 2 - k * field.pitch
-            for r in range(self.rows):
-                cy = self.y1 - (r + 0.5) * self.sy
-                if not y0 <= cy <= y0 + field.bed_width:
-                    continue
-                for c in range(self.cols):
-                    if 0.0 <= self.x0 + (c + 0.5) * self.sx <= field.bed_length:
-                        self.base[r][c] = "░"
+        """Beds ``░`` where they cover at least half a cell's height, so beds and aisles differ."""
+        beds = [(field.aisle_width / 2 - k * field.pitch, field.aisle_width / 2 - k * field.pitch + field.bed_width)
+                for k in range(field.bed_count)]
+        for r in range(self.rows):
+            top = self.y1 - r * self.sy
+            bottom = top - self.sy
+            covered = sum(max(0.0, min(top, b1) - max(bottom, b0)) for b0, b1 in beds)
+            if covered < self.sy / 2:
+                continue
+            for c in range(self.cols):
+                if 0.0 <= self.x0 + (c + 0.5) * self.sx <= field.bed_length:
+                    self.base[r][c] = "░"
 
     def _edge_cell(self, x: float, y: float) -> tuple[int, int]:
         """The cell of (x, y), or the nearest one on the map's edge when it is off the map."""
@@ -212,15 +225,17 @@ class LiveView:
         x, y, h = w.pose
         readings = r.get(keys.READINGS) or (0,) * 9
         speed = "max" if self.speed <= 0 else f"x{self.speed:g}"
-        title = f"rowpilot sim  {sim.field.name}  t {w.time:7.2f} s  {speed}{'  PAUSED' if self.paused else ''}   "
+        title = f"rowpilot sim  {sim.field.name}  t {w.time:7.2f} s  {speed}{'  PAUSED' if self.paused else ''}"
+        where = [f"pose {x:.2f}, {y:.2f} m {math.degrees(h):.0f} deg", f"clearance {w.clearance * 100:.1f} cm",
+                 f"collisions {len(w.collisions)}", f"aisles {len(sim.metrics.aisles_completed)}",
+                 f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}"]
+        feelers = " ".join(f"{_SHORT[n]} {v}" for n, v in zip(FEELERS, readings))
+        keys_line = liveview.help_line(", p pauses, +/- speed", cols)
         head = [
-            # On a narrow terminal the keys are named on the flags line instead.
-            title + (liveview.help_line(", p pauses, +/- speed") if cols >= 110 else ""),
+            title + ("   " + keys_line if cols >= len(title) + 3 + len(keys_line) else ""),
             *liveview.header(r.get, sim.flags.last, sim.motors.held, cols),
-            f"pose ({x:5.2f}, {y:5.2f}) {math.degrees(h):5.0f} deg  clearance {w.clearance * 100:4.1f} cm  "
-            f"collisions {len(w.collisions)}  aisles {len(sim.metrics.aisles_completed)}  "
-            f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}  "
-            + " ".join(f"{_SHORT[n]} {v}" for n, v in zip(FEELERS, readings)),
+            *liveview._wrap([*where, *([feelers] if cols >= 110 else [])], cols),  # the feelers: the original's view
+            *([] if cols >= len(title) + 3 + len(keys_line) else [keys_line]),
             *(wt.status for wt in getattr(r, "watchers", ())),  # --watch: the last reload, or why not
         ]
         head = [line[:cols] for line in head]

@@ -11,7 +11,8 @@ The layout: a header of the key values (module and the state of whichever
 state machines the mission has, goals, motors, faults, flags), then the tree
 in a panel of fixed width (so whatever is drawn beside it does not jump),
 narrowed to the nodes this tick visited when the whole tree does not fit.
-At 80 x 24 the header takes 6 lines and the panel 36 columns.
+At 80 x 24 every line fits (wrapped, never cut), the running branch stays in the tree panel
+(a selector's unchosen children folded), and the panel takes 36 columns.
 """
 
 from __future__ import annotations
@@ -32,8 +33,13 @@ _ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 _LETTER = {v: k for k, v in FLAG_KEYS.items() if k.isalpha()}
 
 
-def help_line(extra: str = "") -> str:
-    return f"keys: flag letter or 1-6 toggles it, space holds the motors{extra}, q quits"
+def help_line(extra: str = "", width: int = 200) -> str:
+    """The keys, in one line of at most ``width`` columns (``extra``: the command's own, ", p pauses")."""
+    line = f"keys: flag letter or 1-6 toggles it, space holds the motors{extra}, q quits"
+    if len(line) <= width:
+        return line
+    short = extra.replace(" pauses", " pause").replace(" speed", " speed")
+    return f"keys: {' '.join(_LETTER.values())} or 1-6 flags, space hold{short}, q quit"[:width]
 
 
 def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], None],
@@ -53,33 +59,51 @@ def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], 
 
 
 def state_keys(storage: dict[str, Any] | None = None) -> list[str]:
-    """The state machines' keys of whichever mission runs: every ``*/state`` key on the blackboard."""
+    """The state machines' keys of whichever mission runs: every ``*/state`` and ``*/phase`` key on the blackboard."""
     storage = py_trees.blackboard.Blackboard.storage if storage is None else storage
-    return sorted(k for k in storage if k.endswith("/state"))
+    return sorted(k for k in storage if k.endswith(("/state", "/phase")))
+
+
+def _wrap(items: list[str], width: int, sep: str = "  ") -> list[str]:
+    """``items`` joined by ``sep`` into lines of at most ``width`` columns (an item is never split)."""
+    lines: list[str] = []
+    for item in items:
+        if lines and len(lines[-1]) + len(sep) + len(item) <= width:
+            lines[-1] += sep + item
+        else:
+            lines.append(item)
+    return lines
 
 
 def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: int) -> list[str]:
-    """The key values, in lines of at most ``width`` columns."""
-    states = "  ".join(f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in state_keys())
+    """The key values, in lines of at most ``width`` columns: wrapped, never cut, at 80 columns and up."""
+    states = [f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in state_keys()]
     g, mc = get(keys.GOALS), get(keys.MOTORS)
     faults = [k.rsplit("/", 1)[-1] for k in keys.KEYS if k.startswith("/faults/") and get(k)]
-    lines = [
-        f"module {get(keys.MODULE)!s:8} {states}",
-        (f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -")
-        + (f"   motors L {mc.left} R {mc.right}" if mc else "")
-        + f"   rows {get(keys.ROWS_PICKED)}"
-        + ("   HELD (space releases)" if held else ""),
-        "faults " + (", ".join(faults) + "  -> motors stopped" if faults else "none"),
-        ("flags " + " ".join(f"{_LETTER[n]}{'*' if n in flags else ' '}{n}" for n in FLAG_NAMES)) if width >= 110
-        else f"flags on: {', '.join(n for n in FLAG_NAMES if n in flags) or 'none'}   keys {' '.join(_LETTER.values())}, "
-             "space hold, q quit",
-    ]
-    return [line[:width] for line in lines]
+    drive = [f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -"]
+    drive += [f"motors L {mc.left} R {mc.right}"] if mc else []
+    drive += [f"rows {get(keys.ROWS_PICKED)}"] + (["HELD (space releases)"] if held else [])
+    fault_text = "faults " + (", ".join(faults) + "  -> motors stopped" if faults else "none")
+    if width >= 110:
+        flag_text = "flags " + " ".join(f"{_LETTER[n]}{'*' if n in flags else ' '}{n}" for n in FLAG_NAMES)
+        lines = [*_wrap([f"module {get(keys.MODULE)!s:8}", *states], width), *_wrap(drive, width, "   "),
+                 fault_text, flag_text]
+    else:
+        flag_text = f"flags on: {', '.join(n for n in FLAG_NAMES if n in flags) or 'none'}"
+        lines = [*_wrap([f"module {get(keys.MODULE)!s}", *states], width), *_wrap(drive, width, "   "),
+                 *_wrap([fault_text, flag_text], width, "   ")]
+    return [line[:width] for line in lines]  # a single item wider than the terminal is all that is ever cut
 
 
 def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.SnapshotVisitor | None,
                width: int, rows: int) -> list[str]:
-    """The tree with this tick's statuses, each line cut or padded to ``width``; visited nodes only if too long."""
+    """The tree with this tick's statuses, each line cut or padded to ``width``.
+
+    When the whole tree does not fit, the nodes this tick visited; when those do not fit either,
+    the running branch: the visited nodes, with every selector's children that it did not choose
+    this tick folded to one line each (``[✕] ...``), so the module that ran and its state
+    machine's branch stay in view at 80 x 24.
+    """
     visited = snapshot.visited if snapshot else {}
     previously = snapshot.previously_visited if snapshot else {}
     lines: list[str] = []
@@ -89,10 +113,59 @@ def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.S
         lines = _ANSI.sub("", text).splitlines()  # py_trees colours statuses; the [✓] [✕] [*] marks stay
         if len(lines) <= rows:
             break
+    else:
+        lines = running_branch(root, visited, indent=2 if width < 48 else 4)
+    more = len(lines) > rows
     lines = lines[:rows]
-    if len(lines) == rows and rows > 1:
+    if more and rows > 1:
         lines[-1] = "..."
     return [line[:width].ljust(width) for line in lines] + [" " * width] * (rows - len(lines))
+
+
+def running_branch(root: py_trees.behaviour.Behaviour, visited: dict[Any, Any], indent: int = 4) -> list[str]:
+    """The visited nodes in py_trees' text form, a selector's unchosen children folded to one line each
+    (``indent`` columns a level: 2 in a narrow panel, where py_trees' 4 would push the branch off its edge)."""
+    symbols = py_trees.display.unicode_symbols
+
+    def kind(node: py_trees.behaviour.Behaviour) -> str:
+        if isinstance(node, py_trees.composites.Parallel):
+            return "parallel"
+        if isinstance(node, py_trees.decorators.Decorator):
+            return "decorator"
+        if isinstance(node, py_trees.composites.Sequence):
+            return "sequence_with_memory" if node.memory else "sequence_without_memory"
+        if isinstance(node, py_trees.composites.Selector):
+            return "selector_with_memory" if node.memory else "selector_without_memory"
+        return "behaviour"
+
+    out: list[str] = []
+    pad = " " * indent
+
+    def walk(node: py_trees.behaviour.Behaviour, depth: int, folded: bool) -> None:
+        message = f" -- {node.feedback_message}" if node.feedback_message and not folded else ""
+        more = " ..." if folded and node.children else ""
+        out.append(f"{pad * depth}{symbols[kind(node)]} {node.name} [{symbols[node.status]}]{message}{more}")
+        if folded:
+            return
+        chosen = node.current_child if isinstance(node, py_trees.composites.Selector) else None
+        shown = [c for c in node.children if c.id in visited]
+        i = 0
+        while i < len(shown):
+            child = shown[i]
+            # A run of leaves that ended alike is one line: the branch below them matters more.
+            run = 1
+            while (i + run < len(shown) and not child.children and not shown[i + run].children
+                   and shown[i + run].status == child.status and chosen is None):
+                run += 1
+            if run > 1:
+                names = ", ".join(c.name for c in shown[i:i + run])
+                out.append(f"{pad * (depth + 1)}{symbols['behaviour']} {names} [{symbols[child.status]}]")
+            else:
+                walk(child, depth + 1, folded=chosen is not None and child is not chosen)
+            i += run
+
+    walk(root, 0, folded=False)
+    return out
 
 
 def tree_width(cols: int) -> int:

@@ -116,7 +116,8 @@ def _check_ci(block: Block) -> None:
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
     if "ci-installs" in block.notes:
         package = block.notes["ci-installs"]
-        assert re.search(rf"apt-get install [^\n]*\b{re.escape(package)}\b", ci), f"{block.where}: .ci/run does not install {package}"
+        installs = re.search(r"apt-get[^\n]* install ", ci) and re.search(rf"(?<![\w-]){re.escape(package)}(?![\w-])", ci)
+        assert installs, f"{block.where}: .ci/run does not install {package}"
         return
     for line in block.text.strip().splitlines():
         assert line.strip() in ci, f"{block.where}: .ci/run does not run `{line.strip()}` as the page writes it"

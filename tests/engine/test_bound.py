@@ -144,3 +144,19 @@ def test_nested_names_and_patched_updates_stay_with_py_trees() -> None:
     patched = py_trees.behaviours.Success("s")
     patched.update = lambda: Status.FAILURE
     assert fast_update(patched) is None
+
+
+def test_a_rebound_storage_is_the_one_read_and_written(monkeypatch: pytest.MonkeyPatch) -> None:
+    """py_trees' own tests rebind ``Blackboard.storage`` (``py_trees.tests.clear_blackboard()``): the fast
+    Set, Check and bound views must use the dict that is there now, never one kept from import."""
+    monkeypatch.setattr(Blackboard, "storage", {})  # what clear_blackboard() does; restored after
+    setter = py_trees.behaviours.SetBlackboardVariable("s", "/x", 1, overwrite=True)
+    check = py_trees.behaviours.CheckBlackboardVariableValue("c", ComparisonExpression("/x", 1, operator.eq))
+    writer = Client(name="w")
+    writer.register_key("/y", access=Access.WRITE)
+    view = bound_view(writer)
+    assert fast_update(setter)() == Status.SUCCESS
+    assert Blackboard.storage == {"/x": 1}
+    assert fast_update(check)() == Status.SUCCESS
+    view.y = 2
+    assert Blackboard.storage["/y"] == 2 and view.y == 2

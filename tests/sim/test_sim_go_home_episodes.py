@@ -101,18 +101,41 @@ def test_a_flag_that_never_clears_is_judged_at_the_end_and_episodes_are_separate
     assert second["left_s"] is None and second["resumed_s"] is None
 
 
+def minimal_result() -> dict:
+    """A metrics result with nothing in it but what summary_text needs."""
+    return {"aisle_runs": [], "aisles_completed": 0, "aisles": 6, "headland_turns": [], "headland_turns_completed": 0,
+            "headland_turns_attempted": 0, "collisions": 0, "min_clearance_cm": 10.0, "min_clearance_in_aisles_cm": 10.0,
+            "cross_track_cm": {"rms": None, "max": None}, "cross_track_interior_cm": {"rms": None, "max": None},
+            "heading_error_deg": {"rms": None, "max": None}, "heading_error_interior_deg": {"rms": None, "max": None},
+            "distance_m": 0.2, "rows_picked": 0, "module_seconds": {}, "go_home": None, "left_field": None,
+            "final_pose": {"x": 2.8, "y": 0.0, "heading_deg": 0.0, "region": "aisle 0"}, "sim_time": 2.0,
+            "wall_time": None}
+
+
 def test_the_summary_prints_each_episode() -> None:
     tr = Trail()
     tr.module, tr.flags = "GoHome", frozenset({"basketFull"})
     tr.run(1.0, vx=-0.2)
     tr.run(1.0)
     tr.m.finish(tr.t)
-    r = {"aisle_runs": [], "aisles_completed": 0, "aisles": 6, "headland_turns": [], "headland_turns_completed": 0,
-         "headland_turns_attempted": 0, "collisions": 0, "min_clearance_cm": 10.0, "min_clearance_in_aisles_cm": 10.0,
-         "cross_track_cm": {"rms": None, "max": None}, "cross_track_interior_cm": {"rms": None, "max": None},
-         "heading_error_deg": {"rms": None, "max": None}, "heading_error_interior_deg": {"rms": None, "max": None},
-         "distance_m": 0.2, "rows_picked": 0, "module_seconds": {}, "go_home": None, "left_field": None,
-         "final_pose": {"x": 2.8, "y": 0.0, "heading_deg": 0.0, "region": "aisle 0"}, "sim_time": 2.0,
-         "wall_time": None, "go_home_episodes": tr.m.to_json()}
-    text = summary_text(r)
+    text = summary_text({**minimal_result(), "go_home_episodes": tr.m.to_json()})
     assert "go-home episode 1      basketFull at 0 s: stopped 380 cm from home at 1 s, still there; not resumed" in text
+
+
+def test_an_episode_that_never_left_its_spot_claims_no_resume() -> None:
+    """The original's GoHome, pinned against a plant line: the basket clears and Picking runs again where the
+    robot stands. No trip home and back took place, so no resume is claimed (issue 23)."""
+    tr = Trail()
+    tr.run(2.0, vx=0.17)
+    tr.flags, tr.module = frozenset({"basketFull"}), "GoHome"
+    tr.run(30.0, vx=0.001)  # pinned: 3 cm in 30 s of pushing
+    tr.flags = frozenset()
+    tr.run(1.0)
+    tr.module = "Picking"
+    ended = tr.t + DT
+    tr.run(5.0)
+    (e,) = tr.m.to_json()
+    assert e["resumed_s"] is None and e["resumed_aisle"] is None and not e["resumed_in_aisle_left"]
+    assert e["ended_s"] == pytest.approx(ended) and e["ended_by"] == "Picking" and e["farthest_m"] < 0.05
+    text = summary_text({**minimal_result(), "go_home_episodes": tr.m.to_json()})
+    assert "not resumed: it never got 0.1 m from where GoHome took over (at most 0.03 m); Picking ran again" in text

@@ -86,3 +86,25 @@ def test_the_schema_accepts_declared_state_values() -> None:
     tree["keys"]["/door/state"]["valeus"] = ["X"]
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(tree, schema)
+
+
+def test_validate_reports_every_mistake_of_a_file_initial_and_keys_included(tmp_path: Path,
+                                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    tree = tmp_path / "five.yaml"
+    tree.write_text(
+        "keys:\n"
+        "  /sprayer/state: {doc: what it does, values: [IDLE, SPRAYING], colour: red}\n"
+        "initial:\n"
+        "  direction: straight\n"
+        "  picking/state: TURNNG\n"
+        "tree:\n"
+        "  sequence: Mission\n"
+        "  children:\n"
+        "    - leaf: FitRow\n"
+        "    - {leaf: InRow, treshold: 3}\n")
+    assert main(["validate", str(tree)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(": ", 1)[0].rsplit(":", 2)[-2:] for line in lines] == [["2", "65"], ["4", "14"], ["5", "18"],
+                                                                             ["9", "13"], ["10", "21"]], lines
+    assert "unknown field 'colour'" in lines[0] and "/direction must be a whole number" in lines[1]
+    assert "'TURNNG' is not a value of /picking/state" in lines[2] and "'FitRow'" in lines[3] and "'treshold'" in lines[4]

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
 
 from rowpilot.app.live import view as liveview
 from rowpilot.core.values import FLAG_NAMES
-from rowpilot.sim.field import DEFAULT_FIELD, load_field
+from rowpilot.sim.field import DEFAULT_FIELD, FlagWindow, load_field
 from rowpilot.app.live.sim import FieldMap, LiveView
 from rowpilot.app.sessions.sim import Simulation
-from rowpilot.trees import TREES_DIR
+from rowpilot.trees import FIELD_MISSION, TREES_DIR
 
 
 def test_a_flags_letter_and_its_number_toggle_the_same_flag_space_holds_q_quits() -> None:
@@ -45,3 +46,35 @@ def test_the_tree_panel_keeps_its_width_and_narrows_to_the_visited_nodes() -> No
     short = liveview.tree_panel(sim.runner.root, sim.runner.snapshot, 40, 20)
     assert {len(line) for line in full + short} == {40}
     assert len(short) == 20 and sum(bool(line.strip()) for line in full) > 20
+
+
+def _field_mission_frames(sizes: list[tuple[int, int]]) -> list[tuple[tuple[int, int], list[str]]]:
+    """Frames of the field mission driving home (basketFull from 2 s: home, AT_HOME, by 20 s)."""
+    field = dataclasses.replace(load_field(DEFAULT_FIELD), flags=(FlagWindow("basketFull", 2.0, None),))
+    sim = Simulation(field, FIELD_MISSION, render=True)
+    view = LiveView(sim, out=io.StringIO(), keys_in=io.StringIO())
+    sim.run(20.0)
+    return [((cols, rows), view.frame(cols, rows).splitlines()) for cols, rows in sizes]
+
+
+def test_the_field_missions_frame_truly_fits_80_by_24_and_120_by_40() -> None:
+    for (cols, rows), frame in _field_mission_frames([(80, 24), (120, 40)]):
+        text = "\n".join(frame)
+        assert len(frame) <= rows and max(map(len, frame)) <= cols, f"{cols}x{rows}"
+        # Every line is whole: the header wraps, it is never cut (issue 23: cut at 80 columns).
+        assert "turns 0/0" in text and "flags on: basketFull" in text or "b*basketFull" in text
+        # The running branch and each state machine's phase.
+        assert "GoHome [✓]" in text and "go_home AT_HOME" in text and "field FOLLOW" in text
+        assert "AT_HOME [✓]" in text  # the GoHome phase case that ran, in the tree panel
+        # Every key is named: p, +/- and 1-6 too.
+        assert "1-6" in text and ("p pause" in text) and "+/- speed" in text
+
+
+def test_the_map_tells_beds_from_aisles_at_80_by_24() -> None:
+    ((_, frame),) = _field_mission_frames([(80, 24)])
+    field_map = [line.split(" | ", 1)[1] for line in frame if " | " in line]
+    shaded = [("░" in row) for row in field_map]
+    assert sum(shaded) >= 5, "beds are shaded"
+    first, last = shaded.index(True), len(shaded) - 1 - shaded[::-1].index(True)
+    assert not all(shaded[first:last + 1]), "aisles between the beds stay blank"
+    assert sum(row.count("#") for row in field_map) < 40, "the plant lines do not fill the map"
