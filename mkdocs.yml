@@ -13,6 +13,7 @@ theme:
     - search.highlight
 exclude_docs: |
   hooks.py
+  tables.py
 # The leaves and keys reference pages are generated from the code at build time (docs/hooks.py).
 hooks:
   - docs/hooks.py

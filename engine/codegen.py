@@ -18,6 +18,9 @@ grow with the depth of the tree beyond one frame per block.
 
 from __future__ import annotations
 
+import itertools
+import linecache
+import weakref
 from typing import Any, Callable
 
 from py_trees import behaviour, composites, decorators
@@ -37,6 +40,9 @@ MAX_DEPTH = 24
 INLINE_RESETS = 2
 #: Later siblings reset by statements written out up to this many; beyond it, by a loop (code stays O(nodes)).
 INLINE_SIBLINGS = 4
+
+
+_FILES = itertools.count()  # a process-wide number per generated function: linecache keys never collide
 
 
 class _Gen:
@@ -91,8 +97,13 @@ class _Gen:
         self.count += 1
         src = f"def {name}({params}):\n" + "\n".join(lines) + "\n"
         self.sources.append(src)
-        code = compile(src, f"<rowpilot.engine {name}>", "exec")
+        filename = f"<rowpilot.engine {next(_FILES)} {name}>"
+        code = compile(src, filename, "exec")
         exec(code, self.env)  # noqa: S102 - our own generated source
+        # The source in linecache, so a traceback through generated code shows its lines; dropped with
+        # the function (an engine is built per run and per hot reload).
+        linecache.cache[filename] = (len(src), None, src.splitlines(True), filename)
+        weakref.finalize(self.env[name], linecache.cache.pop, filename, None)
         return name
 
     def tick_function(self, node: behaviour.Behaviour) -> str:

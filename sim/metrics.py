@@ -52,7 +52,8 @@ if TYPE_CHECKING:
 
 INTERIOR = 1.0  # m from the bed ends
 REST_S = 0.5  # s the pose must be still to count as stopped at home
-TRIP_M = 0.1  # m: an episode whose robot never got this far from where it began made no trip to resume from
+NEAR_HOME_M = 1.0  # m: a rest farther from home than this is not a stop at home, in the summary's words
+TRIP_M = 0.5  # m: an episode whose robot never got this far from where it began made no trip to resume from
 GO_HOME_FLAGS = ("basketFull", "batteryLow", "goHomeRequest")
 _STILL_M = 2e-4  # m per tick: a pose that moves less is at rest (cruise moves 1.8 mm a tick at 100 Hz)
 _STILL_RAD = 5e-4  # rad per tick
@@ -454,7 +455,10 @@ def summary_text(r: dict[str, Any]) -> str:
         if e["arrived_s"] is None:
             home = "never stopped at home"
         else:
-            home = f"stopped {e['stop_error_m'] * 100:.0f} cm from home at {e['arrived_s']:.0f} s"
+            if e["stop_error_m"] > NEAR_HOME_M:  # at rest, but not at home: say so rather than a stop error
+                home = f"never reached home: stood still {e['stop_error_m']:.1f} m from it from {e['arrived_s']:.0f} s"
+            else:
+                home = f"stopped {e['stop_error_m'] * 100:.0f} cm from home at {e['arrived_s']:.0f} s"
             home += f", left at {e['left_s']:.0f} s" if e["left_s"] is not None else ", still there"
         if e["resumed_s"] is None and e.get("ended_s") is not None:
             back = (f"not resumed: it never got {TRIP_M:g} m from where GoHome took over (at most "

@@ -15,6 +15,7 @@ import argparse
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -123,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rowpilot.app.commands.signals import Terminated
     from rowpilot.core.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
@@ -179,12 +181,20 @@ def _run(args: argparse.Namespace) -> int:
             files.append(monitors)
             if not args.live:
                 sim.runner.after_tick.append(monitor.Pacer(sim.clock, args.speed))
-        if args.live:
-            from rowpilot.app.live.sim import LiveView
+        interrupted: BaseException | None = None
+        started = time.perf_counter()
+        try:
+            if args.live:
+                from rowpilot.app.live.sim import LiveView
 
-            result = LiveView(sim, speed=args.speed).run(duration)
-        else:
-            result = sim.run(duration)
+                result = LiveView(sim, speed=args.speed).run(duration)
+            else:
+                result = sim.run(duration)
+        except (KeyboardInterrupt, Terminated) as exc:
+            # Ctrl-C (or a TERM) ends the run between two ticks: report what ran, then exit 130 (143).
+            interrupted = exc
+            sim.wall += time.perf_counter() - started
+            result = sim.result()
         sim.close()
     finally:
         for fh in files:
@@ -207,10 +217,14 @@ def _run(args: argparse.Namespace) -> int:
         plot(sim, result, args.plot)
     if not args.quiet:
         name = field_path if args.field else "default.yaml"
-        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
+        stopped = f" ({'interrupted' if isinstance(interrupted, KeyboardInterrupt) else 'terminated'} of {duration:g} s)" \
+            if interrupted is not None else ""
+        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s{stopped} "
               f"at {args.rate:g} Hz, seed {args.seed}", file=report)
         print(summary_text(result), file=report)
         for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
             if path is not None and str(path) != "-":
                 print(f"  wrote {what} {path}", file=report)
+    if interrupted is not None:
+        raise interrupted  # run() says so on standard error and exits 130 (143)
     return 0

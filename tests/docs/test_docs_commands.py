@@ -1,7 +1,7 @@
 """Every code block of the README and the docs pages runs, or is checked for what it claims.
 
-Each page is one test: its blocks, in order, in a fresh folder holding copies of the repository's
-trees/, sim/ and sweeps/ (and tests/ linked), with this environment's ``rowpilot`` first on PATH and
+Each page is one test: its blocks, in order, in a fresh copy of the repository's files (as a clone
+has them, without what builds leave), with this environment's ``rowpilot`` first on PATH and
 ``.venv`` pointing at it, so ``rowpilot ...`` and ``.venv/bin/rowpilot ...`` both run what is
 installed. What a block's ``docs-test`` comment means: tests/support/doc_blocks.py. A page with slow
 blocks runs without them in the fast set and whole in the slow set.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.support.doc_blocks import REPO, Block, blocks, pages, problem
+from tests.support.doc_blocks import REPO, SNIPPET, Block, blocks, indented_commands, pages, problem
 
 BLOCK_TIMEOUT_S = 900
 PAGES = pages()
@@ -29,13 +29,15 @@ def _id(page: Path) -> str:
     return str(page.relative_to(REPO))
 
 
+# What a fresh clone has, less what builds and runs leave behind (a wheel built in the folder must not
+# reach back into the checkout: a pure build deletes rowpilot/compiled.json where it runs).
+LEFT_BEHIND = shutil.ignore_patterns(".git", ".venv", "build", "dist", "site", "*.egg-info", "__pycache__", "*.so",
+                                     "compiled.json", "sweep-*", ".hypothesis", ".pytest_cache", ".import_linter_cache")
+
+
 def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
     work = tmp_path / "work"
-    work.mkdir()
-    for folder in ("trees", "sweeps"):
-        shutil.copytree(REPO / folder, work / folder, ignore=shutil.ignore_patterns("*.py", "__pycache__", "*.so"))
-    shutil.copytree(REPO / "sim" / "fields", work / "sim" / "fields")
-    (work / "tests").symlink_to(REPO / "tests")
+    shutil.copytree(REPO, work, ignore=LEFT_BEHIND, symlinks=True)
     (work / ".venv").symlink_to(Path(sys.prefix))
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
@@ -45,6 +47,8 @@ def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
 
 
 def _run_page(page: Path, tmp_path: Path, with_slow: bool) -> int:
+    assert not indented_commands(page), "commands in indented blocks, where no test runs them:\n" + "\n".join(
+        indented_commands(page))
     work, env = _workspace(tmp_path)
     ran = 0
     last_output: str | None = None
@@ -55,7 +59,10 @@ def _run_page(page: Path, tmp_path: Path, with_slow: bool) -> int:
         if block.slow and not with_slow:
             last_output = None
             continue
-        if "file" in notes:
+        if not notes and SNIPPET.fullmatch(block.text.strip()):
+            included = REPO / block.text.strip().split('"')[1]
+            assert included.is_file(), f"{block.where}: includes {included}, which is not there"
+        elif "file" in notes:
             target = work / notes["file"]
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(block.text, encoding="utf-8")

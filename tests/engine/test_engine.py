@@ -106,3 +106,27 @@ def test_the_runner_defaults_to_the_engine_and_stock_py_trees_is_one_flag_away()
     assert stock.tree.count == 1
     with pytest.raises(ValueError, match="unknown engine 'fast'"):
         Runner(MISSION, bindings, engine="fast")
+
+
+def test_a_traceback_through_generated_code_shows_its_lines_and_the_source_goes_with_the_engine() -> None:
+    import gc
+    import linecache
+    import traceback
+
+    class Boom(py_trees.behaviour.Behaviour):
+        def update(self) -> py_trees.common.Status:
+            raise RuntimeError("a leaf failed")
+
+    root = py_trees.composites.Sequence("s", memory=False, children=[py_trees.behaviours.Success("a"), Boom("b")])
+    engine = Engine(root)
+    with pytest.raises(RuntimeError) as info:
+        engine.tick()
+    frames = [f for f in traceback.extract_tb(info.value.__traceback__) if f.filename.startswith("<rowpilot.engine")]
+    assert frames, "the error did not pass through generated code"
+    assert all(f.line for f in frames), "a generated frame shows no source line"
+    assert frames[-1].line in engine.sources[0] and "(" in frames[-1].line  # the call into the leaf's update
+    names = {f.filename for f in frames}
+    assert names <= set(linecache.cache)
+    del engine, info, frames
+    gc.collect()
+    assert not names & set(linecache.cache), "the generated source outlived its engine"

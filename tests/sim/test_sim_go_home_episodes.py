@@ -119,7 +119,8 @@ def test_the_summary_prints_each_episode() -> None:
     tr.run(1.0)
     tr.m.finish(tr.t)
     text = summary_text({**minimal_result(), "go_home_episodes": tr.m.to_json()})
-    assert "go-home episode 1      basketFull at 0 s: stopped 380 cm from home at 1 s, still there; not resumed" in text
+    assert "go-home episode 1      basketFull at 0 s: never reached home: stood still 3.8 m from it from 1 s, still there; " \
+           "not resumed" in text
 
 
 def test_an_episode_that_never_left_its_spot_claims_no_resume() -> None:
@@ -138,4 +139,4 @@ def test_an_episode_that_never_left_its_spot_claims_no_resume() -> None:
     assert e["resumed_s"] is None and e["resumed_aisle"] is None and not e["resumed_in_aisle_left"]
     assert e["ended_s"] == pytest.approx(ended) and e["ended_by"] == "Picking" and e["farthest_m"] < 0.05
     text = summary_text({**minimal_result(), "go_home_episodes": tr.m.to_json()})
-    assert "not resumed: it never got 0.1 m from where GoHome took over (at most 0.03 m); Picking ran again" in text
+    assert "not resumed: it never got 0.5 m from where GoHome took over (at most 0.03 m); Picking ran again" in text

@@ -10,7 +10,7 @@ block is, as an HTML comment (invisible on the site and on GitHub)::
 - ``file PATH``: write the block to PATH in the page's folder (a ``python`` or ``yaml`` file the
   commands after it use).
 - ``in PATH``: the block's lines appear, in order and together, in PATH (in the page's folder, after
-  the blocks before it ran; the folder holds copies of the repository's trees/, sim/ and sweeps/).
+  the blocks before it ran; the folder holds a copy of the repository's files).
 - ``output``: the block is what the command block before it printed (stdout then stderr), exactly.
 - ``synopsis``: a ``rowpilot ...`` usage line: every ``--option`` in it is one ``--help`` lists.
 - ``ci``: the block's commands are what CI runs: each line is in ``.ci/run`` as it is written.
@@ -85,6 +85,19 @@ def blocks(page: Path) -> list[Block]:
         out.append(Block(page, i + 1, m["lang"], "\n".join(body) + "\n", notes))
         i = j + 1
     return out
+
+
+def indented_commands(page: Path) -> list[str]:
+    """``rowpilot`` commands in indented code blocks, outside fences: every command goes in a fence, where
+    the docs' tests see it."""
+    found, fence = [], False
+    lines = page.read_text(encoding="utf-8").split("\n")
+    for i, line in enumerate(lines):
+        if FENCE.match(line):
+            fence = not fence
+        elif not fence and re.match(r"^    (\.venv/bin/)?rowpilot ", line) and (i == 0 or not lines[i - 1].strip()):
+            found.append(f"{page.relative_to(REPO)}:{i + 1}: {line.strip()}")
+    return found
 
 
 def problem(block: Block) -> str | None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import signal
 import statistics
 import subprocess
@@ -14,6 +15,8 @@ import pytest
 
 from rowpilot.app.cli import main
 from rowpilot.trees import MISSION  # replay's default tree: the sim must run the same one
+
+from tests.support.ports import free_port
 
 pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
@@ -81,3 +84,23 @@ def test_a_sigkill_leaves_whole_lines_flushed_at_least_every_100_ms(tmp_path) ->
     assert main(["replay", str(capture), "--trace", str(tmp_path / "replayed.jsonl")]) == 0
     replayed = (tmp_path / "replayed.jsonl").read_text().splitlines()
     assert replayed[: len(traced)] == trace.read_text().splitlines()[: len(replayed)]
+
+
+@pytest.mark.parametrize("extra", [[], ["--web", "PORT", "--speed", "20"]], ids=["headless", "web"])
+def test_ctrl_c_prints_the_summary_of_what_ran(tmp_path, extra) -> None:
+    extra = [str(free_port()) if a == "PORT" else a for a in extra]
+    cmd = [sys.executable, "-m", "rowpilot", "sim", "--duration", "3000", "--metrics", str(tmp_path / "m.json"), *extra]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(4.0)  # imports done, some seconds simulated
+        assert proc.poll() is None, proc.stderr.read()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    assert re.search(r"tree field_mission\.yaml, \d+ s \(interrupted of 3000 s\)", out), out
+    assert "aisles completed" in out and "collisions" in out  # the summary itself
+    assert json.loads((tmp_path / "m.json").read_text())["sim_time"] > 0

@@ -31,13 +31,15 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--
 pytestmark = [pytest.mark.slow, pytest.mark.wallclock]
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def served(browser):  # the browser first: on a loaded machine it takes seconds to start
+    # A run of its own for each test: a shared one could end, or be past its Idle start, before a later test
+    # (in random order, or under load) looks at it.
     if not Path(CHROMIUM).exists():
         pytest.fail(f"no Chromium at {CHROMIUM}: .ci/run installs Debian's chromium")
     port = free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rowpilot", "sim", "--duration", "120", "--speed", "4", "--flag", "armBusy@0-40",
+        [sys.executable, "-m", "rowpilot", "sim", "--duration", "600", "--speed", "4", "--flag", "armBusy@0-40",
          "--web", str(port), "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
@@ -108,3 +110,13 @@ def test_a_flag_toggled_with_the_token_reaches_the_tree(served, browser) -> None
     assert "on" in page.get_attribute("button[data-flag=armBusy]", "class")
     page.click("button[data-flag=armBusy]")
     page.wait_for_function("document.getElementById('module').textContent === 'Picking'", timeout=10000)
+
+
+def test_the_page_works_at_phone_width(served, browser) -> None:
+    page = browser.new_page(viewport={"width": 390, "height": 844})
+    page.goto(served["plain"])
+    page.wait_for_function("document.body.dataset.tick > 0", timeout=20000)
+    widths = page.eval_on_selector_all(".panel", "els => els.map(e => e.getBoundingClientRect().width)")
+    assert len(widths) == 4 and min(widths) >= 300, f"panels at 390 px: {widths}"  # each the page's width, none a sliver
+    assert page.evaluate("document.documentElement.scrollWidth") <= 390, "the page scrolls sideways"
+    assert page.is_visible("#scan") and page.is_visible("#values") and page.is_visible("#map")
