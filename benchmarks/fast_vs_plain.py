@@ -7,7 +7,7 @@ timer adds about 0.5 us a call), with the shipped fast paths and with the
 plain formulations a test module's ``plain(monkeypatch)`` patches in,
 alternately, ``--rounds`` times: median (min-max) in us a tick, and the ratio
 of the medians. ``--against PYTHON`` adds a column, another checkout's
-interpreter. Prints figures for the README; asserts nothing. Run it from the
+interpreter. Prints figures for docs/maintainers/performance.md; asserts nothing. Run it from the
 repository root (the plain formulations live with the tests).
 """
 

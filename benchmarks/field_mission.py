@@ -5,7 +5,7 @@
 Runs trees/field_mission.yaml on every field given (default: the shipped
 fields and sim/fields/variants/nav_*.yaml) for each seed, until the mission
 reaches the field's end (at most ``--limit`` s), and prints one line per run
-and a table per field (the figures in the README). It asserts nothing.
+and a table per field (the figures in docs/design/field-mission.md). It asserts nothing.
 Until ``rowpilot sweep`` lands this is how the mission's spread is measured.
 """
 

@@ -2,7 +2,7 @@
 
     python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
 
-Prints figures for the README; it asserts nothing. The targets: headless
+Prints figures for docs/maintainers/performance.md; it asserts nothing. The targets: headless
 ``rowpilot sim`` at 100 Hz at least 100x real time on the default field
 with the default mission (issue 11), and a full 360-ray scan of the default
 field at least 2,000 scans/s, exact (every ray checked against a
@@ -54,9 +54,13 @@ RUNS = {
 }
 
 
-def child(name: str) -> None:
+QUICK_S = 5.0  # --quick: every run this many simulated seconds at most (a smoke run, not figures)
+
+
+def child(name: str, quick: bool = False) -> None:
     """One run, in this process: prints {"sim_s", "cpu_s"} as JSON (the parent runs this script)."""
     tree, field_name, duration, flags = RUNS[name]
+    duration = min(duration, QUICK_S) if quick else duration
     field = load_field(FIELDS_DIR / field_name)
     if not flags:
         field = dataclasses.replace(field, flags=())
@@ -70,7 +74,7 @@ def child(name: str) -> None:
 PURE = "the sources (ROWPILOT_PURE_PYTHON=1)"
 
 
-def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, list[float]]]:
+def real_time_factors(rounds: int, pythons: list[str], quick: bool = False) -> dict[str, dict[str, list[float]]]:
     """name -> python -> the real-time factor of each round (the interpreters alternate within a round).
 
     :data:`PURE` among ``pythons`` is this interpreter importing the compiled modules' sources."""
@@ -82,7 +86,8 @@ def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, li
         for name in RUNS:
             for py in (pythons if r % 2 == 0 else pythons[::-1]):
                 env = {**base_env, compiled.ENV: "1"} if py == PURE else base_env
-                done = subprocess.run([sys.executable if py == PURE else py, os.path.abspath(__file__), "--child", name],
+                done = subprocess.run([sys.executable if py == PURE else py, os.path.abspath(__file__), "--child", name,
+                                       *(["--quick"] if quick else [])],
                                       capture_output=True, text=True, check=True, env=env)
                 fig = json.loads(done.stdout.splitlines()[-1])
                 out[name][py].append(fig["sim_s"] / fig["cpu_s"])
@@ -209,7 +214,7 @@ def main() -> None:
     if args.quick and not args.child:
         args.duration, args.scans, args.rounds = 5.0, 20, 1
     if args.child:
-        child(args.child)
+        child(args.child, args.quick)
         return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
@@ -218,7 +223,7 @@ def main() -> None:
     print(f"build: {compiled.status().reason}")
 
     pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
-    figures = real_time_factors(args.rounds, pythons)
+    figures = real_time_factors(args.rounds, pythons, args.quick)
     print(f"headless at 100 Hz, simulated s per CPU s of Simulation.run, median (min–max) of {args.rounds} runs:")
     for name, by in figures.items():
         line = f"  {name}: {spread(by[sys.executable])}"
@@ -234,21 +239,22 @@ def main() -> None:
     print(f"  `rowpilot sim --tree mission.yaml` as a process (start, imports, loading included): {wall:.2f} s wall, "
           f"{args.duration / wall:.1f}x real time" + ("" if cli.returncode == 0 else f" (exit {cli.returncode})"))
     # Plain `rowpilot sim` (the README's first command's run): the field mission, the default field's duration.
-    length = load_field(DEFAULT_FIELD).duration or 300.0
+    length = QUICK_S if args.quick else load_field(DEFAULT_FIELD).duration or 300.0
     walls, told = [], []
     for _ in range(args.rounds):
         start = time.perf_counter()
-        cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim"], capture_output=True, text=True, check=True)
+        cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", *(["--duration", str(QUICK_S)] if args.quick else [])],
+                             capture_output=True, text=True, check=True)
         walls.append(time.perf_counter() - start)
         told += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
     print(f"  plain `rowpilot sim` ({args.rounds} runs): the real time it reports (its run's wall time) {spread(told)}; "
           f"as a process, start and imports included, {spread([length / w for w in walls])}")
     for tree in (MISSION, FIELD_MISSION):
-        p = bench_parts(tree)
+        p = bench_parts(tree, ticks=int(QUICK_S * 100) if args.quick else 6000)
         print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
               f"{p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics {p['metrics']:.0f}, "
               f"the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs")
-    step_us, leaves = leaf_costs()
+    step_us, leaves = leaf_costs(QUICK_S if args.quick else 100.0)
     print(f"  field_mission.yaml, first 100 s, no flags, each leaf's update timed: {step_us:.0f} µs a tick; "
           + ", ".join(f"{n} {us:.1f}" for n, us in leaves[:8]) + " µs")
     for name in ("default.yaml", "plants.yaml"):

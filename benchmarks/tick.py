@@ -2,7 +2,7 @@
 
     python benchmarks/tick.py [--ticks N] [--rounds R] [--quick]
 
-Prints figures for the README; it asserts nothing. Everything is CPU time of
+Prints figures for docs/maintainers/performance.md; it asserts nothing. Everything is CPU time of
 this thread (``time.thread_time_ns``) over batches of ticks, the variants
 interleaved round by round so they share the machine's drift; figures are the
 median over batches with the 10th–90th percentile spread.

@@ -2,7 +2,7 @@
 
     python benchmarks/trees.py [--runs N]
 
-Prints figures for the README; it asserts nothing. The schema is measured
+Prints figures for docs/maintainers/performance.md; it asserts nothing. The schema is measured
 side by side with the same schema whose node is a ``oneOf`` over the kinds
 (the form before it was dispatched on the kind key with if/then), on the
 same trees in the same run; the oneOf form is run once per tree (seconds).

@@ -2,7 +2,7 @@
 
 Leaves default their ports to these keys; a tree file may remap a port to any
 other key listed here (or declared in the tree file's ``keys:`` section).
-The README's key table is generated from :data:`KEYS`.
+The docs' key table (docs/reference/keys.md, ``rowpilot keys``) is generated from :data:`KEYS`.
 """
 
 from __future__ import annotations
@@ -106,7 +106,7 @@ def describe(name: str) -> Key:
 
 
 def markdown_table() -> str:
-    """The README's key table, generated so it cannot drift from this module."""
+    """The key table (``rowpilot keys``, docs/reference/keys.md), generated so it cannot drift from this module."""
     rows = ["| key | value | meaning |", "|---|---|---|"]
     rows += [f"| `{k.name}` | {k.type} | {k.doc} |" for k in KEYS.values()]
     return "\n".join(rows)

@@ -3,7 +3,7 @@
 py_trees ticks a tree through one generator per node per tick, formats a debug
 string at every tick and stop whether or not logging is on, and resolves every
 blackboard access through a client's namespace, access sets and remappings.
-For the shipped mission that is ~90 % of a tick (README, Performance).
+For the shipped mission that is ~90 % of a tick (docs/maintainers/performance.md).
 
 :class:`Engine` ticks the same ``Behaviour`` objects with plain functions
 compiled once per node (``ticks.py``): the same statuses, ``current_child``

@@ -60,7 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="tree file (default: the field mission, trees/field_mission.yaml; trees/mission.yaml is the original)")
     p.add_argument("--lidar", required=True, metavar="DRIVER:URL", help=f"LIDAR driver ({', '.join(LIDAR_DRIVERS)}) and port")
     p.add_argument("--motors", required=True, metavar="DRIVER:URL", help=f"motor driver ({', '.join(MOTOR_DRIVERS)}) and port")
-    p.add_argument("--flags", metavar="URL", help="port of a controller sending flag lines (README: flag line protocol)")
+    p.add_argument("--flags", metavar="URL", help="port of a controller sending flag lines (docs/reference/wire-protocols.md: the flag line)")
     p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ", help=f"control ticks per second (default {DEFAULT_RATE_HZ:g})")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")

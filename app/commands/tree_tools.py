@@ -60,7 +60,7 @@ def register_schema(sub: argparse._SubParsersAction) -> None:
 def register_keys(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("keys", help="list every blackboard key (a Markdown table)",
                        description="Every blackboard key declared in core/keys.py: its value and meaning "
-                                   "(the README's table is this output).",
+                                   "(docs/reference/keys.md is this output).",
                        epilog="example: rowpilot keys > keys.md")
     p.set_defaults(func=lambda args: print(keys.markdown_table()))
 

@@ -139,8 +139,13 @@ def test_every_block_of_the_page_runs_or_holds(page: Path, tmp_path: Path) -> No
     _run_page(page, tmp_path, with_slow=False)
 
 
+def _slow_page(page: Path) -> object:
+    timed = any("wallclock" in b.notes for b in blocks(page))
+    return pytest.param(page, id=_id(page), marks=[pytest.mark.wallclock] if timed else [])
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("page", [p for p in PAGES if _has_slow(p)], ids=_id)
+@pytest.mark.parametrize("page", [_slow_page(p) for p in PAGES if _has_slow(p)])
 def test_every_block_of_the_page_runs_with_its_slow_ones(page: Path, tmp_path: Path) -> None:
     _run_page(page, tmp_path, with_slow=True)
 
@@ -150,3 +155,38 @@ def test_a_block_that_says_nothing_of_itself_is_an_error(tmp_path: Path) -> None
     block = Block(page, 3, "yaml", "a: 1\n")
     assert problem(block) and "docs-test" in problem(block)
     assert problem(Block(page, 3, "bash", "true\n")) is None
+
+
+INLINE = re.compile(r"`(?:\.venv/bin/)?(rowpilot(?: [^`]*)?)`")
+
+
+def test_every_inline_rowpilot_command_names_a_command_and_options_it_has() -> None:
+    """Commands in prose (`rowpilot sim --tree T --metrics`) are not run, but each names a real command and
+    only options its ``--help`` lists, so a renamed option or command shows."""
+    helps: dict[tuple[str, ...], str] = {}
+    commands = set(re.findall(r"^    ([a-z]+) ", subprocess.run(["rowpilot", "--help"], capture_output=True, text=True,
+                                                                 env=_workspace_env(), timeout=60).stdout, re.M))
+    assert {"sim", "run", "replay", "validate", "sweep"} <= commands
+    wrong = []
+    for page in PAGES:
+        for text in INLINE.findall(page.read_text(encoding="utf-8")):
+            words = text.split()
+            if len(words) > 1 and words[1].endswith(":"):
+                continue  # output quoted in prose ("rowpilot build: ...")
+            command = tuple(w for w in words[1:3] if re.fullmatch(r"[a-z]+", w) and (w in commands or w == "serve"))
+            if len(words) > 1 and re.fullmatch(r"[a-z]+", words[1]) and words[1] not in commands:
+                wrong.append(f"{_id(page)}: `{text}`: no command {words[1]!r}")
+                continue
+            if command not in helps:
+                helps[command] = subprocess.run(["rowpilot", *command, "--help"], capture_output=True, text=True,
+                                                env=_workspace_env(), timeout=60).stdout
+            for option in set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", text)):
+                if not re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", helps[command]):
+                    wrong.append(f"{_id(page)}: `{text}`: `rowpilot {' '.join(command)}` has no {option}")
+    assert not wrong, "\n".join(wrong)
+
+
+def _workspace_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    return env

@@ -6,7 +6,8 @@ block is, as an HTML comment (invisible on the site and on GitHub)::
     <!-- docs-test: WORD [ARGUMENT] [; WORD [ARGUMENT] ...] -->
 
 - no comment on a ``bash`` block: run it (``bash -euo pipefail``) in the page's folder; it must
-  exit 0. ``exit N``: it must exit N. ``slow``: run only in the slow set.
+  exit 0. ``exit N``: it must exit N. ``slow``: run only in the slow set; ``wallclock`` (with
+  ``slow``): it runs against real time (pseudo-terminals), so the page's slow test is a wall-clock one.
 - ``file PATH``: write the block to PATH in the page's folder (a ``python`` or ``yaml`` file the
   commands after it use).
 - ``in PATH``: the block's lines appear, in order and together, in PATH (in the page's folder, after
@@ -34,7 +35,7 @@ FENCE = re.compile(r"^(?P<indent> *)(?P<fence>```+)(?P<lang>[\w+-]*)[^\n]*$")
 NOTE = re.compile(r"^\s*<!-- docs-test: (?P<words>.*?) -->\s*$")
 RUNNABLE = {"bash", "sh", "python"}
 SNIPPET = re.compile(r'--8<-- "[^"]+"')
-WORDS = {"exit", "slow", "file", "in", "output", "synopsis", "ci", "ci-installs"}
+WORDS = {"exit", "slow", "wallclock", "file", "in", "output", "synopsis", "ci", "ci-installs"}
 
 
 @dataclass
