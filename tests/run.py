@@ -31,16 +31,19 @@ REPO = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
 WORKERS = str(min(os.cpu_count() or 1, 4))
 PYTEST = [PYTHON, "-m", "pytest", "-p", "no:cacheprovider", "--durations=15", "--durations-min=1.0"]
+LINT = ["tests/test_layers.py", "tests/test_private_imports.py"]
+NOT_LINT = [f"--deselect={path}" for path in LINT]  # the lint set ran them
 SETS = {
-    "lint": [*PYTEST, "-p", "no:randomly", "-q", "tests/test_layers.py", "tests/test_private_imports.py"],
-    "fast": [*PYTEST, "-m", "not slow and not wallclock", "-n", WORKERS],
-    "wallclock": [*PYTEST, "-m", "wallclock"],
-    "slow": [*PYTEST, "-m", "slow and not wallclock", "-n", WORKERS],
+    "lint": [*PYTEST, "-p", "no:randomly", "-q", *LINT],
+    "fast": [*PYTEST, "-m", "not slow and not wallclock", "-n", WORKERS, *NOT_LINT],
+    "wallclock": [*PYTEST, "-m", "wallclock", *NOT_LINT],
+    "slow": [*PYTEST, "-m", "slow and not wallclock", "-n", WORKERS, *NOT_LINT],
 }
 ORDER = ["lint", "docs", "fast", "wallclock", "slow"]
 
 
 def mkdocs() -> list[str]:
+    os.environ.setdefault("NO_MKDOCS_2_WARNING", "1")  # Material's banner about MkDocs 2, at every build
     site = tempfile.mkdtemp(prefix="rowpilot-site-")
     return [PYTHON, "-m", "mkdocs", "build", "--strict", "--quiet", "--site-dir", site]
 

@@ -44,7 +44,8 @@ def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple
     return run.capture, run.trace, run.result, run.statuses
 
 
-@pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), (FIELD_MISSION, 40.0)], ids=["mission", "field_mission"])
+@pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), pytest.param(FIELD_MISSION, 40.0, marks=pytest.mark.slow)],
+                         ids=["mission", "field_mission"])  # the field mission's run: the slow set
 def test_a_simulated_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch, tree: Path,
                                                                    seconds: float) -> None:
     flags = (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None))

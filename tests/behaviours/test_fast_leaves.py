@@ -10,10 +10,8 @@ node's status and feedback message at every tick.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import random
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,15 +25,14 @@ from rowpilot.core.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.core.values import Goals
-from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
-from rowpilot.trees import FIELD_MISSION
+from rowpilot.sim.field import FIELDS_DIR, FlagWindow
 from rowpilot.core.wire.lidar_ascii import AsciiDecoder, encode
 from rowpilot.core.wire.scan_proof import ScanProof
 from tests import plain_paths
 
 from . import plain_leaves
 from tests.support.field_points import field_lines, segment_points
-from tests.support.recorded_run import record_run
+from tests.support.recorded_run import simulate_field_mission as simulate
 from tests.support.state import state
 
 
@@ -51,19 +48,6 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(turning, "find_lines", plain_leaves.find_lines)
     monkeypatch.setattr(turning.HeadlandTurn, "_correct", plain_leaves.headland_correct)
     monkeypatch.setattr(homing.FollowRoute, "_blocked", plain_leaves.follow_route_blocked)
-
-
-def simulate(field_file: Path, seconds: float,
-             flags: tuple[FlagWindow, ...] | None) -> tuple[str, str, dict[str, Any], str, set[str]]:
-    """The capture, the trace, the metrics, a digest of every node's status and message at every tick, and
-    the messages seen.
-
-    ``flags`` replaces the field's flag windows (None: the field's own)."""
-    field = load_field(field_file)
-    if flags is not None:
-        field = dataclasses.replace(field, flags=flags)
-    run = record_run(field, FIELD_MISSION, seconds)
-    return run.capture, run.trace, run.result, run.statuses, run.messages
 
 
 def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,
@@ -84,7 +68,7 @@ def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, fl
 # aisle (ObstacleStop stops the robot at 27 s).
 CASES = [
     ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
-    ("default.yaml", 82.0, None, "ENTER: s"),
+    pytest.param("default.yaml", 82.0, None, "ENTER: s", marks=pytest.mark.slow),
     ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
 ]
 # A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
@@ -94,7 +78,7 @@ SLOW_CASES = [
 ]
 
 
-@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=[f"{c[0]}-{c[1]:g}s" for c in CASES])
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml-45s", "default.yaml-82s", "variants/nav_post_aisle.yaml-35s"])
 def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
                                                                          field_file: str, seconds: float,
                                                                          flags: tuple[FlagWindow, ...] | None,

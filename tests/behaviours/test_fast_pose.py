@@ -72,6 +72,7 @@ def compare_runs(monkeypatch: pytest.MonkeyPatch, field_name: str, seconds: floa
     return fast[2]
 
 
+@pytest.mark.slow  # a 45 s run twice, under 2 min at load 12: the slow set (hypothesis holds each function in the fast one)
 def test_the_field_mission_records_the_same_bytes_on_the_plain_pose_paths(monkeypatch: pytest.MonkeyPatch) -> None:
     # Picking, a headland turn, then basketFull: GoHome drives on Localise's pose.
     metrics = compare_runs(monkeypatch, "default.yaml", 45.0, (FlagWindow("basketFull", 30.0, None),))

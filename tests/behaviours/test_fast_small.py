@@ -20,7 +20,7 @@ from rowpilot.engine.bound import bound_view
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow
 
 from . import plain_small
-from .test_fast_leaves import simulate
+from tests.support.recorded_run import simulate_field_mission as simulate
 
 STORAGE = py_trees.blackboard.Blackboard.storage
 
@@ -34,11 +34,11 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
 # A go-home episode (AnyFlag's flags true), a post in the aisle (stops, straight-out runs past the line ends).
 CASES = [
     ("default.yaml", 40.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 22.0, None)), '"module": "GoHome"'),
-    ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
+    pytest.param("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle", marks=pytest.mark.slow),
 ]
 
 
-@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml", "variants/nav_post_aisle.yaml"])
 def test_a_field_mission_run_records_the_same_bytes_on_the_plain_small_paths(
         monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,
         shows: str) -> None:

@@ -103,7 +103,10 @@ def record(tmp_path: Path, tree: Path, seconds: float, flags: tuple[FlagWindow, 
 
 # Flags chosen so each mission passes through Idle, GoHome and its own states.
 SIM_CASES = [
-    (MISSION, 40.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 20.0, None))),
+    # mission.yaml's 40 s against stock py_trees: over a minute under load, the slow set (the conformance
+    # captures hold the mission to stock py_trees in the fast set).
+    pytest.param(MISSION, 40.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 20.0, None)),
+                 marks=pytest.mark.slow),
     (DEMO, 20.0, (FlagWindow("armBusy", 5.0, 6.0),)),
     pytest.param(HEADLAND, 75.0, (FlagWindow("armBusy", 3.0, 3.5),), marks=pytest.mark.slow),
     # Into the first headland turn (its RUNNING leaf under running_is_success), with an Idle spell.

@@ -1,10 +1,6 @@
-"""Fixtures for the simulator tests: small field files written to a temporary directory."""
+"""Fixtures for the simulator tests: a small walled field (``write_field`` is tests/support/files.py's)."""
 
 from __future__ import annotations
-
-import textwrap
-from pathlib import Path
-from typing import Callable
 
 import pytest
 
@@ -24,18 +20,6 @@ start: {x: 1.5, y: 0.0, heading: 0}
 home: {x: -1.0, y: 0.0}
 lidar: {noise: 0, dropout: 0, missed: 0}
 """
-
-
-@pytest.fixture
-def write_field(tmp_path: Path) -> Callable[..., Path]:
-    """write_field(text, name="field.yaml") -> the path of a field file holding ``text``."""
-
-    def write(text: str, name: str = "field.yaml") -> Path:
-        path = tmp_path / name
-        path.write_text(textwrap.dedent(text).lstrip("\n"), encoding="utf-8")
-        return path
-
-    return write
 
 
 @pytest.fixture

@@ -34,11 +34,12 @@ def simulate(tree, field_name: str, seconds: float) -> tuple:
 
 
 @pytest.mark.parametrize("tree,field_name,seconds", [
-    (FIELD_MISSION, "default.yaml", 40.0),
-    (MISSION, "default.yaml", 60.0),  # drives into the bed end and is pinned there: the still path
+    # The longer runs are in the slow set; plants and the person keep the fast set's check.
+    pytest.param(FIELD_MISSION, "default.yaml", 40.0, marks=pytest.mark.slow),
+    pytest.param(MISSION, "default.yaml", 60.0, marks=pytest.mark.slow),  # into the bed end, pinned: the still path
     (FIELD_MISSION, "plants.yaml", 30.0),
     (FIELD_MISSION, "variants/home_person_lane.yaml", 30.0),  # a timed obstacle
-    (FIELD_MISSION, "variants/nav_tank_worst.yaml", 30.0),  # acceleration, slip, skid
+    pytest.param(FIELD_MISSION, "variants/nav_tank_worst.yaml", 30.0, marks=pytest.mark.slow),  # accel, slip, skid
 ], ids=["field_mission", "mission-pinned", "plants", "person", "tank_worst"])
 def test_a_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch, tree, field_name: str,
                                                          seconds: float) -> None:

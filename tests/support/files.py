@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import textwrap
 from pathlib import Path
+from typing import Callable
 
 import pytest
 
@@ -24,3 +25,13 @@ def error_of(path: Path) -> str:
     with pytest.raises(FileError) as info:
         load_tree(path)
     return str(info.value)
+
+
+@pytest.fixture
+def write_field(tmp_path: Path) -> Callable[..., Path]:
+    """write_field(text, name="field.yaml") -> the path of a field file holding ``text`` (dedented)."""
+
+    def write(text: str, name: str = "field.yaml") -> Path:
+        return write_file(tmp_path, name, text)
+
+    return write

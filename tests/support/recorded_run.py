@@ -7,14 +7,16 @@ A speed-up must not change one bit of a run: these tests run a mission twice
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import io
 from dataclasses import dataclass, field as dataclass_field
 from pathlib import Path
 from typing import Any
 
-from rowpilot.sim.field import Field
+from rowpilot.sim.field import Field, FlagWindow, load_field
 from rowpilot.app.sessions.sim import Simulation
+from rowpilot.trees import FIELD_MISSION
 
 
 @dataclass
@@ -43,3 +45,14 @@ def record_run(field: Field, tree: Path, seconds: float, seed: int = 3) -> Recor
     sim.close()
     result = {k: v for k, v in result.items() if k not in ("wall_time", "real_time_factor")}
     return RecordedRun(record.getvalue(), trace.getvalue(), result, repr(sim.timeline), digest.hexdigest(), messages)
+
+
+def simulate_field_mission(field_file: Path, seconds: float,
+                           flags: tuple[FlagWindow, ...] | None) -> tuple[str, str, dict[str, Any], str, set[str]]:
+    """The field mission on ``field_file``: the capture, the trace, the metrics, a digest of every node's status
+    and message at every tick, and the messages seen. ``flags`` replaces the field's flag windows (None: its own)."""
+    field = load_field(field_file)
+    if flags is not None:
+        field = dataclasses.replace(field, flags=flags)
+    run = record_run(field, FIELD_MISSION, seconds)
+    return run.capture, run.trace, run.result, run.statuses, run.messages

@@ -54,6 +54,9 @@ def _tree_tick(self: py_trees.trees.BehaviourTree,
 
 @pytest.fixture(autouse=True)
 def through_the_engine(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    # The suite's py_trees.tests.clear_blackboard() rebinds these: put back the dicts the rest of the session holds.
+    for name in ("storage", "clients", "metadata"):
+        monkeypatch.setattr(py_trees.blackboard.Blackboard, name, getattr(py_trees.blackboard.Blackboard, name))
     monkeypatch.setattr(py_trees.logging, "level", INFO)
     monkeypatch.setattr(py_trees.logging, "__class__", _LevelPinned)
     monkeypatch.setattr(py_trees.behaviour.Behaviour, "tick_once", _tick_once)

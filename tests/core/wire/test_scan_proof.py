@@ -144,36 +144,36 @@ def test_limits_are_plausible_for_the_sensors_they_describe() -> None:
     assert ScanProof(ASCII_LIMITS).locked is False
 
 
-@settings(max_examples=80, deadline=None)
-@given(hs.integers(0, 1500), hs.sampled_from([1.0, 0.9, 2.0]),
-       hs.lists(hs.tuples(hs.integers(0, 1499), hs.sampled_from([0.0, 0.5, 3.0, 9.0, -0.5, 30.0, 181.0]), hs.booleans()), max_size=12),
-       hs.sampled_from([ASCII_LIMITS, RPLIDAR_LIMITS]), hs.integers(1, 60))
-def test_the_inline_steady_state_decides_exactly_as_sample_by_sample(n, base, perturb, limits, per_tick) -> None:
-    steps = [(base, False)] * n
-    for at, step, stray in perturb:
-        if at < n:
-            steps[at] = (step, stray)
-    angle, samples = 0.0, []
-    for step, stray in steps:
-        new = (angle + step) % 360.0
-        wrapped = 0 < step < 100 and new < angle  # where a sensor sets its start flag
-        samples.append((new, limits.start_flags and (wrapped or (stray and step > 100)), int(new)))
-        angle = new
-    one, batch = ScanProof(limits), ScanProof(limits)
-    a: list = []
-    b: list = []
-    for k in range(0, len(samples), per_tick):
-        now = k * 0.001
-        for s in samples[k:k + per_tick]:
-            one.sample(s[0], s[1], s[2], now, a)
-        batch.feed(samples[k:k + per_tick], now, b)
-        assert state(one) == state(batch)  # the whole proof state, not only what it believed so far
-    assert a == b and (one.turns, one.breaks, one.locked) == (batch.turns, batch.breaks, batch.locked)
-    locked_runs.append(one.turns > 0)
+def test_the_inline_steady_state_decides_exactly_as_sample_by_sample() -> None:
+    locked_runs: list[bool] = []  # whether a generated stream was ever believed: else the test tests little
 
+    @settings(max_examples=80, deadline=None)
+    @given(hs.integers(0, 1500), hs.sampled_from([1.0, 0.9, 2.0]),
+           hs.lists(hs.tuples(hs.integers(0, 1499), hs.sampled_from([0.0, 0.5, 3.0, 9.0, -0.5, 30.0, 181.0]),
+                              hs.booleans()), max_size=12),
+           hs.sampled_from([ASCII_LIMITS, RPLIDAR_LIMITS]), hs.integers(1, 60))
+    def same(n, base, perturb, limits, per_tick) -> None:
+        steps = [(base, False)] * n
+        for at, step, stray in perturb:
+            if at < n:
+                steps[at] = (step, stray)
+        angle, samples = 0.0, []
+        for step, stray in steps:
+            new = (angle + step) % 360.0
+            wrapped = 0 < step < 100 and new < angle  # where a sensor sets its start flag
+            samples.append((new, limits.start_flags and (wrapped or (stray and step > 100)), int(new)))
+            angle = new
+        one, batch = ScanProof(limits), ScanProof(limits)
+        a: list = []
+        b: list = []
+        for k in range(0, len(samples), per_tick):
+            now = k * 0.001
+            for s in samples[k:k + per_tick]:
+                one.sample(s[0], s[1], s[2], now, a)
+            batch.feed(samples[k:k + per_tick], now, b)
+            assert state(one) == state(batch)  # the whole proof state, not only what it believed so far
+        assert a == b and (one.turns, one.breaks, one.locked) == (batch.turns, batch.breaks, batch.locked)
+        locked_runs.append(one.turns > 0)
 
-locked_runs: list[bool] = []
-
-
-def test_the_equivalence_test_reached_believed_streams() -> None:
-    assert any(locked_runs)
+    same()
+    assert any(locked_runs), "no generated stream was ever believed"
