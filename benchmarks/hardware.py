@@ -40,7 +40,7 @@ from rowpilot.app.cli import main
 from rowpilot.hardware.emulators import (AsciiLidarDevice, DeviceThread, Emulator, LineNoise, RplidarDevice, SabertoothDevice,
                                         SabertoothSimpleDevice, ServoBridgeDevice, SpinningScan)
 from rowpilot.hardware.socket_device import serve_on_socket
-from rowpilot.trees import DEMO
+from rowpilot.trees import DEMO, MISSION
 from rowpilot.core.wire import flag_line
 from rowpilot.core.wire import rplidar as rp
 

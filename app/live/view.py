@@ -80,9 +80,10 @@ def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: in
     states = [f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in state_keys()]
     g, mc = get(keys.GOALS), get(keys.MOTORS)
     faults = [k.rsplit("/", 1)[-1] for k in keys.KEYS if k.startswith("/faults/") and get(k)]
-    drive = [f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -"]
+    drive = ["HELD (space releases)"] if held else []  # first: the operator's hold is never wrapped out of sight
+    drive += [f"goals turning {g.turning:+.2f} forward {g.forward:.2f}" if g else "goals -"]
     drive += [f"motors L {mc.left} R {mc.right}"] if mc else []
-    drive += [f"rows {get(keys.ROWS_PICKED)}"] + (["HELD (space releases)"] if held else [])
+    drive += [f"rows {get(keys.ROWS_PICKED)}"]
     fault_text = "faults " + (", ".join(faults) + "  -> motors stopped" if faults else "none")
     if width >= 110:
         flag_text = "flags " + " ".join(f"{_LETTER[n]}{'*' if n in flags else ' '}{n}" for n in FLAG_NAMES)

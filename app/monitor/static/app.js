@@ -51,9 +51,15 @@ function renderValues(state) {
   $("tick").textContent = `tick ${state.tick}` + (state.clock != null ? `  t ${state.clock.toFixed(2)} s` : "");
   $("module").textContent = bb["/module"] || "–";
   $("states").textContent = Object.keys(bb).filter((k) => k.endsWith("/state")).map((k) => `${k.slice(1, -6)}: ${bb[k]}`).join("  ");
-  const flags = new Set(state.flags);
-  $("flags").innerHTML = state.flag_names.map((f) =>
-    `<button class="flag ${flags.has(f) ? "on" : ""}" data-flag="${f}" ${token ? "" : "disabled"}>${f}</button>`).join("");
+  // The buttons are made once and then only restyled: rebuilt at every update (10 a second) they never
+  // stayed in the page long enough for a tap (or a browser test's click) on a busy phone.
+  const flags = new Set(state.flags), bar = $("flags");
+  if (bar.dataset.names !== state.flag_names.join(" ")) {
+    bar.innerHTML = state.flag_names.map((f) =>
+      `<button class="flag" data-flag="${f}" ${token ? "" : "disabled"}>${f}</button>`).join("");
+    bar.dataset.names = state.flag_names.join(" ");
+  }
+  for (const b of bar.querySelectorAll("button")) b.classList.toggle("on", flags.has(b.dataset.flag));
   const stop = $("stop");
   stop.textContent = state.held ? "RELEASE" : "STOP";
   stop.classList.toggle("held", state.held);

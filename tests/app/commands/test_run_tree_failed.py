@@ -26,7 +26,7 @@ from tests.support.waiting import wait_until
 
 pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
-DATA = Path(__file__).parents[1] / "data" / "trees"
+DATA = Path(__file__).resolve().parents[2] / "data" / "trees"  # tests/data/trees
 
 STOP_BOUND_S = 0.100
 TURN_S = 0.1  # a full turn at 3600 angles/s: the table sees the row end within it

@@ -86,5 +86,5 @@ def test_run_live_frame_is_the_sim_views_header_and_tree_panel():
     lines = _frame(runner, robot, TickSchedule(50), 80, 24).splitlines()
     assert len(lines) <= 24 and max(map(len, lines)) <= 80
     assert lines[0].startswith("module ") and "picking STRAIGHT" in lines[0] and "HELD" in lines[1]
-    assert any(line.startswith("flags on: none") for line in lines) and any("Mission" in line for line in lines)
+    assert any("flags on: none" in line for line in lines) and any("Mission" in line for line in lines)
     assert lines[-1].startswith("tick 1:")
