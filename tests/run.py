@@ -20,6 +20,7 @@ Arguments after ``--`` go to every pytest set (``tests/run.py fast -- -k capture
 from __future__ import annotations
 
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -48,17 +49,23 @@ def mkdocs() -> list[str]:
     return [PYTHON, "-m", "mkdocs", "build", "--strict", "--quiet", "--site-dir", site]
 
 
-def run(name: str, extra: list[str]) -> tuple[int, float]:
+def _cpu() -> float:
+    """CPU seconds (user and system) of every child process that has ended so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run(name: str, extra: list[str]) -> tuple[int, float, float]:
     argv = mkdocs() if name == "docs" else SETS[name] + (extra if name != "lint" else [])
     print(f"\n=== {name}: {' '.join(argv[1:] if argv[0] == PYTHON else argv)}", flush=True)
-    start = time.monotonic()
+    start, cpu = time.monotonic(), _cpu()
     status = subprocess.call(argv, cwd=REPO)
     if name == "docs" and status == 0:
         shutil.rmtree(argv[-1], ignore_errors=True)
     if status == 5:  # pytest collected nothing: a set that runs no test is a failure, not a pass
         print(f"=== {name}: no test collected", flush=True)
         status = 1
-    return status, time.monotonic() - start
+    return status, time.monotonic() - start, _cpu() - cpu
 
 
 def main(args: list[str]) -> int:
@@ -69,12 +76,15 @@ def main(args: list[str]) -> int:
         print(f"tests/run.py: unknown set {', '.join(unknown)} (sets: {', '.join(ORDER)})", file=sys.stderr)
         return 2
     results = {name: run(name, extra) for name in (names or ORDER)}
-    print("\n=== durations")
-    for name, (status, seconds) in results.items():
-        print(f"  {name:<10} {seconds:7.1f} s  {'ok' if status == 0 else f'FAILED (exit {status})'}")
-    total = sum(seconds for _, seconds in results.values())
-    print(f"  {'total':<10} {total:7.1f} s  (load average {os.getloadavg()[0]:.1f} at the end, {os.cpu_count()} cores)")
-    return max(status for status, _ in results.values())
+    # Wall time depends on what else the machine runs; the CPU time the set's processes used does much less,
+    # so a figure taken on a busy machine can still be judged (on idle cores, wall >= CPU / cores).
+    print("\n=== durations (wall time; CPU time of the set's processes)")
+    for name, (status, seconds, cpu) in results.items():
+        print(f"  {name:<10} {seconds:7.1f} s wall  {cpu:7.1f} s CPU  {'ok' if status == 0 else f'FAILED (exit {status})'}")
+    wall, cpu = sum(r[1] for r in results.values()), sum(r[2] for r in results.values())
+    print(f"  {'total':<10} {wall:7.1f} s wall  {cpu:7.1f} s CPU  "
+          f"(load average {os.getloadavg()[0]:.1f} at the end, {os.cpu_count()} cores)")
+    return max(r[0] for r in results.values())
 
 
 if __name__ == "__main__":
