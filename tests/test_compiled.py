@@ -102,5 +102,6 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
     ("variants/nav_single_plants.yaml", 200.0),
     ("variants/nav_tank_worst.yaml", 200.0),
 ])
+@pytest.mark.timeout(900)  # two 600 s runs, one from source: past the suite's 300 s on a loaded machine
 def test_field_mission_runs_bit_for_bit_as_from_source(field: str, seconds: float) -> None:
     both(FIELD_MISSION, field, seconds)
