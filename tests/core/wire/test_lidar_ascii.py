@@ -97,26 +97,25 @@ def test_table_lookups_decode_and_count_as_the_plain_decoder(stream: bytes, cuts
 # A stream in step: packets back to back (angles up to 999: those over 359 are dropped), any chunking.
 in_step = st.lists(st.builds(lambda a, d: b"A,%03d,%04d,Z" % (a, d), st.integers(0, 999), st.integers(0, 9999)),
                    max_size=30).map(b"".join)
-walked: list[bool] = []
-
-
-@settings(max_examples=300)
-@given(in_step, st.lists(st.integers(0, 400), max_size=12), st.integers(0, 400), st.integers(0, 255))
-def test_the_byte_walk_decodes_and_counts_as_the_expression(stream: bytes, cuts: list[int], at: int, byte: int) -> None:
+def test_the_byte_walk_decodes_and_counts_as_the_expression() -> None:
     """``whole_packets`` (the compiled build's first try) against the regular expression, chunk by chunk,
     on a clean stream in step and on the same stream with one byte changed."""
-    for s in (stream, stream[:at] + bytes([byte]) + stream[at + 1:]):
-        edges = sorted({c % (len(s) + 1) for c in cuts} | {0, len(s)})
-        walk, expr = AsciiDecoder(), AsciiDecoder()
-        walk.walk, expr.walk = True, False
-        for a, b in zip(edges, edges[1:]):
-            walked.append(whole_packets(walk._pending + s[a:b]) is not None and b > a)
-            assert walk.feed(s[a:b]) == expr.feed(s[a:b])
-            assert (walk.accepted, walk.dropped, walk.bytes_dropped, walk._pending) == \
-                (expr.accepted, expr.dropped, expr.bytes_dropped, expr._pending)
+    walked: list[bool] = []  # whether the walk took a chunk: both answers must come up, or the test tests little
 
+    @settings(max_examples=300)
+    @given(in_step, st.lists(st.integers(0, 400), max_size=12), st.integers(0, 400), st.integers(0, 255))
+    def same(stream: bytes, cuts: list[int], at: int, byte: int) -> None:
+        for s in (stream, stream[:at] + bytes([byte]) + stream[at + 1:]):
+            edges = sorted({c % (len(s) + 1) for c in cuts} | {0, len(s)})
+            walk, expr = AsciiDecoder(), AsciiDecoder()
+            walk.walk, expr.walk = True, False
+            for a, b in zip(edges, edges[1:]):
+                walked.append(whole_packets(walk._pending + s[a:b]) is not None and b > a)
+                assert walk.feed(s[a:b]) == expr.feed(s[a:b])
+                assert (walk.accepted, walk.dropped, walk.bytes_dropped, walk._pending) == \
+                    (expr.accepted, expr.dropped, expr.bytes_dropped, expr._pending)
 
-def test_the_byte_walk_test_walked() -> None:
+    same()
     assert any(walked) and not all(walked)
 
 
