@@ -27,6 +27,9 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "keys": ("rowpilot.app.commands.tree_tools", "register_keys", "list every blackboard key (a Markdown table)"),
     "export": ("rowpilot.app.commands.export", "register", "write a tree as BehaviorTree.CPP v4 XML, which Groot2 opens"),
     "sweep": ("rowpilot.app.commands.sweep", "register", "run fields x trees x seeds x parameters in the simulator on Dask"),
+    "test": ("rowpilot.app.commands.test", "register", "run scenario files: a mission's expected behaviour, checked after every tick"),
+    "log": ("rowpilot.app.commands.log", "register", "print a transition log (.btlog or SQLite): a time window, a node's or a key's history"),
+    "import": ("rowpilot.app.commands.import_tree", "register", "read BehaviorTree.CPP v4 XML (as Groot2 saves it) into a tree file"),
 }
 
 

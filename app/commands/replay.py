@@ -6,7 +6,7 @@ import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Callable
 
 from rowpilot.core import keys
 from rowpilot.core.capture import CapturePlayer, CaptureReader
@@ -15,7 +15,7 @@ from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.app.runner import Runner
 from rowpilot.app.trace_line import TraceEncoder
-from rowpilot.trees import MISSION
+from rowpilot.trees import MISSION, LoadedTree
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,7 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("capture", type=Path, help="capture file (JSON Lines, replay-format.md)")
-    p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("--tree", type=Path, help="tree file (default: the shipped mission.yaml, or the --scenario's tree)")
+    p.add_argument("--scenario", type=Path, metavar="FILE",
+                   help="a scenario file (rowpilot test): its tree, with its stand-ins and initial values")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
     p.add_argument("--render", action="store_true",
                    help="after each tick print the tree (the nodes it visited, with their statuses) and the keys that changed")
@@ -47,9 +49,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None, warn=None,
-           engine: str = DEFAULT_ENGINE) -> Runner:
+def replay(capture: Path, tree: Path | LoadedTree, render: bool = False, out=None, render_out=None, args=None, warn=None,
+           engine: str = DEFAULT_ENGINE, prepare: Callable[[Runner, CapturePlayer], None] | None = None) -> Runner:
     """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``.
+
+    ``prepare`` is called with the runner and the player once the tree is set
+    up, before the first tick (a scenario's checks, coverage, transition logs
+    attach there).
 
     The capture is read twice, a line at a time (memory stays flat with its
     length): once to check every line, so a bad one is a CaptureError before
@@ -62,6 +68,8 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
         print(reader.torn, file=warn or sys.stderr)
     player = CapturePlayer(reader)
     runner = Runner(tree, {**player.bindings(), "motors": _Discard()}, render=render, engine=engine)
+    if prepare is not None:
+        prepare(runner, player)
     monitors = None
 
     def capture_clock() -> float:
@@ -177,12 +185,25 @@ class _TraceFile:
             self.file.close()
 
 
+def _tree(args: argparse.Namespace) -> Path | LoadedTree:
+    """``--tree``, or the ``--scenario``'s tree with its stand-ins and initial values, or mission.yaml."""
+    if args.scenario is None:
+        return args.tree or MISSION
+    if args.tree is not None:
+        raise UsageError("--scenario names its tree; give --tree or --scenario, not both")
+    from rowpilot.app.testing.scenario import load_scenario
+
+    _, loaded = load_scenario(args.scenario)
+    return loaded
+
+
 def run(args: argparse.Namespace) -> int:
     out: IO[str] | _TraceFile | None = None
+    tree = _tree(args)
     if args.trace is not None:
         out = sys.stdout if str(args.trace) == "-" else _TraceFile(args.trace)
     try:
-        runner = replay(args.capture, args.tree, args.render, out, sys.stdout, args, engine=args.engine)
+        runner = replay(args.capture, tree, args.render, out, sys.stdout, args, engine=args.engine)
         if isinstance(out, _TraceFile):
             out.finish()
     finally:

@@ -74,6 +74,16 @@ def _extract(digest: str, bundle: Bundle) -> Path:
     return where / bundle.entry
 
 
+def extract_bundle(bundle: Bundle) -> Path:
+    """The bundle's entry file, its files written once per machine (``rowpilot test --scheduler`` ships scenarios so)."""
+    return _extract(bundle.digest, bundle)
+
+
+def one_at_a_time() -> threading.Lock:
+    """The lock that keeps a worker's runs one at a time (py_trees' blackboard is one per process)."""
+    return _ONE_AT_A_TIME
+
+
 def _worker_name() -> str:
     try:
         from distributed import get_worker
