@@ -23,6 +23,15 @@ Blackboard keys become entry names by dropping the leading ``/`` and writing
 ``/`` as ``__`` (``/go_home/counter`` -> ``go_home__counter``): BehaviorTree.CPP
 forbids ``/`` in port names, and a SubTree's remap attributes are port names.
 
+What the tree file holds beyond the nodes travels in ``<TreeNodesModel>``,
+where BehaviorTree.CPP and Groot2 keep it, so ``rowpilot import`` can bring
+it back (trees/btcpp_import.py): the main tree's ``<SubTree>`` model lists
+the ``initial:`` values as ports with a ``default``, and the keys the file
+declares under ``keys:`` (their description as the port's text); a custom
+leaf's model names its import path in ``<MetadataFields><Metadata
+python="package.module:Class"/>``; a decorator with no BehaviorTree.CPP
+equivalent carries its parameters as attributes its model declares.
+
 With ``metadata=True`` the XML is what a Groot2 publisher serves: one
 ``<BehaviorTree>`` per subtree instance with ``_fullpath``, and a ``_uid`` on
 every node (numbered depth first from 1, a ``SubTree`` before its body, as
@@ -82,8 +91,9 @@ class Export:
 
 
 class _Writer:
-    def __init__(self, metadata: bool) -> None:
+    def __init__(self, metadata: bool, loaded: LoadedTree | None = None) -> None:
         self.metadata = metadata
+        self.loaded = loaded
         self.root = ET.Element("root", {"BTCPP_format": "4"})
         self.export = Export("")
         self.next_uid = 1
@@ -173,14 +183,34 @@ class _Writer:
             if builtin is not None:
                 return builtin[0], builtin[1](node)
             tag = type(node).__name__
-            self.model("Decorator", tag, [])
-            return tag, {}
+            attrs, ports = self.decorator_params(node, keys)
+            self.model("Decorator", tag, ports)
+            return tag, attrs
         origin: LeafOrigin | None = getattr(node, "rowpilot_leaf", None)
         if origin is None:  # a leaf built outside the loader: its class, no ports known
             tag = type(node).__name__
             self.model("Action", tag, [])
             return tag, {}
         return self.leaf(node, origin, keys)
+
+    def decorator_params(self, node: py_trees.behaviour.Behaviour, keys: set[str]) -> tuple[dict[str, str], list]:
+        """A custom decorator's parameters as the tree file gave them (``one_shot``'s policy, ``status_to_blackboard``'s key)."""
+        details = self.loaded.details.get(node.id) if self.loaded is not None else None
+        if details is None:
+            return {}, []
+        attrs: dict[str, str] = {}
+        ports: list[tuple[str, str, str, Any, str]] = []
+        for pname, value in details.params.items():
+            if not isinstance(value, (str, int, float, bool)):
+                continue  # eternal_guard's condition: a mapping, no attribute holds it
+            if isinstance(value, str) and value.startswith("/"):
+                attrs[pname] = "{" + entry(value) + "}"
+                keys.add(value)
+                ports.append(("input_port", pname, "key", None, ""))
+            else:
+                attrs[pname] = _literal(value)
+                ports.append(("input_port", pname, type(value).__name__, None, ""))
+        return attrs, ports
 
     def parallel(self, node: py_trees.composites.Parallel) -> tuple[str, dict[str, str]]:
         policy = node.policy
@@ -210,13 +240,15 @@ class _Writer:
             else:
                 attrs[pname] = _literal(value)
         kind = "Action" if written else "Condition"
-        self.model(kind, tag, _ports_of(lt))
+        self.model(kind, tag, _ports_of(lt), python=origin.type if ":" in origin.type else None)
         return tag, attrs
 
-    def model(self, kind: str, tag: str, ports: list[tuple[str, str, str, Any, str]]) -> None:
+    def model(self, kind: str, tag: str, ports: list[tuple[str, str, str, Any, str]], python: str | None = None) -> None:
         if tag in self.models:
             return
         elem = ET.Element(kind, {"ID": tag})
+        if python is not None:  # a custom leaf: where its class is, for rowpilot import
+            ET.SubElement(ET.SubElement(elem, "MetadataFields"), "Metadata", {"python": python})
         for direction, name, typ, default, doc in ports:
             attrs = {"name": name, "type": typ}
             if default is not None:
@@ -254,14 +286,37 @@ def _ports_of(lt: LeafType) -> list[tuple[str, str, str, Any, str]]:
     return out
 
 
+def _main_model(tid: str, loaded: LoadedTree) -> ET.Element | None:
+    """The main tree's SubTree model: its initial values as ports with defaults, its declared keys as ports."""
+    ports = []
+    for key, value in loaded.initial.items():
+        if isinstance(value, (bool, int, float, str)):
+            typ = {bool: "bool", int: "int", float: "double", str: "std::string"}[type(value)]
+            ports.append(("inout_port", {"name": entry(key), "type": typ, "default": _literal(value)}, loaded.keys.get(key, "")))
+    for key, doc in loaded.keys.items():
+        if key not in loaded.initial:
+            ports.append(("inout_port", {"name": entry(key)}, doc))
+    if not ports:
+        return None
+    elem = ET.Element("SubTree", {"ID": tid})
+    for direction, attrs, doc in ports:
+        port = ET.SubElement(elem, direction, attrs)
+        if doc:
+            port.text = doc
+    return elem
+
+
 def export(loaded: LoadedTree, metadata: bool = False) -> Export:
     """BehaviorTree.CPP v4 XML of a loaded tree (``metadata``: uids and paths, as a Groot2 publisher serves)."""
-    w = _Writer(metadata)
+    w = _Writer(metadata, loaded)
     main = loaded.files[0].stem if loaded.files else "main"
     w.root.set("main_tree_to_execute", main)
     w.export.main_tree = main
     w.behaviour_tree(main, "", loaded.root, 0)
     models = ET.SubElement(w.root, "TreeNodesModel")
+    main_model = _main_model(main, loaded)
+    if main_model is not None:
+        models.append(main_model)
     for tag in sorted(w.models):
         models.append(w.models[tag])
     ET.indent(w.root, space="    ")

@@ -11,6 +11,8 @@ from typing import IO, Callable
 from rowpilot.core import keys
 from rowpilot.core.capture import CapturePlayer, CaptureReader
 from rowpilot.app.commands import UsageError
+from rowpilot.app.loggers import attach as transition_log
+from rowpilot.app.testing import coverage
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.app.runner import Runner
@@ -46,6 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     monitor.add_arguments(p)
+    transition_log.add_arguments(p)
+    coverage.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -200,19 +204,39 @@ def _tree(args: argparse.Namespace) -> Path | LoadedTree:
 def run(args: argparse.Namespace) -> int:
     out: IO[str] | _TraceFile | None = None
     tree = _tree(args)
+    attached: dict[str, object] = {}
+
+    def prepare(runner: Runner, player: CapturePlayer) -> None:
+        if coverage.wanted(args):
+            attached["coverage"] = coverage.attach(runner, runner.loaded)
+
+        def clock() -> float:  # the capture's clock, else its t, else 10 ms a tick
+            tick = player.current
+            return tick.clock if tick.clock is not None else tick.t if tick.t is not None else player.index * 0.01
+
+        attached["logs"] = transition_log.attach(args, runner, clock)
+
     if args.trace is not None:
         out = sys.stdout if str(args.trace) == "-" else _TraceFile(args.trace)
     try:
-        runner = replay(args.capture, tree, args.render, out, sys.stdout, args, engine=args.engine)
+        runner = replay(args.capture, tree, args.render, out, sys.stdout, args, engine=args.engine, prepare=prepare)
         if isinstance(out, _TraceFile):
             out.finish()
     finally:
         if isinstance(out, _TraceFile):
             out.close()
+        logs = attached.get("logs")
+        if logs is not None:
+            logs.close()  # type: ignore[attr-defined]
     lidar = runner.get("/lidar/accepted"), runner.get("/lidar/dropped"), runner.get("/lidar/bytes_dropped")
     print(
         f"replayed {runner.count} ticks: {lidar[0]} packets accepted, {lidar[1]} frames and "
         f"{lidar[2]} bytes dropped; rows picked {runner.get('/rows_picked')}",
         file=sys.stderr,
     )
+    visitor = attached.get("coverage")
+    if visitor is not None:
+        counts = coverage.Coverage()
+        counts.add_run(runner.loaded.files[0], visitor, runner.root)  # type: ignore[arg-type]
+        return coverage.finish(args, counts, sys.stderr)
     return 0

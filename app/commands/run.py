@@ -24,6 +24,7 @@ from rowpilot.core import keys
 from rowpilot.core.capture import CaptureTick, CaptureWriter, LineFile
 from rowpilot.app.commands import UsageError
 from rowpilot.app.monitor import attach as monitor
+from rowpilot.app.loggers import attach as transition_log
 from rowpilot.app.commands.signals import StopSignals, Terminated
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.hardware.flags import FLAG_TIMEOUT_S, KeyboardFlags, SerialFlags, UnionFlags
@@ -65,6 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")
     monitor.add_arguments(p)
+    transition_log.add_arguments(p)
     monitor.add_watch_argument(p)
     p.add_argument("--lidar-baud", type=int, metavar="BAUD", help="override the LIDAR driver's baud rate")
     p.add_argument("--motors-baud", type=int, metavar="BAUD", help="override the motor driver's baud rate")
@@ -158,6 +160,7 @@ class Robot:
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="rowpilot: %(message)s", stream=sys.stderr)
     tree = load_tree(args.tree)  # a bad tree file is a FileError (exit 2) before any port opens
+    transition_log.check(args)  # and a log that cannot be written
     robot = Robot(args)
     record = None
     if args.record is not None:
@@ -199,6 +202,9 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
                         engine=args.engine)
+        logs = transition_log.attach(args, runner, clock)
+        if logs is not None:
+            watched.append(logs)  # closed with the watchers, after the stop
         monitor.watch(args, runner, args.tree or FIELD_MISSION, watched)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,

@@ -20,6 +20,8 @@ from typing import Any
 
 from rowpilot.app.commands import UsageError
 from rowpilot.app.flag_schedule import flag_window
+from rowpilot.app.loggers import attach as transition_log
+from rowpilot.app.testing import coverage
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -95,6 +97,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
+    transition_log.add_arguments(p)
+    coverage.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -171,6 +175,10 @@ def _run(args: argparse.Namespace) -> int:
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
                          engine=args.engine)
+        visitor = coverage.attach(sim.runner, tree) if coverage.wanted(args) else None
+        logs = transition_log.attach(args, sim.runner, sim.clock)
+        if logs is not None:
+            files.append(logs)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
@@ -210,7 +218,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
               f"at {args.rate:g} Hz, seed {args.seed}", file=report)
         print(summary_text(result), file=report)
-        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
+        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot),
+                           ("transitions", args.btlog), ("log", args.log)):
             if path is not None and str(path) != "-":
                 print(f"  wrote {what} {path}", file=report)
+    if visitor is not None:
+        counts = coverage.Coverage()
+        counts.add_run(tree_path, visitor, sim.runner.root)
+        return coverage.finish(args, counts, report)
     return 0

@@ -12,9 +12,7 @@ only on its files and seed, so it is the same run). Exit 1 if any failed.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -45,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from rowpilot.app.testing.parallel import default_jobs, run_dask, run_local
+    from rowpilot.app.testing.report import summary
     from rowpilot.app.testing.run import Outcome
     from rowpilot.app.testing.scenario import find_scenarios, load_scenario
     from rowpilot.core.yamlfile import FileError, FileErrors
@@ -77,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     def done(o: Outcome) -> None:
         outcomes.append(o)
         if not (args.quiet and o.passed):
-            print(_line(o), file=out, flush=True)
+            print(summary(o), file=out, flush=True)
 
     if args.scheduler:
         run_dask(args.scheduler, [(p, *loaded[p]) for p in paths], with_cov, done)
@@ -86,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
     failed = [o for o in outcomes if not o.passed]
     if failed:
-        _explain(failed, loaded, args, jobs, out)
+        _explain(failed, args, jobs, out)
     passed = len(outcomes) - len(failed)
     where = f"on {args.scheduler}" if args.scheduler else f"{min(jobs, len(paths))} process{'es' if min(jobs, len(paths)) > 1 else ''}"
     print(f"{len(outcomes)} scenario{'s' if len(outcomes) != 1 else ''}: {passed} passed, {len(failed)} failed "
@@ -101,42 +100,25 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
-def _line(o) -> str:
-    what = "simulated" if o.simulated else "replayed"
-    if o.error is not None:
-        return f"ERROR {o.path}  {o.name}: {o.error}"
-    head = "PASS " if o.passed else "FAIL "
-    return f"{head} {o.path}  {o.name}  ({o.ticks} ticks, {o.seconds:.1f} s {what}, {o.wall:.2f} s)"
-
-
-def _explain(failed, loaded, args, jobs: int, out) -> None:
+def _explain(failed, args, jobs: int, out) -> None:
     """Each broken expectation's line, and the replay line of the moment it broke."""
     from rowpilot.app.testing.parallel import run_local
+    from rowpilot.app.testing.report import broken_lines, capture_folder, capture_path, replay_line
 
-    folder = args.out or Path(tempfile.gettempdir()) / f"rowpilot-test-{os.getuid()}"
-    records: dict[Path, Path] = {}
-    for o in failed:
-        if o.broken and o.simulated:
-            records[Path(o.path)] = folder / (Path(o.path).name.removesuffix(".scenario.yaml") + ".capture.jsonl")
+    folder = capture_folder(args.out)
+    records = {Path(o.path): capture_path(folder, o.path) for o in failed if o.broken and o.simulated}
     again: dict[str, object] = {}
     if records:
         folder.mkdir(parents=True, exist_ok=True)
         run_local(list(records), jobs, False, records, lambda o: again.__setitem__(o.path, o))
     print("", file=out)
     for o in sorted(failed, key=lambda o: o.path):
-        if o.error is not None:
-            print(f"{o.path}: did not run: {o.error}", file=out)
-            continue
-        for b in sorted(o.broken, key=lambda b: (b.tick, b.index)):
-            seen = "; saw " + ", ".join(b.values) if b.values else ""
-            print(f"{o.path}:{b.line}:{b.col}: tick {b.tick} (t {b.t:.3f} s): {b.text}: {b.message}{seen}", file=out)
-        first = o.first
-        capture = records.get(Path(o.path)) if o.simulated else Path(o.capture) if o.capture else None
-        if first is not None and capture is not None:
-            note = ""
+        for line in broken_lines(o):
+            print(line, file=out)
+        capture = records.get(Path(o.path)) if o.simulated else o.capture
+        if o.first is not None and capture is not None:
             rerun = again.get(o.path)
-            if o.simulated and (rerun is None or getattr(rerun, "first", None) is None
-                                or rerun.first.tick != first.tick):  # type: ignore[union-attr]
-                note = "  (the recorded run broke elsewhere: is a custom leaf reading the wall clock?)"
-            print(f"  look: rowpilot replay {capture} --scenario {o.path} --render "
-                  f"--from {max(0.0, first.t - 1.0):.2f} --to {first.t + 0.05:.2f}{note}", file=out)
+            note = ""
+            if o.simulated and getattr(getattr(rerun, "first", None), "tick", None) != o.first.tick:
+                note = "  (the recorded run broke elsewhere: does a custom leaf read the wall clock?)"
+            print(f"  {replay_line(o, capture)}{note}", file=out)

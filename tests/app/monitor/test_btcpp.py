@@ -112,7 +112,7 @@ def test_every_leaf_attribute_is_a_port_its_model_declares(path: Path) -> None:
 
 def test_subtrees_are_behaviour_trees_with_their_remaps() -> None:
     doc = ET.fromstring(export(load_tree(Path(__file__).resolve().parents[3] / "trees" / "demo.yaml")).xml)
-    subtrees = doc.findall(".//SubTree")
+    subtrees = [st for bt in doc.findall("BehaviorTree") for st in bt.iter("SubTree")]  # (the model's are not nodes)
     assert subtrees, "demo.yaml includes demo_module.yaml"
     defined = {bt.get("ID") for bt in doc.findall("BehaviorTree")}
     for st in subtrees:
