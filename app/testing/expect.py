@@ -286,6 +286,8 @@ class Condition:
 def _compare(op: str, a: Any, b: Any) -> bool:
     if a is _MISSING or b is _MISSING:
         return op == "!=" if (a is _MISSING) != (b is _MISSING) else op == "=="
+    if isinstance(a, tuple) and isinstance(b, list):  # a YAML list against a tuple (Goals(0, 0) == [0, 0])
+        b = tuple(b)
     try:
         if op == "==":
             return bool(a == b)
@@ -789,9 +791,9 @@ def read_expectation(item: Any, where: Where, index: int, ctx: Context) -> Expec
 
 def _text(item: MarkedDict, kind: str) -> str:
     if kind == "within":
-        return f"within {item['within']} after {item['after']}: {item['expect']}"
+        return f"within {item['within']} after {item.get('after')}: {item.get('expect')}"
     if kind == "at":
-        return f"at {item['at']}: {item['expect']}"
+        return f"at {item['at']}: {item.get('expect')}"
     parts = [f"{kind.replace('_', ' ')}: {item[kind]}"]
     for extra in ("while", "from", "to", "before"):
         if extra in item:

@@ -33,6 +33,7 @@ file is read, so a stand-in for a node the tree lacks is an error too.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -85,7 +86,7 @@ class Scenario:
 def _rel(base: Path, value: Any, where: Where, what: str) -> Path:
     if not isinstance(value, str) or not value:
         raise FileError(where, f"'{what}' is a file path, relative to the scenario file")
-    path = (base / value) if not Path(value).is_absolute() else Path(value)
+    path = Path(os.path.normpath(base / value)) if not Path(value).is_absolute() else Path(value)
     if not path.is_file():
         raise FileError(where, f"no such file: {value} (looked in {base})")
     return path

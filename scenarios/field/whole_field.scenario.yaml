@@ -1,0 +1,24 @@
+# The default field end to end, as `rowpilot sim` runs it: every aisle, no
+# contact, the original's flag schedule (armBusy at 30 s, basketFull from 150
+# to 250 s: home, and back into the aisle it left), then batteryLow after the
+# field is done: home from the field's end.
+scenario: the default field, every aisle, home and back, no contact
+tree: ../../trees/field_mission.yaml
+world: {field: ../../sim/fields/default.yaml, seed: 0}
+flags: [armBusy@30-34, basketFull@150-250, batteryLow@660]
+duration: 800 s
+expect:
+  - always: motors stopped while armBusy
+  - never: collision
+  - within: 120 s
+    after: basketFull raised
+    expect: /go_home/phase == AT_HOME
+  - within: 60 s
+    after: basketFull cleared
+    expect: /go_home/phase == IDLE and module == Picking
+  - eventually: /field/state == END
+    before: 660 s
+  - at_end: aisles_completed == aisles
+  - at_end: headland_turns_completed == 5   # one turn between each two of the 6 aisles
+  - at_end: collisions == 0
+  - at_end: go_home_episodes.0.resumed_in_aisle_left
