@@ -17,7 +17,7 @@ What maps (and what ``rowpilot export`` writes):
   (kept under ``subtrees:``), each ``port="{entry}"`` a remap; without
   ``_autoremap="true"`` BehaviorTree.CPP gives the subtree a blackboard of
   its own, which rowpilot's one board can only match when every key the
-  subtree uses is remapped;
+  subtree uses is scope;
 - a leaf is its registered type (``<FollowRow .../>`` or ``<Action
   ID="FollowRow"/>``; ``AlwaysSuccess`` / ``AlwaysFailure`` -> Success /
   Failure; a custom leaf by the import path its model's metadata names),
@@ -68,6 +68,14 @@ SCRIPTED = ("_skipIf", "_successIf", "_failureIf", "_while", "_onSuccess", "_onF
 IGNORED = ("_uid", "_fullpath", "_description")
 _SWITCH = re.compile(r"^Switch([2-9])$")
 _REF = re.compile(r"^\{([^{}]*)\}$")
+
+
+@dataclass(frozen=True)
+class _Scope:
+    """The keys a subtree's body sees: the names its <SubTree>s remap, and whether its board is its own."""
+
+    names: frozenset[str]
+    private: bool  # BehaviorTree.CPP gave it a blackboard of its own (no _autoremap): only remapped names exist
 
 
 @dataclass
@@ -177,7 +185,7 @@ class _Importer:
             raise self.fail(r, f"main_tree_to_execute {main!r} is not a <BehaviorTree>{did_you_mean(main, set(self.trees))}")
         self.main_model(main)
         self.building.append(main)
-        tree = self.body(self.trees[main], remapped=None)
+        tree = self.body(self.trees[main], _Scope(frozenset(), False))
         out: dict[str, Any] = {}
         if self.declared:
             out["keys"] = {k.lstrip("/"): doc for k, doc in self.declared.items()}
@@ -222,14 +230,14 @@ class _Importer:
             raise self.fail(e, f"{value!r} is not a value of {key} ({', '.join(map(str, values))})"
                             f"{did_you_mean(str(value), [str(v) for v in values])}")
 
-    def body(self, bt: Elem, remapped: set[str] | None) -> dict[str, Any]:
+    def body(self, bt: Elem, scope: "_Scope") -> dict[str, Any]:
         nodes = [c for c in bt.children]
         if len(nodes) != 1:
             raise self.fail(bt, f"<BehaviorTree ID={bt.get('ID')!r}> holds one root node, not {len(nodes)}")
-        return self.node(nodes[0], remapped)
+        return self.node(nodes[0], scope)
 
     # -- nodes ----------------------------------------------------------------------------
-    def node(self, e: Elem, remapped: set[str] | None) -> dict[str, Any]:
+    def node(self, e: Elem, scope: "_Scope") -> dict[str, Any]:
         for attr in e.attrs:
             if attr in SCRIPTED:
                 raise self.fail(e, f"{attr}: BehaviorTree.CPP's scripted preconditions have no rowpilot equivalent; "
@@ -242,27 +250,27 @@ class _Importer:
         if tag in CONTROLS:
             kind, memory = CONTROLS[tag]
             self.only(e, ())
-            return {kind: self.name(e, tag), "memory": memory, "children": self.children(e, remapped)}
+            return {kind: self.name(e, tag), "memory": memory, "children": self.children(e, scope)}
         if tag == "Parallel":
-            return self.parallel(e, remapped)
+            return self.parallel(e, scope)
         if tag == "ParallelSuccessOnSelected":
             self.only(e, ("selected",))
-            children = self.children(e, remapped)
+            children = self.children(e, scope)
             names = [n for n in (e.get("selected") or "").split(";") if n]
             if not names:
                 raise self.fail(e, "ParallelSuccessOnSelected needs selected=\"child;names\"")
             return {"parallel": self.name(e, tag), "policy": "success_on_selected", "selected": names, "children": children}
         m = _SWITCH.match(tag)
         if m:
-            return self.switch(e, int(m.group(1)), remapped)
+            return self.switch(e, int(m.group(1)), scope)
         if tag in BUILTIN_DECORATORS or tag in PY_TREES_DECORATORS:
-            return self.decorator(e, tag, remapped)
+            return self.decorator(e, tag, scope)
         if tag == "SubTree":
-            return self.subtree(e, remapped)
+            return self.subtree(e, scope)
         if tag == "Script" or tag == "ScriptCondition" or tag == "SetBlackboard":
             raise self.fail(e, f"<{tag}> runs BehaviorTree.CPP's scripting language, which rowpilot has no "
                             "equivalent of; write it as leaves (Set, Check)")
-        return self.leaf(e, tag, remapped)
+        return self.leaf(e, tag, scope)
 
     def only(self, e: Elem, allowed: tuple[str, ...]) -> None:
         for attr in e.attrs:
@@ -273,14 +281,14 @@ class _Importer:
     def name(self, e: Elem, default: str) -> str:
         return e.get("name") or default
 
-    def children(self, e: Elem, remapped: set[str] | None) -> list[dict[str, Any]]:
+    def children(self, e: Elem, scope: "_Scope") -> list[dict[str, Any]]:
         if not e.children:
             raise self.fail(e, f"{e.tag} needs at least one child")
-        return [self.node(c, remapped) for c in e.children]
+        return [self.node(c, scope) for c in e.children]
 
-    def parallel(self, e: Elem, remapped: set[str] | None) -> dict[str, Any]:
+    def parallel(self, e: Elem, scope: "_Scope") -> dict[str, Any]:
         self.only(e, ("success_count", "failure_count"))
-        children = self.children(e, remapped)
+        children = self.children(e, scope)
         n = len(children)
 
         def count(attr: str, default: int) -> int:
@@ -303,12 +311,12 @@ class _Importer:
                             f"py_trees policy: success_on_all is {n} and 1, success_on_one 1 and {n}")
         return {"parallel": self.name(e, "Parallel"), "policy": policy, "children": children}
 
-    def switch(self, e: Elem, n: int, remapped: set[str] | None) -> dict[str, Any]:
+    def switch(self, e: Elem, n: int, scope: "_Scope") -> dict[str, Any]:
         self.only(e, ("variable", *(f"case_{i}" for i in range(1, n + 1))))
         var = e.get("variable")
         if var is None or not _REF.match(var):
             raise self.fail(e, f"Switch{n} needs variable=\"{{key}}\", the key whose value picks the case")
-        key = self.key(e, var, remapped)
+        key = self.key(e, var, scope)
         if len(e.children) != n + 1:
             raise self.fail(e, f"Switch{n} has {n} cases and a default: {n + 1} children, not {len(e.children)}")
         cases: dict[Any, Any] = {}
@@ -318,11 +326,11 @@ class _Importer:
                 raise self.fail(e, f"Switch{n} needs case_{i}")
             value = _scalar(text, None)
             self.check_value(e, key, value)
-            cases[value] = self.node(e.children[i - 1], remapped)
+            cases[value] = self.node(e.children[i - 1], scope)
         return {"switch": self.name(e, f"Switch{n}"), "key": key.lstrip("/"), "cases": cases,
-                "default": self.node(e.children[-1], remapped)}
+                "default": self.node(e.children[-1], scope)}
 
-    def decorator(self, e: Elem, tag: str, remapped: set[str] | None) -> dict[str, Any]:
+    def decorator(self, e: Elem, tag: str, scope: "_Scope") -> dict[str, Any]:
         kind = BUILTIN_DECORATORS.get(tag) or PY_TREES_DECORATORS[tag]
         spec = DECORATORS[kind]
         if len(e.children) != 1:
@@ -349,13 +357,13 @@ class _Importer:
                     raise self.fail(e, f"{tag} needs {p}")
                 text = e.attrs[p]
                 if _REF.match(text):
-                    out[p] = self.key(e, text, remapped).lstrip("/")
+                    out[p] = self.key(e, text, scope).lstrip("/")
                 else:
                     out[p] = _scalar(text, spec.params[p])
-        out["child"] = self.node(e.children[0], remapped)
+        out["child"] = self.node(e.children[0], scope)
         return out
 
-    def subtree(self, e: Elem, remapped: set[str] | None) -> dict[str, Any]:
+    def subtree(self, e: Elem, scope: "_Scope") -> dict[str, Any]:
         tid = e.get("ID")
         if not tid:
             raise self.fail(e, "a <SubTree> needs the ID of a <BehaviorTree>")
@@ -376,13 +384,14 @@ class _Importer:
                 raise self.fail(e, f"SubTree port {attr}={value!r} is a constant; rowpilot's subtrees share one "
                                 "blackboard and take keys only ({entry})")
             inner = entry_key(attr)
-            remap[inner.lstrip("/")] = self.key(e, value, remapped).lstrip("/")
+            remap[inner.lstrip("/")] = self.key(e, value, scope).lstrip("/")
         if tid in self.building:
             raise self.fail(e, f"subtree cycle: {' -> '.join([*self.building, tid])}")
         self.building.append(tid)
         try:
-            inner_remapped = None if auto else {"/" + k for k in remap}
-            body = self.body(self.trees[tid], inner_remapped)
+            own = frozenset("/" + k for k in remap)
+            inner = _Scope(scope.names | own, scope.private) if auto else _Scope(own, True)
+            body = self.body(self.trees[tid], inner)
         finally:
             self.building.pop()
         if tid in self.subtrees and self.subtrees[tid] != body:
@@ -395,23 +404,29 @@ class _Importer:
             out["remap"] = remap
         return out
 
-    def key(self, e: Elem, ref: str, remapped: set[str] | None) -> str:
+    def key(self, e: Elem, ref: str, scope: "_Scope") -> str:
         m = _REF.match(ref)
         assert m is not None
         name = m.group(1)
         if not name:
             raise self.fail(e, "an empty {} names no key")
         key = entry_key(name)
-        if key not in self.known_keys:
-            raise self.fail(e, f"unknown blackboard key {key!r} (entry {name!r})"
-                            f"{did_you_mean(key, self.known_keys)}; declare it in the main tree's <SubTree> model")
-        if remapped is not None and key not in remapped:
-            raise self.fail(e, f"{key} is private to this subtree in BehaviorTree.CPP (its <SubTree> has no "
-                            "_autoremap=\"true\" and does not remap it), and rowpilot has one blackboard: remap it "
-                            "on the <SubTree>, or set _autoremap=\"true\"")
+        self.visible(e, key, scope, f"{{{name}}}")
         return key
 
-    def leaf(self, e: Elem, tag: str, remapped: set[str] | None) -> dict[str, Any]:
+    def visible(self, e: Elem, key: str, scope: "_Scope", what: str) -> None:
+        """A key a node uses must be remapped into a private subtree, and known (or remapped) anywhere."""
+        if key in scope.names:
+            return  # a name the enclosing <SubTree> remaps: the loader's subtree remap resolves it
+        if scope.private:
+            raise self.fail(e, f"{what} ({key}) is private to this subtree in BehaviorTree.CPP (its <SubTree> has no "
+                            "_autoremap=\"true\" and does not remap it), and rowpilot has one blackboard: remap it "
+                            "on the <SubTree>, or set _autoremap=\"true\"")
+        if key not in self.known_keys:
+            raise self.fail(e, f"unknown blackboard key {key!r} ({what})"
+                            f"{did_you_mean(key, self.known_keys)}; declare it in the main tree's <SubTree> model")
+
+    def leaf(self, e: Elem, tag: str, scope: "_Scope") -> dict[str, Any]:
         tag = LEAF_ALIASES.get(tag, tag)
         lt = self.leaf_types.get(tag)
         if lt is None:
@@ -431,7 +446,7 @@ class _Importer:
                 if not _REF.match(text):
                     raise self.fail(e, f"port {attr} of {tag} is a blackboard key, written {{entry}}; "
                                     f"not the constant {text!r}")
-                key = self.key(e, text, remapped)
+                key = self.key(e, text, scope)
                 default = lt.ports.get(attr) or ""
                 if key != ("/" + default.lstrip("/") if default else ""):  # the port's own key needs no remap
                     remap[attr] = key.lstrip("/")
@@ -440,10 +455,22 @@ class _Importer:
                 allowed = sorted({*lt.ports, *lt.params})
                 raise self.fail(e, f"{tag} has no port or parameter {attr!r}{did_you_mean(attr, allowed)}; "
                                 f"it has {', '.join(allowed) or 'none'}")
-            out[attr] = self.param(e, lt, attr, text, remapped)
+            out[attr] = self.param(e, lt, attr, text, scope)
         for pname, p in lt.params.items():
             if p.required and pname not in out:
                 raise self.fail(e, f"{tag} needs {pname} ({p.doc or type_name(p.annotation)})")
+        for pname, target in [*lt.value_writes.items(), *lt.value_compares.items()]:
+            key_name = remap.get(target) if target in lt.ports else out.get(target)
+            if isinstance(key_name, str) and pname in out and out.get("op", "==") in ("==", "!="):
+                self.check_value(e, "/" + key_name.lstrip("/"), out[pname])
+        if scope.private:  # the keys the leaf uses without naming them: its ports' and key parameters' defaults
+            for port, default in lt.ports.items():
+                if default and port not in remap and port not in e.attrs:
+                    self.visible(e, "/" + default.lstrip("/"), scope, f"port {port}'s key by default")
+            for pname, p in lt.params.items():
+                if pname not in out and not p.required and _is_key_type(p.annotation) and p.default:
+                    for k in (p.default if isinstance(p.default, list) else [p.default]):
+                        self.visible(e, "/" + str(k).lstrip("/"), scope, f"{pname}'s key by default")
         if remap:
             out["remap"] = remap
         return out
@@ -465,14 +492,14 @@ class _Importer:
         self.leaf_types[tag] = lt
         return lt
 
-    def param(self, e: Elem, lt: LeafType, pname: str, text: str, remapped: set[str] | None) -> Any:
+    def param(self, e: Elem, lt: LeafType, pname: str, text: str, scope: "_Scope") -> Any:
         annotation = lt.params[pname].annotation
         if _is_key_type(annotation):
             refs = [t for t in text.split(";") if t]
             for r in refs:
                 if not _REF.match(r):
                     raise self.fail(e, f"{pname} of {lt.name} names a key, written {{entry}}, not {r!r}")
-            keys = [self.key(e, r, remapped).lstrip("/") for r in refs]
+            keys = [self.key(e, r, scope).lstrip("/") for r in refs]
             return keys if typing.get_origin(annotation) is list else keys[0]
         value = _typed(text, annotation)
         problem = type_problem(value, annotation)
