@@ -146,6 +146,27 @@ def runner_variant(engine: str, guard: bool = True) -> tuple[Callable[[], Any], 
     return runner.tick, src, runner.root
 
 
+def coverage_variant(btlog: bool = False, coverage: bool = True) -> tuple[Callable[[], Any], BufferSource, Any]:
+    """The engine runner with ``--coverage``'s visitor and/or ``--btlog``'s logger on it (app/testing, app/loggers)."""
+    import tempfile
+
+    from rowpilot.app.loggers.attach import TransitionLog
+    from rowpilot.app.testing import coverage as cov
+
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine="rowpilot")
+    if coverage:
+        cov.attach(runner, runner.loaded)
+    if btlog:
+        folder = tempfile.mkdtemp(prefix="rowpilot-bench-")
+        log = TransitionLog(runner, lambda: runner.count * 0.02, btlog=Path(folder) / "bench.btlog")
+        _OPEN_LOGS.append(log)
+    return runner.tick, src, runner.root
+
+
+_OPEN_LOGS: list[Any] = []  # closed after the round (their writer threads then stop)
+
+
 def clock_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
     """The engine runner with a clock bound: LidarIn also proves the scan, stamps angles, judges windows.
 
@@ -302,6 +323,8 @@ def spread(xs: list[float]) -> str:
 
 
 VARYING = "the same, distances varying every turn"
+COVERAGE = "the same, --coverage on"
+BTLOG = "the same, --btlog on (this thread's part)"
 FLOOR_VARYING = "the floor, distances varying every turn"
 
 
@@ -313,6 +336,9 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         VARYING: lambda: runner_variant("rowpilot"),
         "the same, clock bound (LIDAR freshness judged)": clock_variant,
         "the same without the tree guard's checks": lambda: runner_variant("rowpilot", guard=False),
+        COVERAGE: coverage_variant,
+        BTLOG: lambda: coverage_variant(btlog=True, coverage=False),
+        "the same, --coverage and --btlog": lambda: coverage_variant(btlog=True),
         "same nodes by hand, py_trees tick_once": by_hand,
         "leaf logic in plain Python (floor)": floor,
         FLOOR_VARYING: floor,
@@ -327,7 +353,24 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         for name, make in variants.items():
             tick, src, _ = make()
             results.setdefault(name, []).extend(batches(tick, src, varying if name in (VARYING, FLOOR_VARYING) else data))
+            for log in _OPEN_LOGS:
+                log.close()
+            _OPEN_LOGS.clear()
     return results
+
+
+def btlog_writer_cost(ticks: int) -> tuple[float, int]:
+    """µs of CPU per tick the --btlog writer thread spends (process CPU less this thread's), and the records written."""
+    tick, src, _ = coverage_variant(btlog=True, coverage=False)
+    log = _OPEN_LOGS.pop()
+    data = chunks(ticks)
+    p0, t0 = time.process_time_ns(), time.thread_time_ns()
+    for chunk in data:
+        src.push(chunk)
+        tick()
+    log.close()  # the writer's last drain counted too
+    other = (time.process_time_ns() - p0) - (time.thread_time_ns() - t0)
+    return other / ticks / 1000, log.btlog.written
 
 
 def chain(depth: int, leaf: type = py_trees.behaviours.Success) -> py_trees.behaviour.Behaviour:
@@ -560,6 +603,11 @@ def main() -> None:
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
 
     print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
+    cov_m, log_m = statistics.median(results[COVERAGE]), statistics.median(results[BTLOG])
+    writer, written = btlog_writer_cost(args.ticks)
+    print(f"  --coverage: +{cov_m - base:.1f} µs a tick (×{cov_m / base:.2f}); --btlog: +{log_m - base:.1f} µs on the tick "
+          f"thread (×{log_m / base:.2f}), and its writer thread {writer:.1f} µs a tick ({written} transitions "
+          f"for {args.ticks} ticks); both off is the engine's line above")
 
     depths = [10, 100, 1000]
     print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")

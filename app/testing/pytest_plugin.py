@@ -21,6 +21,10 @@ import pytest
 SUFFIX = ".scenario.yaml"
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "slow: a scenario simulating more than a minute (or marked slow: true)")
+
+
 def pytest_collect_file(parent: pytest.Collector, file_path: Path) -> "ScenarioFile | None":
     if file_path.name.endswith(SUFFIX):
         return ScenarioFile.from_parent(parent, path=file_path)

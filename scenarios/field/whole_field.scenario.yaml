@@ -18,6 +18,9 @@ expect:
     expect: /go_home/phase == IDLE and module == Picking
   - eventually: /field/state == END
     before: 660 s
+  - within: 90 s            # from the field's end, the far corner: the longest way home
+    after: batteryLow raised
+    expect: /go_home/phase == AT_HOME and distance_to_home < 0.1
   - at_end: aisles_completed == aisles
   - at_end: headland_turns_completed == 5   # one turn between each two of the 6 aisles
   - at_end: collisions == 0
