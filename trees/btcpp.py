@@ -215,14 +215,17 @@ class _Writer:
     def parallel(self, node: py_trees.composites.Parallel) -> tuple[str, dict[str, str]]:
         policy = node.policy
         n = len(node.children)
+        # BehaviorTree.CPP's Parallel keeps a finished child finished (py_trees' synchronise): one that is not
+        # says so in an attribute BehaviorTree.CPP keeps and ignores (a leading _ is no port), for rowpilot import.
+        unsynchronised = {"_synchronise": "false"} if getattr(policy, "synchronise", True) is False else {}
         if isinstance(policy, py_trees.common.ParallelPolicy.SuccessOnAll):
-            return "Parallel", {"success_count": str(n), "failure_count": "1"}
+            return "Parallel", {"success_count": str(n), "failure_count": "1", **unsynchronised}
         if isinstance(policy, py_trees.common.ParallelPolicy.SuccessOnOne):
             return "Parallel", {"success_count": "1", "failure_count": str(n)}
         # SuccessOnSelected has no BehaviorTree.CPP equivalent: a custom control.
         self.model("Control", "ParallelSuccessOnSelected", [("input_port", "selected", "std::string", None, "")])
         selected = ";".join(c.name for c in policy.children)
-        return "ParallelSuccessOnSelected", {"selected": selected}
+        return "ParallelSuccessOnSelected", {"selected": selected, **unsynchronised}
 
     def leaf(self, node: py_trees.behaviour.Behaviour, origin: LeafOrigin, keys: set[str]) -> tuple[str, dict[str, str]]:
         lt = origin.leaf_type
@@ -289,15 +292,24 @@ def _ports_of(lt: LeafType) -> list[tuple[str, str, str, Any, str]]:
 def _main_model(tid: str, loaded: LoadedTree) -> ET.Element | None:
     """The main tree's SubTree model: its initial values as ports with defaults, its declared keys as ports."""
     ports = []
+    scalar = {bool: "bool", int: "int", float: "double", str: "std::string"}
     for key, value in loaded.initial.items():
         if isinstance(value, (bool, int, float, str)):
-            typ = {bool: "bool", int: "int", float: "double", str: "std::string"}[type(value)]
-            ports.append(("inout_port", {"name": entry(key), "type": typ, "default": _literal(value)}, loaded.keys.get(key, "")))
+            typ = scalar[type(value)]
+        elif isinstance(value, (list, tuple)) and value and all(type(v) is type(value[0]) in scalar for v in value):
+            typ = f"std::vector<{scalar[type(value[0])]}>"  # BehaviorTree.CPP's a;b;c
+        else:
+            continue
+        ports.append(("inout_port", {"name": entry(key), "type": typ, "default": _literal(value)}, loaded.keys.get(key, "")))
     for key, doc in loaded.keys.items():
         if key not in loaded.initial:
             ports.append(("inout_port", {"name": entry(key)}, doc))
     if not ports:
         return None
+    for _, attrs, _ in ports:  # a state key the file declares: its values, for rowpilot import
+        values = loaded.key_values.get("/" + attrs["name"].replace("__", "/"))
+        if values:
+            attrs["values"] = _literal(list(values))
     elem = ET.Element("SubTree", {"ID": tid})
     for direction, attrs, doc in ports:
         port = ET.SubElement(elem, direction, attrs)

@@ -66,6 +66,7 @@ LEAF_ALIASES = {"AlwaysSuccess": "Success", "AlwaysFailure": "Failure"}
 #: BehaviorTree.CPP's scripting attributes: preconditions and postconditions run scripts rowpilot has none of.
 SCRIPTED = ("_skipIf", "_successIf", "_failureIf", "_while", "_onSuccess", "_onFailure", "_post", "_onHalted")
 IGNORED = ("_uid", "_fullpath", "_description")
+_VECTOR = re.compile(r"^std::vector<(.+)>$")
 _SWITCH = re.compile(r"^Switch([2-9])$")
 _REF = re.compile(r"^\{([^{}]*)\}$")
 
@@ -86,6 +87,7 @@ class Elem:
     attrs: dict[str, str]
     where: Where
     children: list["Elem"] = field(default_factory=list)
+    text: str = ""
 
     def get(self, name: str, default: str | None = None) -> str | None:
         return self.attrs.get(name, default)
@@ -111,12 +113,17 @@ def parse(path: Path, display: str) -> Elem:
     def end(tag: str) -> None:
         stack.pop()
 
+    def text(data: str) -> None:
+        if stack:
+            stack[-1].text += data
+
     def doctype(*_: Any) -> None:
         raise FileError(Where(display, parser.CurrentLineNumber, parser.CurrentColumnNumber + 1),
                         "a DOCTYPE is not allowed (BehaviorTree.CPP XML has none; entities could expand without bound)")
 
     parser.StartElementHandler = start
     parser.EndElementHandler = end
+    parser.CharacterDataHandler = text
     parser.StartDoctypeDeclHandler = doctype
     try:
         parser.Parse(data, True)
@@ -143,7 +150,7 @@ class _Importer:
         self.key_values = {k: v.values for k, v in keymod.KEYS.items() if v.values}
         self.subtrees: dict[str, Any] = {}
         self.building: list[str] = []
-        self.declared: dict[str, str] = {}
+        self.declared: dict[str, Any] = {}
         self.initial: dict[str, Any] = {}
 
     def fail(self, e: Elem, message: str) -> FileError:
@@ -207,8 +214,12 @@ class _Importer:
             if not name:
                 raise self.fail(port, "a port needs a name")
             key = entry_key(name)
-            if key not in self.known_keys:
-                self.declared[key] = ""
+            if key not in keymod.KEYS:  # a key of the file's own (keys:): its description and values
+                doc = (port.text or port.get("description") or "").strip()
+                values = [_scalar(v, None) for v in (port.get("values") or "").split(";") if v != ""]
+                self.declared[key] = {"doc": doc, "values": values} if values else doc
+                if values:
+                    self.key_values[key] = tuple(values)
                 self.known_keys.add(key)
             if "default" in port.attrs:
                 self.initial[key] = self.initial_value(port, key, port.attrs["default"])
@@ -216,6 +227,10 @@ class _Importer:
     def initial_value(self, port: Elem, key: str, text: str) -> Any:
         declared = keymod.KEYS.get(key)
         typ = port.get("type", "")
+        vector = _VECTOR.match(typ)
+        if vector:  # a list, a;b;c
+            item = {"int": int, "double": float, "float": float, "bool": bool, "std::string": str}.get(vector.group(1))
+            return [_scalar(t, item) for t in text.split(";") if t != ""]
         scalar = declared.scalar if declared is not None else {"int": int, "double": float, "float": float, "bool": bool,
                                                                "std::string": str}.get(typ)
         value = _scalar(text, scalar)
@@ -254,12 +269,13 @@ class _Importer:
         if tag == "Parallel":
             return self.parallel(e, scope)
         if tag == "ParallelSuccessOnSelected":
-            self.only(e, ("selected",))
+            self.only(e, ("selected", "_synchronise"))
             children = self.children(e, scope)
             names = [n for n in (e.get("selected") or "").split(";") if n]
             if not names:
                 raise self.fail(e, "ParallelSuccessOnSelected needs selected=\"child;names\"")
-            return {"parallel": self.name(e, tag), "policy": "success_on_selected", "selected": names, "children": children}
+            return self.synchronise(e, {"parallel": self.name(e, tag), "policy": "success_on_selected", "selected": names,
+                                        "children": children})
         m = _SWITCH.match(tag)
         if m:
             return self.switch(e, int(m.group(1)), scope)
@@ -286,8 +302,17 @@ class _Importer:
             raise self.fail(e, f"{e.tag} needs at least one child")
         return [self.node(c, scope) for c in e.children]
 
+    def synchronise(self, e: Elem, out: dict[str, Any]) -> dict[str, Any]:
+        """``_synchronise="false"`` (the export's): a parallel whose finished children tick again."""
+        text = e.get("_synchronise")
+        if text is not None:
+            if text not in ("true", "false"):
+                raise self.fail(e, f"_synchronise is true or false, not {text!r}")
+            out["synchronise"] = text == "true"
+        return out
+
     def parallel(self, e: Elem, scope: "_Scope") -> dict[str, Any]:
-        self.only(e, ("success_count", "failure_count"))
+        self.only(e, ("success_count", "failure_count", "_synchronise"))
         children = self.children(e, scope)
         n = len(children)
 
@@ -309,7 +334,10 @@ class _Importer:
         else:
             raise self.fail(e, f"Parallel with success_count {success} and failure_count {failure} of {n} children has no "
                             f"py_trees policy: success_on_all is {n} and 1, success_on_one 1 and {n}")
-        return {"parallel": self.name(e, "Parallel"), "policy": policy, "children": children}
+        out = {"parallel": self.name(e, "Parallel"), "policy": policy, "children": children}
+        if policy == "success_on_one":
+            return out
+        return self.synchronise(e, out)
 
     def switch(self, e: Elem, n: int, scope: "_Scope") -> dict[str, Any]:
         self.only(e, ("variable", *(f"case_{i}" for i in range(1, n + 1))))

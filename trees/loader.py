@@ -138,6 +138,7 @@ class LoadedTree:
     keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
     details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
+    key_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # declared state keys of ``keys`` -> values
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -194,7 +195,8 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details)
+        values = {k: self.key_values[k] for k in self.extra_keys if k in self.key_values}
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details, values)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""

@@ -1,7 +1,7 @@
 """Every code block of the README and the docs pages runs, or is checked for what it claims.
 
 Each page is one test: its blocks, in order, in a fresh folder holding copies of the repository's
-trees/, sim/ and sweeps/ (and tests/ linked), with this environment's ``rowpilot`` first on PATH and
+trees/, sim/, sweeps/ and scenarios/ (and tests/ linked), with this environment's ``rowpilot`` first on PATH and
 ``.venv`` pointing at it, so ``rowpilot ...`` and ``.venv/bin/rowpilot ...`` both run what is
 installed. What a block's ``docs-test`` comment means: tests/support/doc_blocks.py. A page with slow
 blocks runs without them in the fast set and whole in the slow set.
@@ -32,7 +32,7 @@ def _id(page: Path) -> str:
 def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
     work = tmp_path / "work"
     work.mkdir()
-    for folder in ("trees", "sweeps"):
+    for folder in ("trees", "sweeps", "scenarios"):
         shutil.copytree(REPO / folder, work / folder, ignore=shutil.ignore_patterns("*.py", "__pycache__", "*.so"))
     shutil.copytree(REPO / "sim" / "fields", work / "sim" / "fields")
     (work / "tests").symlink_to(REPO / "tests")

@@ -129,3 +129,19 @@ def test_a_doctype_is_refused(tmp_path: Path, capsys) -> None:
     path.write_text('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaa">]>\n<root BTCPP_format="4"/>\n')
     assert main(["import", str(path)]) == 2
     assert f"{path}:2:" in capsys.readouterr().err
+
+
+def test_what_behaviortree_cpp_has_no_attribute_for_comes_back(tmp_path: Path) -> None:
+    tree = tmp_path / "t.yaml"
+    tree.write_text(
+        "keys: {/my/mode: {doc: the mode, values: [A, B]}}\n"
+        "initial: {my/mode: A, field/aisles: 3}\n"
+        "tree:\n  parallel: Root\n  policy: success_on_all\n  synchronise: false\n  children:\n"
+        "    - leaf: Check\n      key: my/mode\n      value: A\n"
+        "    - one_shot: Once\n      policy: on_completion\n      child:\n        leaf: Success\n")
+    back = imported(tmp_path, exported(tmp_path, tree))
+    loaded = load_tree(back)
+    assert loaded.root.policy.synchronise is False and loaded.initial == {"/my/mode": "A", "/field/aisles": 3}
+    assert "/my/mode" in loaded.keys
+    assert type(loaded.root.children[1]).__name__ == "OneShot"
+    assert nodes(export(loaded).xml) == nodes(export(load_tree(tree)).xml)
