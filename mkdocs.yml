@@ -42,6 +42,7 @@ nav:
       - Run on hardware: tutorials/hardware.md
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
+      - Test a mission: testing-missions.md
   - Reference:
       - Commands: reference/commands.md
       - The tree language: reference/tree-language.md
@@ -51,7 +52,7 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, field-mission.md, real-fields.md, mujoco.md, testing-missions.md) join
+  # Other pages (safety.md, field-mission.md, real-fields.md, mujoco.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md
