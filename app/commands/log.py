@@ -69,10 +69,12 @@ def run(args: argparse.Namespace) -> int:
     elif not uids:
         streams.append(log.board())
     shown = 0
+    # Half a millisecond of slack: SQLite's transitions of one tick are a microsecond apart (a unique key).
+    slack = 5e-4
     for row in heapq.merge(*streams, key=lambda r: r.t):
-        if args.start is not None and row.t < args.start - 1e-9:
+        if args.start is not None and row.t < args.start - slack:
             continue
-        if args.end is not None and row.t > args.end + 1e-9:
+        if args.end is not None and row.t > args.end + slack:
             break
         print(line(row, log.paths), file=out)
         shown += 1
