@@ -14,6 +14,7 @@ so); the SQLite log keeps logging the blackboard.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Any, Callable
@@ -40,11 +41,13 @@ def check(args: argparse.Namespace) -> None:
             continue
         if what == "--btlog" and path.suffix != ".btlog":
             raise UsageError(f"--btlog {path}: the name must end in .btlog (Groot2 opens no other)")
-        try:
-            with open(path, "ab"):
-                pass
-        except OSError as exc:
-            raise UsageError(f"{what} {path}: cannot write: {exc.strerror}") from None
+        # Checked without creating it: a run refused later must not leave an empty log behind.
+        folder = path.parent if str(path.parent) else Path(".")
+        if not folder.is_dir():
+            raise UsageError(f"{what} {path}: cannot write: no such folder {folder}")
+        if not os.access(path if path.exists() else folder, os.W_OK) or path.is_dir():
+            raise UsageError(f"{what} {path}: cannot write: permission denied" if not path.is_dir()
+                             else f"{what} {path}: cannot write: it is a folder")
 
 
 def wanted(args: argparse.Namespace) -> bool:

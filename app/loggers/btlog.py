@@ -53,11 +53,20 @@ class BtlogWriter:
         if Path(path).suffix != ".btlog":
             raise ValueError(f"{path}: a FileLogger2 log's name ends in .btlog (Groot2 opens no other)")
         self.path = str(path)
-        self.fd: int | None = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
         data = xml.encode("utf-8")
         self.first_us = time.time_ns() // 1000
         header = MAGIC + bytes([PROTOCOL]) + struct.pack("<i", len(data)) + data + struct.pack("<q", self.first_us)
-        _write_all(self.fd, header)
+        # The header goes to a file of another name, renamed into place whole: a log is never without one.
+        part = f"{self.path}.part"
+        fd = os.open(part, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        try:
+            _write_all(fd, header)
+            os.replace(part, self.path)
+        except BaseException:
+            os.close(fd)
+            os.unlink(part)
+            raise
+        self.fd: int | None = fd
         self.written = 0  # transitions written so far
         self.queue: deque[tuple[int, list[tuple[int, int, int]]]] = deque()
         self.flush_every = flush_every

@@ -109,7 +109,7 @@ def test_replay_render_every_must_be_positive(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("command", ["sim", "run", "replay", "validate", "show", "schema", "keys", "export", "sweep",
-                                     "sim serve"])
+                                     "sim serve", "test", "log", "import"])
 def test_every_subcommand_help_has_a_description_and_an_example(command: str) -> None:
     r = rowpilot(*command.split(), "--help")
     assert r.returncode == 0

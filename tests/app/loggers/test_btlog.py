@@ -134,8 +134,8 @@ def test_sigkill_leaves_readable_logs(tmp_path: Path) -> None:
                              "--log", str(db)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and (not btlog.exists() or read_btlog(btlog).transitions.__len__() < 200):
-            time.sleep(0.1)
+        while time.monotonic() < deadline and (not btlog.exists() or len(read_btlog(btlog).transitions) < 200):
+            time.sleep(0.1)  # (the log is there whole from the start: its header is renamed into place)
         time.sleep(0.3)
     finally:
         os.kill(proc.pid, signal.SIGKILL)

@@ -48,7 +48,7 @@ def test_the_full_tree_is_the_export_with_a_uid_on_every_node(monitored) -> None
     uids = [int(e.get("_uid")) for e in nodes]
     assert sorted(uids) == list(range(1, len(uids) + 1))
     # every py_trees node has a uid; each SubTree element adds one more
-    assert len(uids) == sum(1 for _ in runner.root.iterate()) + len(doc.findall(".//SubTree"))
+    assert len(uids) == sum(1 for _ in runner.root.iterate()) + sum(1 for e in nodes if e.tag == "SubTree")
 
 
 def test_statuses_follow_the_ticks(monitored) -> None:
