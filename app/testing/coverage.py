@@ -28,7 +28,7 @@ from py_trees.common import Status
 from rowpilot.core import keys as keymod
 from rowpilot.trees import LoadedTree, load_tree
 
-_INDEX = {Status.SUCCESS: 1, Status.FAILURE: 2, Status.RUNNING: 3}
+_INDEX = {Status.SUCCESS: 1, Status.FAILURE: 2, Status.RUNNING: 3, Status.INVALID: 4}  # 4: counted nowhere
 _STORAGE = py_trees.blackboard.Blackboard.storage
 
 Path_ = tuple[int, ...]
@@ -51,21 +51,20 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
 
     def __init__(self, keys: list[str] | None = None) -> None:
         super().__init__(full=False)
-        self.counts: dict[int, list[int]] = {}  # id(node) -> [ticks, success, failure, running]
-        self.nodes: dict[int, py_trees.behaviour.Behaviour] = {}  # keeps the nodes (and so their ids) alive
+        # node -> [ticks, success, failure, running, invalid]; nodes hash by identity, and are kept alive here
+        self.counts: dict[py_trees.behaviour.Behaviour, list[int]] = {}
         self.keys = list(keys or ())
         self.seen: dict[str, set[Any]] = {k: set() for k in self.keys}
         self.ticks = 0
 
     def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
-        c = self.counts.get(id(behaviour))
-        if c is None:
-            c = self.counts[id(behaviour)] = [0, 0, 0, 0]
-            self.nodes[id(behaviour)] = behaviour
+        # Called for every node every tick reaches: a dictionary lookup and two additions.
+        try:
+            c = self.counts[behaviour]
+        except KeyError:
+            c = self.counts[behaviour] = [0, 0, 0, 0, 0]
         c[0] += 1
-        i = _INDEX.get(behaviour.status)
-        if i is not None:
-            c[i] += 1
+        c[_INDEX[behaviour.status]] += 1
 
     def finalise(self) -> None:
         self.ticks += 1
@@ -81,9 +80,9 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
         def walk(node: py_trees.behaviour.Behaviour, place: Path_) -> None:
             if getattr(node, "rowpilot_stand_in", None) is not None:
                 return
-            c = self.counts.get(id(node))
+            c = self.counts.get(node)
             if c is not None:
-                out[place] = list(c)
+                out[place] = c[:4]
             for i, child in enumerate(node.children):
                 walk(child, (*place, i))
 
