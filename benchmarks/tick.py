@@ -146,6 +146,23 @@ def runner_variant(engine: str, guard: bool = True) -> tuple[Callable[[], Any], 
     return runner.tick, src, runner.root
 
 
+class _NoVisit(py_trees.visitors.VisitorBase):
+    """A visitor that does nothing: what any visitor costs (the engine's visiting path)."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        pass
+
+
+def visitor_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine="rowpilot")
+    runner.tree.visitors.append(_NoVisit())
+    return runner.tick, src, runner.root
+
+
 def coverage_variant(btlog: bool = False, coverage: bool = True) -> tuple[Callable[[], Any], BufferSource, Any]:
     """The engine runner with ``--coverage``'s visitor and/or ``--btlog``'s logger on it (app/testing, app/loggers)."""
     import tempfile
@@ -324,6 +341,7 @@ def spread(xs: list[float]) -> str:
 
 VARYING = "the same, distances varying every turn"
 COVERAGE = "the same, --coverage on"
+VISITOR = "the same, a visitor that does nothing"
 BTLOG = "the same, --btlog on (this thread's part)"
 FLOOR_VARYING = "the floor, distances varying every turn"
 
@@ -336,6 +354,7 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         VARYING: lambda: runner_variant("rowpilot"),
         "the same, clock bound (LIDAR freshness judged)": clock_variant,
         "the same without the tree guard's checks": lambda: runner_variant("rowpilot", guard=False),
+        VISITOR: visitor_variant,
         COVERAGE: coverage_variant,
         BTLOG: lambda: coverage_variant(btlog=True, coverage=False),
         "the same, --coverage and --btlog": lambda: coverage_variant(btlog=True),
@@ -604,8 +623,9 @@ def main() -> None:
 
     print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
     cov_m, log_m = statistics.median(results[COVERAGE]), statistics.median(results[BTLOG])
+    visit_m = statistics.median(results[VISITOR])
     writer, written = btlog_writer_cost(args.ticks)
-    print(f"  --coverage: +{cov_m - base:.1f} µs a tick (×{cov_m / base:.2f}); --btlog: +{log_m - base:.1f} µs on the tick "
+    print(f"  --coverage: +{cov_m - base:.1f} µs a tick (×{cov_m / base:.2f}; any visitor: +{visit_m - base:.1f}); --btlog: +{log_m - base:.1f} µs on the tick "
           f"thread (×{log_m / base:.2f}), and its writer thread {writer:.1f} µs a tick ({written} transitions "
           f"for {args.ticks} ticks); both off is the engine's line above")
 
