@@ -1,6 +1,7 @@
 """Simulator speed: headless runs against real time, where a tick's time goes, full LIDAR scans per second.
 
     python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
+    python benchmarks/sim.py --world [--rounds N]     # only the 2D and MuJoCo worlds side by side
 
 Prints figures for the README; it asserts nothing. The targets: headless
 ``rowpilot sim`` at 100 Hz at least 100x real time on the default field
@@ -17,6 +18,15 @@ with both, alternately, and the ratio of the medians printed: the machine's
 drift then hits both alike. ``--pure`` does the same with this interpreter
 importing the compiled modules' sources (``rowpilot/compiled.py``): the
 compiled build against the same code interpreted.
+
+The worlds' section (all of it with ``--world``, and at the end of a full
+run when the ``mujoco`` extra is installed): plain ``rowpilot sim`` (the
+default field, the field mission, 800 s) in the 2D world and in the MuJoCo
+world (target: at least 20x real time on one core), each a fresh process,
+simulated s per CPU s of ``Simulation.run``; what a MuJoCo tick costs
+(physics steps, rays, the rest of ``advance``); and the MuJoCo tank's
+measured cruise speed against the motor mapping and its pivot rate against
+the track width's (the skid the contacts give).
 """
 
 from __future__ import annotations
@@ -54,13 +64,13 @@ RUNS = {
 }
 
 
-def child(name: str) -> None:
+def child(name: str, world: str = "2d") -> None:
     """One run, in this process: prints {"sim_s", "cpu_s"} as JSON (the parent runs this script)."""
     tree, field_name, duration, flags = RUNS[name]
     field = load_field(FIELDS_DIR / field_name)
     if not flags:
         field = dataclasses.replace(field, flags=())
-    sim = Simulation(field, tree, rate=100.0, seed=0)
+    sim = Simulation(field, tree, rate=100.0, seed=0, world=world)
     start = time.process_time()
     result = sim.run(duration)
     print(json.dumps({"sim_s": result["sim_time"], "cpu_s": time.process_time() - start}))
@@ -195,6 +205,107 @@ def bench_advance(n: int = 5000) -> float:
     return (time.perf_counter() - start) / n * 1e6
 
 
+#: The worlds' figure: plain `rowpilot sim`'s run (the default field, the field mission, the field's 800 s).
+WORLD_RUN = "field_mission.yaml, default field, 800 s (plain `rowpilot sim`: the field's duration; GoHome from 150 s)"
+
+
+def world_figures(rounds: int) -> None:
+    """The 2D and the MuJoCo worlds side by side (the module docstring)."""
+    from rowpilot.sim.worlds import WORLDS, WorldUnavailable, require
+
+    try:
+        require("mujoco")
+    except WorldUnavailable as exc:
+        print(f"worlds: {exc}")
+        return
+    print(f"the worlds side by side, {WORLD_RUN}, simulated s per CPU s, median (min–max) of {rounds} runs "
+          f"(load average {os.getloadavg()[0]:.1f}):")
+    figures: dict[str, list[float]] = {w: [] for w in WORLDS}
+    for r in range(rounds):
+        for world in (WORLDS if r % 2 == 0 else WORLDS[::-1]):
+            done = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", WORLD_RUN, "--child-world", world],
+                                  capture_output=True, text=True, check=True)
+            fig = json.loads(done.stdout.splitlines()[-1])
+            figures[world].append(fig["sim_s"] / fig["cpu_s"])
+    for world in WORLDS:
+        target = " (target >= 20x)" if world == "mujoco" else ""
+        print(f"  {world:6s} {spread(figures[world])}{target}")
+    p = bench_mujoco_tick()
+    print(f"  a MuJoCo tick (10 ms at 100 Hz, default field, cruising): physics {p['physics']:.0f} µs "
+          f"({p['steps']:.0f} steps of {p['step']:.1f} µs), rays {p['rays']:.0f} µs ({p['per_ray']:.1f} µs each), "
+          f"the rest of advance {p['rest']:.0f} µs; advance {p['advance']:.0f} µs")
+    speed, mapped, omega, ideal = mujoco_drive_figures()
+    print(f"  MuJoCo tank, flat ground: command 70 cruises at {speed:.4f} m/s (the mapping: {mapped:.4f}, "
+          f"{100 * (speed / mapped - 1):+.1f}%); a pivot (70/120) turns at {omega:.3f} rad/s against "
+          f"{ideal:.3f} from the track width: skid {ideal / omega:.2f} (the 2D default: 1.0)")
+
+
+def bench_mujoco_tick(ticks: int = 2000) -> dict[str, float]:
+    """Mean µs of a MuJoCo World.advance(0.01) cruising down aisle 0, and of its physics steps and rays."""
+    import mujoco
+
+    from rowpilot.sim.mujoco import MujocoWorld
+
+    world = MujocoWorld(load_field(DEFAULT_FIELD), seed=0)
+    for _ in range(100):
+        world.advance(0.01, 70, 70)
+    clock = time.thread_time_ns
+    start = clock()
+    for _ in range(ticks):
+        world.advance(0.01, 70, 70)
+    advance = (clock() - start) / ticks / 1000
+    m, d = world.model, world.data
+    start = clock()
+    for _ in range(ticks):
+        mujoco.mj_step(m, d)
+    step = (clock() - start) / ticks / 1000
+    site = m.site("lidar").id
+    pnt, gid = d.site_xpos[site].copy(), np.zeros(1, dtype=np.int32)
+    from rowpilot.sim.mujoco.scene import RAY_GROUPS
+
+    angles = np.radians(np.arange(360))
+    vecs = np.stack([np.cos(angles), np.sin(angles), np.zeros(360)], axis=1)
+    start = clock()
+    for k in range(ticks):
+        mujoco.mj_ray(m, d, pnt, vecs[k % 360], RAY_GROUPS, 1, -1, gid)
+    per_ray = (clock() - start) / ticks / 1000
+    steps = 0.01 * world.model.opt.timestep ** -1
+    rays = world.lidar.rate * 0.01 * per_ray
+    return {"advance": advance, "step": step, "steps": steps, "physics": steps * step, "per_ray": per_ray, "rays": rays,
+            "rest": advance - steps * step - rays}
+
+
+def mujoco_drive_figures() -> tuple[float, float, float, float]:
+    """(cruise m/s at command 70, the mapping's, pivot rad/s, the track width's) on open flat ground."""
+    import tempfile
+
+    from rowpilot.sim.mujoco import MujocoWorld
+    from rowpilot.sim.robot import tread_percent
+
+    text = ("beds: {count: 2, width: 0.8, length: 1.0}\naisle_width: 0.9\nheadland: 12.0\n"
+            "start: {x: 3.0, y: 0.0, heading: 0}\nhome: {x: -1.0, y: 0.0}\n")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "open.yaml")
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        field = load_field(path)
+    world = MujocoWorld(field, seed=0)
+    for _ in range(100):
+        world.advance(0.01, 70, 70)
+    x0 = world.pose[0]
+    for _ in range(300):
+        world.advance(0.01, 70, 70)
+    speed = (world.pose[0] - x0) / 3.0
+    mapped = tread_percent(70, field.robot) * field.robot.tread_speed
+    for _ in range(100):
+        world.advance(0.01, 120, 70)
+    h0 = world.tank.state.heading
+    for _ in range(400):
+        world.advance(0.01, 120, 70)
+    omega = (world.tank.state.heading - h0) / 4.0
+    return speed, mapped, omega, 2 * mapped / field.robot.track_width
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=300.0, help="simulated seconds of the `rowpilot sim` process run (default 300)")
@@ -203,10 +314,17 @@ def main() -> None:
     ap.add_argument("--against", metavar="PYTHON", help="also run every headless figure with this interpreter, alternately")
     ap.add_argument("--pure", action="store_true",
                     help="also run every headless figure from the compiled modules' sources (ROWPILOT_PURE_PYTHON=1), alternately")
+    ap.add_argument("--world", action="store_true", help="only the 2D and MuJoCo worlds side by side")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--child-world", default="2d", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        child(args.child)
+        child(args.child, args.child_world)
+        return
+    if args.world:
+        print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+              f"numpy {np.__version__}; load average {os.getloadavg()[0]:.1f}")
+        world_figures(args.rounds)
         return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
@@ -254,6 +372,7 @@ def main() -> None:
         print(f"full 360-ray scans, {name}: {rate:,.0f} scans/s{target}; exact: {rays - bad} of {rays} rays "
               f"equal to the reference to the millimetre")
     print(f"World.advance(0.002 s) (rowpilot sim serve's real-time step): {bench_advance():.0f} us")
+    world_figures(args.rounds)
 
 
 if __name__ == "__main__":

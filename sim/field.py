@@ -38,6 +38,8 @@ __all__ = [
     "LidarSpec",
     "FlagWindow",
     "Aisle",
+    "Terrain",
+    "Solid",
     "load_field",
     "field_from_dict",
 ]
@@ -57,6 +59,9 @@ class RobotSpec:
     accel: float | None = None  # m/s^2 per tread; None = speeds change at once
     slip: float = 0.0  # fraction of tread speed lost to longitudinal slip
     skid: float = 1.0  # effective track width / track width (skid-steer turning loss, >= 1)
+    # The MuJoCo world's (sim/mujoco/); the 2D world has no mass and no contacts.
+    mass: float = 30.0  # kg, the whole tank
+    friction: float = 0.8  # tread-ground Coulomb friction coefficient
 
 
 @dataclass(frozen=True)
@@ -70,6 +75,9 @@ class LidarSpec:
     noise: float = 0.0  # m, standard deviation of the range noise
     dropout: float = 0.0  # probability that a sample reports no return (0)
     missed: float = 0.0  # probability that a sample sends no packet at all
+    # The MuJoCo world's (sim/mujoco/); the 2D world scans in the plane of the plant lines.
+    height: float = 0.25  # m, the scan's centre above the ground under the robot
+    tilt_deg: float = 0.0  # the scan plane's pitch: > 0 dips its front towards the ground
 
     @property
     def packet_rate(self) -> float:
@@ -94,6 +102,49 @@ class Aisle:
     half_width: float  # centre line to plant line
     x0: float  # where the beds begin
     x1: float  # where they end
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """The ground under the field (``terrain:``); absent = flat. Only the MuJoCo world models it.
+
+    A plane rising ``slope_along_deg`` towards +x (along the beds) and
+    ``slope_across_deg`` towards +y, carrying bumps in the aisles and
+    headlands: an egg-crate ``bump_height`` m crest to trough and
+    ``bump_wavelength`` m crest to crest (phases from the field's ``seed``).
+    """
+
+    slope_along_deg: float = 0.0
+    slope_across_deg: float = 0.0
+    bump_height: float = 0.0
+    bump_wavelength: float = 1.0
+
+    @property
+    def flat(self) -> bool:
+        return self.slope_along_deg == 0.0 and self.slope_across_deg == 0.0 and self.bump_height == 0.0
+
+
+@dataclass(frozen=True)
+class Solid:
+    """One 3D primitive of the field, standing on the ground (the MuJoCo world builds its scene of these).
+
+    ``shape`` 'box': centred on (x, y), ``half`` = (half its length along
+    ``yaw``, half its width across); 'cylinder': ``half`` = (radius, radius).
+    ``top`` is its height above the ground (m). ``kind`` is 'bed' (the raised
+    bed's soil), 'canopy' (a plant line's canopy), 'plant' or 'obstacle';
+    ``what`` names it as collisions do; ``window`` is when it is there
+    (from, to, s; -inf/inf for always).
+    """
+
+    kind: str
+    what: str
+    shape: str
+    x: float
+    y: float
+    half: tuple[float, float]
+    yaw: float
+    top: float
+    window: tuple[float, float] = (-math.inf, math.inf)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +176,11 @@ class Field:
     # obstacles that are always there. Timed obstacles (a person who walks away) have finite ones.
     segment_times: np.ndarray | None = None
     circle_times: np.ndarray | None = None
+    # 3D, for the MuJoCo world (sim/mujoco/); the 2D world ignores them.
+    bed_height: float = 0.15  # m, the raised beds above the ground
+    plant_height: tuple[float, float] = (0.30, 0.40)  # m above the ground, the range plants are drawn from
+    terrain: Terrain = field(default_factory=Terrain)
+    solids: tuple[Solid, ...] = ()  # beds, canopies, plants and obstacles as 3D primitives
 
     @property
     def timed(self) -> bool:
@@ -200,12 +256,18 @@ def field_from_dict(data: MarkedDict, path: Path | None = None) -> Field:
 
 
 _TOP = ("name", "seed", "beds", "aisle_width", "headland", "margin", "plants", "obstacles", "start", "home",
-        "robot", "lidar", "flags", "duration")
-_BEDS = ("count", "width", "length")
-_PLANTS = ("layout", "spacing", "radius", "missing", "gaps", "random_gaps")
-_ROBOT = ("tread_speed", "track_width", "length", "width", "command", "accel", "slip", "skid")
+        "robot", "lidar", "flags", "duration", "terrain")
+_BEDS = ("count", "width", "length", "height")
+_PLANTS = ("layout", "spacing", "radius", "missing", "gaps", "random_gaps", "height")
+_ROBOT = ("tread_speed", "track_width", "length", "width", "command", "accel", "slip", "skid", "mass", "friction")
 _COMMAND = ("neutral", "span", "deadband")
-_LIDAR = ("baud", "range", "min_range", "offset", "rotation", "start_angle", "noise", "dropout", "missed")
+_LIDAR = ("baud", "range", "min_range", "offset", "rotation", "start_angle", "noise", "dropout", "missed",
+          "height", "tilt_deg")
+_TERRAIN = ("slope_along_deg", "slope_across_deg", "bumps")
+_BUMPS = ("height", "wavelength")
+CANOPY_PIECE = 0.5  # m: a plant line's canopy is boxes this long (or shorter), each its own height
+OBSTACLE_HEIGHT = 1.0  # m, an obstacle without 'height'
+
 _POSE = ("aisle", "x", "y", "heading", "offset")
 
 
@@ -217,6 +279,7 @@ class _Reader:
     def __init__(self, data: MarkedDict, path: Path | None) -> None:
         self.data = data
         self.path = path
+        self._obstacle_solids: list[Solid] = []
 
     # -- small checked getters -------------------------------------------------
     @staticmethod
@@ -307,6 +370,10 @@ class _Reader:
         robot = self._robot(d)
         lidar = self._lidar(d)
         flags = self._flags(d)
+        bed_height, plant_height, terrain = self._third_dimension(d, beds)
+        plant_segs, plant_circles = len(segs) - len(osegs), len(circles) - len(ocircles)
+        solids = _solids(shape, bed_height, plant_height, segs[:plant_segs], seg_kinds[:plant_segs],
+                         circles[:plant_circles], circle_kinds[:plant_circles], self._obstacle_solids, seed)
         aisles = tuple(
             Aisle(k, -k * shape.pitch, aisle / 2, 0.0, length) for k in range(count - 1)
         )
@@ -334,6 +401,10 @@ class _Reader:
             aisles=aisles,
             segment_times=np.array(seg_times, dtype=float).reshape(-1, 2),
             circle_times=np.array(circle_times, dtype=float).reshape(-1, 2),
+            bed_height=bed_height,
+            plant_height=plant_height,
+            terrain=terrain,
+            solids=solids,
         )
         self._check_start(f, d)
         return f
@@ -418,7 +489,8 @@ class _Reader:
                                                "{box: [x0, y0, x1, y1]}, each with optional 'from' and 'to' (s)")
         for i, o in enumerate(obs):
             where = obs.at(i) if isinstance(obs, MarkedList) else d.at("obstacles")
-            o = self._fields(o, where, ("circle", "radius", "box", "name", "from", "to"), "an obstacle")
+            o = self._fields(o, where, ("circle", "radius", "box", "name", "from", "to", "height"), "an obstacle")
+            top = self._num(o, "height", OBSTACLE_HEIGHT, lo=0, lo_open=True, hi=10.0)  # the MuJoCo world's
             # A timed obstacle is there from 'from' (default: the start) until 'to' (default: the end).
             t_from = self._num(o, "from", None, lo=0)
             t_to = self._num(o, "to", None, lo=0)
@@ -436,6 +508,7 @@ class _Reader:
                 circles.append([x, y, r])
                 ckinds.append(label)
                 circle_times.append(window)
+                self._obstacle_solids.append(Solid("obstacle", label, "cylinder", x, y, (r, r), 0.0, top, tuple(window)))
             elif "box" in o:
                 if "radius" in o:
                     raise FileError(o.key_at("radius"), "'radius' is for circle obstacles")
@@ -449,6 +522,8 @@ class _Reader:
                     segs.append(seg)
                     kinds.append(label)
                     seg_times.append(window)
+                self._obstacle_solids.append(Solid("obstacle", label, "box", (x0 + x1) / 2, (y0 + y1) / 2,
+                                                   ((x1 - x0) / 2, (y1 - y0) / 2), 0.0, top, tuple(window)))
             else:
                 raise FileError(where, "an obstacle needs 'circle: [x, y]' with 'radius', or 'box: [x0, y0, x1, y1]'")
         return segs, kinds, circles, ckinds, seg_times, circle_times
@@ -497,6 +572,8 @@ class _Reader:
             accel=self._num(r, "accel", None, lo=0, lo_open=True),
             slip=self._num(r, "slip", base.slip, lo=0, hi=0.95),
             skid=self._num(r, "skid", base.skid, lo=1.0),
+            mass=self._num(r, "mass", base.mass, lo=0, lo_open=True, hi=10_000.0),
+            friction=self._num(r, "friction", base.friction, lo=0, lo_open=True, hi=5.0),
         )
         if spec.track_width > spec.width:
             raise FileError(r.at("track_width"), f"'track_width' {spec.track_width} is wider than the footprint {spec.width}")
@@ -521,6 +598,8 @@ class _Reader:
             noise=self._num(m, "noise", base.noise, lo=0),
             dropout=self._num(m, "dropout", base.dropout, lo=0, hi=1),
             missed=self._num(m, "missed", base.missed, lo=0, hi=1),
+            height=self._num(m, "height", base.height, lo=0, lo_open=True, hi=3.0),
+            tilt_deg=self._num(m, "tilt_deg", base.tilt_deg, lo=-30.0, hi=30.0),
         )
         if spec.min_range >= spec.range:
             raise FileError(m.at("min_range"), "'min_range' must be below 'range'")
@@ -547,6 +626,39 @@ class _Reader:
                 raise FileError(item.at("to"), f"'to' ({end}) must be after 'from' ({start})")
             out.append(FlagWindow(name, start, end))
         return tuple(out)
+
+    def _third_dimension(self, d: MarkedDict, beds: MarkedDict) -> tuple[float, tuple[float, float], Terrain]:
+        """beds.height, plants.height and terrain: what only the MuJoCo world models."""
+        base = Field.__dataclass_fields__
+        bed_height = self._num(beds, "height", base["bed_height"].default, lo=0, hi=2.0)
+        plants = d.get("plants", _empty_at(d))  # (checked a mapping by _plants)
+        plant_height: tuple[float, float] = base["plant_height"].default
+        if "height" in plants:
+            v = plants["height"]
+            lo, hi = (v, v) if _number(v) else self._pair(plants, "height")
+            if not 0 < lo <= hi <= 5.0:
+                raise FileError(plants.at("height"), "'height' is [min, max] m above the ground with 0 < min <= max <= 5, "
+                                                     f"or one number, not {v!r}")
+            plant_height = (float(lo), float(hi))
+        if plant_height[0] <= bed_height:
+            where = plants.at("height") if "height" in plants else beds.at("height") if "height" in beds else beds.where
+            raise FileError(where, f"plants must stand above the beds: plants.height {list(plant_height)} is m above the "
+                                   f"ground, beds.height is {bed_height}")
+        terrain = Terrain()
+        if d.get("terrain") is not None:
+            t = self._fields(d["terrain"], d.at("terrain"), _TERRAIN, "'terrain'")
+            bumps_height, wavelength = 0.0, Terrain.bump_wavelength
+            if t.get("bumps") is not None:
+                b = self._fields(t["bumps"], t.at("bumps"), _BUMPS, "'bumps'")
+                bumps_height = self._num(b, "height", lo=0, hi=0.5)
+                wavelength = self._num(b, "wavelength", lo=0.2, hi=100.0)
+            terrain = Terrain(
+                slope_along_deg=self._num(t, "slope_along_deg", 0.0, lo=-25.0, hi=25.0),
+                slope_across_deg=self._num(t, "slope_across_deg", 0.0, lo=-25.0, hi=25.0),
+                bump_height=bumps_height,
+                bump_wavelength=wavelength,
+            )
+        return bed_height, plant_height, terrain
 
     def _check_start(self, f: Field, d: MarkedDict) -> None:
         from rowpilot.sim.geometry import Footprint
@@ -577,6 +689,46 @@ def _plant_lines(s: _Shape) -> list[tuple[int, str, float]]:
         out.append((k, "upper", lower + s.bed_width))
         out.append((k, "lower", lower))
     return out
+
+
+def _solids(s: _Shape, bed_height: float, plant_height: tuple[float, float], plant_segments: list[list[float]],
+            segment_kinds: list[str], plants: list[list[float]], plant_kinds: list[str], obstacles: list[Solid],
+            seed: int) -> tuple[Solid, ...]:
+    """The field as 3D primitives: each bed's soil, each plant line's canopy or each plant, each obstacle.
+
+    A plant line's canopy is a box whose face is the plant line, reaching a
+    quarter of the bed width into the bed (two lines' canopies meet), cut
+    into pieces of at most :data:`CANOPY_PIECE` m, each of a height drawn from
+    ``plant_height``; a plant is a cylinder of its own drawn height. The
+    heights come from their own stream of the field's seed, so the 2D
+    layout (gaps, missing plants) is the same with or without them.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 3]))
+    lo, hi = plant_height
+    out: list[Solid] = []
+    if bed_height > 0.0:
+        for k in range(s.count):
+            lower = -k * s.pitch + s.aisle / 2
+            out.append(Solid("bed", f"bed {k}", "box", s.length / 2, lower + s.bed_width / 2,
+                             (s.length / 2, s.bed_width / 2), 0.0, bed_height))
+    beds = [(-k * s.pitch + s.aisle / 2, -k * s.pitch + s.aisle / 2 + s.bed_width) for k in range(s.count)]
+    depth = s.bed_width / 4
+    for (x0, y0, x1, y1), what in zip(plant_segments, segment_kinds):
+        length = math.hypot(x1 - x0, y1 - y0)
+        ux, uy = (x1 - x0) / length, (y1 - y0) / length
+        # The canopy lies on the bed's side of its line: the side whose nearby point is inside a bed.
+        px, py = (x0 + x1) / 2 - uy * 1e-3, (y0 + y1) / 2 + ux * 1e-3  # just left of its middle
+        side = 1.0 if any(a < py < b for a, b in beds) else -1.0
+        nx, ny = -uy * side, ux * side
+        pieces = max(1, math.ceil(length / CANOPY_PIECE - 1e-9))
+        for i in range(pieces):
+            c = (i + 0.5) / pieces * length
+            out.append(Solid("canopy", what, "box", x0 + ux * c + nx * depth, y0 + uy * c + ny * depth,
+                             (length / pieces / 2, depth), math.atan2(uy, ux), float(rng.uniform(lo, hi))))
+    for (x, y, r), what in zip(plants, plant_kinds):
+        out.append(Solid("plant", what, "cylinder", x, y, (r, r), 0.0, float(rng.uniform(lo, hi))))
+    out.extend(obstacles)
+    return tuple(out)
 
 
 def _subtract(spans: list[tuple[float, float]], holes: list[tuple[float, float]]) -> list[tuple[float, float]]:

@@ -238,9 +238,11 @@ class Metrics:
         self._enter(self.region, x, y, 0.0)
 
     # -- per tick --------------------------------------------------------------
-    def update(self, world: "World", module: str | None, go_home_state: str | None,
+    def update(self, world: Any, module: str | None, go_home_state: str | None,
                flags: frozenset[str] | None = None) -> None:
         """Account for the tick just simulated (the world's pose is the one after it).
+
+        ``world``: a :class:`World` or any world of its interface (rowpilot.sim.worlds), hence Any.
 
         ``flags``: the flags the tree read this tick (default: the world's schedule).
         """

@@ -93,9 +93,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    add_world_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
     p.set_defaults(func=run)
+
+
+def add_world_argument(p: argparse.ArgumentParser) -> None:
+    """``--world 2d|mujoco`` (``rowpilot sim`` and ``rowpilot sim serve``)."""
+    from rowpilot.sim.worlds import DEFAULT_WORLD, WORLDS
+
+    p.add_argument("--world", choices=WORLDS, default=DEFAULT_WORLD,
+                   help="the simulator: the 2D world (default) or MuJoCo's contact dynamics, terrain and 3D scan "
+                        "(the 'mujoco' extra; docs/mujoco.md)")
+
+
+def require_world(name: str) -> None:
+    """A world whose extra is missing is one line saying how to install it (exit 2)."""
+    from rowpilot.sim.worlds import WorldUnavailable, require
+
+    try:
+        require(name)
+    except WorldUnavailable as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _looks_like_tree(path: Path) -> bool:
@@ -131,6 +151,7 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.rate <= 0:
         raise UsageError("--rate must be above 0")
+    require_world(args.world)
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be above 0")
     if args.plot is not None:
@@ -170,7 +191,7 @@ def _run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
-                         engine=args.engine)
+                         engine=args.engine, world=args.world)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
@@ -207,8 +228,9 @@ def _run(args: argparse.Namespace) -> int:
         plot(sim, result, args.plot)
     if not args.quiet:
         name = field_path if args.field else "default.yaml"
+        world = "" if args.world == "2d" else f", world {args.world}"
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
-              f"at {args.rate:g} Hz, seed {args.seed}", file=report)
+              f"at {args.rate:g} Hz, seed {args.seed}{world}", file=report)
         print(summary_text(result), file=report)
         for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
             if path is not None and str(path) != "-":

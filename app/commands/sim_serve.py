@@ -47,6 +47,9 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of the field's noise")
     p.add_argument("--link-dir", type=Path, metavar="DIR", help="also make stable symlinks DIR/lidar, DIR/motors, DIR/flags (DIR is created)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of simulated (= real) time")
+    from rowpilot.app.commands.sim import add_world_argument
+
+    add_world_argument(p)
     p.set_defaults(func=serve)
 
 
@@ -118,16 +121,18 @@ class SimServer:
 
 
 def serve(args: argparse.Namespace) -> int:
+    from rowpilot.app.commands.sim import require_world
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
-    from rowpilot.sim.world import World
+    from rowpilot.sim.worlds import make_world
 
+    require_world(args.world)
     field = load_field(args.field or DEFAULT_FIELD)
     if args.link_dir is not None:
         try:
             args.link_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise UsageError(f"--link-dir: cannot create {args.link_dir}: {exc.strerror}") from None
-    server = SimServer(World(field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor, args.sabertooth_address)
+    server = SimServer(make_world(args.world, field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor, args.sabertooth_address)
     print(server.describe(), flush=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     start = time.monotonic()

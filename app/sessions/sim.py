@@ -28,7 +28,7 @@ from rowpilot.app.runner import Runner
 from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
 from rowpilot.sim.metrics import Metrics
-from rowpilot.sim.world import World
+from rowpilot.sim.worlds import DEFAULT_WORLD, make_world
 from rowpilot.app.trace_line import TraceEncoder
 from rowpilot.trees import MISSION, LoadedTree, load_tree
 
@@ -75,7 +75,7 @@ class SimMotors:
 class SimFlags:
     """The FlagSource: the world's schedule, with ``toggle(name)`` flipping a flag by hand."""
 
-    def __init__(self, world: World) -> None:
+    def __init__(self, world: Any) -> None:
         self.world = world
         self.manual: set[str] = set()
         self.last: frozenset[str] = frozenset()
@@ -102,6 +102,7 @@ class Simulation:
         trace: IO[str] | None = None,
         render: bool = False,
         engine: str = DEFAULT_ENGINE,
+        world: str = DEFAULT_WORLD,
     ) -> None:
         if rate <= 0:
             raise ValueError("rate must be > 0")
@@ -109,11 +110,14 @@ class Simulation:
         self.rate = rate
         self.dt = 1.0 / rate
         self.seed = seed
-        self.world = World(field, seed)
-        world = self.world
-        self.clock: Callable[[], float] = lambda: world.time
+        self.world_name = world
+        # A World or a MujocoWorld (rowpilot.sim.worlds): the same interface, so typed Any (compiled, a
+        # declared World would refuse the other).
+        self.world: Any = make_world(world, field, seed)
+        built = self.world
+        self.clock: Callable[[], float] = lambda: built.time
         self.lidar = LidarByteSource(field.lidar, self.clock)
-        self.flags = SimFlags(world)
+        self.flags = SimFlags(built)
         self.motors = SimMotors()
         tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         tell_home(tree, field)
@@ -168,7 +172,10 @@ class Simulation:
 
     def result(self) -> dict[str, Any]:
         w = self.world
-        return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+        result = self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+        if self.world_name != DEFAULT_WORLD:
+            result["world"] = self.world_name  # (absent for the 2D world: its metrics are as they were)
+        return result
 
     def hold(self, held: bool) -> None:
         """Hold the motors at stop (True) or give them back to the tree (False)."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from rowpilot.core.values import FLAG_NAMES
+from rowpilot.sim.worlds import WORLDS
 
 _FLAG = {"type": "string", "pattern": rf"^({'|'.join(FLAG_NAMES)})@\d+(\.\d*)?(-\d+(\.\d*)?)?$",
          "description": "NAME@FROM[-TO] in seconds, as rowpilot sim --flag"}
@@ -56,6 +57,9 @@ def sweep_schema() -> dict[str, Any]:
                          "description": "simulated seconds per run; 'field': each field file's own duration"},
             "rate": {"type": "number", "exclusiveMinimum": 0, "default": 100, "description": "control ticks per second"},
             "batch": {"type": "integer", "minimum": 1, "description": "runs per Dask task (default: by run length)"},
+            "world": {"oneOf": [{"enum": list(WORLDS)},
+                                {"type": "array", "items": {"enum": list(WORLDS)}, "minItems": 1, "uniqueItems": True}],
+                      "default": "2d", "description": "the simulator (rowpilot sim --world); a list runs each"},
             "flags": {"oneOf": [
                 {"type": "null"},
                 {"const": "field", "description": "each field's own schedule (as without 'flags')"},

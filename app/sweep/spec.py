@@ -3,6 +3,7 @@
 ::
 
     name: headland study        # optional; the default --out is sweep-<file stem>
+    world: 2d                   # optional: 2d (default), mujoco (the extra), or [2d, mujoco] for both
     fields: [../sim/fields/*.yaml]          # files or globs, relative to this file
     trees: [../trees/mission.yaml, ../trees/mission_headland.yaml]
     seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included
@@ -18,8 +19,8 @@
     # or explicit combinations:  overrides: {rows: [{GoalHandler.side_goal: 430}, ...]}
 
 A single schedule for every run is a plain list: ``flags: [basketFull@60]``.
-Runs are the product fields x trees x flag schedules x override combinations
-x seeds, in that order. Every mistake is a :class:`FileError`
+Runs are the product worlds x fields x trees x flag schedules x override
+combinations x seeds, in that order. Every mistake is a :class:`FileError`
 (``file:line:col: message``), checked before anything runs: each field and
 tree is loaded and every override combination is built on every tree.
 """
@@ -40,7 +41,7 @@ from rowpilot.app.sweep.overrides import INITIAL, Override, build_tree, initial_
 from rowpilot.core.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.core.yamlfile import load as load_yaml
 
-TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch")
+TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "world")
 FIELD_SCHEDULE = "field"  # a flags entry: the field's own schedule
 MAX_RUNS = 100_000
 DEFAULT_DURATION = 300.0  # rowpilot sim's, for a field without 'duration'
@@ -93,6 +94,7 @@ class Run:
     overrides: tuple[tuple[str, Any], ...]  # (override name, value), in spec order
     field_bundle: str  # Bundle digests
     tree_bundle: str
+    world: str = "2d"  # rowpilot.sim.worlds: '2d' or 'mujoco'
 
     @property
     def flags_text(self) -> str:
@@ -107,8 +109,9 @@ class Run:
         if base is not None:
             field, tree = (os.path.relpath(os.path.join(base, p)) for p in (field, tree))
         flags = "" if self.flags is None else "".join(f" --flag {f}" for f in self.flags)
+        world = "" if self.world == "2d" else f" --world {self.world}"
         return (f"rowpilot sim {field} --tree {tree} --seed {self.seed} --duration {self.duration:g} "
-                f"--rate {self.rate:g}{flags}")
+                f"--rate {self.rate:g}{flags}{world}")
 
 
 @dataclass
@@ -122,11 +125,13 @@ class Spec:
 
 
 def run_key(field_digest: str, tree_digest: str, seed: int, duration: float, rate: float,
-            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...]) -> str:
+            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...], world: str = "2d") -> str:
     """The hash that names a run's result: same inputs and project version, same result."""
     doc = {"version": __version__, "field": field_digest, "tree": tree_digest, "seed": seed,
            "duration": duration, "rate": rate, "flags": None if flags is None else list(flags),
            "overrides": [[n, v] for n, v in overrides]}
+    if world != "2d":  # (a 2D run's key is what it was before there were worlds)
+        doc["world"] = world
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -179,6 +184,29 @@ class _Reader:
                 if resolved not in seen:
                     seen.add(resolved)
                     out.append((Path(name).as_posix(), self.base / name, where))
+        return out
+
+    def worlds(self) -> list[str]:
+        """'world': one name or a list of them (default: the 2D world); mujoco must be installed."""
+        from rowpilot.sim.worlds import DEFAULT_WORLD, WORLDS, WorldUnavailable, require
+
+        value = self.d.get("world", DEFAULT_WORLD)
+        items, wheres = ([value], [self.d.at("world") if "world" in self.d else self.d.where]) \
+            if not isinstance(value, list) else (list(value), [value.at(i) for i in range(len(value))])
+        if not items:
+            raise FileError(self.d.at("world"), f"'world' is one of {', '.join(WORLDS)} or a list of them")
+        out: list[str] = []
+        for name, where in zip(items, wheres):
+            if name not in WORLDS:
+                raise FileError(where, f"unknown world {name!r}{did_you_mean(str(name), WORLDS)}; the worlds are "
+                                       f"{', '.join(WORLDS)}")
+            if name in out:
+                raise FileError(where, f"world {name!r} is listed twice")
+            try:
+                require(name)
+            except WorldUnavailable as exc:
+                raise FileError(where, str(exc)) from None
+            out.append(name)
         return out
 
     def seeds(self) -> list[int]:
@@ -334,6 +362,7 @@ def load_spec(path: str | Path) -> Spec:
     name = data.get("name", path.stem)
     if not isinstance(name, str) or not name:
         raise FileError(data.at("name"), "'name' is a string")
+    worlds = r.worlds()
     fields = r.files("fields", "field")
     trees = r.files("trees", "tree")
     seeds = r.seeds()
@@ -345,7 +374,7 @@ def load_spec(path: str | Path) -> Spec:
     batch = data.get("batch")
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
         raise FileError(data.at("batch"), "'batch' (runs per task) is an integer >= 1")
-    total = len(fields) * len(trees) * len(schedules) * len(combos) * len(seeds)
+    total = len(worlds) * len(fields) * len(trees) * len(schedules) * len(combos) * len(seeds)
     if total > MAX_RUNS:
         raise FileError(data.where, f"{total} runs is more than {MAX_RUNS}; split the sweep")
 
@@ -369,14 +398,16 @@ def load_spec(path: str | Path) -> Spec:
         tree_digests.append(b.digest)
 
     runs: list[Run] = []
-    for (fname, _, _), fd, dur in zip(fields, field_digests, durations):
-        for (tname, _, _), td in zip(trees, tree_digests):
-            for sched in schedules:
-                for combo in combos:
-                    values = tuple((ov.name, v) for ov, v in combo)
-                    for seed in seeds:
-                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values)
-                        runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td))
+    for world in worlds:
+        for (fname, _, _), fd, dur in zip(fields, field_digests, durations):
+            for (tname, _, _), td in zip(trees, tree_digests):
+                for sched in schedules:
+                    for combo in combos:
+                        values = tuple((ov.name, v) for ov, v in combo)
+                        for seed in seeds:
+                            key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, world)
+                            runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td,
+                                            world))
     return Spec(path, name, runs, overrides, bundles, batch)
 
 

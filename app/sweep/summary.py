@@ -35,17 +35,19 @@ def _num(row: dict[str, Any], col: str) -> float | None:
         return None
 
 
-def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool) -> tuple[Any, ...]:
-    return (row["field"], row["tree"], *((row["flags"],) if several_flags else ()),
-            *(row.get(n) for n in override_names))
+def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool,
+              several_worlds: bool = False) -> tuple[Any, ...]:
+    return (*((row.get("world"),) if several_worlds else ()), row["field"], row["tree"],
+            *((row["flags"],) if several_flags else ()), *(row.get(n) for n in override_names))
 
 
 def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dict[str, Any]]:
     """One dict per group, in the rows' order: the header's columns plus the numbers behind them."""
     several_flags = len({r["flags"] for r in rows}) > 1
+    several_worlds = len({r.get("world") or "2d" for r in rows}) > 1
     groups: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for row in rows:
-        groups.setdefault(group_key(row, override_names, several_flags), []).append(row)
+        groups.setdefault(group_key(row, override_names, several_flags, several_worlds), []).append(row)
     out = []
     for key, members in groups.items():
         ok = [r for r in members if not r.get("error")]
@@ -64,6 +66,7 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         g: dict[str, Any] = {
             "field": members[0]["field"], "tree": members[0]["tree"],
             "flags": members[0]["flags"] if several_flags else None,
+            "world": (members[0].get("world") or "2d") if several_worlds else None,
             "overrides": {n: members[0].get(n) for n in override_names},
             "n": len(members), "failed": failed,
             "aisles_pct": 100.0 * completed / aisles if aisles else None,
@@ -79,6 +82,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
 
 def _label(g: dict[str, Any], short: bool = False) -> str:
     parts = [Path(g["tree"]).stem if short else g["tree"]]
+    if g.get("world") is not None:
+        parts.append(f"world {g['world']}")
     if g["flags"] is not None:
         parts.append(f"flags {g['flags'] or 'none'}")
     parts.extend(f"{n}={v}" for n, v in g["overrides"].items() if v not in (None, ""))

@@ -92,7 +92,7 @@ def seed_globals(run: Run) -> None:
 
 
 def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, Override]) -> dict[str, Any]:
-    """The metrics of ``rowpilot sim FIELD --tree TREE --seed S --duration D --rate R [--flag ...] --metrics``."""
+    """The metrics of ``rowpilot sim FIELD --tree TREE --seed S --duration D --rate R [--flag ...] [--world W] --metrics``."""
     from rowpilot.app.flag_schedule import flag_window
     from rowpilot.sim.field import load_field
     from rowpilot.app.sessions.sim import Simulation
@@ -101,7 +101,7 @@ def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, O
     if run.flags is not None:
         field = dataclasses.replace(field, flags=tuple(flag_window(f) for f in run.flags))
     tree = build_tree(tree_path, {overrides[name]: value for name, value in run.overrides}, display=run.tree)
-    sim = Simulation(field, tree, rate=run.rate, seed=run.seed)
+    sim = Simulation(field, tree, rate=run.rate, seed=run.seed, world=run.world)
     try:
         result = sim.run(run.duration)
     finally:

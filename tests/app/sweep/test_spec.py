@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
@@ -105,6 +106,8 @@ BAD = [
     (BASE + "overrides:\n  GoalHandler.side_goal: [440, 440]\n", "spec.yaml:6:32: GoalHandler.side_goal: value 440 is listed twice"),
     (BASE + "seeds: [1]\n", "spec.yaml:5:1: duplicate key 'seeds' (first at line 3)"),
     (BASE + "trees: [\n", "spec.yaml:6:1: YAML syntax"),
+    (BASE + "world: mujuco\n", "spec.yaml:5:8: unknown world 'mujuco' (did you mean 'mujoco'?); the worlds are 2d, mujoco"),
+    (BASE + "world: [2d, 2d]\n", "spec.yaml:5:13: world '2d' is listed twice"),
 ]
 
 
@@ -137,6 +140,25 @@ def test_dry_run_lists_runs_with_a_sim_command_that_reproduces_them(write_spec, 
                            "--seed 3 --duration 5 --rate 100 --flag basketFull@2")
 
 
+def test_worlds_multiply_the_runs_and_name_them(write_spec, study: Path, monkeypatch, capsys):
+    two = load_spec(write_spec(BASE + "world: [2d, mujoco]\n"))
+    assert [r.world for r in two.runs] == ["2d", "mujoco"]
+    one = load_spec(write_spec(BASE, "plain.yaml"))
+    assert one.runs[0].world == "2d" and one.runs[0].key == two.runs[0].key  # a 2D run's key is as it was
+    assert two.runs[1].key != two.runs[0].key
+    assert two.runs[1].sim_command().endswith("--rate 100 --world mujoco")
+    assert not two.runs[0].sim_command().endswith("2d")
+
+
+def test_a_mujoco_sweep_without_mujoco_is_one_line(write_spec, study: Path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco now raises ImportError
+    write_spec(BASE + "world: mujoco\n")
+    monkeypatch.chdir(study)
+    assert main(["sweep", "spec.yaml", "--dry-run"]) == 2
+    assert capsys.readouterr().err == ("spec.yaml:5:8: --world mujoco needs MuJoCo, which is not installed: "
+                                       "pip install 'rowpilot[mujoco]' (in a checkout: pip install -e '.[mujoco]')\n")
+
+
 def test_the_schema_accepts_the_example_and_refuses_mistakes(study: Path):
     import jsonschema
     import yaml
@@ -156,12 +178,14 @@ def test_the_schema_accepts_the_example_and_refuses_mistakes(study: Path):
         duration: 5
         flags: [field, [], [basketFull@20, armBusy@3-4.5]]
         overrides: {GoalHandler.side_goal: [1, 2], initial: {next_turn: [1, -1]}}
+        world: [2d, mujoco]
     """)
     assert not list(v.iter_errors(full))
     rows = dict(full, overrides={"rows": [{"Mission/GoalHandler.side_goal": 1}, {"initial": {"next_turn": 1}}]})
     assert not list(v.iter_errors(rows))
     for bad in (dict(full, durration=1), dict(full, seeds=[-1]), dict(full, flags=["basketFul@1"]),
-                dict(full, overrides={"GoalHandler": [1]}), {k: full[k] for k in ("fields", "trees", "seeds")}):
+                dict(full, overrides={"GoalHandler": [1]}), {k: full[k] for k in ("fields", "trees", "seeds")},
+                dict(full, world="3d")):
         assert list(v.iter_errors(bad)), bad
 
 

@@ -1,0 +1,14 @@
+# The worst terrain of the set: 6 deg across and 3 deg along the beds, and 4 cm bumps 0.6 m apart.
+name: terrain_worst
+beds: {count: 7, width: 0.80, length: 10.0}
+aisle_width: 0.90
+headland: 2.0
+margin: 0.90
+start: {aisle: 0, x: 0.5, heading: 0}
+home: {aisle: 0, x: -1.0}
+lidar: {noise: 0.01, dropout: 0.005, missed: 0.002}   # as default.yaml
+flags:                  # as default.yaml: the arm busy for 4 s, a go-home episode from 150 s to 250 s
+  - {flag: armBusy, from: 30, to: 34}
+  - {flag: basketFull, from: 150, to: 250}
+duration: 900           # the MuJoCo world's turns take longer (skid from the contacts): margin past the last aisle
+terrain: {slope_along_deg: 3, slope_across_deg: 6, bumps: {height: 0.04, wavelength: 0.6}}
