@@ -51,7 +51,8 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, field-mission.md, real-fields.md, mujoco.md, testing-missions.md) join
+      - The MuJoCo world: mujoco.md
+  # Other pages (safety.md, field-mission.md, real-fields.md, testing-missions.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

@@ -20,6 +20,7 @@ from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.sim.mujoco import MujocoWorld
 from rowpilot.sim.worlds import make_world
 from rowpilot.trees import FIELD_MISSION
+from tests.support.files import write_file
 
 SHORT = """
 beds: {count: 3, width: 0.8, length: 3.0}
@@ -38,8 +39,8 @@ def rowpilot(*args: object) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "rowpilot", *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
-def test_the_same_run_twice_gives_identical_captures_and_traces_and_replay_agrees(write_field, tmp_path: Path) -> None:
-    field = write_field(SHORT)
+def test_the_same_run_twice_gives_identical_captures_and_traces_and_replay_agrees(tmp_path: Path) -> None:
+    field = write_file(tmp_path, "short.yaml", SHORT)
     outs = []
     for run in ("a", "b"):
         cap, trace, metrics = (tmp_path / f"{run}.{ext}" for ext in ("capture.jsonl", "trace.jsonl", "json"))
