@@ -40,7 +40,7 @@ import numpy as np
 
 from rowpilot.sim.field import Field, Solid
 
-__all__ = ["Scene", "build_scene", "PHYSICS_HZ", "WHEELS_PER_SIDE", "ground_height"]
+__all__ = ["Scene", "build_scene", "field_gravity", "ground_height", "PHYSICS_HZ", "WHEELS_PER_SIDE"]
 
 PHYSICS_HZ = 500  # physics steps per simulated second (the floor)
 WHEELS_PER_SIDE = 4
@@ -79,7 +79,6 @@ class Scene:
     lidar_site: tuple[float, float, float]  # in the tank's body frame
     lidar_tilt: float  # rad, > 0 dips the front
     gravity: tuple[float, float, float]  # in the field's (the plane's) frame
-    standing: float  # m: the tank body's origin above the ground when it rests, the suspension sagged
 
 
 def ground_height(field: Field, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
@@ -239,5 +238,5 @@ def build_scene(field: Field) -> Scene:
         wheel_radius=r, left_actuators=ids("left"), right_actuators=ids("right"),
         left_dofs=dofs("left"), right_dofs=dofs("right"),
         lidar_site=(lidar.offset[0], lidar.offset[1], lidar.height), lidar_tilt=math.radians(lidar.tilt_deg),
-        gravity=field_gravity(field), standing=0.0,
+        gravity=field_gravity(field),
     )
