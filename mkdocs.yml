@@ -13,6 +13,7 @@ theme:
     - search.highlight
 exclude_docs: |
   hooks.py
+  tables.py
 # The leaves and keys reference pages are generated from the code at build time (docs/hooks.py).
 hooks:
   - docs/hooks.py
@@ -42,6 +43,7 @@ nav:
       - Run on hardware: tutorials/hardware.md
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
+      - Test a mission: testing-missions.md
   - Reference:
       - Commands: reference/commands.md
       - The tree language: reference/tree-language.md
@@ -52,7 +54,7 @@ nav:
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
       - The MuJoCo world: mujoco.md
-  # Other pages (safety.md, field-mission.md, real-fields.md, testing-missions.md) join
+  # Other pages (safety.md, field-mission.md, real-fields.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

@@ -3,7 +3,7 @@
     python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
     python benchmarks/sim.py --world [--rounds N]     # only the 2D and MuJoCo worlds side by side
 
-Prints figures for the README; it asserts nothing. The targets: headless
+Prints figures for docs/maintainers/performance.md; it asserts nothing. The targets: headless
 ``rowpilot sim`` at 100 Hz at least 100x real time on the default field
 with the default mission (issue 11), and a full 360-ray scan of the default
 field at least 2,000 scans/s, exact (every ray checked against a
@@ -64,9 +64,13 @@ RUNS = {
 }
 
 
-def child(name: str, world: str = "2d") -> None:
+QUICK_S = 5.0  # --quick: every run this many simulated seconds at most (a smoke run, not figures)
+
+
+def child(name: str, quick: bool = False, world: str = "2d") -> None:
     """One run, in this process: prints {"sim_s", "cpu_s"} as JSON (the parent runs this script)."""
     tree, field_name, duration, flags = RUNS[name]
+    duration = min(duration, QUICK_S) if quick else duration
     field = load_field(FIELDS_DIR / field_name)
     if not flags:
         field = dataclasses.replace(field, flags=())
@@ -80,7 +84,7 @@ def child(name: str, world: str = "2d") -> None:
 PURE = "the sources (ROWPILOT_PURE_PYTHON=1)"
 
 
-def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, list[float]]]:
+def real_time_factors(rounds: int, pythons: list[str], quick: bool = False) -> dict[str, dict[str, list[float]]]:
     """name -> python -> the real-time factor of each round (the interpreters alternate within a round).
 
     :data:`PURE` among ``pythons`` is this interpreter importing the compiled modules' sources."""
@@ -92,7 +96,8 @@ def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, li
         for name in RUNS:
             for py in (pythons if r % 2 == 0 else pythons[::-1]):
                 env = {**base_env, compiled.ENV: "1"} if py == PURE else base_env
-                done = subprocess.run([sys.executable if py == PURE else py, os.path.abspath(__file__), "--child", name],
+                done = subprocess.run([sys.executable if py == PURE else py, os.path.abspath(__file__), "--child", name,
+                                       *(["--quick"] if quick else [])],
                                       capture_output=True, text=True, check=True, env=env)
                 fig = json.loads(done.stdout.splitlines()[-1])
                 out[name][py].append(fig["sim_s"] / fig["cpu_s"])
@@ -209,8 +214,8 @@ def bench_advance(n: int = 5000) -> float:
 WORLD_RUN = "field_mission.yaml, default field, 800 s (plain `rowpilot sim`: the field's duration; GoHome from 150 s)"
 
 
-def world_figures(rounds: int) -> None:
-    """The 2D and the MuJoCo worlds side by side (the module docstring)."""
+def world_figures(rounds: int, quick: bool = False) -> None:
+    """The 2D and the MuJoCo worlds side by side (the module docstring); ``quick``: 5 s runs, few ticks."""
     from rowpilot.sim.worlds import WORLDS, WorldUnavailable, require
 
     try:
@@ -223,14 +228,15 @@ def world_figures(rounds: int) -> None:
     figures: dict[str, list[float]] = {w: [] for w in WORLDS}
     for r in range(rounds):
         for world in (WORLDS if r % 2 == 0 else WORLDS[::-1]):
-            done = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", WORLD_RUN, "--child-world", world],
+            done = subprocess.run([sys.executable, os.path.abspath(__file__), "--child", WORLD_RUN, "--child-world", world,
+                                   *(["--quick"] if quick else [])],
                                   capture_output=True, text=True, check=True)
             fig = json.loads(done.stdout.splitlines()[-1])
             figures[world].append(fig["sim_s"] / fig["cpu_s"])
     for world in WORLDS:
         target = " (target >= 20x)" if world == "mujoco" else ""
         print(f"  {world:6s} {spread(figures[world])}{target}")
-    p = bench_mujoco_tick()
+    p = bench_mujoco_tick(200 if quick else 2000)
     print(f"  a MuJoCo tick (10 ms at 100 Hz, default field, cruising): physics {p['physics']:.0f} µs "
           f"({p['steps']:.0f} steps of {p['step']:.1f} µs), rays {p['rays']:.0f} µs ({p['per_ray']:.1f} µs each), "
           f"the rest of advance {p['rest']:.0f} µs; advance {p['advance']:.0f} µs")
@@ -317,14 +323,17 @@ def main() -> None:
     ap.add_argument("--world", action="store_true", help="only the 2D and MuJoCo worlds side by side")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--child-world", default="2d", help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick and not args.child:
+        args.duration, args.scans, args.rounds = 5.0, 20, 1
     if args.child:
-        child(args.child, args.child_world)
+        child(args.child, args.quick, args.child_world)
         return
     if args.world:
         print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
               f"numpy {np.__version__}; load average {os.getloadavg()[0]:.1f}")
-        world_figures(args.rounds)
+        world_figures(args.rounds, args.quick)
         return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, py_trees {version('py_trees')}; load average {os.getloadavg()[0]:.1f}")
@@ -333,7 +342,7 @@ def main() -> None:
     print(f"build: {compiled.status().reason}")
 
     pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
-    figures = real_time_factors(args.rounds, pythons)
+    figures = real_time_factors(args.rounds, pythons, args.quick)
     print(f"headless at 100 Hz, simulated s per CPU s of Simulation.run, median (min–max) of {args.rounds} runs:")
     for name, by in figures.items():
         line = f"  {name}: {spread(by[sys.executable])}"
@@ -349,21 +358,22 @@ def main() -> None:
     print(f"  `rowpilot sim --tree mission.yaml` as a process (start, imports, loading included): {wall:.2f} s wall, "
           f"{args.duration / wall:.1f}x real time" + ("" if cli.returncode == 0 else f" (exit {cli.returncode})"))
     # Plain `rowpilot sim` (the README's first command's run): the field mission, the default field's duration.
-    length = load_field(DEFAULT_FIELD).duration or 300.0
+    length = QUICK_S if args.quick else load_field(DEFAULT_FIELD).duration or 300.0
     walls, told = [], []
     for _ in range(args.rounds):
         start = time.perf_counter()
-        cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim"], capture_output=True, text=True, check=True)
+        cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", *(["--duration", str(QUICK_S)] if args.quick else [])],
+                             capture_output=True, text=True, check=True)
         walls.append(time.perf_counter() - start)
         told += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
     print(f"  plain `rowpilot sim` ({args.rounds} runs): the real time it reports (its run's wall time) {spread(told)}; "
           f"as a process, start and imports included, {spread([length / w for w in walls])}")
     for tree in (MISSION, FIELD_MISSION):
-        p = bench_parts(tree)
+        p = bench_parts(tree, ticks=int(QUICK_S * 100) if args.quick else 6000)
         print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
               f"{p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics {p['metrics']:.0f}, "
               f"the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs")
-    step_us, leaves = leaf_costs()
+    step_us, leaves = leaf_costs(QUICK_S if args.quick else 100.0)
     print(f"  field_mission.yaml, first 100 s, no flags, each leaf's update timed: {step_us:.0f} µs a tick; "
           + ", ".join(f"{n} {us:.1f}" for n, us in leaves[:8]) + " µs")
     for name in ("default.yaml", "plants.yaml"):
@@ -372,7 +382,7 @@ def main() -> None:
         print(f"full 360-ray scans, {name}: {rate:,.0f} scans/s{target}; exact: {rays - bad} of {rays} rays "
               f"equal to the reference to the millimetre")
     print(f"World.advance(0.002 s) (rowpilot sim serve's real-time step): {bench_advance():.0f} us")
-    world_figures(args.rounds)
+    world_figures(args.rounds, args.quick)
 
 
 if __name__ == "__main__":

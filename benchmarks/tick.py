@@ -2,7 +2,7 @@
 
     python benchmarks/tick.py [--ticks N] [--rounds R] [--quick]
 
-Prints figures for the README; it asserts nothing. Everything is CPU time of
+Prints figures for docs/maintainers/performance.md; it asserts nothing. Everything is CPU time of
 this thread (``time.thread_time_ns``) over batches of ticks, the variants
 interleaved round by round so they share the machine's drift; figures are the
 median over batches with the 10th–90th percentile spread.
@@ -144,6 +144,44 @@ def runner_variant(engine: str, guard: bool = True) -> tuple[Callable[[], Any], 
     if not guard:  # the tree guard's checks around each tick (app/tree_guard.py) switched off
         runner.guard.before_tick = runner.guard.after_tick = lambda: False  # type: ignore[method-assign]
     return runner.tick, src, runner.root
+
+
+class _NoVisit(py_trees.visitors.VisitorBase):
+    """A visitor that does nothing: what any visitor costs (the engine's visiting path)."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        pass
+
+
+def visitor_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine="rowpilot")
+    runner.tree.visitors.append(_NoVisit())
+    return runner.tick, src, runner.root
+
+
+def coverage_variant(btlog: bool = False, coverage: bool = True) -> tuple[Callable[[], Any], BufferSource, Any]:
+    """The engine runner with ``--coverage``'s visitor and/or ``--btlog``'s logger on it (app/testing, app/loggers)."""
+    import tempfile
+
+    from rowpilot.app.loggers.attach import TransitionLog
+    from rowpilot.app.testing import coverage as cov
+
+    src = BufferSource()
+    runner = Runner(MISSION, {"lidar": src, "flags": StaticFlags(), "motors": RecordingSink()}, engine="rowpilot")
+    if coverage:
+        cov.attach(runner, runner.loaded)
+    if btlog:
+        folder = tempfile.mkdtemp(prefix="rowpilot-bench-")
+        log = TransitionLog(runner, lambda: runner.count * 0.02, btlog=Path(folder) / "bench.btlog")
+        _OPEN_LOGS.append(log)
+    return runner.tick, src, runner.root
+
+
+_OPEN_LOGS: list[Any] = []  # closed after the round (their writer threads then stop)
 
 
 def clock_variant() -> tuple[Callable[[], Any], BufferSource, Any]:
@@ -302,6 +340,9 @@ def spread(xs: list[float]) -> str:
 
 
 VARYING = "the same, distances varying every turn"
+COVERAGE = "the same, --coverage on"
+VISITOR = "the same, a visitor that does nothing"
+BTLOG = "the same, --btlog on (this thread's part)"
 FLOOR_VARYING = "the floor, distances varying every turn"
 
 
@@ -313,6 +354,10 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         VARYING: lambda: runner_variant("rowpilot"),
         "the same, clock bound (LIDAR freshness judged)": clock_variant,
         "the same without the tree guard's checks": lambda: runner_variant("rowpilot", guard=False),
+        VISITOR: visitor_variant,
+        COVERAGE: coverage_variant,
+        BTLOG: lambda: coverage_variant(btlog=True, coverage=False),
+        "the same, --coverage and --btlog": lambda: coverage_variant(btlog=True),
         "same nodes by hand, py_trees tick_once": by_hand,
         "leaf logic in plain Python (floor)": floor,
         FLOOR_VARYING: floor,
@@ -327,7 +372,24 @@ def mission(ticks: int, rounds: int) -> dict[str, list[float]]:
         for name, make in variants.items():
             tick, src, _ = make()
             results.setdefault(name, []).extend(batches(tick, src, varying if name in (VARYING, FLOOR_VARYING) else data))
+            for log in _OPEN_LOGS:
+                log.close()
+            _OPEN_LOGS.clear()
     return results
+
+
+def btlog_writer_cost(ticks: int) -> tuple[float, int]:
+    """µs of CPU per tick the --btlog writer thread spends (process CPU less this thread's), and the records written."""
+    tick, src, _ = coverage_variant(btlog=True, coverage=False)
+    log = _OPEN_LOGS.pop()
+    data = chunks(ticks)
+    p0, t0 = time.process_time_ns(), time.thread_time_ns()
+    for chunk in data:
+        src.push(chunk)
+        tick()
+    log.close()  # the writer's last drain counted too
+    other = (time.process_time_ns() - p0) - (time.thread_time_ns() - t0)
+    return other / ticks / 1000, log.btlog.written
 
 
 def chain(depth: int, leaf: type = py_trees.behaviours.Success) -> py_trees.behaviour.Behaviour:
@@ -424,20 +486,13 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
 
     sim = Simulation(load_field(), MISSION, rate=100.0, seed=0, engine=engine)
     tree_ns: list[int] = []
-    world_ns: list[int] = []
     clock = time.perf_counter_ns
-    tick, advance = sim.runner.tick, sim.world.advance
+    tick = sim.runner.tick
 
     def timed_tick() -> None:
         t0 = clock()
         tick()
         tree_ns.append(clock() - t0)
-
-    def timed_advance(*args: Any) -> Any:
-        t0 = clock()
-        r = advance(*args)
-        world_ns.append(clock() - t0)
-        return r
 
     lidar_ns: list[int] = []
     lidar = next(n for n in sim.runner.root.iterate() if isinstance(n, LidarIn))
@@ -452,24 +507,29 @@ def sim_figures(duration: float, engine: str) -> dict[str, float]:
     t0 = time.thread_time_ns()
     sim.run(duration)  # untimed first: the real-time factor
     cpu = (time.thread_time_ns() - t0) / 1e9
-    sim.runner.tick, sim.world.advance = timed_tick, timed_advance  # type: ignore[method-assign]
+    # The world is timed as the step less the tree: the compiled build's World and Simulation are native
+    # classes whose methods cannot be wrapped on an instance (their attributes are read-only).
+    sim.runner.tick = timed_tick  # type: ignore[method-assign]
     lidar.update = timed_lidar  # type: ignore[method-assign]
     if sim.runner.engine is not None:
         sim.runner.engine.recompile()  # the engine calls the update it found when built
-    sim.run(min(30.0, duration))
+    timed = min(30.0, duration)
+    t1 = clock()
+    sim.run(timed)
+    step_ns = (clock() - t1) / (timed * 100)
     sim.close()
     return {"x_real_time": duration / cpu, "tree_us": statistics.median(tree_ns) / 1000,
-            "world_us": statistics.median(world_ns) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6,
+            "world_us": (step_ns - statistics.mean(tree_ns)) / 1000, "tick_total_us": cpu / (duration * 100) * 1e6,
             "lidar_us": statistics.median(lidar_ns) / 1000}
 
 
-def sim_process(engine: str) -> float:
-    """`rowpilot sim --tree mission.yaml` as a user runs it (300 s at 100 Hz, imports included): simulated s per CPU s."""
+def sim_process(engine: str, duration: float = 300.0) -> float:
+    """`rowpilot sim --tree mission.yaml` as a user runs it (at 100 Hz, imports included): simulated s per CPU s."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--quiet", "--engine", engine, "--tree", str(MISSION),
-                    "--duration", "300"], check=True)
+                    "--duration", f"{duration:g}"], check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return 300.0 / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    return duration / ((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
 def guard_cost(n: int = 200_000) -> float:
@@ -537,7 +597,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
     ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
-    ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, no sim")
+    ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, 10 simulated s: a smoke run, not figures")
     ap.add_argument("--capture", type=Path, default=REPO / "tests/data/conformance/noise.capture.jsonl")
     args = ap.parse_args()
     if args.quick:
@@ -560,6 +620,12 @@ def main() -> None:
           f"{statistics.median(results['runner, stock py_trees (--engine py_trees)']) / base:.1f}")
 
     print(f"  the tree guard's check after each tick: {guard_cost():.2f} µs (measured alone)")
+    cov_m, log_m = statistics.median(results[COVERAGE]), statistics.median(results[BTLOG])
+    visit_m = statistics.median(results[VISITOR])
+    writer, written = btlog_writer_cost(args.ticks)
+    print(f"  --coverage: +{cov_m - base:.1f} µs a tick (×{cov_m / base:.2f}; any visitor: +{visit_m - base:.1f}); --btlog: +{log_m - base:.1f} µs on the tick "
+          f"thread (×{log_m / base:.2f}), and its writer thread {writer:.1f} µs a tick ({written} transitions "
+          f"for {args.ticks} ticks); both off is the engine's line above")
 
     depths = [10, 100, 1000]
     print("\ncost per node of a chain of Sequences over one Success leaf (ns of CPU per node per tick):")
@@ -597,14 +663,16 @@ def main() -> None:
     for name, us in port_access_cost().items():
         print(f"  {name:28s} {us:5.2f} µs")
 
-    if not args.quick:
-        print("\nrowpilot sim: mission.yaml, default field, 300 s at 100 Hz, headless (CPU):")
-        for engine in ("py_trees", "rowpilot"):
-            f = sim_figures(300.0, engine)
-            print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
-                  f"tree {f['tree_us']:6.1f} µs (LidarIn {f['lidar_us']:5.1f}), world {f['world_us']:6.1f} µs (medians over 30 s)")
-        for engine in ("py_trees", "rowpilot"):
-            print(f"  `rowpilot sim --engine {engine}` as a process, imports included: {sim_process(engine):6.1f}× real time")
+    seconds = 10.0 if args.quick else 300.0
+    print(f"\nrowpilot sim: mission.yaml, default field, {seconds:g} s at 100 Hz, headless (CPU):")
+    for engine in ("py_trees", "rowpilot"):
+        f = sim_figures(seconds, engine)
+        print(f"  {engine:16s} {f['x_real_time']:6.1f}× real time; per tick {f['tick_total_us']:6.1f} µs: "
+              f"tree {f['tree_us']:6.1f} µs (LidarIn {f['lidar_us']:5.1f}, medians), world and the rest "
+              f"{f['world_us']:6.1f} µs (mean), over {min(30.0, seconds):g} s")
+    for engine in ("py_trees", "rowpilot"):
+        print(f"  `rowpilot sim --engine {engine}` as a process, imports included: "
+              f"{sim_process(engine, seconds):6.1f}× real time")
 
 
 if __name__ == "__main__":

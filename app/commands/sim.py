@@ -15,11 +15,14 @@ import argparse
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
 from rowpilot.app.commands import UsageError
 from rowpilot.app.flag_schedule import flag_window
+from rowpilot.app.loggers import attach as transition_log
+from rowpilot.app.testing import coverage
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -96,6 +99,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_world_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
+    transition_log.add_arguments(p)
+    coverage.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -143,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rowpilot.app.commands.signals import Terminated
     from rowpilot.core.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
@@ -192,6 +198,10 @@ def _run(args: argparse.Namespace) -> int:
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
                          engine=args.engine, world=args.world)
+        visitor = coverage.attach(sim.runner, tree) if coverage.wanted(args) else None
+        logs = transition_log.attach(args, sim.runner, sim.clock)
+        if logs is not None:
+            files.append(logs)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
@@ -200,12 +210,20 @@ def _run(args: argparse.Namespace) -> int:
             files.append(monitors)
             if not args.live:
                 sim.runner.after_tick.append(monitor.Pacer(sim.clock, args.speed))
-        if args.live:
-            from rowpilot.app.live.sim import LiveView
+        interrupted: BaseException | None = None
+        started = time.perf_counter()
+        try:
+            if args.live:
+                from rowpilot.app.live.sim import LiveView
 
-            result = LiveView(sim, speed=args.speed).run(duration)
-        else:
-            result = sim.run(duration)
+                result = LiveView(sim, speed=args.speed).run(duration)
+            else:
+                result = sim.run(duration)
+        except (KeyboardInterrupt, Terminated) as exc:
+            # Ctrl-C (or a TERM) ends the run between two ticks: report what ran, then exit 130 (143).
+            interrupted = exc
+            sim.wall += time.perf_counter() - started
+            result = sim.result()
         sim.close()
     finally:
         for fh in files:
@@ -229,10 +247,19 @@ def _run(args: argparse.Namespace) -> int:
     if not args.quiet:
         name = field_path if args.field else "default.yaml"
         world = "" if args.world == "2d" else f", world {args.world}"
-        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
+        stopped = f" ({'interrupted' if isinstance(interrupted, KeyboardInterrupt) else 'terminated'} of {duration:g} s)" \
+            if interrupted is not None else ""
+        print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s{stopped} "
               f"at {args.rate:g} Hz, seed {args.seed}{world}", file=report)
         print(summary_text(result), file=report)
-        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
+        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot),
+                           ("transitions", args.btlog), ("log", args.log)):
             if path is not None and str(path) != "-":
                 print(f"  wrote {what} {path}", file=report)
+    if interrupted is not None:
+        raise interrupted  # run() says so on standard error and exits 130 (143)
+    if visitor is not None:
+        counts = coverage.Coverage()
+        counts.add_run(tree_path, visitor, sim.runner.root)
+        return coverage.finish(args, counts, report)
     return 0

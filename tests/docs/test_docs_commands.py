@@ -1,7 +1,7 @@
 """Every code block of the README and the docs pages runs, or is checked for what it claims.
 
-Each page is one test: its blocks, in order, in a fresh folder holding copies of the repository's
-trees/, sim/ and sweeps/ (and tests/ linked), with this environment's ``rowpilot`` first on PATH and
+Each page is one test: its blocks, in order, in a fresh copy of the repository's files (as a clone
+has them, without what builds leave), with this environment's ``rowpilot`` first on PATH and
 ``.venv`` pointing at it, so ``rowpilot ...`` and ``.venv/bin/rowpilot ...`` both run what is
 installed. What a block's ``docs-test`` comment means: tests/support/doc_blocks.py. A page with slow
 blocks runs without them in the fast set and whole in the slow set.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.support.doc_blocks import REPO, Block, blocks, pages, problem
+from tests.support.doc_blocks import REPO, SNIPPET, Block, blocks, indented_commands, pages, problem
 
 BLOCK_TIMEOUT_S = 900
 PAGES = pages()
@@ -29,13 +29,15 @@ def _id(page: Path) -> str:
     return str(page.relative_to(REPO))
 
 
+# What a fresh clone has, less what builds and runs leave behind (a wheel built in the folder must not
+# reach back into the checkout: a pure build deletes rowpilot/compiled.json where it runs).
+LEFT_BEHIND = shutil.ignore_patterns(".git", ".venv", "build", "dist", "site", "*.egg-info", "__pycache__", "*.so",
+                                     "compiled.json", "sweep-*", ".hypothesis", ".pytest_cache", ".import_linter_cache")
+
+
 def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
     work = tmp_path / "work"
-    work.mkdir()
-    for folder in ("trees", "sweeps"):
-        shutil.copytree(REPO / folder, work / folder, ignore=shutil.ignore_patterns("*.py", "__pycache__", "*.so"))
-    shutil.copytree(REPO / "sim" / "fields", work / "sim" / "fields")
-    (work / "tests").symlink_to(REPO / "tests")
+    shutil.copytree(REPO, work, ignore=LEFT_BEHIND, symlinks=True)
     (work / ".venv").symlink_to(Path(sys.prefix))
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
@@ -45,6 +47,8 @@ def _workspace(tmp_path: Path) -> tuple[Path, dict[str, str]]:
 
 
 def _run_page(page: Path, tmp_path: Path, with_slow: bool) -> int:
+    assert not indented_commands(page), "commands in indented blocks, where no test runs them:\n" + "\n".join(
+        indented_commands(page))
     work, env = _workspace(tmp_path)
     ran = 0
     last_output: str | None = None
@@ -55,7 +59,10 @@ def _run_page(page: Path, tmp_path: Path, with_slow: bool) -> int:
         if block.slow and not with_slow:
             last_output = None
             continue
-        if "file" in notes:
+        if not notes and SNIPPET.fullmatch(block.text.strip()):
+            included = REPO / block.text.strip().split('"')[1]
+            assert included.is_file(), f"{block.where}: includes {included}, which is not there"
+        elif "file" in notes:
             target = work / notes["file"]
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(block.text, encoding="utf-8")
@@ -116,7 +123,8 @@ def _check_ci(block: Block) -> None:
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
     if "ci-installs" in block.notes:
         package = block.notes["ci-installs"]
-        assert re.search(rf"apt-get install [^\n]*\b{re.escape(package)}\b", ci), f"{block.where}: .ci/run does not install {package}"
+        installs = re.search(r"apt-get[^\n]* install ", ci) and re.search(rf"(?<![\w-]){re.escape(package)}(?![\w-])", ci)
+        assert installs, f"{block.where}: .ci/run does not install {package}"
         return
     for line in block.text.strip().splitlines():
         assert line.strip() in ci, f"{block.where}: .ci/run does not run `{line.strip()}` as the page writes it"
@@ -131,8 +139,13 @@ def test_every_block_of_the_page_runs_or_holds(page: Path, tmp_path: Path) -> No
     _run_page(page, tmp_path, with_slow=False)
 
 
+def _slow_page(page: Path) -> object:
+    timed = any("wallclock" in b.notes for b in blocks(page))
+    return pytest.param(page, id=_id(page), marks=[pytest.mark.wallclock] if timed else [])
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("page", [p for p in PAGES if _has_slow(p)], ids=_id)
+@pytest.mark.parametrize("page", [_slow_page(p) for p in PAGES if _has_slow(p)])
 def test_every_block_of_the_page_runs_with_its_slow_ones(page: Path, tmp_path: Path) -> None:
     _run_page(page, tmp_path, with_slow=True)
 
@@ -142,3 +155,38 @@ def test_a_block_that_says_nothing_of_itself_is_an_error(tmp_path: Path) -> None
     block = Block(page, 3, "yaml", "a: 1\n")
     assert problem(block) and "docs-test" in problem(block)
     assert problem(Block(page, 3, "bash", "true\n")) is None
+
+
+INLINE = re.compile(r"`(?:\.venv/bin/)?(rowpilot(?: [^`]*)?)`")
+
+
+def test_every_inline_rowpilot_command_names_a_command_and_options_it_has() -> None:
+    """Commands in prose (`rowpilot sim --tree T --metrics`) are not run, but each names a real command and
+    only options its ``--help`` lists, so a renamed option or command shows."""
+    helps: dict[tuple[str, ...], str] = {}
+    commands = set(re.findall(r"^    ([a-z]+) ", subprocess.run(["rowpilot", "--help"], capture_output=True, text=True,
+                                                                 env=_workspace_env(), timeout=60).stdout, re.M))
+    assert {"sim", "run", "replay", "validate", "sweep"} <= commands
+    wrong = []
+    for page in PAGES:
+        for text in INLINE.findall(page.read_text(encoding="utf-8")):
+            words = text.split()
+            if len(words) > 1 and words[1].endswith(":"):
+                continue  # output quoted in prose ("rowpilot build: ...")
+            command = tuple(w for w in words[1:3] if re.fullmatch(r"[a-z]+", w) and (w in commands or w == "serve"))
+            if len(words) > 1 and re.fullmatch(r"[a-z]+", words[1]) and words[1] not in commands:
+                wrong.append(f"{_id(page)}: `{text}`: no command {words[1]!r}")
+                continue
+            if command not in helps:
+                helps[command] = subprocess.run(["rowpilot", *command, "--help"], capture_output=True, text=True,
+                                                env=_workspace_env(), timeout=60).stdout
+            for option in set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", text)):
+                if not re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", helps[command]):
+                    wrong.append(f"{_id(page)}: `{text}`: `rowpilot {' '.join(command)}` has no {option}")
+    assert not wrong, "\n".join(wrong)
+
+
+def _workspace_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    return env
