@@ -223,7 +223,8 @@ def world_figures(rounds: int, quick: bool = False) -> None:
     except WorldUnavailable as exc:
         print(f"worlds: {exc}")
         return
-    print(f"the worlds side by side, {WORLD_RUN}, simulated s per CPU s, median (min–max) of {rounds} runs "
+    run = f"{WORLD_RUN.split(', 800 s')[0]}, first {QUICK_S:g} s (--quick: not figures)" if quick else WORLD_RUN
+    print(f"the worlds side by side, {run}, simulated s per CPU s, median (min–max) of {rounds} runs "
           f"(load average {os.getloadavg()[0]:.1f}):")
     figures: dict[str, list[float]] = {w: [] for w in WORLDS}
     for r in range(rounds):

@@ -106,3 +106,29 @@ def test_sim_serve_serves_the_mujoco_world(tmp_path: Path) -> None:
     proc = rowpilot("sim", "serve", "--world", "mujoco", "--duration", "0.5")
     assert proc.returncode == 0, proc.stderr
     assert "rowpilot run --lidar ascii:/dev/pts/" in proc.stdout
+
+
+# Flat, two aisles: the field mission's whole job on a small field (an aisle, a headland turn, the next aisle).
+TWO_AISLES = """
+beds: {count: 3, width: 0.8, length: 3.0}
+aisle_width: 0.9
+headland: 2.0
+start: {aisle: 0, x: 0.5, heading: 0}
+home: {aisle: 0, x: -1.0}
+"""
+
+
+@pytest.mark.slow  # 75 simulated s in each world: about 6 s CPU for MuJoCo, 1 s for 2D
+@pytest.mark.parametrize("world", ["mujoco", "2d"])
+def test_the_field_mission_does_both_aisles_of_a_small_field_in_each_world(tmp_path: Path, world: str) -> None:
+    sim = Simulation(load_field(write_file(tmp_path, "two.yaml", TWO_AISLES)), FIELD_MISSION, world=world, seed=1)
+    try:
+        sim.run(75.0)
+        r = sim.result()
+    finally:
+        sim.close()
+    assert (r["aisles_completed"], r["aisles"]) == (2, 2), r["aisle_runs"]
+    assert r["headland_turns_completed"] >= 1
+    assert r["collisions"] == 0 and r["left_field"] is None
+    assert r["min_clearance_cm"] > 10.0
+    assert r["cross_track_interior_cm"]["rms"] <= 3.0
