@@ -4,13 +4,26 @@ PyYAML's composer already records a mark on every node; this loader keeps
 them on the constructed mappings and lists (``where(key)``/``where_item(i)``)
 and refuses duplicate keys, which PyYAML would silently let the last one win.
 Tree files and field files both load through here.
+
+Every read is bounded: a file is opened without waiting (a FIFO with no
+writer does not block), refused unless it is a regular file (a symlink to
+``/dev/zero`` is a device), and read only up to its bound (``max_bytes``;
+:data:`MAX_FILE_BYTES` unless the caller gives its own, as the tree loader
+does). :func:`recorded` and :func:`preloaded` let one process parse files
+and another build from what it parsed (the hot reload parses in a child
+process, so the control loop never waits for YAML).
 """
 
 from __future__ import annotations
 
+import contextvars
+import hashlib
+import os
+import stat
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import yaml
 
@@ -49,6 +62,8 @@ class FileErrors(FileError):
 #: PyYAML's composer recurses once per nesting level.
 MAX_NODES = 100_000
 MAX_DEPTH = 100
+#: The most bytes any YAML file is read to (field files, sweep specs); tree files have their own, smaller bound.
+MAX_FILE_BYTES = 16 << 20
 
 
 class MarkedDict(dict):
@@ -188,18 +203,110 @@ def _syntax_error(exc: yaml.MarkedYAMLError, name: str, text: str) -> FileError:
     return FileError(where, f"YAML syntax: {text}")
 
 
-def load(path: str | Path, display: str | None = None) -> Any:
-    """Load one YAML document from ``path``; every problem is a :class:`FileError`.
+def read_bounded(path: str | Path, max_bytes: int, display: str | None = None, what: str = "a file") -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``; anything else is a one-line :class:`FileError`.
 
-    ``display`` is the name errors use for the file (default: the path as given).
+    Never blocks and never reads more than ``max_bytes + 1`` bytes: the file is
+    opened non-blocking (a FIFO with no writer would wait for one), checked to
+    be a regular file (a device such as ``/dev/zero`` never ends), and its size
+    is checked before and while it is read (it may grow in between).
     """
     name = display or str(path)
+    where = Where(name, 1, 1)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise FileError(Where(name, 1, 1), "no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
+        raise FileError(where, "no such file") from None
+    except OSError as exc:
+        raise FileError(where, f"cannot read: {exc.strerror}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            kind = "a directory" if stat.S_ISDIR(info.st_mode) else "a device, FIFO or socket"
+            raise FileError(where, f"cannot read: it is {kind}, not a regular file")
+        if info.st_size > max_bytes:
+            raise FileError(where, f"the file is {info.st_size:,} bytes; {what} may have at most {max_bytes:,}")
+        chunks: list[bytes] = []
+        total = 0
+        while True:
+            chunk = os.read(fd, min(1 << 20, max_bytes + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > max_bytes:  # it grew while read
+                raise FileError(where, f"the file is more than {max_bytes:,} bytes; {what} may have at most {max_bytes:,}")
+        return b"".join(chunks)
+    except OSError as exc:
+        raise FileError(where, f"cannot read: {exc.strerror}") from None
+    finally:
+        os.close(fd)
+
+
+@dataclass(frozen=True)
+class Parsed:
+    """One file as :func:`load` read it: its content's SHA-256 and the document it held."""
+
+    sha256: str
+    data: Any
+
+
+_RECORDING: contextvars.ContextVar[dict[str, Parsed] | None] = contextvars.ContextVar("yaml_recording", default=None)
+_PRELOADED: contextvars.ContextVar[dict[str, Parsed] | None] = contextvars.ContextVar("yaml_preloaded", default=None)
+
+
+def _key(path: str | Path) -> str:
+    return os.path.realpath(path)
+
+
+@contextmanager
+def recorded() -> Iterator[dict[str, Parsed]]:
+    """Within the block every file :func:`load` reads is recorded: real path -> :class:`Parsed` (picklable)."""
+    files: dict[str, Parsed] = {}
+    token = _RECORDING.set(files)
+    try:
+        yield files
+    finally:
+        _RECORDING.reset(token)
+
+
+@contextmanager
+def preloaded(files: dict[str, Parsed]) -> Iterator[None]:
+    """Within the block :func:`load` returns the recorded documents and reads no file (one missing is an error)."""
+    token = _PRELOADED.set(files)
+    try:
+        yield
+    finally:
+        _PRELOADED.reset(token)
+
+
+def load(path: str | Path, display: str | None = None, max_bytes: int = MAX_FILE_BYTES, what: str = "a file") -> Any:
+    """Load one YAML document from ``path``; every problem is a :class:`FileError`.
+
+    ``display`` is the name errors use for the file (default: the path as given);
+    a file over ``max_bytes`` is refused unread (``what`` names the kind of file
+    in that error).
+    """
+    name = display or str(path)
+    given = _PRELOADED.get()
+    if given is not None:
+        parsed = given.get(_key(path))
+        if parsed is None:
+            raise FileError(Where(name, 1, 1), "was not among the files parsed for this reload (changed meanwhile?)")
+        return parsed.data
+    raw = read_bounded(path, max_bytes, name, what)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise FileError(Where(name, 1, 1), f"cannot read: {exc}") from None
+    data = _parse(text, name)
+    recording = _RECORDING.get()
+    if recording is not None:
+        recording[_key(path)] = Parsed(hashlib.sha256(raw).hexdigest(), data)
+    return data
+
+
+def _parse(text: str, name: str) -> Any:
     try:
         _check_bounds(text, name)
         data = yaml.load(text, Loader=_loader_for(name))  # noqa: S506 - a SafeLoader subclass

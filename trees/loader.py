@@ -92,6 +92,9 @@ KINDS = COMPOSITES + ("switch",) + TRANSITIONS + ("goto",) + tuple(DECORATORS) +
 TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
 #: Includes nested deeper than this are refused (a chain of files, not a tree, would exhaust the stack).
 MAX_INCLUDE_DEPTH = 32
+#: The largest tree file loaded (or hot-reloaded), in bytes: the shipped ones are under 5 KB. A bigger file
+#: is refused unread, one ``file:1:1`` line.
+MAX_TREE_BYTES = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -220,11 +223,11 @@ class Builder:
         if len(stack) >= MAX_INCLUDE_DEPTH:
             raise FileError(where or Where(display, 1, 1), f"includes nested more than {MAX_INCLUDE_DEPTH} files deep")
         if where is None:
-            data = load_yaml(path, display)
+            data = load_yaml(path, display, MAX_TREE_BYTES, "a tree file")
         else:
             # An included file that is not a tree file is named, never quoted: it may be any file.
             try:
-                data = load_yaml(path, display)
+                data = load_yaml(path, display, MAX_TREE_BYTES, "a tree file")
             except FileError as exc:
                 if exc.message.startswith(("YAML", "the file must", "cannot read")) and not _looks_like_tree(resolved):
                     raise FileError(where, f"{display} is not a tree file (it is not a YAML mapping with 'tree:')") from None
@@ -706,7 +709,10 @@ _TREE_LINE = re.compile(rb"^tree\s*:", re.MULTILINE)
 def _looks_like_tree(path: Path) -> bool:
     """Whether a file that failed to load has a top-level ``tree:`` line (then its own error is shown)."""
     try:
-        return _TREE_LINE.search(path.read_bytes()[:1_000_000]) is not None
+        if not path.is_file():  # a FIFO would wait for a writer, a device never ends
+            return False
+        with open(path, "rb") as fh:  # only the start: the file may be huge
+            return _TREE_LINE.search(fh.read(MAX_TREE_BYTES)) is not None
     except OSError:
         return False
 

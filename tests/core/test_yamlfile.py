@@ -52,8 +52,9 @@ def test_aliases_within_the_limit_still_load(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("text", [
     "tree: " + "[" * 10_000 + "]" * 10_000 + "\n",
-    "tree:\n" + "".join("  " * i + f"  k{i}:\n" for i in range(2_000)),
-    "tree:\n" + "".join("  " * i + "  inverter: X\n" + "  " * i + "  child:\n" for i in range(1_000)),
+    # (600 levels of block indentation: deep enough, and within a tree file's size bound)
+    "tree:\n" + "".join("  " * i + f"  k{i}:\n" for i in range(600)),
+    "tree:\n" + "".join("  " * i + "  inverter: X\n" + "  " * i + "  child:\n" for i in range(600)),
 ], ids=["flow", "block", "decorators"])
 def test_nesting_of_any_depth_is_one_line(tmp_path: Path, text: str) -> None:
     p = tmp_path / "deep.yaml"
@@ -119,3 +120,64 @@ def test_validate_exits_2_with_one_line_per_file(tmp_path: Path, capsys: pytest.
     assert main(["validate", str(good), str(bad)]) == 2
     out, err = capsys.readouterr()
     assert "good.yaml: ok" in out and len(err.strip().splitlines()) == 1
+
+
+# -- bounded reads (issue 18: no unbounded read of any path) -------------------------------------------
+
+def test_a_tree_file_over_the_size_bound_is_refused_unread_in_one_line(tmp_path: Path) -> None:
+    from rowpilot.trees.loader import MAX_TREE_BYTES
+
+    p = tmp_path / "huge.yaml"
+    with p.open("w") as fh:  # a valid tree, padded with a comment past the bound
+        fh.write("tree: {leaf: Success}\n")
+        fh.write(("#" * 1023 + "\n") * (MAX_TREE_BYTES // 1024 + 1))
+    line = one_error_line(run_cli("validate", str(p)))
+    assert line == f"{p}:1:1: the file is {p.stat().st_size:,} bytes; a tree file may have at most {MAX_TREE_BYTES:,}"
+    small = tmp_path / "small.yaml"
+    small.write_text("tree: {leaf: Success}\n" + "#\n" * 1000)
+    assert load_tree(small).root.name == "Success"
+
+
+def test_a_tree_file_that_is_a_symlink_to_dev_zero_is_refused_at_once(tmp_path: Path) -> None:
+    p = tmp_path / "zero.yaml"
+    p.symlink_to("/dev/zero")
+    start = time.perf_counter()
+    with pytest.raises(FileError, match=r"zero\.yaml:1:1: cannot read: it is a device, FIFO or socket, not a regular file"):
+        load_tree(p)
+    assert time.perf_counter() - start < 1.0
+    tree = tmp_path / "t.yaml"
+    tree.write_text("tree:\n  subtree: zero.yaml\n")  # and as an include: not a tree file it can read
+    assert one_error_line(run_cli("validate", str(tree))).startswith(f"{tree}:2:12: ")
+
+
+def test_a_fifo_with_no_writer_is_refused_without_waiting(tmp_path: Path) -> None:
+    import os
+
+    p = tmp_path / "fifo.yaml"
+    os.mkfifo(p)
+    start = time.perf_counter()
+    with pytest.raises(FileError, match="not a regular file"):
+        load(p)
+    assert time.perf_counter() - start < 1.0
+
+
+def test_what_one_process_parsed_another_builds_from_without_reading_a_file(tmp_path: Path) -> None:
+    import pickle
+
+    from rowpilot.core.yamlfile import preloaded, recorded
+
+    inner = tmp_path / "inner.yaml"
+    inner.write_text("tree: {leaf: Success, name: Inner}\n")
+    outer = tmp_path / "outer.yaml"
+    outer.write_text("tree:\n  sequence: S\n  children:\n    - subtree: inner.yaml\n")
+    with recorded() as files:
+        load_tree(outer)
+    assert sorted(Path(k).name for k in files) == ["inner.yaml", "outer.yaml"]
+    files = pickle.loads(pickle.dumps(files))  # as it crosses from the reload process
+    inner.write_text("tree: {leaf: Failure, name: Changed}\n")  # the disk changed since: not read again
+    with preloaded(files):
+        built = load_tree(outer)
+    assert [c.name for c in built.root.children] == ["Inner"]
+    assert load_tree(outer).root.children[0].name == "Changed"
+    with preloaded({}), pytest.raises(FileError, match="was not among the files parsed"):
+        load_tree(outer)
