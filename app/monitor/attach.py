@@ -1,15 +1,29 @@
 """``--web`` and ``--groot`` for ``sim``, ``run`` and ``replay``: the arguments, and wiring to a runner.
 
-Everything hangs off the runner's ``after_tick`` handlers, so it runs in the
-tick thread between two ticks: the snapshot the servers read, the web
-controls (flag toggles, operator stop), and the pacing that lets a person
-watch a simulation or a replay at ``--speed``.
+The servers run in a process of their own (:mod:`rowpilot.app.monitor.child`),
+so no client, however many, slow or hostile, can take the control loop's
+interpreter. What the tick does for them hangs off the runner's
+``after_tick`` handlers, between two ticks, and never waits:
+
+- publish a snapshot (:class:`~rowpilot.app.monitor.publish.SnapshotPublisher`,
+  at most 20 a second, one datagram, the oldest dropped if the monitor lags);
+- apply at most :data:`CONTROLS_PER_TICK` queued controls (flag toggles, the
+  operator's stop and release, "help resolved");
+- after a hot reload, hand the new tree's views on (a few bytes a tick).
+
+The pacing that lets a person watch a simulation or a replay at ``--speed``
+(:class:`Pacer`) is here too.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
+import multiprocessing
 import os
+import pickle
+import select
+import socket
 import sys
 import time
 from typing import IO, TYPE_CHECKING, Any, Callable
@@ -19,9 +33,16 @@ from rowpilot.app.commands import UsageError
 if TYPE_CHECKING:  # the commands import this module for its arguments; the runner only when monitoring
     from rowpilot.app.runner import Runner
 
+log = logging.getLogger("rowpilot.app.monitor")
 
 #: An operator may choose the web view's token; otherwise a random one is printed at start-up.
 TOKEN_ENV = "ROWPILOT_WEB_TOKEN"
+#: Controls applied per tick at most (the rest wait for the next tick, in a bounded queue).
+CONTROLS_PER_TICK = 8
+#: Seconds the monitor process may take to start and bind its ports (an interpreter and its imports).
+STARTUP_TIMEOUT = 60.0
+#: How multiprocessing starts the monitor process: a fresh interpreter (docs/safety.md has the numbers).
+START_METHOD = "spawn"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -79,7 +100,12 @@ class Pacer:
 
 
 class Monitors:
-    """The servers a command asked for, fed by one runner."""
+    """The servers a command asked for, in the monitor process, fed by one runner.
+
+    ``on_flag``, ``on_stop`` and ``on_help`` are the controls this run takes
+    (a replay takes none: its page is read-only). They are called in the tick
+    thread, between two ticks.
+    """
 
     def __init__(
         self,
@@ -90,77 +116,166 @@ class Monitors:
         pose: Callable[[], tuple[float, float, float] | None] | None = None,
         on_flag: Callable[[str], None] | None = None,
         on_stop: Callable[[bool], None] | None = None,
+        on_help: Callable[[str], None] | None = None,
         out: IO[str] = sys.stderr,
+        publish_every: float | None = None,
     ) -> None:
-        from rowpilot.core import keys
-        from rowpilot.app.monitor.snapshot import SnapshotTaker
+        from rowpilot.app.monitor import channel
+        from rowpilot.app.monitor.child import MonitorConfig, main
+        from rowpilot.app.monitor.publish import PUBLISH_EVERY, SnapshotPublisher
+        from rowpilot.app.monitor.views import tree_views
 
-        self.closers: list[Callable[[], None]] = []
-        self.web = None
-        self.groot = None
-        runner.watch_visits()
-        self.snapshots = SnapshotTaker(runner.root, frozenset({keys.LIDAR_TABLE, keys.LIDAR_STAMPS}))
-        runner.after_tick.append(lambda r: self.snapshots.take(r.count - 1, clock() if clock else None, r.visited()))
-        runner.on_swap.append(self._retarget)
+        web = getattr(args, "web", None)
+        groot = getattr(args, "groot", None)
+        web_address = groot_address = None
+        if web:
+            from rowpilot.app.monitor.web import parse_address
+
+            try:
+                web_address = parse_address(web)
+            except ValueError as exc:
+                raise UsageError(str(exc)) from None
+        if groot is not None:
+            if not 0 < groot < 65535:
+                raise UsageError(f"--groot {groot}: the port (and the next one) must be within 1..65535")
+            try:
+                import zmq  # noqa: F401
+            except ImportError:
+                raise UsageError("--groot needs pyzmq and msgpack: pip install 'rowpilot[monitor]'") from None
+            groot_address = ("127.0.0.1", groot)
+        self.handlers = {k: f for k, f in (("flag", on_flag), ("stop", on_stop), ("help", on_help)) if f is not None}
+        self.held = False
+        self.token = os.environ.get(TOKEN_ENV) or _new_token()
+        self.version = 1
+        self.process: Any = None
+        self._exit_reported = False
+        self._next_check = 0.0
+        feed_tick, feed_child = channel.datagram_pair()
+        control_tick, control_child = channel.datagram_pair(buffer=64 * channel.MAX_CONTROL_BYTES)
+        tree_tick, tree_child = channel.stream_pair()
+        # The tick keeps a second handle on the snapshot socket's far end, to drop the oldest snapshot itself.
+        self.snapshots = channel.LatestSender(feed_tick, feed_child.dup())
+        self.controls = channel.DatagramReceiver(control_tick)
+        self.trees = channel.FrameWriter(tree_tick)
+        config = MonitorConfig(tree_views(runner.loaded, groot=groot is not None), self.version, web_address,
+                               groot_address, self.token, field, frozenset(self.handlers))
         try:
-            if getattr(args, "groot", None) is not None:
-                self._start_groot(args.groot, runner, out)
-            if getattr(args, "web", None):
-                self._start_web(args.web, field, pose, on_flag, on_stop, out)
-                runner.after_tick.append(lambda r: self.web.apply_controls())
+            context = multiprocessing.get_context(START_METHOD)
+            self.process = context.Process(target=main, args=(config, feed_child, control_child, tree_child),
+                                           name="rowpilot-monitor", daemon=True)
+            self.process.start()
+            for sock in (feed_child, control_child, tree_child):
+                sock.close()  # the child has its own copies
+            ready = self._wait_ready(control_tick)
         except BaseException:
             self.close()
             raise
-
-    def _start_groot(self, port: int, runner: Runner, out: IO[str]) -> None:
-        import zmq
-
-        from rowpilot.app.monitor.groot2 import Groot2Server
-        from rowpilot.trees.btcpp import export
-
-        if not 0 < port < 65535:
-            raise UsageError(f"--groot {port}: the port (and the next one) must be within 1..65535")
-        try:
-            self.groot = Groot2Server(export(runner.loaded, metadata=True), self.snapshots, port).start()
-        except zmq.ZMQError as exc:
-            raise UsageError(f"--groot {port}: cannot listen on ports {port} and {port + 1}: {exc}") from None
-        self.closers.append(self.groot.close)
-        print(f"Groot2: connect to 127.0.0.1 port {port} (Monitor mode)", file=out)
-
-    def _start_web(self, spec: str, field: Any, pose: Any, on_flag: Any, on_stop: Any, out: IO[str]) -> None:
-        from rowpilot.app.monitor.web import WebServer, parse_address
-
-        try:
-            host, port = parse_address(spec)
-            self.web = WebServer(self.snapshots, host, port, field=field, pose=pose, on_flag=on_flag, on_stop=on_stop,
-                                 token=os.environ.get(TOKEN_ENV) or None).start()
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
-        except OSError as exc:
-            raise UsageError(f"--web {spec}: cannot listen: {exc.strerror}") from None
-        self.closers.append(self.web.close)
-        print(f"web view: {self.web.url}  (read-only)", file=out)
-        if on_flag is not None or on_stop is not None:
-            print(f"web view with controls: {self.web.url}?token={self.web.token}", file=out)
+        self.publisher = SnapshotPublisher(runner, self.snapshots.send, clock=clock, pose=pose, held=lambda: self.held,
+                                           every=PUBLISH_EVERY if publish_every is None else publish_every)
+        runner.after_tick.append(self._after_tick)
+        runner.on_swap.append(self._retarget)
+        if groot is not None:
+            print(f"Groot2: connect to 127.0.0.1 port {groot} (Monitor mode)", file=out)
+        if web:
+            host, port = ready["web"]
+            self.url = f"http://{_url_host(host)}:{port}/"
+            print(f"web view: {self.url}  (read-only)", file=out)
+            if self.handlers:
+                print(f"web view with controls: {self.url}?token={self.token}", file=out)
+            if host not in ("127.0.0.1", "::1", "localhost"):
+                print(f"web view: listening on {host}, beyond this machine: anyone who can reach it sees the run; "
+                      "controls need the token", file=out)
         out.flush()
 
-    def _retarget(self, runner: Runner) -> None:
-        """Hot reload swapped the tree: every server follows it."""
-        self.snapshots.retarget(runner.root)
-        if self.groot is not None:
-            from rowpilot.trees.btcpp import export
+    def _wait_ready(self, sock: socket.socket) -> dict[str, Any]:
+        from rowpilot.app.monitor.channel import loads_control
 
-            self.groot.retarget(export(runner.loaded, metadata=True))
-        if self.web is not None:
-            self.web.retarget()
+        deadline = time.monotonic() + STARTUP_TIMEOUT
+        while True:
+            left = deadline - time.monotonic()
+            readable, _, _ = select.select([sock], [], [], max(min(left, 0.2), 0))
+            if readable:
+                got = loads_control(sock.recv(65536))
+                if got is not None and got[0] == "ready":
+                    return dict(got[1])
+                if got is not None and got[0] == "failed":
+                    self.process.join(timeout=5)
+                    raise UsageError(str(got[1]))
+            elif not self.process.is_alive():
+                raise UsageError(f"the monitor process ended at start (exit code {self.process.exitcode})")
+            elif left <= 0:
+                raise UsageError(f"the monitor process did not start within {STARTUP_TIMEOUT:g} s")
+
+    # -- the tick thread ---------------------------------------------------
+    def _after_tick(self, runner: Runner) -> None:
+        self.publisher(runner)
+        self.apply_controls()
+        if self.trees.pending:
+            self.trees.flush(256 << 10)  # a new tree's views, a bounded slice a tick
+        now = time.monotonic()
+        if now >= self._next_check:
+            self._next_check = now + 1.0
+            self._check_alive()
+
+    def apply_controls(self) -> int:
+        """Apply at most CONTROLS_PER_TICK queued controls (between ticks, in the tick thread); how many."""
+        from rowpilot.app.monitor.channel import loads_control
+
+        taken = self.controls.take(CONTROLS_PER_TICK)
+        for raw in taken:
+            got = loads_control(raw)
+            if got is None or got[0] not in self.handlers:
+                continue
+            kind, value = got
+            if kind == "stop":
+                self.held = bool(value)
+                self.handlers["stop"](self.held)
+            else:
+                self.handlers[kind](value)
+        return len(taken)
+
+    def _check_alive(self) -> None:
+        if self._exit_reported or self.process is None or self.process.exitcode is None:
+            return
+        self._exit_reported = True
+        log.error("the monitor process ended (exit code %s): no web view or Groot2 from now on; the robot goes on",
+                  self.process.exitcode)
+
+    def _retarget(self, runner: Runner) -> None:
+        """Hot reload swapped the tree: the publisher follows it and the monitor gets the new tree's views."""
+        from rowpilot.app.monitor.views import tree_views
+
+        views = getattr(runner, "tree_views", None) or tree_views(runner.loaded)
+        self.publisher.retarget(runner)
+        self.version = self.publisher.version
+        if not self.trees.send(pickle.dumps(("views", self.version, views), protocol=5)):
+            log.warning("the monitor's queue is full: it keeps showing the old tree")
 
     def close(self) -> None:
-        for close in reversed(self.closers):
-            try:
-                close()
-            except Exception:  # noqa: BLE001 - closing a monitor must not mask the run's own end
-                pass
-        self.closers.clear()
+        process, self.process = self.process, None
+        for end in ("snapshots", "controls", "trees"):
+            channel_end = getattr(self, end, None)
+            if channel_end is not None:
+                try:
+                    channel_end.close()
+                except OSError:
+                    pass
+        if process is not None and process.pid is not None:
+            process.terminate()
+            process.join(timeout=5)
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=5)
+
+
+def _new_token() -> str:
+    import secrets
+
+    return secrets.token_urlsafe(12)
+
+
+def _url_host(host: str) -> str:
+    return f"[{host}]" if ":" in host else host
 
 
 def field_json(field: Any) -> dict[str, Any]:

@@ -1,16 +1,11 @@
-"""What a tick left behind, copied once so monitor threads can serve it while the next tick runs."""
+"""Blackboard values as the pages and Groot2 show them (in the monitor process: the tick only pickles them)."""
 
 from __future__ import annotations
 
 import math
-import threading
-from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
-import py_trees
-
-Status = py_trees.common.Status
 
 
 def plain(value: Any) -> Any:
@@ -32,58 +27,3 @@ def plain(value: Any) -> Any:
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     return repr(value)
-
-
-@dataclass
-class Snapshot:
-    tick: int = -1
-    clock: float | None = None
-    statuses: dict[int, Status] = field(default_factory=dict)  # id(node) -> status after the tick
-    visited: frozenset[int] = frozenset()  # id(node) of the nodes ticked this tick
-    blackboard: dict[str, Any] = field(default_factory=dict)  # key -> plain value
-    arrays: dict[str, np.ndarray] = field(default_factory=dict)  # copies of the array keys left out above
-
-
-class SnapshotTaker:
-    """Takes a :class:`Snapshot` after each tick (a py_trees post-tick handler) and hands out the latest.
-
-    ``array_keys`` (the 360-entry LIDAR table and its stamps) are copied as
-    numpy arrays into ``arrays`` rather than converted with the rest: as lists
-    they would cost more than every other key together.
-    """
-
-    def __init__(self, root: py_trees.behaviour.Behaviour, array_keys: frozenset[str] = frozenset()) -> None:
-        self.array_keys = array_keys
-        self.version = 0
-        self.retarget(root)
-        self._lock = threading.Lock()
-        self._latest = Snapshot()
-        #: Called in the tick thread after each snapshot (the web view builds its page state here).
-        self.after: list[Callable[[], None]] = []
-
-    def retarget(self, root: py_trees.behaviour.Behaviour) -> None:
-        """Watch another tree (after a hot reload swapped it in); ``version`` counts the trees."""
-        self.root = root
-        self.nodes = list(root.iterate())
-        self.version += 1
-
-    def take(self, tick: int, clock: float | None, visited: set[Any] | None = None) -> None:
-        """Copy the tree's statuses and the blackboard; ``visited`` holds the ``node.id`` of the nodes ticked."""
-        storage = py_trees.blackboard.Blackboard.storage
-        snap = Snapshot(
-            tick=tick,
-            clock=clock,
-            statuses={id(n): n.status for n in self.nodes},
-            visited=frozenset(id(n) for n in self.nodes if (n.id in visited if visited is not None else n.status != Status.INVALID)),
-            blackboard={k: plain(v) for k, v in storage.items() if k not in self.array_keys},
-            arrays={k: np.array(storage[k]) for k in self.array_keys if k in storage},
-        )
-        with self._lock:
-            self._latest = snap
-        for callback in self.after:
-            callback()
-
-    @property
-    def latest(self) -> Snapshot:
-        with self._lock:
-            return self._latest

@@ -1,43 +1,53 @@
-"""``--web [HOST:]PORT``: a page served by the robot itself, pushed live over server-sent events.
+"""``--web [HOST:]PORT``: the live page, served from the monitor process, pushed over server-sent events.
 
 Routes:
 
 - ``GET /``, ``/static/*``: the page (HTML, CSS and plain JavaScript shipped in
   the package: no build step);
-- ``GET /tree``: the tree's structure, once (node id, name, kind, children);
+- ``GET /tree``: the tree's structure (node id, name, kind, children);
 - ``GET /field``: in ``sim``, the field's plant lines, plants, obstacles and home;
 - ``GET /events``: server-sent events, 10 a second: statuses, the nodes this
   tick visited, their feedback messages (the guards' reasons), key values,
   flags, the scan, the pose and the timeline of modules and states;
-- ``POST /control`` with ``{"token": T, "flag": NAME}`` or ``{"token": T,
-  "stop": true|false}``: toggle a flag, hold or release the motors. Without the
-  token printed at start-up the page is read-only and a control gets 403.
+- ``POST /control`` with ``{"token": T, "flag": NAME}``, ``{"token": T,
+  "stop": true|false}`` or ``{"token": T, "help": "resolved"}``: toggle a flag,
+  hold or release the motors, answer a call for help. Without the token
+  printed at start-up the page is read-only and a control gets 403.
 
-The server is the standard library's ``ThreadingHTTPServer``: server-sent
-events need nothing more than a long response, and the robot's tick loop stays
-the only thread that touches the tree (controls are queued for it and applied
-between ticks by :meth:`WebServer.apply_controls`).
+This runs in the monitor process (:mod:`rowpilot.app.monitor.child`), never in
+the control loop's: a control is a datagram to the tick, which applies it
+between two ticks. Every resource a client can take is bounded
+(:class:`WebLimits`): connections (the extra ones get 503 at once), event
+streams, the time to send a request's headers and its body (a body shorter
+than its ``Content-Length`` is a 400 when the time is up), header and body
+sizes, and the time a slow reader may take to accept an update. The server
+is Tornado's (one event loop, no thread per client): it enforces the header
+and body bounds itself.
 """
 
 from __future__ import annotations
 
+import asyncio
+import hashlib
 import hmac
 import json
 import logging
-import queue
-import secrets
-import threading
-import time
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+import socket
+from dataclasses import dataclass
 from importlib import resources
 from typing import Any, Callable
 
 import numpy as np
-import py_trees
+import tornado.httpserver
+import tornado.iostream
+import tornado.netutil
+import tornado.web
 
 from rowpilot.core import keys
 from rowpilot.core.values import FLAG_NAMES
-from rowpilot.app.monitor.snapshot import SnapshotTaker
+from rowpilot.app.monitor.publish import Snapshot
+from rowpilot.app.monitor.snapshot import plain
+from rowpilot.app.monitor.views import TreeViews
 
 log = logging.getLogger("rowpilot.app.monitor")
 
@@ -45,13 +55,26 @@ log = logging.getLogger("rowpilot.app.monitor")
 PUSH_EVERY = 0.1
 #: Timeline entries kept (module and state changes).
 TIMELINE_LEN = 500
-_STATUS = {
-    py_trees.common.Status.RUNNING: "R",
-    py_trees.common.Status.SUCCESS: "S",
-    py_trees.common.Status.FAILURE: "F",
-    py_trees.common.Status.INVALID: "-",
-}
+TRAIL_LEN = 20_000
+_STATUS = {1: "R", 2: "S", 3: "F"}
 _STATIC = {"index.html": "text/html", "app.js": "text/javascript", "style.css": "text/css"}
+_BUSY = b'{"error": "too many connections: try again"}'
+_503 = (b"HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nContent-Length: %d\r\n"
+        b"Connection: close\r\nRetry-After: 5\r\n\r\n%s" % (len(_BUSY), _BUSY))
+
+
+@dataclass(frozen=True)
+class WebLimits:
+    """What any client can take of the monitor process (the defaults, in docs/safety.md)."""
+
+    max_connections: int = 64  # open connections; the next one gets 503 and is closed
+    max_event_streams: int = 32  # concurrent GET /events; beyond it 503
+    header_timeout: float = 5.0  # s to send a request's line and headers (also an idle keep-alive's life)
+    body_timeout: float = 5.0  # s to send the body its Content-Length announces; then 400
+    max_header_bytes: int = 8192
+    max_body_bytes: int = 4096
+    write_timeout: float = 10.0  # s an event stream may take to accept one update; then it is closed
+    max_lingering: int = 256  # refused connections held a moment so the 503 is read, not reset
 
 
 def parse_address(spec: str) -> tuple[str, int]:
@@ -63,213 +86,310 @@ def parse_address(spec: str) -> tuple[str, int]:
         raise ValueError(f"--web {spec}: give PORT or HOST:PORT") from None
     if not 0 <= number <= 65535:
         raise ValueError(f"--web {spec}: port out of range")
-    return host or "127.0.0.1", number
+    return host.strip("[]") or "127.0.0.1", number
 
 
-def tree_json(root: py_trees.behaviour.Behaviour) -> tuple[dict[str, Any], dict[int, int]]:
-    """The tree as nested dicts with small ids, and id(node) -> that id."""
-    ids: dict[int, int] = {}
-
-    def node(n: py_trees.behaviour.Behaviour) -> dict[str, Any]:
-        ids[id(n)] = len(ids)
-        origin = getattr(n, "rowpilot_leaf", None)
-        kind = origin.type if origin is not None else type(n).__name__
-        if isinstance(n, (py_trees.composites.Sequence, py_trees.composites.Selector)) and not n.memory:
-            kind += " (reactive)"
-        out: dict[str, Any] = {"id": ids[id(n)], "name": n.name, "kind": kind}
-        if getattr(n, "rowpilot_subtrees", None):
-            out["subtree"] = n.rowpilot_subtrees[-1].id
-        if n.children:
-            out["children"] = [node(c) for c in n.children]
-        return out
-
-    return node(root), ids
+def token_matches(given: Any, token: str) -> bool:
+    """Constant-time comparison of any JSON value with the token: a non-string, any length, any character is safe."""
+    if not isinstance(given, str):
+        return False
+    # Digests of the UTF-8 bytes (lone surrogates kept as they came): equal length, no exception, no timing.
+    a = hashlib.sha256(given.encode("utf-8", "surrogatepass")).digest()
+    b = hashlib.sha256(token.encode("utf-8", "surrogatepass")).digest()
+    return hmac.compare_digest(a, b)
 
 
-class WebServer:
-    """The page, its live feed and its controls, for one runner."""
+class PageFeed:
+    """The page's state, made from the latest snapshot once per push and shared by every event stream."""
 
-    def __init__(
-        self,
-        snapshots: SnapshotTaker,
-        host: str = "127.0.0.1",
-        port: int = 8080,
-        field: dict[str, Any] | None = None,
-        pose: Callable[[], tuple[float, float, float] | None] | None = None,
-        on_flag: Callable[[str], None] | None = None,
-        on_stop: Callable[[bool], None] | None = None,
-        token: str | None = None,
-    ) -> None:
-        self.snapshots = snapshots
-        self.tree, self.ids = tree_json(snapshots.root)
+    def __init__(self, views: TreeViews, field: dict[str, Any] | None, latest: Callable[[], Snapshot | None]) -> None:
+        self.views = views
         self.field = field
-        self.pose = pose
-        self.on_flag = on_flag
-        self.on_stop = on_stop
-        self.token = token or secrets.token_urlsafe(12)
-        self.controls: queue.Queue[tuple[str, Any]] = queue.Queue()
-        self.held = False
+        self.latest = latest
         self.timeline: list[dict[str, Any]] = []
-        self._last_states: dict[str, Any] = {}
         self.trail: list[tuple[float, float]] = []
-        self._lock = threading.Lock()
-        self._state: dict[str, Any] = {}
-        self._httpd = ThreadingHTTPServer((host, port), self._handler())
-        self._httpd.daemon_threads = True
-        self.host, self.port = self._httpd.server_address[:2]
-        self._thread = threading.Thread(target=self._httpd.serve_forever, name="web", daemon=True)
-        snapshots.after.append(self._after_snapshot)
+        self._seen_tick: tuple[int, int] | None = None
+        self._base: bytes | None = None  # the state as JSON, without "trail"
+        self._trail_sent = 0
+        self.version = 0  # counts pushes, so a stream knows what it has sent
+        self._changed = asyncio.Event()
 
-    @property
-    def url(self) -> str:
-        return f"http://{self.host}:{self.port}/"
+    def retarget(self, views: TreeViews) -> None:
+        self.views = views
 
-    def retarget(self) -> None:
-        """The tree was swapped (hot reload): the page fetches /tree again when ``tree_version`` changes."""
-        self.tree, self.ids = tree_json(self.snapshots.root)
-
-    def start(self) -> "WebServer":
-        self._thread.start()
-        return self
-
-    def close(self) -> None:
-        self._httpd.shutdown()
-        self._httpd.server_close()
-
-    # -- the tick thread ---------------------------------------------------
-    def apply_controls(self) -> None:
-        """Apply the queued flag toggles and stops (called between ticks, in the tick thread)."""
-        while True:
-            try:
-                what, value = self.controls.get_nowait()
-            except queue.Empty:
-                return
-            if what == "flag" and self.on_flag is not None:
-                self.on_flag(value)
-            elif what == "stop" and self.on_stop is not None:
-                self.held = bool(value)
-                self.on_stop(self.held)
-
-    def _after_snapshot(self) -> None:
-        """Build the state the page is sent (in the tick thread, right after the snapshot)."""
-        snap = self.snapshots.latest
-        board = snap.blackboard
-        states = {k: board.get(k) for k in board if k == keys.MODULE or k.endswith("/state")}
-        if states != self._last_states:
-            entry = {"tick": snap.tick, "clock": snap.clock, **{k: v for k, v in states.items() if self._last_states.get(k) != v}}
-            self._last_states = states
-            self.timeline.append(entry)
-            del self.timeline[:-TIMELINE_LEN]
-        pose = self.pose() if self.pose is not None else None
-        if pose is not None and (not self.trail or abs(self.trail[-1][0] - pose[0]) + abs(self.trail[-1][1] - pose[1]) > 0.05):
-            self.trail.append((round(pose[0], 3), round(pose[1], 3)))
-        ids = self.ids
-        statuses = {ids[n]: _STATUS[s] for n, s in snap.statuses.items() if n in ids}
-        feedback = {ids[id(n)]: n.feedback_message for n in self.snapshots.nodes if n.feedback_message and id(n) in ids}
-        table = snap.arrays.get(keys.LIDAR_TABLE)
+    def update(self) -> None:
+        """Take the latest snapshot, if a new one came, into the shared state (called every PUSH_EVERY)."""
+        snap = self.latest()
+        if snap is None or (snap.version, snap.tick) == self._seen_tick:
+            return
+        self._seen_tick = (snap.version, snap.tick)
+        for entry in snap.changes:
+            self.timeline.append({k: plain(v) for k, v in entry.items()})
+        del self.timeline[:-TIMELINE_LEN]
+        pose = snap.pose
+        if pose is not None:
+            pose = [float(v) for v in pose]
+            if not self.trail or abs(self.trail[-1][0] - pose[0]) + abs(self.trail[-1][1] - pose[1]) > 0.05:
+                self.trail.append((round(pose[0], 3), round(pose[1], 3)))
+                if len(self.trail) > TRAIL_LEN:  # keep every other point of the oldest half
+                    self.trail[: TRAIL_LEN // 2] = self.trail[: TRAIL_LEN // 2: 2]
+                    self._trail_sent = 0
+        board = {k: plain(v) for k, v in snap.blackboard.items() if k not in (keys.LIDAR_TABLE, keys.LIDAR_STAMPS)}
+        table = snap.blackboard.get(keys.LIDAR_TABLE)
+        codes = snap.codes
         state = {
             "tick": snap.tick,
             "clock": snap.clock,
-            "statuses": statuses,
-            "visited": sorted(ids[n] for n in snap.visited if n in ids),
-            "feedback": feedback,
+            "statuses": {i: _STATUS[c] for i, c in enumerate(codes) if c in _STATUS},
+            "visited": [i for i, c in enumerate(codes) if c],
+            "feedback": {i: m for i, m in snap.feedback},
             "blackboard": board,
             "flags": board.get(keys.FLAGS, []),
             "flag_names": list(FLAG_NAMES),
-            "held": self.held,
+            "held": snap.held,
             "scan": None if table is None else np.asarray(table).tolist(),
             "pose": pose,
             "trail_len": len(self.trail),
-            "tree_version": self.snapshots.version,
+            "tree_version": snap.version,
+            "timeline": self.timeline[-50:],
         }
-        with self._lock:
-            self._state = state
+        self._base = json.dumps(state).encode()
+        self.version += 1
+        self._changed.set()
+        self._changed = asyncio.Event()
 
-    def state(self, trail_from: int = 0) -> dict[str, Any]:
-        with self._lock:
-            state = dict(self._state)
-        state["trail"] = self.trail[trail_from:]
-        state["timeline"] = self.timeline[-50:]
-        return state
+    def message(self, trail_from: int) -> tuple[bytes, int]:
+        """One event: the shared state plus the trail points from ``trail_from``; the next trail index."""
+        if self._base is None:
+            return b"data: {}\n\n", trail_from
+        trail = self.trail[trail_from:] if trail_from <= len(self.trail) else self.trail
+        return b'data: {"trail": ' + json.dumps(trail).encode() + b", " + self._base[1:] + b"\n\n", len(self.trail)
 
-    # -- HTTP --------------------------------------------------------------
-    def _handler(self) -> type[BaseHTTPRequestHandler]:
-        server = self
+    async def changed(self) -> None:
+        await self._changed.wait()
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, fmt: str, *args: Any) -> None:  # the robot's log is not a web log
-                log.debug("web: " + fmt, *args)
 
-            def _send(self, code: int, body: bytes, ctype: str = "application/json") -> None:
-                self.send_response(code)
-                self.send_header("Content-Type", ctype)
-                self.send_header("Content-Length", str(len(body)))
-                self.send_header("Cache-Control", "no-store")
-                self.end_headers()
-                self.wfile.write(body)
+class BoundedHTTPServer(tornado.httpserver.HTTPServer):
+    """Tornado's server with a cap on open connections: the one over it gets 503 and is closed."""
 
-            def _json(self, code: int, obj: Any) -> None:
-                self._send(code, json.dumps(obj).encode())
+    max_connections = 64
+    max_lingering = 256
 
-            def do_GET(self) -> None:  # noqa: N802 - http.server's name
-                path = self.path.split("?", 1)[0]
-                if path in ("/", "/index.html"):
-                    return self._static("index.html")
-                if path.startswith("/static/"):
-                    return self._static(path[len("/static/"):])
-                if path == "/tree":
-                    return self._json(200, server.tree)
-                if path == "/field":
-                    return self._json(200, server.field)
-                if path == "/events":
-                    return self._events()
-                self._json(404, {"error": "not found"})
+    def initialize(self, *args: Any, **kwargs: Any) -> None:  # tornado's Configurable constructor
+        super().initialize(*args, **kwargs)
+        self.open_connections = 0
+        self.refused = 0
+        self._lingering = 0
 
-            def _static(self, name: str) -> None:
-                if name not in _STATIC:
-                    return self._json(404, {"error": "not found"})
-                body = resources.files("rowpilot.app.monitor").joinpath("static", name).read_bytes()
-                self._send(200, body, _STATIC[name] + "; charset=utf-8")
+    def handle_stream(self, stream: tornado.iostream.IOStream, address: tuple) -> None:
+        if self.open_connections >= self.max_connections:
+            self.refused += 1
+            self._refuse(stream)
+            return
+        self.open_connections += 1
+        super().handle_stream(stream, address)
 
-            def _events(self) -> None:
-                self.send_response(200)
-                self.send_header("Content-Type", "text/event-stream")
-                self.send_header("Cache-Control", "no-store")
-                self.end_headers()
-                trail_from = 0
-                try:
-                    while True:
-                        state = server.state(trail_from)
-                        trail_from += len(state["trail"])
-                        self.wfile.write(b"data: " + json.dumps(state).encode() + b"\n\n")
-                        self.wfile.flush()
-                        time.sleep(PUSH_EVERY)
-                except (BrokenPipeError, ConnectionResetError):
-                    return
+    def on_close(self, server_conn: object) -> None:
+        self.open_connections -= 1
+        super().on_close(server_conn)
 
-            def do_POST(self) -> None:  # noqa: N802
-                if self.path != "/control":
-                    return self._json(404, {"error": "not found"})
-                try:
-                    length = min(int(self.headers.get("Content-Length", "0")), 4096)
-                    body = json.loads(self.rfile.read(length) or b"{}")
-                except (ValueError, json.JSONDecodeError):
-                    return self._json(400, {"error": "the body is a JSON object"})
-                if not isinstance(body, dict):
-                    return self._json(400, {"error": "the body is a JSON object"})
-                token = body.get("token")
-                if not isinstance(token, str) or not hmac.compare_digest(token, server.token):
-                    return self._json(403, {"error": "read-only: controls need the token printed at start-up"})
-                if ("flag" in body and server.on_flag is None) or ("stop" in body and server.on_stop is None):
-                    return self._json(409, {"error": "this run cannot be steered (a replay plays what was recorded)"})
-                if "flag" in body:
-                    if body["flag"] not in FLAG_NAMES:
-                        return self._json(400, {"error": f"unknown flag {body['flag']!r}"})
-                    server.controls.put(("flag", body["flag"]))
-                elif "stop" in body:
-                    server.controls.put(("stop", bool(body["stop"])))
-                else:
-                    return self._json(400, {"error": "give 'flag' or 'stop'"})
-                self._json(200, {"ok": True})
+    def _refuse(self, stream: tornado.iostream.IOStream) -> None:
+        try:
+            stream.socket.send(_503)  # a few bytes into an empty socket buffer: never waits
+            # Closed a moment later, not at once: a close with the request unread resets the connection,
+            # and the client may never read its 503. Held for 1 s, and only so many at a time.
+            stream.socket.shutdown(socket.SHUT_WR)
+        except OSError:
+            stream.close()
+            return
+        if self._lingering >= self.max_lingering:
+            stream.close()
+            return
+        self._lingering += 1
 
-        return Handler
+        def done() -> None:
+            self._lingering -= 1
+            stream.close()
+
+        asyncio.get_event_loop().call_later(1.0, done)
+
+
+class WebApp:
+    """The Tornado application: routes, the event streams and the controls (see the module docstring)."""
+
+    def __init__(self, feed: PageFeed, token: str, send_control: Callable[[str, Any], bool],
+                 controls: frozenset[str], limits: WebLimits = WebLimits()) -> None:
+        self.feed = feed
+        self.token = token
+        self.send_control = send_control
+        self.controls = controls  # which of flag, stop, help this run takes
+        self.limits = limits
+        self.streams = 0
+        self.application = tornado.web.Application(
+            [
+                (r"/", _Static, {"app": self, "name": "index.html"}),
+                (r"/index.html", _Static, {"app": self, "name": "index.html"}),
+                (r"/static/([^/]+)", _Static, {"app": self}),
+                (r"/tree", _Json, {"app": self, "what": "tree"}),
+                (r"/field", _Json, {"app": self, "what": "field"}),
+                (r"/events", _Events, {"app": self}),
+                (r"/control", _Control, {"app": self}),
+            ],
+            default_handler_class=_NotFound,
+            default_handler_args={"app": self},
+            compress_response=False,
+        )
+        self.server: BoundedHTTPServer | None = None
+
+    def listen(self, host: str, port: int) -> tuple[str, int]:
+        """Bind and serve (in the running event loop); the address actually bound."""
+        limits = self.limits
+        server = BoundedHTTPServer(
+            self.application,
+            idle_connection_timeout=limits.header_timeout,  # Tornado's header timeout is this one
+            body_timeout=limits.body_timeout + 1.0,  # a backstop: _Control answers 400 first
+            max_header_size=limits.max_header_bytes,
+            max_body_size=limits.max_body_bytes,
+            max_buffer_size=max(limits.max_header_bytes, limits.max_body_bytes) * 4,
+            no_keep_alive=False,
+        )
+        server.max_connections = limits.max_connections
+        server.max_lingering = limits.max_lingering
+        sockets = tornado.netutil.bind_sockets(port, host, backlog=128)
+        server.add_sockets(sockets)
+        self.server = server
+        bound = sockets[0].getsockname()
+        return bound[0], bound[1]
+
+    def stop(self) -> None:
+        if self.server is not None:
+            self.server.stop()
+
+
+class _Base(tornado.web.RequestHandler):
+    def initialize(self, app: WebApp, **kwargs: Any) -> None:
+        self.app = app
+
+    def set_default_headers(self) -> None:
+        self.set_header("Cache-Control", "no-store")
+        self.clear_header("Server")
+
+    def write_error(self, status_code: int, **kwargs: Any) -> None:
+        self.set_header("Content-Type", "application/json")
+        self.finish(json.dumps({"error": self._reason}))
+
+    def json(self, code: int, obj: Any) -> None:
+        self.set_status(code)
+        self.set_header("Content-Type", "application/json")
+        self.finish(json.dumps(obj))
+
+    def log_exception(self, typ: Any, value: Any, tb: Any) -> None:  # one line, never a traceback on the robot's stderr
+        if not isinstance(value, tornado.web.HTTPError):
+            log.warning("web: %s: %s", type(value).__name__, value)
+
+
+class _NotFound(_Base):
+    def prepare(self) -> None:
+        self.json(404, {"error": "not found"})
+
+
+class _Static(_Base):
+    def initialize(self, app: WebApp, name: str | None = None) -> None:  # type: ignore[override]
+        self.app = app
+        self.name = name
+
+    def get(self, name: str | None = None) -> None:
+        name = self.name or name
+        if name not in _STATIC:
+            return self.json(404, {"error": "not found"})
+        body = resources.files("rowpilot.app.monitor").joinpath("static", name).read_bytes()
+        self.set_header("Content-Type", _STATIC[name] + "; charset=utf-8")
+        self.finish(body)
+
+
+class _Json(_Base):
+    def initialize(self, app: WebApp, what: str) -> None:  # type: ignore[override]
+        self.app = app
+        self.what = what
+
+    def get(self) -> None:
+        self.json(200, self.app.feed.views.web_tree if self.what == "tree" else self.app.feed.field)
+
+
+class _Events(_Base):
+    async def get(self) -> None:
+        app = self.app
+        if app.streams >= app.limits.max_event_streams:
+            return self.json(503, {"error": f"at most {app.limits.max_event_streams} live views at once: try again"})
+        app.streams += 1
+        try:
+            self.set_header("Content-Type", "text/event-stream")
+            trail_from = 0
+            while True:
+                message, trail_from = app.feed.message(trail_from)
+                self.write(message)
+                # A reader that takes no more: closed after write_timeout, holding one message meanwhile.
+                await asyncio.wait_for(self.flush(), app.limits.write_timeout)
+                await app.feed.changed()
+        except (tornado.iostream.StreamClosedError, asyncio.TimeoutError):
+            stream = getattr(self.request.connection, "stream", None)
+            if stream is not None:
+                stream.close()  # a reader that stopped reading gives its place back
+        finally:
+            app.streams -= 1
+
+
+@tornado.web.stream_request_body
+class _Control(_Base):
+    """``POST /control``: the body is read as it comes, and must be whole within ``body_timeout``."""
+
+    def prepare(self) -> None:
+        self.body = bytearray()
+        if self.request.method != "POST":
+            return self.json(405, {"error": "POST a JSON object"})
+        self._timer = asyncio.get_event_loop().call_later(self.app.limits.body_timeout, self._too_slow)
+
+    def _too_slow(self) -> None:
+        if not self._finished:
+            self.json(400, {"error": f"the body did not arrive within {self.app.limits.body_timeout:g} s"})
+
+    def data_received(self, chunk: bytes) -> None:
+        if not self._finished:
+            self.body += chunk
+
+    def on_finish(self) -> None:
+        timer = getattr(self, "_timer", None)
+        if timer is not None:
+            timer.cancel()
+
+    def post(self) -> None:
+        if self._finished:
+            return
+        app = self.app
+        try:
+            body = json.loads(bytes(self.body) or b"{}")
+        except ValueError:
+            return self.json(400, {"error": "the body is a JSON object"})
+        if not isinstance(body, dict):
+            return self.json(400, {"error": "the body is a JSON object"})
+        if not token_matches(body.get("token"), app.token):
+            return self.json(403, {"error": "read-only: controls need the token printed at start-up"})
+        kind = next((k for k in ("flag", "stop", "help") if k in body), None)
+        if kind is None:
+            return self.json(400, {"error": "give 'flag', 'stop' or 'help'"})
+        if kind not in app.controls:
+            return self.json(409, {"error": "this run cannot be steered (a replay plays what was recorded)"
+                                   if not app.controls else f"this run takes no {kind!r} control"})
+        value = body[kind]
+        if kind == "flag" and value not in FLAG_NAMES:
+            return self.json(400, {"error": f"unknown flag {str(value)[:40]!r}"})
+        if kind == "stop":
+            value = bool(value)
+        if kind == "help" and value != "resolved":
+            return self.json(400, {"error": "'help' takes \"resolved\""})
+        if not app.send_control(kind, value):
+            return self.json(503, {"error": "the robot is not taking controls this moment: try again"})
+        self.json(200, {"ok": True})
+
+    def get(self) -> None:
+        self.json(405, {"error": "POST a JSON object"})

@@ -4,7 +4,7 @@
 
 const token = new URLSearchParams(location.search).get("token");
 const $ = (id) => document.getElementById(id);
-let tree = null, field = null, trail = [], expanded = new Set(), last = null, treeVersion = null;
+let tree = null, field = null, trail = [], expanded = new Set(), last = null, treeVersion = null, flagButtons = null;
 
 function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]); }
 
@@ -52,8 +52,10 @@ function renderValues(state) {
   $("module").textContent = bb["/module"] || "–";
   $("states").textContent = Object.keys(bb).filter((k) => k.endsWith("/state")).map((k) => `${k.slice(1, -6)}: ${bb[k]}`).join("  ");
   const flags = new Set(state.flags);
-  $("flags").innerHTML = state.flag_names.map((f) =>
+  // Rebuilt only when it changes: a button replaced under the pointer (10 updates a second) loses the click.
+  const buttons = state.flag_names.map((f) =>
     `<button class="flag ${flags.has(f) ? "on" : ""}" data-flag="${f}" ${token ? "" : "disabled"}>${f}</button>`).join("");
+  if (buttons !== flagButtons) { $("flags").innerHTML = buttons; flagButtons = buttons; }
   const stop = $("stop");
   stop.textContent = state.held ? "RELEASE" : "STOP";
   stop.classList.toggle("held", state.held);

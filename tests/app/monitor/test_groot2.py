@@ -26,7 +26,7 @@ def monitored():
     src, flags = BufferSource(), StaticFlags()
     runner = Runner(MISSION, {"lidar": src, "flags": flags, "motors": RecordingSink()})
     port = free_port()
-    monitors = Monitors(argparse.Namespace(groot=port, web=None), runner)
+    monitors = Monitors(argparse.Namespace(groot=port, web=None), runner, publish_every=0)  # every tick is published
     client = Groot2Client(port)
     yield runner, src, flags, client
     client.close()

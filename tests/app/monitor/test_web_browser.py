@@ -36,8 +36,9 @@ def served(browser):  # the browser first: on a loaded machine it takes seconds 
     if not Path(CHROMIUM).exists():
         pytest.fail(f"no Chromium at {CHROMIUM}: .ci/run installs Debian's chromium")
     port = free_port()
+    # 600 simulated s at 4x: the run outlasts the three tests on a loaded machine (SIGINT ends it after them).
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rowpilot", "sim", "--duration", "120", "--speed", "4", "--flag", "armBusy@0-40",
+        [sys.executable, "-m", "rowpilot", "sim", "--duration", "600", "--speed", "4", "--flag", "armBusy@0-40",
          "--web", str(port), "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
