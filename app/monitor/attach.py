@@ -104,7 +104,9 @@ class Monitors:
 
     ``on_flag``, ``on_stop`` and ``on_help`` are the controls this run takes
     (a replay takes none: its page is read-only). They are called in the tick
-    thread, between two ticks.
+    thread, between two ticks. ``publish_every`` (s) overrides the snapshot
+    rate (0: every tick); ``web_limits`` and ``groot_limits`` the bounds
+    (:class:`~rowpilot.app.monitor.web.WebLimits`, :class:`~rowpilot.app.monitor.groot2.GrootLimits`).
     """
 
     def __init__(
@@ -119,6 +121,8 @@ class Monitors:
         on_help: Callable[[str], None] | None = None,
         out: IO[str] = sys.stderr,
         publish_every: float | None = None,
+        web_limits: Any = None,
+        groot_limits: Any = None,
     ) -> None:
         from rowpilot.app.monitor import channel
         from rowpilot.app.monitor.child import MonitorConfig, main
@@ -158,7 +162,7 @@ class Monitors:
         self.controls = channel.DatagramReceiver(control_tick)
         self.trees = channel.FrameWriter(tree_tick)
         config = MonitorConfig(tree_views(runner.loaded, groot=groot is not None), self.version, web_address,
-                               groot_address, self.token, field, frozenset(self.handlers))
+                               groot_address, self.token, field, frozenset(self.handlers), web_limits, groot_limits)
         try:
             context = multiprocessing.get_context(START_METHOD)
             self.process = context.Process(target=main, args=(config, feed_child, control_child, tree_child),

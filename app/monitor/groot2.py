@@ -23,7 +23,9 @@ Bounds (:class:`GrootLimits`): ZeroMQ drops a peer whose message is bigger
 than ``max_message`` bytes before it is buffered (the protocol's requests are
 a few bytes; a 64 MB one never reaches Python), a peer that does not finish
 ZeroMQ's handshake within ``handshake_ms`` (a connection of random bytes) is
-closed, at most ``queue`` requests wait, and at most ``rate`` are answered a
+closed, and so is one that does not speak ZMTP 3 (with a ZAP handler
+installed ZeroMQ refuses the unversioned ZMTP 1.0 greeting, as which it
+would read a connection of random bytes), at most ``queue`` requests wait, and at most ``rate`` are answered a
 second; beyond it the next one waits its turn, in ZeroMQ's bounded queue.
 """
 
@@ -40,6 +42,7 @@ from typing import Any, Callable
 import msgpack
 import zmq
 import zmq.asyncio
+from zmq.auth.asyncio import AsyncioAuthenticator
 
 from rowpilot.app.monitor.publish import Snapshot
 from rowpilot.app.monitor.snapshot import plain
@@ -132,9 +135,15 @@ class Groot2Server:
         self.answers = answers
         self.limits = limits
         self.context = zmq.asyncio.Context()
+        # A ZAP handler that lets every NULL-mechanism peer in (Groot2 connects so): with one, ZeroMQ refuses the
+        # unversioned ZMTP 1.0 handshake, as which it would otherwise read random bytes, and answer them as requests.
+        self.auth = AsyncioAuthenticator(self.context)
+        self.auth.log.setLevel(logging.CRITICAL)
+        self.auth.start()
         self.server = self.context.socket(zmq.REP)
         self.publisher = self.context.socket(zmq.PUB)
         for sock in (self.server, self.publisher):
+            sock.setsockopt(zmq.ZAP_DOMAIN, b"rowpilot")
             sock.setsockopt(zmq.LINGER, 0)
             sock.setsockopt(zmq.MAXMSGSIZE, limits.max_message)
             sock.setsockopt(zmq.HANDSHAKE_IVL, limits.handshake_ms)
@@ -174,6 +183,7 @@ class Groot2Server:
                 await asyncio.sleep(delay)
 
     def close(self) -> None:
+        self.auth.stop()
         self.server.close(linger=0)
         self.publisher.close(linger=0)
         self.context.term()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -91,3 +92,77 @@ def test_a_port_in_use_is_one_line(monitored) -> None:
     port = int(monitored[3].socket.getsockopt_string(__import__("zmq").LAST_ENDPOINT).rsplit(":", 1)[1])
     with pytest.raises(UsageError, match="cannot listen"):
         Monitors(argparse.Namespace(groot=port, web=None), runner)
+
+
+# -- bounds (issue 18): no Groot2 client can take the monitor's memory, let alone the tick's -------------
+
+def peak_rss_mb(pid: int) -> float:
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError("no VmHWM")
+
+
+@pytest.mark.wallclock
+def test_a_64_mb_request_is_dropped_before_it_is_buffered_and_the_next_one_is_answered(monitored) -> None:
+    import zmq
+
+    runner, src, _, client = monitored
+    pid = runner.after_tick[0].__self__.process.pid  # the Monitors' _after_tick
+    before = peak_rss_mb(pid)
+    context = zmq.Context()
+    big = context.socket(zmq.REQ)
+    big.setsockopt(zmq.LINGER, 0)
+    port = int(client.socket.getsockopt_string(zmq.LAST_ENDPOINT).rsplit(":", 1)[1])
+    big.connect(f"tcp://127.0.0.1:{port}")
+    big.send_multipart([b"\x02S\x00\x00\x00\x00", b"x" * (64 << 20)])
+    time.sleep(2.0)
+    big.close()
+    context.term()
+    src.push(ROW)
+    runner.tick()
+    assert client.statuses()  # answered
+    assert peak_rss_mb(pid) - before < 32, "the monitor process buffered the big request"
+
+
+@pytest.mark.wallclock
+def test_connections_of_random_bytes_do_not_stop_the_next_valid_request(monitored) -> None:
+    import os
+    import socket
+
+    import zmq
+
+    runner, src, _, client = monitored
+    port = int(client.socket.getsockopt_string(zmq.LAST_ENDPOINT).rsplit(":", 1)[1])
+    junk = []
+    for _ in range(100):
+        s = socket.create_connection(("127.0.0.1", port), timeout=5)
+        s.sendall(os.urandom(200))
+        junk.append(s)
+    start = time.monotonic()
+    fresh = Groot2Client(port, timeout_ms=3000)
+    try:
+        assert fresh.statuses() and time.monotonic() - start < 3.0
+    finally:
+        fresh.close()
+        for s in junk:
+            s.close()
+
+
+@pytest.mark.wallclock
+def test_requests_are_answered_at_a_bounded_rate() -> None:
+    from rowpilot.app.monitor.groot2 import GrootLimits
+
+    runner = Runner(MISSION, {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink()})
+    port = free_port()
+    monitors = Monitors(argparse.Namespace(groot=port, web=None), runner, groot_limits=GrootLimits(rate=50))
+    client = Groot2Client(port)
+    try:
+        client.statuses()
+        start = time.monotonic()
+        for _ in range(50):
+            client.statuses()
+        assert time.monotonic() - start > 0.9  # 50 a second at most
+    finally:
+        client.close()
+        monitors.close()
