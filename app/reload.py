@@ -1,12 +1,29 @@
 """Hot reload: a tree file saved while the robot runs is re-validated and, if valid, swapped in between two ticks.
 
-:class:`TreeWatcher` polls the modification times of every file the running
-tree was built from (the mission and its subtrees) on a thread of its own and
-loads a changed tree there, so the tick loop never waits for YAML. The tick
-thread calls :meth:`TreeWatcher.poll` between ticks; a valid new tree is
-swapped in with :func:`swap`, an invalid one leaves the running tree alone and
-its ``file:line:col`` error is kept in :attr:`TreeWatcher.status` for the
-live view and logged once.
+Nothing of it can make a tick late:
+
+- the *reload process* (:func:`reload_main`, a helper process:
+  :mod:`rowpilot.app.helpers`) watches the modification times of every file the running tree
+  was built from (the mission and its subtrees), and when one changes, reads
+  (bounded: :data:`rowpilot.trees.loader.MAX_TREE_BYTES`), parses and builds
+  the tree, to validate it whole. An invalid one is a ``file:line:col``
+  message; a valid one is sent as what it parsed (the YAML documents,
+  :func:`rowpilot.core.yamlfile.recorded`) with the monitors' views of it;
+- in the control process a *preparation thread* builds the new tree from
+  those documents (no file read, no YAML parsed) and works out which leaves
+  carry over. It shares the interpreter, so while it runs the switch
+  interval is 1 ms: the tick thread waits about that for the interpreter;
+- the tick thread, in :meth:`TreeWatcher.poll` between two ticks, *commits*
+  the prepared swap: stops the old tree's leaves that do not carry over, sets
+  up the new ones, and ticks the new tree from the next tick on
+  (docs/safety.md has what the commit costs).
+
+A reloaded tree is ticked by py_trees' own ticking, not by the compiled
+engine (rowpilot.engine: the same semantics, ten times faster): compiling
+it takes tens of milliseconds, in calls to ``compile()`` that hold the
+interpreter for up to 30 ms each, which no thread can interrupt and no tick
+can wait for. The field mission's tick takes about 0.5 ms that way; restart
+the run to have the engine again.
 
 What a swap keeps, so the motor wire sees no gap and no stale command:
 
@@ -27,14 +44,20 @@ py_trees idiom it follows here is that a tree is only data between two ticks.
 from __future__ import annotations
 
 import logging
+import os
+import pickle
+import socket
+import sys
 import threading
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 import py_trees
 
+from rowpilot.core.yamlfile import FileError, Parsed, preloaded, recorded
 from rowpilot.trees import LoadedTree, load_tree
-from rowpilot.core.yamlfile import FileError
 
 if TYPE_CHECKING:
     from rowpilot.app.runner import Runner
@@ -43,6 +66,11 @@ log = logging.getLogger("rowpilot.app.reload")
 
 #: Seconds between two looks at the files' modification times.
 POLL_EVERY = 0.25
+#: The switch interval while the preparation thread runs (s): how long the tick may wait for the interpreter.
+PREPARE_SWITCH_INTERVAL = 0.001
+#: What the reload process may send at most (a parsed tree and its views), and the tick reads per poll.
+MAX_MESSAGE_BYTES = 64 << 20
+READ_PER_POLL = 256 << 10
 
 
 def _signature(node: py_trees.behaviour.Behaviour) -> tuple | None:
@@ -73,10 +101,27 @@ def _paths(root: py_trees.behaviour.Behaviour) -> dict[tuple, py_trees.behaviour
     return out
 
 
-def swap(runner: "Runner", loaded: LoadedTree) -> int:
-    """Put ``loaded`` in place of the runner's tree, between two ticks; returns how many leaves were kept."""
-    old = _paths(runner.root)
+@dataclass
+class SwapPlan:
+    """A new tree, built, with the old leaves that carry over already in place (the old tree untouched)."""
+
+    loaded: LoadedTree
+    kept: list[tuple[py_trees.behaviour.Behaviour, py_trees.behaviour.Behaviour | None]] = field(default_factory=list)
+    replaced: list[py_trees.behaviour.Behaviour] = field(default_factory=list)  # fresh leaves the kept ones stand for
+    dropped: list[py_trees.behaviour.Behaviour] = field(default_factory=list)  # old leaves not carried over
+    views: Any = None
+    provenance: Any = None
+
+
+def plan_swap(old_root: py_trees.behaviour.Behaviour, loaded: LoadedTree) -> SwapPlan:
+    """Put the old tree's matching leaves into ``loaded`` in place of its fresh ones.
+
+    Only the new tree is changed (a kept leaf's ``parent`` is set at the
+    commit), so this may run while the old tree ticks on another thread.
+    """
+    old = _paths(old_root)
     new = _paths(loaded.root)
+    plan = SwapPlan(loaded)
     kept: set[int] = set()
     for key, fresh in new.items():
         previous = old.get(key)
@@ -90,19 +135,41 @@ def swap(runner: "Runner", loaded: LoadedTree) -> int:
             parent.children[0] = previous
         else:
             parent.children[parent.children.index(fresh)] = previous
-        previous.parent = parent
+        plan.kept.append((previous, parent))
+        plan.replaced.append(fresh)
         kept.add(id(previous))
+    plan.dropped = [node for node in old.values() if id(node) not in kept]
+    return plan
+
+
+def commit_swap(runner: "Runner", plan: SwapPlan, compile_engine: bool = True) -> int:
+    """Tick ``plan``'s tree from the next tick on (call between two ticks); returns how many leaves were kept.
+
+    ``compile_engine`` False: the runner ticks the new tree with stock py_trees
+    (compiling the engine for it would hold the interpreter for tens of ms).
+    """
+    kept = {id(node) for node, _ in plan.kept}
+    for node, parent in plan.kept:
+        node.parent = parent
+    for fresh in plan.replaced:
         _unregister(fresh)
-    for key, node in old.items():
-        if id(node) not in kept:
-            if node.status == py_trees.common.Status.RUNNING:
-                node.stop(py_trees.common.Status.INVALID)
-            _unregister(node)
-    for node in loaded.root.iterate():
+    for node in plan.dropped:
+        if node.status == py_trees.common.Status.RUNNING:
+            node.stop(py_trees.common.Status.INVALID)
+        _unregister(node)
+    for node in plan.loaded.root.iterate():
         if id(node) not in kept:
             node.setup(**runner.bindings)
-    runner.replace_tree(loaded)
-    return len(kept)
+    runner.tree_views = plan.views
+    if plan.provenance is not None:
+        runner.provenance = plan.provenance
+    runner.replace_tree(plan.loaded, compile_engine=compile_engine)
+    return len(plan.kept)
+
+
+def swap(runner: "Runner", loaded: LoadedTree) -> int:
+    """Put ``loaded`` in place of the runner's tree, between two ticks, at once; returns how many leaves were kept."""
+    return commit_swap(runner, plan_swap(runner.root, loaded))
 
 
 def _unregister(node: py_trees.behaviour.Behaviour) -> None:
@@ -115,57 +182,125 @@ def _unregister(node: py_trees.behaviour.Behaviour) -> None:
 
 
 class TreeWatcher:
-    """Watches a running tree's files; :meth:`poll` (in the tick thread) swaps in a valid new version."""
+    """Watches a running tree's files from the reload process; :meth:`poll` (tick thread) commits a valid new tree.
 
-    def __init__(self, runner: "Runner", path: str | Path, on_status: Callable[[str], None] | None = None) -> None:
+    ``views``: the reload process also makes the monitors' views of a new tree
+    (``"groot"``: with Groot2's export; ``"web"``: the page's tree only; None:
+    none, the monitors make them at the swap).
+    """
+
+    def __init__(self, runner: "Runner", path: str | Path, on_status: Callable[[str], None] | None = None,
+                 views: str | None = "groot") -> None:
         self.runner = runner
         self.path = Path(path)
         self.on_status = on_status
+        self.views = views
         self.status = f"watching {self.path}"
         self.swaps = 0
-        self._ready: LoadedTree | None = None
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._mtimes = self._stat(runner.loaded.files)
-        self._thread = threading.Thread(target=self._watch, name="tree-watcher", daemon=True)
+        self.process: Any = None
+        self._reader: Any = None
+        self._pending: tuple[Any, ...] | None = None  # a parsed tree waiting for the preparation thread
+        self._preparing: threading.Thread | None = None
+        self._prepared: SwapPlan | None = None
+        self._switch_interval = sys.getswitchinterval()
+        self.last_commit_s = 0.0
+        self._error: BaseException | None = None
+        self._exit_reported = False
+        # Taken now, not when the reload process has started (seconds later): a save in between is a change.
+        self._mtimes = _stat([str(f) for f in runner.loaded.files])
 
     def start(self) -> "TreeWatcher":
-        self._thread.start()
+        from rowpilot.app.monitor.channel import FrameReader, stream_pair
+
+        from rowpilot.app.helpers import Helper
+
+        ours, theirs = stream_pair()
+        self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views), [theirs], "reload")
+        theirs.close()
+        self._reader = FrameReader(ours, max_frame=MAX_MESSAGE_BYTES)
         return self
 
     def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2)
+        process, self.process = self.process, None
+        if self._reader is not None:
+            self._reader.sock.close()
+        if process is not None:
+            process.stop()
+        if self._preparing is not None:
+            self._preparing.join(timeout=10)
 
-    @staticmethod
-    def _stat(files: list[Path]) -> dict[Path, float]:
-        out = {}
-        for f in files:
-            try:
-                out[f] = f.stat().st_mtime_ns
-            except OSError:
-                out[f] = -1
-        return out
+    # -- the tick thread -----------------------------------------------------
+    def poll(self, runner: Any = None) -> bool:
+        """Between two ticks: take what the reload process sent, commit a prepared swap; True if one was committed."""
+        self._take_messages()
+        if self._preparing is not None and not self._preparing.is_alive():
+            self._preparing = None
+            if self._error is not None:
+                error, self._error = self._error, None
+                self._report(f"not reloaded, the running tree goes on: {type(error).__name__}: {error}", error=True)
+            elif self._prepared is not None:
+                plan, self._prepared = self._prepared, None
+                self._commit(plan)
+                return True
+        if self._pending is not None and self._preparing is None:
+            self._start_preparing(*self._pending)
+            self._pending = None
+        return False
 
-    def _watch(self) -> None:
-        while not self._stop.wait(POLL_EVERY):
-            if self._stat(list(self._mtimes)) == self._mtimes:
-                continue
-            # Wait until a save has settled (an editor may write in pieces).
-            self._stop.wait(POLL_EVERY / 2)
+    def _take_messages(self) -> None:
+        from rowpilot.app.monitor.channel import FrameError
+
+        if self._reader is None:
+            return
+        try:
+            frames = self._reader.read(READ_PER_POLL)
+        except FrameError as exc:
+            self._report(f"the reload process sent a bad message ({exc}): no more reloads", error=True)
+            self._reader.sock.close()
+            self._reader = None
+            return
+        for frame in frames:
+            kind, payload = pickle.loads(frame)  # a word and bytes: the parsed tree is unpickled off the tick
+            if kind == "error":
+                self._report(f"not reloaded, the running tree goes on: {payload}", error=True)
+            elif kind == "ready":
+                self._pending = (payload,)  # a later save replaces one still waiting
+        if self._reader.eof and not self._exit_reported:
+            self._exit_reported = True
+            if self.process is not None:
+                self._report("the reload process ended: the tree is no longer watched", error=True)
+
+    def _start_preparing(self, payload: bytes) -> None:
+        root = self.runner.root
+
+        def prepare() -> None:
             try:
-                loaded = load_tree(self.path)
-            except FileError as exc:
-                self._mtimes = self._stat(list(self._mtimes))
-                self._report(f"not reloaded, the running tree goes on: {exc}", error=True)
-                continue
-            except Exception as exc:  # noqa: BLE001 - nothing in a saved file may end the run
-                self._mtimes = self._stat(list(self._mtimes))
-                self._report(f"not reloaded, the running tree goes on: {type(exc).__name__}: {exc}", error=True)
-                continue
-            self._mtimes = self._stat(loaded.files)
-            with self._lock:
-                self._ready = loaded
+                parsed, views, made = pickle.loads(payload)
+                with preloaded(parsed):
+                    loaded = load_tree(self.path)
+                plan = plan_swap(root, loaded)
+                plan.views, plan.provenance = views, made
+                self._prepared = plan
+            except BaseException as exc:  # noqa: BLE001 - reported by poll(), in the tick thread
+                self._error = exc
+            finally:
+                sys.setswitchinterval(self._switch_interval)
+
+        # Set here, before the thread exists: from its first instruction the tick waits at most 1 ms for the GIL.
+        self._switch_interval = sys.getswitchinterval()
+        sys.setswitchinterval(PREPARE_SWITCH_INTERVAL)
+        self._preparing = threading.Thread(target=prepare, name="tree-prepare", daemon=True)
+        self._preparing.start()
+
+    def _commit(self, plan: SwapPlan) -> None:
+        started = time.perf_counter()
+        kept = commit_swap(self.runner, plan, compile_engine=False)
+        took = time.perf_counter() - started
+        self.swaps += 1
+        self.last_commit_s = took
+        how = ", ticked by py_trees until the run restarts" if self.runner.engine_name == "rowpilot" else ""
+        self._report(f"reloaded {self.path} ({kept} leaves kept, swap {self.swaps}, {took * 1e3:.1f} ms between "
+                     f"two ticks{how})")
 
     def _report(self, text: str, error: bool = False) -> None:
         self.status = text
@@ -173,13 +308,63 @@ class TreeWatcher:
         if self.on_status is not None:
             self.on_status(text)
 
-    def poll(self, runner: Any = None) -> bool:
-        """Swap in a tree that loaded since the last call (call between ticks); True if one was swapped."""
-        with self._lock:
-            loaded, self._ready = self._ready, None
-        if loaded is None:
-            return False
-        kept = swap(self.runner, loaded)
-        self.swaps += 1
-        self._report(f"reloaded {self.path} ({kept} leaves kept, swap {self.swaps})")
-        return True
+    def settle(self, timeout: float = 10.0) -> None:
+        """Wait for the preparation thread (tests; a run never waits)."""
+        if self._preparing is not None:
+            self._preparing.join(timeout)
+
+
+def _stat(files: list[str]) -> dict[str, int]:
+    out = {}
+    for f in files:
+        try:
+            out[f] = os.stat(f).st_mtime_ns
+        except OSError:
+            out[f] = -1
+    return out
+
+
+def reload_main(path: str, mtimes: dict[str, int], views: str | None, sock: socket.socket) -> None:
+    """The reload process: watch the files in ``mtimes`` (path -> st_mtime_ns when the tree was loaded), and send
+    each saved version of the tree, parsed, or its error."""
+    import signal
+
+    from rowpilot.app.monitor.channel import write_frame_blocking
+    from rowpilot.app.provenance import provenance_of
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the control process's; it ends this one
+    sock.setblocking(True)
+    parent = os.getppid()
+    while os.getppid() == parent:
+        time.sleep(POLL_EVERY)
+        if _stat(list(mtimes)) == mtimes:
+            continue
+        time.sleep(POLL_EVERY / 2)  # let a save settle (an editor may write in pieces)
+        try:
+            with recorded() as parsed:
+                loaded = load_tree(path)
+            shown = None
+            if views is not None:
+                from rowpilot.app.monitor.views import tree_views
+
+                shown = tree_views(loaded, groot=views == "groot")
+            mtimes = _stat([str(f) for f in loaded.files])
+            # The views go on to the monitor as bytes: the tick forwards them without unpickling.
+            views_bytes = pickle.dumps(shown, protocol=5) if shown is not None else None
+            message: tuple[str, Any] = ("ready", pickle.dumps((parsed, views_bytes, provenance_of(path, parsed, loaded)),
+                                                              protocol=5))
+        except FileError as exc:
+            message = ("error", str(exc))
+            mtimes = _stat(list(mtimes))
+        except Exception as exc:  # noqa: BLE001 - nothing in a saved file (nor a value that does not pickle) ends it
+            message = ("error", f"{type(exc).__name__}: {exc}")
+            mtimes = _stat(list(mtimes))
+        data = pickle.dumps(message, protocol=5)
+        if len(data) > MAX_MESSAGE_BYTES:
+            data = pickle.dumps(("error", f"{path}: the parsed tree is {len(data):,} bytes, more than a reload "
+                                          f"hands over ({MAX_MESSAGE_BYTES:,})"))
+        try:
+            write_frame_blocking(sock, data)
+        except OSError:
+            return  # the control process is gone
+

@@ -58,11 +58,17 @@ class Runner:
             self.tree.setup(**bindings)
         except RuntimeError as exc:  # a leaf needs a binding this command has not got (a clock, a port): one line
             raise TreeSetupError(f"the tree cannot start here: {exc}") from None
+        #: The tick path asked for; ``engine`` is None for py_trees ticking (asked for, or after a hot reload).
+        self.engine_name = engine
         self.engine = Engine(self.tree.root) if engine == "rowpilot" else None
         #: Called with the runner after a new tree replaced the old one (hot reload).
         self.on_swap: list[Callable[["Runner"], None]] = []
         # Called with the runner after every tick (monitors take their snapshot here).
         self.after_tick: list[Callable[["Runner"], None]] = []
+        #: Which tree this is (rowpilot.app.provenance), when the command knows: captures name it.
+        self.provenance: Any = None
+        #: The monitors' views of this tree (pickled), when whoever built it made them (the reload process does).
+        self.tree_views: Any = None
         #: After each tick: a failed root, or no MotorsOut ticked -> the stop and /faults/tree_failed.
         self.guard = TreeGuard(self.tree.root, bindings, self.set_fault)
         self.count = 0
@@ -96,14 +102,18 @@ class Runner:
         for handler in self.after_tick:
             handler(self)
 
-    def replace_tree(self, loaded: LoadedTree) -> None:
-        """Tick ``loaded`` from now on, keeping the blackboard (see rowpilot.app.reload; its leaves are set up)."""
+    def replace_tree(self, loaded: LoadedTree, compile_engine: bool = True) -> None:
+        """Tick ``loaded`` from now on, keeping the blackboard (see rowpilot.app.reload; its leaves are set up).
+
+        ``compile_engine`` False: tick it with stock py_trees (the same
+        semantics, without the engine's tens of ms of compiling).
+        """
         visitors = self.tree.visitors
         self.loaded = loaded
         self.tree = loaded.behaviour_tree()
         self.tree.visitors.extend(visitors)
-        if self.engine is not None:
-            self.engine = Engine(self.tree.root)
+        if self.engine_name == "rowpilot":
+            self.engine = Engine(self.tree.root) if compile_engine else None
         for key, value in loaded.initial.items():
             if key not in _STORAGE:  # a key the old tree never had: its initial value
                 self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)

@@ -11,7 +11,14 @@ without them replay with no clock and no faults, as the original had none.
 ``/faults/tree_failed`` is recorded too but is the tree's own outcome: replay
 derives it again rather than imposing it.
 
-Reading is strict and streamed: every line is checked against the format
+Which tree made a capture (:class:`Provenance`) is three more keys, on the
+first line and again on the first line after a hot reload swapped the tree:
+``rowpilot`` (the version), ``tree`` (the tree file's absolute path) and
+``tree_sha256`` (the digest of the files it was built from,
+:mod:`rowpilot.app.provenance`). Readers that do not know them ignore them.
+
+Reading is strict and streamed, from a file, a pipe, a FIFO or standard
+input (``-``): every line is checked against the format
 (types, flag and fault names, no NaN or Infinity, bounded integers, depth and
 length, a clock that never goes backwards); the first bad line is one
 ``file:line:col: message`` error. Writing is in whole lines (:class:`LineFile`).
@@ -23,6 +30,8 @@ import json
 import math
 import os
 import re
+import stat
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +59,23 @@ class CaptureError(FileError):
         self.torn = torn  # a JSON syntax error: a line cut short would give one
 
 
+#: A digest as the writers give it: 64 lowercase hexadecimal digits.
+_SHA256 = re.compile(r"[0-9a-f]{64}")
+_PROVENANCE_KEYS = ("rowpilot", "tree", "tree_sha256")
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """The tree a capture was recorded with: its absolute path, its content digest, the rowpilot version."""
+
+    tree: str
+    sha256: str
+    rowpilot: str
+
+    def keys(self) -> dict[str, str]:
+        return {"rowpilot": self.rowpilot, "tree": self.tree, "tree_sha256": self.sha256}
+
+
 @dataclass(frozen=True)
 class CaptureTick:
     lidar: bytes
@@ -59,8 +85,8 @@ class CaptureTick:
     faults: frozenset[str] = frozenset()
     protocol: str = "ascii"  # the LIDAR wire format of ``lidar``
 
-    def to_json(self) -> str:
-        line: dict[str, Any] = {}
+    def to_json(self, provenance: Provenance | None = None) -> str:
+        line: dict[str, Any] = provenance.keys() if provenance is not None else {}
         if self.t is not None:
             line["t"] = round(self.t, 6)
         line["lidar"] = self.lidar.decode("latin-1")
@@ -220,7 +246,22 @@ def parse_line(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick
 
 def parse_line_strictly(text: str, file: str = "<capture>", line: int = 1) -> CaptureTick:
     """:func:`parse_line` without the shortcut for the writers' shape: the line decoded as JSON and checked."""
-    obj = _decode(text, file, line)
+    return _from_object(_decode(text, file, line), text, file, line)
+
+
+def _provenance(obj: dict[str, Any], text: str, file: str, line: int) -> Provenance:
+    """The tree keys of a line that has one of them (all three, strings, the digest 64 hex digits)."""
+    for key in _PROVENANCE_KEYS:
+        value = obj.get(key)
+        if not isinstance(value, str) or not value:
+            raise CaptureError(Where(file, line, _column(text, key) if key in obj else 1),
+                               f"'{key}' must be a non-empty string (with {', '.join(_PROVENANCE_KEYS)} together)")
+    if not _SHA256.fullmatch(obj["tree_sha256"]):
+        raise CaptureError(Where(file, line, _column(text, "tree_sha256")), "'tree_sha256' must be 64 hexadecimal digits")
+    return Provenance(obj["tree"], obj["tree_sha256"], obj["rowpilot"])
+
+
+def _from_object(obj: Any, text: str, file: str, line: int) -> CaptureTick:
     # The fast path takes a good line in a few set and type tests; any doubt goes to _diagnose.
     try:
         if type(obj) is dict:
@@ -285,22 +326,45 @@ def _json_type(v: Any) -> str:
 
 
 class CaptureReader:
-    """The ticks of a capture file, one line at a time: memory stays flat with the file's length.
+    """The ticks of a capture, one line at a time: memory stays flat with its length.
 
-    Each line is checked as it is read (:func:`parse_line`) and against the
-    lines before it: the ``clock`` never goes backwards and is on every line
-    or none, and the ``protocol`` never changes. The first bad line raises
+    ``path`` is a file, a FIFO, or ``-`` for standard input. Each line is
+    checked as it is read (:func:`parse_line`) and against the lines before
+    it: the ``clock`` never goes backwards and is on every line or none, and
+    the ``protocol`` never changes. The first bad line raises
     :class:`CaptureError`. A last line cut short (no newline at the end, and
     not whole JSON: a writer killed mid-line) ends the ticks instead, and
     :attr:`torn` says so in one line. Blank lines are skipped.
+
+    :attr:`provenance` is the tree the first line names (None if it names
+    none); :attr:`reloads` lists ``(tick index, Provenance)`` for each later
+    line naming another (a hot reload during the recording).
     """
 
     def __init__(self, path: str | Path) -> None:
         self.path = path
         self.torn: str | None = None
         self.ticks = 0
+        self.provenance: Provenance | None = None
+        self.reloads: list[tuple[int, Provenance]] = []
+
+    @property
+    def name(self) -> str:
+        return "<stdin>" if str(self.path) == "-" else str(self.path)
+
+    @property
+    def streamed(self) -> bool:
+        """True for standard input, a pipe or a FIFO: they can be read once only, as they come."""
+        if str(self.path) == "-":
+            return True
+        try:
+            return not stat.S_ISREG(os.stat(self.path).st_mode)
+        except OSError:
+            return False  # the open reports it
 
     def _open(self) -> IO[bytes]:
+        if str(self.path) == "-":
+            return open(sys.stdin.fileno(), "rb", closefd=False)
         try:
             return open(self.path, "rb")
         except FileNotFoundError:
@@ -309,8 +373,9 @@ class CaptureReader:
             raise CaptureError(Where(str(self.path), 1, 1), f"cannot read: {exc.strerror}") from None
 
     def __iter__(self) -> Iterator[CaptureTick]:
-        file = str(self.path)
+        file = self.name
         self.torn, self.ticks = None, 0
+        self.provenance, self.reloads = None, []
         first: CaptureTick | None = None
         last_clock = -math.inf
         with self._open() as fh:
@@ -336,8 +401,18 @@ class CaptureReader:
                     raise CaptureError(Where(file, n, exc.start + 1), f"not UTF-8 text ({exc.reason})") from None
                 if text.isspace():  # a blank line (what strip() would empty, without the copy)
                     continue
+                text = text.rstrip("\r\n")
                 try:
-                    tick = parse_line(text.rstrip("\r\n"), file, n)
+                    tick = _shaped(text)
+                    if tick is None:  # another shape: the strict way, which also finds the tree keys
+                        obj = _decode(text, file, n)
+                        tick = _from_object(obj, text, file, n)
+                        if any(k in obj for k in _PROVENANCE_KEYS):
+                            made = _provenance(obj, text, file, n)
+                            if first is None:
+                                self.provenance = made
+                            elif made != (self.reloads[-1][1] if self.reloads else self.provenance):
+                                self.reloads.append((self.ticks, made))
                 except CaptureError as exc:
                     if exc.torn and not whole:
                         self._tear(file, n, exc.message)
@@ -432,13 +507,29 @@ class LineFile:
 
 
 class CaptureWriter:
-    """Writes one capture line per tick."""
+    """Writes one capture line per tick; :meth:`stamp` names the tree on the next line."""
 
-    def __init__(self, out: IO[str] | LineFile) -> None:
+    def __init__(self, out: IO[str] | LineFile, provenance: Provenance | None = None) -> None:
         self.out = out
+        self._stamp = provenance
+        self._stamp_in = 0  # lines to write before the stamped one
+
+    def stamp(self, provenance: Provenance, after: int = 0) -> None:
+        """Name this tree on the next line, or ``after`` lines later.
+
+        At the start of a run ``after`` is 0; a hot reload swaps the tree after
+        a tick, before that tick's line is written, so it gives 1: the line of
+        the new tree's first tick names it.
+        """
+        self._stamp, self._stamp_in = provenance, after
 
     def write(self, tick: CaptureTick) -> None:
-        self.out.write(tick.to_json() + "\n")
+        if self._stamp is None or self._stamp_in:
+            self._stamp_in = max(self._stamp_in - 1, 0)
+            self.out.write(tick.to_json() + "\n")
+            return
+        stamp, self._stamp = self._stamp, None
+        self.out.write(tick.to_json(stamp) + "\n")
 
 
 class CapturePlayer:

@@ -1,4 +1,16 @@
-"""``rowpilot replay CAPTURE [--tree TREE] [--trace OUT] [--render]``: a tree over a capture, no hardware."""
+"""``rowpilot replay CAPTURE [--tree TREE] [--trace OUT] [--render]``: a tree over a capture, no hardware.
+
+The tree is the one the capture names (its first line's ``tree``, written by
+``run --record`` and ``sim --record``): replay says so, and warns when that
+file changed since the recording (its digest differs). A capture that names
+none (the conformance captures, the original's) replays with
+``trees/mission.yaml``; ``--tree`` chooses any other.
+
+A regular file is checked whole before the first tick (a bad line is an
+error before any trace is written); a pipe, a FIFO or standard input (``-``)
+is read once, each line checked as it comes: a bad line stops the replay
+with its ``file:line:col`` error after the ticks before it.
+"""
 
 from __future__ import annotations
 
@@ -6,10 +18,10 @@ import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from rowpilot.core import keys
-from rowpilot.core.capture import CapturePlayer, CaptureReader
+from rowpilot.core.capture import CapturePlayer, CaptureReader, Provenance
 from rowpilot.app.commands import UsageError
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
@@ -28,8 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                "  rowpilot replay run.capture.jsonl --render --from 50 --to 60 --changed",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("capture", type=Path, help="capture file (JSON Lines, replay-format.md)")
-    p.add_argument("--tree", type=Path, default=MISSION, help="tree file (default: the shipped mission.yaml)")
+    p.add_argument("capture", type=Path, help="capture (JSON Lines, replay-format.md): a file, a FIFO, or - for standard input")
+    p.add_argument("--tree", type=Path, help="tree file (default: the tree the capture names; for a capture "
+                                             "naming none, the shipped mission.yaml)")
     p.add_argument("--trace", type=Path, help="write the trace here ('-' for standard output)")
     p.add_argument("--render", action="store_true",
                    help="after each tick print the tree (the nodes it visited, with their statuses) and the keys that changed")
@@ -47,21 +60,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out=None, args=None, warn=None,
-           engine: str = DEFAULT_ENGINE) -> Runner:
+def replay(capture: Path, tree: Path | None = None, render: bool = False, out=None, render_out=None, args=None,
+           warn=None, engine: str = DEFAULT_ENGINE) -> Runner:
     """Run ``tree`` over ``capture``; write trace lines to ``out`` and renders to ``render_out``.
 
-    The capture is read twice, a line at a time (memory stays flat with its
-    length): once to check every line, so a bad one is a CaptureError before
-    any trace is written, then to replay. A torn last line is reported once
-    to ``warn`` (standard error) and the ticks before it are replayed.
+    ``tree`` None: the tree the capture names (said on ``warn``), else
+    mission.yaml. A regular file is read twice, a line at a time (memory
+    stays flat with its length): once to check every line, so a bad one is a
+    CaptureError before any trace is written, then to replay. A stream is
+    read once (:attr:`CaptureReader.streamed`). A torn last line is reported
+    once to ``warn`` (standard error) and the ticks before it are replayed.
     """
+    warn = warn or sys.stderr
     reader = CaptureReader(capture)
-    reader.check()
-    if reader.torn is not None:
-        print(reader.torn, file=warn or sys.stderr)
-    player = CapturePlayer(reader)
-    runner = Runner(tree, {**player.bindings(), "motors": _Discard()}, render=render, engine=engine)
+    streamed = reader.streamed
+    reloads = []
+    if not streamed:
+        reader.check()
+        if reader.torn is not None:
+            print(reader.torn, file=warn)
+        reloads = reader.reloads
+    player = CapturePlayer(reader)  # reads the first line: the tree it names, if any
+    chosen = _choose_tree(tree, reader.provenance, reader.name, warn)
+    _warn_of_reloads(reloads, warn)
+    runner = Runner(chosen, {**player.bindings(), "motors": _Discard()}, render=render, engine=engine)
     monitors = None
 
     def capture_clock() -> float:
@@ -81,7 +103,43 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
     finally:
         if monitors is not None:
             monitors.close()
+    if streamed:
+        if reader.torn is not None:
+            print(reader.torn, file=warn)
+        _warn_of_reloads(reader.reloads, warn)
     return runner
+
+
+def _choose_tree(tree: Path | None, made: Provenance | None, name: str, warn: Any) -> Any:
+    """The tree to replay with: the one given, else the one the capture names (checked), else mission.yaml."""
+    from rowpilot.app.provenance import load_recorded
+    from rowpilot.core.yamlfile import FileError
+
+    if tree is not None:
+        if made is not None and Path(tree).resolve() != Path(made.tree):
+            print(f"replay: the capture was recorded with {made.tree}; replaying with {tree}, as asked", file=warn)
+        return tree
+    if made is None:
+        return MISSION  # the original's captures name no tree: they are mission.yaml's
+    if not Path(made.tree).exists():
+        raise UsageError(f"{name}: recorded with the tree {made.tree}, which is not here; give --tree TREE")
+    try:
+        loaded, now = load_recorded(made.tree)
+    except FileError as exc:
+        raise UsageError(f"{name}: recorded with the tree {made.tree}, which no longer loads: {exc}") from None
+    print(f"replay: with the tree the capture was recorded with, {made.tree} (rowpilot {made.rowpilot})", file=warn)
+    if now.sha256 != made.sha256:
+        print(f"replay: warning: {made.tree} has changed since the recording (its files' digest was "
+              f"{made.sha256[:12]}, is {now.sha256[:12]}): the trace may differ from the run's", file=warn)
+    return loaded
+
+
+def _warn_of_reloads(reloads: list[tuple[int, Provenance]], warn: Any) -> None:
+    for index, made in reloads[:3]:
+        print(f"replay: warning: the tree was reloaded during the recording, at tick {index} ({made.tree}, digest "
+              f"{made.sha256[:12]}); this replay ticks one tree throughout", file=warn)
+    if len(reloads) > 3:
+        print(f"replay: ... and {len(reloads) - 3} more reloads", file=warn)
 
 
 #: Keys that change nearly every tick with the scan: a change of these alone is not news for ``--changed``.

@@ -33,7 +33,8 @@ from rowpilot.hardware.motors import MOTOR_DRIVERS, Sabertooth, SabertoothSimple
 from rowpilot.hardware.ports import PortError
 from rowpilot.hardware.safety import SafeSink, TickSchedule
 from rowpilot.app.runner import Runner
-from rowpilot.trees import FIELD_MISSION, load_tree
+from rowpilot.app.provenance import load_recorded
+from rowpilot.trees import FIELD_MISSION
 from rowpilot.core.wire import flag_line, sabertooth
 
 log = logging.getLogger("rowpilot.run")
@@ -157,7 +158,7 @@ class Robot:
 
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="rowpilot: %(message)s", stream=sys.stderr)
-    tree = load_tree(args.tree)  # a bad tree file is a FileError (exit 2) before any port opens
+    tree, made = load_recorded(args.tree)  # a bad tree file is a FileError (exit 2) before any port opens
     robot = Robot(args)
     record = None
     if args.record is not None:
@@ -172,7 +173,7 @@ def run(args: argparse.Namespace) -> int:
             except BaseException:  # Ctrl-C or SIGTERM during a handshake: stop what is open, then go
                 robot.close()
                 raise
-            return _drive(args, tree, robot, record)
+            return _drive(args, tree, robot, record, made)
         except KeyboardInterrupt:
             return 130
         except Terminated:
@@ -182,12 +183,12 @@ def run(args: argparse.Namespace) -> int:
                 record.close()
 
 
-def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> int:
+def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any, made: Any = None) -> int:
     now = [time.monotonic()]
     clock: Callable[[], float] = lambda: now[0]  # one value per tick, so a recorded run replays exactly
     lidar = _Recorded(robot.lidar)
     flags = _Recorded(robot.flag_source())
-    writer = CaptureWriter(record) if record is not None else None
+    writer = CaptureWriter(record, made) if record is not None else None  # its first line names the tree
     live = LiveView() if args.live else None
     schedule = TickSchedule(args.rate)
     code = 0
@@ -199,6 +200,9 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
                         engine=args.engine)
+        runner.provenance = made
+        if writer is not None:
+            runner.on_swap.append(lambda r: writer.stamp(r.provenance, after=1))
         monitor.watch(args, runner, args.tree or FIELD_MISSION, watched)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
@@ -206,6 +210,8 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
         if live is not None:
             live.start()
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")
+        # --duration and the capture's t count from the first tick, not from before the monitors started.
+        start = now[0] = time.monotonic()
         next_status = start + STATUS_EVERY_S
         overruns_shown, overruns_log_at = 0, start
         # What setup built lives as long as the run: out of the cyclic collector's full passes, whose scan of

@@ -103,7 +103,10 @@ def _looks_like_tree(path: Path) -> bool:
     import re
 
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        if not path.is_file():  # a FIFO would wait for a writer, a device never ends
+            return False
+        with open(path, "rb") as fh:  # the start is enough: the file may be huge
+            text = fh.read(1 << 20).decode("utf-8", errors="replace")
     except OSError:
         return False
     return bool(re.search(r"^tree\s*:", text, re.M)) and not re.search(r"^beds\s*:", text, re.M)
@@ -127,7 +130,8 @@ def _run(args: argparse.Namespace) -> int:
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
     from rowpilot.app.sessions.sim import Simulation
-    from rowpilot.trees import FIELD_MISSION, load_tree
+    from rowpilot.app.provenance import load_recorded
+    from rowpilot.trees import FIELD_MISSION
 
     if args.rate <= 0:
         raise UsageError("--rate must be above 0")
@@ -147,7 +151,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(flag_window(spec) for spec in args.flags))
     tree_path = args.tree or FIELD_MISSION
-    tree = load_tree(tree_path)
+    tree, made = load_recorded(tree_path)  # and which tree it is, for the capture
     duration = args.duration or field.duration or 300.0
     stdout_taken = "-" in (str(args.trace), str(args.metrics))
     report = sys.stderr if stdout_taken or args.live else sys.stdout
@@ -171,6 +175,11 @@ def _run(args: argparse.Namespace) -> int:
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
                          engine=args.engine)
+        sim.runner.provenance = made
+        capture = sim.capture
+        if capture is not None:
+            capture.stamp(made)  # the first line names the tree, so a replay runs it
+            sim.runner.on_swap.append(lambda r: capture.stamp(r.provenance, after=1))
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),

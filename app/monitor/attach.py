@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import multiprocessing
 import os
 import pickle
 import select
@@ -41,8 +40,6 @@ TOKEN_ENV = "ROWPILOT_WEB_TOKEN"
 CONTROLS_PER_TICK = 8
 #: Seconds the monitor process may take to start and bind its ports (an interpreter and its imports).
 STARTUP_TIMEOUT = 60.0
-#: How multiprocessing starts the monitor process: a fresh interpreter (docs/safety.md has the numbers).
-START_METHOD = "spawn"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -64,7 +61,9 @@ def watch(args: argparse.Namespace, runner: Runner, path: Any, closers: list[Any
         return None
     from rowpilot.app.reload import TreeWatcher
 
-    watcher = TreeWatcher(runner, path).start()
+    # The reload process makes the monitors' views of a new tree too, so a swap costs the tick no export.
+    views = "groot" if getattr(args, "groot", None) is not None else ("web" if getattr(args, "web", None) else None)
+    watcher = TreeWatcher(runner, path, views=views).start()
     runner.after_tick.append(watcher.poll)
     runner.watchers = [*getattr(runner, "watchers", ()), watcher]  # the live views show their status
     closers.append(watcher)
@@ -125,7 +124,8 @@ class Monitors:
         groot_limits: Any = None,
     ) -> None:
         from rowpilot.app.monitor import channel
-        from rowpilot.app.monitor.child import MonitorConfig, main
+        from rowpilot.app.helpers import Helper
+        from rowpilot.app.monitor.child import MonitorConfig
         from rowpilot.app.monitor.publish import PUBLISH_EVERY, SnapshotPublisher
         from rowpilot.app.monitor.views import tree_views
 
@@ -147,6 +147,7 @@ class Monitors:
             except ImportError:
                 raise UsageError("--groot needs pyzmq and msgpack: pip install 'rowpilot[monitor]'") from None
             groot_address = ("127.0.0.1", groot)
+        self.groot = groot is not None
         self.handlers = {k: f for k, f in (("flag", on_flag), ("stop", on_stop), ("help", on_help)) if f is not None}
         self.held = False
         self.token = os.environ.get(TOKEN_ENV) or _new_token()
@@ -164,10 +165,8 @@ class Monitors:
         config = MonitorConfig(tree_views(runner.loaded, groot=groot is not None), self.version, web_address,
                                groot_address, self.token, field, frozenset(self.handlers), web_limits, groot_limits)
         try:
-            context = multiprocessing.get_context(START_METHOD)
-            self.process = context.Process(target=main, args=(config, feed_child, control_child, tree_child),
-                                           name="rowpilot-monitor", daemon=True)
-            self.process.start()
+            self.process = Helper("rowpilot.app.monitor.child:main", (config,), [feed_child, control_child, tree_child],
+                                  "monitor")
             for sock in (feed_child, control_child, tree_child):
                 sock.close()  # the child has its own copies
             ready = self._wait_ready(control_tick)
@@ -203,7 +202,6 @@ class Monitors:
                 if got is not None and got[0] == "ready":
                     return dict(got[1])
                 if got is not None and got[0] == "failed":
-                    self.process.join(timeout=5)
                     raise UsageError(str(got[1]))
             elif not self.process.is_alive():
                 raise UsageError(f"the monitor process ended at start (exit code {self.process.exitcode})")
@@ -249,7 +247,9 @@ class Monitors:
         """Hot reload swapped the tree: the publisher follows it and the monitor gets the new tree's views."""
         from rowpilot.app.monitor.views import tree_views
 
-        views = getattr(runner, "tree_views", None) or tree_views(runner.loaded)
+        views = getattr(runner, "tree_views", None)  # pickled by the reload process, or made here
+        if views is None:
+            views = pickle.dumps(tree_views(runner.loaded, groot=self.groot), protocol=5)
         self.publisher.retarget(runner)
         self.version = self.publisher.version
         if not self.trees.send(pickle.dumps(("views", self.version, views), protocol=5)):
@@ -264,12 +264,8 @@ class Monitors:
                     channel_end.close()
                 except OSError:
                     pass
-        if process is not None and process.pid is not None:
-            process.terminate()
-            process.join(timeout=5)
-            if process.is_alive():
-                process.kill()
-                process.join(timeout=5)
+        if process is not None:
+            process.stop()
 
 
 def _new_token() -> str:

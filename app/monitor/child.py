@@ -1,8 +1,8 @@
 """The monitor process: the web page and Groot2, fed by the tick's snapshots, on one event loop of its own.
 
-Started by :class:`rowpilot.app.monitor.attach.Monitors` (``multiprocessing``'s
-``spawn``: a fresh interpreter, nothing of the control process's threads or
-memory). It talks to the control process over three sockets only:
+Started by :class:`rowpilot.app.monitor.attach.Monitors` as a helper
+(:mod:`rowpilot.app.helpers`: a fresh interpreter, nothing of the control
+process's threads or memory). It talks to the control process over three sockets only:
 
 - snapshots in (a datagram each, the newest kept: :mod:`.channel`);
 - controls out (a datagram each; the first one says ``ready`` with the bound
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rowpilot.app.monitor.channel import DatagramSender, FrameError, FrameReader, LatestReceiver, dumps_control
-from rowpilot.app.monitor.publish import Snapshot, decode
+from rowpilot.app.monitor.snapshot import Snapshot, decode
 from rowpilot.app.monitor.views import TreeViews
 
 log = logging.getLogger("rowpilot.app.monitor")
@@ -85,7 +85,9 @@ class Latest:
 
 
 def main(config: MonitorConfig, feed: socket.socket, controls: socket.socket, trees: socket.socket) -> None:
-    """The process's entry point (multiprocessing's target)."""
+    """The process's entry point (:func:`rowpilot.app.helpers.serve` calls it)."""
+    for sock in (feed, controls, trees):
+        sock.setblocking(False)
     logging.basicConfig(level=logging.WARNING, format="rowpilot: %(message)s", stream=sys.stderr)
     for name in ("tornado.access", "tornado.general", "tornado.application"):
         logging.getLogger(name).setLevel(logging.CRITICAL)  # what strangers send is not the robot's log
@@ -154,6 +156,7 @@ async def _serve(config: MonitorConfig, feed: socket.socket, out: DatagramSender
         for frame in frames:
             kind, version, views = pickle.loads(frame)
             if kind == "views":
+                views = pickle.loads(views)
                 latest.retarget(version)
                 if web_app is not None:
                     web_app.feed.retarget(views)
@@ -178,3 +181,4 @@ async def _serve(config: MonitorConfig, feed: socket.socket, out: DatagramSender
         web_app.stop()
     if groot is not None:
         groot.close()
+

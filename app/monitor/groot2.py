@@ -44,10 +44,8 @@ import zmq
 import zmq.asyncio
 from zmq.auth.asyncio import AsyncioAuthenticator
 
-from rowpilot.app.monitor.publish import Snapshot
-from rowpilot.app.monitor.snapshot import plain
+from rowpilot.app.monitor.snapshot import Snapshot, plain
 from rowpilot.app.monitor.views import TreeViews
-from rowpilot.trees.btcpp import entry
 
 log = logging.getLogger("rowpilot.app.monitor")
 
@@ -113,6 +111,8 @@ class GrootAnswers:
         return bytes(out)
 
     def blackboard_dump(self, names: str) -> bytes:
+        from rowpilot.trees.btcpp import entry  # here, not at start: the trees package takes a while to import
+
         snap = self._snapshot()
         board = snap.blackboard if snap is not None else {}
         out: dict[str, Any] = {}

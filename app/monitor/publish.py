@@ -20,8 +20,7 @@ sent as one datagram (:class:`~rowpilot.app.monitor.channel.LatestSender`:
 the oldest is dropped when the monitor lags). Everything the pages and Groot2
 make of it (JSON, msgpack, value formatting) happens in the monitor process.
 
-:func:`decode` is the monitor process's side: it never fails on a value it
-cannot rebuild (a custom leaf's class it cannot import is shown by name).
+:func:`rowpilot.app.monitor.snapshot.decode` is the monitor process's side.
 """
 
 from __future__ import annotations
@@ -30,12 +29,12 @@ import copyreg
 import io
 import pickle
 import time
-from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 import py_trees
 
+from rowpilot.app.monitor.snapshot import rebuild_array
 from rowpilot.core import keys
 
 #: Seconds of wall time between two published snapshots (the web page pushes 10 a second, Groot2 polls).
@@ -72,11 +71,6 @@ def preorder(root: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Beha
     return out
 
 
-def rebuild_array(dtype: str, shape: tuple[int, ...], data: bytes) -> np.ndarray:
-    """An array as :func:`_reduce_array` sent it (named in the pickle, so public)."""
-    return np.frombuffer(data, dtype=np.dtype(dtype)).reshape(shape)
-
-
 def _reduce_array(a: np.ndarray) -> tuple[Any, ...]:
     if a.dtype.hasobject:  # an array of objects has no raw bytes to send
         return (list, (a.tolist(),))
@@ -85,21 +79,6 @@ def _reduce_array(a: np.ndarray) -> tuple[Any, ...]:
 
 _TABLE = copyreg.dispatch_table.copy()
 _TABLE[np.ndarray] = _reduce_array
-
-
-@dataclass
-class Snapshot:
-    """What the monitor process knows of one tick."""
-
-    tick: int = -1
-    clock: float | None = None
-    version: int = 0
-    codes: bytes = b""  # one status code per node, pre-order; 0 = not visited this tick
-    feedback: list[tuple[int, str]] = field(default_factory=list)  # (pre-order index, message)
-    blackboard: dict[str, Any] = field(default_factory=dict)
-    pose: tuple[float, float, float] | None = None
-    changes: list[dict[str, Any]] = field(default_factory=list)  # timeline entries since the last snapshot
-    held: bool = False
 
 
 class SnapshotPublisher:
@@ -210,32 +189,3 @@ class SnapshotPublisher:
 
 
 _MISSING = object()
-
-
-class _Opaque:
-    """Stands for a value whose class the monitor process cannot import (a custom leaf's type)."""
-
-    name = "?"
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def __setstate__(self, state: Any) -> None:
-        pass
-
-    def __repr__(self) -> str:
-        return f"<{self.name}>"
-
-
-class _Unpickler(pickle.Unpickler):
-    def find_class(self, module: str, name: str) -> Any:
-        try:
-            return super().find_class(module, name)
-        except (ImportError, AttributeError):
-            return type(name, (_Opaque,), {"name": f"{module}.{name}"})
-
-
-def decode(data: bytes) -> Snapshot:
-    """A published snapshot (in the monitor process)."""
-    tick, clock, version, codes, feedback, board, pose, changes, held = _Unpickler(io.BytesIO(data)).load()
-    return Snapshot(tick, clock, version, codes, feedback, board, pose, changes, held)

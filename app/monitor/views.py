@@ -13,11 +13,10 @@ export.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import py_trees
-
-from rowpilot.app.monitor.publish import preorder
+if TYPE_CHECKING:  # the monitor process unpickles TreeViews without py_trees; the builders import it
+    import py_trees
 
 
 @dataclass
@@ -34,6 +33,8 @@ class TreeViews:
 
 def tree_json(root: py_trees.behaviour.Behaviour) -> dict[str, Any]:
     """The tree as nested dicts, each node's ``id`` its pre-order index."""
+    import py_trees
+
     counter = [0]
 
     def node(n: py_trees.behaviour.Behaviour) -> dict[str, Any]:
@@ -55,6 +56,8 @@ def tree_json(root: py_trees.behaviour.Behaviour) -> dict[str, Any]:
 
 def tree_views(loaded: Any, groot: bool = True) -> TreeViews:
     """The views of a loaded tree (``groot``: with its BehaviorTree.CPP export, a few ms for the field mission)."""
+    from rowpilot.app.monitor.publish import preorder
+
     nodes = preorder(loaded.root)
     views = TreeViews(tree_json(loaded.root), len(nodes))
     if groot:

@@ -45,8 +45,7 @@ import tornado.web
 
 from rowpilot.core import keys
 from rowpilot.core.values import FLAG_NAMES
-from rowpilot.app.monitor.publish import Snapshot
-from rowpilot.app.monitor.snapshot import plain
+from rowpilot.app.monitor.snapshot import Snapshot, plain
 from rowpilot.app.monitor.views import TreeViews
 
 log = logging.getLogger("rowpilot.app.monitor")

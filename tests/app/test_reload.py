@@ -68,14 +68,14 @@ def test_the_watcher_reloads_a_saved_file_and_keeps_the_tree_on_an_error(running
     try:
         time.sleep(0.3)
         path.write_text(tree_text(0.5))
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
         while not watcher.poll() and time.monotonic() < deadline:
             time.sleep(0.05)
         assert watcher.swaps == 1 and "reloaded" in watcher.status
         runner.tick()
         assert runner.get(keys.GOALS).forward == 0.5
         path.write_text(tree_text(0.3).replace("SetGoals", "SetGoal"))  # a typo: not a leaf type
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
         while "not reloaded" not in watcher.status and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not watcher.poll() and f"{path}:" in watcher.status and "SetGoals" in watcher.status

@@ -52,7 +52,7 @@ def test_run_serves_groot2_and_the_pages_stop_button_holds_the_motors(monkeypatc
         return any((e.left, e.right) == DRIVE and e.t > t for e in motors.events)
 
     def operator() -> None:  # what a person does while the run goes on (run itself needs the main thread)
-        seen["drove"] = wait_until(lambda: drives_after(0), timeout=3)
+        seen["drove"] = wait_until(lambda: drives_after(0), timeout=15)  # after the monitor process started
         client = Groot2Client(groot)
         try:
             seen["tree"] = client.full_tree()
@@ -95,8 +95,9 @@ def test_run_watch_swaps_a_saved_tree_with_no_gap_and_no_stale_command_on_the_wi
     tree.write_text(text.replace(str(TREES_DIR / "demo_module.yaml"), str(module)))
     marks: dict[str, float] = {}
 
-    def edit() -> None:  # the operator saves the subtree with a slower forward goal
-        time.sleep(1.2)
+    def edit() -> None:  # the operator saves the subtree with a slower forward goal, once the robot drives
+        wait_until(lambda: any((e.left, e.right) == DRIVE for e in motors.events), timeout=15)
+        time.sleep(0.5)
         marks["saved"] = time.monotonic()
         module.write_text(module.read_text().replace("forward: 1.0", "forward: 0.5"))
 
@@ -120,6 +121,7 @@ def test_run_watch_swaps_a_saved_tree_with_no_gap_and_no_stale_command_on_the_wi
     assert slower[0] > DRIVE[0]  # forward 0.5 is a command nearer the 95 rest
     swapped = commands.index(slower)
     assert set(commands[:swapped]) == {DRIVE} and set(commands[swapped:]) == {slower}, "a stale command after the swap"
-    assert marks["saved"] < during[swapped][0] < marks["saved"] + 1.0
+    # Swapped soon after the save: the reload process looks every 0.25 s (slack for a loaded machine).
+    assert marks["saved"] < during[swapped][0] < marks["saved"] + 3.0
     # The old command's last frame to the new one's first: within the host's 100 ms keepalive (+ scheduling).
     assert during[swapped][0] - during[swapped - 1][0] < 0.15

@@ -1,0 +1,38 @@
+"""Which tree a run ran: its path and a digest of its files' content, recorded in captures and checked by replay.
+
+A tree's digest is the SHA-256 of the SHA-256s of the files it was built
+from (the mission and its subtrees, in the loader's order), each taken of the
+bytes the loader parsed (:func:`rowpilot.core.yamlfile.recorded`): an edit of
+any of them changes it, a file read again after the load cannot slip in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+from typing import Iterable
+
+from rowpilot import __version__
+from rowpilot.core.capture import Provenance
+from rowpilot.core.yamlfile import Parsed, recorded
+from rowpilot.trees import LoadedTree, load_tree
+
+
+def tree_digest(parsed: dict[str, Parsed], files: Iterable[Path]) -> str:
+    """The digest of a tree built from ``files``, from what :func:`recorded` kept of them."""
+    outer = hashlib.sha256()
+    for f in files:
+        outer.update(parsed[os.path.realpath(f)].sha256.encode())
+    return outer.hexdigest()
+
+
+def load_recorded(path: str | Path) -> tuple[LoadedTree, Provenance]:
+    """Load a tree, and say which one it is: its absolute path, its digest and this rowpilot's version."""
+    with recorded() as parsed:
+        tree = load_tree(path)
+    return tree, Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__)
+
+
+def provenance_of(path: str | Path, parsed: dict[str, Parsed], tree: LoadedTree) -> Provenance:
+    return Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__)
