@@ -96,10 +96,11 @@ def replay(capture: Path, tree: Path | None = None, render: bool = False, out=No
         speed = 1.0 if speed is None else speed
     if speed:
         runner.after_tick.append(monitor.Pacer(capture_clock, speed))
-    else:
+    elif not streamed:
         player.read_ahead = 64  # as fast as it goes: read a batch of lines, then tick them
     try:
-        _play(player, runner, render, out, render_out, _window(args))
+        # A stream is ticked as its lines come, and each tick's trace line goes out at once.
+        _play(player, runner, render, out, render_out, _window(args), flush=streamed)
     finally:
         if monitors is not None:
             monitors.close()
@@ -174,7 +175,8 @@ class RenderWindow:
 _DERIVED = frozenset({keys.TREE_FAILED})
 
 
-def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, window: RenderWindow | None = None) -> None:
+def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, window: RenderWindow | None = None,
+          flush: bool = False) -> None:
     window = window or RenderWindow()
     trace_line = TraceEncoder()  # json.dumps(runner.trace()), byte for byte
     for tick in player:
@@ -185,6 +187,8 @@ def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, 
         runner.tick()
         if out is not None:
             out.write(trace_line(runner) + "\n")
+            if flush:
+                out.flush()
         if render and render_out is not None:
             clock = tick.clock if tick.clock is not None else tick.t
             if window.wants(runner, clock if clock is not None else float(runner.count - 1)):
@@ -229,6 +233,10 @@ class _TraceFile:
         """After a replay that ran: the file exists even when the capture had no tick."""
         if self.file is None:
             self.file = open(self.path, "w", encoding="utf-8")
+
+    def flush(self) -> None:
+        if self.file is not None:
+            self.file.flush()
 
     def close(self) -> None:
         if self.file is not None:

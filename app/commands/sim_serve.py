@@ -47,6 +47,9 @@ def register_serve(sim_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of the field's noise")
     p.add_argument("--link-dir", type=Path, metavar="DIR", help="also make stable symlinks DIR/lidar, DIR/motors, DIR/flags (DIR is created)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of simulated (= real) time")
+    p.add_argument("--wire-log", type=Path, metavar="FILE",
+                   help="write every frame the motor controller receives, with its arrival time (JSON Lines: "
+                        "t in time.monotonic() seconds, frame), every second and at exit")
     p.set_defaults(func=serve)
 
 
@@ -128,6 +131,7 @@ def serve(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise UsageError(f"--link-dir: cannot create {args.link_dir}: {exc.strerror}") from None
     server = SimServer(World(field, seed=args.seed), args.lidar, args.motors, args.link_dir, args.left_motor, args.sabertooth_address)
+    wire = _WireLog(server.motors, args.wire_log) if args.wire_log is not None else None
     print(server.describe(), flush=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     start = time.monotonic()
@@ -141,17 +145,49 @@ def serve(args: argparse.Namespace) -> int:
             if now >= status_at:
                 status_at = now + STATUS_EVERY_S
                 print(_status(server), file=sys.stderr, flush=True)
+            if wire is not None and now >= wire.due:
+                wire.write(now)
             time.sleep(POLL_S)
     except KeyboardInterrupt:
         pass
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if wire is not None:
+            wire.write(time.monotonic())
+            wire.close()
         server.close()
         print(_status(server), file=sys.stderr, flush=True)
     return 0
 
 
 STATUS_EVERY_S = 5.0
+
+
+class _WireLog:
+    """``--wire-log``: the motor controller's received frames, appended to a file once a second."""
+
+    def __init__(self, motors: Any, path: Path) -> None:
+        # The servo bridge lists every line it took (keepalives too); the Sabertooth devices each change of output.
+        self.frames = motors.lines if hasattr(motors, "lines") else motors.events
+        try:
+            self.out = open(path, "w", encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"--wire-log: cannot write {path}: {exc.strerror}") from None
+        self.written = 0
+        self.due = 0.0
+
+    def write(self, now: float) -> None:
+        import json
+
+        self.due = now + 1.0
+        new, self.written = self.frames[self.written:], len(self.frames)
+        for frame in new:
+            t = frame[0] if isinstance(frame, tuple) else frame.t
+            self.out.write(json.dumps({"t": t, "frame": str(frame[1] if isinstance(frame, tuple) else frame)}) + "\n")
+        self.out.flush()
+
+    def close(self) -> None:
+        self.out.close()
 
 
 def _interrupt(signum: int, frame: Any) -> None:

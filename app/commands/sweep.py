@@ -41,8 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in DIR and run only the runs missing (or failed) there")
     p.add_argument("--plot", action="store_true", help="also draw DIR/summary.png (needs matplotlib)")
-    p.add_argument("--dashboard", default=":8787", metavar="ADDRESS",
-                   help="the LocalCluster's dashboard address (default :8787; 'none' for no dashboard)")
+    p.add_argument("--dashboard", default="127.0.0.1:8787", metavar="ADDRESS",
+                   help="the LocalCluster's dashboard address (default 127.0.0.1:8787, this machine only; "
+                        ":PORT is 127.0.0.1 too; name a host to listen wider; 'none' for no dashboard)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and the rowpilot sim command of each; run nothing")
     p.set_defaults(func=run)
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from contextlib import contextmanager
-from typing import Any, Callable, Iterator
+from typing import IO, Any, Callable, Iterator
 
 from rowpilot import __version__
 from rowpilot.app.commands import UsageError
@@ -42,14 +43,43 @@ def require_dask() -> None:
         raise UsageError("rowpilot sweep needs Dask distributed: pip install 'rowpilot[sweep]'") from None
 
 
+#: Where the LocalCluster's dashboard listens unless the user names an address: this machine only.
+DEFAULT_DASHBOARD = "127.0.0.1:8787"
+_LOOPBACK = ("127.0.0.1", "localhost", "::1", "[::1]")
+
+
+def dashboard_address(spec: str | None, out: IO[str] = sys.stderr) -> str | None:
+    """The dashboard's listening address: ``:PORT`` (no host) is loopback, not every interface as Dask takes it.
+
+    A wider address is the user's choice, said once at start.
+    """
+    if spec is None:
+        return None
+    host, sep, port = spec.rpartition(":")
+    if not sep:  # a bare port
+        host, port = "", spec
+    if not host:
+        return f"127.0.0.1:{port}"
+    if host not in _LOOPBACK:
+        print(f"rowpilot sweep: the dashboard listens on {spec}, beyond this machine: anyone who can reach it "
+              "sees the cluster and can act on it", file=out)
+    return spec
+
+
 @contextmanager
-def client_for(scheduler: str | None, workers: int | None, dashboard: str | None = ":8787") -> Iterator[Any]:
-    """A Dask client: on a new LocalCluster (one single-threaded worker process per core) or ``scheduler``."""
+def client_for(scheduler: str | None, workers: int | None, dashboard: str | None = DEFAULT_DASHBOARD) -> Iterator[Any]:
+    """A Dask client: on a new LocalCluster (one single-threaded worker process per core) or ``scheduler``.
+
+    Everything the LocalCluster opens listens on 127.0.0.1 (the scheduler,
+    the workers, their nannies, the dashboard), unless ``dashboard`` names a
+    wider address.
+    """
     require_dask()
     import dask
     from distributed import Client, LocalCluster
 
     if scheduler is None:
+        dashboard = dashboard_address(dashboard)
         n = workers or os.cpu_count() or 1
         # Without a dashboard the scheduler still serves HTTP (health checks): on any free port.
         quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
