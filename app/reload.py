@@ -108,6 +108,7 @@ class SwapPlan:
     loaded: LoadedTree
     kept: list[tuple[py_trees.behaviour.Behaviour, py_trees.behaviour.Behaviour | None]] = field(default_factory=list)
     replaced: list[py_trees.behaviour.Behaviour] = field(default_factory=list)  # fresh leaves the kept ones stand for
+    #  (already unregistered from the blackboard by plan_swap)
     dropped: list[py_trees.behaviour.Behaviour] = field(default_factory=list)  # old leaves not carried over
     views: Any = None
     provenance: Any = None
@@ -117,7 +118,8 @@ def plan_swap(old_root: py_trees.behaviour.Behaviour, loaded: LoadedTree) -> Swa
     """Put the old tree's matching leaves into ``loaded`` in place of its fresh ones.
 
     Only the new tree is changed (a kept leaf's ``parent`` is set at the
-    commit), so this may run while the old tree ticks on another thread.
+    commit), and the fresh leaves it drops are unregistered from py_trees'
+    blackboard, so this may run while the old tree ticks on another thread.
     """
     old = _paths(old_root)
     new = _paths(loaded.root)
@@ -138,6 +140,9 @@ def plan_swap(old_root: py_trees.behaviour.Behaviour, loaded: LoadedTree) -> Swa
         plan.kept.append((previous, parent))
         plan.replaced.append(fresh)
         kept.add(id(previous))
+        # The fresh leaf is ticked by no tree: its blackboard registrations go now, not between two ticks
+        # (py_trees' unregistering hashes a uuid per key: a few ms for the field mission).
+        _unregister(fresh)
     plan.dropped = [node for node in old.values() if id(node) not in kept]
     return plan
 
@@ -151,8 +156,6 @@ def commit_swap(runner: "Runner", plan: SwapPlan, compile_engine: bool = True) -
     kept = {id(node) for node, _ in plan.kept}
     for node, parent in plan.kept:
         node.parent = parent
-    for fresh in plan.replaced:
-        _unregister(fresh)
     for node in plan.dropped:
         if node.status == py_trees.common.Status.RUNNING:
             node.stop(py_trees.common.Status.INVALID)

@@ -318,15 +318,21 @@ def _measure(phase: Phase, capture: Path, wire: Path) -> None:
 
 def report(phases: list[Phase]) -> str:
     period = 1.0 / RATE
-    rows = [f"{'phase':<7} {'ticks':>6} {'p50 ms':>7} {'p99 ms':>7} {'max ms':>7} {'load-window max':>15} "
-            f"{'tick_late':>9} {'wire gap ms':>11} {'load avg':>16}"]
+
+    def three(values: list[float]) -> str:
+        if not values:
+            return f"{'-':>21}"
+        return f"{_percentile(values, .5) * 1e3:6.1f} {_percentile(values, .99) * 1e3:6.1f} {max(values) * 1e3:7.1f}"
+
+    rows = [f"{'':<7} {'':>6} {'tick interval, all ticks':>24} {'in the load window':>21} {'':>9} {'motor-wire gap':>19}",
+            f"{'phase':<7} {'ticks':>6} {'p50':>6} {'p99':>6} {'max ms':>7}    {'p50':>6} {'p99':>6} {'max ms':>7} "
+            f"{'tick_late':>9} {'max ms':>8} {'(window)':>10} {'load avg':>16}"]
     for p in phases:
-        window = f"{max(p.in_window) * 1e3:.1f}" if p.in_window else "-"
-        rows.append(f"{p.name:<7} {len(p.intervals) + 1:>6} {_percentile(p.intervals, .5) * 1e3:>7.1f} "
-                    f"{_percentile(p.intervals, .99) * 1e3:>7.1f} {p.worst() * 1e3:>7.1f} {window:>15} "
-                    f"{p.late_faults:>9} {p.wire_gap * 1e3:>11.1f} {' '.join(f'{v:.1f}' for v in p.loadavg):>16}")
+        window_gap = f"{p.wire_gap_window * 1e3:.1f}" if p.in_window else "-"
+        rows.append(f"{p.name:<7} {len(p.intervals) + 1:>6} {three(p.intervals)}    {three(p.in_window)} {p.late_faults:>9} "
+                    f"{p.wire_gap * 1e3:>8.1f} {window_gap:>10} {' '.join(f'{v:.1f}' for v in p.loadavg):>16}")
     rows.append(f"bounds: tick interval <= {2.5 * period * 1e3:.0f} ms, no tick_late, motor-wire gap <= 150 ms "
-                f"(period {period * 1e3:.0f} ms; {os.cpu_count()} cores)")
+                f"(period {period * 1e3:.0f} ms; the host's keepalive is 100 ms; {os.cpu_count()} cores)")
     for p in phases:
         if p.load:
             rows.append(f"{p.name} load: {json.dumps({k: v for k, v in p.load.items() if k != 'window'})}")
@@ -347,12 +353,86 @@ def verdict(p: Phase) -> list[str]:
     return broke
 
 
+def costs(quick: bool = False) -> list[str]:
+    """What the tick pays for its monitors and for a hot reload, in the process (the field mission, simulated)."""
+    import argparse as _argparse
+
+    from rowpilot.app.monitor.attach import Monitors
+    from rowpilot.app.monitor.channel import LatestSender, datagram_pair
+    from rowpilot.app.monitor.publish import SnapshotPublisher
+    from rowpilot.app.reload import commit_swap, plan_swap
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.core.yamlfile import preloaded, recorded
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.trees import FIELD_MISSION, load_tree
+
+    n = 300 if quick else 3000
+    sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, rate=RATE)
+    a, b = datagram_pair()
+    sender = LatestSender(a, b.dup())
+    publisher = SnapshotPublisher(sim.runner, sender.send, clock=sim.clock, pose=lambda: sim.world.pose, every=1e9)
+    sim.runner.after_tick.append(publisher)
+    sim.run(30.0)  # into the field: a full blackboard, a scan, a pose
+    runner = sim.runner
+    out = []
+    start = time.perf_counter()
+    for _ in range(n):
+        publisher(runner)  # the per-tick part: the timeline's state keys (not due: every=1e9)
+    per_tick = (time.perf_counter() - start) / n
+    samples = []
+    for _ in range(n):
+        start = time.perf_counter()
+        publisher.publish(runner)
+        samples.append(time.perf_counter() - start)
+        b.recv(1 << 20)  # as the monitor process would take it
+    size = len(publisher.encode(runner))
+    out.append(f"snapshot, every tick (state keys, visited nodes): {per_tick * 1e6:.2f} us")
+    out.append(f"snapshot, published (at most 20 a second): median {_percentile(samples, .5) * 1e6:.1f} us, "
+               f"p99 {_percentile(samples, .99) * 1e6:.1f} us, {size:,} bytes; at 50 Hz a tick pays "
+               f"{(per_tick + _percentile(samples, .5) * 20 / RATE) * 1e6:.1f} us on average")
+    # A hot reload: what the preparation thread builds, and what the tick commits between two ticks.
+    with recorded() as parsed:
+        load_tree(FIELD_MISSION)
+    builds, commits = [], []
+    for _ in range(3 if quick else 10):
+        start = time.perf_counter()
+        with preloaded(parsed):
+            loaded = load_tree(FIELD_MISSION)
+        plan = plan_swap(runner.root, loaded)
+        builds.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        commit_swap(runner, plan, compile_engine=False)
+        commits.append(time.perf_counter() - start)
+        sim.run(0.2)
+    out.append(f"hot reload: built on the preparation thread in {_percentile(builds, .5) * 1e3:.1f} ms (median); "
+               f"committed between two ticks in {_percentile(commits, .5) * 1e3:.2f} ms (median), "
+               f"{max(commits) * 1e3:.2f} ms (max)")
+    sender.close()
+    # The monitor process: from Monitors() to its ports bound, and its memory.
+    from rowpilot.app.runner import Runner
+    from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
+
+    starts, rss = [], []
+    for _ in range(1 if quick else 3):
+        r = Runner(FIELD_MISSION, {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink(),
+                                   "clock": time.monotonic})
+        start = time.perf_counter()
+        monitors = Monitors(_argparse.Namespace(web=str(free_port()), groot=free_port(pair=True)), r,
+                            out=open(os.devnull, "w"))
+        starts.append(time.perf_counter() - start)
+        with open(f"/proc/{monitors.process.pid}/status") as fh:
+            rss += [int(line.split()[1]) / 1024 for line in fh if line.startswith("VmRSS:")]
+        monitors.close()
+    out.append(f"monitor process: ready {_percentile(starts, .5):.2f} s after Monitors() (median), RSS {max(rss):.0f} MB")
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="14 s phases, load from 4 to 10 s (a smoke run)")
     ap.add_argument("--duration", type=float, default=70.0)
     ap.add_argument("--window", type=float, nargs=2, default=(15.0, 45.0), metavar=("FROM", "TO"))
-    ap.add_argument("--phases", default="quiet,load,watch")
+    ap.add_argument("--phases", default="quiet,load,watch", help="which phases (comma-separated; '' for none)")
     ap.add_argument("--echo", action="store_true", help="show what rowpilot run prints")
     ap.add_argument("--load", nargs=6, help=argparse.SUPPRESS)  # the load process
     args = ap.parse_args()
@@ -364,9 +444,11 @@ def main() -> int:
     print(f"benchmarks/safety.py: rowpilot run --web --groot at {RATE:g} Hz against sim serve, {duration:g} s a phase, "
           f"load from {window[0]:g} to {window[1]:g} s; load average at start {' '.join(f'{v:.2f}' for v in os.getloadavg())}",
           flush=True)
+    for line in costs(args.quick):
+        print(f"  {line}", flush=True)
     phases = []
     with tempfile.TemporaryDirectory(prefix="rowpilot-safety-") as tmp:
-        for name in args.phases.split(","):
+        for name in filter(None, args.phases.split(",")):
             phases.append(run_phase(name, Path(tmp), duration, None if name == "quiet" else window,
                                     watch=name == "watch", echo=args.echo))
             print(f"  {name}: done (load average {' '.join(f'{v:.2f}' for v in os.getloadavg())})", flush=True)
