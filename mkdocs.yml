@@ -51,7 +51,7 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, field-mission.md, real-fields.md, mujoco.md, testing-missions.md) join
+  # Other pages (field-mission.md, real-fields.md, mujoco.md, testing-missions.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md
@@ -59,6 +59,7 @@ nav:
       - The field mission: design/field-mission.md
       - GoHome: design/go-home.md
       - Safety: design/safety.md
+      - Nothing delays a tick: safety.md
   - Maintainer's guide:
       - Overview: maintainers/index.md
       - Layout: maintainers/layout.md

@@ -213,12 +213,12 @@ class TreeWatcher:
         self._mtimes = _stat([str(f) for f in runner.loaded.files])
 
     def start(self) -> "TreeWatcher":
+        from rowpilot.app.helpers import Helper
         from rowpilot.app.monitor.channel import FrameReader, stream_pair
 
-        from rowpilot.app.helpers import Helper
-
         ours, theirs = stream_pair()
-        self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views), [theirs], "reload")
+        self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views), [theirs],
+                              "reload")
         theirs.close()
         self._reader = FrameReader(ours, max_frame=MAX_MESSAGE_BYTES)
         return self
@@ -354,8 +354,8 @@ def reload_main(path: str, mtimes: dict[str, int], views: str | None, sock: sock
             mtimes = _stat([str(f) for f in loaded.files])
             # The views go on to the monitor as bytes: the tick forwards them without unpickling.
             views_bytes = pickle.dumps(shown, protocol=5) if shown is not None else None
-            message: tuple[str, Any] = ("ready", pickle.dumps((parsed, views_bytes, provenance_of(path, parsed, loaded)),
-                                                              protocol=5))
+            made = provenance_of(path, parsed, loaded)
+            message: tuple[str, Any] = ("ready", pickle.dumps((parsed, views_bytes, made), protocol=5))
         except FileError as exc:
             message = ("error", str(exc))
             mtimes = _stat(list(mtimes))

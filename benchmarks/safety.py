@@ -440,6 +440,7 @@ def main() -> int:
         web, groot, start, end, readers, half = args.load
         load_main(int(web), int(groot), float(start), float(end), int(readers), int(half))
         return 0
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a SIGTERM ends the phases' processes too
     duration, window = (14.0, (4.0, 10.0)) if args.quick else (args.duration, tuple(args.window))
     print(f"benchmarks/safety.py: rowpilot run --web --groot at {RATE:g} Hz against sim serve, {duration:g} s a phase, "
           f"load from {window[0]:g} to {window[1]:g} s; load average at start {' '.join(f'{v:.2f}' for v in os.getloadavg())}",

@@ -20,7 +20,7 @@ from rowpilot.app.runner import Runner
 from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
 from rowpilot.trees import MISSION
 
-from .test_btcpp import free_port
+from tests.support.ports import free_port
 
 pytestmark = pytest.mark.wallclock
 
