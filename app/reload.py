@@ -11,8 +11,8 @@ Nothing of it can make a tick late:
   :func:`rowpilot.core.yamlfile.recorded`) with the monitors' views of it;
 - in the control process a *preparation thread* builds the new tree from
   those documents (no file read, no YAML parsed) and works out which leaves
-  carry over. It shares the interpreter, so while it runs the switch
-  interval is 1 ms: the tick thread waits about that for the interpreter;
+  carry over. It shares the interpreter, so in ``run`` it runs only in the
+  ticks' idle time, stopping before each tick (:class:`IdleSlices`);
 - the tick thread, in :meth:`TreeWatcher.poll` between two ticks, *commits*
   the prepared swap: stops the old tree's leaves that do not carry over, sets
   up the new ones, and ticks the new tree from the next tick on
@@ -56,7 +56,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import py_trees
 
-from rowpilot.core.yamlfile import FileError, Parsed, preloaded, recorded
+from rowpilot.core.yamlfile import FileError, Where, preloaded, recorded
 from rowpilot.trees import LoadedTree, load_tree
 
 if TYPE_CHECKING:
@@ -68,9 +68,58 @@ log = logging.getLogger("rowpilot.app.reload")
 POLL_EVERY = 0.25
 #: The switch interval while the preparation thread runs (s): how long the tick may wait for the interpreter.
 PREPARE_SWITCH_INTERVAL = 0.001
+#: The most a parsed tree may take, pickled, to be hot-reloaded: the preparation thread unpickles it in one call
+#: that nothing interrupts (the field mission's is 28 KB, a fraction of a millisecond). About a 100 KB tree file.
+MAX_PARSED_BYTES = 256 << 10
 #: What the reload process may send at most (a parsed tree and its views), and the tick reads per poll.
-MAX_MESSAGE_BYTES = 64 << 20
+MAX_MESSAGE_BYTES = 16 << 20
 READ_PER_POLL = 256 << 10
+#: The preparation thread stops this long before the next tick is due (its clock is checked every few calls).
+IDLE_MARGIN_S = 0.003
+
+
+class IdleSlices:
+    """Lets a thread run Python only while the tick thread sleeps: from the end of a tick until shortly before the next.
+
+    A thread that shares the interpreter takes it from the tick thread for a
+    switch interval at a time, and on a loaded machine each hand-over also
+    waits for the OS to schedule the other thread: a 5 ms sleep of the tick
+    thread woke 7 ms late (median) while a tree was built beside it. So the
+    preparation thread runs only in the tick's idle time. The tick thread
+    calls :meth:`grant` after each tick with the time the next one is due;
+    the worker's profile hook (:meth:`hook`, installed in the worker with
+    ``sys.setprofile``) looks at the clock every 32 calls and, past that time
+    less :data:`IDLE_MARGIN_S`, waits (releasing the interpreter) for the next
+    grant. A call into C that outlasts the margin still runs to its end.
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
+        self.clock = clock
+        self.until = 0.0
+        self.waits = 0
+        self._go = threading.Event()
+        self._count = 0
+        self._grants = 0
+
+    def grant(self, next_tick: float) -> None:
+        self.until = next_tick - IDLE_MARGIN_S
+        self._grants += 1
+        self._go.set()
+
+    def release(self) -> None:
+        """Let the worker run to its end (closing: nothing waits for a tick any more)."""
+        self.until = float("inf")
+        self._go.set()
+
+    def hook(self, frame: Any, event: str, arg: Any) -> None:
+        self._count += 1
+        if self._count & 31 or self.clock() < self.until:
+            return
+        grants = self._grants
+        self._go.clear()
+        if grants == self._grants:  # no grant came in between
+            self.waits += 1
+            self._go.wait()
 
 
 def _signature(node: py_trees.behaviour.Behaviour) -> tuple | None:
@@ -189,11 +238,15 @@ class TreeWatcher:
 
     ``views``: the reload process also makes the monitors' views of a new tree
     (``"groot"``: with Groot2's export; ``"web"``: the page's tree only; None:
-    none, the monitors make them at the swap).
+    none, the monitors make them at the swap). ``next_tick``: when the next
+    tick is due (``time.monotonic()``), for a run at a fixed rate: the
+    preparation thread then runs only in the ticks' idle time
+    (:class:`IdleSlices`); without it (the simulator, a replay) it runs
+    beside the ticks.
     """
 
     def __init__(self, runner: "Runner", path: str | Path, on_status: Callable[[str], None] | None = None,
-                 views: str | None = "groot") -> None:
+                 views: str | None = "groot", next_tick: Callable[[], float | None] | None = None) -> None:
         self.runner = runner
         self.path = Path(path)
         self.on_status = on_status
@@ -209,6 +262,8 @@ class TreeWatcher:
         self.last_commit_s = 0.0
         self._error: BaseException | None = None
         self._exit_reported = False
+        self.next_tick = next_tick
+        self.slices: IdleSlices | None = None
         # Taken now, not when the reload process has started (seconds later): a save in between is a change.
         self._mtimes = _stat([str(f) for f in runner.loaded.files])
 
@@ -229,6 +284,8 @@ class TreeWatcher:
             self._reader.sock.close()
         if process is not None:
             process.stop()
+        if self.slices is not None:
+            self.slices.release()
         if self._preparing is not None:
             self._preparing.join(timeout=10)
 
@@ -236,8 +293,12 @@ class TreeWatcher:
     def poll(self, runner: Any = None) -> bool:
         """Between two ticks: take what the reload process sent, commit a prepared swap; True if one was committed."""
         self._take_messages()
+        if self._preparing is not None and self._preparing.is_alive() and self.slices is not None:
+            due = self.next_tick() if self.next_tick is not None else None
+            self.slices.grant(due if due is not None else time.monotonic())
         if self._preparing is not None and not self._preparing.is_alive():
             self._preparing = None
+            self.slices = None
             if self._error is not None:
                 error, self._error = self._error, None
                 self._report(f"not reloaded, the running tree goes on: {type(error).__name__}: {error}", error=True)
@@ -275,10 +336,17 @@ class TreeWatcher:
 
     def _start_preparing(self, payload: bytes) -> None:
         root = self.runner.root
+        slices = self.slices = IdleSlices() if self.next_tick is not None else None
+        if slices is not None:
+            due = self.next_tick()  # type: ignore[misc]
+            slices.grant(due if due is not None else time.monotonic())
 
         def prepare() -> None:
+            if slices is not None:
+                sys.setprofile(slices.hook)  # this thread only
             try:
-                parsed, views, made = pickle.loads(payload)
+                handed, views, made = pickle.loads(payload)
+                parsed = pickle.loads(handed)
                 with preloaded(parsed):
                     loaded = load_tree(self.path)
                 plan = plan_swap(root, loaded)
@@ -287,6 +355,7 @@ class TreeWatcher:
             except BaseException as exc:  # noqa: BLE001 - reported by poll(), in the tick thread
                 self._error = exc
             finally:
+                sys.setprofile(None)
                 sys.setswitchinterval(self._switch_interval)
 
         # Set here, before the thread exists: from its first instruction the tick waits at most 1 ms for the GIL.
@@ -355,7 +424,11 @@ def reload_main(path: str, mtimes: dict[str, int], views: str | None, sock: sock
             # The views go on to the monitor as bytes: the tick forwards them without unpickling.
             views_bytes = pickle.dumps(shown, protocol=5) if shown is not None else None
             made = provenance_of(path, parsed, loaded)
-            message: tuple[str, Any] = ("ready", pickle.dumps((parsed, views_bytes, made), protocol=5))
+            handed = pickle.dumps(parsed, protocol=5)
+            if len(handed) > MAX_PARSED_BYTES:
+                raise FileError(Where(path, 1, 1), f"the parsed tree is {len(handed):,} bytes, more than a hot reload "
+                                f"hands over between ticks ({MAX_PARSED_BYTES:,}); restart the run to use it")
+            message: tuple[str, Any] = ("ready", pickle.dumps((handed, views_bytes, made), protocol=5))
         except FileError as exc:
             message = ("error", str(exc))
             mtimes = _stat(list(mtimes))

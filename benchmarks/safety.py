@@ -196,6 +196,7 @@ class Phase:
     load: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     loadavg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    worst_at: list[tuple[float, float]] = field(default_factory=list)  # (s after the first tick, interval)
 
     def worst(self) -> float:
         return max(self.intervals) if self.intervals else float("nan")
@@ -302,6 +303,7 @@ def _measure(phase: Phase, capture: Path, wire: Path) -> None:
     clocks = [x["clock"] for x in lines]
     phase.late_faults = sum(1 for x in lines if "/faults/tick_late" in x.get("faults", ()))
     phase.intervals = [b - a for a, b in zip(clocks, clocks[1:])]
+    phase.worst_at = sorted(((a - clocks[0], b - a) for a, b in zip(clocks, clocks[1:])), key=lambda x: -x[1])[:3]
     start, end = phase.load.get("window", (None, None)) if phase.load else (None, None)
     if start is not None:
         phase.in_window = [b - a for a, b in zip(clocks, clocks[1:]) if start <= a <= end]
@@ -334,6 +336,9 @@ def report(phases: list[Phase]) -> str:
     rows.append(f"bounds: tick interval <= {2.5 * period * 1e3:.0f} ms, no tick_late, motor-wire gap <= 150 ms "
                 f"(period {period * 1e3:.0f} ms; the host's keepalive is 100 ms; {os.cpu_count()} cores)")
     for p in phases:
+        if p.worst_at:
+            rows.append(f"{p.name}: the longest intervals began at " + ", ".join(f"{t:.1f} s ({v * 1e3:.0f} ms)"
+                                                                           for t, v in p.worst_at) + " after the first tick")
         if p.load:
             rows.append(f"{p.name} load: {json.dumps({k: v for k, v in p.load.items() if k != 'window'})}")
         for note in p.notes[:6]:
@@ -407,6 +412,52 @@ def costs(quick: bool = False) -> list[str]:
     out.append(f"hot reload: built on the preparation thread in {_percentile(builds, .5) * 1e3:.1f} ms (median); "
                f"committed between two ticks in {_percentile(commits, .5) * 1e3:.2f} ms (median), "
                f"{max(commits) * 1e3:.2f} ms (max)")
+    # How late the tick thread wakes for its slot (a 50 Hz loop of sleeps, no tree) while a tree is built beside
+    # it: alone; with the preparation thread running freely; in the ticks' idle time only (IdleSlices, as run does).
+    import threading as _threading
+
+    from rowpilot.app.reload import PREPARE_SWITCH_INTERVAL, IdleSlices
+
+    def lateness(mode: str) -> list[float]:
+        done = _threading.Event()
+        slices = IdleSlices() if mode == "sliced" else None
+
+        def build() -> None:
+            if slices is not None:
+                sys.setprofile(slices.hook)
+            for _ in range(3 if quick else 10):
+                with preloaded(parsed):
+                    plan_swap(runner.root, load_tree(FIELD_MISSION))
+            sys.setprofile(None)
+            done.set()
+
+        late: list[float] = []
+        previous = sys.getswitchinterval()
+        period, slot = 1.0 / RATE, time.monotonic() + 1.0 / RATE
+        if slices is not None:
+            slices.grant(slot)
+        if mode != "alone":
+            sys.setswitchinterval(PREPARE_SWITCH_INTERVAL)
+            worker = _threading.Thread(target=build)
+            worker.start()
+        while len(late) < (50 if quick else 250) and not (mode != "alone" and done.is_set()):
+            time.sleep(max(0.0, slot - time.monotonic()))
+            late.append(time.monotonic() - slot)
+            slot = max(slot + period, time.monotonic())
+            if slices is not None:
+                slices.grant(slot)  # after the tick: until shortly before the next one
+        if mode != "alone":
+            if slices is not None:
+                slices.release()
+            worker.join()
+        sys.setswitchinterval(previous)
+        return late
+
+    for mode in ("alone", "free", "sliced"):
+        late = lateness(mode)
+        what = {"alone": "no reload", "free": "a build on a free thread", "sliced": "a build in the idle time"}[mode]
+        out.append(f"50 Hz slots, {what}: woke late by p50 {_percentile(late, .5) * 1e3:.2f} ms, "
+                   f"p99 {_percentile(late, .99) * 1e3:.2f} ms, max {max(late) * 1e3:.2f} ms ({len(late)} slots)")
     sender.close()
     # The monitor process: from Monitors() to its ports bound, and its memory.
     from rowpilot.app.runner import Runner

@@ -203,7 +203,7 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any, made:
         runner.provenance = made
         if writer is not None:
             runner.on_swap.append(lambda r: writer.stamp(r.provenance, after=1))
-        monitor.watch(args, runner, args.tree or FIELD_MISSION, watched)
+        monitor.watch(args, runner, args.tree or FIELD_MISSION, watched, next_tick=lambda: schedule.next)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
                                         on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))

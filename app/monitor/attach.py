@@ -55,15 +55,19 @@ def add_watch_argument(p: argparse.ArgumentParser) -> None:
                         "keeping the blackboard; an invalid one leaves the running tree alone")
 
 
-def watch(args: argparse.Namespace, runner: Runner, path: Any, closers: list[Any]) -> Any:
-    """Start watching the tree's files when ``--watch`` was given; the watcher is polled after every tick."""
+def watch(args: argparse.Namespace, runner: Runner, path: Any, closers: list[Any],
+          next_tick: Callable[[], float | None] | None = None) -> Any:
+    """Start watching the tree's files when ``--watch`` was given; the watcher is polled after every tick.
+
+    ``next_tick`` (a run at a fixed rate): when the next tick is due, so a reload is prepared in the idle time.
+    """
     if not getattr(args, "watch", False):
         return None
     from rowpilot.app.reload import TreeWatcher
 
     # The reload process makes the monitors' views of a new tree too, so a swap costs the tick no export.
     views = "groot" if getattr(args, "groot", None) is not None else ("web" if getattr(args, "web", None) else None)
-    watcher = TreeWatcher(runner, path, views=views).start()
+    watcher = TreeWatcher(runner, path, views=views, next_tick=next_tick).start()
     runner.after_tick.append(watcher.poll)
     runner.watchers = [*getattr(runner, "watchers", ()), watcher]  # the live views show their status
     closers.append(watcher)
