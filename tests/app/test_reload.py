@@ -85,3 +85,79 @@ def test_the_watcher_reloads_a_saved_file_and_keeps_the_tree_on_an_error(running
         assert runner.get(keys.GOALS).forward == 0.5  # the running tree went on
     finally:
         watcher.close()
+
+
+def test_the_preparation_thread_runs_only_in_the_idle_time_it_is_granted() -> None:
+    import sys
+    import threading
+
+    from rowpilot.app.reload import IDLE_MARGIN_S, IdleSlices
+
+    slices, counter, stop = IdleSlices(), [0], threading.Event()
+
+    def step() -> None:  # Python calls: what the profile hook counts
+        pass
+
+    def work() -> None:
+        sys.setprofile(slices.hook)
+        while not stop.is_set():
+            step()
+            counter[0] += 1
+        sys.setprofile(None)
+
+    slices.grant(time.monotonic() + 0.1 + IDLE_MARGIN_S)  # until 0.1 s from now
+    worker = threading.Thread(target=work)
+    worker.start()
+    try:
+        time.sleep(0.3)
+        paused = counter[0]
+        time.sleep(0.3)
+        assert counter[0] == paused > 0  # it ran, then stopped at its time and waits for the next grant
+        assert slices.waits >= 1
+        slices.grant(time.monotonic() + 0.2 + IDLE_MARGIN_S)
+        time.sleep(0.1)
+        assert counter[0] > paused  # granted again: it goes on
+    finally:
+        stop.set()
+        slices.release()
+        worker.join(timeout=5)
+    assert not worker.is_alive()
+
+
+def test_a_reload_prepared_in_the_idle_time_of_a_fixed_rate_loop_swaps(running) -> None:
+    path, runner, src, sink, now = running
+    slot = [time.monotonic()]
+    watcher = TreeWatcher(runner, path, next_tick=lambda: slot[0]).start()
+    try:
+        time.sleep(0.3)
+        path.write_text(tree_text(0.5))
+        deadline = time.monotonic() + 20
+        swapped = False
+        while not swapped and time.monotonic() < deadline:  # a 50 Hz loop: tick, poll, sleep to the next slot
+            slot[0] += 0.02
+            swapped = watcher.poll()
+            time.sleep(max(0.0, slot[0] - time.monotonic()))
+        assert swapped and watcher.swaps == 1 and watcher.slices is None  # prepared, committed, done
+        runner.tick()
+        assert runner.get(keys.GOALS).forward == 0.5
+    finally:
+        watcher.close()
+
+
+def test_a_tree_too_big_to_hand_over_between_ticks_is_not_reloaded_and_says_why(running) -> None:
+    from rowpilot.app.reload import MAX_PARSED_BYTES
+
+    path, runner, *_ = running
+    watcher = TreeWatcher(runner, path).start()
+    try:
+        time.sleep(0.3)
+        keys_block = "".join(f"  /big/k{i}: \"a key of a big tree, number {i}\"\n" for i in range(MAX_PARSED_BYTES // 60))
+        path.write_text(tree_text(0.5) + "keys:\n" + keys_block)  # valid, under the file bound, over the hand-over one
+        deadline = time.monotonic() + 20
+        while "not reloaded" not in watcher.status and time.monotonic() < deadline:
+            watcher.poll()
+            time.sleep(0.05)
+        assert f"{path}:1:1: the parsed tree is" in watcher.status and "restart the run" in watcher.status
+        assert watcher.swaps == 0
+    finally:
+        watcher.close()

@@ -116,6 +116,7 @@ def test_standard_input_replays_in_one_pass_and_a_bad_line_stops_it_after_the_ti
     assert r.returncode == 2 and not trace.exists()
 
 
+@pytest.mark.wallclock
 def test_a_pipe_of_a_capture_being_written_replays_as_it_comes(tmp_path: Path) -> None:
     capture = tmp_path / "C.jsonl"
     assert rowpilot("sim", "--tree", TREES_DIR / "mission.yaml", "--duration", "1", "--record", capture, "--quiet").returncode == 0

@@ -105,7 +105,6 @@ def peak_rss_mb(pid: int) -> float:
     raise AssertionError("no VmHWM")
 
 
-@pytest.mark.wallclock
 def test_a_64_mb_request_is_dropped_before_it_is_buffered_and_the_next_one_is_answered(monitored) -> None:
     import zmq
 
@@ -127,7 +126,6 @@ def test_a_64_mb_request_is_dropped_before_it_is_buffered_and_the_next_one_is_an
     assert peak_rss_mb(pid) - before < 32, "the monitor process buffered the big request"
 
 
-@pytest.mark.wallclock
 def test_connections_of_random_bytes_do_not_stop_the_next_valid_request(monitored) -> None:
     import os
     import socket
@@ -151,7 +149,6 @@ def test_connections_of_random_bytes_do_not_stop_the_next_valid_request(monitore
             s.close()
 
 
-@pytest.mark.wallclock
 def test_requests_are_answered_at_a_bounded_rate() -> None:
     from rowpilot.app.monitor.groot2 import GrootLimits
 
