@@ -108,3 +108,19 @@ def test_the_groot_views_map_every_uid_to_a_node_in_pre_order() -> None:
     assert views.node_count == len(nodes) and "<BehaviorTree" in views.groot_xml
     assert {i for _, i in views.groot_uids} == set(range(len(nodes)))  # every node shown by some uid
     assert len({u for u, _ in views.groot_uids}) == len(views.groot_uids)
+
+
+def test_every_value_of_a_field_mission_run_comes_back_equal() -> None:
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.trees import FIELD_MISSION
+
+    sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, rate=50)
+    _, sent = published(sim.runner)
+    sim.run(5)
+    board, storage = decode(sent[-1]).blackboard, py_trees.blackboard.Blackboard.storage
+    assert set(board) == set(storage)
+    for key, value in storage.items():
+        got = board[key]
+        assert type(got) is type(value), key  # named tuples stay named tuples, arrays arrays
+        assert np.array_equal(got, value) if isinstance(value, np.ndarray) else got == value or value != value, key
