@@ -3,7 +3,9 @@
 A helper is ``python -m rowpilot.app.helpers MODULE:FUNCTION`` started with
 :mod:`subprocess`: it inherits only the sockets handed to it (``pass_fds``),
 reads its arguments, pickled, from its standard input, and calls
-``FUNCTION(*arguments, *sockets)`` of the module, imported as usual. Not ``multiprocessing``: its ``fork`` would copy a
+``FUNCTION(*arguments, *sockets)`` of the module, imported as usual. It runs
+:data:`NICENESS` nicer than the control process, so the OS prefers the tick
+when the cores are busy. Not ``multiprocessing``: its ``fork`` would copy a
 process that has threads (serial readers) and all its memory, and its ``spawn``
 and ``forkserver`` run the parent's ``__main__`` script again in the child
 (any script of the user's that starts a run without an ``if __name__ ==
@@ -22,17 +24,22 @@ import sys
 from typing import Any, Callable
 
 
-class Helper:
-    """A running helper process."""
+#: How much nicer than the control process a helper runs: when the cores are busy, the OS runs the tick first.
+NICENESS = 10
 
-    def __init__(self, target: str, args: tuple[Any, ...], sockets: list[socket.socket], name: str) -> None:
+
+class Helper:
+    """A running helper process (at :data:`NICENESS` above the control process's niceness)."""
+
+    def __init__(self, target: str, args: tuple[Any, ...], sockets: list[socket.socket], name: str,
+                 nice: int = NICENESS) -> None:
         self.name = name
         fds = [s.fileno() for s in sockets]
         for fd in fds:
             os.set_inheritable(fd, True)
         payload = pickle.dumps((fds, args), protocol=5)
-        self.proc = subprocess.Popen([sys.executable, "-m", "rowpilot.app.helpers", target], stdin=subprocess.PIPE,
-                                     pass_fds=fds, close_fds=True)
+        self.proc = subprocess.Popen([sys.executable, "-m", "rowpilot.app.helpers", target, str(nice)],
+                                     stdin=subprocess.PIPE, pass_fds=fds, close_fds=True)
         try:
             assert self.proc.stdin is not None
             self.proc.stdin.write(payload)
@@ -61,9 +68,12 @@ class Helper:
                 self.proc.wait(timeout)
 
 
-def serve(target: str) -> None:
+def serve(target: str, nice: int = 0) -> None:
     """In the helper: read the arguments, rebuild the sockets (in the order given), call the target with them."""
     import importlib
+
+    if nice:
+        os.nice(nice)  # before anything else: its imports are the heaviest part of its start
 
     module, _, function = target.partition(":")
     main: Callable[..., Any] = getattr(importlib.import_module(module), function)
@@ -73,4 +83,4 @@ def serve(target: str) -> None:
 
 
 if __name__ == "__main__":
-    serve(sys.argv[1])
+    serve(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 0)

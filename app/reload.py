@@ -43,6 +43,7 @@ py_trees idiom it follows here is that a tree is only data between two ticks.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import pickle
@@ -110,6 +111,14 @@ class IdleSlices:
         """Let the worker run to its end (closing: nothing waits for a tick any more)."""
         self.until = float("inf")
         self._go.set()
+
+    def fresh(self) -> None:
+        """Wait for the next grant: a whole idle time ahead (for work that cannot stop half-way)."""
+        grants = self._grants
+        while grants == self._grants and self.until != float("inf"):
+            self._go.clear()
+            if grants == self._grants:
+                self._go.wait(1.0)
 
     def hook(self, frame: Any, event: str, arg: Any) -> None:
         self._count += 1
@@ -342,8 +351,12 @@ class TreeWatcher:
             slices.grant(due if due is not None else time.monotonic())
 
         def prepare() -> None:
+            collecting = gc.isenabled()
             if slices is not None:
                 sys.setprofile(slices.hook)  # this thread only
+                # A collection cannot stop half-way: none while the tree is built (it makes tens of thousands
+                # of objects), one at the end, at the start of an idle time (below).
+                gc.disable()
             try:
                 handed, views, made = pickle.loads(payload)
                 parsed = pickle.loads(handed)
@@ -356,6 +369,13 @@ class TreeWatcher:
                 self._error = exc
             finally:
                 sys.setprofile(None)
+                if slices is not None:
+                    slices.fresh()
+                    gc.collect(1)  # what the build made: its garbage goes, the new tree stays
+                    # ...out of later collections, as run keeps what setup built (gc.freeze before the first tick).
+                    gc.freeze()
+                    if collecting:
+                        gc.enable()
                 sys.setswitchinterval(self._switch_interval)
 
         # Set here, before the thread exists: from its first instruction the tick waits at most 1 ms for the GIL.

@@ -197,6 +197,7 @@ class Phase:
     notes: list[str] = field(default_factory=list)
     loadavg: tuple[float, float, float] = (0.0, 0.0, 0.0)
     worst_at: list[tuple[float, float]] = field(default_factory=list)  # (s after the first tick, interval)
+    swaps: list[tuple[float, float]] = field(default_factory=list)  # (s after the first tick, longest interval +-0.5 s)
 
     def worst(self) -> float:
         return max(self.intervals) if self.intervals else float("nan")
@@ -304,6 +305,10 @@ def _measure(phase: Phase, capture: Path, wire: Path) -> None:
     phase.late_faults = sum(1 for x in lines if "/faults/tick_late" in x.get("faults", ()))
     phase.intervals = [b - a for a, b in zip(clocks, clocks[1:])]
     phase.worst_at = sorted(((a - clocks[0], b - a) for a, b in zip(clocks, clocks[1:])), key=lambda x: -x[1])[:3]
+    # A hot reload names the new tree on the capture line of its first tick: the intervals around each swap.
+    swaps = [i for i, x in enumerate(lines) if "tree" in x and i > 0]
+    phase.swaps = [(clocks[i] - clocks[0], max(b - a for a, b in zip(clocks[max(i - 25, 0):i + 25], clocks[max(i - 25, 0) + 1:i + 25])))
+                   for i in swaps]
     start, end = phase.load.get("window", (None, None)) if phase.load else (None, None)
     if start is not None:
         phase.in_window = [b - a for a, b in zip(clocks, clocks[1:]) if start <= a <= end]
@@ -339,6 +344,9 @@ def report(phases: list[Phase]) -> str:
         if p.worst_at:
             rows.append(f"{p.name}: the longest intervals began at " + ", ".join(f"{t:.1f} s ({v * 1e3:.0f} ms)"
                                                                            for t, v in p.worst_at) + " after the first tick")
+        if p.swaps:
+            rows.append(f"{p.name}: hot reloads swapped at " + ", ".join(f"{t:.1f} s (longest interval within 0.5 s: "
+                                                                      f"{v * 1e3:.0f} ms)" for t, v in p.swaps))
         if p.load:
             rows.append(f"{p.name} load: {json.dumps({k: v for k, v in p.load.items() if k != 'window'})}")
         for note in p.notes[:6]:
