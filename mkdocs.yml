@@ -13,6 +13,7 @@ theme:
     - search.highlight
 exclude_docs: |
   hooks.py
+  design/safety.md
 # The leaves and keys reference pages are generated from the code at build time (docs/hooks.py).
 hooks:
   - docs/hooks.py
@@ -59,8 +60,7 @@ nav:
       - The opt-in headland mission: design/headland-mission.md
       - The field mission: design/field-mission.md
       - GoHome: design/go-home.md
-      - Safety: design/safety.md
-      - Nothing delays a tick: safety.md
+      - Safety: safety.md
   - Maintainer's guide:
       - Overview: maintainers/index.md
       - Layout: maintainers/layout.md

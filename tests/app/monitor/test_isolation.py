@@ -1,10 +1,11 @@
 """Issue 18 end to end: ``rowpilot run --web --groot`` against ``sim serve`` at 50 Hz, loaded by hostile clients.
 
-The scenario is benchmarks/safety.py's, in a shorter window (30 s phases,
-load from 8 to 22 s, instead of the benchmark's 70 s and 15 to 45 s): 150 SSE
-readers, 200 half-open connections and one 64 MB Groot2 request; then the same
-with ``--watch`` and a 50 MB tree file saved over the mission, then a valid
-edit. The issue's bounds must hold: no tick interval over 2.5 periods, no
+The scenario is benchmarks/safety.py's ``watch`` phase, in a shorter window
+(30 s, load from 8 to 22 s, instead of the benchmark's 70 s and 15 to 45 s, so
+the test's wall time stays under a minute): ``run --watch`` loaded by 150 SSE
+readers, 200 half-open connections and one 64 MB Groot2 request, with a 50 MB
+tree file saved over the mission at 9 s and a valid edit at 13.5 s. The load
+without ``--watch`` is the same load, so the benchmark alone runs it apart. The issue's bounds must hold: no tick interval over 2.5 periods, no
 ``tick_late`` fault, no gap over 150 ms on the motor wire, measured from the
 capture's clocks and from the frames ``sim serve --wire-log`` saw.
 
@@ -35,10 +36,9 @@ def benchmark():
     return sys.modules[name]
 
 
-@pytest.mark.parametrize("watch", [False, True], ids=["load", "load+watch"])
-def test_hostile_clients_and_a_huge_tree_file_do_not_delay_a_tick(tmp_path: Path, watch: bool) -> None:
+def test_hostile_clients_and_a_huge_tree_file_do_not_delay_a_tick(tmp_path: Path) -> None:
     safety = benchmark()
-    phase = safety.run_phase("watch" if watch else "load", tmp_path, duration=30.0, window=(8.0, 22.0), watch=watch)
+    phase = safety.run_phase("watch", tmp_path, duration=30.0, window=(8.0, 22.0), watch=True)
     assert len(phase.intervals) > 30 * safety.RATE * 0.95, "the run did not tick at its rate"
     assert phase.in_window, "no tick inside the load window"
     load = phase.load
@@ -48,7 +48,6 @@ def test_hostile_clients_and_a_huge_tree_file_do_not_delay_a_tick(tmp_path: Path
     assert load["groot"]["groot 64 MB sent"] == 1 and load["groot"]["groot polls unanswered"] == 0
     assert load["groot"]["groot polls answered"] > 50
     assert safety.verdict(phase) == [], safety.report([phase])
-    if watch:
-        said = "\n".join(phase.notes)
-        assert "a tree file may have at most 1,048,576" in said  # the 50 MB file, refused unread
-        assert "reloaded " in said  # and the valid edit swapped in
+    said = "\n".join(phase.notes)
+    assert "a tree file may have at most 1,048,576" in said  # the 50 MB file, refused unread
+    assert "reloaded " in said  # and the valid edit swapped in
