@@ -54,14 +54,14 @@ nav:
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
       - The MuJoCo world: mujoco.md
-  # Other pages (safety.md, field-mission.md, real-fields.md) join
+  # Other pages (field-mission.md, real-fields.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md
       - The opt-in headland mission: design/headland-mission.md
       - The field mission: design/field-mission.md
       - GoHome: design/go-home.md
-      - Safety: design/safety.md
+      - Safety: safety.md
   - Maintainer's guide:
       - Overview: maintainers/index.md
       - Layout: maintainers/layout.md

@@ -42,7 +42,7 @@ def test_long_simulations_are_slow_unless_the_file_says(write_scenario) -> None:
 
 @pytest.mark.parametrize("change, at, message", [
     (("expect:", "expectt:"), "expectt:", "unknown top-level key 'expectt' (did you mean 'expect'?)"),
-    (("seed: 3", "seed: -1"), "-1", "'seed' must be 0 or more"),
+    (("seed: 3", "seed: -1"), "seed: -1", "'seed' must be 0 or more"),
     (("armBusy@1-2", "armBusi@1-2"), "armBusi@1-2", "unknown flag 'armBusi' (did you mean 'armBusy'?)"),
     (("duration: 2 s", "duration: soon"), "soon", "a span of time is written"),
     (("always: motors stopped while armBusy", "always: /go_home/phase == HOME"), "/go_home/phase == HOME",
@@ -59,6 +59,8 @@ def test_a_bad_scenario_is_one_line_at_its_place_and_exit_2(write_scenario, caps
     needle = at.replace("{repo}", str(REPO))
     line = next(i for i, t in enumerate(text) if needle in t)
     col = text[line].index(needle) + 1
+    if needle == "seed: -1":
+        col += len("seed: ")  # the error points at the value (the repository's path may hold a "-1")
     assert main(["test", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"{path}:{line + 1}:{col}: ") and message in err, err
