@@ -152,6 +152,10 @@ def tree_failed_latency(arrangement: str, trials: int, rate: float) -> list[floa
                     continue
                 stops = [e.t for e in motors.events if (e.left, e.right) == (90, 90) and e.t >= failed]
                 out.append((stops[0] - failed) * 1e3)
+    if not out:  # every run had stopped already (a late LIDAR turn under load): nothing to time
+        print(f"stop latency, no module ran ({arrangement}) at {rate:g} Hz: not measured, all {already} runs "
+              "had already stopped for another reason when the tree failed")
+        return out
     print(f"stop latency, no module ran ({arrangement}) at {rate:g} Hz: median {statistics.median(out):5.1f} ms, "
           f"worst {max(out):5.1f} ms over {len(out)} runs, from the failing tick's start"
           + (f" ({already} more runs already stopped)" if already else ""))
