@@ -21,7 +21,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from py_trees import behaviour, composites, decorators
-from py_trees.common import Status
+from py_trees.common import ParallelPolicy, Status
 
 from rowpilot.engine.bound import fast_update
 from rowpilot.engine.ticks import (
@@ -73,6 +73,8 @@ class _Gen:
             return kind
         if kind == "decorator":  # Decorator.tick itself (EternalGuard and OneShot keep their closures)
             return kind
+        if kind == "parallel" and type(node.policy) in (ParallelPolicy.SuccessOnAll, ParallelPolicy.SuccessOnOne):
+            return kind  # (SuccessOnSelected checks its configuration every tick: its closure does)
         return None
 
     def pure(self, node: behaviour.Behaviour) -> bool:
@@ -128,6 +130,8 @@ class _Gen:
             self.sequence(node, out, ind)
         elif kind == "decorator":
             self.decorator(node, out, ind)
+        elif kind == "parallel":
+            self.parallel(node, out, ind)
         else:
             self.selector(node, out, ind)
 
@@ -186,6 +190,47 @@ class _Gen:
             self.decorator_stop(node, "s", out, ind + 1, INLINE_RESETS)
         else:
             out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
+        out.append(f"{pad}{n}.status = s")
+
+    def parallel(self, node: composites.Parallel, out: list[str], ind: int) -> None:
+        """Parallel.tick() (``ticks.Compiled.parallel``) for SuccessOnAll and SuccessOnOne, children inlined."""
+        pad = "    " * ind
+        n = self.ref("n", node)
+        children = node.children
+        out.append(f"{pad}if {n}.status is not RUNNING:")
+        self.resets(children, out, ind + 1)
+        out.append(f"{pad}    {n}.current_child = None")
+        self.initialise(node, out, pad + "    ")
+        if not children:
+            out.append(f"{pad}{n}.current_child = None")
+            out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}(SUCCESS)")
+            out.append(f"{pad}s = {n}.status")
+            return
+        synchronise = node.policy.synchronise
+        for child in children:
+            if synchronise:  # a child that succeeded waits for the others (the policy's synchronise)
+                out.append(f"{pad}if {self.ref('n', child)}.status is not SUCCESS:")
+                self.tick(child, out, ind + 1)
+            else:
+                self.tick(child, out, ind)
+        names = [self.ref("n", c) for c in children]
+        out.append(f"{pad}{n}.current_child = {names[-1]}")
+        for i, c in enumerate(names):
+            out.append(f"{pad}{'if' if i == 0 else 'elif'} {c}.status is FAILURE:")
+            out.append(f"{pad}    {n}.current_child = {c}")
+            out.append(f"{pad}    s = FAILURE")
+        if type(node.policy) is ParallelPolicy.SuccessOnAll:
+            out.append(f"{pad}elif {' and '.join(f'{c}.status is SUCCESS' for c in names)}:")
+            out.append(f"{pad}    s = SUCCESS")
+        else:  # SuccessOnOne: the last child that succeeded
+            for c in reversed(names):
+                out.append(f"{pad}elif {c}.status is SUCCESS:")
+                out.append(f"{pad}    {n}.current_child = {c}")
+                out.append(f"{pad}    s = SUCCESS")
+        out.append(f"{pad}else:")
+        out.append(f"{pad}    s = RUNNING")
+        out.append(f"{pad}if s is not RUNNING:")
+        out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
         out.append(f"{pad}{n}.status = s")
 
     def plain_decorator_stop(self, node: behaviour.Behaviour) -> bool:

@@ -13,6 +13,12 @@ The mapping follows BehaviorTree.CPP's own writer (``WriteTreeToXML`` in
   running child and starts over after a failure, which is ``Sequence`` /
   ``Fallback``; decorators with an equivalent use it, the others keep their
   py_trees name as a custom decorator declared in ``<TreeNodesModel>``;
+  a parallel is BehaviorTree.CPP's ``Parallel``, whose completed children wait
+  for the others (py_trees' ``synchronise``): a parallel that is not
+  synchronised (the field mission's root, which ticks sense, decide and act
+  every tick) has no BehaviorTree.CPP equivalent, and is written as
+  ``Parallel`` too, so Groot2 draws and monitors it (its statuses are
+  rowpilot's, as py_trees ticks it);
 - a leaf is its registered type with its ports as ``{entry}`` references and
   the parameters its file gives as literal attributes; ``<TreeNodesModel>``
   declares each leaf type with its ports (direction from the leaf's

@@ -72,6 +72,36 @@ _INSTANT_LEAVES = (
 )
 
 
+#: Decorators that turn the child's RUNNING into another status, stopping (invalidating) the running
+#: child on every tick it runs: whatever sits below starts again at the next tick.
+CONVERTS_RUNNING = _NEVER_RUNNING
+
+
+def needs_running(node: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:
+    """The nodes at or under ``node`` that work only while they stay RUNNING from tick to tick.
+
+    A timeout (its clock starts at ``initialise``), a composite with memory
+    (it resumes the running child), ``retry`` and ``repeat`` (they count
+    across ticks), and a leaf that says so with ``NEEDS_RUNNING = True`` (it
+    keeps what it set up at ``initialise`` until ``terminate``). Under a
+    decorator that converts RUNNING each of them is stopped and started again
+    every tick. The search stops at such a decorator further down: what is
+    under it is judged there.
+    """
+    if isinstance(node, CONVERTS_RUNNING):
+        return []
+    found: list[py_trees.behaviour.Behaviour] = []
+    if isinstance(node, (py_trees.decorators.Timeout, py_trees.decorators.Retry, py_trees.decorators.Repeat)):
+        found.append(node)
+    elif isinstance(node, (py_trees.composites.Sequence, py_trees.composites.Selector)) and node.memory:
+        found.append(node)
+    elif not node.children and getattr(node, "NEEDS_RUNNING", False):
+        found.append(node)
+    for child in node.children:
+        found += needs_running(child)
+    return found
+
+
 def may_run(node: py_trees.behaviour.Behaviour) -> bool:
     """Whether ``node`` can ever be RUNNING, judged from its shape (unknown leaves: yes)."""
     if isinstance(node, py_trees.decorators.Decorator):

@@ -17,22 +17,30 @@ initial:
   field/aisles_done: 0
 
 tree:
-  sequence: Mission
-  memory: false
+  # Sense, decide, act, every tick (py_trees' parallel of its ROS tutorials, never synchronised):
+  # a module still at work (a headland turn, a trip home) stays RUNNING, and the leaves that act
+  # on its goals still run after it.
+  parallel: Mission
+  synchronise: false
   children:
-    - leaf: LidarIn       # bytes -> the 360-entry table and its stamps
-    - leaf: FlagsIn
-    - leaf: ScanPoints    # fresh table angles -> points ahead/left, m
-    - leaf: FitRows       # the plant lines either side
-    # A module still at work (a headland turn under way, RUNNING) has done
-    # its tick: the leaves after it must still run.
-    - running_is_success: This tick's module
-      child:
-        selector: Module
-        memory: false
-        children:
-          - subtree: idle.yaml
-          - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
-          - subtree: field_picking.yaml
-    - leaf: ObstacleStop  # stop short of anything in the path the goals ask for
-    - leaf: MotorsOut     # the original's goals -> servo commands mapping
+    - sequence: Sense
+      children:
+        - leaf: LidarIn       # bytes -> the 360-entry table and its stamps
+        - leaf: FlagsIn
+        - leaf: ScanPoints    # fresh table angles -> points ahead/left, m
+        - leaf: FitRows       # the plant lines either side
+    - selector: Decide or stop
+      children:
+        - selector: Module
+          children:
+            - subtree: idle.yaml
+            - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
+            - subtree: field_picking.yaml
+        - leaf: Set              # no module ran (a state no branch handles): raise
+          name: Nothing decided  # the fault, so MotorsOut writes the stop
+          key: faults/tree_failed
+          value: true
+    - sequence: Act
+      children:
+        - leaf: ObstacleStop  # stop short of anything in the path the goals ask for
+        - leaf: MotorsOut     # the original's goals -> servo commands mapping

@@ -516,6 +516,11 @@ class Builder:
             if not clocked.may_run(child):
                 self.warn(spec.where, f"timeout {name!r} can never fire: its child never returns RUNNING")
             return d.cls(name=name, child=child, duration=kwargs["duration"])
+        if issubclass(d.cls, clocked.CONVERTS_RUNNING):
+            for inner in clocked.needs_running(child):
+                self.warn(spec.where, f"{kind} {name!r} stops {inner.name!r} every tick it is RUNNING "
+                          f"({_why_running(inner)}): it starts again at the next tick and never works; "
+                          "a parallel (synchronise: false) keeps a running branch running while later ones tick")
         if kind == "retry":
             return d.cls(name=name, child=child, num_failures=kwargs["attempts"])
         if kind == "repeat":
@@ -692,6 +697,16 @@ class Builder:
         if annotation is float and isinstance(value, int):
             return float(value)
         return value
+
+
+def _why_running(node: py_trees.behaviour.Behaviour) -> str:
+    if isinstance(node, py_trees.decorators.Timeout):
+        return "a timeout's clock starts when it starts"
+    if isinstance(node, (py_trees.decorators.Retry, py_trees.decorators.Repeat)):
+        return "it counts across ticks"
+    if isinstance(node, py_trees.composites.Composite):
+        return "a composite with memory resumes its running child"
+    return "the leaf keeps what it set up while it runs"
 
 
 def _is_key_type(annotation: Any) -> bool:

@@ -106,3 +106,22 @@ def test_the_runner_defaults_to_the_engine_and_stock_py_trees_is_one_flag_away()
     assert stock.tree.count == 1
     with pytest.raises(ValueError, match="unknown engine 'fast'"):
         Runner(MISSION, bindings, engine="fast")
+
+
+def test_a_parallel_root_is_written_out_with_its_children_and_ticks_as_py_trees_does() -> None:
+    # The field mission's root: sense, decide, act every tick (py_trees' unsynchronised parallel).
+    def tree() -> py_trees.composites.Parallel:
+        running = py_trees.composites.Sequence("decide", memory=False, children=[
+            py_trees.behaviours.Success("a"), py_trees.behaviours.StatusQueue(
+                "turn", queue=[Status.RUNNING, Status.RUNNING, Status.SUCCESS, Status.FAILURE], eventually=Status.SUCCESS)])
+        return py_trees.composites.Parallel("root", py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=False),
+                                            children=[py_trees.behaviours.Success("sense"), running,
+                                                      py_trees.behaviours.Success("act")])
+
+    stock, ours = tree(), tree()
+    engine = Engine(ours)
+    assert engine.sources and "def _tick" in engine.sources[0]  # generated, not the closure of the parallel
+    for _ in range(6):
+        stock.tick_once()
+        engine.tick()
+        assert [(n.name, n.status) for n in ours.iterate()] == [(n.name, n.status) for n in stock.iterate()]

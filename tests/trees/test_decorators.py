@@ -12,7 +12,7 @@ import pytest
 from rowpilot.behaviours.testing import Status
 from rowpilot.app.cli import main
 from rowpilot.trees import TREES_DIR, load_tree
-from rowpilot.trees.decorators import Timeout, may_run
+from rowpilot.trees.decorators import Timeout, may_run, needs_running
 
 
 def write(tmp_path: Path, text: str, name: str = "t.yaml") -> Path:
@@ -57,6 +57,47 @@ def test_validate_warns_when_a_timeout_can_never_fire(tmp_path: Path, capsys: py
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].endswith("t.yaml:4:7: warning: timeout 'Never fires' can never fire: "
                                              "its child never returns RUNNING")
+
+
+def test_validate_warns_of_what_a_running_converter_restarts_every_tick(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = write(tmp_path, """
+        tree:
+          running_is_success: This tick's module
+          child:
+            sequence: Module
+            children:
+              - timeout: Restarted
+                duration: 1
+                child: {leaf: Running}
+              - sequence: Resumes
+                memory: true
+                children: [{leaf: Running}]
+              - running_is_failure: Inner
+                child: {timeout: Judged below, duration: 1, child: {leaf: Running}}
+        """)
+    assert main(["validate", str(p)]) == 0  # warnings, not errors
+    err = capsys.readouterr().err.splitlines()
+    assert [e.split(": warning: ")[1].split(" (")[0] for e in err] == [  # inner decorators are built first
+        "running_is_failure 'Inner' stops 'Judged below' every tick it is RUNNING",
+        "running_is_success \"This tick's module\" stops 'Restarted' every tick it is RUNNING",
+        "running_is_success \"This tick's module\" stops 'Resumes' every tick it is RUNNING",
+    ]
+    assert err[1].startswith(f"{p}:2:3: warning: ")
+    assert "(a timeout's clock starts when it starts)" in err[1]
+
+
+def test_a_leaf_that_must_keep_running_says_so_and_is_warned_for() -> None:
+    class Keeps(py_trees.behaviour.Behaviour):
+        NEEDS_RUNNING = True
+
+        def update(self) -> Status:
+            return Status.RUNNING
+
+    tree = py_trees.decorators.RunningIsSuccess("r", child=py_trees.composites.Sequence(
+        "s", memory=False, children=[Keeps("k"), py_trees.behaviours.Running("plain")]))
+    assert [n.name for n in needs_running(tree.decorated)] == ["k"]
+    assert needs_running(tree) == []  # the converter itself: what is under it is judged where it is built
 
 
 def test_may_run_follows_the_tree_shape() -> None:
