@@ -52,25 +52,37 @@ class FlagsIn(Leaf):
 class AnyFlag(Leaf):
     """Test whether any of the named flags, or any of the named fault keys, is set.
 
-    Reads: ``flags``; each key in ``faults`` (a key never written counts as False).
+    The flags are named in the file (``flags``) or held by a key
+    (``flags_key``, a list of flag names written once, in ``initial:``), so
+    a list several leaves test is declared once: ``trees/field_go_home.yaml``
+    tests ``/go_home/flags`` four times.
+
+    Reads: ``flags``; the key ``flags_key`` names; each key in ``faults`` (a
+    key never written counts as False).
     Returns: SUCCESS if a named flag is set or a fault key is True, else FAILURE.
 
     Args:
         flags: flag names to test.
         faults: blackboard keys holding fault booleans (``/faults/...``).
+        flags_key: a blackboard key holding a list of flag names to test as well (none: only ``flags``).
     """
 
     INPUT_PORTS = {"flags": PortInformation(frozenset)}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"flags": keys.FLAGS}
 
-    def __init__(self, name: str | None = None, flags: list[FlagName] = [], faults: list[KeyName] = []) -> None:
+    def __init__(self, name: str | None = None, flags: list[FlagName] = [], faults: list[KeyName] = [],
+                 flags_key: KeyName | None = None) -> None:
         super().__init__(name)
-        self.wanted = frozenset(flags)
+        self.named = self.wanted = frozenset(flags)
         self.fault_keys = list(faults)
+        self.flags_key = flags_key
+        self._listed: object = None  # the list flags_key held when ``wanted`` was last made from it
 
     def wire(self, remap: dict[str, str] | None = None, namespace: str = "/") -> None:
         super().wire(remap, namespace)
+        if self.flags_key:
+            self.register_extra("listed", self.flags_key, py_trees.common.Access.READ)
         self._fault_aliases = []
         for i, key in enumerate(self.fault_keys):
             alias = f"fault_{i}"
@@ -80,6 +92,11 @@ class AnyFlag(Leaf):
 
     def update(self) -> Status:
         bb = self.bb
+        if self.flags_key:
+            listed = bb.listed
+            if listed is not self._listed:  # written once, in initial: (or changed by a leaf): made a set again
+                self.wanted = self.named | frozenset(listed)
+                self._listed = listed
         if not self.wanted.isdisjoint(bb.flags):
             self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
             return SUCCESS

@@ -242,9 +242,8 @@ class FollowRoute(Leaf):
     (a leg that ends in line with an aisle ends where the pitch measured
     now puts it), the clock.
     Writes: ``goals``, ``leg``. Returns: SUCCESS when the last leg is done,
-    FAILURE while legs remain (never RUNNING: the mission's sequence must
-    go on to MotorsOut; a tree puts ``inverter: Not there yet`` over it, as
-    over ``PhaseTimer``).
+    RUNNING while legs remain (the field mission's parallel root ticks
+    ObstacleStop and MotorsOut after it all the same).
 
     Args:
         forward: forward goal on a line, 0..1.
@@ -409,4 +408,4 @@ class FollowRoute(Leaf):
             self.feedback_message = f"leg {i}: line, {to_go:.2f} m to go, {off * 100:+.0f} cm off"
             break
         bb.leg = i
-        return Status.SUCCESS if i >= len(route) else Status.FAILURE
+        return Status.SUCCESS if i >= len(route) else Status.RUNNING

@@ -8,7 +8,9 @@ The README's key table is generated from :data:`KEYS`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NewType
+from typing import Any, NewType
+
+from rowpilot.core.values import FlagName
 
 #: A parameter that names a blackboard key (checked and remapped by the loader).
 KeyName = NewType("KeyName", str)
@@ -20,15 +22,19 @@ class Key:
     type: str  # what the value is, for the docs
     doc: str
     values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
+    #: what a tree file's ``initial:`` value must be, beyond a scalar's type (``list[FlagName]``)
+    annotation: Any = None
 
     @property
-    def scalar(self) -> type | None:
-        """The Python type of a scalar key (int, float, bool, str), for checking tree files' ``initial:``."""
+    def scalar(self) -> Any:
+        """What a tree file's ``initial:`` value must be (int, float, bool, str, or :attr:`annotation`)."""
+        if self.annotation is not None:
+            return self.annotation
         return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
 
 
-def _k(name: str, type_: str, doc: str, values: tuple | None = None) -> str:
-    KEYS[name] = Key(name, type_, doc, values)
+def _k(name: str, type_: str, doc: str, values: tuple | None = None, annotation: Any = None) -> str:
+    KEYS[name] = Key(name, type_, doc, values, annotation)
     return name
 
 
@@ -86,6 +92,8 @@ OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion as
 POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")
 POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "what the localiser measured of the field: aisle width, pitch, bed ends' x (None until seen)")
 POSE_AISLE = _k("/pose/aisle", "int", "the nearest aisle by the pose estimate: 0 the start aisle, counting to the right")
+GO_HOME_FLAGS = _k("/go_home/flags", "list[str]", "field GoHome: the flags that send the robot home (any one raised), "
+                   "declared once in the tree's initial:", annotation=list[FlagName])
 HOME_X = _k("/go_home/home_x", "float", "where home is: m along the rows from the start pose (an operator's figure; rowpilot sim passes the field's)")
 HOME_AISLE = _k("/go_home/home_aisle", "int", "where home is: aisles to the right of the start aisle")
 GO_HOME_PHASE = _k("/go_home/phase", "str", "field GoHome: IDLE, OUT (to home), AT_HOME (waiting while the flag is raised) or BACK",

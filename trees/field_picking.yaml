@@ -1,6 +1,6 @@
 # Picking in the field mission: follow the aisle to its end, turn into the
-# next aisle through the headland, and stop after the last. State in
-# /field/state:
+# next aisle through the headland, and stop after the last. One case of the
+# switch on /field/state per state:
 #   FOLLOW  steer on the fitted plant lines until both lines end behind the
 #           robot and nothing ahead says the row goes on (a gap is not an end)
 #   TURN    the closed-loop headland turn (HeadlandTurn, phases in
@@ -13,74 +13,24 @@ initial:
 
 tree:
   sequence: Picking
-  memory: false
   children:
-    - leaf: Set
-      key: module
-      value: Picking
-    - selector: Field state
-      memory: false
-      children:
-        - sequence: FOLLOW
-          memory: false
+    - {leaf: Set, key: module, value: Picking}
+    - switch: Field state
+      key: field/state
+      cases:
+        FOLLOW:
+          - leaf: FollowRow
+          - when: {leaf: RowEnded}
+            do:
+              - {leaf: Increment, name: Count the aisle, remap: {counter: field/aisles_done}}
+              - {leaf: Increment, name: Count the row picked, remap: {counter: rows_picked}}
+              - {leaf: Set, key: turn/phase, value: START}
+            goto: TURN
+        TURN:
+          selector: Turned?
           children:
-            - leaf: Check
-              key: field/state
-              value: FOLLOW
-            - leaf: FollowRow
-            - selector: Row end?
-              memory: false
-              children:
-                - inverter: Not yet
-                  child:
-                    leaf: RowEnded
-                - sequence: To TURN
-                  memory: false
-                  children:
-                    - leaf: Increment
-                      name: Count the aisle
-                      remap: {counter: field/aisles_done}
-                    - leaf: Increment
-                      name: Count the row picked
-                      remap: {counter: rows_picked}
-                    - leaf: Set
-                      key: turn/phase
-                      value: START
-                    - leaf: Set
-                      key: field/state
-                      value: TURN
-        - sequence: TURN
-          memory: false
-          children:
-            - leaf: Check
-              key: field/state
-              value: TURN
-            - selector: Turned?
-              memory: false
-              children:
-                - sequence: Into the next aisle
-                  memory: false
-                  children:
-                    - leaf: HeadlandTurn
-                    - leaf: FlipNextTurn
-                    - leaf: Set
-                      key: field/state
-                      value: FOLLOW
-                - sequence: The field's end
-                  memory: false
-                  children:
-                    - leaf: Check
-                      key: turn/phase
-                      value: END
-                    - leaf: Set
-                      key: field/state
-                      value: END
-        - sequence: END
-          memory: false
-          children:
-            - leaf: Check
-              key: field/state
-              value: END
-            - leaf: SetGoals
-              turning: 0.0
-              forward: 0.0
+            - sequence: Into the next aisle
+              children: [{leaf: HeadlandTurn}, {leaf: FlipNextTurn}, {goto: FOLLOW}]
+            - sequence: The field's end
+              children: [{leaf: Check, key: turn/phase, value: END}, {goto: END}]
+        END: {leaf: SetGoals, turning: 0.0, forward: 0.0}

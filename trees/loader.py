@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import os
 import re
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -710,9 +711,13 @@ def _why_running(node: py_trees.behaviour.Behaviour) -> str:
 
 
 def _is_key_type(annotation: Any) -> bool:
+    """A parameter naming a key (``KeyName``), a list of keys, or an optional key (``KeyName | None``)."""
     if annotation is KeyName:
         return True
-    return typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,)
+    args = typing.get_args(annotation)
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return set(args) == {KeyName, type(None)}
+    return typing.get_origin(annotation) is list and args == (KeyName,)
 
 
 _TREE_LINE = re.compile(rb"^tree\s*:", re.MULTILINE)

@@ -23,8 +23,10 @@ def first_true(self, aliases: list[str], keys: tuple[str, ...] | None = None) ->
 
 
 def any_flag_update(self) -> Status:
-    """``AnyFlag.update``: the fault keys tested whether or not there are any."""
+    """``AnyFlag.update``: the fault keys tested whether or not there are any, the listed flags made a set every tick."""
     bb = self.bb
+    if self.flags_key:
+        self.wanted = self.named | frozenset(bb.listed)
     if not self.wanted.isdisjoint(bb.flags):
         self.feedback_message = ", ".join(sorted(self.wanted & bb.flags))
         return Status.SUCCESS

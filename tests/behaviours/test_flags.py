@@ -39,3 +39,13 @@ def test_any_flag_tests_fault_keys_and_treats_unwritten_as_clear() -> None:
     assert h.tick() == Status.FAILURE
     h.set_key(keys.TICK_LATE, True)
     assert h.tick() == Status.SUCCESS
+
+
+def test_any_flag_tests_the_flags_a_key_lists_as_well_as_its_own() -> None:
+    h = LeafHarness(AnyFlag(flags=["armBusy"], flags_key=keys.GO_HOME_FLAGS),
+                    {keys.FLAGS: frozenset({"basketFull"}), keys.GO_HOME_FLAGS: ["batteryLow"]})
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.GO_HOME_FLAGS, ["batteryLow", "basketFull"])  # a new list: read again
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.FLAGS, frozenset({"armBusy"}))
+    assert h.tick() == Status.SUCCESS

@@ -100,7 +100,7 @@ def test_follow_route_steers_onto_a_line_forward_and_in_reverse() -> None:
     line = Leg("line", x0=0.0, y0=0.0, x1=5.0, y1=0.0)
     h, status = follow([line], Pose(1.0, 0.05, 0.0))  # 5 cm left of the line
     goals = h.get(keys.GOALS)
-    assert status == Status.FAILURE and goals.forward == 1.0 and goals.turning < 0  # not there yet; steer right
+    assert status == Status.RUNNING and goals.forward == 1.0 and goals.turning < 0  # not there yet; steer right
     back = line._replace(reverse=True)
     h, _ = follow([back], Pose(1.0, 0.05, math.pi))  # facing -x, backing along +x, 5 cm left
     goals = h.get(keys.GOALS)
@@ -112,10 +112,10 @@ def test_follow_route_steers_onto_a_line_forward_and_in_reverse() -> None:
 def test_follow_route_moves_to_the_next_leg_and_succeeds_at_the_end() -> None:
     route = [Leg("line", x0=0.0, y0=0.0, x1=1.0, y1=0.0), Leg("turn", heading=math.pi / 2)]
     h, status = follow(route, Pose(1.001, 0.0, 0.0))
-    assert status == Status.FAILURE and h.get(keys.GO_HOME_LEG) == 1
+    assert status == Status.RUNNING and h.get(keys.GO_HOME_LEG) == 1
     assert h.get(keys.GOALS).turning > 0 and h.get(keys.GOALS).forward == 0.0  # pivots left
     h, status = follow(route[1:], Pose(1.0, 0.0, math.pi / 2 - 0.01))
-    assert status == Status.FAILURE and h.get(keys.GOALS) == (0.0, 0.0)  # within tolerance: settles first
+    assert status == Status.RUNNING and h.get(keys.GOALS) == (0.0, 0.0)  # within tolerance: settles first
     leaf = h.leaf
     assert isinstance(leaf, FollowRoute)
     leaf.clock = lambda: 10.6
@@ -139,4 +139,4 @@ def test_a_lane_leg_to_home_s_aisle_ends_where_the_measured_pitch_puts_it() -> N
     h, status = follow([along], Pose(-1.5, -3.7, -math.pi / 2))
     assert status == Status.SUCCESS  # by the pitch planned with, it is past aisle 2
     h, status = follow([along], Pose(-1.5, -3.7, -math.pi / 2), lattice=LAT._replace(pitch=1.9))
-    assert status == Status.FAILURE and h.get(keys.GOALS).forward > 0.2  # measured since: 0.1 m to go
+    assert status == Status.RUNNING and h.get(keys.GOALS).forward > 0.2  # measured since: 0.1 m to go

@@ -34,12 +34,12 @@ def copy_trees(tmp_path: Path) -> Path:
     return tmp_path
 
 
-# (file, the line as shipped, the line misspelt, the key named in the error)
+# (file, the text as shipped, the text misspelt, the key named in the error)
 MISTAKES = [
-    ("field_picking.yaml", "value: TURN\n", "value: TRUN\n", "/field/state"),
-    ("field_picking.yaml", "value: START\n", "value: STRAT\n", "/turn/phase"),
+    ("field_picking.yaml", "goto: TURN\n", "goto: TRUN\n", "/field/state"),
+    ("field_picking.yaml", "value: START}", "value: STRAT}", "/turn/phase"),
     ("field_picking.yaml", "  field/state: FOLLOW\n", "  field/state: FOLOW\n", "/field/state"),
-    ("field_go_home.yaml", "value: AT_HOME\n", "value: ATHOME\n", "/go_home/phase"),
+    ("field_go_home.yaml", "{goto: AT_HOME}", "{goto: ATHOME}", "/go_home/phase"),
 ]
 
 
@@ -53,17 +53,28 @@ def test_a_misspelt_state_value_is_a_file_line_col_error(tmp_path: Path, file: s
     with pytest.raises(FileError) as info:
         load_tree(d / "field_mission.yaml")
     message = str(info.value)
-    wrong = bad.split(":")[-1].strip()
+    wrong = bad.split(":")[-1].strip(" \n}")
     assert re.search(rf"{file}:{line}:\d+: .*'{wrong}' is not a value of {key} ", message), message
 
 
 def test_validate_exits_2_with_one_line(tmp_path: Path) -> None:
     d = copy_trees(tmp_path)
     p = d / "field_go_home.yaml"
-    p.write_text(p.read_text().replace("value: BACK\n", "value: BAK\n", 1))
+    p.write_text(p.read_text().replace("goto: BACK\n", "goto: BAK\n", 1))
     run = subprocess.run([sys.executable, "-m", "rowpilot", "validate", str(d / "field_mission.yaml")],
                          capture_output=True, text=True)
     assert run.returncode == 2, run.stderr
     assert re.search(r"field_go_home\.yaml:\d+:\d+: .*'BAK' is not a value of /go_home/phase .*did you mean 'BACK'",
                      run.stdout + run.stderr)
     assert "Traceback" not in run.stderr
+
+
+def test_the_flags_that_send_the_robot_home_are_one_list_of_flag_names(tmp_path: Path) -> None:
+    d = copy_trees(tmp_path)
+    text = (d / "field_go_home.yaml").read_text()
+    assert text.count("flags_key: go_home/flags") == 3 and text.count("basketFull") == 1
+    p = d / "field_go_home.yaml"
+    p.write_text(text.replace("[basketFull, batteryLow", "[basketFul, batteryLow", 1))
+    with pytest.raises(FileError, match=r"field_go_home\.yaml:\d+:\d+: initial value of /go_home/flags item 'basketFul': "
+                                        r"must be a flag name .*did you mean 'basketFull'"):
+        load_tree(d / "field_mission.yaml")

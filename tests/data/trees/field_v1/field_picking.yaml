@@ -1,0 +1,86 @@
+# Picking in the field mission: follow the aisle to its end, turn into the
+# next aisle through the headland, and stop after the last. State in
+# /field/state:
+#   FOLLOW  steer on the fitted plant lines until both lines end behind the
+#           robot and nothing ahead says the row goes on (a gap is not an end)
+#   TURN    the closed-loop headland turn (HeadlandTurn, phases in
+#           /turn/phase); inside the next aisle: flip the turn, FOLLOW;
+#           no next aisle: END
+#   END     the field's end: stand in the headland
+initial:
+  field/state: FOLLOW
+  turn/phase: DONE
+
+tree:
+  sequence: Picking
+  memory: false
+  children:
+    - leaf: Set
+      key: module
+      value: Picking
+    - selector: Field state
+      memory: false
+      children:
+        - sequence: FOLLOW
+          memory: false
+          children:
+            - leaf: Check
+              key: field/state
+              value: FOLLOW
+            - leaf: FollowRow
+            - selector: Row end?
+              memory: false
+              children:
+                - inverter: Not yet
+                  child:
+                    leaf: RowEnded
+                - sequence: To TURN
+                  memory: false
+                  children:
+                    - leaf: Increment
+                      name: Count the aisle
+                      remap: {counter: field/aisles_done}
+                    - leaf: Increment
+                      name: Count the row picked
+                      remap: {counter: rows_picked}
+                    - leaf: Set
+                      key: turn/phase
+                      value: START
+                    - leaf: Set
+                      key: field/state
+                      value: TURN
+        - sequence: TURN
+          memory: false
+          children:
+            - leaf: Check
+              key: field/state
+              value: TURN
+            - selector: Turned?
+              memory: false
+              children:
+                - sequence: Into the next aisle
+                  memory: false
+                  children:
+                    - leaf: HeadlandTurn
+                    - leaf: FlipNextTurn
+                    - leaf: Set
+                      key: field/state
+                      value: FOLLOW
+                - sequence: The field's end
+                  memory: false
+                  children:
+                    - leaf: Check
+                      key: turn/phase
+                      value: END
+                    - leaf: Set
+                      key: field/state
+                      value: END
+        - sequence: END
+          memory: false
+          children:
+            - leaf: Check
+              key: field/state
+              value: END
+            - leaf: SetGoals
+              turning: 0.0
+              forward: 0.0
