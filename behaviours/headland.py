@@ -22,6 +22,7 @@ from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.freshness import register_windows, window
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 
 def window_median(table: Any, angle: int, spread: int) -> int:
@@ -133,7 +134,7 @@ class FollowLines(Leaf):
     lines) and ``e`` the offset of the middle line (positive: the middle
     is to the robot's left), the turn rate asked is ``lateral_gain * e +
     heading_gain * h`` rad/s, as a turning goal ``rate / rate_per_turning``
-    clipped to -1..1. With one line seen, the middle is ``half_width`` from
+    clipped to -1..1 (the rate per turning goal is the robot model's). With one line seen, the middle is ``half_width`` from
     it; with none the turning goal is 0. Unlike the feeler windows this sees
     the lines behind the robot too, so it steers past a bed end.
 
@@ -149,8 +150,6 @@ class FollowLines(Leaf):
         lateral_gain: rad/s of turn per m of offset (5.6 and 2.0: critically
             damped at 1 rad/s for the original's 0.175 m/s cruise, wn^2/v and 2 wn).
         heading_gain: rad/s of turn per rad of heading error.
-        rate_per_turning: rad/s of turn a turning goal of 1 gives (MotorsOut defaults, 0.40 m treads).
-        max_range: mm the table stores for no return.
     """
 
     INPUT_PORTS = {"table": PortInformation(object)}
@@ -168,20 +167,19 @@ class FollowLines(Leaf):
         min_points: int = 8,
         lateral_gain: float = 5.6,
         heading_gain: float = 2.0,
-        rate_per_turning: float = 1.25,
-        max_range: int = 3000,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Follow lines")
         if not 0.0 <= forward <= 1.0:
             raise ValueError("forward must be in 0..1")
-        if not 0.0 <= near < far or reach <= 0 or min_points < 2 or rate_per_turning <= 0:
-            raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2, rate_per_turning > 0")
+        if not 0.0 <= near < far or reach <= 0 or min_points < 2:
+            raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2")
         self.forward = float(forward)
         self.half_width, self.near, self.far, self.reach = half_width, near, far, reach
         self.min_points = min_points
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
-        self.rate_per_turning = rate_per_turning
-        self.max_range = max_range
+        self.rate_per_turning = robot.rate_per_turning
+        self.max_range = robot.lidar.max_range_mm
 
     def update(self) -> Status:
         m, left, right = fit_side_lines(self.bb.table, self.max_range, self.near, self.far, self.reach, self.min_points)

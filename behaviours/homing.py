@@ -26,6 +26,7 @@ from rowpilot.core.freshness import fresh_mask
 from rowpilot.core.io import Clock
 from rowpilot.behaviours.pose import Lattice, Pose
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 __all__ = ["Leg", "plan_route", "InAisle", "PlanRoute", "FollowRoute"]
 
@@ -248,14 +249,12 @@ class FollowRoute(Leaf):
     Args:
         forward: forward goal on a line, 0..1.
         lateral_gain, heading_gain: line steering gains.
-        rate_per_turning: rad/s a turning goal of 1 gives (MotorsOut defaults, 0.40 m treads).
         turn_rate: rad/s asked while pivoting far from the heading.
         min_turning: the smallest turning goal that moves a tread past the controller's deadband.
         turn_tolerance: degrees.
         settle: s.
         slow_within: m.
-        length, width: m, the robot's footprint.
-        stop_distance: m kept clear ahead (or behind, reversing).
+        stop_distance: m kept clear ahead (or behind, reversing) of the robot model's footprint.
     """
 
     INPUT_PORTS = {"pose": PortInformation(Pose), "route": PortInformation(tuple), "table": PortInformation(object),
@@ -270,20 +269,19 @@ class FollowRoute(Leaf):
         forward: float = 1.0,
         lateral_gain: float = 3.0,
         heading_gain: float = 1.5,
-        rate_per_turning: float = 1.25,
         turn_rate: float = 0.4,
         min_turning: float = 0.2,
         turn_tolerance: float = 2.0,
         settle: float = 0.5,
         slow_within: float = 0.4,
-        length: float = 0.60,
-        width: float = 0.50,
         stop_distance: float = 0.25,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Follow route")
         self.forward = forward
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
-        self.rate_per_turning = rate_per_turning
+        self.rate_per_turning = robot.rate_per_turning
+        length, width = robot.length, robot.width
         self.turn_rate, self.min_turning = turn_rate, min_turning
         self.turn_tolerance = math.radians(turn_tolerance)
         self.settle, self.slow_within = settle, slow_within

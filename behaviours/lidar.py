@@ -14,6 +14,7 @@ from rowpilot.core.io import ByteSource, Clock
 from rowpilot.behaviours.lidar_table import write_steady
 from rowpilot.core.values import FEELER_ANGLES
 from rowpilot.core.wire import lidar_decoder
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 
 def feeler_indices(angles: list[int] | tuple[int, ...], spread: int) -> list[tuple[int, ...]]:
@@ -47,10 +48,11 @@ class LidarIn(Leaf):
     times. With no clock bound (capture replay, whose ``t`` is display only)
     nothing is stamped and ``stale`` stays False.
     Returns: SUCCESS every tick; a fault is data for the tree, not a failure.
+    The distance stored for no return (0) or anything beyond is the robot
+    model's LIDAR range (``robot.lidar.range``, 3000 mm for the tank).
 
     Args:
         source: binding name of the LIDAR byte source.
-        max_range: distance stored for no return (0) or anything beyond it, mm.
         spread: angles on each side of a feeler that its reading averages.
         feeler_angles: the nine feeler angles, in readings order.
         angle1_quirk: the original sensor's quirk: after a packet for angle 1,
@@ -92,12 +94,12 @@ class LidarIn(Leaf):
         self,
         name: str | None = None,
         source: str = "lidar",
-        max_range: int = 3000,
         spread: int = 2,
         feeler_angles: list[int] = list(FEELER_ANGLES),
         angle1_quirk: bool = True,
         stale_after: float = STALE_AFTER,
         turn_coverage: float = TURN_COVERAGE,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name)
         if len(feeler_angles) != 9 or not all(0 <= a < 360 for a in feeler_angles):
@@ -105,7 +107,7 @@ class LidarIn(Leaf):
         if stale_after <= 0:
             raise ValueError("stale_after must be positive")
         self.source_name = source
-        self.max_range = max_range
+        self.max_range = robot.lidar.max_range_mm
         self.windows = feeler_indices(feeler_angles, spread)
         self.window_len = 2 * spread + 1
         self.angle1_quirk = angle1_quirk

@@ -10,26 +10,21 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import SUCCESS, KeyName, Leaf, PortInformation, Status, binding
 from rowpilot.core.io import MotorSink
 from rowpilot.core.values import Goals, MotorCommand
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel, servo_commands
 
-
-def servo_commands(
-    goals: Goals, center: int, span: int, speed_multiplier: float, turn_gain: float
-) -> tuple[float, float]:
-    """The untruncated commands: ``center - span * (forward*multiplier -/+ gain*turning)``."""
-    ahead = goals.forward * speed_multiplier
-    turn = turn_gain * goals.turning
-    return center - span * (ahead - turn), center - span * (ahead + turn)
+__all__ = ["MotorsOut", "servo_commands"]
 
 
 class MotorsOut(Leaf):
     """Map the goals to two servo commands and write them when either changed.
 
-    ``left = int(center - span*(forward*speed_multiplier - turn_gain*turning))``
+    The robot model's mapping (``robot.goals``, ``robot.command``):
+    ``left = int(neutral - span*(forward*speed_multiplier - turn_gain*turning))``
     and ``right`` with ``+``, truncated toward zero as the original did. When
-    any key in ``stop_on`` is True the command is ``stop_command`` instead
-    (the controller's real stop; the original's Idle leaves 95, which some
-    controllers creep at). ``setup`` writes the stop, then the command for
-    zero goals, as the original's start-up (stop, then Idle once) did.
+    any key in ``stop_on`` is True the command is ``robot.command.stop``
+    instead (the controller's real stop; the original's Idle leaves 95, which
+    some controllers creep at). ``setup`` writes the stop, then the command
+    for zero goals, as the original's start-up (stop, then Idle once) did.
 
     Reads: ``goals``, the ``stop_on`` fault keys (unwritten counts as False).
     Writes: ``command`` (the last command written), ``raw`` (the untruncated
@@ -39,11 +34,6 @@ class MotorsOut(Leaf):
 
     Args:
         sink: binding name of the motor sink.
-        center: the command for zero goals (the original's 95).
-        span: command units per unit tread percent (70).
-        speed_multiplier: the original's SPEED_MULTI, fraction of full speed (0.35).
-        turn_gain: tread percent per unit turning goal (0.5).
-        stop_command: the controller's stop (90).
         stop_on: fault keys that force the stop command.
     """
 
@@ -55,18 +45,15 @@ class MotorsOut(Leaf):
         self,
         name: str | None = None,
         sink: str = "motors",
-        center: int = 95,
-        span: int = 70,
-        speed_multiplier: float = 0.35,
-        turn_gain: float = 0.5,
-        stop_command: int = 90,
         stop_on: list[KeyName] = [keys.LIDAR_STALE, keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED],
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name)
         self.sink_name = sink
-        self.center, self.span = center, span
-        self.speed_multiplier, self.turn_gain = speed_multiplier, turn_gain
-        self.stop_cmd = MotorCommand(stop_command, stop_command)
+        self.robot = robot
+        self.center, self.span = robot.command.neutral, robot.command.span
+        self.speed_multiplier, self.turn_gain = robot.goals.speed_multiplier, robot.goals.turn_gain
+        self.stop_cmd = MotorCommand(robot.command.stop, robot.command.stop)
         self.stop_keys = list(stop_on)
         self.sink: MotorSink | None = None
         self.updates = 0  # ticks run; the runner's guard compares it before and after a tick

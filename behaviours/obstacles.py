@@ -27,6 +27,7 @@ import numpy as np
 from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 
 def path_distance(points: np.ndarray, front: float, half_width: float, look: float) -> float:
@@ -161,7 +162,9 @@ def pivot_clearance(points: np.ndarray, radius: float) -> float:
 class ObstacleStop(Leaf):
     """Replace the goals when the motion they ask for would run into something (module docstring).
 
-    Driving (forward or back) is blocked when the footprint, grown by
+    The footprint and the motion the goals ask for are the robot model's
+    (``robot.length``, ``robot.width``, ``RobotModel.motion``). Driving
+    (forward or back) is blocked when the footprint, grown by
     ``margin`` either side, moved along the arc the goals ask for (their
     curvature, :func:`arc_distance`; behind the robot when reversing) would
     touch a scan point within ``stop_gap`` of travel; it resumes when that is
@@ -178,8 +181,6 @@ class ObstacleStop(Leaf):
     round), ``blocked`` (the robot was stopped). Returns: SUCCESS.
 
     Args:
-        length: m, the footprint along the heading (centred on the reference point).
-        width: m, the footprint across.
         margin: m added to the half width either side.
         stop_gap: m of travel within which a touch stops it (0.2 m clearance plus
             the distance driven on one LIDAR turn's latency and braking).
@@ -189,9 +190,6 @@ class ObstacleStop(Leaf):
         pivot_stop: rad of turn within which a touch stops a pivot (a LIDAR turn's
             latency and a scan at the fastest pivot, 0.45 rad/s, with room to spare).
         pivot_resume: rad the pivot must be clear for to turn again.
-        speed_per_forward: m/s a forward goal of 1 drives at (MotorsOut's defaults: 0.35 x 0.5 m/s).
-        rate_per_turning: rad/s a turning goal of 1 turns at (0.5 x 0.5 m/s x 2 / 0.40 m treads);
-            with ``speed_per_forward``, the curvature of the path asked.
     """
 
     STRAIGHTEN = (0.75, 0.5, 0.25, 0.0)  # the fractions of a blocked curve's turning tried, nearest first
@@ -204,8 +202,6 @@ class ObstacleStop(Leaf):
     def __init__(
         self,
         name: str | None = None,
-        length: float = 0.60,
-        width: float = 0.50,
         margin: float = 0.04,
         stop_gap: float = 0.30,
         resume_gap: float = 0.38,
@@ -213,15 +209,15 @@ class ObstacleStop(Leaf):
         pivot_below: float = 0.2,
         pivot_stop: float = 0.25,
         pivot_resume: float = 0.30,
-        speed_per_forward: float = 0.175,
-        rate_per_turning: float = 1.25,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Obstacle stop")
-        if length <= 0 or width <= 0 or margin < 0 or not 0 < stop_gap < resume_gap <= look:
-            raise ValueError("need length, width > 0, margin >= 0, 0 < stop_gap < resume_gap <= look")
-        if not 0 < pivot_stop < pivot_resume or speed_per_forward <= 0 or rate_per_turning <= 0:
-            raise ValueError("need 0 < pivot_stop < pivot_resume, speed_per_forward, rate_per_turning > 0")
-        self.front, self.half_width, self.margin = length / 2, width / 2, margin
+        if margin < 0 or not 0 < stop_gap < resume_gap <= look:
+            raise ValueError("need margin >= 0, 0 < stop_gap < resume_gap <= look")
+        if not 0 < pivot_stop < pivot_resume:
+            raise ValueError("need 0 < pivot_stop < pivot_resume")
+        speed_per_forward, rate_per_turning = robot.speed_per_forward, robot.rate_per_turning
+        self.front, self.half_width, self.margin = robot.front, robot.half_width, margin
         self.stop_gap, self.resume_gap, self.look = stop_gap, resume_gap, look
         self.pivot_below, self.pivot_stop, self.pivot_resume = pivot_below, pivot_stop, pivot_resume
         self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning

@@ -39,7 +39,7 @@ from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.freshness import fresh_mask
 from rowpilot.core.io import Clock
 from rowpilot.estimation.odometry import arc as _arc
-from rowpilot.estimation.odometry import tread_speeds
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel, tread_speeds
 from rowpilot.estimation.rowfit import RowFit, _columns, aisle_pair_pitch, fit_rows, median
 from rowpilot.core.values import MotorCommand
 
@@ -68,9 +68,8 @@ class Localise(Leaf):
 
     Each tick integrates the motor command written last tick (it drove the
     robot since) over the bound clock's time step: tread speeds from the
-    original's motor formula inverted (``neutral``, ``span``, ``deadband``,
-    ``tread_speed``), ``v = (vL + vR) / 2``, ``omega = (vR - vL) /
-    track_width``. Every ``fix_every`` s, with enough fresh table angles,
+    robot model's motor mapping inverted (``RobotModel.tread_speeds``),
+    ``v = (vL + vR) / 2``, ``omega = (vR - vL) / track_width``. Every ``fix_every`` s, with enough fresh table angles,
     each angle's point is placed from the pose estimated when it was
     sampled (so a turning robot's scan is not smeared), and
     :func:`fit_rows` gives the heading; the lines it finds correct ``y``
@@ -83,16 +82,12 @@ class Localise(Leaf):
     right). Returns: SUCCESS (RUNNING-free: it never holds the tree).
 
     Args:
-        neutral, span, deadband: the motor formula, as ``MotorsOut`` and the controller use it.
-        tread_speed: m/s of a tread at tread percent 1 (the seed's MAX_FORWARD_SPEED).
-        track_width: m between the tread centre lines.
         pitch: m, aisle centre to aisle centre, until measured in a headland.
         fix_every: s between corrections from the scan.
         heading_gain, lateral_gain, along_gain: fraction of each measured error corrected per fix.
         search: degrees either side of the predicted heading searched for the rows.
         end_reach: m; bed ends farther along than this are not used (sparse points there).
         window: s; table angles older than this are not used (a LIDAR turn is 0.375 s).
-        max_range: mm the table stores for no return.
     """
 
     INPUT_PORTS = {
@@ -107,11 +102,6 @@ class Localise(Leaf):
     def __init__(
         self,
         name: str | None = None,
-        neutral: float = 95.0,
-        span: float = 70.0,
-        deadband: list[float] = [90.0, 95.0],
-        tread_speed: float = 0.5,
-        track_width: float = 0.40,
         pitch: float = 1.7,
         fix_every: float = 0.1,
         heading_gain: float = 1.0,
@@ -120,22 +110,21 @@ class Localise(Leaf):
         search: float = 25.0,
         end_reach: float = 1.5,
         window: float = 0.25,
-        max_range: int = 3000,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Localise")
-        if span <= 0 or tread_speed <= 0 or track_width <= 0 or pitch <= 0 or fix_every <= 0:
-            raise ValueError("span, tread_speed, track_width, pitch and fix_every must be > 0")
-        if deadband and len(deadband) != 2:
-            raise ValueError("deadband is [low, high] or empty")
-        self.neutral, self.span = float(neutral), float(span)
-        self.deadband = (float(deadband[0]), float(deadband[1])) if deadband else None
-        self.tread_speed, self.track_width = float(tread_speed), float(track_width)
+        if pitch <= 0 or fix_every <= 0:
+            raise ValueError("pitch and fix_every must be > 0")
+        cmd = robot.command
+        self.neutral, self.span = float(cmd.neutral), float(cmd.span)
+        self.deadband = (float(cmd.deadband[0]), float(cmd.deadband[1])) if cmd.deadband else None
+        self.tread_speed, self.track_width = float(robot.tread_speed), float(robot.track_width)
         self.pitch0 = float(pitch)
         self.fix_every = float(fix_every)
         self.heading_gain, self.lateral_gain, self.along_gain = heading_gain, lateral_gain, along_gain
         self.search = math.radians(search)
         self.end_reach = end_reach
-        self.max_range = max_range
+        self.max_range = robot.lidar.max_range_mm
         self.window = window
         self.clock: Clock | None = None
         self.reset()

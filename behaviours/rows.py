@@ -24,6 +24,7 @@ import numpy as np
 from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 
 class RowFit(NamedTuple):
@@ -293,8 +294,8 @@ class FollowRow(Leaf):
 
     The turn rate asked is ``lateral_gain * middle + heading_gain * heading``
     (``middle``: where the aisle's middle is, m to the left; ``heading``: the
-    rows' direction in the robot frame), as a turning goal ``rate /
-    rate_per_turning`` clipped to ±``max_turning``. With no line seen it
+    rows' direction in the robot frame), as the turning goal that asks it of
+    the robot model, clipped to ±``max_turning``. With no line seen it
     stops: it never drives blind (RowEnded then ends the row). Once every
     line ends behind the robot (the run-out past a bed end) it drives
     straight on.
@@ -306,7 +307,6 @@ class FollowRow(Leaf):
         lateral_gain: rad/s per m of offset (5.6 and 2.0: critically damped
             at 1 rad/s for the 0.175 m/s cruise, wn^2/v and 2 wn).
         heading_gain: rad/s per rad of heading error.
-        rate_per_turning: rad/s a turning goal of 1 gives (MotorsOut defaults, 0.40 m treads).
         max_turning: the largest turning goal it asks.
     """
 
@@ -320,15 +320,15 @@ class FollowRow(Leaf):
         forward: float = 1.0,
         lateral_gain: float = 5.6,
         heading_gain: float = 2.0,
-        rate_per_turning: float = 1.25,
         max_turning: float = 0.5,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Follow row")
-        if not 0.0 <= forward <= 1.0 or rate_per_turning <= 0 or not 0 < max_turning <= 1:
-            raise ValueError("need forward in 0..1, rate_per_turning > 0, max_turning in (0, 1]")
+        if not 0.0 <= forward <= 1.0 or not 0 < max_turning <= 1:
+            raise ValueError("need forward in 0..1, max_turning in (0, 1]")
         self.forward = float(forward)
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
-        self.rate_per_turning, self.max_turning = rate_per_turning, max_turning
+        self.rate_per_turning, self.max_turning = robot.rate_per_turning, max_turning
 
     def update(self) -> Status:
         fit = self.bb.fit

@@ -1,13 +1,10 @@
-"""Scan points: the fresh angles of the LIDAR table as points in the robot frame.
+"""Scan points: the fresh angles of the LIDAR table as points in the robot frame (estimation/scan.py).
 
-The field mission's leaves (rows.py, turning.py, obstacles.py) work on
-points, not on feeler windows: ``ScanPoints`` turns every table angle whose
+The field mission's leaves (rows.py, the headland turn's, obstacles.py) work
+on points, not on feeler windows: ``ScanPoints`` turns every table angle whose
 stamp is fresh (``freshness.fresh_mask``) and that holds a return into a
-point ``x`` ahead / ``y`` left, in metres. A table angle was sampled up to one
-LIDAR turn ago (0.375 s at 115200 baud); the robot has moved since, so each
-point is carried into the current robot frame with the motion the goals
-asked for (de-skewing): at a pivot of 0.4 rad/s a point one turn old would
-otherwise sit 8.6 deg off.
+point ``x`` ahead / ``y`` left, in metres, de-skewed by the motion the goals
+asked for since it was sampled.
 """
 
 from __future__ import annotations
@@ -18,45 +15,13 @@ import numpy as np
 
 from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
-from rowpilot.core.freshness import STALE_AFTER, fresh_mask
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+from rowpilot.estimation.scan import table_points
 
-_ANGLES = np.radians(np.arange(360, dtype=float))
-_COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
-
-
-def table_points(
-    table: np.ndarray,
-    stamps: np.ndarray,
-    now: float | None,
-    stale_after: float = STALE_AFTER,
-    max_range: int = 3000,
-    min_range: int = 100,
-    speed: float = 0.0,
-    rate: float = 0.0,
-) -> np.ndarray:
-    """The fresh returns of ``table`` as a (2, n) array of robot-frame points, m.
-
-    ``speed`` (m/s ahead) and ``rate`` (rad/s, left positive) are the robot's
-    motion since the samples were taken; a point ``age`` s old is moved back
-    by ``speed * age`` and turned by ``-rate * age``. With ``now`` None
-    (no clock) every angle counts and nothing is de-skewed.
-    """
-    r = np.asarray(table)
-    ok = (r > min_range) & (r < max_range)
-    if now is not None:
-        ok &= fresh_mask(stamps, now, stale_after)
-    idx = np.flatnonzero(ok)
-    d = r[idx] * 0.001
-    x, y = d * _COS[idx], d * _SIN[idx]
-    if now is not None and (speed or rate):
-        age = now - stamps[idx]
-        x = x - speed * age
-        turn = -rate * age
-        c, s = np.cos(turn), np.sin(turn)
-        x, y = c * x - s * y, s * x + c * y
-    return np.vstack((x, y))
+__all__ = ["ScanPoints", "table_points"]
 
 
 class ScanPoints(Leaf):
@@ -64,10 +29,10 @@ class ScanPoints(Leaf):
 
     Between two updates the points are left as they are (the scan changes by
     a few angles a tick; fitting lines every tick would cost more than the
-    rest of the tree). The motion used for de-skewing comes from the goals
-    of the previous tick: ``forward * speed_per_forward`` m/s and
-    ``turning * rate_per_turning`` rad/s (the MotorsOut defaults give 0.175
-    m/s at forward 1 and 1.25 rad/s at turning 1 with 0.40 m treads).
+    rest of the tree). The motion used for de-skewing is what the goals of
+    the previous tick ask of the robot model (``RobotModel.motion``: 0.175
+    m/s at forward 1 and 1.25 rad/s at turning 1 for the tank); the range
+    limits are its LIDAR's (``robot.lidar``).
 
     Reads: ``table``, ``stamps``, ``goals``, the clock bound as ``clock``.
     Writes: ``points`` ((2, n) float array, m), ``time`` (clock time of the points).
@@ -76,10 +41,6 @@ class ScanPoints(Leaf):
     Args:
         period: s between two updates of the points.
         stale_after: s; older table angles are not used (freshness.fresh_mask).
-        max_range: mm; the table's no-return value and anything beyond is no point.
-        min_range: mm; nearer readings are no point (the LIDAR's blind zone).
-        speed_per_forward: m/s a forward goal of 1 drives at.
-        rate_per_turning: rad/s a turning goal of 1 turns at.
     """
 
     INPUT_PORTS = {
@@ -96,17 +57,14 @@ class ScanPoints(Leaf):
         name: str | None = None,
         period: float = 0.1,
         stale_after: float = STALE_AFTER,
-        max_range: int = 3000,
-        min_range: int = 100,
-        speed_per_forward: float = 0.175,
-        rate_per_turning: float = 1.25,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Scan points")
-        if period < 0 or stale_after <= 0 or not 0 <= min_range < max_range:
-            raise ValueError("need period >= 0, stale_after > 0 and 0 <= min_range < max_range")
+        if period < 0 or stale_after <= 0:
+            raise ValueError("need period >= 0 and stale_after > 0")
         self.period, self.stale_after = period, stale_after
-        self.max_range, self.min_range = max_range, min_range
-        self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
+        self.max_range, self.min_range = robot.lidar.max_range_mm, robot.lidar.min_range_mm
+        self.speed_per_forward, self.rate_per_turning = robot.speed_per_forward, robot.rate_per_turning
         self.clock: Clock | None = None
         self._next = float("-inf")
 

@@ -43,6 +43,7 @@ from rowpilot.core.io import Clock
 from rowpilot.behaviours.pose import median  # float(np.median(...)) of a short list, the same value
 from rowpilot.behaviours.rows import RowFit, steer_rate
 from rowpilot.core.values import Goals
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 
 # Steering into an aisle, as FollowRow's defaults steer along one (rad/s per m off its middle, per rad).
@@ -118,9 +119,6 @@ class HeadlandTurn(Leaf):
         enter_depth: m inside the bed ends the robot's middle must reach.
         min_aisle: m; a corridor narrower than this is no aisle.
         max_aisle: m; nor is one wider than this (a bed and an aisle together, a line not seen between).
-        half_width: m, half the footprint across (for detours).
-        speed_per_forward: m/s a forward goal of 1 drives at (prediction only).
-        rate_per_turning: rad/s a turning goal of 1 turns at (prediction and goals).
         sight: m within which a plant line is surely seen (the LIDAR reaches 3 m).
         end_votes: scans in a row that must miss the next aisle before it is the field's end.
     """
@@ -166,11 +164,9 @@ class HeadlandTurn(Leaf):
         enter_depth: float = 0.1,
         min_aisle: float = 0.6,
         max_aisle: float = 1.5,
-        half_width: float = 0.25,
-        speed_per_forward: float = 0.175,
-        rate_per_turning: float = 1.25,
         sight: float = 2.6,
         end_votes: int = 20,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Headland turn")
         if not 0 < min_lane <= lane or not 0 < cruise <= 1 or not 0 < min_pivot_rate <= pivot_rate:
@@ -179,9 +175,9 @@ class HeadlandTurn(Leaf):
         self.cruise = cruise
         self.pivot_rate, self.min_pivot_rate = pivot_rate, min_pivot_rate
         self.heading_tolerance, self.across_tolerance = heading_tolerance, across_tolerance
-        self.enter_depth, self.min_aisle, self.half_width = enter_depth, min_aisle, half_width
+        self.enter_depth, self.min_aisle, self.half_width = enter_depth, min_aisle, robot.half_width
         self.max_aisle = max_aisle
-        self.speed_per_forward, self.rate_per_turning = speed_per_forward, rate_per_turning
+        self.speed_per_forward, self.rate_per_turning = robot.speed_per_forward, robot.rate_per_turning
         self.sight, self.end_votes = sight, end_votes
         self.clock: Clock | None = None
         self._reset()

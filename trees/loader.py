@@ -7,6 +7,8 @@ The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)
     initial: {key: value}       # optional blackboard values written before the first tick
     keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own;
                                 # {/my/state: {doc: "what", values: [A, B]}} for a state key
+    robot: {length: 0.6, ...}   # optional, the mission's top file only: the robot model
+                                # (trees/robot_file.py; or the name of a robot file)
 
 A node is a mapping with one kind key:
 
@@ -47,7 +49,9 @@ import py_trees
 from rowpilot.core import keys as keymod
 from rowpilot.behaviours.base import KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.trees import decorators as clocked
+from rowpilot.trees.robot_file import apply_overrides, read_robot
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
 from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
 from rowpilot.core.vocabulary import type_name, type_problem  # noqa: F401 - re-exported
@@ -90,7 +94,7 @@ DECORATORS: dict[str, DecoratorSpec] = {
 }
 TRANSITIONS = ("when", "unless")
 KINDS = COMPOSITES + ("switch",) + TRANSITIONS + ("goto",) + tuple(DECORATORS) + ("leaf", "subtree")
-TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
+TOP_LEVEL = ("tree", "subtrees", "initial", "keys", "robot")
 #: Includes nested deeper than this are refused (a chain of files, not a tree, would exhaust the stack).
 MAX_INCLUDE_DEPTH = 32
 
@@ -139,6 +143,7 @@ class LoadedTree:
     keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
     details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
+    robot: RobotModel = DEFAULT_ROBOT  # the mission's model of the robot, as its leaves were given it
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -171,7 +176,10 @@ class _Switch:
 class Builder:
     """Builds one tree file (and its includes); with ``collect`` it gathers every error instead of the first."""
 
-    def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False) -> None:
+    def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False,
+                 robot_overrides: tuple[dict[str, Any], Where] | None = None) -> None:
+        self.robot = DEFAULT_ROBOT
+        self.robot_overrides = robot_overrides  # dotted field -> value, and where they were asked (a sweep)
         self.leaf_types = leaf_types if leaf_types is not None else builtin_leaf_types()
         self.known_keys: dict[str, str] = {k: v.doc for k, v in keymod.KEYS.items()}
         self.key_values: dict[str, tuple[Any, ...]] = {k: v.values for k, v in keymod.KEYS.items() if v.values}
@@ -195,7 +203,8 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details,
+                          self.robot)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -241,6 +250,7 @@ class Builder:
         if "tree" not in data:
             raise FileError(data.where, "missing 'tree': the root node of this file")
         self._declare_keys(f)
+        self._read_robot(f)
         self._read_initial(f, remap)
         subtrees = data.get("subtrees", MarkedDict())
         if not isinstance(subtrees, dict):
@@ -270,6 +280,17 @@ class Builder:
                 doc = doc.get("doc", "")
             self.known_keys[key] = str(doc)
             self.extra_keys[key] = str(doc)
+
+    def _read_robot(self, f: _File) -> None:
+        """The mission's robot model, from its top file; an included file uses it and declares none."""
+        top = len(f.stack) == 1
+        if "robot" in f.data:
+            if not top:
+                raise FileError(f.data.key_at("robot"), "'robot:' is the mission's: declare it in the top tree file "
+                                "(an included tree uses the robot of the tree that includes it)")
+            self.robot = read_robot(f.data["robot"], f.data.at("robot"), f.path, f.display)
+        if top and self.robot_overrides is not None:
+            self.robot = apply_overrides(self.robot, *self.robot_overrides)
 
     def _read_initial(self, f: _File, remap: dict[str, str]) -> None:
         initial = f.data.get("initial")
@@ -592,6 +613,8 @@ class Builder:
             raise FileError(spec.at("name"), "a leaf's name is a string")
         port_remap = self._port_remap(spec, lt, remap)
         self._check_written_values(spec, lt, kwargs, port_remap)
+        if lt.takes_robot:
+            kwargs["robot"] = self.robot
         if name is not None:
             kwargs["name"] = name
         elif lt.name_param == "required":
@@ -614,7 +637,7 @@ class Builder:
                 node.setup_ports(port_remap)
         except Exception as exc:  # noqa: BLE001 - likewise for a custom leaf's ports
             raise FileError(spec.where, f"leaf {type_name}: its ports: {type(exc).__name__}: {exc}") from None
-        params = {k: v for k, v in kwargs.items() if k != "name"}
+        params = {k: v for k, v in kwargs.items() if k not in ("name", "robot")}
         self.details[node.id] = NodeDetails(type_name, params, port_remap, spec.where, lt.port_access)
         return node
 

@@ -58,6 +58,8 @@ class LeafType:
     #: how the factory takes ``name``: "optional" (passed only when the tree gives one, so a plain
     #: py_trees behaviour keeps its own default), "required" (the type's name when the tree gives none), "none"
     name_param: str = "optional"
+    #: the factory takes ``robot``: the loader passes the mission's RobotModel (the tree's ``robot:``)
+    takes_robot: bool = False
 
     @property
     def summary(self) -> str:
@@ -95,7 +97,7 @@ def describe(name: str, factory: Callable[..., Any]) -> LeafType:
     docs = _arg_docs(doc)
     params = {}
     for p in inspect.signature(target).parameters.values():
-        if p.name in ("self", "name") or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+        if p.name in ("self", "name", "robot") or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
             continue
         params[p.name] = Param(p.name, hints.get(p.name, Any), p.default, docs.get(p.name, ""))
     ports: dict[str, str] = {}
@@ -117,7 +119,8 @@ def describe(name: str, factory: Callable[..., Any]) -> LeafType:
     elif any(p.kind is p.VAR_KEYWORD for p in signature.values()):
         name_param = "optional"
     writes = dict(_VALUE_WRITES.get(name, getattr(factory, "VALUE_WRITES", {})))
-    return LeafType(name, factory, params, ports, access, doc, writes, dict(_VALUE_COMPARES.get(name, {})), name_param)
+    return LeafType(name, factory, params, ports, access, doc, writes, dict(_VALUE_COMPARES.get(name, {})), name_param,
+                    "robot" in signature)
 
 
 # Which parameter of py_trees' blackboard leaves writes (or compares) the value of which key parameter.

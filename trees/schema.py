@@ -13,6 +13,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types
+from rowpilot.trees.robot_file import robot_schema
 
 SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
 
@@ -144,6 +145,7 @@ def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, An
             "tree": node_ref,
             "subtrees": {"type": "object", "additionalProperties": node_ref},
             "initial": {"type": "object", "description": "blackboard values before the first tick"},
+            "robot": robot_schema(),
             "keys": {"type": "object",
                      "additionalProperties": {"anyOf": [
                          {"type": "string"},

@@ -5,7 +5,11 @@ names leaves (by node name; by a path of node names as ``rowpilot show``
 draws them, ``Mission/Module/Picking/Picking state/STRAIGHT/In row?``, whose
 any tail will do; or by leaf type, ``InRow``: every leaf that matches) and one
 of their parameters; ``initial: {next_turn: [1, -1]}`` names a
-blackboard value the tree starts with.
+blackboard value the tree starts with; ``robot.goals.speed_multiplier: [0.3,
+0.35]`` a field of the mission's robot model (trees/robot_file.py), which every
+leaf that uses it then reads. A constant that was a leaf's parameter before the
+robot model (``MotorsOut.speed_multiplier``, ``ObstacleStop.length``) names
+that field of the model, so older specs keep working.
 
 A leaf parameter is set where the loader builds the leaf, so the value goes
 through the same type checks and the leaf's own ``__init__`` as if it were
@@ -33,6 +37,7 @@ from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_type
 from rowpilot.core.yamlfile import FileError, Where, did_you_mean
 
 INITIAL = "initial"
+ROBOT = "robot"
 
 
 @dataclass(frozen=True)
@@ -48,9 +53,15 @@ class Override:
     def initial(self) -> bool:
         return self.target == ""
 
+    @property
+    def robot(self) -> bool:
+        return self.target == ROBOT
+
 
 def leaf_override(text: str, where: Where) -> Override:
-    """``NODE.param`` or ``PATH/TO/NODE.param`` -> an Override (FileError if malformed)."""
+    """``NODE.param``, ``PATH/TO/NODE.param`` or ``robot.section.field`` -> an Override (FileError if malformed)."""
+    if text.startswith(ROBOT + "."):
+        return Override(text, ROBOT, text[len(ROBOT) + 1:], where)
     target, dot, param = text.rpartition(".")
     if not dot or not target.strip("/") or not param.isidentifier():
         raise FileError(where, f"an override names a leaf and a parameter, NODE.param or PATH/NODE.param, not {text!r}")
@@ -104,10 +115,23 @@ class _WrappedTypes(dict):
         super().__setitem__(name, lt)
 
 
-def _build(path: str | Path, patches: dict[int, dict[str, Any]] | None = None) -> tuple[LoadedTree, _Recorder]:
+def _build(path: str | Path, patches: dict[int, dict[str, Any]] | None = None,
+           robot: tuple[dict[str, Any], Where] | None = None) -> tuple[LoadedTree, _Recorder]:
     recorder = _Recorder(patches)
-    loaded = Builder(leaf_types=_WrappedTypes(recorder)).load(path)
+    loaded = Builder(leaf_types=_WrappedTypes(recorder), robot_overrides=robot).load(path)
     return loaded, recorder
+
+
+def _robot_field(param: str) -> str | None:
+    """The robot model's dotted field that a leaf parameter of old (``MotorsOut.speed_multiplier``) became."""
+    from rowpilot.estimation.robot import describe_fields
+
+    old = {"center": "command.neutral", "stop_command": "command.stop", "max_range": "lidar.range",
+           "min_range": "lidar.min_range", "neutral": "command.neutral", "span": "command.span"}
+    if param in old:
+        return old[param]
+    names = [name for name, *_ in describe_fields()]
+    return next((n for n in names if n.rsplit(".", 1)[-1] == param), None)
 
 
 def _paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
@@ -146,9 +170,13 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
     paths = _paths(loaded.root)
     patches: dict[int, dict[str, Any]] = {}
     initial: dict[str, Any] = {}
+    robot: dict[str, Any] = {}
     for ov, value in settings.items():
         if ov.initial:
             initial[ov.param] = _check_initial(ov, value, loaded, tree_name)
+            continue
+        if ov.robot:
+            robot[ov.param] = value
             continue
         hits = [k for k, (lt, node) in enumerate(rec.calls)
                 if _matches(ov.target, paths.get(id(node), "")) or ov.target == lt.name]
@@ -159,6 +187,12 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
         for k in hits:
             lt = rec.calls[k][0]
             param = lt.params.get(ov.param)
+            model = _robot_field(ov.param) if param is None and lt.takes_robot else None
+            if model is not None:
+                # A constant that was this leaf's before the robot model (MotorsOut.speed_multiplier): it is the
+                # model's field now, and the run changes it for every leaf, as an edit of robot: would.
+                robot[model] = value
+                continue
             if param is None:
                 raise FileError(ov.where, f"{ov.name}: leaf {ov.target} ({lt.name}) has no parameter {ov.param!r}"
                                 f"{did_you_mean(ov.param, set(lt.params))}; its parameters: {', '.join(lt.params) or 'none'}")
@@ -169,11 +203,14 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
             if problem:
                 raise FileError(ov.where, f"{ov.name}: {problem}")
             patches.setdefault(k, {})[ov.param] = float(value) if param.annotation is float else value
-    if patches:
+    if patches or robot:
+        model = (robot, next(ov.where for ov in settings if not ov.initial)) if robot else None
         try:
-            loaded, rec2 = _build(path, patches)
-        except FileError as exc:  # the leaf's own __init__ refused the value
+            loaded, rec2 = _build(path, patches, model)
+        except FileError as exc:  # the leaf's own __init__ (or the robot model's check) refused the value
             bad = next(ov for ov in settings if not ov.initial)
+            if model is not None and exc.where == model[1]:
+                raise
             raise FileError(bad.where, f"with {_describe(settings)}: {exc.message}") from None
         if len(rec2.calls) != len(rec.calls):  # cannot happen while building is deterministic
             raise RuntimeError(f"{tree_name}: the tree built differently the second time")

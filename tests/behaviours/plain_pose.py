@@ -14,11 +14,11 @@ import numpy as np
 
 from rowpilot.core.freshness import fresh_mask
 from rowpilot.estimation.odometry import arc as _arc
-from rowpilot.estimation.odometry import tread_speeds
+from rowpilot.estimation.robot import tread_speeds
 from rowpilot.estimation.rowfit import RowFit as PoseFit
 from rowpilot.estimation.rowfit import _rows_frame
 from rowpilot.behaviours.rows import RowFit
-from rowpilot.behaviours.scan import _COS, _SIN
+from rowpilot.estimation.scan import _COS, _SIN
 
 
 # -- behaviours/pose.py ------------------------------------------------------------

@@ -26,6 +26,7 @@ from rowpilot.core import keys
 from rowpilot.core.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
 from rowpilot.behaviours.testing import LeafHarness
+from rowpilot.estimation.robot import RobotModel
 from rowpilot.core.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow, load_field
 from rowpilot.trees import FIELD_MISSION
@@ -422,7 +423,8 @@ blocked_seen: list[bool] = []
 def test_follow_route_is_blocked_when_the_plain_test_says_so(case: tuple[dict[str, float], np.ndarray, np.ndarray,
                                                                         float, int]) -> None:
     params, table, stamps, now, direction = case
-    leaf = homing.FollowRoute(**params)
+    leaf = homing.FollowRoute(stop_distance=params["stop_distance"],
+                              robot=RobotModel(length=params["length"], width=params["width"]))
     LeafHarness(leaf, {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: stamps}, bindings={"clock": lambda: now})
     got = leaf._blocked(now, direction)
     assert got == plain_leaves.follow_route_blocked(leaf, now, direction)

@@ -15,6 +15,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf
 from rowpilot.behaviours.flags import AnyFlag
 from rowpilot.behaviours.motors import MotorsOut
+from rowpilot.estimation.robot import GoalMapping, RobotModel
 from rowpilot.core.values import Goals
 from rowpilot.engine.bound import bound_view
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow
@@ -128,7 +129,8 @@ def test_motors_out_commands_as_the_plain_update(ticks: list[tuple[float, float,
     runs = []
     for update in (MotorsOut.update, plain_small.motors_update):
         py_trees.blackboard.Blackboard.clear()
-        leaf = MotorsOut(stop_on=FAULTS, speed_multiplier=multiplier, turn_gain=gain)
+        robot = RobotModel(goals=GoalMapping(speed_multiplier=multiplier, turn_gain=gain))
+        leaf = MotorsOut(stop_on=FAULTS, robot=robot)
         leaf.wire()
         sink = Sink()
         leaf.setup(motors=sink)

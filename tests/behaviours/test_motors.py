@@ -68,3 +68,13 @@ def test_stop_keys_are_a_parameter() -> None:
     h.set_key(keys.LIDAR_STALE, True)
     h.tick()
     assert sink.stops == 0
+
+
+def test_the_mapping_and_the_stop_are_the_robot_model_s() -> None:
+    from rowpilot.estimation.robot import Command, GoalMapping, RobotModel
+
+    robot = RobotModel(command=Command(neutral=100, span=50, stop=92), goals=GoalMapping(speed_multiplier=0.5))
+    h, sink = harness(Goals(0.0, 1.0), robot=robot)
+    assert sink.writes == [(92, 92), (100, 100)]
+    h.tick()
+    assert h.get(keys.MOTORS) == MotorCommand(75, 75)  # 100 - 50 * 0.5

@@ -1,61 +1,19 @@
-"""ScanPoints: fresh table angles -> robot-frame points, de-skewed by the motion asked."""
+"""ScanPoints: the scan points every period of the bound clock, de-skewed by what the robot model makes of the goals."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.scan import ScanPoints, table_points
+from rowpilot.behaviours.scan import ScanPoints
+from rowpilot.estimation.robot import GoalMapping, RobotModel
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core.values import Goals
 
 
 def wall_table(distance_mm: int = 1000) -> np.ndarray:
     return np.full(360, distance_mm, dtype=np.int32)
-
-
-def test_points_are_ahead_and_left_in_metres() -> None:
-    table = np.full(360, 3000, dtype=np.int32)
-    table[0], table[90], table[270] = 1000, 450, 500
-    pts = table_points(table, np.zeros(360), 0.1)
-    assert pts.shape == (2, 3)
-    got = sorted(zip(np.round(pts[0], 3), np.round(pts[1], 3)))
-    assert got == sorted([(1.0, 0.0), (0.0, 0.45), (-0.0, -0.5)])
-
-
-def test_stale_angles_no_returns_and_blind_zone_are_no_points() -> None:
-    table = wall_table()
-    table[10] = 3000  # no return
-    table[20] = 50  # inside the blind zone
-    stamps = np.zeros(360)
-    stamps[30:40] = -1.0  # last refreshed 1.1 s before now: stale
-    pts = table_points(table, stamps, 0.1, stale_after=0.5)
-    assert pts.shape[1] == 360 - 1 - 1 - 10
-
-
-def test_without_a_clock_every_angle_counts() -> None:
-    stamps = np.full(360, -np.inf)
-    assert table_points(wall_table(), stamps, None).shape[1] == 360
-
-
-def test_a_point_taken_while_pivoting_is_turned_back_by_its_age() -> None:
-    table = np.full(360, 3000, dtype=np.int32)
-    table[0] = 1000  # a point straight ahead, 0.2 s old, while turning left at 0.5 rad/s
-    stamps = np.full(360, 0.8)
-    pts = table_points(table, stamps, 1.0, rate=0.5)
-    # The robot has turned 0.1 rad left since: the point is now 0.1 rad to its right.
-    assert math.atan2(pts[1, 0], pts[0, 0]) == pytest.approx(-0.1, abs=1e-9)
-
-
-def test_a_point_taken_while_driving_is_nearer_by_the_distance_driven() -> None:
-    table = np.full(360, 3000, dtype=np.int32)
-    table[0] = 1000
-    stamps = np.full(360, 0.6)
-    pts = table_points(table, stamps, 1.0, speed=0.2)
-    assert pts[0, 0] == pytest.approx(1.0 - 0.2 * 0.4)
 
 
 class Clock:
@@ -86,3 +44,17 @@ def test_scan_points_updates_every_period_from_the_clock() -> None:
 def test_scan_points_needs_a_clock() -> None:
     with pytest.raises(RuntimeError, match="clock"):
         LeafHarness(ScanPoints(), {keys.LIDAR_TABLE: wall_table(), keys.LIDAR_STAMPS: np.zeros(360)})
+
+
+def test_the_de_skewing_motion_is_the_robot_model_s() -> None:
+    clock = Clock()
+    table = np.full(360, 3000, dtype=np.int32)
+    table[0] = 1000
+    bb = {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: np.full(360, -0.4), keys.GOALS: Goals(0.0, 1.0)}
+    ahead = []
+    for robot in (RobotModel(), RobotModel(goals=GoalMapping(speed_multiplier=0.7))):
+        h = LeafHarness(ScanPoints(robot=robot), dict(bb), bindings={"clock": clock})
+        h.tick()
+        ahead.append(float(h.get(keys.SCAN_POINTS)[0, 0]))
+    # 0.4 s old at 0.175 m/s (the tank) and at 0.35 m/s (twice the multiplier)
+    assert ahead == pytest.approx([1.0 - 0.4 * 0.175, 1.0 - 0.4 * 0.35])

@@ -57,22 +57,25 @@ def test_the_same_override_changes_the_run(tmp_path: Path):
         sim.close()
         return result["distance_m"]
 
-    slow = distance({leaf_override("MotorsOut.speed_multiplier", AT): 0.175})
+    slow = distance({leaf_override("robot.goals.speed_multiplier", AT): 0.175})
     assert 0.4 < slow / distance({}) < 0.6
 
 
-def test_a_value_the_leaf_refuses_is_reported_at_the_override():
-    with pytest.raises(FileError) as exc:
-        build_tree(MISSION, {leaf_override("SetGoals.turning", AT): 3.0})
-    assert str(exc.value).startswith("spec.yaml:7:3: with SetGoals.turning=3.0: leaf SetGoals: turning must be in -1..1")
+def test_a_robot_field_is_set_for_every_leaf_that_reads_the_model():
+    loaded = build_tree(TREES_DIR / "field_mission.yaml", {leaf_override("robot.length", AT): 0.8})
+    assert loaded.robot.length == 0.8
+    [stop] = leaves(loaded, "Obstacle stop")
+    assert stop.front == 0.4  # the footprint's front edge moved with the model
+    with pytest.raises(FileError, match=r"^spec\.yaml:7:3: robot\.goals\.speed_multiplier must be in \(0, 1\], not 1\.5"):
+        build_tree(MISSION, {leaf_override("robot.goals.speed_multiplier", AT): 1.5})
+    with pytest.raises(FileError, match=r"^spec\.yaml:7:3: robot\.goal\.speed_multiplier: no field 'goal'.*did you mean 'goals'"):
+        build_tree(MISSION, {leaf_override("robot.goal.speed_multiplier", AT): 0.3})
 
 
-def test_custom_leaves_by_import_path_are_overridden_too(tmp_path: Path, monkeypatch):
-    here = Path(__file__).resolve().parents[2] / "trees" / "custom_leaves"
-    monkeypatch.syspath_prepend(str(here))
-    (tmp_path / "t.yaml").write_text("keys: {/sprayer/on: sprayer state}\ntree:\n  leaf: sprayer:Sprayer\n  name: Spray\n")
-    assert leaves(load_tree(tmp_path / "t.yaml"), "Spray")[0].distance == 500
-    loaded = build_tree(tmp_path / "t.yaml", {leaf_override("Spray.distance", AT): 650})
-    assert leaves(loaded, "Spray")[0].distance == 650
-    with pytest.raises(FileError, match="Spray.distanse: leaf Spray .* has no parameter 'distanse'"):
-        build_tree(tmp_path / "t.yaml", {leaf_override("Spray.distanse", AT): 650})
+def test_a_leaf_parameter_that_became_the_robot_model_s_sets_the_model():
+    loaded = build_tree(TREES_DIR / "field_mission.yaml", {leaf_override("Act/MotorsOut.speed_multiplier", AT): 0.3})
+    assert loaded.robot.goals.speed_multiplier == 0.3
+    [stop] = leaves(loaded, "Obstacle stop")
+    assert stop.speed_per_forward == pytest.approx(0.15)  # every leaf's motion model, not MotorsOut's alone
+    with pytest.raises(FileError, match=r"has no parameter 'speed_multiplyer'; its parameters: sink, stop_on"):
+        build_tree(MISSION, {leaf_override("MotorsOut.speed_multiplyer", AT): 0.3})

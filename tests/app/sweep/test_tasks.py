@@ -21,13 +21,13 @@ duration: 3
 flags: [basketFull@1]
 overrides:
   rows:
-    - {MotorsOut.speed_multiplier: 0.3}
+    - {robot.goals.speed_multiplier: 0.3}
     - {MotorsOut.sink: nowhere}
 """
 
 
 def test_a_run_is_what_rowpilot_sim_metrics_reports(write_spec, study: Path, tmp_path: Path, monkeypatch):
-    spec = load_spec(write_spec(SPEC.replace("MotorsOut.speed_multiplier: 0.3", "GoalHandler.side_goal: 450")))
+    spec = load_spec(write_spec(SPEC.replace("robot.goals.speed_multiplier: 0.3", "GoalHandler.side_goal: 450")))
     run = spec.runs[0]
     row = tasks.run_one(run, spec.bundles, spec.overrides)
     assert row["error"] == "" and row["worker"].startswith("local:") and row["wall_s"] > 0
@@ -48,7 +48,7 @@ def test_a_failing_run_is_a_row_with_its_error(write_spec):
     spec = load_spec(write_spec(SPEC))
     rows = tasks.run_batch(spec.runs, spec.bundles, spec.overrides)
     assert [r["key"] for r in rows] == [r.key for r in spec.runs]
-    assert rows[0]["error"] == "" and rows[0]["MotorsOut.speed_multiplier"] == 0.3
+    assert rows[0]["error"] == "" and rows[0]["robot.goals.speed_multiplier"] == 0.3
     # The runner's TreeSetupError (a RuntimeError) names the leaf that could not set up.
     assert rows[1]["error"].startswith("TreeSetupError: the tree cannot start here: MotorsOut: no motor sink bound as 'nowhere'")
     assert rows[1]["MotorsOut.sink"] == "nowhere" and "aisles_completed" not in rows[1]
