@@ -1,11 +1,11 @@
-"""Leaves for an opt-in headland turn: table windows, line fitting, a fixed arc, a phase timer.
+"""Leaves for an opt-in headland turn: table windows, line following, a fixed arc, a phase timer.
 
 The original follows a row with GoalHandler, whose feelers are window means
 of the LIDAR table; at a bed end one side-front window runs off a LIDAR
 part-turn before the other and the mean jumps (README "What the original
 algorithm does"). These leaves test the table through window *medians* (one
-no-return sample cannot move a median) and steer on plant lines fitted from
-the whole table, which are still seen behind the robot past a bed end and
+no-return sample cannot move a median) and steer on plant lines found in
+the whole table (the one line finder), which are still seen behind the robot past a bed end and
 ahead of it when it comes back in. ``trees/mission_headland.yaml`` puts them
 together.
 """
@@ -22,13 +22,10 @@ from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.freshness import register_windows, window
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals
+from rowpilot.estimation.plantlines import aisle, find_lines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
-
-
-def window_median(table: Any, angle: int, spread: int) -> int:
-    """The median of the table entries ``angle - spread .. angle + spread`` (degrees, wrapping)."""
-    values = sorted(int(table[(angle + d) % 360]) for d in range(-spread, spread + 1))
-    return values[len(values) // 2]
+from rowpilot.estimation.scan import table_points, window_median
+from rowpilot.estimation.steering import HEADING_GAIN, LATERAL_GAIN, steer_rate
 
 
 def _check_angles(angles: list[int], spread: int) -> None:
@@ -90,53 +87,19 @@ class TableBeyond(Leaf):
         return Status.SUCCESS if self.combine(m > self.beyond for m in medians) else Status.FAILURE
 
 
-def fit_side_lines(
-    table: Any, max_range: int, near: float, far: float, reach: float, min_points: int
-) -> tuple[float | None, float | None, float | None]:
-    """Fit the plant line on each side from the table: ``(slope, left_y, right_y)``.
-
-    Table points (robot frame, m: x ahead, y left) with ``near <= |y| <= far``
-    and ``|x| <= reach`` are split by side and fitted with ``y = c + m x``
-    sharing one slope m (the two lines are parallel). ``left_y`` / ``right_y``
-    are the intercepts c, None for a side with fewer than ``min_points``;
-    slope is None when neither side has enough.
-    """
-    r = np.asarray(table, dtype=float)
-    a = np.radians(np.arange(360))
-    ok = (r > 0) & (r < max_range)
-    x, y = r[ok] * np.cos(a[ok]) / 1000.0, r[ok] * np.sin(a[ok]) / 1000.0
-    band = (np.abs(y) >= near) & (np.abs(y) <= far) & (np.abs(x) <= reach)
-    sides = [(x[band & (y > 0)], y[band & (y > 0)]), (x[band & (y < 0)], y[band & (y < 0)])]
-    used = [len(sx) >= min_points for sx, _ in sides]
-    if not any(used):
-        return None, None, None
-    # One shared slope: centre each side, then regress the pooled points.
-    sxx = sxy = 0.0
-    for (sx, sy), u in zip(sides, used):
-        if u:
-            dx, dy = sx - sx.mean(), sy - sy.mean()
-            sxx += float(dx @ dx)
-            sxy += float(dx @ dy)
-    if sxx <= 1e-9:
-        return None, None, None
-    m = sxy / sxx
-    cs = [float(sy.mean() - m * sx.mean()) if u else None for (sx, sy), u in zip(sides, used)]
-    return m, cs[0], cs[1]
-
-
 class FollowLines(Leaf):
-    """Hold the middle between the two plant lines, fitted from the whole LIDAR table.
+    """Hold the middle between the two plant lines, found in the whole LIDAR table by the one line finder.
 
-    The points of the table near either side (``near..far`` m across,
-    within ``reach`` m along) are fitted as two parallel lines (a shared
-    slope). With ``h = atan(slope)`` (the lines appear turned against the
-    robot's heading, so positive h means the robot points right of the
-    lines) and ``e`` the offset of the middle line (positive: the middle
-    is to the robot's left), the turn rate asked is ``lateral_gain * e +
-    heading_gain * h`` rad/s, as a turning goal ``rate / rate_per_turning``
-    clipped to -1..1 (the rate per turning goal is the robot model's). With one line seen, the middle is ``half_width`` from
-    it; with none the turning goal is 0. Unlike the feeler windows this sees
-    the lines behind the robot too, so it steers past a bed end.
+    Every table angle's return is a point (no clock needed: nothing is
+    de-skewed), and ``estimation/plantlines.py`` finds the lines in them,
+    tracking their direction tick to tick. With ``h`` the rows' direction in
+    the robot frame and ``e`` the offset of the aisle's middle (positive: to
+    the robot's left), the turn rate asked is ``lateral_gain * e +
+    heading_gain * h`` rad/s, as the turning goal that asks it of the robot
+    model, clipped to -1..1. With one line seen, the middle is
+    ``half_width`` from it; with none the turning goal is 0. Unlike the
+    feeler windows this sees the lines behind the robot too, so it steers
+    past a bed end.
 
     Reads: ``table``. Writes: ``goals``. Returns: SUCCESS.
 
@@ -145,15 +108,15 @@ class FollowLines(Leaf):
         half_width: m from a plant line to the aisle's middle.
         near: m; points nearer the robot's axis are not plant-line points.
         far: m; points farther across are another bed's lines.
-        reach: m along the robot's axis, ahead and behind.
-        min_points: points a side needs to be fitted.
+        min_points: points a line needs to be steered on.
+        min_span: m a line must span along to be steered on.
         lateral_gain: rad/s of turn per m of offset (5.6 and 2.0: critically
             damped at 1 rad/s for the original's 0.175 m/s cruise, wn^2/v and 2 wn).
         heading_gain: rad/s of turn per rad of heading error.
     """
 
-    INPUT_PORTS = {"table": PortInformation(object)}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    INPUT_PORTS = {"table": PortInformation(object, description="the LIDAR table: mm per whole degree, CCW")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1, forward 0..1")}
     WIRING = {"table": keys.LIDAR_TABLE, "goals": keys.GOALS}
 
     def __init__(
@@ -163,42 +126,43 @@ class FollowLines(Leaf):
         half_width: float = 0.45,
         near: float = 0.2,
         far: float = 0.8,
-        reach: float = 1.5,
         min_points: int = 8,
-        lateral_gain: float = 5.6,
-        heading_gain: float = 2.0,
+        min_span: float = 0.3,
+        lateral_gain: float = LATERAL_GAIN,
+        heading_gain: float = HEADING_GAIN,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Follow lines")
         if not 0.0 <= forward <= 1.0:
             raise ValueError("forward must be in 0..1")
-        if not 0.0 <= near < far or reach <= 0 or min_points < 2:
-            raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2")
+        if not 0.0 <= near < far or min_points < 2 or min_span < 0:
+            raise ValueError("need 0 <= near < far, min_points >= 2, min_span >= 0")
         self.forward = float(forward)
-        self.half_width, self.near, self.far, self.reach = half_width, near, far, reach
-        self.min_points = min_points
+        self.half_width, self.near, self.far = half_width, near, far
+        self.min_points, self.min_span = min_points, min_span
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
-        self.rate_per_turning = robot.rate_per_turning
-        self.max_range = robot.lidar.max_range_mm
+        self.robot = robot
+        self._prior = 0.0
 
     def update(self) -> Status:
-        m, left, right = fit_side_lines(self.bb.table, self.max_range, self.near, self.far, self.reach, self.min_points)
+        table = np.asarray(self.bb.table)
+        points = table_points(table, _NO_STAMPS, None, max_range=self.robot.lidar.max_range_mm, min_range=0)
+        found = find_lines(points, self._prior, math.radians(24.0), reach=self.robot.lidar.range + 1.0)
+        if found.found:
+            self._prior = found.direction
+        fit = aisle(found, points, 2 * self.half_width, self.near, self.far, self.min_points, self.min_span)
         turning = 0.0
-        if m is not None:
-            if left is not None and right is not None:
-                middle = (left + right) / 2.0
-            elif left is not None:
-                middle = left - self.half_width
-            else:
-                middle = right + self.half_width  # type: ignore[operator]
-            heading = math.atan(m)
-            rate = self.lateral_gain * middle + self.heading_gain * heading
-            turning = max(-1.0, min(1.0, rate / self.rate_per_turning))
-            self.feedback_message = f"middle {middle:+.3f} m, heading {math.degrees(heading):+.1f} deg"
+        middle = fit.middle()
+        if middle is not None:
+            turning = self.robot.turning_for(steer_rate(fit, self.lateral_gain, self.heading_gain))
+            self.feedback_message = f"middle {middle:+.3f} m, heading {math.degrees(fit.heading):+.1f} deg"
         else:
             self.feedback_message = "no line seen"
         self.bb.goals = Goals(turning, self.forward)
         return Status.SUCCESS
+
+
+_NO_STAMPS = np.zeros(360)
 
 
 class ArcGoals(Leaf):

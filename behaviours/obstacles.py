@@ -2,7 +2,7 @@
 
 ``ObstacleStop`` sits between the module that chose the goals and
 ``MotorsOut``. It moves the robot's footprint (grown by a margin) along the
-path the goals ask for, over the scan points: a straight strip, an arc of
+path the goals ask for, over the scan points (estimation/footprint.py): a straight strip, an arc of
 the curvature asked (a robot steering away from a plant line is not
 driving into it, and a tight arc's swinging tail is seen), or, for a pivot,
 the sector it turns through. When a point would be touched within
@@ -27,136 +27,11 @@ import numpy as np
 from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.footprint import RING_SLACK, arc_distance, first_touch, path_distance, pivot_clearance, pivot_distance
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
-
-def path_distance(points: np.ndarray, front: float, half_width: float, look: float) -> float:
-    """m from the robot's front (``front`` m ahead of the reference point) to the nearest point in its strip.
-
-    The strip is ``|y| <= half_width`` and ``front - 0.05 <= x <= front + look``
-    (a point just behind the front edge counts: it is already touching);
-    ``inf`` when nothing is in it.
-    """
-    x, y = points
-    inside = (np.abs(y) <= half_width) & (x >= front - 0.05) & (x <= front + look)
-    if not inside.any():
-        return math.inf
-    return max(0.0, float(x[inside].min()) - front)
-
-
-def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndarray, front: float,
-                half_width: float, margin: float, front_band: bool) -> int | None:
-    """Index of the first pose (``px``, ``py``, ``pth`` in the robot frame) at which the footprint touches a point.
-
-    The footprint is ``|x| <= front``, ``|y| <= half_width + margin``: the
-    margin widens the way ahead, as the strip of :func:`path_distance` does.
-    A point beside or behind the robot at the start (``x < front - 0.05``
-    with ``front_band``, else any point within the grown footprint) is being
-    passed, not driven at: it counts only when the body itself
-    (``|y| <= half_width``) would reach it, as a tight arc's swinging tail
-    can. With ``front_band`` a point inside just behind the front edge is
-    touched at once. None when nothing is touched.
-    """
-    x, y = points
-    grown = half_width + margin
-    start_in = (np.abs(y) <= grown) & (np.abs(x) <= front)
-    if front_band and (start_in & (x >= front - 0.05)).any():
-        return 0
-    passed = (x < front - 0.05) if front_band else start_in
-    c, s = np.cos(pth)[:, None], np.sin(pth)[:, None]
-    dx, dy = x[None, :] - px[:, None], y[None, :] - py[:, None]
-    u, v = c * dx + s * dy, c * dy - s * dx  # each point in the footprint's frame at each pose
-    along = np.abs(u) <= front
-    touched = np.where(passed[None, :], along & (np.abs(v) <= half_width), along & (np.abs(v) <= grown))
-    rows = touched.any(axis=1)
-    return int(np.argmax(rows)) if rows.any() else None
-
-
-#: m the ring of :func:`_ring` is widened by on each side: the two computations it bounds (the sweep's
-#: footprint frames, the ring's distances) err by under 1e-11 m for any turn radius a curvature of at
-#: least 0.01/m gives (100 m) on points within a few metres.
-RING_SLACK = 1e-3
-
-
-def _ring(x: np.ndarray, y: np.ndarray, curvature: float, front: float, grown: float) -> np.ndarray:
-    """Points that a footprint (``|x| <= front``, ``|y| <= grown``) moved along an arc of ``curvature`` can touch.
-
-    Each pose on the arc is the start pose turned about the turn centre
-    ``(0, 1/curvature)``, so a point is touched at some pose only if its
-    distance from the centre is one the footprint has from it: between
-    ``|r| - grown`` (0 when the centre lies within, or within 1 cm of, the
-    footprint's width) and ``hypot(front, |r| + grown)``, widened by
-    :data:`RING_SLACK`. A superset of the touched points: the exact test is
-    :func:`first_touch`'s.
-    """
-    r = 1.0 / curvature
-    inner = abs(r) - grown
-    inner = inner - RING_SLACK if inner > 0.01 else 0.0
-    outer = math.hypot(front, abs(r) + grown) + RING_SLACK
-    dy = y - r
-    rho2 = x * x + dy * dy
-    return (rho2 >= inner * inner) & (rho2 <= outer * outer)
-
-
-def arc_distance(points: np.ndarray, curvature: float, front: float, half_width: float, margin: float,
-                 look: float, step: float = 0.02) -> float:
-    """m the reference point travels along an arc of ``curvature`` (1/m, positive left) before the footprint touches a point.
-
-    The footprint (:func:`first_touch`) is moved along the arc up to
-    ``look``, in steps that move no corner more than ``step`` m; ``inf`` when
-    nothing is touched. Nearly straight arcs (radius over 100 m) are the
-    strip of :func:`path_distance`.
-    """
-    if abs(curvature) < 0.01:
-        return path_distance(points, front, half_width + margin, look)
-    x, y = points
-    # Fast path: most arcs asked for touch nothing (an aisle's plant lines lie beside the sweep), and the
-    # exact sweep below costs ~30 us. The footprint moved along the arc is turned about the turn centre,
-    # so only points in the ring it covers about that centre can be touched; the ring is widened by
-    # RING_SLACK, far beyond the float error of either computation, so the points left out are never
-    # touched and the sweep over the rest finds the same first pose (tests/behaviours/plain_leaves.py).
-    ring = _ring(x, y, curvature, front, half_width + margin)
-    if not ring.any():
-        return math.inf
-    reach = look + math.hypot(front, half_width + margin)
-    near = (x * x + y * y <= reach * reach) & ring
-    if not near.any():
-        return math.inf
-    # Sampled rather than solved: the footprint's edges against each point's circle about the turn
-    # centre is four cases per point; a few hundred points by a few dozen poses is one numpy pass.
-    # The step is the farthest corner's: on a tight arc the tail swings faster than the middle goes.
-    step /= 1.0 + abs(curvature) * math.hypot(front, half_width + margin)
-    d = np.arange(0.0, look + 0.5 * step, step)
-    th = curvature * d
-    i = first_touch(points[:, near], np.sin(th) / curvature, (1.0 - np.cos(th)) / curvature, th,
-                    front, half_width, margin, front_band=True)
-    return math.inf if i is None else float(d[i])
-
-
-def pivot_distance(points: np.ndarray, direction: float, front: float, half_width: float, margin: float,
-                   look: float, step: float = 0.02) -> float:
-    """rad a pivot (``direction`` > 0: left) turns before the footprint (:func:`first_touch`) touches a point.
-
-    ``inf`` when nothing is touched within ``look`` rad.
-    """
-    x, y = points
-    reach = math.hypot(front, half_width + margin)
-    near = x * x + y * y <= reach * reach
-    if not near.any():
-        return math.inf
-    step /= math.hypot(front, half_width + margin)  # rad: no corner moves more than ``step`` m
-    th = math.copysign(1.0, direction) * np.arange(0.0, look + 0.5 * step, step)
-    zero = np.zeros_like(th)
-    i = first_touch(points[:, near], zero, zero, th, front, half_width, margin, front_band=False)
-    return math.inf if i is None else float(abs(th[i]))
-
-
-def pivot_clearance(points: np.ndarray, radius: float) -> float:
-    """m from the circle of ``radius`` the footprint sweeps in a full turn on the spot to the nearest point (negative: inside)."""
-    x, y = points
-    if x.size == 0:
-        return math.inf
-    return float(np.sqrt((x * x + y * y).min())) - radius
+__all__ = ["ObstacleStop", "path_distance", "first_touch", "arc_distance", "pivot_distance", "pivot_clearance",
+           "RING_SLACK"]
 
 
 class ObstacleStop(Leaf):

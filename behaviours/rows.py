@@ -1,13 +1,13 @@
-"""Row following on fitted plant lines: fit the lines either side, steer on them, tell a row end from a gap.
+"""Row following on the plant lines: find them once per scan, steer on the aisle's, tell a row end from a gap.
 
-``fit_rows`` fits the plant line on each side of the robot from the scan
-points (scan.py) as two parallel lines (one shared slope, least squares)
-with outlier rejection: points farther than ``tolerance`` from the fitted
-line are dropped and the fit repeated, so a stray return, a plant leaning
-out or the far side of a gap does not pull it. Single plants with missing
-ones are fine: a line is many points, not one feeler.
+``FitRows`` runs rowpilot's one plant-line finder (``estimation/plantlines.py``)
+on the fresh scan points (scan.py) once per scan and writes what it found
+for every leaf that needs lines: all the lines (``/rows/lines``, the
+localiser and the headland turn read them) and the aisle the robot is in,
+the nearest line either side (``/rows/fit``, the row follower's).
 
-A gap is not a row end: with one side missing the fit goes on with the
+A gap is not a row end: a line is every point in line with it, on both
+sides of a gap, and with one side missing the aisle's middle comes from the
 other line and the aisle width measured so far. A row end is not missed:
 both lines end (their farthest points are behind the robot) and nothing is
 seen in the side bands ahead, where a gap's far side would be (the LIDAR
@@ -17,222 +17,58 @@ reaches 3 m; gaps of up to 2.5 m are seen across).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
 from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.plantlines import NO_AISLE, NO_LINES, AisleFit, PlantLines, aisle, find_lines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+from rowpilot.estimation.steering import LATERAL_GAIN, HEADING_GAIN, steer_rate
 
-
-class RowFit(NamedTuple):
-    """The plant lines either side, in the robot frame (m; x ahead, y left)."""
-
-    slope: float | None  # dy/dx of both lines; positive: the rows point left of the robot's heading
-    left: float | None  # y of the left line at x = 0 (None: not seen)
-    right: float | None  # y of the right line at x = 0
-    left_end: float | None  # x of the farthest left-line point ahead
-    right_end: float | None
-    ahead: int  # points in the side bands ahead of the robot beyond reach of the fit or past the ends
-    width: float  # the aisle width measured so far (left - right), m
-
-    @property
-    def heading(self) -> float:
-        """The rows' direction in the robot frame, rad (the robot's heading error is minus this)."""
-        return 0.0 if self.slope is None else math.atan(self.slope)
-
-    def middle(self) -> float | None:
-        """y of the aisle's middle at x = 0, from both lines or from one and the measured width."""
-        if self.left is not None and self.right is not None:
-            return 0.5 * (self.left + self.right)
-        if self.left is not None:
-            return self.left - 0.5 * self.width
-        if self.right is not None:
-            return self.right + 0.5 * self.width
-        return None
-
-
-NO_FIT = RowFit(None, None, None, None, None, 0, 0.9)
-
-
-def _fit_once(x: np.ndarray, y: np.ndarray, side: np.ndarray, min_span: float
-              ) -> tuple[float, np.ndarray, np.ndarray] | None:
-    """Two parallel lines by least squares: (slope, intercept per side, points per side); None if degenerate.
-
-    ``side`` is 0 (left) or 1 (right) per point. Only a side whose points
-    span ``min_span`` m along x sets the slope (a short stub, a crate's side,
-    says little about the direction); None when neither does. Vectorised over
-    both sides (bincount sums): a fit is a dozen numpy calls, however many points.
-    """
-    n1 = int(np.count_nonzero(side))
-    fit = _fit_sides(x, y, side, min_span, len(side) - n1, n1)
-    return None if fit is None else fit[:3]
-
-
-def _fit_sides(x: np.ndarray, y: np.ndarray, side: np.ndarray, min_span: float, n0: int, n1: int
-               ) -> tuple[float, np.ndarray, np.ndarray, float, float] | None:
-    """:func:`_fit_once` given the points per side (``n0`` left, ``n1`` right), and each side's span along x.
-
-    The same floats as the plain formulation (``tests/behaviours/plain_pose.py``):
-    the same bincount sums and dot products of the same arrays, the spans as
-    max - min; a side's points are a slice, not a mask, when the left ones
-    come first (the table's angle order).
-    """
-    n = np.array((n0, n1), dtype=float)
-    safe = np.array((max(n0, 1), max(n1, 1)), dtype=float)
-    mx = np.bincount(side, x, 2) / safe
-    my = np.bincount(side, y, 2) / safe
-    dx, dy = x - mx[side], y - my[side]
-    if n1 == 0 or n0 == 0:
-        sides = (x, None) if n1 == 0 else (None, x)
-    elif side[n0 - 1] == 0 and side[n0] == 1 and not np.count_nonzero(side[:n0]):
-        sides = (x[:n0], x[n0:])  # left points first: the left n0 are all left, the rest all right
-    else:
-        neg = side.astype(bool)
-        sides = (x[~neg], x[neg])
-    spans = [float(np.maximum.reduce(xs)) - float(np.minimum.reduce(xs)) if xs is not None else 0.0 for xs in sides]
-    long0, long1 = spans[0] >= min_span, spans[1] >= min_span
-    if not (long0 or long1):
-        return None
-    if long0 and long1:
-        sxx = float(dx @ dx)  # every point counts: dx itself, not a full mask's copy (the same values)
-        sxy = dx @ dy
-    else:
-        w = np.array((long0, long1))[side]
-        dxw = dx[w]
-        sxx = float(dxw @ dxw)
-        sxy = dxw @ dy[w]
-    if sxx <= 1e-6:
-        return None
-    slope = float(sxy) / sxx
-    return slope, my - slope * mx, n, spans[0], spans[1]
-
-
-def fit_rows(
-    points: np.ndarray,
-    width: float,
-    near: float = 0.2,
-    far: float = 0.8,
-    reach: float = 1.5,
-    min_points: int = 6,
-    tolerance: float = 0.05,
-    iterations: int = 2,
-    min_span: float = 0.6,
-    prior: RowFit | None = None,
-    gate: float = 0.08,
-) -> RowFit:
-    """Fit the left and right plant lines to robot-frame ``points`` ((2, n), m).
-
-    Points with ``near <= |y| <= far`` and ``|x| <= reach`` are the
-    candidates; each side needs ``min_points``. The first fit uses them all;
-    each of ``iterations`` refits drops the points farther from their line
-    than a tolerance that shrinks to ``tolerance`` (3x, then 1x), so a far
-    outlier cannot hold the first fit away from the line. A line needs points
-    spanning ``min_span`` m along x to be fitted at all: what remains beside
-    the robot past a bed end, or an object's side, is no line to steer on. ``width`` is the
-    aisle width to report (the caller's running measure). ``ahead`` counts
-    band points beyond ``reach`` ahead, where a row that goes on after a gap shows.
-    With a ``prior`` (the last fit: the robot moves a few cm between two),
-    a side it saw takes only the points within ``gate`` of that line: a crate
-    or a leaning plant a hand's width off the line never enters the fit.
-
-    Written for speed with the same floats as the plain formulation
-    (``tests/behaviours/plain_pose.py``): a refit of the points the last one
-    kept whole is that fit again, so it is not done twice (most refits).
-    """
-    px, py = x, y = points
-    ay = np.abs(y)
-    band = ay >= near
-    band &= ay <= far
-    ahead = int(np.count_nonzero(band & (x > reach)))
-    sel = np.abs(x) <= reach
-    sel &= band
-    within = sel  # the gate below narrows ``within`` too (the same array): the line ends use the gated points
-    if prior is not None and prior.slope is not None:
-        t = y - prior.slope * x
-        if prior.left is not None and prior.right is not None and near > 0:
-            # Every band point is on one side (|y| >= near > 0): one gate, each point against its side's line.
-            sel &= np.abs(t - np.where(y > 0, prior.left, prior.right)) <= gate
-        else:
-            for c, on_side in ((prior.left, y > 0), (prior.right, y < 0)):
-                if c is not None:
-                    sel &= ~on_side | (np.abs(t - c) <= gate)
-    x, y = x[sel], y[sel]
-    side = (y < 0).astype(np.intp)
-    fit = None
-    tolerances = [3.0 * tolerance] + [tolerance] * max(0, iterations - 1)
-    fresh = True  # the points changed since the last fit
-    for i in range(iterations + 1):
-        if fresh:
-            n1 = int(np.count_nonzero(side))
-            n0 = len(side) - n1
-            if max(n0, n1) < min_points:
-                return RowFit(None, None, None, None, None, ahead, width)
-            # A side with too few points is left out of the fit.
-            if min(n0, n1) < min_points:
-                keep = side == (0 if n0 >= min_points else 1)
-                x, y, side = x[keep], y[keep], side[keep]
-                n0, n1 = (n0, 0) if n0 >= min_points else (0, n1)
-            fit = _fit_sides(x, y, side, min_span, n0, n1)
-            if fit is None:
-                return RowFit(None, None, None, None, None, ahead, width)
-        if i == iterations:
-            break
-        slope, cs = fit[0], fit[1]
-        keep = np.abs(y - slope * x - cs[side]) <= tolerances[i]
-        fresh = np.count_nonzero(keep) < len(keep)
-        if fresh:
-            x, y, side = x[keep], y[keep], side[keep]
-    assert fit is not None
-    slope, cs, n, span0, span1 = fit
-    used = [n[0] >= min_points and span0 >= min_span, n[1] >= min_points and span1 >= min_span]
-    if not any(used):
-        return RowFit(None, None, None, None, None, ahead, width)
-    lines = [float(cs[0]) if used[0] else None, float(cs[1]) if used[1] else None]
-    # A line's end: the farthest point on it (within tolerance), short stubs past a gap included:
-    # the last plants of a line are part of the row even when too few to fit.
-    ends: list[float | None] = [None, None]
-    off = None
-    for k, sign in ((0, 1.0), (1, -1.0)):
-        c = lines[k] if lines[k] is not None else (lines[1 - k] + sign * width if lines[1 - k] is not None else None)
-        if c is None:
-            continue
-        if off is None:
-            off = py - slope * px
-        on = np.abs(off - c) <= tolerance
-        on &= within
-        if on.any():
-            end = float(np.maximum.reduce(px[on]))
-            ends[k] = end if lines[k] is not None or end > float(x[side == 1 - k].max()) else None
-    return RowFit(slope, lines[0], lines[1], ends[0], ends[1], ahead, width)
+__all__ = ["FitRows", "FollowRow", "RowEnded", "AisleFit", "NO_AISLE", "steer_rate"]
 
 
 class FitRows(Leaf):
-    """Fit the plant lines either side from the scan points, when the points are new.
+    """Find the plant lines in the scan points, once per scan: all of them, and the aisle's either side.
 
-    Keeps a running measure of the aisle width (``left - right`` of the fits
-    that see both lines, averaged with weight ``width_gain``), so one line
-    plus the measured width still gives the aisle's middle. ``band``
-    (``near..far`` across) is wide enough for aisles 0.6–1.5 m and does not
-    reach the next bed's far plant line.
+    The finder searches the rows' direction ``search`` degrees either side of
+    where it was last scan, turned back by the turn the goals asked since
+    (``RobotModel.motion``); with no line found it searches twice as wide,
+    up to ``max_search``. The aisle is the nearest line either side
+    ``near..far`` m across (wide enough for aisles 0.6-1.5 m, short of the
+    next bed's far line). It keeps a running measure of the aisle width
+    (``left - right`` of the fits that see both lines, averaged with weight
+    ``width_gain``), so one line plus the measured width still gives the
+    aisle's middle.
 
-    Reads: ``points``, ``time``. Writes: ``fit`` (RowFit). Returns: SUCCESS.
+    Reads: ``points``, ``time``, ``goals``. Writes: ``lines`` (PlantLines),
+    ``fit`` (AisleFit). Returns: SUCCESS.
 
     Args:
-        near: m; points nearer the robot's axis are not plant-line points.
-        far: m; points farther across are another bed's lines.
-        reach: m ahead and behind the robot that the fit uses.
-        min_points: points a side needs to be fitted.
-        tolerance: m; points farther from a fitted line are outliers.
+        near: m; nearer the robot's axis no line is the aisle's.
+        far: m; farther across the lines are another bed's.
+        reach: m ahead beyond which points in the side bands say the row goes on.
+        min_points: points an aisle line needs to be steered on.
+        tolerance: m; points farther from a line are not its.
         width: m, the aisle width assumed until both lines have been seen.
         width_gain: weight of each new width measurement in the running mean.
+        search: degrees searched either side of the tracked direction of the rows.
+        max_search: degrees searched either side once the lines are lost.
     """
 
-    INPUT_PORTS = {"points": PortInformation(np.ndarray), "time": PortInformation(float)}
-    OUTPUT_PORTS = {"fit": PortInformation(RowFit)}
-    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "fit": keys.ROW_FIT}
+    INPUT_PORTS = {
+        "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (ScanPoints')"),
+        "time": PortInformation(float, description="clock time of the points, s: a new value is a new scan"),
+        "goals": PortInformation(Goals, description="the goals of the last tick: the turn since the last scan"),
+    }
+    OUTPUT_PORTS = {
+        "lines": PortInformation(PlantLines, description="every plant line of the scan and their direction"),
+        "fit": PortInformation(AisleFit, description="the aisle's plant line either side of the robot, m"),
+    }
+    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "goals": keys.GOALS,
+              "lines": keys.ROW_LINES, "fit": keys.ROW_FIT}
 
     def __init__(
         self,
@@ -244,30 +80,51 @@ class FitRows(Leaf):
         tolerance: float = 0.05,
         width: float = 0.9,
         width_gain: float = 0.05,
+        search: float = 6.0,
+        max_search: float = 24.0,
+        robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Fit rows")
         if not 0 <= near < far or reach <= 0 or min_points < 2 or tolerance <= 0 or not 0 < width_gain <= 1:
             raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2, tolerance > 0, 0 < width_gain <= 1")
+        if not 0 < search <= max_search <= 45:
+            raise ValueError("need 0 < search <= max_search <= 45 degrees")
         self.near, self.far, self.reach = near, far, reach
         self.min_points, self.tolerance = min_points, tolerance
         self.width0, self.width_gain = width, width_gain
+        self.search, self.max_search = math.radians(search), math.radians(max_search)
+        self.robot = robot
+        self.across = robot.lidar.range + 1.0  # m the histogram reaches across: every point of the scan
 
     def setup(self, **kwargs: object) -> None:
         self.width = self.width0
         self._measured = False
-        self._time = None
-        self._prior: RowFit | None = None
-        self.bb.fit = NO_FIT._replace(width=self.width)
+        self._time: float | None = None
+        self._prior = 0.0  # the rows' direction in the robot frame: along the robot at the start
+        self._searching = self.max_search
+        self.bb.lines = NO_LINES
+        self.bb.fit = NO_AISLE._replace(width=self.width)
 
     def update(self) -> Status:
         bb = self.bb
         t = bb.time
         if t == self._time:
             return SUCCESS
+        if self._time is not None and t > self._time:
+            try:
+                rate = self.robot.motion(bb.goals)[1]
+            except KeyError:  # no goals yet
+                rate = 0.0
+            self._prior = math.remainder(self._prior - rate * (t - self._time), math.pi)
         self._time = t
-        fit = fit_rows(bb.points, self.width, self.near, self.far, self.reach, self.min_points, self.tolerance,
-                       prior=self._prior)
-        self._prior = fit if fit.slope is not None else None
+        points = bb.points
+        found = find_lines(points, self._prior, self._searching, math.radians(2.0), t,
+                           tolerance=self.tolerance, reach=self.across)
+        if found.found:
+            self._prior, self._searching = found.direction, self.search
+        else:
+            self._searching = min(self.max_search, 2 * self._searching)
+        fit = aisle(found, points, self.width, self.near, self.far, self.min_points, reach=self.reach)
         if fit.left is not None and fit.right is not None:
             w = fit.left - fit.right
             if not self._measured:
@@ -275,18 +132,11 @@ class FitRows(Leaf):
             else:
                 self.width += self.width_gain * (w - self.width)
             fit = fit._replace(width=self.width)
+        bb.lines = found
         bb.fit = fit
         m = fit.middle()
         self.feedback_message = "no line" if m is None else f"middle {m:+.3f} m, heading {math.degrees(fit.heading):+.1f} deg"
         return SUCCESS
-
-
-def steer_rate(fit: RowFit, lateral_gain: float, heading_gain: float) -> float:
-    """rad/s to turn to hold the aisle's middle: ``lateral_gain * middle + heading_gain * heading``."""
-    m = fit.middle()
-    if m is None:
-        return 0.0
-    return lateral_gain * m + heading_gain * fit.heading
 
 
 class FollowRow(Leaf):
@@ -310,16 +160,16 @@ class FollowRow(Leaf):
         max_turning: the largest turning goal it asks.
     """
 
-    INPUT_PORTS = {"fit": PortInformation(RowFit)}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1, forward 0..1")}
     WIRING = {"fit": keys.ROW_FIT, "goals": keys.GOALS}
 
     def __init__(
         self,
         name: str | None = None,
         forward: float = 1.0,
-        lateral_gain: float = 5.6,
-        heading_gain: float = 2.0,
+        lateral_gain: float = LATERAL_GAIN,
+        heading_gain: float = HEADING_GAIN,
         max_turning: float = 0.5,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
@@ -367,7 +217,8 @@ class RowEnded(Leaf):
         min_ahead: band points ahead that mean the row goes on.
     """
 
-    INPUT_PORTS = {"fit": PortInformation(RowFit), "blocked": PortInformation(bool)}
+    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')"),
+                   "blocked": PortInformation(bool, description="ObstacleStop stopped the motion asked (last tick)")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"fit": keys.ROW_FIT, "blocked": keys.OBSTACLE_BLOCKED}
 

@@ -1,4 +1,4 @@
-"""The harness behind benchmarks/leaves.py and benchmarks/localise.py: leaves' CPU a tick, fast paths against plain.
+"""The harness behind benchmarks/leaves.py: leaves' CPU a tick, fast paths against plain.
 
 Runs ``trees/field_mission.yaml`` on the default field at 100 Hz for
 ``--duration`` simulated seconds in a fresh process per run, and times each

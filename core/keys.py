@@ -77,14 +77,20 @@ HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: se
 # The field mission (trees/field_mission.yaml): scan points, plant lines, headland turns, obstacles
 SCAN_POINTS = _k("/scan/points", "numpy float64[2, n]", "field mission: fresh LIDAR points in the robot frame, m (x ahead, y left), de-skewed")
 SCAN_TIME = _k("/scan/time", "float", "field mission: clock time /scan/points was computed at")
-ROW_FIT = _k("/rows/fit", "RowFit", "field mission: the plant lines either side fitted from the scan (rows.py)")
+ROW_LINES = _k("/rows/lines", "PlantLines(direction, lines, time, found)", "field mission: every plant line of the "
+               "last scan (the one finder, estimation/plantlines.py): their direction in the robot frame and each line's "
+               "offset, points and extent, m")
+ROW_FIT = _k("/rows/fit", "AisleFit", "field mission: the aisle's plant line either side of the robot, from /rows/lines (rows.py)")
 FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END", ("FOLLOW", "TURN", "END"))
 FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in the field, 0 = find the last from the scan")
+FIELD_LANE = _k("/field/lane", "float", "field mission parameter: m from the bed ends to the middle of the headland lane a turn drives along")
 FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
-TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
+TURN_POSE = _k("/turn/pose", "HeadlandPose(s, c, psi)", "field mission: the robot in the headland frame: s m out of the bed ends, c m left of the aisle left, heading psi rad")
+TURN_MAP = _k("/turn/map", "HeadlandMap(side, width, lines, target, found, last, started)", "field mission: what the headland turn knows of the field: the side it turns to, the plant lines across, the next aisle's middle (estimation/headland.py)")
+TURN_LANE = _k("/turn/lane", "float", "field mission: m from the bed ends the headland turn drives along now (the usual lane, or a detour past an obstacle)")
 OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from rowpilot.core.freshness import STALE_AFTER, fresh_mask
 
-__all__ = ["table_points"]
+__all__ = ["table_points", "window_median"]
 
 _ANGLES = np.radians(np.arange(360, dtype=float))
 _COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
@@ -50,3 +50,9 @@ def table_points(
         c, s = np.cos(turn), np.sin(turn)
         x, y = c * x - s * y, s * x + c * y
     return np.vstack((x, y))
+
+
+def window_median(table: Any, angle: int, spread: int) -> int:
+    """The median of the table entries ``angle - spread .. angle + spread`` (degrees, wrapping)."""
+    values = sorted(int(table[(angle + d) % 360]) for d in range(-spread, spread + 1))
+    return values[len(values) // 2]

@@ -47,7 +47,6 @@ MODULES: dict[str, str] = {
     "rowpilot.core.wire.lidar_ascii": "core/wire/lidar_ascii.py",
     "rowpilot.core.freshness": "core/freshness.py",
     "rowpilot.estimation.odometry": "estimation/odometry.py",
-    "rowpilot.estimation.rowfit": "estimation/rowfit.py",
     "rowpilot.behaviours.lidar_table": "behaviours/lidar_table.py",
 }
 #: mypyc's shared library of the group (its runtime and every module's code): rowpilot/native__mypyc.*.so

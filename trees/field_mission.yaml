@@ -1,8 +1,9 @@
 # The field mission: every aisle of the field, no contact, closed loop on
 # what the LIDAR sees. The original (mission.yaml) steers on nine 1-degree
 # feelers and cannot turn; this one fits the plant lines from the whole
-# fresh scan (ScanPoints, FitRows), follows the aisle on them, turns in the
-# headland closed loop on the bed ends and plant lines (HeadlandTurn),
+# fresh scan (ScanPoints, FitRows: one line finder, once a scan), follows the
+# aisle on them, turns in the headland closed loop on the bed ends and plant
+# lines (field_turn.yaml),
 # stops short of anything in its path (ObstacleStop) and stops in the
 # headland after the last aisle. Idle is the original's: it stops the robot
 # for armBusy, batteryDead, obstacleWhileTurning and every safety fault.
@@ -14,6 +15,7 @@ initial:
   rows_picked: 0        # aisles driven to their end (a row picked is an aisle picked)
   field/aisles: 0       # aisles in the field; 0: the last is found from the scan (no next bed)
   field/headland: 1.5   # m of headland beyond the bed ends it may use to pass an obstacle
+  field/lane: 0.5       # m from the bed ends to the middle of the lane a headland turn drives along
   field/aisles_done: 0
 
 tree:

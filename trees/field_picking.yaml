@@ -3,7 +3,7 @@
 # switch on /field/state per state:
 #   FOLLOW  steer on the fitted plant lines until both lines end behind the
 #           robot and nothing ahead says the row goes on (a gap is not an end)
-#   TURN    the closed-loop headland turn (HeadlandTurn, phases in
+#   TURN    the closed-loop headland turn (field_turn.yaml, phases in
 #           /turn/phase); inside the next aisle: flip the turn, FOLLOW;
 #           no next aisle: END
 #   END     the field's end: stand in the headland
@@ -27,10 +27,10 @@ tree:
               - {leaf: Set, key: turn/phase, value: START}
             goto: TURN
         TURN:
-          selector: Turned?
-          children:
-            - sequence: Into the next aisle
-              children: [{leaf: HeadlandTurn}, {leaf: FlipNextTurn}, {goto: FOLLOW}]
-            - sequence: The field's end
-              children: [{leaf: Check, key: turn/phase, value: END}, {goto: END}]
+          - subtree: field_turn.yaml     # RUNNING while it turns; SUCCESS once in a phase's end
+          - when: {leaf: Check, key: turn/phase, value: DONE}   # inside the next aisle
+            do: {leaf: FlipNextTurn}
+            goto: FOLLOW
+          - when: {leaf: Check, key: turn/phase, value: END}    # no next aisle: the field's end
+            goto: END
         END: {leaf: SetGoals, turning: 0.0, forward: 0.0}

@@ -21,7 +21,8 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from rowpilot.behaviours import homing, obstacles, turning
+from rowpilot.behaviours import homing, obstacles
+from rowpilot.estimation import footprint
 from rowpilot.core import keys
 from rowpilot.core.io import BufferSource
 from rowpilot.behaviours.lidar import LidarIn
@@ -49,9 +50,7 @@ def plain(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
     monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
     monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
-    monkeypatch.setattr(turning, "find_lines", plain_leaves.find_lines)
-    monkeypatch.setattr(turning.HeadlandTurn, "_correct", plain_leaves.headland_correct)
-    monkeypatch.setattr(homing.FollowRoute, "_blocked", plain_leaves.follow_route_blocked)
+    monkeypatch.setattr(footprint.TableWay, "blocked", plain_leaves.table_way_blocked)
 
 
 def simulate(field_file: Path, seconds: float,
@@ -85,7 +84,7 @@ def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, fl
 # aisle (ObstacleStop stops the robot at 27 s).
 CASES = [
     ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
-    ("default.yaml", 82.0, None, "ENTER: s"),
+    ("default.yaml", 82.0, None, "to the next aisle"),
     ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
 ]
 # A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
@@ -172,13 +171,13 @@ def test_the_ring_holds_every_point_of_the_footprint_at_every_pose(k: float, sig
     px, py = math.sin(th) / curvature, (1.0 - math.cos(th)) / curvature
     c, s = math.cos(th), math.sin(th)
     x, y = px + c * uu - s * vv, py + s * uu + c * vv
-    assert obstacles._ring(x, y, curvature, front, grown).all()
+    assert footprint._ring(x, y, curvature, front, grown).all()
 
 
 def test_an_arc_whose_ring_is_empty_touches_nothing_and_one_that_hits_is_measured() -> None:
     # In the aisle the plant lines within reach lie outside the ring of a gentle arc: nothing to sweep.
     near = AISLE[:, np.hypot(AISLE[0], AISLE[1]) <= 0.43 + math.hypot(0.3, 0.29)]
-    assert near.shape[1] > 20 and not obstacles._ring(near[0], near[1], 0.2, 0.3, 0.29).any()
+    assert near.shape[1] > 20 and not footprint._ring(near[0], near[1], 0.2, 0.3, 0.29).any()
     assert math.isinf(obstacles.arc_distance(AISLE, 0.2, 0.3, 0.25, 0.04, 0.43))
     # A post on the arc is inside it, and measured as the plain sweep measures it.
     a = np.linspace(0, 2 * math.pi, 24, endpoint=False)
@@ -324,64 +323,6 @@ def test_a_believed_scan_is_taken_as_its_steady_run(direction: int) -> None:
     assert steady == 2 and rest == [] and not d.proof.locked and d.proof.breaks == 1
 
 
-# --- HeadlandTurn: the plant lines of a scan in fewer numpy calls ---------------------------------------------
-
-@st.composite
-def across_positions(draw: st.DrawFn) -> np.ndarray:
-    """``c`` of bed-side points: lines of points (some a plant apart, some merging), scatter, and values on a
-    coarse grid so that histogram bins tie."""
-    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
-    parts = [rng.uniform(-3.0, 3.0, draw(st.integers(0, 30)))]
-    for _ in range(draw(st.integers(0, 8))):
-        parts.append(rng.normal(draw(st.floats(-3.0, 3.0)), draw(st.sampled_from((0.0, 0.005, 0.02, 0.05))),
-                                draw(st.integers(0, 60))))
-    c = np.concatenate(parts)
-    if draw(st.booleans()):
-        c = np.round(c / 0.03) * 0.03 + draw(st.sampled_from((0.0, 0.015)))
-    return c
-
-
-@settings(max_examples=400, deadline=None)
-@given(across_positions(), st.sampled_from(((0.03, 5, 0.25), (0.05, 3, 0.1), (0.02, 8, 0.4))))
-def test_find_lines_finds_the_plain_lines(c: np.ndarray, params: tuple[float, int, float]) -> None:
-    assert turning.find_lines(c, *params) == plain_leaves.find_lines(c, *params)
-
-
-@st.composite
-def headland_scans(draw: st.DrawFn) -> tuple[np.ndarray, tuple[float, float, float], list[float]]:
-    """A scan at a bed end of the test field (robot in the headland or at an aisle's mouth, any heading), the
-    turn's pose estimate near the truth, and a map of lines near the scan's (or none)."""
-    gaps = draw(st.sampled_from((None, {2: [(8.5, 10.0)]}, {1: [(9.0, 9.6)], 4: [(9.7, 10.0)]})))
-    x, y = draw(st.floats(9.3, 11.0)), draw(st.floats(-3.0, 0.5))
-    heading = draw(st.floats(-200.0, 200.0))
-    points = segment_points(field_lines(gaps=gaps), x, y, heading, step=draw(st.sampled_from((0.03, 0.06))),
-                            noise=draw(st.sampled_from((0.0, 0.005, 0.02))), seed=draw(st.integers(0, 1000)))
-    pose = (draw(st.floats(-0.6, 1.5)), draw(st.floats(-1.0, 1.0)), math.radians(heading) + draw(st.floats(-0.1, 0.1)))
-    lines = [draw(st.floats(-4.0, 4.0)) for _ in range(draw(st.integers(0, 8)))]
-    return points, pose, lines
-
-
-@settings(max_examples=300, deadline=None)
-@given(headland_scans())
-def test_a_headland_correction_moves_the_pose_and_map_as_the_plain_one(
-        scan: tuple[np.ndarray, tuple[float, float, float], list[float]]) -> None:
-    points, (s, c, psi), lines = scan
-    fast, slow = turning.HeadlandTurn(), turning.HeadlandTurn()
-    for leaf in (fast, slow):
-        leaf.s, leaf.c, leaf.psi, leaf.map = s, c, psi, sorted(lines)
-    fast._correct(points)
-    plain_leaves.headland_correct(slow, points)
-    assert (fast.s, fast.c, fast.psi, fast.map) == (slow.s, slow.c, slow.psi, slow.map)
-    corrected.append((fast.s, fast.c, fast.psi) != (s, c, psi))
-
-
-corrected: list[bool] = []
-
-
-def test_the_headland_test_reached_corrections() -> None:
-    assert sum(corrected) > 10, "the generated scans seldom moved the pose: they test little"
-
-
 # --- FollowRoute: only the angles whose distance could be in the way --------------------------------------
 
 @st.composite
@@ -427,7 +368,7 @@ def test_follow_route_is_blocked_when_the_plain_test_says_so(case: tuple[dict[st
                               robot=RobotModel(length=params["length"], width=params["width"]))
     LeafHarness(leaf, {keys.LIDAR_TABLE: table, keys.LIDAR_STAMPS: stamps}, bindings={"clock": lambda: now})
     got = leaf._blocked(now, direction)
-    assert got == plain_leaves.follow_route_blocked(leaf, now, direction)
+    assert got == plain_leaves.table_way_blocked(leaf.way, table, stamps, now, direction)
     blocked_seen.append(got)
 
 

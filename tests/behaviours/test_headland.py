@@ -1,4 +1,4 @@
-"""The headland leaves: table windows, plant-line fitting, the arc and the phase timer."""
+"""The opt-in headland leaves: table windows, line following on the one finder, the arc and the phase timer."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.headland import ArcGoals, FollowLines, PhaseTimer, TableBeyond, fit_side_lines, window_median
+from rowpilot.behaviours.headland import ArcGoals, FollowLines, PhaseTimer, TableBeyond
+from rowpilot.estimation.scan import window_median
 from rowpilot.behaviours.testing import LeafHarness, Status
 
 MAX = 3000
@@ -107,18 +108,7 @@ def test_table_beyond_rejects_bad_angles() -> None:
         TableBeyond(angles=[])
 
 
-# -- fit_side_lines and FollowLines ---------------------------------------------------
-
-def test_the_fit_finds_both_lines_and_the_slope() -> None:
-    m, left, right = fit_side_lines(aisle_table(y=0.1, heading_deg=5.0), MAX, 0.2, 0.8, 1.5, 8)
-    assert m == pytest.approx(math.tan(math.radians(-5.0)), abs=0.01)
-    assert left is not None and right is not None
-    assert (left + right) / 2 == pytest.approx(-0.1 / math.cos(math.radians(5.0)), abs=0.01)
-
-
-def test_the_fit_sees_nothing_in_open_ground() -> None:
-    assert fit_side_lines(np.full(360, MAX), MAX, 0.2, 0.8, 1.5, 8) == (None, None, None)
-
+# -- FollowLines ------------------------------------------------------------------------
 
 def turning_of(table: np.ndarray, **kwargs) -> float:
     h = LeafHarness(FollowLines(**kwargs), {keys.LIDAR_TABLE: table})

@@ -1,4 +1,4 @@
-"""Row following on fitted plant lines: the fit, the steering, and row end versus gap."""
+"""Row following on the plant lines: FitRows (the one finder, once a scan), the steering, and row end versus gap."""
 
 from __future__ import annotations
 
@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.rows import NO_FIT, FitRows, FollowRow, RowEnded, RowFit, fit_rows
+from rowpilot.behaviours.rows import FitRows, FollowRow, RowEnded
 from rowpilot.behaviours.testing import LeafHarness, Status
+from rowpilot.core.values import Goals
+from rowpilot.estimation.plantlines import NO_AISLE as NO_FIT, AisleFit, aisle, find_lines
 
 from .field_points import field_lines, segment_points
 
@@ -18,38 +20,15 @@ def aisle_points(x: float, y: float = 0.0, heading_deg: float = 0.0, gaps=None, 
     return segment_points(field_lines(gaps=gaps, **kw), x, y, heading_deg, noise=noise)
 
 
-def test_fit_finds_both_lines_offset_and_heading() -> None:
-    fit = fit_rows(aisle_points(5.0, y=0.1, heading_deg=5.0), 0.9)
-    # 0.1 m left of the middle, turned 5 deg left: the middle is 0.1 m to the right, the rows point right.
-    assert fit.middle() == pytest.approx(-0.1 / math.cos(math.radians(5)), abs=0.01)
-    assert fit.heading == pytest.approx(math.radians(-5.0), abs=0.01)
-    assert fit.left - fit.right == pytest.approx(0.9 / math.cos(math.radians(5)), abs=0.02)
-
-
-def test_outliers_do_not_pull_the_fit() -> None:
-    pts = aisle_points(5.0)
-    stray = np.array([[0.5, 0.8, 1.0, -0.6, 1.2], [0.3, 0.35, 0.6, -0.28, -0.7]])  # leaves, a stalk, a crate corner
-    fit = fit_rows(np.hstack((pts, stray)), 0.9)
-    assert fit.left == pytest.approx(0.45, abs=0.01) and fit.right == pytest.approx(-0.45, abs=0.01)
-    assert fit.heading == pytest.approx(0.0, abs=0.005)
-
-
-def test_one_line_missing_uses_the_other_and_the_measured_width() -> None:
-    # aisle 0's lower plant line (line 2) has a gap longer than the fit's reach (1.5 m) each way
-    fit = fit_rows(aisle_points(5.0, y=0.05, gaps={2: [(3.3, 6.7)]}), 0.9)
-    assert fit.right is None and fit.left is not None
-    assert fit.middle() == pytest.approx(-0.05, abs=0.01)
-
-
-def test_no_line_no_fit() -> None:
-    fit = fit_rows(np.zeros((2, 0)), 0.9)
-    assert fit.middle() is None and fit.heading == 0.0
+def fit_rows(points, width: float) -> AisleFit:
+    return aisle(find_lines(points, 0.0), points, width)
 
 
 def test_fit_rows_measures_the_aisle_width() -> None:
     h = LeafHarness(FitRows(width=0.9), {keys.SCAN_POINTS: aisle_points(5.0, aisle=1.1), keys.SCAN_TIME: 1.0})
     h.tick()
     assert h.get(keys.ROW_FIT).width == pytest.approx(1.1, abs=0.02)
+    assert h.get(keys.ROW_LINES).found and len(h.get(keys.ROW_LINES).lines) >= 4  # every line, for the other leaves
     # one line only: the width measured is kept and gives the middle
     h.set_key(keys.SCAN_POINTS, aisle_points(5.0, aisle=1.1, gaps={2: [(2.0, 8.0)]}))
     h.set_key(keys.SCAN_TIME, 2.0)
@@ -58,7 +37,22 @@ def test_fit_rows_measures_the_aisle_width() -> None:
     assert fit.right is None and fit.middle() == pytest.approx(0.0, abs=0.02)
 
 
-def steer(fit: RowFit) -> float:
+def test_fit_rows_finds_once_a_scan_and_tracks_the_rows_as_the_robot_turns() -> None:
+    h = LeafHarness(FitRows(search=6.0), {keys.SCAN_POINTS: aisle_points(5.0), keys.SCAN_TIME: 1.0,
+                                           keys.GOALS: Goals(0.0, 0.0)})
+    h.tick()
+    first = h.get(keys.ROW_LINES)
+    h.set_key(keys.SCAN_POINTS, aisle_points(5.0, heading_deg=-20.0))  # turned 20 deg right since
+    h.tick()
+    assert h.get(keys.ROW_LINES) is first  # the same scan time: not found again
+    h.set_key(keys.SCAN_TIME, 2.0)
+    h.set_key(keys.GOALS, Goals(-0.2 / 1.25 / 1.0, 0.0))  # 0.2 rad/s right for the last second (20 deg is 0.35 rad)
+    h.tick()
+    # Only 6 deg searched either side of 11.5 deg (0.2 rad turned): the rows at 20 deg are found, tracked.
+    assert math.degrees(h.get(keys.ROW_LINES).direction) == pytest.approx(20.0, abs=0.5)
+
+
+def steer(fit: AisleFit) -> float:
     h = LeafHarness(FollowRow(), {keys.ROW_FIT: fit})
     assert h.tick() == Status.SUCCESS
     return h.get(keys.GOALS).turning

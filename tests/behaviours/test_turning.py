@@ -1,19 +1,26 @@
-"""HeadlandTurn: closed loop on the plant lines, into the next aisle's middle, whatever the tank does."""
+"""The headland turn (trees/field_turn.yaml over behaviours/turning.py): into the next aisle's middle, whatever the tank does."""
 
 from __future__ import annotations
 
 import math
+import textwrap
+from pathlib import Path
 
 import numpy as np
+import py_trees
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.rows import fit_rows
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.turning import HeadlandTurn, find_lines
+from rowpilot.behaviours.turning import DriveLane, EnterAisle, LastAisle, PassObstacle, PivotTo
 from rowpilot.core.values import Goals
+from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
+from rowpilot.estimation.plantlines import aisle, find_lines
+from rowpilot.trees import TREES_DIR, load_tree
 
 from .field_points import field_lines, segment_points
+
+STORAGE = py_trees.blackboard.Blackboard.storage
 
 
 class Clock:
@@ -23,126 +30,183 @@ class Clock:
         return self.t
 
 
-def drive_turn(next_turn: int = 1, aisle: float = 0.9, bed_width: float = 0.8, beds: int = 7, start_aisle: int = 0,
-               skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0, done: int = 0):
+def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int) -> py_trees.trees.BehaviourTree:
+    """FitRows (the one finder) and the field mission's headland turn, started at a row end."""
+    p = tmp_path / "turn.yaml"
+    p.write_text(textwrap.dedent(f"""
+        initial: {{next_turn: {next_turn}, field/aisles: {aisles}, field/aisles_done: {done},
+                   field/headland: 1.5, field/lane: 0.5, obstacle/ahead: 9.0, obstacle/blocked: false}}
+        tree:
+          sequence: Turn
+          children: [{{leaf: FitRows}}, {{subtree: {TREES_DIR / 'field_turn.yaml'}}}]
+        """))
+    loaded = load_tree(p)
+    py_trees.blackboard.Blackboard.clear()
+    writer = py_trees.blackboard.Client(name="test")
+    for key, value in loaded.initial.items():
+        writer.register_key(key, access=py_trees.common.Access.WRITE)
+        writer.set(key, value)
+    STORAGE[keys.TURN_PHASE] = "START"  # (the turn file's own initial value is DONE: no turn yet)
+    return loaded.behaviour_tree()
+
+
+def drive_turn(tmp_path: Path, next_turn: int = 1, aisle_width: float = 0.9, bed_width: float = 0.8, beds: int = 7,
+               start_aisle: int = 0, skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0,
+               done: int = 0):
     """Run the turn from 0.5 m past the far bed end of ``start_aisle`` on an ideal unicycle that turns
-    ``1/skid`` and drives ``1 - slip`` of what the goals ask. (status, x, y, heading deg, phases seen)."""
-    lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle)
-    pitch = aisle + bed_width
+    ``1/skid`` and drives ``1 - slip`` of what the goals ask. (phase, x, y, heading deg, phases seen)."""
+    lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle_width)
+    pitch = aisle_width + bed_width
     x, y, h = 10.5, -start_aisle * pitch, 0.0
     clock = Clock()
-    pts = segment_points(lines, x, y, 0.0, noise=0.005)
-    fit = fit_rows(pts, aisle)._replace(width=aisle)
-    harness = LeafHarness(HeadlandTurn(), {
-        keys.SCAN_POINTS: pts, keys.SCAN_TIME: 0.0, keys.ROW_FIT: fit, keys.NEXT_TURN: next_turn,
-        keys.TURN_PHASE: "START", keys.GOALS: Goals(0.0, 0.0), keys.FIELD_AISLES: aisles,
-        keys.AISLES_DONE: done, keys.FIELD_HEADLAND: 1.5, keys.OBSTACLE_AHEAD: math.inf}, bindings={"clock": clock})
+    tree = turn_tree(tmp_path, aisles, done, next_turn)
+    STORAGE[keys.SCAN_POINTS] = segment_points(lines, x, y, 0.0, noise=0.005)
+    STORAGE[keys.SCAN_TIME] = 0.0
+    STORAGE[keys.GOALS] = Goals(0.0, 0.0)
+    tree.setup(clock=clock)
+    # The row fit at the row end, as FitRows found it over the aisle just driven.
+    pts = STORAGE[keys.SCAN_POINTS]
+    STORAGE[keys.ROW_FIT] = aisle(find_lines(pts, 0.0), pts, aisle_width)._replace(width=aisle_width)
     phases = []
     dt = 0.01
-    status = Status.RUNNING
     for i in range(int(seconds / dt)):
-        status = harness.tick()
-        phase = harness.get(keys.TURN_PHASE)
+        tree.tick()
+        phase = STORAGE[keys.TURN_PHASE]
         if not phases or phases[-1] != phase:
             phases.append(phase)
-        if status != Status.RUNNING:
+        if phase in ("DONE", "END"):
             break
-        g = harness.get(keys.GOALS)
+        g = STORAGE[keys.GOALS]
         v, w = g.forward * 0.175 * (1 - slip), g.turning * 1.25 / skid
         x += v * dt * math.cos(h)
         y += v * dt * math.sin(h)
         h += w * dt
         clock.t += dt
         if i % 10 == 9:
-            harness.set_key(keys.SCAN_POINTS, segment_points(lines, x, y, math.degrees(h), noise=0.005, seed=i))
-            harness.set_key(keys.SCAN_TIME, clock.t)
-    return status, x, y, math.degrees(h), phases
+            STORAGE[keys.SCAN_POINTS] = segment_points(lines, x, y, math.degrees(h), noise=0.005, seed=i)
+            STORAGE[keys.SCAN_TIME] = clock.t
+    return phases[-1], x, y, math.degrees(h), phases
 
 
-@pytest.mark.parametrize("aisle", [0.75, 1.10])
+@pytest.mark.parametrize("aisle_width", [0.75, 1.10])
 @pytest.mark.parametrize("skid,slip", [(1.0, 0.0), (1.5, 0.1)])
-def test_it_enters_the_next_aisle_in_its_middle(aisle: float, skid: float, slip: float) -> None:
-    status, x, y, heading, phases = drive_turn(aisle=aisle, skid=skid, slip=slip)
-    assert status == Status.SUCCESS
-    assert phases == ["PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE"]
+def test_it_enters_the_next_aisle_in_its_middle(tmp_path: Path, aisle_width: float, skid: float, slip: float) -> None:
+    phase, x, y, heading, phases = drive_turn(tmp_path, aisle_width=aisle_width, skid=skid, slip=slip)
+    assert phases == ["PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE"]  # (START is over after the first tick)
     assert x < 10.0  # inside the bed ends
-    assert y == pytest.approx(-(aisle + 0.8), abs=0.04)  # the next aisle's middle: the pitch was measured
+    assert y == pytest.approx(-(aisle_width + 0.8), abs=0.04)  # the next aisle's middle: the pitch was measured
     assert abs(abs(heading) - 180.0) < 5.0
 
 
-def test_a_left_turn_goes_up_the_field() -> None:
-    status, x, y, heading, _ = drive_turn(next_turn=-1, start_aisle=2)
-    assert status == Status.SUCCESS and y == pytest.approx(-1.7, abs=0.04)
+def test_a_left_turn_goes_up_the_field(tmp_path: Path) -> None:
+    phase, x, y, heading, _ = drive_turn(tmp_path, next_turn=-1, start_aisle=2)
+    assert phase == "DONE" and y == pytest.approx(-1.7, abs=0.04)
 
 
-def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_ends() -> None:
-    status, x, y, _, phases = drive_turn(start_aisle=5)  # 7 beds: aisle 5 is the last; beyond it the outer bed
-    assert status == Status.FAILURE and phases[-1] == "END"
+def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_ends(tmp_path: Path) -> None:
+    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5)  # 7 beds: aisle 5 is the last; beyond it the outer bed
+    assert phase == "END" and phases[-2] == "CROSS"
     assert 10.0 < x < 11.2 and y > -5 * 1.7 - 0.9  # stopped in the headland before the outer bed's far line
 
 
-def test_a_given_number_of_aisles_ends_the_field_without_turning() -> None:
-    status, x, y, _, phases = drive_turn(aisles=3, done=3)
-    assert status == Status.FAILURE and phases == ["END"] and (x, y) == (10.5, 0.0)
+def test_a_given_number_of_aisles_ends_the_field_without_turning(tmp_path: Path) -> None:
+    phase, x, y, _, phases = drive_turn(tmp_path, aisles=3, done=3)
+    assert phases == ["END"] and (x, y) == (10.5, 0.0)
 
 
-def test_find_lines_separates_plant_lines() -> None:
-    rng = np.random.default_rng(0)
-    c = np.concatenate([rng.normal(m, 0.01, 40) for m in (-1.25, -0.45, 0.45, 1.25)])
-    assert find_lines(c) == pytest.approx([-1.25, -0.45, 0.45, 1.25], abs=0.01)
+# --- the phases' leaves, one at a time -------------------------------------------------------------
+
+def turn_map(target: float | None = -1.7, side: int = -1, started: float = 0.0) -> HeadlandMap:
+    return HeadlandMap(side, 0.9, (-2.15, -1.25, -0.45, 0.45), target, True, -2.15, started)
 
 
-def entering(pose_c_error: float, blocked: bool = False, heading_deg: float = 180.0):
-    """A HeadlandTurn in ENTER at aisle 1's mouth (far headland, 0.25 m out, on its middle, facing it), whose
-    pose puts it ``pose_c_error`` m off across; the row fit from the true pose. (leaf, harness)."""
-    lines = field_lines()
+def test_a_pivot_faces_along_the_headland_and_creeps_on_when_blocked_with_room() -> None:
+    bb = {keys.TURN_POSE: HeadlandPose(0.5, 0.0, 0.0), keys.TURN_MAP: turn_map(), keys.OBSTACLE_BLOCKED: False,
+          keys.OBSTACLE_AHEAD: math.inf}
+    h = LeafHarness(PivotTo(to="along", creep=0.5), bb)
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0 and h.get(keys.GOALS).forward == 0.0  # right
+    h.set_key(keys.OBSTACLE_BLOCKED, True)
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5)
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, 0.0, -math.pi / 2 + 0.01))
+    assert h.tick() == Status.SUCCESS and h.get(keys.GOALS) == Goals(0.0, 0.0)
+    into = LeafHarness(PivotTo(to="into"), {**bb, keys.TURN_POSE: HeadlandPose(0.5, -1.7, -math.pi / 2)})
+    assert into.tick() == Status.RUNNING and into.get(keys.GOALS).turning < 0  # on to -pi: right again
+
+
+def test_the_lane_is_driven_to_the_next_aisle_s_middle() -> None:
+    h = LeafHarness(DriveLane(), {keys.TURN_POSE: HeadlandPose(0.5, -0.5, -math.pi / 2), keys.TURN_MAP: turn_map(),
+                                  keys.TURN_LANE: 0.5})
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).forward == pytest.approx(0.8)
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -1.695, -math.pi / 2))
+    assert h.tick() == Status.SUCCESS and h.get(keys.GOALS) == Goals(0.0, 0.0)
+    h.set_key(keys.TURN_MAP, turn_map(target=None))
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.0)  # no next aisle planned: it waits
+
+
+def test_an_obstacle_on_the_lane_is_passed_on_the_open_side_and_the_lane_kept_till_past() -> None:
+    # Turning right along the lane (0.5 m out): a crate 0.6 m on, 0.3-0.7 m out of the bed ends.
+    crate = [(s, -1.1 - 0.02 * k) for s in (0.3, 0.5, 0.7) for k in range(6)]
+    pose = HeadlandPose(0.5, -0.5, -math.pi / 2)  # facing -c: ahead is -c, left is +s
+    points = np.array([[pose.c - c for s, c in crate], [s - pose.s for s, c in crate]])
+    bb = {keys.TURN_POSE: pose, keys.TURN_MAP: turn_map(), keys.SCAN_POINTS: points, keys.SCAN_TIME: 1.0,
+          keys.OBSTACLE_AHEAD: 0.3, keys.FIELD_HEADLAND: 1.5, keys.FIELD_LANE: 0.5}
+    h = LeafHarness(PassObstacle(), bb)
+    h.tick()
+    assert h.get(keys.TURN_LANE) == pytest.approx(0.7 + 0.25 + 0.15)  # beyond the crate's outer side
+    h.set_key(keys.TURN_POSE, HeadlandPose(1.1, -1.5, -math.pi / 2))
+    h.tick()
+    assert h.get(keys.TURN_LANE) > 1.0  # still passing
+    h.set_key(keys.TURN_POSE, HeadlandPose(1.1, -1.7, -math.pi / 2))
+    h.tick()
+    assert h.get(keys.TURN_LANE) == 0.5  # past its far side: the usual lane
+
+
+def test_the_field_s_end_takes_scan_after_scan_without_a_next_aisle_in_sight() -> None:
+    clock = Clock()
+    missing = turn_map(target=None)._replace(found=False, last=-0.45)
+    h = LeafHarness(LastAisle(end_votes=3), {keys.TURN_POSE: HeadlandPose(0.5, -0.6, -math.pi / 2),
+                                            keys.TURN_MAP: missing, keys.SCAN_TIME: 0.0}, bindings={"clock": clock})
+    results = []
+    for k in range(5):
+        clock.t = 0.01 * k
+        h.set_key(keys.SCAN_TIME, 0.01 * k)
+        results.append(h.tick())
+    assert results == [Status.FAILURE, Status.FAILURE, Status.SUCCESS, Status.SUCCESS, Status.SUCCESS]
+    clock.t = 1.0  # a gap: another phase ran; the count starts again
+    h.set_key(keys.SCAN_TIME, 1.0)
+    assert h.tick() == Status.FAILURE
+
+
+def entering(pose_c_error: float, blocked: bool = False, heading_deg: float = 180.0) -> LeafHarness:
+    """EnterAisle at aisle 1's mouth (far headland, 0.25 m out, on its middle, facing it), whose pose is
+    ``pose_c_error`` m off across; the row fit from the true pose."""
     x, y = 10.25, -1.7
-    pts = segment_points(lines, x, y, heading_deg, noise=0.003)
-    leaf = HeadlandTurn()
-    harness = LeafHarness(leaf, {
-        keys.SCAN_POINTS: pts, keys.SCAN_TIME: 0.0, keys.ROW_FIT: fit_rows(pts, 0.9), keys.NEXT_TURN: 1,
-        keys.TURN_PHASE: "ENTER", keys.GOALS: Goals(0.0, 0.0), keys.FIELD_AISLES: 0, keys.AISLES_DONE: 1,
-        keys.FIELD_HEADLAND: 1.5, keys.OBSTACLE_AHEAD: math.inf, keys.OBSTACLE_BLOCKED: blocked},
-        bindings={"clock": Clock()})
-    # The headland frame of the turn from aisle 0 (s out of the bed ends, c left of aisle 0's middle).
-    leaf.side, leaf.target, leaf.width = -1, -1.7, 0.9
-    leaf.s, leaf.c, leaf.psi = 0.25, -1.7 + pose_c_error, math.radians(heading_deg) - 2 * math.pi
-    leaf._scan_t = 0.0  # this scan is corrected for already
-    return leaf, harness
+    pts = segment_points(field_lines(), x, y, heading_deg, noise=0.003)
+    fit = aisle(find_lines(pts, math.radians(180.0 - heading_deg)), pts, 0.9)
+    pose = HeadlandPose(0.25, -1.7 + pose_c_error, math.radians(heading_deg) - 2 * math.pi)
+    return LeafHarness(EnterAisle(), {keys.TURN_POSE: pose, keys.TURN_MAP: turn_map(), keys.ROW_FIT: fit,
+                                      keys.OBSTACLE_BLOCKED: blocked, keys.FIELD_LANE: 0.5})
 
 
 def test_at_the_aisle_mouth_it_steers_on_the_plant_lines_not_on_a_pose_that_is_off() -> None:
-    _, h = entering(pose_c_error=0.15)
-    h.tick()
+    h = entering(pose_c_error=0.15)
+    assert h.tick() == Status.RUNNING
     g = h.get(keys.GOALS)
     # The pose alone asks a hard turn (5.6 rad/s per m: 0.84 rad/s); the lines say it is on the middle, facing it.
     assert g.forward > 0 and abs(g.turning) < 0.1
 
 
 def test_stopped_at_the_mouth_it_faces_the_aisle_then_backs_off_and_tries_again() -> None:
-    leaf, h = entering(pose_c_error=0.0, blocked=True, heading_deg=172.0)  # askew; ObstacleStop stopped the way in
+    h = entering(pose_c_error=0.0, blocked=True, heading_deg=172.0)  # askew; ObstacleStop stopped the way in
+    leaf = h.leaf
     h.tick()
     g = h.get(keys.GOALS)
-    assert leaf._enter_mode == "face" and g.forward == 0.0 and g.turning > 0  # 8 degrees short of 180: turns left
+    assert leaf.feedback_message == "face" and g.forward == 0.0 and g.turning > 0  # 8 degrees short of 180: left
     h.tick()  # the turn on the spot was stopped too
-    assert leaf._enter_mode == "back" and h.get(keys.GOALS).forward < 0
-    leaf.s = leaf.lane  # backed out to the lane
+    assert leaf.feedback_message == "back" and h.get(keys.GOALS).forward < 0
+    h.set_key(keys.TURN_POSE, h.get(keys.TURN_POSE)._replace(s=0.5))  # backed out to the lane
     h.set_key(keys.OBSTACLE_BLOCKED, False)
     h.tick()
-    assert leaf._enter_mode == "face" and h.get(keys.GOALS).forward == 0.0
-
-
-@pytest.mark.parametrize("crate", [False, True])
-def test_the_next_aisle_is_the_first_corridor_wide_enough_for_one(crate: bool) -> None:
-    # The map across the headland, turning right (c < 0) out of an aisle 0.9 m wide between beds 0.8 m
-    # wide: own lines +-0.45, the next aisle between -1.25 and -2.15, the bed beyond to -2.95.
-    leaf = HeadlandTurn()
-    leaf.side, leaf.width = -1, 0.9
-    leaf.map = [-2.95, -2.15, -1.25, -0.45, 0.45]
-    if crate:
-        # nav_crate_headland, seed 1: a crate by the next bed's end shows two sides 0.3 m apart
-        # (and hides the bed's edge); the next aisle is still the corridor beyond them, not half a
-        # width past the crate's near side (-1.22), where the turn once stood for good.
-        leaf.map = [-2.94, -2.13, -1.07, -0.77, -0.46, 0.42]
-    assert leaf._plan(judge_end=False) is None
-    assert leaf.target == pytest.approx(-1.6 if crate else -1.7, abs=0.01)
+    assert leaf.feedback_message == "face" and h.get(keys.GOALS).forward == 0.0
+    leaf.initialise()  # a new ENTER: driving in again
+    assert leaf._mode == "drive"

@@ -87,6 +87,17 @@ def test_validate_warns_of_what_a_running_converter_restarts_every_tick(
     assert "(a timeout's clock starts when it starts)" in err[1]
 
 
+def test_the_field_mission_s_old_root_is_warned_for(tmp_path: Path) -> None:
+    # The field mission's root before issue 19 stopped a running headland turn every tick.
+    p = write(tmp_path, f"""
+        tree:
+          running_is_success: This tick's module
+          child: {{subtree: {TREES_DIR / 'field_turn.yaml'}}}
+        """)
+    [warning] = load_tree(p).warnings
+    assert "stops 'Enter the aisle' every tick it is RUNNING" in str(warning)
+
+
 def test_a_leaf_that_must_keep_running_says_so_and_is_warned_for() -> None:
     class Keeps(py_trees.behaviour.Behaviour):
         NEEDS_RUNNING = True

@@ -1,9 +1,9 @@
 """The field mission's switch form (trees/) decides tick for tick as its older form (tests/data/trees/field_v1/).
 
 The older form builds every state machine as a selector of guarded
-sequences (25 ``memory: false`` composites) under a ``running_is_success``
-root; it stays loadable, and over a run with a trip home it must give the
-same goals, motor commands and states on every tick.
+sequences (25 ``memory: false`` composites); it stays loadable, and over a
+run with a trip home it must give the same goals, motor commands and states
+on every tick.
 """
 
 from __future__ import annotations

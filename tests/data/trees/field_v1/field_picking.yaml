@@ -3,7 +3,7 @@
 # /field/state:
 #   FOLLOW  steer on the fitted plant lines until both lines end behind the
 #           robot and nothing ahead says the row goes on (a gap is not an end)
-#   TURN    the closed-loop headland turn (HeadlandTurn, phases in
+#   TURN    the closed-loop headland turn (field_turn.yaml, phases in
 #           /turn/phase); inside the next aisle: flip the turn, FOLLOW;
 #           no next aisle: END
 #   END     the field's end: stand in the headland
@@ -55,13 +55,16 @@ tree:
             - leaf: Check
               key: field/state
               value: TURN
+            - subtree: ../../../../trees/field_turn.yaml
             - selector: Turned?
               memory: false
               children:
                 - sequence: Into the next aisle
                   memory: false
                   children:
-                    - leaf: HeadlandTurn
+                    - leaf: Check
+                      key: turn/phase
+                      value: DONE
                     - leaf: FlipNextTurn
                     - leaf: Set
                       key: field/state
@@ -75,6 +78,8 @@ tree:
                     - leaf: Set
                       key: field/state
                       value: END
+                - leaf: Success
+                  name: Still turning
         - sequence: END
           memory: false
           children:

@@ -1,0 +1,238 @@
+"""The headland frame: where the robot is against the bed ends during a turn, and where the next aisle is.
+
+No timed arc: a headland turn keeps a pose in a frame fixed to the field and
+corrects it from what the LIDAR sees every scan. The frame's ``s`` axis runs
+along the rows in the direction the robot was driving (0 at the bed ends,
+positive into the headland), ``c`` across them (0 on the middle of the aisle
+just left, positive to the left), and ``psi`` is the robot's heading in it
+(0 along +s, positive to the left).
+
+- **Prediction** by the goals asked (dead reckoning), tick by tick.
+- **Correction** by the plant lines of each scan (the one finder's,
+  ``estimation/plantlines.py``): the lines run along ``s``, so their
+  direction is the heading error; their ends (the bed ends, at ``s = 0``)
+  the error along ``s``; their offsets from the map the error across. Slip,
+  skid and acceleration limits change how far a goal drives, not what the
+  lines are, so they are corrected away.
+- **The map**: the lines' across positions, measured (and extended as the
+  robot sees farther). The next aisle is the first corridor beyond the
+  current aisle's own line on the turn side that is an aisle wide: its
+  middle is the target, so the aisle pitch is measured, not assumed. No line
+  where the next aisle's would be seen: this was the last aisle.
+
+The leaves of the turn (``behaviours/turning.py``) share the pose and the
+map through the blackboard (``/turn/pose``, ``/turn/map``); the tree says
+which phase runs (``trees/field_turn.yaml``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from rowpilot.estimation.plantlines import AisleFit, PlantLines, median
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+from rowpilot.core.values import Goals
+
+__all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "MIN_AISLE", "MAX_AISLE"]
+
+#: A corridor narrower than this is no aisle (an object's two sides), m.
+MIN_AISLE = 0.6
+#: Nor is one wider than this (a bed and an aisle together, a line not seen between), m.
+MAX_AISLE = 1.5
+
+
+class HeadlandPose(NamedTuple):
+    """The robot in the headland frame: ``s`` m out of the bed ends, ``c`` m left of the aisle left, heading ``psi`` rad."""
+
+    s: float
+    c: float
+    psi: float
+
+
+class HeadlandMap(NamedTuple):
+    """What the turn knows of the field: the plant lines across, and the next aisle on the turn side."""
+
+    side: int  # +1: the next aisle is to the left (c > 0), -1 to the right
+    width: float  # m, the aisle width measured before the turn
+    lines: tuple[float, ...]  # across positions of the plant lines seen, m, sorted
+    target: float | None  # across position of the next aisle's middle (provisional until its far line shows)
+    found: bool  # the next aisle's two lines are both seen (else the target is half a width beyond its near one)
+    last: float  # across position of the last line seen beyond the current aisle on the turn side
+    started: float  # clock time the turn's frame was made (a leaf that keeps state for one turn keys on it)
+
+
+def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Robot-frame points ((2, n), m) as (s, c) arrays in the headland frame."""
+    x, y = points
+    cp, sp = math.cos(pose.psi), math.sin(pose.psi)
+    return pose.s + cp * x - sp * y, pose.c + sp * x + cp * y
+
+
+class HeadlandFrame:
+    """The turn's estimator: start it at a row end, predict it every tick, correct it every scan (module docstring)."""
+
+    def __init__(self, robot: RobotModel = DEFAULT_ROBOT, min_aisle: float = MIN_AISLE, max_aisle: float = MAX_AISLE,
+                 min_points: int = 5, min_span: float = 0.3) -> None:
+        self.robot = robot
+        self.min_aisle, self.max_aisle = min_aisle, max_aisle
+        self.min_points, self.min_span = min_points, min_span
+        self.start(None, 1, 0.5, 0.0)
+
+    # -- the frame ----------------------------------------------------------------
+    def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float) -> None:
+        """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right."""
+        self.s = self.c = self.psi = 0.0
+        self.side = -1 if next_turn > 0 else 1
+        self.lines: list[float] = []
+        self.width = fit.width if fit is not None else 0.9
+        self.target: float | None = None
+        self.found = False
+        self.last = self.side * 0.5 * self.width
+        self.started = now
+        ends = [] if fit is None else [e for e in (fit.left_end, fit.right_end) if e is not None]
+        middle = None if fit is None else fit.middle()
+        if not ends or middle is None:
+            # No line left beside (something in line with a plant line carried the run-out on):
+            # start from the lane; the bed ends and plant lines correct the pose from the first scan.
+            self.s = lane
+            return
+        self.s = -max(ends)  # a gap can end one line early; the bed end is the farther end
+        self.c = -middle
+        self.psi = -fit.heading  # type: ignore[union-attr]
+
+    @property
+    def pose(self) -> HeadlandPose:
+        return HeadlandPose(self.s, self.c, self.psi)
+
+    @property
+    def map(self) -> HeadlandMap:
+        return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started)
+
+    def predict(self, goals: Goals, dt: float) -> None:
+        """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
+        v, w = self.robot.motion(goals)
+        self.s += v * dt * math.cos(self.psi + 0.5 * w * dt)
+        self.c += v * dt * math.sin(self.psi + 0.5 * w * dt)
+        self.psi += w * dt
+
+    # -- corrections from a scan ------------------------------------------------------
+    def bed_lines(self, found: PlantLines) -> list[tuple[float, float, int, float]]:
+        """The lines of a scan on the bed side, in the frame: (across c, end s, points, span along)."""
+        k = round((self.psi + found.direction) / math.pi)
+        flip = -1.0 if k % 2 else 1.0  # the lines' sense in the robot frame is -s: their left is -c
+        out = []
+        for ln in found.lines:
+            c = self.c + flip * ln.offset
+            lo, hi = (self.s - ln.far, self.s - ln.near) if flip < 0 else (self.s + ln.near, self.s + ln.far)
+            if hi > -2.5 and lo < 0.08:  # some of it beside or behind the robot on the bed side of the bed ends
+                out.append((c, min(hi, 0.08), ln.n, hi - lo))  # its end on the bed side
+        return out
+
+    def correct(self, found: PlantLines) -> None:
+        """Correct the pose from the plant lines on the bed side; extend the map."""
+        if not found.found:
+            return
+        # Heading: the lines run along s, at psi + direction in the frame: any departure is the heading's error.
+        long = [ln for ln in found.lines if ln.n >= self.min_points and ln.span > self.min_span]
+        if long and self.bed_lines(found._replace(lines=tuple(long))):
+            self.psi -= math.remainder(self.psi + found.direction, math.pi)
+        lines = self.bed_lines(found)
+        if not lines:
+            return
+        # Along: the line ends lie at s = 0 (only ends near it: a line seen from afar may show no end).
+        # The median over the lines seen: one line cut short by a gap, or an object in line
+        # with one, is outvoted by the others. Used only when three or more line ends agree:
+        # single plants with the last ones missing end lines anywhere in the last metre.
+        near_end = [end for _, end, _, _ in lines if -0.8 < end < 0.8]
+        if len(near_end) >= 3:
+            med = median(near_end)
+            if sum(abs(e - med) < 0.1 for e in near_end) >= 3:
+                self.s -= 0.3 * med
+        # Across: offsets from the map.
+        if self.lines:
+            offsets = []
+            for c, *_ in lines:
+                nearest = min(self.lines, key=lambda m: abs(m - c))
+                if abs(nearest - c) < 0.2:
+                    offsets.append(c - nearest)
+            if offsets:
+                self.c -= 0.5 * median(offsets)
+        for c, *_ in lines:
+            if all(abs(c - m) >= 0.3 for m in self.lines):  # close enough for a new entry; corrected next scan
+                self.lines.append(c)
+        self.lines.sort()
+        self.plan()
+
+    def plan(self) -> None:
+        """The next aisle from the map: the first corridor beyond the current aisle wide enough for one.
+
+        A pair of lines closer than an aisle is an object's two sides (a crate
+        beside the aisle's mouth), not a bed's edge and the next aisle's far
+        line: skip past it rather than aim half a width beyond its near side.
+        """
+        side = self.side
+        own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
+        beyond = sorted((m for m in self.lines if side * m > own), key=lambda m: side * m)
+        self.last = beyond[-1] if beyond else side * 0.5 * self.width
+        for near, far in zip(beyond, beyond[1:]):
+            gap = abs(far - near)
+            if gap < self.min_aisle:
+                continue
+            if gap <= self.max_aisle:
+                self.target, self.found = 0.5 * (near + far), True
+                return
+            break
+        # Provisional, until the next aisle's far line shows: half the measured width beyond the first line.
+        self.target = beyond[0] + side * 0.5 * self.width if beyond else None
+        self.found = False
+
+
+def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> bool:
+    """Whether the next line (within 1.5 m beyond the last one seen) would be within ``sight`` m of the LIDAR."""
+    probe = turn.last + turn.side * 1.5
+    return math.hypot(pose.s + 0.2, probe - pose.c) < sight
+
+
+def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, current: float, until: float | None,
+              headland: float, half_width: float, clearance: float, min_lane: float, ahead: float,
+              new_scan: bool = True) -> tuple[float, float | None]:
+    """The lane to drive along the headland, and where a detour ends: ``(lane m from the bed ends, until c or None)``.
+
+    ``current`` and ``until`` are the last answer. A detour lane is kept until
+    the robot's middle is past the obstacle's far side (``side * c > until``),
+    re-measured every scan while passing (its far side shows only once the
+    robot is beside it). With no detour, an obstacle in the lane's strip
+    between here and 1.6 m on (only looked for within 1 m ahead, ``ahead``)
+    is passed on the bed side if ``min_lane`` leaves room, else on the open
+    side if the ``headland`` has room; else the lane stays. Only a new scan
+    is looked at (``new_scan``).
+    """
+    if until is not None and side * pose.c > until:
+        until, current = None, lane
+    if (ahead > 1.0 and until is None) or not new_scan:
+        return current, until
+    s, c = to_frame(pose, points)
+    rel = side * (c - pose.c)
+    keep = half_width + clearance
+    if until is not None:
+        # Passing: the obstacle is whatever stands in the usual lane's strip, beside or ahead.
+        beside = (s > 0.1) & (rel > -0.6) & (rel < 1.6) & (np.abs(s - lane) < keep)
+        if beside.any():
+            until = max(until, float((side * c[beside]).max()) + keep)
+        return current, until
+    blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - current) < keep)
+    if not blockers.any():
+        return current, until
+    inner = float(s[blockers].min()) - keep
+    outer = float(s[blockers].max()) + keep
+    room = headland - half_width - 0.1
+    if inner >= min_lane:
+        current = inner
+    elif outer <= room:
+        current = outer
+    else:
+        return current, until  # no room: ObstacleStop holds the robot until it is gone
+    return current, float((side * c[blockers]).max()) + keep

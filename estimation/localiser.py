@@ -1,0 +1,280 @@
+"""Where the robot is, without GPS: dead reckoning from its own motor commands, corrected by the rows it sees.
+
+The robot has its LIDAR and the commands it sent. :class:`Localiser`
+integrates the commands (the robot model's motor mapping inverted) and
+corrects the estimate from what every field of beds looks like to a LIDAR:
+plant lines, all parallel, a lattice across, ending where the beds end. The
+lines are the one finder's (``estimation/plantlines.py``), found once per scan.
+
+- **Heading**: the lines' direction is the heading against the rows, in an
+  aisle (two lines) as in a headland (the ends of many).
+- **Across the rows**: the lines are matched to the lattice of plant lines,
+  ``-j * pitch +- aisle_width / 2`` for aisle ``j``; the residual corrects
+  ``y``. The aisle width is measured in an aisle (the two lines beside the
+  robot), the pitch in a headland (between the middles of two aisles seen
+  whole), starting from ``pitch``.
+- **Along the rows**: where the lines near the robot end together is a bed
+  end. The first sighting of each end (the start side, the far side) is
+  remembered as a landmark; later sightings correct ``x``.
+
+The frame ("rows frame") is fixed at the first scan: ``x`` along the rows,
+0 at the start, positive the way the robot faced; ``y`` to the left, 0 on the
+start aisle's centre line; heading 0 along +x. Aisle ``j`` (0 the start
+aisle, counting to the right) is centred on ``y = -j * pitch``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+from rowpilot.estimation.odometry import arc
+from rowpilot.estimation.plantlines import PlantLines, median
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+
+__all__ = ["Pose", "Lattice", "Localiser", "rows_lines", "aisle_pair_pitch"]
+
+#: (offset across, points, start along, end along) of a plant line in the rows frame, centred on the robot.
+RowsLine = tuple[float, int, float, float]
+
+
+class Pose(NamedTuple):
+    x: float  # m along the rows from the start
+    y: float  # m to the left of the start aisle's centre line
+    heading: float  # rad, -pi..pi, 0 = along +x
+
+
+class Lattice(NamedTuple):
+    """What the localiser has learnt of the field (None: not seen yet)."""
+
+    aisle_width: float  # m, plant line to plant line across an aisle
+    pitch: float  # m, aisle centre to aisle centre
+    x_lo: float | None  # x of the bed ends where the beds begin behind the start (the start side)
+    x_hi: float | None  # x of the far bed ends
+
+
+def rows_lines(found: PlantLines, heading: float) -> tuple[float, list[RowsLine]]:
+    """The heading the lines measure (the one nearest ``heading``) and the lines in the rows frame.
+
+    The lines run along the rows' +x; in the robot frame they run at
+    ``found.direction``, so the robot's heading is ``-direction`` give or
+    take half a turn (lines have no sense): the one nearest the estimate.
+    Turned by it, a line's offset and extent are the rows frame's, less the
+    robot's own ``y`` and ``x``.
+    """
+    half_turns = round((heading + found.direction) / math.pi)
+    measured = math.pi * half_turns - found.direction
+    if half_turns % 2:  # the robot faces -x: the lines' left is the rows frame's right
+        return measured, [(-ln.offset, ln.n, -ln.far, -ln.near) for ln in found.lines]
+    return measured, [(ln.offset, ln.n, ln.near, ln.far) for ln in found.lines]
+
+
+def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float = 0.08) -> float | None:
+    """Median distance between the middles of two neighbouring aisles in ``lines`` (sorted offsets, m).
+
+    An aisle is two consecutive lines ``aisle_width`` (within ``tol``) apart; two aisles are
+    neighbours when one bed (a gap of 0.3-2.0 m) lies between them. None when no such pair is seen.
+    """
+    if aisle_width is None or len(lines) < 4:
+        return None
+    g = [b - a for a, b in zip(lines, lines[1:])]
+    found = [0.5 * (lines[i + 2] + lines[i + 3]) - 0.5 * (lines[i] + lines[i + 1]) for i in range(len(lines) - 3)
+             if abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
+    found = [p for p in found if 0.7 < p < 3.2]
+    return median(found) if found else None
+
+
+class Localiser:
+    """The pose in the rows frame, predicted from the motor commands and corrected by each scan's lines.
+
+    ``predict(dt, command)`` every tick; ``fix(lines)`` once per scan. The
+    gains are the fraction of each measured error corrected per scan.
+    Skid steering turns less than the treads say: the ratio (``turn_scale``)
+    is learnt from the heading corrections of turns.
+    """
+
+    def __init__(self, robot: RobotModel = DEFAULT_ROBOT, pitch: float = 1.7, heading_gain: float = 1.0,
+                 lateral_gain: float = 0.4, along_gain: float = 0.3, end_reach: float = 1.5,
+                 min_points: int = 8, min_span: float = 0.3) -> None:
+        if pitch <= 0:
+            raise ValueError("pitch must be > 0")
+        self.robot = robot
+        self.pitch0 = float(pitch)
+        self.heading_gain, self.lateral_gain, self.along_gain = heading_gain, lateral_gain, along_gain
+        self.end_reach = end_reach
+        self.min_points, self.min_span = min_points, min_span
+        self.reset()
+
+    def reset(self) -> None:
+        self.x = self.y = self.heading = 0.0
+        self.started = False  # the first fix sets the frame
+        self.aisle_width: float | None = None
+        self.pitch = self.pitch0
+        self.x_lo: float | None = None
+        self.x_hi: float | None = None
+        self.turn_scale = 1.0
+        self._quality: dict[str, float] = {}  # per landmark: how far along it was sighted from
+        self._pending: dict[str, list[float]] = {}
+        self._fixes = 0
+        self._odo = (0.0, 0.0, 0.0)  # dead reckoning alone, never corrected: the turn between two fixes
+        self._odo_at_fix = 0.0
+        self._vw_key: Any = None  # what the speeds (v, w) were worked out from
+        self._vw = (0.0, 0.0)
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.heading)
+
+    @property
+    def lattice(self) -> Lattice:
+        return Lattice(self.aisle_width or 0.0, self.pitch, self.x_lo, self.x_hi)
+
+    @property
+    def aisle(self) -> int:
+        """The nearest aisle's index: 0 the start aisle, counting to the right."""
+        return int(round(-self.y / self.pitch))
+
+    # -- dead reckoning --------------------------------------------------------
+    def predict(self, dt: float, command: Any) -> None:
+        """Integrate ``dt`` s at the tread speeds the servo ``command`` (left, right) gives (after the first fix)."""
+        if not self.started:
+            return
+        # The command changes a few times a second, the ratio at a fix: (v, w) kept for what they come from.
+        key = (command, self.turn_scale)
+        if key != self._vw_key:
+            vl, vr = self.robot.tread_speeds(command)
+            self._vw = (0.5 * (vl + vr), (vr - vl) / self.robot.track_width * self.turn_scale)
+            self._vw_key = key
+        v, w = self._vw
+        self.x, self.y, self.heading = arc(self.x, self.y, self.heading, v, w, dt)
+        self._odo = arc(*self._odo, v, w, dt)
+
+    # -- corrections from a scan ----------------------------------------------
+    def fix(self, found: PlantLines) -> bool:
+        """Correct the estimate from one scan's lines; False when they say nothing (no line)."""
+        if not found.found:
+            return False
+        measured, lines = rows_lines(found, self.heading)
+        good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+        if not good:
+            return False
+        if not self.started:
+            self._start(measured, good)
+            return True
+        correction = math.remainder(measured - self.heading, math.tau)
+        turned = math.remainder(self._odo[2] - self._odo_at_fix, math.tau)  # odometry's turn since the last fix
+        self._odo_at_fix = self._odo[2]
+        if abs(turned) > math.radians(2.0):
+            ratio = (turned + correction) / turned
+            self.turn_scale = min(1.1, max(0.5, self.turn_scale + 0.05 * (ratio - self.turn_scale)))
+        self.heading = math.remainder(self.heading + self.heading_gain * correction, math.tau)
+        near = [ln for ln in good if abs(ln[0]) < 1.6]
+        self._correct_across(near)
+        if abs(correction) > math.radians(1.0):
+            return True
+        # Widths and ends only when the scan lines up with the estimate (a tilted one merges and splits
+        # lines) and from a scan of a whole turn with returns all round (a headland leaves many without).
+        self._fixes += 1
+        if self._fixes % 3 or found.points < 120:
+            return True  # the lattice changes slowly: every third fix is enough
+        self._measure_widths(good)
+        self._correct_along([ln for ln in near if ln[1] >= 20])
+        return True
+
+    def _start(self, heading: float, lines: list[RowsLine]) -> None:
+        """The first scan fixes the frame: heading along the rows, y = 0 midway between the two lines beside."""
+        left = [v for v, *_ in lines if v > 0]
+        right = [v for v, *_ in lines if v < 0]
+        self.heading = heading
+        if left and right:
+            cl, cr = min(left), max(right)
+            if 0.4 < cl - cr < 1.6:
+                self.aisle_width = cl - cr
+                self.y = -(cl + cr) / 2.0
+        self.started = True
+        self._odo_at_fix = self._odo[2]
+        self._correct_along([ln for ln in lines if abs(ln[0]) < 1.6])
+
+    def _in_rows(self) -> bool:
+        lo, hi = self.x_lo, self.x_hi
+        return (lo is None or self.x > lo + 0.3) and (hi is None or self.x < hi - 0.3)
+
+    def _measure_widths(self, lines: list[RowsLine]) -> None:
+        vs = [v for v, *_ in lines]
+        left = [v for v in vs if v > 0]
+        right = [v for v in vs if v < 0]
+        if left and right and self._in_rows():
+            w = min(left) - max(right)
+            if self.aisle_width is None:
+                if 0.4 < w < 1.6:
+                    self.aisle_width = w
+            elif abs(w - self.aisle_width) < 0.15:
+                self.aisle_width += 0.2 * (w - self.aisle_width)
+        # The pitch, from a headland: the distance between the middles of two neighbouring aisles,
+        # each seen whole (its two lines one aisle's width apart). Only aisle-facing edges are
+        # used: a bed's far edge seen across its end is seen short by a plant's radius (a single
+        # plant shows its near side), which made bed + aisle gaps 0.2 m short on plants.yaml.
+        # Only lines seen along half a metre or more: a crate's side is a short line too.
+        long = sorted(v for v, n, lo, hi in lines if hi - lo >= 0.45 and n >= 10)
+        pitch = aisle_pair_pitch(long, self.aisle_width) if not self._in_rows() else None
+        if pitch is not None:
+            self.pitch += 0.2 * (pitch - self.pitch)
+
+    def _correct_across(self, near: list[RowsLine]) -> None:
+        if self.aisle_width is None or not near:
+            return
+        half, p = self.aisle_width / 2.0, self.pitch
+        tol = max(0.12, min(0.25, 0.3 * min(self.aisle_width, p - self.aisle_width)))
+        res = []
+        for v, *_ in near:
+            yy = self.y + v
+            best = None
+            for side in (1.0, -1.0):
+                j = round((side * half - yy) / p)
+                e = yy - (-j * p + side * half)
+                if best is None or abs(e) < abs(best):
+                    best = e
+            if best is not None and abs(best) < tol:
+                res.append(best)
+        if res:
+            self.y -= self.lateral_gain * median(res)
+
+    def _correct_along(self, near: list[RowsLine]) -> None:
+        """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.
+
+        The points of a line thin out with distance along it, so an end seen
+        from afar is seen short: each landmark keeps its nearest sighting,
+        and only sightings within ``end_reach / 2`` correct ``x``.
+        """
+        reach = self.end_reach
+        starts = [lo for v, n, lo, hi in near if -reach < lo < reach]  # lines begin here: the beds go on in +x
+        ends = [hi for v, n, lo, hi in near if -reach < hi < reach]  # lines end here
+        for found, which in ((starts, "x_lo"), (ends, "x_hi")):
+            if len(found) < 2:
+                continue
+            found.sort()
+            at = median(found)
+            if found[-1] - found[0] > 0.3 and len(found) < 3:
+                continue  # two lines that do not end together: a gap, not a bed end
+            seen = self.x + at
+            mark = getattr(self, which)
+            quality = self._quality.get(which, math.inf)
+            if mark is not None and abs(seen - mark) >= 1.5:
+                continue  # not this end
+            if abs(at) < reach / 2 and mark is not None:
+                self.x += self.along_gain * (mark - seen)
+                seen = self.x + at
+            if mark is None:
+                # A new landmark only from sightings that agree, fix after fix (not a gap's edge,
+                # not a tilted scan), and a far end well beyond the start side's.
+                if which == "x_hi" and self.x_lo is not None and seen < self.x_lo + 3.0:
+                    continue
+                pending = self._pending.setdefault(which, [])
+                pending.append(seen)
+                if len(pending) < 3 or max(pending[-3:]) - min(pending[-3:]) > 0.1:
+                    continue
+                seen = median(pending[-3:])
+            if abs(at) < quality:
+                # A nearer sighting than the one the landmark has: it is the better figure.
+                setattr(self, which, seen if mark is None else mark + 0.5 * (seen - mark))
+                self._quality[which] = abs(at)

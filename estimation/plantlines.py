@@ -1,0 +1,254 @@
+"""The plant lines in one scan: rowpilot's one line finder, and the aisle the robot is in.
+
+Every field of beds looks alike to a LIDAR: plant lines, all parallel, a
+lattice across. :func:`find_lines` finds them in the scan points (robot
+frame, m; ``estimation/scan.py``) once per scan, and every consumer reads its
+:class:`PlantLines` (``/rows/lines``):
+
+- the row follower and the row end (:func:`aisle`: the line either side);
+- the localiser (``estimation/localiser.py``: the heading against the rows,
+  the lines across against the lattice, their ends against the bed ends);
+- the headland turn (``estimation/headland.py``: the lines in a frame fixed to
+  the bed ends).
+
+How it finds them: the points are projected across each direction in
+``prior ± search`` (the rows' direction in the robot frame, tracked scan to
+scan; a robot turning left sees the rows turn right); the direction whose
+histogram of across-offsets (``bin_m`` bins) bunches best (the sum of the
+squared counts) wins. Its peaks are the lines, each the points within two
+bins of a peak; the shared slope of every line's points about its own mean
+refines the direction, and each line is then refitted to the points within
+``tolerance`` of it, so a leaf, a stalk or a crate corner a hand's width off
+the line does not pull it. A line keeps its extent along the rows (the
+farthest points either way: a row going on past a gap is one line), so a
+consumer can tell a bed end (lines ending together) from a gap.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["Line", "PlantLines", "NO_LINES", "find_lines", "AisleFit", "NO_AISLE", "aisle", "median"]
+
+
+class Line(NamedTuple):
+    """One plant line, in the robot frame turned to the lines' direction (m)."""
+
+    offset: float  # across, to the left of the robot's reference point (perpendicular to the lines)
+    n: int  # points on it
+    near: float  # along the lines' direction: the least of its points (behind, or nearest ahead)
+    far: float  # the greatest
+
+    @property
+    def span(self) -> float:
+        return self.far - self.near
+
+
+class PlantLines(NamedTuple):
+    """The lines of one scan: their shared direction (rad in the robot frame, left positive) and each line."""
+
+    direction: float  # the rows' direction in the robot frame, within ±pi/2 (the search's, with no line)
+    lines: tuple[Line, ...]  # by offset, right to left
+    time: float  # clock time of the points they were found in
+    found: bool  # any line at all (else ``direction`` is the prior the search was made round)
+    points: int = 0  # scan points searched
+
+
+NO_LINES = PlantLines(0.0, (), float("-inf"), False)
+
+
+def median(values: list[float]) -> float:
+    """The median of a short list (the middle value, or the two middle ones' mean), without numpy's call cost."""
+    s = sorted(values)
+    n = len(s)
+    if not n:
+        raise ValueError("median of no values")
+    m = n // 2
+    return float(s[m]) if n % 2 else 0.5 * (s[m - 1] + s[m])
+
+
+@lru_cache(maxsize=16)
+def _rows(k: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each direction's first and last bin in the flat histogram, as (k, 1) columns."""
+    first = (nb * np.arange(k, dtype=np.int64))[:, None]
+    out = (first, first + (nb - 1))
+    for arr in out:
+        arr.flags.writeable = False
+    return out
+
+
+@lru_cache(maxsize=16)
+def _search_table(search: float, step: float, bin_m: float, reach: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """The directions searched (offsets from the prior) and, per direction, [-sin/bin, cos/bin, offset] rows:
+    one product with [x; y; 1] (points turned to the prior) gives every point's bin in a flat histogram."""
+    deltas = np.arange(-search, search + step / 2, step)
+    nb = int(math.ceil(2 * reach / bin_m))
+    table = np.column_stack((-np.sin(deltas) / bin_m, np.cos(deltas) / bin_m,
+                             reach / bin_m + nb * np.arange(len(deltas), dtype=float)))
+    for arr in (deltas, table):
+        arr.flags.writeable = False
+    return deltas, table, nb
+
+
+def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radians(24.0),
+               step: float = math.radians(2.0), time: float = float("-inf"), bin_m: float = 0.03,
+               min_points: int = 5, tolerance: float = 0.05, reach: float = 4.0) -> PlantLines:
+    """The plant lines in robot-frame ``points`` ((2, n), m), searched at directions ``prior ± search``.
+
+    A line needs ``min_points`` points. The shared direction is refined by
+    the slope of every line's points about its mean, weighted by how far they
+    spread along it (a stub says little about it). The histogram reaches
+    ``reach`` m across either way (a point beyond counts in its edge bin).
+
+    Written for small arrays (a scan is a few hundred points): about fifty
+    numpy calls, each over every direction or every line at once; the
+    refinement is the first-order turn (under 1e-4 relative for the residual
+    of a search step of a few degrees).
+    """
+    n = points.shape[1]
+    if n < 2 * min_points:
+        return PlantLines(prior, (), time, False, n)
+    deltas, table, nb = _search_table(search, step, bin_m, reach)
+    k = len(deltas)
+    c0, s0 = math.cos(prior), math.sin(prior)
+    # The table's rows turned by the prior: [-sin(p+d), cos(p+d)] = [-sin d, cos d] @ R(p)
+    turned = table[:, :2] @ np.array(((c0, s0), (-s0, c0)))
+    q = turned @ points
+    q += table[:, 2:]  # (k, n): each point's bin per direction, offset into the flat histogram
+    idx = q.astype(np.int64)
+    rows = _rows(k, nb)
+    np.maximum(idx, rows[0], out=idx)  # a point farther across than reach counts in its direction's edge bin
+    np.minimum(idx, rows[1], out=idx)
+    counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
+    score = np.einsum("ij,ij->i", counts, counts)
+    best = int(score.argmax())
+    d = prior + float(deltas[best])
+    v = q[best]
+    v -= nb * best + reach / bin_m
+    v *= bin_m  # across the lines, m
+    hist = counts[best]
+    smooth = 2 * hist
+    smooth[1:] += hist[:-1]
+    smooth[:-1] += hist[1:]  # the [1, 2, 1] smoothing, in integers (4x the mean)
+    # Peaks: bins at least as high as the one before and higher than the one after, highest first;
+    # a lower peak within 0.18 m of a higher one is the same line's shoulder (lines are ~0.3 m apart or more).
+    top = smooth >= min_points
+    top[1:] &= smooth[1:] >= smooth[:-1]
+    top[:-1] &= smooth[:-1] > smooth[1:]
+    found = np.flatnonzero(top)
+    heights = smooth[found].tolist()
+    peaks: list[float] = []
+    taken: list[int] = []
+    apart = max(3, round(0.18 / bin_m))
+    for h, i in sorted(zip(heights, found.tolist()), key=lambda hi: (-hi[0], hi[1])):
+        if all(abs(i - j) > apart for j in taken):
+            taken.append(i)
+            peaks.append((i + 0.5) * bin_m - reach)
+    if not peaks:
+        return PlantLines(math.remainder(d, math.pi), (), time, False, n)
+    x, y = points[0], points[1]
+    c, s = math.cos(d), math.sin(d)
+    u = c * x + s * y  # along the direction found
+    members = (np.abs(v - np.array(peaks)[:, None]) <= 2.0 * bin_m).astype(float)  # (lines, n)
+    sums = np.stack((members.sum(axis=1), members @ u, members @ v, members @ (u * u), members @ (u * v))).tolist()
+    num = den = 0.0
+    for m, su, sv, suu, suv in zip(*sums):
+        if m >= min_points:
+            num += suv - su * sv / m
+            den += suu - su * su / m
+    slope = num / den if den > 1e-9 else 0.0  # the points still rise along the lines: turned too little
+    mids = [(sv - slope * su) / m for m, su, sv, _, _ in zip(*sums) if m >= min_points]
+    if not mids:
+        return PlantLines(math.remainder(d, math.pi), (), time, False, n)
+    d += math.atan(slope)
+    w = v - slope * u  # across the refined direction (to first order)
+    u += slope * v  # along it
+    # The refit: every point within tolerance of its refined line.
+    on = np.abs(w - np.array(mids)[:, None]) <= tolerance
+    count = on.sum(axis=1)
+    offsets = (on @ w) / np.maximum(count, 1)
+    near = np.where(on, u, np.inf).min(axis=1)
+    far = np.where(on, u, -np.inf).max(axis=1)
+    lines = [Line(o, c_, lo_, hi_) for o, c_, lo_, hi_ in
+             zip(offsets.tolist(), count.tolist(), near.tolist(), far.tolist()) if c_ >= min_points]
+    # Lines have no sense (pi periodic): the direction is kept within +-pi/2, the lines' frame turned with it.
+    wrapped = math.remainder(d, math.pi)
+    if round((d - wrapped) / math.pi) % 2:
+        lines = [Line(-ln.offset, ln.n, -ln.far, -ln.near) for ln in lines]
+    lines.sort()
+    return PlantLines(wrapped, tuple(lines), time, bool(lines), n)
+
+
+class AisleFit(NamedTuple):
+    """The plant lines either side of the robot, in the robot frame (m; x ahead, y left)."""
+
+    slope: float | None  # dy/dx of both lines; positive: the rows point left of the robot's heading
+    left: float | None  # y of the left line at x = 0 (None: not seen)
+    right: float | None  # y of the right line at x = 0
+    left_end: float | None  # x of the farthest left-line point ahead
+    right_end: float | None
+    ahead: int  # points in the side bands ahead of the robot, beyond ``reach``
+    width: float  # the aisle width measured so far (left - right), m
+
+    @property
+    def heading(self) -> float:
+        """The rows' direction in the robot frame, rad (the robot's heading error is minus this)."""
+        return 0.0 if self.slope is None else math.atan(self.slope)
+
+    def middle(self) -> float | None:
+        """y of the aisle's middle at x = 0, from both lines or from one and the measured width."""
+        if self.left is not None and self.right is not None:
+            return 0.5 * (self.left + self.right)
+        if self.left is not None:
+            return self.left - 0.5 * self.width
+        if self.right is not None:
+            return self.right + 0.5 * self.width
+        return None
+
+
+NO_AISLE = AisleFit(None, None, None, None, None, 0, 0.9)
+
+
+def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2, far: float = 0.8,
+          min_points: int = 6, min_span: float = 0.6, reach: float = 1.5, max_heading: float = math.radians(45.0)
+          ) -> AisleFit:
+    """The aisle the robot is in: the nearest line either side ``near..far`` m across, from ``found``.
+
+    A line steered on has ``min_points`` points spanning ``min_span`` m
+    along (what remains beside the robot past a bed end, or an object's side,
+    is no line to steer on); lines at more than ``max_heading`` to the robot
+    are no aisle it is in. ``ahead`` counts the points in the side bands
+    beyond ``reach`` ahead (where a row that goes on after a gap shows).
+    ``width`` is the caller's running measure of the aisle width.
+    """
+    x, y = points[0], points[1]
+    ay = np.abs(y)
+    band = (ay >= near) & (ay <= far)
+    ahead = int(np.count_nonzero(band & (x > reach)))
+    d = found.direction
+    if not found.lines or abs(d) > max_heading:
+        return AisleFit(None, None, None, None, None, ahead, width)
+    cos_d = math.cos(d)
+    left = right = None
+    for line in found.lines:
+        if line.n < min_points or line.span < min_span:
+            continue
+        off = line.offset
+        if near <= off <= far and (left is None or off < left.offset):
+            left = line
+        elif -far <= off <= -near and (right is None or off > right.offset):
+            right = line
+    if left is None and right is None:
+        return AisleFit(None, None, None, None, None, ahead, width)
+
+    def at_zero(line: Line | None) -> float | None:
+        return None if line is None else line.offset / cos_d
+
+    def end(line: Line | None) -> float | None:
+        return None if line is None else line.far * cos_d - line.offset * math.sin(d)
+
+    return AisleFit(math.tan(d), at_zero(left), at_zero(right), end(left), end(right), ahead, width)

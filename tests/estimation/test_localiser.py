@@ -1,0 +1,101 @@
+"""The localiser: dead reckoning from the motor commands, corrections from the one finder's lines."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from rowpilot.estimation.localiser import Lattice, Localiser, Pose, aisle_pair_pitch, rows_lines
+from rowpilot.estimation.plantlines import Line, PlantLines
+from rowpilot.estimation.robot import DEFAULT_ROBOT, tread_speeds
+
+from .scans import lines_at
+
+V70 = 0.5 * 25 / 70  # m/s of a tread at command 70
+
+
+def test_tread_speeds_invert_the_motor_mapping() -> None:
+    def f(cmd):
+        return tread_speeds(cmd, 95, 70, (90, 95), 0.5)
+
+    assert f((70, 70)) == pytest.approx((V70, V70))
+    assert f((92, 95)) == (0.0, 0.0)  # the controller's deadband: both at rest
+    assert f((119, 89)) == pytest.approx((-0.5 * 24 / 70, 0.5 * 6 / 70))
+    assert f((0, 200)) == pytest.approx((0.5, -0.5))  # clipped at full speed
+    assert tread_speeds((92, 92), 95, 70, None, 0.5) == pytest.approx((0.5 * 3 / 70,) * 2)
+    assert DEFAULT_ROBOT.tread_speeds((70, 70)) == f((70, 70))
+
+
+def test_the_lines_in_the_rows_frame_whichever_way_the_robot_faces() -> None:
+    found = PlantLines(0.05, (Line(-0.5, 30, -1.0, 2.0), Line(0.4, 30, -1.5, 2.5)), 0.0, True)
+    heading, lines = rows_lines(found, 0.0)
+    assert heading == pytest.approx(-0.05) and [ln[0] for ln in lines] == [-0.5, 0.4]
+    heading, lines = rows_lines(found, math.pi - 0.1)  # facing -x: the lines' left is the rows frame's right
+    assert heading == pytest.approx(math.pi - 0.05)
+    assert lines == [(0.5, 30, -2.0, 1.0), (-0.4, 30, -2.5, 1.5)]
+
+
+def settled(loc: Localiser, x: float, y: float, heading: float, scans: int) -> None:
+    for k in range(scans):
+        loc.fix(lines_at(x, y, heading, time=0.1 * k))
+
+
+def test_the_first_scan_sets_the_frame_and_three_sightings_a_bed_end() -> None:
+    loc = Localiser()
+    assert loc.fix(lines_at(0.5, 0.10, math.radians(-8.0)))
+    assert loc.x == 0.0 and loc.y == pytest.approx(0.10, abs=0.01)  # y = 0 on the aisle's centre line
+    assert math.degrees(loc.heading) == pytest.approx(-8.0, abs=0.3)
+    lat = loc.lattice
+    assert lat.aisle_width == pytest.approx(0.90, abs=0.02) and lat.pitch == 1.7 and lat.x_lo is None
+    assert loc.aisle == 0
+    settled(loc, 0.5, 0.10, math.radians(-8.0), 12)
+    assert loc.lattice.x_lo == pytest.approx(-0.5, abs=0.05) and loc.lattice.x_hi is None  # the bed end 0.5 m behind
+
+
+def test_dead_reckoning_from_the_commands_written() -> None:
+    loc = Localiser()
+    loc.predict(1.0, (70, 70))
+    assert loc.pose == (0.0, 0.0, 0.0)  # not before the first fix: the frame is made by it
+    loc.fix(lines_at(0.5, 0.0, 0.0))
+    for _ in range(100):
+        loc.predict(0.01, (70, 70))
+    x, y, th = loc.pose
+    assert x == pytest.approx(V70, rel=1e-6) and y == pytest.approx(0.0, abs=2e-3)
+    for _ in range(100):
+        loc.predict(0.01, (82, 108))  # a pivot to the right: treads +-13/70
+    assert loc.heading - th == pytest.approx(-(2 * 0.5 * 13 / 70) / 0.40, rel=1e-3)
+    assert loc.x == pytest.approx(x, rel=1e-6)  # turning in place does not move it
+
+
+def test_a_scan_corrects_a_drifted_estimate() -> None:
+    loc = Localiser()
+    settled(loc, 0.5, 0.0, 0.0, 12)
+    # The estimate has drifted: 6 cm left, 4 deg off, 0.2 m along. The scans say otherwise.
+    loc.y, loc.heading, loc.x = 0.06, math.radians(4.0), 0.2
+    settled(loc, 0.5, 0.0, 0.0, 40)
+    assert abs(loc.y) < 0.01 and abs(math.degrees(loc.heading)) < 0.3
+    assert loc.x == pytest.approx(0.0, abs=0.05)  # pulled back by the bed end it sees 0.5 m behind
+
+
+def test_no_line_says_nothing() -> None:
+    loc = Localiser()
+    assert not loc.fix(PlantLines(0.0, (), 0.0, False))
+    assert not loc.started
+
+
+def test_pose_and_lattice_are_plain_values() -> None:
+    assert Pose(1.0, 2.0, 0.5).heading == 0.5
+    assert Lattice(0.9, 1.7, None, 9.5).x_hi == 9.5
+
+
+def test_pitch_from_two_whole_aisles_not_from_a_bed_edge_seen_across_its_end() -> None:
+    # Aisles 0.9 m wide, beds 0.8 m: lines of aisle 0 at +-0.45, aisle 1 at -1.25 and -2.15.
+    assert aisle_pair_pitch([-2.15, -1.25, -0.45, 0.45], 0.9) == pytest.approx(1.7)
+    # plants.yaml seen from aisle 0's mouth: aisle 1's near edge is a plant's near side, 0.22 m
+    # short. Bed + aisle would give 1.48 m; an aisle-pair measure refuses to guess.
+    assert aisle_pair_pitch([-1.974, -0.831, -0.27, 0.677], 0.941) is None
+    # Only bed, aisle, bed (a solid field seen from an aisle's mouth): no pair of aisles, no pitch.
+    assert aisle_pair_pitch([-1.35, -0.55, 0.55, 1.35], 1.10) is None
+    assert aisle_pair_pitch([-2.45, -1.35, -0.55, 0.55, 1.35], 1.10) == pytest.approx(1.9)  # and one more bed
+    assert aisle_pair_pitch([-2.15, -1.25, -0.45, 0.45], None) is None

@@ -1,0 +1,97 @@
+"""The one plant-line finder: the lines of a scan, their direction, and the aisle the robot is in."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rowpilot.estimation.plantlines import NO_LINES, AisleFit, Line, aisle, find_lines, median
+from tests.behaviours.field_points import field_lines, segment_points
+
+
+def scan(x: float, y: float = 0.0, heading_deg: float = 0.0, gaps=None, noise: float = 0.01, **kw) -> np.ndarray:
+    return segment_points(field_lines(gaps=gaps, **kw), x, y, heading_deg, step=0.05, noise=noise)
+
+
+def offsets(found) -> list[float]:
+    return [round(ln.offset, 2) for ln in found.lines]
+
+
+def test_it_finds_every_line_across_and_their_direction() -> None:
+    # 0.1 m left of aisle 0's middle, turned 5 deg left: the rows run 5 deg to the right of the robot.
+    found = find_lines(scan(5.0, y=0.1, heading_deg=5.0), prior=0.0)
+    assert found.found and math.degrees(found.direction) == pytest.approx(-5.0, abs=0.1)
+    assert offsets(found) == [-2.25, -1.35, -0.55, 0.35, 1.15]  # the lines of the beds either side, robot-centred
+    middle = next(ln for ln in found.lines if ln.offset > 0)
+    assert middle.far == pytest.approx(3.0, abs=0.1) and middle.near == pytest.approx(-3.0, abs=0.1)  # the LIDAR's reach
+
+
+def test_facing_the_other_way_the_lines_are_the_same_mirrored() -> None:
+    ahead, back = find_lines(scan(5.0, heading_deg=3.0), 0.0), find_lines(scan(5.0, heading_deg=183.0), 0.0)
+    assert ahead.direction == pytest.approx(back.direction, abs=0.002)  # lines have no sense: within +-pi/2
+    assert offsets(back) == [-o for o in reversed(offsets(ahead))]
+
+
+def test_outliers_do_not_pull_a_line() -> None:
+    pts = scan(5.0)
+    stray = np.array([[0.5, 0.8, 1.0, -0.6, 1.2, 0.7], [0.38, 0.39, 0.6, -0.28, -0.7, 0.52]])  # leaves, a crate corner
+    found = find_lines(np.hstack((pts, stray)), 0.0)
+    assert {-0.45, 0.45} <= set(offsets(found))
+    assert abs(found.direction) < 0.003
+
+
+def test_a_line_with_a_gap_is_one_line_reaching_past_the_gap() -> None:
+    found = find_lines(scan(5.0, gaps={1: [(4.0, 6.5)]}), 0.0)
+    left = next(ln for ln in found.lines if ln.offset > 0)
+    assert left.near < -0.9 and left.far > 1.4 and left.n < 80  # seen either side of the 2.5 m gap
+
+
+def test_it_searches_round_the_prior_only() -> None:
+    pts = scan(5.0, heading_deg=-15.0)
+    assert math.degrees(find_lines(pts, math.radians(14.0), math.radians(6.0)).direction) == pytest.approx(15.0, abs=0.1)
+    wrong = find_lines(pts, math.radians(-20.0), math.radians(6.0))  # 35 deg off: the rows are not there
+    assert abs(math.degrees(wrong.direction) - 15.0) > 5.0
+
+
+def test_no_points_no_lines_and_the_prior_kept() -> None:
+    found = find_lines(np.zeros((2, 0)), prior=0.3, time=2.0)
+    assert not found.found and found.direction == 0.3 and found.time == 2.0 and found.lines == ()
+    assert NO_LINES.lines == () and not NO_LINES.found
+
+
+def test_the_aisle_is_the_nearest_line_either_side() -> None:
+    pts = scan(5.0, y=0.1, heading_deg=5.0)
+    fit = aisle(find_lines(pts, 0.0), pts, 0.9)
+    assert fit.middle() == pytest.approx(-0.1 / math.cos(math.radians(5)), abs=0.01)
+    assert fit.heading == pytest.approx(math.radians(-5.0), abs=0.002)
+    assert fit.left - fit.right == pytest.approx(0.9 / math.cos(math.radians(5)), abs=0.02)
+    assert fit.left_end == pytest.approx(2.8, abs=0.2)  # the farthest plant of the line ahead, x m
+
+
+def test_one_line_missing_the_middle_comes_from_the_other_and_the_width() -> None:
+    pts = scan(5.0, y=0.05, gaps={2: [(0.0, 10.0)]})
+    fit = aisle(find_lines(pts, 0.0), pts, 0.9)
+    assert fit.right is None and fit.left is not None and fit.middle() == pytest.approx(-0.05, abs=0.01)
+
+
+def test_past_the_bed_end_the_lines_end_behind_and_nothing_is_ahead() -> None:
+    pts = scan(10.6)
+    fit = aisle(find_lines(pts, 0.0), pts, 0.9)
+    assert fit.left_end == pytest.approx(-0.6, abs=0.05) and fit.right_end == pytest.approx(-0.6, abs=0.05)
+    assert fit.ahead == 0
+    going_on = scan(5.0)
+    assert aisle(find_lines(going_on, 0.0), going_on, 0.9).ahead > 20  # the lines go on beyond reach ahead
+
+
+def test_a_stub_is_no_line_to_steer_on() -> None:
+    stub = AisleFit(None, None, None, None, None, 0, 0.9)
+    found = find_lines(scan(5.0), 0.0)._replace(lines=(Line(0.45, 12, -0.2, 0.2),))  # 0.4 m of a line
+    assert aisle(found, np.zeros((2, 0)), 0.9) == stub
+
+
+def test_median() -> None:
+    assert median([3.0, 1.0, 2.0]) == 2.0 and median([4.0, 1.0, 2.0, 3.0]) == 2.5
+    with pytest.raises(ValueError):
+        median([])

@@ -1,0 +1,56 @@
+# The headland turn of the field mission (field_picking.yaml's TURN): out of
+# the aisle just ended, along the bed ends, into the next aisle, closed loop
+# on what the LIDAR sees. TrackHeadland keeps the robot's pose in a frame
+# fixed to the bed ends and a map of the plant lines across (every tick of
+# the turn); one case of the switch on /turn/phase per phase, each a few
+# small leaves:
+#   START      a new turn (the frame is made from the row fit): on, unless
+#              field/aisles says the field is done
+#   PIVOT_OUT  turn on the spot to face along the headland (creeping on when
+#              something beside blocks the pivot and there is room ahead)
+#   CROSS      drive along the headland lane to the next aisle's middle,
+#              passing an obstacle where the headland has room; no next
+#              aisle where one would be seen: the field's end
+#   PIVOT_IN   turn on the spot to face into the next aisle
+#   ENTER      drive into it on its plant lines, until inside
+#   DONE / END in the next aisle / at the field's end: SUCCESS
+# RUNNING while it turns; the leaves read and write /turn/pose, /turn/map
+# and /turn/lane (docs/field-mission.md).
+initial:
+  turn/phase: DONE
+
+tree:
+  sequence: Headland turn
+  children:
+    - leaf: TrackHeadland
+    - switch: Turn phase
+      key: turn/phase
+      cases:
+        START:
+          selector: Another aisle?
+          children:
+            - sequence: All aisles done
+              children:
+                - {leaf: Check, key: field/aisles, op: ">", value: 0}
+                - {leaf: Compare, key: field/aisles_done, op: ">=", other: field/aisles}
+                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                - goto: END
+            - goto: PIVOT_OUT
+        PIVOT_OUT:
+          - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
+          - goto: CROSS
+        CROSS:
+          selector: Along the headland
+          children:
+            - sequence: No next aisle
+              children: [{leaf: LastAisle}, {leaf: SetGoals, turning: 0.0, forward: 0.0}, {goto: END}]
+            - sequence: To the next aisle
+              children: [{leaf: PassObstacle}, {leaf: DriveLane}, {goto: PIVOT_IN}]
+        PIVOT_IN:
+          - {leaf: PivotTo, name: Face the next aisle, to: into}
+          - goto: ENTER
+        ENTER:
+          - leaf: EnterAisle
+          - goto: DONE
+        DONE: {leaf: Success, name: In the next aisle}
+        END: {leaf: SetGoals, name: At the field's end, turning: 0.0, forward: 0.0}
