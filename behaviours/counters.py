@@ -17,7 +17,7 @@ class Increment(Leaf):
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"counter": PortInformation(int)}
+    OUTPUT_PORTS = {"counter": PortInformation(int, description="the count, one more each tick it runs")}
     WIRING = {"counter": keys.ROWS_PICKED}
 
     def __init__(self, name: str | None = None, by: int = 1) -> None:

@@ -22,8 +22,9 @@ class SetDirection(Leaf):
             to copy that key.
     """
 
-    INPUT_PORTS = {"next_turn": PortInformation(int), "initial_turn": PortInformation(int)}
-    OUTPUT_PORTS = {"direction": PortInformation(int)}
+    INPUT_PORTS = {"next_turn": PortInformation(int, description="the turn at the next row end: +1 right, -1 left"),
+                   "initial_turn": PortInformation(int, description="the mission's first turn: +1 right, -1 left")}
+    OUTPUT_PORTS = {"direction": PortInformation(int, description="the direction set: -1 left, 0 straight, +1 right")}
     WIRING = {"next_turn": keys.NEXT_TURN, "initial_turn": keys.INITIAL_TURN, "direction": keys.DIRECTION}
 
     def __init__(
@@ -48,7 +49,7 @@ class FlipNextTurn(Leaf):
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"next_turn": PortInformation(int)}
+    OUTPUT_PORTS = {"next_turn": PortInformation(int, description="the turn at the next row end, flipped: +1 right, -1 left")}
     WIRING = {"next_turn": keys.NEXT_TURN}
 
     def __init__(self, name: str | None = None) -> None:

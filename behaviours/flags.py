@@ -25,7 +25,7 @@ class FlagsIn(Leaf):
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"flags": PortInformation(frozenset)}
+    OUTPUT_PORTS = {"flags": PortInformation(frozenset, description="the flags raised this tick (names)")}
     WIRING = {"flags": keys.FLAGS}
     KNOWN = frozenset(FLAG_NAMES)
 
@@ -67,7 +67,7 @@ class AnyFlag(Leaf):
         flags_key: a blackboard key holding a list of flag names to test as well (none: only ``flags``).
     """
 
-    INPUT_PORTS = {"flags": PortInformation(frozenset)}
+    INPUT_PORTS = {"flags": PortInformation(frozenset, description="the flags raised this tick (FlagsIn's)")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"flags": keys.FLAGS}
 

@@ -50,8 +50,9 @@ class GoalHandler(Leaf):
         sensitivity_scale: the factor every sensitivity is scaled by.
     """
 
-    INPUT_PORTS = {"readings": PortInformation(tuple), "direction": PortInformation(int)}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    INPUT_PORTS = {"readings": PortInformation(tuple, description="the nine feeler readings, mm"),
+                   "direction": PortInformation(int, description="the direction: -1 left, 0 straight, +1 right")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1 (positive left), forward 0..1")}
     WIRING = {"readings": keys.READINGS, "direction": keys.DIRECTION, "goals": keys.GOALS}
 
     def __init__(
@@ -103,7 +104,7 @@ class SetGoals(Leaf):
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1 (positive left), forward 0..1")}
     WIRING = {"goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, turning: float = 0.0, forward: float = 0.0) -> None:

@@ -58,7 +58,7 @@ class TableBeyond(Leaf):
         require: ``all`` windows or ``any`` window beyond.
     """
 
-    INPUT_PORTS = {"table": PortInformation(object)}
+    INPUT_PORTS = {"table": PortInformation(object, description="the LIDAR table: mm per whole degree, CCW")}
     OUTPUT_PORTS = {"windows": PortInformation(tuple, description="table windows LidarIn judges")}
     WIRING = {"table": keys.LIDAR_TABLE, "windows": keys.LIDAR_WINDOWS}
 
@@ -179,8 +179,8 @@ class ArcGoals(Leaf):
         forward: the forward goal, 0..1.
     """
 
-    INPUT_PORTS = {"next_turn": PortInformation(int)}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals)}
+    INPUT_PORTS = {"next_turn": PortInformation(int, description="the turn at the next row end: +1 right, -1 left")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1 (positive left), forward 0..1")}
     WIRING = {"next_turn": keys.NEXT_TURN, "goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, turning: float = 0.165, forward: float = 1.0) -> None:
@@ -211,7 +211,7 @@ class PhaseTimer(Leaf):
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"elapsed": PortInformation(float)}
+    OUTPUT_PORTS = {"elapsed": PortInformation(float, description="s spent in the phase so far (the tree resets it)")}
     WIRING = {"elapsed": keys.HEADLAND_ELAPSED}
 
     def __init__(self, name: str | None = None, seconds: float = 1.0, max_gap: float = 0.1) -> None:

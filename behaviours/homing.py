@@ -42,7 +42,7 @@ class InAisle(Leaf):
         max_heading: degrees from the rows allowed.
     """
 
-    INPUT_PORTS = {"pose": PortInformation(Pose), "lattice": PortInformation(Lattice)}
+    INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left of the start aisle, heading rad"), "lattice": PortInformation(Lattice, description="the field the localiser measured: aisle width, pitch, bed ends' x, m")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"pose": keys.POSE, "lattice": keys.POSE_LATTICE}
 
@@ -75,9 +75,12 @@ class PlanRoute(Leaf):
         lane: m beyond the bed ends the headland lane runs.
     """
 
-    INPUT_PORTS = {"pose": PortInformation(Pose), "lattice": PortInformation(Lattice),
-                   "home_x": PortInformation(float), "home_aisle": PortInformation(int)}
-    OUTPUT_PORTS = {"route": PortInformation(tuple), "leg": PortInformation(int), "left": PortInformation(Pose)}
+    INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left of the start aisle, heading rad"), "lattice": PortInformation(Lattice, description="the field the localiser measured: aisle width, pitch, bed ends' x, m"),
+                   "home_x": PortInformation(float, description="where home is: m along the rows from the start"),
+                   "home_aisle": PortInformation(int, description="where home is: aisles right of the start aisle")}
+    OUTPUT_PORTS = {"route": PortInformation(tuple, description="the legs planned: turns and straight lines, rows frame"),
+                    "leg": PortInformation(int, description="the leg to drive first: 0"),
+                    "left": PortInformation(Pose, description="the pose the robot left its aisle from (to: home)")}
     WIRING = {"pose": keys.POSE, "lattice": keys.POSE_LATTICE, "home_x": keys.HOME_X, "home_aisle": keys.HOME_AISLE,
               "route": keys.GO_HOME_ROUTE, "leg": keys.GO_HOME_LEG, "left": keys.GO_HOME_LEFT}
 
@@ -128,7 +131,8 @@ class FollowRoute(Leaf):
 
     Args:
         forward: forward goal on a line, 0..1.
-        lateral_gain, heading_gain: line steering gains.
+        lateral_gain: rad/s of turn per m off the line.
+        heading_gain: rad/s of turn per rad of heading off the line.
         turn_rate: rad/s asked while pivoting far from the heading.
         min_turning: the smallest turning goal that moves a tread past the controller's deadband.
         turn_tolerance: degrees.
@@ -137,9 +141,13 @@ class FollowRoute(Leaf):
         stop_distance: m kept clear ahead (or behind, reversing) of the robot model's footprint.
     """
 
-    INPUT_PORTS = {"pose": PortInformation(Pose), "route": PortInformation(tuple), "table": PortInformation(object),
-                   "stamps": PortInformation(object), "lattice": PortInformation(Lattice)}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals), "leg": PortInformation(int)}
+    INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left of the start aisle, heading rad"),
+                   "route": PortInformation(tuple, description="the legs to drive (PlanRoute's)"),
+                   "table": PortInformation(object, description="the LIDAR table: mm per whole degree, CCW"),
+                   "stamps": PortInformation(object, description="clock time each table angle was refreshed, s"),
+                   "lattice": PortInformation(Lattice, description="the field the localiser measured: aisle width, pitch, bed ends' x, m")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1, forward -1..1"),
+                    "leg": PortInformation(int, description="the leg being driven")}
     WIRING = {"pose": keys.POSE, "route": keys.GO_HOME_ROUTE, "leg": keys.GO_HOME_LEG, "goals": keys.GOALS,
               "table": keys.LIDAR_TABLE, "stamps": keys.LIDAR_STAMPS, "lattice": keys.POSE_LATTICE}
 

@@ -71,11 +71,11 @@ class LidarIn(Leaf):
         "table": PortInformation(np.ndarray, description="distance per degree, mm"),
         "stamps": PortInformation(np.ndarray, description="clock time each angle was last refreshed"),
         "readings": PortInformation(tuple, description="nine feeler readings"),
-        "accepted": PortInformation(int),
-        "dropped": PortInformation(int),
-        "bytes_dropped": PortInformation(int),
-        "last_packet": PortInformation(float),
-        "stale": PortInformation(bool),
+        "accepted": PortInformation(int, description="well-formed packets decoded since start"),
+        "dropped": PortInformation(int, description="malformed or truncated frames dropped since start"),
+        "bytes_dropped": PortInformation(int, description="bytes that were not part of an accepted packet"),
+        "last_packet": PortInformation(float, description="clock time of the last accepted packet, s"),
+        "stale": PortInformation(bool, description="the LIDAR fault: a window read has no fresh majority"),
     }
     WIRING = {
         "tick_late": keys.TICK_LATE,

@@ -37,8 +37,9 @@ class MotorsOut(Leaf):
         stop_on: fault keys that force the stop command.
     """
 
-    INPUT_PORTS = {"goals": PortInformation(Goals)}
-    OUTPUT_PORTS = {"command": PortInformation(MotorCommand), "raw": PortInformation(tuple)}
+    INPUT_PORTS = {"goals": PortInformation(Goals, description="the goals to drive: turning -1..1, forward -1..1")}
+    OUTPUT_PORTS = {"command": PortInformation(MotorCommand, description="the servo command last written (left, right)"),
+                    "raw": PortInformation(tuple, description="this tick's servo commands before truncation")}
     WIRING = {"goals": keys.GOALS, "command": keys.MOTORS, "raw": keys.MOTORS_RAW}
 
     def __init__(

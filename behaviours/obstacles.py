@@ -69,8 +69,10 @@ class ObstacleStop(Leaf):
 
     STRAIGHTEN = (0.75, 0.5, 0.25, 0.0)  # the fractions of a blocked curve's turning tried, nearest first
 
-    INPUT_PORTS = {"goals": PortInformation(Goals), "points": PortInformation(np.ndarray)}
-    OUTPUT_PORTS = {"ahead": PortInformation(float), "blocked": PortInformation(bool)}
+    INPUT_PORTS = {"goals": PortInformation(Goals, description="the goals the module asked (replaced when blocked)"),
+                   "points": PortInformation(np.ndarray, description="the scan points, robot frame, m")}
+    OUTPUT_PORTS = {"ahead": PortInformation(float, description="m from the front to the nearest point straight ahead (inf: none)"),
+                    "blocked": PortInformation(bool, description="the motion asked was stopped for an obstacle")}
     WIRING = {"goals": keys.GOALS, "points": keys.SCAN_POINTS, "ahead": keys.OBSTACLE_AHEAD,
               "blocked": keys.OBSTACLE_BLOCKED}
 

@@ -20,7 +20,7 @@ class InRow(Leaf):
         threshold: mm; a side-front reading at or under it sees the plant row.
     """
 
-    INPUT_PORTS = {"readings": PortInformation(tuple)}
+    INPUT_PORTS = {"readings": PortInformation(tuple, description="the nine feeler readings, mm")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"readings": keys.READINGS}
     _LF, _RF = FEELER_INDEX["leftSideFront"], FEELER_INDEX["rightSideFront"]
@@ -51,7 +51,8 @@ class ReadingInRange(Leaf):
         below: the reading must be less than this, mm.
     """
 
-    INPUT_PORTS = {"readings": PortInformation(tuple), "direction": PortInformation(int)}
+    INPUT_PORTS = {"readings": PortInformation(tuple, description="the nine feeler readings, mm"),
+                   "direction": PortInformation(int, description="the direction: -1 left, 0 straight, +1 right")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"readings": keys.READINGS, "direction": keys.DIRECTION}
 

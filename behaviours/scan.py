@@ -44,11 +44,12 @@ class ScanPoints(Leaf):
     """
 
     INPUT_PORTS = {
-        "table": PortInformation(np.ndarray),
-        "stamps": PortInformation(np.ndarray),
-        "goals": PortInformation(Goals),
+        "table": PortInformation(np.ndarray, description="the LIDAR table: mm per whole degree, CCW"),
+        "stamps": PortInformation(np.ndarray, description="clock time each table angle was refreshed, s"),
+        "goals": PortInformation(Goals, description="the goals of the last tick: the motion to de-skew by"),
     }
-    OUTPUT_PORTS = {"points": PortInformation(np.ndarray), "time": PortInformation(float)}
+    OUTPUT_PORTS = {"points": PortInformation(np.ndarray, description="the fresh returns, robot frame (x ahead, y left), m"),
+                    "time": PortInformation(float, description="clock time the points were made at, s")}
     WIRING = {"table": keys.LIDAR_TABLE, "stamps": keys.LIDAR_STAMPS, "goals": keys.GOALS,
               "points": keys.SCAN_POINTS, "time": keys.SCAN_TIME}
 

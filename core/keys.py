@@ -7,7 +7,7 @@ The README's key table is generated from :data:`KEYS`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, NewType
 
 from rowpilot.core.values import FlagName
@@ -24,6 +24,8 @@ class Key:
     values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
     #: what a tree file's ``initial:`` value must be, beyond a scalar's type (``list[FlagName]``)
     annotation: Any = None
+    #: changes nearly every tick (with the scan, the motion): a change of it alone is no news to a display
+    noisy: bool = False
 
     @property
     def scalar(self) -> Any:
@@ -112,6 +114,14 @@ GO_HOME_LEFT = _k("/go_home/left", "Pose(x, y, heading)", "field GoHome: the pos
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
 TREE_FAILED = _k("/faults/tree_failed", "bool", "fault: no module ran this tick, or the last tick's root failed or did not tick MotorsOut")
+
+
+#: Keys that change nearly every tick: ``replay --render --changed`` does not count a change of them as news.
+NOISY = (LIDAR_TABLE, READINGS, LIDAR_ACCEPTED, LIDAR_DROPPED, LIDAR_BYTES_DROPPED, LIDAR_LAST_PACKET, LIDAR_STAMPS,
+         GOALS, MOTORS_RAW, GO_HOME_COUNTER, HEADLAND_ELAPSED, SCAN_POINTS, SCAN_TIME, ROW_LINES, ROW_FIT, TURN_POSE,
+         TURN_MAP, OBSTACLE_AHEAD, POSE, POSE_LATTICE)
+for _name in NOISY:
+    KEYS[_name] = replace(KEYS[_name], noisy=True)
 
 
 def describe(name: str) -> Key:

@@ -60,6 +60,8 @@ class LeafType:
     name_param: str = "optional"
     #: the factory takes ``robot``: the loader passes the mission's RobotModel (the tree's ``robot:``)
     takes_robot: bool = False
+    #: port -> what it means, in words (its PortInformation's description)
+    port_docs: dict[str, str] = field(default_factory=dict)
 
     @property
     def summary(self) -> str:
@@ -102,16 +104,19 @@ def describe(name: str, factory: Callable[..., Any]) -> LeafType:
         params[p.name] = Param(p.name, hints.get(p.name, Any), p.default, docs.get(p.name, ""))
     ports: dict[str, str] = {}
     access: dict[str, str] = {}
+    port_docs: dict[str, str] = {}
     if inspect.isclass(factory) and issubclass(factory, PortsMixin):
         wiring = getattr(factory, "WIRING", {})
         for attr in ("INPUT_PORTS", "OUTPUT_PORTS"):
             if not isinstance(getattr(factory, attr, None), dict):
                 raise LeafImportError(f"{name} declares no {attr}: a ports leaf declares both "
                                       "(an empty dict when it has none)")
-        for port in factory.input_ports():
+        for port, info in factory.input_ports().items():
             ports[port], access[port] = wiring.get(port, ""), "read"
-        for port in factory.output_ports():
+            port_docs[port] = getattr(info, "description", "") or ""
+        for port, info in factory.output_ports().items():
             ports[port], access[port] = wiring.get(port, ""), "write"
+            port_docs[port] = getattr(info, "description", "") or ""
     signature = inspect.signature(target).parameters
     name_param = "none"
     if "name" in signature:
@@ -120,7 +125,7 @@ def describe(name: str, factory: Callable[..., Any]) -> LeafType:
         name_param = "optional"
     writes = dict(_VALUE_WRITES.get(name, getattr(factory, "VALUE_WRITES", {})))
     return LeafType(name, factory, params, ports, access, doc, writes, dict(_VALUE_COMPARES.get(name, {})), name_param,
-                    "robot" in signature)
+                    "robot" in signature, port_docs)
 
 
 # Which parameter of py_trees' blackboard leaves writes (or compares) the value of which key parameter.

@@ -31,8 +31,7 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
         props["remap"] = {
             "type": "object",
             "description": "ports to blackboard keys",
-            "properties": {p: {"type": "string", "description": f"{lt.port_access[p]}s {k or '(no default)'}"}
-                           for p, k in lt.ports.items()},
+            "properties": {p: {"type": "string", "description": _port_text(lt, p, k)} for p, k in lt.ports.items()},
             "additionalProperties": False,
         }
     for name, param in lt.params.items():
@@ -45,6 +44,12 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
     required = ["leaf"] + [n for n, p in lt.params.items() if p.required]
     return {"type": "object", "properties": props, "required": required, "additionalProperties": False,
             "description": lt.summary}
+
+
+def _port_text(lt: LeafType, port: str, key: str) -> str:
+    """'reads /scan/points: the scan points, robot frame, m' (the access, the default key, what it means)."""
+    doc = lt.port_docs.get(port, "")
+    return f"{lt.port_access[port]}s {key or '(no default)'}" + (f": {doc}" if doc else "")
 
 
 def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, Any]:

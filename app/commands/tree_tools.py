@@ -135,7 +135,8 @@ def _symbol(node: py_trees.behaviour.Behaviour, symbols: dict) -> str:
 
 
 def draw_with_params(loaded: LoadedTree, ascii_only: bool = False) -> str:
-    """The tree as py_trees draws it, each node followed by its parameters and its ports' keys."""
+    """The tree as py_trees draws it, each node followed by its parameters and its ports' keys; then what each
+    leaf type's parameters and ports mean, and the robot model the leaves were given."""
     symbols = py_trees.display.ascii_symbols if ascii_only else py_trees.display.unicode_symbols
     lines: list[str] = []
 
@@ -155,7 +156,35 @@ def draw_with_params(loaded: LoadedTree, ascii_only: bool = False) -> str:
             walk(child, depth + 1)
 
     walk(loaded.root, 0)
-    return "\n".join(lines)
+    return "\n".join(lines + _legend(loaded))
+
+
+def _legend(loaded: LoadedTree) -> list[str]:
+    """What the leaf types of the tree take and touch, in words; the robot model if a leaf reads it."""
+    types: dict[str, LeafType] = {}
+    for node in loaded.root.iterate():
+        origin = getattr(node, "rowpilot_leaf", None)
+        if origin is not None and origin.type not in types and (origin.leaf_type.params or origin.leaf_type.ports):
+            types[origin.type] = origin.leaf_type
+    out = ["", "parameters and ports:"]
+    for name in sorted(types):
+        lt = types[name]
+        out.append(f"  {name}: {lt.summary}")
+        out += [f"    {p}: {param.doc or '(undescribed)'}" for p, param in lt.params.items()]
+        out += [f"    port {p} ({lt.port_access[p]}s {key or '-'}): {lt.port_docs.get(p) or '(undescribed)'}"
+                for p, key in lt.ports.items()]
+    if any(lt.takes_robot for lt in types.values()):
+        from rowpilot.estimation.robot import describe_fields
+
+        model = loaded.robot
+        out += ["", "robot: (the mission's model of the robot; a tree's robot: section changes it)"]
+        for dotted, _, doc, unit in describe_fields():
+            value: object = model
+            for part in dotted.split("."):
+                value = getattr(value, part)
+            shown = "null" if value is None else _value(value)
+            out.append(f"  {dotted} = {shown}{f' {unit}' if unit else ''}: {doc}")
+    return out
 
 
 def schema(args: argparse.Namespace) -> int:

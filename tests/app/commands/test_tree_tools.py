@@ -22,6 +22,24 @@ def test_show_params_gives_each_nodes_parameters_and_ports(capsys: pytest.Captur
     assert "GoHome state  (switch)  key=/go_home/state" in out
     assert "(ReadingInRange)  feeler=sideFrontOfDirection  above=1000  below=2500  readings<-/lidar/readings" in out
     assert "Count  (Increment)  by=1  counter->/go_home/counter" in out
+    assert "  ReadingInRange: " in out and "    port readings (reads /lidar/readings): the nine feeler readings, mm" in out
+    assert "robot:" not in out  # no leaf of the original's GoHome reads the robot model
+
+
+def test_show_params_describes_the_robot_model_the_leaves_were_given(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["show", str(TREES_DIR / "field_mission.yaml"), "--params"]) == 0
+    out = capsys.readouterr().out
+    assert "  length = 0.6 m: footprint along the heading, centred on the reference point" in out
+    assert "  command.deadband = [90, 95] servo units: " in out
+    assert "(undescribed)" not in out
+
+
+def test_every_port_and_parameter_of_every_registered_leaf_is_described() -> None:
+    from rowpilot.trees.registry import builtin_leaf_types
+
+    missing = [f"{name}.{p}" for name, lt in builtin_leaf_types().items() for p, param in lt.params.items() if not param.doc]
+    missing += [f"{name} port {p}" for name, lt in builtin_leaf_types().items() for p in lt.ports if not lt.port_docs.get(p)]
+    assert not missing, f"undescribed: {missing}"
 
 
 def test_show_dot_is_py_trees_graph(tmp_path: Path) -> None:
