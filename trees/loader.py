@@ -600,12 +600,12 @@ class Builder:
                 if param.required:
                     raise FileError(spec.where, f"leaf {type_name} needs parameter {pname!r}")
                 default = param.default
-                if _is_key_type(param.annotation) and default not in (None, ""):
+                if is_key_type(param.annotation) and default not in (None, ""):
                     default = self._resolve_key_value(default, param.annotation, spec.where, remap)
                 kwargs[pname] = default
                 continue
             value = self._typed(spec, pname, param.annotation, None)
-            if _is_key_type(param.annotation):
+            if is_key_type(param.annotation):
                 value = self._resolve_key_value(value, param.annotation, spec.at(pname), remap, spec.get(pname))
             kwargs[pname] = value
         name = spec.get("name")
@@ -733,7 +733,7 @@ def _why_running(node: py_trees.behaviour.Behaviour) -> str:
     return "the leaf keeps what it set up while it runs"
 
 
-def _is_key_type(annotation: Any) -> bool:
+def is_key_type(annotation: Any) -> bool:
     """A parameter naming a key (``KeyName``), a list of keys, or an optional key (``KeyName | None``)."""
     if annotation is KeyName:
         return True

@@ -13,7 +13,7 @@ from rowpilot.estimation.footprint import arc_distance, path_distance, pivot_cle
 from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.core.values import Goals
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)
 

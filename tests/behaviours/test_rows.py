@@ -13,7 +13,7 @@ from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core.values import Goals
 from rowpilot.estimation.plantlines import NO_AISLE as NO_FIT, AisleFit, aisle, find_lines
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 
 def aisle_points(x: float, y: float = 0.0, heading_deg: float = 0.0, gaps=None, noise: float = 0.01, **kw):

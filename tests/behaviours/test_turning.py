@@ -18,7 +18,7 @@ from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
 from rowpilot.estimation.plantlines import aisle, find_lines
 from rowpilot.trees import TREES_DIR, load_tree
 
-from .field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 STORAGE = py_trees.blackboard.Blackboard.storage
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.estimation.footprint import TableWay, arc_distance, path_distance, pivot_clearance
-from tests.behaviours.field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.estimation.plantlines import NO_LINES, AisleFit, Line, aisle, find_lines, median
-from tests.behaviours.field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, segment_points
 
 
 def scan(x: float, y: float = 0.0, heading_deg: float = 0.0, gaps=None, noise: float = 0.01, **kw) -> np.ndarray:

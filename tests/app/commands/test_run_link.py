@@ -26,8 +26,11 @@ from rowpilot.hardware.safety import SafeSink
 from rowpilot.hardware.socket_device import serve_on_socket
 from rowpilot.core.wire import sabertooth as st
 
-from .conftest import wait_until, wall
-from .test_run import STOP_BOUND_S, demo_tree
+from tests.support.devices import wall
+from tests.support.runs import STOP_BOUND_S, demo_tree
+from tests.support.waiting import wait_until
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 
 def watch_close(link) -> list[float]:
