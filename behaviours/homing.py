@@ -210,6 +210,7 @@ class FollowRoute(Leaf):
                         self._settled_since = None
                         continue
                     bb.goals = Goals(0.0, 0.0)
+                    self.feedback_message = f"leg {i}: turned, settling"
                     break
                 self._settled_since = None
                 if self._blocked(now, 0):
@@ -247,4 +248,7 @@ class FollowRoute(Leaf):
             self.feedback_message = f"leg {i}: line, {to_go:.2f} m to go, {off * 100:+.0f} cm off"
             break
         bb.leg = i
-        return Status.SUCCESS if i >= len(route) else Status.RUNNING
+        if i >= len(route):
+            self.feedback_message = "there"
+            return Status.SUCCESS
+        return Status.RUNNING

@@ -196,6 +196,7 @@ class FollowRow(Leaf):
         rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
         turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
         self.bb.goals = Goals(turning, self.forward)
+        self.feedback_message = "on the plant lines"  # (every path says what it did: no message outlives its tick)
         return SUCCESS
 
 

@@ -418,6 +418,7 @@ class EnterAisle(Leaf):
         pose, turn = bb.pose, bb.map
         if turn.target is None:
             bb.goals = _STOP
+            self.feedback_message = "no next aisle planned yet"
             return RUNNING
         blocked = _get(self, "blocked", False)
         if self._mode == "drive" and blocked:

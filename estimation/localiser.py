@@ -69,17 +69,22 @@ def rows_lines(found: PlantLines, heading: float) -> tuple[float, list[RowsLine]
     return measured, [(ln.offset, ln.n, ln.near, ln.far) for ln in found.lines]
 
 
-def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float = 0.08) -> float | None:
+def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float = 0.08,
+                     trusted: list[bool] | None = None) -> float | None:
     """Median distance between the middles of two neighbouring aisles in ``lines`` (sorted offsets, m).
 
     An aisle is two consecutive lines ``aisle_width`` (within ``tol``) apart; two aisles are
-    neighbours when one bed (a gap of 0.3-2.0 m) lies between them. None when no such pair is seen.
+    neighbours when one bed (a gap of 0.3-2.0 m) lies between them. Only four lines in a row
+    that are all ``trusted`` (seen well enough) count: a line left out between them would make
+    a bed and an aisle look like one bed. None when no such pair is seen.
     """
     if aisle_width is None or len(lines) < 4:
         return None
+    ok = trusted if trusted is not None else [True] * len(lines)
     g = [b - a for a, b in zip(lines, lines[1:])]
     found = [0.5 * (lines[i + 2] + lines[i + 3]) - 0.5 * (lines[i] + lines[i + 1]) for i in range(len(lines) - 3)
-             if abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
+             if all(ok[i:i + 4])
+             and abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
     found = [p for p in found if 0.7 < p < 3.2]
     return median(found) if found else None
 
@@ -177,7 +182,7 @@ class Localiser:
         self._fixes += 1
         if self._fixes % 3 or found.points < 120:
             return True  # the lattice changes slowly: every third fix is enough
-        self._measure_widths(good)
+        self._measure_widths(good, lines)
         self._correct_along([ln for ln in near if ln[1] >= 20])
         return True
 
@@ -199,8 +204,9 @@ class Localiser:
         lo, hi = self.x_lo, self.x_hi
         return (lo is None or self.x > lo + 0.3) and (hi is None or self.x < hi - 0.3)
 
-    def _measure_widths(self, lines: list[RowsLine]) -> None:
-        vs = [v for v, *_ in lines]
+    def _measure_widths(self, good: list[RowsLine], lines: list[RowsLine]) -> None:
+        """The aisle width from the good lines beside the robot; the pitch from every line of the scan."""
+        vs = [v for v, *_ in good]
         left = [v for v in vs if v > 0]
         right = [v for v in vs if v < 0]
         if left and right and self._in_rows():
@@ -215,8 +221,9 @@ class Localiser:
         # used: a bed's far edge seen across its end is seen short by a plant's radius (a single
         # plant shows its near side), which made bed + aisle gaps 0.2 m short on plants.yaml.
         # Only lines seen along half a metre or more: a crate's side is a short line too.
-        long = sorted(v for v, n, lo, hi in lines if hi - lo >= 0.45 and n >= 10)
-        pitch = aisle_pair_pitch(long, self.aisle_width) if not self._in_rows() else None
+        seen = sorted((v, hi - lo >= 0.45 and n >= 10) for v, n, lo, hi in lines)
+        pitch = None if self._in_rows() else aisle_pair_pitch([v for v, _ in seen], self.aisle_width,
+                                                                trusted=[t for _, t in seen])
         if pitch is not None:
             self.pitch += 0.2 * (pitch - self.pitch)
 

@@ -6,7 +6,8 @@ The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)
     subtrees: {Name: <node>}    # optional, used as {subtree: Name}
     initial: {key: value}       # optional blackboard values written before the first tick
     keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own;
-                                # {/my/state: {doc: "what", values: [A, B]}} for a state key
+                                # {/my/state: {doc: "what", values: [A, B]}} for a state key,
+                                # {/my/speed: {doc: "what", noisy: true}} for one that changes every tick
     robot: {length: 0.6, ...}   # optional, the mission's top file only: the robot model
                                 # (trees/robot_file.py; or the name of a robot file)
 
@@ -51,6 +52,7 @@ from rowpilot.behaviours.base import KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.trees import decorators as clocked
+from rowpilot.trees.mission_keys import MissionKeys, mission_keys
 from rowpilot.trees.robot_file import apply_overrides, read_robot
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
 from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
@@ -144,6 +146,15 @@ class LoadedTree:
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
     details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
     robot: RobotModel = DEFAULT_ROBOT  # the mission's model of the robot, as its leaves were given it
+    state_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # keys: state keys the files declared
+    noisy: frozenset[str] = frozenset()  # keys: the keys the files declared noisy
+    _keys: MissionKeys | None = field(default=None, repr=False, compare=False)
+
+    def mission_keys(self) -> MissionKeys:
+        """The mission's state keys, the keys it uses and the noisy ones (trees/mission_keys.py), worked out once."""
+        if self._keys is None:
+            self._keys = mission_keys(self.root, self.initial, self.state_values, self.noisy)
+        return self._keys
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -186,6 +197,8 @@ class Builder:
         self.initial: dict[str, Any] = {}
         self.files: list[Path] = []
         self.extra_keys: dict[str, str] = {}
+        self.declared_values: dict[str, tuple[Any, ...]] = {}  # state keys the files declare
+        self.noisy: set[str] = set()
         self._named_stack: list[tuple[str, str]] = []
         self._switches: list[_Switch] = []
         self.collect = collect
@@ -204,7 +217,7 @@ class Builder:
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
         return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details,
-                          self.robot)
+                          self.robot, dict(self.declared_values), frozenset(self.noisy))
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -267,8 +280,13 @@ class Builder:
             if not isinstance(name, str) or not name.strip("/"):
                 raise FileError(declared.key_at(name), "a key name is a non-empty string")
             key = normalise_key(name)
-            if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B]}: a state key and its values
-                self._check_fields(doc, ("doc", "values"), f"key {key}")
+            if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B], noisy: true}: a state key, a noisy one
+                self._check_fields(doc, ("doc", "values", "noisy"), f"key {key}")
+                noisy = doc.get("noisy", False)
+                if not isinstance(noisy, bool):
+                    raise FileError(doc.at("noisy"), "'noisy' is true or false: whether the key changes nearly every tick")
+                if noisy:
+                    self.noisy.add(key)
                 values = doc.get("values")
                 if values is not None:
                     if not isinstance(values, list) or not values:
@@ -277,6 +295,7 @@ class Builder:
                         raise FileError(doc.at("values"), "'values' are strings or integers; ON, OFF, yes and no "
                                         "are YAML booleans: quote them")
                     self.key_values[key] = tuple(values)
+                    self.declared_values[key] = tuple(values)
                 doc = doc.get("doc", "")
             self.known_keys[key] = str(doc)
             self.extra_keys[key] = str(doc)
@@ -409,6 +428,7 @@ class Builder:
         finally:
             self._switches.pop()
         node = build_switch(name, key, built, default)
+        node.rowpilot_switch_key = key  # displays show the state of every switch (trees/mission_keys.py)
         for case, sequence in zip(built, node.children):  # the guards are Check leaves, as if written so
             self._origin(sequence.children[0], "Check", {"key": local_key, "value": case.value})
         self.details[node.id] = NodeDetails("switch", {"key": key}, {}, spec.where)

@@ -157,7 +157,9 @@ def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, An
                          {"type": "object", "properties": {
                              "doc": {"type": "string"},
                              "values": {"type": "array", "minItems": 1, "items": {"type": ["string", "integer"]},
-                                        "description": "the only values the key may hold (a state key)"}},
+                                        "description": "the only values the key may hold (a state key)"},
+                             "noisy": {"type": "boolean", "description": "it changes nearly every tick (displays "
+                                                                           "of what changed leave it out)"}},
                           "additionalProperties": False}]},
                      "description": "blackboard keys of custom leaves: name -> description, or {doc, values}"},
         },

@@ -84,10 +84,6 @@ def replay(capture: Path, tree: Path, render: bool = False, out=None, render_out
     return runner
 
 
-#: Keys that change nearly every tick with the scan: a change of these alone is not news for ``--changed``.
-_CONTINUOUS = ("/lidar/", "/goals", "/motors/raw")
-
-
 @dataclass
 class RenderWindow:
     """Which ticks ``--render`` prints: a clock window, every Nth, only those where something changed."""
@@ -110,7 +106,9 @@ class RenderWindow:
             return True
         statuses = tuple(n.status for n in runner.root.iterate())
         moved, self._statuses = statuses != self._statuses, statuses
-        return moved or any(not k.startswith(_CONTINUOUS) for k in runner.changed())
+        # A key that changes nearly every tick (declared noisy: the scan, the goals, the pose) is not news.
+        noisy = runner.loaded.mission_keys().noisy
+        return moved or any(k not in noisy for k in runner.changed())
 
 
 _DERIVED = frozenset({keys.TREE_FAILED})

@@ -295,7 +295,8 @@ def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSched
 
 def _frame(runner: Runner, robot: Robot, schedule: TickSchedule, cols: int, rows: int) -> str:
     """The live frame: sim --live's header and tree panel, the run's status line below."""
-    head = liveview.header(runner.get, runner.get(keys.FLAGS) or frozenset(), "operator" in robot.safe.holds, cols)
+    head = liveview.header(runner.get, runner.get(keys.FLAGS) or frozenset(), "operator" in robot.safe.holds, cols,
+                           liveview.state_keys(runner.loaded))
     tail = [_status(runner, robot, schedule)[:cols], *(w.status[:cols] for w in getattr(runner, "watchers", ()))]
     tree = liveview.tree_panel(runner.root, runner.snapshot, cols, max(rows - len(head) - len(tail) - 2, 5))
     return "\n".join([*head, *(t.rstrip() for t in tree), *tail])

@@ -216,7 +216,7 @@ class LiveView:
         head = [
             # On a narrow terminal the keys are named on the flags line instead.
             title + (liveview.help_line(", p pauses, +/- speed") if cols >= 110 else ""),
-            *liveview.header(r.get, sim.flags.last, sim.motors.held, cols),
+            *liveview.header(r.get, sim.flags.last, sim.motors.held, cols, liveview.state_keys(r.loaded)),
             f"pose ({x:5.2f}, {y:5.2f}) {math.degrees(h):5.0f} deg  clearance {w.clearance * 100:4.1f} cm  "
             f"collisions {len(w.collisions)}  aisles {len(sim.metrics.aisles_completed)}  "
             f"turns {sum(a.completed for a in sim.metrics.turns)}/{len(sim.metrics.turns)}  "

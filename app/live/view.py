@@ -17,12 +17,13 @@ At 80 x 24 the header takes 6 lines and the panel 36 columns.
 from __future__ import annotations
 
 import re
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import py_trees
 
 from rowpilot.core import keys
 from rowpilot.core.values import FLAG_KEYS, FLAG_NAMES
+from rowpilot.trees.loader import LoadedTree
 
 
 HOLD_KEY = " "
@@ -52,15 +53,15 @@ def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], 
     return False
 
 
-def state_keys(storage: dict[str, Any] | None = None) -> list[str]:
-    """The state machines' keys of whichever mission runs: every ``*/state`` key on the blackboard."""
-    storage = py_trees.blackboard.Blackboard.storage if storage is None else storage
-    return sorted(k for k in storage if k.endswith("/state"))
+def state_keys(loaded: LoadedTree) -> tuple[str, ...]:
+    """The state machines' keys of the mission that runs (trees/mission_keys.py: the web page's too)."""
+    return loaded.mission_keys().states
 
 
-def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: int) -> list[str]:
-    """The key values, in lines of at most ``width`` columns."""
-    states = "  ".join(f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in state_keys())
+def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: int,
+           states_of: Sequence[str] = ()) -> list[str]:
+    """The key values, in lines of at most ``width`` columns; ``states_of``: the state keys to show."""
+    states = "  ".join(f"{k.strip('/').rsplit('/', 1)[0]} {get(k)}" for k in states_of)
     g, mc = get(keys.GOALS), get(keys.MOTORS)
     faults = [k.rsplit("/", 1)[-1] for k in keys.KEYS if k.startswith("/faults/") and get(k)]
     lines = [

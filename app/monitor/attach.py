@@ -99,7 +99,8 @@ class Monitors:
         self.web = None
         self.groot = None
         runner.watch_visits()
-        self.snapshots = SnapshotTaker(runner.root, frozenset({keys.LIDAR_TABLE, keys.LIDAR_STAMPS}))
+        self.snapshots = SnapshotTaker(runner.root, frozenset({keys.LIDAR_TABLE, keys.LIDAR_STAMPS}),
+                                       runner.loaded.mission_keys())
         runner.after_tick.append(lambda r: self.snapshots.take(r.count - 1, clock() if clock else None, r.visited()))
         runner.on_swap.append(self._retarget)
         try:
@@ -146,7 +147,7 @@ class Monitors:
 
     def _retarget(self, runner: Runner) -> None:
         """Hot reload swapped the tree: every server follows it."""
-        self.snapshots.retarget(runner.root)
+        self.snapshots.retarget(runner.root, runner.loaded.mission_keys())
         if self.groot is not None:
             from rowpilot.trees.btcpp import export
 

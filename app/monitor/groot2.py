@@ -141,7 +141,7 @@ class Groot2Server:
         out: dict[str, Any] = {}
         for name in filter(None, names.split(";")):
             if name == self.exported.main_tree:
-                keys = set(board)
+                keys = set(self.snapshots.keys.used)  # the running mission's keys, its state keys among them
             elif name in self.exported.instances:
                 keys = self.exported.instances[name]
             else:

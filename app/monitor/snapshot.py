@@ -10,6 +10,8 @@ from typing import Any, Callable
 import numpy as np
 import py_trees
 
+from rowpilot.trees.mission_keys import MissionKeys, mission_keys
+
 Status = py_trees.common.Status
 
 
@@ -52,19 +54,25 @@ class SnapshotTaker:
     they would cost more than every other key together.
     """
 
-    def __init__(self, root: py_trees.behaviour.Behaviour, array_keys: frozenset[str] = frozenset()) -> None:
+    def __init__(self, root: py_trees.behaviour.Behaviour, array_keys: frozenset[str] = frozenset(),
+                 keys: MissionKeys | None = None) -> None:
         self.array_keys = array_keys
         self.version = 0
-        self.retarget(root)
+        self.retarget(root, keys)
         self._lock = threading.Lock()
         self._latest = Snapshot()
         #: Called in the tick thread after each snapshot (the web view builds its page state here).
         self.after: list[Callable[[], None]] = []
 
-    def retarget(self, root: py_trees.behaviour.Behaviour) -> None:
-        """Watch another tree (after a hot reload swapped it in); ``version`` counts the trees."""
+    def retarget(self, root: py_trees.behaviour.Behaviour, keys: MissionKeys | None = None) -> None:
+        """Watch another tree (after a hot reload swapped it in); ``version`` counts the trees.
+
+        ``keys``: the mission's state keys and the keys it uses, which every display shows
+        (``LoadedTree.mission_keys()``; without it, what the tree alone says).
+        """
         self.root = root
         self.nodes = list(root.iterate())
+        self.keys = keys if keys is not None else mission_keys(root)
         self.version += 1
 
     def take(self, tick: int, clock: float | None, visited: set[Any] | None = None) -> None:

@@ -154,7 +154,7 @@ class WebServer:
         """Build the state the page is sent (in the tick thread, right after the snapshot)."""
         snap = self.snapshots.latest
         board = snap.blackboard
-        states = {k: board.get(k) for k in board if k == keys.MODULE or k.endswith("/state")}
+        states = {k: board.get(k) for k in (keys.MODULE, *self.snapshots.keys.states) if k in board}
         if states != self._last_states:
             entry = {"tick": snap.tick, "clock": snap.clock, **{k: v for k, v in states.items() if self._last_states.get(k) != v}}
             self._last_states = states
@@ -219,6 +219,8 @@ class WebServer:
                     return self._static(path[len("/static/"):])
                 if path == "/tree":
                     return self._json(200, server.tree)
+                if path == "/keys":  # the running mission's state keys and the keys it uses
+                    return self._json(200, server.snapshots.keys.to_json())
                 if path == "/field":
                     return self._json(200, server.field)
                 if path == "/events":

@@ -98,3 +98,12 @@ def test_no_line_ends_a_row_only_after_one_was_seen() -> None:
     h.set_key(keys.ROW_FIT, NO_FIT)  # the lines are gone (something carried the run-out on)
     assert h.tick() == Status.SUCCESS
     assert h.tick() == Status.FAILURE  # and only once
+
+
+def test_follow_row_says_what_it_does_every_tick_no_message_outlives_its_tick() -> None:
+    h = LeafHarness(FollowRow(), {keys.ROW_FIT: NO_FIT})
+    h.tick()
+    assert h.leaf.feedback_message == "no plant line: stopped"
+    h.set_key(keys.ROW_FIT, fit_rows(aisle_points(5.0), 0.9))
+    h.tick()
+    assert h.leaf.feedback_message == "on the plant lines" and h.get(keys.GOALS).forward == 1.0

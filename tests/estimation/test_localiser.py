@@ -99,3 +99,10 @@ def test_pitch_from_two_whole_aisles_not_from_a_bed_edge_seen_across_its_end() -
     assert aisle_pair_pitch([-1.35, -0.55, 0.55, 1.35], 1.10) is None
     assert aisle_pair_pitch([-2.45, -1.35, -0.55, 0.55, 1.35], 1.10) == pytest.approx(1.9)  # and one more bed
     assert aisle_pair_pitch([-2.15, -1.25, -0.45, 0.45], None) is None
+
+
+def test_a_line_seen_too_little_between_four_breaks_the_pair() -> None:
+    # home_aisle_075 from the headland: aisles 0.75 m, beds 0.8 m; the line at -1.25 seen by 7 points only.
+    lines = [-2.80, -2.00, -1.25, -0.45, 0.30]
+    assert aisle_pair_pitch(lines, 0.75) == pytest.approx(1.55, abs=0.01)
+    assert aisle_pair_pitch(lines, 0.75, trusted=[True, True, False, True, True]) is None  # not -2.80, -2.00, -0.45, 0.30

@@ -5,6 +5,7 @@
 const token = new URLSearchParams(location.search).get("token");
 const $ = (id) => document.getElementById(id);
 let tree = null, field = null, trail = [], expanded = new Set(), last = null, treeVersion = null;
+let keys = { states: [], used: [] };  // the running mission's (GET /keys): its state keys, every key it uses
 
 function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]); }
 
@@ -41,16 +42,14 @@ $("tree").addEventListener("click", (e) => {
 });
 
 // -- values, flags, timeline --
-const SHOWN = ["/module", "/direction", "/next_turn", "/rows_picked", "/goals", "/motors/command", "/lidar/readings",
-               "/lidar/accepted", "/lidar/dropped"];
 function renderValues(state) {
   const bb = state.blackboard;
-  const keys = SHOWN.concat(Object.keys(bb).filter((k) => k.endsWith("/state") || k.startsWith("/faults/")).sort());
-  $("values").innerHTML = keys.filter((k) => k in bb)
+  const shown = ["/module", ...keys.states, ...keys.used.filter((k) => k !== "/module" && !keys.states.includes(k))];
+  $("values").innerHTML = shown.filter((k) => k in bb)
     .map((k) => `<tr><td>${esc(k)}</td><td>${esc(JSON.stringify(bb[k]))}</td></tr>`).join("");
   $("tick").textContent = `tick ${state.tick}` + (state.clock != null ? `  t ${state.clock.toFixed(2)} s` : "");
   $("module").textContent = bb["/module"] || "–";
-  $("states").textContent = Object.keys(bb).filter((k) => k.endsWith("/state")).map((k) => `${k.slice(1, -6)}: ${bb[k]}`).join("  ");
+  $("states").textContent = keys.states.filter((k) => k in bb).map((k) => `${k.slice(1)}: ${bb[k]}`).join("  ");
   const flags = new Set(state.flags);
   $("flags").innerHTML = state.flag_names.map((f) =>
     `<button class="flag ${flags.has(f) ? "on" : ""}" data-flag="${f}" ${token ? "" : "disabled"}>${f}</button>`).join("");
@@ -112,6 +111,7 @@ function renderMap(state) {
 
 async function start() {
   tree = await (await fetch("/tree")).json();
+  keys = await (await fetch("/keys")).json();
   field = await (await fetch("/field")).json();
   if (!field) $("map-panel").style.display = "none";
   if (token) $("mode").textContent = "controls enabled";
@@ -121,7 +121,10 @@ async function start() {
   events.onmessage = async (e) => {
     const state = JSON.parse(e.data);
     if (state.tick === undefined) return;  // nothing ticked yet
-    if (treeVersion !== null && state.tree_version !== treeVersion) tree = await (await fetch("/tree")).json();
+    if (treeVersion !== null && state.tree_version !== treeVersion) {
+      tree = await (await fetch("/tree")).json();
+      keys = await (await fetch("/keys")).json();
+    }
     treeVersion = state.tree_version;
     last = state;
     document.body.dataset.tick = state.tick;

@@ -9,7 +9,7 @@ from rowpilot.core.values import FLAG_NAMES
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.app.live.sim import FieldMap, LiveView
 from rowpilot.app.sessions.sim import Simulation
-from rowpilot.trees import TREES_DIR
+from rowpilot.trees import FIELD_MISSION, TREES_DIR
 
 
 def test_a_flags_letter_and_its_number_toggle_the_same_flag_space_holds_q_quits() -> None:
@@ -28,6 +28,18 @@ def test_the_sim_frame_fits_80_by_24_with_a_fixed_width_tree_panel() -> None:
     body = [line for line in frame if " | " in line]
     assert len({line.index(" | ") for line in body}) == 1  # the map starts in the same column on every line
     assert "headland FOLLOW" in "\n".join(frame)  # the state keys of whichever mission runs
+
+
+def test_during_a_headland_turn_the_header_shows_every_state_machine_and_the_tree_the_running_path() -> None:
+    sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, render=True)  # its first headland turn: ~60-80 s
+    view = LiveView(sim, out=io.StringIO(), keys_in=io.StringIO())
+    sim.run(70.0)
+    text = view.frame(120, 60)
+    assert "field TURN" in text and "turn CROSS" in text and "go_home IDLE" in text
+    panel = liveview.tree_panel(sim.runner.root, sim.runner.snapshot, 100, 400)
+    running = [line for line in panel if "[*]" in line]  # py_trees' RUNNING mark: the path to the turn's phase
+    assert any("Mission" in line for line in running) and any("CROSS" in line for line in running)
+    assert any("Drive the lane" in line for line in running)
 
 
 def test_beds_are_shaded_and_a_robot_off_the_map_is_drawn_at_its_edge() -> None:

@@ -77,6 +77,8 @@ def test_the_blackboard_request_answers_msgpack_per_subtree(monitored) -> None:
     assert board["mission"]["module"] == "Picking"
     assert board["mission"]["lidar__readings"] == list(runner.get(keys.READINGS))
     assert set(board["GoHome"]) >= {"go_home__state", "module"} and "nosuchtree" not in board
+    used = {k.lstrip("/").replace("/", "__") for k in runner.loaded.mission_keys().used}
+    assert set(board["mission"]) <= used and {"picking__state", "go_home__state"} <= set(board["mission"])
 
 
 def test_breakpoints_are_refused_with_the_protocols_error_reply(monitored) -> None:

@@ -86,6 +86,11 @@ def test_the_page_loads_and_node_statuses_change_as_the_tree_ticks(served, brows
     assert later_tick > first_tick
     assert any(first.get(k) != v for k, v in later.items()), "no node changed status between the two looks"
     assert page.eval_on_selector("#scan", "c => c.width") > 0 and page.is_visible("#map")
+    # The running mission's state machines and the keys it uses (rowpilot sim: the field mission).
+    states = page.text_content("#states")
+    assert "go_home/phase: " in states and "field/state: " in states and "turn/phase: " in states
+    shown = page.eval_on_selector_all("#values td:first-child", "tds => tds.map(t => t.textContent)")
+    assert "/turn/phase" in shown and "/rows/fit" in shown and "/picking/state" not in shown
 
 
 def test_without_the_token_the_page_is_read_only_and_controls_are_refused(served, browser) -> None:
