@@ -179,25 +179,32 @@ class FollowRow(Leaf):
         self.forward = float(forward)
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
         self.rate_per_turning, self.max_turning = robot.rate_per_turning, max_turning
+        self._fit: AisleFit | None = None
 
     def update(self) -> Status:
-        fit = self.bb.fit
+        bb = self.bb
+        fit = bb.fit
+        if fit is not self._fit:  # a new fit (once a scan): the goals it asks, kept for the ticks until the next
+            self._fit = fit
+            self._goals, self._message = self._steer(fit)
+        bb.goals = self._goals
+        self.feedback_message = self._message  # every path says what it did: no message outlives its tick
+        return SUCCESS
+
+    def setup(self, **kwargs: object) -> None:
+        self._fit: AisleFit | None = None
+
+    def _steer(self, fit: AisleFit) -> tuple[Goals, str]:
         if fit.middle() is None:  # no plant line: never drive blind
-            self.bb.goals = Goals(0.0, 0.0)
-            self.feedback_message = "no plant line: stopped"
-            return SUCCESS
+            return Goals(0.0, 0.0), "no plant line: stopped"
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
         if max(ends, default=1.0) < 0.0:
             # Past the line ends: what is left beside is a stub (or an object in line with one);
             # drive straight out rather than steer on it.
-            self.bb.goals = Goals(0.0, self.forward)
-            self.feedback_message = "past the line ends: straight out"
-            return SUCCESS
+            return Goals(0.0, self.forward), "past the line ends: straight out"
         rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
         turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
-        self.bb.goals = Goals(turning, self.forward)
-        self.feedback_message = "on the plant lines"  # (every path says what it did: no message outlives its tick)
-        return SUCCESS
+        return Goals(turning, self.forward), "on the plant lines"
 
 
 class RowEnded(Leaf):

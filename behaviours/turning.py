@@ -101,6 +101,7 @@ class TrackHeadland(Leaf):
         self.clock: Clock | None = None
         self._last: float | None = None
         self._scan: float | None = None
+        self._said: float | None = -math.inf
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = _clock(self, kwargs)
@@ -123,9 +124,11 @@ class TrackHeadland(Leaf):
         elif bb.phase == "START":
             bb.map = frame.map
         bb.pose = pose = frame.pose
-        target = frame.target
-        self.feedback_message = (f"s {pose.s:+.2f} c {pose.c:+.2f} psi {math.degrees(pose.psi):+.0f} deg, "
-                                 f"target {'-' if target is None else f'{target:+.2f}'}")
+        if self._scan != self._said:  # the message once a scan (formatting it every tick costs)
+            self._said = self._scan
+            target = frame.target
+            self.feedback_message = (f"s {pose.s:+.2f} c {pose.c:+.2f} psi {math.degrees(pose.psi):+.0f} deg, "
+                                     f"target {'-' if target is None else f'{target:+.2f}'}")
         return SUCCESS
 
 

@@ -2,6 +2,13 @@
 
     python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
 
+Issue 19's figures, side by side with another checkout (``--against``: say
+``git worktree add /tmp/base <commit>``, ``pip install -e .`` there, and pass
+``/tmp/base/.venv/bin/python``): the field mission's tree tick on the default
+field (CPU µs of ``runner.tick()`` over the run ``rowpilot sim --duration 300``
+makes, targets ≤ 50 µs), and ``rowpilot sim --duration 300`` as a process, the
+real-time factor it reports (target ≥ 100×).
+
 Prints figures for the README; it asserts nothing. The targets: headless
 ``rowpilot sim`` at 100 Hz at least 100x real time on the default field
 with the default mission (issue 11), and a full 360-ray scan of the default
@@ -30,6 +37,7 @@ import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from importlib.metadata import version
 
@@ -48,6 +56,8 @@ RUNS = {
         MISSION, "default.yaml", 50.0, True),
     "field_mission.yaml, default field, 800 s (plain `rowpilot sim`: the field's duration; GoHome from 150 s)": (
         FIELD_MISSION, "default.yaml", 800.0, True),
+    "field_mission.yaml, default field, 300 s (`rowpilot sim --duration 300`'s run; GoHome from 150 s)": (
+        FIELD_MISSION, "default.yaml", 300.0, True),
     "field_mission.yaml, default field, 600 s (GoHome from 150 s)": (FIELD_MISSION, "default.yaml", 600.0, True),
     "field_mission.yaml, default field, first 100 s (no GoHome)": (FIELD_MISSION, "default.yaml", 100.0, False),
     "mission.yaml, plants.yaml (529 plants), 300 s": (MISSION, "plants.yaml", 300.0, True),
@@ -61,9 +71,21 @@ def child(name: str) -> None:
     if not flags:
         field = dataclasses.replace(field, flags=())
     sim = Simulation(field, tree, rate=100.0, seed=0)
+    runner = sim.runner
+    tick, spent = runner.tick, [0]
+    clock = time.thread_time_ns  # CPU time: another job's preemption is not counted
+
+    def timed() -> None:  # the tree's tick alone (Simulation.step calls runner.tick)
+        t0 = clock()
+        tick()
+        spent[0] += clock() - t0
+
+    runner.tick = timed  # type: ignore[method-assign]
     start = time.process_time()
     result = sim.run(duration)
-    print(json.dumps({"sim_s": result["sim_time"], "cpu_s": time.process_time() - start}))
+    cpu = time.process_time() - start
+    ticks = max(1, round(result["sim_time"] * sim.rate))
+    print(json.dumps({"sim_s": result["sim_time"], "cpu_s": cpu, "tick_us": spent[0] / ticks / 1000}))
 
 
 #: The interpreter's label for "this interpreter, the compiled modules' sources" (--pure).
@@ -77,6 +99,7 @@ def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, li
     from rowpilot import compiled  # (here, not at the top: --against may run a checkout older than it)
 
     out: dict[str, dict[str, list[float]]] = {n: {p: [] for p in pythons} for n in RUNS}
+    ticks.update({n: {p: [] for p in pythons} for n in RUNS})
     base_env = {k: v for k, v in os.environ.items() if k != compiled.ENV}
     for r in range(rounds):
         for name in RUNS:
@@ -86,7 +109,16 @@ def real_time_factors(rounds: int, pythons: list[str]) -> dict[str, dict[str, li
                                       capture_output=True, text=True, check=True, env=env)
                 fig = json.loads(done.stdout.splitlines()[-1])
                 out[name][py].append(fig["sim_s"] / fig["cpu_s"])
+                ticks[name][py].append(fig["tick_us"])
     return out
+
+
+#: name -> python -> the tree's tick, CPU µs, of each round (filled by :func:`real_time_factors`).
+ticks: dict[str, dict[str, list[float]]] = {}
+
+
+def spread_us(values: list[float]) -> str:
+    return f"{statistics.median(values):.1f} µs ({min(values):.1f}–{max(values):.1f})"
 
 
 def spread(values: list[float]) -> str:
@@ -203,6 +235,8 @@ def main() -> None:
     ap.add_argument("--against", metavar="PYTHON", help="also run every headless figure with this interpreter, alternately")
     ap.add_argument("--pure", action="store_true",
                     help="also run every headless figure from the compiled modules' sources (ROWPILOT_PURE_PYTHON=1), alternately")
+    ap.add_argument("--issue19", action="store_true",
+                    help="only issue 19's figures: the field mission's tick and `rowpilot sim --duration 300`")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -215,6 +249,10 @@ def main() -> None:
     print(f"build: {compiled.status().reason}")
 
     pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
+    if args.issue19:
+        RUNS_ = {n: v for n, v in RUNS.items() if "`rowpilot sim --duration 300`" in n}
+        RUNS.clear()
+        RUNS.update(RUNS_)
     figures = real_time_factors(args.rounds, pythons)
     print(f"headless at 100 Hz, simulated s per CPU s of Simulation.run, median (min–max) of {args.rounds} runs:")
     for name, by in figures.items():
@@ -224,6 +262,22 @@ def main() -> None:
             ratio = statistics.median(by[sys.executable]) / statistics.median(other)
             line += f"; {against}: {spread(other)}; ratio {ratio:.2f}"
         print(line)
+        tick_line = f"      its tree tick, CPU: {spread_us(ticks[name][sys.executable])}"
+        for against in pythons[1:]:
+            tick_line += f"; {against}: {spread_us(ticks[name][against])}"
+        print(tick_line)
+    # Issue 19's second figure: `rowpilot sim --duration 300` as a user runs it, the real-time factor it reports.
+    reported: dict[str, list[float]] = {p: [] for p in pythons if p != PURE}
+    for r in range(args.rounds):
+        for py in (list(reported) if r % 2 == 0 else list(reported)[::-1]):
+            # From a folder of no checkout: `-m` puts the current folder first on sys.path.
+            cli = subprocess.run([py, "-m", "rowpilot", "sim", "--duration", "300"], capture_output=True, text=True,
+                                 check=True, cwd=tempfile.gettempdir())
+            reported[py] += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
+    print("  `rowpilot sim --duration 300` (the field mission, default field), the real time it reports: "
+          + "; ".join(f"{py}: {spread(v)}" for py, v in reported.items() if v))
+    if args.issue19:
+        return
     start = time.perf_counter()
     cli = subprocess.run([sys.executable, "-m", "rowpilot", "sim", "--tree", str(MISSION), "--duration", str(args.duration), "-q"],
                          capture_output=True, text=True)

@@ -24,13 +24,14 @@ logging is on.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import py_trees
 from py_trees.blackboard import Blackboard, Client
 from py_trees.common import Status
 
-__all__ = ["BoundClient", "bound_view", "fast_update"]
+__all__ = ["BoundClient", "bound_view", "fast_update", "inline_check", "inline_set", "InlineCheck"]
 
 _SUCCESS, _FAILURE = Status.SUCCESS, Status.FAILURE
 # py_trees' logging levels below this one print debug messages. A module constant: on Python 3.11 an
@@ -201,6 +202,57 @@ def _check_value(node: py_trees.behaviours.CheckBlackboardVariableValue) -> Call
         return _SUCCESS if ok else _FAILURE
 
     return update
+
+
+@dataclass(frozen=True)
+class InlineCheck:
+    """What the code generator needs to write a ``CheckBlackboardVariableValue`` out as statements.
+
+    ``key`` is the storage key read, ``rhs`` the comparison's value generator, ``op`` its operator;
+    :meth:`message` gives the feedback text for a (lhs, rhs, ok), made once per such triple of
+    immutable values (a switch's guards compare a state key's few values). The generated code takes
+    the node's own update (its fast one) whenever the activity stream is on, the key is missing or
+    the value read is not a str.
+    """
+
+    key: str
+    rhs: Callable[[], Any]
+    op: Callable[[Any, Any], Any]
+    messages: dict[tuple[Any, Any, bool], str]
+    variable: str
+
+    def message(self, lhs: str, rhs: Any, ok: bool) -> str:
+        """``'{variable}' comparison succeeded [v: {lhs}][e: {rhs}]`` (or failed), as py_trees words it."""
+        try:
+            return self.messages[(lhs, rhs, ok)]
+        except (KeyError, TypeError):
+            pass
+        msg = f"'{self.variable}' comparison {'succeeded' if ok else 'failed'} [v: {lhs}][e: {rhs}]"
+        if rhs.__class__ in _IMMUTABLE:
+            self.messages[(lhs, rhs, ok)] = msg
+        return msg
+
+
+def inline_check(node: py_trees.behaviour.Behaviour) -> InlineCheck | None:
+    """An :class:`InlineCheck` for a stock ``CheckBlackboardVariableValue`` the fast path serves, else None."""
+    if type(node) is not py_trees.behaviours.CheckBlackboardVariableValue or "update" in vars(node):
+        return None
+    if node.key_attributes:
+        return None
+    key = _storage_key(node.blackboard, node.key, write=False)
+    if key is None:
+        return None
+    return InlineCheck(key, node.check.value_generator, node.check.operator, {}, node.check.variable)
+
+
+def inline_set(node: py_trees.behaviour.Behaviour) -> tuple[str, Callable[[], Any]] | None:
+    """(storage key, value generator) of a stock overwriting ``SetBlackboardVariable``, else None."""
+    if type(node) is not py_trees.behaviours.SetBlackboardVariable or "update" in vars(node):
+        return None
+    if node.key_attributes or node.variable_name != node.key or not node.overwrite:
+        return None
+    key = _storage_key(node.blackboard, node.key, write=True)
+    return None if key is None else (key, node.variable_value_generator)
 
 
 def _compare(node: py_trees.behaviours.CompareBlackboardVariables) -> Callable[[], Status] | None:

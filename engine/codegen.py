@@ -23,7 +23,9 @@ from typing import Any, Callable
 from py_trees import behaviour, composites, decorators
 from py_trees.common import ParallelPolicy, Status
 
-from rowpilot.engine.bound import fast_update
+from py_trees.blackboard import Blackboard
+
+from rowpilot.engine.bound import fast_update, inline_check, inline_set
 from rowpilot.engine.ticks import (
     KNOWN_STOPS, KNOWN_TICKS, Compiled, checked_status, fast_decorator_update, fast_terminate, own_method,
 )
@@ -45,6 +47,7 @@ class _Gen:
         self.env: dict[str, Any] = {
             "RUNNING": Status.RUNNING, "SUCCESS": Status.SUCCESS, "FAILURE": Status.FAILURE,
             "INVALID": Status.INVALID, "Status": Status, "_checked": checked_status,
+            "_STORAGE": Blackboard.storage, "_BLACKBOARD": Blackboard, "_MISSING": object(),
         }
         self.names: dict[tuple[str, int], str] = {}
         self.count = 0
@@ -137,6 +140,8 @@ class _Gen:
 
     def leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
         n = self.ref("n", node)
+        if id(node) in self.c.plain and own_method(node, "initialise") is None and self.blackboard_leaf(node, out, pad):
+            return
         initialise = own_method(node, "initialise")
         update = self.ref("u", fast_update(node) or node.update)
         if initialise is not None:
@@ -149,6 +154,44 @@ class _Gen:
             out.append(f"{pad}if s is not RUNNING:")
             out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
         out.append(f"{pad}{n}.status = s")
+
+    def blackboard_leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> bool:
+        """py_trees' Check and Set leaves as statements (a switch's guards and gotos are most of a tick's leaves).
+
+        The same status and ``feedback_message`` as their fast updates (bound.py), which the code
+        calls instead whenever py_trees' activity stream is on, the key is missing, or a checked
+        value is not a str (its message is made afresh then).
+        """
+        n = self.ref("n", node)
+        update = self.ref("u", fast_update(node) or node.update)
+        check = inline_check(node)
+        if check is not None:
+            c = self.ref("ck", check)
+            key = self.ref("key", check.key)
+            out.append(f"{pad}lhs = _STORAGE.get({key}, _MISSING)")
+            out.append(f"{pad}if lhs.__class__ is not str or _BLACKBOARD.activity_stream is not None:")
+            out.append(f"{pad}    s = {update}()")
+            out.append(f"{pad}else:")
+            out.append(f"{pad}    rhs = {self.ref('rhs', check.rhs)}()")
+            out.append(f"{pad}    if {self.ref('op', check.op)}(lhs, rhs):")
+            out.append(f"{pad}        s = SUCCESS")
+            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, True)")
+            out.append(f"{pad}    else:")
+            out.append(f"{pad}        s = FAILURE")
+            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, False)")
+            out.append(f"{pad}{n}.status = s")
+            return True
+        setter = inline_set(node)
+        if setter is not None:
+            key = self.ref("key", setter[0])
+            out.append(f"{pad}if _BLACKBOARD.activity_stream is None:")
+            out.append(f"{pad}    _STORAGE[{key}] = {self.ref('gen', setter[1])}()")
+            out.append(f"{pad}    s = SUCCESS")
+            out.append(f"{pad}else:")
+            out.append(f"{pad}    s = {update}()")
+            out.append(f"{pad}{n}.status = s")
+            return True
+        return False
 
     def end(self, node: composites.Composite, status: str, out: list[str], pad: str) -> None:
         """``self.stop(status)`` for SUCCESS/FAILURE, then ``s`` = the node's status."""

@@ -121,7 +121,7 @@ class Localiser:
         self._quality: dict[str, float] = {}  # per landmark: how far along it was sighted from
         self._pending: dict[str, list[float]] = {}
         self._fixes = 0
-        self._odo = (0.0, 0.0, 0.0)  # dead reckoning alone, never corrected: the turn between two fixes
+        self._odo = 0.0  # the heading by dead reckoning alone, never corrected: the turn between two fixes
         self._odo_at_fix = 0.0
         self._vw_key: Any = None  # what the speeds (v, w) were worked out from
         self._vw = (0.0, 0.0)
@@ -152,7 +152,7 @@ class Localiser:
             self._vw_key = key
         v, w = self._vw
         self.x, self.y, self.heading = arc(self.x, self.y, self.heading, v, w, dt)
-        self._odo = arc(*self._odo, v, w, dt)
+        self._odo += w * dt
 
     # -- corrections from a scan ----------------------------------------------
     def fix(self, found: PlantLines) -> bool:
@@ -167,8 +167,8 @@ class Localiser:
             self._start(measured, good)
             return True
         correction = math.remainder(measured - self.heading, math.tau)
-        turned = math.remainder(self._odo[2] - self._odo_at_fix, math.tau)  # odometry's turn since the last fix
-        self._odo_at_fix = self._odo[2]
+        turned = math.remainder(self._odo - self._odo_at_fix, math.tau)  # odometry's turn since the last fix
+        self._odo_at_fix = self._odo
         if abs(turned) > math.radians(2.0):
             ratio = (turned + correction) / turned
             self.turn_scale = min(1.1, max(0.5, self.turn_scale + 0.05 * (ratio - self.turn_scale)))
@@ -197,7 +197,7 @@ class Localiser:
                 self.aisle_width = cl - cr
                 self.y = -(cl + cr) / 2.0
         self.started = True
-        self._odo_at_fix = self._odo[2]
+        self._odo_at_fix = self._odo
         self._correct_along([ln for ln in lines if abs(ln[0]) < 1.6])
 
     def _in_rows(self) -> bool:

@@ -154,7 +154,8 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     c, s = math.cos(d), math.sin(d)
     u = c * x + s * y  # along the direction found
     members = (np.abs(v - np.array(peaks)[:, None]) <= 2.0 * bin_m).astype(float)  # (lines, n)
-    sums = np.stack((members.sum(axis=1), members @ u, members @ v, members @ (u * u), members @ (u * v))).tolist()
+    # Each line's count and sums of u, v, u^2, uv in one product: (lines, n) @ (n, 5).
+    sums = (members @ np.column_stack((np.ones_like(u), u, v, u * u, u * v))).T.tolist()
     num = den = 0.0
     for m, su, sv, suu, suv in zip(*sums):
         if m >= min_points:
@@ -169,12 +170,10 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     u += slope * v  # along it
     # The refit: every point within tolerance of its refined line.
     on = np.abs(w - np.array(mids)[:, None]) <= tolerance
-    count = on.sum(axis=1)
-    offsets = (on @ w) / np.maximum(count, 1)
-    near = np.where(on, u, np.inf).min(axis=1)
-    far = np.where(on, u, -np.inf).max(axis=1)
-    lines = [Line(o, c_, lo_, hi_) for o, c_, lo_, hi_ in
-             zip(offsets.tolist(), count.tolist(), near.tolist(), far.tolist()) if c_ >= min_points]
+    count_sum = (on @ np.column_stack((np.ones_like(w), w))).tolist()  # each line's points and their sum across
+    near = np.where(on, u, np.inf).min(axis=1).tolist()
+    far = np.where(on, u, -np.inf).max(axis=1).tolist()
+    lines = [Line(sw / c_, int(c_), lo_, hi_) for (c_, sw), lo_, hi_ in zip(count_sum, near, far) if c_ >= min_points]
     # Lines have no sense (pi periodic): the direction is kept within +-pi/2, the lines' frame turned with it.
     wrapped = math.remainder(d, math.pi)
     if round((d - wrapped) / math.pi) % 2:

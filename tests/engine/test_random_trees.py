@@ -111,6 +111,9 @@ leaf = st.one_of(
     st.tuples(st.just("own_stop"), script),
     st.tuples(st.just("set"), st.integers(0, 2)),
     st.tuples(st.just("check"), st.integers(0, 2)),
+    # A state key's values (a switch's guards and gotos): the engine writes these leaves out as statements.
+    st.tuples(st.just("set_state"), st.sampled_from(["A", "B"])),
+    st.tuples(st.just("check_state"), st.sampled_from(["A", "B", 3])),
     st.tuples(st.just("compare"), st.sampled_from(["==", "<", ">"])),
     st.just(("success",)), st.just(("failure",)), st.just(("running",)),
 )
@@ -167,6 +170,10 @@ class Built:
             return py_trees.behaviours.SetBlackboardVariable(name, "/a", spec[1], overwrite=spec[1] != 2)
         if kind == "check":
             return py_trees.behaviours.CheckBlackboardVariableValue(name, ComparisonExpression("/a", spec[1], operator.eq))
+        if kind == "set_state":
+            return py_trees.behaviours.SetBlackboardVariable(name, "/state", spec[1], overwrite=True)
+        if kind == "check_state":
+            return py_trees.behaviours.CheckBlackboardVariableValue(name, ComparisonExpression("/state", spec[1], operator.eq))
         if kind == "compare":
             return py_trees.behaviours.CompareBlackboardVariables(name, "/a", "/b", OPS[spec[1]])
         if kind == "success":
@@ -258,7 +265,7 @@ def state(b: Built) -> list[tuple]:
 
 def run_side_by_side(spec: Any, ticks: int, visitors: bool) -> None:
     stock, fast = Built(spec), Built(spec)
-    boards: dict[int, dict] = {id(stock): {"/a": 0, "/b": 1}, id(fast): {"/a": 0, "/b": 1}}
+    boards: dict[int, dict] = {id(stock): {"/a": 0, "/b": 1, "/state": "A"}, id(fast): {"/a": 0, "/b": 1, "/state": "A"}}
     if visitors:
         for b in (stock, fast):
             b.order = Order()
@@ -304,7 +311,8 @@ def test_random_tree_with_visitors_ticks_like_py_trees(spec: Any) -> None:
 
 def test_the_generators_see_every_composite_and_decorator() -> None:
     """The strategy can reach every kind (a guard against a strategy that silently narrows)."""
-    kinds = set(COMPOSITES) | set(DECORATORS) | {"scripted", "quiet", "own_stop", "set", "check", "compare"}
+    kinds = set(COMPOSITES) | set(DECORATORS) | {"scripted", "quiet", "own_stop", "set", "check", "compare", "set_state",
+                                                 "check_state"}
     seen: set[str] = set()
 
     @settings(max_examples=1000, deadline=None, database=None, suppress_health_check=[HealthCheck.data_too_large])
