@@ -1,8 +1,10 @@
-"""Sequences, selectors and plain leaves written out as one Python function per block of the tree.
+"""Sequences, selectors, parallels and plain leaves written out as one Python function per block of the tree.
 
 The closures of ``ticks.py`` cost a call per node and per stop. For the common
-nodes (stock ``Sequence`` and ``Selector`` without memory, leaves that keep
-``Behaviour.tick``) this module writes their tick as straight-line Python: the
+nodes (stock ``Sequence`` and ``Selector`` without memory, ``Parallel`` with
+SuccessOnAll or SuccessOnOne, leaves that keep ``Behaviour.tick``, and
+py_trees' Check and Set leaves, a switch's guards and gotos, as statements)
+this module writes their tick as straight-line Python: the
 statements of the closures, inlined, in the same order, with each node held
 in a global of the generated function. The stop cascade that resets last
 tick's nodes is inlined the same way where stopping a node only sets its

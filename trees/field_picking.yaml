@@ -27,7 +27,7 @@ tree:
               - {leaf: Set, key: turn/phase, value: START}
             goto: TURN
         TURN:
-          - subtree: field_turn.yaml     # RUNNING while it turns; SUCCESS once in a phase's end
+          - subtree: field_turn.yaml     # RUNNING while a phase runs; SUCCESS as one ends
           - when: {leaf: Check, key: turn/phase, value: DONE}   # inside the next aisle
             do: {leaf: FlipNextTurn}
             goto: FOLLOW

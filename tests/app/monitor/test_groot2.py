@@ -95,3 +95,26 @@ def test_a_port_in_use_is_one_line(monitored) -> None:
     port = int(monitored[3].socket.getsockopt_string(__import__("zmq").LAST_ENDPOINT).rsplit(":", 1)[1])
     with pytest.raises(UsageError, match="cannot listen"):
         Monitors(argparse.Namespace(groot=port, web=None), runner)
+
+
+def test_during_a_headland_turn_groot2_sees_the_running_path_and_the_phase() -> None:
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.trees import FIELD_MISSION
+
+    sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION)  # the first headland turn: ~56-80 s
+    sim.run(70.0)
+    port = free_port()
+    monitors = Monitors(argparse.Namespace(groot=port, web=None), sim.runner)
+    client = Groot2Client(port)
+    try:
+        sim.step()  # a tick with the monitor attached: its snapshot
+        uid = uids_by_name(client.full_tree())
+        st = client.statuses()
+        assert all(st[uid[name]] == RUNNING for name in ("Mission", "Picking", "Turn phase", "Drive the lane"))
+        board = client.blackboard("field_mission")
+        assert board["field_mission"]["turn__phase"] == "CROSS" and board["field_mission"]["field__state"] == "TURN"
+    finally:
+        client.close()
+        monitors.close()
+        sim.close()
