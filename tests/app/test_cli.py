@@ -102,6 +102,18 @@ def test_replay_render_window_every_and_changed(tmp_path: Path) -> None:
     assert "  /module = Picking" in text and "frozenset(" not in text
 
 
+def test_replay_render_changed_leaves_out_the_mission_s_noisy_keys_whatever_the_mission(tmp_path: Path) -> None:
+    # A field mission driving an aisle: the pose, the scan and the lines change every tick (declared noisy),
+    # its states and commands seldom. Only the ticks where something that is news changed are drawn.
+    capture = tmp_path / "run.capture.jsonl"
+    r = rowpilot("sim", "--duration", "20", "--record", capture, "-q")
+    assert r.returncode == 0, r.stderr
+    out = rowpilot("replay", capture, "--tree", TREES_DIR / "field_mission.yaml", "--render", "--changed",
+                   "--from", "5", "--to", "15").stdout
+    drawn = [line for line in out.splitlines() if line.startswith("── tick")]
+    assert 0 < len(drawn) < 100  # of 1000 ticks in the window (by a fixed list of the original's keys: all 1000)
+
+
 def test_replay_render_every_must_be_positive(tmp_path: Path) -> None:
     capture = Path(__file__).parents[1] / "data" / "conformance" / "mock.capture.jsonl"
     r = rowpilot("replay", capture, "--render", "--every", "0")
