@@ -42,6 +42,7 @@ nav:
       - Run on hardware: tutorials/hardware.md
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
+      - Test a mission: testing-missions.md
   - The field mission as a tree: field-mission.md
   - Reference:
       - Commands: reference/commands.md
@@ -53,7 +54,7 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, real-fields.md, mujoco.md, testing-missions.md) join
+  # Other pages (safety.md, real-fields.md, mujoco.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

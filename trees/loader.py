@@ -145,15 +145,15 @@ class LoadedTree:
     keys: dict[str, str] = field(default_factory=dict)  # extra keys declared by the files
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
     details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
+    key_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # declared state keys of ``keys`` -> values
     robot: RobotModel = DEFAULT_ROBOT  # the mission's model of the robot, as its leaves were given it
-    state_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # keys: state keys the files declared
     noisy: frozenset[str] = frozenset()  # keys: the keys the files declared noisy
     _keys: MissionKeys | None = field(default=None, repr=False, compare=False)
 
     def mission_keys(self) -> MissionKeys:
         """The mission's state keys, the keys it uses and the noisy ones (trees/mission_keys.py), worked out once."""
         if self._keys is None:
-            self._keys = mission_keys(self.root, self.initial, self.state_values, self.noisy)
+            self._keys = mission_keys(self.root, self.initial, self.key_values, self.noisy)
         return self._keys
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
@@ -197,7 +197,6 @@ class Builder:
         self.initial: dict[str, Any] = {}
         self.files: list[Path] = []
         self.extra_keys: dict[str, str] = {}
-        self.declared_values: dict[str, tuple[Any, ...]] = {}  # state keys the files declare
         self.noisy: set[str] = set()
         self._named_stack: list[tuple[str, str]] = []
         self._switches: list[_Switch] = []
@@ -216,8 +215,9 @@ class Builder:
             self.errors.append(FileError(Where(str(path), 1, 1), "the tree nests too deeply to build"))
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details,
-                          self.robot, dict(self.declared_values), frozenset(self.noisy))
+        values = {k: self.key_values[k] for k in self.extra_keys if k in self.key_values}
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details, values,
+                          self.robot, frozenset(self.noisy))
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -295,7 +295,6 @@ class Builder:
                         raise FileError(doc.at("values"), "'values' are strings or integers; ON, OFF, yes and no "
                                         "are YAML booleans: quote them")
                     self.key_values[key] = tuple(values)
-                    self.declared_values[key] = tuple(values)
                 doc = doc.get("doc", "")
             self.known_keys[key] = str(doc)
             self.extra_keys[key] = str(doc)
