@@ -179,11 +179,15 @@ class Localiser:
             return True
         # Widths and ends only when the scan lines up with the estimate (a tilted one merges and splits
         # lines) and from a scan of a whole turn with returns all round (a headland leaves many without).
+        if found.points < 120:
+            return True
+        # The lattice changes slowly: its widths, and x against a bed end it knows, every third fix. A bed end
+        # not seen before is looked for at every one (three sightings that agree make it a landmark).
         self._fixes += 1
-        if self._fixes % 3 or found.points < 120:
-            return True  # the lattice changes slowly: every third fix is enough
-        self._measure_widths(good, lines)
-        self._correct_along([ln for ln in near if ln[1] >= 20])
+        third = self._fixes % 3 == 0
+        if third:
+            self._measure_widths(good, lines)
+        self._correct_along([ln for ln in near if ln[1] >= 20], correct=third)
         return True
 
     def _start(self, heading: float, lines: list[RowsLine]) -> None:
@@ -246,12 +250,13 @@ class Localiser:
         if res:
             self.y -= self.lateral_gain * median(res)
 
-    def _correct_along(self, near: list[RowsLine]) -> None:
+    def _correct_along(self, near: list[RowsLine], correct: bool = True) -> None:
         """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.
 
         The points of a line thin out with distance along it, so an end seen
         from afar is seen short: each landmark keeps its nearest sighting,
-        and only sightings within ``end_reach / 2`` correct ``x``.
+        and only sightings within ``end_reach / 2`` correct ``x``. With
+        ``correct`` false, only ends not yet landmarks are looked for.
         """
         reach = self.end_reach
         starts = [lo for v, n, lo, hi in near if -reach < lo < reach]  # lines begin here: the beds go on in +x
@@ -265,6 +270,8 @@ class Localiser:
                 continue  # two lines that do not end together: a gap, not a bed end
             seen = self.x + at
             mark = getattr(self, which)
+            if mark is not None and not correct:
+                continue
             quality = self._quality.get(which, math.inf)
             if mark is not None and abs(seen - mark) >= 1.5:
                 continue  # not this end
