@@ -1,17 +1,19 @@
-# GoHome's phases in order, in under a second of wall time: the field is
-# declared one aisle long and that aisle done (field/aisles), so the headland
-# turn that starts at the first tick goes straight to END, as a turn that
-# finds no next aisle does, and Picking stands at END instead of driving on;
-# basketFull then sends the robot home from aisle 0 (1.5 m behind it), it
-# waits there while the flag is raised, and comes back to where it left.
-scenario: GoHome goes IDLE, OUT, AT_HOME, BACK, IDLE (a one-aisle field, done)
+# GoHome's phases in order, in under a second of wall time: a stand-in for
+# the headland turn (its subtree, by name) declares the field finished at the
+# first tick, as a turn that finds no next aisle does, so Picking stands at
+# END instead of driving on; basketFull then sends the robot home from aisle
+# 0 (1.5 m behind it), it waits there while the flag is raised, and comes
+# back to where it left.
+scenario: GoHome goes IDLE, OUT, AT_HOME, BACK, IDLE (the headland turn stood in for)
 tree: ../../trees/field_mission.yaml
 world: {field: ../../sim/fields/default.yaml, seed: 0}
 initial:
   field/state: TURN        # as if an aisle had just ended: Picking runs the headland turn at once
   turn/phase: START
-  field/aisles: 1          # ... in a field of one aisle, done: the turn's START goes to END
-  field/aisles_done: 1
+stand_ins:
+  - node: Headland turn
+    returns: SUCCESS       # over at once ...
+    writes: {turn/phase: END}   # ... at the field's end, as the turn says when no next aisle is seen
 flags: [basketFull@1-13]
 duration: 24 s
 expect:

@@ -100,10 +100,10 @@ def test_a_composite_replaced_takes_its_children_out(tmp_path) -> None:
     assert [n.name for n in root.iterate()] == ["Pick", "Count", "Top"]
 
 
-def test_the_go_home_phases_scenario_replaces_headland_turn_by_its_type() -> None:
+def test_the_go_home_phases_scenario_replaces_the_headland_turn_by_its_name() -> None:
     sc, loaded = load_scenario(REPO / "scenarios" / "field" / "go_home_phases.scenario.yaml")
     nodes = list(loaded.root.iterate())
     stand_ins = [n for n in nodes if isinstance(n, StandIn)]
-    assert len(stand_ins) == 1 and type(stand_ins[0].rowpilot_stand_in).__name__ == "HeadlandTurn"
-    assert not any(type(n).__name__ == "HeadlandTurn" for n in nodes)
+    assert len(stand_ins) == 1 and stand_ins[0].rowpilot_stand_in.name == "Headland turn"
+    assert not any(type(n).__name__ in ("TrackHeadland", "DriveLane") for n in nodes)  # the subtree went with it
     assert loaded.initial["/field/state"] == "TURN"  # the scenario's initial values over the tree's
