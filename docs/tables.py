@@ -33,6 +33,9 @@ class Table:
 TABLES = {
     "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md"),
     "sweep-home": Table("sweeps/go_home.yaml", "design/go-home.md"),
+    # Issue 19's stratified parts (seed 0 of each field), on docs/field-mission.md:
+    "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md"),
+    "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md"),
 }
 
 

@@ -537,8 +537,10 @@ class _Importer:
 
 
 def _is_key_type(annotation: Any) -> bool:
-    """A parameter naming a key (or a list of keys), as the loader resolves them."""
-    return annotation is KeyName or (typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,))
+    """A parameter naming a key (a list of keys, an optional key: AnyFlag's flags_key), as the loader resolves them."""
+    args = typing.get_args(annotation)
+    return (annotation is KeyName or (typing.get_origin(annotation) is list and args == (KeyName,))
+            or (bool(args) and set(args) == {KeyName, type(None)}))
 
 
 def _scalar(text: str, scalar: Any) -> Any:

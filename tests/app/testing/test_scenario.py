@@ -42,7 +42,7 @@ def test_long_simulations_are_slow_unless_the_file_says(write_scenario) -> None:
 
 @pytest.mark.parametrize("change, at, message", [
     (("expect:", "expectt:"), "expectt:", "unknown top-level key 'expectt' (did you mean 'expect'?)"),
-    (("seed: 3", "seed: -1"), "-1", "'seed' must be 0 or more"),
+    (("seed: 3", "seed: -1"), "-1, rate", "'seed' must be 0 or more"),  # not "-1": a worktree's path may hold it
     (("armBusy@1-2", "armBusi@1-2"), "armBusi@1-2", "unknown flag 'armBusi' (did you mean 'armBusy'?)"),
     (("duration: 2 s", "duration: soon"), "soon", "a span of time is written"),
     (("always: motors stopped while armBusy", "always: /go_home/phase == HOME"), "/go_home/phase == HOME",
