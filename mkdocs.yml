@@ -55,7 +55,8 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, real-fields.md, mujoco.md) join
+      - The MuJoCo world: mujoco.md
+  # Other pages (safety.md, real-fields.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md
