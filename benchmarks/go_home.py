@@ -33,7 +33,7 @@ def without_go_home(tmp: Path) -> Path:
     lines = [ln for ln in text.splitlines() if "subtree: field_go_home.yaml" not in ln]
     out = tmp / "field_mission_no_home.yaml"
     out.write_text("\n".join(lines) + "\n")
-    for name in ("idle.yaml", "field_picking.yaml"):
+    for name in ("idle.yaml", "field_picking.yaml", "field_turn.yaml"):  # Picking and the turn it includes
         (tmp / name).write_text((TREES / name).read_text())
     return out
 
