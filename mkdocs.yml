@@ -44,9 +44,11 @@ nav:
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
       - Test a mission: testing-missions.md
+  - The field mission as a tree: field-mission.md
   - Reference:
       - Commands: reference/commands.md
       - The tree language: reference/tree-language.md
+      - "The tree language: issue 19's additions": tree-language-additions.md
       - Leaves: reference/leaves.md
       - Blackboard keys: reference/keys.md
       - Field files: reference/field-files.md
@@ -54,7 +56,7 @@ nav:
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
       - The MuJoCo world: mujoco.md
-  # Other pages (field-mission.md, real-fields.md) join
+  # Other pages (real-fields.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

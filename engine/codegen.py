@@ -1,8 +1,10 @@
-"""Sequences, selectors and plain leaves written out as one Python function per block of the tree.
+"""Sequences, selectors, parallels and plain leaves written out as one Python function per block of the tree.
 
 The closures of ``ticks.py`` cost a call per node and per stop. For the common
-nodes (stock ``Sequence`` and ``Selector`` without memory, leaves that keep
-``Behaviour.tick``) this module writes their tick as straight-line Python: the
+nodes (stock ``Sequence`` and ``Selector`` without memory, ``Parallel`` with
+SuccessOnAll or SuccessOnOne, leaves that keep ``Behaviour.tick``, and
+py_trees' Check and Set leaves, a switch's guards and gotos, as statements)
+this module writes their tick as straight-line Python: the
 statements of the closures, inlined, in the same order, with each node held
 in a global of the generated function. The stop cascade that resets last
 tick's nodes is inlined the same way where stopping a node only sets its
@@ -24,9 +26,11 @@ import weakref
 from typing import Any, Callable
 
 from py_trees import behaviour, composites, decorators
-from py_trees.common import Status
+from py_trees.common import ParallelPolicy, Status
 
-from rowpilot.engine.bound import fast_update
+from py_trees.blackboard import Blackboard
+
+from rowpilot.engine.bound import fast_update, inline_check, inline_set
 from rowpilot.engine.ticks import (
     KNOWN_STOPS, KNOWN_TICKS, Compiled, checked_status, fast_decorator_update, fast_terminate, own_method,
 )
@@ -51,6 +55,7 @@ class _Gen:
         self.env: dict[str, Any] = {
             "RUNNING": Status.RUNNING, "SUCCESS": Status.SUCCESS, "FAILURE": Status.FAILURE,
             "INVALID": Status.INVALID, "Status": Status, "_checked": checked_status,
+            "_STORAGE": Blackboard.storage, "_BLACKBOARD": Blackboard, "_MISSING": object(),
         }
         self.names: dict[tuple[str, int], str] = {}
         self.count = 0
@@ -79,6 +84,8 @@ class _Gen:
             return kind
         if kind == "decorator":  # Decorator.tick itself (EternalGuard and OneShot keep their closures)
             return kind
+        if kind == "parallel" and type(node.policy) in (ParallelPolicy.SuccessOnAll, ParallelPolicy.SuccessOnOne):
+            return kind  # (SuccessOnSelected checks its configuration every tick: its closure does)
         return None
 
     def pure(self, node: behaviour.Behaviour) -> bool:
@@ -139,11 +146,15 @@ class _Gen:
             self.sequence(node, out, ind)
         elif kind == "decorator":
             self.decorator(node, out, ind)
+        elif kind == "parallel":
+            self.parallel(node, out, ind)
         else:
             self.selector(node, out, ind)
 
     def leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> None:
         n = self.ref("n", node)
+        if id(node) in self.c.plain and own_method(node, "initialise") is None and self.blackboard_leaf(node, out, pad):
+            return
         initialise = own_method(node, "initialise")
         update = self.ref("u", fast_update(node) or node.update)
         if initialise is not None:
@@ -156,6 +167,44 @@ class _Gen:
             out.append(f"{pad}if s is not RUNNING:")
             out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
         out.append(f"{pad}{n}.status = s")
+
+    def blackboard_leaf(self, node: behaviour.Behaviour, out: list[str], pad: str) -> bool:
+        """py_trees' Check and Set leaves as statements (a switch's guards and gotos are most of a tick's leaves).
+
+        The same status and ``feedback_message`` as their fast updates (bound.py), which the code
+        calls instead whenever py_trees' activity stream is on, the key is missing, or a checked
+        value is not a str (its message is made afresh then).
+        """
+        n = self.ref("n", node)
+        update = self.ref("u", fast_update(node) or node.update)
+        check = inline_check(node)
+        if check is not None:
+            c = self.ref("ck", check)
+            key = self.ref("key", check.key)
+            out.append(f"{pad}lhs = _STORAGE.get({key}, _MISSING)")
+            out.append(f"{pad}if lhs.__class__ is not str or _BLACKBOARD.activity_stream is not None:")
+            out.append(f"{pad}    s = {update}()")
+            out.append(f"{pad}else:")
+            out.append(f"{pad}    rhs = {self.ref('rhs', check.rhs)}()")
+            out.append(f"{pad}    if {self.ref('op', check.op)}(lhs, rhs):")
+            out.append(f"{pad}        s = SUCCESS")
+            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, True)")
+            out.append(f"{pad}    else:")
+            out.append(f"{pad}        s = FAILURE")
+            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, False)")
+            out.append(f"{pad}{n}.status = s")
+            return True
+        setter = inline_set(node)
+        if setter is not None:
+            key = self.ref("key", setter[0])
+            out.append(f"{pad}if _BLACKBOARD.activity_stream is None:")
+            out.append(f"{pad}    _STORAGE[{key}] = {self.ref('gen', setter[1])}()")
+            out.append(f"{pad}    s = SUCCESS")
+            out.append(f"{pad}else:")
+            out.append(f"{pad}    s = {update}()")
+            out.append(f"{pad}{n}.status = s")
+            return True
+        return False
 
     def end(self, node: composites.Composite, status: str, out: list[str], pad: str) -> None:
         """``self.stop(status)`` for SUCCESS/FAILURE, then ``s`` = the node's status."""
@@ -197,6 +246,47 @@ class _Gen:
             self.decorator_stop(node, "s", out, ind + 1, INLINE_RESETS)
         else:
             out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
+        out.append(f"{pad}{n}.status = s")
+
+    def parallel(self, node: composites.Parallel, out: list[str], ind: int) -> None:
+        """Parallel.tick() (``ticks.Compiled.parallel``) for SuccessOnAll and SuccessOnOne, children inlined."""
+        pad = "    " * ind
+        n = self.ref("n", node)
+        children = node.children
+        out.append(f"{pad}if {n}.status is not RUNNING:")
+        self.resets(children, out, ind + 1)
+        out.append(f"{pad}    {n}.current_child = None")
+        self.initialise(node, out, pad + "    ")
+        if not children:
+            out.append(f"{pad}{n}.current_child = None")
+            out.append(f"{pad}{self.ref('st', self.c.stop_of(node))}(SUCCESS)")
+            out.append(f"{pad}s = {n}.status")
+            return
+        synchronise = node.policy.synchronise
+        for child in children:
+            if synchronise:  # a child that succeeded waits for the others (the policy's synchronise)
+                out.append(f"{pad}if {self.ref('n', child)}.status is not SUCCESS:")
+                self.tick(child, out, ind + 1)
+            else:
+                self.tick(child, out, ind)
+        names = [self.ref("n", c) for c in children]
+        out.append(f"{pad}{n}.current_child = {names[-1]}")
+        for i, c in enumerate(names):
+            out.append(f"{pad}{'if' if i == 0 else 'elif'} {c}.status is FAILURE:")
+            out.append(f"{pad}    {n}.current_child = {c}")
+            out.append(f"{pad}    s = FAILURE")
+        if type(node.policy) is ParallelPolicy.SuccessOnAll:
+            out.append(f"{pad}elif {' and '.join(f'{c}.status is SUCCESS' for c in names)}:")
+            out.append(f"{pad}    s = SUCCESS")
+        else:  # SuccessOnOne: the last child that succeeded
+            for c in reversed(names):
+                out.append(f"{pad}elif {c}.status is SUCCESS:")
+                out.append(f"{pad}    {n}.current_child = {c}")
+                out.append(f"{pad}    s = SUCCESS")
+        out.append(f"{pad}else:")
+        out.append(f"{pad}    s = RUNNING")
+        out.append(f"{pad}if s is not RUNNING:")
+        out.append(f"{pad}    {self.ref('st', self.c.stop_of(node))}(s)")
         out.append(f"{pad}{n}.status = s")
 
     def plain_decorator_stop(self, node: behaviour.Behaviour) -> bool:

@@ -6,7 +6,10 @@ The format (README "Tree files" has a tour; ``rowpilot schema`` the JSON Schema)
     subtrees: {Name: <node>}    # optional, used as {subtree: Name}
     initial: {key: value}       # optional blackboard values written before the first tick
     keys: {/my/key: "what"}     # optional keys of custom leaves, beyond rowpilot's own;
-                                # {/my/state: {doc: "what", values: [A, B]}} for a state key
+                                # {/my/state: {doc: "what", values: [A, B]}} for a state key,
+                                # {/my/speed: {doc: "what", noisy: true}} for one that changes every tick
+    robot: {length: 0.6, ...}   # optional, the mission's top file only: the robot model
+                                # (trees/robot_file.py; or the name of a robot file)
 
 A node is a mapping with one kind key:
 
@@ -36,6 +39,7 @@ from __future__ import annotations
 
 import os
 import re
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,7 +50,10 @@ import py_trees
 from rowpilot.core import keys as keymod
 from rowpilot.behaviours.base import KeyName, Leaf
 from rowpilot.behaviours.blackboard import OPERATORS
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.trees import decorators as clocked
+from rowpilot.trees.mission_keys import MissionKeys, mission_keys
+from rowpilot.trees.robot_file import apply_overrides, read_robot
 from rowpilot.trees.registry import LeafImportError, LeafType, builtin_leaf_types, import_leaf_type
 from rowpilot.trees.switch import CaseSpec, build_goto, build_switch, build_transition
 from rowpilot.core.vocabulary import type_name, type_problem  # noqa: F401 - re-exported
@@ -89,7 +96,7 @@ DECORATORS: dict[str, DecoratorSpec] = {
 }
 TRANSITIONS = ("when", "unless")
 KINDS = COMPOSITES + ("switch",) + TRANSITIONS + ("goto",) + tuple(DECORATORS) + ("leaf", "subtree")
-TOP_LEVEL = ("tree", "subtrees", "initial", "keys")
+TOP_LEVEL = ("tree", "subtrees", "initial", "keys", "robot")
 #: Includes nested deeper than this are refused (a chain of files, not a tree, would exhaust the stack).
 MAX_INCLUDE_DEPTH = 32
 #: The largest tree file loaded (or hot-reloaded), in bytes: the shipped ones are under 5 KB. A bigger file
@@ -142,6 +149,15 @@ class LoadedTree:
     warnings: list[FileError] = field(default_factory=list)  # file:line:col lines that do not stop the tree
     details: dict[Any, "NodeDetails"] = field(default_factory=dict)  # node id -> its type, parameters, ports
     key_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # declared state keys of ``keys`` -> values
+    robot: RobotModel = DEFAULT_ROBOT  # the mission's model of the robot, as its leaves were given it
+    noisy: frozenset[str] = frozenset()  # keys: the keys the files declared noisy
+    _keys: MissionKeys | None = field(default=None, repr=False, compare=False)
+
+    def mission_keys(self) -> MissionKeys:
+        """The mission's state keys, the keys it uses and the noisy ones (trees/mission_keys.py), worked out once."""
+        if self._keys is None:
+            self._keys = mission_keys(self.root, self.initial, self.key_values, self.noisy)
+        return self._keys
 
     def behaviour_tree(self) -> py_trees.trees.BehaviourTree:
         return py_trees.trees.BehaviourTree(self.root)
@@ -174,13 +190,17 @@ class _Switch:
 class Builder:
     """Builds one tree file (and its includes); with ``collect`` it gathers every error instead of the first."""
 
-    def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False) -> None:
+    def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False,
+                 robot_overrides: tuple[dict[str, Any], Where] | None = None) -> None:
+        self.robot = DEFAULT_ROBOT
+        self.robot_overrides = robot_overrides  # dotted field -> value, and where they were asked (a sweep)
         self.leaf_types = leaf_types if leaf_types is not None else builtin_leaf_types()
         self.known_keys: dict[str, str] = {k: v.doc for k, v in keymod.KEYS.items()}
         self.key_values: dict[str, tuple[Any, ...]] = {k: v.values for k, v in keymod.KEYS.items() if v.values}
         self.initial: dict[str, Any] = {}
         self.files: list[Path] = []
         self.extra_keys: dict[str, str] = {}
+        self.noisy: set[str] = set()
         self._named_stack: list[tuple[str, str]] = []
         self._switches: list[_Switch] = []
         self.collect = collect
@@ -199,7 +219,8 @@ class Builder:
         if self.errors:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
         values = {k: self.key_values[k] for k in self.extra_keys if k in self.key_values}
-        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details, values)
+        return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details, values,
+                          self.robot, frozenset(self.noisy))
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -245,6 +266,7 @@ class Builder:
         if "tree" not in data:
             raise FileError(data.where, "missing 'tree': the root node of this file")
         self._declare_keys(f)
+        self._read_robot(f)
         self._read_initial(f, remap)
         subtrees = data.get("subtrees", MarkedDict())
         if not isinstance(subtrees, dict):
@@ -268,8 +290,13 @@ class Builder:
         if not isinstance(name, str) or not name.strip("/"):
             raise FileError(declared.key_at(name), "a key name is a non-empty string")
         key = normalise_key(name)
-        if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B]}: a state key and its values
-            self._check_fields(doc, ("doc", "values"), f"key {key}")
+        if isinstance(doc, MarkedDict):  # {doc: "...", values: [A, B], noisy: true}: a state key, a noisy one
+            self._check_fields(doc, ("doc", "values", "noisy"), f"key {key}")
+            noisy = doc.get("noisy", False)
+            if not isinstance(noisy, bool):
+                raise FileError(doc.at("noisy"), "'noisy' is true or false: whether the key changes nearly every tick")
+            if noisy:
+                self.noisy.add(key)
             values = doc.get("values")
             if values is not None:
                 if not isinstance(values, list) or not values:
@@ -281,6 +308,17 @@ class Builder:
             doc = doc.get("doc", "")
         self.known_keys[key] = str(doc)
         self.extra_keys[key] = str(doc)
+
+    def _read_robot(self, f: _File) -> None:
+        """The mission's robot model, from its top file; an included file uses it and declares none."""
+        top = len(f.stack) == 1
+        if "robot" in f.data:
+            if not top:
+                raise FileError(f.data.key_at("robot"), "'robot:' is the mission's: declare it in the top tree file "
+                                "(an included tree uses the robot of the tree that includes it)")
+            self.robot = read_robot(f.data["robot"], f.data.at("robot"), f.path, f.display)
+        if top and self.robot_overrides is not None:
+            self.robot = apply_overrides(self.robot, *self.robot_overrides)
 
     def _read_initial(self, f: _File, remap: dict[str, str]) -> None:
         initial = f.data.get("initial")
@@ -404,6 +442,7 @@ class Builder:
         finally:
             self._switches.pop()
         node = build_switch(name, key, built, default)
+        node.rowpilot_switch_key = key  # displays show the state of every switch (trees/mission_keys.py)
         for case, sequence in zip(built, node.children):  # the guards are Check leaves, as if written so
             self._origin(sequence.children[0], "Check", {"key": local_key, "value": case.value})
         self.details[node.id] = NodeDetails("switch", {"key": key}, {}, spec.where)
@@ -533,6 +572,11 @@ class Builder:
             if not clocked.may_run(child):
                 self.warn(spec.where, f"timeout {name!r} can never fire: its child never returns RUNNING")
             return d.cls(name=name, child=child, duration=kwargs["duration"])
+        if issubclass(d.cls, clocked.CONVERTS_RUNNING):
+            for inner in clocked.needs_running(child):
+                self.warn(spec.where, f"{kind} {name!r} stops {inner.name!r} every tick it is RUNNING "
+                          f"({_why_running(inner)}): it starts again at the next tick and never works; "
+                          "a parallel (synchronise: false) keeps a running branch running while later ones tick")
         if kind == "retry":
             return d.cls(name=name, child=child, num_failures=kwargs["attempts"])
         if kind == "repeat":
@@ -603,6 +647,8 @@ class Builder:
             raise FileError(spec.at("name"), "a leaf's name is a string")
         port_remap = self._port_remap(spec, lt, remap)
         self._check_written_values(spec, lt, kwargs, port_remap)
+        if lt.takes_robot:
+            kwargs["robot"] = self.robot
         if name is not None:
             kwargs["name"] = name
         elif lt.name_param == "required":
@@ -625,7 +671,7 @@ class Builder:
                 node.setup_ports(port_remap)
         except Exception as exc:  # noqa: BLE001 - likewise for a custom leaf's ports
             raise FileError(spec.where, f"leaf {type_name}: its ports: {type(exc).__name__}: {exc}") from None
-        params = {k: v for k, v in kwargs.items() if k != "name"}
+        params = {k: v for k, v in kwargs.items() if k not in ("name", "robot")}
         self.details[node.id] = NodeDetails(type_name, params, port_remap, spec.where, lt.port_access)
         return node
 
@@ -711,10 +757,24 @@ class Builder:
         return value
 
 
+def _why_running(node: py_trees.behaviour.Behaviour) -> str:
+    if isinstance(node, py_trees.decorators.Timeout):
+        return "a timeout's clock starts when it starts"
+    if isinstance(node, (py_trees.decorators.Retry, py_trees.decorators.Repeat)):
+        return "it counts across ticks"
+    if isinstance(node, py_trees.composites.Composite):
+        return "a composite with memory resumes its running child"
+    return "the leaf keeps what it set up while it runs"
+
+
 def is_key_type(annotation: Any) -> bool:
+    """A parameter naming a key (``KeyName``), a list of keys, or an optional key (``KeyName | None``)."""
     if annotation is KeyName:
         return True
-    return typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,)
+    args = typing.get_args(annotation)
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return set(args) == {KeyName, type(None)}
+    return typing.get_origin(annotation) is list and args == (KeyName,)
 
 
 _TREE_LINE = re.compile(rb"^tree\s*:", re.MULTILINE)

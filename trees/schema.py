@@ -13,6 +13,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.blackboard import OPERATORS
 from rowpilot.trees.loader import COMPOSITES, DECORATORS, PARALLEL_POLICIES, TRANSITIONS
 from rowpilot.trees.registry import LeafType, builtin_leaf_types
+from rowpilot.trees.robot_file import robot_schema
 
 SCHEMA_ID = "https://rowpilot.invalid/tree.schema.json"
 
@@ -30,8 +31,7 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
         props["remap"] = {
             "type": "object",
             "description": "ports to blackboard keys",
-            "properties": {p: {"type": "string", "description": f"{lt.port_access[p]}s {k or '(no default)'}"}
-                           for p, k in lt.ports.items()},
+            "properties": {p: {"type": "string", "description": _port_text(lt, p, k)} for p, k in lt.ports.items()},
             "additionalProperties": False,
         }
     for name, param in lt.params.items():
@@ -44,6 +44,12 @@ def _leaf_schema(lt: LeafType) -> dict[str, Any]:
     required = ["leaf"] + [n for n, p in lt.params.items() if p.required]
     return {"type": "object", "properties": props, "required": required, "additionalProperties": False,
             "description": lt.summary}
+
+
+def _port_text(lt: LeafType, port: str, key: str) -> str:
+    """'reads /scan/points: the scan points, robot frame, m' (the access, the default key, what it means)."""
+    doc = lt.port_docs.get(port, "")
+    return f"{lt.port_access[port]}s {key or '(no default)'}" + (f": {doc}" if doc else "")
 
 
 def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, Any]:
@@ -144,13 +150,16 @@ def tree_schema(extra_leaves: dict[str, LeafType] | None = None) -> dict[str, An
             "tree": node_ref,
             "subtrees": {"type": "object", "additionalProperties": node_ref},
             "initial": {"type": "object", "description": "blackboard values before the first tick"},
+            "robot": robot_schema(),
             "keys": {"type": "object",
                      "additionalProperties": {"anyOf": [
                          {"type": "string"},
                          {"type": "object", "properties": {
                              "doc": {"type": "string"},
                              "values": {"type": "array", "minItems": 1, "items": {"type": ["string", "integer"]},
-                                        "description": "the only values the key may hold (a state key)"}},
+                                        "description": "the only values the key may hold (a state key)"},
+                             "noisy": {"type": "boolean", "description": "it changes nearly every tick (displays "
+                                                                           "of what changed leave it out)"}},
                           "additionalProperties": False}]},
                      "description": "blackboard keys of custom leaves: name -> description, or {doc, values}"},
         },

@@ -233,7 +233,7 @@ class LiveView:
         keys_line = liveview.help_line(", p pauses, +/- speed", cols)
         head = [
             title + ("   " + keys_line if cols >= len(title) + 3 + len(keys_line) else ""),
-            *liveview.header(r.get, sim.flags.last, sim.motors.held, cols),
+            *liveview.header(r.get, sim.flags.last, sim.motors.held, cols, liveview.state_keys(r.loaded)),
             *liveview._wrap([*where, *([feelers] if cols >= 110 else [])], cols),  # the feelers: the original's view
             *([] if cols >= len(title) + 3 + len(keys_line) else [keys_line]),
             *(wt.status for wt in getattr(r, "watchers", ())),  # --watch: the last reload, or why not

@@ -118,7 +118,7 @@ class GrootAnswers:
         out: dict[str, Any] = {}
         for name in filter(None, names.split(";")):
             if name == self.views.groot_main:
-                wanted = set(board)
+                wanted = set(self.views.keys["used"]) or set(board)  # the running mission's keys, its states among them
             elif name in self._instances:
                 wanted = self._instances[name]
             else:

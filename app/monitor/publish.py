@@ -3,7 +3,7 @@
 :class:`SnapshotPublisher` is a runner ``after_tick`` handler. Every tick it
 does two cheap things: the visitor it adds to the tree notes which nodes the
 tick visited (a list append per node), and it compares the module and the
-``*/state`` keys with the previous tick, so the web page's timeline misses no
+mission's state keys (trees/mission_keys.py) with the previous tick, so the web page's timeline misses no
 state however briefly it held. At most every ``every`` seconds of wall time
 (20 a second by default; pacing a display is the only use of the wall clock)
 it also *publishes*: one pickle of
@@ -128,12 +128,18 @@ class SnapshotPublisher:
         self.visitor.nodes = []
         self.version += 1
         self._next = 0.0  # the new tree's first tick is published
+        # The timeline follows the mission's own state machines (trees/mission_keys.py), not a naming habit.
+        loaded = getattr(runner, "loaded", None)
+        self._mission_states = (keys.MODULE, *loaded.mission_keys().states) if loaded is not None else None
+        self._board_size = -1
 
     def __call__(self, runner: Any) -> None:
         storage = self.storage
         if len(storage) != self._board_size:  # keys appear as leaves first write them
             self._board_size = len(storage)
-            self._state_keys = tuple(sorted(k for k in storage if k == keys.MODULE or k.endswith("/state")))
+            wanted = self._mission_states
+            self._state_keys = tuple(k for k in wanted if k in storage) if wanted is not None else \
+                tuple(sorted(k for k in storage if k == keys.MODULE or k.endswith("/state")))
             self._states = ()
             self._learn_types(storage)
         states = tuple(map(storage.get, self._state_keys))

@@ -29,6 +29,9 @@ class TreeViews:
     groot_uids: list[tuple[int, int]] = field(default_factory=list)  # (uid, pre-order index), in the export's order
     groot_main: str = ""
     groot_instances: dict[str, list[str]] = field(default_factory=dict)  # subtree instance -> keys
+    #: The running mission's keys (trees/mission_keys.py): {"states": [...], "used": [...], "noisy": [...]},
+    #: which the page's states line and values table and Groot2's main blackboard show.
+    keys: dict[str, list[str]] = field(default_factory=lambda: {"states": [], "used": [], "noisy": []})
 
 
 def tree_json(root: py_trees.behaviour.Behaviour) -> dict[str, Any]:
@@ -59,7 +62,7 @@ def tree_views(loaded: Any, groot: bool = True) -> TreeViews:
     from rowpilot.app.monitor.publish import preorder
 
     nodes = preorder(loaded.root)
-    views = TreeViews(tree_json(loaded.root), len(nodes))
+    views = TreeViews(tree_json(loaded.root), len(nodes), keys=loaded.mission_keys().to_json())
     if groot:
         from rowpilot.trees.btcpp import export
 

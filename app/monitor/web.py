@@ -5,6 +5,8 @@ Routes:
 - ``GET /``, ``/static/*``: the page (HTML, CSS and plain JavaScript shipped in
   the package: no build step);
 - ``GET /tree``: the tree's structure (node id, name, kind, children);
+- ``GET /keys``: the running mission's state keys, every key it uses and the noisy ones
+  (:mod:`rowpilot.trees.mission_keys`);
 - ``GET /field``: in ``sim``, the field's plant lines, plants, obstacles and home;
 - ``GET /events``: server-sent events, 10 a second: statuses, the nodes this
   tick visited, their feedback messages (the guards' reasons), key values,
@@ -231,6 +233,7 @@ class WebApp:
                 (r"/static/([^/]+)", _Static, {"app": self}),
                 (r"/tree", _Json, {"app": self, "what": "tree"}),
                 (r"/field", _Json, {"app": self, "what": "field"}),
+                (r"/keys", _Json, {"app": self, "what": "keys"}),
                 (r"/events", _Events, {"app": self}),
                 (r"/control", _Control, {"app": self}),
             ],
@@ -312,7 +315,8 @@ class _Json(_Base):
         self.what = what
 
     def get(self) -> None:
-        self.json(200, self.app.feed.views.web_tree if self.what == "tree" else self.app.feed.field)
+        feed = self.app.feed
+        self.json(200, feed.views.web_tree if self.what == "tree" else feed.views.keys if self.what == "keys" else feed.field)
 
 
 class _Events(_Base):

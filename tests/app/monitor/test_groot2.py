@@ -78,6 +78,8 @@ def test_the_blackboard_request_answers_msgpack_per_subtree(monitored) -> None:
     assert board["mission"]["module"] == "Picking"
     assert board["mission"]["lidar__readings"] == list(runner.get(keys.READINGS))
     assert set(board["GoHome"]) >= {"go_home__state", "module"} and "nosuchtree" not in board
+    used = {k.lstrip("/").replace("/", "__") for k in runner.loaded.mission_keys().used}
+    assert set(board["mission"]) <= used and {"picking__state", "go_home__state"} <= set(board["mission"])
 
 
 def test_breakpoints_are_refused_with_the_protocols_error_reply(monitored) -> None:
@@ -165,3 +167,24 @@ def test_requests_are_answered_at_a_bounded_rate() -> None:
     finally:
         client.close()
         monitors.close()
+def test_during_a_headland_turn_groot2_sees_the_running_path_and_the_phase() -> None:
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.sim.field import DEFAULT_FIELD, load_field
+    from rowpilot.trees import FIELD_MISSION
+
+    sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION)  # the first headland turn: ~56-80 s
+    sim.run(70.0)
+    port = free_port()
+    monitors = Monitors(argparse.Namespace(groot=port, web=None), sim.runner)
+    client = Groot2Client(port)
+    try:
+        sim.step()  # a tick with the monitor attached: its snapshot
+        uid = uids_by_name(client.full_tree())
+        st = client.statuses()
+        assert all(st[uid[name]] == RUNNING for name in ("Mission", "Picking", "Turn phase", "Drive the lane"))
+        board = client.blackboard("field_mission")
+        assert board["field_mission"]["turn__phase"] == "CROSS" and board["field_mission"]["field__state"] == "TURN"
+    finally:
+        client.close()
+        monitors.close()
+        sim.close()
