@@ -9,8 +9,10 @@ Sets, in the order they run when none is named:
 - ``docs``: the site builds with ``mkdocs build --strict`` (a broken link or reference fails it).
 - ``fast``: every test that is neither slow nor timed against the wall clock, on every core
   (pytest-xdist) in a random order (pytest-randomly).
-- ``wallclock``: the tests that time threads, ptys, sockets and processes, one at a time, in a
-  random order: sharing the cores with other tests would make their bounds a lottery.
+- ``wallclock``: the tests that time threads, ptys, sockets and processes, in a random order, on
+  two workers and with nothing else: they mostly wait (the set used a third of a core, one at a
+  time), so two of them still leave a core idle; beside the CPU-bound sets their bounds would be
+  a lottery.
 - ``slow``: the end-to-end runs (whole simulated missions, hardware in the loop), on every core.
 
 Each set prints its slowest tests and its wall time; the end prints every set's time and the status.
@@ -37,7 +39,7 @@ NOT_LINT = [f"--deselect={path}" for path in LINT]  # the lint set ran them
 SETS = {
     "lint": [*PYTEST, "-p", "no:randomly", "-q", *LINT],
     "fast": [*PYTEST, "-m", "not slow and not wallclock", "-n", WORKERS, *NOT_LINT],
-    "wallclock": [*PYTEST, "-m", "wallclock", *NOT_LINT],
+    "wallclock": [*PYTEST, "-m", "wallclock", "-n", "2", *NOT_LINT],
     "slow": [*PYTEST, "-m", "slow and not wallclock", "-n", WORKERS, *NOT_LINT],
 }
 ORDER = ["lint", "docs", "fast", "wallclock", "slow"]

@@ -96,7 +96,7 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("field, seconds", [
-    ("default.yaml", 600.0),  # GoHome from 150 s, home and back
+    ("default.yaml", 300.0),  # GoHome from 150 s, home and back by 250 s, two headland turns
     ("variants/nav_crate_headland.yaml", 300.0),
     ("variants/home_person_lane.yaml", 300.0),
     ("variants/nav_single_plants.yaml", 200.0),

@@ -8,3 +8,7 @@ expect:
   - never: collision
   - at_end: aisles_completed == aisles
   - at_end: min_clearance_cm > 2
+# what tests/sim/test_field_mission.py asks of every field (this scenario is its run of this field):
+  - at_end: rows_picked == aisles      # the tree's own count agrees
+  - at_end: left_field == null
+  - at_end: cross_track_interior_cm.rms <= 3.0

@@ -25,3 +25,7 @@ expect:
   - at_end: headland_turns_completed == 5   # one turn between each two of the 6 aisles
   - at_end: collisions == 0
   - at_end: go_home_episodes.0.resumed_in_aisle_left
+# what tests/sim/test_field_mission.py asks of every field (this scenario is its run of this field):
+  - at_end: rows_picked == aisles      # the tree's own count agrees
+  - at_end: left_field == null
+  - at_end: cross_track_interior_cm.rms <= 3.0
