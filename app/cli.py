@@ -29,6 +29,12 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    import signal
+
+    import threading
+
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # rowpilot/__init__.py's start-up handler ends here
     try:  # importing the command's module takes a moment: Ctrl-C then is exit 130 too, not a traceback
         parser = build_parser(argv)
         args = parser.parse_args(argv)  # --help exits here, before anything heavy is imported

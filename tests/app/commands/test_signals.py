@@ -67,10 +67,17 @@ def test_exit_codes() -> None:
 
 def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() -> None:
     """SIGINTs from the moment the process starts: during the imports, the tree's loading, the run."""
-    for delay in (0.2, 0.4, 0.6, 0.8):
-        proc = subprocess.Popen([sys.executable, "-m", "rowpilot", "sim", "--duration", "3000"],
+    # The delays count from the moment the interpreter's own start-up (site, the editable install's
+    # finder) is over and the rowpilot package is imported (its start-up SIGINT handler set, as the
+    # `rowpilot` script has it): a SIGINT before that is Python's, not ours, and on a loaded machine
+    # that start-up alone can take longer than the first delay.
+    started = ("import runpy, sys; sys.argv = ['rowpilot', 'sim', '--duration', '3000']; import rowpilot; "
+               "sys.stderr.write('up\\n'); sys.stderr.flush(); runpy.run_module('rowpilot', run_name='__main__')")
+    for delay in (0.0, 0.2, 0.4, 0.6, 0.8):
+        proc = subprocess.Popen([sys.executable, "-c", started],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
+            assert proc.stderr is not None and proc.stderr.readline() == "up\n"
             time.sleep(delay)
             for _ in range(10):
                 if proc.poll() is not None:

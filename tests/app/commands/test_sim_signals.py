@@ -48,7 +48,9 @@ def test_sigint_and_sigterm_end_the_sim_alike_repeats_ignored(tmp_path, sig, cod
             time.sleep(0.002)
             if proc.poll() is not None:
                 break
-            proc.send_signal(signal.SIGINT)
+            # The same signal again: a SIGINT sent 2 ms after a SIGTERM can reach a busy process's
+            # handlers first (Python runs pending handlers in signal-number order), and then it *is* the first.
+            proc.send_signal(sig)
         out, err = proc.communicate(timeout=20)
     finally:
         if proc.poll() is None:
@@ -89,10 +91,16 @@ def test_a_sigkill_leaves_whole_lines_flushed_at_least_every_100_ms(tmp_path) ->
 @pytest.mark.parametrize("extra", [[], ["--web", "PORT", "--speed", "20"]], ids=["headless", "web"])
 def test_ctrl_c_prints_the_summary_of_what_ran(tmp_path, extra) -> None:
     extra = [str(free_port()) if a == "PORT" else a for a in extra]
-    cmd = [sys.executable, "-m", "rowpilot", "sim", "--duration", "3000", "--metrics", str(tmp_path / "m.json"), *extra]
+    capture = tmp_path / "c.jsonl"
+    cmd = [sys.executable, "-m", "rowpilot", "sim", "--duration", "3000", "--metrics", str(tmp_path / "m.json"),
+           "--record", str(capture), *extra]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(4.0)  # imports done, some seconds simulated
+        deadline = time.monotonic() + 60  # the imports take seconds on a loaded machine: wait for ticks
+        while time.monotonic() < deadline and proc.poll() is None and (
+                not capture.exists() or capture.read_bytes().count(b"\n") < 10):
+            time.sleep(0.1)
+        time.sleep(0.5)  # some seconds simulated
         assert proc.poll() is None, proc.stderr.read()
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)
