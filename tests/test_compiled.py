@@ -97,10 +97,9 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("field, seconds", [
     ("default.yaml", 300.0),  # GoHome from 150 s, home and back by 250 s, two headland turns
-    ("variants/nav_crate_headland.yaml", 300.0),
-    ("variants/home_person_lane.yaml", 300.0),
-    ("variants/nav_single_plants.yaml", 200.0),
-    ("variants/nav_tank_worst.yaml", 200.0),
+    ("variants/nav_crate_headland.yaml", 300.0),  # a pass round the crate in the headland
+    # (home_person_lane, nav_single_plants and nav_tank_worst ran the same compiled code paths again: the
+    # suite's time went to them for no path these two miss; tests/sim and the fast-path tests run those fields)
 ])
 @pytest.mark.timeout(900)  # two 600 s runs, one from source: past the suite's 300 s on a loaded machine
 def test_field_mission_runs_bit_for_bit_as_from_source(field: str, seconds: float) -> None:
