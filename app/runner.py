@@ -42,11 +42,17 @@ class Runner:
         self.loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         self.tree = self.loaded.behaviour_tree()
         self._writer = py_trees.blackboard.Client(name="Runner")
-        for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/"))):
+        for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/")), keys.HELP, keys.HELP_RESOLVED):
             self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
         for key in keys.KEYS:
             if key.startswith("/faults/"):
                 self._writer.set(key, False)
+        # No call for help yet, whatever the tree: every display shows the key, and "resolved" has one to write.
+        self._writer.set(keys.HELP, None)
+        self._writer.set(keys.HELP_RESOLVED, False)
+        #: The operator pressed "resolved" before the tick just run (the capture's "resolved": an input).
+        self.resolved_this_tick = False
+        self._pressed = False
         for key, value in self.loaded.initial.items():
             self._writer.set(key, value)
         self.snapshot: py_trees.visitors.SnapshotVisitor | None = None
@@ -73,6 +79,7 @@ class Runner:
         return self.tree.root
 
     def tick(self) -> None:
+        self.resolved_this_tick, self._pressed = self._pressed, False
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
         self.guard.before_tick()
@@ -128,6 +135,11 @@ class Runner:
     def set_fault(self, key: str, value: bool) -> None:
         """Raise or clear a run-time fault key (``/faults/...``) that the tree reads."""
         self._writer.set(key, value)
+
+    def resolve_help(self) -> None:
+        """The operator pressed "resolved": the tree reads it at its next tick (between ticks, tick thread)."""
+        self._writer.set(keys.HELP_RESOLVED, True)
+        self._pressed = True
 
     def faults(self) -> frozenset[str]:
         return frozenset(k for k in keys.KEYS if k.startswith("/faults/") and _STORAGE.get(k))

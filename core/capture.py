@@ -24,7 +24,7 @@ import math
 import os
 import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Callable, Iterable, Iterator
 
@@ -58,6 +58,8 @@ class CaptureTick:
     clock: float | None = None
     faults: frozenset[str] = frozenset()
     protocol: str = "ascii"  # the LIDAR wire format of ``lidar``
+    resolved: bool = False  # the operator pressed "resolved" before this tick (an input)
+    help: dict[str, Any] | None = field(default=None, hash=False)  # the call for help raised or cleared this tick (an outcome)
 
     def to_json(self) -> str:
         line: dict[str, Any] = {}
@@ -71,6 +73,10 @@ class CaptureTick:
             line["faults"] = sorted(self.faults)
         if self.protocol != "ascii":
             line["protocol"] = self.protocol
+        if self.resolved:
+            line["resolved"] = True
+        if self.help is not None:
+            line["help"] = self.help
         return json.dumps(line)
 
 
@@ -226,11 +232,16 @@ def parse_line_strictly(text: str, file: str = "<capture>", line: int = 1) -> Ca
         if type(obj) is dict:
             lidar, flags, faults = obj["lidar"], obj.get("flags", _NONE), obj.get("faults", _NONE)
             t, clock, protocol = obj.get("t"), obj.get("clock"), obj.get("protocol", "ascii")
+            resolved, call = obj.get("resolved", False), obj.get("help")
             if (type(lidar) is str and type(flags) is list and _FLAG_SET.issuperset(flags)
                     and type(faults) is list and _FAULT_SET.issuperset(faults) and protocol in _PROTOCOLS
-                    and (t is None or type(t) in _NUMBERS) and (clock is None or type(clock) in _NUMBERS)):
-                return _tick(lidar.encode("latin-1"), frozenset(flags), t, None if clock is None else float(clock),
+                    and (t is None or type(t) in _NUMBERS) and (clock is None or type(clock) in _NUMBERS)
+                    and type(resolved) is bool and (call is None or type(call) is dict)):
+                tick = _tick(lidar.encode("latin-1"), frozenset(flags), t, None if clock is None else float(clock),
                              frozenset(faults), protocol)
+                if resolved or call is not None:
+                    tick.__dict__.update(resolved=resolved, help=call)
+                return tick
     except (KeyError, TypeError, UnicodeEncodeError):  # a missing key, an unhashable list item, a char above U+00FF
         pass
     _diagnose(obj, text, file, line)
@@ -270,6 +281,10 @@ def _diagnose(obj: Any, text: str, file: str, line: int) -> None:
     protocol = obj.get("protocol", "ascii")
     if not isinstance(protocol, str) or protocol not in _PROTOCOLS:
         raise bad("protocol", f"'protocol' must be ascii or rplidar, not {json.dumps(protocol)[:40]}")
+    if not isinstance(obj.get("resolved", False), bool):
+        raise bad("resolved", f"'resolved' must be true or false, not {_json_type(obj['resolved'])}")
+    if obj.get("help") is not None and not isinstance(obj["help"], dict):
+        raise bad("help", f"'help' must be an object (the call for help raised or cleared), not {_json_type(obj['help'])}")
 
 
 def _json_type(v: Any) -> str:

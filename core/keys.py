@@ -94,6 +94,12 @@ GO_HOME_ROUTE = _k("/go_home/route", "tuple[Leg, ...]", "field GoHome: the legs 
 GO_HOME_LEG = _k("/go_home/leg", "int", "field GoHome: index of the leg being driven")
 GO_HOME_LEFT = _k("/go_home/left", "Pose(x, y, heading)", "field GoHome: the pose the robot left its aisle from, to return to")
 
+# Calls for help (behaviours/help.py; shown by every display, run by --on-help, answered by the operator)
+HELP = _k("/mission/help", "Help(reason, x, y, aisle, since) | None",
+          "the call for help: why the robot stands still and where (rows frame, clock time); None: no call")
+HELP_RESOLVED = _k("/mission/help_resolved", "bool",
+                   "the operator pressed 'resolved' (web page, live view 'r', sim --operator); CallForHelp clears it")
+
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")

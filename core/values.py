@@ -33,6 +33,16 @@ class Goals(NamedTuple):
     forward: float  # 0..1
 
 
+class Help(NamedTuple):
+    """A call for help (``/mission/help``): the robot stands still and says why and where."""
+
+    reason: str  # what it cannot get past, for people ("blocked in aisle 3: no room either side")
+    x: float  # where: the pose estimate, m along the rows from the start (nan: it does not know)
+    y: float  # m left of the start aisle's centre line (nan: it does not know)
+    aisle: int | None  # the aisle it is in or nearest (None: it does not know)
+    since: float  # clock time the call was raised
+
+
 class MotorCommand(NamedTuple):
     left: int  # servo angle; 90 is the controller's stop, lower is forward
     right: int

@@ -9,6 +9,14 @@ aisle ``k`` is centred on ``y = -k * (aisle_width + beds.width)``. Bed 0 lies
 above aisle 0, bed ``k`` between aisles ``k-1`` and ``k``; each bed has an
 ``upper`` and a ``lower`` plant line (the canopy edge facing the aisle).
 
+Real fields (issue 20): ``beds.radius`` bends the beds into concentric arcs,
+``beds.ragged`` shifts each bed's two ends, ``plants.overhang`` puts canopy
+into the aisles. Positions along the beds are then measured in **field
+coordinates** ``(s, n)``: ``s`` along aisle 0's centre line from where the
+beds begin, ``n`` to the left of it (:class:`Bend`); in a straight field
+``(s, n)`` is ``(x, y)``. :meth:`Field.primitives` hands a consumer (the
+plot, a physics world) the field as polylines, discs, boxes and bed outlines.
+
 Every error in the file is a :class:`rowpilot.core.yamlfile.FileError` that names
 ``file:line:col``; the ``rowpilot`` command prints it and exits 2.
 """
@@ -34,6 +42,13 @@ __all__ = [
     "DEFAULT_FIELD",
     "FIELDS_DIR",
     "Field",
+    "Bend",
+    "Obstacle",
+    "Primitives",
+    "Polyline",
+    "Disc",
+    "Box",
+    "BedOutline",
     "RobotSpec",
     "LidarSpec",
     "FlagWindow",
@@ -65,6 +80,7 @@ class LidarSpec:
     range: float = 3.0  # m; no return (0) beyond it
     min_range: float = 0.10  # m; no return (0) closer than this
     offset: tuple[float, float] = (0.0, 0.0)  # m, sensor position in the robot frame (forward, left)
+    yaw: float = 0.0  # deg: the mounting rotation, where the sensor's angle 0 points (CCW from the robot's heading)
     rotation: str = "ccw"  # the order angles are sampled in: ccw (0, 1, 2, ...) or cw
     start_angle: int = 0  # angle of the first sample
     noise: float = 0.0  # m, standard deviation of the range noise
@@ -90,10 +106,153 @@ class FlagWindow:
 @dataclass(frozen=True)
 class Aisle:
     index: int
-    y: float  # centre line
+    y: float  # centre line (its offset n in field coordinates; y itself in a straight field)
     half_width: float  # centre line to plant line
-    x0: float  # where the beds begin
-    x1: float  # where they end
+    x0: float  # where the first of its two beds begins (s along the beds; x in a straight field)
+    x1: float  # where the last of them ends
+    both0: float | None = None  # where plants stand on both sides: from the later bed start ...
+    both1: float | None = None  # ... to the earlier bed end (None: x0 and x1)
+
+
+#: Plant lines of a curved field are polylines whose chords stray at most this far (m) from the arc.
+ARC_SAGITTA = 5e-4
+#: Overhanging canopy: each line is cut into stretches this long (m), each overhanging with the
+#: probability given, by a disc of this radius (a leaf clump) reaching up to ``depth`` into the aisle.
+OVERHANG_STEP = 0.5
+OVERHANG_RADIUS = 0.15
+#: The tightest bend a field may have (m); the field's inner edge must stay this far from the centre.
+MIN_RADIUS = 5.0
+MIN_INNER = 1.0
+MAX_SPAN_DEG = 270.0
+
+
+@dataclass(frozen=True)
+class Bend:
+    """How the beds run: straight along +x (``radius`` None), or concentric arcs about ``(0, radius)``.
+
+    Field coordinates ``(s, n)``: ``s`` is the distance along aisle 0's
+    centre line from the line where the beds begin (x = 0), ``n`` the offset
+    to the left of that centre line, so aisle ``k``'s centre line is ``n = -k
+    * pitch`` and each plant line keeps its ``n``. ``radius`` is signed
+    (positive bends left, the centre on the robot's left as it drives +s).
+    ``mid`` is the middle of the field in ``s``; angles are taken about it,
+    so a field may span more than 180 degrees of arc.
+    """
+
+    radius: float | None = None
+    mid: float = 0.0
+
+    @property
+    def straight(self) -> bool:
+        return self.radius is None
+
+    def to_field(self, x: float, y: float) -> tuple[float, float]:
+        """(s, n) of the point (x, y)."""
+        r = self.radius
+        if r is None:
+            return x, y
+        sg = 1.0 if r > 0 else -1.0
+        qx, qy = sg * x, sg * (r - y)  # rho * (sin phi, cos phi), rho = |r - n|
+        pm = self.mid / r
+        cm, sm = math.cos(pm), math.sin(pm)
+        phi = pm + math.atan2(qx * cm - qy * sm, qy * cm + qx * sm)
+        return r * phi, r - sg * math.hypot(qx, qy)
+
+    def from_field(self, s: float, n: float) -> tuple[float, float]:
+        """(x, y) of the field point (s, n)."""
+        r = self.radius
+        if r is None:
+            return s, n
+        phi = s / r
+        return (r - n) * math.sin(phi), r - (r - n) * math.cos(phi)
+
+    def direction(self, s: float) -> float:
+        """The heading (rad) of the beds' +s direction at ``s``: 0 in a straight field."""
+        return 0.0 if self.radius is None else s / self.radius
+
+    def line_scale(self, n: float) -> float:
+        """Metres of a line at offset ``n`` per metre of ``s``: 1 when straight, ``|r - n| / |r|`` curved."""
+        r = self.radius
+        return 1.0 if r is None else abs(r - n) / abs(r)
+
+    def points(self, s0: float, s1: float, n: float) -> list[tuple[float, float]]:
+        """(x, y) points of the line at offset ``n`` from ``s0`` to ``s1``: its two ends when straight."""
+        if self.radius is None:
+            return [(s0, n), (s1, n)]
+        rho = abs(self.radius - n)
+        step = math.sqrt(8.0 * rho * ARC_SAGITTA)  # a chord of this length strays ARC_SAGITTA from its arc
+        k = max(1, math.ceil((s1 - s0) * self.line_scale(n) / step))
+        return [self.from_field(s0 + (s1 - s0) * i / k, n) for i in range(k + 1)]
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """One obstacle of the field file, as written (the segments and circles it became are indexed)."""
+
+    index: int
+    name: str
+    shape: str  # "box" or "circle"
+    x: float  # centre
+    y: float
+    length: float  # box: along its heading; circle: the diameter
+    width: float  # box: across; circle: the diameter
+    heading: float  # rad (a box's rotation about its centre)
+    t_from: float  # s; -inf: from the start
+    t_to: float  # s; inf: to the end
+    segments: tuple[int, ...]  # rows of Field.segments
+    circle: int | None  # row of Field.circles
+
+
+@dataclass(frozen=True)
+class Polyline:
+    """A plant line (a continuous canopy edge) as points along it; consecutive points are its segments."""
+
+    points: np.ndarray  # (k, 2) x, y
+    kind: str
+    bed: int
+    edge: str  # "upper" or "lower"
+
+
+@dataclass(frozen=True)
+class Disc:
+    x: float
+    y: float
+    r: float
+    kind: str  # "plant ...", "plant overhang ...", or an obstacle's name
+    t_from: float = -math.inf
+    t_to: float = math.inf
+
+
+@dataclass(frozen=True)
+class Box:
+    x: float  # centre
+    y: float
+    length: float  # along ``heading``
+    width: float
+    heading: float  # rad
+    kind: str
+    t_from: float = -math.inf
+    t_to: float = math.inf
+
+
+@dataclass(frozen=True)
+class BedOutline:
+    """A bed's ground as a closed polygon (its two plant lines between its two ends)."""
+
+    bed: int
+    outline: np.ndarray  # (k, 2) x, y, counter-clockwise, not repeating the first point
+
+
+@dataclass(frozen=True)
+class Primitives:
+    """The field as shapes (:meth:`Field.primitives`): what the LIDAR and the collision model see, grouped."""
+
+    plant_lines: tuple[Polyline, ...]  # layout edges: the canopy edges, split at gaps
+    plants: tuple[Disc, ...]  # layout plants: each plant; both layouts: overhanging canopy
+    boxes: tuple[Box, ...]  # box obstacles
+    discs: tuple[Disc, ...]  # round obstacles
+    beds: tuple[BedOutline, ...]  # the beds' ground (not an obstacle: the canopy edges bound it)
+    centre_lines: tuple[np.ndarray, ...]  # each aisle's centre line, (k, 2) points from s = 0 to s = length
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +284,17 @@ class Field:
     # obstacles that are always there. Timed obstacles (a person who walks away) have finite ones.
     segment_times: np.ndarray | None = None
     circle_times: np.ndarray | None = None
+    bend: Bend = Bend()  # straight, or concentric arcs (beds.radius)
+    ragged: float = 0.0  # beds.ragged: m each bed end may be shifted in
+    bed_ends: tuple[tuple[float, float], ...] = ()  # per bed, (s0, s1) where it begins and ends; () = (0, length)
+    obstacles: tuple[Obstacle, ...] = ()  # the field file's obstacles, with the segments and circles they are
+    polylines: tuple[Polyline, ...] = ()  # layout edges: the plant lines as polylines (Field.segments, joined)
+    profile: str | None = None  # a label sweeps group runs by (the generator writes one)
+
+    @property
+    def radius(self) -> float | None:
+        """beds.radius: None for straight beds."""
+        return self.bend.radius
 
     @property
     def timed(self) -> bool:
@@ -150,12 +320,20 @@ class Field:
     def at_time(self, t: float) -> "Field":
         """This field with only the objects present at ``t`` (and no timed ones left)."""
         sm, cm = self.present(t)
+        seg_new = np.cumsum(sm) - 1  # old row -> new row, for the rows kept
+        circ_new = np.cumsum(cm) - 1
+        obstacles = tuple(
+            replace(o, segments=tuple(int(seg_new[i]) for i in o.segments),
+                    circle=None if o.circle is None else int(circ_new[o.circle]))
+            for o in self.obstacles
+            if (o.circle is not None and cm[o.circle]) or (o.segments and sm[o.segments[0]])
+        )
         return replace(
             self,
             segments=self.segments[sm], circles=self.circles[cm],
             segment_kinds=tuple(k for k, m in zip(self.segment_kinds, sm.tolist()) if m),
             circle_kinds=tuple(k for k, m in zip(self.circle_kinds, cm.tolist()) if m),
-            segment_times=None, circle_times=None,
+            segment_times=None, circle_times=None, obstacles=obstacles,
         )
 
     @property
@@ -164,24 +342,127 @@ class Field:
         return self.aisle_width + self.bed_width
 
     @property
-    def bounds(self) -> tuple[float, float, float, float]:
-        """xmin, ymin, xmax, ymax of the field: beds, headlands, and ``margin`` beyond the outer beds."""
+    def extent(self) -> tuple[float, float, float, float]:
+        """smin, nmin, smax, nmax of the field in field coordinates: beds, headlands and margins."""
         top = self.aisle_width / 2 + self.bed_width
         bottom = -(self.bed_count - 1) * self.pitch + self.aisle_width / 2
         return (-self.headland, bottom - self.margin, self.bed_length + self.headland, top + self.margin)
 
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """xmin, ymin, xmax, ymax of the field: beds, headlands, and ``margin`` beyond the outer beds."""
+        if self.bend.straight:
+            return self.extent
+        s0, n0, s1, n1 = self.extent
+        pts = [p for n in (n0, n1) for p in self.bend.points(s0, s1, n)]
+        xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+        return (min(xs), min(ys), max(xs), max(ys))
+
+    def to_field(self, x: float, y: float) -> tuple[float, float]:
+        """(s, n): along aisle 0's centre line from where the beds begin, and to its left (see :class:`Bend`)."""
+        return self.bend.to_field(x, y)
+
+    def from_field(self, s: float, n: float) -> tuple[float, float]:
+        """(x, y) of the field point (s, n)."""
+        return self.bend.from_field(s, n)
+
+    def direction(self, s: float) -> float:
+        """The heading (rad) the beds run in (+s) at ``s``."""
+        return self.bend.direction(s)
+
+    def bed_extent(self, bed: int) -> tuple[float, float]:
+        """(s0, s1): where bed ``bed`` begins and ends (ragged ends shift them in)."""
+        return self.bed_ends[bed] if self.bed_ends else (0.0, self.bed_length)
+
     def plant_lines(self) -> list[tuple[int, str, float]]:
-        """(bed, 'upper' or 'lower', y) of every plant line."""
+        """(bed, 'upper' or 'lower', n) of every plant line (n is y in a straight field)."""
         return _plant_lines(_Shape(self.bed_count, self.bed_width, self.bed_length, self.aisle_width))
+
+    def region(self, x: float, y: float) -> tuple[str, int | None]:
+        """Where (x, y) lies: "aisle K" (and K), "headland start", "headland far", "beds" or "out".
+
+        An aisle is the strip between its plant lines from where the first of
+        its beds begins to where the last ends; beyond that, in the strip,
+        is a headland, as is the ground beyond a bed's own end; beside the
+        outer beds (the margin) it is headland beyond 0 and ``length``.
+        """
+        s, n = self.bend.to_field(x, y)
+        s0, n0, s1, n1 = self.extent
+        if not (s0 <= s <= s1 and n0 <= n <= n1):
+            return "out", None
+        p = self.pitch
+        k = round(-n / p)
+        lo, hi = 0.0, self.bed_length
+        name, aisle = "beds", None
+        if 0 <= k < self.bed_count - 1 and abs(n + k * p) <= self.aisle_width / 2:
+            a = self.aisles[k]
+            lo, hi, name, aisle = a.x0, a.x1, f"aisle {k}", k
+        elif self.bed_ends:
+            bed = math.floor((self.aisle_width / 2 + self.bed_width - n) / p)  # bed b spans n in (lower_b, upper_b)
+            if 0 <= bed < self.bed_count and n >= self.aisle_width / 2 - bed * p:
+                lo, hi = self.bed_ends[bed]
+        if s < lo:
+            return "headland start", None
+        if s > hi:
+            return "headland far", None
+        return name, aisle
+
+    def bed_at(self, x: float, y: float) -> int | None:
+        """The bed whose ground (between its plant lines, from its start to its end) holds (x, y), or None."""
+        s, n = self.bend.to_field(x, y)
+        bed = math.floor((self.aisle_width / 2 + self.bed_width - n) / self.pitch)
+        if not 0 <= bed < self.bed_count or n < self.aisle_width / 2 - bed * self.pitch:
+            return None
+        s0, s1 = self.bed_extent(bed)
+        return bed if s0 <= s <= s1 else None
 
     def aisle_at(self, x: float, y: float) -> int | None:
         """The aisle whose strip between plant lines holds (x, y), or None."""
-        if not 0.0 <= x <= self.bed_length:
+        if self.bend.straight and not self.bed_ends:
+            if not 0.0 <= x <= self.bed_length:
+                return None
+            k = round(-y / self.pitch)
+            if 0 <= k < self.bed_count - 1 and abs(y + k * self.pitch) <= self.aisle_width / 2:
+                return k
             return None
-        k = round(-y / self.pitch)
-        if 0 <= k < self.bed_count - 1 and abs(y + k * self.pitch) <= self.aisle_width / 2:
-            return k
-        return None
+        return self.region(x, y)[1]
+
+    def centre_line(self, aisle: int, s0: float | None = None, s1: float | None = None) -> np.ndarray:
+        """Aisle ``aisle``'s centre line as (k, 2) points from ``s0`` (default 0) to ``s1`` (default length)."""
+        n = -aisle * self.pitch
+        pts = self.bend.points(0.0 if s0 is None else s0, self.bed_length if s1 is None else s1, n)
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def primitives(self, t: float | None = None) -> Primitives:
+        """The field as shapes: plant lines (polylines), plants and canopy (discs), obstacles (boxes, discs).
+
+        The one place a consumer (the plot, the web page, a physics world)
+        reads the geometry: the LIDAR and the collision model see exactly
+        these (:attr:`segments` and :attr:`circles` are the same shapes,
+        polylines cut into segments and boxes into their four sides). With
+        ``t``, only the obstacles present at that time. Bed outlines are
+        the ground between a bed's two plant lines and its two ends.
+        """
+        def there(t_from: float, t_to: float) -> bool:
+            return t is None or (t_from <= t < t_to)
+
+        owned = {o.circle for o in self.obstacles if o.circle is not None}
+        plants = tuple(Disc(c[0], c[1], c[2], kind) for i, (c, kind) in enumerate(zip(self.circles.tolist(), self.circle_kinds))
+                       if i not in owned)
+        boxes = tuple(Box(o.x, o.y, o.length, o.width, o.heading, o.name, o.t_from, o.t_to)
+                      for o in self.obstacles if o.shape == "box" and there(o.t_from, o.t_to))
+        discs = tuple(Disc(o.x, o.y, o.length / 2, o.name, o.t_from, o.t_to)
+                      for o in self.obstacles if o.shape == "circle" and there(o.t_from, o.t_to))
+        beds = []
+        for b, (_, side, n_up) in enumerate(self.plant_lines()[0::2]):
+            s0, s1 = self.bed_extent(b)
+            lower = self.bend.points(s0, s1, n_up - self.bed_width)
+            upper = self.bend.points(s0, s1, n_up)[::-1]
+            beds.append(BedOutline(b, np.array(lower + upper, dtype=float)))
+        return Primitives(
+            plant_lines=self.polylines, plants=plants, boxes=boxes, discs=discs, beds=tuple(beds),
+            centre_lines=tuple(self.centre_line(k) for k in range(self.bed_count - 1)),
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -199,13 +480,13 @@ def field_from_dict(data: MarkedDict, path: Path | None = None) -> Field:
     return _Reader(data, path).field()
 
 
-_TOP = ("name", "seed", "beds", "aisle_width", "headland", "margin", "plants", "obstacles", "start", "home",
+_TOP = ("name", "profile", "seed", "beds", "aisle_width", "headland", "margin", "plants", "obstacles", "start", "home",
         "robot", "lidar", "flags", "duration")
-_BEDS = ("count", "width", "length")
-_PLANTS = ("layout", "spacing", "radius", "missing", "gaps", "random_gaps")
+_BEDS = ("count", "width", "length", "radius", "ragged")
+_PLANTS = ("layout", "spacing", "radius", "missing", "gaps", "random_gaps", "overhang")
 _ROBOT = ("tread_speed", "track_width", "length", "width", "command", "accel", "slip", "skid")
 _COMMAND = ("neutral", "span", "deadband")
-_LIDAR = ("baud", "range", "min_range", "offset", "rotation", "start_angle", "noise", "dropout", "missed")
+_LIDAR = ("baud", "range", "min_range", "offset", "yaw", "rotation", "start_angle", "noise", "dropout", "missed")
 _POSE = ("aisle", "x", "y", "heading", "offset")
 
 
@@ -276,6 +557,9 @@ class _Reader:
         name = d.get("name", self.path.stem if self.path else "field")
         if not isinstance(name, str):
             raise FileError(d.at("name"), "'name' must be a string")
+        profile = d.get("profile")
+        if profile is not None and not isinstance(profile, str):
+            raise FileError(d.at("profile"), "'profile' must be a string (a label sweeps group runs by)")
         seed = self._int(d, "seed", 0, lo=0)
         if "beds" not in d:
             raise FileError(d.where, "missing 'beds': {count, width, length}")
@@ -288,13 +572,27 @@ class _Reader:
         margin = self._num(d, "margin", aisle, lo=0)
         duration = self._num(d, "duration", None, lo=0, lo_open=True)
         shape = _Shape(count, bed_width, length, aisle)
+        bend = self._bend(beds, shape, headland, margin)
+        ragged = self._num(beds, "ragged", 0.0, lo=0)
+        if ragged > 0 and 2 * ragged >= length:
+            raise FileError(beds.at("ragged"), f"'ragged' {ragged:g} would leave no bed: it must be under half the length ({length:g})")
+        # Ragged ends and overhanging canopy draw from streams of their own: a field without them lays
+        # out exactly as before they existed (its plants, gaps and missing plants unchanged).
+        bed_ends: tuple[tuple[float, float], ...] = ()
+        if ragged > 0:
+            shift = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,))).uniform(0.0, ragged, (count, 2))
+            bed_ends = tuple((float(a), float(length - b)) for a, b in shift.tolist())
+        shape = replace(shape, bend=bend, ends=bed_ends)
 
         rng = np.random.default_rng(seed)
-        layout, segs, seg_kinds, circles, circle_kinds = self._plants(d, shape, rng)
+        layout, segs, seg_kinds, circles, circle_kinds, polylines = self._plants(d, shape, rng)
+        circles_over, kinds_over = self._overhang(d, shape, seed)
+        circles += circles_over
+        circle_kinds += kinds_over
         always = [-math.inf, math.inf]
         seg_times = [always] * len(segs)
         circle_times = [always] * len(circles)
-        osegs, okinds, ocircles, ockinds, oseg_times, ocircle_times = self._obstacles(d)
+        obstacles, osegs, okinds, ocircles, ockinds, oseg_times, ocircle_times = self._obstacles(d, len(segs), len(circles))
         seg_times += oseg_times
         circle_times += ocircle_times
         segs += osegs
@@ -307,9 +605,7 @@ class _Reader:
         robot = self._robot(d)
         lidar = self._lidar(d)
         flags = self._flags(d)
-        aisles = tuple(
-            Aisle(k, -k * shape.pitch, aisle / 2, 0.0, length) for k in range(count - 1)
-        )
+        aisles = tuple(self._aisle(k, shape) for k in range(count - 1))
         f = Field(
             name=name,
             path=self.path,
@@ -334,9 +630,43 @@ class _Reader:
             aisles=aisles,
             segment_times=np.array(seg_times, dtype=float).reshape(-1, 2),
             circle_times=np.array(circle_times, dtype=float).reshape(-1, 2),
+            bend=bend,
+            ragged=ragged,
+            bed_ends=bed_ends,
+            obstacles=obstacles,
+            polylines=polylines,
+            profile=profile,
         )
         self._check_start(f, d)
         return f
+
+    def _bend(self, beds: MarkedDict, s: "_Shape", headland: float, margin: float) -> Bend:
+        radius = self._num(beds, "radius", None)
+        if radius is None:
+            return Bend()
+        where = beds.at("radius")
+        if abs(radius) < MIN_RADIUS:
+            raise FileError(where, f"'radius' must be at least {MIN_RADIUS:g} m either way (or absent: straight beds), not {radius:g}")
+        top = s.aisle / 2 + s.bed_width + margin  # the field's edge on the left of aisle 0
+        bottom = (s.count - 1) * s.pitch - s.aisle / 2 + margin  # and on the right
+        inner = radius - top if radius > 0 else -radius - bottom
+        if inner < MIN_INNER:
+            side = "left" if radius > 0 else "right"
+            raise FileError(where, f"'radius' {radius:g} puts the bend's centre inside the field: its {side} edge is "
+                            f"{top if radius > 0 else bottom:.2f} m from aisle 0's centre line; the radius must exceed "
+                            f"that by {MIN_INNER:g} m")
+        span = math.degrees((s.length + 2 * headland) / abs(radius))
+        if span > MAX_SPAN_DEG:
+            raise FileError(where, f"'radius' {radius:g}: the beds and headlands would bend through {span:.0f} degrees; "
+                            f"at most {MAX_SPAN_DEG:g}")
+        return Bend(radius, s.length / 2)
+
+    @staticmethod
+    def _aisle(k: int, s: "_Shape") -> Aisle:
+        if not s.ends:
+            return Aisle(k, -k * s.pitch, s.aisle / 2, 0.0, s.length)
+        (a0, a1), (b0, b1) = s.ends[k], s.ends[k + 1]  # bed k lies above aisle k, bed k + 1 below it
+        return Aisle(k, -k * s.pitch, s.aisle / 2, min(a0, b0), max(a1, b1), max(a0, b0), min(a1, b1))
 
     def _plants(self, d: MarkedDict, s: "_Shape", rng: np.random.Generator):
         p = self._fields(d.get("plants", _empty_at(d)), d.at("plants"), _PLANTS, "'plants'")
@@ -378,15 +708,23 @@ class _Reader:
                     glen = float(rng.uniform(lo, hi))
                     a = float(rng.uniform(0, max(s.length - glen, 0)))
                     gaps[(k, side)].append((a, a + glen))
+        self._gap_table = gaps
         segs: list[list[float]] = []
         kinds: list[str] = []
         circles: list[list[float]] = []
         ckinds: list[str] = []
+        polylines: list[Polyline] = []
+        bend = s.bend
         if layout == "edges":
             for k, side, y in lines:
-                for a, b in _subtract([(0.0, s.length)], gaps[(k, side)]):
-                    segs.append([a, y, b, y])
-                    kinds.append(f"plant line (bed {k} {side})")
+                s0, s1 = s.extent(k)
+                for a, b in _subtract([(s0, s1)], gaps[(k, side)]):
+                    label = f"plant line (bed {k} {side})"
+                    pts = bend.points(a, b, y)
+                    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+                        segs.append([x0, y0, x1, y1])
+                        kinds.append(label)
+                    polylines.append(Polyline(np.array(pts, dtype=float), label, k, side))
         else:
             spacing = self._num(p, "spacing", lo=0, lo_open=True)
             radius = self._num(p, "radius", lo=0, lo_open=True)
@@ -396,14 +734,54 @@ class _Reader:
             for k, side, y in lines:
                 # The canopy edge facing the aisle lies on the plant line; centres are inside the bed.
                 cy = y + radius if side == "lower" else y - radius
-                keep = rng.random(n) >= missing
-                for x, ok in zip(xs, keep):
+                s0, s1 = s.extent(k)
+                line_xs = xs
+                if s.ends or not bend.straight:  # plants stand `spacing` apart along the line itself
+                    scale = bend.line_scale(cy)
+                    m = int(math.floor((s1 - s0) * scale / spacing + 1e-9))
+                    line_xs = s0 + (np.arange(m) + 0.5) * spacing / scale
+                keep = rng.random(len(line_xs)) >= missing
+                for x, ok in zip(line_xs.tolist(), keep.tolist()):
                     if ok and not any(a <= x <= b for a, b in gaps[(k, side)]):
-                        circles.append([float(x), cy, radius])
+                        px, py = bend.from_field(x, cy)
+                        circles.append([px, py, radius])
                         ckinds.append(f"plant (bed {k} {side}, x {x:.2f})")
-        return layout, segs, kinds, circles, ckinds
+        return layout, segs, kinds, circles, ckinds, tuple(polylines)
 
-    def _obstacles(self, d: MarkedDict):
+    def _overhang(self, d: MarkedDict, s: "_Shape", seed: int) -> tuple[list[list[float]], list[str]]:
+        """Canopy reaching into the aisles: a disc per overhanging stretch of each plant line."""
+        p = d.get("plants")
+        if not isinstance(p, MarkedDict) or "overhang" not in p:
+            return [], []
+        o = self._fields(p["overhang"], p.at("overhang"), ("probability", "depth"), "'overhang'")
+        prob = self._num(o, "probability", lo=0, hi=1)
+        depth = self._num(o, "depth", lo=0, hi=0.12)
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2,)))
+        gaps = self._gap_table
+        circles: list[list[float]] = []
+        kinds: list[str] = []
+        r = OVERHANG_RADIUS
+        for k, side, y in _plant_lines(s):
+            s0, s1 = s.extent(k)
+            scale = s.bend.line_scale(y)
+            m = max(1, int((s1 - s0) * scale / OVERHANG_STEP))
+            hit, where, reach = rng.random(m), rng.random(m), rng.random(m)  # three draws a stretch, always
+            inward = 1.0 if side == "lower" else -1.0  # from the line into its bed
+            for j in range(m):
+                if hit[j] >= prob or depth <= 0.0:
+                    continue
+                x = s0 + (j + where[j]) * (s1 - s0) / m
+                if any(a <= x <= b for a, b in gaps[(k, side)]):
+                    continue  # no canopy where no plant grows
+                dist = reach[j] * depth  # how far it reaches past the line into the aisle
+                cx, cy = s.bend.from_field(x, y + inward * (r - dist))
+                circles.append([cx, cy, r])
+                kinds.append(f"plant overhang (bed {k} {side}, x {x:.2f})")
+        return circles, kinds
+
+    def _obstacles(self, d: MarkedDict, seg0: int, circ0: int):
+        """The obstacles: their records, and the segments and circles they add (rows from seg0, circ0 on)."""
+        records: list[Obstacle] = []
         segs: list[list[float]] = []
         kinds: list[str] = []
         circles: list[list[float]] = []
@@ -418,7 +796,7 @@ class _Reader:
                                                "{box: [x0, y0, x1, y1]}, each with optional 'from' and 'to' (s)")
         for i, o in enumerate(obs):
             where = obs.at(i) if isinstance(obs, MarkedList) else d.at("obstacles")
-            o = self._fields(o, where, ("circle", "radius", "box", "name", "from", "to"), "an obstacle")
+            o = self._fields(o, where, ("circle", "radius", "box", "heading", "name", "from", "to"), "an obstacle")
             # A timed obstacle is there from 'from' (default: the start) until 'to' (default: the end).
             t_from = self._num(o, "from", None, lo=0)
             t_to = self._num(o, "to", None, lo=0)
@@ -431,8 +809,12 @@ class _Reader:
             if "circle" in o and "box" in o:
                 raise FileError(o.key_at("box"), "an obstacle is a circle or a box, not both")
             if "circle" in o:
+                if "heading" in o:
+                    raise FileError(o.key_at("heading"), "'heading' turns a box; a circle has none")
                 x, y = self._pair(o, "circle")
                 r = self._num(o, "radius", lo=0, lo_open=True, what=" for a circle obstacle")
+                records.append(Obstacle(i, label, "circle", x, y, 2 * r, 2 * r, 0.0, window[0], window[1], (),
+                                        circ0 + len(circles)))
                 circles.append([x, y, r])
                 ckinds.append(label)
                 circle_times.append(window)
@@ -445,13 +827,24 @@ class _Reader:
                 x0, y0, x1, y1 = (float(v) for v in b)
                 if x1 <= x0 or y1 <= y0:
                     raise FileError(o.at("box"), "'box' is [x0, y0, x1, y1] with x0 < x1 and y0 < y1")
-                for seg in ([x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1], [x0, y1, x0, y0]):
-                    segs.append(seg)
+                corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+                heading = math.radians(self._num(o, "heading", 0.0))
+                cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+                if heading:  # turned about its centre
+                    c, sn = math.cos(heading), math.sin(heading)
+                    corners = [(cx + (px - cx) * c - (py - cy) * sn, cy + (px - cx) * sn + (py - cy) * c) for px, py in corners]
+                rows = []
+                for j in range(4):
+                    (ax, ay), (bx, by) = corners[j], corners[(j + 1) % 4]
+                    rows.append(seg0 + len(segs))
+                    segs.append([ax, ay, bx, by])
                     kinds.append(label)
                     seg_times.append(window)
+                records.append(Obstacle(i, label, "box", cx, cy, x1 - x0, y1 - y0, heading, window[0], window[1],
+                                        tuple(rows), None))
             else:
                 raise FileError(where, "an obstacle needs 'circle: [x, y]' with 'radius', or 'box: [x0, y0, x1, y1]'")
-        return segs, kinds, circles, ckinds, seg_times, circle_times
+        return tuple(records), segs, kinds, circles, ckinds, seg_times, circle_times
 
     def _pose(self, d: MarkedDict, key: str, s: "_Shape", need_heading: bool) -> tuple[float, float, float]:
         if key not in d:
@@ -466,10 +859,14 @@ class _Reader:
             if k >= s.count - 1:
                 raise FileError(m.at("aisle"), f"no aisle {k}: {s.count} beds make aisles 0..{s.count - 2}")
             y = -k * s.pitch + self._num(m, "offset", 0.0)
-        else:
-            if "offset" in m:
-                raise FileError(m.key_at("offset"), "'offset' goes with 'aisle'")
-            y = self._num(m, "y")
+            heading = math.radians(self._num(m, "heading", 0.0)) if need_heading else 0.0
+            # With 'aisle', x is along the beds and the heading is against their direction there
+            # (field coordinates: the same numbers in a straight field).
+            bx, by = s.bend.from_field(x, y)
+            return bx, by, heading + s.bend.direction(x) if need_heading else 0.0
+        if "offset" in m:
+            raise FileError(m.key_at("offset"), "'offset' goes with 'aisle'")
+        y = self._num(m, "y")
         heading = math.radians(self._num(m, "heading", 0.0)) if need_heading else 0.0
         return x, y, heading
 
@@ -516,6 +913,7 @@ class _Reader:
             range=self._num(m, "range", base.range, lo=0, lo_open=True, hi=9.999),
             min_range=self._num(m, "min_range", base.min_range, lo=0),
             offset=self._pair(m, "offset", base.offset),
+            yaw=self._num(m, "yaw", base.yaw, lo=-180, hi=180),
             rotation=rotation,
             start_angle=start,
             noise=self._num(m, "noise", base.noise, lo=0),
@@ -564,10 +962,15 @@ class _Shape:
     bed_width: float
     length: float
     aisle: float
+    bend: Bend = Bend()
+    ends: tuple[tuple[float, float], ...] = ()  # per bed (s0, s1); () = (0, length)
 
     @property
     def pitch(self) -> float:
         return self.aisle + self.bed_width
+
+    def extent(self, bed: int) -> tuple[float, float]:
+        return self.ends[bed] if self.ends else (0.0, self.length)
 
 
 def _plant_lines(s: _Shape) -> list[tuple[int, str, float]]:

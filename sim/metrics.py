@@ -217,12 +217,18 @@ class Metrics:
     trail: list[tuple[float, float, float]] = _field(default_factory=list)  # x, y, heading per tick
     trail_modules: list[str] = _field(default_factory=list)
     last_aisle: int | None = None  # the aisle the robot was last in
+    # Calls for help (/mission/help): {t, reason, x, y, resolved_s}, x and y the true pose at the call.
+    interventions: list[dict[str, Any]] = _field(default_factory=list)
 
     def __post_init__(self) -> None:
         f = self.field
         self.episodes = GoHomeEpisodes(f.home)
         self._length = f.bed_length
         self._bounds = f.bounds
+        # Curved beds or ragged ends: regions and errors in field coordinates (Field.region, Field.to_field).
+        self._plain = f.bend.straight and not f.bed_ends
+        self._interior_span = tuple(
+            (a.x0 if a.both0 is None else a.both0, a.x1 if a.both1 is None else a.both1) for a in f.aisles)
         # Field.aisle_at's terms, worked out once; the region names, made once.
         self._pitch = f.pitch
         self._half_aisle = f.aisle_width / 2
@@ -230,6 +236,7 @@ class Metrics:
         self._aisle_names = tuple(f"aisle {k}" for k in range(self._aisle_count))
         self._aisle_y = tuple(a.y for a in f.aisles)
         self._visit: tuple[int, str, float] | None = None  # aisle, end entered by, time
+        self._help: dict[str, Any] | None = None  # the open intervention
         self._last: tuple[float, float] | None = None
         self._module: str | None = None
         self._go_home_state: str | None = None
@@ -239,15 +246,18 @@ class Metrics:
 
     # -- per tick --------------------------------------------------------------
     def update(self, world: "World", module: str | None, go_home_state: str | None,
-               flags: frozenset[str] | None = None) -> None:
+               flags: frozenset[str] | None = None, help_call: Any = None) -> None:
         """Account for the tick just simulated (the world's pose is the one after it).
 
         ``flags``: the flags the tree read this tick (default: the world's schedule).
+        ``help_call``: the tree's ``/mission/help`` after the tick (None: no call).
         """
         t = world.time
         st = world.tank.state
         x, y, heading = st.x, st.y, st.heading
         self.ticks += 1
+        if (help_call is None) != (self._help is None):
+            self._help_changed(t, x, y, help_call)
         last = self._last
         step = 0.0 if last is None else math.hypot(x - last[0], y - last[1])
         self.distance += step
@@ -297,17 +307,38 @@ class Metrics:
                 self.min_clearance_aisle = clearance
             if step == 0.0:
                 return  # a robot at rest (Idle, or pinned against a plant) is not tracking the row
-            e = y - self._aisle_y[k]
             want = 0.0 if entered == "start" else math.pi
-            he = math.remainder(heading - want, math.tau)
+            if self._plain:
+                e = y - self._aisle_y[k]
+                he = math.remainder(heading - want, math.tau)
+                inside = self.interior <= x <= self._length - self.interior
+            else:
+                s, n = self.field.to_field(x, y)
+                e = n - self._aisle_y[k]
+                he = math.remainder(heading - self.field.direction(s) - want, math.tau)
+                lo, hi = self._interior_span[k]
+                inside = lo + self.interior <= s <= hi - self.interior
             self.cross.add(e)
             self.head.add(he)
-            if self.interior <= x <= self._length - self.interior:
+            if inside:
                 self.cross_in.add(e)
                 self.head_in.add(he)
 
+    def _help_changed(self, t: float, x: float, y: float, call: Any) -> None:
+        """A call for help was raised (call) or cleared (None) this tick."""
+        if call is not None:
+            reason = getattr(call, "reason", None)
+            self._help = {"t": round(t, 2), "reason": str(call) if reason is None else str(reason),
+                          "x": round(x, 3), "y": round(y, 3), "resolved_s": None}
+            self.interventions.append(self._help)
+        elif self._help is not None:
+            self._help["resolved_s"] = round(t - float(self._help["t"]), 2)
+            self._help = None
+
     def _where(self, x: float, y: float) -> tuple[str, int | None]:
         """The region (x, y) lies in ("out", "headland start", "headland far", "aisle K" or "beds") and K or None."""
+        if not self._plain:
+            return self.field.region(x, y)
         xmin, ymin, xmax, ymax = self._bounds
         if not (xmin <= x <= xmax and ymin <= y <= ymax):
             return "out", None
@@ -324,7 +355,8 @@ class Metrics:
     def _enter(self, region: str, x: float, y: float, t: float) -> None:
         if region.startswith("aisle"):
             k = int(region.split()[1])
-            entered = "start" if x < self._length / 2 else "far"
+            along = x if self._plain else self.field.to_field(x, y)[0]
+            entered = "start" if along < self._length / 2 else "far"
             self._visit = (k, entered, t)
             open_turn = self.turns[-1] if self.turns and self.turns[-1].end is None else None
             if open_turn is not None:
@@ -394,6 +426,8 @@ class Metrics:
             "heading_error_deg": self.head.summary(180.0 / math.pi),
             "heading_error_interior_deg": self.head_in.summary(180.0 / math.pi),
             "distance_m": round(self.distance, 2),
+            "interventions": [dict(i) for i in self.interventions],
+            "m_per_intervention": round(self.distance / len(self.interventions), 1) if self.interventions else None,
             "rows_picked": rows_picked,
             "left_field": None if self.left_field is None else {
                 "t": round(self.left_field[0], 2), "x": round(self.left_field[1], 2), "y": round(self.left_field[2], 2)},
@@ -428,6 +462,14 @@ def summary_text(r: dict[str, Any]) -> str:
     lines.append(f"  heading error          RMS {_deg(h['rms'])}, max {_deg(h['max'])}; "
                  f"interior RMS {_deg(hi['rms'])}, max {_deg(hi['max'])}")
     lines.append(f"  distance               {r['distance_m']:.1f} m; rows picked (the tree's count) {r['rows_picked']}")
+    calls = r.get("interventions") or []
+    if calls:
+        each = "; ".join(f"{c['t']:.0f} s {c['reason']} at ({c['x']:.2f}, {c['y']:.2f}), "
+                         + ("unresolved" if c["resolved_s"] is None else f"resolved after {c['resolved_s']:.0f} s")
+                         for c in calls)
+        lines.append(f"  calls for help         {len(calls)} ({r['m_per_intervention']:.0f} m per intervention): {each}")
+    else:
+        lines.append("  calls for help         0")
     mods = ", ".join(f"{m} {s:.0f} s" for m, s in r["module_seconds"].items())
     lines.append(f"  modules                {mods}")
     g = r["go_home"]

@@ -81,6 +81,7 @@ def plot(sim: "Simulation", result: dict[str, Any], path: str | Path, title: str
         plt.Line2D([], [], marker="o", color="tab:green", ls="", label="turn completed"),
         plt.Line2D([], [], marker="o", color="tab:red", ls="", label="turn failed"),
         plt.Line2D([], [], marker="*", color="k", ls="", ms=12, label="home"),
+        plt.Line2D([], [], marker="P", color="tab:purple", ls="", ms=10, label="call for help"),
     ]
     fig.legend(handles=handles, loc="outside lower center", ncol=5, fontsize=8, frameon=False)
     for a in (ax, zoom):
@@ -101,21 +102,25 @@ def _title(r: dict[str, Any]) -> str:
 
 
 def _draw_field(ax, field) -> None:
-    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Circle, Polygon
 
-    for (k, side, y) in field.plant_lines():
-        if side == "upper":
-            lower = y - field.bed_width
-            ax.add_patch(Rectangle((0, lower), field.bed_length, field.bed_width, color="tab:green", alpha=0.07, lw=0))
-    for i, (x0, y0, x1, y1) in enumerate(field.segments.tolist()):
-        plant = field.segment_kinds[i].startswith("plant")
-        ax.plot([x0, x1], [y0, y1], color="tab:green" if plant else "0.3", lw=2 if plant else 2.5, solid_capstyle="butt")
+    shapes = field.primitives()  # the same shapes the LIDAR and the collision model see
+    for bed in shapes.beds:
+        ax.add_patch(Polygon(bed.outline, closed=True, color="tab:green", alpha=0.07, lw=0))
+    plant = [k.startswith("plant") for k in field.segment_kinds]
+    segs = field.segments.reshape(-1, 2, 2)
+    ax.add_collection(LineCollection(segs[plant], colors="tab:green", linewidths=2, capstyle="butt"))
+    other = [not p for p in plant]
+    if any(other):
+        ax.add_collection(LineCollection(segs[other], colors="0.3", linewidths=2.5, capstyle="butt"))
     for i, (x, y, r) in enumerate(field.circles.tolist()):
         plant = field.circle_kinds[i].startswith("plant")
         ax.add_patch(Circle((x, y), r, color="tab:green" if plant else "0.3", alpha=0.5 if plant else 0.8, lw=0))
-    for a in field.aisles:
-        ax.plot([0, field.bed_length], [a.y, a.y], color="0.6", lw=0.6, ls=":")
-        ax.text(-0.1, a.y, f"aisle {a.index}", ha="right", va="center", fontsize=7, color="0.4", clip_on=True)
+    for a, line in zip(field.aisles, shapes.centre_lines):
+        ax.plot(line[:, 0], line[:, 1], color="0.6", lw=0.6, ls=":")
+        x0, y0 = field.from_field(-0.1, a.y)
+        ax.text(x0, y0, f"aisle {a.index}", ha="right", va="center", fontsize=7, color="0.4", clip_on=True)
     ax.plot(*field.home, marker="*", color="k", ms=12, ls="")
     ax.plot(field.start[0], field.start[1], marker="s", color="tab:green", ms=6, ls="")
 
@@ -133,6 +138,11 @@ def _draw_trail(ax, trail, modules) -> None:
 
 
 def _draw_events(ax, r, m) -> None:
+    for i, c in enumerate(r.get("interventions") or []):
+        ax.plot(c["x"], c["y"], marker="P", color="tab:purple", ms=12, ls="")
+        if i < 5:
+            ax.annotate(f"help {c['t']:.0f} s: {c['reason']}", (c["x"], c["y"]), textcoords="offset points",
+                        xytext=(8, -12 - 11 * i), fontsize=8, color="tab:purple", annotation_clip=True, clip_on=True)
     for i, c in enumerate(r["collision_list"]):
         ax.plot(c["x"], c["y"], marker="x", color="red", ms=11, mew=2.5, ls="")
         if i < 5:
@@ -153,6 +163,9 @@ def _focus(r: dict[str, Any], m) -> tuple[tuple[float, float], str]:
     if r["collision_list"]:
         c = r["collision_list"][0]
         return (c["x"], c["y"]), f"first collision, {c['t']:.1f} s, {c['what']}"
+    if r.get("interventions"):
+        c = r["interventions"][0]
+        return (c["x"], c["y"]), f"first call for help, {c['t']:.0f} s: {c['reason']}"
     if m.turns:
         a = m.turns[0]
         return (a.x, a.y), f"first headland turn, {a.start:.1f} s: {a.outcome}"
@@ -163,6 +176,8 @@ def _focus(r: dict[str, Any], m) -> tuple[tuple[float, float], str]:
 def _focus_time(r: dict[str, Any], m) -> float:
     if r["collision_list"]:
         return r["collision_list"][0]["t"]
+    if r.get("interventions"):
+        return r["interventions"][0]["t"]
     if m.turns:
         return m.turns[0].start + 3.0
     return r["sim_time"]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -72,6 +72,12 @@ class World:
         self.sample_times: list[float] = []  # times of the measurements the last advance returned
         self._refused: tuple[float, float, float, float, float] | None = None  # targets and pose refused
         self._offset = field.lidar.offset
+        # The mounting rotation: the sensor's angle 0 points this far (rad) left of the robot's heading.
+        self._yaw = math.radians(field.lidar.yaw)
+        # The objects' time windows, this world's own: the operator (remove_obstacle) ends one early.
+        self._segment_times = None if field.segment_times is None else field.segment_times.copy()
+        self._circle_times = None if field.circle_times is None else field.circle_times.copy()
+        self.removed: list[tuple[float, str]] = []  # (time, name) of the obstacles the operator took away
         self._windows = field.flags
         self._flag_edges = sorted({w.start for w in self._windows} | {w.end for w in self._windows if w.end is not None})
         self._flags_span: tuple[float, float, frozenset[str]] = (0.0, -math.inf, frozenset())  # lo, hi, the set
@@ -183,11 +189,52 @@ class World:
             return self._measure_still(slots, s.x, s.y, s.heading)
         return self._measure(slots, xs, ys, hs)
 
+    def _present(self, t: float) -> Field:
+        """The field's objects there at ``t``, by this world's windows (the operator may have shortened one)."""
+        return replace(self.field, segment_times=self._segment_times, circle_times=self._circle_times).at_time(t)
+
+    # -- the operator (rowpilot sim --operator) ------------------------------------
+    def remove_obstacle(self, index: int) -> None:
+        """Take obstacle ``index`` (Field.obstacles) away now: the LIDAR and collisions no longer see it."""
+        o = self.field.obstacles[index]
+        t = self.time
+        if self._segment_times is not None:
+            for i in o.segments:
+                self._segment_times[i, 1] = min(float(self._segment_times[i, 1]), t)
+        if self._circle_times is not None and o.circle is not None:
+            self._circle_times[o.circle, 1] = min(float(self._circle_times[o.circle, 1]), t)
+        self.removed.append((t, o.name))
+        self._objects_changed(t)
+
+    def obstacles_present(self) -> list[int]:
+        """Indices (Field.obstacles) of the obstacles there now."""
+        t = self.time
+        out = []
+        for o in self.field.obstacles:
+            if o.circle is not None and self._circle_times is not None:
+                w = self._circle_times[o.circle]
+            elif o.segments and self._segment_times is not None:
+                w = self._segment_times[o.segments[0]]
+            else:
+                out.append(o.index)
+                continue
+            if float(w[0]) <= t < float(w[1]):
+                out.append(o.index)
+        return out
+
+    def place(self, x: float, y: float, heading: float) -> None:
+        """Put the robot down at (x, y, heading), at rest (an operator lifting it back into its aisle)."""
+        tank = self.tank
+        s = tank.state
+        s.x, s.y, s.heading = x, y, heading
+        tank.halt()
+        self._objects_changed(self.time)  # the clearance bound held for the old pose only
+
     def _objects_changed(self, t: float) -> None:
         """A timed obstacle appeared or went: cast and collide against the objects present at ``t``."""
         while self._changes and self._changes[0] <= t:
             self._changes.pop(0)
-        present = self.field.at_time(t)
+        present = self._present(t)
         self.caster = RayCaster(present.segments, present.circles, self.field.lidar.range)
         self.footprint = Footprint(present)
         s = self.tank.state
@@ -275,6 +322,9 @@ class World:
         second such tick on, the directions of a whole turn at that heading
         are worked out at once and sliced (the same angles, elementwise).
         """
+        if self._yaw:
+            yaw = self._yaw
+            hs = [h + yaw for h in hs]
         n = len(hs)
         h0 = hs[0]
         if n <= 360 and hs.count(h0) == n:
@@ -315,7 +365,7 @@ class World:
                 ox = ox + fx * ch - fy * sh
                 oy = oy + fx * sh + fy * ch
             want = angles[missing]
-            got = self.caster.cast(ox, oy, heading + np.radians(want))
+            got = self.caster.cast(ox, oy, heading + self._yaw + np.radians(want))
             cache[want] = got
             dist[missing] = got
         return self._packets(slots, dist.tolist())

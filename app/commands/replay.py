@@ -124,6 +124,8 @@ def _play(player: CapturePlayer, runner: Runner, render: bool, out, render_out, 
         faults = tick.faults - _DERIVED if tick.faults else tick.faults
         for key in faults:
             runner.set_fault(key, True)
+        if tick.resolved:  # the operator's "resolved", pressed before this tick, is an input like the flags
+            runner.resolve_help()
         runner.tick()
         if out is not None:
             out.write(trace_line(runner) + "\n")

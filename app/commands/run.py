@@ -22,6 +22,7 @@ from typing import Any, Callable
 from rowpilot.app.live import view as liveview
 from rowpilot.core import keys
 from rowpilot.core.capture import CaptureTick, CaptureWriter, LineFile
+from rowpilot.app.help_calls import HelpWatch, OnHelpCommand, add_on_help_argument
 from rowpilot.app.commands import UsageError
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.app.commands.signals import StopSignals, Terminated
@@ -64,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ", help=f"control ticks per second (default {DEFAULT_RATE_HZ:g})")
     p.add_argument("--record", type=Path, metavar="CAPTURE", help="write every tick's inputs as a capture (JSON Lines)")
     p.add_argument("--live", action="store_true", help="redraw the tree as it runs; keys toggle flags")
+    add_on_help_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
     p.add_argument("--lidar-baud", type=int, metavar="BAUD", help="override the LIDAR driver's baud rate")
@@ -194,15 +196,22 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
     runner: Runner | None = None
     monitors: Any = None
     watched: list[Any] = []
+    help_watch = HelpWatch()  # calls for help as they start and end (the capture's "help", --on-help)
     start = now[0]
     previous_int = signal.getsignal(signal.SIGINT)
     try:
         runner = Runner(tree, {"lidar": lidar, "flags": flags, "motors": robot.safe, "clock": clock}, render=bool(live),
                         engine=args.engine)
+        runner.after_tick.append(help_watch)
+        if args.on_help:
+            on_help = OnHelpCommand(args.on_help)
+            help_watch.listeners.append(on_help)
+            watched.append(on_help)
         monitor.watch(args, runner, args.tree or FIELD_MISSION, watched)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, runner, clock=clock, on_flag=robot.keyboard.toggle,
-                                        on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"))
+                                        on_stop=lambda held: robot.safe.hold("operator") if held else robot.safe.release("operator"),
+                                        on_resolve=runner.resolve_help)
         if live is not None:
             live.start()
         log.info("running %s at %g Hz: LIDAR %s, motors %s%s", args.tree, args.rate, args.lidar, args.motors, f", flags {args.flags}" if args.flags else "")
@@ -223,7 +232,8 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any) -> in
                 robot.motors.service()
             if writer is not None:
                 set_faults = frozenset(k for k in (keys.TICK_LATE, keys.LINK_DOWN, keys.TREE_FAILED) if runner.get(k))
-                writer.write(CaptureTick(lidar.last or b"", flags.last or frozenset(), now[0] - start, now[0], set_faults, lidar.protocol))
+                writer.write(CaptureTick(lidar.last or b"", flags.last or frozenset(), now[0] - start, now[0], set_faults, lidar.protocol,
+                                         resolved=runner.resolved_this_tick, help=help_watch.capture_value()))
             if live is not None and _live_step(live, runner, robot, schedule):
                 break
             if schedule.overruns != overruns_shown and now[0] >= overruns_log_at:  # at most one line a second
@@ -286,7 +296,7 @@ def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSched
         else:
             robot.safe.hold("operator")
 
-    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold):
+    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold, resolve=runner.resolve_help):
         return True
     if live.due():
         live.show(_frame(runner, robot, schedule, *shutil.get_terminal_size((100, 30))))

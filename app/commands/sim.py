@@ -20,6 +20,7 @@ from typing import Any
 
 from rowpilot.app.commands import UsageError
 from rowpilot.app.flag_schedule import flag_window
+from rowpilot.app.help_calls import add_on_help_argument
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -93,6 +94,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    p.add_argument("--operator", type=float, metavar="SECONDS",
+                   help="a simulated operator answers each call for help after SECONDS of simulated time: takes away "
+                        "the obstacle nearest the robot's path, or puts the robot back in its aisle, then presses 'resolved'")
+    add_on_help_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
     p.set_defaults(func=run)
@@ -126,6 +131,7 @@ def _run(args: argparse.Namespace) -> int:
     from rowpilot.core.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
+    from rowpilot.app.help_calls import OnHelpCommand
     from rowpilot.app.sessions.sim import Simulation
     from rowpilot.trees import FIELD_MISSION, load_tree
 
@@ -133,6 +139,8 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError("--rate must be above 0")
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be above 0")
+    if args.operator is not None and args.operator < 0:
+        raise UsageError("--operator SECONDS must be 0 or more")
     if args.plot is not None:
         from rowpilot.sim.plot import PlotUnavailable, require
 
@@ -170,11 +178,16 @@ def _run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
-                         engine=args.engine)
+                         engine=args.engine, operator=args.operator)
+        if args.on_help:
+            on_help = OnHelpCommand(args.on_help)
+            sim.help.listeners.append(on_help)
+            files.append(on_help)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
                                         pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
+                                        on_resolve=sim.resolve_help,
                                         out=report if report is not sys.stdout else sys.stderr)
             files.append(monitors)
             if not args.live:

@@ -96,6 +96,13 @@ class FieldMap:
 
     def _shade_beds(self, field) -> None:
         """Beds ``░``, so beds and aisles differ; plants are drawn over them."""
+        if not field.bend.straight or field.bed_ends:  # curved beds or ragged ends: cell by cell
+            for r in range(self.rows):
+                cy = self.y1 - (r + 0.5) * self.sy
+                for c in range(self.cols):
+                    if field.bed_at(self.x0 + (c + 0.5) * self.sx, cy) is not None:
+                        self.base[r][c] = "░"
+            return
         for k in range(field.bed_count):
             y0 = field.aisle_width / 2 - k * field.pitch
             for r in range(self.rows):
@@ -201,7 +208,8 @@ class LiveView:
             elif ch == "-":
                 self.speed = max(self.speed / 2, 1 / 16) if self.speed > 0 else 1.0
 
-        if liveview.handle_keys(pressed, sim.flags.toggle, lambda: sim.hold(not sim.motors.held), other):
+        if liveview.handle_keys(pressed, sim.flags.toggle, lambda: sim.hold(not sim.motors.held), other,
+                                resolve=sim.resolve_help):
             self.quit = True
 
     def frame(self, cols: int, rows: int) -> str:

@@ -27,18 +27,19 @@ from rowpilot.core.values import FLAG_KEYS, FLAG_NAMES
 
 HOLD_KEY = " "
 QUIT_KEYS = "qQ"
+RESOLVE_KEY = "r"  # the operator answers the call for help standing
 
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 _LETTER = {v: k for k, v in FLAG_KEYS.items() if k.isalpha()}
 
 
 def help_line(extra: str = "") -> str:
-    return f"keys: flag letter or 1-6 toggles it, space holds the motors{extra}, q quits"
+    return f"keys: flag letter or 1-6 toggles it, space holds the motors, r resolves a call for help{extra}, q quits"
 
 
 def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], None],
-                other: Callable[[str], None] | None = None) -> bool:
-    """Act on keys: flags, the operator hold, and ``other`` for the rest; True when a quit key came."""
+                other: Callable[[str], None] | None = None, resolve: Callable[[], None] | None = None) -> bool:
+    """Act on keys: flags, the operator hold, "resolved", and ``other`` for the rest; True when a quit key came."""
     for ch in pressed:
         if ch in QUIT_KEYS:
             return True
@@ -47,6 +48,8 @@ def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], 
             toggle(flag)
         elif ch == HOLD_KEY:
             hold()
+        elif ch in (RESOLVE_KEY, RESOLVE_KEY.upper()) and resolve is not None:
+            resolve()
         elif other is not None:
             other(ch)
     return False
@@ -74,7 +77,18 @@ def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: in
         else f"flags on: {', '.join(n for n in FLAG_NAMES if n in flags) or 'none'}   keys {' '.join(_LETTER.values())}, "
              "space hold, q quit",
     ]
+    call = get(keys.HELP)
+    if call is not None:
+        lines.insert(0, help_call_line(call))
     return [line[:width] for line in lines]
+
+
+def help_call_line(call: Any) -> str:
+    """The call for help standing, as the live views' first header line."""
+    where = "position unknown" if call.x != call.x else f"at ({call.x:.2f}, {call.y:.2f})"
+    aisle = "" if call.aisle is None else f" aisle {call.aisle}"
+    since = "" if call.since != call.since else f" since {call.since:.0f} s"
+    return f"!! HELP: {call.reason} {where}{aisle}{since}  -> motors stopped; r: resolved"
 
 
 def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.SnapshotVisitor | None,

@@ -91,6 +91,7 @@ class Monitors:
         on_flag: Callable[[str], None] | None = None,
         on_stop: Callable[[bool], None] | None = None,
         out: IO[str] = sys.stderr,
+        on_resolve: Callable[[], None] | None = None,
     ) -> None:
         from rowpilot.core import keys
         from rowpilot.app.monitor.snapshot import SnapshotTaker
@@ -106,7 +107,7 @@ class Monitors:
             if getattr(args, "groot", None) is not None:
                 self._start_groot(args.groot, runner, out)
             if getattr(args, "web", None):
-                self._start_web(args.web, field, pose, on_flag, on_stop, out)
+                self._start_web(args.web, field, pose, on_flag, on_stop, out, on_resolve)
                 runner.after_tick.append(lambda r: self.web.apply_controls())
         except BaseException:
             self.close()
@@ -127,13 +128,14 @@ class Monitors:
         self.closers.append(self.groot.close)
         print(f"Groot2: connect to 127.0.0.1 port {port} (Monitor mode)", file=out)
 
-    def _start_web(self, spec: str, field: Any, pose: Any, on_flag: Any, on_stop: Any, out: IO[str]) -> None:
+    def _start_web(self, spec: str, field: Any, pose: Any, on_flag: Any, on_stop: Any, out: IO[str],
+                   on_resolve: Any = None) -> None:
         from rowpilot.app.monitor.web import WebServer, parse_address
 
         try:
             host, port = parse_address(spec)
             self.web = WebServer(self.snapshots, host, port, field=field, pose=pose, on_flag=on_flag, on_stop=on_stop,
-                                 token=os.environ.get(TOKEN_ENV) or None).start()
+                                 token=os.environ.get(TOKEN_ENV) or None, on_resolve=on_resolve).start()
         except ValueError as exc:
             raise UsageError(str(exc)) from None
         except OSError as exc:

@@ -9,9 +9,11 @@ Routes:
 - ``GET /events``: server-sent events, 10 a second: statuses, the nodes this
   tick visited, their feedback messages (the guards' reasons), key values,
   flags, the scan, the pose and the timeline of modules and states;
-- ``POST /control`` with ``{"token": T, "flag": NAME}`` or ``{"token": T,
-  "stop": true|false}``: toggle a flag, hold or release the motors. Without the
-  token printed at start-up the page is read-only and a control gets 403.
+- ``POST /control`` with ``{"token": T, "flag": NAME}``, ``{"token": T,
+  "stop": true|false}`` or ``{"token": T, "resolved": true}``: toggle a flag,
+  hold or release the motors, answer the call for help standing (the banner
+  the page shows while ``/mission/help`` is raised). Without the token printed
+  at start-up the page is read-only and a control gets 403.
 
 The server is the standard library's ``ThreadingHTTPServer``: server-sent
 events need nothing more than a long response, and the robot's tick loop stays
@@ -99,6 +101,7 @@ class WebServer:
         on_flag: Callable[[str], None] | None = None,
         on_stop: Callable[[bool], None] | None = None,
         token: str | None = None,
+        on_resolve: Callable[[], None] | None = None,
     ) -> None:
         self.snapshots = snapshots
         self.tree, self.ids = tree_json(snapshots.root)
@@ -106,6 +109,7 @@ class WebServer:
         self.pose = pose
         self.on_flag = on_flag
         self.on_stop = on_stop
+        self.on_resolve = on_resolve
         self.token = token or secrets.token_urlsafe(12)
         self.controls: queue.Queue[tuple[str, Any]] = queue.Queue()
         self.held = False
@@ -149,6 +153,8 @@ class WebServer:
             elif what == "stop" and self.on_stop is not None:
                 self.held = bool(value)
                 self.on_stop(self.held)
+            elif what == "resolved" and self.on_resolve is not None:
+                self.on_resolve()
 
     def _after_snapshot(self) -> None:
         """Build the state the page is sent (in the tick thread, right after the snapshot)."""
@@ -177,6 +183,8 @@ class WebServer:
             "flags": board.get(keys.FLAGS, []),
             "flag_names": list(FLAG_NAMES),
             "held": self.held,
+            "help": board.get(keys.HELP),
+            "can_resolve": self.on_resolve is not None,
             "scan": None if table is None else np.asarray(table).tolist(),
             "pose": pose,
             "trail_len": len(self.trail),
@@ -260,7 +268,8 @@ class WebServer:
                 token = body.get("token")
                 if not isinstance(token, str) or not hmac.compare_digest(token, server.token):
                     return self._json(403, {"error": "read-only: controls need the token printed at start-up"})
-                if ("flag" in body and server.on_flag is None) or ("stop" in body and server.on_stop is None):
+                if (("flag" in body and server.on_flag is None) or ("stop" in body and server.on_stop is None)
+                        or ("resolved" in body and server.on_resolve is None)):
                     return self._json(409, {"error": "this run cannot be steered (a replay plays what was recorded)"})
                 if "flag" in body:
                     if body["flag"] not in FLAG_NAMES:
@@ -268,8 +277,12 @@ class WebServer:
                     server.controls.put(("flag", body["flag"]))
                 elif "stop" in body:
                     server.controls.put(("stop", bool(body["stop"])))
+                elif "resolved" in body:
+                    if body["resolved"] is not True:
+                        return self._json(400, {"error": "'resolved' is true (the call for help is answered)"})
+                    server.controls.put(("resolved", True))
                 else:
-                    return self._json(400, {"error": "give 'flag' or 'stop'"})
+                    return self._json(400, {"error": "give 'flag', 'stop' or 'resolved'"})
                 self._json(200, {"ok": True})
 
         return Handler

@@ -24,7 +24,9 @@ from rowpilot.app.deferral import atomic
 from rowpilot.core.values import FEELER_INDEX
 from rowpilot.core.capture import CaptureTick, CaptureWriter
 from rowpilot.engine import DEFAULT_ENGINE
+from rowpilot.app.help_calls import HelpWatch
 from rowpilot.app.runner import Runner
+from rowpilot.app.sessions.operator import SimOperator
 from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
 from rowpilot.sim.metrics import Metrics
@@ -102,6 +104,7 @@ class Simulation:
         trace: IO[str] | None = None,
         render: bool = False,
         engine: str = DEFAULT_ENGINE,
+        operator: float | None = None,
     ) -> None:
         if rate <= 0:
             raise ValueError("rate must be > 0")
@@ -122,6 +125,11 @@ class Simulation:
             engine=engine,
         )
         self.metrics = Metrics(field)
+        #: Calls for help as they start and end (the capture's "help", --on-help's listeners).
+        self.help = HelpWatch()
+        self.runner.after_tick.append(self.help)
+        #: --operator SECONDS: answers each call for help after that many simulated seconds.
+        self.operator: SimOperator | None = None if operator is None else SimOperator(self, operator)
         #: Per tick, for the plot's time series: t, leftSideFront, rightSideFront,
         #: turning goal, direction, rows picked, heading (rad).
         self.timeline: list[tuple[float, int, int, float, int, int, float]] = []
@@ -139,16 +147,19 @@ class Simulation:
                 if self.capture is not None:
                     t = world.time
                     failed = frozenset({keys.TREE_FAILED}) if runner.get(keys.TREE_FAILED) else frozenset()
-                    self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed))
+                    self.capture.write(CaptureTick(self.lidar.last, self.flags.last, t=t, clock=t, faults=failed,
+                                                   resolved=runner.resolved_this_tick, help=self.help.capture_value()))
                 if self.trace_out is not None:
                     self.trace_out.write(self._trace_line(runner) + "\n")
         measurements = world.advance(self.dt, *self.motors.output())
         self.lidar.push(measurements, world.sample_times)
         get = runner.get
-        self.metrics.update(world, get(keys.MODULE), get(keys.GO_HOME_STATE), self.flags.last)
+        self.metrics.update(world, get(keys.MODULE), get(keys.GO_HOME_STATE), self.flags.last, get(keys.HELP))
         r = get(keys.READINGS)
         self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
                               get(keys.ROWS_PICKED), world.tank.state.heading))
+        if self.operator is not None:
+            self.operator.after_step()
 
     def run(self, duration: float, on_tick: Callable[["Simulation"], bool | None] | None = None) -> dict[str, Any]:
         """Run ``duration`` s of simulation time; ``on_tick`` returning True stops early. The result dict."""
@@ -168,7 +179,14 @@ class Simulation:
 
     def result(self) -> dict[str, Any]:
         w = self.world
-        return self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+        out = self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
+        if self.operator is not None:
+            out["operator"] = list(self.operator.actions)
+        return out
+
+    def resolve_help(self) -> None:
+        """The operator pressed "resolved" (the web page's control, the live view's ``r``)."""
+        self.runner.resolve_help()
 
     def hold(self, held: bool) -> None:
         """Hold the motors at stop (True) or give them back to the tree (False)."""

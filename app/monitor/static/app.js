@@ -70,6 +70,19 @@ $("flags").addEventListener("click", (e) => {
 });
 $("stop").addEventListener("click", () => control({ stop: !(last && last.held) }));
 
+// -- a call for help (/mission/help): a banner, and "resolved" for the operator (with the token) --
+function renderHelp(state) {
+  const call = state.help, banner = $("help");
+  banner.hidden = !call;
+  if (!call) return;
+  const where = call.x == null ? "position unknown" :
+    `${call.x.toFixed(1)} m along, ${call.y.toFixed(1)} m across` + (call.aisle == null ? "" : `, aisle ${call.aisle}`);
+  const since = call.since == null ? "" : ` since ${call.since.toFixed(0)} s`;
+  $("help-text").textContent = `${call.reason} (${where})${since}`;
+  $("resolved").disabled = !token || !state.can_resolve;
+}
+$("resolved").addEventListener("click", () => control({ resolved: true }));
+
 // -- the scan around the robot (0 deg ahead = up, counter-clockwise) --
 function renderScan(state) {
   const c = $("scan"), g = c.getContext("2d"), r = c.width / 2, scale = r / 3000;
@@ -125,7 +138,7 @@ async function start() {
     treeVersion = state.tree_version;
     last = state;
     document.body.dataset.tick = state.tick;
-    renderTree(state); renderValues(state); renderScan(state); renderMap(state);
+    renderTree(state); renderValues(state); renderHelp(state); renderScan(state); renderMap(state);
   };
 }
 start();

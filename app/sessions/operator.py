@@ -1,0 +1,131 @@
+"""``rowpilot sim --operator SECONDS``: a person who answers each call for help after that many simulated seconds.
+
+When a call for help (``/mission/help``) has stood for ``delay`` seconds,
+the operator walks up and does what a farm hand would:
+
+- takes away the obstacle nearest the robot's path (the obstacle whose
+  nearest point is closest to the stretch from the robot's reference point
+  to 1 m ahead of it), if one lies within :data:`REACH` of that stretch;
+- otherwise (nothing blocks it: the robot is lost, or stuck on a plant)
+  lifts the robot back onto the centre line of its aisle (the aisle it is
+  in, else the one it was last in), facing along the aisle the way it
+  faced, at rest;
+
+then presses "resolved" (as on the web page), so the tree carries on. Each
+answer is one entry of :attr:`SimOperator.actions` (``operator`` in the
+metrics). Everything is in simulated time: a run with an operator is as
+deterministic as one without.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rowpilot.core import keys
+
+__all__ = ["SimOperator", "REACH", "AHEAD"]
+
+#: m ahead of the reference point that count as the robot's path.
+AHEAD = 1.0
+#: An obstacle farther than this (m) from the path is not what blocks the robot.
+REACH = 1.0
+#: When placing the robot back: m kept from where its aisle's plants begin and end.
+END_KEEP = 0.6
+
+
+def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    ex, ey = bx - ax, by - ay
+    den = ex * ex + ey * ey
+    u = ((px - ax) * ex + (py - ay) * ey) / den if den > 0 else 0.0
+    u = min(max(u, 0.0), 1.0)
+    return math.hypot(ax + u * ex - px, ay + u * ey - py)
+
+
+def _segments_distance(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    """Distance between two segments (0 when they cross)."""
+    ax, ay, bx, by = a
+    cx, cy, dx, dy = b
+
+    def side(px: float, py: float, qx: float, qy: float, rx: float, ry: float) -> float:
+        return (qx - px) * (ry - py) - (qy - py) * (rx - px)
+
+    d1, d2 = side(ax, ay, bx, by, cx, cy), side(ax, ay, bx, by, dx, dy)
+    d3, d4 = side(cx, cy, dx, dy, ax, ay), side(cx, cy, dx, dy, bx, by)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return 0.0
+    return min(_point_segment(ax, ay, cx, cy, dx, dy), _point_segment(bx, by, cx, cy, dx, dy),
+               _point_segment(cx, cy, ax, ay, bx, by), _point_segment(dx, dy, ax, ay, bx, by))
+
+
+class SimOperator:
+    """Answers calls for help in a :class:`~rowpilot.app.sessions.sim.Simulation` (see the module docstring)."""
+
+    def __init__(self, sim: Any, delay: float) -> None:
+        if delay < 0:
+            raise ValueError("the operator's delay must be >= 0")
+        self.sim = sim
+        self.delay = delay
+        self.actions: list[dict[str, Any]] = []
+        self._call: Any = None
+        self._seen = 0.0  # when the call standing was first seen
+        self._answered = False
+
+    def after_step(self) -> None:
+        """Once a tick, after the world moved: answer the call standing if it has waited long enough."""
+        sim = self.sim
+        call = sim.runner.get(keys.HELP)
+        t = sim.world.time
+        if call is None:
+            self._call = None
+            return
+        if call is not self._call:
+            self._call, self._seen, self._answered = call, t, False
+        if self._answered or t - self._seen < self.delay - 1e-9:
+            return
+        self._answered = True
+        self.actions.append(self.answer(call))
+        sim.runner.resolve_help()
+
+    def answer(self, call: Any) -> dict[str, Any]:
+        """Take the obstacle nearest the path away, else put the robot back in its aisle; what was done."""
+        world = self.sim.world
+        field = world.field
+        x, y, h = world.pose
+        path = (x, y, x + AHEAD * math.cos(h), y + AHEAD * math.sin(h))
+        best, nearest = math.inf, None
+        for i in world.obstacles_present():
+            o = field.obstacles[i]
+            if o.circle is not None:
+                cx, cy, r = field.circles[o.circle].tolist()
+                d = _point_segment(cx, cy, *path) - r
+            else:
+                d = min(_segments_distance(path, tuple(field.segments[j].tolist())) for j in o.segments)
+            if d < best:
+                best, nearest = d, o
+        base = {"t": round(world.time, 2), "call": str(getattr(call, "reason", call))}
+        if nearest is not None and best <= REACH:
+            world.remove_obstacle(nearest.index)
+            return {**base, "action": "removed", "what": nearest.name, "distance_m": round(max(best, 0.0), 3)}
+        k = self._aisle(x, y)
+        a = field.aisles[k]
+        s, _ = field.to_field(x, y)
+        lo = (a.x0 if a.both0 is None else a.both0) + END_KEEP
+        hi = (a.x1 if a.both1 is None else a.both1) - END_KEEP
+        s = min(max(s, lo), hi) if lo <= hi else (a.x0 + a.x1) / 2
+        px, py = field.from_field(s, a.y)
+        along = field.direction(s)
+        backwards = math.cos(h - along) < 0
+        heading = math.remainder(along + (math.pi if backwards else 0.0), math.tau)
+        world.place(px, py, heading)
+        return {**base, "action": "placed", "what": f"aisle {k}", "x": round(px, 3), "y": round(py, 3)}
+
+    def _aisle(self, x: float, y: float) -> int:
+        field = self.sim.world.field
+        k = field.aisle_at(x, y)
+        if k is None:
+            k = self.sim.metrics.last_aisle
+        if k is None:
+            _, n = field.to_field(x, y)
+            k = min(max(round(-n / field.pitch), 0), field.bed_count - 2)
+        return int(k)
