@@ -200,6 +200,11 @@ def load(path: str | Path, display: str | None = None) -> Any:
         raise FileError(Where(name, 1, 1), "no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise FileError(Where(name, 1, 1), f"cannot read: {exc}") from None
+    return loads(text, name)
+
+
+def loads(text: str, name: str) -> Any:
+    """Load one YAML document from ``text``, errors naming ``name`` as the file (a generated field, say)."""
     try:
         _check_bounds(text, name)
         data = yaml.load(text, Loader=_loader_for(name))  # noqa: S506 - a SafeLoader subclass

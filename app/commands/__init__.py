@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "keys": ("rowpilot.app.commands.tree_tools", "register_keys", "list every blackboard key (a Markdown table)"),
     "export": ("rowpilot.app.commands.export", "register", "write a tree as BehaviorTree.CPP v4 XML, which Groot2 opens"),
     "sweep": ("rowpilot.app.commands.sweep", "register", "run fields x trees x seeds x parameters in the simulator on Dask"),
+    "field": ("rowpilot.app.commands.field", "register", "draw field files from a generator spec of ranges"),
 }
 
 

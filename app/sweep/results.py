@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from rowpilot.app.sweep.spec import Run
 
 #: Columns every row starts with, before the override columns and the metrics.
-ID_COLUMNS = ("key", "field", "tree", "seed", "flags", "duration", "rate")
+ID_COLUMNS = ("key", "field", "tree", "seed", "flags", "duration", "rate", "operator", "group")
 #: Columns every row ends with.
 TAIL_COLUMNS = ("wall_s", "worker", "error")
 #: Metric columns that depend on the machine, not on the run (left out when comparing rows).
@@ -37,7 +37,8 @@ _REDUNDANT = ("tree", "seed", "rate")
 
 def base_row(run: "Run") -> dict[str, Any]:
     row: dict[str, Any] = {"key": run.key, "field": run.field, "tree": run.tree, "seed": run.seed,
-                           "flags": run.flags_text, "duration": run.duration, "rate": run.rate}
+                           "flags": run.flags_text, "duration": run.duration, "rate": run.rate,
+                           "operator": run.operator, "group": run.group or run.field}
     for name, value in run.overrides:
         row[name] = value
     return row

@@ -17,6 +17,15 @@ _SCHEDULE = {"type": "array", "items": _FLAG, "description": "a flag schedule (r
 _PATHS = {"oneOf": [{"type": "string"}, {"type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1}],
           "description": "files or globs, relative to the spec"}
 _SEED = {"type": "integer", "minimum": 0}
+_GENERATED = {"type": "object", "required": ["generate", "count"], "additionalProperties": False,
+              "properties": {"generate": {"type": "string", "minLength": 1,
+                                          "description": "a generator spec (rowpilot field generate), relative to the spec"},
+                             "count": {"type": "integer", "minimum": 1, "description": "fields to draw"},
+                             "first": {**_SEED, "description": "the first field's seed (default 0)"}},
+              "description": "fields drawn from a generator spec: seeds first .. first + count - 1"}
+_FIELDS = {"oneOf": [{"type": "string"}, {"type": "array", "minItems": 1,
+                                          "items": {"oneOf": [{"type": "string", "minLength": 1}, _GENERATED]}}],
+           "description": "field files or globs, relative to the spec, or generated fields"}
 _OVERRIDE_KEY = r"^.+\.[A-Za-z_][A-Za-z0-9_]*$"
 
 
@@ -44,14 +53,17 @@ def sweep_schema() -> dict[str, Any]:
         "required": ["fields", "trees", "seeds", "duration"],
         "properties": {
             "name": {"type": "string", "minLength": 1, "description": "the sweep's name (default: the file's stem)"},
-            "fields": _PATHS,
+            "fields": _FIELDS,
             "trees": _PATHS,
             "seeds": {"oneOf": [
                 _SEED,
                 {"type": "array", "items": _SEED, "minItems": 1, "uniqueItems": True},
                 {"type": "object", "required": ["from", "to"], "additionalProperties": False,
                  "properties": {"from": _SEED, "to": _SEED}, "description": "from..to, both included"},
+                {"const": "field", "description": "each generated field's own seed (0 for a field file)"},
             ], "description": "rowpilot sim --seed values"},
+            "operator": {"type": "number", "minimum": 0,
+                         "description": "rowpilot sim --operator: seconds before a simulated operator answers a call for help"},
             "duration": {"oneOf": [{"type": "number", "exclusiveMinimum": 0}, {"const": "field"}],
                          "description": "simulated seconds per run; 'field': each field file's own duration"},
             "rate": {"type": "number", "exclusiveMinimum": 0, "default": 100, "description": "control ticks per second"},

@@ -3,9 +3,12 @@
 ::
 
     name: headland study        # optional; the default --out is sweep-<file stem>
-    fields: [../sim/fields/*.yaml]          # files or globs, relative to this file
+    fields: [../sim/fields/*.yaml]          # files or globs, relative to this file, or generated fields:
+    #   fields: [{generate: ../sim/fields/generate.yaml, count: 200, first: 0}]  (seeds first .. first+count-1)
     trees: [../trees/mission.yaml, ../trees/mission_headland.yaml]
-    seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included
+    seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included; or 'field': each generated
+                                #   field's own seed (0 for a field file), one run per field
+    operator: 60                # optional: sim --operator (answers each call for help after 60 s)
     duration: 120               # simulated seconds per run; 'field': each field's own
     rate: 100                   # optional, control ticks per second (sim --rate)
     flags:                      # optional; absent: each field's own schedule
@@ -19,7 +22,10 @@
 
 A single schedule for every run is a plain list: ``flags: [basketFull@60]``.
 Runs are the product fields x trees x flag schedules x override combinations
-x seeds, in that order. Every mistake is a :class:`FileError`
+x seeds, in that order. A generated field is drawn when the spec is loaded
+(``rowpilot field generate SPEC --seed N`` gives the same file) and sent to
+the workers as its text; its runs are grouped in the summary by the
+generator's name and the field's profile. Every mistake is a :class:`FileError`
 (``file:line:col: message``), checked before anything runs: each field and
 tree is loaded and every override combination is built on every tree.
 """
@@ -40,7 +46,8 @@ from rowpilot.app.sweep.overrides import INITIAL, Override, build_tree, initial_
 from rowpilot.core.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.core.yamlfile import load as load_yaml
 
-TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch")
+TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "operator")
+SEEDS_OF_FIELDS = "field"  # seeds: each generated field's own seed
 FIELD_SCHEDULE = "field"  # a flags entry: the field's own schedule
 MAX_RUNS = 100_000
 DEFAULT_DURATION = 300.0  # rowpilot sim's, for a field without 'duration'
@@ -93,6 +100,9 @@ class Run:
     overrides: tuple[tuple[str, Any], ...]  # (override name, value), in spec order
     field_bundle: str  # Bundle digests
     tree_bundle: str
+    operator: float | None = None  # sim --operator SECONDS
+    group: str | None = None  # the summary's group: a generated field's "SPEC [profile]"; None: the field
+    generated: tuple[str, int] | None = None  # (generator spec as named, seed) of a generated field
 
     @property
     def flags_text(self) -> str:
@@ -104,11 +114,21 @@ class Run:
         ``base`` is the spec's folder, which the field and tree names are relative to.
         """
         field, tree = self.field, self.tree
-        if base is not None:
+        first = ""
+        if self.generated is not None:  # draw the field first, as the sweep did
+            gen, n = self.generated
+            if base is not None:
+                gen = os.path.relpath(os.path.join(base, gen))
+            field = f"{Path(gen).stem}-{n}.yaml"
+            first = f"rowpilot field generate {gen} --seed {n} -o {field} && "
+            if base is not None:
+                tree = os.path.relpath(os.path.join(base, tree))
+        elif base is not None:
             field, tree = (os.path.relpath(os.path.join(base, p)) for p in (field, tree))
         flags = "" if self.flags is None else "".join(f" --flag {f}" for f in self.flags)
-        return (f"rowpilot sim {field} --tree {tree} --seed {self.seed} --duration {self.duration:g} "
-                f"--rate {self.rate:g}{flags}")
+        operator = "" if self.operator is None else f" --operator {self.operator:g}"
+        return (f"{first}rowpilot sim {field} --tree {tree} --seed {self.seed} --duration {self.duration:g} "
+                f"--rate {self.rate:g}{flags}{operator}")
 
 
 @dataclass
@@ -122,11 +142,13 @@ class Spec:
 
 
 def run_key(field_digest: str, tree_digest: str, seed: int, duration: float, rate: float,
-            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...]) -> str:
+            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...], operator: float | None = None) -> str:
     """The hash that names a run's result: same inputs and project version, same result."""
     doc = {"version": __version__, "field": field_digest, "tree": tree_digest, "seed": seed,
            "duration": duration, "rate": rate, "flags": None if flags is None else list(flags),
            "overrides": [[n, v] for n, v in overrides]}
+    if operator is not None:  # (absent from the keys of runs without one, which stay as they were)
+        doc["operator"] = operator
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -157,10 +179,10 @@ class _Reader:
         return float(value)
 
     # -- sections ----------------------------------------------------------
-    def files(self, key: str, what: str) -> list[tuple[str, Path, Where]]:
+    def files(self, key: str, what: str, items: MarkedList | None = None) -> list[tuple[str, Path, Where]]:
         out: list[tuple[str, Path, Where]] = []
         seen: set[Path] = set()
-        items = self._list(key)
+        items = self._list(key) if items is None else items
         for i, item in enumerate(items):
             where = items.at(i)
             if not isinstance(item, str) or not item:
@@ -181,8 +203,46 @@ class _Reader:
                     out.append((Path(name).as_posix(), self.base / name, where))
         return out
 
-    def seeds(self) -> list[int]:
+    def fields(self) -> list[tuple[str, Path | None, Where, tuple[str, int] | None]]:
+        """(name, path, where, generated) of each field: files and globs, and {generate, count, first} entries.
+
+        A generated field has no path: ``generated`` is (the generator spec as named, seed).
+        """
+        items = self._list("fields")
+        out: list[tuple[str, Path | None, Where, tuple[str, int] | None]] = []
+        plain = MarkedList()
+        plain.where, plain.item_where = items.where, []
+        for i, item in enumerate(items):
+            if not isinstance(item, MarkedDict):
+                plain.append(item)
+                plain.item_where.append(items.at(i))
+                continue
+            for k in item:
+                if k not in ("generate", "count", "first"):
+                    raise FileError(item.key_at(k), f"unknown key {k!r} in a generated fields entry"
+                                    f"{did_you_mean(str(k), ['generate', 'count', 'first'])}; give {{generate, count, first}}")
+            gen = item.get("generate")
+            if not isinstance(gen, str) or not gen:
+                raise FileError(item.at("generate") if "generate" in item else item.where,
+                                "'generate' names a generator spec (relative to this file), e.g. ../sim/fields/generate.yaml")
+            if not (self.base / gen).is_file():
+                raise FileError(item.at("generate"), f"no such generator spec: {gen}")
+            count, first = item.get("count"), item.get("first", 0)
+            if not _is_seed(count) or count < 1:
+                raise FileError(item.at("count") if "count" in item else item.where, "'count' (fields to draw) is an integer >= 1")
+            if not _is_seed(first):
+                raise FileError(item.at("first"), "'first' (the first field's seed) is an integer >= 0")
+            name = Path(gen).as_posix()
+            out.extend((f"{name}#{n}", None, items.at(i), (name, n)) for n in range(first, first + count))
+        if plain:
+            out[:0] = [(name, path, where, None) for name, path, where in self.files("fields", "field", plain)]
+        return out
+
+    def seeds(self) -> list[int] | None:
+        """The seeds, or None for 'field' (each generated field's own)."""
         value = self.d.get("seeds")
+        if value == SEEDS_OF_FIELDS:
+            return None
         where = self.d.at("seeds")
         if value is None:
             raise FileError(self.d.where, "missing 'seeds': a list, or {from, to}")
@@ -334,28 +394,54 @@ def load_spec(path: str | Path) -> Spec:
     name = data.get("name", path.stem)
     if not isinstance(name, str) or not name:
         raise FileError(data.at("name"), "'name' is a string")
-    fields = r.files("fields", "field")
+    fields = r.fields()
     trees = r.files("trees", "tree")
     seeds = r.seeds()
     # 'field': each field file's own 'duration', else 300 s, as rowpilot sim without --duration.
     duration = None if data.get("duration") == FIELD_SCHEDULE else r._number("duration", None)
     rate = r._number("rate", 100.0)
+    operator = None
+    if data.get("operator") is not None:
+        operator = data["operator"]
+        if isinstance(operator, bool) or not isinstance(operator, (int, float)) or operator < 0:
+            raise FileError(data.at("operator"), f"'operator' (sim --operator: seconds before a call for help is "
+                            f"answered) is a number >= 0, not {operator!r}")
+        operator = float(operator)
     schedules = r.flag_schedules()
     overrides, combos = r.overrides()
     batch = data.get("batch")
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
         raise FileError(data.at("batch"), "'batch' (runs per task) is an integer >= 1")
-    total = len(fields) * len(trees) * len(schedules) * len(combos) * len(seeds)
+    per_field = 1 if seeds is None else len(seeds)
+    total = len(fields) * len(trees) * len(schedules) * len(combos) * per_field
     if total > MAX_RUNS:
         raise FileError(data.where, f"{total} runs is more than {MAX_RUNS}; split the sweep")
 
     bundles: dict[str, Bundle] = {}
     contents: dict[str, str] = {}  # bundle digest -> content digest
-    field_digests, durations = [], []
-    for _, fpath, _ in fields:
-        f = load_field(fpath)  # its own errors, at their own file:line:col
+    field_digests, durations, groups = [], [], []
+    generators: dict[str, Any] = {}
+    for fname, fpath, fwhere, generated in fields:
+        if generated is None:
+            assert fpath is not None
+            f = load_field(fpath)  # its own errors, at their own file:line:col
+            b = Bundle.of(fpath, [])
+            groups.append(None)
+        else:
+            from rowpilot.sim.generate import field_text, load_generator
+
+            gen, n = generated
+            if gen not in generators:
+                generators[gen] = load_generator(r.base / gen)  # its own errors, at their own file:line:col
+            text = field_text(generators[gen], n)
+            entry = f"{Path(gen).stem}-{n}.yaml"
+            b = Bundle(entry, ((entry, text.encode("utf-8")),))
+            from rowpilot.core.yamlfile import loads
+            from rowpilot.sim.field import field_from_dict
+
+            f = field_from_dict(loads(text, fname))
+            groups.append(f"{gen} [{f.profile}]" if f.profile else gen)
         durations.append(duration or f.duration or DEFAULT_DURATION)
-        b = Bundle.of(fpath, [])
         bundles[b.digest] = b
         contents[b.digest] = b.content_digest
         field_digests.append(b.digest)
@@ -369,14 +455,16 @@ def load_spec(path: str | Path) -> Spec:
         tree_digests.append(b.digest)
 
     runs: list[Run] = []
-    for (fname, _, _), fd, dur in zip(fields, field_digests, durations):
+    for (fname, _, _, generated), fd, dur, group in zip(fields, field_digests, durations, groups):
+        field_seeds = seeds if seeds is not None else [generated[1] if generated is not None else 0]
         for (tname, _, _), td in zip(trees, tree_digests):
             for sched in schedules:
                 for combo in combos:
                     values = tuple((ov.name, v) for ov, v in combo)
-                    for seed in seeds:
-                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values)
-                        runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td))
+                    for seed in field_seeds:
+                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, operator)
+                        runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td,
+                                        operator, group, generated))
     return Spec(path, name, runs, overrides, bundles, batch)
 
 

@@ -9,6 +9,13 @@
 | cross-track RMS cm | the interior cross-track RMS: median over runs (worst run) |
 | go-home error m | the worst distance from home at a go-home stop (``go_home_episodes``), stops / episodes; ``-`` when no run had one |
 | resumed | go-home episodes that resumed in the aisle they left / episodes whose flag cleared; ``-`` when none cleared |
+| km | distance driven, all runs pooled |
+| calls | calls for help (interventions) in all, and the runs with one / runs |
+| m per call | metres driven per call for help, pooled (``-`` with no call) |
+
+Runs of generated fields (``fields: [{generate: SPEC, count: N}]``) are
+grouped by the generator and the field's profile (``SPEC [curved plants]``),
+with one more line per generator pooling all its profiles (``SPEC [all]``).
 
 Failed runs count only in ``runs``. ``--plot`` draws ``summary.png``: per
 field, bars of aisles %, contacts and cross-track RMS for each tree, or, when
@@ -22,7 +29,8 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m", "resumed")
+HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m", "resumed",
+          "km", "calls", "m per call")
 
 
 def _num(row: dict[str, Any], col: str) -> float | None:
@@ -36,16 +44,33 @@ def _num(row: dict[str, Any], col: str) -> float | None:
 
 
 def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool) -> tuple[Any, ...]:
-    return (row["field"], row["tree"], *((row["flags"],) if several_flags else ()),
+    return (row.get("group") or row["field"], row["tree"], *((row["flags"],) if several_flags else ()),
             *(row.get(n) for n in override_names))
+
+
+def _generator(row: dict[str, Any]) -> str | None:
+    """The generator spec a row's field was drawn from (its group "SPEC [profile]"), or None for a field file."""
+    group = row.get("group") or ""
+    if group and group != row["field"] and group.endswith("]") and " [" in group:
+        return group.rsplit(" [", 1)[0]
+    return None
 
 
 def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dict[str, Any]]:
     """One dict per group, in the rows' order: the header's columns plus the numbers behind them."""
     several_flags = len({r["flags"] for r in rows}) > 1
     groups: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
+    pooled: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for row in rows:
-        groups.setdefault(group_key(row, override_names, several_flags), []).append(row)
+        key = group_key(row, override_names, several_flags)
+        groups.setdefault(key, []).append(row)
+        gen = _generator(row)
+        if gen is not None:
+            pooled.setdefault((f"{gen} [all]", *key[1:]), []).append(row)
+    for pkey, members in pooled.items():  # a line pooling a generator's profiles, when it drew several
+        gen = pkey[0][:-len(" [all]")]
+        if sum(1 for k in list(groups) if k[1:] == pkey[1:] and str(k[0]).startswith(gen + " [")) > 1:
+            groups[pkey] = members
     out = []
     for key, members in groups.items():
         ok = [r for r in members if not r.get("error")]
@@ -61,8 +86,11 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         errors = [v for r in ok if (v := _num(r, "go_home_episodes.stop_error_m.max")) is not None]
         never_cleared = sum(_num(r, "go_home_episodes.flag_cleared_s.null") or 0 for r in ok)
         resumed = sum(_num(r, "go_home_episodes.resumed_in_aisle_left.true") or 0 for r in ok)
+        distance = sum(_num(r, "distance_m") or 0 for r in ok)
+        calls = int(sum(_num(r, "interventions.count") or 0 for r in ok))
+        call_runs = sum(1 for r in ok if (_num(r, "interventions.count") or 0) > 0)
         g: dict[str, Any] = {
-            "field": members[0]["field"], "tree": members[0]["tree"],
+            "field": key[0], "tree": members[0]["tree"],
             "flags": members[0]["flags"] if several_flags else None,
             "overrides": {n: members[0].get(n) for n in override_names},
             "n": len(members), "failed": failed,
@@ -72,6 +100,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
             "go_home_max": max(errors) if errors else None, "episodes": int(episodes),
             "stops": int(episodes - no_stop),
             "cleared": int(episodes - never_cleared), "resumed": int(resumed),
+            "distance_m": distance, "calls": calls, "call_runs": call_runs,
+            "m_per_call": distance / calls if calls else None,
         }
         out.append(g)
     return out
@@ -98,7 +128,10 @@ def table_rows(groups: list[dict[str, Any]]) -> list[tuple[str, ...]]:
             f"{g['go_home_max']:.2f} ({g['stops']}/{g['episodes']})" if g["go_home_max"] is not None
             else f"- (0/{g['episodes']})")
         resumed = f"{g['resumed']}/{g['cleared']}" if g["cleared"] else "-"
-        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home, resumed))
+        km = f"{g['distance_m'] / 1000:.2f}" if ok else "-"
+        calls = f"{g['calls']} ({g['call_runs']}/{ok})" if ok else "-"
+        per_call = "-" if g["m_per_call"] is None else f"{g['m_per_call']:.0f}"
+        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home, resumed, km, calls, per_call))
     return out
 
 

@@ -101,7 +101,7 @@ def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, O
     if run.flags is not None:
         field = dataclasses.replace(field, flags=tuple(flag_window(f) for f in run.flags))
     tree = build_tree(tree_path, {overrides[name]: value for name, value in run.overrides}, display=run.tree)
-    sim = Simulation(field, tree, rate=run.rate, seed=run.seed)
+    sim = Simulation(field, tree, rate=run.rate, seed=run.seed, operator=run.operator)
     try:
         result = sim.run(run.duration)
     finally:
