@@ -1,4 +1,9 @@
-"""Calls for help as they happen: each new call once, and ``--on-help COMMAND`` run for it off the tick's thread.
+"""Calls for help: their lifetime, each new call once, and ``--on-help COMMAND`` run for it off the tick's thread.
+
+:class:`HelpKeeper` (the runner's, around every tick) ends a call whose
+branch stopped running: a call stands while a ``CallForHelp`` leaf ticks,
+and when none ticked in a tick (the cause went by itself: the branch before
+it succeeds again) the call is cleared after that tick.
 
 :class:`HelpWatch` is an after-tick handler of a :class:`~rowpilot.app.runner.Runner`:
 it compares ``/mission/help`` with the last tick's and keeps this tick's
@@ -28,9 +33,12 @@ import sys
 import threading
 from typing import IO, Any
 
+import py_trees
+
+from rowpilot.behaviours.help import CallForHelp
 from rowpilot.core import keys
 
-__all__ = ["HelpWatch", "OnHelpCommand", "help_environment", "add_on_help_argument", "RAISED", "CLEARED"]
+__all__ = ["HelpKeeper", "HelpWatch", "OnHelpCommand", "help_environment", "add_on_help_argument", "RAISED", "CLEARED"]
 
 RAISED, CLEARED = "raised", "cleared"
 #: Seconds close() waits for the commands still running before it leaves them.
@@ -56,6 +64,25 @@ def help_environment(call: Any) -> dict[str, str]:
         "ROWPILOT_HELP_AISLE": "" if call.aisle is None else str(call.aisle),
         "ROWPILOT_HELP_TIME": num(call.since),
     }
+
+
+class HelpKeeper:
+    """Clears ``/mission/help`` after a tick in which no ``CallForHelp`` ticked (see the module docstring)."""
+
+    def __init__(self, root: py_trees.behaviour.Behaviour, clear: Any) -> None:
+        self.leaves = [n for n in root.iterate() if isinstance(n, CallForHelp)]
+        self.clear = clear  # writes None to /mission/help
+        self._counts: list[int] = []
+
+    def before_tick(self) -> None:
+        if self.leaves:
+            self._counts = [leaf.updates for leaf in self.leaves]
+
+    def after_tick(self) -> None:
+        if py_trees.blackboard.Blackboard.storage.get(keys.HELP) is None:
+            return
+        if not any(leaf.updates != n for leaf, n in zip(self.leaves, self._counts)):
+            self.clear()
 
 
 class HelpWatch:

@@ -13,6 +13,7 @@ import py_trees
 
 from rowpilot.core import keys
 from rowpilot.app.errors import UsageError
+from rowpilot.app.help_calls import HelpKeeper
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES, Engine
 from rowpilot.app.tree_guard import TreeGuard
 from rowpilot.trees import LoadedTree, load_tree
@@ -71,6 +72,8 @@ class Runner:
         self.after_tick: list[Callable[["Runner"], None]] = []
         #: After each tick: a failed root, or no MotorsOut ticked -> the stop and /faults/tree_failed.
         self.guard = TreeGuard(self.tree.root, bindings, self.set_fault)
+        #: A call for help lasts while a CallForHelp leaf ticks; the keeper clears it after a tick none did.
+        self.help_keeper = HelpKeeper(self.tree.root, self._clear_help)
         self.count = 0
         self._before: dict[str, Any] = {}
 
@@ -83,6 +86,7 @@ class Runner:
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in _STORAGE.items()}
         self.guard.before_tick()
+        self.help_keeper.before_tick()
         if self.engine is not None:
             if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
                 self.engine.tick_tree(self.tree)
@@ -99,6 +103,7 @@ class Runner:
             self.tree.root.tick_once()
             self.tree.count += 1
         self.guard.after_tick()
+        self.help_keeper.after_tick()
         self.count += 1
         for handler in self.after_tick:
             handler(self)
@@ -116,6 +121,7 @@ class Runner:
                 self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
                 self._writer.set(key, value)
         self.guard = TreeGuard(self.tree.root, self.bindings, self.set_fault)  # the new tree's MotorsOut
+        self.help_keeper = HelpKeeper(self.tree.root, self._clear_help)
         for handler in self.on_swap:
             handler(self)
 
@@ -135,6 +141,9 @@ class Runner:
     def set_fault(self, key: str, value: bool) -> None:
         """Raise or clear a run-time fault key (``/faults/...``) that the tree reads."""
         self._writer.set(key, value)
+
+    def _clear_help(self) -> None:
+        self._writer.set(keys.HELP, None)
 
     def resolve_help(self) -> None:
         """The operator pressed "resolved": the tree reads it at its next tick (between ticks, tick thread)."""

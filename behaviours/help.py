@@ -1,4 +1,4 @@
-"""The call for help: the last resort of a recovery, raised while it runs and cleared when it ends."""
+"""The call for help: the last resort of a recovery, standing as long as the branch that raised it runs."""
 
 from __future__ import annotations
 
@@ -13,24 +13,32 @@ Clock = Callable[[], float]
 
 
 class CallForHelp(Leaf):
-    """Call for help: raise ``help`` with the reason and where the robot is, until the call is answered.
+    """Call for help: raise ``help`` with the reason and where the robot is, and keep it raised.
 
-    The last child of a recovery (a Selector of what a careful operator
-    would try first: wait, pass the other side, back off): it runs when
-    they all failed. Standing still is the tree's job (a MotorsOut with
-    ``/mission/help`` among its ``stop_on`` keys stops the motors while the
-    call stands); this leaf only says so. The call is answered when the
-    operator presses "resolved" (the web page, the live view's ``r``,
-    ``rowpilot sim --operator``): ``resolved`` is True, and the leaf clears
-    it and the call and returns SUCCESS, so the tree tries again. When the
-    cause goes by itself (a higher-priority branch takes over: the crate was
-    taken away) the leaf is interrupted and ``terminate`` clears the call.
+    The last child of a recovery (a selector of what a careful operator
+    would try first: wait, pass the other side, back off), ticked every tick
+    while nothing else gets the robot on. The first tick raises the call
+    (a :class:`~rowpilot.core.values.Help`: the reason, the pose estimate
+    and aisle when the tree has them, the clock time); later ticks keep that
+    same call. Standing still is the tree's job: a MotorsOut with
+    ``/mission/help`` among its ``stop_on`` keys stops the motors while a
+    call stands.
 
-    Reads: ``pose`` and ``aisle`` (where, when written: the pose estimate),
-    ``resolved``, the clock bound as ``clock`` (the call's time; without one,
-    nan).
-    Writes: ``help`` (a :class:`~rowpilot.core.values.Help` while the call
-    stands, None otherwise), ``resolved`` (back to False once read).
+    A call ends in one of two ways. The operator presses "resolved" (the
+    web page, the live view's ``r``, ``rowpilot sim --operator``):
+    ``resolved`` is True, and this leaf clears it and the call and returns
+    SUCCESS, so the tree tries again. Or the cause goes by itself (the crate
+    was taken away, the person walked on) and the tree stops ticking this
+    leaf (a branch before it succeeds): the runner clears a call no
+    CallForHelp ticked for (rowpilot.app.help_calls.HelpKeeper), so the
+    robot carries on by itself. Being stopped between ticks (a
+    ``running_is_success`` above it) is not an end: the call lives on the
+    blackboard, not in this leaf.
+
+    Reads: ``help``, ``resolved``, ``pose`` and ``aisle`` (where, when
+    written), the clock bound as ``clock`` (the call's time; nan without one).
+    Writes: ``help``, ``resolved`` (back to False once read, and when a call
+    is raised: a press made before the call does not answer it).
     Returns: RUNNING while the call stands, SUCCESS when it was answered.
 
     Args:
@@ -46,38 +54,28 @@ class CallForHelp(Leaf):
         self.reason = reason
         self.clock: Clock | None = None
         self.calls = 0  # calls raised since setup
-        self._raised = False  # the call standing is this leaf's (another CallForHelp may have raised one)
+        self.updates = 0  # ticks (the runner's HelpKeeper counts them)
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = kwargs.get("clock")
-        self.bb.help = None
-        self.bb.resolved = False
 
-    def initialise(self) -> None:
+    def update(self) -> Status:
+        self.updates += 1
         bb = self.bb
+        call = bb.get("help") if bb.exists("help") else None
+        if call is not None and call.reason == self.reason:
+            if bb.exists("resolved") and bb.resolved:
+                bb.resolved = False
+                bb.help = None
+                self.feedback_message = "answered: resolved"
+                return SUCCESS
+            return RUNNING
         pose = bb.get("pose") if bb.exists("pose") else None
         aisle = bb.get("aisle") if bb.exists("aisle") else None
         x, y = (float(pose[0]), float(pose[1])) if pose is not None else (math.nan, math.nan)
         since = self.clock() if self.clock is not None else math.nan
-        # A press made before the call (by an operator with nothing to answer) does not answer it.
         bb.resolved = False
         bb.help = Help(self.reason, x, y, None if aisle is None else int(aisle), since)
-        self._raised = True
         self.calls += 1
         self.feedback_message = f"calling for help: {self.reason}"
-
-    def update(self) -> Status:
-        bb = self.bb
-        if bb.exists("resolved") and bb.resolved:
-            bb.resolved = False
-            bb.help = None
-            self._raised = False
-            self.feedback_message = "answered: resolved"
-            return SUCCESS
         return RUNNING
-
-    def terminate(self, new_status: Status) -> None:
-        # Interrupted (the cause went by itself) or answered: the call no longer stands.
-        if new_status != RUNNING and self._raised:
-            self.bb.help = None
-            self._raised = False

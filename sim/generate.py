@@ -1,7 +1,8 @@
 """Fields drawn from ranges: ``rowpilot field generate SPEC.yaml --seed N -o FIELD.yaml``.
 
-A generator spec (``sim/fields/generate.yaml`` is the shipped one, of
-realistic ranges) has the field file's layout with a *draw* wherever a
+A generator spec (``sim/fields/generators/realistic.yaml`` is the shipped
+one, of realistic ranges; in a folder of its own, so that globs of field
+files such as ``sim/fields/*.yaml`` never take it for a field) has the field file's layout with a *draw* wherever a
 value goes. A draw is
 
 - a plain value (a number, a string, ``null``): always that;
@@ -58,9 +59,10 @@ from rowpilot.core.yamlfile import load as load_yaml
 from rowpilot.core.yamlfile import loads as loads_yaml
 from rowpilot.sim.field import FIELDS_DIR, Field, field_from_dict
 
-__all__ = ["GeneratorSpec", "load_generator", "generate", "field_text", "generated_field", "SHIPPED_SPEC"]
+__all__ = ["GeneratorSpec", "load_generator", "generate", "field_text", "generated_field", "SHIPPED_SPEC", "GENERATORS_DIR"]
 
-SHIPPED_SPEC = FIELDS_DIR / "generate.yaml"
+GENERATORS_DIR = FIELDS_DIR / "generators"
+SHIPPED_SPEC = GENERATORS_DIR / "realistic.yaml"
 
 _TOP = ("name", "beds", "aisle_width", "headland", "margin", "plants", "obstacles", "start", "home", "robot", "lidar",
         "duration")

@@ -4,7 +4,7 @@
 
     name: headland study        # optional; the default --out is sweep-<file stem>
     fields: [../sim/fields/*.yaml]          # files or globs, relative to this file, or generated fields:
-    #   fields: [{generate: ../sim/fields/generate.yaml, count: 200, first: 0}]  (seeds first .. first+count-1)
+    #   fields: [{generate: ../sim/fields/generators/realistic.yaml, count: 200, first: 0}]  (seeds first .. first+count-1)
     trees: [../trees/mission.yaml, ../trees/mission_headland.yaml]
     seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included; or 'field': each generated
                                 #   field's own seed (0 for a field file), one run per field
@@ -210,12 +210,15 @@ class _Reader:
         """
         items = self._list("fields")
         out: list[tuple[str, Path | None, Where, tuple[str, int] | None]] = []
-        plain = MarkedList()
-        plain.where, plain.item_where = items.where, []
+        seen: set[Path] = set()
         for i, item in enumerate(items):
             if not isinstance(item, MarkedDict):
-                plain.append(item)
-                plain.item_where.append(items.at(i))
+                one = MarkedList([item])
+                one.where, one.item_where = items.where, [items.at(i)]
+                for name, path, where in self.files("fields", "field", one):
+                    if path.resolve() not in seen:
+                        seen.add(path.resolve())
+                        out.append((name, path, where, None))
                 continue
             for k in item:
                 if k not in ("generate", "count", "first"):
@@ -224,7 +227,7 @@ class _Reader:
             gen = item.get("generate")
             if not isinstance(gen, str) or not gen:
                 raise FileError(item.at("generate") if "generate" in item else item.where,
-                                "'generate' names a generator spec (relative to this file), e.g. ../sim/fields/generate.yaml")
+                                "'generate' names a generator spec (relative to this file), e.g. ../sim/fields/generators/realistic.yaml")
             if not (self.base / gen).is_file():
                 raise FileError(item.at("generate"), f"no such generator spec: {gen}")
             count, first = item.get("count"), item.get("first", 0)
@@ -234,8 +237,6 @@ class _Reader:
                 raise FileError(item.at("first"), "'first' (the first field's seed) is an integer >= 0")
             name = Path(gen).as_posix()
             out.extend((f"{name}#{n}", None, items.at(i), (name, n)) for n in range(first, first + count))
-        if plain:
-            out[:0] = [(name, path, where, None) for name, path, where in self.files("fields", "field", plain)]
         return out
 
     def seeds(self) -> list[int] | None:

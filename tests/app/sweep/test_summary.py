@@ -37,8 +37,8 @@ def test_groups_pool_runs_and_count_failures_apart():
     assert (g["go_home_max"], g["stops"], g["episodes"]) == (0.21, 1, 2)
     assert (g["resumed"], g["cleared"]) == (1, 2)  # one of the two episodes whose flag cleared went back
     assert summary.table_rows(groups) == [
-        ("f.yaml", "t.yaml", "4 (1 failed)", "50", "2/3 (3)", "1/3", "1.2 (3.0)", "0.21 (1/2)", "1/2"),
-        ("f.yaml", "u.yaml", "1", "100", "0/1 (0)", "0/1", "-", "-", "-"),
+        ("f.yaml", "t.yaml", "4 (1 failed)", "50", "2/3 (3)", "1/3", "1.2 (3.0)", "0.21 (1/2)", "1/2", "0.00", "0 (0/3)", "-"),
+        ("f.yaml", "u.yaml", "1", "100", "0/1 (0)", "0/1", "-", "-", "-", "0.00", "0 (0/1)", "-"),
     ]
 
 
@@ -54,7 +54,7 @@ def test_markdown_and_text_tables():
     md = summary.markdown(groups, "study").splitlines()
     assert md[0] == "# study"
     assert md[2] == "| " + " | ".join(summary.HEADER) + " |"
-    assert md[4] == "| f.yaml | t.yaml | 4 (1 failed) | 50 | 2/3 (3) | 1/3 | 1.2 (3.0) | 0.21 (1/2) | 1/2 |"
+    assert md[4] == "| f.yaml | t.yaml | 4 (1 failed) | 50 | 2/3 (3) | 1/3 | 1.2 (3.0) | 0.21 (1/2) | 1/2 | 0.00 | 0 (0/3) | - |"
     text = summary.text(groups).splitlines()
     assert text[0].split()[:2] == ["field", "tree"] and len(text) == 4
 

@@ -1,8 +1,8 @@
 # The shipped generator spec: strawberry fields as they are, drawn at random.
-#   rowpilot field generate sim/fields/generate.yaml --seed 7 -o field-7.yaml
+#   rowpilot field generate sim/fields/generators/realistic.yaml --seed 7 -o field-7.yaml
 # A value is fixed, a range [low, high] (uniform; whole numbers where the key takes one, both ends
 # included) or {choose: [...], weights: [...]}. sim/generate.py documents every key.
-name: generated
+name: realistic
 beds:
   count: [4, 10]                # 3 to 9 aisles
   width: [0.6, 1.0]             # raised beds, plant line to plant line

@@ -1,0 +1,237 @@
+"""Calls for help end to end in the simulator: raised, standing with the motors stopped, ended by the operator
+or by the cause going away; run once per call by --on-help; in the capture, the replay, the metrics, the live
+view, the web page's state and control, and Groot2's blackboard.
+
+The tree is tests/data/trees/help_when_blocked.yaml: it drives straight on and calls for help once
+ObstacleStop has held it for 5 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import math
+import subprocess
+import sys
+import textwrap
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from rowpilot.app.help_calls import CLEARED, RAISED, HelpWatch, OnHelpCommand, help_environment
+from rowpilot.app.live import view as liveview
+from rowpilot.app.live.sim import LiveView
+from rowpilot.app.monitor.attach import Monitors
+from rowpilot.app.sessions.sim import STOP, Simulation
+from rowpilot.core import keys
+from rowpilot.core.capture import CaptureReader
+from rowpilot.core.values import Help
+from rowpilot.sim.field import load_field
+
+from .monitor.groot2_client import Groot2Client
+from .monitor.test_btcpp import free_port
+
+TREE = Path(__file__).resolve().parents[1] / "data" / "trees" / "help_when_blocked.yaml"
+
+FIELD = """
+beds: {count: 2, width: 0.8, length: 8.0}
+aisle_width: 0.9
+headland: 3.0
+obstacles:
+  - {name: crate, box: [3.0, -0.3, 3.4, 0.3]CRATE_TIMES}
+SECOND
+start: {aisle: 0, x: 0.8, heading: 0}
+home: {aisle: 0, x: -1.0}
+lidar: {noise: 0, dropout: 0, missed: 0}
+"""
+
+
+def field_file(tmp_path: Path, crate_times: str = "", second: bool = False) -> Path:
+    text = FIELD.replace("CRATE_TIMES", crate_times)
+    text = text.replace("SECOND", "  - {name: bucket, box: [5.5, -0.3, 5.9, 0.3]}" if second else "")
+    path = tmp_path / "blocked.yaml"
+    path.write_text(textwrap.dedent(text).lstrip(), encoding="utf-8")
+    return path
+
+
+def run_until(sim: Simulation, t: float) -> None:
+    while sim.world.time < t - 1e-9:
+        sim.step()
+
+
+def test_blocked_the_robot_calls_for_help_stands_with_motors_stopped_and_the_operator_answers(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE, operator=10.0)
+    run_until(sim, 13.0)
+    assert sim.runner.get(keys.HELP) is None  # blocked at about 9 s: waiting its 5 s
+    run_until(sim, 15.0)
+    call = sim.runner.get(keys.HELP)
+    assert call is not None and call.reason == "blocked ahead" and 14.0 <= call.since <= 15.0
+    assert tuple(sim.runner.get(keys.MOTORS)) == (STOP, STOP)  # MotorsOut stops on /mission/help
+    x_call = sim.world.pose[0]
+    run_until(sim, 23.5)
+    assert sim.runner.get(keys.HELP) is call and sim.world.pose[0] == x_call  # still standing, still calling
+    run_until(sim, 40.0)
+    r = sim.result()
+    assert [a["action"] for a in r["operator"]] == ["removed"] and r["operator"][0]["what"] == "crate"
+    assert sim.world.pose[0] > 5.0  # it drove on past where the crate was
+    (i,) = r["interventions"]
+    assert i["reason"] == "blocked ahead" and i["x"] == pytest.approx(x_call, abs=0.01)
+    assert i["resolved_s"] == pytest.approx(10.0, abs=0.05)
+    assert r["m_per_intervention"] == pytest.approx(r["distance_m"], abs=0.1)
+
+
+def test_a_call_ends_by_itself_when_the_cause_goes(tmp_path) -> None:
+    # the crate is taken away at 20 s (a person who walks on): no operator, no press
+    sim = Simulation(load_field(field_file(tmp_path, ", to: 20")), TREE)
+    run_until(sim, 19.0)
+    assert sim.runner.get(keys.HELP) is not None
+    run_until(sim, 30.0)
+    assert sim.runner.get(keys.HELP) is None and sim.world.pose[0] > 4.0
+    (i,) = sim.result()["interventions"]
+    assert 5.0 < i["resolved_s"] < 7.5  # from the call (about 14 s) to the path clearing after 20 s
+
+
+def test_without_an_operator_nobody_answers(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE)
+    run_until(sim, 60.0)
+    r = sim.result()
+    assert "operator" not in r and len(r["interventions"]) == 1 and r["interventions"][0]["resolved_s"] is None
+
+
+def test_when_nothing_blocks_the_operator_puts_the_robot_back_in_the_middle_of_its_aisle(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE, operator=0.0)
+    sim.world.remove_obstacle(0)
+    s = sim.world.tank.state
+    s.x, s.y, s.heading = 2.0, 0.12, 3.0  # off the centre line, facing back along the aisle
+    action = sim.operator.answer(Help("lost", math.nan, math.nan, None, 0.0))
+    assert action["action"] == "placed" and action["what"] == "aisle 0"
+    assert sim.world.pose == pytest.approx((2.0, 0.0, math.pi))
+
+
+def test_on_help_runs_its_command_once_per_call_with_the_call_in_its_environment(tmp_path) -> None:
+    out = tmp_path / "calls.txt"
+    cmd = f'echo "$ROWPILOT_HELP_REASON|$ROWPILOT_HELP_X|$ROWPILOT_HELP_AISLE|$ROWPILOT_HELP_TIME" >> {out}'
+    metrics = tmp_path / "m.json"
+    r = subprocess.run([sys.executable, "-m", "rowpilot", "sim", str(field_file(tmp_path, second=True)), "--tree",
+                        str(TREE), "--duration", "70", "--operator", "10", "--on-help", cmd, "--metrics", str(metrics),
+                        "--quiet"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    calls = json.loads(metrics.read_text())["interventions"]
+    assert len(calls) == 2  # the crate, then the bucket
+    lines = out.read_text().splitlines()
+    assert len(lines) == 2
+    for line, call in zip(lines, calls):
+        reason, x, aisle, t = line.split("|")
+        assert reason == "blocked ahead" and x == "nan" and aisle == ""  # this tree has no pose estimate
+        assert float(t) == pytest.approx(call["t"], abs=0.02)
+
+
+def test_on_help_never_holds_the_tick_and_a_failing_command_is_reported(tmp_path) -> None:
+    err = io.StringIO()
+    run = OnHelpCommand("sleep 0.3; exit 3", err=err)
+    call = Help("blocked", 1.0, 2.0, 0, 5.0)
+    run(call)  # returns at once: the command runs on the on-help thread
+    run(call)
+    run.close()
+    assert run.started == 2 and run.failed == 2 and err.getvalue().count("exited with status 3") == 2
+    assert help_environment(call) == {"ROWPILOT_HELP_REASON": "blocked", "ROWPILOT_HELP_X": "1.000",
+                                      "ROWPILOT_HELP_Y": "2.000", "ROWPILOT_HELP_AISLE": "0",
+                                      "ROWPILOT_HELP_TIME": "5.000"}
+
+
+def test_help_watch_reports_each_call_once_and_its_end() -> None:
+    class Board:
+        value = None
+
+        def get(self, key):
+            return self.value
+
+    board, watch, seen = Board(), HelpWatch(), []
+    watch.listeners.append(seen.append)
+    call = Help("x", 0.0, 0.0, None, 1.0)
+    events = []
+    for value in (None, call, call, call, None, None, call):
+        board.value = value
+        watch(board)
+        events.append(watch.event and watch.event[0])
+    assert events == [None, RAISED, None, None, CLEARED, None, RAISED] and seen == [call, call]
+
+
+def test_the_capture_holds_the_call_and_the_press_and_replays_to_the_same_trace(tmp_path) -> None:
+    capture, trace, again = tmp_path / "c.jsonl", tmp_path / "t.jsonl", tmp_path / "t2.jsonl"
+    field = field_file(tmp_path)
+    base = [sys.executable, "-m", "rowpilot"]
+    r = subprocess.run(base + ["sim", str(field), "--tree", str(TREE), "--duration", "30", "--operator", "10",
+                               "--record", str(capture), "--trace", str(trace), "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    ticks = list(CaptureReader(capture))
+    raised = [t for t in ticks if t.help and "reason" in t.help]
+    cleared = [t for t in ticks if t.help and t.help.get("cleared")]
+    pressed = [t for t in ticks if t.resolved]
+    assert len(raised) == len(cleared) == len(pressed) == 1
+    assert raised[0].help["reason"] == "blocked ahead"
+    assert raised[0].clock < pressed[0].clock <= cleared[0].clock
+    r = subprocess.run(base + ["replay", str(capture), "--tree", str(TREE), "--trace", str(again)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert again.read_bytes() == trace.read_bytes()
+
+
+def test_the_live_view_shows_the_call_and_r_answers_it(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE, render=True)
+    view = LiveView(sim, out=io.StringIO(), keys_in=io.StringIO())
+    run_until(sim, 15.0)
+    frame = view.frame(80, 24).splitlines()
+    assert frame[1].startswith("!! HELP: blocked ahead position unknown since 14 s")
+    assert len(frame) <= 24 and max(map(len, frame)) <= 80
+    view._keys("r")
+    sim.step()
+    assert sim.runner.get(keys.HELP) is None  # answered (the tree waits again before its next call)
+    assert liveview.handle_keys("R", lambda f: None, lambda: None, resolve=lambda: None) is False
+
+
+def test_the_web_page_state_carries_the_call_and_resolved_with_the_token_answers_it(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE)
+    port = free_port()
+    monitors = Monitors(argparse.Namespace(groot=None, web=str(port)), sim.runner, clock=sim.clock,
+                        on_flag=sim.flags.toggle, on_stop=sim.hold, on_resolve=sim.resolve_help, out=io.StringIO())
+    try:
+        run_until(sim, 15.0)
+        state = monitors.web.state()
+        assert state["help"]["reason"] == "blocked ahead" and state["can_resolve"] is True
+
+        def post(body: dict) -> int:
+            req = urllib.request.Request(f"http://127.0.0.1:{port}/control", data=json.dumps(body).encode(),
+                                         headers={"Content-Type": "application/json"})
+            try:
+                return urllib.request.urlopen(req, timeout=10).status
+            except urllib.error.HTTPError as exc:
+                return exc.code
+
+        assert post({"token": "wrong", "resolved": True}) == 403
+        assert post({"token": monitors.web.token, "resolved": "yes"}) == 400
+        assert post({"token": monitors.web.token, "resolved": True}) == 200
+        sim.step()  # the press is applied between ticks,
+        sim.step()  # and read by the next tick
+        assert sim.runner.get(keys.HELP) is None and monitors.web.state()["help"] is None
+    finally:
+        monitors.close()
+
+
+def test_groot2s_blackboard_shows_the_call(tmp_path) -> None:
+    sim = Simulation(load_field(field_file(tmp_path)), TREE)
+    port = free_port()
+    monitors = Monitors(argparse.Namespace(groot=port, web=None), sim.runner, clock=sim.clock, out=io.StringIO())
+    client = Groot2Client(port)
+    try:
+        run_until(sim, 15.0)
+        main = monitors.groot.exported.main_tree
+        board = client.blackboard(main)[main]
+        call = board["mission__help"]
+        assert call["reason"] == "blocked ahead" and call["x"] is None and call["since"] == pytest.approx(14.08, abs=0.05)
+    finally:
+        client.close()
+        monitors.close()

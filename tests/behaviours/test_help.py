@@ -1,0 +1,77 @@
+"""CallForHelp: raises /mission/help once with the reason and place, keeps it, and clears it when answered."""
+
+from __future__ import annotations
+
+import math
+
+import py_trees
+
+from rowpilot.behaviours.help import CallForHelp
+from rowpilot.behaviours.pose import Pose
+from rowpilot.behaviours.testing import LeafHarness, Status
+from rowpilot.core import keys
+from rowpilot.core.values import Help
+
+
+def harness(**board) -> tuple[LeafHarness, list[float]]:
+    now = [12.5]
+    h = LeafHarness(CallForHelp(reason="blocked in aisle"), {keys.HELP: None, keys.HELP_RESOLVED: False, **board},
+                    bindings={"clock": lambda: now[0]})
+    return h, now
+
+
+def test_the_first_tick_raises_the_call_with_the_reason_place_and_time() -> None:
+    h, _ = harness(**{keys.POSE: Pose(3.0, -1.7, 0.1), keys.POSE_AISLE: 1})
+    assert h.tick() == Status.RUNNING
+    assert h.get(keys.HELP) == Help("blocked in aisle", 3.0, -1.7, 1, 12.5)
+    assert h.leaf.calls == 1
+
+
+def test_without_a_pose_the_place_is_unknown_not_made_up() -> None:
+    h, _ = harness()
+    h.tick()
+    call = h.get(keys.HELP)
+    assert math.isnan(call.x) and math.isnan(call.y) and call.aisle is None
+
+
+def test_later_ticks_keep_the_same_call_even_when_the_leaf_is_stopped_between_them() -> None:
+    h, now = harness()
+    h.tick()
+    first = h.get(keys.HELP)
+    for _ in range(5):
+        h.leaf.stop(Status.INVALID)  # a running_is_success above it stops it after every tick
+        now[0] += 0.01
+        assert h.tick() == Status.RUNNING
+    assert h.get(keys.HELP) is first and h.leaf.calls == 1
+
+
+def test_resolved_answers_the_call_clears_it_and_succeeds() -> None:
+    h, now = harness()
+    h.tick()
+    h.set_key(keys.HELP_RESOLVED, True)
+    assert h.tick() == Status.SUCCESS
+    assert h.get(keys.HELP) is None and h.get(keys.HELP_RESOLVED) is False
+    now[0] = 20.0
+    assert h.tick() == Status.RUNNING  # still ticked: the cause is still there, a new call
+    assert h.get(keys.HELP).since == 20.0 and h.leaf.calls == 2
+
+
+def test_a_press_made_before_the_call_does_not_answer_it() -> None:
+    h, _ = harness(**{keys.HELP_RESOLVED: True})
+    assert h.tick() == Status.RUNNING
+    assert h.get(keys.HELP_RESOLVED) is False and h.get(keys.HELP) is not None
+    assert h.tick() == Status.RUNNING
+
+
+def test_another_reason_standing_is_replaced_by_this_call() -> None:
+    h, _ = harness(**{keys.HELP: Help("lost", math.nan, math.nan, None, 1.0)})
+    h.tick()
+    assert h.get(keys.HELP).reason == "blocked in aisle"
+
+
+def test_the_leaf_is_in_the_registry_with_its_reason_parameter() -> None:
+    from rowpilot.trees.registry import builtin_leaf_types
+
+    t = builtin_leaf_types()["CallForHelp"]
+    assert "reason" in t.params and t.ports["help"] == keys.HELP
+    py_trees.blackboard.Blackboard.clear()
