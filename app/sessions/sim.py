@@ -47,14 +47,16 @@ def tell_home(tree: LoadedTree, field: Field) -> None:
     """
     if keys.HOME_X not in tree.initial and keys.HOME_AISLE not in tree.initial:
         return
-    x0, y0, h0 = field.start
-    hx, hy = field.home
+    # In field coordinates (along the beds, and across them): the same numbers in a straight field.
+    x0, y0 = field.to_field(field.start[0], field.start[1])
+    hx, hy = field.to_field(field.home[0], field.home[1])
+    h0 = field.start[2] - field.direction(x0)
     facing = 1 if math.cos(h0) >= 0 else -1
-    aisle = lambda y: round(-y / field.pitch)  # noqa: E731
+    pitch = field.pitch
     if keys.HOME_X in tree.initial:
         tree.initial[keys.HOME_X] = float(facing * (hx - x0))
     if keys.HOME_AISLE in tree.initial:
-        tree.initial[keys.HOME_AISLE] = int(facing * (aisle(hy) - aisle(y0)))
+        tree.initial[keys.HOME_AISLE] = int(facing * (round(-hy / pitch) - round(-y0 / pitch)))
 
 
 class SimMotors:

@@ -17,12 +17,15 @@ _SCHEDULE = {"type": "array", "items": _FLAG, "description": "a flag schedule (r
 _PATHS = {"oneOf": [{"type": "string"}, {"type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1}],
           "description": "files or globs, relative to the spec"}
 _SEED = {"type": "integer", "minimum": 0}
-_GENERATED = {"type": "object", "required": ["generate", "count"], "additionalProperties": False,
+_GENERATED = {"type": "object", "required": ["generate"], "additionalProperties": False,
               "properties": {"generate": {"type": "string", "minLength": 1,
                                           "description": "a generator spec (rowpilot field generate), relative to the spec"},
                              "count": {"type": "integer", "minimum": 1, "description": "fields to draw"},
-                             "first": {**_SEED, "description": "the first field's seed (default 0)"}},
-              "description": "fields drawn from a generator spec: seeds first .. first + count - 1"}
+                             "first": {**_SEED, "description": "the first field's seed (default 0)"},
+                             "seeds": {"type": "array", "items": _SEED, "minItems": 1, "uniqueItems": True,
+                                       "description": "the fields' seeds (instead of count and first)"}},
+              "oneOf": [{"required": ["count"]}, {"required": ["seeds"]}],
+              "description": "fields drawn from a generator spec: seeds first .. first + count - 1, or those listed"}
 _FIELDS = {"oneOf": [{"type": "string"}, {"type": "array", "minItems": 1,
                                           "items": {"oneOf": [{"type": "string", "minLength": 1}, _GENERATED]}}],
            "description": "field files or globs, relative to the spec, or generated fields"}

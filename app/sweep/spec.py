@@ -5,6 +5,7 @@
     name: headland study        # optional; the default --out is sweep-<file stem>
     fields: [../sim/fields/*.yaml]          # files or globs, relative to this file, or generated fields:
     #   fields: [{generate: ../sim/fields/generators/realistic.yaml, count: 200, first: 0}]  (seeds first .. first+count-1)
+    #   or {generate: ..., seeds: [3, 17, 42]}
     trees: [../trees/mission.yaml, ../trees/mission_headland.yaml]
     seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included; or 'field': each generated
                                 #   field's own seed (0 for a field file), one run per field
@@ -221,21 +222,31 @@ class _Reader:
                         out.append((name, path, where, None))
                 continue
             for k in item:
-                if k not in ("generate", "count", "first"):
+                if k not in ("generate", "count", "first", "seeds"):
                     raise FileError(item.key_at(k), f"unknown key {k!r} in a generated fields entry"
-                                    f"{did_you_mean(str(k), ['generate', 'count', 'first'])}; give {{generate, count, first}}")
+                                    f"{did_you_mean(str(k), ['generate', 'count', 'first', 'seeds'])}; give "
+                                    "{generate, count, first} or {generate, seeds}")
             gen = item.get("generate")
             if not isinstance(gen, str) or not gen:
                 raise FileError(item.at("generate") if "generate" in item else item.where,
                                 "'generate' names a generator spec (relative to this file), e.g. ../sim/fields/generators/realistic.yaml")
             if not (self.base / gen).is_file():
                 raise FileError(item.at("generate"), f"no such generator spec: {gen}")
+            name = Path(gen).as_posix()
+            if "seeds" in item:
+                if "count" in item or "first" in item:
+                    raise FileError(item.key_at("seeds"), "give 'seeds' or 'count' (and 'first'), not both")
+                chosen = item["seeds"]
+                if not isinstance(chosen, list) or not chosen or not all(_is_seed(v) for v in chosen) \
+                        or len(set(chosen)) != len(chosen):
+                    raise FileError(item.at("seeds"), "'seeds' (the fields to draw) is a list of distinct integers >= 0")
+                out.extend((f"{name}#{n}", None, items.at(i), (name, n)) for n in chosen)
+                continue
             count, first = item.get("count"), item.get("first", 0)
             if not _is_seed(count) or count < 1:
                 raise FileError(item.at("count") if "count" in item else item.where, "'count' (fields to draw) is an integer >= 1")
             if not _is_seed(first):
                 raise FileError(item.at("first"), "'first' (the first field's seed) is an integer >= 0")
-            name = Path(gen).as_posix()
             out.extend((f"{name}#{n}", None, items.at(i), (name, n)) for n in range(first, first + count))
         return out
 

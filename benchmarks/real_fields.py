@@ -1,0 +1,157 @@
+"""The field mission over generated real fields (issue 20): the sweep, its table per profile, and the targets.
+
+    python benchmarks/real_fields.py [--per-profile K] [--workers 1] [--out DIR] [--tree TREE] [--plot-worst]
+
+Runs what a user runs: ``rowpilot sweep`` on a spec like
+``sweeps/real_fields.yaml`` (fields drawn from
+``sim/fields/generators/realistic.yaml`` with seeds 0-199, each run with
+its field's seed, ``--operator 60``). ``--per-profile K`` runs a part of it
+stratified by profile: the first K seeds of each of the four profiles
+(straight or curved rows, continuous edges or single plants) among seeds
+0-199. It prints the sweep's table, the load average before and after, then
+each target (docs/real-fields.md) with its figure and PASS or FAIL:
+
+- aisles completed >= 99.5 %, pooled per profile;
+- no contact, no run leaving the field;
+- the interior cross-track RMS of every run <= 3 cm (<= 5 cm with curved rows);
+- metres driven per call for help >= 5,000, pooled over all runs.
+
+and the worst run's ``rowpilot sim`` command (with ``--plot-worst``, its plot).
+It asserts nothing; tests/sim/test_real_fields_targets.py holds the targets
+on a small part.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SPEC = REPO / "sim" / "fields" / "generators" / "realistic.yaml"
+TREE = REPO / "trees" / "field_mission.yaml"
+SEEDS = range(200)
+
+#: The issue's targets.
+AISLES_PCT = 99.5
+RMS_CM, RMS_CURVED_CM = 3.0, 5.0
+M_PER_CALL = 5000.0
+
+
+def chosen_seeds(per_profile: int | None) -> list[int]:
+    """All of seeds 0-199, or the first ``per_profile`` of each profile among them."""
+    if per_profile is None:
+        return list(SEEDS)
+    from rowpilot.sim.generate import generate, load_generator
+
+    spec = load_generator(SPEC)
+    taken: dict[str, list[int]] = {}
+    for seed in SEEDS:
+        profile = generate(spec, seed)["profile"]
+        mine = taken.setdefault(profile, [])
+        if len(mine) < per_profile:
+            mine.append(seed)
+    return sorted(s for seeds in taken.values() for s in seeds)
+
+
+def write_spec(out: Path, seeds: list[int], tree: Path) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "spec.yaml"
+    path.write_text(f"name: real_fields\nfields: [{{generate: {SPEC}, seeds: [{', '.join(map(str, seeds))}]}}]\n"
+                    f"trees: [{tree.resolve()}]\nseeds: field\nduration: field\noperator: 60\n", encoding="utf-8")
+    return path
+
+
+def num(row: dict, col: str) -> float | None:
+    v = row.get(col)
+    try:
+        return None if v in (None, "") else float(v)
+    except ValueError:
+        return None
+
+
+def targets(rows: list[dict]) -> list[tuple[str, str, bool]]:
+    """(what, figure, met) per target; per profile, then pooled."""
+    out = []
+    ok = [r for r in rows if not r.get("error")]
+    profiles = sorted({r["group"] for r in ok})
+    for group in profiles:
+        mine = [r for r in ok if r["group"] == group]
+        done = sum(num(r, "aisles_completed") or 0 for r in mine)
+        total = sum(num(r, "aisles") or 0 for r in mine)
+        pct = 100.0 * done / total if total else 0.0
+        out.append((f"{group}: aisles completed", f"{pct:.2f} % ({done:.0f}/{total:.0f})", pct >= AISLES_PCT))
+        contacts = sum(num(r, "collisions") or 0 for r in mine)
+        out.append((f"{group}: contacts", f"{contacts:.0f}", contacts == 0))
+        left = sum(1 for r in mine if num(r, "left_field.t") is not None)
+        out.append((f"{group}: runs leaving the field", f"{left}", left == 0))
+        rms = [v for r in mine if (v := num(r, "cross_track_interior_cm.rms")) is not None]
+        limit = RMS_CURVED_CM if "curved" in group else RMS_CM
+        worst = max(rms) if rms else float("nan")
+        out.append((f"{group}: interior cross-track RMS, worst run", f"{worst:.1f} cm (limit {limit:g})",
+                    bool(rms) and worst <= limit))
+    distance = sum(num(r, "distance_m") or 0 for r in ok)
+    calls = sum(num(r, "interventions.count") or 0 for r in ok)
+    per = distance / calls if calls else float("inf")
+    out.append(("all: metres per call for help", f"{per:,.0f} m ({distance:,.0f} m, {calls:.0f} calls)",
+                per >= M_PER_CALL))
+    failed = len(rows) - len(ok)
+    out.append(("all: runs that raised", f"{failed}", failed == 0))
+    return out
+
+
+def worst(rows: list[dict]) -> dict | None:
+    ok = [r for r in rows if not r.get("error")]
+    if not ok:
+        return None
+    return min(ok, key=lambda r: ((num(r, "aisles_completed") or 0) / max(num(r, "aisles") or 1, 1),
+                                  -(num(r, "collisions") or 0), -(num(r, "interventions.count") or 0)))
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--per-profile", type=int, metavar="K", help="run the first K fields of each profile (default: all 200)")
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--out", type=Path, default=Path("sweep-real_fields"))
+    p.add_argument("--tree", type=Path, default=TREE)
+    p.add_argument("--plot-worst", type=Path, metavar="PNG", help="draw the worst run (rowpilot sim --plot)")
+    args = p.parse_args()
+    seeds = chosen_seeds(args.per_profile)
+    spec = write_spec(args.out, seeds, args.tree)
+    load_before = os.getloadavg()
+    start = time.monotonic()
+    cmd = [sys.executable, "-m", "rowpilot", "sweep", str(spec), "--workers", str(args.workers), "--out", str(args.out),
+           "--dashboard", "none", "--resume"]
+    print("$", " ".join(cmd), flush=True)
+    subprocess.run(cmd, check=False)
+    wall = time.monotonic() - start
+    load_after = os.getloadavg()
+    with open(args.out / "runs.csv", newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    print(f"\n{len(rows)} runs (seeds {seeds[0]}..{seeds[-1]}, {len(seeds)} fields), {wall / 60:.1f} min wall; "
+          f"load average {load_before[0]:.1f} before, {load_after[0]:.1f} after ({os.cpu_count()} cores)")
+    print("\ntargets:")
+    for what, figure, met in targets(rows):
+        print(f"  {'PASS' if met else 'FAIL'}  {what}: {figure}")
+    w = worst(rows)
+    if w is not None:
+        n = int(w["seed"])
+        field = args.out / f"realistic-{n}.yaml"
+        sim = (f"rowpilot sim {field} --tree {args.tree} --seed {n} --duration {float(w['duration']):g} --operator 60")
+        print(f"\nworst run: seed {n} ({w['group']}): {w.get('aisles_completed')}/{w.get('aisles')} aisles, "
+              f"{w.get('collisions')} contacts, {w.get('interventions.count')} calls for help\n"
+              f"  rowpilot field generate {SPEC} --seed {n} -o {field} && {sim}")
+        if args.plot_worst:
+            subprocess.run([sys.executable, "-m", "rowpilot", "field", "generate", str(SPEC), "--seed", str(n), "-o",
+                            str(field)], check=True)
+            subprocess.run([sys.executable, "-m", "rowpilot", *sim.split()[1:], "--plot", str(args.plot_worst), "--quiet"],
+                           check=True)
+            print(f"  drew {args.plot_worst}")
+
+
+if __name__ == "__main__":
+    main()
