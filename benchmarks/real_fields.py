@@ -62,7 +62,8 @@ def write_spec(out: Path, seeds: list[int], tree: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "spec.yaml"
     path.write_text(f"name: real_fields\nfields: [{{generate: {SPEC}, seeds: [{', '.join(map(str, seeds))}]}}]\n"
-                    f"trees: [{tree.resolve()}]\nseeds: field\nduration: field\noperator: 60\n", encoding="utf-8")
+                    f"trees: [{tree.resolve()}]\nseeds: field\nduration: field\noperator: 60\nuntil_done: true\n",
+                    encoding="utf-8")
     return path
 
 

@@ -11,3 +11,4 @@ trees: [../trees/field_mission.yaml]
 seeds: field          # each field's own seed
 duration: field       # each field's own: 8 s per metre of aisle, 60 s per aisle and 300 s more
 operator: 60
+until_done: true     # a run ends once every aisle is done and the robot has stood for 10 s

@@ -97,6 +97,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--operator", type=float, metavar="SECONDS",
                    help="a simulated operator answers each call for help after SECONDS of simulated time: takes away "
                         "the obstacle nearest the robot's path, or puts the robot back in its aisle, then presses 'resolved'")
+    p.add_argument("--until-done", action="store_true",
+                   help="end the run early once every aisle is completed and the robot has stood still for 10 s")
     add_on_help_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
@@ -197,7 +199,9 @@ def _run(args: argparse.Namespace) -> int:
 
             result = LiveView(sim, speed=args.speed).run(duration)
         else:
-            result = sim.run(duration)
+            from rowpilot.app.sessions.until_done import UntilDone
+
+            result = sim.run(duration, on_tick=UntilDone() if args.until_done else None)
         sim.close()
     finally:
         for fh in files:

@@ -65,6 +65,7 @@ def sweep_schema() -> dict[str, Any]:
                  "properties": {"from": _SEED, "to": _SEED}, "description": "from..to, both included"},
                 {"const": "field", "description": "each generated field's own seed (0 for a field file)"},
             ], "description": "rowpilot sim --seed values"},
+            "until_done": {"type": "boolean", "description": "rowpilot sim --until-done: a run ends once the field is done"},
             "operator": {"type": "number", "minimum": 0,
                          "description": "rowpilot sim --operator: seconds before a simulated operator answers a call for help"},
             "duration": {"oneOf": [{"type": "number", "exclusiveMinimum": 0}, {"const": "field"}],

@@ -10,6 +10,7 @@
     seeds: {from: 0, to: 4}     # or a list: [0, 1, 7]; 'to' is included; or 'field': each generated
                                 #   field's own seed (0 for a field file), one run per field
     operator: 60                # optional: sim --operator (answers each call for help after 60 s)
+    until_done: true            # optional: sim --until-done (a run ends once the field is done)
     duration: 120               # simulated seconds per run; 'field': each field's own
     rate: 100                   # optional, control ticks per second (sim --rate)
     flags:                      # optional; absent: each field's own schedule
@@ -47,7 +48,8 @@ from rowpilot.app.sweep.overrides import INITIAL, Override, build_tree, initial_
 from rowpilot.core.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.core.yamlfile import load as load_yaml
 
-TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "operator")
+TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "operator",
+             "until_done")
 SEEDS_OF_FIELDS = "field"  # seeds: each generated field's own seed
 FIELD_SCHEDULE = "field"  # a flags entry: the field's own schedule
 MAX_RUNS = 100_000
@@ -104,6 +106,7 @@ class Run:
     operator: float | None = None  # sim --operator SECONDS
     group: str | None = None  # the summary's group: a generated field's "SPEC [profile]"; None: the field
     generated: tuple[str, int] | None = None  # (generator spec as named, seed) of a generated field
+    until_done: bool = False  # sim --until-done
 
     @property
     def flags_text(self) -> str:
@@ -128,8 +131,9 @@ class Run:
             field, tree = (os.path.relpath(os.path.join(base, p)) for p in (field, tree))
         flags = "" if self.flags is None else "".join(f" --flag {f}" for f in self.flags)
         operator = "" if self.operator is None else f" --operator {self.operator:g}"
+        done = " --until-done" if self.until_done else ""
         return (f"{first}rowpilot sim {field} --tree {tree} --seed {self.seed} --duration {self.duration:g} "
-                f"--rate {self.rate:g}{flags}{operator}")
+                f"--rate {self.rate:g}{flags}{operator}{done}")
 
 
 @dataclass
@@ -143,13 +147,16 @@ class Spec:
 
 
 def run_key(field_digest: str, tree_digest: str, seed: int, duration: float, rate: float,
-            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...], operator: float | None = None) -> str:
+            flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...], operator: float | None = None,
+            until_done: bool = False) -> str:
     """The hash that names a run's result: same inputs and project version, same result."""
     doc = {"version": __version__, "field": field_digest, "tree": tree_digest, "seed": seed,
            "duration": duration, "rate": rate, "flags": None if flags is None else list(flags),
            "overrides": [[n, v] for n, v in overrides]}
-    if operator is not None:  # (absent from the keys of runs without one, which stay as they were)
+    if operator is not None:  # (absent from the keys of runs without them, which stay as they were)
         doc["operator"] = operator
+    if until_done:
+        doc["until_done"] = True
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -419,6 +426,9 @@ def load_spec(path: str | Path) -> Spec:
             raise FileError(data.at("operator"), f"'operator' (sim --operator: seconds before a call for help is "
                             f"answered) is a number >= 0, not {operator!r}")
         operator = float(operator)
+    until_done = data.get("until_done", False)
+    if not isinstance(until_done, bool):
+        raise FileError(data.at("until_done"), f"'until_done' (sim --until-done) is true or false, not {until_done!r}")
     schedules = r.flag_schedules()
     overrides, combos = r.overrides()
     batch = data.get("batch")
@@ -474,9 +484,9 @@ def load_spec(path: str | Path) -> Spec:
                 for combo in combos:
                     values = tuple((ov.name, v) for ov, v in combo)
                     for seed in field_seeds:
-                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, operator)
+                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, operator, until_done)
                         runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td,
-                                        operator, group, generated))
+                                        operator, group, generated, until_done))
     return Spec(path, name, runs, overrides, bundles, batch)
 
 

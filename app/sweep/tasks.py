@@ -103,7 +103,12 @@ def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, O
     tree = build_tree(tree_path, {overrides[name]: value for name, value in run.overrides}, display=run.tree)
     sim = Simulation(field, tree, rate=run.rate, seed=run.seed, operator=run.operator)
     try:
-        result = sim.run(run.duration)
+        if run.until_done:
+            from rowpilot.app.sessions.until_done import UntilDone
+
+            result = sim.run(run.duration, on_tick=UntilDone())
+        else:
+            result = sim.run(run.duration)
     finally:
         sim.close()
     result["tree"] = run.tree
