@@ -296,7 +296,7 @@ def _live_step(live: LiveView, runner: Runner, robot: Robot, schedule: TickSched
         else:
             robot.safe.hold("operator")
 
-    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold, resolve=runner.resolve_help):
+    if liveview.handle_keys(live.keys(), robot.keyboard.toggle, hold, resolve=lambda: runner.resolve_help()):
         return True
     if live.due():
         live.show(_frame(runner, robot, schedule, *shutil.get_terminal_size((100, 30))))

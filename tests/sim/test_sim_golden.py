@@ -41,12 +41,15 @@ home: {aisle: 0, x: -1.0}
 lidar: {offset: [0.12, -0.03], rotation: cw, start_angle: 90, noise: 0.01, dropout: 0.02, missed: 0.01}
 """
 
-# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3.
+# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3. Issue 20 added two
+# keys to the metrics (interventions, m_per_intervention: empty and null here); without them the
+# digests are f55c5e5's exactly (b86e42a4..., 82de3e87..., 7728c522..., c1222644...), so the world, its
+# packets and every other metric are as they were.
 GOLDEN = {
-    "default.yaml": "b86e42a4f6dba38d4de9a5dfbe083b8cdce697d643655bc37a7a36a0e293a792",
-    "plants.yaml": "82de3e87560a40a92073046e132da6764e3cbc957a93e63e9e875f91266f5dbe",
-    "tank_worst.yaml": "7728c52287b036fca1a3c233e074e1c382d51d8d0b870be665e016465b63a502",
-    "offset_cw.yaml": "c1222644c07acdec38282c12794757eb3fda9ec63f5493d986bba0ceb622128a",
+    "default.yaml": "9d8e56743d86146fcb1cca344fd7ed6d1b11246f331f32522ffafc0437fae2ca",
+    "plants.yaml": "cd3bac4e1a33c3c6584dc125bc65790ff2be1632128209d57da609a72b4bbf5b",
+    "tank_worst.yaml": "6047e840d87672c16fd67e5e1bbe5485838eda0a3509dca2bbc565f76680ebf0",
+    "offset_cw.yaml": "2fd2b681cbcdc9ae71694c5e7599c0990d62ffd139f955bdfc49bf1caf9966d7",
 }
 
 # sim/fields/variants/nav_tank_worst.yaml as written when the digests were taken: acceleration
