@@ -16,7 +16,10 @@ from rowpilot.core.wire import lidar_decoder
 from rowpilot.core.wire import rplidar as rp
 from rowpilot.core.wire.lidar_ascii import encode
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
+
+pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
 
 def collect(source, decoder, seconds: float) -> list[tuple[int, int]]:
