@@ -42,16 +42,18 @@ nav:
       - Run on hardware: tutorials/hardware.md
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
+      - "Real fields: curved rows, any start, calls for help": real-fields.md
   - Reference:
       - Commands: reference/commands.md
       - The tree language: reference/tree-language.md
       - Leaves: reference/leaves.md
       - Blackboard keys: reference/keys.md
       - Field files: reference/field-files.md
+      - "Field files: real-field keys": field-keys-additions.md
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, field-mission.md, real-fields.md, mujoco.md, testing-missions.md) join
+  # Other pages (safety.md, field-mission.md, mujoco.md, testing-missions.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

@@ -30,8 +30,8 @@ from rowpilot.core.capture import CaptureReader
 from rowpilot.core.values import Help
 from rowpilot.sim.field import load_field
 
-from .monitor.groot2_client import Groot2Client
-from .monitor.test_btcpp import free_port
+from tests.support.groot2_client import Groot2Client
+from tests.support.ports import free_port
 
 TREE = Path(__file__).resolve().parents[1] / "data" / "trees" / "help_when_blocked.yaml"
 

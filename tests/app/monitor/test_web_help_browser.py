@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from .test_btcpp import free_port
+from tests.support.ports import free_port
 from .test_web_browser import CHROMIUM, browser  # noqa: F401  (the module's browser fixture)
 
 pytestmark = pytest.mark.slow

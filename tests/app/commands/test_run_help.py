@@ -10,7 +10,8 @@ from rowpilot.app.cli import main
 from rowpilot.core.capture import CaptureReader
 from rowpilot.hardware.emulators import AsciiLidarDevice, ServoBridgeDevice, SpinningScan
 
-from .conftest import wait_until, wall
+from tests.support.devices import wall
+from tests.support.waiting import wait_until
 
 pytestmark = pytest.mark.wallclock
 
