@@ -14,7 +14,9 @@ each target (docs/real-fields.md) with its figure and PASS or FAIL:
 - aisles completed >= 99.5 %, pooled per profile;
 - no contact, no run leaving the field;
 - the interior cross-track RMS of every run <= 3 cm (<= 5 cm with curved rows);
-- metres driven per call for help >= 5,000, pooled over all runs.
+- metres driven per call for help >= 5,000, pooled over all runs;
+- no silent stop: no run ends with aisles left undone and no call for help standing (a robot that
+  stands still without a word is the failure the calls for help are there to prevent).
 
 and the worst run's ``rowpilot sim`` command (with ``--plot-worst``, its plot).
 It asserts nothing; tests/sim/test_real_fields_targets.py holds the targets
@@ -61,7 +63,8 @@ def chosen_seeds(per_profile: int | None) -> list[int]:
 def write_spec(out: Path, seeds: list[int], tree: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "spec.yaml"
-    path.write_text(f"name: real_fields\nfields: [{{generate: {SPEC}, seeds: [{', '.join(map(str, seeds))}]}}]\n"
+    gen = os.path.relpath(SPEC, out.resolve())  # relative: the summary names the spec as the sweep's spec does
+    path.write_text(f"name: real_fields\nfields: [{{generate: {gen}, seeds: [{', '.join(map(str, seeds))}]}}]\n"
                     f"trees: [{tree.resolve()}]\nseeds: field\nduration: field\noperator: 60\nuntil_done: true\n",
                     encoding="utf-8")
     return path
@@ -82,7 +85,7 @@ def targets(rows: list[dict]) -> list[tuple[str, str, bool]]:
     profiles = sorted({r["group"] for r in ok})
     for group in profiles:
         mine = [r for r in ok if r["group"] == group]
-        done = sum(num(r, "aisles_completed") or 0 for r in mine)
+        done = sum(num(r, "aisles_covered") or 0 for r in mine)
         total = sum(num(r, "aisles") or 0 for r in mine)
         pct = 100.0 * done / total if total else 0.0
         out.append((f"{group}: aisles completed", f"{pct:.2f} % ({done:.0f}/{total:.0f})", pct >= AISLES_PCT))
@@ -100,6 +103,11 @@ def targets(rows: list[dict]) -> list[tuple[str, str, bool]]:
     per = distance / calls if calls else float("inf")
     out.append(("all: metres per call for help", f"{per:,.0f} m ({distance:,.0f} m, {calls:.0f} calls)",
                 per >= M_PER_CALL))
+    # A run that ended with aisles left and no call standing stopped without a word.
+    silent = [r["seed"] for r in ok if (num(r, "aisles_covered") or 0) < (num(r, "aisles") or 0)
+              and num(r, "interventions.resolved_s.null") in (None, 0.0)]
+    out.append(("all: silent stops (aisles left, no call standing at the end)",
+                f"{len(silent)}" + (f" (seeds {', '.join(silent)})" if silent else ""), not silent))
     failed = len(rows) - len(ok)
     out.append(("all: runs that raised", f"{failed}", failed == 0))
     return out
@@ -109,7 +117,7 @@ def worst(rows: list[dict]) -> dict | None:
     ok = [r for r in rows if not r.get("error")]
     if not ok:
         return None
-    return min(ok, key=lambda r: ((num(r, "aisles_completed") or 0) / max(num(r, "aisles") or 1, 1),
+    return min(ok, key=lambda r: ((num(r, "aisles_covered") or 0) / max(num(r, "aisles") or 1, 1),
                                   -(num(r, "collisions") or 0), -(num(r, "interventions.count") or 0)))
 
 
@@ -142,8 +150,9 @@ def main() -> None:
     if w is not None:
         n = int(w["seed"])
         field = args.out / f"realistic-{n}.yaml"
-        sim = (f"rowpilot sim {field} --tree {args.tree} --seed {n} --duration {float(w['duration']):g} --operator 60")
-        print(f"\nworst run: seed {n} ({w['group']}): {w.get('aisles_completed')}/{w.get('aisles')} aisles, "
+        sim = (f"rowpilot sim {field} --tree {args.tree} --seed {n} --duration {float(w['duration']):g} --operator 60 "
+               "--until-done")
+        print(f"\nworst run: seed {n} ({w['group']}): {w.get('aisles_covered')}/{w.get('aisles')} aisles, "
               f"{w.get('collisions')} contacts, {w.get('interventions.count')} calls for help\n"
               f"  rowpilot field generate {SPEC} --seed {n} -o {field} && {sim}")
         if args.plot_worst:

@@ -412,6 +412,7 @@ class Metrics:
             "ticks": self.ticks,
             "aisles": f.bed_count - 1,
             "aisles_completed": len(self.aisles_completed),
+            "aisles_covered": len({a["aisle"] for a in self.aisles_completed}),  # distinct aisles among them
             "aisle_runs": self.aisles_completed,
             "headland_turns_attempted": len(self.turns),
             "headland_turns_completed": turns_done,

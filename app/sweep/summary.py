@@ -3,7 +3,7 @@
 | column | what |
 |---|---|
 | runs | runs in the group; ``(n failed)`` when some raised (their rows hold the error) |
-| aisles % | aisles completed over aisles in the field, all runs pooled |
+| aisles % | aisles completed (each aisle once: ``aisles_covered``) over aisles in the field, all runs pooled |
 | contacts | runs with a collision / runs, and collisions in all |
 | left field | runs that left the field / runs |
 | cross-track RMS cm | the interior cross-track RMS: median over runs (worst run) |
@@ -48,6 +48,12 @@ def group_key(row: dict[str, Any], override_names: list[str], several_flags: boo
             *(row.get(n) for n in override_names))
 
 
+def _covered(row: dict[str, Any]) -> float:
+    """The distinct aisles a run completed (``aisles_covered``; rows written before it: ``aisles_completed``)."""
+    v = _num(row, "aisles_covered")
+    return v if v is not None else (_num(row, "aisles_completed") or 0.0)
+
+
 def _generator(row: dict[str, Any]) -> str | None:
     """The generator spec a row's field was drawn from (its group "SPEC [profile]"), or None for a field file."""
     group = row.get("group") or ""
@@ -76,7 +82,7 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         ok = [r for r in members if not r.get("error")]
         failed = len(members) - len(ok)
         aisles = sum(_num(r, "aisles") or 0 for r in ok)
-        completed = sum(_num(r, "aisles_completed") or 0 for r in ok)
+        completed = sum(_covered(r) for r in ok)
         contact_runs = sum(1 for r in ok if (_num(r, "collisions") or 0) > 0)
         contacts = int(sum(_num(r, "collisions") or 0 for r in ok))
         left = sum(1 for r in ok if _num(r, "left_field.t") is not None)

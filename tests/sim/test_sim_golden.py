@@ -41,15 +41,15 @@ home: {aisle: 0, x: -1.0}
 lidar: {offset: [0.12, -0.03], rotation: cw, start_angle: 90, noise: 0.01, dropout: 0.02, missed: 0.01}
 """
 
-# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3. Issue 20 added two
-# keys to the metrics (interventions, m_per_intervention: empty and null here); without them the
+# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3. Issue 20 added three
+# keys to the metrics (interventions, m_per_intervention, aisles_covered: [], null, 0 here); without them the
 # digests are f55c5e5's exactly (b86e42a4..., 82de3e87..., 7728c522..., c1222644...), so the world, its
 # packets and every other metric are as they were.
 GOLDEN = {
-    "default.yaml": "9d8e56743d86146fcb1cca344fd7ed6d1b11246f331f32522ffafc0437fae2ca",
-    "plants.yaml": "cd3bac4e1a33c3c6584dc125bc65790ff2be1632128209d57da609a72b4bbf5b",
-    "tank_worst.yaml": "6047e840d87672c16fd67e5e1bbe5485838eda0a3509dca2bbc565f76680ebf0",
-    "offset_cw.yaml": "2fd2b681cbcdc9ae71694c5e7599c0990d62ffd139f955bdfc49bf1caf9966d7",
+    "default.yaml": "01032cdcff8e08139af1d73a6fec65f55ea91ce5addbf531499dd24c745900c4",
+    "plants.yaml": "3b4ea5bbb81daafe0fcb22c950eb7dacc4e1e5678729bb0c5f192a3d0c58ea47",
+    "tank_worst.yaml": "710dd3a54102c6e4b3f55bc04f3ae83e6844e9358100086f579eb62d30de066d",
+    "offset_cw.yaml": "a51acb8e2ce3a30d60330c98e701375709e1f97c427b2b2a0879b315fd401899",
 }
 
 # sim/fields/variants/nav_tank_worst.yaml as written when the digests were taken: acceleration
