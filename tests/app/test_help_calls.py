@@ -110,6 +110,7 @@ def test_when_nothing_blocks_the_operator_puts_the_robot_back_in_the_middle_of_i
     assert sim.world.pose == pytest.approx((2.0, 0.0, math.pi))
 
 
+@pytest.mark.slow  # rowpilot sim (and replay) as commands
 def test_on_help_runs_its_command_once_per_call_with_the_call_in_its_environment(tmp_path) -> None:
     out = tmp_path / "calls.txt"
     cmd = f'echo "$ROWPILOT_HELP_REASON|$ROWPILOT_HELP_X|$ROWPILOT_HELP_AISLE|$ROWPILOT_HELP_TIME" >> {out}'
@@ -128,6 +129,7 @@ def test_on_help_runs_its_command_once_per_call_with_the_call_in_its_environment
         assert float(t) == pytest.approx(call["t"], abs=0.02)
 
 
+@pytest.mark.wallclock  # threads and sockets
 def test_on_help_never_holds_the_tick_and_a_failing_command_is_reported(tmp_path) -> None:
     err = io.StringIO()
     run = OnHelpCommand("sleep 0.3; exit 3", err=err)
@@ -159,6 +161,7 @@ def test_help_watch_reports_each_call_once_and_its_end() -> None:
     assert events == [None, RAISED, None, None, CLEARED, None, RAISED] and seen == [call, call]
 
 
+@pytest.mark.slow  # rowpilot sim (and replay) as commands
 def test_the_capture_holds_the_call_and_the_press_and_replays_to_the_same_trace(tmp_path) -> None:
     capture, trace, again = tmp_path / "c.jsonl", tmp_path / "t.jsonl", tmp_path / "t2.jsonl"
     field = field_file(tmp_path)
@@ -193,6 +196,7 @@ def test_the_live_view_shows_the_call_and_r_answers_it(tmp_path) -> None:
     assert liveview.handle_keys("R", lambda f: None, lambda: None, resolve=lambda: None) is False
 
 
+@pytest.mark.wallclock  # threads and sockets
 def test_the_web_page_state_carries_the_call_and_resolved_with_the_token_answers_it(tmp_path) -> None:
     sim = Simulation(load_field(field_file(tmp_path)), TREE)
     port = free_port()
@@ -221,6 +225,7 @@ def test_the_web_page_state_carries_the_call_and_resolved_with_the_token_answers
         monitors.close()
 
 
+@pytest.mark.wallclock  # threads and sockets
 def test_groot2s_blackboard_shows_the_call(tmp_path) -> None:
     sim = Simulation(load_field(field_file(tmp_path)), TREE)
     port = free_port()

@@ -117,6 +117,7 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "rowpilot", *args], capture_output=True, text=True, timeout=120, cwd=cwd)
 
 
+@pytest.mark.slow  # three commands
 def test_rowpilot_field_generate_writes_the_field_a_sim_can_run(tmp_path: Path) -> None:
     out = tmp_path / "f.yaml"
     r = run_cli("field", "generate", str(SHIPPED_SPEC), "--seed", "5", "-o", str(out))

@@ -20,7 +20,7 @@ import pytest
 from tests.support.ports import free_port
 from .test_web_browser import CHROMIUM, browser  # noqa: F401  (the module's browser fixture)
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.wallclock]
 
 TREE = Path(__file__).resolve().parents[2] / "data" / "trees" / "help_when_blocked.yaml"
 FIELD = """

@@ -5,6 +5,8 @@ from __future__ import annotations
 import textwrap
 from types import SimpleNamespace
 
+import pytest
+
 from rowpilot.app.sessions.sim import Simulation
 from rowpilot.app.sessions.until_done import REST_S, UntilDone
 from rowpilot.core import keys
@@ -21,6 +23,7 @@ home: {aisle: 0, x: -1.0}
 """
 
 
+@pytest.mark.slow  # a whole field mission
 def test_the_field_mission_on_a_small_field_ends_soon_after_its_last_aisle(tmp_path) -> None:
     path = tmp_path / "small.yaml"
     path.write_text(textwrap.dedent(SMALL).lstrip())
