@@ -1,0 +1,96 @@
+"""The field mission in real fields (issue 20's tests): blockages passed or ending in a call for help, any start.
+
+- a permanent crate in the headland lane with room only on one side is passed;
+- a pallet that leaves no room: the robot stands still with the motors stopped and calls for help
+  (``/mission/help``) within 60 s of simulated time; with ``--operator 60`` the run finishes every
+  aisle;
+- started in the right-most aisle (or a middle one) it picks every aisle;
+- ``--on-help`` runs its command once per call (the field mission, not a test tree).
+
+The fields are in tests/data/fields/. Each run ends once the field is done (``--until-done``).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rowpilot.app.sessions.sim import STOP, Simulation
+from rowpilot.app.sessions.until_done import UntilDone
+from rowpilot.core import keys
+from rowpilot.sim.field import load_field
+from rowpilot.trees import FIELD_MISSION
+
+pytestmark = pytest.mark.slow
+
+FIELDS = Path(__file__).resolve().parents[1] / "data" / "fields"
+HELP_WITHIN_S = 60.0
+
+
+def run(name: str, operator: float | None = None, seed: int = 0) -> tuple[Simulation, dict]:
+    field = load_field(FIELDS / f"{name}.yaml")
+    sim = Simulation(field, FIELD_MISSION, seed=seed, operator=operator)
+    result = sim.run(field.duration or 900.0, on_tick=UntilDone())
+    sim.close()
+    return sim, result
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_crate_with_room_on_one_side_only_is_passed(seed: int) -> None:
+    _, r = run("crate_one_side", seed=seed)
+    assert r["aisles_covered"] == r["aisles"] == 6
+    assert r["collisions"] == 0 and r["left_field"] is None
+    assert r["interventions"] == []  # passable: no call for help
+
+
+def test_a_pallet_that_leaves_no_room_ends_in_a_call_for_help_with_the_motors_stopped() -> None:
+    field = load_field(FIELDS / "crate_no_room.yaml")
+    sim = Simulation(field, FIELD_MISSION, seed=0)
+    blocked_at = None
+    calls = []
+    for _ in range(int(field.duration * sim.rate)):
+        sim.step()
+        x, y, _ = sim.world.pose
+        # when the robot first stands within 0.5 m of the pallet
+        if blocked_at is None and sim.world.clearance < 0.5 and 10.0 < x:
+            blocked_at = sim.world.time
+        call = sim.runner.get(keys.HELP)
+        if call is not None:
+            calls.append(call)
+            break
+    sim.close()
+    assert blocked_at is not None and calls, "no call for help"
+    assert calls[0].since - blocked_at <= HELP_WITHIN_S
+    assert tuple(sim.runner.get(keys.MOTORS)) == (STOP, STOP)
+    assert calls[0].reason and calls[0].aisle is not None
+
+
+def test_with_the_operator_the_blocked_field_is_finished() -> None:
+    _, r = run("crate_no_room", operator=60.0)
+    assert r["aisles_covered"] == r["aisles"] == 6
+    assert r["collisions"] == 0 and r["left_field"] is None
+    assert len(r["interventions"]) == 1 and r["operator"][0]["action"] == "removed"
+    assert r["interventions"][0]["resolved_s"] == pytest.approx(60.0, abs=1.0)
+
+
+@pytest.mark.parametrize("name", ["start_right_most", "start_middle"])
+def test_from_any_start_aisle_every_aisle_is_picked(name: str) -> None:
+    _, r = run(name)
+    assert r["aisles_covered"] == r["aisles"] == 6
+    assert r["collisions"] == 0 and r["left_field"] is None and r["interventions"] == []
+
+
+def test_on_help_runs_once_per_call_of_the_field_mission(tmp_path: Path) -> None:
+    out, metrics = tmp_path / "calls.txt", tmp_path / "m.json"
+    r = subprocess.run([sys.executable, "-m", "rowpilot", "sim", str(FIELDS / "crate_no_room.yaml"), "--operator", "60",
+                        "--until-done", "--on-help", f'echo "$ROWPILOT_HELP_REASON|$ROWPILOT_HELP_AISLE" >> {out}',
+                        "--metrics", str(metrics), "--quiet"], capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    calls = json.loads(metrics.read_text())["interventions"]
+    lines = out.read_text().splitlines()
+    assert len(lines) == len(calls) >= 1
+    assert lines[0].split("|")[0] == calls[0]["reason"]
