@@ -21,6 +21,8 @@ from typing import Any
 from rowpilot.app.commands import UsageError
 from rowpilot.app.flag_schedule import flag_window
 from rowpilot.app.help_calls import add_on_help_argument
+from rowpilot.app.loggers import attach as transition_log
+from rowpilot.app.testing import coverage
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -102,6 +104,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_on_help_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
+    transition_log.add_arguments(p)
+    coverage.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -185,6 +189,10 @@ def _run(args: argparse.Namespace) -> int:
             on_help = OnHelpCommand(args.on_help)
             sim.help.listeners.append(on_help)
             files.append(on_help)
+        visitor = coverage.attach(sim.runner, tree) if coverage.wanted(args) else None
+        logs = transition_log.attach(args, sim.runner, sim.clock)
+        if logs is not None:
+            files.append(logs)
         monitor.watch(args, sim.runner, tree_path, files)
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
@@ -227,7 +235,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s "
               f"at {args.rate:g} Hz, seed {args.seed}", file=report)
         print(summary_text(result), file=report)
-        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot)):
+        for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot),
+                           ("transitions", args.btlog), ("log", args.log)):
             if path is not None and str(path) != "-":
                 print(f"  wrote {what} {path}", file=report)
+    if visitor is not None:
+        counts = coverage.Coverage()
+        counts.add_run(tree_path, visitor, sim.runner.root)
+        return coverage.finish(args, counts, report)
     return 0
