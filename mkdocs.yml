@@ -44,9 +44,11 @@ nav:
       - Watch from a phone or Groot2: tutorials/watch.md
       - Test a mission: testing-missions.md
       - "Real fields: curved rows, any start, calls for help": real-fields.md
+  - The field mission as a tree: field-mission.md
   - Reference:
       - Commands: reference/commands.md
       - The tree language: reference/tree-language.md
+      - "The tree language: issue 19's additions": tree-language-additions.md
       - Leaves: reference/leaves.md
       - Blackboard keys: reference/keys.md
       - Field files: reference/field-files.md
@@ -54,7 +56,7 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, field-mission.md, mujoco.md) join
+  # Other pages (safety.md, mujoco.md) join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

@@ -7,8 +7,10 @@ The README's key table is generated from :data:`KEYS`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import NewType
+from dataclasses import dataclass, replace
+from typing import Any, NewType
+
+from rowpilot.core.values import FlagName
 
 #: A parameter that names a blackboard key (checked and remapped by the loader).
 KeyName = NewType("KeyName", str)
@@ -20,15 +22,21 @@ class Key:
     type: str  # what the value is, for the docs
     doc: str
     values: tuple | None = None  # the only values a state key may hold (tree files are checked against them)
+    #: what a tree file's ``initial:`` value must be, beyond a scalar's type (``list[FlagName]``)
+    annotation: Any = None
+    #: changes nearly every tick (with the scan, the motion): a change of it alone is no news to a display
+    noisy: bool = False
 
     @property
-    def scalar(self) -> type | None:
-        """The Python type of a scalar key (int, float, bool, str), for checking tree files' ``initial:``."""
+    def scalar(self) -> Any:
+        """What a tree file's ``initial:`` value must be (int, float, bool, str, or :attr:`annotation`)."""
+        if self.annotation is not None:
+            return self.annotation
         return {"int": int, "float": float, "bool": bool, "str": str}.get(self.type)
 
 
-def _k(name: str, type_: str, doc: str, values: tuple | None = None) -> str:
-    KEYS[name] = Key(name, type_, doc, values)
+def _k(name: str, type_: str, doc: str, values: tuple | None = None, annotation: Any = None) -> str:
+    KEYS[name] = Key(name, type_, doc, values, annotation)
     return name
 
 
@@ -71,14 +79,20 @@ HEADLAND_ELAPSED = _k("/headland/elapsed", "float", "opt-in headland mission: se
 # The field mission (trees/field_mission.yaml): scan points, plant lines, headland turns, obstacles
 SCAN_POINTS = _k("/scan/points", "numpy float64[2, n]", "field mission: fresh LIDAR points in the robot frame, m (x ahead, y left), de-skewed")
 SCAN_TIME = _k("/scan/time", "float", "field mission: clock time /scan/points was computed at")
-ROW_FIT = _k("/rows/fit", "RowFit", "field mission: the plant lines either side fitted from the scan (rows.py)")
+ROW_LINES = _k("/rows/lines", "PlantLines(direction, lines, time, found)", "field mission: every plant line of the "
+               "last scan (the one finder, estimation/plantlines.py): their direction in the robot frame and each line's "
+               "offset, points and extent, m")
+ROW_FIT = _k("/rows/fit", "AisleFit", "field mission: the aisle's plant line either side of the robot, from /rows/lines (rows.py)")
 FIELD_STATE = _k("/field/state", "str", "field mission: FOLLOW, TURN or END", ("FOLLOW", "TURN", "END"))
 FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in the field, 0 = find the last from the scan")
+FIELD_LANE = _k("/field/lane", "float", "field mission parameter: m from the bed ends to the middle of the headland lane a turn drives along")
 FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
-TURN_POSE = _k("/turn/pose", "tuple[float, float, float]", "field mission: pose in the headland frame (along, across m, heading rad)")
+TURN_POSE = _k("/turn/pose", "HeadlandPose(s, c, psi)", "field mission: the robot in the headland frame: s m out of the bed ends, c m left of the aisle left, heading psi rad")
+TURN_MAP = _k("/turn/map", "HeadlandMap(side, width, lines, target, found, last, started)", "field mission: what the headland turn knows of the field: the side it turns to, the plant lines across, the next aisle's middle (estimation/headland.py)")
+TURN_LANE = _k("/turn/lane", "float", "field mission: m from the bed ends the headland turn drives along now (the usual lane, or a detour past an obstacle)")
 OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
 
@@ -86,6 +100,8 @@ OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion as
 POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")
 POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "what the localiser measured of the field: aisle width, pitch, bed ends' x (None until seen)")
 POSE_AISLE = _k("/pose/aisle", "int", "the nearest aisle by the pose estimate: 0 the start aisle, counting to the right")
+GO_HOME_FLAGS = _k("/go_home/flags", "list[str]", "field GoHome: the flags that send the robot home (any one raised), "
+                   "declared once in the tree's initial:", annotation=list[FlagName])
 HOME_X = _k("/go_home/home_x", "float", "where home is: m along the rows from the start pose (an operator's figure; rowpilot sim passes the field's)")
 HOME_AISLE = _k("/go_home/home_aisle", "int", "where home is: aisles to the right of the start aisle")
 GO_HOME_PHASE = _k("/go_home/phase", "str", "field GoHome: IDLE, OUT (to home), AT_HOME (waiting while the flag is raised) or BACK",
@@ -104,6 +120,14 @@ HELP_RESOLVED = _k("/mission/help_resolved", "bool",
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")
 LINK_DOWN = _k("/faults/link_down", "bool", "fault: a LIDAR, motor or flag port failed, or the flag controller went quiet")
 TREE_FAILED = _k("/faults/tree_failed", "bool", "fault: no module ran this tick, or the last tick's root failed or did not tick MotorsOut")
+
+
+#: Keys that change nearly every tick: ``replay --render --changed`` does not count a change of them as news.
+NOISY = (LIDAR_TABLE, READINGS, LIDAR_ACCEPTED, LIDAR_DROPPED, LIDAR_BYTES_DROPPED, LIDAR_LAST_PACKET, LIDAR_STAMPS,
+         GOALS, MOTORS_RAW, GO_HOME_COUNTER, HEADLAND_ELAPSED, SCAN_POINTS, SCAN_TIME, ROW_LINES, ROW_FIT, TURN_POSE,
+         TURN_MAP, OBSTACLE_AHEAD, POSE, POSE_LATTICE)
+for _name in NOISY:
+    KEYS[_name] = replace(KEYS[_name], noisy=True)
 
 
 def describe(name: str) -> Key:

@@ -1,19 +1,19 @@
 # GoHome's phases in order, in under a second of wall time: a stand-in for
-# HeadlandTurn (by leaf type, so it survives renames) declares the field
-# finished at the first tick, as a turn that finds no next aisle does, so
-# Picking stands at END instead of driving on; basketFull then sends the
-# robot home from aisle 0 (1.5 m behind it), it waits there while the flag
-# is raised, and comes back to where it left.
-scenario: GoHome goes IDLE, OUT, AT_HOME, BACK, IDLE (HeadlandTurn stood in for)
+# the headland turn (its subtree, by name) declares the field finished at the
+# first tick, as a turn that finds no next aisle does, so Picking stands at
+# END instead of driving on; basketFull then sends the robot home from aisle
+# 0 (1.5 m behind it), it waits there while the flag is raised, and comes
+# back to where it left.
+scenario: GoHome goes IDLE, OUT, AT_HOME, BACK, IDLE (the headland turn stood in for)
 tree: ../../trees/field_mission.yaml
 world: {field: ../../sim/fields/default.yaml, seed: 0}
 initial:
-  field/state: TURN        # as if an aisle had just ended: Picking runs HeadlandTurn at once
+  field/state: TURN        # as if an aisle had just ended: Picking runs the headland turn at once
   turn/phase: START
 stand_ins:
-  - type: HeadlandTurn
-    returns: FAILURE       # no next aisle ...
-    writes: {turn/phase: END}   # ... as HeadlandTurn says at the field's end
+  - node: Headland turn
+    returns: SUCCESS       # over at once ...
+    writes: {turn/phase: END}   # ... at the field's end, as the turn says when no next aisle is seen
 flags: [basketFull@1-13]
 duration: 24 s
 expect:
