@@ -100,17 +100,17 @@ class SetGoals(Leaf):
 
     Args:
         turning: turning goal, -1..1 (positive = left).
-        forward: forward goal, 0..1.
+        forward: forward goal, -1..1 (negative reverses: the field mission's back off; the original asks 0..1).
     """
 
     INPUT_PORTS: dict[str, PortInformation] = {}
-    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1 (positive left), forward 0..1")}
+    OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1 (positive left), forward -1..1")}
     WIRING = {"goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, turning: float = 0.0, forward: float = 0.0) -> None:
         super().__init__(name)
-        if not -1.0 <= turning <= 1.0 or not 0.0 <= forward <= 1.0:
-            raise ValueError("turning must be in -1..1 and forward in 0..1")
+        if not -1.0 <= turning <= 1.0 or not -1.0 <= forward <= 1.0:
+            raise ValueError("turning and forward must be in -1..1")
         self.goals = Goals(float(turning), float(forward))
 
     def update(self) -> Status:

@@ -38,7 +38,7 @@ from rowpilot.estimation.plantlines import AisleFit, PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import HEADING_GAIN, LATERAL_GAIN, MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate, steer_rate
 
-__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EnterAisle"]
+__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EnterAisle", "TurnBack", "OuterStart"]
 
 #: The forward goal along the headland and into an aisle.
 CRUISE = 0.8
@@ -78,9 +78,13 @@ class TrackHeadland(Leaf):
     last tick and, at each new scan, corrected by its plant lines, and the
     next aisle planned from the map (estimation/headland.py).
 
+    A ``back`` written (TurnBack's: the field's end on this side) turns the
+    frame to the other side, past that many aisles, and is cleared.
+
     Reads: ``phase``, ``fit``, ``lines``, ``goals``, ``next_turn``, ``lane``
-    (where the frame starts when no line is left beside), the clock bound as
-    ``clock``. Writes: ``pose``, ``map``. Returns: SUCCESS.
+    (where the frame starts when no line is left beside), ``back``, the clock
+    bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
+    applied). Returns: SUCCESS.
     """
 
     INPUT_PORTS = {
@@ -91,9 +95,12 @@ class TrackHeadland(Leaf):
         "next_turn": PortInformation(int, description="the side to turn to: +1 right, -1 left"),
         "lane": PortInformation(float, description="m from the bed ends to the middle of the headland lane"),
     }
-    OUTPUT_PORTS = {"pose": _POSE, "map": _MAP}
+    OUTPUT_PORTS = {"pose": _POSE, "map": _MAP,
+                    "back": PortInformation(int, description="turn to the other side past this many aisles "
+                                                             "(TurnBack's); cleared once applied")}
     WIRING = {"phase": keys.TURN_PHASE, "fit": keys.ROW_FIT, "lines": keys.ROW_LINES, "goals": keys.GOALS,
-              "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "pose": keys.TURN_POSE, "map": keys.TURN_MAP}
+              "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "pose": keys.TURN_POSE, "map": keys.TURN_MAP,
+              "back": keys.TURN_BACK}
 
     def __init__(self, name: str | None = None, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Track headland")
@@ -116,6 +123,11 @@ class TrackHeadland(Leaf):
         elif self._last is not None:
             frame.predict(_get(self, "goals", _STOP), min(max(now - self._last, 0.0), 0.2))
         self._last = now
+        back = _get(self, "back", None)
+        if back is not None:
+            frame.turn_back(back, now)
+            bb.back = None
+            bb.map = frame.map
         found = _get(self, "lines", None)
         if found is not None and found.time != self._scan:
             self._scan = found.time
@@ -467,3 +479,84 @@ class EnterAisle(Leaf):
         if abs(fit.heading) > 0.5 or abs(fit.middle() or 0.0) > 0.5 * (fit.left - fit.right):
             return None  # not the aisle ahead, or not one the robot is in front of
         return fit
+
+
+class TurnBack(Leaf):
+    """Turn back along the headland for the aisles the other side of the start aisle.
+
+    The field's end was found on the side the robot first turned to (it
+    started in a middle or an outer aisle): every aisle from the start aisle
+    to here is done, so the next is the one beyond the start aisle on the
+    other side. Asks TrackHeadland (``back``) to turn its frame to the other
+    side past the aisles done but the one just ended, and flips
+    ``next_turn`` (the sweep goes the other way now: the turns after the
+    next alternate from the other side). Once a mission: ``turned_back``.
+
+    Reads: ``done`` (aisles driven to their end), ``turned_back``.
+    Writes: ``back``, ``next_turn``, ``turned_back``.
+    Returns: FAILURE when it has turned back before (the field's end on both
+    sides: the field is done), else SUCCESS.
+    """
+
+    INPUT_PORTS = {"done": PortInformation(int, description="aisles driven to their end")}
+    OUTPUT_PORTS = {"back": PortInformation(int, description="aisles the turn passes over on the other side"),
+                    "next_turn": PortInformation(int, description="the turn at the next row end, flipped"),
+                    "turned_back": PortInformation(bool, description="the robot turned back once")}
+    WIRING = {"done": keys.AISLES_DONE, "back": keys.TURN_BACK, "next_turn": keys.NEXT_TURN,
+              "turned_back": keys.TURNED_BACK}
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name or "Turn back")
+
+    def update(self) -> Status:
+        bb = self.bb
+        if _get(self, "turned_back", False):
+            self.feedback_message = "turned back before: the field's end on both sides"
+            return FAILURE
+        skip = max(0, int(_get(self, "done", 1)) - 1)
+        bb.back = skip
+        bb.next_turn = -bb.next_turn
+        bb.turned_back = True
+        self.feedback_message = f"turning back past {skip} aisles done"
+        return SUCCESS
+
+
+class OuterStart(Leaf):
+    """Test, on the first turn, whether the start aisle is the outer one away from the turn side.
+
+    The map of the first turn holds the plant lines seen across, both ways:
+    no two lines an aisle apart beyond the start aisle's own on the side
+    away from the turn (an outer bed shows one: its far edge) means no aisle
+    there, so there is nothing to turn back for at the field's end
+    (TurnBack). When in doubt it says there is: a needless trip back costs
+    time, a missed aisle is not picked. Only the first turn (``done`` is 1) judges it: later
+    turns are far from the start aisle.
+
+    Reads: ``map``, ``done``. Returns: SUCCESS when it is the first turn and
+    no line shows beyond the start aisle the other way, else FAILURE.
+
+    Args:
+        margin: m beyond the aisle's half width within which a line is the aisle's own.
+        min_aisle: m; two lines closer are an object's sides, not an aisle.
+        max_aisle: m; two lines farther apart are not one aisle's.
+    """
+
+    INPUT_PORTS = {"map": _MAP, "done": PortInformation(int, description="aisles driven to their end")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"map": keys.TURN_MAP, "done": keys.AISLES_DONE}
+
+    def __init__(self, name: str | None = None, margin: float = 0.15, min_aisle: float = MIN_AISLE,
+                 max_aisle: float = MAX_AISLE) -> None:
+        super().__init__(name or "Started in an outer aisle?")
+        self.margin, self.min_aisle, self.max_aisle = margin, min_aisle, max_aisle
+
+    def update(self) -> Status:
+        turn = _get(self, "map", None)
+        if turn is None or int(_get(self, "done", 0)) != 1:
+            return FAILURE
+        own = 0.5 * turn.width + self.margin
+        behind = sorted(-turn.side * c for c in turn.lines if -turn.side * c > own)
+        # an aisle there: two lines an aisle apart (an outer bed alone shows one line beyond the aisle's own)
+        aisles = sum(self.min_aisle <= far - near <= self.max_aisle for near, far in zip(behind, behind[1:]))
+        self.feedback_message = f"{len(behind)} lines, {aisles} corridors beyond the start aisle the other way"
+        return FAILURE if aisles else SUCCESS

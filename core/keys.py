@@ -88,6 +88,10 @@ FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in th
 FIELD_LANE = _k("/field/lane", "float", "field mission parameter: m from the bed ends to the middle of the headland lane a turn drives along")
 FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
+TURNED_BACK = _k("/field/turned_back", "bool", "field mission: the field's end was found on the side first turned to, "
+                 "and the robot turned back for the aisles beyond its start aisle (one sweep each way)")
+TURN_BACK = _k("/turn/back", "int | None", "field mission: asks the headland turn to turn to the other side, past this "
+               "many aisles (done) to the one beyond; None once TrackHeadland applied it")
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
 TURN_POSE = _k("/turn/pose", "HeadlandPose(s, c, psi)", "field mission: the robot in the headland frame: s m out of the bed ends, c m left of the aisle left, heading psi rad")
@@ -95,6 +99,10 @@ TURN_MAP = _k("/turn/map", "HeadlandMap(side, width, lines, target, found, last,
 TURN_LANE = _k("/turn/lane", "float", "field mission: m from the bed ends the headland turn drives along now (the usual lane, or a detour past an obstacle)")
 OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")
+HELP_AFTER = _k("/recover/help_after", "float", "field mission parameter: s stuck at an obstacle before the recovery "
+                "stands still and calls for help (trees/field_recover.yaml)")
+STUCK_S = _k("/recover/stuck_s", "float", "field mission: s since the robot was first stopped by an obstacle without "
+             "getting on since (0: not stuck; Stuck, behaviours/recovery.py)")
 
 # Where the robot is, without GPS (behaviours/pose.py) and the field GoHome (trees/field_go_home.yaml)
 POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")

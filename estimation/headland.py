@@ -92,6 +92,7 @@ class HeadlandFrame:
         self.found = False
         self.last = self.side * 0.5 * self.width
         self.started = now
+        self.skip = 0  # aisles on the turn side to pass over (turn_back's)
         ends = [] if fit is None else [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = None if fit is None else fit.middle()
         if not ends or middle is None:
@@ -102,6 +103,18 @@ class HeadlandFrame:
         self.s = -max(ends)  # a gap can end one line early; the bed end is the farther end
         self.c = -middle
         self.psi = -fit.heading  # type: ignore[union-attr]
+
+    def turn_back(self, skip: int, now: float) -> None:
+        """Turn to the other side of the frame, past ``skip`` aisles there (done already), to the one beyond.
+
+        The field's end was found on this side: the aisles the other side of
+        where the robot started remain. The frame and its map are kept (the
+        aisles between are in it, or show as the robot drives back).
+        """
+        self.side = -self.side
+        self.skip = max(0, int(skip))
+        self.started = now  # a new turn for the phases' leaves that keep state for one
+        self.plan()
 
     @property
     def pose(self) -> HeadlandPose:
@@ -177,16 +190,22 @@ class HeadlandFrame:
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
         beyond = sorted((m for m in self.lines if side * m > own), key=lambda m: side * m)
         self.last = beyond[-1] if beyond else side * 0.5 * self.width
-        for near, far in zip(beyond, beyond[1:]):
+        skip, i = self.skip, 0
+        while i + 1 < len(beyond):
+            near, far = beyond[i], beyond[i + 1]
             gap = abs(far - near)
             if gap < self.min_aisle:
+                i += 1
                 continue
-            if gap <= self.max_aisle:
+            if gap > self.max_aisle:
+                break
+            if skip == 0:
                 self.target, self.found = 0.5 * (near + far), True
                 return
-            break
-        # Provisional, until the next aisle's far line shows: half the measured width beyond the first line.
-        self.target = beyond[0] + side * 0.5 * self.width if beyond else None
+            skip, i = skip - 1, i + 2  # an aisle passed over (turn_back's): its far line, then a bed
+        # Provisional, until the next aisle's far line shows: half the measured width beyond its near line.
+        first = beyond[min(i, len(beyond) - 1)] if beyond else None
+        self.target = first + side * 0.5 * self.width if first is not None else None
         self.found = False
 
 

@@ -15,9 +15,10 @@
 #   AT_HOME  stand still while the flag is raised, then plan the way back
 #   BACK     drive back to the pose the robot left, facing the way it was
 #            picking; then IDLE, and Picking carries on where it stopped
-# No GPS: Localise (behaviours/pose.py) dead-reckons from the motor commands
-# and corrects from the rows the LIDAR sees. It runs on every tick the
-# module selector reaches this subtree (all but Idle's, when the robot stands).
+# No GPS: Localise (behaviours/pose.py, in field_mission.yaml's Sense)
+# dead-reckons from the motor commands and corrects from the rows the LIDAR
+# sees, every tick. A route home that cannot be planned (no bed end seen
+# yet) is a call for help, never a flag ignored.
 initial:
   go_home/phase: IDLE
   go_home/flags: [basketFull, batteryLow, goHomeRequest]   # the flags that send the robot home
@@ -31,7 +32,6 @@ initial:
 tree:
   sequence: GoHome
   children:
-    - leaf: Localise
     - selector: GoHome?
       children:
         - inverter: On the way
@@ -47,8 +47,13 @@ tree:
       cases:
         IDLE:
           - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-          - {leaf: PlanRoute, to: home}
-          - goto: OUT
+          - selector: Route home?
+            children:
+              - sequence: Planned
+                children: [{leaf: PlanRoute, to: home}, {goto: OUT}]
+              # a flag it cannot act on (no bed end seen: it does not know where it is) is
+              # never ignored: stand and call; answered, it plans again
+              - {leaf: CallForHelp, name: Cannot go home, reason: "cannot go home: the robot does not know where it is"}
         OUT:
           selector: Home?
           children:

@@ -10,7 +10,9 @@
 #              something beside blocks the pivot and there is room ahead)
 #   CROSS      drive along the headland lane to the next aisle's middle,
 #              passing an obstacle where the headland has room; no next
-#              aisle where one would be seen: the field's end
+#              aisle where one would be seen: the field's end (the first
+#              time, when the robot did not start in an outer aisle: turn
+#              back past the aisles done, PIVOT_OUT again)
 #   PIVOT_IN   turn on the spot to face into the next aisle
 #   ENTER      drive into it on its plant lines, until inside
 #   DONE / END in the next aisle / at the field's end: SUCCESS
@@ -43,9 +45,26 @@ tree:
           selector: Along the headland
           children:
             - sequence: No next aisle
-              children: [{leaf: LastAisle}, {leaf: SetGoals, turning: 0.0, forward: 0.0}, {goto: END}]
+              children:
+                - leaf: LastAisle
+                - selector: Back or the end
+                  children:
+                    # the field's end on the side first turned to: the aisles beyond the start
+                    # aisle remain (started in a middle or an outer aisle); once a mission
+                    - sequence: Turn back
+                      children: [{leaf: TurnBack}, {leaf: SetGoals, turning: 0.0, forward: 0.0}, {goto: PIVOT_OUT}]
+                    - sequence: Field done
+                      children: [{leaf: SetGoals, turning: 0.0, forward: 0.0}, {goto: END}]
             - sequence: To the next aisle
-              children: [{leaf: PassObstacle}, {leaf: DriveLane}, {goto: PIVOT_IN}]
+              children:
+                - leaf: PassObstacle
+                - leaf: DriveLane
+                - selector: Beds the other way?   # the first turn: none beyond the start aisle, no turning back
+                  children:
+                    - sequence: None
+                      children: [{leaf: OuterStart}, {leaf: Set, key: field/turned_back, value: true}]
+                    - {leaf: Success, name: Some or later}
+                - goto: PIVOT_IN
         PIVOT_IN:
           - {leaf: PivotTo, name: Face the next aisle, to: into}
           - goto: ENTER

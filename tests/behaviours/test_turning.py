@@ -30,12 +30,13 @@ class Clock:
         return self.t
 
 
-def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int) -> py_trees.trees.BehaviourTree:
+def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int, turned_back: bool = False) -> py_trees.trees.BehaviourTree:
     """FitRows (the one finder) and the field mission's headland turn, started at a row end."""
     p = tmp_path / "turn.yaml"
     p.write_text(textwrap.dedent(f"""
         initial: {{next_turn: {next_turn}, field/aisles: {aisles}, field/aisles_done: {done},
-                   field/headland: 1.5, field/lane: 0.5, obstacle/ahead: 9.0, obstacle/blocked: false}}
+                   field/headland: 1.5, field/lane: 0.5, obstacle/ahead: 9.0, obstacle/blocked: false,
+                   field/turned_back: {str(turned_back).lower()}, turn/back: null}}
         tree:
           sequence: Turn
           children: [{{leaf: FitRows}}, {{subtree: {TREES_DIR / 'field_turn.yaml'}}}]
@@ -52,14 +53,14 @@ def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int) -> py_tree
 
 def drive_turn(tmp_path: Path, next_turn: int = 1, aisle_width: float = 0.9, bed_width: float = 0.8, beds: int = 7,
                start_aisle: int = 0, skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0,
-               done: int = 0):
+               done: int = 0, turned_back: bool = False):
     """Run the turn from 0.5 m past the far bed end of ``start_aisle`` on an ideal unicycle that turns
     ``1/skid`` and drives ``1 - slip`` of what the goals ask. (phase, x, y, heading deg, phases seen)."""
     lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle_width)
     pitch = aisle_width + bed_width
     x, y, h = 10.5, -start_aisle * pitch, 0.0
     clock = Clock()
-    tree = turn_tree(tmp_path, aisles, done, next_turn)
+    tree = turn_tree(tmp_path, aisles, done, next_turn, turned_back)
     STORAGE[keys.SCAN_POINTS] = segment_points(lines, x, y, 0.0, noise=0.005)
     STORAGE[keys.SCAN_TIME] = 0.0
     STORAGE[keys.GOALS] = Goals(0.0, 0.0)
@@ -104,9 +105,27 @@ def test_a_left_turn_goes_up_the_field(tmp_path: Path) -> None:
 
 
 def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_ends(tmp_path: Path) -> None:
-    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5)  # 7 beds: aisle 5 is the last; beyond it the outer bed
+    # 7 beds: aisle 5 is the last; beyond it the outer bed. Turned back before: the field is done.
+    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5, turned_back=True)
     assert phase == "END" and phases[-2] == "CROSS"
     assert 10.0 < x < 11.2 and y > -5 * 1.7 - 0.9  # stopped in the headland before the outer bed's far line
+
+
+@pytest.mark.parametrize("done,aisle", [(1, 4), (3, 2)])
+def test_at_the_field_s_end_on_the_first_side_it_turns_back_past_the_aisles_done(tmp_path: Path, done: int,
+                                                                                  aisle: int) -> None:
+    # Started in aisle 5 - done + 1, it picked up to aisle 5 (the last): the next is beyond the start aisle.
+    phase, x, y, heading, phases = drive_turn(tmp_path, start_aisle=5, done=done, seconds=150.0)
+    assert phases == ["PIVOT_OUT", "CROSS", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE"]
+    assert x < 10.0 and y == pytest.approx(-aisle * 1.7, abs=0.05) and abs(abs(heading) - 180.0) < 5.0
+    assert STORAGE[keys.TURNED_BACK] is True and STORAGE[keys.NEXT_TURN] == -1  # the sweep goes the other way
+
+
+def test_the_first_turn_from_an_outer_aisle_says_there_is_nothing_to_turn_back_for(tmp_path: Path) -> None:
+    drive_turn(tmp_path, start_aisle=0, done=1)  # aisle 0: the outer bed only beyond it the other way
+    assert STORAGE[keys.TURNED_BACK] is True
+    drive_turn(tmp_path, start_aisle=2, done=1)  # aisle 2: beds the other way
+    assert STORAGE[keys.TURNED_BACK] is False
 
 
 def test_a_given_number_of_aisles_ends_the_field_without_turning(tmp_path: Path) -> None:

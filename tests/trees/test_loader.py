@@ -148,7 +148,7 @@ ERRORS = {
     "unknown named subtree": ("subtrees: {A: {leaf: InRow}}\ntree:\n  subtree: B\n", r"t\.yaml:3:12: no subtree 'B' in this file"),
     "named cycle": ("subtrees:\n  A: {subtree: B}\n  B: {subtree: A}\ntree:\n  subtree: A\n", r"t\.yaml:\d+:\d+: subtree cycle: A -> B -> A"),
     "bad import": ("tree:\n  leaf: no_such_pkg.x:Leaf\n", r"t\.yaml:2:9: cannot import 'no_such_pkg.x'"),
-    "leaf rejects value": ("tree:\n  leaf: SetGoals\n  forward: 3\n", r"t\.yaml:2:3: leaf SetGoals: turning must be in -1..1 and forward in 0..1"),
+    "leaf rejects value": ("tree:\n  leaf: SetGoals\n  forward: 3\n", r"t\.yaml:2:3: leaf SetGoals: turning and forward must be in -1..1"),
     "mistyped initial": ("initial:\n  direction: left\ntree: {leaf: InRow}\n", r"t\.yaml:2:14: initial value of /direction must be a whole number, not 'left'"),
     "not a mapping": ("- just\n- a list\n", r"t\.yaml:1:1: the file must hold a YAML mapping"),
 }

@@ -1,0 +1,83 @@
+"""The recovery's condition: the robot is stuck (stopped by an obstacle, not got on since) for so long.
+
+A recovery is a tree pattern (trees/field_recover.yaml): what a careful
+operator would try, in order, by how long the robot has been stuck; this
+leaf is the clock it reads (estimation/recovery.py's StuckTimer).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
+from rowpilot.core import keys
+from rowpilot.core.io import Clock
+from rowpilot.core.values import Help
+from rowpilot.estimation.recovery import StuckTimer
+
+__all__ = ["Stuck"]
+
+
+class Stuck(Leaf):
+    """Succeed while the robot has been stuck for ``after`` s or more; write how long it has been.
+
+    Stuck: ObstacleStop stopped the motion asked, and the robot has not got
+    on since (``progress`` m from where it was stopped; ``free_s`` s without
+    being stopped; a call for help answered; with a call standing, the path
+    ahead clear for ``clear`` m again). Ticked every tick before the modules
+    (a recovery's first child), so it sees every tick's ``blocked``.
+
+    Reads: ``blocked``, ``ahead``, ``pose`` (where, when written), ``help``,
+    the clock bound as ``clock``. Writes: ``stuck_s`` (0: not stuck).
+    Returns: SUCCESS while ``stuck_s >= after``, else FAILURE.
+
+    Args:
+        after: s stuck before it succeeds (the wait before a recovery tries anything).
+        progress: m from where it was stopped at which the robot has got on.
+        free_s: s without being stopped at which the robot has got on.
+        clear: m of free path ahead at which, with a call standing, the cause is gone.
+    """
+
+    INPUT_PORTS = {
+        "blocked": PortInformation(bool, description="ObstacleStop stopped the motion asked (last tick)"),
+        "ahead": PortInformation(float, description="m from the front to the nearest point straight ahead (inf: none)"),
+        "pose": PortInformation(tuple, description="the pose estimate, rows frame (where it was stopped)"),
+        "help": PortInformation(Help, description="the call for help standing, or None"),
+    }
+    OUTPUT_PORTS = {"stuck_s": PortInformation(float, description="s stuck (0: not stuck)")}
+    WIRING = {"blocked": keys.OBSTACLE_BLOCKED, "ahead": keys.OBSTACLE_AHEAD, "pose": keys.POSE,
+              "help": keys.HELP, "stuck_s": keys.STUCK_S}
+
+    def __init__(self, name: str | None = None, after: float = 0.0, progress: float = 1.0, free_s: float = 10.0,
+                 clear: float = 1.0) -> None:
+        super().__init__(name or f"Stuck {after:g} s?")
+        if after < 0:
+            raise ValueError("need after >= 0")
+        self.after = after
+        self.timer = StuckTimer(progress, free_s, clear)
+        self.clock: Clock | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        clock = kwargs.get("clock")
+        if clock is None:
+            raise RuntimeError(f"{self.name}: Stuck needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+        self.clock = clock
+
+    def _get(self, port: str, default: Any) -> Any:
+        try:
+            value = getattr(self.bb, port)
+        except KeyError:
+            return default
+        return default if value is None else value
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        pose = self._get("pose", None)
+        where = (float(pose[0]), float(pose[1])) if pose is not None else None
+        ahead = self._get("ahead", math.inf)
+        s = self.timer.update(self.clock(), bool(self._get("blocked", False)), where,
+                              self._get("help", None) is not None, float(ahead))
+        self.bb.stuck_s = s
+        self.feedback_message = f"stuck {s:.1f} s" if s > 0 else "not stuck"
+        return SUCCESS if s >= self.after else FAILURE
