@@ -13,10 +13,12 @@ The fields are in tests/data/fields/. Each run ends once the field is done (``--
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rowpilot.app.sessions.sim import STOP, Simulation
@@ -29,6 +31,23 @@ pytestmark = pytest.mark.slow
 
 FIELDS = Path(__file__).resolve().parents[1] / "data" / "fields"
 HELP_WITHIN_S = 60.0
+
+
+PALLET = (10.10, -4.95, 11.95, -3.55)  # crate_no_room.yaml's box: x0, y0, x1, y1
+
+
+def footprint_to_box(sim: Simulation, box: tuple[float, float, float, float]) -> float:
+    """m from the robot's footprint (its outline, sampled every 5 cm) to an axis-aligned box."""
+    x, y, h = sim.world.pose
+    hx, hy = sim.field.robot.length / 2, sim.field.robot.width / 2
+    u = np.linspace(-1.0, 1.0, 21)
+    edge = np.concatenate([np.stack([u * hx, np.full_like(u, s * hy)]) for s in (-1, 1)]
+                          + [np.stack([np.full_like(u, s * hx), u * hy]) for s in (-1, 1)], axis=1)
+    px = x + math.cos(h) * edge[0] - math.sin(h) * edge[1]
+    py = y + math.sin(h) * edge[0] + math.cos(h) * edge[1]
+    dx = np.maximum.reduce([box[0] - px, np.zeros_like(px), px - box[2]])
+    dy = np.maximum.reduce([box[1] - py, np.zeros_like(py), py - box[3]])
+    return float(np.hypot(dx, dy).min())
 
 
 def run(name: str, operator: float | None = None, seed: int = 0) -> tuple[Simulation, dict]:
@@ -55,8 +74,8 @@ def test_a_pallet_that_leaves_no_room_ends_in_a_call_for_help_with_the_motors_st
     for _ in range(int(field.duration * sim.rate)):
         sim.step()
         x, y, _ = sim.world.pose
-        # when the robot first stands within 0.5 m of the pallet
-        if blocked_at is None and sim.world.clearance < 0.5 and 10.0 < x:
+        # when the robot's footprint first comes within 0.5 m of the pallet
+        if blocked_at is None and footprint_to_box(sim, PALLET) < 0.5:
             blocked_at = sim.world.time
         call = sim.runner.get(keys.HELP)
         if call is not None:

@@ -15,9 +15,8 @@
 #   AT_HOME  stand still while the flag is raised, then plan the way back
 #   BACK     drive back to the pose the robot left, facing the way it was
 #            picking; then IDLE, and Picking carries on where it stopped
-# No GPS: Localise (behaviours/pose.py) dead-reckons from the motor commands
-# and corrects from the rows the LIDAR sees. It runs on every tick the
-# module selector reaches this subtree (all but Idle's, when the robot stands).
+# No GPS: Localise (behaviours/pose.py, in field_mission.yaml's Sense since
+# issue 20) dead-reckons from the motor commands and corrects from the rows.
 initial:
   go_home/phase: IDLE
   # Where home is, as an operator would tell it: m along the rows from the
@@ -31,7 +30,6 @@ tree:
   sequence: GoHome
   memory: false
   children:
-    - leaf: Localise
     - selector: GoHome?
       memory: false
       children:
@@ -76,11 +74,20 @@ subtrees:
       - leaf: SetGoals
         turning: 0.0
         forward: 0.0
-      - leaf: PlanRoute
-        to: home
-      - leaf: Set
-        key: go_home/phase
-        value: OUT
+      - selector: Route home?
+        memory: false
+        children:
+          - sequence: Planned
+            memory: false
+            children:
+              - leaf: PlanRoute
+                to: home
+              - leaf: Set
+                key: go_home/phase
+                value: OUT
+          - leaf: CallForHelp
+            name: Cannot go home
+            reason: "cannot go home: the robot does not know where it is"
 
   Out:
     sequence: OUT

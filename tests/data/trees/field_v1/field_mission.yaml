@@ -21,6 +21,8 @@ initial:
   field/headland: 1.5   # m of headland beyond the bed ends it may use to pass an obstacle
   field/lane: 0.5       # m from the bed ends to the middle of the lane a headland turn drives along
   field/aisles_done: 0
+  field/turned_back: false   # the field's end found on one side, the robot turned back (TurnBack)
+  turn/back: null
 
 tree:
   # Sense, decide, act, every tick (py_trees' parallel of its ROS tutorials, never synchronised):
@@ -35,11 +37,13 @@ tree:
         - leaf: FlagsIn
         - leaf: ScanPoints    # fresh table angles -> points ahead/left, m
         - leaf: FitRows       # the plant lines either side
+        - leaf: Localise      # where the robot is (GoHome's route, a call for help's place)
     - selector: Decide or stop
       children:
         - selector: Module
           children:
             - subtree: ../../../../trees/idle.yaml
+            - subtree: ../../../../trees/field_recover.yaml   # (issue 20's, shared with the switch form)
             - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
             - subtree: field_picking.yaml
         - leaf: Set              # no module ran (a state no branch handles): raise
@@ -50,3 +54,4 @@ tree:
       children:
         - leaf: ObstacleStop  # stop short of anything in the path the goals ask for
         - leaf: MotorsOut     # the original's goals -> servo commands mapping
+          stop_on: [/faults/lidar_stale, /faults/tick_late, /faults/link_down, /faults/tree_failed, /mission/help]

@@ -1,0 +1,50 @@
+"""StuckTimer: how long the robot has been stopped by an obstacle without getting on."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from rowpilot.estimation.recovery import StuckTimer
+
+HERE = (5.0, 0.0)
+
+
+def test_not_stopped_is_not_stuck() -> None:
+    t = StuckTimer()
+    assert [t.update(s, False, HERE, False, math.inf) for s in (0.0, 1.0, 2.0)] == [0.0, 0.0, 0.0]
+
+
+def test_an_episode_lasts_from_the_first_stop_through_the_recovery_s_own_manoeuvres() -> None:
+    t = StuckTimer(progress=1.0, free_s=10.0)
+    assert t.update(10.0, True, HERE, False, 0.1) == 0.0
+    assert t.update(15.0, True, HERE, False, 0.1) == 5.0
+    # backing off 0.3 m, not stopped for 3 s: still the same episode
+    assert t.update(18.0, False, (4.7, 0.0), False, 0.4) == 8.0
+    assert t.update(20.0, True, HERE, False, 0.1) == 10.0
+
+
+def test_getting_on_ends_it_far_enough_from_where_it_stopped_or_free_long_enough() -> None:
+    t = StuckTimer(progress=1.0, free_s=10.0)
+    t.update(0.0, True, HERE, False, 0.1)
+    assert t.update(2.0, False, (6.1, 0.0), False, 3.0) == 0.0  # got past: 1.1 m on
+    t.update(3.0, True, HERE, False, 0.1)
+    assert t.update(12.0, False, HERE, False, 0.1) == 9.0
+    assert t.update(13.5, False, HERE, False, 0.1) == 0.0  # not stopped for 10.5 s
+
+
+def test_a_call_standing_keeps_it_until_answered_or_the_path_ahead_is_clear_again() -> None:
+    t = StuckTimer(clear=1.0)
+    t.update(0.0, True, HERE, False, 0.1)
+    assert t.update(45.0, False, HERE, True, 0.1) == 45.0
+    assert t.update(100.0, False, HERE, True, 0.1) == 100.0  # standing, motors stopped: never "free"
+    assert t.update(101.0, False, HERE, True, 2.0) == 0.0  # what stood ahead is gone
+    t.update(200.0, True, HERE, False, 0.1)
+    t.update(250.0, False, HERE, True, 0.1)
+    assert t.update(251.0, False, HERE, False, 0.1) == 0.0  # the call answered: afresh
+
+
+def test_it_needs_positive_limits() -> None:
+    with pytest.raises(ValueError):
+        StuckTimer(progress=0.0)
