@@ -19,8 +19,9 @@ each target (docs/real-fields.md) with its figure and PASS or FAIL:
   stands still without a word is the failure the calls for help are there to prevent).
 
 and the worst run's ``rowpilot sim`` command (with ``--plot-worst``, its plot).
-It asserts nothing; tests/sim/test_real_fields_targets.py holds the targets
-on a small part.
+It asserts nothing; tests/sim/test_real_fields_mission.py holds the
+mission to the issue's cases (a crate passed, a pallet that ends in a call
+for help, any start aisle).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ from rowpilot.trees import FIELD_MISSION, MISSION, load_tree
 
 def test_the_field_mission_shows_each_of_its_state_machines_and_no_other() -> None:
     keys = load_tree(FIELD_MISSION).mission_keys()
-    assert keys.states == ("/go_home/phase", "/field/state", "/turn/phase")
+    assert keys.states == ("/field/state", "/go_home/phase", "/turn/phase")  # in the order the tree first reads them (Recover: /field/state)
     assert {"/turn/map", "/rows/lines", "/go_home/flags", "/field/lane", "/module", "/motors/command"} <= set(keys.used)
     assert "/picking/state" not in keys.used and "/lidar/readings" in keys.used  # LidarIn writes the feelers too
     assert {"/scan/points", "/rows/fit", "/pose/estimate", "/goals"} <= keys.noisy
