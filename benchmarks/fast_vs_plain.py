@@ -7,7 +7,7 @@ timer adds about 0.5 us a call), with the shipped fast paths and with the
 plain formulations a test module's ``plain(monkeypatch)`` patches in,
 alternately, ``--rounds`` times: median (min-max) in us a tick, and the ratio
 of the medians. ``--against PYTHON`` adds a column, another checkout's
-interpreter. Prints figures for the README; asserts nothing. Run it from the
+interpreter. Prints figures for docs/maintainers/performance.md; asserts nothing. Run it from the
 repository root (the plain formulations live with the tests).
 """
 
@@ -70,7 +70,10 @@ def main(script: str, doc: str, leaves: tuple[str, ...], plain_module: str, dura
     ap.add_argument("--against", metavar="PYTHON", help="also run another checkout's interpreter, alternately")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--plain", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
     args = ap.parse_args()
+    if args.quick and not args.child:
+        args.duration, args.rounds = 3.0, 1
     if args.child:
         child(leaves, plain_module if args.plain else None, args.duration)
         return
