@@ -16,7 +16,7 @@ from rowpilot.core.io import Clock
 from rowpilot.core.values import Help
 from rowpilot.estimation.recovery import StuckTimer
 
-__all__ = ["Stuck"]
+__all__ = ["Stuck", "TickedFor"]
 
 
 class Stuck(Leaf):
@@ -81,3 +81,50 @@ class Stuck(Leaf):
         self.bb.stuck_s = s
         self.feedback_message = f"stuck {s:.1f} s" if s > 0 else "not stuck"
         return SUCCESS if s >= self.after else FAILURE
+
+
+class TickedFor(Leaf):
+    """Succeed once ticked without a break for ``seconds`` (a condition that has lasted so long).
+
+    Put after what has not worked yet, before a call for help: a route home
+    that cannot be planned yet (the robot has not seen a bed end) is tried
+    again every tick while picking goes on, and only when it has not worked
+    for ``seconds`` does the branch go on to call. A gap of more than
+    ``max_gap`` s between two ticks (another branch ran) starts it again.
+
+    Reads: the clock bound as ``clock``. Returns: SUCCESS once ticked
+    ``seconds`` s in a row, else FAILURE.
+
+    Args:
+        seconds: s of ticks in a row before it succeeds.
+        max_gap: s; a longer gap between two ticks starts the count again.
+    """
+
+    INPUT_PORTS: dict[str, PortInformation] = {}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING: dict[str, str] = {}
+
+    def __init__(self, name: str | None = None, seconds: float = 30.0, max_gap: float = 0.2) -> None:
+        super().__init__(name or f"For {seconds:g} s?")
+        if seconds < 0 or max_gap <= 0:
+            raise ValueError("need seconds >= 0 and max_gap > 0")
+        self.seconds, self.max_gap = seconds, max_gap
+        self.clock: Clock | None = None
+        self._since: float | None = None
+        self._last: float | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        clock = kwargs.get("clock")
+        if clock is None:
+            raise RuntimeError(f"{self.name}: TickedFor needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
+        self.clock = clock
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        now = self.clock()
+        if self._since is None or self._last is None or now - self._last > self.max_gap:
+            self._since = now
+        self._last = now
+        held = now - self._since
+        self.feedback_message = f"{held:.1f} of {self.seconds:g} s"
+        return SUCCESS if held >= self.seconds else FAILURE

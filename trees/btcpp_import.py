@@ -36,6 +36,7 @@ is one ``file:line:col: message`` error (:class:`FileError`).
 from __future__ import annotations
 
 import re
+import types
 import typing
 import xml.parsers.expat
 from dataclasses import dataclass, field
@@ -538,6 +539,9 @@ class _Importer:
 
 def _is_key_type(annotation: Any) -> bool:
     """A parameter naming a key (or a list of keys), as the loader resolves them."""
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
+        annotation = args[0]  # an optional key (KeyName | None: AnyFlag's flags_key)
     return annotation is KeyName or (typing.get_origin(annotation) is list and typing.get_args(annotation) == (KeyName,))
 
 

@@ -18,7 +18,8 @@
 # No GPS: Localise (behaviours/pose.py, in field_mission.yaml's Sense)
 # dead-reckons from the motor commands and corrects from the rows the LIDAR
 # sees, every tick. A route home that cannot be planned (no bed end seen
-# yet) is a call for help, never a flag ignored.
+# yet) is tried again every tick while picking goes on, and after 30 s is a
+# call for help: never a flag ignored.
 initial:
   go_home/phase: IDLE
   go_home/flags: [basketFull, batteryLow, goHomeRequest]   # the flags that send the robot home
@@ -52,8 +53,12 @@ tree:
               - sequence: Planned
                 children: [{leaf: PlanRoute, to: home}, {goto: OUT}]
               # a flag it cannot act on (no bed end seen: it does not know where it is) is
-              # never ignored: stand and call; answered, it plans again
-              - {leaf: CallForHelp, name: Cannot go home, reason: "cannot go home: the robot does not know where it is"}
+              # never ignored: picking goes on (it may see a bed end) for 30 s, then it stands
+              # and calls; answered, or the flag cleared, it plans again
+              - sequence: Cannot go home
+                children:
+                  - {leaf: TickedFor, name: Not planned for 30 s?, seconds: 30.0}
+                  - {leaf: CallForHelp, name: Call, reason: "cannot go home: the robot does not know where it is"}
         OUT:
           selector: Home?
           children:

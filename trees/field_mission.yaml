@@ -18,7 +18,6 @@ initial:
   field/lane: 0.5       # m from the bed ends to the middle of the lane a headland turn drives along
   field/aisles_done: 0
   field/turned_back: false   # the field's end found on one side, the robot turned back (TurnBack)
-  turn/back: null
 
 tree:
   # Sense, decide, act, every tick (py_trees' parallel of its ROS tutorials, never synchronised):

@@ -36,7 +36,7 @@ def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int, turned_bac
     p.write_text(textwrap.dedent(f"""
         initial: {{next_turn: {next_turn}, field/aisles: {aisles}, field/aisles_done: {done},
                    field/headland: 1.5, field/lane: 0.5, obstacle/ahead: 9.0, obstacle/blocked: false,
-                   field/turned_back: {str(turned_back).lower()}, turn/back: null}}
+                   field/turned_back: {str(turned_back).lower()}}}
         tree:
           sequence: Turn
           children: [{{leaf: FitRows}}, {{subtree: {TREES_DIR / 'field_turn.yaml'}}}]

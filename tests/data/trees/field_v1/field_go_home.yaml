@@ -85,9 +85,15 @@ subtrees:
               - leaf: Set
                 key: go_home/phase
                 value: OUT
-          - leaf: CallForHelp
-            name: Cannot go home
-            reason: "cannot go home: the robot does not know where it is"
+          - sequence: Cannot go home
+            memory: false
+            children:
+              - leaf: TickedFor
+                name: Not planned for 30 s?
+                seconds: 30.0
+              - leaf: CallForHelp
+                name: Call
+                reason: "cannot go home: the robot does not know where it is"
 
   Out:
     sequence: OUT
