@@ -45,8 +45,10 @@ class CallForHelp(Leaf):
         reason: what the robot cannot get past, for people (shown on every display, passed to --on-help).
     """
 
-    INPUT_PORTS = {"pose": PortInformation(tuple), "aisle": PortInformation(int)}
-    OUTPUT_PORTS = {"help": PortInformation(Help), "resolved": PortInformation(bool)}
+    INPUT_PORTS = {"pose": PortInformation(tuple, description="the pose estimate, rows frame: where the call is made"),
+                   "aisle": PortInformation(int, description="the aisle the robot is in or nearest (None: unknown)")}
+    OUTPUT_PORTS = {"help": PortInformation(Help, description="the call: reason, where, clock time; None: no call"),
+                    "resolved": PortInformation(bool, description="the operator pressed 'resolved'; read and cleared here")}
     WIRING = {"pose": keys.POSE, "aisle": keys.POSE_AISLE, "resolved": keys.HELP_RESOLVED, "help": keys.HELP}
 
     def __init__(self, name: str | None = None, reason: str = "cannot go on") -> None:

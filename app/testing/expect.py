@@ -65,7 +65,8 @@ METRICS = ("field", "sim_time", "ticks", "aisles", "aisles_completed", "aisle_ru
            "headland_turns_completed", "headland_turns", "collisions", "collision_list", "min_clearance_cm",
            "min_clearance_at", "min_clearance_in_aisles_cm", "cross_track_cm", "cross_track_interior_cm",
            "heading_error_deg", "heading_error_interior_deg", "distance_m", "rows_picked", "left_field",
-           "final_pose", "module_seconds", "go_home", "go_home_episodes")
+           "final_pose", "module_seconds", "go_home", "go_home_episodes", "aisles_covered", "interventions",
+           "m_per_intervention")
 #: The metrics of a replayed capture (the end of the replay).
 METRICS_REPLAY = ("ticks", "sim_time")
 DEADBAND = (90.0, 95.0)
