@@ -57,7 +57,7 @@ tree:
               # and calls; answered, or the flag cleared, it plans again
               - sequence: Cannot go home
                 children:
-                  - {leaf: TickedFor, name: Not planned for 30 s?, seconds: 30.0}
+                  - {leaf: TickedFor, name: "Not planned for 30 s?", seconds: 30.0}
                   - {leaf: CallForHelp, name: Call, reason: "cannot go home: the robot does not know where it is"}
         OUT:
           selector: Home?
