@@ -57,14 +57,15 @@ nav:
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
-  # Other pages (safety.md, mujoco.md) join
+      - The MuJoCo world: mujoco.md
+  # Other pages join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md
       - The opt-in headland mission: design/headland-mission.md
       - The field mission: design/field-mission.md
       - GoHome: design/go-home.md
-      - Safety: design/safety.md
+      - Safety: safety.md
   - Maintainer's guide:
       - Overview: maintainers/index.md
       - Layout: maintainers/layout.md

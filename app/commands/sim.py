@@ -103,6 +103,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--until-done", action="store_true",
                    help="end the run early once every aisle is completed and the robot has stood still for 10 s")
     add_on_help_argument(p)
+    add_world_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
     transition_log.add_arguments(p)
@@ -110,12 +111,34 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def add_world_argument(p: argparse.ArgumentParser) -> None:
+    """``--world 2d|mujoco`` (``rowpilot sim`` and ``rowpilot sim serve``)."""
+    from rowpilot.sim.worlds import DEFAULT_WORLD, WORLDS
+
+    p.add_argument("--world", choices=WORLDS, default=DEFAULT_WORLD,
+                   help="the simulator: the 2D world (default) or MuJoCo's contact dynamics, terrain and 3D scan "
+                        "(the 'mujoco' extra; docs/mujoco.md)")
+
+
+def require_world(name: str) -> None:
+    """A world whose extra is missing is one line saying how to install it (exit 2)."""
+    from rowpilot.sim.worlds import WorldUnavailable, require
+
+    try:
+        require(name)
+    except WorldUnavailable as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _looks_like_tree(path: Path) -> bool:
     """A tree file has a top-level ``tree:`` and no ``beds:`` (read as text: a broken file is load_field's to report)."""
     import re
 
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        if not path.is_file():  # a FIFO would wait for a writer, a device never ends
+            return False
+        with open(path, "rb") as fh:  # the start is enough: the file may be huge
+            text = fh.read(1 << 20).decode("utf-8", errors="replace")
     except OSError:
         return False
     return bool(re.search(r"^tree\s*:", text, re.M)) and not re.search(r"^beds\s*:", text, re.M)
@@ -141,10 +164,12 @@ def _run(args: argparse.Namespace) -> int:
     from rowpilot.sim.metrics import summary_text
     from rowpilot.app.help_calls import OnHelpCommand
     from rowpilot.app.sessions.sim import Simulation
-    from rowpilot.trees import FIELD_MISSION, load_tree
+    from rowpilot.app.provenance import load_recorded
+    from rowpilot.trees import FIELD_MISSION
 
     if args.rate <= 0:
         raise UsageError("--rate must be above 0")
+    require_world(args.world)
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be above 0")
     if args.operator is not None and args.operator < 0:
@@ -163,7 +188,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(flag_window(spec) for spec in args.flags))
     tree_path = args.tree or FIELD_MISSION
-    tree = load_tree(tree_path)
+    tree, made = load_recorded(tree_path)  # and which tree it is, for the capture
     duration = args.duration or field.duration or 300.0
     stdout_taken = "-" in (str(args.trace), str(args.metrics))
     report = sys.stderr if stdout_taken or args.live else sys.stdout
@@ -186,11 +211,16 @@ def _run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
-                         engine=args.engine, operator=args.operator)
+                         engine=args.engine, operator=args.operator, world=args.world)
         if args.on_help:
             on_help = OnHelpCommand(args.on_help)
             sim.help.listeners.append(on_help)
             files.append(on_help)
+        sim.runner.provenance = made
+        capture = sim.capture
+        if capture is not None:
+            capture.stamp(made)  # the first line names the tree, so a replay runs it
+            sim.runner.on_swap.append(lambda r: capture.stamp(r.provenance, after=1))
         visitor = coverage.attach(sim.runner, tree) if coverage.wanted(args) else None
         logs = transition_log.attach(args, sim.runner, sim.clock)
         if logs is not None:
@@ -199,7 +229,7 @@ def _run(args: argparse.Namespace) -> int:
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
                                         pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
-                                        on_resolve=sim.resolve_help,
+                                        on_help=lambda _resolved: sim.resolve_help(),
                                         out=report if report is not sys.stdout else sys.stderr)
             files.append(monitors)
             if not args.live:
@@ -242,10 +272,11 @@ def _run(args: argparse.Namespace) -> int:
         plot(sim, result, args.plot)
     if not args.quiet:
         name = field_path if args.field else "default.yaml"
+        world = "" if args.world == "2d" else f", world {args.world}"
         stopped = f" ({'interrupted' if isinstance(interrupted, KeyboardInterrupt) else 'terminated'} of {duration:g} s)" \
             if interrupted is not None else ""
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s{stopped} "
-              f"at {args.rate:g} Hz, seed {args.seed}", file=report)
+              f"at {args.rate:g} Hz, seed {args.seed}{world}", file=report)
         print(summary_text(result), file=report)
         for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot),
                            ("transitions", args.btlog), ("log", args.log)):

@@ -1,18 +1,19 @@
-"""What a tick left behind, copied once so monitor threads can serve it while the next tick runs."""
+"""The monitor process's side of a snapshot: decoding what the tick published, and values as pages show them.
+
+:func:`decode` never fails on a value it cannot rebuild (a custom leaf's class
+it cannot import is shown by name); :func:`plain` makes a value JSON- and
+msgpack-friendly. The tick only pickles (:mod:`rowpilot.app.monitor.publish`).
+"""
 
 from __future__ import annotations
 
+import io
 import math
-import threading
+import pickle
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
-import py_trees
-
-from rowpilot.trees.mission_keys import MissionKeys, mission_keys
-
-Status = py_trees.common.Status
 
 
 def plain(value: Any) -> Any:
@@ -36,62 +37,50 @@ def plain(value: Any) -> Any:
     return repr(value)
 
 
+def rebuild_array(dtype: str, shape: tuple[int, ...], data: bytes) -> np.ndarray:
+    """An array as the publisher sent it, as raw bytes (named in the pickle, so public)."""
+    return np.frombuffer(data, dtype=np.dtype(dtype)).reshape(shape)
+
+
 @dataclass
 class Snapshot:
+    """What the monitor process knows of one tick."""
+
     tick: int = -1
     clock: float | None = None
-    statuses: dict[int, Status] = field(default_factory=dict)  # id(node) -> status after the tick
-    visited: frozenset[int] = frozenset()  # id(node) of the nodes ticked this tick
-    blackboard: dict[str, Any] = field(default_factory=dict)  # key -> plain value
-    arrays: dict[str, np.ndarray] = field(default_factory=dict)  # copies of the array keys left out above
+    version: int = 0
+    codes: bytes = b""  # one status code per node, pre-order; 0 = not visited this tick
+    feedback: list[tuple[int, str]] = field(default_factory=list)  # (pre-order index, message)
+    blackboard: dict[str, Any] = field(default_factory=dict)
+    pose: tuple[float, float, float] | None = None
+    changes: list[dict[str, Any]] = field(default_factory=list)  # timeline entries since the last snapshot
+    held: bool = False
 
 
-class SnapshotTaker:
-    """Takes a :class:`Snapshot` after each tick (a py_trees post-tick handler) and hands out the latest.
+class _Opaque:
+    """Stands for a value whose class the monitor process cannot import (a custom leaf's type)."""
 
-    ``array_keys`` (the 360-entry LIDAR table and its stamps) are copied as
-    numpy arrays into ``arrays`` rather than converted with the rest: as lists
-    they would cost more than every other key together.
-    """
+    name = "?"
 
-    def __init__(self, root: py_trees.behaviour.Behaviour, array_keys: frozenset[str] = frozenset(),
-                 keys: MissionKeys | None = None) -> None:
-        self.array_keys = array_keys
-        self.version = 0
-        self.retarget(root, keys)
-        self._lock = threading.Lock()
-        self._latest = Snapshot()
-        #: Called in the tick thread after each snapshot (the web view builds its page state here).
-        self.after: list[Callable[[], None]] = []
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        pass
 
-    def retarget(self, root: py_trees.behaviour.Behaviour, keys: MissionKeys | None = None) -> None:
-        """Watch another tree (after a hot reload swapped it in); ``version`` counts the trees.
+    def __setstate__(self, state: Any) -> None:
+        pass
 
-        ``keys``: the mission's state keys and the keys it uses, which every display shows
-        (``LoadedTree.mission_keys()``; without it, what the tree alone says).
-        """
-        self.root = root
-        self.nodes = list(root.iterate())
-        self.keys = keys if keys is not None else mission_keys(root)
-        self.version += 1
+    def __repr__(self) -> str:
+        return f"<{self.name}>"
 
-    def take(self, tick: int, clock: float | None, visited: set[Any] | None = None) -> None:
-        """Copy the tree's statuses and the blackboard; ``visited`` holds the ``node.id`` of the nodes ticked."""
-        storage = py_trees.blackboard.Blackboard.storage
-        snap = Snapshot(
-            tick=tick,
-            clock=clock,
-            statuses={id(n): n.status for n in self.nodes},
-            visited=frozenset(id(n) for n in self.nodes if (n.id in visited if visited is not None else n.status != Status.INVALID)),
-            blackboard={k: plain(v) for k, v in storage.items() if k not in self.array_keys},
-            arrays={k: np.array(storage[k]) for k in self.array_keys if k in storage},
-        )
-        with self._lock:
-            self._latest = snap
-        for callback in self.after:
-            callback()
 
-    @property
-    def latest(self) -> Snapshot:
-        with self._lock:
-            return self._latest
+class _Unpickler(pickle.Unpickler):
+    def find_class(self, module: str, name: str) -> Any:
+        try:
+            return super().find_class(module, name)
+        except (ImportError, AttributeError):
+            return type(name, (_Opaque,), {"name": f"{module}.{name}"})
+
+
+def decode(data: bytes) -> Snapshot:
+    """A published snapshot (in the monitor process)."""
+    tick, clock, version, codes, feedback, board, pose, changes, held = _Unpickler(io.BytesIO(data)).load()
+    return Snapshot(tick, clock, version, codes, feedback, board, pose, changes, held)

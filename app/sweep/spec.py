@@ -3,6 +3,7 @@
 ::
 
     name: headland study        # optional; the default --out is sweep-<file stem>
+    world: 2d                   # optional: 2d (default), mujoco (the extra), or [2d, mujoco] for both
     fields: [../sim/fields/*.yaml]          # files or globs, relative to this file, or generated fields:
     #   fields: [{generate: ../sim/fields/generators/realistic.yaml, count: 200, first: 0}]  (seeds first .. first+count-1)
     #   or {generate: ..., seeds: [3, 17, 42]}
@@ -23,10 +24,10 @@
     # or explicit combinations:  overrides: {rows: [{GoalHandler.side_goal: 430}, ...]}
 
 A single schedule for every run is a plain list: ``flags: [basketFull@60]``.
-Runs are the product fields x trees x flag schedules x override combinations
-x seeds, in that order. A generated field is drawn when the spec is loaded
-(``rowpilot field generate SPEC --seed N`` gives the same file) and sent to
-the workers as its text; its runs are grouped in the summary by the
+Runs are the product worlds x fields x trees x flag schedules x override
+combinations x seeds, in that order. A generated field is drawn when the spec
+is loaded (``rowpilot field generate SPEC --seed N`` gives the same file) and
+sent to the workers as its text; its runs are grouped in the summary by the
 generator's name and the field's profile. Every mistake is a :class:`FileError`
 (``file:line:col: message``), checked before anything runs: each field and
 tree is loaded and every override combination is built on every tree.
@@ -48,8 +49,8 @@ from rowpilot.app.sweep.overrides import INITIAL, Override, build_tree, initial_
 from rowpilot.core.yamlfile import FileError, MarkedDict, MarkedList, Where, did_you_mean
 from rowpilot.core.yamlfile import load as load_yaml
 
-TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "operator",
-             "until_done")
+TOP_LEVEL = ("name", "fields", "trees", "seeds", "duration", "rate", "flags", "overrides", "batch", "world",
+             "operator", "until_done")
 SEEDS_OF_FIELDS = "field"  # seeds: each generated field's own seed
 FIELD_SCHEDULE = "field"  # a flags entry: the field's own schedule
 MAX_RUNS = 100_000
@@ -103,6 +104,7 @@ class Run:
     overrides: tuple[tuple[str, Any], ...]  # (override name, value), in spec order
     field_bundle: str  # Bundle digests
     tree_bundle: str
+    world: str = "2d"  # rowpilot.sim.worlds: '2d' or 'mujoco'
     operator: float | None = None  # sim --operator SECONDS
     group: str | None = None  # the summary's group: a generated field's "SPEC [profile]"; None: the field
     generated: tuple[str, int] | None = None  # (generator spec as named, seed) of a generated field
@@ -132,8 +134,9 @@ class Run:
         flags = "" if self.flags is None else "".join(f" --flag {f}" for f in self.flags)
         operator = "" if self.operator is None else f" --operator {self.operator:g}"
         done = " --until-done" if self.until_done else ""
+        world = "" if self.world == "2d" else f" --world {self.world}"
         return (f"{first}rowpilot sim {field} --tree {tree} --seed {self.seed} --duration {self.duration:g} "
-                f"--rate {self.rate:g}{flags}{operator}{done}")
+                f"--rate {self.rate:g}{flags}{operator}{done}{world}")
 
 
 @dataclass
@@ -148,7 +151,7 @@ class Spec:
 
 def run_key(field_digest: str, tree_digest: str, seed: int, duration: float, rate: float,
             flags: tuple[str, ...] | None, overrides: tuple[tuple[str, Any], ...], operator: float | None = None,
-            until_done: bool = False) -> str:
+            until_done: bool = False, world: str = "2d") -> str:
     """The hash that names a run's result: same inputs and project version, same result."""
     doc = {"version": __version__, "field": field_digest, "tree": tree_digest, "seed": seed,
            "duration": duration, "rate": rate, "flags": None if flags is None else list(flags),
@@ -157,6 +160,8 @@ def run_key(field_digest: str, tree_digest: str, seed: int, duration: float, rat
         doc["operator"] = operator
     if until_done:
         doc["until_done"] = True
+    if world != "2d":  # (a 2D run's key is what it was before there were worlds)
+        doc["world"] = world
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -255,6 +260,29 @@ class _Reader:
             if not _is_seed(first):
                 raise FileError(item.at("first"), "'first' (the first field's seed) is an integer >= 0")
             out.extend((f"{name}#{n}", None, items.at(i), (name, n)) for n in range(first, first + count))
+        return out
+
+    def worlds(self) -> list[str]:
+        """'world': one name or a list of them (default: the 2D world); mujoco must be installed."""
+        from rowpilot.sim.worlds import DEFAULT_WORLD, WORLDS, WorldUnavailable, require
+
+        value = self.d.get("world", DEFAULT_WORLD)
+        items, wheres = ([value], [self.d.at("world") if "world" in self.d else self.d.where]) \
+            if not isinstance(value, list) else (list(value), [value.at(i) for i in range(len(value))])
+        if not items:
+            raise FileError(self.d.at("world"), f"'world' is one of {', '.join(WORLDS)} or a list of them")
+        out: list[str] = []
+        for name, where in zip(items, wheres):
+            if name not in WORLDS:
+                raise FileError(where, f"unknown world {name!r}{did_you_mean(str(name), WORLDS)}; the worlds are "
+                                       f"{', '.join(WORLDS)}")
+            if name in out:
+                raise FileError(where, f"world {name!r} is listed twice")
+            try:
+                require(name)
+            except WorldUnavailable as exc:
+                raise FileError(where, str(exc)) from None
+            out.append(name)
         return out
 
     def seeds(self) -> list[int] | None:
@@ -413,6 +441,7 @@ def load_spec(path: str | Path) -> Spec:
     name = data.get("name", path.stem)
     if not isinstance(name, str) or not name:
         raise FileError(data.at("name"), "'name' is a string")
+    worlds = r.worlds()
     fields = r.fields()
     trees = r.files("trees", "tree")
     seeds = r.seeds()
@@ -435,7 +464,7 @@ def load_spec(path: str | Path) -> Spec:
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
         raise FileError(data.at("batch"), "'batch' (runs per task) is an integer >= 1")
     per_field = 1 if seeds is None else len(seeds)
-    total = len(fields) * len(trees) * len(schedules) * len(combos) * per_field
+    total = len(worlds) * len(fields) * len(trees) * len(schedules) * len(combos) * per_field
     if total > MAX_RUNS:
         raise FileError(data.where, f"{total} runs is more than {MAX_RUNS}; split the sweep")
 
@@ -477,16 +506,18 @@ def load_spec(path: str | Path) -> Spec:
         tree_digests.append(b.digest)
 
     runs: list[Run] = []
-    for (fname, _, _, generated), fd, dur, group in zip(fields, field_digests, durations, groups):
-        field_seeds = seeds if seeds is not None else [generated[1] if generated is not None else 0]
-        for (tname, _, _), td in zip(trees, tree_digests):
-            for sched in schedules:
-                for combo in combos:
-                    values = tuple((ov.name, v) for ov, v in combo)
-                    for seed in field_seeds:
-                        key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, operator, until_done)
-                        runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td,
-                                        operator, group, generated, until_done))
+    for world in worlds:
+        for (fname, _, _, generated), fd, dur, group in zip(fields, field_digests, durations, groups):
+            field_seeds = seeds if seeds is not None else [generated[1] if generated is not None else 0]
+            for (tname, _, _), td in zip(trees, tree_digests):
+                for sched in schedules:
+                    for combo in combos:
+                        values = tuple((ov.name, v) for ov, v in combo)
+                        for seed in field_seeds:
+                            key = run_key(contents[fd], contents[td], seed, dur, rate, sched, values, operator,
+                                          until_done, world)
+                            runs.append(Run(len(runs), key, fname, tname, seed, dur, rate, sched, values, fd, td,
+                                            world, operator, group, generated, until_done))
     return Spec(path, name, runs, overrides, bundles, batch)
 
 

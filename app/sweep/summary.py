@@ -43,9 +43,11 @@ def _num(row: dict[str, Any], col: str) -> float | None:
         return None
 
 
-def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool) -> tuple[Any, ...]:
-    return (row.get("group") or row["field"], row["tree"], *((row["flags"],) if several_flags else ()),
-            *(row.get(n) for n in override_names))
+def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool,
+              several_worlds: bool = False) -> tuple[Any, ...]:
+    # The group (a field, or a generator's profile) first: the generator's pooled line replaces key[0] only.
+    return (row.get("group") or row["field"], *((row.get("world"),) if several_worlds else ()), row["tree"],
+            *((row["flags"],) if several_flags else ()), *(row.get(n) for n in override_names))
 
 
 def _covered(row: dict[str, Any]) -> float:
@@ -65,10 +67,11 @@ def _generator(row: dict[str, Any]) -> str | None:
 def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dict[str, Any]]:
     """One dict per group, in the rows' order: the header's columns plus the numbers behind them."""
     several_flags = len({r["flags"] for r in rows}) > 1
+    several_worlds = len({r.get("world") or "2d" for r in rows}) > 1
     groups: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     pooled: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for row in rows:
-        key = group_key(row, override_names, several_flags)
+        key = group_key(row, override_names, several_flags, several_worlds)
         groups.setdefault(key, []).append(row)
         gen = _generator(row)
         if gen is not None:
@@ -98,6 +101,7 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         g: dict[str, Any] = {
             "field": key[0], "tree": members[0]["tree"],
             "flags": members[0]["flags"] if several_flags else None,
+            "world": (members[0].get("world") or "2d") if several_worlds else None,
             "overrides": {n: members[0].get(n) for n in override_names},
             "n": len(members), "failed": failed,
             "aisles_pct": 100.0 * completed / aisles if aisles else None,
@@ -115,6 +119,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
 
 def _label(g: dict[str, Any], short: bool = False) -> str:
     parts = [Path(g["tree"]).stem if short else g["tree"]]
+    if g.get("world") is not None:
+        parts.append(f"world {g['world']}")
     if g["flags"] is not None:
         parts.append(f"flags {g['flags'] or 'none'}")
     parts.extend(f"{n}={v}" for n, v in g["overrides"].items() if v not in (None, ""))

@@ -86,7 +86,7 @@ function renderHelp(state) {
   $("help-text").textContent = `${call.reason} (${where})${since}`;
   $("resolved").disabled = !token || !state.can_resolve;
 }
-$("resolved").addEventListener("click", () => control({ resolved: true }));
+$("resolved").addEventListener("click", () => control({ help: "resolved" }));
 
 // -- the scan around the robot (0 deg ahead = up, counter-clockwise) --
 function renderScan(state) {
