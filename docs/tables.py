@@ -28,14 +28,22 @@ REPO = Path(__file__).resolve().parents[1]
 class Table:
     spec: str  # the sweep spec, from the repository's folder
     page: str  # the page under docs/
+    #: The summary's last columns this page's table was measured before (they did not exist then): the
+    #: table is that older summary as it was printed, never padded by hand. ``--run`` makes it whole;
+    #: then empty this.
+    predates: tuple[str, ...] = ()
 
+
+#: Issue 20's columns (distance and calls for help), newer than the tables below: no recorded results
+#: of those sweeps were kept, and the whole sweeps take hours on this machine's two shared cores.
+_ISSUE_20 = ("km", "calls", "m per call")
 
 TABLES = {
-    "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md"),
-    "sweep-home": Table("sweeps/go_home.yaml", "design/go-home.md"),
+    "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md", _ISSUE_20),
+    "sweep-home": Table("sweeps/go_home.yaml", "design/go-home.md", _ISSUE_20),
     # Issue 19's stratified parts (seed 0 of each field), on docs/field-mission.md:
-    "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md"),
-    "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md"),
+    "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md", _ISSUE_20),
+    "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md", _ISSUE_20),
 }
 
 
@@ -78,6 +86,8 @@ def main(argv: list[str]) -> int:
         page.write_text(rewrite(page.read_text(encoding="utf-8"), name, table_of((out / "summary.md").read_text()), t.spec),
                         encoding="utf-8")
         print(f"{t.page}: table {name} from {out / 'summary.md'}")
+        if t.predates:
+            print(f"  (now whole: empty TABLES[{name!r}].predates, {', '.join(t.predates)})")
     return 0
 
 

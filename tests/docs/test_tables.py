@@ -25,7 +25,13 @@ def test_each_table_is_in_its_page_with_the_columns_the_sweep_prints_now(name: s
     found = tables.block(name).search(page)
     assert found, f"docs/{t.page} has no table {name}"
     header = next(line for line in found.group(2).splitlines() if line.startswith("|"))
-    assert header == "| " + " | ".join(summary.HEADER) + " |", "the sweep's summary changed: python docs/tables.py --run"
+    # A table measured before the summary's newest columns existed is that older summary, as printed:
+    # those columns are the header's last ones, absent, and nothing else differs.
+    assert summary.HEADER[len(summary.HEADER) - len(t.predates):] == t.predates
+    columns = summary.HEADER[:len(summary.HEADER) - len(t.predates)]
+    assert header == "| " + " | ".join(columns) + " |", "the sweep's summary changed: python docs/tables.py --run"
+    rows = [line for line in found.group(2).splitlines() if line.startswith("|")][2:]
+    assert rows and all(line.count(" | ") == len(columns) - 1 for line in rows)
 
 
 def test_a_table_is_rewritten_from_a_summary_as_the_sweep_writes_it() -> None:
