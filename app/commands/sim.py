@@ -174,6 +174,9 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError("--duration must be above 0")
     if args.operator is not None and args.operator < 0:
         raise UsageError("--operator SECONDS must be 0 or more")
+    if args.operator is not None and args.world != "2d":
+        # (the operator takes an obstacle away or puts the robot back: only the 2D world can, so far)
+        raise UsageError(f"--operator works in the 2D world only, not --world {args.world}")
     if args.plot is not None:
         from rowpilot.sim.plot import PlotUnavailable, require
 

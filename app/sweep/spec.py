@@ -455,6 +455,8 @@ def load_spec(path: str | Path) -> Spec:
             raise FileError(data.at("operator"), f"'operator' (sim --operator: seconds before a call for help is "
                             f"answered) is a number >= 0, not {operator!r}")
         operator = float(operator)
+        if any(w != "2d" for w in worlds):  # as sim --operator: only the 2D world can answer a call, so far
+            raise FileError(data.at("operator"), "'operator' works in the 2D world only (world: 2d)")
     until_done = data.get("until_done", False)
     if not isinstance(until_done, bool):
         raise FileError(data.at("until_done"), f"'until_done' (sim --until-done) is true or false, not {until_done!r}")

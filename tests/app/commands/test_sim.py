@@ -77,7 +77,7 @@ def test_metrics_and_summary(tmp_path: Path) -> None:
 
 def test_bad_arguments_exit_2() -> None:
     for args in (["--rate", "0"], ["--duration", "-1"], ["--flag", "basketful@3"], ["--flag", "armBusy@4-2"],
-                 ["--flag", "armBusy@soon"]):
+                 ["--flag", "armBusy@soon"], ["--operator", "60", "--world", "mujoco"]):
         r = rowpilot("sim", *args)
         assert r.returncode == 2 and r.stderr.startswith("rowpilot: --") and "Traceback" not in r.stderr
 

@@ -200,3 +200,10 @@ def test_duration_and_flags_from_each_field(write_spec, study: Path):
     assert want["fields/short.yaml"] == 42
     assert {r.field: r.duration for r in spec.runs} == want
     assert {r.flags for r in spec.runs} == {None}
+
+
+def test_an_operator_in_a_mujoco_sweep_is_refused_at_its_line(write_spec, study: Path):
+    # The simulated operator takes an obstacle away or puts the robot back: only the 2D world can.
+    with pytest.raises(FileError, match=r"spec\.yaml:6:11: 'operator' works in the 2D world only"):
+        load_spec(write_spec(BASE + "world: [2d, mujoco]\noperator: 60\n"))
+    assert load_spec(write_spec(BASE + "operator: 60\n", "plain.yaml")).runs[0].operator == 60.0
