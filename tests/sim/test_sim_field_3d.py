@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-from rowpilot.core.yamlfile import FileError
-from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, LidarSpec, RobotSpec, Terrain, load_field
+from rowpilot.core.yamlfile import FileError, loads
+from rowpilot.sim.field import (DEFAULT_FIELD, FIELDS_DIR, Field, LidarSpec, RobotSpec, Terrain, field_from_dict,
+                                load_field)
 
 GOOD = """
 beds: {count: 3, width: 0.8, length: 10.0}
@@ -120,12 +122,39 @@ def test_a_mistake_in_a_new_key_on_the_command_line_is_one_line(write_field) -> 
     assert r.stderr == f"{path}:6:28: 'slope_along_deg' must be <= 25.0, not 90\n"
 
 
+def shipped_and_generated_fields() -> list[tuple[str, Field]]:
+    """Every shipped field file (not the generator specs beside them) and four fields the shipped generator draws."""
+    from rowpilot.sim.generate import field_text, load_generator
+
+    out = [(p.name, load_field(p)) for p in sorted(FIELDS_DIR.glob("**/*.yaml")) if "generators" not in p.parts]
+    spec = load_generator(FIELDS_DIR / "generators" / "realistic.yaml")
+    out += [(f"realistic-{n}", field_from_dict(loads(field_text(spec, n), f"realistic-{n}.yaml"))) for n in range(4)]
+    return out
+
+
 def test_every_shipped_field_has_solids_for_its_plants_and_obstacles() -> None:
-    for path in sorted(FIELDS_DIR.glob("**/*.yaml")):
-        f = load_field(path)
+    for name, f in shipped_and_generated_fields():
+        path = Path(name)
         kinds = [s.kind for s in f.solids]
-        assert kinds.count("bed") == f.bed_count, path.name
+        assert len({s.what for s in f.solids if s.kind == "bed"}) == f.bed_count, path.name
         round_obstacles = sum(1 for s in f.solids if s.kind == "obstacle" and s.shape == "cylinder")
         assert kinds.count("plant") == len(f.circles) - round_obstacles, path.name
         assert (kinds.count("canopy") > 0) == (f.layout == "edges"), path.name
         assert all(s.top > 0 and math.isfinite(s.top) for s in f.solids)
+
+
+def test_a_curved_ragged_beds_soil_follows_its_arc_between_its_own_ends(write_field) -> None:
+    f = load_field(write_field(GOOD.replace("length: 10.0}", "length: 10.0, radius: 25, ragged: 0.4}")))
+    assert f.radius == 25 and f.bed_ends
+    for k in range(f.bed_count):
+        pieces = [s for s in f.solids if s.kind == "bed" and s.what == f"bed {k}"]
+        assert len(pieces) > 1  # boxes along the arc, not one straight box
+        lower = f.aisle_width / 2 - k * f.pitch
+        s0, s1 = f.bed_ends[k]
+        for p in pieces:
+            s_, n = f.to_field(p.x, p.y)
+            assert lower < n < lower + f.bed_width and s0 < s_ < s1
+            assert p.yaw == pytest.approx(f.direction(s_), abs=0.05)  # along the beds there
+        # Their lengths add up to the bed's outer edge (no gap on the outside of the bend).
+        outer = max(abs(25 - lower), abs(25 - lower - f.bed_width)) / 25
+        assert sum(2 * p.half[0] for p in pieces) == pytest.approx((s1 - s0) * outer)

@@ -38,12 +38,27 @@ def _drive(world: MujocoWorld, seconds: float, left: float, right: float, rate: 
 
 def test_every_shipped_field_builds() -> None:
     for path in sorted(FIELDS_DIR.glob("**/*.yaml")):
+        if "generators" in path.parts:  # generator specs (rowpilot field generate), not fields
+            continue
         f = load_field(path)
         scene = build_scene(f)
         assert scene.solid_count == len(f.solids) > 0, path.name
         assert scene.model.opt.timestep == pytest.approx(1.0 / PHYSICS_HZ) and PHYSICS_HZ >= 500
         # The solids' geoms are named in order after the ground, the robot's after them.
         assert scene.model.geom(f"solid{len(f.solids) - 1}").id == scene.first_solid + len(f.solids) - 1
+
+
+def test_generated_curved_and_ragged_fields_build() -> None:
+    from rowpilot.core.yamlfile import loads
+    from rowpilot.sim.field import field_from_dict
+    from rowpilot.sim.generate import field_text, load_generator
+
+    spec = load_generator(FIELDS_DIR / "generators" / "realistic.yaml")
+    fields = [field_from_dict(loads(field_text(spec, n), f"realistic-{n}.yaml")) for n in range(4)]
+    assert any(f.radius is not None for f in fields) and any(f.bed_ends for f in fields)
+    for f in fields:
+        scene = build_scene(f)
+        assert scene.solid_count == len(f.solids) > 0
 
 
 @pytest.mark.parametrize("command", [70, 60, 120])
