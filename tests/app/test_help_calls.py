@@ -15,6 +15,8 @@ import math
 import subprocess
 import sys
 import textwrap
+import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -24,6 +26,7 @@ from rowpilot.app.help_calls import CLEARED, RAISED, HelpWatch, OnHelpCommand, h
 from rowpilot.app.live import view as liveview
 from rowpilot.app.live.sim import LiveView
 from rowpilot.app.monitor.attach import Monitors
+from rowpilot.app.monitor.views import tree_views
 from rowpilot.app.sessions.sim import STOP, Simulation
 from rowpilot.core import keys
 from rowpilot.core.capture import CaptureReader
@@ -32,6 +35,7 @@ from rowpilot.sim.field import load_field
 
 from tests.support.groot2_client import Groot2Client
 from tests.support.ports import free_port
+from tests.support.waiting import wait_until
 
 TREE = Path(__file__).resolve().parents[1] / "data" / "trees" / "help_when_blocked.yaml"
 
@@ -196,36 +200,61 @@ def test_the_live_view_shows_the_call_and_r_answers_it(tmp_path) -> None:
     assert liveview.handle_keys("R", lambda f: None, lambda: None, resolve=lambda: None) is False
 
 
-@pytest.mark.wallclock  # threads and sockets
+def page_state(url: str) -> dict:
+    """The first state the page's event stream (GET /events) sends."""
+    with urllib.request.urlopen(url + "events", timeout=10) as r:
+        for line in r:
+            if line.startswith(b"data: ") and line.strip() != b"data: {}":
+                return json.loads(line[len(b"data: "):])
+    raise AssertionError("the event stream ended without a state")
+
+
+def published_now(sim: Simulation) -> None:
+    """A tick after the publisher's interval, so the monitor process gets this moment's snapshot."""
+    time.sleep(0.15)
+    sim.step()
+
+
+@pytest.mark.wallclock  # a monitor process, sockets
 def test_the_web_page_state_carries_the_call_and_resolved_with_the_token_answers_it(tmp_path) -> None:
     sim = Simulation(load_field(field_file(tmp_path)), TREE)
     port = free_port()
     monitors = Monitors(argparse.Namespace(groot=None, web=str(port)), sim.runner, clock=sim.clock,
-                        on_flag=sim.flags.toggle, on_stop=sim.hold, on_resolve=sim.resolve_help, out=io.StringIO())
+                        on_flag=sim.flags.toggle, on_stop=sim.hold, on_help=lambda _resolved: sim.resolve_help(),
+                        out=io.StringIO())
+    url = f"http://127.0.0.1:{port}/"
     try:
         run_until(sim, 15.0)
-        state = monitors.web.state()
-        assert state["help"]["reason"] == "blocked ahead" and state["can_resolve"] is True
+        published_now(sim)
+        assert wait_until(lambda: (page_state(url).get("help") or {}).get("reason") == "blocked ahead",
+                          timeout=10, interval=0.1)
+        assert page_state(url)["can_resolve"] is True
 
         def post(body: dict) -> int:
-            req = urllib.request.Request(f"http://127.0.0.1:{port}/control", data=json.dumps(body).encode(),
+            req = urllib.request.Request(url + "control", data=json.dumps(body).encode(),
                                          headers={"Content-Type": "application/json"})
             try:
                 return urllib.request.urlopen(req, timeout=10).status
             except urllib.error.HTTPError as exc:
                 return exc.code
 
-        assert post({"token": "wrong", "resolved": True}) == 403
-        assert post({"token": monitors.web.token, "resolved": "yes"}) == 400
-        assert post({"token": monitors.web.token, "resolved": True}) == 200
-        sim.step()  # the press is applied between ticks,
-        sim.step()  # and read by the next tick
-        assert sim.runner.get(keys.HELP) is None and monitors.web.state()["help"] is None
+        assert post({"token": "wrong", "help": "resolved"}) == 403
+        assert post({"token": monitors.token, "help": "yes"}) == 400
+        assert sim.runner.get(keys.HELP) is not None
+        assert post({"token": monitors.token, "help": "resolved"}) == 200
+
+        def answered() -> bool:
+            sim.step()  # the press is applied between ticks and read by the next tick
+            return sim.runner.get(keys.HELP) is None
+
+        assert wait_until(answered, timeout=10, interval=0.1)
+        published_now(sim)
+        assert wait_until(lambda: page_state(url)["help"] is None, timeout=10, interval=0.1)
     finally:
         monitors.close()
 
 
-@pytest.mark.wallclock  # threads and sockets
+@pytest.mark.wallclock  # a monitor process, sockets
 def test_groot2s_blackboard_shows_the_call(tmp_path) -> None:
     sim = Simulation(load_field(field_file(tmp_path)), TREE)
     port = free_port()
@@ -233,10 +262,15 @@ def test_groot2s_blackboard_shows_the_call(tmp_path) -> None:
     client = Groot2Client(port)
     try:
         run_until(sim, 15.0)
-        main = monitors.groot.exported.main_tree
-        board = client.blackboard(main)[main]
-        call = board["mission__help"]
-        assert call["reason"] == "blocked ahead" and call["x"] is None and call["since"] == pytest.approx(14.08, abs=0.05)
+        published_now(sim)
+        main = tree_views(sim.runner.loaded).groot_main
+
+        def call() -> dict | None:
+            return client.blackboard(main).get(main, {}).get("mission__help")
+
+        assert wait_until(lambda: call() is not None, timeout=10, interval=0.1)
+        got = call()
+        assert got["reason"] == "blocked ahead" and got["x"] is None and got["since"] == pytest.approx(14.08, abs=0.05)
     finally:
         client.close()
         monitors.close()
