@@ -44,6 +44,7 @@ nav:
       - Run a sweep: tutorials/sweep.md
       - Watch from a phone or Groot2: tutorials/watch.md
       - Test a mission: testing-missions.md
+      - "Real fields: curved rows, any start, calls for help": real-fields.md
   - The field mission as a tree: field-mission.md
   - Reference:
       - Commands: reference/commands.md
@@ -52,11 +53,12 @@ nav:
       - Leaves: reference/leaves.md
       - Blackboard keys: reference/keys.md
       - Field files: reference/field-files.md
+      - "Field files: real-field keys": field-keys-additions.md
       - Sweep specs: reference/sweeps.md
       - Captures and traces: reference/captures.md
       - Wire protocols: reference/wire-protocols.md
       - The MuJoCo world: mujoco.md
-  # Other pages (real-fields.md) join
+  # Other pages join
   # the nav as they land on main.
   - Design notes:
       - The original program: design/original.md

@@ -13,6 +13,7 @@ import py_trees
 
 from rowpilot.core import keys
 from rowpilot.app.errors import UsageError
+from rowpilot.app.help_calls import HelpKeeper
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES, Engine
 from rowpilot.app.tree_guard import TreeGuard
 from rowpilot.trees import LoadedTree, load_tree
@@ -41,11 +42,17 @@ class Runner:
         self.loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         self.tree = self.loaded.behaviour_tree()
         self._writer = py_trees.blackboard.Client(name="Runner")
-        for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/"))):
+        for key in (*self.loaded.initial, *(k for k in keys.KEYS if k.startswith("/faults/")), keys.HELP, keys.HELP_RESOLVED):
             self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
         for key in keys.KEYS:
             if key.startswith("/faults/"):
                 self._writer.set(key, False)
+        # No call for help yet, whatever the tree: every display shows the key, and "resolved" has one to write.
+        self._writer.set(keys.HELP, None)
+        self._writer.set(keys.HELP_RESOLVED, False)
+        #: The operator pressed "resolved" before the tick just run (the capture's "resolved": an input).
+        self.resolved_this_tick = False
+        self._pressed = False
         for key, value in self.loaded.initial.items():
             self._writer.set(key, value)
         self.snapshot: py_trees.visitors.SnapshotVisitor | None = None
@@ -70,6 +77,8 @@ class Runner:
         self.tree_views: Any = None
         #: After each tick: a failed root, or no MotorsOut ticked -> the stop and /faults/tree_failed.
         self.guard = TreeGuard(self.tree.root, bindings, self.set_fault)
+        #: A call for help lasts while a CallForHelp leaf ticks; the keeper clears it after a tick none did.
+        self.help_keeper = HelpKeeper(self.tree.root, self._clear_help)
         self.count = 0
         self._before: dict[str, Any] = {}
 
@@ -78,9 +87,11 @@ class Runner:
         return self.tree.root
 
     def tick(self) -> None:
+        self.resolved_this_tick, self._pressed = self._pressed, False
         if self.snapshot is not None:
             self._before = {k: _display_value(v) for k, v in py_trees.blackboard.Blackboard.storage.items()}
         self.guard.before_tick()
+        self.help_keeper.before_tick()
         if self.engine is not None:
             if self.tree.visitors or self.tree.pre_tick_handlers or self.tree.post_tick_handlers:
                 self.engine.tick_tree(self.tree)
@@ -97,6 +108,7 @@ class Runner:
             self.tree.root.tick_once()
             self.tree.count += 1
         self.guard.after_tick()
+        self.help_keeper.after_tick()
         self.count += 1
         for handler in self.after_tick:
             handler(self)
@@ -118,6 +130,7 @@ class Runner:
                 self._writer.register_key(key=key, access=py_trees.common.Access.WRITE)
                 self._writer.set(key, value)
         self.guard = TreeGuard(self.tree.root, self.bindings, self.set_fault)  # the new tree's MotorsOut
+        self.help_keeper = HelpKeeper(self.tree.root, self._clear_help)
         for handler in self.on_swap:
             handler(self)
 
@@ -137,6 +150,14 @@ class Runner:
     def set_fault(self, key: str, value: bool) -> None:
         """Raise or clear a run-time fault key (``/faults/...``) that the tree reads."""
         self._writer.set(key, value)
+
+    def _clear_help(self) -> None:
+        self._writer.set(keys.HELP, None)
+
+    def resolve_help(self) -> None:
+        """The operator pressed "resolved": the tree reads it at its next tick (between ticks, tick thread)."""
+        self._writer.set(keys.HELP_RESOLVED, True)
+        self._pressed = True
 
     def faults(self) -> frozenset[str]:
         return frozenset(k for k in keys.KEYS if k.startswith("/faults/") and py_trees.blackboard.Blackboard.storage.get(k))

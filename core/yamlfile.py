@@ -306,6 +306,11 @@ def load(path: str | Path, display: str | None = None, max_bytes: int = MAX_FILE
     return data
 
 
+def loads(text: str, name: str) -> Any:
+    """Load one YAML document from ``text``, errors naming ``name`` as the file (a generated field, say)."""
+    return _parse(text, name)
+
+
 def _parse(text: str, name: str) -> Any:
     try:
         _check_bounds(text, name)

@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "test": ("rowpilot.app.commands.test", "register", "run scenario files: a mission's expected behaviour, checked after every tick"),
     "log": ("rowpilot.app.commands.log", "register", "print a transition log (.btlog or SQLite): a time window, a node's or a key's history"),
     "import": ("rowpilot.app.commands.import_tree", "register", "read BehaviorTree.CPP v4 XML (as Groot2 saves it) into a tree file"),
+    "field": ("rowpilot.app.commands.field", "register", "draw field files from a generator spec of ranges"),
 }
 
 

@@ -21,6 +21,7 @@ from typing import Any
 
 from rowpilot.app.commands import UsageError
 from rowpilot.app.flag_schedule import flag_window
+from rowpilot.app.help_calls import add_on_help_argument
 from rowpilot.app.loggers import attach as transition_log
 from rowpilot.app.testing import coverage
 from rowpilot.app.monitor import attach as monitor
@@ -96,6 +97,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no summary")
     p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
                    help="tick path: rowpilot's compiled engine (default) or stock py_trees ticking")
+    p.add_argument("--operator", type=float, metavar="SECONDS",
+                   help="a simulated operator answers each call for help after SECONDS of simulated time: takes away "
+                        "the obstacle nearest the robot's path, or puts the robot back in its aisle, then presses 'resolved'")
+    p.add_argument("--until-done", action="store_true",
+                   help="end the run early once every aisle is completed and the robot has stood still for 10 s")
+    add_on_help_argument(p)
     add_world_argument(p)
     monitor.add_arguments(p)
     monitor.add_watch_argument(p)
@@ -155,6 +162,7 @@ def _run(args: argparse.Namespace) -> int:
     from rowpilot.core.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
+    from rowpilot.app.help_calls import OnHelpCommand
     from rowpilot.app.sessions.sim import Simulation
     from rowpilot.app.provenance import load_recorded
     from rowpilot.trees import FIELD_MISSION
@@ -164,6 +172,11 @@ def _run(args: argparse.Namespace) -> int:
     require_world(args.world)
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be above 0")
+    if args.operator is not None and args.operator < 0:
+        raise UsageError("--operator SECONDS must be 0 or more")
+    if args.operator is not None and args.world != "2d":
+        # (the operator takes an obstacle away or puts the robot back: only the 2D world can, so far)
+        raise UsageError(f"--operator works in the 2D world only, not --world {args.world}")
     if args.plot is not None:
         from rowpilot.sim.plot import PlotUnavailable, require
 
@@ -201,7 +214,11 @@ def _run(args: argparse.Namespace) -> int:
         record = open_out(args.record)
         trace = open_out(args.trace)
         sim = Simulation(field, tree, rate=args.rate, seed=args.seed, record=record, trace=trace, render=args.live,
-                         engine=args.engine, world=args.world)
+                         engine=args.engine, operator=args.operator, world=args.world)
+        if args.on_help:
+            on_help = OnHelpCommand(args.on_help)
+            sim.help.listeners.append(on_help)
+            files.append(on_help)
         sim.runner.provenance = made
         capture = sim.capture
         if capture is not None:
@@ -215,6 +232,7 @@ def _run(args: argparse.Namespace) -> int:
         if monitor.wanted(args):
             monitors = monitor.Monitors(args, sim.runner, clock=sim.clock, field=monitor.field_json(field),
                                         pose=lambda: sim.world.pose, on_flag=sim.flags.toggle, on_stop=sim.hold,
+                                        on_help=lambda _resolved: sim.resolve_help(),
                                         out=report if report is not sys.stdout else sys.stderr)
             files.append(monitors)
             if not args.live:
@@ -227,7 +245,9 @@ def _run(args: argparse.Namespace) -> int:
 
                 result = LiveView(sim, speed=args.speed).run(duration)
             else:
-                result = sim.run(duration)
+                from rowpilot.app.sessions.until_done import UntilDone
+
+                result = sim.run(duration, on_tick=UntilDone() if args.until_done else None)
         except (KeyboardInterrupt, Terminated) as exc:
             # Ctrl-C (or a TERM) ends the run between two ticks: report what ran, then exit 130 (143).
             interrupted = exc

@@ -29,6 +29,7 @@ from rowpilot.trees.loader import LoadedTree
 
 HOLD_KEY = " "
 QUIT_KEYS = "qQ"
+RESOLVE_KEY = "r"  # the operator answers the call for help standing
 
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 _LETTER = {v: k for k, v in FLAG_KEYS.items() if k.isalpha()}
@@ -36,16 +37,16 @@ _LETTER = {v: k for k, v in FLAG_KEYS.items() if k.isalpha()}
 
 def help_line(extra: str = "", width: int = 200) -> str:
     """The keys, in one line of at most ``width`` columns (``extra``: the command's own, ", p pauses")."""
-    line = f"keys: flag letter or 1-6 toggles it, space holds the motors{extra}, q quits"
+    line = f"keys: flag letter or 1-6 toggles it, space holds the motors, r resolves a call for help{extra}, q quits"
     if len(line) <= width:
         return line
     short = extra.replace(" pauses", " pause").replace(" speed", " speed")
-    return f"keys: {' '.join(_LETTER.values())} or 1-6 flags, space hold{short}, q quit"[:width]
+    return f"keys: {' '.join(_LETTER.values())} or 1-6 flags, space hold, r resolve{short}, q quit"[:width]
 
 
 def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], None],
-                other: Callable[[str], None] | None = None) -> bool:
-    """Act on keys: flags, the operator hold, and ``other`` for the rest; True when a quit key came."""
+                other: Callable[[str], None] | None = None, resolve: Callable[[], None] | None = None) -> bool:
+    """Act on keys: flags, the operator hold, "resolved", and ``other`` for the rest; True when a quit key came."""
     for ch in pressed:
         if ch in QUIT_KEYS:
             return True
@@ -54,6 +55,8 @@ def handle_keys(pressed: str, toggle: Callable[[str], None], hold: Callable[[], 
             toggle(flag)
         elif ch == HOLD_KEY:
             hold()
+        elif ch in (RESOLVE_KEY, RESOLVE_KEY.upper()) and resolve is not None:
+            resolve()
         elif other is not None:
             other(ch)
     return False
@@ -97,7 +100,18 @@ def header(get: Callable[..., Any], flags: frozenset[str], held: bool, width: in
         flag_text = f"flags on: {', '.join(n for n in FLAG_NAMES if n in flags) or 'none'}"
         lines = [*_wrap([f"module {get(keys.MODULE)!s}", *states], width), *_wrap(drive, width, "   "),
                  *_wrap([fault_text, flag_text], width, "   ")]
+    call = get(keys.HELP)
+    if call is not None:
+        lines.insert(0, help_call_line(call))  # first: a call for help is never wrapped out of sight
     return [line[:width] for line in lines]  # a single item wider than the terminal is all that is ever cut
+
+
+def help_call_line(call: Any) -> str:
+    """The call for help standing, as the live views' first header line."""
+    where = "position unknown" if call.x != call.x else f"at ({call.x:.2f}, {call.y:.2f})"
+    aisle = "" if call.aisle is None else f" aisle {call.aisle}"
+    since = "" if call.since != call.since else f" since {call.since:.0f} s"
+    return f"!! HELP: {call.reason} {where}{aisle}{since}  -> motors stopped; r: resolved"
 
 
 def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.SnapshotVisitor | None,

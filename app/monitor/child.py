@@ -116,7 +116,7 @@ async def _serve(config: MonitorConfig, feed: socket.socket, out: DatagramSender
     if config.web is not None:
         from rowpilot.app.monitor.web import PUSH_EVERY, PageFeed, WebApp, WebLimits
 
-        page = PageFeed(config.views, config.field_shape, latest)
+        page = PageFeed(config.views, config.field_shape, latest, can_resolve="help" in config.controls)
         web_app = WebApp(page, config.token, lambda kind, value: out.send(dumps_control(kind, value)), config.controls,
                          config.web_limits or WebLimits())
         try:

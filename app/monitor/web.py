@@ -103,10 +103,12 @@ def token_matches(given: Any, token: str) -> bool:
 class PageFeed:
     """The page's state, made from the latest snapshot once per push and shared by every event stream."""
 
-    def __init__(self, views: TreeViews, field: dict[str, Any] | None, latest: Callable[[], Snapshot | None]) -> None:
+    def __init__(self, views: TreeViews, field: dict[str, Any] | None, latest: Callable[[], Snapshot | None],
+                 can_resolve: bool = False) -> None:
         self.views = views
         self.field = field
         self.latest = latest
+        self.can_resolve = can_resolve  # the run takes {"help": "resolved"}: the banner's button is live
         self.timeline: list[dict[str, Any]] = []
         self.trail: list[tuple[float, float]] = []
         self._seen_tick: tuple[int, int] | None = None
@@ -148,6 +150,8 @@ class PageFeed:
             "flags": board.get(keys.FLAGS, []),
             "flag_names": list(FLAG_NAMES),
             "held": snap.held,
+            "help": board.get(keys.HELP),  # the call for help standing (/mission/help), the page's banner
+            "can_resolve": self.can_resolve,
             "scan": None if table is None else np.asarray(table).tolist(),
             "pose": pose,
             "trail_len": len(self.trail),

@@ -3,12 +3,19 @@
 | column | what |
 |---|---|
 | runs | runs in the group; ``(n failed)`` when some raised (their rows hold the error) |
-| aisles % | aisles completed over aisles in the field, all runs pooled |
+| aisles % | aisles completed (each aisle once: ``aisles_covered``) over aisles in the field, all runs pooled |
 | contacts | runs with a collision / runs, and collisions in all |
 | left field | runs that left the field / runs |
 | cross-track RMS cm | the interior cross-track RMS: median over runs (worst run) |
 | go-home error m | the worst distance from home at a go-home stop (``go_home_episodes``), stops / episodes; ``-`` when no run had one |
 | resumed | go-home episodes that resumed in the aisle they left / episodes whose flag cleared; ``-`` when none cleared |
+| km | distance driven, all runs pooled |
+| calls | calls for help (interventions) in all, and the runs with one / runs |
+| m per call | metres driven per call for help, pooled (``-`` with no call) |
+
+Runs of generated fields (``fields: [{generate: SPEC, count: N}]``) are
+grouped by the generator and the field's profile (``SPEC [curved plants]``),
+with one more line per generator pooling all its profiles (``SPEC [all]``).
 
 Failed runs count only in ``runs``. ``--plot`` draws ``summary.png``: per
 field, bars of aisles %, contacts and cross-track RMS for each tree, or, when
@@ -22,7 +29,8 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m", "resumed")
+HEADER = ("field", "tree", "runs", "aisles %", "contacts", "left field", "cross-track RMS cm", "go-home error m", "resumed",
+          "km", "calls", "m per call")
 
 
 def _num(row: dict[str, Any], col: str) -> float | None:
@@ -37,8 +45,23 @@ def _num(row: dict[str, Any], col: str) -> float | None:
 
 def group_key(row: dict[str, Any], override_names: list[str], several_flags: bool,
               several_worlds: bool = False) -> tuple[Any, ...]:
-    return (*((row.get("world"),) if several_worlds else ()), row["field"], row["tree"],
+    # The group (a field, or a generator's profile) first: the generator's pooled line replaces key[0] only.
+    return (row.get("group") or row["field"], *((row.get("world"),) if several_worlds else ()), row["tree"],
             *((row["flags"],) if several_flags else ()), *(row.get(n) for n in override_names))
+
+
+def _covered(row: dict[str, Any]) -> float:
+    """The distinct aisles a run completed (``aisles_covered``; rows written before it: ``aisles_completed``)."""
+    v = _num(row, "aisles_covered")
+    return v if v is not None else (_num(row, "aisles_completed") or 0.0)
+
+
+def _generator(row: dict[str, Any]) -> str | None:
+    """The generator spec a row's field was drawn from (its group "SPEC [profile]"), or None for a field file."""
+    group = row.get("group") or ""
+    if group and group != row["field"] and group.endswith("]") and " [" in group:
+        return group.rsplit(" [", 1)[0]
+    return None
 
 
 def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dict[str, Any]]:
@@ -46,14 +69,23 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
     several_flags = len({r["flags"] for r in rows}) > 1
     several_worlds = len({r.get("world") or "2d" for r in rows}) > 1
     groups: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
+    pooled: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for row in rows:
-        groups.setdefault(group_key(row, override_names, several_flags, several_worlds), []).append(row)
+        key = group_key(row, override_names, several_flags, several_worlds)
+        groups.setdefault(key, []).append(row)
+        gen = _generator(row)
+        if gen is not None:
+            pooled.setdefault((f"{gen} [all]", *key[1:]), []).append(row)
+    for pkey, members in pooled.items():  # a line pooling a generator's profiles, when it drew several
+        gen = pkey[0][:-len(" [all]")]
+        if sum(1 for k in list(groups) if k[1:] == pkey[1:] and str(k[0]).startswith(gen + " [")) > 1:
+            groups[pkey] = members
     out = []
     for key, members in groups.items():
         ok = [r for r in members if not r.get("error")]
         failed = len(members) - len(ok)
         aisles = sum(_num(r, "aisles") or 0 for r in ok)
-        completed = sum(_num(r, "aisles_completed") or 0 for r in ok)
+        completed = sum(_covered(r) for r in ok)
         contact_runs = sum(1 for r in ok if (_num(r, "collisions") or 0) > 0)
         contacts = int(sum(_num(r, "collisions") or 0 for r in ok))
         left = sum(1 for r in ok if _num(r, "left_field.t") is not None)
@@ -63,8 +95,11 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
         errors = [v for r in ok if (v := _num(r, "go_home_episodes.stop_error_m.max")) is not None]
         never_cleared = sum(_num(r, "go_home_episodes.flag_cleared_s.null") or 0 for r in ok)
         resumed = sum(_num(r, "go_home_episodes.resumed_in_aisle_left.true") or 0 for r in ok)
+        distance = sum(_num(r, "distance_m") or 0 for r in ok)
+        calls = int(sum(_num(r, "interventions.count") or 0 for r in ok))
+        call_runs = sum(1 for r in ok if (_num(r, "interventions.count") or 0) > 0)
         g: dict[str, Any] = {
-            "field": members[0]["field"], "tree": members[0]["tree"],
+            "field": key[0], "tree": members[0]["tree"],
             "flags": members[0]["flags"] if several_flags else None,
             "world": (members[0].get("world") or "2d") if several_worlds else None,
             "overrides": {n: members[0].get(n) for n in override_names},
@@ -75,6 +110,8 @@ def summarise(rows: list[dict[str, Any]], override_names: list[str]) -> list[dic
             "go_home_max": max(errors) if errors else None, "episodes": int(episodes),
             "stops": int(episodes - no_stop),
             "cleared": int(episodes - never_cleared), "resumed": int(resumed),
+            "distance_m": distance, "calls": calls, "call_runs": call_runs,
+            "m_per_call": distance / calls if calls else None,
         }
         out.append(g)
     return out
@@ -103,7 +140,10 @@ def table_rows(groups: list[dict[str, Any]]) -> list[tuple[str, ...]]:
             f"{g['go_home_max']:.2f} ({g['stops']}/{g['episodes']})" if g["go_home_max"] is not None
             else f"- (0/{g['episodes']})")
         resumed = f"{g['resumed']}/{g['cleared']}" if g["cleared"] else "-"
-        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home, resumed))
+        km = f"{g['distance_m'] / 1000:.2f}" if ok else "-"
+        calls = f"{g['calls']} ({g['call_runs']}/{ok})" if ok else "-"
+        per_call = "-" if g["m_per_call"] is None else f"{g['m_per_call']:.0f}"
+        out.append((g["field"], _label(g), runs, aisles, contacts, left, rms, home, resumed, km, calls, per_call))
     return out
 
 

@@ -41,12 +41,15 @@ home: {aisle: 0, x: -1.0}
 lidar: {offset: [0.12, -0.03], rotation: cw, start_angle: 90, noise: 0.01, dropout: 0.02, missed: 0.01}
 """
 
-# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3.
+# Written by the simulator as it was before its speed-ups (commit f55c5e5), seed 3. Issue 20 added three
+# keys to the metrics (interventions, m_per_intervention, aisles_covered: [], null, 0 here); without them the
+# digests are f55c5e5's exactly (b86e42a4..., 82de3e87..., 7728c522..., c1222644...), so the world, its
+# packets and every other metric are as they were.
 GOLDEN = {
-    "default.yaml": "b86e42a4f6dba38d4de9a5dfbe083b8cdce697d643655bc37a7a36a0e293a792",
-    "plants.yaml": "82de3e87560a40a92073046e132da6764e3cbc957a93e63e9e875f91266f5dbe",
-    "tank_worst.yaml": "7728c52287b036fca1a3c233e074e1c382d51d8d0b870be665e016465b63a502",
-    "offset_cw.yaml": "c1222644c07acdec38282c12794757eb3fda9ec63f5493d986bba0ceb622128a",
+    "default.yaml": "01032cdcff8e08139af1d73a6fec65f55ea91ce5addbf531499dd24c745900c4",
+    "plants.yaml": "3b4ea5bbb81daafe0fcb22c950eb7dacc4e1e5678729bb0c5f192a3d0c58ea47",
+    "tank_worst.yaml": "710dd3a54102c6e4b3f55bc04f3ae83e6844e9358100086f579eb62d30de066d",
+    "offset_cw.yaml": "a51acb8e2ce3a30d60330c98e701375709e1f97c427b2b2a0879b315fd401899",
 }
 
 # sim/fields/variants/nav_tank_worst.yaml as written when the digests were taken: acceleration
