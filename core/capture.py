@@ -492,7 +492,9 @@ class LineFile:
 
         Returns ``len(text)``, as a text file's ``write`` does (it stands in for one: ``IO[str]``)."""
         self._pending.append(text)
-        if self.clock() - self._flushed >= self.flush_every:
+        # Only after a newline: a writer that sends a line in parts (json.dump, then "\n") must never be
+        # flushed between them, or a kill leaves half a line.
+        if text.endswith("\n") and self.clock() - self._flushed >= self.flush_every:
             self.flush()
         return len(text)
 

@@ -180,8 +180,10 @@ def run(args: argparse.Namespace) -> int:
                 raise
             return _drive(args, tree, robot, record, made)
         except KeyboardInterrupt:
+            StopSignals.handled()
             return 130
         except Terminated:
+            StopSignals.handled()
             return 143
         finally:
             if record is not None:
@@ -258,9 +260,11 @@ def _drive(args: argparse.Namespace, tree: Any, robot: Robot, record: Any, made:
         log.info("run ended after %.1f s", time.monotonic() - start)
         _ignore_signals()  # a first signal from here on must not cut the stop short
     except KeyboardInterrupt:
+        StopSignals.handled()
         code = 130
         log.info("interrupted: motors stopped")
     except Terminated:
+        StopSignals.handled()
         code = 143
         log.info("terminated: motors stopped")
     except Exception:

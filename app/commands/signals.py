@@ -10,12 +10,17 @@ again and again must not break into that cleanup with a second exception
 
 from __future__ import annotations
 
+import os
 import signal
+import threading
 from types import FrameType, TracebackType
 
 from rowpilot.app import deferral
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+#: A first signal whose exception no command caught within this many seconds was lost (raised inside a
+#: ``__del__`` or a callback, where Python prints "Exception ignored" and goes on): it is delivered again.
+LOST_AFTER_S = 5.0
 
 
 class Terminated(Exception):
@@ -30,18 +35,43 @@ class StopSignals:
     caught, both signals stay ignored until the process exits.
     """
 
+    #: The block now running (one at a time: a command's main thread), for :meth:`handled`.
+    active: "StopSignals | None" = None
+
     def __init__(self) -> None:
         self.caught: int | None = None
+        self.seen = False  # a command's ``except`` caught the exception (:meth:`handled`)
+        self._again = False
+        self._watch: threading.Timer | None = None
         self._previous: dict[int, object] = {}
 
     def __enter__(self) -> "StopSignals":
         self._previous = {s: signal.signal(s, self._handle) for s in SIGNALS}
+        StopSignals.active = self
         return self
 
+    @classmethod
+    def handled(cls) -> None:
+        """Called where a command catches the stop: from here repeats are surely the cleanup's to ignore."""
+        if cls.active is not None:
+            cls.active.seen = True
+
+    def _lost(self, signum: int) -> None:
+        if not self.seen and self.caught is not None:
+            self._again = True
+            os.kill(os.getpid(), signum)
+
     def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.caught is not None:
+        if self.caught is not None and not self._again:
             return  # already stopping: let the cleanup finish
+        self._again = False
         self.caught = signum
+        if self._watch is None:
+            # Ignoring every repeat is only safe once the first one's exception surely propagates: a
+            # Ctrl-C swallowed as "Exception ignored" would leave a robot that no Ctrl-C can stop.
+            self._watch = threading.Timer(LOST_AFTER_S, self._lost, args=(signum,))
+            self._watch.daemon = True
+            self._watch.start()
 
         def stop() -> None:
             if signum == signal.SIGINT:
@@ -52,6 +82,10 @@ class StopSignals:
             stop()
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        if self._watch is not None:
+            self._watch.cancel()
+        self.seen = True
+        StopSignals.active = None
         if self.caught is None:
             for s, handler in self._previous.items():
                 signal.signal(s, handler)  # type: ignore[arg-type]
@@ -64,4 +98,5 @@ class StopSignals:
     @staticmethod
     def exit_code(exc: BaseException) -> int:
         """130 for KeyboardInterrupt, 143 for Terminated (128 + the signal's number)."""
+        StopSignals.handled()
         return 128 + (signal.SIGINT if isinstance(exc, KeyboardInterrupt) else signal.SIGTERM)

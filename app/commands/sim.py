@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rowpilot.app.commands.signals import Terminated
+    from rowpilot.app.commands.signals import StopSignals, Terminated
     from rowpilot.core.capture import LineFile
     from rowpilot.sim.field import DEFAULT_FIELD, load_field
     from rowpilot.sim.metrics import summary_text
@@ -250,6 +250,7 @@ def _run(args: argparse.Namespace) -> int:
                 result = sim.run(duration, on_tick=UntilDone() if args.until_done else None)
         except (KeyboardInterrupt, Terminated) as exc:
             # Ctrl-C (or a TERM) ends the run between two ticks: report what ran, then exit 130 (143).
+            StopSignals.handled()
             interrupted = exc
             sim.wall += time.perf_counter() - started
             result = sim.result()

@@ -90,3 +90,38 @@ def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() ->
                 proc.kill()
         assert "Traceback" not in err, f"after {delay} s: {err}"
         assert proc.returncode in (130, -signal.SIGINT), (delay, proc.returncode, err)  # -2: before Python's own handler
+
+
+LOST = r'''
+import sys, time
+from rowpilot.app.commands.signals import StopSignals
+class SlowToGo:
+    def __del__(self):
+        time.sleep(0.5)  # the SIGINT arrives here: Python prints "Exception ignored" and goes on
+with StopSignals():
+    try:
+        gone = SlowToGo(); print("ready", flush=True); del gone
+        time.sleep(60)
+        sys.exit(0)
+    except KeyboardInterrupt as exc:
+        sys.exit(StopSignals.exit_code(exc))
+'''
+
+
+def test_a_first_ctrl_c_lost_in_a_destructor_is_delivered_again() -> None:
+    """Repeats are ignored while the cleanup runs; a first signal whose exception Python dropped (raised
+    inside a ``__del__``) must not leave a process no Ctrl-C can stop."""
+    from rowpilot.app.commands.signals import LOST_AFTER_S
+
+    proc = subprocess.Popen([sys.executable, "-c", LOST], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline() == "ready\n"
+        time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        start = time.monotonic()
+        err = proc.communicate(timeout=LOST_AFTER_S + 15)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert "Exception ignored" in err  # the first one was indeed lost
+    assert proc.returncode == 130 and time.monotonic() - start >= LOST_AFTER_S - 0.5, (proc.returncode, err)
