@@ -87,7 +87,7 @@ def test_the_build_record_names_every_compiled_module_and_its_source() -> None:
 
 
 def test_the_field_mission_runs_bit_for_bit_as_from_source() -> None:
-    both(FIELD_MISSION, "default.yaml", 60.0)
+    both(FIELD_MISSION, "default.yaml", 25.0)  # the slow set runs 300 s of it (home and back)
 
 
 def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:

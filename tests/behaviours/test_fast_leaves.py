@@ -69,7 +69,7 @@ def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, fl
 CASES = [
     ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
     pytest.param("default.yaml", 82.0, None, "to the next aisle", marks=pytest.mark.slow),
-    ("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle"),
+    pytest.param("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle", marks=pytest.mark.slow),  # the fast set's 3 min
 ]
 # A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
 SLOW_CASES = [

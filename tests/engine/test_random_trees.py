@@ -309,6 +309,7 @@ def test_random_tree_with_visitors_ticks_like_py_trees(spec: Any) -> None:
     run_side_by_side(spec, ticks=12, visitors=True)
 
 
+@pytest.mark.slow  # 1,000 trees drawn (8 s): a guard on the strategy, not on the engine; the fast set's 3 min
 def test_the_generators_see_every_composite_and_decorator() -> None:
     """The strategy can reach every kind (a guard against a strategy that silently narrows)."""
     kinds = set(COMPOSITES) | set(DECORATORS) | {"scripted", "quiet", "own_stop", "set", "check", "compare", "set_state",
