@@ -33,8 +33,9 @@ def without_go_home(tmp: Path) -> Path:
     lines = [ln for ln in text.splitlines() if "subtree: field_go_home.yaml" not in ln]
     out = tmp / "field_mission_no_home.yaml"
     out.write_text("\n".join(lines) + "\n")
-    for name in ("idle.yaml", "field_picking.yaml", "field_turn.yaml"):  # Picking and the turn it includes
-        (tmp / name).write_text((TREES / name).read_text())
+    for source in TREES.glob("*.yaml"):  # every file the mission includes (Picking, the turn, the recovery...)
+        if source.name != "field_mission.yaml":
+            (tmp / source.name).write_text(source.read_text())
     return out
 
 

@@ -61,12 +61,13 @@ def chosen_seeds(per_profile: int | None) -> list[int]:
     return sorted(s for seeds in taken.values() for s in seeds)
 
 
-def write_spec(out: Path, seeds: list[int], tree: Path) -> Path:
+def write_spec(out: Path, seeds: list[int], tree: Path, duration: str = "field", until_done: bool = True) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "spec.yaml"
     gen = os.path.relpath(SPEC, out.resolve())  # relative: the summary names the spec as the sweep's spec does
     path.write_text(f"name: real_fields\nfields: [{{generate: {gen}, seeds: [{', '.join(map(str, seeds))}]}}]\n"
-                    f"trees: [{tree.resolve()}]\nseeds: field\nduration: field\noperator: 60\nuntil_done: true\n",
+                    f"trees: [{tree.resolve()}]\nseeds: field\nduration: {duration}\noperator: 60\n"
+                    f"until_done: {'true' if until_done else 'false'}\n",
                     encoding="utf-8")
     return path
 
@@ -129,9 +130,17 @@ def main() -> None:
     p.add_argument("--out", type=Path, default=Path("sweep-real_fields"))
     p.add_argument("--tree", type=Path, default=TREE)
     p.add_argument("--plot-worst", type=Path, metavar="PNG", help="draw the worst run (rowpilot sim --plot)")
+    p.add_argument("--quick", action="store_true", help="one field for 20 s, in a temporary folder: a smoke run, not figures")
     args = p.parse_args()
-    seeds = chosen_seeds(args.per_profile)
-    spec = write_spec(args.out, seeds, args.tree)
+    if args.quick:
+        import tempfile
+
+        args.out = Path(tempfile.mkdtemp(prefix="rowpilot-real-fields-"))
+        seeds = chosen_seeds(None)[:1]
+        spec = write_spec(args.out, seeds, args.tree, duration="20", until_done=False)
+    else:
+        seeds = chosen_seeds(args.per_profile)
+        spec = write_spec(args.out, seeds, args.tree)
     load_before = os.getloadavg()
     start = time.monotonic()
     cmd = [sys.executable, "-m", "rowpilot", "sweep", str(spec), "--workers", str(args.workers), "--out", str(args.out),
