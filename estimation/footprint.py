@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from rowpilot.core.freshness import fresh_mask
+from rowpilot.estimation.masks import any_set, first_set
 
 __all__ = ["path_distance", "first_touch", "arc_distance", "pivot_distance", "pivot_clearance", "RING_SLACK",
            "TableWay"]
@@ -31,7 +32,7 @@ def path_distance(points: np.ndarray, front: float, half_width: float, look: flo
     """
     x, y = points
     inside = (np.abs(y) <= half_width) & (x >= front - 0.05) & (x <= front + look)
-    if not inside.any():
+    if not any_set(inside):
         return math.inf
     return max(0.0, float(x[inside].min()) - front)
 
@@ -52,7 +53,7 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     x, y = points
     grown = half_width + margin
     start_in = (np.abs(y) <= grown) & (np.abs(x) <= front)
-    if front_band and (start_in & (x >= front - 0.05)).any():
+    if front_band and any_set(start_in & (x >= front - 0.05)):
         return 0
     passed = (x < front - 0.05) if front_band else start_in
     c, s = np.cos(pth)[:, None], np.sin(pth)[:, None]
@@ -61,7 +62,7 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     along = np.abs(u) <= front
     touched = np.where(passed[None, :], along & (np.abs(v) <= half_width), along & (np.abs(v) <= grown))
     rows = touched.any(axis=1)
-    return int(np.argmax(rows)) if rows.any() else None
+    return first_set(rows) if any_set(rows) else None
 
 
 #: m the ring of :func:`_ring` is widened by on each side: the two computations it bounds (the sweep's
@@ -108,11 +109,11 @@ def arc_distance(points: np.ndarray, curvature: float, front: float, half_width:
     # RING_SLACK, far beyond the float error of either computation, so the points left out are never
     # touched and the sweep over the rest finds the same first pose (tests/behaviours/plain_leaves.py).
     ring = _ring(x, y, curvature, front, half_width + margin)
-    if not ring.any():
+    if not any_set(ring):
         return math.inf
     reach = look + math.hypot(front, half_width + margin)
     near = (x * x + y * y <= reach * reach) & ring
-    if not near.any():
+    if not any_set(near):
         return math.inf
     # Sampled rather than solved: the footprint's edges against each point's circle about the turn
     # centre is four cases per point; a few hundred points by a few dozen poses is one numpy pass.
@@ -134,7 +135,7 @@ def pivot_distance(points: np.ndarray, direction: float, front: float, half_widt
     x, y = points
     reach = math.hypot(front, half_width + margin)
     near = x * x + y * y <= reach * reach
-    if not near.any():
+    if not any_set(near):
         return math.inf
     step /= math.hypot(front, half_width + margin)  # rad: no corner moves more than ``step`` m
     th = math.copysign(1.0, direction) * np.arange(0.0, look + 0.5 * step, step)
@@ -200,14 +201,14 @@ class TableWay:
         # calls) is made only over the angles whose distance could put a point in it (_reach).
         lo, hi = self._near[direction]
         near = (t > lo) & (t < hi)
-        if not near.any():
+        if not any_set(near):
             return False
         ok = near & fresh_mask(np.asarray(stamps, dtype=float), now)
         r = t[ok] / 1000.0
         a = _RADIANS[ok]
         px, py = r * np.cos(a), r * np.sin(a)
         if direction == 0:
-            return bool((np.hypot(px, py) < math.hypot(self.half_length, self.half_width) + 0.03).any())
+            return any_set(np.hypot(px, py) < math.hypot(self.half_length, self.half_width) + 0.03)
         ahead = px * direction
-        return bool(((ahead > self.half_length - 0.05) & (ahead < self.half_length + self.stop_distance)
-                     & (np.abs(py) < self.half_width + 0.03)).any())
+        return any_set((ahead > self.half_length - 0.05) & (ahead < self.half_length + self.stop_distance)
+                       & (np.abs(py) < self.half_width + 0.03))

@@ -32,6 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rowpilot.estimation.masks import any_set
 from rowpilot.estimation.plantlines import AisleFit, PlantLines, median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.core.values import Goals
@@ -239,11 +240,11 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, cu
     if until is not None:
         # Passing: the obstacle is whatever stands in the usual lane's strip, beside or ahead.
         beside = (s > 0.1) & (rel > -0.6) & (rel < 1.6) & (np.abs(s - lane) < keep)
-        if beside.any():
+        if any_set(beside):
             until = max(until, float((side * c[beside]).max()) + keep)
         return current, until
     blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - current) < keep)
-    if not blockers.any():
+    if not any_set(blockers):
         return current, until
     inner = float(s[blockers].min()) - keep
     outer = float(s[blockers].max()) + keep

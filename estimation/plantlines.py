@@ -32,6 +32,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rowpilot.estimation.masks import set_indices
+
 __all__ = ["Line", "PlantLines", "NO_LINES", "find_lines", "AisleFit", "NO_AISLE", "aisle", "median"]
 
 
@@ -94,6 +96,19 @@ def _search_table(search: float, step: float, bin_m: float, reach: float) -> tup
     return deltas, table, nb
 
 
+def _columns(*columns: np.ndarray) -> np.ndarray:
+    """``np.column_stack((ones, *columns))``: the same (n, 1 + k) C-ordered array, built column by column.
+
+    column_stack's own cost (10-20 µs on these few hundred points) was a tenth of :func:`find_lines`;
+    the products it feeds get the very same array, so their floats are the same bit for bit.
+    """
+    out = np.empty((columns[0].shape[0], 1 + len(columns)))
+    out[:, 0] = 1.0
+    for j, column in enumerate(columns, 1):
+        out[:, j] = column
+    return out
+
+
 def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radians(24.0),
                step: float = math.radians(2.0), time: float = float("-inf"), bin_m: float = 0.03,
                min_points: int = 5, tolerance: float = 0.05, reach: float = 4.0) -> PlantLines:
@@ -139,7 +154,7 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     top = smooth >= min_points
     top[1:] &= smooth[1:] >= smooth[:-1]
     top[:-1] &= smooth[:-1] > smooth[1:]
-    found = np.flatnonzero(top)
+    found = set_indices(top)
     heights = smooth[found].tolist()
     peaks: list[float] = []
     taken: list[int] = []
@@ -155,7 +170,7 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     u = c * x + s * y  # along the direction found
     members = (np.abs(v - np.array(peaks)[:, None]) <= 2.0 * bin_m).astype(float)  # (lines, n)
     # Each line's count and sums of u, v, u^2, uv in one product: (lines, n) @ (n, 5).
-    sums = (members @ np.column_stack((np.ones_like(u), u, v, u * u, u * v))).T.tolist()
+    sums = (members @ _columns(u, v, u * u, u * v)).T.tolist()
     num = den = 0.0
     for m, su, sv, suu, suv in zip(*sums):
         if m >= min_points:
@@ -170,7 +185,7 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     u += slope * v  # along it
     # The refit: every point within tolerance of its refined line.
     on = np.abs(w - np.array(mids)[:, None]) <= tolerance
-    count_sum = (on @ np.column_stack((np.ones_like(w), w))).tolist()  # each line's points and their sum across
+    count_sum = (on @ _columns(w)).tolist()  # each line's points and their sum across
     near = np.where(on, u, np.inf).min(axis=1).tolist()
     far = np.where(on, u, -np.inf).max(axis=1).tolist()
     lines = [Line(sw / c_, int(c_), lo_, hi_) for (c_, sw), lo_, hi_ in zip(count_sum, near, far) if c_ >= min_points]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from rowpilot.core.freshness import STALE_AFTER, fresh_mask
+from rowpilot.estimation.masks import set_indices
 
 __all__ = ["table_points", "window_median"]
 
@@ -40,16 +41,28 @@ def table_points(
     ok = (r > min_range) & (r < max_range)
     if now is not None:
         ok &= fresh_mask(stamps, now, stale_after)
-    idx = np.flatnonzero(ok)
+    idx = set_indices(ok)
     d = r[idx] * 0.001
-    x, y = d * _COS[idx], d * _SIN[idx]
+    # The (2, n) result is filled in place: np.vstack's own cost was a fifth of this function's, and
+    # every element is the same product as before, bit for bit.
+    out = np.empty((2, idx.shape[0]))
+    x, y = out
     if now is not None and (speed or rate):
+        x[:] = d * _COS[idx]
+        y[:] = d * _SIN[idx]
         age = now - stamps[idx]
-        x = x - speed * age
+        x -= speed * age
         turn = -rate * age
         c, s = np.cos(turn), np.sin(turn)
-        x, y = c * x - s * y, s * x + c * y
-    return np.vstack((x, y))
+        xs = x * s
+        x *= c
+        x -= s * y
+        y *= c
+        y += xs
+    else:
+        np.multiply(d, _COS[idx], out=x)
+        np.multiply(d, _SIN[idx], out=y)
+    return out
 
 
 def window_median(table: Any, angle: int, spread: int) -> int:
