@@ -139,7 +139,9 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     np.maximum(idx, rows[0], out=idx)  # a point farther across than reach counts in its direction's edge bin
     np.minimum(idx, rows[1], out=idx)
     counts = np.bincount(idx.ravel(), minlength=nb * k).reshape(k, nb)
-    score = np.einsum("ij,ij->i", counts, counts)
+    # Each direction's sum of squared counts: integers, exact in any order (np.einsum's Python-level
+    # dispatch cost more than the sum itself).
+    score = np.add.reduce(counts * counts, axis=1)
     best = int(score.argmax())
     d = prior + float(deltas[best])
     v = q[best]
@@ -186,8 +188,9 @@ def find_lines(points: np.ndarray, prior: float = 0.0, search: float = math.radi
     # The refit: every point within tolerance of its refined line.
     on = np.abs(w - np.array(mids)[:, None]) <= tolerance
     count_sum = (on @ _columns(w)).tolist()  # each line's points and their sum across
-    near = np.where(on, u, np.inf).min(axis=1).tolist()
-    far = np.where(on, u, -np.inf).max(axis=1).tolist()
+    # (the ufuncs' reductions are what .min() / .max() call, without numpy's Python-level wrapper)
+    near = np.minimum.reduce(np.where(on, u, np.inf), axis=1).tolist()
+    far = np.maximum.reduce(np.where(on, u, -np.inf), axis=1).tolist()
     lines = [Line(sw / c_, int(c_), lo_, hi_) for (c_, sw), lo_, hi_ in zip(count_sum, near, far) if c_ >= min_points]
     # Lines have no sense (pi periodic): the direction is kept within +-pi/2, the lines' frame turned with it.
     wrapped = math.remainder(d, math.pi)
