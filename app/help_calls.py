@@ -26,6 +26,7 @@ on.
 from __future__ import annotations
 
 import math
+import operator
 import os
 import queue
 import subprocess
@@ -66,6 +67,9 @@ def help_environment(call: Any) -> dict[str, str]:
     }
 
 
+_UPDATES = operator.attrgetter("updates")
+
+
 class HelpKeeper:
     """Clears ``/mission/help`` after a tick in which no ``CallForHelp`` ticked (see the module docstring)."""
 
@@ -76,7 +80,8 @@ class HelpKeeper:
 
     def before_tick(self) -> None:
         if self.leaves:
-            self._counts = [leaf.updates for leaf in self.leaves]
+            # (map with attrgetter: no comprehension frame, every tick of a tree with a CallForHelp)
+            self._counts = list(map(_UPDATES, self.leaves))
 
     def after_tick(self) -> None:
         if py_trees.blackboard.Blackboard.storage.get(keys.HELP) is None:

@@ -196,7 +196,11 @@ class TableWay:
 
     def blocked(self, table: np.ndarray, stamps: np.ndarray, now: float, direction: int) -> bool:
         """Anything in the table (fresh) in the way: ahead (+1), behind (-1), or round a pivot (0)."""
-        t = np.asarray(table, dtype=float)
+        # An integer table is compared and divided as it is: each int converts to the same double the
+        # float copy held (and numpy compares and divides in float64), without a copy every tick.
+        t = np.asarray(table)
+        if t.dtype.kind not in "iu":
+            t = t.astype(float)
         # Fast path: most ticks nothing is near the way at all; the exact test below (about 15 numpy
         # calls) is made only over the angles whose distance could put a point in it (_reach).
         lo, hi = self._near[direction]
