@@ -52,9 +52,20 @@ class ScenarioFile(pytest.File):
 
 class ScenarioItem(pytest.Item):
     def runtest(self) -> None:
-        from rowpilot.app.testing.run import run_scenario
-
         import py_trees
+
+        # At py_trees' logging level of `rowpilot test` (INFO): a module that set DEBUG for the session (py_trees'
+        # own test modules do, when they are collected) would have the engine tick every node through stock
+        # py_trees, for its debug output: the same run, 6-8 times slower.
+        level = py_trees.logging.level
+        py_trees.logging.level = py_trees.logging.Level.INFO
+        try:
+            self._run(py_trees)
+        finally:
+            py_trees.logging.level = level
+
+    def _run(self, py_trees: Any) -> None:
+        from rowpilot.app.testing.run import run_scenario
 
         try:
             out = run_scenario(self.path)

@@ -52,6 +52,12 @@ def _tree_tick(self: py_trees.trees.BehaviourTree,
     Engine(self.root, bind=()).tick_tree(self, pre_tick_handler, post_tick_handler)
 
 
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """The suite's modules set DEBUG when they are imported, for the whole session: put the default back once they
+    are collected, so that no test elsewhere (a scenario item has no tests/conftest.py fixture) ticks at DEBUG."""
+    py_trees.logging.level = INFO
+
+
 @pytest.fixture(autouse=True)
 def through_the_engine(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
     # The suite's py_trees.tests.clear_blackboard() rebinds these: put back the dicts the rest of the session holds.

@@ -64,3 +64,39 @@ def test_the_plugin_is_registered_by_the_package() -> None:
     assert "rowpilot.app.testing.pytest_plugin" in names
     text = (REPO / "pyproject.toml").read_text()
     assert 'testpaths = ["tests", "scenarios"]' in text
+
+
+# A conftest that does what py_trees' own test modules do when they are collected (DEBUG for the session), and
+# writes down the level each scenario ran at.
+DEBUG_CONFTEST = """
+import py_trees
+import pytest
+import rowpilot.app.testing.run as run
+
+py_trees.logging.level = py_trees.logging.Level.DEBUG
+_run = run.run_scenario
+
+
+def _recorded(*args, **kwargs):
+    with open("levels.txt", "a") as fh:
+        fh.write(py_trees.logging.level.name + "\\n")
+    return _run(*args, **kwargs)
+
+
+run.run_scenario = _recorded
+
+
+def pytest_sessionfinish(session):
+    with open("levels.txt", "a") as fh:
+        fh.write("after " + py_trees.logging.level.name + "\\n")
+"""
+
+
+def test_a_scenario_ticks_at_the_default_logging_level_whatever_the_session_set(tmp_path: Path) -> None:
+    # At DEBUG the engine ticks every node through stock py_trees (for its debug output): the slow set's whole-field
+    # scenarios ran 6 times slower after py_trees' test modules had been collected beside them.
+    (tmp_path / "a.scenario.yaml").write_text(PASSING.lstrip().replace("{repo}", str(REPO)))
+    (tmp_path / "conftest.py").write_text(DEBUG_CONFTEST)
+    done = pytest_run(tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert (tmp_path / "levels.txt").read_text().split("\n") == ["INFO", "after DEBUG", ""]  # and put back after
