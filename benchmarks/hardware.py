@@ -402,6 +402,22 @@ def lidar_faults(trials: int) -> None:
     sigstop_runs(trials)
 
 
+def quick() -> None:
+    """Every measurement once, at one rate, one protocol and one controller: that each still runs (the wall-clock
+    set runs this; the full run takes minutes)."""
+    decoder_throughput()
+    tick_timing(50, "ascii")
+    stop_latency("unplug", 1, 50)
+    stop_latency("silence", 1, 50)
+    tree_failed_latency("shipped", 1, 50)
+    socket_peer_close(1, 50)
+    broken_scan_latency(next(iter(BROKEN)), "rplidar", 1)
+    garbage_runs("rplidar", 256000, 1, stale_first=True)
+    sigstop_runs(1)
+    host_death("servo-bridge", signal.SIGKILL, 1)
+    motor_unplug("servo-bridge", 1)
+
+
 def main_() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--trials", type=int, default=10)
@@ -412,6 +428,9 @@ def main_() -> None:
     if args.quick:
         args.trials = 1
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    if args.quick:
+        quick()
+        return
     if args.only_lidar_faults:
         lidar_faults(10)
         return
