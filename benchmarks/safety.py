@@ -1,7 +1,7 @@
 """Issue 18: nothing outside the control loop can delay a tick. ``rowpilot run --web --groot`` against ``sim serve``.
 
     .venv/bin/python benchmarks/safety.py            # the issue's figures: 3 phases of 70 s, load from 15 to 45 s
-    .venv/bin/python benchmarks/safety.py --quick    # a smoke run: 3 phases of 8 s, load from 2 to 5 s
+    .venv/bin/python benchmarks/safety.py --quick    # a smoke run: the watch phase only, 8 s, load from 2 to 5 s
 
 Each phase runs ``rowpilot sim serve --wire-log W`` (the simulated robot on
 pseudo-terminals, logging every frame its motor controller receives) and
@@ -488,10 +488,11 @@ def costs(quick: bool = False) -> list[str]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="8 s phases, load from 2 to 5 s (a smoke run)")
+    ap.add_argument("--quick", action="store_true", help="the watch phase, 8 s, load from 2 to 5 s (a smoke run)")
     ap.add_argument("--duration", type=float, default=70.0)
     ap.add_argument("--window", type=float, nargs=2, default=(15.0, 45.0), metavar=("FROM", "TO"))
-    ap.add_argument("--phases", default="quiet,load,watch", help="which phases (comma-separated; '' for none)")
+    ap.add_argument("--phases", help="which phases (comma-separated; '' for none): quiet,load,watch (--quick: watch, "
+                                     "the load and the reload together)")
     ap.add_argument("--echo", action="store_true", help="show what rowpilot run prints")
     ap.add_argument("--load", nargs=6, help=argparse.SUPPRESS)  # the load process
     args = ap.parse_args()
@@ -501,6 +502,8 @@ def main() -> int:
         return 0
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # a SIGTERM ends the phases' processes too
     duration, window = (8.0, (2.0, 5.0)) if args.quick else (args.duration, tuple(args.window))
+    if args.phases is None:
+        args.phases = "watch" if args.quick else "quiet,load,watch"
     print(f"benchmarks/safety.py: rowpilot run --web --groot at {RATE:g} Hz against sim serve, {duration:g} s a phase, "
           f"load from {window[0]:g} to {window[1]:g} s; load average at start {' '.join(f'{v:.2f}' for v in os.getloadavg())}",
           flush=True)

@@ -14,8 +14,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 HARNESSES = {"fast_vs_plain.py"}  # run through leaves.py and localise.py
 SCRIPTS = sorted(p.name for p in (REPO / "benchmarks").glob("*.py") if p.name not in HARNESSES)
-# Over pseudo-terminals against the wall clock: with the wall-clock set, alone.
-WALLCLOCK = {"hardware.py"}
+# Over pseudo-terminals and sockets against the wall clock, mostly waiting: with the wall-clock set.
+WALLCLOCK = {"hardware.py", "safety.py"}
 
 
 def test_every_script_is_here() -> None:
