@@ -12,7 +12,7 @@ from rowpilot.trees import MISSION
 @pytest.fixture(scope="module")
 def mission_run() -> dict:
     sim = Simulation(load_field(DEFAULT_FIELD), MISSION, rate=100.0, seed=0)
-    return sim.run(300.0)
+    return sim.run(90.0)  # past the first row end (54.7 s) and the collision that ends the mission's field work (56.5 s)
 
 
 @pytest.mark.slow
