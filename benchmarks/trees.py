@@ -65,13 +65,16 @@ def main() -> None:
     for path in sorted(TREES_DIR.glob("*.yaml")):
         data = yaml.safe_load(path.read_text())
         fast = timed(lambda: dispatched.validate(data), args.runs)
-        slow = timed(lambda: one_of.validate(data), 1)[0]
-        load = timed(lambda: load_tree(path), max(3, args.runs // 4))
-        print(f"{path.name:24} {len(path.read_text().splitlines()):5}  {fmt(fast):38} {slow * 1e3:9.0f} ms"
-              f"  {slow / statistics.median(fast):5.0f}×  {fmt(load)}")
-    print("\nprocess start-up (median of 5):")
+        # --quick: the oneOf form (seconds a tree) on the original's tree only, and one load
+        slow = timed(lambda: one_of.validate(data), 1)[0] if not args.quick or path.name == "mission.yaml" else None
+        load = timed(lambda: load_tree(path), 1 if args.quick else max(3, args.runs // 4))
+        print(f"{path.name:24} {len(path.read_text().splitlines()):5}  {fmt(fast):38} "
+              + (f"{slow * 1e3:9.0f} ms  {slow / statistics.median(fast):5.0f}×" if slow is not None else f"{'-':>12}  {'-':>6}")
+              + f"  {fmt(load)}")
+    starts = 1 if args.quick else 5
+    print(f"\nprocess start-up (median of {starts}):")
     for argv in (["--help"], ["validate", str(TREES_DIR / "mission.yaml")], ["schema"]):
-        xs = timed(lambda: subprocess.run([sys.executable, "-m", "rowpilot", *argv], capture_output=True, check=True), 5)
+        xs = timed(lambda: subprocess.run([sys.executable, "-m", "rowpilot", *argv], capture_output=True, check=True), starts)
         print(f"  rowpilot {' '.join(a if not a.startswith('/') else Path(a).name for a in argv):32} {fmt(xs)}")
 
 
