@@ -88,14 +88,6 @@ def test_a_pallet_that_leaves_no_room_ends_in_a_call_for_help_with_the_motors_st
     assert calls[0].reason and calls[0].aisle is not None
 
 
-def test_with_the_operator_the_blocked_field_is_finished() -> None:
-    _, r = run("crate_no_room", operator=60.0)
-    assert r["aisles_covered"] == r["aisles"] == 6
-    assert r["collisions"] == 0 and r["left_field"] is None
-    assert len(r["interventions"]) == 1 and r["operator"][0]["action"] == "removed"
-    assert r["interventions"][0]["resolved_s"] == pytest.approx(60.0, abs=1.0)
-
-
 @pytest.mark.parametrize("name", ["start_right_most", "start_middle"])
 def test_from_any_start_aisle_every_aisle_is_picked(name: str) -> None:
     _, r = run(name)
@@ -103,13 +95,20 @@ def test_from_any_start_aisle_every_aisle_is_picked(name: str) -> None:
     assert r["collisions"] == 0 and r["left_field"] is None and r["interventions"] == []
 
 
-def test_on_help_runs_once_per_call_of_the_field_mission(tmp_path: Path) -> None:
+def test_with_the_operator_the_blocked_field_is_finished_and_on_help_runs_once_per_call(tmp_path: Path) -> None:
+    # One run, as a user starts it, for both: the operator's answer and --on-help's command (the same field, seed
+    # and operator, so running it twice would test nothing more).
     out, metrics = tmp_path / "calls.txt", tmp_path / "m.json"
     r = subprocess.run([sys.executable, "-m", "rowpilot", "sim", str(FIELDS / "crate_no_room.yaml"), "--operator", "60",
                         "--until-done", "--on-help", f'echo "$ROWPILOT_HELP_REASON|$ROWPILOT_HELP_AISLE" >> {out}',
                         "--metrics", str(metrics), "--quiet"], capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
-    calls = json.loads(metrics.read_text())["interventions"]
+    m = json.loads(metrics.read_text())
+    assert m["aisles_covered"] == m["aisles"] == 6
+    assert m["collisions"] == 0 and m["left_field"] is None
+    assert len(m["interventions"]) == 1 and m["operator"][0]["action"] == "removed"
+    assert m["interventions"][0]["resolved_s"] == pytest.approx(60.0, abs=1.0)
+    calls = m["interventions"]
     lines = out.read_text().splitlines()
     assert len(lines) == len(calls) >= 1
     assert lines[0].split("|")[0] == calls[0]["reason"]
