@@ -25,6 +25,9 @@ expect:
   - at_end: headland_turns_completed == 5   # one turn between each two of the 6 aisles
   - at_end: collisions == 0
   - at_end: go_home_episodes.0.resumed_in_aisle_left
+  - at_end: go_home_episodes.0.from_aisle == 2
+  - at_end: go_home_episodes.0.stop_error_m <= 0.3     # within 0.3 m of home
+  - at_end: go_home_episodes.0.resume_offset_m <= 0.3  # and back where it left the aisle
 # what tests/sim/test_field_mission.py asks of every field (this scenario is its run of this field):
   - at_end: rows_picked == aisles      # the tree's own count agrees
   - at_end: left_field == null

@@ -59,14 +59,5 @@ def test_variants(name: str) -> None:
     check_episodes(run(VARIANTS / name))
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(1500)
-def test_the_first_command_does_the_whole_job() -> None:
-    # `rowpilot sim` as the README's first command runs it: default.yaml's own schedule, basketFull
-    # from 150 to 250 s: home from aisle 2 and back, then every aisle, and the tree counts them all.
-    r = run(DEFAULT_FIELD)
-    check_episodes(r)
-    assert r["go_home_episodes"][0]["from_aisle"] == 2
-    assert r["aisles_completed"] == r["aisles"] == 6
-    assert r["rows_picked"] == 6
-    assert r["final_pose"]["region"].startswith("headland")
+# `rowpilot sim` as the README's first command runs it (default.yaml's own schedule: home from aisle 2 and back,
+# then every aisle) is scenarios/field/whole_field.scenario.yaml: the same run, with batteryLow after the field's end.
