@@ -10,6 +10,7 @@ import argparse
 import sys
 from typing import Sequence
 
+import rowpilot
 from rowpilot import __version__
 from rowpilot.app.commands import COMMANDS, UsageError, register
 
@@ -33,8 +34,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     import threading
 
+    from rowpilot.app.commands.signals import EARLY_SIGINTS, interrupt_before_the_run
+
+    EARLY_SIGINTS.clear()  # main() may run again in one process (tests): only this command's count
     if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # rowpilot/__init__.py's start-up handler ends here
+        if rowpilot.interrupted_while_starting:  # its SystemExit was swallowed while the modules imported
+            return 130
+        # rowpilot/__init__.py's start-up handler ends here: Python's KeyboardInterrupt, remembered until the
+        # command's StopSignals block, so that one swallowed on the way still stops it
+        signal.signal(signal.SIGINT, interrupt_before_the_run)
     try:  # importing the command's module takes a moment: Ctrl-C then is exit 130 too, not a traceback
         parser = build_parser(argv)
         args = parser.parse_args(argv)  # --help exits here, before anything heavy is imported

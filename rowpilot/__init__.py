@@ -3,10 +3,17 @@
 import signal as _signal
 
 
+#: True once a SIGINT arrived while the command's modules imported (rowpilot.app.cli.main returns 130 if it
+#: gets that far: the SystemExit was swallowed on the way, inside a ``__del__`` or a callback).
+interrupted_while_starting = False
+
+
 def _interrupted_while_starting(signum: int, frame: object) -> None:
     # Ctrl-C while rowpilot's modules import (a second or more on a loaded machine) is exit 130, as it is
     # after start-up, not a KeyboardInterrupt traceback from deep inside an import; the command's
     # main() puts Python's own handler back first thing (rowpilot.app.cli.main).
+    global interrupted_while_starting
+    interrupted_while_starting = True
     raise SystemExit(130)
 
 

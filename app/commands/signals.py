@@ -23,6 +23,18 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 LOST_AFTER_S = 5.0
 
 
+#: SIGINTs raised as KeyboardInterrupt by :func:`interrupt_before_the_run` (cli.main's handler while the command
+#: starts). A command that reaches its StopSignals block after one lost it (raised inside a ``__del__`` or a
+#: callback, where Python prints "Exception ignored" and goes on) stops there.
+EARLY_SIGINTS: list[int] = []
+
+
+def interrupt_before_the_run(signum: int, frame: FrameType | None) -> None:
+    """Python's own SIGINT handler (KeyboardInterrupt), remembering that it ran: see :data:`EARLY_SIGINTS`."""
+    EARLY_SIGINTS.append(signum)
+    raise KeyboardInterrupt
+
+
 class Terminated(Exception):
     """SIGTERM arrived."""
 
@@ -46,6 +58,9 @@ class StopSignals:
         self._previous: dict[int, object] = {}
 
     def __enter__(self) -> "StopSignals":
+        if EARLY_SIGINTS:  # a Ctrl-C during the start-up was swallowed: the command must not run on
+            EARLY_SIGINTS.clear()
+            raise KeyboardInterrupt
         self._previous = {s: signal.signal(s, self._handle) for s in SIGNALS}
         StopSignals.active = self
         return self

@@ -5,8 +5,10 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 import time
+from pathlib import Path
 
 import pytest
 
@@ -78,7 +80,7 @@ def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() ->
     started = ("import runpy, sys; sys.argv = ['rowpilot', 'sim', '--duration', '3000']; import rowpilot; "
                "sys.stderr.write('up\\n'); sys.stderr.flush(); runpy.run_module('rowpilot', run_name='__main__')")
     for delay in (0.0, 0.2, 0.4, 0.6, 0.8):
-        proc = subprocess.Popen([sys.executable, "-c", started],
+        proc = subprocess.Popen([sys.executable, "-X", "faulthandler", "-c", started],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
             assert proc.stderr is not None and proc.stderr.readline() == "up\n"
@@ -91,9 +93,16 @@ def test_ctrl_c_while_the_command_starts_up_is_exit_130_without_a_traceback() ->
             try:
                 err = proc.communicate(timeout=20)[1]
             except subprocess.TimeoutExpired:
-                proc.kill()
-                raise AssertionError(f"after {delay} s: still running 20 s after the SIGINTs; its stderr:\n"
-                                     f"{proc.communicate()[1][-3000:]}") from None
+                proc.send_signal(signal.SIGABRT)  # -X faulthandler: every thread's stack, to find where it hangs
+                try:
+                    err = proc.communicate(timeout=10)[1]
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    err = proc.communicate()[1]
+                report = Path(tempfile.gettempdir()) / "rowpilot-ctrl-c-hang.txt"  # an xfail's message is not shown
+                report.write_text(f"after {delay} s: still running 20 s after the SIGINTs; its stderr:\n{err}")
+                raise AssertionError(f"after {delay} s: still running 20 s after the SIGINTs (stacks in {report}); "
+                                     f"its stderr:\n{err[-3000:]}") from None
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -134,3 +143,47 @@ def test_a_first_ctrl_c_lost_in_a_destructor_is_delivered_again() -> None:
             proc.kill()
     assert "Exception ignored" in err  # the first one was indeed lost
     assert proc.returncode == 130 and time.monotonic() - start >= LOST_AFTER_S - 0.5, (proc.returncode, err)
+
+
+LOST_BEFORE = r'''
+import signal, sys, time
+from rowpilot.app.commands.signals import StopSignals, interrupt_before_the_run
+signal.signal(signal.SIGINT, interrupt_before_the_run)  # as rowpilot.app.cli.main installs it
+class SlowToGo:
+    def __del__(self):
+        time.sleep(0.5)  # the SIGINT arrives here, during the start-up: "Exception ignored", and it goes on
+gone = SlowToGo(); print("ready", flush=True); del gone
+try:
+    with StopSignals():
+        time.sleep(60)
+        sys.exit(0)
+except KeyboardInterrupt as exc:
+    sys.exit(StopSignals.exit_code(exc))
+'''
+
+
+def test_a_ctrl_c_lost_before_the_run_stops_the_command_when_its_run_begins() -> None:
+    """A Ctrl-C during the command's start-up (before its StopSignals block) whose KeyboardInterrupt Python dropped
+    stops the command as soon as the block begins, not after its run."""
+    proc = subprocess.Popen([sys.executable, "-c", LOST_BEFORE], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline() == "ready\n"
+        time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=30)[1]  # 60 s if the run went on
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert "Exception ignored" in err  # it was indeed lost
+    assert proc.returncode == 130, (proc.returncode, err)
+
+
+def test_the_command_remembers_a_ctrl_c_its_start_up_swallowed(monkeypatch: pytest.MonkeyPatch) -> None:
+    import rowpilot
+    from rowpilot.app.cli import main
+
+    monkeypatch.setattr(rowpilot, "interrupted_while_starting", True)
+    assert main(["validate", "trees/mission.yaml"]) == 130
+    monkeypatch.setattr(rowpilot, "interrupted_while_starting", False)
+    assert main(["validate", str(Path(__file__).resolve().parents[3] / "trees" / "mission.yaml")]) == 0
