@@ -10,6 +10,7 @@ worker remain to balance. Results are taken as tasks finish and handed to
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import sys
@@ -85,8 +86,12 @@ def client_for(scheduler: str | None, workers: int | None, dashboard: str | None
         quiet = {} if dashboard else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": "127.0.0.1:0"}}
         # Runs are CPU-bound Python: processes, one thread each.
         with dask.config.set(QUIET):  # the nannies hand the config to the worker processes
+            # Dask's own logs at CRITICAL only: a run's error comes back to the client as its exception and is
+            # reported with the run; at ERROR a worker whose heartbeat crosses the scheduler's close at the end
+            # of a sweep prints a traceback ("Failed to communicate with scheduler during heartbeat", a
+            # shutdown race of distributed's, seen under load) after a sweep that went well.
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=dashboard, silence_logs=40, **quiet)
+                                   dashboard_address=dashboard, silence_logs=logging.CRITICAL, **quiet)
             try:
                 with Client(cluster) as client:
                     yield client

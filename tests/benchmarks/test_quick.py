@@ -4,7 +4,6 @@ asserts nothing, and a timed test would be a lottery on a shared machine."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -26,10 +25,7 @@ def test_every_script_is_here() -> None:
 @pytest.mark.parametrize("script", [pytest.param(s, marks=[pytest.mark.wallclock] if s in WALLCLOCK else [])
                                     for s in SCRIPTS])
 def test_the_script_runs_in_its_quick_mode(script: str) -> None:
-    # Dask's workers log a heartbeat traceback when the scheduler closes first at the end of a sweep (a
-    # shutdown race of distributed's, seen in CI); its errors are not the benchmark's.
-    env = {**os.environ, "DASK_LOGGING__DISTRIBUTED": "critical"}
-    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--quick"], cwd=REPO, env=env,
+    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--quick"], cwd=REPO,
                           capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL)
     assert proc.returncode == 0, f"benchmarks/{script} --quick: exit {proc.returncode}\n{proc.stdout[-2000:]}\n{proc.stderr[-4000:]}"
     assert "Traceback" not in proc.stderr, proc.stderr[-4000:]
