@@ -9,6 +9,8 @@ blocks runs without them in the fast set and whole in the slow set.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
 import shutil
@@ -164,8 +166,7 @@ def test_every_inline_rowpilot_command_names_a_command_and_options_it_has() -> N
     """Commands in prose (`rowpilot sim --tree T --metrics`) are not run, but each names a real command and
     only options its ``--help`` lists, so a renamed option or command shows."""
     helps: dict[tuple[str, ...], str] = {}
-    commands = set(re.findall(r"^    ([a-z]+) ", subprocess.run(["rowpilot", "--help"], capture_output=True, text=True,
-                                                                 env=_workspace_env(), timeout=60).stdout, re.M))
+    commands = set(re.findall(r"^    ([a-z]+) ", _help(()), re.M))
     assert {"sim", "run", "replay", "validate", "sweep"} <= commands
     wrong = []
     for page in PAGES:
@@ -178,12 +179,23 @@ def test_every_inline_rowpilot_command_names_a_command_and_options_it_has() -> N
                 wrong.append(f"{_id(page)}: `{text}`: no command {words[1]!r}")
                 continue
             if command not in helps:
-                helps[command] = subprocess.run(["rowpilot", *command, "--help"], capture_output=True, text=True,
-                                                env=_workspace_env(), timeout=60).stdout
+                helps[command] = _help(command)
             for option in set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", text)):
                 if not re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", helps[command]):
                     wrong.append(f"{_id(page)}: `{text}`: `rowpilot {' '.join(command)}` has no {option}")
     assert not wrong, "\n".join(wrong)
+
+
+def _help(command: tuple[str, ...]) -> str:
+    """What ``rowpilot COMMAND --help`` prints: the command's own parser, in this process (a process per command
+    took 9 s of the fast set)."""
+    from rowpilot.app.cli import build_parser
+
+    argv = [*command, "--help"]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit):
+        build_parser(argv).parse_args(argv)
+    return out.getvalue()
 
 
 def _workspace_env() -> dict[str, str]:
