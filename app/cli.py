@@ -37,9 +37,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from rowpilot.app.commands.signals import EARLY_SIGINTS, interrupt_before_the_run
 
     EARLY_SIGINTS.clear()  # main() may run again in one process (tests): only this command's count
+    if rowpilot.interrupted_while_starting:  # its SystemExit was swallowed while the modules imported
+        return 130
     if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-        if rowpilot.interrupted_while_starting:  # its SystemExit was swallowed while the modules imported
-            return 130
         # rowpilot/__init__.py's start-up handler ends here: Python's KeyboardInterrupt, remembered until the
         # command's StopSignals block, so that one swallowed on the way still stops it
         signal.signal(signal.SIGINT, interrupt_before_the_run)
