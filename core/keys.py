@@ -61,7 +61,7 @@ DIRECTION = _k("/direction", "int", "current direction: -1 left, 0 straight, +1 
 NEXT_TURN = _k("/next_turn", "int", "the turn to take at the next row end")
 INITIAL_TURN = _k("/initial_turn", "int", "the first turn of the mission; GoHome compares next_turn with it")
 ROWS_PICKED = _k("/rows_picked", "int", "returns to 'in a row' counted so far")
-MODULE = _k("/module", "str", "the module that ran this tick: Idle, Recover, GoHome, Picking or Demo")
+MODULE = _k("/module", "str", "the module that ran this tick: Idle, Watch (the field watch's call for help), Recover, GoHome, Picking or Demo")
 
 # Goals and motors
 GOALS = _k("/goals", "Goals(turning, forward)", "movement goals: turning -1..1 (positive = left), forward 0..1")

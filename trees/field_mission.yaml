@@ -38,6 +38,7 @@ tree:
         - selector: Module
           children:
             - subtree: idle.yaml
+            - subtree: field_watch.yaml     # lost the field (beyond it, rows unseen, no progress): stop, call for help
             - subtree: field_recover.yaml   # stuck at an obstacle: wait, back off, try again, call for help
             - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
             - subtree: field_picking.yaml

@@ -27,7 +27,7 @@ from rowpilot.behaviours import blackboard as bb_leaves
 from rowpilot.behaviours import counters, direction, flags, goals, headland, lidar, motors, readings  # noqa: F401
 from rowpilot.behaviours import obstacles, rows, scan, turning  # noqa: F401  (the field mission)
 from rowpilot.behaviours import homing, pose  # noqa: F401
-from rowpilot.behaviours import help as help_leaves, recovery  # noqa: F401  (recovery, the call for help)
+from rowpilot.behaviours import help as help_leaves, recovery, watch  # noqa: F401  (recovery, the call for help, the field watch)
 
 REQUIRED = inspect.Parameter.empty
 

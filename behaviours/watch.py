@@ -1,0 +1,185 @@
+"""The field watch's conditions: beyond the field, the rows unseen, no progress (trees/field_watch.yaml).
+
+Each is a condition leaf, SUCCESS when the sign of a lost field holds, so
+that the tree's branch after it stops the robot and calls for help with the
+reason. Thin adapters over :mod:`rowpilot.estimation.fieldwatch`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
+from rowpilot.core import keys
+from rowpilot.core.io import Clock
+from rowpilot.core.values import Help
+from rowpilot.estimation.fieldwatch import FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.localiser import Lattice, Pose
+from rowpilot.estimation.plantlines import PlantLines
+
+__all__ = ["BeyondField", "RowsUnseen", "NoProgress"]
+
+_POSE = PortInformation(Pose, description="the pose estimate, rows frame: x m along the rows, y m left, heading rad")
+_LINES = PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')")
+_HELP = PortInformation(Help, description="the call for help standing, or None")
+
+
+def _clock(leaf: Leaf, kwargs: dict[str, Any]) -> Clock:
+    clock = kwargs.get("clock")
+    if clock is None:
+        raise RuntimeError(f"{leaf.name}: {type(leaf).__name__} needs a clock bound as 'clock' "
+                           "(simulator and 'rowpilot run' bind one)")
+    return clock
+
+
+def _get(leaf: Leaf, port: str, default: Any = None) -> Any:
+    try:
+        value = getattr(leaf.bb, port)
+    except KeyError:  # not written yet
+        return default
+    return default if value is None else value
+
+
+class BeyondField(Leaf):
+    """Succeed while the pose estimate lies beyond the field the robot has seen.
+
+    The field seen: the plant lines, placed by the pose estimate scan by
+    scan (the outermost across, their ends along), the start and home.
+    Beyond it: more than the headland the mission may use (``headland``)
+    plus ``tolerance`` past the lines' ends, or more than the aisle width
+    measured plus ``tolerance`` past the outermost plant line.
+    No constant of a field: the margins are the mission's parameter and
+    what the localiser measured.
+
+    Reads: ``pose``, ``lines``, ``lattice``, ``headland``, ``home_x``.
+    Returns: SUCCESS while beyond (the feedback message says how far, which
+    way), else FAILURE.
+
+    Args:
+        tolerance: m the pose may err past the margins before it counts.
+    """
+
+    INPUT_PORTS = {"pose": _POSE, "lines": _LINES,
+                   "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x"),
+                   "headland": PortInformation(float, description="m of headland beyond the bed ends it may use"),
+                   "home_x": PortInformation(float, description="where home is: m along the rows from the start")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE,
+              "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
+
+    def __init__(self, name: str | None = None, tolerance: float = 0.5) -> None:
+        super().__init__(name or "Beyond the field?")
+        if tolerance < 0:
+            raise ValueError("need tolerance >= 0")
+        self.tolerance = tolerance
+        self.extent = FieldExtent()
+        self._scan: float | None = None
+
+    def update(self) -> Status:
+        pose = _get(self, "pose")
+        if pose is None:
+            self.feedback_message = "no pose yet"
+            return FAILURE
+        found = _get(self, "lines")
+        if found is not None and found.time != self._scan:
+            self._scan = found.time
+            self.extent.see(pose, found)
+        lattice = _get(self, "lattice")
+        width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else None
+        across = (width if width is not None else 0.0) + self.tolerance
+        headland = float(_get(self, "headland", 0.0)) + self.tolerance
+        why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)))
+        self.feedback_message = why or "on the field"
+        return FAILURE if why is None else SUCCESS
+
+
+class RowsUnseen(Leaf):
+    """Succeed once no scan has shown a plant line for ``seconds`` s of the watch's ticks.
+
+    A plant line: ``min_points`` points over ``min_span`` m (what the
+    localiser and the row follower need). The count starts again after a
+    gap in the ticks (the robot stood for a reason of its own) and when a
+    call for help ends (answered: try afresh).
+
+    Reads: ``lines``, ``help``, the clock bound as ``clock``.
+    Returns: SUCCESS once the rows have been unseen ``seconds`` s, else FAILURE.
+
+    Args:
+        seconds: s without a plant line in sight before it succeeds.
+        min_points: points a plant line needs.
+        min_span: m a plant line must span.
+    """
+
+    INPUT_PORTS = {"lines": _LINES, "help": _HELP}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"lines": keys.ROW_LINES, "help": keys.HELP}
+
+    def __init__(self, name: str | None = None, seconds: float = 10.0, min_points: int = 8,
+                 min_span: float = 0.3) -> None:
+        super().__init__(name or f"Rows unseen {seconds:g} s?")
+        if seconds <= 0:
+            raise ValueError("need seconds > 0")
+        self.seconds, self.min_points, self.min_span = seconds, min_points, min_span
+        self.timer = SightTimer()
+        self.clock: Clock | None = None
+        self._calling = False
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = _clock(self, kwargs)
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        calling = _get(self, "help") is not None
+        if self._calling and not calling:
+            self.timer.reset()
+        self._calling = calling
+        unseen = self.timer.update(self.clock(), sees_rows(_get(self, "lines"), self.min_points, self.min_span))
+        self.feedback_message = f"rows unseen {unseen:.1f} s"
+        return SUCCESS if unseen >= self.seconds else FAILURE
+
+
+class NoProgress(Leaf):
+    """Succeed once the pose estimate has not moved for ``seconds`` s while no call for help stands.
+
+    Moved: ``distance`` m, or turned ``turn`` degrees, from where the count
+    began. A robot that stands this long with nobody told is a silent stop;
+    the tree's exceptions (standing at home while the flag is raised, at the
+    field's end) are conditions before this leaf. A call standing (another
+    branch's) starts the count again, as does a gap in the ticks.
+
+    Reads: ``pose``, ``help``, the clock bound as ``clock``.
+    Returns: SUCCESS once still ``seconds`` s, else FAILURE.
+
+    Args:
+        seconds: s without progress before it succeeds.
+        distance: m the robot must move to count as progress.
+        turn: degrees the robot must turn to count as progress.
+    """
+
+    INPUT_PORTS = {"pose": _POSE, "help": _HELP}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"pose": keys.POSE, "help": keys.HELP}
+
+    def __init__(self, name: str | None = None, seconds: float = 50.0, distance: float = 0.2,
+                 turn: float = 15.0) -> None:
+        super().__init__(name or f"No progress {seconds:g} s?")
+        if seconds <= 0:
+            raise ValueError("need seconds > 0")
+        self.seconds = seconds
+        self.timer = ProgressTimer(distance, math.radians(turn))
+        self.clock: Clock | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = _clock(self, kwargs)
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        pose = _get(self, "pose")
+        if pose is None or _get(self, "help") is not None:
+            self.timer.reset()
+            self.feedback_message = "a call stands" if pose is not None else "no pose yet"
+            return FAILURE
+        still = self.timer.update(self.clock(), pose)
+        self.feedback_message = f"still {still:.1f} s"
+        return SUCCESS if still >= self.seconds else FAILURE

@@ -1,0 +1,145 @@
+"""The field watch: three signs that the mission has lost the field, whatever world or field it runs in.
+
+The field mission steers on what its LIDAR sees and on a pose estimate made
+from its own commands and the plant lines. When either is wrong (the ground
+slides the robot away on a slope, the scan passes over or under the plants, a
+leaf waits for something that never goes) the robot must stop and say so,
+never drive on blind and never stand silently. Plain Python, no py_trees: the
+leaves of ``behaviours/watch.py`` are its adapters, ``trees/field_watch.yaml``
+the wiring.
+
+- :class:`FieldExtent`: what the robot has seen of the field, in the rows
+  frame (``estimation/localiser.py``): the outermost plant lines across,
+  their ends along, the start and home. A pose farther beyond it than the
+  headland the mission may use is beyond the field's known edge.
+- :class:`SightTimer`: seconds since a scan last showed a plant line.
+- :class:`ProgressTimer`: seconds the pose estimate has not moved.
+
+Nothing here knows a field: the margins are the mission's own parameters
+(the headland it may use) and what it has measured (the aisle width).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from rowpilot.estimation.localiser import Pose, rows_lines
+from rowpilot.estimation.plantlines import PlantLines
+
+__all__ = ["Extent", "FieldExtent", "SightTimer", "ProgressTimer", "sees_rows"]
+
+
+def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0.3) -> bool:
+    """Whether a scan's lines hold one plant line worth the name (``min_points`` points over ``min_span`` m)."""
+    if found is None or not found.found:
+        return False
+    return any(ln.n >= min_points and ln.span >= min_span for ln in found.lines)
+
+
+class Extent(NamedTuple):
+    """The field the robot knows, rows frame, m (None: no plant line seen yet)."""
+
+    x_lo: float  # the least x of a plant line seen, the start (0) or home
+    x_hi: float  # the greatest
+    y_lo: float | None  # the right-most plant line seen
+    y_hi: float | None  # the left-most
+
+
+class FieldExtent:
+    """The extent of the field seen so far, and whether a pose lies beyond it.
+
+    Lines count once they are seen well (``min_points``, ``min_span``) and
+    within ``reach`` m across of the robot (far lines are few points, and
+    may be a hedge or a crate): across, their offsets; along, their ends.
+    The start and home are on the field too.
+    """
+
+    def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0) -> None:
+        self.min_points, self.min_span, self.reach = min_points, min_span, reach
+        self.x_lo = self.x_hi = 0.0  # the start
+        self.y_lo: float | None = None
+        self.y_hi: float | None = None
+
+    def see(self, pose: Pose, found: PlantLines) -> None:
+        """Widen the extent by the lines of one scan, placed by the pose estimate."""
+        if not found.found:
+            return
+        _, lines = rows_lines(found, pose.heading)
+        for v, n, lo, hi in lines:
+            if n < self.min_points or hi - lo < self.min_span or abs(v) > self.reach:
+                continue
+            y = pose.y + v
+            self.y_lo = y if self.y_lo is None else min(self.y_lo, y)
+            self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
+            self.x_lo = min(self.x_lo, pose.x + lo)
+            self.x_hi = max(self.x_hi, pose.x + hi)
+
+    def extent(self, home_x: float = 0.0) -> Extent:
+        return Extent(min(self.x_lo, home_x), max(self.x_hi, home_x), self.y_lo, self.y_hi)
+
+    def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0) -> str | None:
+        """Why ``pose`` is beyond the known field, or None: more than ``along`` m past the ends of the
+        plant lines seen (or the start or home), or more than ``across`` m past the outermost line."""
+        e = self.extent(home_x)
+        if pose.x < e.x_lo - along:
+            return f"{e.x_lo - pose.x:.1f} m behind the start side's bed ends"
+        if pose.x > e.x_hi + along:
+            return f"{pose.x - e.x_hi:.1f} m beyond the far bed ends"
+        if e.y_lo is not None and pose.y < e.y_lo - across:
+            return f"{e.y_lo - pose.y:.1f} m right of the right-most plant line seen"
+        if e.y_hi is not None and pose.y > e.y_hi + across:
+            return f"{pose.y - e.y_hi:.1f} m left of the left-most plant line seen"
+        return None
+
+
+class SightTimer:
+    """Seconds since the rows were last seen (since the first update, if never); a gap restarts it.
+
+    A gap of more than ``max_gap`` s between updates (the watch was not
+    ticked: the robot stood for a reason of its own, Idle's) starts the count
+    again, as does ``reset`` (a call for help answered: try afresh).
+    """
+
+    def __init__(self, max_gap: float = 0.5) -> None:
+        self.max_gap = max_gap
+        self._since: float | None = None
+        self._last: float | None = None
+
+    def reset(self) -> None:
+        self._since = self._last = None
+
+    def update(self, now: float, seen: bool) -> float:
+        if seen or self._since is None or self._last is None or now - self._last > self.max_gap:
+            self._since = now
+        self._last = now
+        return now - self._since
+
+
+class ProgressTimer:
+    """Seconds the pose has stayed within ``distance`` m and ``turn`` rad of where it was.
+
+    The anchor moves to the pose each time the robot gets that far from it.
+    A gap of more than ``max_gap`` s between updates, and ``reset``, start
+    the count again.
+    """
+
+    def __init__(self, distance: float = 0.2, turn: float = math.radians(15.0), max_gap: float = 0.5) -> None:
+        if distance <= 0 or turn <= 0 or max_gap <= 0:
+            raise ValueError("need distance > 0, turn > 0 and max_gap > 0")
+        self.distance, self.turn, self.max_gap = distance, turn, max_gap
+        self._anchor: Pose | None = None
+        self._since = 0.0
+        self._last: float | None = None
+
+    def reset(self) -> None:
+        self._anchor = self._last = None
+
+    def update(self, now: float, pose: Pose) -> float:
+        a = self._anchor
+        if (a is None or self._last is None or now - self._last > self.max_gap
+                or math.hypot(pose.x - a.x, pose.y - a.y) >= self.distance
+                or abs(math.remainder(pose.heading - a.heading, math.tau)) >= self.turn):
+            self._anchor, self._since = Pose(pose.x, pose.y, pose.heading), now
+        self._last = now
+        return now - self._since

@@ -1,0 +1,45 @@
+# The field watch of the field mission: a robot that has lost the field stops and
+# says so, never drives on blind and never stands silently (behaviours/watch.py,
+# estimation/fieldwatch.py). For the module selector of trees/field_mission.yaml,
+# after Idle, before every module; each sign, checked every tick, stops the robot
+# and calls for help (/mission/help) with its reason while it holds:
+#   beyond the field   the pose estimate more than the headland the mission may use
+#                      (field/headland) past the bed ends, the start or home, or
+#                      more than an aisle's width past the outermost plant line seen
+#   rows unseen        no plant line in any scan for 10 s (RowsUnseen's seconds: the scan
+#                      passes over or under the plants, or the robot is off them)
+#   no progress        the pose estimate still for 50 s with no call standing (NoProgress's
+#                      seconds: after field_recover.yaml's 45 s at an obstacle, within 60 s),
+#                      other than at home while a flag holds it there or at the field's
+#                      end (a leaf waiting for what never goes)
+# A call ends when its sign goes (the rows come back in sight, the robot moves), or
+# when the operator presses "resolved": the counts start afresh.
+tree:
+  selector: Field watch
+  children:
+    - sequence: Beyond the field
+      children:
+        - {leaf: BeyondField}
+        - {leaf: Set, key: module, value: Watch}
+        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        - {leaf: CallForHelp, reason: "beyond the field's known edge"}
+    - sequence: Rows unseen
+      children:
+        - {leaf: RowsUnseen, seconds: 10.0}
+        - {leaf: Set, key: module, value: Watch}
+        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        - {leaf: CallForHelp, reason: "cannot see the plant rows"}
+    - sequence: No progress
+      children:
+        - inverter: Not at home
+          child: {leaf: Check, key: go_home/phase, value: AT_HOME}
+        - selector: Not at the field's end
+          children:
+            - inverter: Not END
+              child: {leaf: Check, key: field/state, value: END}
+            - inverter: Going home
+              child: {leaf: Check, key: go_home/phase, value: IDLE}
+        - {leaf: NoProgress, seconds: 50.0}
+        - {leaf: Set, key: module, value: Watch}
+        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        - {leaf: CallForHelp, reason: "no progress: standing still with nothing to wait for"}
