@@ -98,9 +98,9 @@ class RowsUnseen(Leaf):
     """Succeed once no scan has shown a plant line for ``seconds`` s of the watch's ticks.
 
     A plant line: ``min_points`` points over ``min_span`` m (what the
-    localiser and the row follower need). The count starts again after a
-    gap in the ticks (the robot stood for a reason of its own) and when a
-    call for help ends (answered: try afresh).
+    localiser and the row follower need). The count starts again when a
+    call for help ends (answered: try afresh), not after a gap in the ticks
+    (standing for Idle brings no line into sight).
 
     Reads: ``lines``, ``help``, the clock bound as ``clock``.
     Returns: SUCCESS once the rows have been unseen ``seconds`` s, else FAILURE.

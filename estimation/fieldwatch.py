@@ -94,14 +94,14 @@ class FieldExtent:
 
 
 class SightTimer:
-    """Seconds since the rows were last seen (since the first update, if never); a gap restarts it.
+    """Seconds since the rows were last seen (since the first update, if never).
 
-    A gap of more than ``max_gap`` s between updates (the watch was not
-    ticked: the robot stood for a reason of its own, Idle's) starts the count
-    again, as does ``reset`` (a call for help answered: try afresh).
+    ``reset`` (a call for help answered: try afresh) starts the count again,
+    as does a gap of more than ``max_gap`` s between updates (by default
+    none does: standing a while, Idle's, brings no plant line into sight).
     """
 
-    def __init__(self, max_gap: float = 0.5) -> None:
+    def __init__(self, max_gap: float = math.inf) -> None:
         self.max_gap = max_gap
         self._since: float | None = None
         self._last: float | None = None

@@ -1,0 +1,85 @@
+"""The field watch's leaves: BeyondField, RowsUnseen and NoProgress as conditions on the blackboard."""
+
+from __future__ import annotations
+
+import math
+
+from rowpilot.behaviours.testing import LeafHarness, Status
+from rowpilot.behaviours.watch import BeyondField, NoProgress, RowsUnseen
+from rowpilot.core import keys
+from rowpilot.core.values import Help
+from rowpilot.estimation.localiser import Lattice, Pose
+from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
+
+HELP = Help("some other cause", 0.0, 0.0, 0, 1.0)
+
+
+def _aisle(t: float) -> PlantLines:
+    return PlantLines(0.0, (Line(-0.45, 40, -1.0, 3.0), Line(0.45, 40, -1.0, 3.0)), t, True)
+
+
+def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way() -> None:
+    h = LeafHarness(BeyondField(tolerance=0.5), {
+        keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
+        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
+    assert h.tick() == Status.FAILURE  # lines from x 1 to 5 seen
+    h.set_key(keys.POSE, Pose(6.9, 0.0, 0.0))
+    assert h.tick() == Status.FAILURE  # 1.9 m past the lines' ends: within 1.5 + 0.5
+    h.set_key(keys.POSE, Pose(7.1, 0.0, 0.0))
+    assert h.tick() == Status.SUCCESS and "beyond the far bed ends" in h.leaf.feedback_message
+    h.set_key(keys.POSE, Pose(4.0, -1.9, 0.0))  # 1.45 m right of the right-most line, past 0.9 + 0.5
+    assert h.tick() == Status.SUCCESS and "right of the right-most" in h.leaf.feedback_message
+    h.set_key(keys.POSE, Pose(4.0, -1.3, 0.0))
+    assert h.tick() == Status.FAILURE
+
+
+def test_rows_unseen_succeeds_after_its_seconds_and_starts_afresh_once_a_call_ends() -> None:
+    now = [0.0]
+    h = LeafHarness(RowsUnseen(seconds=10.0), {keys.ROW_LINES: NO_LINES, keys.HELP: None},
+                    bindings={"clock": lambda: now[0]})
+    assert h.tick() == Status.FAILURE
+    now[0] = 9.9
+    assert h.tick() == Status.FAILURE
+    now[0] = 10.0
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP, HELP)  # the call raised, then answered
+    now[0] = 20.0
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP, None)
+    now[0] = 21.0
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.ROW_LINES, _aisle(21.0))
+    now[0] = 40.0
+    assert h.tick() == Status.FAILURE  # a line in sight
+    h.set_key(keys.ROW_LINES, NO_LINES)
+    now[0] = 49.0
+    assert h.tick() == Status.FAILURE
+    now[0] = 50.0
+    assert h.tick() == Status.SUCCESS
+
+
+def test_no_progress_succeeds_when_still_and_never_while_a_call_stands() -> None:
+    now = [0.0]
+    h = LeafHarness(NoProgress(seconds=5.0), {keys.POSE: Pose(1.0, 0.0, 0.0), keys.HELP: None},
+                    bindings={"clock": lambda: now[0]})
+    results = []
+    for _ in range(51):
+        results.append(h.tick())
+        now[0] = round(now[0] + 0.1, 6)
+    assert results[:50] == [Status.FAILURE] * 50 and results[50] == Status.SUCCESS
+    h.set_key(keys.HELP, HELP)
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.HELP, None)
+    now[0] += 0.1
+    assert h.tick() == Status.FAILURE  # the count started afresh
+    moving = []
+    for _ in range(100):  # 10 s creeping at 0.1 m/s: 0.2 m every 2 s is progress
+        now[0] = round(now[0] + 0.1, 6)
+        h.set_key(keys.POSE, Pose(1.0 + 0.1 * now[0], 0.0, 0.0))
+        moving.append(h.tick())
+    assert moving == [Status.FAILURE] * 100
+    for _ in range(100):  # turning on the spot at 10 deg/s is progress too
+        now[0] = round(now[0] + 0.1, 6)
+        h.set_key(keys.POSE, Pose(5.0, 0.0, math.radians(10.0) * now[0]))
+        moving.append(h.tick())
+    assert moving == [Status.FAILURE] * 200

@@ -1,0 +1,95 @@
+"""The field watch's geometry and clocks: the field seen, a pose beyond it, the rows unseen, no progress."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from rowpilot.estimation.fieldwatch import FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.localiser import Pose
+from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
+
+
+def _aisle(half: float = 0.45, near: float = -1.0, far: float = 3.0, n: int = 40) -> PlantLines:
+    """An aisle's two plant lines beside a robot facing along them (robot frame)."""
+    return PlantLines(0.0, (Line(-half, n, near, far), Line(half, n, near, far)), 1.0, True)
+
+
+def test_the_extent_is_the_lines_seen_placed_by_the_pose() -> None:
+    ext = FieldExtent()
+    ext.see(Pose(2.0, -1.7, 0.0), _aisle())
+    e = ext.extent()
+    assert e.y_lo == pytest.approx(-2.15) and e.y_hi == pytest.approx(-1.25)
+    assert e.x_lo == pytest.approx(0.0) and e.x_hi == pytest.approx(5.0)  # the start (x 0) lies behind the lines
+    ext.see(Pose(4.0, -1.7, 0.0), _aisle())
+    assert ext.extent().x_hi == pytest.approx(7.0)
+    assert ext.extent(home_x=-1.5).x_lo == pytest.approx(-1.5)  # home is on the field too
+
+
+def test_facing_back_the_lines_left_is_the_rows_frames_right() -> None:
+    ext = FieldExtent()
+    lines = PlantLines(0.0, (Line(-0.2, 40, -1.0, 2.0), Line(0.7, 40, -1.0, 2.0)), 1.0, True)
+    ext.see(Pose(5.0, 0.0, math.pi), lines)
+    e = ext.extent()
+    assert e.y_lo == pytest.approx(-0.7) and e.y_hi == pytest.approx(0.2)
+    assert e.x_lo == pytest.approx(0.0) and e.x_hi == pytest.approx(6.0)
+
+
+def test_weak_or_far_lines_do_not_widen_it() -> None:
+    ext = FieldExtent(min_points=8, min_span=0.3, reach=3.0)
+    ext.see(Pose(0.0, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 5, 0.0, 2.0), Line(-0.45, 40, 0.0, 0.1),
+                                                  Line(5.0, 40, 0.0, 2.0)), 1.0, True))
+    assert ext.extent().y_lo is None and ext.extent().y_hi is None
+    ext.see(Pose(0.0, 0.0, 0.0), NO_LINES)
+    assert ext.extent().y_lo is None
+
+
+def test_a_pose_beyond_the_headland_or_past_the_outer_line_is_beyond() -> None:
+    ext = FieldExtent()
+    ext.see(Pose(2.0, 0.0, 0.0), _aisle(near=-2.0, far=6.0))  # lines from x 0 to 8, y -0.45 and 0.45
+    ok = [Pose(9.9, 0.0, 0.0), Pose(-1.9, 0.0, 0.0), Pose(4.0, 1.3, 0.0), Pose(4.0, -1.3, 0.0)]
+    assert [ext.beyond(p, along=2.0, across=0.9) for p in ok] == [None] * 4
+    assert "beyond the far bed ends" in ext.beyond(Pose(10.1, 0.0, 0.0), along=2.0, across=0.9)
+    assert "start side" in ext.beyond(Pose(-2.1, 0.0, 0.0), along=2.0, across=0.9)
+    assert "right of the right-most" in ext.beyond(Pose(4.0, -1.4, 0.0), along=2.0, across=0.9)
+    assert "left of the left-most" in ext.beyond(Pose(4.0, 1.4, 0.0), along=2.0, across=0.9)
+    # home behind the start side widens it that way only
+    assert ext.beyond(Pose(-3.0, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is None
+    assert ext.beyond(Pose(-3.6, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is not None
+
+
+def test_nothing_seen_across_is_no_limit_across() -> None:
+    assert FieldExtent().beyond(Pose(0.0, -50.0, 0.0), along=2.0, across=0.9) is None
+
+
+def test_sees_rows_needs_one_line_worth_the_name() -> None:
+    assert sees_rows(_aisle())
+    assert not sees_rows(None) and not sees_rows(NO_LINES)
+    assert not sees_rows(PlantLines(0.0, (Line(0.4, 7, 0.0, 2.0), Line(-0.4, 30, 0.0, 0.2)), 1.0, True))
+
+
+def test_the_sight_timer_counts_from_the_last_line_seen_and_restarts_on_reset() -> None:
+    t = SightTimer()
+    assert t.update(0.0, False) == 0.0
+    assert t.update(4.0, False) == 4.0
+    assert t.update(30.0, False) == 30.0  # a gap (standing for Idle) does not restart it
+    assert t.update(31.0, True) == 0.0
+    assert t.update(33.0, False) == 2.0
+    t.reset()
+    assert t.update(40.0, False) == 0.0
+
+
+def test_the_progress_timer_counts_still_time_and_restarts_on_a_move_a_turn_or_a_gap() -> None:
+    t = ProgressTimer(distance=0.2, turn=math.radians(15.0), max_gap=0.5)
+    assert t.update(0.0, Pose(0.0, 0.0, 0.0)) == 0.0
+    assert t.update(0.4, Pose(0.1, 0.1, 0.1)) == pytest.approx(0.4)  # within 0.2 m and 15 deg
+    assert t.update(0.8, Pose(0.19, 0.0, 0.0)) == pytest.approx(0.8)
+    assert t.update(1.2, Pose(0.25, 0.0, 0.0)) == 0.0  # moved
+    assert t.update(1.6, Pose(0.25, 0.0, math.radians(16.0))) == 0.0  # turned
+    assert t.update(2.0, Pose(0.25, 0.0, math.radians(16.0))) == pytest.approx(0.4)
+    assert t.update(3.0, Pose(0.25, 0.0, math.radians(16.0))) == 0.0  # a gap of 1 s: not ticked meanwhile
+    t.reset()
+    assert t.update(3.2, Pose(0.25, 0.0, math.radians(16.0))) == 0.0
+    with pytest.raises(ValueError):
+        ProgressTimer(distance=0.0)
