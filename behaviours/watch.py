@@ -145,8 +145,10 @@ class NoProgress(Leaf):
     Moved: ``distance`` m, or turned ``turn`` degrees, from where the count
     began. A robot that stands this long with nobody told is a silent stop;
     the tree's exceptions (standing at home while the flag is raised, at the
-    field's end) are conditions before this leaf. A call standing (another
-    branch's) starts the count again, as does a gap in the ticks.
+    field's end) are conditions before this leaf. Once it has succeeded it
+    keeps succeeding (the call it led to stands) until the robot moves or
+    the call is answered; another branch's call standing starts the count
+    again, as does a gap in the ticks.
 
     Reads: ``pose``, ``help``, the clock bound as ``clock``.
     Returns: SUCCESS once still ``seconds`` s, else FAILURE.
@@ -169,6 +171,8 @@ class NoProgress(Leaf):
         self.seconds = seconds
         self.timer = ProgressTimer(distance, math.radians(turn))
         self.clock: Clock | None = None
+        self._held = False  # succeeded, and the robot has not moved since (the call it led to stands)
+        self._calling = False
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = _clock(self, kwargs)
@@ -176,10 +180,15 @@ class NoProgress(Leaf):
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
         pose = _get(self, "pose")
-        if pose is None or _get(self, "help") is not None:
+        calling = _get(self, "help") is not None
+        answered, self._calling = self._calling and not calling, calling
+        if pose is None or answered or (calling and not self._held):
+            # no pose yet; the call answered (try afresh); another branch's call standing
             self.timer.reset()
-            self.feedback_message = "a call stands" if pose is not None else "no pose yet"
+            self._held = False
+            self.feedback_message = "a call stands" if calling else "counting afresh"
             return FAILURE
         still = self.timer.update(self.clock(), pose)
+        self._held = still >= self.seconds
         self.feedback_message = f"still {still:.1f} s"
-        return SUCCESS if still >= self.seconds else FAILURE
+        return SUCCESS if self._held else FAILURE

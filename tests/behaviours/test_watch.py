@@ -67,11 +67,17 @@ def test_no_progress_succeeds_when_still_and_never_while_a_call_stands() -> None
         results.append(h.tick())
         now[0] = round(now[0] + 0.1, 6)
     assert results[:50] == [Status.FAILURE] * 50 and results[50] == Status.SUCCESS
-    h.set_key(keys.HELP, HELP)
-    assert h.tick() == Status.FAILURE
-    h.set_key(keys.HELP, None)
+    h.set_key(keys.HELP, HELP)  # the call it led to: it holds while the robot stands
+    now[0] += 0.1
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP, None)  # answered
     now[0] += 0.1
     assert h.tick() == Status.FAILURE  # the count started afresh
+    h.set_key(keys.HELP, HELP)  # another branch's call
+    for _ in range(60):
+        now[0] = round(now[0] + 0.1, 6)
+        assert h.tick() == Status.FAILURE
+    h.set_key(keys.HELP, None)
     moving = []
     for _ in range(100):  # 10 s creeping at 0.1 m/s: 0.2 m every 2 s is progress
         now[0] = round(now[0] + 0.1, 6)
