@@ -115,7 +115,9 @@ class FollowRoute(Leaf):
     """Drive the route's legs in turn by the pose estimate, stopping for anything in the way.
 
     A turn leg pivots until the heading is within ``turn_tolerance`` and has
-    stayed there ``settle`` s (the estimate gets a scan fix meanwhile). A
+    stayed there ``settle`` s (the estimate gets a scan fix meanwhile); one
+    of under ``steer_in`` before a line leg, where something round the pivot
+    circle would hold it, is left to the line leg's steering. A
     line leg steers onto the line (``lateral_gain`` rad/s per m off it,
     ``heading_gain`` per rad), forward or in reverse, slowing over the last
     ``slow_within`` m, until the point is reached. Table points within
@@ -139,6 +141,8 @@ class FollowRoute(Leaf):
         settle: s.
         slow_within: m.
         stop_distance: m kept clear ahead (or behind, reversing) of the robot model's footprint.
+        steer_in: degrees; a turn leg this small, before a line leg, blocked by something round the
+            pivot circle (plants beside, in an aisle), is left to the line leg's steering.
     """
 
     INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left of the start aisle, heading rad"),
@@ -163,9 +167,11 @@ class FollowRoute(Leaf):
         settle: float = 0.5,
         slow_within: float = 0.4,
         stop_distance: float = 0.25,
+        steer_in: float = 10.0,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Follow route")
+        self.steer_in = math.radians(steer_in)
         self.forward = forward
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
         self.rate_per_turning = robot.rate_per_turning
@@ -214,6 +220,11 @@ class FollowRoute(Leaf):
                     break
                 self._settled_since = None
                 if self._blocked(now, 0):
+                    if abs(err) <= self.steer_in and i + 1 < len(route) and route[i + 1].kind == "line":
+                        # A few degrees to turn with plants round the pivot circle (an aisle): the
+                        # line leg's steering takes them in while it drives (a pivot would wait forever).
+                        i += 1
+                        continue
                     bb.goals = Goals(0.0, 0.0)
                     self.feedback_message = "waiting: something beside the robot"
                     break

@@ -97,3 +97,16 @@ def test_a_lane_leg_to_home_s_aisle_ends_where_the_measured_pitch_puts_it() -> N
     assert status == Status.SUCCESS  # by the pitch planned with, it is past aisle 2
     h, status = follow([along], Pose(-1.5, -3.7, -math.pi / 2), lattice=LAT._replace(pitch=1.9))
     assert status == Status.RUNNING and h.get(keys.GOALS).forward > 0.2  # measured since: 0.1 m to go
+
+
+def test_a_small_turn_held_by_plants_beside_is_left_to_the_line_legs_steering() -> None:
+    table = np.zeros(360, dtype=np.int32)
+    table[85:96] = 400  # a plant line 0.4 m to the left, inside the pivot circle (an aisle)
+    table[265:276] = 400
+    back = Leg("line", x0=0.0, y0=0.0, x1=-3.0, y1=0.0, reverse=True)
+    h, _ = follow([Leg("turn", heading=0.0), back], Pose(0.0, 0.0, math.radians(5.0)), table)
+    assert h.get(keys.GO_HOME_LEG) == 1 and h.get(keys.GOALS).forward < 0  # reverses, steering the 5 deg in
+    h, _ = follow([Leg("turn", heading=0.0), back], Pose(0.0, 0.0, math.radians(30.0)), table)
+    assert h.get(keys.GO_HOME_LEG) == 0 and h.get(keys.GOALS) == (0.0, 0.0)  # a real pivot waits for room
+    h, _ = follow([Leg("turn", heading=0.0)], Pose(0.0, 0.0, math.radians(5.0)), table)
+    assert h.get(keys.GOALS) == (0.0, 0.0)  # the last leg: the heading asked is the point, it waits
