@@ -45,6 +45,7 @@ nav:
       - Watch from a phone or Groot2: tutorials/watch.md
       - Test a mission: testing-missions.md
       - "Real fields: curved rows, any start, calls for help": real-fields.md
+      - "The field watch: never drive on blind, never stand silently": field-watch.md
   - The field mission as a tree: field-mission.md
   - Reference:
       - Commands: reference/commands.md

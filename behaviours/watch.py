@@ -146,9 +146,10 @@ class NoProgress(Leaf):
     began. A robot that stands this long with nobody told is a silent stop;
     the tree's exceptions (standing at home while the flag is raised, at the
     field's end) are conditions before this leaf. Once it has succeeded it
-    keeps succeeding (the call it led to stands) until the robot moves or
-    the call is answered; another branch's call standing starts the count
-    again, as does a gap in the ticks.
+    keeps succeeding (the call it led to stands, the motors stopped: no
+    progress can be the robot's own) until the call is answered; another
+    branch's call standing starts the count again, as does a gap in the
+    ticks.
 
     Reads: ``pose``, ``help``, the clock bound as ``clock``.
     Returns: SUCCESS once still ``seconds`` s, else FAILURE.
@@ -188,6 +189,11 @@ class NoProgress(Leaf):
             self._held = False
             self.feedback_message = "a call stands" if calling else "counting afresh"
             return FAILURE
+        if self._held:
+            # The call it led to stands, the motors stopped: what the estimate does meanwhile (a
+            # slide, a scan's correction) is not the robot getting on. It holds until answered.
+            self.feedback_message = "still: the call stands until answered"
+            return SUCCESS
         still = self.timer.update(self.clock(), pose)
         self._held = still >= self.seconds
         self.feedback_message = f"still {still:.1f} s"

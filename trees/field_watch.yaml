@@ -12,7 +12,7 @@
 #                      seconds: after field_recover.yaml's 45 s at an obstacle, within 60 s),
 #                      other than at home while a flag holds it there or at the field's
 #                      end (a leaf waiting for what never goes)
-# A call ends when its sign goes (the rows come back in sight, the robot moves), or
+# A call ends when its sign goes (the rows come back in sight, the robot is back on the field), or
 # when the operator presses "resolved": the counts start afresh.
 tree:
   selector: Field watch

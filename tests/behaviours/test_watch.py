@@ -67,9 +67,13 @@ def test_no_progress_succeeds_when_still_and_never_while_a_call_stands() -> None
         results.append(h.tick())
         now[0] = round(now[0] + 0.1, 6)
     assert results[:50] == [Status.FAILURE] * 50 and results[50] == Status.SUCCESS
-    h.set_key(keys.HELP, HELP)  # the call it led to: it holds while the robot stands
+    h.set_key(keys.HELP, HELP)  # the call it led to: it holds until answered, whatever the estimate does
     now[0] += 0.1
     assert h.tick() == Status.SUCCESS
+    h.set_key(keys.POSE, Pose(1.5, 0.0, 0.0))
+    now[0] += 0.1
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.POSE, Pose(1.0, 0.0, 0.0))
     h.set_key(keys.HELP, None)  # answered
     now[0] += 0.1
     assert h.tick() == Status.FAILURE  # the count started afresh
