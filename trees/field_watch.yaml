@@ -31,14 +31,14 @@ tree:
         - {leaf: CallForHelp, reason: "cannot see the plant rows"}
     - sequence: No progress
       children:
-        - inverter: Not at home
-          child: {leaf: Check, key: go_home/phase, value: AT_HOME}
         - selector: Not at the field's end
           children:
             - inverter: Not END
               child: {leaf: Check, key: field/state, value: END}
             - inverter: Going home
               child: {leaf: Check, key: go_home/phase, value: IDLE}
+        - inverter: Not at home
+          child: {leaf: Check, key: go_home/phase, value: AT_HOME}
         - {leaf: NoProgress, seconds: 50.0}
         - {leaf: Set, key: module, value: Watch}
         - {leaf: SetGoals, turning: 0.0, forward: 0.0}

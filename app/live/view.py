@@ -120,7 +120,7 @@ def tree_panel(root: py_trees.behaviour.Behaviour, snapshot: py_trees.visitors.S
 
     When the whole tree does not fit, the nodes this tick visited; when those do not fit either,
     the running branch: the visited nodes, with every selector's children that it did not choose
-    this tick folded to one line each (``[✕] ...``), so the module that ran and its state
+    this tick folded (``[✕] ...``, one line for a run of them that ended alike), so the module that ran and its state
     machine's branch stay in view at 80 x 24.
     """
     visited = snapshot.visited if snapshot else {}
@@ -176,7 +176,15 @@ def running_branch(root: py_trees.behaviour.Behaviour, visited: dict[Any, Any], 
             while (i + run < len(shown) and not child.children and not shown[i + run].children
                    and shown[i + run].status == child.status and chosen is None):
                 run += 1
-            if run > 1:
+            # So is a run of a selector's children it did not choose that ended alike (modules that
+            # did not run): folded, each would take a line the chosen branch needs at 80 x 24.
+            while (chosen is not None and child is not chosen and i + run < len(shown)
+                   and shown[i + run] is not chosen and shown[i + run].status == child.status):
+                run += 1
+            if run > 1 and chosen is not None:
+                names = ", ".join(c.name for c in shown[i:i + run])
+                out.append(f"{pad * (depth + 1)}{symbols[kind(child)]} {names} [{symbols[child.status]}] ...")
+            elif run > 1:
                 names = ", ".join(c.name for c in shown[i:i + run])
                 out.append(f"{pad * (depth + 1)}{symbols['behaviour']} {names} [{symbols[child.status]}]")
             else:

@@ -29,7 +29,7 @@ def test_every_shipped_tree_still_validates(name: str) -> None:
 
 
 def copy_trees(tmp_path: Path) -> Path:
-    for name in FIELD_TREES + ("idle.yaml", "field_turn.yaml", "field_recover.yaml"):
+    for name in FIELD_TREES + ("idle.yaml", "field_turn.yaml", "field_recover.yaml", "field_watch.yaml"):
         shutil.copy(TREES_DIR / name, tmp_path / name)
     return tmp_path
 

@@ -42,6 +42,7 @@ tree:
         - selector: Module
           children:
             - subtree: ../../../../trees/idle.yaml
+            - subtree: ../../../../trees/field_watch.yaml     # (issue 21's, shared with the switch form)
             - subtree: ../../../../trees/field_recover.yaml   # (issue 20's, shared with the switch form)
             - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
             - subtree: field_picking.yaml
