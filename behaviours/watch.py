@@ -47,8 +47,10 @@ class BeyondField(Leaf):
     The field seen: the plant lines, placed by the pose estimate scan by
     scan (the outermost across, their ends along), the start and home.
     Beyond it: more than the headland the mission may use (``headland``)
-    plus ``tolerance`` past the lines' ends, or more than the aisle width
-    measured plus ``tolerance`` past the outermost plant line.
+    plus ``tolerance`` past the lines' ends, or more than half the aisle
+    width measured plus ``across_slack`` past the outermost plant line (a
+    turn at the field's end aims half an aisle past it before it finds no
+    aisle there).
     No constant of a field: the margins are the mission's parameter and
     what the localiser measured.
 
@@ -57,7 +59,8 @@ class BeyondField(Leaf):
     way), else FAILURE.
 
     Args:
-        tolerance: m the pose may err past the margins before it counts.
+        tolerance: m past the headland it may use before it counts (the pose estimate's error).
+        across_slack: m past half an aisle beyond the outermost line before it counts.
     """
 
     INPUT_PORTS = {"pose": _POSE, "lines": _LINES,
@@ -68,11 +71,11 @@ class BeyondField(Leaf):
     WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE,
               "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
 
-    def __init__(self, name: str | None = None, tolerance: float = 0.5) -> None:
+    def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25) -> None:
         super().__init__(name or "Beyond the field?")
-        if tolerance < 0:
-            raise ValueError("need tolerance >= 0")
-        self.tolerance = tolerance
+        if tolerance < 0 or across_slack < 0:
+            raise ValueError("need tolerance >= 0 and across_slack >= 0")
+        self.tolerance, self.across_slack = tolerance, across_slack
         self.extent = FieldExtent()
         self._scan: float | None = None
 
@@ -86,8 +89,11 @@ class BeyondField(Leaf):
             self._scan = found.time
             self.extent.see(pose, found)
         lattice = _get(self, "lattice")
-        width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else None
-        across = (width if width is not None else 0.0) + self.tolerance
+        width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
+        # Across: a turn at the field's end aims half an aisle past the outermost line before it
+        # finds no aisle there (estimation/headland.py's provisional target); along: the headland
+        # the mission may use is all it may use.
+        across = 0.5 * width + self.across_slack
         headland = float(_get(self, "headland", 0.0)) + self.tolerance
         why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)))
         self.feedback_message = why or "on the field"

@@ -4,8 +4,8 @@
 # after Idle, before every module; each sign, checked every tick, stops the robot
 # and calls for help (/mission/help) with its reason while it holds:
 #   beyond the field   the pose estimate more than the headland the mission may use
-#                      (field/headland) past the bed ends, the start or home, or
-#                      more than an aisle's width past the outermost plant line seen
+#                      (field/headland) past the plant lines' ends, the start or home,
+#                      or more than half an aisle (+ 0.25 m) past the outermost line seen
 #   rows unseen        no plant line in any scan for 10 s (RowsUnseen's seconds: the scan
 #                      passes over or under the plants, or the robot is off them)
 #   no progress        the pose estimate still for 50 s with no call standing (NoProgress's

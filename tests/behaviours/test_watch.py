@@ -19,7 +19,7 @@ def _aisle(t: float) -> PlantLines:
 
 
 def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way() -> None:
-    h = LeafHarness(BeyondField(tolerance=0.5), {
+    h = LeafHarness(BeyondField(tolerance=0.5, across_slack=0.5), {
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
     assert h.tick() == Status.FAILURE  # lines from x 1 to 5 seen
@@ -27,10 +27,21 @@ def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way()
     assert h.tick() == Status.FAILURE  # 1.9 m past the lines' ends: within 1.5 + 0.5
     h.set_key(keys.POSE, Pose(7.1, 0.0, 0.0))
     assert h.tick() == Status.SUCCESS and "beyond the far bed ends" in h.leaf.feedback_message
-    h.set_key(keys.POSE, Pose(4.0, -1.9, 0.0))  # 1.45 m right of the right-most line, past 0.9 + 0.5
+    h.set_key(keys.POSE, Pose(4.0, -1.9, 0.0))  # 1.45 m right of the right-most line, past 0.45 + 0.5
     assert h.tick() == Status.SUCCESS and "right of the right-most" in h.leaf.feedback_message
-    h.set_key(keys.POSE, Pose(4.0, -1.3, 0.0))
+    h.set_key(keys.POSE, Pose(4.0, -1.35, 0.0))  # 0.9 m: within
     assert h.tick() == Status.FAILURE
+
+
+def test_beyond_field_by_default_allows_the_headland_parameter_and_half_an_aisle_across() -> None:
+    h = LeafHarness(BeyondField(), {
+        keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
+        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
+    assert h.tick() == Status.FAILURE
+    for pose, beyond in ((Pose(6.45, 0.0, 0.0), False), (Pose(6.55, 0.0, 0.0), True),
+                         (Pose(3.0, 1.1, 0.0), False), (Pose(3.0, 1.2, 0.0), True)):
+        h.set_key(keys.POSE, pose)
+        assert h.tick() == (Status.SUCCESS if beyond else Status.FAILURE), pose
 
 
 def test_rows_unseen_succeeds_after_its_seconds_and_starts_afresh_once_a_call_ends() -> None:
