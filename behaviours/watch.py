@@ -45,7 +45,8 @@ class BeyondField(Leaf):
     """Succeed while the pose estimate lies beyond the field the robot has seen.
 
     The field seen: the plant lines, placed by the pose estimate scan by
-    scan (the outermost across, their ends along), the start and home.
+    scan (the outermost across), the bed ends along (the localiser's
+    landmarks, else the lines' ends), the start and home.
     Beyond it: more than the headland the mission may use (``headland``)
     plus ``tolerance`` past the lines' ends, or more than half the aisle
     width measured plus ``across_slack`` past the outermost plant line (a
@@ -95,7 +96,7 @@ class BeyondField(Leaf):
         # the mission may use is all it may use.
         across = 0.5 * width + self.across_slack
         headland = float(_get(self, "headland", 0.0)) + self.tolerance
-        why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)))
+        why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)), lattice)
         self.feedback_message = why or "on the field"
         return FAILURE if why is None else SUCCESS
 

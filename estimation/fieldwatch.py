@@ -10,7 +10,7 @@ the wiring.
 
 - :class:`FieldExtent`: what the robot has seen of the field, in the rows
   frame (``estimation/localiser.py``): the outermost plant lines across,
-  their ends along, the start and home. A pose farther beyond it than the
+  the bed ends along (the localiser's, else the lines' ends), the start and home. A pose farther beyond it than the
   headland the mission may use is beyond the field's known edge.
 - :class:`SightTimer`: seconds since a scan last showed a plant line.
 - :class:`ProgressTimer`: seconds the pose estimate has not moved.
@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from rowpilot.estimation.localiser import Pose, rows_lines
+from rowpilot.estimation.localiser import Lattice, Pose, rows_lines
 from rowpilot.estimation.plantlines import PlantLines
 
 __all__ = ["Extent", "FieldExtent", "SightTimer", "ProgressTimer", "sees_rows"]
@@ -40,8 +40,8 @@ def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0
 class Extent(NamedTuple):
     """The field the robot knows, rows frame, m (None: no plant line seen yet)."""
 
-    x_lo: float  # the least x of a plant line seen, the start (0) or home
-    x_hi: float  # the greatest
+    x_lo: float  # the start side's bed ends (else the least x of a plant line seen), the start (0) or home
+    x_hi: float  # the far side's, the greatest
     y_lo: float | None  # the right-most plant line seen
     y_hi: float | None  # the left-most
 
@@ -75,13 +75,19 @@ class FieldExtent:
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
 
-    def extent(self, home_x: float = 0.0) -> Extent:
-        return Extent(min(self.x_lo, home_x), max(self.x_hi, home_x), self.y_lo, self.y_hi)
+    def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
+        """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
+        from sightings that agree), else the ends of the lines seen (one scan read with a wrong
+        heading can push those past the bed ends)."""
+        lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
+        hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
+        return Extent(min(lo, 0.0, home_x), max(hi, 0.0, home_x), self.y_lo, self.y_hi)
 
-    def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0) -> str | None:
-        """Why ``pose`` is beyond the known field, or None: more than ``along`` m past the ends of the
-        plant lines seen (or the start or home), or more than ``across`` m past the outermost line."""
-        e = self.extent(home_x)
+    def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
+               lattice: Lattice | None = None) -> str | None:
+        """Why ``pose`` is beyond the known field, or None: more than ``along`` m past the bed ends
+        (or the start or home), or more than ``across`` m past the outermost line."""
+        e = self.extent(home_x, lattice)
         if pose.x < e.x_lo - along:
             return f"{e.x_lo - pose.x:.1f} m behind the start side's bed ends"
         if pose.x > e.x_hi + along:

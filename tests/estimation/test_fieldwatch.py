@@ -7,7 +7,7 @@ import math
 import pytest
 
 from rowpilot.estimation.fieldwatch import FieldExtent, ProgressTimer, SightTimer, sees_rows
-from rowpilot.estimation.localiser import Pose
+from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
 
 
@@ -93,3 +93,15 @@ def test_the_progress_timer_counts_still_time_and_restarts_on_a_move_a_turn_or_a
     assert t.update(3.2, Pose(0.25, 0.0, math.radians(16.0))) == 0.0
     with pytest.raises(ValueError):
         ProgressTimer(distance=0.0)
+
+
+def test_along_the_localisers_bed_ends_win_over_the_lines_ends() -> None:
+    ext = FieldExtent()
+    ext.see(Pose(2.0, 0.0, 0.0), _aisle(near=-2.0, far=6.0))  # lines to x 8
+    ext.see(Pose(9.0, -0.5, math.pi), _aisle(near=-4.0, far=0.5))  # a scan read half a turn wrong: to x 13
+    assert ext.extent().x_hi == pytest.approx(13.0)
+    lattice = Lattice(0.9, 1.7, -0.5, 9.5)  # the bed ends the localiser made landmarks of
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(9.5)
+    assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
+    assert ext.beyond(Pose(11.2, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    assert ext.beyond(Pose(10.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
