@@ -4,7 +4,6 @@ asserts nothing, and a timed test would be a lottery on a shared machine."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,8 +13,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 HARNESSES = {"fast_vs_plain.py"}  # run through leaves.py and localise.py
 SCRIPTS = sorted(p.name for p in (REPO / "benchmarks").glob("*.py") if p.name not in HARNESSES)
-# Over pseudo-terminals against the wall clock: with the wall-clock set, alone.
-WALLCLOCK = {"hardware.py"}
+# Over pseudo-terminals and sockets against the wall clock, mostly waiting: with the wall-clock set.
+WALLCLOCK = {"hardware.py", "safety.py"}
 
 
 def test_every_script_is_here() -> None:
@@ -26,10 +25,7 @@ def test_every_script_is_here() -> None:
 @pytest.mark.parametrize("script", [pytest.param(s, marks=[pytest.mark.wallclock] if s in WALLCLOCK else [])
                                     for s in SCRIPTS])
 def test_the_script_runs_in_its_quick_mode(script: str) -> None:
-    # Dask's workers log a heartbeat traceback when the scheduler closes first at the end of a sweep (a
-    # shutdown race of distributed's, seen in CI); its errors are not the benchmark's.
-    env = {**os.environ, "DASK_LOGGING__DISTRIBUTED": "critical"}
-    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--quick"], cwd=REPO, env=env,
+    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--quick"], cwd=REPO,
                           capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL)
     assert proc.returncode == 0, f"benchmarks/{script} --quick: exit {proc.returncode}\n{proc.stdout[-2000:]}\n{proc.stderr[-4000:]}"
     assert "Traceback" not in proc.stderr, proc.stderr[-4000:]
