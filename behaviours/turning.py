@@ -14,6 +14,8 @@ aisle); these leaves are its adapters:
   one that passes an obstacle ahead when the headland has room (CROSS).
 - ``DriveLane`` drives along that lane to the next aisle's middle (CROSS).
 - ``LastAisle`` tells the field's end: no next aisle where one would be seen.
+- ``EndClear`` tells whether that end is sure: the bed ends measured, the
+  view along the headland clear (else the tree calls for help).
 - ``EnterAisle`` drives into the next aisle on its plant lines (ENTER).
 
 Which runs when is the tree's: a switch on ``/turn/phase``, so a technician
@@ -32,13 +34,16 @@ from rowpilot.behaviours.base import FAILURE, RUNNING, SUCCESS, Leaf, PortInform
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import (
-    MAX_AISLE, MIN_AISLE, HeadlandFrame, HeadlandMap, HeadlandPose, next_line_in_sight, plan_lane,
+    MAX_AISLE, MIN_AISLE, HeadlandFrame, HeadlandMap, HeadlandPose, beyond_bed_ends, next_line_in_sight, plan_lane,
+    view_blocked,
 )
+from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.plantlines import AisleFit, PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import HEADING_GAIN, LATERAL_GAIN, MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate, steer_rate
 
-__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EnterAisle", "TurnBack", "OuterStart"]
+__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EndClear", "EnterAisle", "TurnBack",
+           "OuterStart"]
 
 #: The forward goal along the headland and into an aisle.
 CRUISE = 0.8
@@ -81,9 +86,13 @@ class TrackHeadland(Leaf):
     A ``back`` written (TurnBack's: the field's end on this side) turns the
     frame to the other side, past that many aisles, and is cleared.
 
+    When the row's two line ends disagree (a crate over a bed end in line
+    with a plant line carries one on), the bed end is the one that agrees
+    with the localiser's bed end on this side (``estimate``, ``lattice``).
+
     Reads: ``phase``, ``fit``, ``lines``, ``goals``, ``next_turn``, ``lane``
-    (where the frame starts when no line is left beside), ``back``, the clock
-    bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
+    (where the frame starts when no line is left beside), ``estimate`` and
+    ``lattice`` (the localiser's), ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
     applied). Returns: SUCCESS.
     """
 
@@ -93,14 +102,16 @@ class TrackHeadland(Leaf):
         "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
         "goals": PortInformation(Goals, description="the goals of the last tick, for the prediction"),
         "next_turn": PortInformation(int, description="the side to turn to: +1 right, -1 left"),
-        "lane": PortInformation(float, description="m from the bed ends to the middle of the headland lane"),
+            "lane": PortInformation(float, description="m from the bed ends to the middle of the headland lane"),
+        "estimate": PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows)"),
+        "lattice": PortInformation(Lattice, description="the localiser's bed ends' x (None: unseen)"),
     }
     OUTPUT_PORTS = {"pose": _POSE, "map": _MAP,
                     "back": PortInformation(int, description="turn to the other side past this many aisles "
                                                              "(TurnBack's); cleared once applied")}
     WIRING = {"phase": keys.TURN_PHASE, "fit": keys.ROW_FIT, "lines": keys.ROW_LINES, "goals": keys.GOALS,
-              "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "pose": keys.TURN_POSE, "map": keys.TURN_MAP,
-              "back": keys.TURN_BACK}
+              "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "estimate": keys.POSE, "lattice": keys.POSE_LATTICE,
+              "pose": keys.TURN_POSE, "map": keys.TURN_MAP, "back": keys.TURN_BACK}
 
     def __init__(self, name: str | None = None, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Track headland")
@@ -118,7 +129,8 @@ class TrackHeadland(Leaf):
         bb, frame = self.bb, self.frame
         now = self.clock()
         if bb.phase == "START":
-            frame.start(bb.fit, bb.next_turn, _get(self, "lane", 0.5), now)
+            frame.start(bb.fit, bb.next_turn, _get(self, "lane", 0.5), now,
+                        beyond_bed_ends(_get(self, "estimate", None), _get(self, "lattice", None)))
             self._scan = None
         elif self._last is not None:
             frame.predict(_get(self, "goals", _STOP), min(max(now - self._last, 0.0), 0.2))
@@ -267,16 +279,21 @@ class DriveLane(Leaf):
     straight out to step past an obstacle; far off the heading wanted it
     turns on the spot first. It slows over the last quarter metre.
 
+    With no next aisle planned (no line seen beyond the aisle's own on the
+    turn side) it drives on along the lane at ``search`` to look for one:
+    standing, it would see nothing new, and LastAisle counts only the scans
+    of a robot that moves along the headland.
+
     Reads: ``pose``, ``map`` (the side, the next aisle), ``lane_now``.
     Writes: ``goals``. Returns: RUNNING until the robot's middle is within
-    ``tolerance`` of the next aisle's, then SUCCESS (goals 0); RUNNING
-    standing still while no next aisle is planned.
+    ``tolerance`` of the next aisle's, then SUCCESS (goals 0).
 
     Args:
         cruise: the forward goal along the lane, 0..1.
         tolerance: m; the crossing is done within it of the next aisle's middle.
         fastest: rad/s, the fastest pivot asked when far off the heading.
         slowest: rad/s, the slowest pivot asked.
+        search: the forward goal along the lane while no next aisle is planned, 0..1.
     """
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP,
@@ -285,11 +302,13 @@ class DriveLane(Leaf):
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "lane_now": keys.TURN_LANE, "goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, cruise: float = CRUISE, tolerance: float = 0.01,
-                 fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, search: float = 0.4,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Drive the lane")
-        if not 0 < cruise <= 1 or tolerance <= 0 or not 0 < slowest <= fastest:
-            raise ValueError("need cruise in (0, 1], tolerance > 0, 0 < slowest <= fastest")
+        if not 0 < cruise <= 1 or tolerance <= 0 or not 0 < slowest <= fastest or not 0 < search <= 1:
+            raise ValueError("need cruise in (0, 1], tolerance > 0, 0 < slowest <= fastest, search in (0, 1]")
         self.cruise, self.tolerance, self.fastest, self.slowest = cruise, tolerance, fastest, slowest
+        self.search = search
         self.robot = robot
 
     def update(self) -> Status:
@@ -297,10 +316,11 @@ class DriveLane(Leaf):
         pose, turn = bb.pose, bb.map
         side = turn.side
         if turn.target is None:
-            bb.goals = _STOP
-            self.feedback_message = "no next aisle planned yet"
-            return RUNNING
-        togo = side * (turn.target - pose.c)
+            togo = math.inf
+            self.feedback_message = "no next aisle planned yet: looking along the lane"
+        else:
+            togo = side * (turn.target - pose.c)
+            self.feedback_message = f"{togo:.2f} m to the next aisle"
         if togo <= self.tolerance:
             bb.goals = _STOP
             self.feedback_message = "at the next aisle"
@@ -308,9 +328,11 @@ class DriveLane(Leaf):
         lane = _get(self, "lane_now", 0.5)
         want = side * (math.pi / 2 + max(-math.pi / 2, min(0.5, 3.0 * (pose.s - lane))))
         err = want - pose.psi
-        self.feedback_message = f"{togo:.2f} m to the next aisle"
         if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
             bb.goals = Goals(self.robot.turning_for(pivot_rate(err, self.fastest, self.slowest)), 0.0)
+            return RUNNING
+        if turn.target is None:
+            bb.goals = Goals(self.robot.turning_for(1.5 * err), self.search)
             return RUNNING
         forward = max(0.3, min(self.cruise, togo / 0.25 * self.cruise))
         bb.goals = Goals(self.robot.turning_for(1.5 * err), forward)
@@ -323,6 +345,12 @@ class LastAisle(Leaf):
     A next line would lie within 1.5 m beyond the last line seen on the turn
     side; once that place is within ``sight`` m of the LIDAR and
     ``end_votes`` scans in a row find no next aisle, this was the last aisle.
+    A scan votes only once the robot has moved ``step`` m along the headland
+    towards the next aisle since the last vote (``pose.c``, the headland
+    frame's odometry corrected by the lines): a robot that stands (pivoting
+    towards its lane, held by an obstacle) sees nothing new, and sparse
+    single plants at a grazing angle 2 m off can stay unseen from one place
+    for many scans. Such a scan neither votes nor starts the count again.
     The count starts again at each turn (``map.started``) and after a gap of
     more than ``max_gap`` s between two of its ticks (another phase or
     module ran).
@@ -334,6 +362,7 @@ class LastAisle(Leaf):
         sight: m within which a plant line is surely seen (the LIDAR reaches 3 m).
         end_votes: scans in a row that must miss the next aisle.
         max_gap: s; a longer gap between two of its ticks starts the count again.
+        step: m along the headland the robot must move between two votes (0: every scan votes).
     """
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP,
@@ -341,16 +370,18 @@ class LastAisle(Leaf):
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "time": keys.SCAN_TIME}
 
-    def __init__(self, name: str | None = None, sight: float = 2.6, end_votes: int = 20, max_gap: float = 0.2) -> None:
+    def __init__(self, name: str | None = None, sight: float = 2.6, end_votes: int = 20, max_gap: float = 0.2,
+                 step: float = 0.01) -> None:
         super().__init__(name or "Last aisle?")
-        if sight <= 0 or end_votes < 1 or max_gap <= 0:
-            raise ValueError("need sight > 0, end_votes >= 1 and max_gap > 0")
-        self.sight, self.end_votes, self.max_gap = sight, end_votes, max_gap
+        if sight <= 0 or end_votes < 1 or max_gap <= 0 or step < 0:
+            raise ValueError("need sight > 0, end_votes >= 1, max_gap > 0 and step >= 0")
+        self.sight, self.end_votes, self.max_gap, self.step = sight, end_votes, max_gap, step
         self.clock: Clock | None = None
         self._votes = 0
         self._turn: float | None = None
         self._tick: float | None = None
         self._scan: float | None = None
+        self._at: float | None = None  # pose.c at the last vote (or where the count started)
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = _clock(self, kwargs)
@@ -359,15 +390,80 @@ class LastAisle(Leaf):
         assert self.clock is not None, "setup() binds the clock"
         bb = self.bb
         now, turn = self.clock(), bb.map
+        pose = bb.pose
         if turn.started != self._turn or self._tick is None or now - self._tick > self.max_gap:
-            self._votes, self._turn = 0, turn.started
+            self._votes, self._turn, self._at = 0, turn.started, pose.c
         self._tick = now
         t = bb.time
         if t != self._scan:
             self._scan = t
-            self._votes = 0 if turn.found or not next_line_in_sight(bb.pose, turn, self.sight) else self._votes + 1
+            if turn.found or not next_line_in_sight(pose, turn, self.sight):
+                self._votes, self._at = 0, pose.c
+            elif self._at is None or turn.side * (pose.c - self._at) >= self.step:
+                self._votes, self._at = self._votes + 1, pose.c
+            # else: not moved on since the last vote; this scan shows nothing new
         self.feedback_message = f"{self._votes} of {self.end_votes} scans without a next aisle"
         return SUCCESS if self._votes >= self.end_votes else FAILURE
+
+
+class EndClear(Leaf):
+    """Test whether the field's end LastAisle found is sure: the bed ends measured and the view clear.
+
+    No next aisle seen is the field's end only when the robot could have
+    seen one. It could not when:
+
+    - the row's two line ends disagreed at the turn's start (``map.doubtful``:
+      a crate over a bed end carries a plant line on) and the localiser knows
+      no bed end here to tell which was the bed end;
+    - the turn's frame and the localiser disagree by more than ``tolerance``
+      m on how far out of the bed ends the robot is (the lane not where the
+      turn thinks: the next aisle's lines may lie beyond the LIDAR's sight);
+    - something stands in the headland between the robot and where the next
+      line would be (``view_blocked``: a crate, a person) and may hide it.
+
+    Reads: ``pose``, ``map``, ``points``, ``lane``, ``estimate`` and
+    ``lattice`` (the localiser's). Returns: SUCCESS when the end is sure,
+    FAILURE when it is not (the feedback message says why).
+
+    Args:
+        tolerance: m; the turn's frame and the localiser may differ by this much along the rows.
+        min_points: scan points in the headland's view that make it blocked.
+    """
+
+    INPUT_PORTS = {"pose": _POSE, "map": _MAP,
+                   "points": PortInformation(np.ndarray, description="the scan points, robot frame, m"),
+                   "lane": PortInformation(float, description="m from the bed ends to the middle of the usual lane"),
+                   "estimate": PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows)"),
+                   "lattice": PortInformation(Lattice, description="the localiser's bed ends' x (None: unseen)")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "points": keys.SCAN_POINTS, "lane": keys.FIELD_LANE,
+              "estimate": keys.POSE, "lattice": keys.POSE_LATTICE}
+
+    def __init__(self, name: str | None = None, tolerance: float = 0.3, min_points: int = 5,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+        super().__init__(name or "The field's end sure?")
+        if tolerance <= 0 or min_points < 1:
+            raise ValueError("need tolerance > 0 and min_points >= 1")
+        self.tolerance, self.min_points, self.half_width = tolerance, min_points, robot.half_width
+
+    def update(self) -> Status:
+        bb = self.bb
+        pose, turn = bb.pose, bb.map
+        beyond = beyond_bed_ends(_get(self, "estimate", None), _get(self, "lattice", None))
+        if beyond is None and turn.doubtful:
+            self.feedback_message = "the row's line ends disagreed and no bed end is known here"
+            return FAILURE
+        if beyond is not None and abs(beyond - pose.s) > self.tolerance:
+            self.feedback_message = f"the bed ends unclear: {pose.s:.2f} m out by the turn, {beyond:.2f} m by the localiser"
+            return FAILURE
+        points = _get(self, "points", None)
+        n = 0 if points is None else view_blocked(pose, turn, points, _get(self, "lane", 0.5),
+                                                  half_width=self.half_width, min_points=self.min_points)
+        if n:
+            self.feedback_message = f"the view along the headland blocked ({n} points)"
+            return FAILURE
+        self.feedback_message = "sure"
+        return SUCCESS
 
 
 class EnterAisle(Leaf):

@@ -96,6 +96,8 @@ TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
 TURN_POSE = _k("/turn/pose", "HeadlandPose(s, c, psi)", "field mission: the robot in the headland frame: s m out of the bed ends, c m left of the aisle left, heading psi rad")
 TURN_MAP = _k("/turn/map", "HeadlandMap(side, width, lines, target, found, last, started)", "field mission: what the headland turn knows of the field: the side it turns to, the plant lines across, the next aisle's middle (estimation/headland.py)")
+TURN_UNCLEAR = _k("/turn/unclear", "bool", "field mission: the headland turn found no next aisle but could not tell "
+                  "the field's end (bed ends or view unclear, EndClear): it stands and calls for help")
 TURN_LANE = _k("/turn/lane", "float", "field mission: m from the bed ends the headland turn drives along now (the usual lane, or a detour past an obstacle)")
 OBSTACLE_AHEAD = _k("/obstacle/ahead", "float", "field mission: m from the robot's front to the nearest point in the straight strip ahead (inf: none); ObstacleStop judges the path asked")
 OBSTACLE_BLOCKED = _k("/obstacle/blocked", "bool", "field mission: the motion asked was stopped for an obstacle")

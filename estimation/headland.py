@@ -32,11 +32,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.plantlines import AisleFit, PlantLines, median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.core.values import Goals
 
-__all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "MIN_AISLE", "MAX_AISLE"]
+__all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_bed_ends", "view_blocked", "MIN_AISLE", "MAX_AISLE"]
 
 #: A corridor narrower than this is no aisle (an object's two sides), m.
 MIN_AISLE = 0.6
@@ -62,6 +63,7 @@ class HeadlandMap(NamedTuple):
     found: bool  # the next aisle's two lines are both seen (else the target is half a width beyond its near one)
     last: float  # across position of the last line seen beyond the current aisle on the turn side
     started: float  # clock time the turn's frame was made (a leaf that keeps state for one turn keys on it)
+    doubtful: bool = False  # the row's two line ends disagreed at the start (which was the bed end was a choice)
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -82,8 +84,18 @@ class HeadlandFrame:
         self.start(None, 1, 0.5, 0.0)
 
     # -- the frame ----------------------------------------------------------------
-    def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float) -> None:
-        """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right."""
+    def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float, beyond: float | None = None,
+              agree: float = 0.3) -> None:
+        """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right.
+
+        ``beyond`` is how far the robot is out of this side's bed ends by the
+        localiser (its bed end landmark: None when it has none). When the two
+        lines' ends differ by more than ``agree`` m, one of them is not the
+        bed end: a gap ends a line early, something in line with a plant line
+        (a crate over the bed end) carries it on. With no landmark the
+        farther end is taken (gaps are the commoner); with one, the end that
+        agrees with it (``ends_doubtful`` records the disagreement).
+        """
         self.s = self.c = self.psi = 0.0
         self.side = -1 if next_turn > 0 else 1
         self.lines: list[float] = []
@@ -93,14 +105,22 @@ class HeadlandFrame:
         self.last = self.side * 0.5 * self.width
         self.started = now
         self.skip = 0  # aisles on the turn side to pass over (turn_back's)
+        self.ends_doubtful = False  # the row's two line ends disagreed (start's docstring)
         ends = [] if fit is None else [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = None if fit is None else fit.middle()
         if not ends or middle is None:
             # No line left beside (something in line with a plant line carried the run-out on):
-            # start from the lane; the bed ends and plant lines correct the pose from the first scan.
-            self.s = lane
+            # start from the localiser's bed end, else the lane; the bed ends and plant lines
+            # correct the pose from the first scan.
+            self.s = lane if beyond is None else beyond
+            self.ends_doubtful = True
             return
-        self.s = -max(ends)  # a gap can end one line early; the bed end is the farther end
+        far = max(ends)  # a gap can end one line early; the bed end is then the farther end
+        if max(ends) - min(ends) > agree:
+            self.ends_doubtful = True
+            if beyond is not None:
+                far = min(ends, key=lambda e: abs(-e - beyond))
+        self.s = -far
         self.c = -middle
         self.psi = -fit.heading  # type: ignore[union-attr]
 
@@ -122,7 +142,8 @@ class HeadlandFrame:
 
     @property
     def map(self) -> HeadlandMap:
-        return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started)
+        return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
+                           self.ends_doubtful)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
@@ -207,6 +228,45 @@ class HeadlandFrame:
         first = beyond[min(i, len(beyond) - 1)] if beyond else None
         self.target = first + side * 0.5 * self.width if first is not None else None
         self.found = False
+
+
+def beyond_bed_ends(estimate: tuple[float, float, float] | None, lattice: Lattice | None,
+                    reach: float = 3.0) -> float | None:
+    """How far the robot is out of the nearest bed ends, by the localiser: m, or None when it knows none near.
+
+    ``estimate`` is the localiser's pose (x along the rows), ``lattice`` its
+    bed ends' x (the start side's, the far side's). The nearest known one
+    counts, when within ``reach`` m (a headland's depth and more): farther
+    off, the bed ends here are the other side's, not seen yet.
+    """
+    if estimate is None or lattice is None:
+        return None
+    x = estimate[0]
+    out = [d for d in ((None if lattice.x_hi is None else x - lattice.x_hi),
+                       (None if lattice.x_lo is None else lattice.x_lo - x)) if d is not None]
+    if not out:
+        return None
+    nearest = min(out, key=abs)
+    return nearest if abs(nearest) <= reach else None
+
+
+def view_blocked(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, lane: float, clear_of_beds: float = 0.35,
+                 half_width: float = 0.25, min_points: int = 5) -> int:
+    """Scan points in the headland between the robot and where the next line would be: how many (0: a clear view).
+
+    The headland beyond ``clear_of_beds`` m out of the bed ends (past ragged
+    bed ends and canopy), up to a metre beyond the lane, from the robot's
+    side (``half_width``) to the place the next line would be: something
+    there (a crate, a person) may hide the next aisle. Fewer than
+    ``min_points`` points are noise: 0.
+    """
+    if points is None or points.size == 0:
+        return 0
+    s, c = to_frame(pose, points)
+    rel = turn.side * (c - pose.c)
+    reach = turn.side * (turn.last - pose.c) + 1.5
+    n = int(np.count_nonzero((s > clear_of_beds) & (s < lane + 1.0) & (rel > half_width) & (rel < reach)))
+    return n if n >= min_points else 0
 
 
 def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> bool:

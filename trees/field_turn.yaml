@@ -10,9 +10,12 @@
 #              something beside blocks the pivot and there is room ahead)
 #   CROSS      drive along the headland lane to the next aisle's middle,
 #              passing an obstacle where the headland has room; no next
-#              aisle where one would be seen: the field's end (the first
-#              time, when the robot did not start in an outer aisle: turn
-#              back past the aisles done, PIVOT_OUT again)
+#              aisle where one would be seen, the robot moving along the
+#              lane: the field's end (the first time, when the robot did
+#              not start in an outer aisle: turn back past the aisles done,
+#              PIVOT_OUT again), but only when it is sure (EndClear: the
+#              bed ends measured, the view clear); unsure, it stands and
+#              calls for help, and looks afresh once answered
 #   PIVOT_IN   turn on the spot to face into the next aisle
 #   ENTER      drive into it on its plant lines, until inside
 #   DONE / END in the next aisle / at the field's end: SUCCESS
@@ -20,6 +23,7 @@
 # and /turn/lane (docs/field-mission.md).
 initial:
   turn/phase: DONE
+  turn/unclear: false   # no next aisle seen, the field's end not sure: the call for help stands
 
 tree:
   sequence: Headland turn
@@ -29,26 +33,41 @@ tree:
       key: turn/phase
       cases:
         START:
-          selector: Another aisle?
-          children:
-            - sequence: All aisles done
-              children:
-                - {leaf: Check, key: field/aisles, op: ">", value: 0}
-                - {leaf: Compare, key: field/aisles_done, op: ">=", other: field/aisles}
-                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-                - goto: END
-            - goto: PIVOT_OUT
+          - {leaf: Set, key: turn/unclear, value: false}
+          - selector: Another aisle?
+            children:
+              - sequence: All aisles done
+                children:
+                  - {leaf: Check, key: field/aisles, op: ">", value: 0}
+                  - {leaf: Compare, key: field/aisles_done, op: ">=", other: field/aisles}
+                  - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                  - goto: END
+              - goto: PIVOT_OUT
         PIVOT_OUT:
           - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
           - goto: CROSS
         CROSS:
           selector: Along the headland
           children:
+            # the field's end not sure: stand and call; LastAisle is not ticked meanwhile, so once
+            # answered (the crate taken away) it looks afresh along the lane
+            - sequence: The field's end unclear
+              children:
+                - {leaf: Check, key: turn/unclear, value: true}
+                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                - {leaf: CallForHelp, reason: "field's end unclear: no next aisle seen, but the bed ends or the view along the headland were not clear"}
+                - {leaf: Set, key: turn/unclear, value: false}
             - sequence: No next aisle
               children:
                 - leaf: LastAisle
-                - selector: Back or the end
+                - selector: Unsure, back or the end
                   children:
+                    - sequence: Unsure
+                      children:
+                        - inverter: Not sure
+                          child: {leaf: EndClear}
+                        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                        - {leaf: Set, key: turn/unclear, value: true}
                     # the field's end on the side first turned to: the aisles beyond the start
                     # aisle remain (started in a middle or an outer aisle); once a mission
                     - sequence: Turn back

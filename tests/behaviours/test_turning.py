@@ -159,7 +159,8 @@ def test_the_lane_is_driven_to_the_next_aisle_s_middle() -> None:
     h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -1.695, -math.pi / 2))
     assert h.tick() == Status.SUCCESS and h.get(keys.GOALS) == Goals(0.0, 0.0)
     h.set_key(keys.TURN_MAP, turn_map(target=None))
-    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.0)  # no next aisle planned: it waits
+    assert h.tick() == Status.RUNNING  # no next aisle planned: it looks on along the lane, slowly
+    assert h.get(keys.GOALS).forward == pytest.approx(0.4) and abs(h.get(keys.GOALS).turning) < 0.05
 
 
 def test_an_obstacle_on_the_lane_is_passed_on_the_open_side_and_the_lane_kept_till_past() -> None:
@@ -180,19 +181,73 @@ def test_an_obstacle_on_the_lane_is_passed_on_the_open_side_and_the_lane_kept_ti
     assert h.get(keys.TURN_LANE) == 0.5  # past its far side: the usual lane
 
 
-def test_the_field_s_end_takes_scan_after_scan_without_a_next_aisle_in_sight() -> None:
+def last_aisle(end_votes: int = 3) -> tuple[LeafHarness, Clock]:
     clock = Clock()
     missing = turn_map(target=None)._replace(found=False, last=-0.45)
-    h = LeafHarness(LastAisle(end_votes=3), {keys.TURN_POSE: HeadlandPose(0.5, -0.6, -math.pi / 2),
-                                            keys.TURN_MAP: missing, keys.SCAN_TIME: 0.0}, bindings={"clock": clock})
-    results = []
-    for k in range(5):
-        clock.t = 0.01 * k
-        h.set_key(keys.SCAN_TIME, 0.01 * k)
-        results.append(h.tick())
-    assert results == [Status.FAILURE, Status.FAILURE, Status.SUCCESS, Status.SUCCESS, Status.SUCCESS]
-    clock.t = 1.0  # a gap: another phase ran; the count starts again
-    h.set_key(keys.SCAN_TIME, 1.0)
+    h = LeafHarness(LastAisle(end_votes=end_votes), {keys.TURN_POSE: HeadlandPose(0.5, -0.6, -math.pi / 2),
+                                                     keys.TURN_MAP: missing, keys.SCAN_TIME: 0.0},
+                    bindings={"clock": clock})
+    return h, clock
+
+
+def scan(h: LeafHarness, clock: Clock, t: float, c: float) -> Status:
+    """One new scan at clock time ``t``, the robot ``c`` m across in the headland frame (moving along it: -c)."""
+    clock.t = t
+    h.set_key(keys.SCAN_TIME, t)
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, c, -math.pi / 2))
+    return h.tick()
+
+
+def test_the_field_s_end_takes_scan_after_scan_without_a_next_aisle_in_sight() -> None:
+    h, clock = last_aisle()
+    results = [scan(h, clock, 0.01 * k, -0.6 - 0.02 * k) for k in range(5)]  # driving on along the lane
+    # The first scan starts the count; each after it, 2 cm on, votes.
+    assert results == [Status.FAILURE, Status.FAILURE, Status.FAILURE, Status.SUCCESS, Status.SUCCESS]
+    assert scan(h, clock, 1.0, -0.8) == Status.FAILURE  # a gap: another phase ran; the count starts again
+
+
+def test_a_scan_counts_only_once_the_robot_has_moved_along_the_headland() -> None:
+    h, clock = last_aisle()
+    # Standing (pivoting towards its lane, held): scan after scan, nothing new seen, no vote.
+    assert [scan(h, clock, 0.01 * k, -0.6) for k in range(40)] == [Status.FAILURE] * 40
+    # Jitter of the pose's correction, a few mm either way, is no move either.
+    assert [scan(h, clock, 0.4 + 0.01 * k, -0.6 + 0.004 * (-1) ** k) for k in range(10)] == [Status.FAILURE] * 10
+    # Nor is moving back, away from the next aisle (the turn side is -c).
+    assert [scan(h, clock, 0.5 + 0.01 * k, -0.6 + 0.02 * k) for k in range(5)] == [Status.FAILURE] * 5
+    # Moving on towards the next aisle: ground seen before (back to -0.6) gives no vote; beyond it, one
+    # vote per step, the end after three.
+    moving = [scan(h, clock, 0.6 + 0.01 * k, c) for k, c in enumerate((-0.55, -0.6, -0.612, -0.624, -0.636))]
+    assert moving == [Status.FAILURE] * 4 + [Status.SUCCESS]
+
+
+def test_slow_motion_votes_once_per_step_travelled_not_once_per_scan() -> None:
+    h, clock = last_aisle(end_votes=3)
+    # 4 mm a scan: a vote every third scan (0.01 m a vote); three votes take nine scans after the first.
+    results = [scan(h, clock, 0.01 * k, -0.6 - 0.004 * (k + 1)) for k in range(10)]
+    assert results[:9] == [Status.FAILURE] * 9 and results[9] == Status.SUCCESS
+
+
+def test_the_field_s_end_is_unsure_when_the_frame_and_the_localiser_disagree_or_the_view_is_blocked() -> None:
+    from rowpilot.behaviours.turning import EndClear
+    from rowpilot.estimation.localiser import Lattice, Pose
+
+    missing = turn_map(target=None)._replace(found=False, last=-1.25)
+    pose = HeadlandPose(0.5, -0.6, -math.pi / 2)  # facing -c: ahead is -c, left is +s
+    lattice = Lattice(0.9, 1.7, -0.4, 20.0)
+    bb = {keys.TURN_POSE: pose, keys.TURN_MAP: missing, keys.SCAN_POINTS: np.zeros((2, 0)), keys.FIELD_LANE: 0.5,
+          keys.POSE: Pose(20.5, -3.4, -math.pi / 2), keys.POSE_LATTICE: lattice}
+    h = LeafHarness(EndClear(), bb)
+    assert h.tick() == Status.SUCCESS  # 0.5 m out by both, nothing in the headland: sure
+    h.set_key(keys.POSE, Pose(21.5, -3.4, -math.pi / 2))  # the localiser: 1.5 m out, the lane not where the turn thinks
+    assert h.tick() == Status.FAILURE and "bed ends" in h.leaf.feedback_message
+    h.set_key(keys.POSE, Pose(20.5, -3.4, -math.pi / 2))
+    crate = [(s, -1.0 - 0.02 * k) for s in (0.6, 0.8) for k in range(6)]  # in the headland, 0.4-0.5 m on
+    h.set_key(keys.SCAN_POINTS, np.array([[pose.c - c for s, c in crate], [s - pose.s for s, c in crate]]))
+    assert h.tick() == Status.FAILURE and "view" in h.leaf.feedback_message
+    h.set_key(keys.SCAN_POINTS, np.zeros((2, 0)))
+    h.set_key(keys.POSE_LATTICE, Lattice(0.9, 1.7, None, None))  # no bed end known: the frame's word
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.TURN_MAP, missing._replace(doubtful=True))  # ... unless the row's two line ends disagreed
     assert h.tick() == Status.FAILURE
 
 
