@@ -84,7 +84,10 @@ class TrackHeadland(Leaf):
     next aisle planned from the map (estimation/headland.py).
 
     A ``back`` written (TurnBack's: the field's end on this side) turns the
-    frame to the other side, past that many aisles, and is cleared.
+    frame to the other side, past that many aisles, and is cleared. The
+    lines across of every turn are remembered in the localiser's rows frame,
+    so a turn knows when an earlier one saw an aisle beyond what it sees
+    (``map.more``, EndClear's).
 
     When the row's two line ends disagree (a crate over a bed end in line
     with a plant line carries one on), the bed end is the one that agrees
@@ -144,6 +147,7 @@ class TrackHeadland(Leaf):
         if found is not None and found.time != self._scan:
             self._scan = found.time
             frame.correct(found)
+            frame.remember(_get(self, "estimate", None))
             bb.map = frame.map
         elif bb.phase == "START":
             bb.map = frame.map
@@ -419,7 +423,10 @@ class EndClear(Leaf):
       m on how far out of the bed ends the robot is (the lane not where the
       turn thinks: the next aisle's lines may lie beyond the LIDAR's sight);
     - something stands in the headland between the robot and where the next
-      line would be (``view_blocked``: a crate, a person) and may hide it.
+      line would be (``view_blocked``: a crate, a person) and may hide it;
+    - an earlier turn of the mission saw the lines of an aisle beyond the
+      last line this turn has seen (``map.more``: the field's evidence says
+      it goes on).
 
     Reads: ``pose``, ``map``, ``points``, ``lane``, ``estimate`` and
     ``lattice`` (the localiser's). Returns: SUCCESS when the end is sure,
@@ -449,6 +456,9 @@ class EndClear(Leaf):
     def update(self) -> Status:
         bb = self.bb
         pose, turn = bb.pose, bb.map
+        if turn.more:
+            self.feedback_message = "an earlier turn saw an aisle beyond the last line seen here"
+            return FAILURE
         beyond = beyond_bed_ends(_get(self, "estimate", None), _get(self, "lattice", None))
         if beyond is None and turn.doubtful:
             self.feedback_message = "the row's line ends disagreed and no bed end is known here"

@@ -64,6 +64,7 @@ class HeadlandMap(NamedTuple):
     last: float  # across position of the last line seen beyond the current aisle on the turn side
     started: float  # clock time the turn's frame was made (a leaf that keeps state for one turn keys on it)
     doubtful: bool = False  # the row's two line ends disagreed at the start (which was the bed end was a choice)
+    more: bool = False  # an earlier turn saw the lines of an aisle beyond the last line seen on the turn side
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -81,6 +82,8 @@ class HeadlandFrame:
         self.robot = robot
         self.min_aisle, self.max_aisle = min_aisle, max_aisle
         self.min_points, self.min_span = min_points, min_span
+        self.seen: list[float] = []  # plant lines seen across, every turn of the mission: y in the localiser's rows frame
+        self.more = False
         self.start(None, 1, 0.5, 0.0)
 
     # -- the frame ----------------------------------------------------------------
@@ -143,7 +146,7 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful)
+                           self.ends_doubtful, self.more)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
@@ -199,6 +202,46 @@ class HeadlandFrame:
                 self.lines.append(c)
         self.lines.sort()
         self.plan()
+
+    # -- the mission's memory of lines across, between turns ----------------------------
+    def _to_rows(self, estimate: tuple[float, float, float]) -> tuple[float, float]:
+        """(y of this frame's c = 0 in the rows frame, +1 or -1: the sense of c along y), from the localiser's pose."""
+        _, y, heading = estimate
+        sense = 1.0 if math.cos(heading - self.psi) >= 0 else -1.0  # the frame's +s along the rows' +x, or -x
+        return y - sense * self.c, sense
+
+    def remember(self, estimate: tuple[float, float, float] | None, merge: float = 0.3) -> None:
+        """Keep this turn's lines across for the turns after it (in the rows frame); ``more`` for this one.
+
+        A turn's map starts empty at each row end; what earlier turns saw
+        beyond the last line this one has seen on its side says the field
+        goes on there (``aisle_seen_beyond``).
+        """
+        if estimate is None:
+            return
+        y0, sense = self._to_rows(estimate)
+        for c in self.lines:
+            y = y0 + sense * c
+            if all(abs(y - m) >= merge for m in self.seen):
+                self.seen.append(y)
+        self.more = self.aisle_seen_beyond(estimate)
+
+    def aisle_seen_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3, reach: float = 3.0) -> bool:
+        """Whether lines seen in earlier turns show an aisle beyond the last line this turn has seen on its side.
+
+        Beyond the aisle's own line it takes two (the bed's far edge, the
+        next aisle's far line); beyond a bed's far edge, one within an aisle's
+        width of it. Only lines ``margin`` m beyond and at most ``reach`` m
+        beyond count (the same line, re-measured; junk far off).
+        """
+        y0, sense = self._to_rows(estimate)
+        side = self.side
+        own = side * self.last <= 0.5 * self.width + 0.15
+        beyond = sorted(side * (sense * (y - y0)) - side * self.last for y in self.seen)
+        beyond = [d for d in beyond if margin < d <= reach]
+        if own:
+            return len(beyond) >= 2
+        return any(self.min_aisle - margin <= d <= self.max_aisle for d in beyond)
 
     def plan(self) -> None:
         """The next aisle from the map: the first corridor beyond the current aisle wide enough for one.

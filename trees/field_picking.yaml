@@ -5,8 +5,10 @@
 #           robot and nothing ahead says the row goes on (a gap is not an end)
 #   TURN    the closed-loop headland turn (field_turn.yaml, phases in
 #           /turn/phase); inside the next aisle: flip the turn, FOLLOW;
-#           no next aisle: END
-#   END     the field's end: stand in the headland
+#           no next aisle, and sure of it: END; a turn not done in 600 s:
+#           stand and call for help
+#   END     the field's end: stand in the headland, done (every aisle
+#           accounted for: the end found on both sides, or field/aisles)
 initial:
   field/state: FOLLOW
   turn/phase: DONE
@@ -27,6 +29,19 @@ tree:
               - {leaf: Set, key: turn/phase, value: START}
             goto: TURN
         TURN:
+          # A turn that does not end (an entry tried again and again, a lane it cannot find) is not
+          # waited out for ever: 600 s is more than a turn back across 30 aisles takes. It stands and
+          # calls; answered (the robot put back in an aisle), it picks on from there. Not while the
+          # turn's own call stands (turn/unclear) or another module runs (the count starts again).
+          - when:
+              sequence: Turn stalled
+              children:
+                - {leaf: Check, key: turn/unclear, value: false}
+                - {leaf: TickedFor, name: "Turning for 600 s?", seconds: 600.0}
+            do:
+              - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+              - {leaf: CallForHelp, name: Call, reason: "headland turn not done in 600 s"}
+            goto: FOLLOW
           - subtree: field_turn.yaml     # RUNNING while a phase runs; SUCCESS as one ends
           - when: {leaf: Check, key: turn/phase, value: DONE}   # inside the next aisle
             do: {leaf: FlipNextTurn}

@@ -282,6 +282,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s{stopped} "
               f"at {args.rate:g} Hz, seed {args.seed}{world}", file=report)
         print(summary_text(result), file=report)
+        if "mission_end" in result:
+            print(f"  mission at the end     {result['mission_end']['said']}", file=report)
         for what, path in (("capture", args.record), ("trace", args.trace), ("metrics", args.metrics), ("plot", args.plot),
                            ("transitions", args.btlog), ("log", args.log)):
             if path is not None and str(path) != "-":

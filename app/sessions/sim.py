@@ -188,6 +188,9 @@ class Simulation:
         result = self.metrics.result(w.time, w.collisions, self.runner.get(keys.ROWS_PICKED), self.wall, w.pose)
         if self.operator is not None:
             result["operator"] = list(self.operator.actions)
+        end = mission_end(self.runner.get)
+        if end is not None:
+            result["mission_end"] = end
         if self.world_name != DEFAULT_WORLD:
             result["world"] = self.world_name  # (absent for the 2D world: its metrics are as they were)
         return result
@@ -202,3 +205,24 @@ class Simulation:
 
     def close(self) -> None:
         self.runner.shutdown()
+
+
+def mission_end(get: Callable[[str], Any]) -> dict[str, Any] | None:
+    """What the field mission says of itself when the run ends: done, calling for help, or still at work.
+
+    ``{"said": text, "state": field state, "aisles_done": n, "help": reason or None}``; None for a tree
+    without the field mission's state (the original's). A robot that stands for ever must have said
+    which: the run summary prints it, a sweep's table counts it.
+    """
+    state = get(keys.FIELD_STATE)
+    if state is None:
+        return None
+    done, call = get(keys.AISLES_DONE), get(keys.HELP)
+    reason = None if call is None else str(getattr(call, "reason", call))
+    if reason is not None:
+        said = f"calling for help: {reason}"
+    elif state == "END":
+        said = f"done: at the field's end after {done} aisles"
+    else:
+        said = f"at work: {get(keys.MODULE)}, field {state}, turn {get(keys.TURN_PHASE)}"
+    return {"said": said, "state": state, "aisles_done": done, "help": reason}

@@ -1,0 +1,86 @@
+"""The headland frame (estimation/headland.py): where a turn starts, what it remembers, what hides the next aisle."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rowpilot.estimation.headland import HeadlandFrame, HeadlandPose, beyond_bed_ends, view_blocked
+from rowpilot.estimation.localiser import Lattice
+from rowpilot.estimation.plantlines import AisleFit
+
+
+def row_end(left_end: float, right_end: float) -> AisleFit:
+    """The row fit at a row end: both lines behind the robot (their ends at negative x), on its middle."""
+    return AisleFit(0.0, 0.45, -0.45, left_end, right_end, 0, 0.9)
+
+
+def test_with_the_line_ends_agreeing_the_frame_starts_at_their_bed_end() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.55), next_turn=1, lane=0.5, now=0.0, beyond=1.5)
+    assert f.s == pytest.approx(0.5) and not f.map.doubtful  # the localiser's word is not needed
+
+
+def test_line_ends_that_disagree_are_settled_by_the_localiser_s_bed_end() -> None:
+    # A crate over the bed end in line with the left line carries it on a metre: which end is the bed end?
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -1.5), next_turn=1, lane=0.5, now=0.0, beyond=1.4)
+    assert f.s == pytest.approx(1.5) and f.map.doubtful  # the right line's end: 1.5 m out, as the localiser says
+    # A gap ended the right line early: the localiser agrees with the farther end.
+    f.start(row_end(-0.5, -1.5), next_turn=1, lane=0.5, now=0.0, beyond=0.6)
+    assert f.s == pytest.approx(0.5)
+    # No bed end known here: the farther end (gaps are the commoner), and the frame says it was a choice.
+    f.start(row_end(-0.5, -1.5), next_turn=1, lane=0.5, now=0.0, beyond=None)
+    assert f.s == pytest.approx(0.5) and f.map.doubtful
+
+
+def test_beyond_the_bed_ends_is_measured_from_the_nearest_known_one() -> None:
+    lattice = Lattice(0.9, 1.7, -0.4, 36.5)
+    assert beyond_bed_ends((37.0, -3.0, -1.6), lattice) == pytest.approx(0.5)  # facing along the headland: by x
+    assert beyond_bed_ends((-2.0, -3.0, math.pi), lattice) == pytest.approx(1.6)
+    assert beyond_bed_ends((37.0, 0.0, 0.0), Lattice(0.9, 1.7, -0.4, None)) is None  # the far side not seen yet
+    assert beyond_bed_ends(None, lattice) is None
+
+
+def test_lines_seen_in_an_earlier_turn_show_an_aisle_beyond_what_this_turn_sees() -> None:
+    f = HeadlandFrame()
+    # Turn 1, at the far side (driving +x, rows heading 0), turning left (+c, +y): lines out to y = 4.2.
+    f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=0.0)
+    f.lines = [-0.45, 0.45, 1.25, 2.15, 3.0, 4.2]
+    f.plan()
+    f.remember((36.0, 0.0, 0.0))
+    assert f.seen == pytest.approx([-0.45, 0.45, 1.25, 2.15, 3.0, 4.2])
+    # Turn 2, at the start side, in the aisle at y = 1.7 driving -x (its +c is -y), turning right (-c, +y):
+    # this turn has seen only its own aisle's lines and the bed's far edge (y 2.15 -> c -0.45, y 3.0 -> c -1.3).
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=10.0)
+    f.lines = [-1.3, -0.45, 0.45]
+    f.plan()
+    assert f.target is not None and not f.found  # no next aisle whole in this turn's map
+    f.remember((-1.0, 1.7, math.pi))
+    assert f.map.more  # turn 1 saw y = 4.2: the next aisle's far line, 1.2 m beyond the bed's far edge
+    # At the true field's end nothing was seen beyond: no such evidence.
+    g = HeadlandFrame()
+    g.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)
+    g.lines = [-1.3, -0.45, 0.45]
+    g.plan()
+    g.remember((-1.0, 1.7, math.pi))
+    assert not g.map.more
+
+
+def test_something_in_the_headland_towards_the_next_aisle_blocks_the_view() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # turning right: -c
+    f.lines = [-1.25, -0.45, 0.45]
+    f.plan()
+    pose = HeadlandPose(0.5, -0.6, -math.pi / 2)  # facing -c along the lane: ahead is -c, left is +s
+    crate = [(s, -1.0 - 0.02 * k) for s in (0.6, 0.8) for k in range(6)]
+    points = np.array([[pose.c - c for _, c in crate], [s - pose.s for s, _ in crate]])
+    assert view_blocked(pose, f.map, points, lane=0.5) == len(crate)
+    plants = [(-0.3 - 0.3 * k, -1.25) for k in range(6)]  # the plant line beside, inside the bed ends
+    points = np.array([[pose.c - c for _, c in plants], [s - pose.s for s, _ in plants]])
+    assert view_blocked(pose, f.map, points, lane=0.5) == 0
+    behind = [(0.6, -0.2 + 0.02 * k) for k in range(6)]  # on the side already crossed
+    points = np.array([[pose.c - c for _, c in behind], [s - pose.s for s, _ in behind]])
+    assert view_blocked(pose, f.map, points, lane=0.5) == 0
