@@ -1,6 +1,6 @@
 """The field mission over generated real fields (issue 20): the sweep, its table per profile, and the targets.
 
-    python benchmarks/real_fields.py [--per-profile K] [--workers 1] [--out DIR] [--tree TREE] [--plot-worst]
+    python benchmarks/real_fields.py [--per-profile K | --seeds A-B] [--workers 1] [--out DIR] [--tree TREE] [--plot-worst]
 
 Runs what a user runs: ``rowpilot sweep`` on a spec like
 ``sweeps/real_fields.yaml`` (fields drawn from
@@ -8,7 +8,7 @@ Runs what a user runs: ``rowpilot sweep`` on a spec like
 its field's seed, ``--operator 60``). ``--per-profile K`` runs a part of it
 stratified by profile: the first K seeds of each of the four profiles
 (straight or curved rows, continuous edges or single plants) among seeds
-0-199. It prints the sweep's table, the load average before and after, then
+0-199; ``--seeds A-B`` the fields of seeds A to B (both included). It prints the sweep's table, the load average before and after, then
 each target (docs/real-fields.md) with its figure and PASS or FAIL:
 
 - aisles completed >= 99.5 %, pooled per profile;
@@ -59,6 +59,18 @@ def chosen_seeds(per_profile: int | None) -> list[int]:
         if len(mine) < per_profile:
             mine.append(seed)
     return sorted(s for seeds in taken.values() for s in seeds)
+
+
+def seed_range(text: str) -> list[int]:
+    """``A-B`` (or ``A``): the seeds A to B, both included."""
+    lo, _, hi = text.partition("-")
+    try:
+        a, b = int(lo), int(hi or lo)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: want A-B, two whole numbers") from None
+    if not 0 <= a <= b:
+        raise argparse.ArgumentTypeError(f"{text!r}: want 0 <= A <= B")
+    return list(range(a, b + 1))
 
 
 def write_spec(out: Path, seeds: list[int], tree: Path, duration: str = "field", until_done: bool = True) -> Path:
@@ -126,6 +138,7 @@ def worst(rows: list[dict]) -> dict | None:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--per-profile", type=int, metavar="K", help="run the first K fields of each profile (default: all 200)")
+    p.add_argument("--seeds", type=seed_range, metavar="A-B", help="run the fields of seeds A to B, both included")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--out", type=Path, default=Path("sweep-real_fields"))
     p.add_argument("--tree", type=Path, default=TREE)
@@ -139,7 +152,7 @@ def main() -> None:
         seeds = chosen_seeds(None)[:1]
         spec = write_spec(args.out, seeds, args.tree, duration="20", until_done=False)
     else:
-        seeds = chosen_seeds(args.per_profile)
+        seeds = args.seeds if args.seeds is not None else chosen_seeds(args.per_profile)
         spec = write_spec(args.out, seeds, args.tree)
     load_before = os.getloadavg()
     start = time.monotonic()

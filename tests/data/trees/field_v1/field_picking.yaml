@@ -55,6 +55,32 @@ tree:
             - leaf: Check
               key: field/state
               value: TURN
+            - selector: Turn stalled?      # (the switch form's watchdog: a turn not done in 600 s)
+              memory: false
+              children:
+                - inverter: Not stalled
+                  child:
+                    sequence: Turn stalled
+                    memory: false
+                    children:
+                      - leaf: Check
+                        key: turn/unclear
+                        value: false
+                      - leaf: TickedFor
+                        name: Turning for 600 s?
+                        seconds: 600.0
+                - sequence: Call
+                  memory: false
+                  children:
+                    - leaf: SetGoals
+                      turning: 0.0
+                      forward: 0.0
+                    - leaf: CallForHelp
+                      name: Call
+                      reason: headland turn not done in 600 s
+                    - leaf: Set
+                      key: field/state
+                      value: FOLLOW
             - subtree: ../../../../trees/field_turn.yaml
             - selector: Turned?
               memory: false
