@@ -44,6 +44,8 @@ TABLES = {
     # Issue 19's stratified parts (seed 0 of each field), on docs/field-mission.md:
     "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md", _ISSUE_20),
     "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md", _ISSUE_20),
+    # Issues 19 and 20's field's end (seeds 0-4 of the default field and nav_single_plants):
+    "field-end": Table("sweeps/field_end.yaml", "field-mission.md"),
 }
 
 
