@@ -14,7 +14,8 @@
 #              lane: the field's end (the first time, when the robot did
 #              not start in an outer aisle: turn back past the aisles done,
 #              PIVOT_OUT again), but only when it is sure (EndClear: the
-#              bed ends measured, the view clear); unsure, it stands and
+#              bed ends measured, the view clear, no aisle seen beyond
+#              by an earlier turn); unsure, it stands and
 #              calls for help, and looks afresh once answered
 #   PIVOT_IN   turn on the spot to face into the next aisle
 #   ENTER      drive into it on its plant lines, until inside
@@ -55,7 +56,7 @@ tree:
               children:
                 - {leaf: Check, key: turn/unclear, value: true}
                 - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-                - {leaf: CallForHelp, reason: "field's end unclear: no next aisle seen, but the bed ends or the view along the headland were not clear"}
+                - {leaf: CallForHelp, reason: "field's end unclear: no next aisle seen, but the bed ends were unsure, the view blocked or more aisles seen before"}
                 - {leaf: Set, key: turn/unclear, value: false}
             - sequence: No next aisle
               children:

@@ -53,9 +53,10 @@ def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int, turned_bac
 
 def drive_turn(tmp_path: Path, next_turn: int = 1, aisle_width: float = 0.9, bed_width: float = 0.8, beds: int = 7,
                start_aisle: int = 0, skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0,
-               done: int = 0, turned_back: bool = False):
+               done: int = 0, turned_back: bool = False, localiser: tuple | None = None):
     """Run the turn from 0.5 m past the far bed end of ``start_aisle`` on an ideal unicycle that turns
-    ``1/skid`` and drives ``1 - slip`` of what the goals ask. (phase, x, y, heading deg, phases seen)."""
+    ``1/skid`` and drives ``1 - slip`` of what the goals ask; ``localiser`` (pose, lattice) is what the
+    localiser says throughout (absent: nothing). (phase, x, y, heading deg, phases seen)."""
     lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle_width)
     pitch = aisle_width + bed_width
     x, y, h = 10.5, -start_aisle * pitch, 0.0
@@ -64,6 +65,8 @@ def drive_turn(tmp_path: Path, next_turn: int = 1, aisle_width: float = 0.9, bed
     STORAGE[keys.SCAN_POINTS] = segment_points(lines, x, y, 0.0, noise=0.005)
     STORAGE[keys.SCAN_TIME] = 0.0
     STORAGE[keys.GOALS] = Goals(0.0, 0.0)
+    if localiser is not None:
+        STORAGE[keys.POSE], STORAGE[keys.POSE_LATTICE] = localiser
     tree.setup(clock=clock)
     # The row fit at the row end, as FitRows found it over the aisle just driven.
     pts = STORAGE[keys.SCAN_POINTS]
@@ -109,6 +112,19 @@ def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_e
     phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5, turned_back=True)
     assert phase == "END" and phases[-2] == "CROSS"
     assert 10.0 < x < 11.2 and y > -5 * 1.7 - 0.9  # stopped in the headland before the outer bed's far line
+
+
+def test_a_field_s_end_it_is_not_sure_of_is_a_call_for_help_never_the_end(tmp_path: Path) -> None:
+    from rowpilot.estimation.localiser import Lattice, Pose
+
+    # As above, but the localiser puts the robot 1.5 m out of the bed ends (the turn's frame: 0.5 m): the
+    # lane is not where the turn thinks, the next aisle's lines may lie beyond its sight.
+    localiser = (Pose(11.5, -5 * 1.7, 0.0), Lattice(0.9, 1.7, 0.0, 10.0))
+    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5, turned_back=True, localiser=localiser, seconds=40.0)
+    assert phase == "CROSS" and "END" not in phases
+    call = STORAGE[keys.HELP]
+    assert call is not None and call.reason.startswith("field's end unclear") and STORAGE[keys.TURN_UNCLEAR] is True
+    assert STORAGE[keys.GOALS] == Goals(0.0, 0.0)
 
 
 @pytest.mark.parametrize("done,aisle", [(1, 4), (3, 2)])
