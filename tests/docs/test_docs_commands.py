@@ -132,22 +132,36 @@ def _check_ci(block: Block) -> None:
         assert line.strip() in ci, f"{block.where}: .ci/run does not run `{line.strip()}` as the page writes it"
 
 
+#: A page that says this (an HTML comment anywhere in it) runs whole in the slow set only: a walk-through of
+#: end-to-end runs (sweeps, whole simulations) that would otherwise run twice, its fast blocks in the fast set
+#: and every block again in the slow one.
+SLOW_PAGE = "<!-- docs-test-page: slow -->"
+
+
 def _has_slow(page: Path) -> bool:
     return any(b.slow for b in blocks(page))
 
 
-@pytest.mark.parametrize("page", PAGES, ids=_id)
+def _page_is_slow(page: Path) -> bool:
+    return SLOW_PAGE in page.read_text(encoding="utf-8")
+
+
+def _timed(page: Path) -> list[pytest.MarkDecorator]:
+    return [pytest.mark.wallclock] if any("wallclock" in b.notes for b in blocks(page)) else []
+
+
+def _page(page: Path) -> object:
+    return pytest.param(page, id=_id(page), marks=[pytest.mark.slow, *_timed(page)] if _page_is_slow(page) else [])
+
+
+@pytest.mark.parametrize("page", [_page(p) for p in PAGES])
 def test_every_block_of_the_page_runs_or_holds(page: Path, tmp_path: Path) -> None:
-    _run_page(page, tmp_path, with_slow=False)
-
-
-def _slow_page(page: Path) -> object:
-    timed = any("wallclock" in b.notes for b in blocks(page))
-    return pytest.param(page, id=_id(page), marks=[pytest.mark.wallclock] if timed else [])
+    _run_page(page, tmp_path, with_slow=_page_is_slow(page))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("page", [_slow_page(p) for p in PAGES if _has_slow(p)])
+@pytest.mark.parametrize("page", [pytest.param(p, id=_id(p), marks=_timed(p)) for p in PAGES
+                                  if _has_slow(p) and not _page_is_slow(p)])
 def test_every_block_of_the_page_runs_with_its_slow_ones(page: Path, tmp_path: Path) -> None:
     _run_page(page, tmp_path, with_slow=True)
 
@@ -202,3 +216,12 @@ def _workspace_env() -> dict[str, str]:
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
     return env
+
+
+def test_a_page_marked_slow_runs_whole_in_the_slow_set_only() -> None:
+    slow = [p for p in PAGES if _page_is_slow(p)]
+    assert REPO / "docs" / "mujoco.md" in slow
+    for page in PAGES:
+        names = {m.name for m in _page(page).marks}  # type: ignore[attr-defined]
+        assert ("slow" in names) == (page in slow), page
+    assert "<!-- docs-test-page: slow -->" not in (REPO / "docs" / "getting-started.md").read_text()
