@@ -150,16 +150,18 @@ def test_after_a_host_stall_past_the_watchdog_the_first_line_is_the_stop(devices
 def test_a_bridge_that_restarts_gets_the_command_again_at_once(devices):
     device = ServoBridgeDevice()
     devices(device)
-    bridge = ServoBridge(device.path)
+    # A keepalive of 0.4 s (inside the sketch's watchdog) tells "at once" from "at the next keepalive" by more than
+    # a loaded machine's scheduling delay; at the default 100 ms, a 109 ms answer failed CI once.
+    bridge = ServoBridge(device.path, keepalive=0.4)
     bridge.open()
     bridge.command(72, 72)
     assert wait_until(lambda: (device.left, device.right) == (72, 72))
-    bridge.command(72, 72)  # just written: the next keepalive is 100 ms away
+    bridge.command(72, 72)  # just written: the next keepalive is 400 ms away
     before = len(device.lines)
     t0 = time.monotonic()
     with device.lock:
         device.pty.write(sb.READY_LINE)  # a brown-out: the sketch starts again and says so
     assert wait_until(lambda: (bridge.service(), len(device.lines) > before + 1)[1], timeout=1)
     assert device.lines[before + 1][1] == sb.Command(72, 72)
-    assert device.lines[before + 1][0] - t0 < 0.06  # at once, not at the next keepalive
+    assert device.lines[before + 1][0] - t0 < 0.2  # at once, not at the next keepalive
     bridge.close()
