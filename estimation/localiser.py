@@ -15,7 +15,9 @@ lines are the one finder's (``estimation/plantlines.py``), found once per scan.
   whole), starting from ``pitch``.
 - **Along the rows**: where the lines near the robot end together is a bed
   end. The first sighting of each end (the start side, the far side) is
-  remembered as a landmark; later sightings correct ``x``.
+  remembered as a landmark (sightings that agree from places ``end_travel``
+  m apart: a bed end stays put while the robot drives on); later sightings
+  correct ``x``.
 
 The frame ("rows frame") is fixed at the first scan: ``x`` along the rows,
 0 at the start, positive the way the robot faced; ``y`` to the left, 0 on the
@@ -100,13 +102,13 @@ class Localiser:
 
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, pitch: float = 1.7, heading_gain: float = 1.0,
                  lateral_gain: float = 0.4, along_gain: float = 0.3, end_reach: float = 1.5,
-                 min_points: int = 8, min_span: float = 0.3) -> None:
+                 min_points: int = 8, min_span: float = 0.3, end_travel: float = 0.15) -> None:
         if pitch <= 0:
             raise ValueError("pitch must be > 0")
         self.robot = robot
         self.pitch0 = float(pitch)
         self.heading_gain, self.lateral_gain, self.along_gain = heading_gain, lateral_gain, along_gain
-        self.end_reach = end_reach
+        self.end_reach, self.end_travel = end_reach, end_travel
         self.min_points, self.min_span = min_points, min_span
         self.reset()
 
@@ -119,7 +121,7 @@ class Localiser:
         self.x_hi: float | None = None
         self.turn_scale = 1.0
         self._quality: dict[str, float] = {}  # per landmark: how far along it was sighted from
-        self._pending: dict[str, list[float]] = {}
+        self._pending: dict[str, list[tuple[float, float]]] = {}  # per end not yet a landmark: (x seen, robot's x)
         self._fixes = 0
         self._odo = 0.0  # the heading by dead reckoning alone, never corrected: the turn between two fixes
         self._odo_at_fix = 0.0
@@ -283,11 +285,15 @@ class Localiser:
                 # not a tilted scan), and a far end well beyond the start side's.
                 if which == "x_hi" and self.x_lo is not None and seen < self.x_lo + 3.0:
                     continue
+                # And from places along that differ (``end_travel``): a bed end stays where it is while
+                # the robot drives on, but where the fit of a curved row's lines stops (the row bends
+                # away from a straight line) moves with the robot, the same way ahead scan after scan.
                 pending = self._pending.setdefault(which, [])
-                pending.append(seen)
-                if len(pending) < 3 or max(pending[-3:]) - min(pending[-3:]) > 0.1:
+                pending.append((seen, self.x))
+                agree = [(s, x) for s, x in pending[-12:] if abs(s - seen) <= 0.05]
+                if len(agree) < 3 or max(x for _, x in agree) - min(x for _, x in agree) < self.end_travel:
                     continue
-                seen = median(pending[-3:])
+                seen = median([s for s, _ in agree])
             if abs(at) < quality:
                 # A nearer sighting than the one the landmark has: it is the better figure.
                 setattr(self, which, seen if mark is None else mark + 0.5 * (seen - mark))

@@ -41,6 +41,16 @@ def settled(loc: Localiser, x: float, y: float, heading: float, scans: int) -> N
         loc.fix(lines_at(x, y, heading, time=0.1 * k))
 
 
+def driven(loc: Localiser, x: float, y: float, heading: float, scans: int, dt: float = 0.1) -> tuple[float, float]:
+    """Drive forward at command 70 for ``scans`` scans ``dt`` s apart, from the true pose (x, y, heading); the true
+    pose at the end."""
+    for k in range(scans):
+        loc.fix(lines_at(x, y, heading, time=dt * k))
+        loc.predict(dt, (70, 70))
+        x, y = x + V70 * dt * math.cos(heading), y + V70 * dt * math.sin(heading)
+    return x, y
+
+
 def test_the_first_scan_sets_the_frame_and_three_sightings_a_bed_end() -> None:
     loc = Localiser()
     assert loc.fix(lines_at(0.5, 0.10, math.radians(-8.0)))
@@ -50,7 +60,24 @@ def test_the_first_scan_sets_the_frame_and_three_sightings_a_bed_end() -> None:
     assert lat.aisle_width == pytest.approx(0.90, abs=0.02) and lat.pitch == 1.7 and lat.x_lo is None
     assert loc.aisle == 0
     settled(loc, 0.5, 0.10, math.radians(-8.0), 12)
+    assert loc.lattice.x_lo is None  # standing, the end seen stays where it is: it could be the scan's own
+    driven(loc, 0.5, 0.10, math.radians(-8.0), 12)  # 0.21 m on
     assert loc.lattice.x_lo == pytest.approx(-0.5, abs=0.05) and loc.lattice.x_hi is None  # the bed end 0.5 m behind
+
+
+def test_line_ends_that_move_with_the_robot_are_no_bed_end() -> None:
+    # A curved row's lines, fitted straight, stop where the row bends away: 1.4 m ahead, scan after scan,
+    # wherever the robot is (issue 20, seed 3 of the real fields: a far bed end 22 m short, and the field watch
+    # called "beyond the field's known edge" in the middle of the aisle).
+    def ends_ahead(time: float) -> PlantLines:
+        return PlantLines(0.0, (Line(-0.45, 150, -2.3, 1.4), Line(0.45, 150, -2.3, 1.4)), time, True, 200)
+
+    loc = Localiser()
+    loc.fix(ends_ahead(0.0))
+    for k in range(1, 60):  # 1 m on, an end seen 1.4 m ahead all the way
+        loc.predict(0.1, (70, 70))
+        loc.fix(ends_ahead(0.1 * k))
+    assert loc.x == pytest.approx(59 * 0.1 * V70, abs=0.01) and loc.lattice.x_hi is None
 
 
 def test_dead_reckoning_from_the_commands_written() -> None:
@@ -70,12 +97,13 @@ def test_dead_reckoning_from_the_commands_written() -> None:
 
 def test_a_scan_corrects_a_drifted_estimate() -> None:
     loc = Localiser()
-    settled(loc, 0.5, 0.0, 0.0, 12)
+    x, _ = driven(loc, 0.5, 0.0, 0.0, 12)
+    settled(loc, x, 0.0, 0.0, 12)
     # The estimate has drifted: 6 cm left, 4 deg off, 0.2 m along. The scans say otherwise.
     loc.y, loc.heading, loc.x = 0.06, math.radians(4.0), 0.2
-    settled(loc, 0.5, 0.0, 0.0, 40)
+    settled(loc, x, 0.0, 0.0, 40)
     assert abs(loc.y) < 0.01 and abs(math.degrees(loc.heading)) < 0.3
-    assert loc.x == pytest.approx(0.0, abs=0.05)  # pulled back by the bed end it sees 0.5 m behind
+    assert loc.x == pytest.approx(x - 0.5, abs=0.05)  # pulled back by the bed end it sees 0.5 m behind
 
 
 def test_no_line_says_nothing() -> None:
