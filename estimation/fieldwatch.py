@@ -10,7 +10,8 @@ the wiring.
 
 - :class:`FieldExtent`: what the robot has seen of the field, in the rows
   frame (``estimation/localiser.py``): the outermost plant lines across,
-  the bed ends along (the localiser's, else the lines' ends), the start and home. A pose farther beyond it than the
+  the bed ends along (the localiser's, else the lines' ends), wherever it has been between two plant
+  lines, the start and home. A pose farther beyond it than the
   headland the mission may use is beyond the field's known edge.
 - :class:`SightTimer`: seconds since a scan last showed a plant line.
 - :class:`ProgressTimer`: seconds the pose estimate has not moved.
@@ -55,16 +56,31 @@ class FieldExtent:
     The start and home are on the field too.
     """
 
-    def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0) -> None:
-        self.min_points, self.min_span, self.reach = min_points, min_span, reach
+    def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8) -> None:
+        self.min_points, self.min_span, self.reach, self.beside = min_points, min_span, reach, beside
         self.x_lo = self.x_hi = 0.0  # the start
         self.y_lo: float | None = None
         self.y_hi: float | None = None
+        self.in_lo = self.in_hi = 0.0  # along: where the robot stood between two plant lines (the start too)
+
+    def between_lines(self, found: PlantLines) -> bool:
+        """Whether the scan shows the robot in an aisle: a plant line on each side within ``beside`` m,
+        each running from behind the robot to ahead of it. A fact of the scan alone, whatever the pose
+        estimate says (the lines' own frame)."""
+        left = right = False
+        for ln in found.lines:
+            if ln.n >= self.min_points and ln.near < -0.1 and ln.far > 0.1 and abs(ln.offset) <= self.beside:
+                left, right = left or ln.offset > 0, right or ln.offset < 0
+        return left and right
 
     def see(self, pose: Pose, found: PlantLines) -> None:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
         if not found.found:
             return
+        if self.between_lines(found):
+            # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
+            # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
+            self.in_lo, self.in_hi = min(self.in_lo, pose.x), max(self.in_hi, pose.x)
         _, lines = rows_lines(found, pose.heading)
         for v, n, lo, hi in lines:
             if n < self.min_points or hi - lo < self.min_span or abs(v) > self.reach:
@@ -78,10 +94,10 @@ class FieldExtent:
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
-        heading can push those past the bed ends)."""
+        heading can push those past the bed ends), and where the robot has been in an aisle."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
-        return Extent(min(lo, 0.0, home_x), max(hi, 0.0, home_x), self.y_lo, self.y_hi)
+        return Extent(min(lo, self.in_lo, home_x), max(hi, self.in_hi, home_x), self.y_lo, self.y_hi)
 
     def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> str | None:

@@ -105,3 +105,28 @@ def test_along_the_localisers_bed_ends_win_over_the_lines_ends() -> None:
     assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
     assert ext.beyond(Pose(11.2, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     assert ext.beyond(Pose(10.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+
+
+def test_between_two_lines_the_robot_is_on_the_field_past_the_bed_ends_known() -> None:
+    # A curved field: the outer aisles are longer, their far ends at a greater x of the rows frame than the
+    # end the localiser made a landmark of in the first aisle (issue 20, seed 3 of the real fields).
+    ext = FieldExtent()
+    lattice = Lattice(0.85, 1.7, -0.6, 32.0)
+    for x in (30.0, 32.0, 34.0, 35.0):  # aisle 2, its far end at 35.2
+        ext.see(Pose(x, -3.4, 0.0), _aisle(near=-2.0, far=0.2 if x == 35.0 else 1.5))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.0)
+    assert ext.beyond(Pose(35.0, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+    assert ext.beyond(Pose(36.4, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
+    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+
+
+def test_lines_on_one_side_only_or_ending_ahead_are_not_between_lines() -> None:
+    ext = FieldExtent()
+    one_side = PlantLines(0.0, (Line(0.45, 40, -1.0, 3.0),), 1.0, True)
+    ahead = _aisle(near=0.4, far=3.0)  # the bed ends ahead: in the headland, facing the beds
+    wide = _aisle(half=1.2)  # no aisle: lines far beside (a headland lane between two fields' ends)
+    assert not ext.between_lines(one_side) and not ext.between_lines(ahead) and not ext.between_lines(wide)
+    assert ext.between_lines(_aisle())
+    for found in (one_side, ahead, wide):
+        ext.see(Pose(20.0, 0.0, 0.0), found)
+    assert (ext.in_lo, ext.in_hi) == (0.0, 0.0)
