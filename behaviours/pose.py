@@ -14,6 +14,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.io import Clock
 from rowpilot.core.values import MotorCommand
+from rowpilot.estimation.headland import HeadlandMap
 from rowpilot.estimation.localiser import Lattice, Localiser, Pose
 from rowpilot.estimation.plantlines import PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
@@ -31,7 +32,13 @@ class Localise(Leaf):
     lines and, where they end together near the robot, ``x`` against the
     bed ends (estimation/localiser.py).
 
-    Reads: ``command``, ``lines``, the clock bound as ``clock``.
+    The pitch (aisle middle to aisle middle) is measured where a headland
+    turn's map (``turn``) has seen both lines of the aisle beyond: from an
+    aisle's mouth a LIDAR seldom sees the four lines of two whole aisles the
+    lattice's own measurement needs (single plants, a narrow headland), and
+    a wrong pitch puts the aisles beyond the start in the wrong place.
+
+    Reads: ``command``, ``lines``, ``turn`` (optional), the clock bound as ``clock``.
     Writes: ``pose`` (Pose in the rows frame), ``lattice`` (Lattice),
     ``aisle`` (the nearest aisle's index, 0 = start aisle, counting to the
     right). Returns: SUCCESS (RUNNING-free: it never holds the tree).
@@ -49,13 +56,14 @@ class Localise(Leaf):
     INPUT_PORTS = {
         "command": PortInformation(MotorCommand, description="the servo command written last tick (left, right)"),
         "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
+        "turn": PortInformation(HeadlandMap, description="the headland turn's map (TrackHeadland's): the pitch it measured"),
     }
     OUTPUT_PORTS = {
         "pose": PortInformation(Pose, description="x m along the rows, y m left of the start aisle, heading rad"),
         "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x (None: unseen)"),
         "aisle": PortInformation(int, description="the nearest aisle: 0 the start aisle, counting to the right"),
     }
-    WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES,
+    WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES, "turn": keys.TURN_MAP,
               "pose": keys.POSE, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE}
 
     def __init__(
@@ -76,6 +84,7 @@ class Localise(Leaf):
         self.clock: Clock | None = None
         self._last: float | None = None
         self._scan: float | None = None
+        self._turn: HeadlandMap | None = None
 
     def setup(self, **kwargs: Any) -> None:
         clock = kwargs.get("clock")
@@ -105,6 +114,13 @@ class Localise(Leaf):
         if fixed:
             self._scan = found.time
             loc.fix(found)
+            try:
+                turn = bb.turn
+            except KeyError:  # no headland turn yet
+                turn = None
+            if turn is not None and turn is not self._turn and turn.found and turn.pitch is not None:
+                self._turn = turn
+                loc.learn_pitch(turn.pitch)
         bb.pose = loc.pose
         bb.aisle = aisle = loc.aisle
         if fixed or not loc.started:

@@ -66,6 +66,7 @@ class HeadlandMap(NamedTuple):
     started: float  # clock time the turn's frame was made (a leaf that keeps state for one turn keys on it)
     doubtful: bool = False  # the row's two line ends disagreed at the start (which was the bed end was a choice)
     more: bool = False  # an earlier turn saw the lines of an aisle beyond the last line seen on the turn side
+    pitch: float | None = None  # m from the current aisle's middle to the next one's, both its lines seen (else None)
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,6 +107,7 @@ class HeadlandFrame:
         self.width = fit.width if fit is not None else 0.9
         self.target: float | None = None
         self.found = False
+        self.pitch: float | None = None
         self.last = self.side * 0.5 * self.width
         self.started = now
         self.skip = 0  # aisles on the turn side to pass over (turn_back's)
@@ -147,7 +149,7 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful, self.more)
+                           self.ends_doubtful, self.more, self.pitch)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
@@ -256,6 +258,7 @@ class HeadlandFrame:
         beyond = sorted((m for m in self.lines if side * m > own), key=lambda m: side * m)
         self.last = beyond[-1] if beyond else side * 0.5 * self.width
         skip, i = self.skip, 0
+        self.pitch = None
         while i + 1 < len(beyond):
             near, far = beyond[i], beyond[i + 1]
             gap = abs(far - near)
@@ -264,6 +267,8 @@ class HeadlandFrame:
                 continue
             if gap > self.max_aisle:
                 break
+            if self.pitch is None:  # the first aisle beyond: the lattice's pitch, measured (the localiser's)
+                self.pitch = abs(0.5 * (near + far))
             if skip == 0:
                 self.target, self.found = 0.5 * (near + far), True
                 return

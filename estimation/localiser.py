@@ -192,6 +192,20 @@ class Localiser:
         self._correct_along([ln for ln in near if ln[1] >= 20], correct=third)
         return True
 
+    def learn_pitch(self, measured: float, gain: float = 0.2) -> None:
+        """Take a pitch measured across a headland (a turn's map: the next aisle's middle from this one's).
+
+        ``y`` is scaled with the pitch about the start aisle's middle: it was
+        matched to the old lattice, so the aisle it is in stays the same
+        (``y`` of an aisle K away from the start is K pitches). Measurements
+        outside what a field can be (0.7 to 3.2 m, more than an aisle) are dropped.
+        """
+        if not 0.7 < measured < 3.2 or (self.aisle_width is not None and measured < self.aisle_width + 0.2):
+            return
+        new = self.pitch + gain * (measured - self.pitch)
+        self.y *= new / self.pitch
+        self.pitch = new
+
     def _start(self, heading: float, lines: list[RowsLine]) -> None:
         """The first scan fixes the frame: heading along the rows, y = 0 midway between the two lines beside."""
         left = [v for v, *_ in lines if v > 0]
