@@ -58,3 +58,26 @@ def test_before_any_scan_it_stands_at_the_origin() -> None:
     h = LeafHarness(Localise(), {}, bindings={"clock": Clock()})
     assert h.tick() == Status.SUCCESS
     assert h.get(keys.POSE) == (0.0, 0.0, 0.0) and math.isclose(h.get(keys.POSE_LATTICE).pitch, 1.7)
+
+
+def test_the_pitch_a_headland_turn_measured_is_taken_once_a_map() -> None:
+    from rowpilot.estimation.headland import HeadlandMap
+
+    clock = Clock()
+    h = LeafHarness(Localise(), {keys.ROW_LINES: lines_at(0.5, 0.0, 0.0, time=0.0), keys.MOTORS: MotorCommand(95, 95)},
+                    bindings={"clock": clock})
+    h.tick()
+    lines = (-2.47, -1.57, -0.45, 0.45)
+    unsure = HeadlandMap(-1, 0.9, lines, -2.02, False, -2.47, 0.0, pitch=None)
+    h.set_key(keys.TURN_MAP, unsure)
+    clock.t = 0.1
+    h.set_key(keys.ROW_LINES, lines_at(0.5, 0.0, 0.0, time=0.1))
+    h.tick()
+    assert h.get(keys.POSE_LATTICE).pitch == pytest.approx(1.7)  # the next aisle not seen whole: nothing learnt
+    seen = unsure._replace(found=True, pitch=2.02)
+    h.set_key(keys.TURN_MAP, seen)
+    for scan in range(2, 6):  # the same map, four scans: taken once
+        clock.t = 0.1 * scan
+        h.set_key(keys.ROW_LINES, lines_at(0.5, 0.0, 0.0, time=clock.t))
+        h.tick()
+    assert h.get(keys.POSE_LATTICE).pitch == pytest.approx(1.7 + 0.2 * 0.32)

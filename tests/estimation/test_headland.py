@@ -84,3 +84,18 @@ def test_something_in_the_headland_towards_the_next_aisle_blocks_the_view() -> N
     behind = [(0.6, -0.2 + 0.02 * k) for k in range(6)]  # on the side already crossed
     points = np.array([[pose.c - c for _, c in behind], [s - pose.s for s, _ in behind]])
     assert view_blocked(pose, f.map, points, lane=0.5) == 0
+
+
+def test_the_pitch_is_the_first_aisle_beyond_seen_whole_whichever_aisle_the_turn_aims_for() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # turning right: -c
+    f.lines = [-0.45, 0.45, -1.5]  # the bed's far edge only: the next aisle not whole
+    f.lines.sort()
+    f.plan()
+    assert f.map.pitch is None and not f.map.found
+    f.lines = sorted([-0.45, 0.45, -1.5, -2.55, -3.5, -4.55])  # aisle 1 whole (middle -2.025), aisle 2 whole
+    f.plan()
+    assert f.map.found and f.map.target == pytest.approx(-2.025) and f.map.pitch == pytest.approx(2.025)
+    f.skip = 1  # aiming past aisle 1 (done) for aisle 2, as a turn back does: the pitch is still aisle 1's middle
+    f.plan()
+    assert f.map.target == pytest.approx(-4.025) and f.map.pitch == pytest.approx(2.025)

@@ -134,3 +134,16 @@ def test_a_line_seen_too_little_between_four_breaks_the_pair() -> None:
     lines = [-2.80, -2.00, -1.25, -0.45, 0.30]
     assert aisle_pair_pitch(lines, 0.75) == pytest.approx(1.55, abs=0.01)
     assert aisle_pair_pitch(lines, 0.75, trusted=[True, True, False, True, True]) is None  # not -2.80, -2.00, -0.45, 0.30
+
+
+def test_a_pitch_measured_across_a_headland_scales_y_and_keeps_the_aisle() -> None:
+    loc = Localiser(pitch=1.7)
+    loc.aisle_width = 1.06
+    loc.y = -3.4 - 0.1  # aisle 2 on the 1.7 m lattice, 0.1 m right of its middle
+    for _ in range(40):
+        loc.learn_pitch(2.02)
+    assert loc.pitch == pytest.approx(2.02, abs=1e-3) and loc.aisle == 2
+    assert loc.y == pytest.approx(-3.5 * 2.02 / 1.7, abs=1e-3)
+    for junk in (0.5, 1.1, 3.5):  # no field has it: below an aisle width and a bed, or beyond the sight
+        loc.learn_pitch(junk)
+    assert loc.pitch == pytest.approx(2.02, abs=1e-3)
