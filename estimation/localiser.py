@@ -15,8 +15,8 @@ lines are the one finder's (``estimation/plantlines.py``), found once per scan.
   whole), starting from ``pitch``.
 - **Along the rows**: where the lines near the robot end together is a bed
   end. The first sighting of each end (the start side, the far side) is
-  remembered as a landmark (sightings that agree from places ``end_travel``
-  m apart: a bed end stays put while the robot drives on); later sightings
+  remembered as a landmark (sightings that agree; from afar, from places
+  ``end_travel`` m apart: a bed end stays put while the robot drives on); later sightings
   correct ``x``.
 
 The frame ("rows frame") is fixed at the first scan: ``x`` along the rows,
@@ -299,13 +299,16 @@ class Localiser:
                 # not a tilted scan), and a far end well beyond the start side's.
                 if which == "x_hi" and self.x_lo is not None and seen < self.x_lo + 3.0:
                     continue
-                # And from places along that differ (``end_travel``): a bed end stays where it is while
-                # the robot drives on, but where the fit of a curved row's lines stops (the row bends
-                # away from a straight line) moves with the robot, the same way ahead scan after scan.
+                # Seen from afar (beyond ``end_reach / 2``), also from places along that differ
+                # (``end_travel``): a bed end stays where it is while the robot drives on, but where the
+                # straight fit of a curved row's lines stops (the row bends away from a straight line,
+                # 1.4 m on at the fields' tightest 25 m radius) moves with the robot, the same way ahead
+                # scan after scan. Nearer, a row that bends away that soon is no field's.
                 pending = self._pending.setdefault(which, [])
                 pending.append((seen, self.x))
                 agree = [(s, x) for s, x in pending[-12:] if abs(s - seen) <= 0.05]
-                if len(agree) < 3 or max(x for _, x in agree) - min(x for _, x in agree) < self.end_travel:
+                travel = max(x for _, x in agree) - min(x for _, x in agree)
+                if len(agree) < 3 or (abs(at) > reach / 2 and travel < self.end_travel):
                     continue
                 seen = median([s for s, _ in agree])
             if abs(at) < quality:

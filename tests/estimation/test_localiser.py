@@ -60,8 +60,6 @@ def test_the_first_scan_sets_the_frame_and_three_sightings_a_bed_end() -> None:
     assert lat.aisle_width == pytest.approx(0.90, abs=0.02) and lat.pitch == 1.7 and lat.x_lo is None
     assert loc.aisle == 0
     settled(loc, 0.5, 0.10, math.radians(-8.0), 12)
-    assert loc.lattice.x_lo is None  # standing, the end seen stays where it is: it could be the scan's own
-    driven(loc, 0.5, 0.10, math.radians(-8.0), 12)  # 0.21 m on
     assert loc.lattice.x_lo == pytest.approx(-0.5, abs=0.05) and loc.lattice.x_hi is None  # the bed end 0.5 m behind
 
 
