@@ -22,6 +22,7 @@ import py_trees
 from py_trees.blackboard import Blackboard
 from py_trees.ports import PortInformation, PortsMixin
 
+from rowpilot.core.io import Clock
 from rowpilot.core.keys import KeyName
 from rowpilot.core.values import FlagName
 
@@ -54,6 +55,26 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
     def key_of(self, port: str) -> str:
         """The blackboard key a port is wired to."""
         return self.bb.remappings[self.bb.absolute_name(port)] if hasattr(self, "bb") else self.WIRING[port]
+
+    def bound_clock(self, kwargs: dict[str, Any]) -> Clock:
+        """The clock ``setup(clock=...)`` binds (simulated time in sim, monotonic on hardware).
+
+        Leaves that measure time read only this clock, never the wall clock, so a simulated run
+        depends on its inputs and seed alone; without one they refuse to set up rather than guess.
+        """
+        clock = kwargs.get("clock")
+        if clock is None:
+            raise RuntimeError(f"{self.name}: {type(self).__name__} needs a clock bound as 'clock' "
+                               "(simulator and 'rowpilot run' bind one)")
+        return clock
+
+    def read(self, port: str, default: Any = None) -> Any:
+        """A port's value, or ``default`` when it was never written (or holds None)."""
+        try:
+            value = getattr(self.bb, port)
+        except KeyError:  # never written: py_trees raises rather than returning None
+            return default
+        return default if value is None else value
 
     def register_extra(self, alias: str, key: str, access: py_trees.common.Access) -> None:
         """Register a key chosen by a parameter (not a fixed port) on the same client."""

@@ -224,10 +224,7 @@ class PhaseTimer(Leaf):
         self._last: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: PhaseTimer needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
-        self.clock = clock
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"

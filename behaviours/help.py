@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any
 
 from rowpilot.core import keys
+from rowpilot.core.io import Clock
 from rowpilot.behaviours.base import RUNNING, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Help
-
-Clock = Callable[[], float]
 
 
 class CallForHelp(Leaf):

@@ -186,10 +186,7 @@ class FollowRoute(Leaf):
         self._settled_since: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: FollowRoute needs a clock bound as 'clock'")
-        self.clock = clock
+        self.clock = self.bound_clock(kwargs)
 
     def _blocked(self, now: float, direction: int) -> bool:
         """Anything in the table (fresh) in the way: ahead (+1), behind (-1), or round a pivot (0)."""

@@ -78,10 +78,7 @@ class Localise(Leaf):
         self._scan: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: Localise needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
-        self.clock = clock
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"

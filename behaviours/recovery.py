@@ -59,25 +59,15 @@ class Stuck(Leaf):
         self.clock: Clock | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: Stuck needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
-        self.clock = clock
-
-    def _get(self, port: str, default: Any) -> Any:
-        try:
-            value = getattr(self.bb, port)
-        except KeyError:
-            return default
-        return default if value is None else value
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        pose = self._get("pose", None)
+        pose = self.read("pose", None)
         where = (float(pose[0]), float(pose[1])) if pose is not None else None
-        ahead = self._get("ahead", math.inf)
-        s = self.timer.update(self.clock(), bool(self._get("blocked", False)), where,
-                              self._get("help", None) is not None, float(ahead))
+        ahead = self.read("ahead", math.inf)
+        s = self.timer.update(self.clock(), bool(self.read("blocked", False)), where,
+                              self.read("help", None) is not None, float(ahead))
         self.bb.stuck_s = s
         self.feedback_message = f"stuck {s:.1f} s" if s > 0 else "not stuck"
         return SUCCESS if s >= self.after else FAILURE
@@ -114,10 +104,7 @@ class TickedFor(Leaf):
         self._last: float | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: TickedFor needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
-        self.clock = clock
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"

@@ -70,10 +70,7 @@ class ScanPoints(Leaf):
         self._next = float("-inf")
 
     def setup(self, **kwargs: Any) -> None:
-        clock = kwargs.get("clock")
-        if clock is None:
-            raise RuntimeError(f"{self.name}: ScanPoints needs a clock bound as 'clock' (simulator and 'rowpilot run' bind one)")
-        self.clock = clock
+        self.clock = self.bound_clock(kwargs)
         self.bb.points = np.zeros((2, 0))
         self.bb.time = float("-inf")
         self._next = float("-inf")

@@ -57,21 +57,6 @@ _BLOCKED = PortInformation(bool, description="ObstacleStop stopped the motion as
 _AHEAD = PortInformation(float, description="m from the front to the nearest point straight ahead (inf: none)")
 
 
-def _clock(leaf: Leaf, kwargs: dict[str, Any]) -> Clock:
-    clock = kwargs.get("clock")
-    if clock is None:
-        raise RuntimeError(f"{leaf.name}: {type(leaf).__name__} needs a clock bound as 'clock' "
-                           "(simulator and 'rowpilot run' bind one)")
-    return clock
-
-
-def _get(leaf: Leaf, port: str, default: Any) -> Any:
-    """A port's value, or ``default`` when it was never written (or holds None)."""
-    try:
-        value = getattr(leaf.bb, port)
-    except KeyError:
-        return default
-    return default if value is None else value
 
 
 class TrackHeadland(Leaf):
@@ -125,29 +110,29 @@ class TrackHeadland(Leaf):
         self._said: float | None = -math.inf
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
         bb, frame = self.bb, self.frame
         now = self.clock()
         if bb.phase == "START":
-            frame.start(bb.fit, bb.next_turn, _get(self, "lane", 0.5), now,
-                        beyond_bed_ends(_get(self, "estimate", None), _get(self, "lattice", None)))
+            frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now,
+                        beyond_bed_ends(self.read("estimate", None), self.read("lattice", None)))
             self._scan = None
         elif self._last is not None:
-            frame.predict(_get(self, "goals", _STOP), min(max(now - self._last, 0.0), 0.2))
+            frame.predict(self.read("goals", _STOP), min(max(now - self._last, 0.0), 0.2))
         self._last = now
-        back = _get(self, "back", None)
+        back = self.read("back", None)
         if back is not None:
             frame.turn_back(back, now)
             bb.back = None
             bb.map = frame.map
-        found = _get(self, "lines", None)
+        found = self.read("lines", None)
         if found is not None and found.time != self._scan:
             self._scan = found.time
             frame.correct(found)
-            frame.remember(_get(self, "estimate", None))
+            frame.remember(self.read("estimate", None))
             bb.map = frame.map
         elif bb.phase == "START":
             bb.map = frame.map
@@ -206,7 +191,7 @@ class PivotTo(Leaf):
             self.feedback_message = "faced"
             return SUCCESS
         goals = Goals(self.robot.turning_for(pivot_rate(err, self.fastest, self.slowest)), 0.0)
-        if self.creep and _get(self, "blocked", False) and _get(self, "ahead", math.inf) > self.room:
+        if self.creep and self.read("blocked", False) and self.read("ahead", math.inf) > self.room:
             # The pivot would touch something (plants missing to the bed end made the row end early,
             # a crate beside): creep on until there is room to turn.
             goals = Goals(0.0, self.creep)
@@ -262,13 +247,13 @@ class PassObstacle(Leaf):
 
     def update(self) -> Status:
         bb = self.bb
-        lane, turn = _get(self, "lane", 0.5), bb.map
+        lane, turn = self.read("lane", 0.5), bb.map
         if turn.started != self._turn:  # a new turn: the usual lane
             self._turn, self._lane, self._until, self._scan = turn.started, lane, None, None
         t = bb.time
         self._lane, self._until = plan_lane(
-            bb.pose, turn.side, bb.points, lane, self._lane, self._until, _get(self, "headland", 1.5),
-            self.half_width, self.clearance, self.min_lane, _get(self, "ahead", math.inf), new_scan=t != self._scan)
+            bb.pose, turn.side, bb.points, lane, self._lane, self._until, self.read("headland", 1.5),
+            self.half_width, self.clearance, self.min_lane, self.read("ahead", math.inf), new_scan=t != self._scan)
         self._scan = t
         bb.lane_now = self._lane
         self.feedback_message = "usual lane" if self._until is None else f"passing at {self._lane:.2f} m"
@@ -329,7 +314,7 @@ class DriveLane(Leaf):
             bb.goals = _STOP
             self.feedback_message = "at the next aisle"
             return SUCCESS
-        lane = _get(self, "lane_now", 0.5)
+        lane = self.read("lane_now", 0.5)
         want = side * (math.pi / 2 + max(-math.pi / 2, min(0.5, 3.0 * (pose.s - lane))))
         err = want - pose.psi
         if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
@@ -388,7 +373,7 @@ class LastAisle(Leaf):
         self._at: float | None = None  # pose.c at the last vote (or where the count started)
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
@@ -459,15 +444,15 @@ class EndClear(Leaf):
         if turn.more:
             self.feedback_message = "an earlier turn saw an aisle beyond the last line seen here"
             return FAILURE
-        beyond = beyond_bed_ends(_get(self, "estimate", None), _get(self, "lattice", None))
+        beyond = beyond_bed_ends(self.read("estimate", None), self.read("lattice", None))
         if beyond is None and turn.doubtful:
             self.feedback_message = "the row's line ends disagreed and no bed end is known here"
             return FAILURE
         if beyond is not None and abs(beyond - pose.s) > self.tolerance:
             self.feedback_message = f"the bed ends unclear: {pose.s:.2f} m out by the turn, {beyond:.2f} m by the localiser"
             return FAILURE
-        points = _get(self, "points", None)
-        n = 0 if points is None else view_blocked(pose, turn, points, _get(self, "lane", 0.5),
+        points = self.read("points", None)
+        n = 0 if points is None else view_blocked(pose, turn, points, self.read("lane", 0.5),
                                                   half_width=self.half_width, min_points=self.min_points)
         if n:
             self.feedback_message = f"the view along the headland blocked ({n} points)"
@@ -541,13 +526,13 @@ class EnterAisle(Leaf):
             bb.goals = _STOP
             self.feedback_message = "no next aisle planned yet"
             return RUNNING
-        blocked = _get(self, "blocked", False)
+        blocked = self.read("blocked", False)
         if self._mode == "drive" and blocked:
             self._mode = "back" if self._faced else "face"
             self._faced = False
         elif self._mode == "face" and blocked:
             self._mode = "back"
-        elif self._mode == "back" and (blocked or pose.s >= _get(self, "lane", 0.5)):
+        elif self._mode == "back" and (blocked or pose.s >= self.read("lane", 0.5)):
             self._mode = "face"
         self.feedback_message = self._mode
         if self._mode == "back":
@@ -577,7 +562,7 @@ class EnterAisle(Leaf):
 
     def _aisle_ahead(self) -> AisleFit | None:
         """The row fit, when it shows the aisle being entered: both plant lines, an aisle's width apart, running on ahead."""
-        fit = _get(self, "fit", None)
+        fit = self.read("fit", None)
         if fit is None or fit.left is None or fit.right is None or fit.left_end is None or fit.right_end is None:
             return None
         if not self.min_aisle <= fit.left - fit.right <= self.max_aisle or min(fit.left_end, fit.right_end) < 0.5:
@@ -616,10 +601,10 @@ class TurnBack(Leaf):
 
     def update(self) -> Status:
         bb = self.bb
-        if _get(self, "turned_back", False):
+        if self.read("turned_back", False):
             self.feedback_message = "turned back before: the field's end on both sides"
             return FAILURE
-        skip = max(0, int(_get(self, "done", 1)) - 1)
+        skip = max(0, int(self.read("done", 1)) - 1)
         bb.back = skip
         bb.next_turn = -bb.next_turn
         bb.turned_back = True
@@ -657,8 +642,8 @@ class OuterStart(Leaf):
         self.margin, self.min_aisle, self.max_aisle = margin, min_aisle, max_aisle
 
     def update(self) -> Status:
-        turn = _get(self, "map", None)
-        if turn is None or int(_get(self, "done", 0)) != 1:
+        turn = self.read("map", None)
+        if turn is None or int(self.read("done", 0)) != 1:
             return FAILURE
         own = 0.5 * turn.width + self.margin
         behind = sorted(-turn.side * c for c in turn.lines if -turn.side * c > own)

@@ -25,20 +25,6 @@ _LINES = PortInformation(PlantLines, description="the plant lines of the last sc
 _HELP = PortInformation(Help, description="the call for help standing, or None")
 
 
-def _clock(leaf: Leaf, kwargs: dict[str, Any]) -> Clock:
-    clock = kwargs.get("clock")
-    if clock is None:
-        raise RuntimeError(f"{leaf.name}: {type(leaf).__name__} needs a clock bound as 'clock' "
-                           "(simulator and 'rowpilot run' bind one)")
-    return clock
-
-
-def _get(leaf: Leaf, port: str, default: Any = None) -> Any:
-    try:
-        value = getattr(leaf.bb, port)
-    except KeyError:  # not written yet
-        return default
-    return default if value is None else value
 
 
 class BeyondField(Leaf):
@@ -81,22 +67,22 @@ class BeyondField(Leaf):
         self._scan: float | None = None
 
     def update(self) -> Status:
-        pose = _get(self, "pose")
+        pose = self.read("pose")
         if pose is None:
             self.feedback_message = "no pose yet"
             return FAILURE
-        found = _get(self, "lines")
+        found = self.read("lines")
         if found is not None and found.time != self._scan:
             self._scan = found.time
             self.extent.see(pose, found)
-        lattice = _get(self, "lattice")
+        lattice = self.read("lattice")
         width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
         # Across: a turn at the field's end aims half an aisle past the outermost line before it
         # finds no aisle there (estimation/headland.py's provisional target); along: the headland
         # the mission may use is all it may use.
         across = 0.5 * width + self.across_slack
-        headland = float(_get(self, "headland", 0.0)) + self.tolerance
-        why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)), lattice)
+        headland = float(self.read("headland", 0.0)) + self.tolerance
+        why = self.extent.beyond(pose, headland, across, float(self.read("home_x", 0.0)), lattice)
         self.feedback_message = why or "on the field"
         return FAILURE if why is None else SUCCESS
 
@@ -133,15 +119,15 @@ class RowsUnseen(Leaf):
         self._calling = False
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        calling = _get(self, "help") is not None
+        calling = self.read("help") is not None
         if self._calling and not calling:
             self.timer.reset()
         self._calling = calling
-        unseen = self.timer.update(self.clock(), sees_rows(_get(self, "lines"), self.min_points, self.min_span))
+        unseen = self.timer.update(self.clock(), sees_rows(self.read("lines"), self.min_points, self.min_span))
         self.feedback_message = f"rows unseen {unseen:.1f} s"
         return SUCCESS if unseen >= self.seconds else FAILURE
 
@@ -183,12 +169,12 @@ class NoProgress(Leaf):
         self._calling = False
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        pose = _get(self, "pose")
-        calling = _get(self, "help") is not None
+        pose = self.read("pose")
+        calling = self.read("help") is not None
         answered, self._calling = self._calling and not calling, calling
         if pose is None or answered or (calling and not self._held):
             # no pose yet; the call answered (try afresh); another branch's call standing
