@@ -110,3 +110,20 @@ def motors_update(self) -> Status:
 def batched(ticks, n: int):
     """``capture._batched``: no reading ahead, one tick read at a time."""
     return ticks
+
+
+def patch(monkeypatch) -> None:
+    """Put every plain formulation above in place of its fast path (tests/test_fast_paths.py)."""
+    from rowpilot.app.trace_line import TraceEncoder
+    from rowpilot.behaviours.lidar import LidarIn
+    from rowpilot.behaviours.motors import MotorsOut
+    from rowpilot.core import capture
+    from rowpilot.core.wire.lidar_ascii import AsciiDecoder
+    from rowpilot.core.wire.scan_proof import ScanProof
+
+    monkeypatch.setattr(AsciiDecoder, "feed", ascii_feed)
+    monkeypatch.setattr(ScanProof, "feed", proof_feed)
+    monkeypatch.setattr(LidarIn, "update", lidar_update)
+    monkeypatch.setattr(MotorsOut, "update", motors_update)
+    monkeypatch.setattr(TraceEncoder, "__call__", trace_line)
+    monkeypatch.setattr(capture, "_batched", batched)

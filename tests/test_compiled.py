@@ -3,8 +3,11 @@
 Every simulated run is made twice in fresh processes, compiled and with
 ``ROWPILOT_PURE_PYTHON=1`` (the sources), and everything it recorded is
 compared: capture, trace, metrics, every node's status and message at every
-tick. The hypothesis tests of the fast paths against their plain references
-(tests/*/test_fast_*.py) run on whichever build is installed: compiled, in CI.
+tick. The long runs' source run also has every fast path's plain reference
+patched in (tests/support/all_plain.py), so one pair of runs a field holds
+both. The hypothesis tests and short runs of the fast paths against their plain
+references (tests/*/test_fast_*.py) run on whichever build is installed:
+compiled, in CI.
 """
 
 from __future__ import annotations
@@ -24,22 +27,24 @@ RUN = Path(__file__).parent / "support" / "compiled_run.py"
 REPO = Path(__file__).resolve().parents[1]
 
 
-def run(tree: Path, field: str, seconds: float, pure: bool) -> dict:
+def run(tree: Path, field: str, seconds: float, pure: bool, plain: bool = False) -> dict:
     env = {k: v for k, v in os.environ.items() if k != compiled.ENV}
     if pure:
         env[compiled.ENV] = "1"
-    done = subprocess.run([sys.executable, str(RUN), str(tree), field, str(seconds)], capture_output=True, text=True,
-                          env=env, timeout=600)
+    done = subprocess.run([sys.executable, str(RUN), str(tree), field, str(seconds), *(["--plain"] if plain else [])],
+                          capture_output=True, text=True, env=env, timeout=600)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def both(tree: Path, field: str, seconds: float) -> None:
-    fast, plain = run(tree, field, seconds, pure=False), run(tree, field, seconds, pure=True)
+def both(tree: Path, field: str, seconds: float, plain_paths: bool = False, shows: str | None = None) -> None:
+    fast, plain = run(tree, field, seconds, pure=False), run(tree, field, seconds, pure=True, plain=plain_paths)
     assert fast["compiled"], f"the run was not compiled: {fast['reason']}"
     assert not plain["compiled"]
     assert fast["ticks"] == plain["ticks"] == round(seconds * 100)
     assert fast["digest"] == plain["digest"]
+    if shows is not None:
+        assert any(shows in m for m in fast["messages"]), f"the run never shows {shows!r}: it does not test what it is for"
 
 
 def test_the_install_runs_the_compiled_build() -> None:
@@ -95,12 +100,18 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("field, seconds", [
-    ("default.yaml", 300.0),  # GoHome from 150 s, home and back by 250 s, two headland turns
-    ("variants/nav_crate_headland.yaml", 300.0),  # a pass round the crate in the headland
-    # (home_person_lane, nav_single_plants and nav_tank_worst ran the same compiled code paths again: the
-    # suite's time went to them for no path these two miss; tests/sim and the fast-path tests run those fields)
+@pytest.mark.parametrize("field, seconds, shows", [
+    ("default.yaml", 300.0, "[v: BACK][e: BACK]"),  # GoHome from 150 s, home and back by 250 s, two turns
+    ("variants/nav_crate_headland.yaml", 300.0, "straightened to turning"),  # round the crate in the headland
+    ("variants/home_person_lane.yaml", 160.0, "stopped: obstacle"),  # a person in the lane home, stopped at 149 s
+    ("variants/nav_post_aisle.yaml", 35.0, "stopped: obstacle"),  # a post in the aisle: stopped at 27 s
+    # (nav_single_plants and nav_tank_worst ran the same code paths again; tests/sim and the fast-path tests run them)
 ])
 @pytest.mark.timeout(900)  # two 600 s runs, one from source: past the suite's 300 s on a loaded machine
-def test_field_mission_runs_bit_for_bit_as_from_source(field: str, seconds: float) -> None:
-    both(FIELD_MISSION, field, seconds)
+def test_field_mission_runs_bit_for_bit_as_from_source_with_every_plain_reference(field: str, seconds: float,
+                                                                                    shows: str) -> None:
+    """The shipped build (compiled, every fast path) against the plainest: the sources with every fast path's plain
+    reference patched in (tests/support/all_plain.py). One pair of runs a field holds the compiled build and all
+    four families of fast paths (tests/test_fast_paths.py, tests/behaviours/test_fast_leaves.py and test_fast_small.py,
+    tests/sim/test_fast_world.py: their short runs name the family when this differs)."""
+    both(FIELD_MISSION, field, seconds, plain_paths=True, shows=shows)

@@ -16,26 +16,11 @@ from typing import Any
 
 import pytest
 
-from rowpilot.behaviours.lidar import LidarIn
-from rowpilot.core import capture
-from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.app.commands.replay import replay
 from rowpilot.sim.field import FlagWindow, load_field
-from rowpilot.app.trace_line import TraceEncoder
-from rowpilot.trees import FIELD_MISSION, MISSION
-from rowpilot.core.wire.lidar_ascii import AsciiDecoder
-from rowpilot.core.wire.scan_proof import ScanProof
+from rowpilot.trees import MISSION
 from tests import plain_paths
 from tests.support.recorded_run import record_run
-
-
-def plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
-    monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
-    monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
-    monkeypatch.setattr(MotorsOut, "update", plain_paths.motors_update)
-    monkeypatch.setattr(TraceEncoder, "__call__", plain_paths.trace_line)
-    monkeypatch.setattr(capture, "_batched", plain_paths.batched)
 
 
 def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple[str, str, dict[str, Any], str]:
@@ -44,14 +29,14 @@ def simulate(tree: Path, seconds: float, flags: tuple[FlagWindow, ...]) -> tuple
     return run.capture, run.trace, run.result, run.statuses
 
 
-@pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0), pytest.param(FIELD_MISSION, 40.0, marks=pytest.mark.slow)],
-                         ids=["mission", "field_mission"])  # the field mission's run: the slow set
+# The field mission's runs: tests/test_compiled.py's long runs, against every plain reference at once.
+@pytest.mark.parametrize("tree,seconds", [(MISSION, 40.0)], ids=["mission"])
 def test_a_simulated_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch, tree: Path,
                                                                    seconds: float) -> None:
     flags = (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None))
     fast = simulate(tree, seconds, flags)
     with monkeypatch.context() as m:
-        plain(m)
+        plain_paths.patch(m)
         slow = simulate(tree, seconds, flags)
     assert fast[0].count("\n") == int(seconds * 100)
     assert fast[0] == slow[0], "captures differ"
@@ -71,5 +56,5 @@ def test_a_conformance_replay_writes_the_same_trace_on_the_plain_paths(monkeypat
 
     fast = trace()
     with monkeypatch.context() as m:
-        plain(m)
+        plain_paths.patch(m)
         assert trace() == fast

@@ -98,3 +98,23 @@ def table_way_blocked(self, table, stamps, now: float, direction: int) -> bool:
     ahead = px * direction
     return bool(((ahead > self.half_length - 0.05) & (ahead < self.half_length + self.stop_distance)
                  & (np.abs(py) < self.half_width + 0.03)).any())
+
+
+def patch(monkeypatch) -> None:
+    """Put every plain formulation above in place of its fast path, with the LIDAR path's older ones
+    (tests/plain_paths.py): tests/behaviours/test_fast_leaves.py."""
+    from rowpilot.behaviours import obstacles
+    from rowpilot.behaviours.lidar import LidarIn
+    from rowpilot.core.wire.lidar_ascii import AsciiDecoder
+    from rowpilot.core.wire.scan_proof import ScanProof
+    from rowpilot.estimation import footprint
+    from tests import plain_paths
+
+    monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
+    monkeypatch.setattr(AsciiDecoder, "feed_proven", ascii_feed_proven)
+    monkeypatch.delattr(AsciiDecoder, "feed_steady")  # LidarIn takes its general path
+    monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
+    monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
+    monkeypatch.setattr(obstacles, "arc_distance", arc_distance)
+    monkeypatch.setattr(obstacles.ObstacleStop, "update", obstacle_update)
+    monkeypatch.setattr(footprint.TableWay, "blocked", table_way_blocked)

@@ -64,3 +64,14 @@ def motors_update(self) -> Status:
         self._message_of = cmd
     self.feedback_message = self._message
     return Status.SUCCESS
+
+
+def patch(monkeypatch) -> None:
+    """Put every plain formulation above in place of its fast path (tests/behaviours/test_fast_small.py)."""
+    from rowpilot.behaviours.base import Leaf
+    from rowpilot.behaviours.flags import AnyFlag
+    from rowpilot.behaviours.motors import MotorsOut
+
+    monkeypatch.setattr(Leaf, "first_true", first_true)
+    monkeypatch.setattr(AnyFlag, "update", any_flag_update)
+    monkeypatch.setattr(MotorsOut, "update", motors_update)

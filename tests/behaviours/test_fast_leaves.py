@@ -29,8 +29,6 @@ from rowpilot.estimation.robot import RobotModel
 from rowpilot.core.values import Goals
 from rowpilot.sim.field import FIELDS_DIR, FlagWindow
 from rowpilot.core.wire.lidar_ascii import AsciiDecoder, encode
-from rowpilot.core.wire.scan_proof import ScanProof
-from tests import plain_paths
 
 from . import plain_leaves
 from tests.support.field_points import field_lines, segment_points
@@ -38,23 +36,11 @@ from tests.support.recorded_run import simulate_field_mission as simulate
 from tests.support.state import state
 
 
-def plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Patch every plain reference in (with the LIDAR path's older ones, tests/plain_paths.py)."""
-    monkeypatch.setattr(AsciiDecoder, "feed", plain_paths.ascii_feed)
-    monkeypatch.setattr(AsciiDecoder, "feed_proven", plain_leaves.ascii_feed_proven)
-    monkeypatch.delattr(AsciiDecoder, "feed_steady")  # LidarIn takes its general path
-    monkeypatch.setattr(ScanProof, "feed", plain_paths.proof_feed)
-    monkeypatch.setattr(LidarIn, "update", plain_paths.lidar_update)
-    monkeypatch.setattr(obstacles, "arc_distance", plain_leaves.arc_distance)
-    monkeypatch.setattr(obstacles.ObstacleStop, "update", plain_leaves.obstacle_update)
-    monkeypatch.setattr(footprint.TableWay, "blocked", plain_leaves.table_way_blocked)
-
-
 def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,
             shows: str) -> None:
     fast = simulate(FIELDS_DIR / field_file, seconds, flags)
     with monkeypatch.context() as m:
-        plain(m)
+        plain_leaves.patch(m)
         slow = simulate(FIELDS_DIR / field_file, seconds, flags)
     assert fast[0].count("\n") == int(seconds * 100)
     assert shows in fast[1] or any(shows in m for m in fast[4]), f"the run never shows {shows!r}: it does not test what it is for"
@@ -64,34 +50,18 @@ def compare(monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, fl
     assert fast[3] == slow[3], "a node's status or feedback message differs"
 
 
-# The default field with a go-home episode, and through its first headland turn (56-80 s); a post in the
-# aisle (ObstacleStop stops the robot at 27 s).
+# The default field with a go-home episode (the runs through headland turns, round a crate, past a post and a
+# person, are tests/test_compiled.py's long runs: the shipped build against every plain reference at once).
 CASES = [
     ("default.yaml", 45.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 25.0, None)), '"module": "GoHome"'),
-    pytest.param("default.yaml", 82.0, None, "to the next aisle", marks=pytest.mark.slow),
-    pytest.param("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle", marks=pytest.mark.slow),  # the fast set's 3 min
-]
-# A crate in the headland (a curve straightened at 249 s) and a person in the lane home (stopped at 149 s).
-SLOW_CASES = [
-    ("variants/nav_crate_headland.yaml", 252.0, None, "straightened to turning"),
-    ("variants/home_person_lane.yaml", 152.0, None, "stopped: obstacle"),
 ]
 
 
-@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml-45s", "default.yaml-82s", "variants/nav_post_aisle.yaml-35s"])
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml-45s"])
 def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
                                                                          field_file: str, seconds: float,
                                                                          flags: tuple[FlagWindow, ...] | None,
                                                                          shows: str) -> None:
-    compare(monkeypatch, field_file, seconds, flags, shows)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("field_file,seconds,flags,shows", SLOW_CASES, ids=[c[0] for c in SLOW_CASES])
-def test_a_long_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch,
-                                                                              field_file: str, seconds: float,
-                                                                              flags: tuple[FlagWindow, ...] | None,
-                                                                              shows: str) -> None:
     compare(monkeypatch, field_file, seconds, flags, shows)
 
 
@@ -205,7 +175,7 @@ def obstacle_steps(draw: st.DrawFn) -> list[tuple[np.ndarray, Goals]]:
 def test_obstacle_stop_decides_and_says_what_the_plain_leaf_does(steps: list[tuple[np.ndarray, Goals]]) -> None:
     fast = _obstacle_run(steps)
     with pytest.MonkeyPatch.context() as m:
-        plain(m)
+        plain_leaves.patch(m)
         assert _obstacle_run(steps) == fast
 
 
@@ -271,7 +241,7 @@ def test_lidar_in_writes_and_stamps_what_the_plain_leaf_does() -> None:
     def same(ticks: list[tuple[bytes, float, bool]], windows: tuple) -> None:
         fast = _lidar_run(ticks, windows)
         with pytest.MonkeyPatch.context() as m:
-            plain(m)
+            plain_leaves.patch(m)
             slow = _lidar_run(ticks, windows)
         for tick, (a, b) in enumerate(zip(fast, slow)):
             assert a == b, f"tick {tick}"
@@ -380,5 +350,5 @@ def test_lidar_in_set_up_again_after_running_writes_what_the_plain_leaf_does() -
     fast = run()
     assert not fast[59][3] and 0 in fast[60][0]  # fresh before; the new array is zeros where no packet came yet
     with pytest.MonkeyPatch.context() as m:
-        plain(m)
+        plain_leaves.patch(m)
         assert run() == fast

@@ -12,7 +12,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rowpilot.core import keys
-from rowpilot.behaviours.base import Leaf
 from rowpilot.behaviours.flags import AnyFlag
 from rowpilot.behaviours.motors import MotorsOut
 from rowpilot.estimation.robot import GoalMapping, RobotModel
@@ -26,26 +25,20 @@ from tests.support.recorded_run import simulate_field_mission as simulate
 STORAGE = py_trees.blackboard.Blackboard.storage
 
 
-def plain(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(Leaf, "first_true", plain_small.first_true)
-    monkeypatch.setattr(AnyFlag, "update", plain_small.any_flag_update)
-    monkeypatch.setattr(MotorsOut, "update", plain_small.motors_update)
-
-
-# A go-home episode (AnyFlag's flags true), a post in the aisle (stops, straight-out runs past the line ends).
+# A go-home episode (AnyFlag's flags true); a post in the aisle (stops, straight-out runs past the line ends) is
+# one of tests/test_compiled.py's long runs, against every plain reference at once.
 CASES = [
     ("default.yaml", 40.0, (FlagWindow("armBusy", 3.0, 4.0), FlagWindow("basketFull", 22.0, None)), '"module": "GoHome"'),
-    pytest.param("variants/nav_post_aisle.yaml", 35.0, None, "stopped: obstacle", marks=pytest.mark.slow),
 ]
 
 
-@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml", "variants/nav_post_aisle.yaml"])
+@pytest.mark.parametrize("field_file,seconds,flags,shows", CASES, ids=["default.yaml"])
 def test_a_field_mission_run_records_the_same_bytes_on_the_plain_small_paths(
         monkeypatch: pytest.MonkeyPatch, field_file: str, seconds: float, flags: tuple[FlagWindow, ...] | None,
         shows: str) -> None:
     fast = simulate(FIELDS_DIR / field_file, seconds, flags)
     with monkeypatch.context() as m:
-        plain(m)
+        plain_small.patch(m)
         slow = simulate(FIELDS_DIR / field_file, seconds, flags)
     assert shows in fast[1] or any(shows in msg for msg in fast[4]), f"the run never shows {shows!r}"
     assert fast[0] == slow[0], "captures differ"

@@ -34,13 +34,13 @@ def simulate(tree, field_name: str, seconds: float) -> tuple:
 
 
 @pytest.mark.parametrize("tree,field_name,seconds", [
-    # The longer runs are in the slow set; plants and the person keep the fast set's check.
-    pytest.param(FIELD_MISSION, "default.yaml", 40.0, marks=pytest.mark.slow),
+    # The longer runs are in the slow set; plants and the person keep the fast set's check. The default field's
+    # field mission: tests/test_compiled.py's long runs, against every plain reference at once.
     pytest.param(MISSION, "default.yaml", 60.0, marks=pytest.mark.slow),  # into the bed end, pinned: the still path
     (FIELD_MISSION, "plants.yaml", 30.0),
     (FIELD_MISSION, "variants/home_person_lane.yaml", 30.0),  # a timed obstacle
     pytest.param(FIELD_MISSION, "variants/nav_tank_worst.yaml", 30.0, marks=pytest.mark.slow),  # accel, slip, skid
-], ids=["field_mission", "mission-pinned", "plants", "person", "tank_worst"])
+], ids=["mission-pinned", "plants", "person", "tank_worst"])
 def test_a_run_records_the_same_bytes_on_the_plain_paths(monkeypatch: pytest.MonkeyPatch, tree, field_name: str,
                                                          seconds: float) -> None:
     fast = simulate(tree, field_name, seconds)
