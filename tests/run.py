@@ -10,10 +10,14 @@ Sets, in the order they run when none is named:
 - ``fast``: every test that is neither slow nor timed against the wall clock, on every core
   (pytest-xdist) in a random order (pytest-randomly).
 - ``wallclock``: the tests that time threads, ptys, sockets and processes, in a random order, on
-  two workers and with nothing else: they mostly wait (the set used a third of a core, one at a
-  time), so two of them still leave a core idle; beside the CPU-bound sets their bounds would be
-  a lottery.
+  two workers: they mostly wait (the set used a third of a core, one at a time), so two of them
+  still leave a core idle.
 - ``slow``: the end-to-end runs (whole simulated missions, hardware in the loop), on every core.
+  When both run, the slow set runs *beside* the wall-clock set at the lowest CPU priority
+  (``nice 19``): it takes only the cycles the wall-clock tests leave (a nice-0 task that wakes
+  preempts it; CFS gives it 1.5 % of a core against one), so the wall-clock bounds see an idle
+  machine while the cores the waiting tests leave do the slow set's work. Its output is printed
+  when it ends, not mixed into the wall-clock set's.
 
 Each set prints its slowest tests and its wall time; the end prints every set's time and the status.
 Arguments after ``--`` go to every pytest set (``tests/run.py fast -- -k capture``).
@@ -43,6 +47,8 @@ SETS = {
     "slow": [*PYTEST, "-m", "slow and not wallclock", "-n", WORKERS, *NOT_LINT],
 }
 ORDER = ["lint", "docs", "fast", "wallclock", "slow"]
+BESIDE = {"slow": "wallclock"}  # set -> the set it runs beside, at the lowest priority, when both are asked
+NICE = 19
 
 
 def mkdocs() -> list[str]:
@@ -57,17 +63,54 @@ def _cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def run(name: str, extra: list[str]) -> tuple[int, float, float]:
-    argv = mkdocs() if name == "docs" else SETS[name] + (extra if name != "lint" else [])
-    print(f"\n=== {name}: {' '.join(argv[1:] if argv[0] == PYTHON else argv)}", flush=True)
-    start, cpu = time.monotonic(), _cpu()
-    status = subprocess.call(argv, cwd=REPO)
+def argv_of(name: str, extra: list[str]) -> list[str]:
+    return mkdocs() if name == "docs" else SETS[name] + (extra if name != "lint" else [])
+
+
+def header(name: str, argv: list[str], note: str = "") -> None:
+    print(f"\n=== {name}{note}: {' '.join(argv[1:] if argv[0] == PYTHON else argv)}", flush=True)
+
+
+def outcome(name: str, argv: list[str], status: int) -> int:
     if name == "docs" and status == 0:
         shutil.rmtree(argv[-1], ignore_errors=True)
     if status == 5:  # pytest collected nothing: a set that runs no test is a failure, not a pass
         print(f"=== {name}: no test collected", flush=True)
         status = 1
-    return status, time.monotonic() - start, _cpu() - cpu
+    return status
+
+
+def run(name: str, extra: list[str]) -> tuple[int, float, float]:
+    argv = argv_of(name, extra)
+    header(name, argv)
+    start, cpu = time.monotonic(), _cpu()
+    status = subprocess.call(argv, cwd=REPO)
+    return outcome(name, argv, status), time.monotonic() - start, _cpu() - cpu
+
+
+class Beside:
+    """A set started in the background at the lowest CPU priority, its output kept in a file until it ends."""
+
+    def __init__(self, name: str, extra: list[str], beside: str) -> None:
+        self.name, self.argv = name, argv_of(name, extra)
+        header(name, self.argv, f" (beside {beside}, nice {NICE}: its output follows when it ends)")
+        self.log = tempfile.TemporaryFile(mode="w+b")
+        self.start = time.monotonic()
+        self.proc = subprocess.Popen(self.argv, cwd=REPO, stdout=self.log, stderr=subprocess.STDOUT,
+                                     preexec_fn=lambda: os.nice(NICE))
+
+    def finish(self) -> tuple[int, float, float]:
+        # wait4, not wait(): the CPU time of this set's process tree alone, though another set ran beside it
+        _, raw, usage = os.wait4(self.proc.pid, 0)
+        self.proc.returncode = os.waitstatus_to_exitcode(raw)
+        wall = time.monotonic() - self.start
+        header(self.name, self.argv, " (ran beside the set above)")
+        self.log.seek(0)
+        sys.stdout.flush()
+        shutil.copyfileobj(self.log, sys.stdout.buffer)
+        sys.stdout.buffer.flush()
+        self.log.close()
+        return outcome(self.name, self.argv, self.proc.returncode), wall, usage.ru_utime + usage.ru_stime
 
 
 def main(args: list[str]) -> int:
@@ -77,14 +120,26 @@ def main(args: list[str]) -> int:
     if unknown:
         print(f"tests/run.py: unknown set {', '.join(unknown)} (sets: {', '.join(ORDER)})", file=sys.stderr)
         return 2
-    results = {name: run(name, extra) for name in (names or ORDER)}
+    chosen = [n for n in ORDER if n in (names or ORDER)]
+    results: dict[str, tuple[int, float, float]] = {}
+    started = time.monotonic()
+    for name in chosen:
+        if BESIDE.get(name) in chosen:
+            continue  # started beside its partner, below
+        partners = [b for b, partner in BESIDE.items() if partner == name and b in chosen]
+        background = {b: Beside(b, extra, name) for b in partners}
+        results[name] = run(name, extra)  # its CPU: RUSAGE_CHILDREN, which the unwaited background set is not in yet
+        for b, job in background.items():
+            results[b] = job.finish()
+    elapsed = time.monotonic() - started
     # Wall time depends on what else the machine runs; the CPU time the set's processes used does much less,
     # so a figure taken on a busy machine can still be judged (on idle cores, wall >= CPU / cores).
     print("\n=== durations (wall time; CPU time of the set's processes)")
     for name, (status, seconds, cpu) in results.items():
-        print(f"  {name:<10} {seconds:7.1f} s wall  {cpu:7.1f} s CPU  {'ok' if status == 0 else f'FAILED (exit {status})'}")
-    wall, cpu = sum(r[1] for r in results.values()), sum(r[2] for r in results.values())
-    print(f"  {'total':<10} {wall:7.1f} s wall  {cpu:7.1f} s CPU  "
+        note = f"  (beside {BESIDE[name]}, nice {NICE})" if BESIDE.get(name) in results else ""
+        print(f"  {name:<10} {seconds:7.1f} s wall  {cpu:7.1f} s CPU  {'ok' if status == 0 else f'FAILED (exit {status})'}{note}")
+    cpu = sum(r[2] for r in results.values())
+    print(f"  {'total':<10} {elapsed:7.1f} s wall  {cpu:7.1f} s CPU  "
           f"(load average {os.getloadavg()[0]:.1f} at the end, {os.cpu_count()} cores)")
     return max(r[0] for r in results.values())
 
