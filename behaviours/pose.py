@@ -111,10 +111,7 @@ class Localise(Leaf):
         if fixed:
             self._scan = found.time
             loc.fix(found)
-            try:
-                turn = bb.turn
-            except KeyError:  # no headland turn yet
-                turn = None
+            turn = self.read("turn")  # None before the first headland turn
             if turn is not None and turn is not self._turn and turn.found and turn.pitch is not None:
                 self._turn = turn
                 loc.learn_pitch(turn.pitch)
