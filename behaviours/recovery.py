@@ -73,11 +73,14 @@ class Stuck(Leaf):
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        pose = self._get("pose", None)
-        where = (float(pose[0]), float(pose[1])) if pose is not None else None
-        ahead = self._get("ahead", math.inf)
-        s = self.timer.update(self.clock(), bool(self._get("blocked", False)), where,
-                              self._get("help", None) is not None, float(ahead))
+        blocked = bool(self._get("blocked", False))
+        if not blocked and not self.timer.stuck:
+            s = 0.0  # what update() returns then, whatever the rest (most ticks: nothing else read)
+        else:
+            pose = self._get("pose", None)
+            where = (float(pose[0]), float(pose[1])) if pose is not None else None
+            ahead = self._get("ahead", math.inf)
+            s = self.timer.update(self.clock(), blocked, where, self._get("help", None) is not None, float(ahead))
         self.bb.stuck_s = s
         self.feedback_message = f"stuck {s:.1f} s" if s > 0 else "not stuck"
         return SUCCESS if s >= self.after else FAILURE

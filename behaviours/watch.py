@@ -79,6 +79,9 @@ class BeyondField(Leaf):
         self.tolerance, self.across_slack = tolerance, across_slack
         self.extent = FieldExtent()
         self._scan: float | None = None
+        self._key: tuple | None = None  # what the box was made from
+        self._box = (0.0, 0.0, 0.0, 0.0)
+        self._along = self._across = 0.0
 
     def update(self) -> Status:
         pose = _get(self, "pose")
@@ -86,17 +89,32 @@ class BeyondField(Leaf):
             self.feedback_message = "no pose yet"
             return FAILURE
         found = _get(self, "lines")
+        extent = self.extent
         if found is not None and found.time != self._scan:
             self._scan = found.time
-            self.extent.see(pose, found)
+            extent.see(pose, found)
         lattice = _get(self, "lattice")
-        width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
-        # Across: a turn at the field's end aims half an aisle past the outermost line before it
-        # finds no aisle there (estimation/headland.py's provisional target); along: the headland
-        # the mission may use is all it may use.
-        across = 0.5 * width + self.across_slack
-        headland = float(_get(self, "headland", 0.0)) + self.tolerance
-        why = self.extent.beyond(pose, headland, across, float(_get(self, "home_x", 0.0)), lattice)
+        headland = _get(self, "headland", 0.0)
+        home_x = _get(self, "home_x", 0.0)
+        # The box the pose must stay in changes once a scan at most (the extent, the lattice); the
+        # pose every tick. The box is kept for what it was made from (Lattice compares by value).
+        key = (extent.revision, lattice, headland, home_x)
+        if key != self._key:
+            width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
+            # Across: a turn at the field's end aims half an aisle past the outermost line before it
+            # finds no aisle there (estimation/headland.py's provisional target); along: the headland
+            # the mission may use is all it may use.
+            self._across = 0.5 * width + self.across_slack
+            self._along = float(headland) + self.tolerance
+            self._box = extent.bounds(self._along, self._across, float(home_x), lattice)
+            self._key = key
+        x_min, x_max, y_min, y_max = self._box
+        x, y = pose.x, pose.y
+        if x_min <= x <= x_max and y_min <= y <= y_max:
+            self.feedback_message = "on the field"
+            return FAILURE
+        # Outside the box (or a NaN pose): the extent's own test, and its words for the message.
+        why = extent.beyond(pose, self._along, self._across, float(home_x), lattice)
         self.feedback_message = why or "on the field"
         return FAILURE if why is None else SUCCESS
 
@@ -131,6 +149,10 @@ class RowsUnseen(Leaf):
         self.timer = SightTimer()
         self.clock: Clock | None = None
         self._calling = False
+        self._lines: object = self  # the lines last judged (none yet: no value of the key is this leaf)
+        self._seen = False
+        self._unseen: float | None = None  # the seconds the message was last formatted for
+        self._message = ""
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = _clock(self, kwargs)
@@ -141,8 +163,13 @@ class RowsUnseen(Leaf):
         if self._calling and not calling:
             self.timer.reset()
         self._calling = calling
-        unseen = self.timer.update(self.clock(), sees_rows(_get(self, "lines"), self.min_points, self.min_span))
-        self.feedback_message = f"rows unseen {unseen:.1f} s"
+        found = _get(self, "lines")
+        if found is not self._lines:  # a new scan's lines (PlantLines are immutable): judged once
+            self._lines, self._seen = found, sees_rows(found, self.min_points, self.min_span)
+        unseen = self.timer.update(self.clock(), self._seen)
+        if unseen != self._unseen:  # most ticks in an aisle: 0.0 again, the same message
+            self._unseen, self._message = unseen, f"rows unseen {unseen:.1f} s"
+        self.feedback_message = self._message
         return SUCCESS if unseen >= self.seconds else FAILURE
 
 

@@ -60,12 +60,14 @@ class FieldExtent:
         self.x_lo = self.x_hi = 0.0  # the start
         self.y_lo: float | None = None
         self.y_hi: float | None = None
+        self.revision = 0  # counts the calls of see() that widened the extent (a caller's cache key)
 
     def see(self, pose: Pose, found: PlantLines) -> None:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
         if not found.found:
             return
         _, lines = rows_lines(found, pose.heading)
+        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi)
         for v, n, lo, hi in lines:
             if n < self.min_points or hi - lo < self.min_span or abs(v) > self.reach:
                 continue
@@ -74,6 +76,8 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
+        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi) != before:
+            self.revision += 1
 
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
@@ -82,6 +86,17 @@ class FieldExtent:
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
         return Extent(min(lo, 0.0, home_x), max(hi, 0.0, home_x), self.y_lo, self.y_hi)
+
+    def bounds(self, along: float, across: float, home_x: float = 0.0,
+               lattice: Lattice | None = None) -> tuple[float, float, float, float]:
+        """The box a pose must stay in, ``(x_min, x_max, y_min, y_max)``: what :meth:`beyond` tests
+        (``-inf`` / ``inf`` across while no line is seen). It changes only with the extent
+        (:attr:`revision`) and the arguments, not with the pose: a caller that ticks faster than
+        the scans come keeps it, and calls :meth:`beyond` only for a pose outside it."""
+        e = self.extent(home_x, lattice)
+        return (e.x_lo - along, e.x_hi + along,
+                -math.inf if e.y_lo is None else e.y_lo - across,
+                math.inf if e.y_hi is None else e.y_hi + across)
 
     def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> str | None:

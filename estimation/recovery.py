@@ -30,6 +30,12 @@ class StuckTimer:
         self._ahead_then = math.inf
         self._called = False
 
+    @property
+    def stuck(self) -> bool:
+        """An episode is under way: :meth:`update` must be called whatever ``blocked`` is (when not
+        stuck and not blocked it returns 0.0 and changes nothing, whatever its other arguments)."""
+        return self.since is not None
+
     def update(self, now: float, blocked: bool, where: tuple[float, float] | None, calling: bool,
                ahead: float) -> float:
         """This tick: whether the motion asked was stopped, where the robot is (None: unknown),
