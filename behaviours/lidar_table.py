@@ -25,9 +25,10 @@ def write_steady(measurements: list[tuple[int, int]], steady: int, now: float, t
     """
     changed = 0
     i = 0
+    stamp: object = now  # boxed once: a float object per packet was the loop's allocation
     for angle, d in measurements:
         if i < steady:
-            stamps[angle] = now
+            stamps[angle] = stamp
         i += 1
         distance: Any = d
         if distance == 0 or distance > max_range:

@@ -237,7 +237,21 @@ class _Gen:
             out.append(f"{pad}if {n}.status is not RUNNING:")
             out.append(f"{pad}    {self.ref('i', initialise)}()")
         self.tick(node.decorated, out, ind)
-        out.append(f"{pad}s = {self.ref('u', fast_decorator_update(node) or node.update)}()")
+        if type(node).update is decorators.Inverter.update and "update" not in vars(node):
+            # Inverter.update written out: its status and words, without the call and the enum lookups
+            # of py_trees' comparisons (a field watch's conditions are behind three, every tick).
+            c = self.ref("n", node.decorated)
+            out.append(f"{pad}s = {c}.status")
+            out.append(f"{pad}if s is SUCCESS:")
+            out.append(f"{pad}    {n}.feedback_message = 'success -> failure'")
+            out.append(f"{pad}    s = FAILURE")
+            out.append(f"{pad}elif s is FAILURE:")
+            out.append(f"{pad}    {n}.feedback_message = 'failure -> success'")
+            out.append(f"{pad}    s = SUCCESS")
+            out.append(f"{pad}else:")
+            out.append(f"{pad}    {n}.feedback_message = {c}.feedback_message")
+        else:
+            out.append(f"{pad}s = {self.ref('u', fast_decorator_update(node) or node.update)}()")
         out.append(f"{pad}if s.__class__ is not Status:")
         out.append(f"{pad}    s = _checked({n}, s)")
         out.append(f"{pad}if s is not RUNNING:")

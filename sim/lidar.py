@@ -14,7 +14,6 @@ its slot; a dropout sends distance 0 (no return), as does anything beyond
 
 from __future__ import annotations
 
-import bisect
 import functools
 import math
 
@@ -179,8 +178,13 @@ class LidarByteSource:
         times = self._times
         bt = self.byte_time
         # Bytes of packet i done by now: int((now - t_i) / bt + 1e-9), falling along the queue (t_i
-        # rises): the packets before the first with fewer than PACKET_SIZE done are whole.
-        whole = bisect.bisect_right(times, -PACKET_SIZE, key=lambda t: -((now - t) / bt + 1e-9))
+        # rises): the packets before the first with fewer than PACKET_SIZE done are whole. A walk from
+        # the front rather than a bisect with a key function: a tick's queue is a dozen packets, most of
+        # them whole, and the key's calls cost more than the walk (the same test, the same index).
+        whole = 0
+        queued = len(times)
+        while whole < queued and -((now - times[whole]) / bt + 1e-9) <= -PACKET_SIZE:
+            whole += 1
         end = whole * PACKET_SIZE
         sent = self._sent if whole == 0 else 0
         if whole < len(times):

@@ -14,13 +14,15 @@ from __future__ import annotations
 
 import functools
 import re
+from typing import Final
 
 from rowpilot import compiled
 from rowpilot.core.wire.scan_proof import ASCII_LIMITS, ScanProof
 
-PACKET_SIZE = 12
+# Final: compiled, these are C constants (the packet walk below does its arithmetic in native ints).
+PACKET_SIZE: Final = 12
 PACKET = re.compile(rb"A,(\d{3}),(\d{4}),Z")
-MAX_ANGLE = 359
+MAX_ANGLE: Final = 359
 
 
 @functools.lru_cache(maxsize=None)
@@ -46,7 +48,8 @@ def whole_packets(buf: bytes) -> list[tuple[int, int]] | None:
     n = len(buf)
     whole = n - n % PACKET_SIZE
     out: list[tuple[int, int]] = []
-    for p in range(0, whole, PACKET_SIZE):
+    p = 0
+    while p < whole:  # (a while over an int, not a range with a step: mypyc iterates that one as an object)
         if buf[p] != 65 or buf[p + 1] != 44 or buf[p + 5] != 44 or buf[p + 10] != 44 or buf[p + 11] != 90:
             return None  # not "A,", ",", ",Z" where they belong
         a0, a1, a2 = buf[p + 2] - 48, buf[p + 3] - 48, buf[p + 4] - 48
@@ -57,6 +60,7 @@ def whole_packets(buf: bytes) -> list[tuple[int, int]] | None:
         angle = a0 * 100 + a1 * 10 + a2
         if angle <= MAX_ANGLE:  # (the tables drop the others)
             out.append((angle, d0 * 1000 + d1 * 100 + d2 * 10 + d3))
+        p += PACKET_SIZE
     if whole < n and (buf[whole] != 65 or buf.find(b"A", whole + 1) != -1):
         return None  # the tail is not the start of one packet
     return out

@@ -215,11 +215,19 @@ class ScanProof:
         steady state.
         """
         lim = self.limits
-        d, prev = self._dir, self._prev
-        if lim.start_flags or lim.max_step >= 180 or not (self.locked and d and prev is not None and now - self._t0 <= lim.max_turn_s):
+        d: int = self._dir
+        last = self._prev
+        if lim.start_flags or lim.max_step >= 180 or not (self.locked and d and last is not None and now - self._t0 <= lim.max_turn_s):
             return 0
-        max_step, max_samples = lim.max_step, lim.max_samples
-        progress, count, k = self._progress, self._n, 0
+        if last is None or last % 1.0 != 0.0:
+            return 0  # (not reached: an ASCII stream's angles are whole degrees; feed() takes any other)
+        # Native ints and floats (compiled, no Python arithmetic a packet): the angles are whole degrees.
+        prev: int = int(last)
+        max_step: float = lim.max_step
+        max_samples: int = lim.max_samples
+        progress: float = self._progress
+        count: int = self._n
+        k = 0
         for angle, _ in measurements:
             # :meth:`sample`'s step in whole degrees (the ASCII angles are ints): its fold of steps over
             # 180 degrees into negative ones only turns a failed test into another failed test, as a
