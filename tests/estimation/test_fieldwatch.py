@@ -105,3 +105,33 @@ def test_along_the_localisers_bed_ends_win_over_the_lines_ends() -> None:
     assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
     assert ext.beyond(Pose(11.2, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     assert ext.beyond(Pose(10.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+
+
+def test_the_bounds_are_beyonds_own_test_and_the_revision_counts_what_widened_the_extent() -> None:
+    """BeyondField compares the pose with ``bounds`` every tick and asks ``beyond`` only outside them:
+    the two must agree on every pose, before any line is seen and after, with and without a lattice."""
+    ext = FieldExtent()
+    lattice = Lattice(0.9, 1.7, -0.5, 6.0)
+    poses = [Pose(x, y, 0.0) for x in (-3.0, -1.6, -0.2, 0.0, 2.5, 6.9, 7.2, 9.0)
+             for y in (-4.0, -2.5, -2.3, -1.7, 0.0, 0.1, 1.0, 3.0)] + [Pose(math.nan, 0.0, 0.0)]
+
+    def agree() -> None:
+        for lat in (None, lattice):
+            x_min, x_max, y_min, y_max = ext.bounds(1.5, 0.7, -1.0, lat)
+            for p in poses:
+                inside = x_min <= p.x <= x_max and y_min <= p.y <= y_max
+                on_field = ext.beyond(p, 1.5, 0.7, -1.0, lat) is None
+                # Inside is on the field; outside is beyond, but for a NaN x (no comparison holds: the
+                # leaf asks beyond() for every pose outside the box, and beyond() has the last word).
+                assert on_field == inside or (math.isnan(p.x) and not inside), (p, lat)
+
+    agree()  # nothing seen across: no limit across
+    assert ext.revision == 0
+    ext.see(Pose(2.0, -1.7, 0.0), _aisle())
+    assert ext.revision == 1
+    agree()
+    ext.see(Pose(2.0, -1.7, 0.0), _aisle())  # the same lines again: nothing widened
+    assert ext.revision == 1
+    ext.see(Pose(4.0, -1.7, 0.0), _aisle())
+    assert ext.revision == 2
+    agree()

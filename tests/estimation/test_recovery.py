@@ -48,3 +48,13 @@ def test_a_call_standing_keeps_it_until_answered_or_the_path_ahead_is_clear_agai
 def test_it_needs_positive_limits() -> None:
     with pytest.raises(ValueError):
         StuckTimer(progress=0.0)
+
+
+def test_stuck_says_an_episode_is_under_way_and_none_means_update_changes_nothing_unblocked() -> None:
+    """Stuck skips its reads while neither blocked nor stuck: then update() must return 0 and keep no state."""
+    t = StuckTimer(progress=1.0, free_s=10.0)
+    assert not t.stuck
+    assert t.update(0.0, False, (0.0, 0.0), True, 0.1) == 0.0 and not t.stuck  # whatever the rest says
+    assert t.update(1.0, True, (0.0, 0.0), False, 0.5) == 0.0 and t.stuck
+    assert t.update(3.0, False, (0.0, 0.0), False, 0.5) == 2.0 and t.stuck  # unblocked, still stuck
+    assert t.update(14.0, False, (0.0, 0.0), False, 0.5) == 0.0 and not t.stuck  # free for 10 s: got on
