@@ -25,20 +25,6 @@ _LINES = PortInformation(PlantLines, description="the plant lines of the last sc
 _HELP = PortInformation(Help, description="the call for help standing, or None")
 
 
-def _clock(leaf: Leaf, kwargs: dict[str, Any]) -> Clock:
-    clock = kwargs.get("clock")
-    if clock is None:
-        raise RuntimeError(f"{leaf.name}: {type(leaf).__name__} needs a clock bound as 'clock' "
-                           "(simulator and 'rowpilot run' bind one)")
-    return clock
-
-
-def _get(leaf: Leaf, port: str, default: Any = None) -> Any:
-    try:
-        value = getattr(leaf.bb, port)
-    except KeyError:  # not written yet
-        return default
-    return default if value is None else value
 
 
 class BeyondField(Leaf):
@@ -84,18 +70,18 @@ class BeyondField(Leaf):
         self._along = self._across = 0.0
 
     def update(self) -> Status:
-        pose = _get(self, "pose")
+        pose = self.read("pose")
         if pose is None:
             self.feedback_message = "no pose yet"
             return FAILURE
-        found = _get(self, "lines")
+        found = self.read("lines")
         extent = self.extent
         if found is not None and found.time != self._scan:
             self._scan = found.time
             extent.see(pose, found)
-        lattice = _get(self, "lattice")
-        headland = _get(self, "headland", 0.0)
-        home_x = _get(self, "home_x", 0.0)
+        lattice = self.read("lattice")
+        headland = self.read("headland", 0.0)
+        home_x = self.read("home_x", 0.0)
         # The box the pose must stay in changes once a scan at most (the extent, the lattice); the
         # pose every tick. The box is kept for what it was made from (Lattice compares by value).
         key = (extent.revision, lattice, headland, home_x)
@@ -155,15 +141,15 @@ class RowsUnseen(Leaf):
         self._message = ""
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        calling = _get(self, "help") is not None
+        calling = self.read("help") is not None
         if self._calling and not calling:
             self.timer.reset()
         self._calling = calling
-        found = _get(self, "lines")
+        found = self.read("lines")
         if found is not self._lines:  # a new scan's lines (PlantLines are immutable): judged once
             self._lines, self._seen = found, sees_rows(found, self.min_points, self.min_span)
         unseen = self.timer.update(self.clock(), self._seen)
@@ -210,12 +196,12 @@ class NoProgress(Leaf):
         self._calling = False
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = _clock(self, kwargs)
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
         assert self.clock is not None, "setup() binds the clock"
-        pose = _get(self, "pose")
-        calling = _get(self, "help") is not None
+        pose = self.read("pose")
+        calling = self.read("help") is not None
         answered, self._calling = self._calling and not calling, calling
         if pose is None or answered or (calling and not self._held):
             # no pose yet; the call answered (try afresh); another branch's call standing
