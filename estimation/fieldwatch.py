@@ -61,6 +61,7 @@ class FieldExtent:
         self.x_lo = self.x_hi = 0.0  # the start
         self.y_lo: float | None = None
         self.y_hi: float | None = None
+        self.revision = 0  # counts the calls of see() that widened the extent (a caller's cache key)
         self.in_lo = self.in_hi = 0.0  # along: where the robot stood between two plant lines (the start too)
 
     def between_lines(self, found: PlantLines) -> bool:
@@ -77,6 +78,7 @@ class FieldExtent:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
         if not found.found:
             return
+        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi)
         if self.between_lines(found):
             # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
             # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
@@ -90,6 +92,8 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
+        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi) != before:
+            self.revision += 1
 
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
@@ -98,6 +102,17 @@ class FieldExtent:
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
         return Extent(min(lo, self.in_lo, home_x), max(hi, self.in_hi, home_x), self.y_lo, self.y_hi)
+
+    def bounds(self, along: float, across: float, home_x: float = 0.0,
+               lattice: Lattice | None = None) -> tuple[float, float, float, float]:
+        """The box a pose must stay in, ``(x_min, x_max, y_min, y_max)``: what :meth:`beyond` tests
+        (``-inf`` / ``inf`` across while no line is seen). It changes only with the extent
+        (:attr:`revision`) and the arguments, not with the pose: a caller that ticks faster than
+        the scans come keeps it, and calls :meth:`beyond` only for a pose outside it."""
+        e = self.extent(home_x, lattice)
+        return (e.x_lo - along, e.x_hi + along,
+                -math.inf if e.y_lo is None else e.y_lo - across,
+                math.inf if e.y_hi is None else e.y_hi + across)
 
     def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> str | None:
