@@ -4,7 +4,7 @@ Runs ``trees/field_mission.yaml`` on the default field at 100 Hz for
 ``--duration`` simulated seconds in a fresh process per run, and times each
 named leaf's ``update()`` by the thread's CPU time (``time.thread_time``; the
 timer adds about 0.5 us a call), with the shipped fast paths and with the
-plain formulations a test module's ``plain(monkeypatch)`` patches in,
+plain formulations a module's ``patch(monkeypatch)`` puts in (tests/behaviours/plain_leaves.py),
 alternately, ``--rounds`` times: median (min-max) in us a tick, and the ratio
 of the medians. ``--against PYTHON`` adds a column, another checkout's
 interpreter. Prints figures for docs/maintainers/performance.md; asserts nothing. Run it from the
@@ -36,7 +36,7 @@ def child(leaves: tuple[str, ...], plain_module: str | None, duration: float) ->
         sys.path.insert(0, str(ROOT))
         import pytest
 
-        importlib.import_module(plain_module).plain(pytest.MonkeyPatch())
+        importlib.import_module(plain_module).patch(pytest.MonkeyPatch())
     tree = load_tree(FIELD_MISSION)
     spent = dict.fromkeys(leaves, 0.0)
     clock = time.thread_time

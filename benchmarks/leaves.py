@@ -17,4 +17,4 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fast_vs_plain import main  # noqa: E402  (the shared harness, next to this script)
 
 if __name__ == "__main__":
-    main(str(Path(__file__).resolve()), __doc__, ("LidarIn", "ObstacleStop", "FollowRoute"), "tests.behaviours.test_fast_leaves", duration=300.0, rounds=3)
+    main(str(Path(__file__).resolve()), __doc__, ("LidarIn", "ObstacleStop", "FollowRoute"), "tests.behaviours.plain_leaves", duration=300.0, rounds=3)
