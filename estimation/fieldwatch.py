@@ -53,6 +53,14 @@ class FieldExtent:
     within ``reach`` m across of the robot (far lines are few points, and
     may be a hedge or a crate): across, their offsets; along, their ends.
     The start and home are on the field too.
+
+    A plant line beside the robot (running from behind it to ahead of it)
+    is the field too, however far that is past the bed ends known: the
+    localiser's bed end can be a long gap's end where half a line is hidden
+    (a ragged canopy around the scan's height). Such a line counts as far
+    each way as the shorter of its two parts, before and behind the robot:
+    read with the heading half a turn wrong, its parts swap, and no more
+    than that is sure.
     """
 
     def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0) -> None:
@@ -60,6 +68,7 @@ class FieldExtent:
         self.x_lo = self.x_hi = 0.0  # the start
         self.y_lo: float | None = None
         self.y_hi: float | None = None
+        self.beside_lo = self.beside_hi = 0.0  # along, the lines seen beside the robot (the class docstring)
 
     def see(self, pose: Pose, found: PlantLines) -> None:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
@@ -74,14 +83,19 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
+            if lo <= 0.0 <= hi:
+                sure = min(-lo, hi)
+                self.beside_lo = min(self.beside_lo, pose.x - sure)
+                self.beside_hi = max(self.beside_hi, pose.x + sure)
 
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
-        heading can push those past the bed ends)."""
+        heading can push those past the bed ends); and at least as far as the lines seen beside
+        the robot."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
-        return Extent(min(lo, 0.0, home_x), max(hi, 0.0, home_x), self.y_lo, self.y_hi)
+        return Extent(min(lo, self.beside_lo, 0.0, home_x), max(hi, self.beside_hi, 0.0, home_x), self.y_lo, self.y_hi)
 
     def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> str | None:

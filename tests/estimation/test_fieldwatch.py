@@ -105,3 +105,25 @@ def test_along_the_localisers_bed_ends_win_over_the_lines_ends() -> None:
     assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
     assert ext.beyond(Pose(11.2, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     assert ext.beyond(Pose(10.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+
+
+def test_a_plant_line_beside_the_robot_is_the_field_whatever_the_bed_ends_known() -> None:
+    # A ragged canopy around the scan's height: the localiser took a long gap's end at x 6.3 for
+    # the far bed ends, but the robot at x 7.9 still has plant lines running 0.5 m past it.
+    ext = FieldExtent()
+    lattice = Lattice(0.9, 1.7, 0.0, 6.3)
+    assert ext.beyond(Pose(7.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    ext.see(Pose(7.9, 0.0, 0.0), _aisle(near=-3.0, far=0.5))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)  # the shorter part: 0.5 m ahead
+    assert ext.beyond(Pose(9.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+    assert "beyond the far bed ends" in ext.beyond(Pose(10.0, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice)
+    # facing back, the same lines read the other way round: as far
+    ext.see(Pose(7.9, 0.0, math.pi), _aisle(near=-0.5, far=3.0))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
+    # the start side likewise
+    ext.see(Pose(-0.5, 0.0, 0.0), _aisle(near=-1.0, far=3.0))
+    assert ext.extent(lattice=lattice).x_lo == pytest.approx(-1.5)
+    # lines that end behind or start ahead of the robot are no line beside it
+    ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=-3.0, far=-0.5))
+    ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=0.5, far=3.0))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
