@@ -37,7 +37,13 @@ tree:
       children:
         - selector: Module
           children:
-            - subtree: idle.yaml
+            # Idle, but not while a call for help stands: the motors are stopped for it anyway, and
+            # the branch that raised it must go on ticking, or the call would end unanswered
+            - sequence: Idle unless calling
+              children:
+                - inverter: No call standing
+                  child: {leaf: Check, key: mission/help, op: "!=", value: null}
+                - subtree: idle.yaml
             - subtree: field_watch.yaml     # lost the field (beyond it, rows unseen, no progress): stop, call for help
             - subtree: field_recover.yaml   # stuck at an obstacle: wait, back off, try again, call for help
             - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
