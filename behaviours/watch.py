@@ -1,4 +1,4 @@
-"""The field watch's conditions: beyond the field, the rows unseen, no progress (trees/field_watch.yaml).
+"""The field watch's conditions: beyond the field, the rows unseen, no progress, a scan that rides along (trees/field_watch.yaml).
 
 Each is a condition leaf, SUCCESS when the sign of a lost field holds, so
 that the tree's branch after it stops the robot and calls for help with the
@@ -13,12 +13,13 @@ from typing import Any
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core import keys
 from rowpilot.core.io import Clock
-from rowpilot.core.values import Help
-from rowpilot.estimation.fieldwatch import FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.core.values import Help, MotorCommand
+from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import PlantLines
 
-__all__ = ["BeyondField", "RowsUnseen", "NoProgress"]
+__all__ = ["BeyondField", "RowsUnseen", "NoProgress", "EndsRideAlong"]
 
 _POSE = PortInformation(Pose, description="the pose estimate, rows frame: x m along the rows, y m left, heading rad")
 _LINES = PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')")
@@ -204,4 +205,73 @@ class NoProgress(Leaf):
         still = self.timer.update(self.clock(), pose)
         self._held = still >= self.seconds
         self.feedback_message = f"still {still:.1f} s"
+        return SUCCESS if self._held else FAILURE
+
+
+class EndsRideAlong(Leaf):
+    """Succeed once the plant lines' ends ride along with the robot: a scan that is not the field's.
+
+    Driving along the lines, their ends must come nearer by what the robot
+    drove; ends that keep their place in the robot frame are the scan's own
+    horizon (a tilted LIDAR meeting the plants' tops or the ground) or a robot
+    that does not move as its commands say
+    (:class:`~rowpilot.estimation.fieldwatch.EndsWithRobot`). How far it
+    drove is dead reckoning from the motor commands (``command``, through
+    the robot model), which does not read the scan it judges. Once it has
+    succeeded it keeps succeeding (the call it led to stands, the robot
+    stopped: no scan can clear it) until the call is answered; the count
+    then starts afresh.
+
+    Reads: ``command``, ``lines``, ``help``, the clock bound as ``clock``.
+    Returns: SUCCESS once the ends have ridden along ``stretches`` stretches in a row, else FAILURE.
+
+    Args:
+        stretch: m driven along the lines between two looks at their ends.
+        stretches: stretches in a row with the ends kept in place before it succeeds.
+        tolerance: m an end may move and still count as kept in place.
+    """
+
+    INPUT_PORTS = {"command": PortInformation(MotorCommand, description="the servo command written last tick (left, right)"),
+                   "lines": _LINES, "help": _HELP}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES, "help": keys.HELP}
+
+    def __init__(self, name: str | None = None, stretch: float = 1.0, stretches: int = 2, tolerance: float = 0.3,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+        super().__init__(name or "Scan ends ride along?")
+        self.robot = robot
+        self.ends = EndsWithRobot(robot.lidar.range, stretch, stretches, tolerance)
+        self.clock: Clock | None = None
+        self._last: float | None = None
+        self._scan: float | None = None
+        self.travel = self.turned = 0.0
+        self._held = False
+        self._calling = False
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = _clock(self, kwargs)
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        now = self.clock()
+        command = _get(self, "command")
+        if command is not None and self._last is not None:
+            left, right = self.robot.tread_speeds(command)
+            dt = min(max(now - self._last, 0.0), 0.2)
+            self.travel += 0.5 * (left + right) * dt
+            self.turned += (right - left) / self.robot.track_width * dt
+        self._last = now
+        calling = _get(self, "help") is not None
+        answered, self._calling = self._calling and not calling, calling
+        if answered:
+            self.ends.reset()
+            self._held = False
+        if self._held:
+            self.feedback_message = "the scan's ends rode along: the call stands until answered"
+            return SUCCESS
+        found = _get(self, "lines")
+        if found is not None and found.time != self._scan:
+            self._scan = found.time
+            self._held = self.ends.update(self.travel, self.turned, found) and not calling
+        self.feedback_message = f"{self.ends.count} stretches with the ends kept in place"
         return SUCCESS if self._held else FAILURE

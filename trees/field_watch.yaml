@@ -8,6 +8,9 @@
 #                      or more than half an aisle (+ 0.25 m) past the outermost line seen
 #   rows unseen        no plant line in any scan for 10 s (RowsUnseen's seconds: the scan
 #                      passes over or under the plants, or the robot is off them)
+#   scan rides along   driving 2 m along the plant lines, their ends kept their place in
+#                      the robot frame (EndsRideAlong: a tilted LIDAR's horizon on the
+#                      plants' tops or the ground, or treads slipping): the scan is not the field
 #   no progress        the pose estimate still for 50 s with no call standing (NoProgress's
 #                      seconds: after field_recover.yaml's 45 s at an obstacle, within 60 s),
 #                      other than at home while a flag holds it there or at the field's
@@ -29,6 +32,12 @@ tree:
         - {leaf: Set, key: module, value: Watch}
         - {leaf: SetGoals, turning: 0.0, forward: 0.0}
         - {leaf: CallForHelp, reason: "cannot see the plant rows"}
+    - sequence: Scan rides along
+      children:
+        - {leaf: EndsRideAlong}
+        - {leaf: Set, key: module, value: Watch}
+        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        - {leaf: CallForHelp, reason: "the scan is not the field: the plant lines' ends ride along with the robot (a tilted LIDAR, slipping treads)"}
     - sequence: No progress
       children:
         - selector: Not at the field's end

@@ -1,13 +1,14 @@
-"""The field watch's leaves: BeyondField, RowsUnseen and NoProgress as conditions on the blackboard."""
+"""The field watch's leaves: BeyondField, RowsUnseen, EndsRideAlong and NoProgress as conditions on the blackboard."""
 
 from __future__ import annotations
 
 import math
 
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.watch import BeyondField, NoProgress, RowsUnseen
+from rowpilot.behaviours.watch import BeyondField, EndsRideAlong, NoProgress, RowsUnseen
 from rowpilot.core import keys
-from rowpilot.core.values import Help
+from rowpilot.core.values import Help, MotorCommand
+from rowpilot.estimation.robot import DEFAULT_ROBOT
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
 
@@ -104,3 +105,39 @@ def test_no_progress_succeeds_when_still_and_never_while_a_call_stands() -> None
         h.set_key(keys.POSE, Pose(5.0, 0.0, math.radians(10.0) * now[0]))
         moving.append(h.tick())
     assert moving == [Status.FAILURE] * 200
+
+
+def test_ends_ride_along_succeeds_when_driving_does_not_bring_the_ends_nearer_and_holds_till_answered() -> None:
+    now = [0.0]
+    ahead = PlantLines(0.0, (Line(0.45, 30, 0.3, 1.2), Line(-0.45, 30, 0.35, 1.3)), 0.0, True)
+    forward = MotorCommand(60, 60)
+    speed = sum(DEFAULT_ROBOT.tread_speeds(forward)) / 2
+    h = LeafHarness(EndsRideAlong(stretch=1.0, stretches=2), {keys.MOTORS: forward, keys.ROW_LINES: ahead,
+                                                              keys.HELP: None}, bindings={"clock": lambda: now[0]})
+    statuses = []
+    while now[0] * speed < 3.5:
+        now[0] += 0.1
+        h.set_key(keys.ROW_LINES, ahead._replace(time=now[0]))  # a new scan each 0.1 s, the same ends
+        statuses.append(h.tick())
+    first = statuses.index(Status.SUCCESS)
+    assert 2.0 <= first * 0.1 * speed < 3.2  # two stretches of 1 m, the first from the first scan
+    h.set_key(keys.HELP, HELP)  # the call it led to; the robot stopped
+    h.set_key(keys.MOTORS, MotorCommand(90, 90))
+    now[0] += 5.0
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP, None)  # answered: afresh
+    now[0] += 0.1
+    assert h.tick() == Status.FAILURE
+
+
+def test_ends_ride_along_stays_quiet_while_the_ends_come_nearer() -> None:
+    now = [0.0]
+    forward = MotorCommand(60, 60)
+    speed = sum(DEFAULT_ROBOT.tread_speeds(forward)) / 2
+    h = LeafHarness(EndsRideAlong(), {keys.MOTORS: forward, keys.HELP: None,
+                                      keys.ROW_LINES: PlantLines(0.0, (), 0.0, False)}, bindings={"clock": lambda: now[0]})
+    for _ in range(40):
+        now[0] += 0.1
+        end = 1.4 - now[0] * speed  # a bed end ahead, standing still on the field
+        h.set_key(keys.ROW_LINES, PlantLines(0.0, (Line(0.45, 30, -1.4, end),), now[0], True))
+        assert h.tick() == Status.FAILURE
