@@ -211,9 +211,9 @@ class NoProgress(Leaf):
 class EndsRideAlong(Leaf):
     """Succeed once the plant lines' ends ride along with the robot: a scan that is not the field's.
 
-    Driving along the lines, their ends must come nearer by what the robot
-    drove; ends that keep their place in the robot frame are the scan's own
-    horizon (a tilted LIDAR meeting the plants' tops or the ground) or a robot
+    Driving along the lines, a line seen starting ahead must come to run
+    beside the robot once it has driven past its start; lines that keep
+    starting ahead are the scan's own horizon (a tilted LIDAR meeting the plants' tops or the ground) or a robot
     that does not move as its commands say
     (:class:`~rowpilot.estimation.fieldwatch.EndsWithRobot`). How far it
     drove is dead reckoning from the motor commands (``command``, through
@@ -240,7 +240,7 @@ class EndsRideAlong(Leaf):
                  robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Scan ends ride along?")
         self.robot = robot
-        self.ends = EndsWithRobot(robot.lidar.range, stretch, stretches, tolerance)
+        self.ends = EndsWithRobot(stretch, stretches, tolerance)
         self.clock: Clock | None = None
         self._last: float | None = None
         self._scan: float | None = None

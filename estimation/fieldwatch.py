@@ -14,13 +14,13 @@ the wiring.
   headland the mission may use is beyond the field's known edge.
 - :class:`SightTimer`: seconds since a scan last showed a plant line.
 - :class:`ProgressTimer`: seconds the pose estimate has not moved.
-- :class:`EndsWithRobot`: whether the plant lines' ends keep their place
-  in the robot frame while the robot drives along them. A plant line's ends
-  stand still on the field, so driving a metre along the lines brings them a
-  metre nearer; ends that ride along with the robot are not the field's but
-  the scan's own horizon (a tilted LIDAR meeting the plants' tops or the
-  ground at a fixed distance) or a robot that is not moving as its commands
-  say (the treads slipping). Either way the scan is not to be trusted.
+- :class:`EndsWithRobot`: whether the plant lines ride along with the
+  robot while it drives along them. A plant line stands still on the field,
+  so a line seen starting a metre ahead runs beside the robot once it has
+  driven that metre; lines that keep starting ahead are not the field's but
+  the scan's own horizon (a tilted LIDAR meeting the plants' tops at a fixed
+  distance) or a robot that is not moving as its commands say (the treads
+  slipping). Either way the scan is not to be trusted.
 
 Nothing here knows a field: the margins are the mission's own parameters
 (the headland it may use) and what it has measured (the aisle width).
@@ -173,78 +173,59 @@ class ProgressTimer:
 
 
 class EndsWithRobot:
-    """Whether the plant lines' ends ride along with the robot instead of standing still (module docstring).
+    """Whether the plant lines ride along with the robot instead of standing still (module docstring).
 
     Fed every new scan with how far the robot drove by its commands
     (``travel``, m ahead; ``turned``, rad left; dead reckoning, which does
-    not read the scan it is to judge) and the scan's lines. Over each stretch
-    of ``stretch`` m driven along the lines without turning ``max_turn``, the
-    ends of the lines seen well (``min_points``, ``min_span``) at both its
-    ends, matched by offset (``match``), should have come nearer by the
-    stretch, within ``tolerance``; an end farther than ``reach`` (by default
-    half the LIDAR's ``range``) may be the range's edge, which moves with the
-    robot in any field and is ragged where plants stand apart, so it does
-    not count. When no end that counts did (they kept their place, or
-    wandered as a horizon on uneven tops does), the stretch is one against
-    the scan; ``stretches`` of them in a row (a stretch with an end that
-    came nearer as it should clears the count) and it holds.
+    not read the scan it is to judge) and the scan's lines. A plant line
+    seen starting ahead of the robot stands still on the field: once the
+    robot has driven past where it started, it runs beside the robot (its
+    near end behind it). Over each stretch of ``stretch`` m driven along
+    the lines without turning ``max_turn``, the stretch is one against the
+    scan when some line seen well (``min_points``, ``min_span``) at its
+    start began ahead of the robot by less than the stretch (less
+    ``tolerance``), and at its end no line seen well runs beside or behind
+    the robot: every line still starts ahead (a tilted LIDAR meets the
+    plants' tops at a fixed distance ahead and sees nothing behind).
+    ``stretches`` of them in a row and it holds; a line beside the robot
+    clears the count.
+
+    A LIDAR whose view behind is blocked (an arm, a mast) sees no line
+    behind either: this check is for a 360 degree scan.
     """
 
-    def __init__(self, range_m: float, stretch: float = 1.0, stretches: int = 2, tolerance: float = 0.3,
-                 reach: float | None = None, match: float = 0.15, max_turn: float = math.radians(10.0),
-                 min_points: int = 8, min_span: float = 0.3) -> None:
-        self.reach = 0.5 * range_m if reach is None else reach
-        if not 0 < self.reach <= range_m or stretch <= tolerance or stretches < 1:
-            raise ValueError("need 0 < reach <= range, stretch > tolerance, stretches >= 1")
+    def __init__(self, stretch: float = 1.0, stretches: int = 2, tolerance: float = 0.3,
+                 max_turn: float = math.radians(10.0), min_points: int = 8, min_span: float = 0.3) -> None:
+        if stretch <= tolerance or stretches < 1:
+            raise ValueError("need stretch > tolerance, stretches >= 1")
         self.stretch, self.stretches, self.tolerance = stretch, stretches, tolerance
-        self.match, self.max_turn = match, max_turn
-        self.min_points, self.min_span = min_points, min_span
+        self.max_turn, self.min_points, self.min_span = max_turn, min_points, min_span
         self.reset()
 
     def reset(self) -> None:
         self.count = 0  # stretches in a row against the scan
-        self._ref: tuple[float, float, float, list[tuple[float, float | None, float | None]]] | None = None
+        self._ref: tuple[float, float, list[float]] | None = None  # travel, turned, near ends at the stretch's start
 
-    def _ends(self, found: PlantLines) -> list[tuple[float, float | None, float | None]]:
-        """(offset, near or None, far or None) of the lines seen well; an end beyond ``reach`` is None."""
-        out = []
-        reach = self.reach
-        for ln in found.lines:
-            if ln.n < self.min_points or ln.span < self.min_span:
-                continue
-            near = ln.near if math.hypot(ln.near, ln.offset) < reach else None
-            far = ln.far if math.hypot(ln.far, ln.offset) < reach else None
-            out.append((ln.offset, near, far))
-        return out
+    def _nears(self, found: PlantLines) -> list[float]:
+        """The near ends of the lines seen well, along the lines (within 90 deg of ahead: ahead positive)."""
+        return [ln.near for ln in found.lines if ln.n >= self.min_points and ln.span >= self.min_span]
 
     def update(self, travel: float, turned: float, found: PlantLines) -> bool:
         """One new scan, ``travel`` m and ``turned`` rad into the run by dead reckoning. True while it holds."""
         if not found.found:
             return self.count >= self.stretches
-        ends = self._ends(found)
+        nears = self._nears(found)
+        if any(n <= 0.0 for n in nears):
+            self.count = 0  # a line beside the robot: the scan sees the field it drives through
         ref = self._ref
         if ref is None or abs(math.remainder(turned - ref[1], math.tau)) > self.max_turn:
-            self._ref = (travel, turned, found.direction, ends)
+            self._ref = (travel, turned, nears)
             return self.count >= self.stretches
-        # the robot drives along its x; the lines run at ``direction`` in its frame
-        along = (travel - ref[0]) * math.cos(found.direction)
-        if abs(along) < self.stretch:
+        along = abs(travel - ref[0]) * abs(math.cos(found.direction))  # the robot drives along its x
+        if along < self.stretch:
             return self.count >= self.stretches
-        agree = disagree = 0
-        for offset, near, far in ends:
-            was = min(ref[3], key=lambda e: abs(e[0] - offset), default=None)
-            if was is None or abs(was[0] - offset) > self.match:
-                continue
-            for now_end, then_end in ((near, was[1]), (far, was[2])):
-                if now_end is None or then_end is None:
-                    continue
-                if abs(now_end - then_end + along) <= self.tolerance:
-                    agree += 1  # came nearer by what the robot drove: it stands on the field
-                else:
-                    disagree += 1
-        if disagree and not agree:
+        passed = any(0.0 < n < along - self.tolerance for n in ref[2])  # lines it should have reached by now
+        if passed and nears and all(n > 0.0 for n in nears):
             self.count += 1
-        elif agree:
-            self.count = 0
-        self._ref = (travel, turned, found.direction, ends)
+        self._ref = (travel, turned, nears)
         return self.count >= self.stretches

@@ -37,7 +37,7 @@ tree:
         - {leaf: EndsRideAlong}
         - {leaf: Set, key: module, value: Watch}
         - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-        - {leaf: CallForHelp, reason: "the scan is not the field: the plant lines' ends ride along with the robot (a tilted LIDAR, slipping treads)"}
+        - {leaf: CallForHelp, reason: "the scan is not the field: the plant lines ride along with the robot (a tilted LIDAR, slipping treads)"}
     - sequence: No progress
       children:
         - selector: Not at the field's end

@@ -137,34 +137,32 @@ def _ride(ends: "EndsWithRobot", scans: list[tuple[float, tuple[Line, ...]]], di
     return [ends.update(travel, 0.0, PlantLines(direction, lines, travel, True)) for travel, lines in scans]
 
 
-def test_ends_that_come_nearer_as_the_robot_drives_are_the_field() -> None:
-    # A bed end 1.4 m ahead, the robot driving at it: the far ends come nearer by what it drives.
-    ends = EndsWithRobot(3.0, stretch=1.0, stretches=2)
-    held = _ride(ends, [(0.0, (_line_ahead(-2.9, 1.4), _line_ahead(-2.9, 1.4, -0.45))),
-                        (1.0, (_line_ahead(-2.9, 0.4), _line_ahead(-2.9, 0.4, -0.45))),
-                        (2.0, (_line_ahead(-2.9, -0.6), _line_ahead(-2.9, -0.6, -0.45)))])
-    assert held == [False, False, False] and ends.count == 0
+def test_lines_that_come_to_run_beside_the_robot_as_it_drives_are_the_field() -> None:
+    # Entering an aisle: the bed ends 0.5 m ahead, then beside the robot, then behind it.
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    scans = [(0.1 * k, (_line_ahead(0.5 - 0.1 * k, 2.9), _line_ahead(0.5 - 0.1 * k, 2.9, -0.45))) for k in range(40)]
+    assert not any(_ride(ends, scans)) and ends.count == 0
 
 
-def test_ends_that_ride_along_with_the_robot_are_not_the_field() -> None:
+def test_lines_that_keep_starting_ahead_ride_along_and_are_not_the_field() -> None:
     # A tilted scan: the canopies' tops seen from 0.3 to 1.4 m ahead, whatever the robot drives.
-    ends = EndsWithRobot(3.0, stretch=1.0, stretches=2)
-    scans = [(0.1 * k, (_line_ahead(0.3 + 0.05 * (k % 3), 1.4),)) for k in range(31)]
+    ends = EndsWithRobot(stretch=1.0, stretches=2)
+    scans = [(0.1 * k, (_line_ahead(0.3 + 0.2 * (k % 3), 1.4), _line_ahead(0.4, 2.8, -0.45))) for k in range(31)]
     held = _ride(ends, scans)
     assert not any(held[:20]) and held[-1] and ends.count == 3
-    # one stretch whose ends came nearer as they should clears the count
-    assert not _ride(ends, [(4.1, (_line_ahead(-0.7, 0.4),))])[0] and ends.count == 0
+    # a line beside the robot clears the count
+    assert not _ride(ends, [(3.2, (_line_ahead(-0.7, 0.4),))])[0] and ends.count == 0
 
 
-def test_ends_past_the_reach_or_driving_across_the_lines_prove_nothing() -> None:
-    ends = EndsWithRobot(3.0, stretch=1.0, stretches=1)  # reach: half the range, 1.5 m
-    # sparse plants at the range's ragged edge, 2.5-3 m away: not judged
-    assert not any(_ride(ends, [(0.2 * k, (_line_ahead(-2.6 - 0.1 * (k % 4), 2.7),)) for k in range(20)]))
-    # driving along the headland, across the lines: their ends stay where they are, rightly
-    ends = EndsWithRobot(3.0, stretch=1.0, stretches=1)
+def test_lines_far_ahead_or_driving_across_them_or_a_turn_prove_nothing() -> None:
+    # lines starting farther ahead than the stretch: not yet reached
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    assert not any(_ride(ends, [(0.1 * k, (_line_ahead(2.0 - 0.1 * k, 2.9),)) for k in range(10)]))
+    # driving along the headland, across the lines: the robot never reaches them
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
     assert not any(_ride(ends, [(0.2 * k, (_line_ahead(0.3, 1.2),)) for k in range(20)], direction=math.pi / 2))
     # a turn restarts the stretch
-    ends = EndsWithRobot(3.0, stretch=1.0, stretches=1)
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
     assert not ends.update(0.0, 0.0, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 0.0, True))
     assert not ends.update(1.5, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 1.0, True))
     assert ends.update(2.6, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 2.0, True))

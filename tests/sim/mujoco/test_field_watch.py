@@ -26,7 +26,8 @@ terrain: {slope_across_deg: 6}
 duration: 150
 """
 
-# The default robot's scan is 0.25 m up: canopies of 0.15-0.2 m on 0.1 m beds are under it.
+# The default robot's scan is 0.25 m up: canopies of 0.15-0.2 m on 0.1 m beds are under it. The arm
+# busy from 18 s to 22 s: Idle's flag while the call stands.
 LOW = """\
 name: small_low_canopy
 beds: {count: 3, width: 0.80, length: 4.0, height: 0.1}
@@ -35,6 +36,7 @@ headland: 2.0
 plants: {height: [0.15, 0.2]}
 start: {aisle: 0, x: 0.5, heading: 0}
 home: {aisle: 0, x: -1.0}
+flags: [{flag: armBusy, from: 18, to: 22}]
 duration: 30
 """
 
@@ -63,8 +65,10 @@ def test_on_a_cross_slope_every_aisle_or_a_call_for_help_never_off_the_field(tmp
 
 
 @pytest.mark.slow
-def test_rows_below_the_scan_are_a_call_for_help_within_seconds(tmp_path: Path) -> None:
+def test_rows_below_the_scan_are_a_call_for_help_within_seconds_standing_through_idle(tmp_path: Path) -> None:
     sim, calls = _run(tmp_path, LOW, "low.yaml")
-    assert [c.reason for c in calls][:1] == ["cannot see the plant rows"]
+    assert [c.reason for c in calls] == ["cannot see the plant rows"]  # one call: armBusy's Idle did not end it
     assert calls[0].since < 15.0  # the watch's 10 s, after the tank settles and the first scans
+    assert sim.runner.get(keys.HELP) == calls[0]  # still standing at the end, unanswered
+    assert [c["resolved_s"] for c in sim.result()["interventions"]] == [None]
     assert sim.result()["distance_m"] < 0.3 and sim.result()["left_field"] is None
