@@ -6,7 +6,7 @@ import math
 from typing import Any, Callable
 
 from rowpilot.core import keys
-from rowpilot.behaviours.base import RUNNING, SUCCESS, Leaf, PortInformation, Status
+from rowpilot.behaviours.base import FAILURE, RUNNING, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Help
 
 Clock = Callable[[], float]
@@ -81,3 +81,27 @@ class CallForHelp(Leaf):
         self.calls += 1
         self.feedback_message = f"calling for help: {self.reason}"
         return RUNNING
+
+
+class CallStanding(Leaf):
+    """Test whether a call for help stands: SUCCESS while ``help`` holds one, FAILURE while it is None.
+
+    A condition for the tree (``trees/field_mission.yaml`` runs Idle only
+    while none stands). A leaf rather than a ``Check`` against ``null``:
+    BehaviorTree.CPP's ports have no null, and the export must round-trip.
+
+    Reads: ``help``. Returns: SUCCESS or FAILURE.
+    """
+
+    INPUT_PORTS = {"help": PortInformation(Help, description="the call for help standing, or None")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"help": keys.HELP}
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name or "A call stands?")
+
+    def update(self) -> Status:
+        bb = self.bb
+        call = bb.get("help") if bb.exists("help") else None
+        self.feedback_message = "no call" if call is None else f"calling: {call.reason}"
+        return FAILURE if call is None else SUCCESS

@@ -42,7 +42,7 @@ tree:
             - sequence: Idle unless calling
               children:
                 - inverter: No call standing
-                  child: {leaf: Check, key: mission/help, op: "!=", value: null}
+                  child: {leaf: CallStanding}
                 - subtree: idle.yaml
             - subtree: field_watch.yaml     # lost the field (beyond it, rows unseen, no progress): stop, call for help
             - subtree: field_recover.yaml   # stuck at an obstacle: wait, back off, try again, call for help

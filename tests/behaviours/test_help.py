@@ -6,7 +6,7 @@ import math
 
 import py_trees
 
-from rowpilot.behaviours.help import CallForHelp
+from rowpilot.behaviours.help import CallForHelp, CallStanding
 from rowpilot.behaviours.pose import Pose
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core import keys
@@ -75,3 +75,12 @@ def test_the_leaf_is_in_the_registry_with_its_reason_parameter() -> None:
     t = builtin_leaf_types()["CallForHelp"]
     assert "reason" in t.params and t.ports["help"] == keys.HELP
     py_trees.blackboard.Blackboard.clear()
+
+
+def test_call_standing_succeeds_while_a_call_stands() -> None:
+    h = LeafHarness(CallStanding(), {keys.HELP: None})
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.HELP, Help("cannot see the plant rows", 1.0, 0.0, 0, 10.0))
+    assert h.tick() == Status.SUCCESS and "cannot see the plant rows" in h.leaf.feedback_message
+    h.set_key(keys.HELP, None)
+    assert h.tick() == Status.FAILURE

@@ -41,7 +41,11 @@ tree:
       children:
         - selector: Module
           children:
-            - subtree: ../../../../trees/idle.yaml
+            - sequence: Idle unless calling   # (issue 21's: not while a call for help stands)
+              children:
+                - inverter: No call standing
+                  child: {leaf: CallStanding}
+                - subtree: ../../../../trees/idle.yaml
             - subtree: ../../../../trees/field_watch.yaml     # (issue 21's, shared with the switch form)
             - subtree: ../../../../trees/field_recover.yaml   # (issue 20's, shared with the switch form)
             - subtree: field_go_home.yaml   # home on basketFull, batteryLow, goHomeRequest
