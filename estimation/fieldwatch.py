@@ -15,6 +15,13 @@ the wiring.
   headland the mission may use is beyond the field's known edge.
 - :class:`SightTimer`: seconds since a scan last showed a plant line.
 - :class:`ProgressTimer`: seconds the pose estimate has not moved.
+- :class:`EndsWithRobot`: whether the plant lines ride along with the
+  robot while it drives along them. A plant line stands still on the field,
+  so a line seen starting a metre ahead runs beside the robot once it has
+  driven that metre; lines that keep starting ahead are not the field's but
+  the scan's own horizon (a tilted LIDAR meeting the plants' tops at a fixed
+  distance) or a robot that is not moving as its commands say (the treads
+  slipping). Either way the scan is not to be trusted.
 
 Nothing here knows a field: the margins are the mission's own parameters
 (the headland it may use) and what it has measured (the aisle width).
@@ -28,7 +35,7 @@ from typing import NamedTuple
 from rowpilot.estimation.localiser import Lattice, Pose, rows_lines
 from rowpilot.estimation.plantlines import PlantLines
 
-__all__ = ["Extent", "FieldExtent", "SightTimer", "ProgressTimer", "sees_rows"]
+__all__ = ["Extent", "FieldExtent", "SightTimer", "ProgressTimer", "EndsWithRobot", "sees_rows"]
 
 
 def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0.3) -> bool:
@@ -54,6 +61,14 @@ class FieldExtent:
     within ``reach`` m across of the robot (far lines are few points, and
     may be a hedge or a crate): across, their offsets; along, their ends.
     The start and home are on the field too.
+
+    A plant line beside the robot (running from behind it to ahead of it)
+    is the field too, however far that is past the bed ends known: the
+    localiser's bed end can be a long gap's end where half a line is hidden
+    (a ragged canopy around the scan's height). Such a line counts as far
+    each way as the shorter of its two parts, before and behind the robot:
+    read with the heading half a turn wrong, its parts swap, and no more
+    than that is sure.
     """
 
     def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8) -> None:
@@ -63,6 +78,7 @@ class FieldExtent:
         self.y_hi: float | None = None
         self.revision = 0  # counts the calls of see() that widened the extent (a caller's cache key)
         self.in_lo = self.in_hi = 0.0  # along: where the robot stood between two plant lines (the start too)
+        self.beside_lo = self.beside_hi = 0.0  # along, the lines seen beside the robot (the class docstring)
 
     def between_lines(self, found: PlantLines) -> bool:
         """Whether the scan shows the robot in an aisle: a plant line on each side within ``beside`` m,
@@ -78,7 +94,7 @@ class FieldExtent:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
         if not found.found:
             return
-        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi)
+        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi, self.beside_lo, self.beside_hi)
         if self.between_lines(found):
             # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
             # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
@@ -92,16 +108,22 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
-        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi) != before:
+            if lo <= 0.0 <= hi:
+                sure = min(-lo, hi)
+                self.beside_lo = min(self.beside_lo, pose.x - sure)
+                self.beside_hi = max(self.beside_hi, pose.x + sure)
+        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi, self.beside_lo, self.beside_hi) != before:
             self.revision += 1
 
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
-        heading can push those past the bed ends), and where the robot has been in an aisle."""
+        heading can push those past the bed ends), where the robot has been in an aisle, and at least as
+        far as the lines seen beside the robot."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
-        return Extent(min(lo, self.in_lo, home_x), max(hi, self.in_hi, home_x), self.y_lo, self.y_hi)
+        return Extent(min(lo, self.in_lo, self.beside_lo, home_x), max(hi, self.in_hi, self.beside_hi, home_x),
+                      self.y_lo, self.y_hi)
 
     def bounds(self, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> tuple[float, float, float, float]:
@@ -180,3 +202,62 @@ class ProgressTimer:
             self._anchor, self._since = Pose(pose.x, pose.y, pose.heading), now
         self._last = now
         return now - self._since
+
+
+class EndsWithRobot:
+    """Whether the plant lines ride along with the robot instead of standing still (module docstring).
+
+    Fed every new scan with how far the robot drove by its commands
+    (``travel``, m ahead; ``turned``, rad left; dead reckoning, which does
+    not read the scan it is to judge) and the scan's lines. A plant line
+    seen starting ahead of the robot stands still on the field: once the
+    robot has driven past where it started, it runs beside the robot (its
+    near end behind it). Over each stretch of ``stretch`` m driven along
+    the lines without turning ``max_turn``, the stretch is one against the
+    scan when some line seen well (``min_points``, ``min_span``) at its
+    start began ahead of the robot by less than the stretch (less
+    ``tolerance``), and at its end no line seen well runs beside or behind
+    the robot: every line still starts ahead (a tilted LIDAR meets the
+    plants' tops at a fixed distance ahead and sees nothing behind).
+    ``stretches`` of them in a row and it holds; a line beside the robot
+    clears the count.
+
+    A LIDAR whose view behind is blocked (an arm, a mast) sees no line
+    behind either: this check is for a 360 degree scan.
+    """
+
+    def __init__(self, stretch: float = 1.0, stretches: int = 2, tolerance: float = 0.3,
+                 max_turn: float = math.radians(10.0), min_points: int = 8, min_span: float = 0.3) -> None:
+        if stretch <= tolerance or stretches < 1:
+            raise ValueError("need stretch > tolerance, stretches >= 1")
+        self.stretch, self.stretches, self.tolerance = stretch, stretches, tolerance
+        self.max_turn, self.min_points, self.min_span = max_turn, min_points, min_span
+        self.reset()
+
+    def reset(self) -> None:
+        self.count = 0  # stretches in a row against the scan
+        self._ref: tuple[float, float, list[float]] | None = None  # travel, turned, near ends at the stretch's start
+
+    def _nears(self, found: PlantLines) -> list[float]:
+        """The near ends of the lines seen well, along the lines (within 90 deg of ahead: ahead positive)."""
+        return [ln.near for ln in found.lines if ln.n >= self.min_points and ln.span >= self.min_span]
+
+    def update(self, travel: float, turned: float, found: PlantLines) -> bool:
+        """One new scan, ``travel`` m and ``turned`` rad into the run by dead reckoning. True while it holds."""
+        if not found.found:
+            return self.count >= self.stretches
+        nears = self._nears(found)
+        if any(n <= 0.0 for n in nears):
+            self.count = 0  # a line beside the robot: the scan sees the field it drives through
+        ref = self._ref
+        if ref is None or abs(math.remainder(turned - ref[1], math.tau)) > self.max_turn:
+            self._ref = (travel, turned, nears)
+            return self.count >= self.stretches
+        along = abs(travel - ref[0]) * abs(math.cos(found.direction))  # the robot drives along its x
+        if along < self.stretch:
+            return self.count >= self.stretches
+        passed = any(0.0 < n < along - self.tolerance for n in ref[2])  # lines it should have reached by now
+        if passed and nears and all(n > 0.0 for n in nears):
+            self.count += 1
+        self._ref = (travel, turned, nears)
+        return self.count >= self.stretches

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from rowpilot.estimation.fieldwatch import FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
 
@@ -160,3 +160,64 @@ def test_the_bounds_are_beyonds_own_test_and_the_revision_counts_what_widened_th
     ext.see(Pose(4.0, -1.7, 0.0), _aisle())
     assert ext.revision == 2
     agree()
+
+
+def test_a_plant_line_beside_the_robot_is_the_field_whatever_the_bed_ends_known() -> None:
+    # A ragged canopy around the scan's height: the localiser took a long gap's end at x 6.3 for
+    # the far bed ends, but the robot at x 7.9 still has plant lines running 0.5 m past it.
+    ext = FieldExtent()
+    lattice = Lattice(0.9, 1.7, 0.0, 6.3)
+    assert ext.beyond(Pose(7.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    ext.see(Pose(7.9, 0.0, 0.0), _aisle(near=-3.0, far=0.5))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)  # the shorter part: 0.5 m ahead
+    assert ext.beyond(Pose(9.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+    assert "beyond the far bed ends" in ext.beyond(Pose(10.0, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice)
+    # facing back, the same lines read the other way round: as far
+    ext.see(Pose(7.9, 0.0, math.pi), _aisle(near=-0.5, far=3.0))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
+    # the start side likewise
+    ext.see(Pose(-0.5, 0.0, 0.0), _aisle(near=-1.0, far=3.0))
+    assert ext.extent(lattice=lattice).x_lo == pytest.approx(-1.5)
+    # lines that end behind or start ahead of the robot are no line beside it
+    ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=-3.0, far=-0.5))
+    ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=0.5, far=3.0))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
+
+
+def _line_ahead(near: float, far: float, offset: float = 0.45, n: int = 30) -> Line:
+    return Line(offset, n, near, far)
+
+
+def _ride(ends: "EndsWithRobot", scans: list[tuple[float, tuple[Line, ...]]], direction: float = 0.0) -> list[bool]:
+    return [ends.update(travel, 0.0, PlantLines(direction, lines, travel, True)) for travel, lines in scans]
+
+
+def test_lines_that_come_to_run_beside_the_robot_as_it_drives_are_the_field() -> None:
+    # Entering an aisle: the bed ends 0.5 m ahead, then beside the robot, then behind it.
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    scans = [(0.1 * k, (_line_ahead(0.5 - 0.1 * k, 2.9), _line_ahead(0.5 - 0.1 * k, 2.9, -0.45))) for k in range(40)]
+    assert not any(_ride(ends, scans)) and ends.count == 0
+
+
+def test_lines_that_keep_starting_ahead_ride_along_and_are_not_the_field() -> None:
+    # A tilted scan: the canopies' tops seen from 0.3 to 1.4 m ahead, whatever the robot drives.
+    ends = EndsWithRobot(stretch=1.0, stretches=2)
+    scans = [(0.1 * k, (_line_ahead(0.3 + 0.2 * (k % 3), 1.4), _line_ahead(0.4, 2.8, -0.45))) for k in range(31)]
+    held = _ride(ends, scans)
+    assert not any(held[:20]) and held[-1] and ends.count == 3
+    # a line beside the robot clears the count
+    assert not _ride(ends, [(3.2, (_line_ahead(-0.7, 0.4),))])[0] and ends.count == 0
+
+
+def test_lines_far_ahead_or_driving_across_them_or_a_turn_prove_nothing() -> None:
+    # lines starting farther ahead than the stretch: not yet reached
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    assert not any(_ride(ends, [(0.1 * k, (_line_ahead(2.0 - 0.1 * k, 2.9),)) for k in range(10)]))
+    # driving along the headland, across the lines: the robot never reaches them
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    assert not any(_ride(ends, [(0.2 * k, (_line_ahead(0.3, 1.2),)) for k in range(20)], direction=math.pi / 2))
+    # a turn restarts the stretch
+    ends = EndsWithRobot(stretch=1.0, stretches=1)
+    assert not ends.update(0.0, 0.0, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 0.0, True))
+    assert not ends.update(1.5, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 1.0, True))
+    assert ends.update(2.6, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 2.0, True))
