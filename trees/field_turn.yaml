@@ -7,8 +7,7 @@
 #   START      a new turn (the frame is made from the row fit): on, unless
 #              field/aisles says the field is done
 #   PIVOT_OUT  turn on the spot to face along the headland (creeping on when
-#              something beside blocks the pivot and there is room ahead),
-#              closed loop on the scan; slid from its place: stand and call
+#              something beside blocks the pivot and there is room ahead)
 #   CROSS      drive along the headland lane to the next aisle's middle,
 #              passing an obstacle where the headland has room; no next
 #              aisle where one would be seen, the robot moving along the
@@ -46,17 +45,8 @@ tree:
                   - goto: END
               - goto: PIVOT_OUT
         PIVOT_OUT:
-          selector: Pivot out or call
-          children:
-            - sequence: Pivot out
-              children:
-                - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
-                - goto: CROSS
-            # slid from its place (a slope): stand and call; answered, it pivots afresh from there
-            - sequence: Pivot out slid
-              children:
-                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-                - {leaf: CallForHelp, reason: "the pivot slid: it could not turn and hold its place in the headland"}
+          - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
+          - goto: CROSS
         CROSS:
           selector: Along the headland
           children:
@@ -96,16 +86,8 @@ tree:
                     - {leaf: Success, name: Some or later}
                 - goto: PIVOT_IN
         PIVOT_IN:
-          selector: Pivot in or call
-          children:
-            - sequence: Pivot in
-              children:
-                - {leaf: PivotTo, name: Face the next aisle, to: into}
-                - goto: ENTER
-            - sequence: Pivot in slid
-              children:
-                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
-                - {leaf: CallForHelp, reason: "the pivot slid: it could not turn and hold its place in the headland"}
+          - {leaf: PivotTo, name: Face the next aisle, to: into}
+          - goto: ENTER
         ENTER:
           - leaf: EnterAisle
           - goto: DONE
