@@ -112,12 +112,14 @@ def test_between_two_lines_the_robot_is_on_the_field_past_the_bed_ends_known() -
     # end the localiser made a landmark of in the first aisle (issue 20, seed 3 of the real fields).
     ext = FieldExtent()
     lattice = Lattice(0.85, 1.7, -0.6, 32.0)
-    for x in (30.0, 32.0, 34.0, 35.0):  # aisle 2, its far end at 35.2
-        ext.see(Pose(x, -3.4, 0.0), _aisle(near=-2.0, far=0.2 if x == 35.0 else 1.5))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.0)
+    for x in (30.0, 32.0, 34.0, 35.0):  # aisle 2, its far end at 35.2 (seen up to 1.5 m ahead)
+        ext.see(Pose(x, -3.4, 0.0), _aisle(near=-2.0, far=min(1.5, 35.2 - x)))
+    assert ext.in_hi == pytest.approx(35.0)  # where it stood between the lines
+    # The lines beside it (the class docstring's other rule) reach the far end itself, 0.2 m on.
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.2)
     assert ext.beyond(Pose(35.0, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-    assert ext.beyond(Pose(36.4, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
-    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
+    assert ext.beyond(Pose(36.8, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
 
 
 def test_lines_on_one_side_only_or_ending_ahead_are_not_between_lines() -> None:
