@@ -32,12 +32,13 @@ import numpy as np
 from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, RUNNING, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.io import Clock
-from rowpilot.core.values import Goals
+from rowpilot.core.values import Goals, Help
 from rowpilot.estimation.headland import (
     MAX_AISLE, MIN_AISLE, HeadlandFrame, HeadlandMap, HeadlandPose, beyond_bed_ends, next_line_in_sight, plan_lane,
     view_blocked,
 )
 from rowpilot.estimation.localiser import Lattice
+from rowpilot.estimation.pivot import PivotControl
 from rowpilot.estimation.plantlines import AisleFit, PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import HEADING_GAIN, LATERAL_GAIN, MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate, steer_rate
@@ -146,57 +147,102 @@ class TrackHeadland(Leaf):
 
 
 class PivotTo(Leaf):
-    """Turn on the spot to a heading of the headland frame: along the headland, or into the next aisle.
+    """Turn on the spot to a heading of the headland frame, closed loop on the scan: along the headland, or into the next aisle.
 
     ``to: along`` faces along the bed ends towards the next aisle (PIVOT_OUT),
-    ``to: into`` faces into the aisles, the way back (PIVOT_IN). When
+    ``to: into`` faces into the aisles, the way back (PIVOT_IN). The control
+    is :class:`~rowpilot.estimation.pivot.PivotControl`'s, on the headland
+    frame's pose (corrected by every scan's plant lines): the turn rate grows
+    while the scans show the heading stalled, the drift from where the pivot
+    began is driven back along the heading, and the pivot is done only once a
+    scan made after the heading came within ``tolerance`` confirms it. When
     ObstacleStop holds the pivot (``blocked``) and there is room ahead
     (``ahead``), it creeps on at ``creep`` (the row ended early beside a
-    crate; 0: it waits).
+    crate; 0: it waits); the place it holds is then where the creep ended.
 
-    Reads: ``pose``, ``map``, ``blocked``, ``ahead``. Writes: ``goals``.
-    Returns: RUNNING while turning, SUCCESS (goals 0) once within ``tolerance``.
+    A pivot that slides more than ``slide`` m from its place (a slope, the
+    ground giving way) stops: FAILURE, and the tree calls for help. It stays
+    failed for this turn (``map.started``) until a call for help ends
+    (``help`` cleared: answered, the robot put back), then pivots afresh from
+    where the robot is.
+
+    Reads: ``pose``, ``map``, ``lines`` (the time of the scan the pose was
+    corrected by), ``blocked``, ``ahead``, ``help``, the clock bound as
+    ``clock``. Writes: ``goals``. Returns: RUNNING while turning, SUCCESS
+    (goals 0) once faced, FAILURE (goals 0) once slid.
 
     Args:
         to: along (the headland) or into (the next aisle).
         tolerance: degrees; the pivot is done within it.
-        fastest: rad/s, the fastest pivot asked.
+        fastest: rad/s, the fastest pivot asked (before a stall's boost).
         slowest: rad/s, the slowest (below it one tread stays in the controller's deadband).
         creep: the forward goal to creep on at while a blocked pivot has room ahead (0: wait).
         room: m clear ahead that creeping on needs.
+        slide: m the robot may drift from where the pivot began before it stops and fails.
     """
 
-    INPUT_PORTS = {"pose": _POSE, "map": _MAP, "blocked": _BLOCKED, "ahead": _AHEAD}
+    INPUT_PORTS = {"pose": _POSE, "map": _MAP, "blocked": _BLOCKED, "ahead": _AHEAD,
+                   "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
+                   "help": PortInformation(Help, description="the call for help standing, or None")}
     OUTPUT_PORTS = {"goals": _GOALS}
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "blocked": keys.OBSTACLE_BLOCKED,
-              "ahead": keys.OBSTACLE_AHEAD, "goals": keys.GOALS}
+              "ahead": keys.OBSTACLE_AHEAD, "lines": keys.ROW_LINES, "help": keys.HELP, "goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, to: Literal["along", "into"] = "along", tolerance: float = 1.72,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, creep: float = 0.0, room: float = 0.45,
-                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 slide: float = 0.3, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or f"Pivot {to}")
-        if not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1:
-            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1")
+        if not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0:
+            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1, slide > 0")
         self.quarter = 1.0 if to == "along" else 2.0  # quarter turns from +s, towards the turn side
-        self.tolerance = math.radians(tolerance)
-        self.fastest, self.slowest, self.creep, self.room = fastest, slowest, creep, room
-        self.robot = robot
+        self.creep, self.room = creep, room
+        self.control = PivotControl(robot, math.radians(tolerance), fastest, slowest, slide=slide)
+        self.clock: Clock | None = None
+        self._turn: float | None = None  # map.started of the pivot under way (None: none)
+        self._slid = False
+        self._calling = False
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = self.bound_clock(kwargs)
 
     def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
         bb = self.bb
-        pose, side = bb.pose, bb.map.side
-        err = side * self.quarter * math.pi / 2 - pose.psi
-        if abs(err) <= self.tolerance:
+        now, pose, turn = self.clock(), bb.pose, bb.map
+        calling = self.read("help", None) is not None
+        answered, self._calling = self._calling and not calling, calling
+        if turn.started != self._turn or answered:
+            self._turn, self._slid = turn.started, False
+            self.control.start(pose, now)
+        if self._slid:
+            bb.goals = _STOP
+            self.feedback_message = "slid: waiting for the call to be answered"
+            return FAILURE
+        heading = turn.side * self.quarter * math.pi / 2
+        if (self.creep and self.read("blocked", False) and self.read("ahead", math.inf) > self.room
+                and abs(math.remainder(heading - pose.psi, math.tau)) > self.control.tolerance):
+            # The pivot would touch something (plants missing to the bed end made the row end early,
+            # a crate beside): creep on until there is room to turn; the place to hold is then here.
+            self.control.anchor = (pose.s, pose.c)
+            bb.goals = Goals(0.0, self.creep)
+            self.feedback_message = "blocked: creeping on"
+            return RUNNING
+        found = self.read("lines", None)
+        scan = found.time if found is not None and found.found else None
+        step = self.control.step(pose, heading, now, scan)
+        if step.state == "slid":
+            self._slid = True
+            bb.goals = _STOP
+            self.feedback_message = f"slid {step.drift:.2f} m from where the pivot began"
+            return FAILURE
+        if step.state == "faced":
+            self._turn = None  # done: a pivot asked again starts afresh
             bb.goals = _STOP
             self.feedback_message = "faced"
             return SUCCESS
-        goals = Goals(self.robot.turning_for(pivot_rate(err, self.fastest, self.slowest)), 0.0)
-        if self.creep and self.read("blocked", False) and self.read("ahead", math.inf) > self.room:
-            # The pivot would touch something (plants missing to the bed end made the row end early,
-            # a crate beside): creep on until there is room to turn.
-            goals = Goals(0.0, self.creep)
-        bb.goals = goals
-        self.feedback_message = f"{math.degrees(err):+.0f} deg to turn"
+        bb.goals = step.goals
+        self.feedback_message = (f"{math.degrees(step.error):+.0f} deg to turn, {step.state}, drift {step.drift:.2f} m"
+                                 + (f", boost {step.boost:.2f}" if step.boost > 1 else ""))
         return RUNNING
 
 

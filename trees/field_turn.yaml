@@ -7,7 +7,8 @@
 #   START      a new turn (the frame is made from the row fit): on, unless
 #              field/aisles says the field is done
 #   PIVOT_OUT  turn on the spot to face along the headland (creeping on when
-#              something beside blocks the pivot and there is room ahead)
+#              something beside blocks the pivot and there is room ahead),
+#              closed loop on the scan; slid from its place: stand and call
 #   CROSS      drive along the headland lane to the next aisle's middle,
 #              passing an obstacle where the headland has room; no next
 #              aisle where one would be seen, the robot moving along the
@@ -45,8 +46,17 @@ tree:
                   - goto: END
               - goto: PIVOT_OUT
         PIVOT_OUT:
-          - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
-          - goto: CROSS
+          selector: Pivot out or call
+          children:
+            - sequence: Pivot out
+              children:
+                - {leaf: PivotTo, name: Face along the headland, to: along, creep: 0.5}
+                - goto: CROSS
+            # slid from its place (a slope): stand and call; answered, it pivots afresh from there
+            - sequence: Pivot out slid
+              children:
+                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                - {leaf: CallForHelp, reason: "the pivot slid: it could not turn and hold its place in the headland"}
         CROSS:
           selector: Along the headland
           children:
@@ -86,8 +96,16 @@ tree:
                     - {leaf: Success, name: Some or later}
                 - goto: PIVOT_IN
         PIVOT_IN:
-          - {leaf: PivotTo, name: Face the next aisle, to: into}
-          - goto: ENTER
+          selector: Pivot in or call
+          children:
+            - sequence: Pivot in
+              children:
+                - {leaf: PivotTo, name: Face the next aisle, to: into}
+                - goto: ENTER
+            - sequence: Pivot in slid
+              children:
+                - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                - {leaf: CallForHelp, reason: "the pivot slid: it could not turn and hold its place in the headland"}
         ENTER:
           - leaf: EnterAisle
           - goto: DONE

@@ -13,9 +13,9 @@ import pytest
 from rowpilot.core import keys
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.behaviours.turning import DriveLane, EnterAisle, LastAisle, PassObstacle, PivotTo
-from rowpilot.core.values import Goals
+from rowpilot.core.values import Goals, Help
 from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
-from rowpilot.estimation.plantlines import aisle, find_lines
+from rowpilot.estimation.plantlines import Line, PlantLines, aisle, find_lines
 from rowpilot.trees import TREES_DIR, load_tree
 
 from tests.support.field_points import field_lines, segment_points
@@ -155,17 +155,51 @@ def turn_map(target: float | None = -1.7, side: int = -1, started: float = 0.0) 
     return HeadlandMap(side, 0.9, (-2.15, -1.25, -0.45, 0.45), target, True, -2.15, started)
 
 
-def test_a_pivot_faces_along_the_headland_and_creeps_on_when_blocked_with_room() -> None:
+def _scan(t: float) -> PlantLines:
+    """A scan's lines, found at clock time ``t`` (what the pivot reads of them is the time)."""
+    return PlantLines(0.0, (Line(0.45, 40, -2.0, 0.0),), t, True)
+
+
+def test_a_pivot_faces_along_the_headland_once_a_scan_confirms_it_and_creeps_on_when_blocked_with_room() -> None:
+    clock = Clock()
     bb = {keys.TURN_POSE: HeadlandPose(0.5, 0.0, 0.0), keys.TURN_MAP: turn_map(), keys.OBSTACLE_BLOCKED: False,
-          keys.OBSTACLE_AHEAD: math.inf}
-    h = LeafHarness(PivotTo(to="along", creep=0.5), bb)
+          keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+    h = LeafHarness(PivotTo(to="along", creep=0.5), bb, bindings={"clock": clock})
     assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0 and h.get(keys.GOALS).forward == 0.0  # right
     h.set_key(keys.OBSTACLE_BLOCKED, True)
     assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5)
-    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, 0.0, -math.pi / 2 + 0.01))
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.8, 0.0, -0.5))  # crept 0.3 m on: its place now
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5)
+    h.set_key(keys.OBSTACLE_BLOCKED, False)
+    clock.t = 3.0
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.8, 0.0, -math.pi / 2 + 0.01))
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.0)  # faced by dead reckoning
+    clock.t = 3.4
+    h.set_key(keys.ROW_LINES, _scan(3.3))  # a scan made after it stood confirms it
     assert h.tick() == Status.SUCCESS and h.get(keys.GOALS) == Goals(0.0, 0.0)
-    into = LeafHarness(PivotTo(to="into"), {**bb, keys.TURN_POSE: HeadlandPose(0.5, -1.7, -math.pi / 2)})
+    into = LeafHarness(PivotTo(to="into"), {**bb, keys.TURN_POSE: HeadlandPose(0.5, -1.7, -math.pi / 2)},
+                       bindings={"clock": clock})
     assert into.tick() == Status.RUNNING and into.get(keys.GOALS).turning < 0  # on to -pi: right again
+
+
+def test_a_pivot_that_slides_from_its_place_fails_until_the_call_is_answered() -> None:
+    clock = Clock()
+    bb = {keys.TURN_POSE: HeadlandPose(0.5, 0.0, 0.0), keys.TURN_MAP: turn_map(), keys.OBSTACLE_BLOCKED: False,
+          keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+    h = LeafHarness(PivotTo(to="along", slide=0.3), bb, bindings={"clock": clock})
+    assert h.tick() == Status.RUNNING
+    clock.t = 2.0
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -0.2, -0.7))  # sliding downhill (-c), facing half down it
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).forward < 0  # backing up the slope
+    clock.t = 4.0
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -0.35, -0.9))
+    assert h.tick() == Status.FAILURE and h.get(keys.GOALS) == Goals(0.0, 0.0)
+    assert "slid 0.35 m" in h.leaf.feedback_message
+    h.set_key(keys.HELP, Help("the pivot slid", 0.0, 0.0, 0, 4.0))  # the tree's call
+    clock.t = 10.0
+    assert h.tick() == Status.FAILURE  # stays failed while the call stands
+    h.set_key(keys.HELP, None)  # answered: the robot put back, it pivots afresh from where it is
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0
 
 
 def test_the_lane_is_driven_to_the_next_aisle_s_middle() -> None:

@@ -1,0 +1,144 @@
+"""A pivot on the spot, closed loop on what the scan measures: the heading, the progress and the slide.
+
+A skid-steer tank pivoting does not turn at the rate its commands say (the
+treads scrub: in the MuJoCo world it turns at 0.39 of it), and on a slope it
+slides downhill while it pivots (a skidding tread has no sideways grip left).
+Dead reckoning alone says the pivot is done when it is not, and never sees
+the slide. The pose this control reads is the headland frame's
+(``estimation/headland.py``): predicted by the goals, corrected at every scan
+by the plant lines (their direction is the heading, their offsets and ends
+the position). So the control:
+
+- **turns** at ``pivot_rate`` of the heading error, times a ``boost`` that
+  grows while the scans show the heading getting on at less than half the
+  rate asked (a stall: gravity, a wheel stuck), up to the full turning goal;
+- **holds its place**: once the drift from where the pivot began passes
+  ``deadband`` m, it stops turning and drives the drift along its heading
+  back, straight (a tank moves only along its heading; a skidding tread has
+  no grip to spare, a rolling one has), until under half the deadband is
+  left along the heading, then turns on (a slide across the heading comes
+  into reach as the heading turns). Within the deadband a scan's small
+  corrections do not make the robot shuffle;
+- **is done** only when a scan taken after the heading came within
+  ``tolerance``, the robot standing, confirms it (else it turns on);
+- **has slid** when the drift passes ``slide`` m, or when turning and
+  holding its place have got the heading no ``gain`` nearer in ``patience``
+  s (each burst of turning slides it, and driving back undoes the turn):
+  the caller stops and says so (the tree calls for help) rather than carry
+  the turn on from a place it did not choose, or shuffle for ever.
+
+Nothing here is a constant of a field or a world: the bounds are the
+caller's (a leaf's parameters), the rates the robot model's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from rowpilot.core.values import Goals
+from rowpilot.estimation.headland import HeadlandPose
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+from rowpilot.estimation.steering import MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate
+
+__all__ = ["PivotStep", "PivotControl"]
+
+
+class PivotStep(NamedTuple):
+    """One tick of a pivot: the goals to ask, and where it stands."""
+
+    goals: Goals
+    state: str  # "turning", "holding" (driving back to its place), "settling" (within tolerance, waiting
+    # for a scan to confirm), "faced", "slid"
+    error: float  # rad still to turn
+    drift: float  # m from where the pivot began
+    boost: float  # the turning goal's multiplier (1: as the model says)
+
+
+class PivotControl:
+    """The pivot's control, from ``start`` to ``faced`` or ``slid`` (the module docstring)."""
+
+    def __init__(self, robot: RobotModel = DEFAULT_ROBOT, tolerance: float = math.radians(1.72),
+                 fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, slide: float = 0.3,
+                 deadband: float = 0.05, max_hold: float = 0.5, stall: float = 2.0,
+                 patience: float = 20.0, gain: float = math.radians(5.0)) -> None:
+        if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband < 0:
+            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 <= deadband < slide")
+        if not 0 < max_hold <= 1 or stall <= 0 or patience <= 0 or gain <= 0:
+            raise ValueError("need max_hold in (0, 1], stall > 0, patience > 0, gain > 0")
+        self.patience, self.gain = patience, gain
+        self.robot = robot
+        self.tolerance, self.fastest, self.slowest = tolerance, fastest, slowest
+        self.slide, self.deadband, self.max_hold, self.stall = slide, deadband, max_hold, stall
+        self.start(HeadlandPose(0.0, 0.0, 0.0), 0.0)
+
+    def start(self, pose: HeadlandPose, now: float) -> None:
+        """A new pivot from ``pose`` (its place is held) at clock time ``now``."""
+        self.anchor = (pose.s, pose.c)
+        self.boost = 1.0
+        self._settled_at: float | None = None  # clock time the heading came within tolerance
+        self._mark: tuple[float, float] | None = None  # (clock time, |error|) at the scan the progress is counted from
+        self._asked = 0.0  # rad the turning goals asked since the mark (the model's rate)
+        self._last: float | None = None
+        self._scan: float | None = None  # the last scan counted
+        self._rate = 0.0
+        self._holding = False  # driving back to the place (the module docstring)
+        self._best: tuple[float, float] | None = None  # (|error|, clock time) of the last gain of ``gain``
+
+    def step(self, pose: HeadlandPose, heading: float, now: float, scan: float | None) -> PivotStep:
+        """The goals for this tick: turn to ``heading`` (frame rad); ``scan`` the clock time of the
+        last scan the pose was corrected by (None: none yet)."""
+        if self._last is not None:
+            self._asked += abs(self._rate) * max(0.0, now - self._last)
+        self._last = now
+        err = math.remainder(heading - pose.psi, math.tau)
+        ds, dc = pose.s - self.anchor[0], pose.c - self.anchor[1]
+        drift = math.hypot(ds, dc)
+        if self._best is None or abs(err) <= self._best[0] - self.gain:
+            self._best = (abs(err), now)
+        if drift > self.slide or (abs(err) > self.tolerance and now - self._best[1] > self.patience):
+            self._rate = 0.0
+            return PivotStep(Goals(0.0, 0.0), "slid", err, drift, self.boost)
+        along = ds * math.cos(pose.psi) + dc * math.sin(pose.psi)  # m ahead of where the pivot began
+        if drift > self.deadband and abs(along) > 0.5 * self.deadband:
+            self._holding = True
+        elif abs(along) <= 0.5 * self.deadband:
+            self._holding = False
+        if self._holding:
+            # Back to the place, straight: no turning (its skid would leave the treads no grip).
+            self._rate, self._settled_at, self._mark = 0.0, None, None
+            return PivotStep(Goals(0.0, self._hold(along)), "holding", err, drift, self.boost)
+        if abs(err) <= self.tolerance:
+            self._rate = 0.0
+            if self._settled_at is None:
+                self._settled_at = now
+            if scan is not None and scan > self._settled_at:
+                return PivotStep(Goals(0.0, 0.0), "faced", err, drift, self.boost)
+            return PivotStep(Goals(0.0, 0.0), "settling", err, drift, self.boost)
+        self._settled_at = None
+        self._progress(abs(err), now, scan)
+        rate = pivot_rate(err, self.fastest, self.slowest) * self.boost
+        turning = self.robot.turning_for(rate)
+        self._rate = self.robot.motion(Goals(turning, 0.0))[1]
+        return PivotStep(Goals(turning, 0.0), "turning", err, drift, self.boost)
+
+    def _hold(self, along: float) -> float:
+        """The forward goal that drives ``along`` m (ahead of the place) back: ``max_hold``, not a
+        share of the drift (a small goal would fall in the motor controller's deadband)."""
+        return -math.copysign(self.max_hold, along)
+
+    def _progress(self, error: float, now: float, scan: float | None) -> None:
+        """Grow the boost when the scans show less than half the turn asked since ``stall`` s ago."""
+        if scan is None or scan == self._scan:
+            return  # between scans the pose is dead reckoning: only a scan measures progress
+        self._scan = scan
+        if self._mark is None:
+            self._mark, self._asked = (now, error), 0.0
+            return
+        since, was = self._mark
+        if now - since < self.stall:
+            return
+        if was - error < 0.5 * self._asked:
+            limit = self.robot.rate_per_turning / max(self.fastest, 1e-9)  # the full turning goal at the fastest rate
+            self.boost = min(limit, self.boost * 1.5)
+        self._mark, self._asked = (now, error), 0.0
