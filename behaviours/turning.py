@@ -154,8 +154,10 @@ class PivotTo(Leaf):
     is :class:`~rowpilot.estimation.pivot.PivotControl`'s, on the headland
     frame's pose (corrected by every scan's plant lines): the turn rate grows
     while the scans show the heading stalled, the drift from where the pivot
-    began is driven back along the heading, and the pivot is done only once a
-    scan made after the heading came within ``tolerance`` confirms it. When
+    began (each scan's points laid on the pivot's first scan's, a drift
+    counted once consecutive scans and the odometry agree on it) is driven
+    back along the heading, and the pivot is done only once a scan made after
+    the heading came within ``tolerance`` confirms it. When
     ObstacleStop holds the pivot (``blocked``) and there is room ahead
     (``ahead``), it creeps on at ``creep`` (the row ended early beside a
     crate; 0: it waits); the place it holds is then where the creep ended.
@@ -167,7 +169,8 @@ class PivotTo(Leaf):
     where the robot is.
 
     Reads: ``pose``, ``map``, ``lines`` (the time of the scan the pose was
-    corrected by), ``blocked``, ``ahead``, ``help``, the clock bound as
+    corrected by), ``points`` and ``time`` (the scan the drift is measured
+    on), ``blocked``, ``ahead``, ``help``, the clock bound as
     ``clock``. Writes: ``goals``. Returns: RUNNING while turning, SUCCESS
     (goals 0) once faced, FAILURE (goals 0) once slid.
 
@@ -183,10 +186,13 @@ class PivotTo(Leaf):
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP, "blocked": _BLOCKED, "ahead": _AHEAD,
                    "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
+                   "points": PortInformation(np.ndarray, description="the scan points, robot frame, m"),
+                   "time": PortInformation(float, description="clock time of the points, s"),
                    "help": PortInformation(Help, description="the call for help standing, or None")}
     OUTPUT_PORTS = {"goals": _GOALS}
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "blocked": keys.OBSTACLE_BLOCKED,
-              "ahead": keys.OBSTACLE_AHEAD, "lines": keys.ROW_LINES, "help": keys.HELP, "goals": keys.GOALS}
+              "ahead": keys.OBSTACLE_AHEAD, "lines": keys.ROW_LINES, "points": keys.SCAN_POINTS,
+              "time": keys.SCAN_TIME, "help": keys.HELP, "goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, to: Literal["along", "into"] = "along", tolerance: float = 1.72,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, creep: float = 0.0, room: float = 0.45,
@@ -201,6 +207,7 @@ class PivotTo(Leaf):
         self._turn: float | None = None  # map.started of the pivot under way (None: none)
         self._slid = False
         self._calling = False
+        self._points_at: float | None = None  # clock time of the last scan observed
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = self.bound_clock(kwargs)
@@ -223,10 +230,16 @@ class PivotTo(Leaf):
                 and abs(math.remainder(heading - pose.psi, math.tau)) > self.control.tolerance):
             # The pivot would touch something (plants missing to the bed end made the row end early,
             # a crate beside): creep on until there is room to turn; the place to hold is then here.
-            self.control.anchor = (pose.s, pose.c)
+            self.control.hold_here()
             bb.goals = Goals(0.0, self.creep)
             self.feedback_message = "blocked: creeping on"
             return RUNNING
+        at = self.read("time", None)
+        if at is not None and at != self._points_at:
+            self._points_at = at
+            points = self.read("points", None)
+            if points is not None:
+                self.control.observe(points, pose.psi)
         found = self.read("lines", None)
         scan = found.time if found is not None and found.found else None
         step = self.control.step(pose, heading, now, scan)

@@ -12,7 +12,16 @@ the position). So the control:
 - **turns** at ``pivot_rate`` of the heading error, times a ``boost`` that
   grows while the scans show the heading getting on at less than half the
   rate asked (a stall: gravity, a wheel stuck), up to the full turning goal;
-- **holds its place**: once the drift from where the pivot began passes
+- **holds its place**: the drift from where the pivot began is measured by
+  laying each scan's points on the pivot's first scan
+  (``estimation/scanmatch.py``), not read off the headland frame's pose: that
+  pose moves with every re-fit of the plant lines (sparse single plants'
+  line ends and offsets wander a few cm a scan while the robot stands), the
+  points only with the robot. A measurement is carried to the present by the
+  motion the goals asked since (the odometry), and the drift is the median
+  of the last ``window`` so carried; it counts only once ``agree`` of them
+  lie within half the deadband of it (consecutive scans and the odometry
+  agree: one scan's jump never moves the robot). Once that drift passes
   ``deadband`` m, it stops turning and drives the drift along its heading
   back, straight (a tank moves only along its heading; a skidding tread has
   no grip to spare, a rolling one has), until under half the deadband is
@@ -21,7 +30,7 @@ the position). So the control:
   corrections do not make the robot shuffle;
 - **is done** only when a scan taken after the heading came within
   ``tolerance``, the robot standing, confirms it (else it turns on);
-- **has slid** when the drift passes ``slide`` m, or when turning and
+- **has slid** when the (agreed) drift passes ``slide`` m, or when turning and
   holding its place have got the heading no ``gain`` nearer in ``patience``
   s (each burst of turning slides it, and driving back undoes the turn):
   the caller stops and says so (the tree calls for help) rather than carry
@@ -36,9 +45,13 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import HeadlandPose
+from rowpilot.estimation.plantlines import median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
+from rowpilot.estimation.scanmatch import Match, match_scans, subsample
 from rowpilot.estimation.steering import MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate
 
 __all__ = ["PivotStep", "PivotControl"]
@@ -51,25 +64,32 @@ class PivotStep(NamedTuple):
     state: str  # "turning", "holding" (driving back to its place), "settling" (within tolerance, waiting
     # for a scan to confirm), "faced", "slid"
     error: float  # rad still to turn
-    drift: float  # m from where the pivot began
+    drift: float  # m from where the pivot began, as the scans measure it (0 until they agree)
     boost: float  # the turning goal's multiplier (1: as the model says)
 
 
 class PivotControl:
-    """The pivot's control, from ``start`` to ``faced`` or ``slid`` (the module docstring)."""
+    """The pivot's control, from ``start`` to ``faced`` or ``slid`` (the module docstring).
+
+    ``observe`` each new scan's points (the drift's measurement), ``step``
+    every tick (the goals).
+    """
 
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, tolerance: float = math.radians(1.72),
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, slide: float = 0.3,
                  deadband: float = 0.05, max_hold: float = 0.5, stall: float = 2.0,
-                 patience: float = 20.0, gain: float = math.radians(5.0)) -> None:
-        if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband < 0:
-            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 <= deadband < slide")
+                 patience: float = 20.0, gain: float = math.radians(5.0), window: int = 5, agree: int = 3) -> None:
+        if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband <= 0:
+            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 < deadband < slide")
         if not 0 < max_hold <= 1 or stall <= 0 or patience <= 0 or gain <= 0:
             raise ValueError("need max_hold in (0, 1], stall > 0, patience > 0, gain > 0")
+        if not 1 <= agree <= window:
+            raise ValueError("need 1 <= agree <= window")
         self.patience, self.gain = patience, gain
         self.robot = robot
         self.tolerance, self.fastest, self.slowest = tolerance, fastest, slowest
         self.slide, self.deadband, self.max_hold, self.stall = slide, deadband, max_hold, stall
+        self.window, self.agree = window, agree
         self.start(HeadlandPose(0.0, 0.0, 0.0), 0.0)
 
     def start(self, pose: HeadlandPose, now: float) -> None:
@@ -82,17 +102,63 @@ class PivotControl:
         self._last: float | None = None
         self._scan: float | None = None  # the last scan counted
         self._rate = 0.0
+        self._speed = 0.0  # m/s the last goals asked (the odometry)
         self._holding = False  # driving back to the place (the module docstring)
         self._best: tuple[float, float] | None = None  # (|error|, clock time) of the last gain of ``gain``
+        self.hold_here()
+
+    def hold_here(self) -> None:
+        """The place to hold is where the robot is now (a new pivot, or a creep past something ended)."""
+        self._reference: tuple[np.ndarray, float] | None = None  # the first scan's points, and its heading psi
+        self._odo = (0.0, 0.0)  # m the goals asked moved the robot since the reference scan (s, c)
+        self._seen: list[tuple[float, float, float, float]] = []  # the last measurements: (ds, dc) and the odometry then
+        self._holding = False
+
+    def observe(self, points: np.ndarray, psi: float) -> Match | None:
+        """Measure the drift from a new scan's ``points`` ((2, n), robot frame) at heading ``psi`` (the
+        pose's): the first scan of the pivot is the reference; None when this one does not match it."""
+        if self._reference is None:
+            if points.shape[1] >= 10:
+                self._reference, self._odo, self._seen = (subsample(points, 300), psi), (0.0, 0.0), []
+            return None
+        ref, psi0 = self._reference
+        ds, dc = self._carried(self._seen[-1]) if self._seen else self._odo
+        c0, s0 = math.cos(psi0), math.sin(psi0)
+        guess = (c0 * ds + s0 * dc, -s0 * ds + c0 * dc, psi - psi0)  # the drift in the reference scan's robot frame
+        match = match_scans(ref, points, guess)
+        if match is None:
+            return None
+        ds, dc = c0 * match.dx - s0 * match.dy, s0 * match.dx + c0 * match.dy
+        self._seen = (self._seen + [(ds, dc, *self._odo)])[-self.window:]
+        return match
+
+    def _carried(self, seen: tuple[float, float, float, float]) -> tuple[float, float]:
+        """A measurement carried to now by the odometry since it."""
+        ds, dc, os_, oc = seen
+        return ds + self._odo[0] - os_, dc + self._odo[1] - oc
+
+    def drift(self) -> tuple[float, float] | None:
+        """The drift (ds, dc) m the last scans agree on, carried to now; None until ``agree`` of them do."""
+        if len(self._seen) < self.agree:
+            return None
+        now = [self._carried(m) for m in self._seen]
+        mid = (median([d[0] for d in now]), median([d[1] for d in now]))
+        near = sum(math.hypot(d[0] - mid[0], d[1] - mid[1]) <= 0.5 * self.deadband for d in now)
+        return mid if near >= self.agree else None
 
     def step(self, pose: HeadlandPose, heading: float, now: float, scan: float | None) -> PivotStep:
         """The goals for this tick: turn to ``heading`` (frame rad); ``scan`` the clock time of the
         last scan the pose was corrected by (None: none yet)."""
         if self._last is not None:
-            self._asked += abs(self._rate) * max(0.0, now - self._last)
+            dt = max(0.0, now - self._last)
+            self._asked += abs(self._rate) * dt
+            self._odo = (self._odo[0] + self._speed * dt * math.cos(pose.psi),
+                         self._odo[1] + self._speed * dt * math.sin(pose.psi))
         self._last = now
+        self._speed = 0.0
         err = math.remainder(heading - pose.psi, math.tau)
-        ds, dc = pose.s - self.anchor[0], pose.c - self.anchor[1]
+        measured = self.drift()
+        ds, dc = measured if measured is not None else (0.0, 0.0)
         drift = math.hypot(ds, dc)
         if self._best is None or abs(err) <= self._best[0] - self.gain:
             self._best = (abs(err), now)
@@ -107,7 +173,9 @@ class PivotControl:
         if self._holding:
             # Back to the place, straight: no turning (its skid would leave the treads no grip).
             self._rate, self._settled_at, self._mark = 0.0, None, None
-            return PivotStep(Goals(0.0, self._hold(along)), "holding", err, drift, self.boost)
+            goals = Goals(0.0, self._hold(along))
+            self._speed = self.robot.motion(goals)[0]
+            return PivotStep(goals, "holding", err, drift, self.boost)
         if abs(err) <= self.tolerance:
             self._rate = 0.0
             if self._settled_at is None:
