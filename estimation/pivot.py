@@ -119,7 +119,7 @@ class PivotControl:
         pose's): the first scan of the pivot is the reference; None when this one does not match it."""
         if self._reference is None:
             if points.shape[1] >= 10:
-                self._reference, self._odo, self._seen = (subsample(points, 300), psi), (0.0, 0.0), []
+                self._reference, self._odo, self._seen = (subsample(points, 1200), psi), (0.0, 0.0), []
             return None
         ref, psi0 = self._reference
         ds, dc = self._carried(self._seen[-1]) if self._seen else self._odo

@@ -12,9 +12,11 @@ partner near), solve the rotation and translation of the kept pairs in
 closed form (2D Kabsch), and repeat from there.
 
 Hand-written on numpy: the nearest neighbours by brute force over at most
-``max_points`` a scan (the project has no KD-tree library; a few hundred
-points a scan make it a 0.1 M-element distance matrix), the closed form a
-few lines.
+``max_points`` of the new scan and ``max_reference`` of the reference (the
+project has no KD-tree library; that is a 0.4 M-element distance matrix an
+iteration), the closed form a few lines. The reference is kept dense so a
+point's true partner is near it: along a continuous plant line only the
+line's end tells how far the robot moved along it.
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ def _transform(points: np.ndarray, dx: float, dy: float, theta: float) -> np.nda
 
 
 def match_scans(reference: np.ndarray, points: np.ndarray, guess: tuple[float, float, float],
-                gate: float = 0.2, iterations: int = 8, max_points: int = 300) -> Match | None:
+                gate: float = 0.2, iterations: int = 20, max_points: int = 300, max_reference: int = 1200) -> Match | None:
     """The motion (``dx``, ``dy``, ``dtheta``) that lays ``points`` ((2, n), the new scan's robot frame)
     on ``reference`` ((2, m), its frame), from ``guess``; None when too few points agree.
 
@@ -62,18 +64,21 @@ def match_scans(reference: np.ndarray, points: np.ndarray, guess: tuple[float, f
     pairs kept (under 10, or under a third of the points) is no match: the
     caller has no measurement from this scan rather than a wrong one.
     """
-    ref = subsample(np.asarray(reference, dtype=float), max_points)
+    ref = subsample(np.asarray(reference, dtype=float), max_reference)  # dense: a point's partner is near
     pts = subsample(np.asarray(points, dtype=float), max_points)
     if ref.shape[1] < 10 or pts.shape[1] < 10:
         return None
     dx, dy, th = guess
     keep = np.zeros(pts.shape[1], dtype=bool)
     dist = np.zeros(pts.shape[1])
+    ref_sq = (ref ** 2).sum(axis=0)
+    rows = np.arange(pts.shape[1])
     for _ in range(iterations):
         moved = _transform(pts, dx, dy, th)
-        d2 = ((moved[:, :, None] - ref[:, None, :]) ** 2).sum(axis=0)  # (n, m)
+        # squared distances (n, m) as |a|^2 + |b|^2 - 2 a.b: one matrix product, not an (n, m, 2) array
+        d2 = (moved ** 2).sum(axis=0)[:, None] + ref_sq[None, :] - 2.0 * (moved.T @ ref)
         nearest = d2.argmin(axis=1)
-        dist = np.sqrt(d2[np.arange(pts.shape[1]), nearest])
+        dist = np.sqrt(np.maximum(d2[rows, nearest], 0.0))
         keep = (dist < gate) & (dist <= 3.0 * max(float(np.median(dist)), 0.01))
         if keep.sum() < 10:
             return None
@@ -83,8 +88,11 @@ def match_scans(reference: np.ndarray, points: np.ndarray, guess: tuple[float, f
         # the rotation that best lays a0 on b0 (2D Kabsch: the angle of the summed cross and dot products)
         th = math.atan2(float((a0[0] * b0[1] - a0[1] * b0[0]).sum()), float((a0 * b0).sum()))
         c, s = math.cos(th), math.sin(th)
+        was = (dx, dy)
         dx = float(cb[0, 0] - (c * ca[0, 0] - s * ca[1, 0]))
         dy = float(cb[1, 0] - (s * ca[0, 0] + c * ca[1, 0]))
+        if math.hypot(dx - was[0], dy - was[1]) < 1e-4:
+            break  # converged
     pairs = int(keep.sum())
     share = pairs / pts.shape[1]
     if pairs < 10 or share < 1.0 / 3.0:

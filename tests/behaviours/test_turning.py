@@ -182,19 +182,47 @@ def test_a_pivot_faces_along_the_headland_once_a_scan_confirms_it_and_creeps_on_
     assert into.tick() == Status.RUNNING and into.get(keys.GOALS).turning < 0  # on to -pi: right again
 
 
+def _points(s: float, c: float, psi: float, seed: int = 0) -> np.ndarray:
+    """What the LIDAR sees of plants 0.15 m apart from (s, c, psi) in the headland frame (the bed ends at x = 10)."""
+    return segment_points(field_lines(), 10.0 + s, c, math.degrees(psi), step=0.15, reach=4.0, noise=0.005, seed=seed)
+
+
 def test_a_pivot_that_slides_from_its_place_fails_until_the_call_is_answered() -> None:
     clock = Clock()
     bb = {keys.TURN_POSE: HeadlandPose(0.5, 0.0, 0.0), keys.TURN_MAP: turn_map(), keys.OBSTACLE_BLOCKED: False,
-          keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+          keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None,
+          keys.SCAN_POINTS: _points(0.5, 0.0, 0.0), keys.SCAN_TIME: 0.0}
     h = LeafHarness(PivotTo(to="along", slide=0.3), bb, bindings={"clock": clock})
     assert h.tick() == Status.RUNNING
-    clock.t = 2.0
-    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -0.2, -0.7))  # sliding downhill (-c), facing half down it
-    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).forward < 0  # backing up the slope
-    clock.t = 4.0
-    h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -0.35, -0.9))
-    assert h.tick() == Status.FAILURE and h.get(keys.GOALS) == Goals(0.0, 0.0)
-    assert "slid 0.35 m" in h.leaf.feedback_message
+    # The headland pose jumps 0.2 m (a re-fit of the lines): the scans show no motion, it turns on.
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.3, 0.0, -0.1))
+    for k in range(5):
+        clock.t = 0.1 * (k + 1)
+        h.set_key(keys.SCAN_POINTS, _points(0.5, 0.0, -0.1, seed=k))
+        h.set_key(keys.SCAN_TIME, clock.t)
+        assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0 and h.get(keys.GOALS).forward == 0.0
+
+    def slide_to(c: float, psi: float, t: float) -> Status:
+        """Scans, 0.1 s apart, of the robot sliding down (-c) to ``c``, turning to ``psi``; the status it ends on."""
+        status = Status.INVALID
+        for k in range(5):
+            clock.t = t + 0.1 * k
+            h.set_key(keys.TURN_POSE, HeadlandPose(0.5, c, psi))
+            h.set_key(keys.SCAN_POINTS, _points(0.5, c * (k + 1) / 5 + last[0] * (4 - k) / 5, psi, seed=k))
+            h.set_key(keys.SCAN_TIME, clock.t)
+            status = h.tick()
+            if status != Status.RUNNING:
+                break
+        last[0] = c
+        return status
+
+    last = [0.0]
+    assert slide_to(-0.06, -0.7, 2.0) == Status.RUNNING
+    assert slide_to(-0.12, -0.7, 2.5) == Status.RUNNING and h.get(keys.GOALS).forward < 0  # backing up the slope
+    for i, c in enumerate((-0.18, -0.24, -0.3)):
+        assert slide_to(c, -0.9, 3.0 + 0.5 * i) == Status.RUNNING
+    assert slide_to(-0.36, -0.9, 4.5) == Status.FAILURE and h.get(keys.GOALS) == Goals(0.0, 0.0)
+    assert h.leaf.feedback_message.startswith("slid 0.3")  # the drift the scans measured
     h.set_key(keys.HELP, Help("the pivot slid", 0.0, 0.0, 0, 4.0))  # the tree's call
     clock.t = 10.0
     assert h.tick() == Status.FAILURE  # stays failed while the call stands

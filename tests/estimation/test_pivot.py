@@ -1,14 +1,17 @@
-"""The closed-loop pivot: done only once a scan confirms it, the place held against a slide, a stall turned harder."""
+"""The closed-loop pivot: done only once a scan confirms it, the place held against a slide the scans agree on, a stall turned harder."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
+from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import HeadlandPose
 from rowpilot.estimation.pivot import PivotControl
 from rowpilot.estimation.robot import DEFAULT_ROBOT
+from tests.support.field_points import field_lines, segment_points
 
 QUARTER = math.pi / 2
 
@@ -29,32 +32,94 @@ def test_it_turns_towards_the_heading_and_is_faced_only_once_a_later_scan_confir
     assert pivot.step(HeadlandPose(0.5, 0.0, QUARTER), QUARTER, 6.3, scan=6.2).state == "faced"
 
 
-def test_a_drift_past_the_deadband_is_driven_back_straight_before_it_turns_on() -> None:
+LINES = field_lines(length=10.0)  # the bed ends at x = 10: the headland frame's s is x - 10, c is y
+
+
+def _scan(s: float, c: float, psi: float, seed: int = 0) -> np.ndarray:
+    """The points a robot at (s, c, psi) in the headland frame sees of plants 0.15 m apart, robot frame."""
+    return segment_points(LINES, 10.0 + s, c, math.degrees(psi), step=0.15, reach=4.0, noise=0.005, seed=seed)
+
+
+def _seen_at(pivot: PivotControl, s: float, c: float, psi: float, scans: int = 3) -> None:
+    for k in range(scans):
+        pivot.observe(_scan(s, c, psi, seed=k + 1), psi)
+
+
+def test_a_drift_the_scans_agree_on_is_driven_back_straight_before_it_turns_on() -> None:
     pivot = PivotControl(deadband=0.05, max_hold=0.5)
     pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
-    assert pivot.step(HeadlandPose(0.52, 0.02, 0.3), QUARTER, 0.1, None).state == "turning"  # within 5 cm
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)  # the pivot's first scan: the place it holds
+    _seen_at(pivot, 0.52, 0.02, 0.3)
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.3), QUARTER, 0.1, None).state == "turning"  # within 5 cm
     # slid 0.1 m towards -c, facing -c half way (psi -45 deg, turning right): ahead of the place, back up
-    step = pivot.step(HeadlandPose(0.5, -0.1, -math.pi / 4), -QUARTER, 0.2, None)
-    assert step.state == "holding" and step.goals == (0.0, -0.5) and step.drift == pytest.approx(0.1)
-    # still more than half the deadband ahead along the heading: on backing
-    assert pivot.step(HeadlandPose(0.5, -0.04, -math.pi / 4), -QUARTER, 0.3, None).goals == (0.0, -0.5)
-    # back within it: turns on, though 2 cm off across the heading
-    step = pivot.step(HeadlandPose(0.5, -0.02, -math.pi / 4), -QUARTER, 0.4, None)
+    _seen_at(pivot, 0.5, -0.1, -math.pi / 4)
+    step = pivot.step(HeadlandPose(0.5, 0.0, -math.pi / 4), -QUARTER, 0.2, None)
+    assert step.state == "holding" and step.goals == (0.0, -0.5) and step.drift == pytest.approx(0.1, abs=0.01)
+    # back within half the deadband along the heading: turns on, though 7 cm off across the heading
+    _seen_at(pivot, 0.45, -0.05, -math.pi / 4)
+    step = pivot.step(HeadlandPose(0.5, 0.0, -math.pi / 4), -QUARTER, 0.2, None)
     assert step.state == "turning" and step.goals.turning < 0 and step.goals.forward == 0.0
-    # facing the other way, the same slide is behind it: forward
-    assert pivot.step(HeadlandPose(0.5, -0.1, math.pi / 4), QUARTER, 0.5, None).goals == (0.0, 0.5)
-    # across the heading the slide is out of reach: it turns on
-    assert pivot.step(HeadlandPose(0.5, -0.1, 0.0), QUARTER, 0.6, None).state == "turning"
+    # facing the other way, a slide to -c is behind it: forward
+    _seen_at(pivot, 0.5, -0.1, math.pi / 4)
+    assert pivot.step(HeadlandPose(0.5, 0.0, math.pi / 4), QUARTER, 0.3, None).goals == (0.0, 0.5)
+
+
+def test_a_re_fit_of_the_lines_that_moves_the_pose_is_no_drift() -> None:
+    # nav_single_plants seed 1 (issue 21): standing, the headland pose walked 2 cm a scan as sparse
+    # lines were re-fitted; driving that back, then calling "slid". The scans show no motion.
+    pivot = PivotControl(deadband=0.05, slide=0.3)
+    pivot.start(HeadlandPose(0.57, 0.0, 0.0), 0.0)
+    t, psi = 0.0, 0.0
+    while t < 4.0:
+        psi -= 0.02
+        pose = HeadlandPose(0.57 - 0.2 * t, 0.0, psi)  # 0.8 m in 4 s by the pose
+        if round(t * 100) % 10 == 0:
+            pivot.observe(segment_points(LINES, 10.57, 0.0, math.degrees(psi), step=0.3, reach=4.0, noise=0.005,
+                                         seed=int(t * 10)), psi)
+        step = pivot.step(pose, -math.pi, t, None)
+        assert step.state == "turning" and step.drift < 0.03
+        t += 0.05
+
+
+def test_one_scan_s_jump_is_not_driven_back() -> None:
+    pivot = PivotControl(deadband=0.05)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    _seen_at(pivot, 0.5, 0.0, 0.2)
+    _seen_at(pivot, 0.5, -0.12, 0.6, scans=1)  # one scan says 12 cm
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.6), QUARTER, 0.5, None).state == "turning"
+    assert pivot.drift() == pytest.approx((0.0, 0.0), abs=0.01)
+    _seen_at(pivot, 0.5, -0.12, 0.6, scans=2)  # three of five agree: it is there
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.6), QUARTER, 0.6, None).goals == (0.0, 0.5)
+
+
+def test_the_odometry_carries_a_measurement_while_it_drives_back() -> None:
+    pivot = PivotControl(deadband=0.05, max_hold=0.5)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    _seen_at(pivot, 0.55, 0.0, 0.0)
+    _seen_at(pivot, 0.6, 0.0, 0.0)  # 10 cm ahead
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.0), QUARTER, 1.0, None).goals == (0.0, -0.5)
+    speed = DEFAULT_ROBOT.motion(Goals(0.0, 0.5))[0]
+    t = 1.0 + 0.085 / speed  # the backing goals, by the model, have driven 8.5 cm back: within half the deadband
+    assert pivot.drift() is not None
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.0), QUARTER, t, None).state == "turning"
 
 
 def test_a_slide_past_the_bound_stops_it() -> None:
     pivot = PivotControl(slide=0.3)
     pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
-    assert pivot.step(HeadlandPose(0.5, -0.29, 0.0), QUARTER, 1.0, None).state == "turning"  # across: out of reach
-    step = pivot.step(HeadlandPose(0.5, -0.31, 0.0), QUARTER, 1.1, None)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    for c in (-0.07, -0.14, -0.21, -0.28):  # sliding down the slope, scan by scan
+        _seen_at(pivot, 0.5, c, 0.0)
+    assert pivot.step(HeadlandPose(0.5, 0.0, 0.0), QUARTER, 1.0, None).state == "turning"  # across: out of reach
+    _seen_at(pivot, 0.5, -0.33, 0.0, scans=5)
+    step = pivot.step(HeadlandPose(0.5, 0.0, 0.0), QUARTER, 1.1, None)
     assert step.state == "slid" and step.goals.turning == 0.0 and step.goals.forward == 0.0
-    pivot.start(HeadlandPose(0.5, -0.31, 0.5), 2.0)  # a new pivot from there holds that place
-    assert pivot.step(HeadlandPose(0.5, -0.31, 0.5), QUARTER, 2.1, None).state == "turning"
+    pivot.start(HeadlandPose(0.5, -0.33, 0.5), 2.0)  # a new pivot from there holds that place
+    pivot.observe(_scan(0.5, -0.33, 0.5), 0.5)
+    _seen_at(pivot, 0.5, -0.33, 0.5)
+    assert pivot.step(HeadlandPose(0.5, -0.33, 0.5), QUARTER, 2.1, None).state == "turning"
 
 
 def _pivot_with(progress: float, seconds: float = 6.0) -> PivotControl:
@@ -83,6 +148,8 @@ def test_bad_bounds_are_refused() -> None:
         PivotControl(slide=0.05, deadband=0.05)
     with pytest.raises(ValueError):
         PivotControl(max_hold=1.5)
+    with pytest.raises(ValueError):
+        PivotControl(window=2, agree=3)
 
 
 def test_turning_and_holding_that_get_nowhere_for_its_patience_is_a_slide() -> None:
