@@ -51,7 +51,7 @@ from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import HeadlandPose
 from rowpilot.estimation.plantlines import median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
-from rowpilot.estimation.scanmatch import Match, match_scans, subsample
+from rowpilot.estimation.scanmatch import Match, Reference, match_scans, reference
 from rowpilot.estimation.steering import MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate
 
 __all__ = ["PivotStep", "PivotControl"]
@@ -109,7 +109,7 @@ class PivotControl:
 
     def hold_here(self) -> None:
         """The place to hold is where the robot is now (a new pivot, or a creep past something ended)."""
-        self._reference: tuple[np.ndarray, float] | None = None  # the first scan's points, and its heading psi
+        self._reference: tuple[Reference, float] | None = None  # the first scan, and its heading psi
         self._odo = (0.0, 0.0)  # m the goals asked moved the robot since the reference scan (s, c)
         self._seen: list[tuple[float, float, float, float]] = []  # the last measurements: (ds, dc) and the odometry then
         self._holding = False
@@ -119,7 +119,7 @@ class PivotControl:
         pose's): the first scan of the pivot is the reference; None when this one does not match it."""
         if self._reference is None:
             if points.shape[1] >= 10:
-                self._reference, self._odo, self._seen = (subsample(points, 1200), psi), (0.0, 0.0), []
+                self._reference, self._odo, self._seen = (reference(points), psi), (0.0, 0.0), []
             return None
         ref, psi0 = self._reference
         ds, dc = self._carried(self._seen[-1]) if self._seen else self._odo
