@@ -18,7 +18,9 @@ the position). So the control:
   pose moves with every re-fit of the plant lines (sparse single plants'
   line ends and offsets wander a few cm a scan while the robot stands), the
   points only with the robot. A measurement is carried to the present by the
-  motion the goals asked since (the odometry), and the drift is the median
+  motion the goals asked since (the odometry; along a direction the scan
+  barely sees, such as along continuous plant lines whose ends are few
+  points, ``observed``, the odometry alone), and the drift is the median
   of the last ``window`` so carried; it counts only once ``agree`` of them
   lie within half the deadband of it (consecutive scans and the odometry
   agree: one scan's jump never moves the robot). Once that drift passes
@@ -78,7 +80,8 @@ class PivotControl:
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, tolerance: float = math.radians(1.72),
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, slide: float = 0.3,
                  deadband: float = 0.05, max_hold: float = 0.5, stall: float = 2.0,
-                 patience: float = 20.0, gain: float = math.radians(5.0), window: int = 5, agree: int = 3) -> None:
+                 patience: float = 20.0, gain: float = math.radians(5.0), window: int = 5, agree: int = 3,
+                 observed: float = 0.2) -> None:
         if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband <= 0:
             raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 < deadband < slide")
         if not 0 < max_hold <= 1 or stall <= 0 or patience <= 0 or gain <= 0:
@@ -89,7 +92,7 @@ class PivotControl:
         self.robot = robot
         self.tolerance, self.fastest, self.slowest = tolerance, fastest, slowest
         self.slide, self.deadband, self.max_hold, self.stall = slide, deadband, max_hold, stall
-        self.window, self.agree = window, agree
+        self.window, self.agree, self.observed = window, agree, observed
         self.start(HeadlandPose(0.0, 0.0, 0.0), 0.0)
 
     def start(self, pose: HeadlandPose, now: float) -> None:
@@ -122,13 +125,22 @@ class PivotControl:
                 self._reference, self._odo, self._seen = (reference(points), psi), (0.0, 0.0), []
             return None
         ref, psi0 = self._reference
-        ds, dc = self._carried(self._seen[-1]) if self._seen else self._odo
+        # the guess: the drift the scans agree on, carried to now, else the odometry alone; never the last
+        # scan's alone (one scan off along the lines, where little holds a match, would hold the next there)
+        ds, dc = self.drift() or self._odo
         c0, s0 = math.cos(psi0), math.sin(psi0)
         guess = (c0 * ds + s0 * dc, -s0 * ds + c0 * dc, psi - psi0)  # the drift in the reference scan's robot frame
         match = match_scans(ref, points, guess)
         if match is None:
             return None
-        ds, dc = c0 * match.dx - s0 * match.dy, s0 * match.dx + c0 * match.dy
+        mx, my = match.dx, match.dy
+        if match.observed < self.observed:
+            # a direction the scan barely sees (along continuous plant lines: only their ends tell, and
+            # where the last ray hit an end moves with the heading): the odometry's guess stands there
+            wx, wy = match.weak
+            off = (mx - guess[0]) * wx + (my - guess[1]) * wy
+            mx, my = mx - off * wx, my - off * wy
+        ds, dc = c0 * mx - s0 * my, s0 * mx + c0 * my
         self._seen = (self._seen + [(ds, dc, *self._odo)])[-self.window:]
         return match
 

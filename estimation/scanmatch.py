@@ -48,6 +48,7 @@ class Match(NamedTuple):
     share: float  # kept pairs / points matched
     rms: float  # m, the kept pairs' RMS distance (across the reference's lines)
     observed: float  # 0..1: how well the least-seen direction of motion is measured (0: not at all)
+    weak: tuple[float, float] = (1.0, 0.0)  # that direction, a unit vector in the reference's frame
 
 
 class Reference(NamedTuple):
@@ -119,7 +120,7 @@ def match_scans(ref: Reference | np.ndarray, points: np.ndarray, guess: tuple[fl
     x = g.copy()
     keep = np.zeros(pts.shape[1], dtype=bool)
     res = np.zeros(0)
-    observed = 0.0
+    observed, weak = 0.0, (1.0, 0.0)
     for _ in range(iterations):
         turned = _rotate(pts, float(x[2]))
         moved = turned + x[:2, None]
@@ -153,11 +154,13 @@ def match_scans(ref: Reference | np.ndarray, points: np.ndarray, guess: tuple[fl
         x = x + step
         # the translation's information, the rotation marginalised out: its weaker direction, per row
         tt = info[:2, :2] - np.outer(info[:2, 2], info[2, :2]) / max(info[2, 2], 1e-12)
-        observed = float(min(1.0, np.linalg.eigvalsh(tt)[0] / max(0.5 * len(res), 1e-12)))
+        values, vectors = np.linalg.eigh(tt)
+        observed = float(min(1.0, values[0] / max(0.5 * len(res), 1e-12)))
+        weak = (float(vectors[0, 0]), float(vectors[1, 0]))
         if math.hypot(step[0], step[1]) < 1e-4 and abs(step[2]) < 1e-5:
             break  # converged
     pairs = int(keep.sum())
     share = pairs / pts.shape[1]
     if pairs < 10 or share < 1.0 / 3.0:
         return None
-    return Match(float(x[0]), float(x[1]), float(x[2]), pairs, share, float(np.sqrt(np.mean(res ** 2))), observed)
+    return Match(float(x[0]), float(x[1]), float(x[2]), pairs, share, float(np.sqrt(np.mean(res ** 2))), observed, weak)

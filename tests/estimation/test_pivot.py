@@ -163,3 +163,24 @@ def test_turning_and_holding_that_get_nowhere_for_its_patience_is_a_slide() -> N
             break
         t += 0.1
     assert state == "slid" and 20.0 < t < 23.0
+
+
+def test_along_continuous_lines_the_odometry_stands_and_across_them_a_slide_still_shows() -> None:
+    # the default field's continuous plant lines (issue 21): where the last ray hits a line's end moves
+    # with the heading, and read as 6 cm of drift along the lines that was not there
+    pivot = PivotControl(deadband=0.05)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    t, psi, c, step = 0.0, 0.0, 0.0, None
+    for k in range(60):
+        psi -= math.radians(1.5)
+        c = -0.002 * k  # sliding 2 mm a scan across the lines
+        pivot.observe(segment_points(LINES, 10.5, c, math.degrees(psi), step=0.03, reach=4.0, noise=0.005,
+                                     seed=k), psi)
+        t += 0.1
+        step = pivot.step(HeadlandPose(0.5, 0.0, psi), -math.pi, t, None)
+        drift = pivot.drift()
+        assert drift is None or abs(drift[0]) < 0.015  # along the lines: the odometry's nil, near enough
+        if step.state != "turning":
+            break
+    assert step is not None and step.state == "holding" and step.goals.forward < 0  # ahead of its place: back
+    assert drift is not None and drift[1] == pytest.approx(c, abs=0.015) and -0.07 < c < -0.045
