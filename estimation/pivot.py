@@ -115,6 +115,7 @@ class PivotControl:
         self._reference: tuple[Reference, float] | None = None  # the first scan, and its heading psi
         self._odo = (0.0, 0.0)  # m the goals asked moved the robot since the reference scan (s, c)
         self._seen: list[tuple[float, float, float, float]] = []  # the last measurements: (ds, dc) and the odometry then
+        self._agreed: tuple[float, float, float, float] | None = None  # the last drift the scans agreed on, likewise
         self._holding = False
 
     def observe(self, points: np.ndarray, psi: float) -> Match | None:
@@ -125,9 +126,11 @@ class PivotControl:
                 self._reference, self._odo, self._seen = (reference(points), psi), (0.0, 0.0), []
             return None
         ref, psi0 = self._reference
-        # the guess: the drift the scans agree on, carried to now, else the odometry alone; never the last
-        # scan's alone (one scan off along the lines, where little holds a match, would hold the next there)
-        ds, dc = self.drift() or self._odo
+        # the guess: the drift the scans last agreed on, carried to now, else the odometry alone; never the
+        # last scan's alone (one scan off along the lines, where little holds a match, would hold the next
+        # there), nor the odometry alone once they have agreed (sliding on, that would be a slide behind)
+        self.drift()
+        ds, dc = self._carried(self._agreed) if self._agreed is not None else self._odo
         c0, s0 = math.cos(psi0), math.sin(psi0)
         guess = (c0 * ds + s0 * dc, -s0 * ds + c0 * dc, psi - psi0)  # the drift in the reference scan's robot frame
         match = match_scans(ref, points, guess)
@@ -156,7 +159,10 @@ class PivotControl:
         now = [self._carried(m) for m in self._seen]
         mid = (median([d[0] for d in now]), median([d[1] for d in now]))
         near = sum(math.hypot(d[0] - mid[0], d[1] - mid[1]) <= 0.5 * self.deadband for d in now)
-        return mid if near >= self.agree else None
+        if near < self.agree:
+            return None
+        self._agreed = (mid[0], mid[1], *self._odo)
+        return mid
 
     def step(self, pose: HeadlandPose, heading: float, now: float, scan: float | None) -> PivotStep:
         """The goals for this tick: turn to ``heading`` (frame rad); ``scan`` the clock time of the

@@ -184,3 +184,20 @@ def test_along_continuous_lines_the_odometry_stands_and_across_them_a_slide_stil
             break
     assert step is not None and step.state == "holding" and step.goals.forward < 0  # ahead of its place: back
     assert drift is not None and drift[1] == pytest.approx(c, abs=0.015) and -0.07 < c < -0.045
+
+
+def test_scans_that_disagree_a_while_leave_the_next_guess_where_they_last_agreed() -> None:
+    # terrain_along_3 in the MuJoCo world (issue 21): sliding on while a few scans disagreed, the next
+    # scans were laid from the odometry's nil, 15 cm behind, and three agreed on a wrong 0.47 m: "slid"
+    pivot = PivotControl(deadband=0.05, slide=0.3)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    for c in (-0.03, -0.06, -0.09, -0.12):
+        _seen_at(pivot, 0.5, c, 0.0)
+    assert pivot.drift() == pytest.approx((0.0, -0.12), abs=0.01)
+    for c in (-0.02, -0.2, -0.06, -0.18, -0.08):  # five that disagree (the window's)
+        pivot._seen = (pivot._seen + [(0.0, c, 0.0, 0.0)])[-pivot.window:]
+    assert pivot.drift() is None
+    for c in (-0.15, -0.18, -0.21):  # on down the slope
+        _seen_at(pivot, 0.5, c, 0.0)
+    assert pivot.drift() == pytest.approx((0.0, -0.21), abs=0.015)
