@@ -260,6 +260,10 @@ class EndsRideAlong(Leaf):
         self.travel = self.turned = 0.0
         self._held = False
         self._calling = False
+        self._command: Any = None  # the last servo command read, and its tread speeds
+        self._speeds = (0.0, 0.0)
+        self._count: int | None = None  # the stretch count the message was formatted for
+        self._message = ""
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = self.bound_clock(kwargs)
@@ -269,7 +273,9 @@ class EndsRideAlong(Leaf):
         now = self.clock()
         command = self.read("command")
         if command is not None and self._last is not None:
-            left, right = self.robot.tread_speeds(command)
+            if command != self._command:  # the same command most ticks: its tread speeds kept
+                self._command, self._speeds = command, self.robot.tread_speeds(command)
+            left, right = self._speeds
             dt = min(max(now - self._last, 0.0), 0.2)
             self.travel += 0.5 * (left + right) * dt
             self.turned += (right - left) / self.robot.track_width * dt
@@ -286,5 +292,8 @@ class EndsRideAlong(Leaf):
         if found is not None and found.time != self._scan:
             self._scan = found.time
             self._held = self.ends.update(self.travel, self.turned, found) and not calling
-        self.feedback_message = f"{self.ends.count} stretches with the ends kept in place"
+        count = self.ends.count
+        if count != self._count:  # formatted when it changes, not every tick
+            self._count, self._message = count, f"{count} stretches with the ends kept in place"
+        self.feedback_message = self._message
         return SUCCESS if self._held else FAILURE

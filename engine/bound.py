@@ -93,13 +93,18 @@ def _registered(client: Client) -> dict[str, tuple[str, bool]]:
 
 
 def _reader(client: Client, attr: str, key: str) -> property:
+    # py_trees' own words for a registered key not yet written (Client.__getattr__), raised here: a leaf
+    # that reads an optional key every tick (a headland turn's ``back``) paid the client's whole
+    # resolution again only to be told the same.
+    missing = f"client '{client.name}' tried to access '{key}' but it does not yet exist on the blackboard"
+
     def get(self: BoundClient) -> Any:
         if Blackboard.activity_stream is None:
             try:
                 return Blackboard.storage[key]
             except KeyError:
-                pass  # the client raises py_trees' own KeyError
-        return getattr(client, attr)
+                raise KeyError(missing) from None
+        return getattr(client, attr)  # the stream records the access (and a missing key) as py_trees does
 
     return property(get)
 
