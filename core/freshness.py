@@ -79,11 +79,20 @@ def register_windows(bb: Any, windows: list[tuple[int, ...]]) -> None:
 
 
 class WindowSet:
-    """Windows of the table judged together: which of them are stale now, and until when none can be."""
+    """Windows of the table judged together: which of them are stale now, and until when none can be.
+
+    Both judgements read the windows' stamps once (one ``take``, as Python
+    floats) and walk them in typed loops: this module is compiled (mypyc), and
+    a judgement of nine 5-angle windows in numpy calls cost 30-35 µs each, a
+    few % of the field mission's tick. The same floats are compared and added,
+    so the answers are the same bit for bit (the order statistic is a sort).
+    """
 
     def __init__(self, windows: Iterable[Sequence[int]] = ()) -> None:
         self.windows: list[Window] = []
-        self._groups: list[tuple[np.ndarray, np.ndarray, int]] = []  # per window size: positions, indices, need
+        self._flat = np.zeros(0, dtype=np.intp)  # every window's angles, one after another
+        self._sizes: list[int] = []  # per window: its angles
+        self._needs: list[int] = []  # per window: the fresh angles it needs (window_needs)
         self.add(windows)
 
     def add(self, windows: Iterable[Sequence[int]]) -> None:
@@ -91,19 +100,25 @@ class WindowSet:
             w = tuple(int(a) % 360 for a in w)
             if w and w not in self.windows:
                 self.windows.append(w)
-        sizes = sorted({len(w) for w in self.windows})
-        self._groups = []
-        for n in sizes:
-            at = [i for i, w in enumerate(self.windows) if len(w) == n]
-            self._groups.append((np.array(at, dtype=np.intp), np.array([self.windows[i] for i in at], dtype=np.intp), window_needs(n)))
+        self._flat = np.array([a for w in self.windows for a in w], dtype=np.intp)
+        self._sizes = [len(w) for w in self.windows]
+        self._needs = [window_needs(len(w)) for w in self.windows]
 
     def stale(self, stamps: np.ndarray, now: float, stale_after: float = STALE_AFTER) -> list[int]:
         """Indices (into ``windows``) of the windows with fewer fresh angles than :func:`window_needs`."""
+        values: list[float] = stamps.take(self._flat).tolist()
         out: list[int] = []
-        for at, idx, need in self._groups:
-            counts = np.count_nonzero((now - stamps[idx]) <= stale_after, axis=1)
-            out += at[counts < need].tolist()
-        return sorted(out)
+        j = 0
+        for i in range(len(self._sizes)):
+            n = self._sizes[i]
+            fresh = 0
+            for k in range(j, j + n):
+                if now - values[k] <= stale_after:  # fresh_mask's test, the same float operations
+                    fresh += 1
+            j += n
+            if fresh < self._needs[i]:
+                out.append(i)
+        return out
 
     def fresh_until(self, stamps: np.ndarray, stale_after: float = STALE_AFTER) -> float:
         """The last moment at which every window is still fresh if no stamp changes (stamps only grow).
@@ -112,13 +127,20 @@ class WindowSet:
         ``stale_after``; LidarIn judges again only after this moment or when a
         stamp was voided, which saves the judgement on most ticks.
         """
-        until = float("inf")
-        for _, idx, need in self._groups:
-            n = idx.shape[1]
-            kth = np.partition(stamps[idx], n - need, axis=1)[:, n - need]
-            until = min(until, float(kth.min()) + stale_after)
+        values: list[float] = stamps.take(self._flat).tolist()
+        until = math.inf
+        oldest = math.inf  # the least of the windows' need-th newest stamps
+        j = 0
+        for i in range(len(self._sizes)):
+            n = self._sizes[i]
+            kth = sorted(values[j:j + n])[n - self._needs[i]]
+            if kth < oldest:
+                oldest = kth
+            j += n
+        if self._sizes:
+            until = min(until, oldest + stale_after)
         # One ulp early: (kth + stale_after) - kth may round above stale_after.
-        return float(np.nextafter(until, -np.inf))
+        return math.nextafter(until, -math.inf)
 
 
 class FreshTurn:

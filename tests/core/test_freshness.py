@@ -67,3 +67,32 @@ def test_fresh_until_is_the_last_moment_every_window_is_fresh() -> None:
         until = ws.fresh_until(stamps, 0.5)
         assert ws.stale(stamps, until, 0.5) == []
         assert ws.stale(stamps, until + 1e-9, 0.5) != []  # and not a nanosecond more
+
+
+def _numpy_judgement(windows: list[tuple[int, ...]], stamps: np.ndarray, now: float, stale_after: float
+                     ) -> tuple[list[int], float]:
+    """The numpy formulation WindowSet's typed loops replaced: per window size, counts and np.partition."""
+    stale: list[int] = []
+    until = float("inf")
+    for n in sorted({len(w) for w in windows}):
+        at = np.array([i for i, w in enumerate(windows) if len(w) == n], dtype=np.intp)
+        idx = np.array([windows[i] for i in at], dtype=np.intp)
+        need = window_needs(n)
+        stale += at[np.count_nonzero((now - stamps[idx]) <= stale_after, axis=1) < need].tolist()
+        kth = np.partition(stamps[idx], n - need, axis=1)[:, n - need]
+        until = min(until, float(kth.min()) + stale_after)
+    return sorted(stale), float(np.nextafter(until, -np.inf))
+
+
+def test_the_judgement_is_the_numpy_formulation_bit_for_bit() -> None:
+    rng = np.random.default_rng(7)
+    windows = [window(a, 2) for a in (0, 35, 90, 200)] + [window(25, 5), window(300, 1)]
+    ws = WindowSet(windows)
+    for _ in range(300):
+        stamps = rng.uniform(0.0, 1.0, 360)
+        stamps[rng.integers(0, 360, 40)] = -np.inf  # never seen, or voided by a stall
+        now = float(rng.uniform(0.4, 1.6))
+        stale, until = _numpy_judgement(ws.windows, stamps, now, 0.5)
+        assert ws.stale(stamps, now, 0.5) == stale
+        assert ws.fresh_until(stamps, 0.5) == until
+    assert WindowSet().fresh_until(np.zeros(360), 0.5) == _numpy_judgement([], np.zeros(360), 0.0, 0.5)[1]
