@@ -133,7 +133,22 @@ class WindowSet:
         j = 0
         for i in range(len(self._sizes)):
             n = self._sizes[i]
-            kth = sorted(values[j:j + n])[n - self._needs[i]]
+            m = n - self._needs[i]
+            # The window's m-th smallest stamp (np.partition's kth, sorted()[m]): the stamp with at most m
+            # below it and more than m at or below it; a few compares on native floats, no list sorted.
+            kth = math.inf
+            for a in range(j, j + n):
+                v = values[a]
+                below = at_or_below = 0
+                for b in range(j, j + n):
+                    w = values[b]
+                    if w < v:
+                        below += 1
+                    if w <= v:
+                        at_or_below += 1
+                if below <= m < at_or_below:
+                    kth = v
+                    break
             if kth < oldest:
                 oldest = kth
             j += n
