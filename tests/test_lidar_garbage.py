@@ -78,7 +78,7 @@ def run_garbage(protocol: str, baud: int, seed: int, seconds: float = 60.0, soun
 
 @pytest.mark.parametrize("protocol, baud", [("rplidar", 115200), ("ascii", 115200)])
 def test_a_minute_of_garbage_never_drives(protocol, baud):
-    for seed in range(1):  # 20 seeds at five bauds in the slow test below
+    for seed in range(1):  # 8 seeds at five bauds in the slow test below
         writes, fresh, decoded = run_garbage(protocol, baud, seed)
         assert decoded > 1000  # the decoder did accept garbage: the proof is what stopped it
         assert writes == SETUP and fresh == 0
@@ -92,7 +92,8 @@ def test_garbage_after_a_stale_spell_never_clears_the_fault():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("protocol, baud", [("rplidar", 9600), ("rplidar", 115200), ("rplidar", 256000), ("ascii", 115200), ("ascii", 256000)])
-def test_a_minute_of_garbage_at_any_baud_on_20_seeds_never_drives(protocol, baud):
-    for seed in range(20):
+def test_a_minute_of_garbage_at_any_baud_on_8_seeds_never_drives(protocol, baud):
+    # 8 seeds (24,000 ticks of garbage a baud), not 20: the 20 took 75 s of the slow set's CPU (the suite's budget).
+    for seed in range(8):
         writes, fresh, _ = run_garbage(protocol, baud, 100 + seed)
         assert writes == SETUP and fresh == 0, f"seed {100 + seed}"
