@@ -72,7 +72,9 @@ class TrackHeadland(Leaf):
     frame to the other side, past that many aisles, and is cleared. The
     lines across of every turn are remembered in the localiser's rows frame,
     so a turn knows when an earlier one saw an aisle beyond what it sees
-    (``map.more``, EndClear's).
+    (``map.more``, EndClear's). Each scan also counts for or against open
+    ground beyond the bed on the side away from the turn
+    (``map.open_behind``, OuterStart's).
 
     When the row's two line ends disagree (a crate over a bed end in line
     with a plant line carries one on), the bed end is the one that agrees
@@ -80,7 +82,7 @@ class TrackHeadland(Leaf):
 
     Reads: ``phase``, ``fit``, ``lines``, ``goals``, ``next_turn``, ``lane``
     (where the frame starts when no line is left beside), ``estimate`` and
-    ``lattice`` (the localiser's), ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
+    ``lattice`` (the localiser's), ``points``, ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
     applied). Returns: SUCCESS.
     """
 
@@ -93,13 +95,14 @@ class TrackHeadland(Leaf):
             "lane": PortInformation(float, description="m from the bed ends to the middle of the headland lane"),
         "estimate": PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows)"),
         "lattice": PortInformation(Lattice, description="the localiser's bed ends' x (None: unseen)"),
+        "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (open ground looked for)"),
     }
     OUTPUT_PORTS = {"pose": _POSE, "map": _MAP,
                     "back": PortInformation(int, description="turn to the other side past this many aisles "
                                                              "(TurnBack's); cleared once applied")}
     WIRING = {"phase": keys.TURN_PHASE, "fit": keys.ROW_FIT, "lines": keys.ROW_LINES, "goals": keys.GOALS,
               "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "estimate": keys.POSE, "lattice": keys.POSE_LATTICE,
-              "pose": keys.TURN_POSE, "map": keys.TURN_MAP, "back": keys.TURN_BACK}
+              "points": keys.SCAN_POINTS, "pose": keys.TURN_POSE, "map": keys.TURN_MAP, "back": keys.TURN_BACK}
 
     def __init__(self, name: str | None = None, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Track headland")
@@ -132,6 +135,7 @@ class TrackHeadland(Leaf):
         if found is not None and found.time != self._scan:
             self._scan = found.time
             frame.correct(found)
+            frame.look_behind(self.read("points", None))
             frame.remember(self.read("estimate", None))
             bb.map = frame.map
         elif bb.phase == "START":
@@ -206,7 +210,9 @@ class PassObstacle(Leaf):
     An obstacle in the usual lane's strip ahead, between here and the next
     aisle, is passed on the bed side when there is room between it and the
     bed ends (``min_lane``), else on the open side when the headland
-    (``headland``) has room; with room on neither side the lane stays and
+    (``headland``: the field's, as declared; the simulator tells the field
+    file's) has room, in the middle of a narrow gap when the footprint keeps
+    ``tight`` m either side; with room on neither side the lane stays and
     ObstacleStop holds the robot until it is gone. A detour is kept until the
     robot's middle is past the obstacle's far side (re-measured every scan
     while passing: its far side shows only once the robot is beside it),
@@ -218,7 +224,9 @@ class PassObstacle(Leaf):
 
     Args:
         min_lane: m; the nearest lane to the bed ends a detour may take (footprint half width + clearance).
-        clearance: m kept between the footprint and an obstacle it passes.
+        clearance: m kept between the footprint and an obstacle it passes, where the gap allows.
+        tight: m the footprint keeps from the obstacle and the headland's edge in a narrower gap.
+        edge: m kept from the headland's edge, where the gap allows.
     """
 
     INPUT_PORTS = {
@@ -234,12 +242,13 @@ class PassObstacle(Leaf):
               "ahead": keys.OBSTACLE_AHEAD, "headland": keys.FIELD_HEADLAND, "lane": keys.FIELD_LANE,
               "lane_now": keys.TURN_LANE}
 
-    def __init__(self, name: str | None = None, min_lane: float = 0.4, clearance: float = 0.15,
-                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+    def __init__(self, name: str | None = None, min_lane: float = 0.4, clearance: float = 0.15, tight: float = 0.08,
+                 edge: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Pass an obstacle")
-        if min_lane <= 0 or clearance < 0:
-            raise ValueError("need min_lane > 0 and clearance >= 0")
+        if min_lane <= 0 or clearance < 0 or not 0 <= tight <= clearance or edge < 0:
+            raise ValueError("need min_lane > 0, clearance >= 0, 0 <= tight <= clearance and edge >= 0")
         self.min_lane, self.clearance, self.half_width = min_lane, clearance, robot.half_width
+        self.tight, self.edge = tight, edge
         self._turn: float | None = None
         self._lane = 0.5
         self._until: float | None = None
@@ -253,7 +262,8 @@ class PassObstacle(Leaf):
         t = bb.time
         self._lane, self._until = plan_lane(
             bb.pose, turn.side, bb.points, lane, self._lane, self._until, self.read("headland", 1.5),
-            self.half_width, self.clearance, self.min_lane, self.read("ahead", math.inf), new_scan=t != self._scan)
+            self.half_width, self.clearance, self.min_lane, self.read("ahead", math.inf), new_scan=t != self._scan,
+            tight=self.tight, edge=self.edge)
         self._scan = t
         bb.lane_now = self._lane
         self.feedback_message = "usual lane" if self._until is None else f"passing at {self._lane:.2f} m"
@@ -583,8 +593,14 @@ class TurnBack(Leaf):
     ``next_turn`` (the sweep goes the other way now: the turns after the
     next alternate from the other side). Once a mission: ``turned_back``.
 
+    At the field's end the second time, or the first when OuterStart set
+    ``turned_back`` (an outer start shown), it says why the mission ends
+    (``end``): the field's end on both sides; a trip back that found no
+    aisle beyond the start aisle (no aisle done since it turned back); or
+    the field's end on the side turned to, started in an outer aisle.
+
     Reads: ``done`` (aisles driven to their end), ``turned_back``.
-    Writes: ``back``, ``next_turn``, ``turned_back``.
+    Writes: ``back``, ``next_turn``, ``turned_back``; ``end`` at the end.
     Returns: FAILURE when it has turned back before (the field's end on both
     sides: the field is done), else SUCCESS.
     """
@@ -592,44 +608,62 @@ class TurnBack(Leaf):
     INPUT_PORTS = {"done": PortInformation(int, description="aisles driven to their end")}
     OUTPUT_PORTS = {"back": PortInformation(int, description="aisles the turn passes over on the other side"),
                     "next_turn": PortInformation(int, description="the turn at the next row end, flipped"),
-                    "turned_back": PortInformation(bool, description="the robot turned back once")}
+                    "turned_back": PortInformation(bool, description="the robot turned back once"),
+                    "end": PortInformation(str, description="why the mission ends, at the field's end")}
     WIRING = {"done": keys.AISLES_DONE, "back": keys.TURN_BACK, "next_turn": keys.NEXT_TURN,
-              "turned_back": keys.TURNED_BACK}
+              "turned_back": keys.TURNED_BACK, "end": keys.FIELD_END}
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name or "Turn back")
+        self._back_at: int | None = None  # aisles done when it turned back (None: it has not)
 
     def update(self) -> Status:
         bb = self.bb
+        done = int(self.read("done", 1))
         if self.read("turned_back", False):
-            self.feedback_message = "turned back before: the field's end on both sides"
+            if self._back_at is None:
+                bb.end = f"the field's end on the side turned to after {done} aisles; the start aisle an outer one " \
+                         "(open ground seen beyond its outer bed)"
+            elif done == self._back_at:
+                bb.end = f"the trip back found no aisle beyond the start aisle: the field's end on both sides, " \
+                         f"{done} aisles"
+            else:
+                bb.end = f"the field's end on both sides, {done} aisles"
+            self.feedback_message = f"turned back before: {bb.end}"
             return FAILURE
-        skip = max(0, int(self.read("done", 1)) - 1)
+        skip = max(0, done - 1)
         bb.back = skip
         bb.next_turn = -bb.next_turn
         bb.turned_back = True
+        self._back_at = done
         self.feedback_message = f"turning back past {skip} aisles done"
         return SUCCESS
 
 
 class OuterStart(Leaf):
-    """Test, on the first turn, whether the start aisle is the outer one away from the turn side.
+    """Test, on the first turn, whether the start aisle is the outer one away from the turn side: on evidence only.
 
-    The map of the first turn holds the plant lines seen across, both ways:
-    no two lines an aisle apart beyond the start aisle's own on the side
-    away from the turn (an outer bed shows one: its far edge) means no aisle
-    there, so there is nothing to turn back for at the field's end
-    (TurnBack). When in doubt it says there is: a needless trip back costs
-    time, a missed aisle is not picked. Only the first turn (``done`` is 1) judges it: later
-    turns are far from the start aisle.
+    An outer start needs positive evidence: the first turn's map shows the
+    start aisle's outer bed (one line beyond the aisle's own on the side away
+    from the turn, and no other) and ``votes`` scans or more saw open
+    ground where the next aisle's far line would be, an aisle width beyond
+    it, none seeing anything there (``map.open_behind``, counted by
+    TrackHeadland). Nothing seen is no evidence: lines two metres off are
+    often missed (single plants, a gap, the LIDAR's reach), and the robot
+    then turns back at the field's end once (TurnBack), where a trip back
+    that finds no aisle ends the mission saying so. A needless trip costs
+    time; a missed side of the field is not picked and nothing is said. Only
+    the first turn (``done`` is 1) judges it: later turns are far from the
+    start aisle.
 
     Reads: ``map``, ``done``. Returns: SUCCESS when it is the first turn and
-    no line shows beyond the start aisle the other way, else FAILURE.
+    the start aisle is shown to be outer, else FAILURE.
 
     Args:
         margin: m beyond the aisle's half width within which a line is the aisle's own.
         min_aisle: m; two lines closer are an object's sides, not an aisle.
         max_aisle: m; two lines farther apart are not one aisle's.
+        votes: scans that must have seen open ground beyond the outer bed.
     """
 
     INPUT_PORTS = {"map": _MAP, "done": PortInformation(int, description="aisles driven to their end")}
@@ -637,9 +671,11 @@ class OuterStart(Leaf):
     WIRING = {"map": keys.TURN_MAP, "done": keys.AISLES_DONE}
 
     def __init__(self, name: str | None = None, margin: float = 0.15, min_aisle: float = MIN_AISLE,
-                 max_aisle: float = MAX_AISLE) -> None:
+                 max_aisle: float = MAX_AISLE, votes: int = 10) -> None:
         super().__init__(name or "Started in an outer aisle?")
-        self.margin, self.min_aisle, self.max_aisle = margin, min_aisle, max_aisle
+        if votes < 1:
+            raise ValueError("need votes >= 1")
+        self.margin, self.min_aisle, self.max_aisle, self.votes = margin, min_aisle, max_aisle, votes
 
     def update(self) -> Status:
         turn = self.read("map", None)
@@ -649,5 +685,8 @@ class OuterStart(Leaf):
         behind = sorted(-turn.side * c for c in turn.lines if -turn.side * c > own)
         # an aisle there: two lines an aisle apart (an outer bed alone shows one line beyond the aisle's own)
         aisles = sum(self.min_aisle <= far - near <= self.max_aisle for near, far in zip(behind, behind[1:]))
-        self.feedback_message = f"{len(behind)} lines, {aisles} corridors beyond the start aisle the other way"
-        return FAILURE if aisles else SUCCESS
+        outer = len(behind) == 1 and turn.open_behind >= self.votes  # the outer bed's line alone, open beyond it
+        self.feedback_message = (f"{len(behind)} lines, {aisles} corridors beyond the start aisle the other way, "
+                                 f"open ground beyond in {turn.open_behind} scans: "
+                                 + ("an outer start" if outer else "not shown outer, the other side later"))
+        return SUCCESS if outer else FAILURE

@@ -90,6 +90,8 @@ FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of h
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
 TURNED_BACK = _k("/field/turned_back", "bool", "field mission: the field's end was found on the side first turned to, "
                  "and the robot turned back for the aisles beyond its start aisle (one sweep each way)")
+FIELD_END = _k("/field/end", "str", "field mission: why it ended (all the aisles field/aisles counts, the field's end "
+                "on both sides, an outer start, a trip back that found no aisle); empty while at work")
 TURN_BACK = _k("/turn/back", "int | None", "field mission: asks the headland turn to turn to the other side, past this "
                "many aisles (done) to the one beyond; None once TrackHeadland applied it")
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",

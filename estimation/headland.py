@@ -38,7 +38,8 @@ from rowpilot.estimation.plantlines import AisleFit, PlantLines, median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.core.values import Goals
 
-__all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_bed_ends", "view_blocked", "MIN_AISLE", "MAX_AISLE"]
+__all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_bed_ends", "view_blocked", "open_beyond",
+           "MIN_AISLE", "MAX_AISLE"]
 
 #: A corridor narrower than this is no aisle (an object's two sides), m.
 MIN_AISLE = 0.6
@@ -67,6 +68,7 @@ class HeadlandMap(NamedTuple):
     doubtful: bool = False  # the row's two line ends disagreed at the start (which was the bed end was a choice)
     more: bool = False  # an earlier turn saw the lines of an aisle beyond the last line seen on the turn side
     pitch: float | None = None  # m from the current aisle's middle to the next one's, both its lines seen (else None)
+    open_behind: int = 0  # scans of this turn that saw open ground where a line beyond the far side's bed would be
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -112,6 +114,8 @@ class HeadlandFrame:
         self.started = now
         self.skip = 0  # aisles on the turn side to pass over (turn_back's)
         self.ends_doubtful = False  # the row's two line ends disagreed (start's docstring)
+        self.open_behind = 0  # scans that saw open ground beyond the bed the other way (look_behind)
+        self.behind_closed = False  # something was seen there: no open ground, whatever later scans miss
         ends = [] if fit is None else [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = None if fit is None else fit.middle()
         if not ends or middle is None:
@@ -149,7 +153,7 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful, self.more, self.pitch)
+                           self.ends_doubtful, self.more, self.pitch, self.open_behind)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
@@ -205,6 +209,20 @@ class HeadlandFrame:
                 self.lines.append(c)
         self.lines.sort()
         self.plan()
+
+    def look_behind(self, points: np.ndarray | None) -> None:
+        """Count this scan for or against open ground beyond the bed on the side away from the turn (``open_beyond``).
+
+        One scan with something there closes it for the turn: sparse plants
+        missed by one scan are seen by another, open ground never shows.
+        """
+        if self.behind_closed or points is None:
+            return
+        seen = open_beyond(self.pose, self.map, points)
+        if seen is False:
+            self.behind_closed, self.open_behind = True, 0
+        elif seen:
+            self.open_behind += 1
 
     # -- the mission's memory of lines across, between turns ----------------------------
     def _to_rows(self, estimate: tuple[float, float, float]) -> tuple[float, float]:
@@ -318,6 +336,39 @@ def view_blocked(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, lane
     return n if n >= min_points else 0
 
 
+def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight: float = 2.6, depth: float = 0.8,
+                margin: float = 0.15, min_points: int = 2) -> bool | None:
+    """Whether this scan shows open ground where the next plant line beyond the far side's bed would be.
+
+    The far side is the one away from the turn (``-turn.side``). Beyond the
+    aisle's own line there a bed's far line must have been seen (the one line
+    beyond it, within ``MAX_AISLE`` m: farther, a line between was missed);
+    the next aisle's far line would lie an aisle width (``turn.width``, as
+    measured) beyond it. The place looked at runs from half a width beyond
+    the bed's line to 0.25 m past where that line would be, from ``depth`` m
+    into the beds (ragged bed ends) to 0.1 m out of them.
+
+    Returns None when it cannot tell (no bed line seen there, two or more
+    lines beyond the aisle's own, or the line's end would lie beyond
+    ``sight`` m of the robot), False when ``min_points`` or more scan points
+    lie there (something stands there), True when it is open.
+    """
+    far = -turn.side
+    own = 0.5 * turn.width + margin
+    behind = sorted(far * c for c in turn.lines if far * c > own)
+    if len(behind) != 1 or behind[0] - 0.5 * turn.width > MAX_AISLE:
+        return None
+    line = behind[0] + turn.width  # where the next line would be, across (positive: away from the turn side)
+    if math.hypot(pose.s + 0.3, line - far * pose.c) > sight:  # its end, 0.3 m into the beds
+        return None
+    if points is None or points.size == 0:
+        return True
+    s, c = to_frame(pose, points)
+    d = far * c
+    n = int(np.count_nonzero((s > -depth) & (s < 0.1) & (d > behind[0] + 0.5 * turn.width) & (d < line + 0.25)))
+    return n < min_points
+
+
 def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> bool:
     """Whether the next line (within 1.5 m beyond the last one seen) would be within ``sight`` m of the LIDAR."""
     probe = turn.last + turn.side * 1.5
@@ -326,7 +377,7 @@ def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> b
 
 def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, current: float, until: float | None,
               headland: float, half_width: float, clearance: float, min_lane: float, ahead: float,
-              new_scan: bool = True) -> tuple[float, float | None]:
+              new_scan: bool = True, tight: float = 0.08, edge: float = 0.1) -> tuple[float, float | None]:
     """The lane to drive along the headland, and where a detour ends: ``(lane m from the bed ends, until c or None)``.
 
     ``current`` and ``until`` are the last answer. A detour lane is kept until
@@ -335,8 +386,11 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, cu
     robot is beside it). With no detour, an obstacle in the lane's strip
     between here and 1.6 m on (only looked for within 1 m ahead, ``ahead``)
     is passed on the bed side if ``min_lane`` leaves room, else on the open
-    side if the ``headland`` has room; else the lane stays. Only a new scan
-    is looked at (``new_scan``).
+    side if the ``headland`` has room (``clearance`` m from the obstacle,
+    ``edge`` m from the headland's edge); a gap there narrower than that but
+    wide enough for the footprint with ``tight`` m either side is passed in
+    its middle; else the lane stays. Only a new scan is looked at
+    (``new_scan``).
     """
     if until is not None and side * pose.c > until:
         until, current = None, lane
@@ -354,13 +408,20 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, cu
     blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - current) < keep)
     if not any_set(blockers):
         return current, until
+    # The obstacle's extent out from the beds: its points beside the strip too (the strip shows only
+    # the part in the lane; a crate reaching farther out would be touched by a lane just past it).
+    lo, hi = float(rel[blockers].min()) - 0.1, float(rel[blockers].max()) + 0.1
+    body = (s > 0.1) & (s < headland + 0.5) & (rel > lo) & (rel < hi)
     inner = float(s[blockers].min()) - keep
-    outer = float(s[blockers].max()) + keep
-    room = headland - half_width - 0.1
+    far_side = float(s[body].max())
+    outer = far_side + keep
+    room = headland - half_width - edge
     if inner >= min_lane:
         current = inner
     elif outer <= room:
         current = outer
+    elif headland - far_side >= 2.0 * (half_width + tight):  # a narrower gap: its middle, the spare shared
+        current = 0.5 * (far_side + headland)
     else:
         return current, until  # no room: ObstacleStop holds the robot until it is gone
     return current, float((side * c[blockers]).max()) + keep

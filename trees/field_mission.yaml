@@ -14,7 +14,7 @@ initial:
   initial_turn: 1
   rows_picked: 0        # aisles driven to their end (a row picked is an aisle picked)
   field/aisles: 0       # aisles in the field; 0: the last is found from the scan (no next bed)
-  field/headland: 1.5   # m of headland beyond the bed ends it may use to pass an obstacle
+  field/headland: 1.5   # m of headland beyond the bed ends (declared: rowpilot sim tells the field file's): detour room, the field watch's margin
   field/lane: 0.5       # m from the bed ends to the middle of the lane a headland turn drives along
   field/aisles_done: 0
   field/turned_back: false   # the field's end found on one side, the robot turned back (TurnBack)

@@ -12,8 +12,11 @@
 #              passing an obstacle where the headland has room; no next
 #              aisle where one would be seen, the robot moving along the
 #              lane: the field's end (the first time, when the robot did
-#              not start in an outer aisle: turn back past the aisles done,
-#              PIVOT_OUT again), but only when it is sure (EndClear: the
+#              not start in an outer aisle shown by open ground beyond its
+#              outer bed, OuterStart: turn back past the aisles done,
+#              PIVOT_OUT again; the second time, or a trip back that finds
+#              no aisle, the end, field/end saying why), but only when it
+#              is sure (EndClear: the
 #              bed ends measured, the view clear, no aisle seen beyond
 #              by an earlier turn); unsure, it stands and
 #              calls for help, and looks afresh once answered
@@ -25,6 +28,7 @@
 initial:
   turn/phase: DONE
   turn/unclear: false   # no next aisle seen, the field's end not sure: the call for help stands
+  field/end: ""         # why the mission ended (TurnBack's, or all aisles done): empty while at work
 
 tree:
   sequence: Headland turn
@@ -42,6 +46,7 @@ tree:
                   - {leaf: Check, key: field/aisles, op: ">", value: 0}
                   - {leaf: Compare, key: field/aisles_done, op: ">=", other: field/aisles}
                   - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                  - {leaf: Set, key: field/end, value: "all the aisles field/aisles counts done"}
                   - goto: END
               - goto: PIVOT_OUT
         PIVOT_OUT:
@@ -70,7 +75,8 @@ tree:
                         - {leaf: SetGoals, turning: 0.0, forward: 0.0}
                         - {leaf: Set, key: turn/unclear, value: true}
                     # the field's end on the side first turned to: the aisles beyond the start
-                    # aisle remain (started in a middle or an outer aisle); once a mission
+                    # aisle remain (started in a middle aisle, or an outer one not shown outer);
+                    # once a mission. TurnBack fails the second time, saying why (field/end)
                     - sequence: Turn back
                       children: [{leaf: TurnBack}, {leaf: SetGoals, turning: 0.0, forward: 0.0}, {goto: PIVOT_OUT}]
                     - sequence: Field done
@@ -79,7 +85,7 @@ tree:
               children:
                 - leaf: PassObstacle
                 - leaf: DriveLane
-                - selector: Beds the other way?   # the first turn: none beyond the start aisle, no turning back
+                - selector: Beds the other way?   # the first turn: open ground seen beyond the start aisle's outer bed, no turning back
                   children:
                     - sequence: None
                       children: [{leaf: OuterStart}, {leaf: Set, key: field/turned_back, value: true}]

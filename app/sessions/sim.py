@@ -59,6 +59,18 @@ def tell_home(tree: LoadedTree, field: Field) -> None:
         tree.initial[keys.HOME_AISLE] = int(facing * (round(-hy / pitch) - round(-y0 / pitch)))
 
 
+def tell_headland(tree: LoadedTree, field: Field) -> None:
+    """Tell the tree the headland's depth, as an operator would declare it, if it declares ``/field/headland``.
+
+    The headland beyond the bed ends is open ground the LIDAR cannot measure
+    (nothing marks its edge); a farmer knows it. The field mission passes an
+    obstacle in it with the room it leaves and counts it as the field
+    (trees/field_mission.yaml's ``field/headland``).
+    """
+    if keys.FIELD_HEADLAND in tree.initial:
+        tree.initial[keys.FIELD_HEADLAND] = float(field.headland)
+
+
 class SimMotors:
     """The MotorSink of the simulated tank: holds the servo commands the world is driven by."""
 
@@ -126,6 +138,7 @@ class Simulation:
         self.motors = SimMotors()
         tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
         tell_home(tree, field)
+        tell_headland(tree, field)
         self.runner = Runner(
             tree, {"lidar": self.lidar, "flags": self.flags, "motors": self.motors, "clock": self.clock}, render=render,
             engine=engine,
@@ -222,7 +235,8 @@ def mission_end(get: Callable[[str], Any]) -> dict[str, Any] | None:
     if reason is not None:
         said = f"calling for help: {reason}"
     elif state == "END":
-        said = f"done: at the field's end after {done} aisles"
+        why = get(keys.FIELD_END)
+        said = f"done: at the field's end after {done} aisles" + (f" ({why})" if why else "")
     else:
         said = f"at work: {get(keys.MODULE)}, field {state}, turn {get(keys.TURN_PHASE)}"
     return {"said": said, "state": state, "aisles_done": done, "help": reason}

@@ -12,7 +12,7 @@ import pytest
 
 from rowpilot.core import keys
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.turning import DriveLane, EnterAisle, LastAisle, PassObstacle, PivotTo
+from rowpilot.behaviours.turning import DriveLane, EnterAisle, LastAisle, OuterStart, PassObstacle, PivotTo, TurnBack
 from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
 from rowpilot.estimation.plantlines import aisle, find_lines
@@ -142,6 +142,34 @@ def test_the_first_turn_from_an_outer_aisle_says_there_is_nothing_to_turn_back_f
     assert STORAGE[keys.TURNED_BACK] is True
     drive_turn(tmp_path, start_aisle=2, done=1)  # aisle 2: beds the other way
     assert STORAGE[keys.TURNED_BACK] is False
+
+
+def test_an_outer_start_takes_the_outer_bed_seen_and_open_ground_beyond_it_never_nothing_seen() -> None:
+    # The first turn, to the right (-c): the start aisle's own lines at +-0.45, the far side is +c.
+    seen = turn_map()._replace(lines=(-1.25, -0.45, 0.45, 1.25), open_behind=12)
+    h = LeafHarness(OuterStart(), {keys.TURN_MAP: seen, keys.AISLES_DONE: 1})
+    assert h.tick() == Status.SUCCESS  # the outer bed's far line, open ground beyond it scan after scan
+    h.set_key(keys.TURN_MAP, seen._replace(open_behind=3))
+    assert h.tick() == Status.FAILURE  # too few looks: no evidence, it turns back at the field's end
+    h.set_key(keys.TURN_MAP, seen._replace(lines=(-1.25, -0.45, 0.45), open_behind=0))
+    assert h.tick() == Status.FAILURE  # nothing seen the other way is no evidence (seeds 7 and 18 stopped so)
+    h.set_key(keys.TURN_MAP, seen._replace(lines=(-1.25, -0.45, 0.45, 1.1, 1.48)))
+    assert h.tick() == Status.FAILURE  # two lines beyond: more than the outer bed
+    h.set_key(keys.TURN_MAP, seen)
+    h.set_key(keys.AISLES_DONE, 2)
+    assert h.tick() == Status.FAILURE  # only the first turn judges it
+
+
+def test_at_the_end_turn_back_says_why_the_mission_ends() -> None:
+    h = LeafHarness(TurnBack(), {keys.AISLES_DONE: 4, keys.TURNED_BACK: False, keys.NEXT_TURN: 1})
+    assert h.tick() == Status.SUCCESS and h.get(keys.TURN_BACK) == 3 and h.get(keys.NEXT_TURN) == -1
+    assert h.tick() == Status.FAILURE  # back at the end with no aisle done since: the trip back found none
+    assert h.get(keys.FIELD_END).startswith("the trip back found no aisle beyond the start aisle")
+    h.set_key(keys.AISLES_DONE, 7)
+    assert h.tick() == Status.FAILURE and h.get(keys.FIELD_END) == "the field's end on both sides, 7 aisles"
+    outer = LeafHarness(TurnBack(), {keys.AISLES_DONE: 6, keys.TURNED_BACK: True, keys.NEXT_TURN: 1})
+    assert outer.tick() == Status.FAILURE  # OuterStart set turned_back: the start aisle an outer one
+    assert "the start aisle an outer one" in outer.get(keys.FIELD_END)
 
 
 def test_a_given_number_of_aisles_ends_the_field_without_turning(tmp_path: Path) -> None:

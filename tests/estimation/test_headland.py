@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.estimation.headland import HeadlandFrame, HeadlandPose, beyond_bed_ends, view_blocked
+from rowpilot.estimation.headland import HeadlandFrame, HeadlandPose, beyond_bed_ends, open_beyond, plan_lane, view_blocked
 from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.plantlines import AisleFit
 
@@ -99,3 +99,61 @@ def test_the_pitch_is_the_first_aisle_beyond_seen_whole_whichever_aisle_the_turn
     f.skip = 1  # aiming past aisle 1 (done) for aisle 2, as a turn back does: the pitch is still aisle 1's middle
     f.plan()
     assert f.map.target == pytest.approx(-4.025) and f.map.pitch == pytest.approx(2.025)
+
+
+def frame_points(pose: HeadlandPose, where: list[tuple[float, float]]) -> np.ndarray:
+    """Points at (s, c) of the headland frame, in the robot frame of ``pose`` (heading along +s)."""
+    assert pose.psi == 0.0
+    return np.array([[s - pose.s for s, _ in where], [c - pose.c for _, c in where]], dtype=float)
+
+
+def test_open_ground_beyond_the_outer_bed_is_evidence_only_when_the_bed_s_line_was_seen_and_in_sight() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # turning right (-c): the far side is +c
+    pose = HeadlandPose(0.5, 0.0, 0.0)
+    f.lines = [-1.25, -0.45, 0.45]  # nothing seen beyond the aisle's own line the other way: no evidence
+    f.plan()
+    assert open_beyond(pose, f.map, frame_points(pose, [])) is None
+    f.lines = [-1.25, -0.45, 0.45, 1.25]  # the outer bed's far line: the next would be at 2.15
+    f.plan()
+    assert open_beyond(pose, f.map, frame_points(pose, [])) is True
+    line = [(-0.05 - 0.1 * k, 2.15) for k in range(6)]  # a plant line there, its end in the beds
+    assert open_beyond(pose, f.map, frame_points(pose, line)) is False
+    assert open_beyond(HeadlandPose(0.5, -1.0, 0.0), f.map, frame_points(pose, [])) is None  # out of sight
+    f.lines = [-1.25, -0.45, 0.45, 1.25, 2.15]  # two lines beyond: a corridor, not an outer bed
+    f.plan()
+    assert open_beyond(pose, f.map, frame_points(pose, [])) is None
+    f.lines = [-1.25, -0.45, 0.45, 2.55]  # a line 2 m beyond the own: a bed's line missed between, not the outer bed
+    f.plan()
+    assert open_beyond(pose, f.map, frame_points(pose, [])) is None
+
+
+def test_one_scan_seeing_something_beyond_the_outer_bed_closes_the_open_ground_for_the_turn() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)
+    f.s, f.lines = 0.5, [-0.45, 0.45, 1.25]
+    f.plan()
+    pose = f.pose
+    for _ in range(3):
+        f.look_behind(frame_points(pose, []))
+    assert f.map.open_behind == 3
+    f.look_behind(frame_points(pose, [(-0.2, 2.1), (-0.3, 2.12)]))  # two plants where the next line would be
+    f.look_behind(frame_points(pose, []))
+    assert f.map.open_behind == 0
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=1.0)  # a new turn counts afresh
+    assert f.map.open_behind == 0 and not f.behind_closed
+
+
+def test_a_gap_beyond_an_obstacle_narrower_than_the_clearances_is_passed_in_its_middle() -> None:
+    # Turning right (-c) along the lane at 0.5 m; a crate 0.44-1.04 m out of the bed ends ahead.
+    pose = HeadlandPose(0.5, -0.6, -math.pi / 2)
+    crate = [(s, -1.3 - 0.05 * k) for s in (0.44, 0.74, 1.04) for k in range(5)]
+    points = np.array([[pose.c - c for _, c in crate], [s - pose.s for s, _ in crate]])
+    plan = dict(side=-1, points=points, lane=0.5, current=0.5, until=None, half_width=0.25, clearance=0.15,
+                min_lane=0.4, ahead=0.5)
+    lane, until = plan_lane(pose, headland=2.0, **plan)  # room for the clearances: 0.4 m beyond the crate
+    assert lane == pytest.approx(1.04 + 0.4) and until is not None
+    lane, until = plan_lane(pose, headland=1.76, **plan)  # 0.72 m beyond it for a 0.5 m footprint: its middle
+    assert lane == pytest.approx(0.5 * (1.04 + 1.76)) and until is not None
+    lane, until = plan_lane(pose, headland=1.6, **plan)  # 0.56 m: no room, the lane stays (ObstacleStop holds)
+    assert lane == 0.5 and until is None

@@ -1,4 +1,4 @@
-"""rowpilot sim tells a tree where home is, relative to the start, when the tree declares the keys."""
+"""rowpilot sim tells a tree where home is, relative to the start, and the headland's depth, when the tree declares the keys."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rowpilot.core import keys
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
-from rowpilot.app.sessions.sim import tell_home
+from rowpilot.app.sessions.sim import tell_headland, tell_home
 from rowpilot.trees import load_tree
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
@@ -34,3 +34,15 @@ def test_a_tree_without_the_keys_is_left_alone() -> None:
     before = dict(tree.initial)
     tell_home(tree, load_field(DEFAULT_FIELD))
     assert tree.initial == before and keys.HOME_X not in tree.initial
+
+
+def test_the_field_s_headland_is_declared_to_a_tree_that_declares_it() -> None:
+    tree = load_tree(TREES / "field_mission.yaml")
+    assert tree.initial[keys.FIELD_HEADLAND] == 1.5  # the tree's own default
+    field = dataclasses.replace(load_field(DEFAULT_FIELD), headland=2.76)
+    tell_headland(tree, field)
+    assert tree.initial[keys.FIELD_HEADLAND] == 2.76  # the detour room and the field watch's margin
+    original = load_tree(TREES / "mission.yaml")
+    before = dict(original.initial)
+    tell_headland(original, field)
+    assert original.initial == before
