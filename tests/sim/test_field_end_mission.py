@@ -50,4 +50,7 @@ def test_nav_single_plants_seed_1_finds_every_aisle() -> None:
     result = sim.run(field.duration, on_tick=UntilDone())
     sim.close()
     assert result["aisles_covered"] == 6 and result["collisions"] == 0
-    assert result["interventions"] == [] and result["mission_end"]["said"] == "done: at the field's end after 6 aisles"
+    # Started in the outer aisle 0: shown so by open ground beyond its outer bed, no trip back.
+    assert result["interventions"] == [] and result["mission_end"]["said"] == (
+        "done: at the field's end after 6 aisles (the field's end on the side turned to after 6 aisles; the start "
+        "aisle an outer one (open ground seen beyond its outer bed))")
