@@ -151,6 +151,9 @@ class LoadedTree:
     key_values: dict[str, tuple[Any, ...]] = field(default_factory=dict)  # declared state keys of ``keys`` -> values
     robot: RobotModel = DEFAULT_ROBOT  # the mission's model of the robot, as its leaves were given it
     noisy: frozenset[str] = frozenset()  # keys: the keys the files declared noisy
+    # Initial values set from outside the files (a sweep's ``initial:`` override): what the simulator tells
+    # a tree of its field (app/sessions/sim.py's tell_home, tell_headland) never overwrites them.
+    pinned: frozenset[str] = frozenset()
     _keys: MissionKeys | None = field(default=None, repr=False, compare=False)
 
     def mission_keys(self) -> MissionKeys:

@@ -43,9 +43,10 @@ def tell_home(tree: LoadedTree, field: Field) -> None:
 
     The tree's ``/go_home/home_x`` and ``/go_home/home_aisle`` are relative
     to the start pose: metres along the rows the way the robot starts facing,
-    and aisles to its right. Only initial values the tree declares are set.
+    and aisles to its right. Only initial values the tree declares are set, and none a sweep pinned.
     """
-    if keys.HOME_X not in tree.initial and keys.HOME_AISLE not in tree.initial:
+    told = {k for k in (keys.HOME_X, keys.HOME_AISLE) if k in tree.initial and k not in tree.pinned}
+    if not told:
         return
     # In field coordinates (along the beds, and across them): the same numbers in a straight field.
     x0, y0 = field.to_field(field.start[0], field.start[1])
@@ -53,9 +54,9 @@ def tell_home(tree: LoadedTree, field: Field) -> None:
     h0 = field.start[2] - field.direction(x0)
     facing = 1 if math.cos(h0) >= 0 else -1
     pitch = field.pitch
-    if keys.HOME_X in tree.initial:
+    if keys.HOME_X in told:
         tree.initial[keys.HOME_X] = float(facing * (hx - x0))
-    if keys.HOME_AISLE in tree.initial:
+    if keys.HOME_AISLE in told:
         tree.initial[keys.HOME_AISLE] = int(facing * (round(-hy / pitch) - round(-y0 / pitch)))
 
 
@@ -65,9 +66,9 @@ def tell_headland(tree: LoadedTree, field: Field) -> None:
     The headland beyond the bed ends is open ground the LIDAR cannot measure
     (nothing marks its edge); a farmer knows it. The field mission passes an
     obstacle in it with the room it leaves and counts it as the field
-    (trees/field_mission.yaml's ``field/headland``).
+    (trees/field_mission.yaml's ``field/headland``). A value a sweep pinned stays.
     """
-    if keys.FIELD_HEADLAND in tree.initial:
+    if keys.FIELD_HEADLAND in tree.initial and keys.FIELD_HEADLAND not in tree.pinned:
         tree.initial[keys.FIELD_HEADLAND] = float(field.headland)
 
 

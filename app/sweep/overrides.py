@@ -215,6 +215,7 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
         if len(rec2.calls) != len(rec.calls):  # cannot happen while building is deterministic
             raise RuntimeError(f"{tree_name}: the tree built differently the second time")
     loaded.initial.update(initial)
+    loaded.pinned = loaded.pinned | frozenset(initial)
     return loaded
 
 

@@ -6,7 +6,9 @@ import dataclasses
 import math
 from pathlib import Path
 
+from rowpilot.app.sweep.overrides import build_tree, initial_override
 from rowpilot.core import keys
+from rowpilot.core.yamlfile import Where
 from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.app.sessions.sim import tell_headland, tell_home
 from rowpilot.trees import load_tree
@@ -46,3 +48,18 @@ def test_the_field_s_headland_is_declared_to_a_tree_that_declares_it() -> None:
     before = dict(original.initial)
     tell_headland(original, field)
     assert original.initial == before
+
+
+def test_what_a_sweep_pinned_is_not_told_over() -> None:
+    # A sweep varying the headland or home (initial: {field/headland: [...]}) must get the values it names,
+    # not the field file's: else every row of the sweep would silently run the same.
+    at = Where("sweep.yaml", 3, 5)
+    tree = build_tree(TREES / "field_mission.yaml", {initial_override("field/headland", at): 1.0,
+                                                      initial_override("go_home/home_x", at): -4.0})
+    assert tree.pinned == {keys.FIELD_HEADLAND, keys.HOME_X}
+    plain = load_field(DEFAULT_FIELD)
+    field = dataclasses.replace(plain, headland=2.76, home=(-1.0, -3 * plain.pitch))
+    tell_headland(tree, field)
+    tell_home(tree, field)
+    assert tree.initial[keys.FIELD_HEADLAND] == 1.0 and tree.initial[keys.HOME_X] == -4.0
+    assert tree.initial[keys.HOME_AISLE] == 3  # not pinned: told
