@@ -4,9 +4,11 @@
   shipped spec): a crate over a bed end, in line with a plant line, made the row seem to end a metre
   late; the turn measured the bed ends from the crate, did not see the next aisle and declared the
   field's end after 2 of 8 aisles, motors at rest, nothing said. Now the turn's frame takes the bed
-  end the localiser knows; the crate stands in the headland lane with no room to pass, so the robot
-  calls for help (the recovery's reason), and once the operator has taken the crate away it picks
-  every aisle and says it is done.
+  end the localiser knows. The crate stands in the headland lane (about 0.44 m from the bed ends, 0.73 m
+  from the headland's edge at 1.76 m): it used to end in a call for help, the detour's room being a
+  1.5 m constant and then the pivot beside it sliding off line. With the field's headland declared,
+  a narrow gap passed in its middle and the pivot closed on the scans, the robot passes outside it
+  (0.11 m either side of its 0.5 m) with no call and no contact, and picks every aisle.
 - ``nav_single_plants`` seed 1 (issue 19): standing while it pivoted towards its lane, the turn
   counted 20 scans without seeing the sparse next line 2 m away and declared the field's end after
   4 of 6 aisles. Now only a robot that moves along the headland votes: every aisle.
@@ -28,17 +30,14 @@ SPEC = FIELDS_DIR / "generators" / "realistic.yaml"
 
 
 @pytest.mark.timeout(900)
-def test_real_fields_seed_4_calls_for_help_at_the_crate_then_picks_every_aisle() -> None:
+def test_real_fields_seed_4_passes_the_crate_in_the_headland_and_picks_every_aisle() -> None:
     field = generated_field(load_generator(SPEC), 4)
     assert field.bed_count - 1 == 8 and len(field.obstacles) == 1  # the field of the issue: 8 aisles, the crate
+    assert field.headland == pytest.approx(1.762)  # room outside the crate: 0.73 m for the 0.5 m robot
     sim = Simulation(field, FIELD_MISSION, seed=4, operator=60.0)
     result = sim.run(field.duration, on_tick=UntilDone())
     sim.close()
-    calls = result["interventions"]
-    # Which of the two: a call for help, with its reason, before the field's end was claimed.
-    assert [c["reason"] for c in calls] == ["stopped by an obstacle: no way past"]
-    assert calls[0]["resolved_s"] == pytest.approx(60.0, abs=0.5)
-    assert [a["action"] for a in result["operator"]] == ["removed"]
+    assert result["interventions"] == [] and result["operator"] == []  # passable: passed, no call
     assert result["aisles_covered"] == 8 and result["collisions"] == 0
     assert result["mission_end"]["state"] == "END" and result["mission_end"]["said"].startswith("done")
 
