@@ -42,8 +42,8 @@ TABLES = {
     "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md", _ISSUE_20),
     "sweep-home": Table("sweeps/go_home.yaml", "design/go-home.md", _ISSUE_20),
     # Issue 19's stratified parts (seed 0 of each field), on docs/field-mission.md:
-    "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md", _ISSUE_20),
-    "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md", _ISSUE_20),
+    "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md"),
+    "field-mission-nav": Table("sweeps/field_mission_seed0.yaml", "field-mission.md"),
     # Issues 19 and 20's field's end (seeds 0-4 of the default field and nav_single_plants):
     "field-end": Table("sweeps/field_end.yaml", "field-mission.md"),
 }
