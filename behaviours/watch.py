@@ -26,8 +26,6 @@ _LINES = PortInformation(PlantLines, description="the plant lines of the last sc
 _HELP = PortInformation(Help, description="the call for help standing, or None")
 
 
-
-
 class BeyondField(Leaf):
     """Succeed while the pose estimate lies beyond the field the robot has seen.
 
