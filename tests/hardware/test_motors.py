@@ -156,12 +156,16 @@ def test_a_bridge_that_restarts_gets_the_command_again_at_once(devices):
     bridge.open()
     bridge.command(72, 72)
     assert wait_until(lambda: (device.left, device.right) == (72, 72))
+    written = len(device.lines)
     bridge.command(72, 72)  # just written: the next keepalive is 400 ms away
+    # The device records that line on its own thread: wait for it, or the resend could be taken for it
+    # and the keepalive after it for the resend (a 409 ms "resend" failed CI once).
+    assert wait_until(lambda: len(device.lines) > written)
     before = len(device.lines)
     t0 = time.monotonic()
     with device.lock:
         device.pty.write(sb.READY_LINE)  # a brown-out: the sketch starts again and says so
-    assert wait_until(lambda: (bridge.service(), len(device.lines) > before + 1)[1], timeout=1)
-    assert device.lines[before + 1][1] == sb.Command(72, 72)
-    assert device.lines[before + 1][0] - t0 < 0.2  # at once, not at the next keepalive
+    assert wait_until(lambda: (bridge.service(), len(device.lines) > before)[1], timeout=1)
+    assert device.lines[before][1] == sb.Command(72, 72)
+    assert device.lines[before][0] - t0 < 0.2  # at once, not at the next keepalive
     bridge.close()
