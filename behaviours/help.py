@@ -6,6 +6,7 @@ import math
 from typing import Any
 
 from rowpilot.core import keys
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.behaviours.base import FAILURE, RUNNING, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Help
@@ -37,7 +38,10 @@ class CallForHelp(Leaf):
     Reads: ``help``, ``resolved``, ``pose`` and ``aisle`` (where, when
     written), the clock bound as ``clock`` (the call's time; nan without one).
     Writes: ``help``, ``resolved`` (back to False once read, and when a call
-    is raised: a press made before the call does not answer it).
+    is raised: a press made before the call does not answer it), ``answers``
+    (one more for each call answered: the operator may have moved the robot,
+    so what holds an estimate across the answer starts afresh, and the field
+    mission re-judges where it is: :class:`Answered`).
     Returns: RUNNING while the call stands, SUCCESS when it was answered.
 
     Args:
@@ -47,8 +51,10 @@ class CallForHelp(Leaf):
     INPUT_PORTS = {"pose": PortInformation(tuple, description="the pose estimate, rows frame: where the call is made"),
                    "aisle": PortInformation(int, description="the aisle the robot is in or nearest (None: unknown)")}
     OUTPUT_PORTS = {"help": PortInformation(Help, description="the call: reason, where, clock time; None: no call"),
-                    "resolved": PortInformation(bool, description="the operator pressed 'resolved'; read and cleared here")}
-    WIRING = {"pose": keys.POSE, "aisle": keys.POSE_AISLE, "resolved": keys.HELP_RESOLVED, "help": keys.HELP}
+                    "resolved": PortInformation(bool, description="the operator pressed 'resolved'; read and cleared here"),
+                    "answers": PortInformation(int, description="calls answered since the start; one more at each answer")}
+    WIRING = {"pose": keys.POSE, "aisle": keys.POSE_AISLE, "resolved": keys.HELP_RESOLVED, "help": keys.HELP,
+              "answers": keys.HELP_ANSWERS}
 
     def __init__(self, name: str | None = None, reason: str = "cannot go on") -> None:
         super().__init__(name)
@@ -68,6 +74,7 @@ class CallForHelp(Leaf):
             if self.read("resolved"):
                 bb.resolved = False
                 bb.help = None
+                bb.answers = int(self.read("answers", 0)) + 1
                 self.feedback_message = "answered: resolved"
                 return SUCCESS
             return RUNNING
@@ -107,4 +114,64 @@ class CallStanding(Leaf):
             self.feedback_message = "no call"
             return FAILURE
         self.feedback_message = f"calling: {call.reason}"
+        return SUCCESS
+
+
+class Answered(Leaf):
+    """Test whether a call for help was answered since this leaf last said so: the robot may have been moved.
+
+    An answer ("resolved" pressed) may follow a move: the operator lifted
+    the robot back into an aisle, took it out of a hedge. A phase of the
+    mission that was under way (a headland turn's CROSS) is then no fact of
+    where the robot is, and the tree re-judges it from the scan
+    (``trees/field_picking.yaml``). The count is ``answers``
+    (:class:`CallForHelp`'s); the leaf keeps the count it saw last, from 0,
+    so an answer made while its branch was not ticked (another module ran)
+    is seen the next time it is.
+
+    The scan points hold every table angle refreshed within ``settle`` s
+    (the LIDAR freshness window, ``core/freshness.py``): until that long
+    after the answer some were measured before the move, so the leaf is
+    RUNNING meanwhile (the call's stop still stands: nothing else drives)
+    and SUCCESS once, on the first tick after it.
+
+    Reads: ``answers``, the clock bound as ``clock``. Returns: FAILURE with
+    no answer since it last succeeded, RUNNING while the scan settles,
+    SUCCESS once after it.
+
+    Args:
+        settle: s after the answer before the scan is wholly the robot's new place.
+    """
+
+    INPUT_PORTS = {"answers": PortInformation(int, description="calls for help answered since the start")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"answers": keys.HELP_ANSWERS}
+
+    def __init__(self, name: str | None = None, settle: float = STALE_AFTER) -> None:
+        super().__init__(name or "A call answered?")
+        if settle < 0:
+            raise ValueError("need settle >= 0")
+        self.settle = settle
+        self.clock: Clock | None = None
+        self._seen = 0
+        self._at: float | None = None  # clock time the answer was first seen (None: none pending)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = self.bound_clock(kwargs)
+        self._seen, self._at = 0, None
+
+    def update(self) -> Status:
+        assert self.clock is not None, "setup() binds the clock"
+        answers = int(self.read("answers", 0))
+        now = self.clock()
+        if answers != self._seen:
+            self._seen, self._at = answers, now  # (a second answer while settling: settle from it)
+        if self._at is None:
+            self.feedback_message = f"{answers} answered, none since"
+            return FAILURE
+        if now - self._at < self.settle - 1e-9:
+            self.feedback_message = "answered: waiting for a scan of the robot's place now"
+            return RUNNING
+        self._at = None
+        self.feedback_message = f"answered: {answers} calls so far"
         return SUCCESS

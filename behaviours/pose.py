@@ -12,6 +12,7 @@ from typing import Any
 
 from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.core.values import MotorCommand
 from rowpilot.estimation.headland import HeadlandMap
@@ -38,7 +39,12 @@ class Localise(Leaf):
     lattice's own measurement needs (single plants, a narrow headland), and
     a wrong pitch puts the aisles beyond the start in the wrong place.
 
-    Reads: ``command``, ``lines``, ``turn`` (optional), the clock bound as ``clock``.
+    A call for help answered (``answers`` changed: the operator may have
+    moved the robot) makes the localiser find its pose afresh on the
+    lattice (``Localiser.moved``); the scans of the first ``settle`` s after
+    it still hold points from before a move and fix nothing.
+
+    Reads: ``command``, ``lines``, ``turn`` (optional), ``answers``, the clock bound as ``clock``.
     Writes: ``pose`` (Pose in the rows frame), ``lattice`` (Lattice),
     ``aisle`` (the nearest aisle's index, 0 = start aisle, counting to the
     right). Returns: SUCCESS (RUNNING-free: it never holds the tree).
@@ -51,19 +57,21 @@ class Localise(Leaf):
         end_reach: m; bed ends farther along than this are not used (sparse points there).
         min_points: points a plant line needs to correct the pose.
         min_span: m a plant line must span along the rows to correct the pose.
+        settle: s after an answer whose scans fix nothing (the LIDAR freshness window).
     """
 
     INPUT_PORTS = {
         "command": PortInformation(MotorCommand, description="the servo command written last tick (left, right)"),
         "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
         "turn": PortInformation(HeadlandMap, description="the headland turn's map (TrackHeadland's): the pitch it measured"),
+        "answers": PortInformation(int, description="calls for help answered since the start (the robot may have been moved)"),
     }
     OUTPUT_PORTS = {
         "pose": PortInformation(Pose, description="x m along the rows, y m left of the start aisle, heading rad"),
         "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x (None: unseen)"),
         "aisle": PortInformation(int, description="the nearest aisle: 0 the start aisle, counting to the right"),
     }
-    WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES, "turn": keys.TURN_MAP,
+    WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES, "turn": keys.TURN_MAP, "answers": keys.HELP_ANSWERS,
               "pose": keys.POSE, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE}
 
     def __init__(
@@ -76,9 +84,15 @@ class Localise(Leaf):
         end_reach: float = 1.5,
         min_points: int = 8,
         min_span: float = 0.3,
+        settle: float = STALE_AFTER,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Localise")
+        if settle < 0:
+            raise ValueError("need settle >= 0")
+        self.settle = settle
+        self._answers = 0
+        self._quiet_until = -math.inf
         self.localiser = Localiser(robot, pitch, heading_gain, lateral_gain, along_gain, end_reach, min_points, min_span)
         self.rest = MotorCommand(robot.command.neutral, robot.command.neutral)
         self.clock: Clock | None = None
@@ -107,7 +121,12 @@ class Localise(Leaf):
             found = bb.lines
         except KeyError:  # no finder ran yet
             found = None
-        fixed = found is not None and found.time != self._scan
+        answers = self.read("answers", 0)
+        if answers != self._answers:
+            self._answers = answers
+            loc.moved()
+            self._quiet_until = now + self.settle
+        fixed = found is not None and found.time != self._scan and now >= self._quiet_until - 1e-9
         if fixed:
             self._scan = found.time
             loc.fix(found)

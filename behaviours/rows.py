@@ -23,11 +23,12 @@ import numpy as np
 from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.headland import MAX_AISLE, MIN_AISLE
 from rowpilot.estimation.plantlines import NO_AISLE, NO_LINES, AisleFit, PlantLines, aisle, find_lines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import LATERAL_GAIN, HEADING_GAIN, steer_rate
 
-__all__ = ["FitRows", "FollowRow", "RowEnded", "AisleFit", "NO_AISLE", "steer_rate"]
+__all__ = ["FitRows", "FollowRow", "RowEnded", "BetweenLines", "AisleFit", "NO_AISLE", "steer_rate"]
 
 
 class FitRows(Leaf):
@@ -263,3 +264,56 @@ class RowEnded(Leaf):
             self._seen = False
             return SUCCESS
         return FAILURE
+
+
+class BetweenLines(Leaf):
+    """Test whether the robot stands in an aisle, by the scan alone, facing along it: a plant line either side, running on ahead.
+
+    What the scan alone says (no estimate kept across ticks: after the
+    operator moved the robot, nothing else is to be trusted): both lines of
+    the row fit seen, an aisle's width apart (``min_aisle`` to
+    ``max_aisle``), along the robot's heading within ``max_heading``, and
+    each running on at least ``ahead`` m in front of the robot. A robot in
+    the headland sees no line beside it or lines across it; one at an
+    aisle's mouth facing out sees them end behind it.
+
+    Reads: ``fit``. Returns: SUCCESS in an aisle, else FAILURE (the feedback
+    message says what the scan shows).
+
+    Args:
+        ahead: m both lines must run on ahead of the robot.
+        max_heading: degrees between the rows and the robot's heading.
+        min_aisle: m; lines closer than this are no aisle.
+        max_aisle: m; nor are lines farther apart than this.
+    """
+
+    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"fit": keys.ROW_FIT}
+
+    def __init__(self, name: str | None = None, ahead: float = 0.3, max_heading: float = 30.0,
+                 min_aisle: float = MIN_AISLE, max_aisle: float = MAX_AISLE) -> None:
+        super().__init__(name or "Between two plant lines?")
+        if ahead < 0 or not 0 < max_heading < 90 or not 0 < min_aisle < max_aisle:
+            raise ValueError("need ahead >= 0, 0 < max_heading < 90 and 0 < min_aisle < max_aisle")
+        self.ahead, self.max_heading = ahead, math.radians(max_heading)
+        self.min_aisle, self.max_aisle = min_aisle, max_aisle
+
+    def update(self) -> Status:
+        fit = self.read("fit", NO_AISLE)
+        if fit.left is None or fit.right is None:
+            self.feedback_message = "not a line either side"
+            return FAILURE
+        width = fit.left - fit.right
+        if not self.min_aisle <= width <= self.max_aisle:
+            self.feedback_message = f"lines {width:.2f} m apart: no aisle"
+            return FAILURE
+        if abs(fit.heading) > self.max_heading:
+            self.feedback_message = f"the lines {math.degrees(fit.heading):+.0f} deg off the heading"
+            return FAILURE
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        if len(ends) < 2 or min(ends) < self.ahead:
+            self.feedback_message = "the lines end before the robot's front: not in an aisle"
+            return FAILURE
+        self.feedback_message = f"in an aisle {width:.2f} m wide"
+        return SUCCESS

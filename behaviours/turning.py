@@ -83,7 +83,8 @@ class TrackHeadland(Leaf):
 
     Reads: ``phase``, ``fit``, ``lines``, ``goals``, ``next_turn``, ``lane``
     (where the frame starts when no line is left beside), ``estimate`` and
-    ``lattice`` (the localiser's), ``points``, ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
+    ``lattice`` (the localiser's), ``aisle`` (the localiser's, kept in the map with its heading as the turn
+    began), ``points``, ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
     applied). Returns: SUCCESS.
     """
 
@@ -97,13 +98,15 @@ class TrackHeadland(Leaf):
         "estimate": PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows)"),
         "lattice": PortInformation(Lattice, description="the localiser's bed ends' x (None: unseen)"),
         "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (open ground looked for)"),
+        "aisle": PortInformation(int, description="the localiser's aisle (kept in the map: the aisle the turn left)"),
     }
     OUTPUT_PORTS = {"pose": _POSE, "map": _MAP,
                     "back": PortInformation(int, description="turn to the other side past this many aisles "
                                                              "(TurnBack's); cleared once applied")}
     WIRING = {"phase": keys.TURN_PHASE, "fit": keys.ROW_FIT, "lines": keys.ROW_LINES, "goals": keys.GOALS,
               "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "estimate": keys.POSE, "lattice": keys.POSE_LATTICE,
-              "points": keys.SCAN_POINTS, "pose": keys.TURN_POSE, "map": keys.TURN_MAP, "back": keys.TURN_BACK}
+              "points": keys.SCAN_POINTS, "aisle": keys.POSE_AISLE, "pose": keys.TURN_POSE, "map": keys.TURN_MAP,
+              "back": keys.TURN_BACK}
 
     def __init__(self, name: str | None = None, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Track headland")
@@ -121,8 +124,9 @@ class TrackHeadland(Leaf):
         bb, frame = self.bb, self.frame
         now = self.clock()
         if bb.phase == "START":
-            frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now,
-                        beyond_bed_ends(self.read("estimate", None), self.read("lattice", None)))
+            estimate = self.read("estimate", None)
+            frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now, beyond_bed_ends(estimate, self.read("lattice", None)),
+                        out=None if estimate is None else float(estimate[2]), aisle=self.read("aisle", None))
             self._scan = None
         elif self._last is not None:
             frame.predict(self.read("goals", _STOP), min(max(now - self._last, 0.0), 0.2))

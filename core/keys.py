@@ -127,6 +127,9 @@ HELP = _k("/mission/help", "Help(reason, x, y, aisle, since) | None",
           "the call for help: why the robot stands still and where (rows frame, clock time); None: no call")
 HELP_RESOLVED = _k("/mission/help_resolved", "bool",
                    "the operator pressed 'resolved' (web page, live view 'r', sim --operator); CallForHelp clears it")
+HELP_ANSWERS = _k("/mission/answers", "int",
+                  "calls for help the operator answered ('resolved' pressed) since the start: the robot may have been "
+                  "moved; what held an estimate across the answer starts afresh (Answered, Localise)")
 
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")

@@ -69,6 +69,8 @@ class HeadlandMap(NamedTuple):
     more: bool = False  # an earlier turn saw the lines of an aisle beyond the last line seen on the turn side
     pitch: float | None = None  # m from the current aisle's middle to the next one's, both its lines seen (else None)
     open_behind: int = 0  # scans of this turn that saw open ground where a line beyond the far side's bed would be
+    out: float | None = None  # the localiser's heading (rows frame) as the turn began: which way the robot left its aisle
+    aisle: int | None = None  # the localiser's aisle as the turn began: the aisle it left
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -92,7 +94,7 @@ class HeadlandFrame:
 
     # -- the frame ----------------------------------------------------------------
     def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float, beyond: float | None = None,
-              agree: float = 0.3) -> None:
+              agree: float = 0.3, out: float | None = None, aisle: int | None = None) -> None:
         """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right.
 
         ``beyond`` is how far the robot is out of this side's bed ends by the
@@ -101,8 +103,12 @@ class HeadlandFrame:
         bed end: a gap ends a line early, something in line with a plant line
         (a crate over the bed end) carries it on. With no landmark the
         farther end is taken (gaps are the commoner); with one, the end that
-        agrees with it (``ends_doubtful`` records the disagreement).
+        agrees with it (``ends_doubtful`` records the disagreement). ``out``
+        and ``aisle`` are the localiser's heading and aisle as the turn begins
+        (kept in the map: a robot put back in an aisle goes on to the side
+        the turn went, from the aisle it is in).
         """
+        self.out, self.aisle = out, aisle
         self.s = self.c = self.psi = 0.0
         self.side = -1 if next_turn > 0 else 1
         self.lines: list[float] = []
@@ -153,7 +159,7 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful, self.more, self.pitch, self.open_behind)
+                           self.ends_doubtful, self.more, self.pitch, self.open_behind, self.out, self.aisle)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""

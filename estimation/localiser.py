@@ -127,6 +127,24 @@ class Localiser:
         self._odo_at_fix = 0.0
         self._vw_key: Any = None  # what the speeds (v, w) were worked out from
         self._vw = (0.0, 0.0)
+        self._moved_across = False  # moved by hand (moved()): y not yet found again on the lattice
+        self._moved_along = False  # nor x against a bed end it knows
+
+    def moved(self) -> None:
+        """The robot may have been moved by hand (a call for help answered): find the pose afresh on what it knows.
+
+        The lattice (aisle width, pitch, bed ends) is the field's and stays;
+        the pose is dead reckoning's, which a lift does not tell. The next
+        fixes take ``y`` from the lines beside onto the nearest aisle of the
+        lattice, whole (not a fraction, and within half a pitch rather than
+        the usual tolerance), and ``x`` from the first bed end seen near,
+        whole, however far from the estimate. Bed-end sightings not yet a
+        landmark are dropped (some were made before the move), and the turn
+        ratio learns nothing from the move's turn.
+        """
+        self._pending.clear()
+        self._odo_at_fix = self._odo
+        self._moved_across = self._moved_along = self.started
 
     @property
     def pose(self) -> Pose:
@@ -189,7 +207,7 @@ class Localiser:
         third = self._fixes % 3 == 0
         if third:
             self._measure_widths(good, lines)
-        self._correct_along([ln for ln in near if ln[1] >= 20], correct=third)
+        self._correct_along([ln for ln in near if ln[1] >= 20], correct=third or self._moved_along)
         return True
 
     def learn_pitch(self, measured: float, gain: float = 0.2) -> None:
@@ -252,6 +270,9 @@ class Localiser:
             return
         half, p = self.aisle_width / 2.0, self.pitch
         tol = max(0.12, min(0.25, 0.3 * min(self.aisle_width, p - self.aisle_width)))
+        gain = self.lateral_gain
+        if self._moved_across:  # moved by hand: the nearest aisle of the lattice, whole
+            tol, gain = 0.5 * min(self.aisle_width, p - self.aisle_width), 1.0
         res = []
         for v, *_ in near:
             yy = self.y + v
@@ -264,7 +285,8 @@ class Localiser:
             if best is not None and abs(best) < tol:
                 res.append(best)
         if res:
-            self.y -= self.lateral_gain * median(res)
+            self.y -= gain * median(res)
+            self._moved_across = False
 
     def _correct_along(self, near: list[RowsLine], correct: bool = True) -> None:
         """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.
@@ -289,6 +311,11 @@ class Localiser:
             if mark is not None and not correct:
                 continue
             quality = self._quality.get(which, math.inf)
+            if self._moved_along and mark is not None and abs(at) < reach / 2:
+                # Moved by hand: the bed end it knows, seen near, tells x whatever dead reckoning says.
+                self.x += mark - seen
+                self._moved_along = False
+                continue
             if mark is not None and abs(seen - mark) >= 1.5:
                 continue  # not this end
             if abs(at) < reach / 2 and mark is not None:

@@ -1,6 +1,7 @@
 # Picking in the field mission: follow the aisle to its end, turn into the
 # next aisle through the headland, and stop after the last. One case of the
-# switch on /field/state per state:
+# switch on /field/state per state, after a call for help answered judged
+# afresh from where the robot stands (put back in an aisle: FOLLOW):
 #   FOLLOW  steer on the fitted plant lines until both lines end behind the
 #           robot and nothing ahead says the row goes on (a gap is not an end)
 #   TURN    the closed-loop headland turn (field_turn.yaml, phases in
@@ -17,6 +18,34 @@ tree:
   sequence: Picking
   children:
     - {leaf: Set, key: module, value: Picking}
+    # A call for help answered (Answered: once the scan is wholly of the robot's place now): the
+    # operator may have moved the robot, so the phase under way is judged afresh from the scan. In a
+    # turn and between two plant lines (BetweenLines: put back in an aisle): the turn is over, it follows this
+    # aisle, counted once (the turn's count taken back when it is the aisle the turn left: it counts
+    # it again at its end) and turning at its end to the side of the field the turn went. Elsewhere
+    # (in the headland, the crate taken away) the turn goes on from the pose it has.
+    - selector: Where after an answer
+      children:
+        - inverter: No answer to judge
+          child: {leaf: Answered}
+        - sequence: Put back in an aisle
+          children:
+            - {leaf: Check, key: field/state, value: TURN}
+            - leaf: BetweenLines
+            - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+            - selector: Counted once
+              children:
+                - inverter: Another aisle
+                  child: {leaf: InAisleLeft}
+                - sequence: Take the count back
+                  children:
+                    - {leaf: Increment, name: Uncount the aisle, by: -1, remap: {counter: field/aisles_done}}
+                    - {leaf: Increment, name: Uncount the row picked, by: -1, remap: {counter: rows_picked}}
+            - leaf: KeepSweep
+            - {leaf: Set, key: turn/phase, value: DONE}
+            - {leaf: Set, key: turn/unclear, value: false}
+            - {leaf: Set, key: field/state, value: FOLLOW}
+        - {leaf: Success, name: Where it was}
     - switch: Field state
       key: field/state
       cases:

@@ -6,7 +6,7 @@ import math
 
 import py_trees
 
-from rowpilot.behaviours.help import CallForHelp, CallStanding
+from rowpilot.behaviours.help import Answered, CallForHelp, CallStanding
 from rowpilot.behaviours.pose import Pose
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core import keys
@@ -83,4 +83,41 @@ def test_call_standing_succeeds_while_a_call_stands() -> None:
     h.set_key(keys.HELP, Help("cannot see the plant rows", 1.0, 0.0, 0, 10.0))
     assert h.tick() == Status.SUCCESS and "cannot see the plant rows" in h.leaf.feedback_message
     h.set_key(keys.HELP, None)
+    assert h.tick() == Status.FAILURE
+
+
+# --- the count of answers, and Answered: the re-judgement after one ---------------------------------
+
+def test_each_answer_counts_one_more_and_a_call_ended_otherwise_none() -> None:
+    h, _ = harness()
+    h.tick()
+    h.set_key(keys.HELP_RESOLVED, True)
+    h.tick()
+    assert h.get(keys.HELP_ANSWERS) == 1
+    h.tick()  # a new call, standing
+    h.tick()
+    assert h.get(keys.HELP_ANSWERS) == 1
+    h.set_key(keys.HELP_RESOLVED, True)
+    h.tick()
+    assert h.get(keys.HELP_ANSWERS) == 2
+
+
+def test_answered_waits_for_a_scan_of_the_new_place_then_succeeds_once() -> None:
+    now = [10.0]
+    h = LeafHarness(Answered(settle=0.5), {keys.HELP_ANSWERS: 0}, bindings={"clock": lambda: now[0]})
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.HELP_ANSWERS, 1)
+    assert h.tick() == Status.RUNNING  # the scan still holds points from before a move
+    now[0] = 10.4
+    assert h.tick() == Status.RUNNING
+    now[0] = 10.5
+    assert h.tick() == Status.SUCCESS
+    now[0] = 10.6
+    assert h.tick() == Status.FAILURE  # once an answer
+
+
+def test_answered_sees_an_answer_made_while_it_was_not_ticked() -> None:
+    now = [3.0]
+    h = LeafHarness(Answered(settle=0.0), {keys.HELP_ANSWERS: 2}, bindings={"clock": lambda: now[0]})
+    assert h.tick() == Status.SUCCESS  # two answers before its first tick (another module ran)
     assert h.tick() == Status.FAILURE

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.rows import FitRows, FollowRow, RowEnded
+from rowpilot.behaviours.rows import BetweenLines, FitRows, FollowRow, RowEnded
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core.values import Goals
 from rowpilot.estimation.plantlines import NO_AISLE as NO_FIT, AisleFit, aisle, find_lines
@@ -107,3 +107,25 @@ def test_follow_row_says_what_it_does_every_tick_no_message_outlives_its_tick() 
     h.set_key(keys.ROW_FIT, fit_rows(aisle_points(5.0), 0.9))
     h.tick()
     assert h.leaf.feedback_message == "on the plant lines" and h.get(keys.GOALS).forward == 1.0
+
+
+# --- BetweenLines: in an aisle by the scan alone (the re-judgement after a call answered) -------------
+
+def between(points) -> Status:
+    return LeafHarness(BetweenLines(), {keys.ROW_FIT: fit_rows(points, 0.9)}).tick()
+
+
+def test_between_lines_in_an_aisle_facing_either_way_along_it() -> None:
+    assert between(aisle_points(5.0)) == Status.SUCCESS
+    assert between(aisle_points(9.4)) == Status.SUCCESS  # put back 0.6 m short of the bed ends
+    assert between(aisle_points(5.0, heading_deg=180.0)) == Status.SUCCESS
+
+
+def test_not_between_lines_in_the_headland_or_across_the_rows() -> None:
+    assert between(aisle_points(10.6)) == Status.FAILURE  # out of the aisle: the lines end behind
+    assert between(aisle_points(10.6, y=-0.85, heading_deg=-90.0)) == Status.FAILURE  # along the headland lane
+    askew = AisleFit(math.tan(math.radians(40.0)), 0.45, -0.45, 2.0, 2.0, 0, 0.9)  # lines 40 deg off the heading
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: askew}).tick() == Status.FAILURE
+    narrow = AisleFit(0.0, 0.25, -0.25, 2.0, 2.0, 0, 0.9)  # two lines 0.5 m apart: a crate's sides, no aisle
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: narrow}).tick() == Status.FAILURE
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: NO_FIT}).tick() == Status.FAILURE

@@ -145,3 +145,24 @@ def test_a_pitch_measured_across_a_headland_scales_y_and_keeps_the_aisle() -> No
     for junk in (0.5, 1.1, 3.5):  # no field has it: below an aisle width and a bed, or beyond the sight
         loc.learn_pitch(junk)
     assert loc.pitch == pytest.approx(2.02, abs=1e-3)
+
+
+def test_moved_by_hand_it_finds_x_and_y_again_on_what_it_knows() -> None:
+    # The operator lifted the robot from the headland back into its aisle, 0.6 m inside the bed ends
+    # (a call for help answered): dead reckoning still has it 1.5 m out and 0.3 m across, which the
+    # usual gates (1.5 m along, a quarter aisle across) take for another bed end and another line.
+    def moved_back(told: bool) -> Localiser:
+        loc = Localiser()
+        settled(loc, 9.4, 0.0, 0.0, 15)  # default.yaml's aisle 0, 0.6 m short of the far bed end
+        assert loc.lattice.x_hi == pytest.approx(0.6, abs=0.05) and loc.x == pytest.approx(0.0, abs=0.02)
+        loc.x, loc.y = 2.1, 0.3
+        if told:
+            loc.moved()
+        settled(loc, 9.4, 0.0, 0.0, 15)
+        return loc
+
+    kept = moved_back(told=False)
+    assert kept.x == pytest.approx(2.1, abs=0.05) and kept.y == pytest.approx(0.3, abs=0.02)
+    found = moved_back(told=True)
+    assert found.x == pytest.approx(0.0, abs=0.05) and found.y == pytest.approx(0.0, abs=0.02)
+    assert found.lattice.x_hi == pytest.approx(0.6, abs=0.05)  # the landmark is the field's: kept
