@@ -130,48 +130,47 @@ class Answered(Leaf):
     is seen the next time it is.
 
     The scan points hold every table angle refreshed within ``settle`` s
-    (the LIDAR freshness window, ``core/freshness.py``): until that long
-    after the answer some were measured before the move, so the leaf is
-    RUNNING meanwhile (the call's stop still stands: nothing else drives)
-    and SUCCESS once, on the first tick after it.
+    (the LIDAR freshness window, ``core/freshness.py``): until a scan made
+    that long after the answer some were measured before the move, so the
+    leaf is RUNNING meanwhile (the call's stop still stands: nothing else
+    drives) and SUCCESS once, on the first tick with such a scan (the one
+    FitRows searches afresh on).
 
-    Reads: ``answers``, the clock bound as ``clock``. Returns: FAILURE with
-    no answer since it last succeeded, RUNNING while the scan settles,
-    SUCCESS once after it.
+    Reads: ``answers``, ``time`` (the scan points' clock time). Returns:
+    FAILURE with no answer since it last succeeded, RUNNING while the scan
+    settles, SUCCESS once after it.
 
     Args:
         settle: s after the answer before the scan is wholly the robot's new place.
     """
 
-    INPUT_PORTS = {"answers": PortInformation(int, description="calls for help answered since the start")}
+    INPUT_PORTS = {"answers": PortInformation(int, description="calls for help answered since the start"),
+                   "time": PortInformation(float, description="clock time of the scan points, s")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
-    WIRING = {"answers": keys.HELP_ANSWERS}
+    WIRING = {"answers": keys.HELP_ANSWERS, "time": keys.SCAN_TIME}
 
     def __init__(self, name: str | None = None, settle: float = STALE_AFTER) -> None:
         super().__init__(name or "A call answered?")
         if settle < 0:
             raise ValueError("need settle >= 0")
         self.settle = settle
-        self.clock: Clock | None = None
         self._seen = 0
-        self._at: float | None = None  # clock time the answer was first seen (None: none pending)
+        self._until: float | None = None  # the scan time the scan must reach (None: no answer pending)
 
     def setup(self, **kwargs: Any) -> None:
-        self.clock = self.bound_clock(kwargs)
-        self._seen, self._at = 0, None
+        self._seen, self._until = 0, None
 
     def update(self) -> Status:
-        assert self.clock is not None, "setup() binds the clock"
         answers = int(self.read("answers", 0))
-        now = self.clock()
+        t = float(self.read("time", -math.inf))
         if answers != self._seen:
-            self._seen, self._at = answers, now  # (a second answer while settling: settle from it)
-        if self._at is None:
+            self._seen, self._until = answers, t + self.settle  # (a second answer while settling: from it)
+        if self._until is None:
             self.feedback_message = f"{answers} answered, none since"
             return FAILURE
-        if now - self._at < self.settle - 1e-9:
+        if t < self._until - 1e-9:
             self.feedback_message = "answered: waiting for a scan of the robot's place now"
             return RUNNING
-        self._at = None
+        self._until = None
         self.feedback_message = f"answered: {answers} calls so far"
         return SUCCESS

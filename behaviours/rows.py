@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from rowpilot.core import keys
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import MAX_AISLE, MIN_AISLE
@@ -44,7 +45,13 @@ class FitRows(Leaf):
     ``width_gain``), so one line plus the measured width still gives the
     aisle's middle.
 
-    Reads: ``points``, ``time``, ``goals``. Writes: ``lines`` (PlantLines),
+    A call for help answered (``answers`` changed) may follow a move by hand,
+    which the tracked direction does not follow: the first scan wholly made
+    after it (``settle`` s on) is searched round the tracked direction and
+    round the robot's heading (where an operator puts a robot back in its
+    aisle, as at the start), and the search that finds more line points wins.
+
+    Reads: ``points``, ``time``, ``goals``, ``answers``. Writes: ``lines`` (PlantLines),
     ``fit`` (AisleFit). Returns: SUCCESS.
 
     Args:
@@ -57,18 +64,20 @@ class FitRows(Leaf):
         width_gain: weight of each new width measurement in the running mean.
         search: degrees searched either side of the tracked direction of the rows.
         max_search: degrees searched either side once the lines are lost.
+        settle: s after an answer before a scan holds no point from before a move (the LIDAR freshness window).
     """
 
     INPUT_PORTS = {
         "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (ScanPoints')"),
         "time": PortInformation(float, description="clock time of the points, s: a new value is a new scan"),
         "goals": PortInformation(Goals, description="the goals of the last tick: the turn since the last scan"),
+        "answers": PortInformation(int, description="calls for help answered since the start (the robot may have been moved)"),
     }
     OUTPUT_PORTS = {
         "lines": PortInformation(PlantLines, description="every plant line of the scan and their direction"),
         "fit": PortInformation(AisleFit, description="the aisle's plant line either side of the robot, m"),
     }
-    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "goals": keys.GOALS,
+    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "goals": keys.GOALS, "answers": keys.HELP_ANSWERS,
               "lines": keys.ROW_LINES, "fit": keys.ROW_FIT}
 
     def __init__(
@@ -83,9 +92,13 @@ class FitRows(Leaf):
         width_gain: float = 0.05,
         search: float = 6.0,
         max_search: float = 24.0,
+        settle: float = STALE_AFTER,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Fit rows")
+        if settle < 0:
+            raise ValueError("need settle >= 0")
+        self.settle = settle
         if not 0 <= near < far or reach <= 0 or min_points < 2 or tolerance <= 0 or not 0 < width_gain <= 1:
             raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2, tolerance > 0, 0 < width_gain <= 1")
         if not 0 < search <= max_search <= 45:
@@ -103,6 +116,8 @@ class FitRows(Leaf):
         self._time: float | None = None
         self._prior = 0.0  # the rows' direction in the robot frame: along the robot at the start
         self._searching = self.max_search
+        self._answers = 0
+        self._recheck: float | None = None  # after an answer: the scan time from which to search along the robot too
         self.bb.lines = NO_LINES
         self.bb.fit = NO_AISLE._replace(width=self.width)
 
@@ -118,9 +133,18 @@ class FitRows(Leaf):
                 rate = 0.0
             self._prior = math.remainder(self._prior - rate * (t - self._time), math.pi)
         self._time = t
+        answers = self.read("answers", 0)
+        if answers != self._answers:
+            self._answers, self._recheck = answers, t + self.settle
         points = bb.points
         found = find_lines(points, self._prior, self._searching, math.radians(2.0), t,
                            tolerance=self.tolerance, reach=self.across)
+        if self._recheck is not None and t >= self._recheck - 1e-9:
+            self._recheck = None
+            along = find_lines(points, 0.0, self.max_search, math.radians(2.0), t, tolerance=self.tolerance,
+                               reach=self.across)
+            if sum(ln.n for ln in along.lines) > sum(ln.n for ln in found.lines):
+                found = along
         if found.found:
             self._prior, self._searching = found.direction, self.search
         else:
@@ -291,7 +315,7 @@ class BetweenLines(Leaf):
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"fit": keys.ROW_FIT}
 
-    def __init__(self, name: str | None = None, ahead: float = 0.3, max_heading: float = 30.0,
+    def __init__(self, name: str | None = None, ahead: float = 0.3, max_heading: float = 15.0,
                  min_aisle: float = MIN_AISLE, max_aisle: float = MAX_AISLE) -> None:
         super().__init__(name or "Between two plant lines?")
         if ahead < 0 or not 0 < max_heading < 90 or not 0 < min_aisle < max_aisle:

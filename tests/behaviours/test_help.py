@@ -103,21 +103,19 @@ def test_each_answer_counts_one_more_and_a_call_ended_otherwise_none() -> None:
 
 
 def test_answered_waits_for_a_scan_of_the_new_place_then_succeeds_once() -> None:
-    now = [10.0]
-    h = LeafHarness(Answered(settle=0.5), {keys.HELP_ANSWERS: 0}, bindings={"clock": lambda: now[0]})
+    h = LeafHarness(Answered(settle=0.5), {keys.HELP_ANSWERS: 0, keys.SCAN_TIME: 10.0})
     assert h.tick() == Status.FAILURE
     h.set_key(keys.HELP_ANSWERS, 1)
     assert h.tick() == Status.RUNNING  # the scan still holds points from before a move
-    now[0] = 10.4
+    h.set_key(keys.SCAN_TIME, 10.4)
     assert h.tick() == Status.RUNNING
-    now[0] = 10.5
+    h.set_key(keys.SCAN_TIME, 10.5)
     assert h.tick() == Status.SUCCESS
-    now[0] = 10.6
+    h.set_key(keys.SCAN_TIME, 10.6)
     assert h.tick() == Status.FAILURE  # once an answer
 
 
 def test_answered_sees_an_answer_made_while_it_was_not_ticked() -> None:
-    now = [3.0]
-    h = LeafHarness(Answered(settle=0.0), {keys.HELP_ANSWERS: 2}, bindings={"clock": lambda: now[0]})
+    h = LeafHarness(Answered(settle=0.0), {keys.HELP_ANSWERS: 2, keys.SCAN_TIME: 3.0})
     assert h.tick() == Status.SUCCESS  # two answers before its first tick (another module ran)
     assert h.tick() == Status.FAILURE

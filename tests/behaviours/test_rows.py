@@ -124,8 +124,33 @@ def test_between_lines_in_an_aisle_facing_either_way_along_it() -> None:
 def test_not_between_lines_in_the_headland_or_across_the_rows() -> None:
     assert between(aisle_points(10.6)) == Status.FAILURE  # out of the aisle: the lines end behind
     assert between(aisle_points(10.6, y=-0.85, heading_deg=-90.0)) == Status.FAILURE  # along the headland lane
-    askew = AisleFit(math.tan(math.radians(40.0)), 0.45, -0.45, 2.0, 2.0, 0, 0.9)  # lines 40 deg off the heading
+    askew = AisleFit(math.tan(math.radians(20.0)), 0.45, -0.45, 2.0, 2.0, 0, 0.9)  # lines 20 deg off the heading
     assert LeafHarness(BetweenLines(), {keys.ROW_FIT: askew}).tick() == Status.FAILURE
     narrow = AisleFit(0.0, 0.25, -0.25, 2.0, 2.0, 0, 0.9)  # two lines 0.5 m apart: a crate's sides, no aisle
     assert LeafHarness(BetweenLines(), {keys.ROW_FIT: narrow}).tick() == Status.FAILURE
     assert LeafHarness(BetweenLines(), {keys.ROW_FIT: NO_FIT}).tick() == Status.FAILURE
+
+
+def test_after_an_answer_the_first_settled_scan_is_searched_along_the_robot_too() -> None:
+    # The robot turned 60 deg in its aisle (the finder tracked the rows round to -60 deg), then the
+    # operator set it back along the aisle and pressed "resolved": the tracked direction is 60 deg off.
+    def put_back(answered: bool) -> AisleFit:
+        h = LeafHarness(FitRows(settle=0.5), {keys.SCAN_POINTS: aisle_points(5.0), keys.SCAN_TIME: 0.0,
+                                              keys.GOALS: Goals(0.0, 0.0), keys.HELP_ANSWERS: 0})
+        for k, deg in enumerate(range(0, 65, 5)):
+            h.set_key(keys.SCAN_POINTS, aisle_points(5.0, heading_deg=float(deg)))
+            h.set_key(keys.SCAN_TIME, 0.1 * (k + 1))
+            h.tick()
+        assert h.get(keys.ROW_LINES).direction == pytest.approx(math.radians(-60.0), abs=0.05)
+        if answered:
+            h.set_key(keys.HELP_ANSWERS, 1)
+        for k in range(7):
+            h.set_key(keys.SCAN_POINTS, aisle_points(5.0))
+            h.set_key(keys.SCAN_TIME, 2.0 + 0.1 * k)
+            h.tick()
+        return h.get(keys.ROW_FIT)
+
+    fit = put_back(answered=True)
+    assert fit.heading == pytest.approx(0.0, abs=0.02) and fit.middle() == pytest.approx(0.0, abs=0.03)
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: fit}).tick() == Status.SUCCESS
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: put_back(answered=False)}).tick() == Status.FAILURE

@@ -18,6 +18,51 @@ tree:
     - leaf: Set
       key: module
       value: Picking
+    - selector: Where after an answer
+      memory: false
+      children:
+        - inverter: No answer to judge
+          child:
+            leaf: Answered
+        - sequence: Put back in an aisle
+          memory: false
+          children:
+            - leaf: Check
+              key: field/state
+              value: TURN
+            - leaf: BetweenLines
+            - leaf: SetGoals
+              turning: 0.0
+              forward: 0.0
+            - selector: Counted once
+              memory: false
+              children:
+                - inverter: Another aisle
+                  child:
+                    leaf: InAisleLeft
+                - sequence: Take the count back
+                  memory: false
+                  children:
+                    - leaf: Increment
+                      name: Uncount the aisle
+                      by: -1
+                      remap: {counter: field/aisles_done}
+                    - leaf: Increment
+                      name: Uncount the row picked
+                      by: -1
+                      remap: {counter: rows_picked}
+            - leaf: KeepSweep
+            - leaf: Set
+              key: turn/phase
+              value: DONE
+            - leaf: Set
+              key: turn/unclear
+              value: false
+            - leaf: Set
+              key: field/state
+              value: FOLLOW
+        - leaf: Success
+          name: Where it was
     - selector: Field state
       memory: false
       children:
