@@ -41,8 +41,9 @@ class Localise(Leaf):
 
     A call for help answered (``answers`` changed: the operator may have
     moved the robot) makes the localiser find its pose afresh on the
-    lattice (``Localiser.moved``); the scans of the first ``settle`` s after
-    it still hold points from before a move and fix nothing.
+    lattice (``Localiser.moved``, told where the rows ran in the last scan
+    before); the scans of the first ``settle`` s after it still hold points
+    from before a move and fix nothing.
 
     Reads: ``command``, ``lines``, ``turn`` (optional), ``answers``, the clock bound as ``clock``.
     Writes: ``pose`` (Pose in the rows frame), ``lattice`` (Lattice),
@@ -123,10 +124,11 @@ class Localise(Leaf):
             found = None
         answers = self.read("answers", 0)
         if answers != self._answers:
+            # The lines now are of the last scan before the answer (FitRows waits as long): where the rows ran.
             self._answers = answers
-            loc.moved()
-            self._quiet_until = now + self.settle
-        fixed = found is not None and found.time != self._scan and now >= self._quiet_until - 1e-9
+            loc.moved(found.direction if found is not None and found.found else None)
+            self._quiet_until = (found.time if found is not None else now) + self.settle
+        fixed = found is not None and found.time != self._scan and found.time >= self._quiet_until - 1e-9
         if fixed:
             self._scan = found.time
             loc.fix(found)

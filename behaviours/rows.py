@@ -124,6 +124,9 @@ class FitRows(Leaf):
     def update(self) -> Status:
         bb = self.bb
         t = bb.time
+        answers = self.read("answers", 0)
+        if answers != self._answers:  # from the scan time Answered reads on the same tick
+            self._answers, self._recheck = answers, t + self.settle
         if t == self._time:
             return SUCCESS
         if self._time is not None and t > self._time:
@@ -133,9 +136,6 @@ class FitRows(Leaf):
                 rate = 0.0
             self._prior = math.remainder(self._prior - rate * (t - self._time), math.pi)
         self._time = t
-        answers = self.read("answers", 0)
-        if answers != self._answers:
-            self._answers, self._recheck = answers, t + self.settle
         points = bb.points
         found = find_lines(points, self._prior, self._searching, math.radians(2.0), t,
                            tolerance=self.tolerance, reach=self.across)

@@ -128,10 +128,17 @@ class Localiser:
         self._vw_key: Any = None  # what the speeds (v, w) were worked out from
         self._vw = (0.0, 0.0)
         self._moved_across = False  # moved by hand (moved()): y not yet found again on the lattice
+        self._moved_from: float | None = None  # and the rows' direction in the robot frame before it
         self._moved_along = False  # nor x against a bed end it knows
 
-    def moved(self) -> None:
+    def moved(self, direction: float | None = None) -> None:
         """The robot may have been moved by hand (a call for help answered): find the pose afresh on what it knows.
+
+        ``direction`` is the rows' direction in the robot frame (the lines'
+        ``direction``) of the last scan before: a person turning the robot
+        to face along an aisle turns it the shorter way, so the heading's
+        half turn (which the lines alone do not tell) is taken as the
+        turn between that and the first scan after, within a quarter turn.
 
         The lattice (aisle width, pitch, bed ends) is the field's and stays;
         the pose is dead reckoning's, which a lift does not tell. The next
@@ -145,6 +152,7 @@ class Localiser:
         self._pending.clear()
         self._odo_at_fix = self._odo
         self._moved_across = self._moved_along = self.started
+        self._moved_from = direction if self.started else None
 
     @property
     def pose(self) -> Pose:
@@ -186,6 +194,13 @@ class Localiser:
         if not self.started:
             self._start(measured, good)
             return True
+        if self._moved_from is not None:
+            # Moved by hand: turned the shorter way to face along the rows (moved()'s docstring).
+            self.heading = math.remainder(self.heading + math.remainder(self._moved_from - found.direction, math.pi),
+                                          math.tau)
+            self._moved_from = None
+            measured, lines = rows_lines(found, self.heading)
+            good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
         correction = math.remainder(measured - self.heading, math.tau)
         turned = math.remainder(self._odo - self._odo_at_fix, math.tau)  # odometry's turn since the last fix
         self._odo_at_fix = self._odo

@@ -166,3 +166,22 @@ def test_moved_by_hand_it_finds_x_and_y_again_on_what_it_knows() -> None:
     found = moved_back(told=True)
     assert found.x == pytest.approx(0.0, abs=0.05) and found.y == pytest.approx(0.0, abs=0.02)
     assert found.lattice.x_hi == pytest.approx(0.6, abs=0.05)  # the landmark is the field's: kept
+
+
+def test_moved_by_hand_the_half_turn_is_the_shorter_turn_from_where_the_rows_ran() -> None:
+    # In a curved field's headland facing along the lane: the estimate says -95 deg in the rows frame, but
+    # the rows there ran 85 deg left in the robot frame (they bend: -10 deg in the rows frame). The
+    # operator turned it the shorter way, 85 deg left, along the aisle: the lines alone cannot tell +x
+    # from -x at a quarter turn, and the nearest half turn to the estimate is -x.
+    def turned(direction: float | None) -> Localiser:
+        loc = Localiser()
+        settled(loc, 9.4, 0.0, 0.0, 15)
+        loc.x, loc.heading = 2.1, math.radians(-95.0)
+        loc.moved(direction)
+        settled(loc, 9.4, 0.0, 0.0, 15)
+        return loc
+
+    right = turned(math.radians(85.0))
+    assert math.degrees(right.heading) == pytest.approx(0.0, abs=0.5) and right.x == pytest.approx(0.0, abs=0.05)
+    guessed = turned(None)  # the nearest half turn to the estimate: facing -x, the wrong way
+    assert abs(math.degrees(guessed.heading)) == pytest.approx(180.0, abs=0.5)
