@@ -1,0 +1,83 @@
+"""trees/field_picking.yaml after a call for help answered: the phase under way is judged afresh from the scan."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import py_trees
+
+from rowpilot.core import keys
+from rowpilot.core.values import Goals
+from rowpilot.estimation.headland import HeadlandMap
+from rowpilot.estimation.localiser import Pose
+from rowpilot.estimation.plantlines import NO_LINES, AisleFit
+from rowpilot.trees import TREES_DIR, load_tree
+
+STORAGE = py_trees.blackboard.Blackboard.storage
+AISLE = AisleFit(0.0, 0.45, -0.45, 3.0, 3.0, 40, 0.9)  # between two lines running on ahead
+HEADLAND = AisleFit(None, None, None, None, None, 0, 0.9)  # no line beside
+# The turn began facing +x out of aisle 3, to the right (the next aisle on the frame's -c side).
+TURN_MAP = HeadlandMap(-1, 0.9, (-0.45, 0.45), None, False, -0.45, 100.0, out=0.0, aisle=3)
+
+
+def picking(tmp_path: Path, state: str, phase: str, fit: AisleFit) -> tuple[py_trees.trees.BehaviourTree, list[float]]:
+    p = tmp_path / "picking.yaml"
+    p.write_text(textwrap.dedent(f"""
+        initial: {{next_turn: 1, rows_picked: 4, field/aisles: 0, field/aisles_done: 4, field/headland: 1.5,
+                   field/lane: 0.5, field/turned_back: false, mission/help: null, mission/answers: 0}}
+        tree: {{subtree: {TREES_DIR / 'field_picking.yaml'}}}
+        """))
+    loaded = load_tree(p)
+    py_trees.blackboard.Blackboard.clear()
+    writer = py_trees.blackboard.Client(name="test")
+    for key, value in loaded.initial.items():
+        writer.register_key(key, access=py_trees.common.Access.WRITE)
+        writer.set(key, value)
+    STORAGE.update({keys.FIELD_STATE: state, keys.TURN_PHASE: phase, keys.ROW_FIT: fit, keys.ROW_LINES: NO_LINES,
+                    keys.GOALS: Goals(0.0, 0.0), keys.SCAN_TIME: 0.0, keys.TURN_MAP: TURN_MAP,
+                    keys.POSE: Pose(30.0, -5.1, 0.0), keys.POSE_AISLE: 3, keys.OBSTACLE_BLOCKED: False})
+    now = [0.0]
+    tree = loaded.behaviour_tree()
+    tree.setup(clock=lambda: now[0])
+    return tree, now
+
+
+def answer_and_tick(tree: py_trees.trees.BehaviourTree, now: list[float], seconds: float = 0.6) -> list[str]:
+    """The operator's answer, then ``seconds`` of ticks with a new scan every 0.1 s: the field state per tick."""
+    STORAGE[keys.HELP_ANSWERS] += 1
+    states = []
+    for _ in range(int(seconds / 0.1 + 0.5)):
+        tree.tick()
+        states.append(STORAGE[keys.FIELD_STATE])
+        now[0] = round(now[0] + 0.1, 6)
+        STORAGE[keys.SCAN_TIME] = now[0]
+    return states
+
+
+def test_put_back_in_the_aisle_the_turn_left_it_follows_it_counted_once(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "TURN", "CROSS", AISLE)
+    STORAGE[keys.POSE] = Pose(30.0, -5.1, 3.1)  # put back facing the other way along it
+    states = answer_and_tick(tree, now)
+    assert states[:5] == ["TURN"] * 5 and states[-1] == "FOLLOW"  # once the scan is of the new place
+    assert STORAGE[keys.TURN_PHASE] == "DONE" and STORAGE[keys.TURN_UNCLEAR] is False
+    assert STORAGE[keys.AISLES_DONE] == 3 and STORAGE[keys.ROWS_PICKED] == 3  # counted again at its end
+    assert STORAGE[keys.NEXT_TURN] == -1  # facing -x now: left is the side of the field the turn went
+
+
+def test_put_back_in_another_aisle_the_count_stands(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "TURN", "ENTER", AISLE)
+    STORAGE[keys.POSE_AISLE] = 4
+    assert answer_and_tick(tree, now)[-1] == "FOLLOW"
+    assert STORAGE[keys.AISLES_DONE] == 4 and STORAGE[keys.NEXT_TURN] == 1
+
+
+def test_an_answer_in_the_headland_leaves_the_turn_as_it_was(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "TURN", "END", HEADLAND)  # (END: the turn's phase that drives nothing)
+    assert answer_and_tick(tree, now)[-1] == "END"  # the turn's own end, not a FOLLOW
+    assert STORAGE[keys.AISLES_DONE] == 4
+
+
+def test_an_answer_while_following_keeps_following(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "FOLLOW", "DONE", AISLE)
+    assert answer_and_tick(tree, now)[-1] == "FOLLOW" and STORAGE[keys.AISLES_DONE] == 4
