@@ -17,7 +17,13 @@ the tree's.
 
 Needs Valgrind (``valgrind`` on PATH) and the compiled build (the counted
 function is mypyc's ``Simulation.run``). Under Valgrind a run is about fifty
-times slower: 100 simulated seconds take a few minutes. It asserts nothing.
+times slower: 100 simulated seconds take a few minutes. It asserts nothing. The child switches
+callgrind's instrumentation on (``callgrind_control``, shipped with Valgrind)
+only once the simulation is built: that took the quick mode from 20 to 7 s of
+CPU and moved the count by under 1 % (over 5 s, 728,298 instructions a step
+this way, 726,415 with it on from the start, as figures before 24 December
+2026 were counted; two runs of 1 s differ by 0.6 % either way), the same for
+both builds of ``--against``.
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ import tempfile
 RUN_SYMBOL = "CPyDef_sim___Simulation___run"
 
 CHILD = """
+import os
+import subprocess
 import sys
 from rowpilot import compiled
 from rowpilot.app.sessions.sim import Simulation
@@ -41,14 +49,17 @@ from rowpilot.sim.field import DEFAULT_FIELD, load_field
 from rowpilot.trees import FIELD_MISSION
 if not compiled.status().compiled:
     sys.exit("not the compiled build: " + compiled.status().reason)
-Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, rate=100.0, seed=0).run(float(sys.argv[1]))
+sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, rate=100.0, seed=0)
+# Instrument from here on only: the imports and the tree's loading under callgrind were most of the CPU time.
+subprocess.run(["callgrind_control", "--instr=on", str(os.getpid())], check=True, capture_output=True)
+sim.run(float(sys.argv[1]))
 """
 
 
 def start(python: str, duration: float, out: str) -> subprocess.Popen[str]:
     """callgrind on one run of the loop, counting ``Simulation.run`` only."""
     return subprocess.Popen(
-        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", f"--toggle-collect={RUN_SYMBOL}",
+        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", f"--toggle-collect={RUN_SYMBOL}", "--instr-atstart=no",
          python, "-c", CHILD, str(duration)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tempfile.gettempdir())
 
@@ -70,8 +81,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.quick:
         args.duration = 1.0
-    if shutil.which("valgrind") is None:
-        sys.exit("valgrind is not installed (apt-get install valgrind)")
+    if shutil.which("valgrind") is None or shutil.which("callgrind_control") is None:
+        sys.exit("valgrind (with callgrind_control) is not installed (apt-get install valgrind)")
     pythons = [sys.executable] + ([args.against] if args.against else [])
     steps = round(args.duration * 100)
     print(f"load average {os.getloadavg()[0]:.1f} (it does not move these counts); field_mission.yaml, default field, "

@@ -400,8 +400,8 @@ def main() -> None:
     for r in range(args.rounds):
         for py in (list(reported) if r % 2 == 0 else list(reported)[::-1]):
             # From a folder of no checkout: `-m` puts the current folder first on sys.path.
-            cli = subprocess.run([py, "-m", "rowpilot", "sim", "--duration", "300"], capture_output=True, text=True,
-                                 check=True, cwd=tempfile.gettempdir())
+            cli = subprocess.run([py, "-m", "rowpilot", "sim", "--duration", str(QUICK_S if args.quick else 300)],
+                                 capture_output=True, text=True, check=True, cwd=tempfile.gettempdir())
             reported[py] += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
     print("  `rowpilot sim --duration 300` (the field mission, default field), the real time it reports: "
           + "; ".join(f"{py}: {spread(v)}" for py, v in reported.items() if v))

@@ -121,6 +121,10 @@ def main(args: list[str]) -> int:
         print(f"tests/run.py: unknown set {', '.join(unknown)} (sets: {', '.join(ORDER)})", file=sys.stderr)
         return 2
     chosen = [n for n in ORDER if n in (names or ORDER)]
+    # Let the sets' processes write bytecode (an environment may forbid it): pytest then caches its rewritten test
+    # modules and Python the package's, so the first set pays for compiling them and the others and every
+    # `python -m rowpilot` a test starts do not (a collection took 9.3 s of CPU without the caches, 3.0 s with them).
+    os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
     results: dict[str, tuple[int, float, float]] = {}
     started = time.monotonic()
     for name in chosen:

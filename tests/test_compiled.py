@@ -25,6 +25,7 @@ from rowpilot.trees import FIELD_MISSION, MISSION
 
 RUN = Path(__file__).parent / "support" / "compiled_run.py"
 REPO = Path(__file__).resolve().parents[1]
+DATA_FIELDS = REPO / "tests" / "data" / "fields"
 
 
 def run(tree: Path, field: str, seconds: float, pure: bool, plain: bool = False) -> dict:
@@ -92,7 +93,7 @@ def test_the_build_record_names_every_compiled_module_and_its_source() -> None:
 
 
 def test_the_field_mission_runs_bit_for_bit_as_from_source() -> None:
-    both(FIELD_MISSION, "default.yaml", 25.0)  # the slow set runs 300 s of it (home and back)
+    both(FIELD_MISSION, "default.yaml", 25.0)  # the slow set runs it home and back (early_home)
 
 
 def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
@@ -101,8 +102,9 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("field, seconds, shows", [
-    ("default.yaml", 300.0, "[v: BACK][e: BACK]"),  # GoHome from 150 s, home and back by 250 s, two turns
-    ("variants/nav_crate_headland.yaml", 300.0, "straightened to turning"),  # round the crate in the headland
+    # the default field with the basket full at 60 s: a turn, GoHome out at 88 s, home, and back at 150 s
+    pytest.param(str(DATA_FIELDS / "early_home.yaml"), 160.0, "[v: BACK][e: BACK]", id="early_home-160.0"),
+    ("variants/nav_crate_headland.yaml", 245.0, "straightened to turning"),  # round the crate: straightened at 234 s
     ("variants/home_person_lane.yaml", 160.0, "stopped: obstacle"),  # a person in the lane home, stopped at 149 s
     ("variants/nav_post_aisle.yaml", 35.0, "stopped: obstacle"),  # a post in the aisle: stopped at 27 s
     # (nav_single_plants and nav_tank_worst ran the same code paths again; tests/sim and the fast-path tests run them)

@@ -18,6 +18,7 @@ from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import FIELD_MISSION, load_tree
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "trees" / "field_v1" / "field_mission.yaml"
+EARLY_HOME = Path(__file__).resolve().parents[1] / "data" / "fields" / "early_home.yaml"
 WATCHED = (keys.GOALS, keys.MOTORS, keys.MODULE, keys.FIELD_STATE, keys.TURN_PHASE, keys.GO_HOME_PHASE, keys.POSE)
 
 
@@ -39,10 +40,11 @@ def test_the_older_form_still_loads_and_is_the_longer() -> None:
 
 @pytest.mark.slow
 @pytest.mark.timeout(600)
-@pytest.mark.parametrize("field, seconds", [("default.yaml", 300.0), ("variants/home_crate_headland.yaml", 300.0)])
+@pytest.mark.parametrize("field, seconds", [pytest.param(str(EARLY_HOME), 160.0, id="early_home-160.0"), ("variants/home_crate_headland.yaml", 300.0)])
 def test_the_switch_form_decides_as_the_older_form(field: str, seconds: float) -> None:
-    # default.yaml raises basketFull from 150 to 250 s: a trip home and back within the window.
+    # early_home.yaml (the default field) raises basketFull from 60 to 150 s: a turn, a trip home and back.
     old, new = decisions(OLD, field, seconds), decisions(FIELD_MISSION, field, seconds)
     assert {d[2] for d in new} >= {"Picking", "GoHome"} and {d[4] for d in new} >= {"CROSS", "ENTER"}
+    assert "BACK" in {d[5] for d in new}
     first = next((i for i, (a, b) in enumerate(zip(old, new)) if a != b), None)
     assert first is None, f"tick {first}: {old[first]} != {new[first]}"
