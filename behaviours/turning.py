@@ -125,7 +125,8 @@ class TrackHeadland(Leaf):
         now = self.clock()
         if bb.phase == "START":
             estimate = self.read("estimate", None)
-            frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now, beyond_bed_ends(estimate, self.read("lattice", None)),
+            frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now,
+                        beyond_bed_ends(estimate, self.read("lattice", None)),
                         out=None if estimate is None else float(estimate[2]), aisle=self.read("aisle", None))
             self._scan = None
         elif self._last is not None:
