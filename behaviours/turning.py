@@ -137,7 +137,7 @@ class TrackHeadland(Leaf):
             self._scan = found.time
             frame.correct(found)
             frame.look_behind(self.read("points", None))
-            frame.remember(self.read("estimate", None))
+            frame.remember(self.read("estimate", None), self.read("points", None))
             bb.map = frame.map
         elif bb.phase == "START":
             bb.map = frame.map
@@ -476,6 +476,13 @@ class EndClear(Leaf):
     - the turn's frame and the localiser disagree by more than ``tolerance``
       m on how far out of the bed ends the robot is (the lane not where the
       turn thinks: the next aisle's lines may lie beyond the LIDAR's sight);
+
+    each of these two only while the scans of this turn have not measured
+    the bed ends themselves: ``measured`` scans whose plant lines' ends
+    agreed there (``map.ends_seen``, three or more ends together) outweigh
+    the row's first two ends and the localiser's dead-reckoned ``x`` (which
+    a curved field's rows, bending away from its straight lines, can carry
+    metres off);
     - something stands in the headland between the robot and where the next
       line would be (``view_blocked``: a crate, a person) and may hide it;
     - an earlier turn of the mission saw the lines of an aisle beyond the
@@ -489,6 +496,7 @@ class EndClear(Leaf):
     Args:
         tolerance: m; the turn's frame and the localiser may differ by this much along the rows.
         min_points: scan points in the headland's view that make it blocked.
+        measured: scans of the turn whose line ends agreed that make its bed ends measured (0: never).
     """
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP,
@@ -500,12 +508,13 @@ class EndClear(Leaf):
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "points": keys.SCAN_POINTS, "lane": keys.FIELD_LANE,
               "estimate": keys.POSE, "lattice": keys.POSE_LATTICE}
 
-    def __init__(self, name: str | None = None, tolerance: float = 0.3, min_points: int = 5,
+    def __init__(self, name: str | None = None, tolerance: float = 0.3, min_points: int = 5, measured: int = 3,
                  robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "The field's end sure?")
-        if tolerance <= 0 or min_points < 1:
-            raise ValueError("need tolerance > 0 and min_points >= 1")
+        if tolerance <= 0 or min_points < 1 or measured < 0:
+            raise ValueError("need tolerance > 0, min_points >= 1 and measured >= 0")
         self.tolerance, self.min_points, self.half_width = tolerance, min_points, robot.half_width
+        self.measured = measured
 
     def update(self) -> Status:
         bb = self.bb
@@ -513,8 +522,9 @@ class EndClear(Leaf):
         if turn.more:
             self.feedback_message = "an earlier turn saw an aisle beyond the last line seen here"
             return FAILURE
-        beyond = beyond_bed_ends(self.read("estimate", None), self.read("lattice", None))
-        if beyond is None and turn.doubtful:
+        measured = 0 < self.measured <= turn.ends_seen  # the scans saw the bed ends: the frame's s is theirs
+        beyond = None if measured else beyond_bed_ends(self.read("estimate", None), self.read("lattice", None))
+        if not measured and beyond is None and turn.doubtful:
             self.feedback_message = "the row's line ends disagreed and no bed end is known here"
             return FAILURE
         if beyond is not None and abs(beyond - pose.s) > self.tolerance:

@@ -39,7 +39,7 @@ from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.core.values import Goals
 
 __all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_bed_ends", "view_blocked", "open_beyond",
-           "MIN_AISLE", "MAX_AISLE"]
+           "places_open", "MIN_AISLE", "MAX_AISLE"]
 
 #: A corridor narrower than this is no aisle (an object's two sides), m.
 MIN_AISLE = 0.6
@@ -69,6 +69,7 @@ class HeadlandMap(NamedTuple):
     more: bool = False  # an earlier turn saw the lines of an aisle beyond the last line seen on the turn side
     pitch: float | None = None  # m from the current aisle's middle to the next one's, both its lines seen (else None)
     open_behind: int = 0  # scans of this turn that saw open ground where a line beyond the far side's bed would be
+    ends_seen: int = 0  # scans of this turn whose plant lines' ends agreed on the bed ends (the frame's s measured)
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -115,6 +116,8 @@ class HeadlandFrame:
         self.skip = 0  # aisles on the turn side to pass over (turn_back's)
         self.ends_doubtful = False  # the row's two line ends disagreed (start's docstring)
         self.open_behind = 0  # scans that saw open ground beyond the bed the other way (look_behind)
+        self.ends_seen = 0  # scans whose line ends agreed on the bed ends (correct)
+        self.more_open = 0  # scans in a row that saw open ground where the remembered lines beyond would be
         self.behind_closed = False  # something was seen there: no open ground, whatever later scans miss
         ends = [] if fit is None else [e for e in (fit.left_end, fit.right_end) if e is not None]
         middle = None if fit is None else fit.middle()
@@ -153,7 +156,7 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful, self.more, self.pitch, self.open_behind)
+                           self.ends_doubtful, self.more, self.pitch, self.open_behind, self.ends_seen)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""
@@ -195,6 +198,7 @@ class HeadlandFrame:
             med = median(near_end)
             if sum(abs(e - med) < 0.1 for e in near_end) >= 3:
                 self.s -= 0.3 * med
+                self.ends_seen += 1
         # Across: offsets from the map.
         if self.lines:
             offsets = []
@@ -231,12 +235,19 @@ class HeadlandFrame:
         sense = 1.0 if math.cos(heading - self.psi) >= 0 else -1.0  # the frame's +s along the rows' +x, or -x
         return y - sense * self.c, sense
 
-    def remember(self, estimate: tuple[float, float, float] | None, merge: float = 0.3) -> None:
+    def remember(self, estimate: tuple[float, float, float] | None, points: np.ndarray | None = None,
+                 merge: float = 0.3, sight: float = 2.6, confirm: int = 3) -> None:
         """Keep this turn's lines across for the turns after it (in the rows frame); ``more`` for this one.
 
         A turn's map starts empty at each row end; what earlier turns saw
         beyond the last line this one has seen on its side says the field
-        goes on there (``aisle_seen_beyond``).
+        goes on there (``aisle_seen_beyond``). The memory is placed by the
+        localiser's ``y``, which can be off (by half a pitch where a bed is
+        as wide as an aisle, the lattice then nearly repeating every half
+        pitch): ``confirm`` scans in a row of this turn (``points``) that see
+        open ground where those remembered lines would end, within ``sight``
+        m, outweigh it (``places_open``); something seen there, and it holds
+        again.
         """
         if estimate is None:
             return
@@ -245,15 +256,30 @@ class HeadlandFrame:
             y = y0 + sense * c
             if all(abs(y - m) >= merge for m in self.seen):
                 self.seen.append(y)
-        self.more = self.aisle_seen_beyond(estimate)
+        places = self.lines_beyond(estimate)
+        if not places:
+            self.more, self.more_open = False, 0
+            return
+        seen = None if points is None else places_open(self.pose, self.map, places, points, sight, merge)
+        if seen is False:
+            self.more_open = 0
+        elif seen:
+            self.more_open += 1
+        self.more = self.more_open < confirm
 
     def aisle_seen_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3, reach: float = 3.0) -> bool:
-        """Whether lines seen in earlier turns show an aisle beyond the last line this turn has seen on its side.
+        """Whether lines seen in earlier turns show an aisle beyond the last line this turn has seen on its side."""
+        return bool(self.lines_beyond(estimate, margin, reach))
+
+    def lines_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3,
+                     reach: float = 3.0) -> list[float]:
+        """The remembered lines that show an aisle beyond the last line this turn has seen: across, this frame's c.
 
         Beyond the aisle's own line it takes two (the bed's far edge, the
-        next aisle's far line); beyond a bed's far edge, one within an aisle's
-        width of it. Only lines ``margin`` m beyond and at most ``reach`` m
-        beyond count (the same line, re-measured; junk far off).
+        next aisle's far line: the nearest two); beyond a bed's far edge, one
+        within an aisle's width of it (all such). Only lines ``margin`` m
+        beyond and at most ``reach`` m beyond count (the same line,
+        re-measured; junk far off). Empty: no such evidence.
         """
         y0, sense = self._to_rows(estimate)
         side = self.side
@@ -261,8 +287,10 @@ class HeadlandFrame:
         beyond = sorted(side * (sense * (y - y0)) - side * self.last for y in self.seen)
         beyond = [d for d in beyond if margin < d <= reach]
         if own:
-            return len(beyond) >= 2
-        return any(self.min_aisle - margin <= d <= self.max_aisle for d in beyond)
+            near = beyond[:2] if len(beyond) >= 2 else []
+        else:
+            near = [d for d in beyond if self.min_aisle - margin <= d <= self.max_aisle]
+        return [self.last + side * d for d in near]
 
     def plan(self) -> None:
         """The next aisle from the map: the first corridor beyond the current aisle wide enough for one.
@@ -367,6 +395,29 @@ def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight
     d = far * c
     n = int(np.count_nonzero((s > -depth) & (s < 0.1) & (d > behind[0] + 0.5 * turn.width) & (d < line + 0.25)))
     return n < min_points
+
+
+def places_open(pose: HeadlandPose, turn: HeadlandMap, places: list[float], points: np.ndarray, sight: float = 2.6,
+                within: float = 0.3, depth: float = 0.8, min_points: int = 2) -> bool | None:
+    """Whether this scan shows open ground where plant lines at ``places`` (across, c) would end at the bed ends.
+
+    Each place is looked at ``within`` m either side (no nearer than that
+    to the last line seen, ``turn.last``: its own plants), from ``depth`` m
+    into the beds to 0.1 m out of them. Returns None when a place's end
+    would lie beyond ``sight`` m of the robot (it cannot tell), False when
+    ``min_points`` or more scan points lie at one of them (something
+    stands there), True when every one is open.
+    """
+    if not places or any(math.hypot(pose.s + 0.2, c - pose.c) >= sight for c in places):
+        return None
+    if points is None or points.size == 0:
+        return True
+    s, c = to_frame(pose, points)
+    near = (s > -depth) & (s < 0.1) & (turn.side * (c - turn.last) > within)
+    for place in places:
+        if int(np.count_nonzero(near & (np.abs(c - place) < within))) >= min_points:
+            return False
+    return True
 
 
 def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> bool:

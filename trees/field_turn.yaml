@@ -81,7 +81,7 @@ tree:
                     - sequence: Unsure
                       children:
                         - inverter: Not sure
-                          child: {leaf: EndClear}
+                          child: {leaf: EndClear, tolerance: 0.3, measured: 3}
                         - {leaf: SetGoals, turning: 0.0, forward: 0.0}
                         - {leaf: Set, key: turn/unclear, value: true}
                     # the field's end on the side first turned to: the aisles beyond the start

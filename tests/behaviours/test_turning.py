@@ -53,11 +53,12 @@ def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int, turned_bac
 
 def drive_turn(tmp_path: Path, next_turn: int = 1, aisle_width: float = 0.9, bed_width: float = 0.8, beds: int = 7,
                start_aisle: int = 0, skid: float = 1.0, slip: float = 0.0, seconds: float = 90.0, aisles: int = 0,
-               done: int = 0, turned_back: bool = False, localiser: tuple | None = None):
+               done: int = 0, turned_back: bool = False, localiser: tuple | None = None,
+               gaps: dict[int, list[tuple[float, float]]] | None = None):
     """Run the turn from 0.5 m past the far bed end of ``start_aisle`` on an ideal unicycle that turns
     ``1/skid`` and drives ``1 - slip`` of what the goals ask; ``localiser`` (pose, lattice) is what the
-    localiser says throughout (absent: nothing). (phase, x, y, heading deg, phases seen)."""
-    lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle_width)
+    localiser says throughout (absent: nothing); ``gaps`` as field_lines'. (phase, x, y, heading deg, phases seen)."""
+    lines = field_lines(beds=beds, bed_width=bed_width, aisle=aisle_width, gaps=gaps)
     pitch = aisle_width + bed_width
     x, y, h = 10.5, -start_aisle * pitch, 0.0
     clock = Clock()
@@ -117,14 +118,27 @@ def test_after_the_last_aisle_it_reports_the_fields_end_and_stays_near_the_bed_e
 def test_a_field_s_end_it_is_not_sure_of_is_a_call_for_help_never_the_end(tmp_path: Path) -> None:
     from rowpilot.estimation.localiser import Lattice, Pose
 
-    # As above, but the localiser puts the robot 1.5 m out of the bed ends (the turn's frame: 0.5 m): the
-    # lane is not where the turn thinks, the next aisle's lines may lie beyond its sight.
+    # As above, but the localiser puts the robot 1.5 m out of the bed ends (the turn's frame: 0.5 m), and the
+    # bed ends are ragged (every line ends 0.2 m from its neighbours: no three ends agree, so no scan measures
+    # them): the lane may not be where the turn thinks, the next aisle's lines may lie beyond its sight.
     localiser = (Pose(11.5, -5 * 1.7, 0.0), Lattice(0.9, 1.7, 0.0, 10.0))
-    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5, turned_back=True, localiser=localiser, seconds=40.0)
+    ragged = {i: [(10.0 - 0.2 * (i % 5), 10.0)] for i in range(14) if i % 5}
+    phase, x, y, _, phases = drive_turn(tmp_path, start_aisle=5, turned_back=True, localiser=localiser, seconds=40.0,
+                                        gaps=ragged)
     assert phase == "CROSS" and "END" not in phases
     call = STORAGE[keys.HELP]
     assert call is not None and call.reason.startswith("field's end unclear") and STORAGE[keys.TURN_UNCLEAR] is True
     assert STORAGE[keys.GOALS] == Goals(0.0, 0.0)
+
+
+def test_bed_ends_the_scans_measured_outweigh_a_localiser_that_is_lost(tmp_path: Path) -> None:
+    from rowpilot.estimation.localiser import Lattice, Pose
+
+    # The localiser as above (1.5 m out; a curved field's rows carried seed 8's 3.3 m off), but the bed ends are
+    # straight: scan after scan the lines' ends agree at the frame's bed ends. The field's end, no call.
+    localiser = (Pose(11.5, -5 * 1.7, 0.0), Lattice(0.9, 1.7, 0.0, 10.0))
+    phase, *_ = drive_turn(tmp_path, start_aisle=5, turned_back=True, localiser=localiser, seconds=40.0)
+    assert phase == "END" and STORAGE.get(keys.HELP) is None
 
 
 @pytest.mark.parametrize("done,aisle", [(1, 4), (3, 2)])
@@ -355,6 +369,21 @@ def test_the_field_s_end_is_unsure_when_the_frame_and_the_localiser_disagree_or_
     assert h.tick() == Status.SUCCESS
     h.set_key(keys.TURN_MAP, missing._replace(doubtful=True))  # ... unless the row's two line ends disagreed
     assert h.tick() == Status.FAILURE
+    h.set_key(keys.TURN_MAP, missing._replace(doubtful=True, ends_seen=3))  # ... and no scan measured the bed ends
+    assert h.tick() == Status.SUCCESS
+    # Bed ends that three scans of the turn measured (their lines' ends agreeing) outweigh a localiser that
+    # disagrees (a curved field's rows carry its dead-reckoned x metres off); two scans do not.
+    h.set_key(keys.POSE_LATTICE, lattice)
+    h.set_key(keys.POSE, Pose(17.2, -3.4, -math.pi / 2))  # 2.8 m inside the beds, by the localiser
+    h.set_key(keys.TURN_MAP, missing._replace(ends_seen=2))
+    assert h.tick() == Status.FAILURE and "bed ends" in h.leaf.feedback_message
+    h.set_key(keys.TURN_MAP, missing._replace(ends_seen=3))
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.SCAN_POINTS, np.array([[pose.c - c for s, c in crate], [s - pose.s for s, c in crate]]))
+    assert h.tick() == Status.FAILURE and "view" in h.leaf.feedback_message  # measured ends, but the view blocked
+    h.set_key(keys.SCAN_POINTS, np.zeros((2, 0)))
+    h.set_key(keys.TURN_MAP, missing._replace(ends_seen=3, more=True))
+    assert h.tick() == Status.FAILURE and "earlier turn" in h.leaf.feedback_message
 
 
 def entering(pose_c_error: float, blocked: bool = False, heading_deg: float = 180.0) -> LeafHarness:

@@ -9,7 +9,7 @@ import pytest
 
 from rowpilot.estimation.headland import HeadlandFrame, HeadlandPose, beyond_bed_ends, open_beyond, plan_lane, view_blocked
 from rowpilot.estimation.localiser import Lattice
-from rowpilot.estimation.plantlines import AisleFit
+from rowpilot.estimation.plantlines import AisleFit, Line, PlantLines
 
 
 def row_end(left_end: float, right_end: float) -> AisleFit:
@@ -67,6 +67,60 @@ def test_lines_seen_in_an_earlier_turn_show_an_aisle_beyond_what_this_turn_sees(
     g.plan()
     g.remember((-1.0, 1.7, math.pi))
     assert not g.map.more
+
+
+def test_remembered_lines_beyond_give_way_to_scans_that_see_open_ground_where_they_would_end() -> None:
+    f = HeadlandFrame()
+    # Turn 1 saw lines out to y = 4.2 (as above); a localiser that slid across by half a pitch between turns
+    # places lines as wrongly as that, where the field has none.
+    f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=0.0)
+    f.lines = [-0.45, 0.45, 1.25, 2.15, 3.0, 4.2]
+    f.plan()
+    f.remember((36.0, 0.0, 0.0))
+    # Turn 2 (as above: driving -x, its +c is -y, turning right, -c), 0.5 m out and 1 m along its lane: the
+    # remembered y = 4.2 would end at c = -2.5, 1.2 m beyond the bed's far edge (c = -1.3), 1.7 m away.
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=10.0)
+    f.s, f.c, f.psi = 0.5, -1.0, 0.0
+    f.lines = [-1.3, -0.45, 0.45]
+    f.plan()
+    estimate = (-1.0, 2.7, math.pi)
+    assert f.lines_beyond(estimate) == pytest.approx([-2.5])
+    pose = f.pose
+    for _ in range(2):
+        f.remember(estimate, frame_points(pose, []))
+        assert f.map.more  # two open scans are not yet enough
+    f.remember(estimate, frame_points(pose, []))
+    assert not f.map.more  # three in a row: the scans outweigh the memory
+    plants = [(-0.05 - 0.1 * k, -2.45) for k in range(6)]  # a plant line there after all: the memory holds again
+    f.remember(estimate, frame_points(pose, plants))
+    assert f.map.more
+    f.remember(estimate, frame_points(pose, [(-0.3 - 0.1 * k, -1.3) for k in range(6)]))  # the bed's own line: open
+    assert f.map.more and f.more_open == 1
+    # Out of sight (the robot 2.5 m back along the lane) a scan cannot tell: it neither counts nor resets.
+    f.c = 1.5
+    far = (-1.0, 2.7 - 2.5, math.pi)
+    for _ in range(4):
+        f.remember(far, frame_points(f.pose, []))
+    assert f.map.more and f.more_open == 1
+    f.c = -1.0
+    f.remember(estimate)  # no scan points given: no evidence either way
+    assert f.map.more and f.more_open == 1
+
+
+def test_a_scan_whose_line_ends_agree_measures_the_bed_ends() -> None:
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # 0.5 m out, facing out of the beds
+    assert f.map.ends_seen == 0
+
+    def scan(ends: list[float], t: float) -> PlantLines:
+        return PlantLines(0.0, tuple(Line(c, 40, -2.5, e) for c, e in zip((-1.25, -0.45, 0.45), ends)), t, True)
+
+    f.correct(scan([-0.5, -0.52, -0.48], 0.1))  # three ends together, at the frame's bed ends
+    assert f.map.ends_seen == 1
+    f.correct(scan([-0.5, -0.8, -1.1], 0.2))  # ragged: no three agree, the bed ends not measured by this scan
+    assert f.map.ends_seen == 1
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=1.0)  # a new turn counts afresh
+    assert f.map.ends_seen == 0
 
 
 def test_something_in_the_headland_towards_the_next_aisle_blocks_the_view() -> None:
