@@ -78,7 +78,12 @@ def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float =
     An aisle is two consecutive lines ``aisle_width`` (within ``tol``) apart; two aisles are
     neighbours when one bed (a gap of 0.3-2.0 m) lies between them. Only four lines in a row
     that are all ``trusted`` (seen well enough) count: a line left out between them would make
-    a bed and an aisle look like one bed. None when no such pair is seen.
+    a bed and an aisle look like one bed. A line not seen at all does the same, and where a bed
+    is as wide as an aisle (within ``tol``) the four lines round it still look like two aisles
+    and a bed: a "bed" as wide as the two "aisles" together (within ``2 * tol``) is such a
+    line missed, and counts for nothing (on 0.75 m aisles and 0.8 m beds it measured 2.32 m
+    for 1.55, and the lattice it pulled ``y`` to slid the localiser half a pitch across).
+    None when no such pair is seen.
     """
     if aisle_width is None or len(lines) < 4:
         return None
@@ -86,7 +91,8 @@ def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float =
     g = [b - a for a, b in zip(lines, lines[1:])]
     found = [0.5 * (lines[i + 2] + lines[i + 3]) - 0.5 * (lines[i] + lines[i + 1]) for i in range(len(lines) - 3)
              if all(ok[i:i + 4])
-             and abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0]
+             and abs(g[i] - aisle_width) < tol and abs(g[i + 2] - aisle_width) < tol and 0.3 < g[i + 1] < 2.0
+             and abs(g[i + 1] - g[i] - g[i + 2]) >= 2 * tol]
     found = [p for p in found if 0.7 < p < 3.2]
     return median(found) if found else None
 

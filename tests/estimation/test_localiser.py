@@ -134,6 +134,15 @@ def test_a_line_seen_too_little_between_four_breaks_the_pair() -> None:
     assert aisle_pair_pitch(lines, 0.75, trusted=[True, True, False, True, True]) is None  # not -2.80, -2.00, -0.45, 0.30
 
 
+def test_a_line_not_seen_at_all_where_beds_are_as_wide_as_aisles_gives_no_pitch() -> None:
+    # nav_aisle_075 from a headland (aisles 0.75 m, beds 0.8 m), the line at 0 unseen: -0.77 to 0.78 is a bed
+    # and an aisle, and the lines round it look like two aisles either side of one bed (2.32 m, for 1.55).
+    assert aisle_pair_pitch([-2.31, -1.51, -0.77, 0.78, 1.58, 2.33], 0.75) is None
+    assert aisle_pair_pitch([-2.31, -1.51, -0.77, 0.0, 0.78, 1.58, 2.33], 0.75) == pytest.approx(1.55, abs=0.02)
+    # A bed wider than an aisle is no missed line: 0.9 m aisles, 1.25 m beds.
+    assert aisle_pair_pitch([-1.7, -0.8, 0.45, 1.35], 0.9) == pytest.approx(2.15)
+
+
 def test_a_pitch_measured_across_a_headland_scales_y_and_keeps_the_aisle() -> None:
     loc = Localiser(pitch=1.7)
     loc.aisle_width = 1.06
