@@ -31,11 +31,21 @@ Gauss-Newton on three unknowns.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Generator, NamedTuple
 
 import numpy as np
 
-__all__ = ["Match", "Reference", "match_scans", "subsample"]
+__all__ = ["MATCH_REFERENCE", "MAX_POINTS", "MAX_REFERENCE", "REFERENCE_DISTANCES", "Match", "Matching", "Reference", "match_scans", "reference", "subsample"]
+
+#: The bounds on a step's cost whatever the LIDAR's density (a 360-ray scan of the simulated field is
+#: 115-150 points: none of them binds there): at most ``MAX_POINTS`` of a new scan are laid on at most
+#: ``MATCH_REFERENCE`` of the reference's (evenly spaced through the scan), whose line normals come from up
+#: to ``MAX_REFERENCE`` of its points (dense enough for a point's 6 nearest to lie within 0.15 m), found
+#: ``REFERENCE_DISTANCES`` squared distances a step (a row's partition costs more than a match's pairs).
+MAX_POINTS = 300
+MATCH_REFERENCE = 400
+MAX_REFERENCE = 1200
+REFERENCE_DISTANCES = 16_000
 
 
 class Match(NamedTuple):
@@ -66,101 +76,229 @@ def subsample(points: np.ndarray, max_points: int) -> np.ndarray:
     return points[:, np.linspace(0, n - 1, max_points).astype(int)]
 
 
-def reference(points: np.ndarray, max_reference: int = 1200, neighbours: int = 6, reach: float = 0.15,
+def reference(points: np.ndarray, max_reference: int = MAX_REFERENCE, neighbours: int = 6, reach: float = 0.15,
               flat: float = 0.1) -> Reference:
     """``points`` as a reference: a point whose ``neighbours`` nearest (within ``reach`` m) lie along a
-    line (the lesser principal spread under ``flat`` of the greater) gets that line's normal."""
+    line (the lesser principal spread under ``flat`` of the greater) gets that line's normal.
+
+    The whole of :func:`reference_steps` at once."""
+    steps = reference_steps(points, max_reference, neighbours, reach, flat)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as end:
+            return end.value
+
+
+def reference_steps(points: np.ndarray, max_reference: int = MAX_REFERENCE, neighbours: int = 6,
+                    reach: float = 0.15, flat: float = 0.1) -> Generator[None, None, Reference]:
+    """:func:`reference` in steps (each the neighbours of as many points as make ``REFERENCE_DISTANCES``
+    distances, at least 8), yielding between them; the reference is the generator's return value."""
     ref = subsample(np.asarray(points, dtype=float), max_reference)
     m = ref.shape[1]
     normals = np.zeros((2, m))
     if m <= neighbours:
         return Reference(ref, normals)
-    sq = (ref ** 2).sum(axis=0)
-    d2 = sq[:, None] + sq[None, :] - 2.0 * (ref.T @ ref)
-    near = np.argpartition(d2, neighbours, axis=1)[:, :neighbours + 1]  # each point and its nearest
-    close = np.take_along_axis(d2, near, axis=1).max(axis=1) <= reach ** 2
-    pts = ref.T[near]  # (m, k, 2)
-    centred = pts - pts.mean(axis=1, keepdims=True)
-    cov = np.einsum("mki,mkj->mij", centred, centred)
-    values, vectors = np.linalg.eigh(cov)  # ascending: column 0 is the normal of a line
-    linear = close & (values[:, 0] <= flat * np.maximum(values[:, 1], 1e-12))
-    # a line's end (its neighbours all to one side along it) shows where along the line it is: pulled both ways
-    along = np.einsum("mi,mi->m", ref.T - pts.mean(axis=1), vectors[:, :, 1])
-    end = np.abs(along) > np.sqrt(np.maximum(values[:, 1], 0.0) / (neighbours + 1))
-    linear &= ~end
-    normals[:, linear] = vectors[linear, :, 0].T
+    k = neighbours + 1  # each point and its nearest
+    aug = np.vstack((-2.0 * ref, (ref ** 2).sum(axis=0)))  # as in Matching: |a|^2 - 2 a.b + |b|^2 by one product
+    rows = max(8, REFERENCE_DISTANCES // m)
+    for i0 in range(0, m, rows):
+        block = ref[:, i0:i0 + rows]
+        d2 = np.vstack((block, np.ones(block.shape[1]))).T @ aug + (block ** 2).sum(axis=0)[:, None]
+        near = _nearest(d2, k)
+        close = np.take_along_axis(d2, near, axis=1).max(axis=1) <= reach ** 2
+        pts = ref.T[near]  # (b, k, 2)
+        middle = pts.mean(axis=1)
+        centred = pts - middle[:, None, :]
+        cov = np.einsum("mki,mkj->mij", centred, centred)
+        values, vectors = np.linalg.eigh(cov)  # ascending: column 0 is the normal of a line
+        linear = close & (values[:, 0] <= flat * np.maximum(values[:, 1], 1e-12))
+        # a line's end (its neighbours all to one side along it) shows where along the line it is: pulled both ways
+        along = np.einsum("mi,mi->m", block.T - middle, vectors[:, :, 1])
+        end = np.abs(along) > np.sqrt(np.maximum(values[:, 1], 0.0) / k)
+        linear &= ~end
+        normals[:, i0:i0 + rows][:, linear] = vectors[linear, :, 0].T
+        yield
     return Reference(ref, normals)
 
 
-def _rotate(points: np.ndarray, theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
-    x, y = points
-    return np.vstack((c * x - s * y, s * x + c * y))
+def _nearest(d2: np.ndarray, k: int) -> np.ndarray:
+    """The column indices of each row's ``k`` smallest of ``d2`` (any order).
+
+    The row's k-th smallest by np.partition, then the columns at or under it: on rows of a few hundred,
+    numpy 2's argpartition and argsort cost 4-6 times as much as that. A tie at the k-th (more than k at
+    or under it) takes argpartition."""
+    kth = np.partition(d2, k - 1, axis=1)[:, k - 1]
+    rows, cols = np.nonzero(d2 <= kth[:, None])
+    if len(cols) != d2.shape[0] * k:
+        return np.argpartition(d2, k - 1, axis=1)[:, :k]
+    return cols.reshape(d2.shape[0], k)
+
+
+def _median(values: np.ndarray) -> float:
+    """np.median's value (the mean of the middle two of an even count), by one partition: a third of its cost."""
+    n = len(values)
+    half = n // 2
+    if n % 2:
+        return float(np.partition(values, half)[half])
+    low, high = np.partition(values, (half - 1, half))[half - 1:half + 1]
+    return float((low + high) / 2.0)
+
+
+def _solve3(a: list[list[float]], b: list[float]) -> list[float] | None:
+    """``a`` x = ``b`` for a symmetric 3x3 ``a`` by Cramer's rule, in Python floats (numpy's solve costs
+    more in its call than in its sums at this size); None when singular."""
+    (a00, a01, a02), (_, a11, a12), (_, _, a22) = a
+    c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if not abs(det) > 1e-300:
+        return None
+    c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
+    b0, b1, b2 = b
+    return [(c00 * b0 + c01 * b1 + c02 * b2) / det, (c01 * b0 + c11 * b1 + c12 * b2) / det,
+            (c02 * b0 + c12 * b1 + c22 * b2) / det]
+
+
+def _weakest(a: float, b: float, c: float) -> tuple[float, tuple[float, float]]:
+    """The lesser eigenvalue of the symmetric [[a, b], [b, c]] and its unit eigenvector (closed form)."""
+    half = 0.5 * (a - c)
+    root = math.hypot(half, b)
+    low = 0.5 * (a + c) - root
+    # the eigenvector of ``low``: (b, low - a) or (low - c, b), whichever is the longer (the better conditioned)
+    v = (b, low - a) if abs(low - a) >= abs(low - c) else (low - c, b)
+    norm = math.hypot(*v)
+    if norm < 1e-300:
+        return low, ((1.0, 0.0) if a <= c else (0.0, 1.0))
+    return low, (v[0] / norm, v[1] / norm)
+
+
+class Matching:
+    """One match under way, advanced a bounded number of iterations at a time (:func:`match_scans` runs it
+    to the end at once): the caller spreads a match over ticks by advancing it a few iterations a tick, and
+    the answer is the same, whatever the split, as every step depends only on the scans and the guess.
+
+    ``done`` once it has converged, run its ``iterations`` or found too few points agreeing; ``result``
+    is then the :class:`Match` or None.
+    """
+
+    def __init__(self, ref: Reference | np.ndarray, points: np.ndarray, guess: tuple[float, float, float],
+                 gate: float = 0.2, iterations: int = 20, max_points: int = MAX_POINTS, prior: float = 0.005,
+                 match_reference: int = MATCH_REFERENCE) -> None:
+        if not isinstance(ref, Reference):
+            ref = reference(ref)
+        if ref.points.shape[1] > match_reference:  # the normals stay those found on the denser reference
+            chosen = np.linspace(0, ref.points.shape[1] - 1, match_reference).astype(int)
+            ref = Reference(ref.points[:, chosen], ref.normals[:, chosen])
+        self.gate, self.left, self.prior = gate, iterations, prior
+        self.pts = subsample(np.asarray(points, dtype=float), max_points)
+        self.done, self.result = False, None  # type: bool, Match | None
+        self.iterations = 0  # run so far
+        if ref.points.shape[1] < 10 or self.pts.shape[1] < 10:
+            self.done = True
+            return
+        self.ref = ref.points
+        self.ref_aug = np.vstack((-2.0 * ref.points, (ref.points ** 2).sum(axis=0)))
+        self.ones = np.ones(self.pts.shape[1])
+        self.index = np.arange(self.pts.shape[1])
+        # each reference point's weight on a pair's error e: n n^T on a line (across it only), I alone (both
+        # ways); as rows (wxx, wxy, wyy), and how many residual rows it stands for (1 or 2)
+        nx, ny = ref.normals
+        lined = nx * nx + ny * ny > 0.5
+        self.weights = np.where(lined, np.vstack((nx * nx, nx * ny, ny * ny)), np.array([[1.0], [0.0], [1.0]]))
+        self.rows = np.where(lined, 1.0, 2.0)
+        self.guess = [float(g) for g in guess]
+        self.x = list(self.guess)
+        self.info: list[float] = []
+        self.count = 0.0
+        self.sq = 0.0
+        self.pairs = 0
+
+    def steps(self) -> Generator[None, None, Match | None]:
+        """The match an iteration a step, yielding between them; the result is the generator's return value."""
+        while not self.done:
+            self._iterate()
+            yield
+        return self.result
+
+    def advance(self, iterations: int) -> bool:
+        """Run at most ``iterations`` more; True once done."""
+        for _ in range(iterations):
+            if self.done:
+                break
+            self._iterate()
+        return self.done
+
+    def _iterate(self) -> None:
+        gate, x = self.gate, self.x
+        c, s = math.cos(x[2]), math.sin(x[2])
+        px, py = self.pts
+        tx, ty = c * px - s * py, s * px + c * py  # the scan turned: d(moved)/d(theta) = perp(turned)
+        mx, my = tx + x[0], ty + x[1]
+        # squared distances (n, m) as |a|^2 + |b|^2 - 2 a.b: one matrix product, not an (n, m, 2) array;
+        # brute force at this size (at most MAX_POINTS by MAX_REFERENCE) costs less than building a tree
+        # squared distances to every reference point, less the scan point's own |a|^2 (the same for its
+        # row, so the same nearest): -2 a.b + |b|^2 in one matrix product of (x, y, 1) by (-2 bx, -2 by, |b|^2).
+        # Brute force at this size (at most MAX_POINTS by MAX_REFERENCE) costs less than building a tree.
+        partial = np.vstack((mx, my, self.ones)).T @ self.ref_aug
+        nearest = partial.argmin(axis=1)
+        d2 = partial[self.index, nearest] + (mx * mx + my * my)
+        dist = np.sqrt(np.maximum(d2, 0.0))
+        keep = (dist < gate) & (dist <= 3.0 * max(_median(dist), 0.01))
+        pairs = int(np.count_nonzero(keep))
+        self.iterations += 1
+        if pairs < 10:
+            self.done, self.result = True, None
+            return
+        idx = nearest[keep]
+        q = self.ref[:, idx]
+        wxx, wxy, wyy = self.weights[:, idx]
+        ex, ey = mx[keep] - q[0], my[keep] - q[1]
+        ux, uy = -ty[keep], tx[keep]  # d(moved)/d(theta)
+        wux, wuy = wxx * ux + wxy * uy, wxy * ux + wyy * uy  # W u
+        wex, wey = wxx * ex + wxy * ey, wxy * ex + wyy * ey  # W e
+        # the Gauss-Newton sums over the pairs' rows (J = [I | u] a pair, weighted by W), in one product
+        sums = np.vstack((wxx, wxy, wyy, wux, wuy, ux * wux + uy * wuy, wex, wey, ux * wex + uy * wey,
+                          ex * wex + ey * wey, self.rows[idx])).sum(axis=1).tolist()
+        i00, i01, i11, i02, i12, i22, g0, g1, g2, sq, count = sums
+        weight = self.prior * count  # the prior on the translation, towards the guess
+        g = self.guess
+        step = _solve3([[i00 + weight, i01, i02], [i01, i11 + weight, i12], [i02, i12, i22]],
+                       [-g0 - weight * (x[0] - g[0]), -g1 - weight * (x[1] - g[1]), -g2])
+        if step is None:
+            self.done, self.result = True, None
+            return
+        self.x = [x[0] + step[0], x[1] + step[1], x[2] + step[2]]
+        self.info, self.count, self.sq, self.pairs = [i00, i01, i11, i02, i12, i22], count, sq, pairs
+        self.left -= 1
+        if (math.hypot(step[0], step[1]) < 1e-4 and abs(step[2]) < 1e-5) or self.left <= 0:
+            self._finish()
+
+    def _finish(self) -> None:
+        self.done = True
+        pairs, n = self.pairs, self.pts.shape[1]
+        if pairs < 10 or pairs / n < 1.0 / 3.0:
+            return
+        # the translation's information, the rotation marginalised out: its weaker direction, per row
+        i00, i01, i11, i02, i12, i22 = self.info
+        r22 = max(i22, 1e-12)
+        low, weak = _weakest(i00 - i02 * i02 / r22, i01 - i02 * i12 / r22, i11 - i12 * i12 / r22)
+        observed = min(1.0, low / max(0.5 * self.count, 1e-12))
+        self.result = Match(self.x[0], self.x[1], self.x[2], pairs, pairs / n, math.sqrt(self.sq / self.count),
+                            observed, weak)
 
 
 def match_scans(ref: Reference | np.ndarray, points: np.ndarray, guess: tuple[float, float, float],
-                gate: float = 0.2, iterations: int = 20, max_points: int = 300, prior: float = 0.005) -> Match | None:
+                gate: float = 0.2, iterations: int = 20, max_points: int = MAX_POINTS, prior: float = 0.005,
+                match_reference: int = MATCH_REFERENCE) -> Match | None:
     """The motion (``dx``, ``dy``, ``dtheta``) that lays ``points`` ((2, n), the new scan's robot frame)
     on ``ref`` (its frame), from ``guess``; None when too few points agree.
 
     A pair is kept when its distance is under ``gate`` m and under three times
     the median pair's (a trimmed ICP: outliers never pull the fit). Too few
     pairs kept (under 10, or under a third of the points) is no match: the
-    caller has no measurement from this scan rather than a wrong one.
+    caller has no measurement from this scan rather than a wrong one. The
+    whole :class:`Matching` at once.
     """
-    if not isinstance(ref, Reference):
-        ref = reference(ref)
-    pts = subsample(np.asarray(points, dtype=float), max_points)
-    if ref.points.shape[1] < 10 or pts.shape[1] < 10:
-        return None
-    rp, rn = ref.points, ref.normals
-    ref_sq = (rp ** 2).sum(axis=0)
-    rows = np.arange(pts.shape[1])
-    g = np.array(guess, dtype=float)
-    x = g.copy()
-    keep = np.zeros(pts.shape[1], dtype=bool)
-    res = np.zeros(0)
-    observed, weak = 0.0, (1.0, 0.0)
-    for _ in range(iterations):
-        turned = _rotate(pts, float(x[2]))
-        moved = turned + x[:2, None]
-        # squared distances (n, m) as |a|^2 + |b|^2 - 2 a.b: one matrix product, not an (n, m, 2) array
-        d2 = (moved ** 2).sum(axis=0)[:, None] + ref_sq[None, :] - 2.0 * (moved.T @ rp)
-        nearest = d2.argmin(axis=1)
-        dist = np.sqrt(np.maximum(d2[rows, nearest], 0.0))
-        keep = (dist < gate) & (dist <= 3.0 * max(float(np.median(dist)), 0.01))
-        if keep.sum() < 10:
-            return None
-        p, q, n = moved[:, keep], rp[:, nearest[keep]], rn[:, nearest[keep]]
-        arm = turned[:, keep]  # d(moved)/d(theta) = perp(arm)
-        lined = (n ** 2).sum(axis=0) > 0.5
-        # one row a lined pair (across its line), two a lone point's (x and y)
-        nx = np.concatenate((n[0, lined], np.ones((~lined).sum()), np.zeros((~lined).sum())))
-        ny = np.concatenate((n[1, lined], np.zeros((~lined).sum()), np.ones((~lined).sum())))
-        ax = np.concatenate((arm[0, lined], arm[0, ~lined], arm[0, ~lined]))
-        ay = np.concatenate((arm[1, lined], arm[1, ~lined], arm[1, ~lined]))
-        ex = np.concatenate((p[0, lined] - q[0, lined], p[0, ~lined] - q[0, ~lined], p[0, ~lined] - q[0, ~lined]))
-        ey = np.concatenate((p[1, lined] - q[1, lined], p[1, ~lined] - q[1, ~lined], p[1, ~lined] - q[1, ~lined]))
-        res = nx * ex + ny * ey
-        jac = np.vstack((nx, ny, nx * -ay + ny * ax)).T  # (rows, 3)
-        info = jac.T @ jac
-        weight = prior * len(res)  # the prior on the translation, towards the guess
-        lhs = info + np.diag([weight, weight, 0.0])
-        rhs = -(jac.T @ res) - np.array([weight * (x[0] - g[0]), weight * (x[1] - g[1]), 0.0])
-        try:
-            step = np.linalg.solve(lhs, rhs)
-        except np.linalg.LinAlgError:
-            return None
-        x = x + step
-        # the translation's information, the rotation marginalised out: its weaker direction, per row
-        tt = info[:2, :2] - np.outer(info[:2, 2], info[2, :2]) / max(info[2, 2], 1e-12)
-        values, vectors = np.linalg.eigh(tt)
-        observed = float(min(1.0, values[0] / max(0.5 * len(res), 1e-12)))
-        weak = (float(vectors[0, 0]), float(vectors[1, 0]))
-        if math.hypot(step[0], step[1]) < 1e-4 and abs(step[2]) < 1e-5:
-            break  # converged
-    pairs = int(keep.sum())
-    share = pairs / pts.shape[1]
-    if pairs < 10 or share < 1.0 / 3.0:
-        return None
-    return Match(float(x[0]), float(x[1]), float(x[2]), pairs, share, float(np.sqrt(np.mean(res ** 2))), observed, weak)
+    matching = Matching(ref, points, guess, gate, iterations, max_points, prior, match_reference)
+    matching.advance(iterations)
+    return matching.result
