@@ -186,6 +186,9 @@ class PivotTo(Leaf):
         creep: the forward goal to creep on at while a blocked pivot has room ahead (0: wait).
         room: m clear ahead that creeping on needs.
         slide: m the robot may drift from where the pivot began before it stops and fails.
+        match_steps: the scan match's steps a tick (each one ICP iteration or a block of the reference,
+            bounded in points: ``estimation/scanmatch.py``), so that no tick pays for a whole match; a
+            scan's drift is measured some ticks after it came (carried from then by the odometry).
     """
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP, "blocked": _BLOCKED, "ahead": _AHEAD,
@@ -200,13 +203,13 @@ class PivotTo(Leaf):
 
     def __init__(self, name: str | None = None, to: Literal["along", "into"] = "along", tolerance: float = 1.72,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, creep: float = 0.0, room: float = 0.45,
-                 slide: float = 0.3, robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 slide: float = 0.3, match_steps: int = 2, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or f"Pivot {to}")
-        if not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0:
-            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1, slide > 0")
+        if not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0 or match_steps < 1:
+            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1, slide > 0, match_steps >= 1")
         self.quarter = 1.0 if to == "along" else 2.0  # quarter turns from +s, towards the turn side
         self.creep, self.room = creep, room
-        self.control = PivotControl(robot, math.radians(tolerance), fastest, slowest, slide=slide)
+        self.control = PivotControl(robot, math.radians(tolerance), fastest, slowest, slide=slide, budget=match_steps)
         self.clock: Clock | None = None
         self._turn: float | None = None  # map.started of the pivot under way (None: none)
         self._slid = False

@@ -17,8 +17,10 @@ another job's preemption is not counted), sorted by what the tree was doing
 - ``other``: the rest of the turn (crossing, entering) and the end.
 
 It prints, per field and class, the ticks, the median, p99 and max in ms,
-the ticks over 2 ms and over 5 ms, and the matches' own cost (``match_scans``
-and ``reference`` timed apart, per call). The targets (the brief of issue
+the ticks over 2 ms and over 5 ms, the scan match's own share of a tick
+(``match work``: ``PivotControl._work``, a tick's budgeted steps of a match,
+or a whole match where no budget is set) and how many scans came while a
+match was still under way (not matched). The targets (the brief of issue
 19's bound): the worst pivoting tick at most 2 ms at a load of about 1, no
 tick over 5 ms. It asserts nothing; print the load with the figures (it
 does) and re-run on a quiet machine before believing them.
@@ -68,13 +70,20 @@ def _timed(fn: Callable[..., Any], into: list[float]) -> Callable[..., Any]:
 
 
 def run(field: str, duration: float, world: str, seed: int = 0) -> dict[str, list[float]]:
-    """ms of CPU per tick by class, and per call of the match and of the reference's build."""
-    matches: list[float] = []
-    references: list[float] = []
-    saved = pivot_module.match_scans, pivot_module.reference
-    # pivot.py imports them by name: time them where PivotControl looks them up
-    pivot_module.match_scans = _timed(saved[0], matches)  # type: ignore[assignment]
-    pivot_module.reference = _timed(saved[1], references)  # type: ignore[assignment]
+    """ms of CPU per tick by class, and per call of the scan match's work in a tick (``PivotControl._work``:
+    a budgeted share, or a whole match); ``scans``: [scans observed, scans skipped] (a match under way)."""
+    work: list[float] = []
+    scans = [0.0, 0.0]
+    Control = pivot_module.PivotControl
+    saved = Control._work, Control.observe
+
+    def observe(self: Any, points: Any, psi: float) -> Any:
+        scans[0] += 1
+        scans[1] += self._job is not None
+        return saved[1](self, points, psi)
+
+    Control._work = _timed(saved[0], work)  # type: ignore[method-assign]
+    Control.observe = observe  # type: ignore[method-assign]
     try:
         sim = Simulation(load_field(field), FIELD_MISSION, rate=100.0, seed=seed,
                          **({} if world == "2d" else {"world": world}))
@@ -96,9 +105,9 @@ def run(field: str, duration: float, world: str, seed: int = 0) -> dict[str, lis
         sim.run(duration, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
         sim.close()
     finally:
-        pivot_module.match_scans, pivot_module.reference = saved
-    out["match_scans"] = matches
-    out["reference"] = references
+        Control._work, Control.observe = saved  # type: ignore[method-assign]
+    out["match work"] = work
+    out["scans"] = scans
     return out
 
 
@@ -110,6 +119,9 @@ def _p(xs: list[float], q: float) -> float:
 def table(name: str, figures: dict[str, list[float]]) -> str:
     lines = [f"{name}", f"  {'':12} {'n':>7} {'median':>8} {'p99':>8} {'max':>8} {'>2ms':>6} {'>5ms':>6}   (ms of CPU)"]
     for kind, xs in figures.items():
+        if kind == "scans":
+            lines.append(f"  scans observed while pivoting {xs[0]:.0f}, not matched (a match under way) {xs[1]:.0f}")
+            continue
         if not xs:
             lines.append(f"  {kind:12} {0:>7}")
             continue

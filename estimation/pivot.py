@@ -44,8 +44,9 @@ caller's (a leaf's parameters), the rates the robot model's.
 
 from __future__ import annotations
 
+import itertools
 import math
-from typing import NamedTuple
+from typing import Any, Callable, Generator, NamedTuple
 
 import numpy as np
 
@@ -53,7 +54,7 @@ from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import HeadlandPose
 from rowpilot.estimation.plantlines import median
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
-from rowpilot.estimation.scanmatch import Match, Reference, match_scans, reference
+from rowpilot.estimation.scanmatch import Match, Matching, Reference, reference_steps
 from rowpilot.estimation.steering import MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate
 
 __all__ = ["PivotStep", "PivotControl"]
@@ -75,19 +76,34 @@ class PivotControl:
 
     ``observe`` each new scan's points (the drift's measurement), ``step``
     every tick (the goals).
+
+    ``budget``: the scan match's steps a tick (each a reference block or one
+    ICP iteration, at most ``scanmatch.MAX_POINTS`` by
+    ``scanmatch.MATCH_REFERENCE`` distances; :mod:`~rowpilot.estimation.scanmatch`).
+    With a budget, ``observe`` only queues a scan and each ``step`` advances
+    its match that many steps, so no tick pays for a whole match; the
+    measurement, when done, is the scan's (carried from the odometry at the
+    scan, not at the step it was done in). A scan that comes while one is
+    still being matched is not matched (``skipped`` counts them). The answer
+    depends only on the scans and the ticks, never on the wall clock. None:
+    each scan matched whole in its ``observe``.
     """
 
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, tolerance: float = math.radians(1.72),
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, slide: float = 0.3,
                  deadband: float = 0.05, max_hold: float = 0.5, stall: float = 2.0,
                  patience: float = 20.0, gain: float = math.radians(5.0), window: int = 5, agree: int = 3,
-                 observed: float = 0.2) -> None:
+                 observed: float = 0.2, budget: int | None = None) -> None:
         if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband <= 0:
             raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 < deadband < slide")
         if not 0 < max_hold <= 1 or stall <= 0 or patience <= 0 or gain <= 0:
             raise ValueError("need max_hold in (0, 1], stall > 0, patience > 0, gain > 0")
         if not 1 <= agree <= window:
             raise ValueError("need 1 <= agree <= window")
+        if budget is not None and budget < 1:
+            raise ValueError("need budget >= 1 (or None)")
+        self.budget = budget
+        self.skipped = 0  # scans not matched: they came while another was being matched
         self.patience, self.gain = patience, gain
         self.robot = robot
         self.tolerance, self.fastest, self.slowest = tolerance, fastest, slowest
@@ -117,23 +133,52 @@ class PivotControl:
         self._seen: list[tuple[float, float, float, float]] = []  # the last measurements: (ds, dc) and the odometry then
         self._agreed: tuple[float, float, float, float] | None = None  # the last drift the scans agreed on, likewise
         self._holding = False
+        # the scan match under way: its steps, and what takes its answer
+        self._job: tuple[Generator[None, None, Any], Callable[[Any], Match | None]] | None = None
 
     def observe(self, points: np.ndarray, psi: float) -> Match | None:
         """Measure the drift from a new scan's ``points`` ((2, n), robot frame) at heading ``psi`` (the
-        pose's): the first scan of the pivot is the reference; None when this one does not match it."""
+        pose's): the first scan of the pivot is the reference. The match, with no ``budget``; else None
+        (the match is queued, and ``step`` advances it), as when this scan does not match the reference."""
+        if self._job is not None:
+            self.skipped += 1  # one match at a time: its steps are bounded a tick, so a scan may wait its turn
+            return None
         if self._reference is None:
             if points.shape[1] >= 10:
-                self._reference, self._odo, self._seen = (reference(points), psi), (0.0, 0.0), []
-            return None
-        ref, psi0 = self._reference
-        # the guess: the drift the scans last agreed on, carried to now, else the odometry alone; never the
-        # last scan's alone (one scan off along the lines, where little holds a match, would hold the next
-        # there), nor the odometry alone once they have agreed (sliding on, that would be a slide behind)
-        self.drift()
-        ds, dc = self._carried(self._agreed) if self._agreed is not None else self._odo
-        c0, s0 = math.cos(psi0), math.sin(psi0)
-        guess = (c0 * ds + s0 * dc, -s0 * ds + c0 * dc, psi - psi0)  # the drift in the reference scan's robot frame
-        match = match_scans(ref, points, guess)
+                # the odometry counts from this scan, though its reference may be ready only some ticks on
+                self._odo, self._seen = (0.0, 0.0), []
+                self._job = (reference_steps(points), lambda ref: self._referenced(ref, psi))
+        else:
+            ref, psi0 = self._reference
+            # the guess: the drift the scans last agreed on, carried to now, else the odometry alone; never the
+            # last scan's alone (one scan off along the lines, where little holds a match, would hold the next
+            # there), nor the odometry alone once they have agreed (sliding on, that would be a slide behind)
+            self.drift()
+            ds, dc = self._carried(self._agreed) if self._agreed is not None else self._odo
+            c0, s0 = math.cos(psi0), math.sin(psi0)
+            guess = (c0 * ds + s0 * dc, -s0 * ds + c0 * dc, psi - psi0)  # the drift in the reference scan's robot frame
+            odo = self._odo  # the odometry at this scan: the measurement is carried on from here
+            self._job = (Matching(ref, points, guess).steps(), lambda match: self._measured(match, guess, psi0, odo))
+        return self._work(None) if self.budget is None else None
+
+    def _work(self, steps: int | None) -> Match | None:
+        """Advance the match under way ``steps`` steps (None: to its end); its answer once it is done."""
+        assert self._job is not None
+        job, done = self._job
+        try:
+            for _ in (range(steps) if steps is not None else itertools.count()):
+                next(job)
+        except StopIteration as end:
+            self._job = None
+            return done(end.value)
+        return None
+
+    def _referenced(self, ref: Reference, psi: float) -> None:
+        self._reference = (ref, psi)
+
+    def _measured(self, match: Match | None, guess: tuple[float, float, float], psi0: float,
+                  odo: tuple[float, float]) -> Match | None:
+        """A match's answer as a measurement of the drift (at its scan, the odometry then ``odo``)."""
         if match is None:
             return None
         mx, my = match.dx, match.dy
@@ -143,8 +188,9 @@ class PivotControl:
             wx, wy = match.weak
             off = (mx - guess[0]) * wx + (my - guess[1]) * wy
             mx, my = mx - off * wx, my - off * wy
+        c0, s0 = math.cos(psi0), math.sin(psi0)
         ds, dc = c0 * mx - s0 * my, s0 * mx + c0 * my
-        self._seen = (self._seen + [(ds, dc, *self._odo)])[-self.window:]
+        self._seen = (self._seen + [(ds, dc, *odo)])[-self.window:]
         return match
 
     def _carried(self, seen: tuple[float, float, float, float]) -> tuple[float, float]:
@@ -174,6 +220,8 @@ class PivotControl:
                          self._odo[1] + self._speed * dt * math.sin(pose.psi))
         self._last = now
         self._speed = 0.0
+        if self._job is not None and self.budget is not None:
+            self._work(self.budget)  # the queued scan's match, a bounded share a tick
         err = math.remainder(heading - pose.psi, math.tau)
         measured = self.drift()
         ds, dc = measured if measured is not None else (0.0, 0.0)
