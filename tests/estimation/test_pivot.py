@@ -150,6 +150,51 @@ def test_bad_bounds_are_refused() -> None:
         PivotControl(max_hold=1.5)
     with pytest.raises(ValueError):
         PivotControl(window=2, agree=3)
+    with pytest.raises(ValueError):
+        PivotControl(budget=0)
+
+
+def _ticks(pivot: PivotControl, pose: HeadlandPose, t: float, n: int) -> float:
+    """``n`` ticks of 10 ms from ``t`` (turning on the spot: the odometry stands); the time after them."""
+    for _ in range(n):
+        pivot.step(pose, QUARTER, t, None)
+        t += 0.01
+    return t
+
+
+def test_with_a_budget_a_scan_is_matched_over_the_ticks_after_it_to_the_same_drift() -> None:
+    whole, spread = PivotControl(deadband=0.05), PivotControl(deadband=0.05, budget=2)
+    for pivot in (whole, spread):
+        pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pose, t = HeadlandPose(0.5, 0.0, -0.3), 0.0
+    for k, scan in enumerate([_scan(0.5, 0.0, 0.0)] + [_scan(0.5, -0.1, -0.3, seed=k + 1) for k in range(3)]):
+        psi = 0.0 if k == 0 else -0.3
+        whole.observe(scan, psi)
+        assert spread.observe(scan, psi) is None  # queued: no tick pays for a whole match
+        if k == 3:
+            assert whole.drift() is not None and spread.drift() is None  # the third scan not yet counted
+        _ticks(whole, pose, t, 10)
+        t = _ticks(spread, pose, t, 10)  # a scan every 10 ticks: time enough at 2 steps a tick
+    assert whole.drift() is not None and spread.drift() == pytest.approx(whole.drift(), abs=1e-12)
+    assert spread.drift() == pytest.approx((0.0, -0.1), abs=0.01) and spread.skipped == 0
+
+
+def test_with_a_budget_a_scan_that_comes_while_one_is_matched_is_counted_not_matched() -> None:
+    pivot = PivotControl(budget=1)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, -0.1, 0.0, seed=1), 0.0)  # the reference is still being built
+    assert pivot.skipped == 1
+    t = _ticks(pivot, HeadlandPose(0.5, 0.0, 0.0), 0.0, 5)  # the reference ready
+    for k in range(3):
+        assert pivot.observe(_scan(0.5, -0.1, 0.0, seed=k + 2), 0.0) is None
+        t = _ticks(pivot, HeadlandPose(0.5, 0.0, 0.0), t, 25)
+    assert pivot.skipped == 1 and pivot.drift() == pytest.approx((0.0, -0.1), abs=0.01)
+    # a new place to hold drops the match under way: the next scan is the new reference
+    pivot.observe(_scan(0.5, -0.2, 0.0, seed=9), 0.0)
+    pivot.hold_here()
+    pivot.observe(_scan(0.5, -0.2, 0.0, seed=10), 0.0)
+    assert pivot.skipped == 1 and pivot.drift() is None
 
 
 def test_turning_and_holding_that_get_nowhere_for_its_patience_is_a_slide() -> None:
