@@ -1,6 +1,7 @@
 """Tick cost of mission.yaml on both engines and on peer frameworks, depth scaling, replay and sim speed.
 
     python benchmarks/tick.py [--ticks N] [--rounds R] [--quick]
+    python benchmarks/tick.py --pivot [FIELD ...] [--pivot-duration S] [--world 2d|mujoco]   # the pivot's ticks alone
 
 Prints figures for docs/maintainers/performance.md; it asserts nothing. Everything is CPU time of
 this thread (``time.thread_time_ns``) over batches of ticks, the variants
@@ -26,6 +27,11 @@ The engine and the floor also run on a scan whose distances change a little
 every turn: LidarIn averages a feeler window again only when a packet changed
 one of its angles, which the steady scan never does.
 
+The headland pivot's ticks (``--pivot``, and at the end of a full run): the
+field mission's ticks while pivoting against following a row, median, p99
+and max, and the scan match's share of them (the comment above
+``pivot_ticks``; docs/mujoco.md's figures).
+
 Replay: the tick loop over a capture read beforehand (as in earlier runs), and
 ``rowpilot replay CAPTURE --trace OUT`` as the command runs it in the process
 (the strict check of every line, the streamed replay, the trace written), with
@@ -46,7 +52,7 @@ import sys
 import time
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import py_trees
 from py_trees.common import ComparisonExpression, Status
@@ -63,7 +69,7 @@ from rowpilot.behaviours.readings import InRow, ReadingInRange
 from rowpilot.engine import Engine, bind_clients
 from rowpilot.engine.bound import fast_update
 from rowpilot.app.runner import Runner
-from rowpilot.trees import MISSION
+from rowpilot.trees import FIELD_MISSION, MISSION
 from rowpilot.core.wire.lidar_ascii import encode
 
 Seq, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
@@ -593,15 +599,150 @@ def read_capture_lines(capture: Path) -> list[Any]:
     return read_capture(capture)
 
 
+# -- The headland pivot's ticks (issue 19's bound): no tick may be late ------------------------------------
+#
+# On real hardware the tree ticks at 50-100 Hz (10-20 ms a tick), and a tick that overruns makes the
+# next one act on stale data. The closed-loop pivot (PivotTo, estimation/pivot.py) measures its drift by
+# laying each new scan on the pivot's first (estimation/scanmatch.py) inside the tick, so the pivot's
+# ticks are the ones to watch: the field mission (`rowpilot sim FIELD --seed 0` as the command runs it,
+# 100 Hz) with every runner.tick() timed by this thread's CPU, sorted by what the tree was doing
+# (/field/state and /turn/phase before and after the tick): "pivoting" (PIVOT_OUT, PIVOT_IN),
+# "following" (FOLLOW), "other" (the rest of the turn, the end). Also the scan match's own share of a
+# tick ("match work": PivotControl._work, a tick's budgeted steps, or a whole match without a budget)
+# and the scans that came while a match was under way (not matched). Targets: the worst pivoting tick
+# at most 2 ms at a load of about 1, no tick over 5 ms.
+
+PIVOT_FIELDS = ("default.yaml", "variants/nav_single_plants.yaml")  # sim/fields/: single plants, the sparse scene
+PIVOT_PHASES = ("PIVOT_OUT", "PIVOT_IN")
+
+
+def _tick_class(get: Callable[[str], Any]) -> str:
+    state = get(keys.FIELD_STATE)
+    if state == "FOLLOW":
+        return "following"
+    if state == "TURN" and get(keys.TURN_PHASE) in PIVOT_PHASES:
+        return "pivoting"
+    return "other"
+
+
+def _timed(fn: Callable[..., Any], into: list[float]) -> Callable[..., Any]:
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        t0 = time.thread_time_ns()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            into.append((time.thread_time_ns() - t0) / 1e6)
+    return wrapper
+
+
+class PivotTicks(NamedTuple):
+    ticks: dict[str, list[float]]  # class -> ms of CPU a tick
+    work: list[float]  # ms a call of the scan match's work (budgeted steps, or a whole match)
+    worst: dict[str, float]  # class -> simulated s of its worst tick
+    scans: tuple[int, int]  # scans observed in pivots, and of them not matched (a match under way)
+
+
+def pivot_ticks(field: str, duration: float, world: str, seed: int = 0) -> PivotTicks:
+    """The field mission's ticks on ``field``, timed and sorted by class (the comment above).
+
+    The match's work is ``PivotControl._work`` where it exists (a budgeted share of a match, this
+    branch), else ``match_scans`` and ``reference`` as pivot.py calls them (a checkout before the
+    bound: run this script with that checkout's interpreter to measure it)."""
+    from rowpilot.app.sessions.sim import Simulation
+    from rowpilot.estimation import pivot as pivot_module
+    from rowpilot.sim.field import load_field
+
+    work: list[float] = []
+    scans = [0, 0]
+    control = pivot_module.PivotControl
+    saved_observe = control.observe
+    patched = ([(control, "_work")] if hasattr(control, "_work")
+               else [(pivot_module, "match_scans"), (pivot_module, "reference")])
+    saved = [(owner, name, getattr(owner, name)) for owner, name in patched]
+
+    def observe(self: Any, points: Any, psi: float) -> Any:
+        scans[0] += 1
+        scans[1] += getattr(self, "_job", None) is not None
+        return saved_observe(self, points, psi)
+
+    for owner, name, fn in saved:
+        setattr(owner, name, _timed(fn, work))
+    control.observe = observe  # type: ignore[method-assign]
+    try:
+        sim = Simulation(load_field(field), FIELD_MISSION, rate=100.0, seed=seed,
+                         **({} if world == "2d" else {"world": world}))
+        runner, get = sim.runner, sim.runner.get
+        tick = runner.tick
+        out: dict[str, list[float]] = {"pivoting": [], "following": [], "other": []}
+        worst: dict[str, tuple[float, float]] = {}  # class -> (ms, simulated s) of its worst tick
+
+        def timed() -> None:
+            before = _tick_class(get)
+            t0 = time.thread_time_ns()
+            tick()
+            spent = (time.thread_time_ns() - t0) / 1e6
+            after = _tick_class(get)
+            kind = "pivoting" if "pivoting" in (before, after) else before  # a pivot's first and last count
+            out[kind].append(spent)
+            if spent > worst.get(kind, (0.0, 0.0))[0]:
+                worst[kind] = (spent, sim.world.time)
+
+        runner.tick = timed  # type: ignore[method-assign]
+        sim.run(duration, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
+        sim.close()
+    finally:
+        for owner, name, fn in saved:
+            setattr(owner, name, fn)
+        control.observe = saved_observe  # type: ignore[method-assign]
+    return PivotTicks(out, work, {k: w[1] for k, w in worst.items()}, (scans[0], scans[1]))
+
+
+def _quantile(xs: list[float], q: float) -> float:
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
+
+
+def pivot_table(name: str, figures: PivotTicks) -> str:
+    lines = [f"  {name}", f"    {'':12} {'n':>7} {'median':>8} {'p99':>8} {'max':>8} {'>2 ms':>6} {'>5 ms':>6}"]
+    for kind, xs in [*figures.ticks.items(), ("match work", figures.work)]:
+        if not xs:
+            lines.append(f"    {kind:12} {0:>7}")
+            continue
+        lines.append(f"    {kind:12} {len(xs):>7} {statistics.median(xs):8.3f} {_quantile(xs, 0.99):8.3f} {max(xs):8.3f} "
+                     f"{sum(x > 2 for x in xs):>6} {sum(x > 5 for x in xs):>6}")
+    lines.append("    worst tick at " + ", ".join(f"{k} {t:.2f} s" for k, t in figures.worst.items())
+                 + f"; scans in pivots {figures.scans[0]}, not matched (a match under way) {figures.scans[1]}")
+    return "\n".join(lines)
+
+
+def pivot_section(fields: list[str], duration: float, world: str) -> None:
+    from rowpilot.sim.field import FIELDS_DIR
+
+    print(f"\nthe headland pivot's ticks: the field mission, seed 0, {world} world, up to {duration:g} s a field, "
+          f"ms of CPU a tick; load average {os.getloadavg()[0]:.2f} at its start:")
+    for f in fields:
+        path = f if Path(f).exists() else str(FIELDS_DIR / f)
+        print(pivot_table(f"{Path(path).stem} ({world})", pivot_ticks(path, duration, world)))
+    print(f"  load average {os.getloadavg()[0]:.2f} at its end")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=6_000, help="ticks per variant per round (default 6000)")
     ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
     ap.add_argument("--quick", action="store_true", help="fewer ticks and rounds, 10 simulated s: a smoke run, not figures")
     ap.add_argument("--capture", type=Path, default=REPO / "tests/data/conformance/noise.capture.jsonl")
+    ap.add_argument("--pivot", nargs="*", metavar="FIELD", help="only the headland pivot's ticks, on these fields "
+                    "(under sim/fields/ or a path; default: " + ", ".join(PIVOT_FIELDS) + ")")
+    ap.add_argument("--pivot-duration", type=float, default=400.0, help="simulated s a field for --pivot (default 400: "
+                    "three headland turns on the default field; 65 with --quick)")
+    ap.add_argument("--world", default="2d", choices=("2d", "mujoco"), help="the world --pivot runs in (default 2d)")
     args = ap.parse_args()
     if args.quick:
-        args.ticks, args.rounds = 2_000, 2
+        args.ticks, args.rounds, args.pivot_duration = 2_000, 2, 65.0
+    if args.pivot is not None:
+        pivot_section(args.pivot or list(PIVOT_FIELDS[:1] if args.quick else PIVOT_FIELDS), args.pivot_duration, args.world)
+        return
     peers = peer_versions()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"py_trees {version('py_trees')}; peers: {', '.join(f'{k} {v}' for k, v in peers.items()) or 'none installed'}")
@@ -673,6 +814,7 @@ def main() -> None:
     for engine in ("py_trees", "rowpilot"):
         print(f"  `rowpilot sim --engine {engine}` as a process, imports included: "
               f"{sim_process(engine, seconds):6.1f}× real time")
+    pivot_section(list(PIVOT_FIELDS[:1] if args.quick else PIVOT_FIELDS), args.pivot_duration, args.world)
 
 
 if __name__ == "__main__":
