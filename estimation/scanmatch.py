@@ -22,10 +22,16 @@ guess, which the caller makes from its odometry. Isolated points (a single
 plant's few hits) and a line's ends (the bed ends) are pulled both ways.
 
 Hand-written on numpy: the nearest neighbours by brute force (the project has
-no KD-tree library; at most ``max_points`` of the new scan against
-``max_reference`` of the reference), the reference's line directions by a
+no KD-tree library; at most ``MAX_POINTS`` of the new scan against
+``MATCH_REFERENCE`` of the reference), the reference's line directions by a
 principal-axis fit of each point's ``neighbours`` nearest, the motion by
 Gauss-Newton on three unknowns.
+
+Bounded, so that a caller inside a control tick can spread the work: a
+match is a :class:`Matching` advanced an iteration at a time, and a
+reference is built by :func:`reference_steps` a block of points at a time;
+each step's cost is bounded by the caps on points whatever the LIDAR's
+density, and the answer is the same however the steps are split over ticks.
 """
 
 from __future__ import annotations
@@ -35,7 +41,8 @@ from typing import Generator, NamedTuple
 
 import numpy as np
 
-__all__ = ["MATCH_REFERENCE", "MAX_POINTS", "MAX_REFERENCE", "REFERENCE_DISTANCES", "Match", "Matching", "Reference", "match_scans", "reference", "subsample"]
+__all__ = ["MATCH_REFERENCE", "MAX_POINTS", "MAX_REFERENCE", "REFERENCE_DISTANCES", "Match", "Matching", "Reference",
+           "match_scans", "reference", "reference_steps", "subsample"]
 
 #: The bounds on a step's cost whatever the LIDAR's density (a 360-ray scan of the simulated field is
 #: 115-150 points: none of them binds there): at most ``MAX_POINTS`` of a new scan are laid on at most
@@ -177,6 +184,11 @@ class Matching:
     to the end at once): the caller spreads a match over ticks by advancing it a few iterations a tick, and
     the answer is the same, whatever the split, as every step depends only on the scans and the guess.
 
+    An iteration is :func:`match_scans`' formulation summed in another order: each pair's error ``e``
+    weighted by ``W`` (``n n^T`` for a point on a reference line, the identity for a lone one), the
+    Gauss-Newton sums of ``J^T W J`` and ``J^T W e`` (``J = [I | perp(arm)]``) in one product of a few
+    rows, not a Jacobian of a row a lined pair and two a lone one; the same answers to ~1e-15.
+
     ``done`` once it has converged, run its ``iterations`` or found too few points agreeing; ``result``
     is then the :class:`Match` or None.
     """
@@ -191,7 +203,8 @@ class Matching:
             ref = Reference(ref.points[:, chosen], ref.normals[:, chosen])
         self.gate, self.left, self.prior = gate, iterations, prior
         self.pts = subsample(np.asarray(points, dtype=float), max_points)
-        self.done, self.result = False, None  # type: bool, Match | None
+        self.done = False
+        self.result: Match | None = None
         self.iterations = 0  # run so far
         if ref.points.shape[1] < 10 or self.pts.shape[1] < 10:
             self.done = True
