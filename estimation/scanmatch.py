@@ -125,7 +125,8 @@ def reference_steps(points: np.ndarray, max_reference: int = MAX_REFERENCE, neig
         end = np.abs(along) > np.sqrt(np.maximum(values[:, 1], 0.0) / k)
         linear &= ~end
         normals[:, i0:i0 + rows][:, linear] = vectors[linear, :, 0].T
-        yield
+        if i0 + rows < m:
+            yield  # (not after the last block: the step that ends the reference returns it)
     return Reference(ref, normals)
 
 
@@ -230,7 +231,8 @@ class Matching:
         """The match an iteration a step, yielding between them; the result is the generator's return value."""
         while not self.done:
             self._iterate()
-            yield
+            if not self.done:
+                yield  # (not after the last: the step that ends the match returns its answer)
         return self.result
 
     def advance(self, iterations: int) -> bool:

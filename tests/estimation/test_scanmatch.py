@@ -146,12 +146,14 @@ def test_a_match_advanced_a_step_at_a_time_gives_the_same_answer_as_at_once() ->
             steps += 1
         assert matching.result == whole  # bit for bit: a step depends on the scans and the guess alone
         assert steps < 20 and matching.iterations <= 20
-        stepped = Matching(ref, scan, guess).steps()
+        stepping = Matching(ref, scan, guess)
+        stepped, calls = stepping.steps(), 0
         try:
             while True:
+                calls += 1
                 next(stepped)
         except StopIteration as end:
-            assert end.value == whole
+            assert end.value == whole and calls == stepping.iterations  # a step an iteration, none idle
 
 
 def test_a_dense_scan_is_matched_on_a_bounded_share_of_its_points_with_the_full_answer() -> None:
@@ -202,7 +204,8 @@ def test_a_reference_built_in_steps_has_the_normals_of_one_built_whole(monkeypat
     except StopIteration as end:
         stepped = end.value
     m = stepped.points.shape[1]
-    assert count == math.ceil(m / max(8, scanmatch.REFERENCE_DISTANCES // m)) and count > 1
+    # a step a block of rows; the last returns the reference rather than yield
+    assert count + 1 == math.ceil(m / max(8, scanmatch.REFERENCE_DISTANCES // m)) and count > 1
     monkeypatch.setattr(scanmatch, "REFERENCE_DISTANCES", 10 ** 9)  # one step: every row at once
     whole = reference(points)
     np.testing.assert_array_equal(whole.points, stepped.points)
