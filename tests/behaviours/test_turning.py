@@ -231,16 +231,19 @@ def test_a_pivot_that_slides_from_its_place_fails_until_the_call_is_answered() -
         assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0 and h.get(keys.GOALS).forward == 0.0
 
     def slide_to(c: float, psi: float, t: float) -> Status:
-        """Scans, 0.1 s apart, of the robot sliding down (-c) to ``c``, turning to ``psi``; the status it ends on."""
+        """Scans, 0.1 s apart, of the robot sliding down (-c) to ``c``, turning to ``psi``, ticked at 50 Hz (a
+        scan every 5 ticks: its match is spread over them, PivotTo's match_steps); the status it ends on."""
         status = Status.INVALID
         for k in range(5):
-            clock.t = t + 0.1 * k
             h.set_key(keys.TURN_POSE, HeadlandPose(0.5, c, psi))
             h.set_key(keys.SCAN_POINTS, _points(0.5, c * (k + 1) / 5 + last[0] * (4 - k) / 5, psi, seed=k))
-            h.set_key(keys.SCAN_TIME, clock.t)
-            status = h.tick()
-            if status != Status.RUNNING:
-                break
+            h.set_key(keys.SCAN_TIME, t + 0.1 * k)
+            for j in range(5):
+                clock.t = t + 0.1 * k + 0.02 * j
+                status = h.tick()
+                if status != Status.RUNNING:
+                    last[0] = c
+                    return status
         last[0] = c
         return status
 
