@@ -41,6 +41,7 @@ its start-up (tree loading, setup, the engine's build) measured apart.
 from __future__ import annotations
 
 import argparse
+import gc
 import io
 import operator
 import os
@@ -688,7 +689,14 @@ def pivot_ticks(field: str, duration: float, world: str, seed: int = 0) -> Pivot
                 worst[kind] = (spent, sim.world.time)
 
         runner.tick = timed  # type: ignore[method-assign]
-        sim.run(duration, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
+        # As `rowpilot run` does before its first tick (app/commands/run.py): what setup built is kept out of the
+        # collector's full passes, or one of them (12-34 ms here) lands in some tick and is not the tree's cost.
+        gc.collect()
+        gc.freeze()
+        try:
+            sim.run(duration, on_tick=lambda s: s.runner.get(keys.FIELD_STATE) == "END")
+        finally:
+            gc.unfreeze()
         sim.close()
     finally:
         for owner, name, fn in saved:
