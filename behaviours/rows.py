@@ -21,13 +21,15 @@ import math
 import numpy as np
 
 from rowpilot.core import keys
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
+from rowpilot.estimation.headland import MAX_AISLE, MIN_AISLE
 from rowpilot.estimation.plantlines import NO_AISLE, NO_LINES, AisleFit, PlantLines, aisle, find_lines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import LATERAL_GAIN, HEADING_GAIN, steer_rate
 
-__all__ = ["FitRows", "FollowRow", "RowEnded", "AisleFit", "NO_AISLE", "steer_rate"]
+__all__ = ["FitRows", "FollowRow", "RowEnded", "BetweenLines", "AisleFit", "NO_AISLE", "steer_rate"]
 
 
 class FitRows(Leaf):
@@ -43,7 +45,13 @@ class FitRows(Leaf):
     ``width_gain``), so one line plus the measured width still gives the
     aisle's middle.
 
-    Reads: ``points``, ``time``, ``goals``. Writes: ``lines`` (PlantLines),
+    A call for help answered (``answers`` changed) may follow a move by hand,
+    which the tracked direction does not follow: the first scan wholly made
+    after it (``settle`` s on) is searched round the tracked direction and
+    round the robot's heading (where an operator puts a robot back in its
+    aisle, as at the start), and the search that finds more line points wins.
+
+    Reads: ``points``, ``time``, ``goals``, ``answers``. Writes: ``lines`` (PlantLines),
     ``fit`` (AisleFit). Returns: SUCCESS.
 
     Args:
@@ -56,18 +64,20 @@ class FitRows(Leaf):
         width_gain: weight of each new width measurement in the running mean.
         search: degrees searched either side of the tracked direction of the rows.
         max_search: degrees searched either side once the lines are lost.
+        settle: s after an answer before a scan holds no point from before a move (the LIDAR freshness window).
     """
 
     INPUT_PORTS = {
         "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (ScanPoints')"),
         "time": PortInformation(float, description="clock time of the points, s: a new value is a new scan"),
         "goals": PortInformation(Goals, description="the goals of the last tick: the turn since the last scan"),
+        "answers": PortInformation(int, description="calls for help answered since the start (the robot may have been moved)"),
     }
     OUTPUT_PORTS = {
         "lines": PortInformation(PlantLines, description="every plant line of the scan and their direction"),
         "fit": PortInformation(AisleFit, description="the aisle's plant line either side of the robot, m"),
     }
-    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "goals": keys.GOALS,
+    WIRING = {"points": keys.SCAN_POINTS, "time": keys.SCAN_TIME, "goals": keys.GOALS, "answers": keys.HELP_ANSWERS,
               "lines": keys.ROW_LINES, "fit": keys.ROW_FIT}
 
     def __init__(
@@ -82,9 +92,13 @@ class FitRows(Leaf):
         width_gain: float = 0.05,
         search: float = 6.0,
         max_search: float = 24.0,
+        settle: float = STALE_AFTER,
         robot: RobotModel = DEFAULT_ROBOT,
     ) -> None:
         super().__init__(name or "Fit rows")
+        if settle < 0:
+            raise ValueError("need settle >= 0")
+        self.settle = settle
         if not 0 <= near < far or reach <= 0 or min_points < 2 or tolerance <= 0 or not 0 < width_gain <= 1:
             raise ValueError("need 0 <= near < far, reach > 0, min_points >= 2, tolerance > 0, 0 < width_gain <= 1")
         if not 0 < search <= max_search <= 45:
@@ -102,12 +116,17 @@ class FitRows(Leaf):
         self._time: float | None = None
         self._prior = 0.0  # the rows' direction in the robot frame: along the robot at the start
         self._searching = self.max_search
+        self._answers = 0
+        self._recheck: float | None = None  # after an answer: the scan time from which to search along the robot too
         self.bb.lines = NO_LINES
         self.bb.fit = NO_AISLE._replace(width=self.width)
 
     def update(self) -> Status:
         bb = self.bb
         t = bb.time
+        answers = self.read("answers", 0)
+        if answers != self._answers:  # from the scan time Answered reads on the same tick
+            self._answers, self._recheck = answers, t + self.settle
         if t == self._time:
             return SUCCESS
         if self._time is not None and t > self._time:
@@ -120,6 +139,12 @@ class FitRows(Leaf):
         points = bb.points
         found = find_lines(points, self._prior, self._searching, math.radians(2.0), t,
                            tolerance=self.tolerance, reach=self.across)
+        if self._recheck is not None and t >= self._recheck - 1e-9:
+            self._recheck = None
+            along = find_lines(points, 0.0, self.max_search, math.radians(2.0), t, tolerance=self.tolerance,
+                               reach=self.across)
+            if sum(ln.n for ln in along.lines) > sum(ln.n for ln in found.lines):
+                found = along
         if found.found:
             self._prior, self._searching = found.direction, self.search
         else:
@@ -263,3 +288,56 @@ class RowEnded(Leaf):
             self._seen = False
             return SUCCESS
         return FAILURE
+
+
+class BetweenLines(Leaf):
+    """Test whether the robot stands in an aisle, by the scan alone, facing along it: a plant line either side, running on ahead.
+
+    What the scan alone says (no estimate kept across ticks: after the
+    operator moved the robot, nothing else is to be trusted): both lines of
+    the row fit seen, an aisle's width apart (``min_aisle`` to
+    ``max_aisle``), along the robot's heading within ``max_heading``, and
+    each running on at least ``ahead`` m in front of the robot. A robot in
+    the headland sees no line beside it or lines across it; one at an
+    aisle's mouth facing out sees them end behind it.
+
+    Reads: ``fit``. Returns: SUCCESS in an aisle, else FAILURE (the feedback
+    message says what the scan shows).
+
+    Args:
+        ahead: m both lines must run on ahead of the robot.
+        max_heading: degrees between the rows and the robot's heading.
+        min_aisle: m; lines closer than this are no aisle.
+        max_aisle: m; nor are lines farther apart than this.
+    """
+
+    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"fit": keys.ROW_FIT}
+
+    def __init__(self, name: str | None = None, ahead: float = 0.3, max_heading: float = 15.0,
+                 min_aisle: float = MIN_AISLE, max_aisle: float = MAX_AISLE) -> None:
+        super().__init__(name or "Between two plant lines?")
+        if ahead < 0 or not 0 < max_heading < 90 or not 0 < min_aisle < max_aisle:
+            raise ValueError("need ahead >= 0, 0 < max_heading < 90 and 0 < min_aisle < max_aisle")
+        self.ahead, self.max_heading = ahead, math.radians(max_heading)
+        self.min_aisle, self.max_aisle = min_aisle, max_aisle
+
+    def update(self) -> Status:
+        fit = self.read("fit", NO_AISLE)
+        if fit.left is None or fit.right is None:
+            self.feedback_message = "not a line either side"
+            return FAILURE
+        width = fit.left - fit.right
+        if not self.min_aisle <= width <= self.max_aisle:
+            self.feedback_message = f"lines {width:.2f} m apart: no aisle"
+            return FAILURE
+        if abs(fit.heading) > self.max_heading:
+            self.feedback_message = f"the lines {math.degrees(fit.heading):+.0f} deg off the heading"
+            return FAILURE
+        ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
+        if len(ends) < 2 or min(ends) < self.ahead:
+            self.feedback_message = "the lines end before the robot's front: not in an aisle"
+            return FAILURE
+        self.feedback_message = f"in an aisle {width:.2f} m wide"
+        return SUCCESS

@@ -70,6 +70,8 @@ class HeadlandMap(NamedTuple):
     pitch: float | None = None  # m from the current aisle's middle to the next one's, both its lines seen (else None)
     open_behind: int = 0  # scans of this turn that saw open ground where a line beyond the far side's bed would be
     ends_seen: int = 0  # scans of this turn whose plant lines' ends agreed on the bed ends (the frame's s measured)
+    out: float | None = None  # the localiser's heading (rows frame) as the turn began: which way the robot left its aisle
+    aisle: int | None = None  # the localiser's aisle as the turn began: the aisle it left
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -93,7 +95,7 @@ class HeadlandFrame:
 
     # -- the frame ----------------------------------------------------------------
     def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float, beyond: float | None = None,
-              agree: float = 0.3) -> None:
+              agree: float = 0.3, out: float | None = None, aisle: int | None = None) -> None:
         """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right.
 
         ``beyond`` is how far the robot is out of this side's bed ends by the
@@ -102,8 +104,12 @@ class HeadlandFrame:
         bed end: a gap ends a line early, something in line with a plant line
         (a crate over the bed end) carries it on. With no landmark the
         farther end is taken (gaps are the commoner); with one, the end that
-        agrees with it (``ends_doubtful`` records the disagreement).
+        agrees with it (``ends_doubtful`` records the disagreement). ``out``
+        and ``aisle`` are the localiser's heading and aisle as the turn begins
+        (kept in the map: a robot put back in an aisle goes on to the side
+        the turn went, from the aisle it is in).
         """
+        self.out, self.aisle = out, aisle
         self.s = self.c = self.psi = 0.0
         self.side = -1 if next_turn > 0 else 1
         self.lines: list[float] = []
@@ -156,7 +162,8 @@ class HeadlandFrame:
     @property
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
-                           self.ends_doubtful, self.more, self.pitch, self.open_behind, self.ends_seen)
+                           self.ends_doubtful, self.more, self.pitch, self.open_behind, self.ends_seen, self.out,
+                           self.aisle)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""

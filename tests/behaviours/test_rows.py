@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rowpilot.core import keys
-from rowpilot.behaviours.rows import FitRows, FollowRow, RowEnded
+from rowpilot.behaviours.rows import BetweenLines, FitRows, FollowRow, RowEnded
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core.values import Goals
 from rowpilot.estimation.plantlines import NO_AISLE as NO_FIT, AisleFit, aisle, find_lines
@@ -107,3 +107,50 @@ def test_follow_row_says_what_it_does_every_tick_no_message_outlives_its_tick() 
     h.set_key(keys.ROW_FIT, fit_rows(aisle_points(5.0), 0.9))
     h.tick()
     assert h.leaf.feedback_message == "on the plant lines" and h.get(keys.GOALS).forward == 1.0
+
+
+# --- BetweenLines: in an aisle by the scan alone (the re-judgement after a call answered) -------------
+
+def between(points) -> Status:
+    return LeafHarness(BetweenLines(), {keys.ROW_FIT: fit_rows(points, 0.9)}).tick()
+
+
+def test_between_lines_in_an_aisle_facing_either_way_along_it() -> None:
+    assert between(aisle_points(5.0)) == Status.SUCCESS
+    assert between(aisle_points(9.4)) == Status.SUCCESS  # put back 0.6 m short of the bed ends
+    assert between(aisle_points(5.0, heading_deg=180.0)) == Status.SUCCESS
+
+
+def test_not_between_lines_in_the_headland_or_across_the_rows() -> None:
+    assert between(aisle_points(10.6)) == Status.FAILURE  # out of the aisle: the lines end behind
+    assert between(aisle_points(10.6, y=-0.85, heading_deg=-90.0)) == Status.FAILURE  # along the headland lane
+    askew = AisleFit(math.tan(math.radians(20.0)), 0.45, -0.45, 2.0, 2.0, 0, 0.9)  # lines 20 deg off the heading
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: askew}).tick() == Status.FAILURE
+    narrow = AisleFit(0.0, 0.25, -0.25, 2.0, 2.0, 0, 0.9)  # two lines 0.5 m apart: a crate's sides, no aisle
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: narrow}).tick() == Status.FAILURE
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: NO_FIT}).tick() == Status.FAILURE
+
+
+def test_after_an_answer_the_first_settled_scan_is_searched_along_the_robot_too() -> None:
+    # The robot turned 60 deg in its aisle (the finder tracked the rows round to -60 deg), then the
+    # operator set it back along the aisle and pressed "resolved": the tracked direction is 60 deg off.
+    def put_back(answered: bool) -> AisleFit:
+        h = LeafHarness(FitRows(settle=0.5), {keys.SCAN_POINTS: aisle_points(5.0), keys.SCAN_TIME: 0.0,
+                                              keys.GOALS: Goals(0.0, 0.0), keys.HELP_ANSWERS: 0})
+        for k, deg in enumerate(range(0, 65, 5)):
+            h.set_key(keys.SCAN_POINTS, aisle_points(5.0, heading_deg=float(deg)))
+            h.set_key(keys.SCAN_TIME, 0.1 * (k + 1))
+            h.tick()
+        assert h.get(keys.ROW_LINES).direction == pytest.approx(math.radians(-60.0), abs=0.05)
+        if answered:
+            h.set_key(keys.HELP_ANSWERS, 1)
+        for k in range(7):
+            h.set_key(keys.SCAN_POINTS, aisle_points(5.0))
+            h.set_key(keys.SCAN_TIME, 2.0 + 0.1 * k)
+            h.tick()
+        return h.get(keys.ROW_FIT)
+
+    fit = put_back(answered=True)
+    assert fit.heading == pytest.approx(0.0, abs=0.02) and fit.middle() == pytest.approx(0.0, abs=0.03)
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: fit}).tick() == Status.SUCCESS
+    assert LeafHarness(BetweenLines(), {keys.ROW_FIT: put_back(answered=False)}).tick() == Status.FAILURE
