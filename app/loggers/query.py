@@ -65,6 +65,23 @@ def node_paths(xml: str) -> dict[int, str]:
     return out
 
 
+def _open(path: Path) -> sqlite3.Connection:
+    """The log read-only; read-write only to roll back what a killed writer left half-written.
+
+    A run killed inside a write (SIGKILL, a power cut) leaves a hot rollback journal beside the
+    database, and SQLite must roll it back before anyone can read: a read-only connection cannot
+    ("attempt to write a readonly database"). That rollback restores the last committed flush.
+    """
+    if not Path(f"{path}-journal").exists():
+        return sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        db = sqlite3.connect(f"file:{path}?mode=rw", uri=True)
+        db.execute("SELECT count(*) FROM sqlite_master").fetchone()  # the first read rolls the journal back
+        return db
+    except sqlite3.DatabaseError as exc:
+        raise UsageError(f"{path}: a killed run's half-written flush cannot be rolled back ({exc})") from None
+
+
 class Log:
     """A log file opened for reading."""
 
@@ -85,7 +102,7 @@ class Log:
             self.date = ""
             self.base = 0
         elif head.startswith(_SQLITE[:len(head)]) and len(head) >= 16:
-            self.db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+            self.db = _open(path)
             try:
                 sessions = [r[0] for r in self.db.execute("SELECT session_id FROM Definitions ORDER BY session_id")]
             except sqlite3.DatabaseError as exc:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -102,3 +104,20 @@ def test_not_a_log(tmp_path: Path, capsys) -> None:
     bad.write_text("hello")
     assert main(["log", str(bad)]) == 2
     assert "neither a .btlog" in capsys.readouterr().err
+
+
+def test_a_log_a_killed_run_left_mid_flush_is_read_to_its_last_flush(logged, tmp_path: Path, capsys) -> None:
+    db = tmp_path / "killed.sqlite"
+    db.write_bytes(logged[0].read_bytes())
+    (before,) = sqlite3.connect(db).execute("SELECT count(*) FROM Transitions").fetchone()
+    # A writer killed inside its flush: the rollback journal is left beside the database, hot.
+    killed = subprocess.run([sys.executable, "-c", (
+        "import os, sqlite3, sys\n"
+        "db = sqlite3.connect(sys.argv[1], isolation_level=None)\n"
+        "db.execute('PRAGMA journal_mode=DELETE'); db.execute('PRAGMA cache_size=1')  # pages spill into the file\n"
+        "db.execute('BEGIN'); db.execute('DELETE FROM Transitions')\n"
+        "os._exit(9)\n"), str(db)])
+    assert killed.returncode == 9 and Path(f"{db}-journal").exists()
+    assert main(["log", str(db), "--summary"]) == 0, capsys.readouterr().err
+    (after,) = sqlite3.connect(f"file:{db}?mode=ro", uri=True).execute("SELECT count(*) FROM Transitions").fetchone()
+    assert after == before > 0  # the half-done flush rolled back, every committed transition there
