@@ -18,6 +18,7 @@ from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
 from rowpilot.estimation.plantlines import Line, PlantLines, aisle, find_lines
 from rowpilot.trees import TREES_DIR, load_tree
 
+from tests.support.blackboard import write_initial
 from tests.support.field_points import field_lines, segment_points
 
 STORAGE = py_trees.blackboard.Blackboard.storage
@@ -42,11 +43,7 @@ def turn_tree(tmp_path: Path, aisles: int, done: int, next_turn: int, turned_bac
           children: [{{leaf: FitRows}}, {{subtree: {TREES_DIR / 'field_turn.yaml'}}}]
         """))
     loaded = load_tree(p)
-    py_trees.blackboard.Blackboard.clear()
-    writer = py_trees.blackboard.Client(name="test")
-    for key, value in loaded.initial.items():
-        writer.register_key(key, access=py_trees.common.Access.WRITE)
-        writer.set(key, value)
+    write_initial(loaded)
     STORAGE[keys.TURN_PHASE] = "START"  # (the turn file's own initial value is DONE: no turn yet)
     return loaded.behaviour_tree()
 

@@ -14,6 +14,8 @@ from rowpilot.estimation.localiser import Pose
 from rowpilot.estimation.plantlines import NO_LINES, AisleFit
 from rowpilot.trees import TREES_DIR, load_tree
 
+from tests.support.blackboard import write_initial
+
 STORAGE = py_trees.blackboard.Blackboard.storage
 AISLE = AisleFit(0.0, 0.45, -0.45, 3.0, 3.0, 40, 0.9)  # between two lines running on ahead
 HEADLAND = AisleFit(None, None, None, None, None, 0, 0.9)  # no line beside
@@ -29,11 +31,7 @@ def picking(tmp_path: Path, state: str, phase: str, fit: AisleFit) -> tuple[py_t
         tree: {{subtree: {TREES_DIR / 'field_picking.yaml'}}}
         """))
     loaded = load_tree(p)
-    py_trees.blackboard.Blackboard.clear()
-    writer = py_trees.blackboard.Client(name="test")
-    for key, value in loaded.initial.items():
-        writer.register_key(key, access=py_trees.common.Access.WRITE)
-        writer.set(key, value)
+    write_initial(loaded)
     STORAGE.update({keys.FIELD_STATE: state, keys.TURN_PHASE: phase, keys.ROW_FIT: fit, keys.ROW_LINES: NO_LINES,
                     keys.GOALS: Goals(0.0, 0.0), keys.SCAN_TIME: 0.0, keys.TURN_MAP: TURN_MAP,
                     keys.POSE: Pose(30.0, -5.1, 0.0), keys.POSE_AISLE: 3, keys.OBSTACLE_BLOCKED: False})

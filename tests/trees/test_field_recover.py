@@ -12,6 +12,8 @@ from rowpilot.core import keys
 from rowpilot.core.values import Goals
 from rowpilot.trees import TREES_DIR, load_tree
 
+from tests.support.blackboard import write_initial
+
 STORAGE = py_trees.blackboard.Blackboard.storage
 DT = 0.1
 
@@ -24,11 +26,7 @@ def recover_tree(tmp_path: Path, state: str = "FOLLOW") -> tuple[py_trees.trees.
         tree: {{subtree: {TREES_DIR / 'field_recover.yaml'}}}
         """))
     loaded = load_tree(p)
-    py_trees.blackboard.Blackboard.clear()
-    writer = py_trees.blackboard.Client(name="test")
-    for key, value in loaded.initial.items():
-        writer.register_key(key, access=py_trees.common.Access.WRITE)
-        writer.set(key, value)
+    write_initial(loaded)
     STORAGE[keys.GOALS] = Goals(0.0, 0.5)
     now = [0.0]
     tree = loaded.behaviour_tree()
