@@ -17,8 +17,10 @@ What it holds (docs/mujoco.md has the reasons and the figures):
   line (``track_width`` apart), each on a sprung, damped slide (the road
   wheels' suspension: a rigid hull on eight rigid contacts is
   hyperstatic, and MuJoCo's contacts then chatter) and a hinge driven by a
-  velocity servo. Mass ``robot.mass``, tread-ground friction
-  ``robot.friction``; skid, slip and sinking come from the contacts.
+  velocity servo, which holds the wheel where it stopped while its tread is
+  at rest (the controller's brake, :data:`BRAKE_SLACK`). Mass ``robot.mass``,
+  tread-ground friction ``robot.friction`` (static friction held by MuJoCo's
+  noslip pass); skid, slip and sinking come from the contacts.
 - **The LIDAR's site**: ``lidar.offset`` ahead/left of the reference point,
   ``lidar.height`` above the ground, pitched ``lidar.tilt_deg``.
 
@@ -54,6 +56,16 @@ DAMPING_RATIO = 0.7  # of the suspension's critical damping
 # within SERVO_DROOP m/s of its target up to that torque.
 TORQUE_OVER_TRACTION = 2.0
 SERVO_DROOP = 0.005  # m/s
+# A stopped motor controller brakes: a tread commanded to rest holds its wheels where they stopped (a
+# position hold up to the motor's torque, as a controller holding zero speed on its encoder, or a
+# shorted, geared motor, does), where the velocity servo alone would let the load turn them at its droop
+# (0.3 mm/s facing up a 6 deg slope). The hold gives full torque at BRAKE_SLACK of tread travel.
+BRAKE_SLACK = 0.001  # m
+# MuJoCo's friction is soft: a contact loaded below its friction limit still slides, at a speed its
+# force sets (2.3-2.6 mm/s for the tank parked on 6 deg, 1.2 mm/s on 3 deg). Coulomb's static
+# friction holds it: tan 6 deg = 0.105 against friction 0.8. MuJoCo's noslip pass, after the main
+# solver, takes that slip out of the friction forces (it leaves a contact past its limit sliding).
+NOSLIP_ITERATIONS = 3
 GROUND_MARGIN = 3.0  # m of terrain beyond the field's bounds
 SUNK = 0.05  # m, how far below the lowest ground the solids reach
 OTHER_FRICTION = 0.5  # beds, plants, obstacles (MuJoCo takes the larger of two geoms' friction)
@@ -76,6 +88,10 @@ class Scene:
     right_actuators: np.ndarray
     left_dofs: np.ndarray  # dof addresses of each side's wheel hinges
     right_dofs: np.ndarray
+    left_angles: np.ndarray  # qpos addresses of each side's wheel hinges
+    right_angles: np.ndarray
+    servo_kv: float  # N m s/rad, the wheel servos' velocity gain
+    brake_kp: float  # N m/rad, the hold's stiffness while a tread is stopped (BRAKE_SLACK)
     lidar_site: tuple[float, float, float]  # in the tank's body frame
     lidar_tilt: float  # rad, > 0 dips the front
     gravity: tuple[float, float, float]  # in the field's (the plane's) frame
@@ -131,7 +147,7 @@ def _mjcf(field: Field) -> tuple[str, tuple[int, int]]:
     root = ET.Element("mujoco", model="rowpilot field")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     ET.SubElement(root, "option", timestep=repr(1.0 / PHYSICS_HZ), integrator="implicitfast", cone="elliptic",
-                  gravity=_fmt(*field_gravity(field)))
+                  noslip_iterations=str(NOSLIP_ITERATIONS), gravity=_fmt(*field_gravity(field)))
     world = ET.SubElement(root, "worldbody")
     friction = _fmt(spec.friction, 0.005, 0.0001)
     half_bump = 0.5 * terrain.bump_height
@@ -232,11 +248,17 @@ def build_scene(field: Field) -> Scene:
     def dofs(side: str) -> np.ndarray:
         return np.array([model.jnt_dofadr[model.joint(f"{side}{i}_axle").id] for i in range(WHEELS_PER_SIDE)])
 
+    def angles(side: str) -> np.ndarray:
+        return np.array([model.jnt_qposadr[model.joint(f"{side}{i}_axle").id] for i in range(WHEELS_PER_SIDE)])
+
+    torque = float(model.actuator_forcerange[model.actuator("left0").id][1])
+
     lidar = field.lidar
     return Scene(
         model=model, xml=xml, first_solid=first, solid_count=len(field.solids), tank_body=model.body("tank").id,
         wheel_radius=r, left_actuators=ids("left"), right_actuators=ids("right"),
-        left_dofs=dofs("left"), right_dofs=dofs("right"),
+        left_dofs=dofs("left"), right_dofs=dofs("right"), left_angles=angles("left"), right_angles=angles("right"),
+        servo_kv=float(model.actuator_gainprm[model.actuator("left0").id][0]), brake_kp=torque * r / BRAKE_SLACK,
         lidar_site=(lidar.offset[0], lidar.offset[1], lidar.height), lidar_tilt=math.radians(lidar.tilt_deg),
         gravity=field_gravity(field),
     )

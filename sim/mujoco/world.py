@@ -8,7 +8,9 @@
 
 ``advance`` sets each tread's wheel servos to the speed the motor mapping
 gives (:func:`rowpilot.sim.robot.tread_percent`, as the 2D world; its
-``slip``, ``skid`` and ``accel`` are left to the contacts and the mass),
+``slip``, ``skid`` and ``accel`` are left to the contacts and the mass); a
+tread whose speed is 0 is braked, its wheels held where they stopped
+(:data:`~rowpilot.sim.mujoco.scene.BRAKE_SLACK`),
 steps the physics at :data:`~rowpilot.sim.mujoco.scene.PHYSICS_HZ` up to the
 end of the interval, and casts each LIDAR sample as a ray at its own time:
 from the LIDAR site's pose at that moment, interpolated between the two
@@ -72,6 +74,7 @@ class MujocoWorld:
         x0, y0, h0 = field.start
         spec = field.robot
         self.tank = _Tank(x0, y0, h0, math.hypot(spec.length / 2, spec.width / 2))
+        self._braked = {"left": False, "right": False}  # a side stopped: its wheels held where they stopped
         self._place(x0, y0, h0)
         self.lidar = SpinningLidar(field.lidar, seed)
         self.time = 0.0
@@ -217,9 +220,25 @@ class MujocoWorld:
         return w
 
     def _set_targets(self, left: float, right: float) -> None:
-        ctrl = self.data.ctrl
-        ctrl[self.scene.left_actuators] = left
-        ctrl[self.scene.right_actuators] = right
+        """Each side's wheel speed target; a side at 0 brakes: its servos hold the wheels' angles of that moment."""
+        sc = self.scene
+        self._set_side("left", sc.left_actuators, sc.left_angles, left)
+        self._set_side("right", sc.right_actuators, sc.right_angles, right)
+
+    def _set_side(self, side: str, actuators: np.ndarray, angles: np.ndarray, target: float) -> None:
+        # The servo force is gain * ctrl + bias1 * angle + bias2 * speed: a velocity servo (kv, 0, -kv) on
+        # the target speed while driving, a position servo (kp, -kp, -kv) on the angles held while braked.
+        m, d, sc = self.model, self.data, self.scene
+        braked = target == 0.0
+        if braked != self._braked[side]:
+            self._braked[side] = braked
+            kp = sc.brake_kp if braked else 0.0
+            m.actuator_gainprm[actuators, 0] = kp if braked else sc.servo_kv
+            m.actuator_biasprm[actuators, 1] = -kp
+            if braked:
+                d.ctrl[actuators] = d.qpos[angles]
+        if not braked:
+            d.ctrl[actuators] = target
 
     def _contacts(self) -> None:
         """A step began in contact with a solid (the sensor says so): a new collision if the robot was free."""
