@@ -17,7 +17,8 @@ What it holds (docs/mujoco.md has the reasons and the figures):
   line (``track_width`` apart), each on a sprung, damped slide (the road
   wheels' suspension: a rigid hull on eight rigid contacts is
   hyperstatic, and MuJoCo's contacts then chatter) and a hinge driven by a
-  velocity servo, which holds the wheel where it stopped while its tread is
+  velocity servo (the gearmotor's rotor inertia on it, :data:`WHEEL_ARMATURE`),
+  which holds the wheel where it stopped while its tread is
   at rest (the controller's brake, :data:`BRAKE_SLACK`). Mass ``robot.mass``,
   tread-ground friction ``robot.friction`` (static friction held by MuJoCo's
   noslip pass); skid, slip and sinking come from the contacts.
@@ -56,6 +57,12 @@ DAMPING_RATIO = 0.7  # of the suspension's critical damping
 # within SERVO_DROOP m/s of its target up to that torque.
 TORQUE_OVER_TRACTION = 2.0
 SERVO_DROOP = 0.005  # m/s
+# Each wheel's hinge carries its gearmotor's rotor, seen through the gearbox (MuJoCo's armature): a
+# rotor of 4e-6 kg m^2 (a 37 mm gearmotor's) through 50:1. Without it a wheel is 0.3 kg on 6 cm,
+# 4e-4 kg m^2, and a servo at its torque limit (integrated explicitly: only its unclamped damping is
+# implicit) spins it 16 rad/s in one 2 ms step: in every pivot the wheels chattered between +-17 rad/s
+# for a target of 1.5, and the skid read 2.5 where it is 1.65 (1.66 at 0.01, 1.64 at 0.03 kg m^2).
+WHEEL_ARMATURE = 0.01  # kg m^2
 # A stopped motor controller brakes: a tread commanded to rest holds its wheels where they stopped (a
 # position hold up to the motor's torque, as a controller holding zero speed on its encoder, or a
 # shorted, geared motor, does), where the velocity servo alone would let the load turn them at its droop
@@ -65,7 +72,7 @@ BRAKE_SLACK = 0.001  # m
 # force sets (2.3-2.6 mm/s for the tank parked on 6 deg, 1.2 mm/s on 3 deg). Coulomb's static
 # friction holds it: tan 6 deg = 0.105 against friction 0.8. MuJoCo's noslip pass, after the main
 # solver, takes that slip out of the friction forces (it leaves a contact past its limit sliding).
-NOSLIP_ITERATIONS = 3
+NOSLIP_ITERATIONS = 10
 GROUND_MARGIN = 3.0  # m of terrain beyond the field's bounds
 SUNK = 0.05  # m, how far below the lowest ground the solids reach
 OTHER_FRICTION = 0.5  # beds, plants, obstacles (MuJoCo takes the larger of two geoms' friction)
@@ -203,7 +210,8 @@ def _mjcf(field: Field) -> tuple[str, tuple[int, int]]:
             # springref: the spring's rest length, so the static load sags the wheel back to r below the hull
             ET.SubElement(wheel, "joint", name=f"{name}_spring", type="slide", axis="0 0 1",
                           stiffness=repr(stiffness), damping=repr(damping), springref=repr(-SAG))
-            ET.SubElement(wheel, "joint", name=f"{name}_axle", type="hinge", axis="0 1 0")
+            ET.SubElement(wheel, "joint", name=f"{name}_axle", type="hinge", axis="0 1 0",
+                          armature=repr(WHEEL_ARMATURE))
             ET.SubElement(wheel, "geom", name=name, type="sphere", size=repr(r), mass=repr(wheel_mass),
                           group=str(GROUP_ROBOT), friction=friction, condim="3")
             ET.SubElement(actuator, "velocity", name=name, joint=f"{name}_axle", kv=repr(kv),
