@@ -43,7 +43,7 @@ import numpy as np
 
 from rowpilot.sim.field import Field, Solid
 
-__all__ = ["Scene", "build_scene", "field_gravity", "ground_height", "PHYSICS_HZ", "WHEELS_PER_SIDE"]
+__all__ = ["Scene", "build_scene", "field_gravity", "ground_height", "PHYSICS_HZ", "WHEELS_PER_SIDE", "CONTACT_SOLID"]
 
 PHYSICS_HZ = 500  # physics steps per simulated second (the issue's floor)
 WHEELS_PER_SIDE = 4
@@ -78,6 +78,10 @@ SUNK = 0.05  # m, how far below the lowest ground the solids reach
 OTHER_FRICTION = 0.5  # beds, plants, obstacles (MuJoCo takes the larger of two geoms' friction)
 
 GROUP_GROUND, GROUP_SOLID, GROUP_ROBOT, GROUP_ABSENT = 0, 1, 2, 3
+# What touches what (MuJoCo's contype/conaffinity bits): the wheels the ground only, the hull the ground
+# and the solids. The treads run under the hull's outline, the footprint the 2D world tests: what meets
+# a plant or a wall is the hull. A wheel spinning against a wall climbed it (the tank stood on its tail).
+CONTACT_GROUND, CONTACT_SOLID = 1, 2
 RAY_GROUPS = np.array([1, 1, 0, 0, 0, 0], dtype=np.uint8)  # what the LIDAR sees: the ground and the solids
 
 
@@ -197,7 +201,8 @@ def _mjcf(field: Field) -> tuple[str, tuple[int, int]]:
     hull_h = (HULL_TOP - HULL_BOTTOM) / 2
     ET.SubElement(tank, "geom", name="hull", type="box", group=str(GROUP_ROBOT),
                   pos=_fmt(0, 0, HULL_BOTTOM + hull_h), size=_fmt(spec.length / 2, spec.width / 2, hull_h),
-                  mass=repr(spec.mass - n * wheel_mass))
+                  mass=repr(spec.mass - n * wheel_mass), contype=str(CONTACT_GROUND | CONTACT_SOLID),
+                  conaffinity=str(CONTACT_GROUND | CONTACT_SOLID))
     fx, fy = lidar.offset
     tilt = math.radians(lidar.tilt_deg)
     ET.SubElement(tank, "site", name="lidar", pos=_fmt(fx, fy, lidar.height),
@@ -225,7 +230,8 @@ def _mjcf(field: Field) -> tuple[str, tuple[int, int]]:
 def _solid(world: ET.Element, i: int, s: Solid, bottom: float) -> None:
     h = (s.top - bottom) / 2
     attrs = {"name": f"solid{i}", "group": str(GROUP_ABSENT if s.window[0] > 0.0 else GROUP_SOLID),
-             "friction": _fmt(OTHER_FRICTION, 0.005, 0.0001)}
+             "friction": _fmt(OTHER_FRICTION, 0.005, 0.0001),
+             "contype": str(CONTACT_SOLID), "conaffinity": str(CONTACT_SOLID)}
     if s.window[0] > 0.0:  # a timed obstacle absent at the start: no contacts, no rays until it comes
         attrs.update(contype="0", conaffinity="0")
     if s.shape == "box":

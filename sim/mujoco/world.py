@@ -20,8 +20,9 @@ bump the scan can meet the ground or pass over short plants. Noise,
 dropouts, missed angles and the packets are :class:`SpinningLidar`'s, drawn
 exactly as the 2D world draws them.
 
-A **collision** is a contact between any of the robot's geoms (hull and
-wheels) and a bed, plant or obstacle (the ground is not one): recorded
+A **collision** is a contact between the robot's hull (the wheels touch
+only the ground; the treads run under the hull's outline) and a bed, plant
+or obstacle (the ground is not one): recorded
 (time, pose, what) when it begins after the robot was free. Free means
 :data:`FREE_M` of plan clearance (the footprint against the field's 2D
 geometry), not a contact that breaks for a step: a robot pushing on a
@@ -41,7 +42,8 @@ import numpy as np
 from rowpilot.sim.field import Field
 from rowpilot.sim.geometry import Footprint
 from rowpilot.sim.lidar import SpinningLidar
-from rowpilot.sim.mujoco.scene import GROUP_ABSENT, GROUP_SOLID, PHYSICS_HZ, RAY_GROUPS, Scene, build_scene, ground_height
+from rowpilot.sim.mujoco.scene import (CONTACT_SOLID, GROUP_ABSENT, GROUP_SOLID, PHYSICS_HZ, RAY_GROUPS, Scene,
+                                       build_scene, ground_height)
 from rowpilot.sim.robot import TankState, tread_percent
 from rowpilot.sim.world import Collision
 
@@ -264,7 +266,7 @@ class MujocoWorld:
         m = self.model
         for gid, (start, end) in self._timed:
             present = start <= t < end
-            m.geom_contype[gid] = m.geom_conaffinity[gid] = 1 if present else 0
+            m.geom_contype[gid] = m.geom_conaffinity[gid] = CONTACT_SOLID if present else 0
             m.geom_group[gid] = GROUP_SOLID if present else GROUP_ABSENT
         self._footprint = Footprint(self.field.at_time(t))
         s = self.tank.state

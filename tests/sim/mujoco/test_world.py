@@ -165,6 +165,8 @@ def test_a_contact_with_a_wall_is_a_collision_the_ground_is_not(write_field) -> 
     c = world.collisions[0]
     assert c.what == "wall" and c.x == pytest.approx(4.0 - 0.3, abs=0.02) and 2.0 < c.time < 5.0
     assert world.pose[0] < 4.0 - 0.3 + 0.02  # the wall held it
+    r = world.data.xmat[world.scene.tank_body].reshape(3, 3)
+    assert abs(r[2, 0]) < math.sin(math.radians(2))  # and level: the treads do not climb it (only the hull meets it)
     assert world.clearance == pytest.approx(0.0, abs=0.02)
     _drive(world, 2.0, 120, 120)  # back off, then into it again: a second collision
     assert not world.in_contact
