@@ -210,6 +210,50 @@ def test_slopes_tilt_gravity_and_bumps_shape_the_ground(write_field) -> None:
     assert math.dist(world.pose[:2], x0[:2]) < 0.02
 
 
+@pytest.mark.parametrize("terrain, heading", [("slope_along_deg: 6", 180), ("slope_along_deg: 6", -73),
+                                              ("slope_across_deg: 6", 0)])
+def test_stopped_on_a_slope_the_treads_hold(write_field, terrain: str, heading: float) -> None:
+    """A stopped controller brakes and static friction holds (0.8 against tan 6 deg): no creep.
+
+    MuJoCo's soft friction let the parked tank slide 2.3-2.6 mm/s on 6 deg, and the wheel servos'
+    droop let the load turn the wheels: terrain_along_6 slid onto a plant line standing in its call.
+    """
+    f = load_field(write_field(OPEN.replace("heading: 0", f"heading: {heading}") + f"terrain: {{{terrain}}}\n"))
+    world = MujocoWorld(f, seed=0)
+    _drive(world, 1.0, 70, 70)  # driving, then stopped
+    _drive(world, 1.0, 90, 90)
+    before = world.pose
+    _drive(world, 20.0, 90, 90)
+    assert math.dist(world.pose[:2], before[:2]) < 0.5e-3
+    _drive(world, 2.0, 70, 70)  # the brake lets go: it drives off again
+    assert math.dist(world.pose[:2], before[:2]) > 0.2
+
+
+def test_past_its_friction_limit_the_tank_slides(write_field) -> None:
+    """The noslip pass holds only what Coulomb friction holds: friction 0.3 against tan 25 deg slides."""
+    f = load_field(write_field(OPEN + "robot: {friction: 0.3}\nterrain: {slope_across_deg: 25}\n"))
+    world = MujocoWorld(f, seed=0)
+    before = world.pose
+    _drive(world, 2.0, 90, 90)
+    assert before[1] - world.pose[1] > 1.0  # the ground rises towards +y
+
+
+def test_a_wheel_at_its_torque_limit_does_not_overshoot(write_field) -> None:
+    """The gearmotor's rotor inertia: from rest into a pivot, no wheel spins past its target by a third.
+
+    Without it a servo at its torque limit spun a wheel 16 rad/s in one step (a target of 1.5).
+    """
+    f = load_field(write_field(OPEN))
+    world = MujocoWorld(f, seed=0)
+    sc = world.scene
+    target = tread_percent(82, f.robot) * f.robot.tread_speed / sc.wheel_radius
+    peak = 0.0
+    for _ in range(200):
+        world.advance(0.01, 82, 107)
+        peak = max(peak, float(np.abs(world.data.qvel[np.concatenate([sc.left_dofs, sc.right_dofs])]).max()))
+    assert peak < 1.33 * abs(target)
+
+
 def test_the_same_run_twice_is_identical(write_field) -> None:
     f = load_field(FIELDS_DIR / "default.yaml")
     a, b = MujocoWorld(f, seed=3), MujocoWorld(f, seed=3)
