@@ -33,7 +33,9 @@ world (target: at least 20x real time on one core), each a fresh process,
 simulated s per CPU s of ``Simulation.run``; what a MuJoCo tick costs
 (physics steps, rays, the rest of ``advance``); and the MuJoCo tank's
 measured cruise speed against the motor mapping and its pivot rate against
-the track width's (the skid the contacts give).
+the track width's (the skid the contacts give); parked on 6 deg slopes with
+the motors stopped, how fast it creeps, and how far past its target a wheel
+spins pivoting from rest (docs/mujoco.md, "Standing still on a slope").
 """
 
 from __future__ import annotations
@@ -278,6 +280,9 @@ def world_figures(rounds: int, quick: bool = False) -> None:
     print(f"  MuJoCo tank, flat ground: command 70 cruises at {speed:.4f} m/s (the mapping: {mapped:.4f}, "
           f"{100 * (speed / mapped - 1):+.1f}%); a pivot (70/120) turns at {omega:.3f} rad/s against "
           f"{ideal:.3f} from the track width: skid {ideal / omega:.2f} (the 2D default: 1.0)")
+    for slope, heading, creep, peak in mujoco_parked_figures():
+        print(f"  MuJoCo tank parked on {slope}, heading {heading:g} deg, motors stopped: creeps {creep:.4f} mm/s "
+              f"(over 20 s); pivoting from rest its wheels peak at {peak:.2f}x their target speed")
 
 
 def bench_mujoco_tick(ticks: int = 2000) -> dict[str, float]:
@@ -344,6 +349,40 @@ def mujoco_drive_figures() -> tuple[float, float, float, float]:
         world.advance(0.01, 120, 70)
     omega = (world.tank.state.heading - h0) / 4.0
     return speed, mapped, omega, 2 * mapped / field.robot.track_width
+
+
+def mujoco_parked_figures() -> list[tuple[str, float, float, float]]:
+    """(slope, heading, creep mm/s over 20 s stopped after driving, wheel peak / target pivoting from rest)."""
+    import tempfile
+
+    from rowpilot.sim.mujoco import MujocoWorld
+    from rowpilot.sim.robot import tread_percent
+
+    out = []
+    for slope, heading in (("slope_along_deg: 6", 180.0), ("slope_along_deg: 6", -73.0), ("slope_across_deg: 6", 0.0)):
+        text = ("beds: {count: 2, width: 0.8, length: 1.0}\naisle_width: 0.9\nheadland: 12.0\n"
+                f"start: {{x: 3.0, y: 0.0, heading: {heading}}}\nhome: {{x: -1.0, y: 0.0}}\n"
+                f"terrain: {{{slope}}}\n")
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "slope.yaml")
+            with open(path, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            field = load_field(path)
+        world = MujocoWorld(field, seed=0)
+        sc = world.scene
+        target = tread_percent(82, field.robot) * field.robot.tread_speed / sc.wheel_radius
+        peak = 0.0
+        for _ in range(100):  # a pivot from rest: the servos at their torque limit
+            world.advance(0.01, 82, 107)
+            peak = max(peak, float(np.abs(world.data.qvel[np.concatenate([sc.left_dofs, sc.right_dofs])]).max()))
+        for _ in range(100):
+            world.advance(0.01, 90, 90)
+        before = world.pose
+        for _ in range(2000):
+            world.advance(0.01, 90, 90)
+        creep = 1000 * float(np.hypot(world.pose[0] - before[0], world.pose[1] - before[1])) / 20.0
+        out.append((slope.split(":")[0].replace("_deg", "").replace("_", " ") + " 6 deg", heading, creep, peak / abs(target)))
+    return out
 
 
 def main() -> None:
