@@ -38,14 +38,14 @@ def run(tree: Path, field: str, seconds: float, pure: bool, plain: bool = False)
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def both(tree: Path, field: str, seconds: float, plain_paths: bool = False, shows: str | None = None) -> None:
+def both(tree: Path, field: str, seconds: float, plain_paths: bool = False, shows: tuple[str, ...] = ()) -> None:
     fast, plain = run(tree, field, seconds, pure=False), run(tree, field, seconds, pure=True, plain=plain_paths)
     assert fast["compiled"], f"the run was not compiled: {fast['reason']}"
     assert not plain["compiled"]
     assert fast["ticks"] == plain["ticks"] == round(seconds * 100)
     assert fast["digest"] == plain["digest"]
-    if shows is not None:
-        assert any(shows in m for m in fast["messages"]), f"the run never shows {shows!r}: it does not test what it is for"
+    for shown in shows:
+        assert any(shown in m for m in fast["messages"]), f"the run never shows {shown!r}: it does not test what it is for"
 
 
 def test_the_install_runs_the_compiled_build() -> None:
@@ -93,7 +93,7 @@ def test_the_build_record_names_every_compiled_module_and_its_source() -> None:
 
 
 def test_the_field_mission_runs_bit_for_bit_as_from_source() -> None:
-    both(FIELD_MISSION, "default.yaml", 25.0)  # the slow set runs it home and back (early_home)
+    both(FIELD_MISSION, "default.yaml", 25.0)  # the slow set runs it home and back (short_mission)
 
 
 def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
@@ -102,16 +102,16 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("field, seconds, shows", [
-    # the default field with the basket full at 60 s: a turn, GoHome out at 88 s, home, and back at 150 s
-    pytest.param(str(DATA_FIELDS / "early_home.yaml"), 160.0, "[v: BACK][e: BACK]", id="early_home-160.0"),
-    ("variants/nav_crate_headland.yaml", 245.0, "straightened to turning"),  # round the crate: straightened at 234 s
-    ("variants/home_person_lane.yaml", 160.0, "stopped: obstacle"),  # a person in the lane home, stopped at 149 s
-    ("variants/nav_post_aisle.yaml", 35.0, "stopped: obstacle"),  # a post in the aisle: stopped at 27 s
+    # the default field with every path early (tests/data/fields/short_mission.yaml): the first turn's curve
+    # straightened round a crate (71 s), GoHome (96 s), stopped by a person in the lane home (162 s), back (185 s)
+    pytest.param(str(DATA_FIELDS / "short_mission.yaml"), 190.0,
+                 ("straightened to turning", "stopped: obstacle", "[v: BACK][e: BACK]"), id="short_mission-190.0"),
+    pytest.param("variants/nav_post_aisle.yaml", 35.0, ("stopped: obstacle",), id="nav_post_aisle-35.0"),  # a post: 27 s
     # (nav_single_plants and nav_tank_worst ran the same code paths again; tests/sim and the fast-path tests run them)
 ])
 @pytest.mark.timeout(900)  # two 600 s runs, one from source: past the suite's 300 s on a loaded machine
 def test_field_mission_runs_bit_for_bit_as_from_source_with_every_plain_reference(field: str, seconds: float,
-                                                                                    shows: str) -> None:
+                                                                                    shows: tuple[str, ...]) -> None:
     """The shipped build (compiled, every fast path) against the plainest: the sources with every fast path's plain
     reference patched in (tests/support/all_plain.py). One pair of runs a field holds the compiled build and all
     four families of fast paths (tests/test_fast_paths.py, tests/behaviours/test_fast_leaves.py and test_fast_small.py,

@@ -18,7 +18,7 @@ from rowpilot.app.sessions.sim import Simulation
 from rowpilot.trees import FIELD_MISSION, load_tree
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "trees" / "field_v1" / "field_mission.yaml"
-EARLY_HOME = Path(__file__).resolve().parents[1] / "data" / "fields" / "early_home.yaml"
+SHORT_MISSION = Path(__file__).resolve().parents[1] / "data" / "fields" / "short_mission.yaml"
 WATCHED = (keys.GOALS, keys.MOTORS, keys.MODULE, keys.FIELD_STATE, keys.TURN_PHASE, keys.GO_HOME_PHASE, keys.POSE)
 
 
@@ -40,10 +40,10 @@ def test_the_older_form_still_loads_and_is_the_longer() -> None:
 
 @pytest.mark.slow
 @pytest.mark.timeout(600)
-@pytest.mark.parametrize("field, seconds", [pytest.param(str(EARLY_HOME), 160.0, id="early_home-160.0"), ("variants/home_crate_headland.yaml", 300.0)])
-def test_the_switch_form_decides_as_the_older_form(field: str, seconds: float) -> None:
-    # early_home.yaml (the default field) raises basketFull from 60 to 150 s: a turn, a trip home and back.
-    old, new = decisions(OLD, field, seconds), decisions(FIELD_MISSION, field, seconds)
+def test_the_switch_form_decides_as_the_older_form() -> None:
+    # short_mission.yaml (the default field): a turn round a crate, the basket full from 60 s, a trip home
+    # stopped by a person in the lane, and back at 185 s.
+    old, new = decisions(OLD, str(SHORT_MISSION), 190.0), decisions(FIELD_MISSION, str(SHORT_MISSION), 190.0)
     assert {d[2] for d in new} >= {"Picking", "GoHome"} and {d[4] for d in new} >= {"CROSS", "ENTER"}
     assert "BACK" in {d[5] for d in new}
     first = next((i for i, (a, b) in enumerate(zip(old, new)) if a != b), None)
