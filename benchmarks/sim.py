@@ -280,9 +280,9 @@ def world_figures(rounds: int, quick: bool = False) -> None:
     print(f"  MuJoCo tank, flat ground: command 70 cruises at {speed:.4f} m/s (the mapping: {mapped:.4f}, "
           f"{100 * (speed / mapped - 1):+.1f}%); a pivot (70/120) turns at {omega:.3f} rad/s against "
           f"{ideal:.3f} from the track width: skid {ideal / omega:.2f} (the 2D default: 1.0)")
-    for slope, heading, creep, peak in mujoco_parked_figures():
+    for slope, heading, creep, peak in mujoco_parked_figures(2.0 if quick else 20.0):
         print(f"  MuJoCo tank parked on {slope}, heading {heading:g} deg, motors stopped: creeps {creep:.4f} mm/s "
-              f"(over 20 s); pivoting from rest its wheels peak at {peak:.2f}x their target speed")
+              f"(over {2 if quick else 20} s); pivoting from rest its wheels peak at {peak:.2f}x their target speed")
 
 
 def bench_mujoco_tick(ticks: int = 2000) -> dict[str, float]:
@@ -351,8 +351,8 @@ def mujoco_drive_figures() -> tuple[float, float, float, float]:
     return speed, mapped, omega, 2 * mapped / field.robot.track_width
 
 
-def mujoco_parked_figures() -> list[tuple[str, float, float, float]]:
-    """(slope, heading, creep mm/s over 20 s stopped after driving, wheel peak / target pivoting from rest)."""
+def mujoco_parked_figures(seconds: float = 20.0) -> list[tuple[str, float, float, float]]:
+    """(slope, heading, creep mm/s over ``seconds`` stopped after a pivot, wheel peak / target pivoting from rest)."""
     import tempfile
 
     from rowpilot.sim.mujoco import MujocoWorld
@@ -378,9 +378,9 @@ def mujoco_parked_figures() -> list[tuple[str, float, float, float]]:
         for _ in range(100):
             world.advance(0.01, 90, 90)
         before = world.pose
-        for _ in range(2000):
+        for _ in range(int(round(seconds * 100))):
             world.advance(0.01, 90, 90)
-        creep = 1000 * float(np.hypot(world.pose[0] - before[0], world.pose[1] - before[1])) / 20.0
+        creep = 1000 * float(np.hypot(world.pose[0] - before[0], world.pose[1] - before[1])) / seconds
         out.append((slope.split(":")[0].replace("_deg", "").replace("_", " ") + " 6 deg", heading, creep, peak / abs(target)))
     return out
 
