@@ -2,6 +2,7 @@
 
     python benchmarks/sim.py [--duration S] [--scans N] [--rounds N] [--against PYTHON] [--pure]
     python benchmarks/sim.py --world [--rounds N]     # only the 2D and MuJoCo worlds side by side
+    python benchmarks/sim.py --parts                  # only where a tick goes (tree, world, line, metrics, recording)
 
 Issue 19's figures, side by side with another checkout (``--against``: say
 ``git worktree add /tmp/base <commit>``, ``pip install -e .`` there, and pass
@@ -208,6 +209,27 @@ def bench_parts(tree=MISSION, ticks: int = 6000) -> dict[str, float]:
     return parts
 
 
+def bench_recording(tree=FIELD_MISSION, ticks: int = 6000, rounds: int = 3) -> tuple[float, float]:
+    """(CPU µs a step, the same writing the capture and the trace) over the first ``ticks`` ticks, default field.
+
+    ``rowpilot sim --record CAPTURE --trace OUT``'s writing, into memory (no disk): the two runs alternate,
+    ``rounds`` times each, and the medians are given."""
+    import io
+
+    plain: list[float] = []
+    writing: list[float] = []
+    field = load_field(DEFAULT_FIELD)
+    for _ in range(rounds):
+        for out, sinks in ((plain, {}), (writing, {"record": io.StringIO(), "trace": io.StringIO()})):
+            sim = Simulation(field, tree, rate=100.0, seed=0, **sinks)
+            start = time.thread_time_ns()
+            for _ in range(ticks):
+                sim.step()
+            out.append((time.thread_time_ns() - start) / ticks / 1000)
+            sim.close()
+    return statistics.median(plain), statistics.median(writing)
+
+
 def leaf_costs(duration: float = 100.0) -> tuple[float, list[tuple[str, float]]]:
     """field_mission.yaml, default field, no flags: (CPU µs a tick of the run, [(leaf class, CPU µs a tick of its updates)]).
 
@@ -346,6 +368,21 @@ def mujoco_drive_figures() -> tuple[float, float, float, float]:
     return speed, mapped, omega, 2 * mapped / field.robot.track_width
 
 
+def print_parts(quick: bool) -> None:
+    """Where a tick goes (--parts, and in the full run): the step's parts for both trees, and the recording's cost."""
+    ticks = int(QUICK_S * 100) if quick else 6000
+    for tree in (MISSION, FIELD_MISSION):
+        p = bench_parts(tree, ticks=ticks)
+        print(f"  per 10 ms tick, {tree.name}, default field, first {ticks / 100:g} s, means: tree {p['tree']:.0f} µs, "
+              f"world {p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics "
+              f"{p['metrics']:.0f}, the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs "
+              f"(load average {os.getloadavg()[0]:.1f})")
+    plain_us, writing_us = bench_recording(ticks=ticks, rounds=1 if quick else 3)
+    print(f"  writing the capture and the trace (--record, --trace; into memory), field_mission.yaml, first "
+          f"{ticks / 100:g} s: +{writing_us - plain_us:.0f} µs a tick (the step {plain_us:.0f} → {writing_us:.0f} µs, "
+          f"CPU, median of {1 if quick else 3})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=300.0, help="simulated seconds of the `rowpilot sim` process run (default 300)")
@@ -357,6 +394,9 @@ def main() -> None:
     ap.add_argument("--issue19", action="store_true",
                     help="only issue 19's figures: the field mission's tick and `rowpilot sim --duration 300`")
     ap.add_argument("--world", action="store_true", help="only the 2D and MuJoCo worlds side by side")
+    ap.add_argument("--parts", action="store_true",
+                    help="only where a tick of the field mission goes: the tree, the world, the LIDAR line, the metrics, "
+                         "the capture and trace writing")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--child-world", default="2d", help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="a smoke run in seconds (tests/benchmarks/): not figures")
@@ -376,6 +416,9 @@ def main() -> None:
     from rowpilot import compiled
 
     print(f"build: {compiled.status().reason}")
+    if args.parts:
+        print_parts(args.quick)
+        return
 
     pythons = [sys.executable] + ([args.against] if args.against else []) + ([PURE] if args.pure else [])
     if args.issue19:
@@ -424,11 +467,7 @@ def main() -> None:
         told += [float(m) for m in re.findall(r"\(([\d.]+)x real time\)", cli.stdout)]
     print(f"  plain `rowpilot sim` ({args.rounds} runs): the real time it reports (its run's wall time) {spread(told)}; "
           f"as a process, start and imports included, {spread([length / w for w in walls])}")
-    for tree in (MISSION, FIELD_MISSION):
-        p = bench_parts(tree, ticks=int(QUICK_S * 100) if args.quick else 6000)
-        print(f"  per 10 ms tick, {tree.name}, default field, first 60 s, means: tree {p['tree']:.0f} µs, world "
-              f"{p['world']:.0f} (kinematics, ~10 rays, noise), LIDAR line {p['line']:.0f}, metrics {p['metrics']:.0f}, "
-              f"the rest {p['rest']:.0f}; the whole step {p['step']:.0f} µs")
+    print_parts(args.quick)
     step_us, leaves = leaf_costs(QUICK_S if args.quick else 100.0)
     print(f"  field_mission.yaml, first 100 s, no flags, each leaf's update timed: {step_us:.0f} µs a tick; "
           + ", ".join(f"{n} {us:.1f}" for n, us in leaves[:8]) + " µs")

@@ -34,6 +34,7 @@ import stat
 import sys
 import time
 from dataclasses import dataclass, field
+from json.encoder import encode_basestring_ascii
 from pathlib import Path
 from typing import IO, Any, Callable, Iterable, Iterator
 
@@ -76,7 +77,7 @@ class Provenance:
         return {"rowpilot": self.rowpilot, "tree": self.tree, "tree_sha256": self.sha256}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class CaptureTick:
     lidar: bytes
     flags: frozenset[str] = frozenset()
@@ -87,7 +88,20 @@ class CaptureTick:
     resolved: bool = False  # the operator pressed "resolved" before this tick (an input)
     help: dict[str, Any] | None = field(default=None, hash=False)  # the call for help raised or cleared this tick (an outcome)
 
+    def __init__(self, lidar: bytes, flags: frozenset[str] = frozenset(), t: float | None = None,
+                 clock: float | None = None, faults: frozenset[str] = frozenset(), protocol: str = "ascii",
+                 resolved: bool = False, help: dict[str, Any] | None = None) -> None:
+        # The dataclass's own __init__ of a frozen class sets each field through object.__setattr__: half
+        # the cost of the capture line `rowpilot sim --record` makes a tick. One update of the instance's
+        # dict makes the same object (the fields, their order and defaults, as declared above).
+        self.__dict__.update(lidar=lidar, flags=flags, t=t, clock=clock, faults=faults, protocol=protocol,
+                             resolved=resolved, help=help)
+
     def to_json(self, provenance: Provenance | None = None) -> str:
+        if provenance is None and self.help is None:
+            text = self._plain_json()
+            if text is not None:
+                return text
         line: dict[str, Any] = provenance.keys() if provenance is not None else {}
         if self.t is not None:
             line["t"] = round(self.t, 6)
@@ -104,6 +118,60 @@ class CaptureTick:
         if self.help is not None:
             line["help"] = self.help
         return json.dumps(line)
+
+    def _plain_json(self) -> str | None:
+        """:meth:`to_json`'s text, byte for byte, for a tick of plain values (finite floats, exact strs); else None.
+
+        ``json.dumps`` of the line's dict cost about 8 µs a tick (the dict, and the C encoder set up
+        anew at each call), a third of ``rowpilot sim --record``'s writing; this joins the same pieces
+        with json's own string escaping (``encode_basestring_ascii``, what ``json.dumps`` calls) and
+        ``float.__repr__`` (what it writes a finite float with). Anything else, NaN and the infinities
+        among it, is left to ``json.dumps`` (tests/core/test_capture_line.py holds the two together).
+        """
+        parts = []
+        t = self.t
+        if t is not None:
+            if type(t) is not float:
+                return None
+            t = round(t, 6)
+            if not -_INF < t < _INF:
+                return None
+            parts.append(f'"t": {t!r}')
+        lidar = self.lidar
+        if type(lidar) is not bytes:
+            return None
+        parts.append('"lidar": ' + _json_str(lidar.decode("latin-1")))
+        flags = self.flags
+        if flags:
+            names = sorted(flags)
+            if any(type(n) is not str for n in names):
+                return None
+            parts.append('"flags": [' + ", ".join(map(_json_str, names)) + "]")
+        else:
+            parts.append('"flags": []')
+        clock = self.clock
+        if clock is not None:
+            if type(clock) is not float or not -_INF < clock < _INF:
+                return None
+            parts.append(f'"clock": {clock!r}')
+        faults = self.faults
+        if faults:
+            names = sorted(faults)
+            if any(type(n) is not str for n in names):
+                return None
+            parts.append('"faults": [' + ", ".join(map(_json_str, names)) + "]")
+        protocol = self.protocol
+        if protocol != "ascii":
+            if type(protocol) is not str:
+                return None
+            parts.append('"protocol": ' + _json_str(protocol))
+        if self.resolved:
+            parts.append('"resolved": true')
+        return "{" + ", ".join(parts) + "}"
+
+
+_json_str = encode_basestring_ascii  # a str as json.dumps writes it (ensure_ascii, its default)
+_INF = math.inf
 
 
 def _tick(lidar: bytes, flags: frozenset[str], t: float | None, clock: float | None, faults: frozenset[str],

@@ -98,18 +98,24 @@ class RayCaster:
         self.n_segments = len(segs)
         self.n_circles = len(circ)
         # cast_few's rows, as Python floats taken from the arrays above (the same values, bit for bit):
-        # per segment its bounding box and terms, per circle its bounding box and terms.
+        # per segment its bounding box and terms, per circle its bounding box and terms. Typed, so the
+        # compiled build tests the boxes and does the rays' arithmetic on C doubles (the same IEEE
+        # operations in the same order) instead of on Python objects.
         sx0, sy0, sx1, sy1 = (segs[:, i] for i in range(4))
-        self._seg_rows = list(zip(np.minimum(sx0, sx1).tolist(), np.maximum(sx0, sx1).tolist(),
-                                  np.minimum(sy0, sy1).tolist(), np.maximum(sy0, sy1).tolist(),
-                                  self.sax[0].tolist(), self.say[0].tolist(), self.sex[0].tolist(),
-                                  self.sey[0].tolist(), self.saxe[0].tolist()))
+        self._seg_rows: list[tuple[float, float, float, float, tuple[float, float, float, float, float]]] = [
+            (x_lo, x_hi, y_lo, y_hi, (ax_, ay_, ex_, ey_, axe_)) for x_lo, x_hi, y_lo, y_hi, ax_, ay_, ex_, ey_, axe_ in zip(
+                np.minimum(sx0, sx1).tolist(), np.maximum(sx0, sx1).tolist(),
+                np.minimum(sy0, sy1).tolist(), np.maximum(sy0, sy1).tolist(),
+                self.sax[0].tolist(), self.say[0].tolist(), self.sex[0].tolist(),
+                self.sey[0].tolist(), self.saxe[0].tolist())]
         cr = circ[:, 2]
         self._circ_lo_x, self._circ_hi_x = self.ccx[0] - cr, self.ccx[0] + cr
         self._circ_lo_y, self._circ_hi_y = self.ccy[0] - cr, self.ccy[0] + cr
-        self._circ_rows = list(zip(self._circ_lo_x.tolist(), self._circ_hi_x.tolist(), self._circ_lo_y.tolist(),
-                                   self._circ_hi_y.tolist(), self.ccx[0].tolist(), self.ccy[0].tolist(),
-                                   self.cr2[0].tolist(), (cr + _CULL_MARGIN).tolist()))
+        self._circ_rows: list[tuple[float, float, float, float, tuple[float, float, float, float]]] = [
+            (x_lo, x_hi, y_lo, y_hi, (cx_, cy_, r2_, reach_)) for x_lo, x_hi, y_lo, y_hi, cx_, cy_, r2_, reach_ in zip(
+                self._circ_lo_x.tolist(), self._circ_hi_x.tolist(), self._circ_lo_y.tolist(),
+                self._circ_hi_y.tolist(), self.ccx[0].tolist(), self.ccy[0].tolist(),
+                self.cr2[0].tolist(), (cr + _CULL_MARGIN).tolist())]
 
     @property
     def culled_around(self) -> tuple[float, float] | None:
@@ -158,18 +164,22 @@ class RayCaster:
         floats).
         """
         k = len(dx)
+        if not k:
+            return []
         if len(ox) != k:
             ox, oy = ox * k, oy * k
         # A box holding every ray (a segment from its origin to max_range along it): the origins' box
         # stretched by max_range times the most negative and most positive direction components.
         far = self.max_range + _CULL_MARGIN
-        lo, hi = min(dx), max(dx)
-        x0 = min(ox) + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
-        x1 = max(ox) + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
-        lo, hi = min(dy), max(dy)
-        y0 = min(oy) + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
-        y1 = max(oy) + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
-        segs = [r[4:] for r in self._seg_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
+        lo, hi = _span(dx)
+        o_lo, o_hi = _span(ox)
+        x0 = o_lo + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
+        x1 = o_hi + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
+        lo, hi = _span(dy)
+        o_lo, o_hi = _span(oy)
+        y0 = o_lo + far * (lo if lo < 0.0 else 0.0) - _CULL_MARGIN
+        y1 = o_hi + far * (hi if hi > 0.0 else 0.0) + _CULL_MARGIN
+        segs = [r[4] for r in self._seg_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
         circ = self._circles_in(x0, x1, y0, y1) if self.n_circles else []
         inf = math.inf
         if not segs and not circ:
@@ -218,10 +228,10 @@ class RayCaster:
     def _circles_in(self, x0: float, x1: float, y0: float, y1: float) -> list[tuple[float, float, float, float]]:
         """(x, y, r^2, r + margin) of the circles whose bounding box meets [x0, x1] x [y0, y1]."""
         if self.n_circles <= _FEW_CIRCLES:
-            return [r[4:] for r in self._circ_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
+            return [r[4] for r in self._circ_rows if r[0] <= x1 and r[1] >= x0 and r[2] <= y1 and r[3] >= y0]
         hit = (self._circ_lo_x <= x1) & (self._circ_hi_x >= x0) & (self._circ_lo_y <= y1) & (self._circ_hi_y >= y0)
         rows = self._circ_rows
-        return [rows[i][4:] for i in np.flatnonzero(hit).tolist()]
+        return [rows[i][4] for i in np.flatnonzero(hit).tolist()]
 
     def _segments(self, ox, oy, dx, dy, k) -> np.ndarray:
         # Ray o + t d, segment a + u e:  t = ((a - o) x e) / (d x e),  u = ((a - o) x d) / (d x e),
@@ -403,9 +413,9 @@ class Footprint:
         ch = sh = 0.0
         trig = False
         hx, hy = self.hx, self.hy
-        done = []  # (due, i) of the objects tested now, back on the heap after the loop
+        done: list[tuple[float, int]] = []  # (due, i) of the objects tested now, back on the heap after the loop
         while heap[0][0] <= travel:
-            i = heapq.heappop(heap)[1]
+            i: int = heapq.heappop(heap)[1]
             if not trig:
                 ch, sh, trig = math.cos(heading), math.sin(heading), True
             kind, a, b, c_, d = items[i]
@@ -433,11 +443,32 @@ class Footprint:
         """at_least's objects: those within reach of (x, y), each due at once."""
         si, ci = self._near(x, y)
         segs, circ = self.all_segments, self.all_circles
-        self._watch_items = ([(0, *segs[i].tolist()) for i in si.tolist()]
-                             + [(1, *circ[j].tolist(), 0.0) for j in ci.tolist()])
+        # Typed, so the compiled build's tests run on C doubles (the same IEEE operations as on Python floats).
+        items: list[tuple[int, float, float, float, float]] = []
+        for i in si.tolist():
+            ax, ay, bx, by = segs[i].tolist()
+            items.append((0, ax, ay, bx, by))
+        for j in ci.tolist():
+            cx, cy, r = circ[j].tolist()
+            items.append((1, cx, cy, r, 0.0))
+        self._watch_items = items
         # One sentinel never due, so the heap is never empty.
-        self._watch_heap = [(-math.inf, i) for i in range(len(self._watch_items))] + [(math.inf, -1)]
+        heap: list[tuple[float, int]] = [(-math.inf, i) for i in range(len(items))]
+        heap.append((math.inf, -1))
+        self._watch_heap = heap
         self._watch_centre = (x, y)
+
+
+def _span(values: list[float]) -> tuple[float, float]:
+    """``(min(values), max(values))`` in one typed pass: the builtins' comparisons in their order (the first
+    of equal values kept), without their generic calls (about 1,500 instructions each, compiled, on ten rays)."""
+    lo = hi = values[0]
+    for v in values:
+        if v < lo:
+            lo = v
+        if v > hi:
+            hi = v
+    return lo, hi
 
 
 def _point_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
@@ -465,13 +496,28 @@ def _rect_segment(hx: float, hy: float, px: float, py: float, qx: float, qy: flo
     if e < d:
         d = e
     den = ex * ex + ey * ey
-    for cx, cy in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)):  # _point_segment(cx, cy, p, q), inlined
-        u = ((cx - px) * ex + (cy - py) * ey) / den if den > 0 else 0.0
-        u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
-        e = hypot(px + u * ex - cx, py + u * ey - cy)
-        if e < d:
-            d = e
+    # The four corners, in this order, each _point_segment(cx, cy, p, q) (a typed call: no tuple of corners
+    # to box and iterate, compiled).
+    e = _corner_segment(hx, hy, px, py, ex, ey, den)
+    if e < d:
+        d = e
+    e = _corner_segment(hx, -hy, px, py, ex, ey, den)
+    if e < d:
+        d = e
+    e = _corner_segment(-hx, hy, px, py, ex, ey, den)
+    if e < d:
+        d = e
+    e = _corner_segment(-hx, -hy, px, py, ex, ey, den)
+    if e < d:
+        d = e
     return d
+
+
+def _corner_segment(cx: float, cy: float, px: float, py: float, ex: float, ey: float, den: float) -> float:
+    """Distance from the point (cx, cy) to the segment from p along e (den = |e|^2): _point_segment's steps."""
+    u = ((cx - px) * ex + (cy - py) * ey) / den if den > 0 else 0.0
+    u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
+    return math.hypot(px + u * ex - cx, py + u * ey - cy)
 
 
 def reference_distance(segments, circles, max_range: float, x: float, y: float, angle: float) -> float:

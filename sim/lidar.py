@@ -95,10 +95,14 @@ class SpinningLidar:
         halving to even as ``np.rint`` does.
         """
         n = len(distances_m)
-        noise, drop, sent = self._noise.take_list(n), self._drop.take_list(n), self._miss.take_list(n)
+        # Typed, so the compiled build does the arithmetic and the tests on C doubles and ints (the same
+        # IEEE steps; mypyc's round(float) is CPython's, halving to even).
+        noise: list[float] = self._noise.take_list(n)
+        drop: list[bool] = self._drop.take_list(n)
+        sent: list[bool] = self._miss.take_list(n)
         angles = self.angle_list(slots)
         lo, hi = self._mm_min, self._mm_max
-        out = []
+        out: list[tuple[int, int]] = []
         for angle, d, e, ok in zip(angles, distances_m, noise, drop):
             m = (d + e) * 1000.0
             # No return: not finite (the bracket fails for inf and nan), beyond range, under min_range, a dropout.

@@ -19,6 +19,8 @@ import time as _time
 from pathlib import Path
 from typing import IO, Any, Callable
 
+import py_trees
+
 from rowpilot.core import keys
 from rowpilot.app.deferral import atomic
 from rowpilot.core.values import FEELER_INDEX
@@ -171,9 +173,12 @@ class Simulation:
                                                    resolved=runner.resolved_this_tick, help=self.help.capture_value()))
                 if self.trace_out is not None:
                     self.trace_out.write(self._trace_line(runner) + "\n")
-        measurements = world.advance(self.dt, *self.motors.output())
+        left, right = self.motors.output()  # (not a *-call: compiled, that builds a tuple and parses it again)
+        measurements = world.advance(self.dt, left, right)
         self.lidar.push(measurements, world.sample_times)
-        get = runner.get
+        # The tick's outputs from the blackboard's storage itself (Runner.get's dict): seven calls of that
+        # Python method cost about 8,000 instructions a step (benchmarks/instructions.py --parts).
+        get: Callable[[str], Any] = py_trees.blackboard.Blackboard.storage.get
         self.metrics.update(world, get(keys.MODULE), get(keys.GO_HOME_STATE), self.flags.last, get(keys.HELP))
         r = get(keys.READINGS)
         self.timeline.append((world.time, r[_LF], r[_RF], get(keys.GOALS).turning, get(keys.DIRECTION),
