@@ -118,16 +118,21 @@ class CallStanding(Leaf):
 
 
 class Answered(Leaf):
-    """Test whether a call for help was answered since this leaf last said so: the robot may have been moved.
+    """Test whether a call for help was answered and not yet judged: the robot may have been moved.
 
     An answer ("resolved" pressed) may follow a move: the operator lifted
     the robot back into an aisle, took it out of a hedge. A phase of the
-    mission that was under way (a headland turn's CROSS) is then no fact of
-    where the robot is, and the tree re-judges it from the scan
-    (``trees/field_picking.yaml``). The count is ``answers``
-    (:class:`CallForHelp`'s); the leaf keeps the count it saw last, from 0,
-    so an answer made while its branch was not ticked (another module ran)
-    is seen the next time it is.
+    mission that was under way (a headland turn's CROSS, a trip home) is
+    then no fact of where the robot is, and the tree re-judges it from the
+    scan (``trees/field_picking.yaml``, ``trees/field_go_home.yaml``). The
+    answers are counted in ``answers`` (:class:`CallForHelp`'s); the ones
+    judged in ``judged``, which this leaf sets to ``answers`` as it
+    succeeds. The count is on the blackboard, not in the leaf, so that an
+    answer is judged once whichever branch ticks first (following an aisle
+    the tree takes it with ``settle: 0``, nothing to re-judge; a turn's
+    branch, seeing it judged, does not stand for it later), and one made
+    while no such branch was ticked (another module ran) is seen the next
+    time one is.
 
     The scan points hold every table angle refreshed within ``settle`` s
     (the LIDAR freshness window, ``core/freshness.py``): until a scan made
@@ -136,41 +141,43 @@ class Answered(Leaf):
     drives) and SUCCESS once, on the first tick with such a scan (the one
     FitRows searches afresh on).
 
-    Reads: ``answers``, ``time`` (the scan points' clock time). Returns:
-    FAILURE with no answer since it last succeeded, RUNNING while the scan
-    settles, SUCCESS once after it.
+    Reads: ``answers``, ``judged``, ``time`` (the scan points' clock time).
+    Writes: ``judged``. Returns: FAILURE with every answer judged, RUNNING
+    while the scan settles, SUCCESS once after it.
 
     Args:
-        settle: s after the answer before the scan is wholly the robot's new place.
+        settle: s after the answer before the scan is wholly the robot's new place (0: at once).
     """
 
     INPUT_PORTS = {"answers": PortInformation(int, description="calls for help answered since the start"),
                    "time": PortInformation(float, description="clock time of the scan points, s")}
-    OUTPUT_PORTS: dict[str, PortInformation] = {}
-    WIRING = {"answers": keys.HELP_ANSWERS, "time": keys.SCAN_TIME}
+    OUTPUT_PORTS = {"judged": PortInformation(int, description="the answers re-judged after, by any branch")}
+    WIRING = {"answers": keys.HELP_ANSWERS, "time": keys.SCAN_TIME, "judged": keys.HELP_JUDGED}
 
     def __init__(self, name: str | None = None, settle: float = STALE_AFTER) -> None:
         super().__init__(name or "A call answered?")
         if settle < 0:
             raise ValueError("need settle >= 0")
         self.settle = settle
-        self._seen = 0
+        self._pending = 0  # the answer count the settle below is for
         self._until: float | None = None  # the scan time the scan must reach (None: no answer pending)
 
     def setup(self, **kwargs: Any) -> None:
-        self._seen, self._until = 0, None
+        self._pending, self._until = 0, None
 
     def update(self) -> Status:
         answers = int(self.read("answers", 0))
         t = float(self.read("time", -math.inf))
-        if answers != self._seen:
-            self._seen, self._until = answers, t + self.settle  # (a second answer while settling: from it)
-        if self._until is None:
-            self.feedback_message = f"{answers} answered, none since"
+        if answers == int(self.read("judged", 0)):
+            self._until = None  # (judged meanwhile by another branch: nothing pending here)
+            self.feedback_message = f"{answers} answered, every one judged"
             return FAILURE
+        if self._until is None or answers != self._pending:
+            self._pending, self._until = answers, t + self.settle  # (a second answer while settling: from it)
         if t < self._until - 1e-9:
             self.feedback_message = "answered: waiting for a scan of the robot's place now"
             return RUNNING
         self._until = None
+        self.bb.judged = answers
         self.feedback_message = f"answered: {answers} calls so far"
         return SUCCESS

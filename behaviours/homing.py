@@ -64,7 +64,9 @@ class PlanRoute(Leaf):
 
     With ``to: home`` the goal is ``home_x`` m along the rows from the start
     and ``home_aisle`` aisles to its right, and (``mark``) the pose now is
-    remembered in ``left``. With ``to: left`` the goal is ``left``.
+    remembered in ``left``; without ``mark`` (the route home planned afresh
+    on the way, after a call for help answered: the robot may have been
+    moved) ``left`` stays the aisle's. With ``to: left`` the goal is ``left``.
 
     Reads: ``pose``, ``lattice``, ``home_x``, ``home_aisle``, ``left``.
     Writes: ``route``, ``leg`` (0), ``left``. Returns: SUCCESS (FAILURE if
@@ -73,6 +75,7 @@ class PlanRoute(Leaf):
     Args:
         to: home or left.
         lane: m beyond the bed ends the headland lane runs.
+        mark: with ``to: home``, remember the pose now in ``left`` (the place to come back to).
     """
 
     INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left of the start aisle, heading rad"), "lattice": PortInformation(Lattice, description="the field the localiser measured: aisle width, pitch, bed ends' x, m"),
@@ -84,10 +87,12 @@ class PlanRoute(Leaf):
     WIRING = {"pose": keys.POSE, "lattice": keys.POSE_LATTICE, "home_x": keys.HOME_X, "home_aisle": keys.HOME_AISLE,
               "route": keys.GO_HOME_ROUTE, "leg": keys.GO_HOME_LEG, "left": keys.GO_HOME_LEFT}
 
-    def __init__(self, name: str | None = None, to: Literal["home", "left"] = "home", lane: float = 0.7) -> None:
+    def __init__(self, name: str | None = None, to: Literal["home", "left"] = "home", lane: float = 0.7,
+                 mark: bool = True) -> None:
         super().__init__(name or f"Plan route {to}")
         self.to = to
         self.lane = lane
+        self.mark = mark
 
     def update(self) -> Status:
         bb = self.bb
@@ -97,7 +102,8 @@ class PlanRoute(Leaf):
             return Status.FAILURE
         if self.to == "home":
             goal = Pose(float(bb.home_x), -int(bb.home_aisle) * lat.pitch, 0.0)
-            bb.left = pose
+            if self.mark:
+                bb.left = pose
         else:
             goal = bb.left
         try:

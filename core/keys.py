@@ -130,6 +130,9 @@ HELP_RESOLVED = _k("/mission/help_resolved", "bool",
 HELP_ANSWERS = _k("/mission/answers", "int",
                   "calls for help the operator answered ('resolved' pressed) since the start: the robot may have been "
                   "moved; what held an estimate across the answer starts afresh (Answered, Localise)")
+HELP_JUDGED = _k("/mission/answers_judged", "int",
+                 "the answers a branch of the tree has re-judged the robot's place after (Answered): one count for the "
+                 "whole tree, so an answer is judged once, by whichever module runs when it comes")
 
 # Run-time safety (written by the runner, read by the tree)
 TICK_LATE = _k("/faults/tick_late", "bool", "fault: the last tick started more than 5 periods late")

@@ -15,6 +15,9 @@
 #   AT_HOME  stand still while the flag is raised, then plan the way back
 #   BACK     drive back to the pose the robot left, facing the way it was
 #            picking; then IDLE, and Picking carries on where it stopped
+# A call for help answered on the way out or back (an obstacle, the robot
+# perhaps moved by the operator): the route is planned afresh from where the
+# robot stands, once the scan is of that place (Answered).
 # No GPS: Localise (behaviours/pose.py, in field_mission.yaml's Sense)
 # dead-reckons from the motor commands and corrects from the rows the LIDAR
 # sees, every tick. A route home that cannot be planned (no bed end seen
@@ -43,6 +46,22 @@ tree:
             - selector: In an aisle or at the field's end?
               children: [{leaf: InAisle}, {leaf: Check, key: field/state, value: END}]
     - {leaf: Set, key: module, value: GoHome}
+    # A call for help answered on the way (stopped by an obstacle, the robot perhaps moved): once the
+    # scan is of its place now, the route afresh from there (home: the aisle left stays the place to
+    # come back to; back: to it). Standing at home or not yet on the way, nothing to re-judge.
+    - selector: Where after an answer
+      children:
+        - sequence: On the way home
+          children:
+            - {leaf: Check, key: go_home/phase, value: OUT}
+            - {leaf: Answered, name: "Answered on the way home?"}
+            - {leaf: PlanRoute, name: Plan route home afresh, to: home, mark: false}
+        - sequence: On the way back
+          children:
+            - {leaf: Check, key: go_home/phase, value: BACK}
+            - {leaf: Answered, name: "Answered on the way back?"}
+            - {leaf: PlanRoute, name: Plan route back afresh, to: left}
+        - {leaf: Success, name: Where it was}
     - switch: GoHome phase
       key: go_home/phase
       cases:

@@ -18,14 +18,22 @@ tree:
   sequence: Picking
   children:
     - {leaf: Set, key: module, value: Picking}
-    # A call for help answered (Answered: once the scan is wholly of the robot's place now): the
-    # operator may have moved the robot, so the phase under way is judged afresh from the scan. In a
+    # A call for help answered in a turn (Answered: once the scan is wholly of the robot's place now):
+    # the operator may have moved the robot, so the phase under way is judged afresh from the scan. In a
     # turn and between two plant lines (BetweenLines: put back in an aisle): the turn is over, it follows this
     # aisle, counted once (the turn's count taken back when it is the aisle the turn left: it counts
     # it again at its end) and turning at its end to the side of the field the turn went. Elsewhere
     # (in the headland, the crate taken away) the turn goes on from the pose it has.
+    # Following an aisle (or at the field's end) there is nothing to re-judge: the answer is taken at
+    # once, no stand (FitRows and Localise start afresh on their own).
     - selector: Where after an answer
       children:
+        - sequence: Not in a turn
+          children:
+            - inverter: Not turning
+              child: {leaf: Check, key: field/state, value: TURN}
+            - failure_is_success: Answer taken
+              child: {leaf: Answered, name: "Answered (nothing to re-judge)?", settle: 0.0}
         - inverter: No answer to judge
           child: {leaf: Answered}
         - sequence: Put back in an aisle
@@ -51,7 +59,11 @@ tree:
       cases:
         FOLLOW:
           - leaf: FollowRow
-          - when: {leaf: RowEnded}
+          # Stopped by an obstacle on the run-out (a crate in the headland before the aisle's mouth),
+          # the row has ended once its lines end behind the robot's middle, the pivot's centre: whether
+          # the pivot has room there is ObstacleStop's to judge on the footprint turning (PivotTo
+          # creeps on where it is held and there is room ahead).
+          - when: {leaf: RowEnded, min_out: 0.0}
             do:
               - {leaf: Increment, name: Count the aisle, remap: {counter: field/aisles_done}}
               - {leaf: Increment, name: Count the row picked, remap: {counter: rows_picked}}

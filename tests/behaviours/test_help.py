@@ -119,3 +119,15 @@ def test_answered_sees_an_answer_made_while_it_was_not_ticked() -> None:
     h = LeafHarness(Answered(settle=0.0), {keys.HELP_ANSWERS: 2, keys.SCAN_TIME: 3.0})
     assert h.tick() == Status.SUCCESS  # two answers before its first tick (another module ran)
     assert h.tick() == Status.FAILURE
+
+
+def test_an_answer_is_judged_once_whichever_answered_leaf_ticks_first() -> None:
+    board = {keys.HELP_ANSWERS: 1, keys.SCAN_TIME: 3.0}
+    following = LeafHarness(Answered(settle=0.0), board)
+    assert following.tick() == Status.SUCCESS and following.get(keys.HELP_JUDGED) == 1
+    turning = LeafHarness(Answered(settle=0.5), {**board, keys.HELP_JUDGED: 1})
+    assert turning.tick() == Status.FAILURE  # judged already: no stand for it
+    turning.set_key(keys.HELP_ANSWERS, 2)
+    assert turning.tick() == Status.RUNNING  # a new one: this leaf waits for its scan ...
+    turning.set_key(keys.HELP_JUDGED, 2)  # ... which another branch judged meanwhile
+    assert turning.tick() == Status.FAILURE

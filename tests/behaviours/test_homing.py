@@ -44,6 +44,17 @@ def test_plan_route_home_remembers_where_it_left() -> None:
     assert h.tick() == Status.FAILURE  # no bed end seen: no lane to plan
 
 
+
+def test_plan_route_home_afresh_on_the_way_keeps_the_place_it_left() -> None:
+    left = Pose(5.0, -3.4, 0.0)
+    h = LeafHarness(PlanRoute(to="home", mark=False), {keys.POSE: Pose(-0.7, -2.0, 1.6), keys.POSE_LATTICE: LAT,
+                                                       keys.HOME_X: -1.5, keys.HOME_AISLE: 0, keys.GO_HOME_LEFT: left,
+                                                       keys.GO_HOME_LEG: 2})
+    assert h.tick() == Status.SUCCESS
+    assert h.get(keys.GO_HOME_LEFT) == left and h.get(keys.GO_HOME_LEG) == 0  # the aisle's place, not the lane's
+    first = h.get(keys.GO_HOME_ROUTE)[0]
+    assert first.kind == "turn" or (first.x0, first.y0) == (-0.7, -2.0)  # planned from where it stands now
+
 def follow(route: list[Leg], pose: Pose, table: np.ndarray | None = None, t: float = 10.0, lattice: Lattice = LAT):
     clock = lambda: t  # noqa: E731
     bb = {keys.POSE: pose, keys.GO_HOME_ROUTE: tuple(route), keys.GO_HOME_LEG: 0, keys.POSE_LATTICE: lattice,

@@ -79,3 +79,21 @@ def test_an_answer_in_the_headland_leaves_the_turn_as_it_was(tmp_path: Path) -> 
 def test_an_answer_while_following_keeps_following(tmp_path: Path) -> None:
     tree, now = picking(tmp_path, "FOLLOW", "DONE", AISLE)
     assert answer_and_tick(tree, now)[-1] == "FOLLOW" and STORAGE[keys.AISLES_DONE] == 4
+
+
+def test_an_answer_while_following_is_taken_at_once_without_a_stand(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "FOLLOW", "DONE", AISLE)
+    STORAGE[keys.HELP_ANSWERS] += 1
+    tree.tick()
+    assert STORAGE[keys.GOALS].forward > 0  # FollowRow drove on this very tick
+    assert STORAGE[keys.HELP_JUDGED] == 1  # judged: the turn at this aisle's end will not stand for it
+
+
+def test_stopped_by_an_obstacle_on_the_run_out_the_row_ends_once_its_lines_end_behind_the_middle(tmp_path: Path) -> None:
+    ended = AisleFit(0.0, 0.45, -0.45, -0.2, -0.25, 0, 0.9)  # both lines end 0.2 m behind the middle
+    tree, now = picking(tmp_path, "FOLLOW", "DONE", ended)
+    tree.tick()
+    assert STORAGE[keys.FIELD_STATE] == "FOLLOW"  # not blocked: the run-out goes on (0.5 m)
+    STORAGE[keys.OBSTACLE_BLOCKED] = True  # a crate in the headland before the aisle's mouth
+    tree.tick()
+    assert STORAGE[keys.FIELD_STATE] == "TURN" and STORAGE[keys.AISLES_DONE] == 5

@@ -55,6 +55,34 @@ tree:
     - leaf: Set
       key: module
       value: GoHome
+    - selector: Where after an answer
+      memory: false
+      children:
+        - sequence: On the way home
+          memory: false
+          children:
+            - leaf: Check
+              key: go_home/phase
+              value: OUT
+            - leaf: Answered
+              name: "Answered on the way home?"
+            - leaf: PlanRoute
+              name: Plan route home afresh
+              to: home
+              mark: false
+        - sequence: On the way back
+          memory: false
+          children:
+            - leaf: Check
+              key: go_home/phase
+              value: BACK
+            - leaf: Answered
+              name: "Answered on the way back?"
+            - leaf: PlanRoute
+              name: Plan route back afresh
+              to: left
+        - leaf: Success
+          name: Where it was
     - selector: GoHome phase
       memory: false
       children:

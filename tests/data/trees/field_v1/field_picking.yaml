@@ -21,6 +21,19 @@ tree:
     - selector: Where after an answer
       memory: false
       children:
+        - sequence: Not in a turn
+          memory: false
+          children:
+            - inverter: Not turning
+              child:
+                leaf: Check
+                key: field/state
+                value: TURN
+            - failure_is_success: Answer taken
+              child:
+                leaf: Answered
+                name: "Answered (nothing to re-judge)?"
+                settle: 0.0
         - inverter: No answer to judge
           child:
             leaf: Answered
@@ -79,6 +92,7 @@ tree:
                 - inverter: Not yet
                   child:
                     leaf: RowEnded
+                    min_out: 0.0
                 - sequence: To TURN
                   memory: false
                   children:
