@@ -42,14 +42,15 @@ def assert_the_job_is_done(r: dict) -> None:
 @pytest.mark.timeout(1200)
 @pytest.mark.parametrize("field", [
     # default.yaml and variants/nav_crate_headland.yaml: the scenarios field/whole_field and
-    # field/crate_in_headland run them, with these checks among their expectations (one run each, not two).
+    # field/crate_in_headland run them, with these checks among their expectations (one run each, not two);
+    # variants/nav_post_aisle.yaml (a post in an aisle, a person crossing one): the post test below runs it
+    # to the end with these checks.
     # 529 single plants, gaps, a post in the far headland: it once stopped for good at an aisle's mouth
     # (ObstacleStop took the bed end in a straight strip for an obstacle, and the tight arc back for a contact).
     "plants.yaml",
     "variants/nav_single_plants.yaml",  # single plants, 10 % missing, gaps of 1-2.5 m
     "variants/nav_tank_worst.yaml",  # 0.75 m aisles, 1.5 m headlands, accel 0.5, slip 0.1, skid 1.5
     "variants/nav_aisle_110.yaml",
-    "variants/nav_post_aisle.yaml",  # a post in an aisle, a person crossing one: stop, wait, go on
 ])
 def test_every_aisle_no_contact_never_off_the_field(field: str) -> None:
     assert_the_job_is_done(run_to_the_end(field))
