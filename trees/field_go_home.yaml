@@ -46,22 +46,6 @@ tree:
             - selector: In an aisle or at the field's end?
               children: [{leaf: InAisle}, {leaf: Check, key: field/state, value: END}]
     - {leaf: Set, key: module, value: GoHome}
-    # A call for help answered on the way (stopped by an obstacle, the robot perhaps moved): once the
-    # scan is of its place now, the route afresh from there (home: the aisle left stays the place to
-    # come back to; back: to it). Standing at home or not yet on the way, nothing to re-judge.
-    - selector: Where after an answer
-      children:
-        - sequence: On the way home
-          children:
-            - {leaf: Check, key: go_home/phase, value: OUT}
-            - {leaf: Answered, name: "Answered on the way home?"}
-            - {leaf: PlanRoute, name: Plan route home afresh, to: home, mark: false}
-        - sequence: On the way back
-          children:
-            - {leaf: Check, key: go_home/phase, value: BACK}
-            - {leaf: Answered, name: "Answered on the way back?"}
-            - {leaf: PlanRoute, name: Plan route back afresh, to: left}
-        - {leaf: Success, name: Where it was}
     - switch: GoHome phase
       key: go_home/phase
       cases:
@@ -79,22 +63,40 @@ tree:
                   - {leaf: TickedFor, name: "Not planned for 30 s?", seconds: 30.0}
                   - {leaf: CallForHelp, name: Call, reason: "cannot go home: the robot does not know where it is"}
         OUT:
-          selector: Home?
-          children:
-            - sequence: Flag cleared on the way
-              children:
-                - inverter: No flag
-                  child: {leaf: AnyFlag, name: "Home flag?", flags_key: go_home/flags}
-                - {leaf: PlanRoute, to: left}
-                - goto: BACK
-            - sequence: To home
-              children: [{leaf: FollowRoute}, {goto: AT_HOME}]
+          # A call for help answered on the way (stopped by an obstacle, the robot perhaps moved): once
+          # the scan is of its place now, the route home afresh from there; the aisle it left stays the
+          # place to come back to. (In the case, not before the switch: only the phase under way shows.)
+          - selector: Where after an answer on the way home
+            children:
+              - sequence: Answered on the way home
+                children:
+                  - {leaf: Answered, name: "Answered on the way home?"}
+                  - {leaf: PlanRoute, name: Plan route home afresh, to: home, mark: false}
+              - {leaf: Success, name: Where it was}
+          - selector: Home?
+            children:
+              - sequence: Flag cleared on the way
+                children:
+                  - inverter: No flag
+                    child: {leaf: AnyFlag, name: "Home flag?", flags_key: go_home/flags}
+                  - {leaf: PlanRoute, to: left}
+                  - goto: BACK
+              - sequence: To home
+                children: [{leaf: FollowRoute}, {goto: AT_HOME}]
         AT_HOME:
           - {leaf: SetGoals, turning: 0.0, forward: 0.0}
           - unless: {leaf: AnyFlag, name: "Still raised?", flags_key: go_home/flags}
             do: {leaf: PlanRoute, to: left}
             goto: BACK
         BACK:
+          # answered on the way back: the route back to the aisle it left, afresh from where it stands
+          - selector: Where after an answer on the way back
+            children:
+              - sequence: Answered on the way back
+                children:
+                  - {leaf: Answered, name: "Answered on the way back?"}
+                  - {leaf: PlanRoute, name: Plan route back afresh, to: left}
+              - {leaf: Success, name: Where it was}
           - leaf: FollowRoute            # back to where it left its aisle
           - {leaf: SetGoals, turning: 0.0, forward: 0.0}
           - goto: IDLE
