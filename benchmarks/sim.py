@@ -56,7 +56,7 @@ from importlib.metadata import version
 
 import numpy as np
 
-from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, load_field
+from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, Field, load_field
 from rowpilot.sim.geometry import RayCaster, reference_distance
 from rowpilot.app.sessions.sim import Simulation
 from rowpilot.sim.world import World
@@ -342,20 +342,23 @@ def bench_mujoco_tick(ticks: int = 2000) -> dict[str, float]:
             "rest": advance - steps * step - rays}
 
 
+def field_from_text(text: str) -> Field:
+    """A field file's text loaded as a field (through a file: load_field reads a path)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "field.yaml")
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        return load_field(path)
+
+
 def mujoco_drive_figures() -> tuple[float, float, float, float]:
     """(cruise m/s at command 70, the mapping's, pivot rad/s, the track width's) on open flat ground."""
-    import tempfile
-
     from rowpilot.sim.mujoco import MujocoWorld
     from rowpilot.sim.robot import tread_percent
 
     text = ("beds: {count: 2, width: 0.8, length: 1.0}\naisle_width: 0.9\nheadland: 12.0\n"
             "start: {x: 3.0, y: 0.0, heading: 0}\nhome: {x: -1.0, y: 0.0}\n")
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "open.yaml")
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        field = load_field(path)
+    field = field_from_text(text)
     world = MujocoWorld(field, seed=0)
     for _ in range(100):
         world.advance(0.01, 70, 70)
@@ -375,8 +378,6 @@ def mujoco_drive_figures() -> tuple[float, float, float, float]:
 
 def mujoco_parked_figures(seconds: float = 20.0) -> list[tuple[str, float, float, float]]:
     """(slope, heading, creep mm/s over ``seconds`` stopped after a pivot, wheel peak / target pivoting from rest)."""
-    import tempfile
-
     from rowpilot.sim.mujoco import MujocoWorld
     from rowpilot.sim.robot import tread_percent
 
@@ -385,11 +386,7 @@ def mujoco_parked_figures(seconds: float = 20.0) -> list[tuple[str, float, float
         text = ("beds: {count: 2, width: 0.8, length: 1.0}\naisle_width: 0.9\nheadland: 12.0\n"
                 f"start: {{x: 3.0, y: 0.0, heading: {heading}}}\nhome: {{x: -1.0, y: 0.0}}\n"
                 f"terrain: {{{slope}}}\n")
-        with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "slope.yaml")
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(text)
-            field = load_field(path)
+        field = field_from_text(text)
         world = MujocoWorld(field, seed=0)
         sc = world.scene
         target = tread_percent(82, field.robot) * field.robot.tread_speed / sc.wheel_radius

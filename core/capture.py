@@ -141,25 +141,20 @@ class CaptureTick:
         if type(lidar) is not bytes:
             return None
         parts.append('"lidar": ' + _json_str(lidar.decode("latin-1")))
-        flags = self.flags
-        if flags:
-            names = sorted(flags)
-            if any(type(n) is not str for n in names):
-                return None
-            parts.append('"flags": [' + ", ".join(map(_json_str, names)) + "]")
-        else:
-            parts.append('"flags": []')
+        flags = _json_names(self.flags)
+        if flags is None:
+            return None
+        parts.append('"flags": ' + flags)
         clock = self.clock
         if clock is not None:
             if type(clock) is not float or not -_INF < clock < _INF:
                 return None
             parts.append(f'"clock": {clock!r}')
-        faults = self.faults
-        if faults:
-            names = sorted(faults)
-            if any(type(n) is not str for n in names):
+        if self.faults:
+            faults = _json_names(self.faults)
+            if faults is None:
                 return None
-            parts.append('"faults": [' + ", ".join(map(_json_str, names)) + "]")
+            parts.append('"faults": ' + faults)
         protocol = self.protocol
         if protocol != "ascii":
             if type(protocol) is not str:
@@ -172,6 +167,14 @@ class CaptureTick:
 
 _json_str = encode_basestring_ascii  # a str as json.dumps writes it (ensure_ascii, its default)
 _INF = math.inf
+
+
+def _json_names(names: frozenset[str]) -> str | None:
+    """A set of names as ``json.dumps(sorted(names))`` writes it; None when one is not a str (json.dumps's to write)."""
+    ordered = sorted(names)
+    if any(type(n) is not str for n in ordered):
+        return None
+    return "[" + ", ".join(map(_json_str, ordered)) + "]"
 
 
 def _tick(lidar: bytes, flags: frozenset[str], t: float | None, clock: float | None, faults: frozenset[str],
