@@ -8,8 +8,10 @@ the operator walks up and does what a farm hand would:
   to 1 m ahead of it), if one lies within :data:`REACH` of that stretch;
 - otherwise (nothing blocks it: the robot is lost, or stuck on a plant)
   lifts the robot back onto the centre line of its aisle (the aisle it is
-  in, else the one it was last in), facing along the aisle the way it
-  faced, at rest;
+  in, else the aisle nearest where it stands: a farm hand carries the
+  robot to the closest aisle, not to the one it last drove, which may be
+  many aisles of headland away), facing along the aisle the way it faced,
+  at rest;
 
 then presses "resolved" (as on the web page), so the tree carries on. Each
 answer is one entry of :attr:`SimOperator.actions` (``operator`` in the
@@ -121,11 +123,12 @@ class SimOperator:
         return {**base, "action": "placed", "what": f"aisle {k}", "x": round(px, 3), "y": round(py, 3)}
 
     def _aisle(self, x: float, y: float) -> int:
+        """The aisle (x, y) is in, else the aisle whose centre line (between its ends) is nearest (x, y)."""
         field = self.sim.world.field
         k = field.aisle_at(x, y)
-        if k is None:
-            k = self.sim.metrics.last_aisle
-        if k is None:
-            _, n = field.to_field(x, y)
-            k = min(max(round(-n / field.pitch), 0), field.bed_count - 2)
-        return int(k)
+        if k is not None:
+            return int(k)
+        s, n = field.to_field(x, y)
+        if not field.aisles:
+            return min(max(round(-n / field.pitch), 0), field.bed_count - 2)
+        return min(field.aisles, key=lambda a: math.hypot(max(a.x0 - s, 0.0, s - a.x1), n - a.y)).index

@@ -114,6 +114,21 @@ def test_when_nothing_blocks_the_operator_puts_the_robot_back_in_the_middle_of_i
     assert sim.world.pose == pytest.approx((2.0, 0.0, math.pi))
 
 
+def test_a_robot_in_no_aisle_is_put_in_the_aisle_nearest_it_not_the_last_it_drove(tmp_path) -> None:
+    # issue 20, seed 32: the robot called from the far headland five aisles from the aisle it last drove
+    path = field_file(tmp_path)
+    path.write_text(path.read_text().replace("count: 2", "count: 5"), encoding="utf-8")
+    sim = Simulation(load_field(path), TREE, operator=0.0)
+    sim.world.remove_obstacle(0)
+    sim.metrics.last_aisle = 0
+    s = sim.world.tank.state
+    s.x, s.y, s.heading = 9.2, -3 * 1.7 - 0.5, -math.pi / 2  # in the far headland, nearest aisle 3's end
+    assert sim.world.field.aisle_at(s.x, s.y) is None
+    action = sim.operator.answer(Help("lost", math.nan, math.nan, None, 0.0))
+    assert action["action"] == "placed" and action["what"] == "aisle 3"
+    assert sim.world.pose[:2] == pytest.approx((8.0 - 0.6, -3 * 1.7))
+
+
 @pytest.mark.slow  # rowpilot sim (and replay) as commands
 def test_on_help_runs_its_command_once_per_call_with_the_call_in_its_environment(tmp_path) -> None:
     out = tmp_path / "calls.txt"
