@@ -4,7 +4,9 @@
 was answered (``Answered``): between two plant lines (``InAisle``) the turn is
 over and the robot follows that aisle. These leaves carry over what the turn
 knew that still holds in the field rather than in the robot's frame: the side
-of the field the sweep goes to (``KeepSweep``) and the aisle the turn left,
+of the field the sweep goes to (``KeepSweep``), the aisles done between
+this aisle and the one the turn was going to (``KeepSkip``: a turn back
+interrupted goes on past them, not into them), and the aisle the turn left,
 counted at the turn's start and to be counted again at its end
 (``InAisleLeft``).
 """
@@ -17,7 +19,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.estimation.headland import HeadlandMap
 
-__all__ = ["KeepSweep", "InAisleLeft"]
+__all__ = ["KeepSweep", "KeepSkip", "InAisleLeft"]
 
 _MAP = PortInformation(HeadlandMap, description="the turn's map: its side, the localiser's heading and aisle as it began")
 _ESTIMATE = PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows, heading rad)")
@@ -60,6 +62,45 @@ class KeepSweep(Leaf):
         left = field_side * _along(float(estimate[2]))
         self.bb.next_turn = -int(left)
         self.feedback_message = f"next turn {'left' if left > 0 else 'right'}: the side the turn went"
+        return SUCCESS
+
+
+class KeepSkip(Leaf):
+    """Have the next turn pass over the aisles between this aisle and the one the interrupted turn was going to.
+
+    The turn left aisle ``map.aisle`` (the localiser's index: 0 the start
+    aisle, counting to the right, i.e. towards -y of the rows frame) for the
+    aisle ``map.skip + 1`` beyond it on the field's side it went to (a turn
+    back passes over the aisles done; a sweep's turn goes to the next). Put
+    back in aisle ``aisle``, the aisles strictly between it and that target
+    are done or being passed over: the next turn, to the same side
+    (KeepSweep's), passes over them (``skip``, TrackHeadland's at the
+    turn's start). Put back in the target or beyond it, nothing is passed
+    over. Without the turn's heading or aisle, or the localiser's aisle now,
+    nothing is known: ``skip`` is left unset (the next turn goes to the next
+    aisle, as before a put-back).
+
+    Reads: ``map``, ``aisle``. Writes: ``skip``. Returns: SUCCESS.
+    """
+
+    INPUT_PORTS = {"map": _MAP, "aisle": PortInformation(int, description="the localiser's aisle now")}
+    OUTPUT_PORTS = {"skip": PortInformation(int, description="aisles the next turn passes over on its side")}
+    WIRING = {"map": keys.TURN_MAP, "aisle": keys.POSE_AISLE, "skip": keys.TURN_SKIP}
+
+    def __init__(self, name: str | None = None) -> None:
+        super().__init__(name or "Keep the turn's skip")
+
+    def update(self) -> Status:
+        turn, aisle = self.read("map"), self.read("aisle")
+        if turn is None or turn.out is None or turn.aisle is None or aisle is None:
+            self.bb.skip = None
+            self.feedback_message = "the turn's aisle or heading unknown: no aisle passed over"
+            return SUCCESS
+        towards = -int(turn.side * _along(turn.out))  # +1: the target's index is above the aisle left
+        target = int(turn.aisle) + towards * (int(turn.skip) + 1)
+        skip = max(0, (target - int(aisle)) * towards - 1)
+        self.bb.skip = skip
+        self.feedback_message = f"in aisle {aisle}, the turn went to {target}: the next turn passes over {skip}"
         return SUCCESS
 
 

@@ -70,7 +70,9 @@ class TrackHeadland(Leaf):
     next aisle planned from the map (estimation/headland.py).
 
     A ``back`` written (TurnBack's: the field's end on this side) turns the
-    frame to the other side, past that many aisles, and is cleared. The
+    frame to the other side, past that many aisles, and is cleared. A
+    ``skip`` written (KeepSkip's, at a put-back during a turn back) makes the
+    next frame pass over that many aisles on its side, and is cleared. The
     lines across of every turn are remembered in the localiser's rows frame,
     so a turn knows when an earlier one saw an aisle beyond what it sees
     (``map.more``, EndClear's). Each scan also counts for or against open
@@ -84,8 +86,8 @@ class TrackHeadland(Leaf):
     Reads: ``phase``, ``fit``, ``lines``, ``goals``, ``next_turn``, ``lane``
     (where the frame starts when no line is left beside), ``estimate`` and
     ``lattice`` (the localiser's), ``aisle`` (the localiser's, kept in the map with its heading as the turn
-    began), ``points``, ``back``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` (None once
-    applied). Returns: SUCCESS.
+    began), ``points``, ``back``, ``skip``, the clock bound as ``clock``. Writes: ``pose``, ``map``, ``back`` and
+    ``skip`` (None once applied). Returns: SUCCESS.
     """
 
     INPUT_PORTS = {
@@ -102,11 +104,13 @@ class TrackHeadland(Leaf):
     }
     OUTPUT_PORTS = {"pose": _POSE, "map": _MAP,
                     "back": PortInformation(int, description="turn to the other side past this many aisles "
-                                                             "(TurnBack's); cleared once applied")}
+                                                             "(TurnBack's); cleared once applied"),
+                    "skip": PortInformation(int, description="the next turn passes over this many aisles on its "
+                                                             "side (KeepSkip's); cleared once applied")}
     WIRING = {"phase": keys.TURN_PHASE, "fit": keys.ROW_FIT, "lines": keys.ROW_LINES, "goals": keys.GOALS,
               "next_turn": keys.NEXT_TURN, "lane": keys.FIELD_LANE, "estimate": keys.POSE, "lattice": keys.POSE_LATTICE,
               "points": keys.SCAN_POINTS, "aisle": keys.POSE_AISLE, "pose": keys.TURN_POSE, "map": keys.TURN_MAP,
-              "back": keys.TURN_BACK}
+              "back": keys.TURN_BACK, "skip": keys.TURN_SKIP}
 
     def __init__(self, name: str | None = None, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Track headland")
@@ -127,7 +131,9 @@ class TrackHeadland(Leaf):
             estimate = self.read("estimate", None)
             frame.start(bb.fit, bb.next_turn, self.read("lane", 0.5), now,
                         beyond_bed_ends(estimate, self.read("lattice", None)),
-                        out=None if estimate is None else float(estimate[2]), aisle=self.read("aisle", None))
+                        out=None if estimate is None else float(estimate[2]), aisle=self.read("aisle", None),
+                        skip=self.read("skip", 0))
+            bb.skip = None
             self._scan = None
         elif self._last is not None:
             frame.predict(self.read("goals", _STOP), min(max(now - self._last, 0.0), 0.2))

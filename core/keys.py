@@ -94,6 +94,8 @@ FIELD_END = _k("/field/end", "str", "field mission: why it ended (all the aisles
                 "on both sides, an outer start, a trip back that found no aisle); empty while at work")
 TURN_BACK = _k("/turn/back", "int | None", "field mission: asks the headland turn to turn to the other side, past this "
                "many aisles (done) to the one beyond; None once TrackHeadland applied it")
+TURN_SKIP = _k("/turn/skip", "int | None", "field mission: the next headland turn passes over this many aisles (done) "
+               "on its side to the one beyond (a robot put back in an aisle during a turn back); None once TrackHeadland applied it")
 TURN_PHASE = _k("/turn/phase", "str", "field mission: headland turn phase: START, PIVOT_OUT, CROSS, PIVOT_IN, ENTER, DONE or END",
                 ("START", "PIVOT_OUT", "CROSS", "PIVOT_IN", "ENTER", "DONE", "END"))
 TURN_POSE = _k("/turn/pose", "HeadlandPose(s, c, psi)", "field mission: the robot in the headland frame: s m out of the bed ends, c m left of the aisle left, heading psi rad")

@@ -72,6 +72,7 @@ class HeadlandMap(NamedTuple):
     ends_seen: int = 0  # scans of this turn whose plant lines' ends agreed on the bed ends (the frame's s measured)
     out: float | None = None  # the localiser's heading (rows frame) as the turn began: which way the robot left its aisle
     aisle: int | None = None  # the localiser's aisle as the turn began: the aisle it left
+    skip: int = 0  # aisles on the turn side it passes over (done already) to the next aisle
 
 
 def to_frame(pose: HeadlandPose, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -95,7 +96,7 @@ class HeadlandFrame:
 
     # -- the frame ----------------------------------------------------------------
     def start(self, fit: AisleFit | None, next_turn: int, lane: float, now: float, beyond: float | None = None,
-              agree: float = 0.3, out: float | None = None, aisle: int | None = None) -> None:
+              agree: float = 0.3, out: float | None = None, aisle: int | None = None, skip: int = 0) -> None:
         """Make the frame from the row fit at a row end (the lines behind the robot); ``next_turn`` +1: right.
 
         ``beyond`` is how far the robot is out of this side's bed ends by the
@@ -107,7 +108,9 @@ class HeadlandFrame:
         agrees with it (``ends_doubtful`` records the disagreement). ``out``
         and ``aisle`` are the localiser's heading and aisle as the turn begins
         (kept in the map: a robot put back in an aisle goes on to the side
-        the turn went, from the aisle it is in).
+        the turn went, from the aisle it is in). ``skip`` aisles on the turn
+        side are passed over (done already: a robot put back in an aisle
+        during a turn back goes on past them, as that turn would have).
         """
         self.out, self.aisle = out, aisle
         self.s = self.c = self.psi = 0.0
@@ -119,7 +122,7 @@ class HeadlandFrame:
         self.pitch: float | None = None
         self.last = self.side * 0.5 * self.width
         self.started = now
-        self.skip = 0  # aisles on the turn side to pass over (turn_back's)
+        self.skip = max(0, int(skip))  # aisles on the turn side to pass over (turn_back's, or kept at a put-back)
         self.ends_doubtful = False  # the row's two line ends disagreed (start's docstring)
         self.open_behind = 0  # scans that saw open ground beyond the bed the other way (look_behind)
         self.ends_seen = 0  # scans whose line ends agreed on the bed ends (correct)
@@ -163,7 +166,7 @@ class HeadlandFrame:
     def map(self) -> HeadlandMap:
         return HeadlandMap(self.side, self.width, tuple(self.lines), self.target, self.found, self.last, self.started,
                            self.ends_doubtful, self.more, self.pitch, self.open_behind, self.ends_seen, self.out,
-                           self.aisle)
+                           self.aisle, self.skip)
 
     def predict(self, goals: Goals, dt: float) -> None:
         """Dead-reckon ``dt`` s at what the goals ask of the robot model (the midpoint heading of the arc)."""

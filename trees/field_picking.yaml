@@ -22,7 +22,8 @@ tree:
     # the operator may have moved the robot, so the phase under way is judged afresh from the scan. In a
     # turn and between two plant lines (BetweenLines: put back in an aisle): the turn is over, it follows this
     # aisle, counted once (the turn's count taken back when it is the aisle the turn left: it counts
-    # it again at its end) and turning at its end to the side of the field the turn went. Elsewhere
+    # it again at its end) and turning at its end to the side of the field the turn went, past the aisles
+    # between this one and the one the turn was going to (a turn back's done aisles). Elsewhere
     # (in the headland, the crate taken away) the turn goes on from the pose it has.
     # Following an aisle (or at the field's end) there is nothing to re-judge: the answer is taken at
     # once, no stand (FitRows and Localise start afresh on their own).
@@ -50,6 +51,7 @@ tree:
                     - {leaf: Increment, name: Uncount the aisle, by: -1, remap: {counter: field/aisles_done}}
                     - {leaf: Increment, name: Uncount the row picked, by: -1, remap: {counter: rows_picked}}
             - leaf: KeepSweep
+            - leaf: KeepSkip
             - {leaf: Set, key: turn/phase, value: DONE}
             - {leaf: Set, key: turn/unclear, value: false}
             - {leaf: Set, key: field/state, value: FOLLOW}

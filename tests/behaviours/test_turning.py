@@ -12,10 +12,11 @@ import pytest
 
 from rowpilot.core import keys
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.turning import DriveLane, EnterAisle, LastAisle, OuterStart, PassObstacle, PivotTo, TurnBack
+from rowpilot.behaviours.turning import (DriveLane, EnterAisle, LastAisle, OuterStart, PassObstacle, PivotTo, TrackHeadland,
+                                         TurnBack)
 from rowpilot.core.values import Goals, Help
 from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
-from rowpilot.estimation.plantlines import Line, PlantLines, aisle, find_lines
+from rowpilot.estimation.plantlines import AisleFit, Line, PlantLines, aisle, find_lines
 from rowpilot.trees import TREES_DIR, load_tree
 
 from tests.support.blackboard import write_initial
@@ -181,6 +182,16 @@ def test_at_the_end_turn_back_says_why_the_mission_ends() -> None:
     outer = LeafHarness(TurnBack(), {keys.AISLES_DONE: 6, keys.TURNED_BACK: True, keys.NEXT_TURN: 1})
     assert outer.tick() == Status.FAILURE  # OuterStart set turned_back: the start aisle an outer one
     assert "the start aisle an outer one" in outer.get(keys.FIELD_END)
+
+
+def test_a_skip_kept_at_a_put_back_is_the_next_turn_s_once() -> None:
+    fit = AisleFit(0.0, 0.45, -0.45, -0.3, -0.3, 40, 0.9)  # both lines ended behind the robot
+    h = LeafHarness(TrackHeadland(), {keys.TURN_PHASE: "START", keys.ROW_FIT: fit, keys.NEXT_TURN: -1,
+                                      keys.TURN_SKIP: 3}, bindings={"clock": Clock()})
+    assert h.tick() == Status.SUCCESS
+    assert h.get(keys.TURN_MAP).skip == 3 and h.get(keys.TURN_SKIP) is None  # applied, and cleared
+    h.tick()  # the next turn's start: nothing kept, nothing passed over
+    assert h.get(keys.TURN_MAP).skip == 0
 
 
 def test_a_given_number_of_aisles_ends_the_field_without_turning(tmp_path: Path) -> None:

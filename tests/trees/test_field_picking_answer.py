@@ -70,6 +70,16 @@ def test_put_back_in_another_aisle_the_count_stands(tmp_path: Path) -> None:
     assert STORAGE[keys.AISLES_DONE] == 4 and STORAGE[keys.NEXT_TURN] == 1
 
 
+def test_put_back_during_a_turn_back_the_next_turn_passes_over_the_aisles_done(tmp_path: Path) -> None:
+    # issue 20, seed 39: the turn back from aisle 8 for aisle 3 (passing over 7-4, aisle 3 to the left
+    # facing +x) was stopped; put back in aisle 8 it follows it, and its end's turn goes past 7-4 again
+    tree, now = picking(tmp_path, "TURN", "CROSS", AISLE)
+    STORAGE[keys.TURN_MAP] = TURN_MAP._replace(side=1, aisle=8, skip=4)
+    STORAGE[keys.POSE_AISLE] = 8
+    assert answer_and_tick(tree, now)[-1] == "FOLLOW"
+    assert STORAGE[keys.TURN_SKIP] == 4 and STORAGE[keys.NEXT_TURN] == -1  # left, past four aisles
+
+
 def test_an_answer_in_the_headland_leaves_the_turn_as_it_was(tmp_path: Path) -> None:
     tree, now = picking(tmp_path, "TURN", "END", HEADLAND)  # (END: the turn's phase that drives nothing)
     assert answer_and_tick(tree, now)[-1] == "END"  # the turn's own end, not a FOLLOW
