@@ -32,8 +32,11 @@ class BeyondField(Leaf):
     The field seen: the plant lines, placed by the pose estimate scan by
     scan (the outermost across), the bed ends along (the localiser's
     landmarks, else the lines' ends), the start and home.
-    Beyond it: more than the headland the mission may use (``headland``)
-    plus ``tolerance`` past the lines' ends, or more than half the aisle
+    Beyond it: the robot's footprint past the headland the mission may use
+    (``headland``) plus ``tolerance`` beyond the lines' ends (the pose is the
+    footprint's centre: it counts once the centre is more than the headland
+    less half the robot's length, from the robot model, past them, so the
+    call comes before any part of the robot leaves), or more than half the aisle
     width measured plus ``across_slack`` past the outermost plant line (a
     turn at the field's end aims half an aisle past it before it finds no
     aisle there).
@@ -57,11 +60,13 @@ class BeyondField(Leaf):
     WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE,
               "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
 
-    def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25) -> None:
+    def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Beyond the field?")
         if tolerance < 0 or across_slack < 0:
             raise ValueError("need tolerance >= 0 and across_slack >= 0")
         self.tolerance, self.across_slack = tolerance, across_slack
+        self.half_length = 0.5 * robot.length  # the footprint ahead of (and behind) the pose's point
         self.extent = FieldExtent()
         self._scan: float | None = None
         self._key: tuple | None = None  # what the box was made from
@@ -88,9 +93,10 @@ class BeyondField(Leaf):
             width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
             # Across: a turn at the field's end aims half an aisle past the outermost line before it
             # finds no aisle there (estimation/headland.py's provisional target); along: the headland
-            # the mission may use is all it may use.
+            # the mission may use is all it may use, by the whole footprint (facing out of the rows, the
+            # front is half the robot's length ahead of the pose's point).
             self._across = 0.5 * width + self.across_slack
-            self._along = float(headland) + self.tolerance
+            self._along = float(headland) + self.tolerance - self.half_length
             self._box = extent.bounds(self._along, self._across, float(home_x), lattice)
             self._key = key
         x_min, x_max, y_min, y_max = self._box

@@ -63,12 +63,18 @@ class FieldExtent:
     The start and home are on the field too.
 
     A plant line beside the robot (running from behind it to ahead of it)
-    is the field too, however far that is past the bed ends known: the
-    localiser's bed end can be a long gap's end where half a line is hidden
-    (a ragged canopy around the scan's height). Such a line counts as far
-    each way as the shorter of its two parts, before and behind the robot:
-    read with the heading half a turn wrong, its parts swap, and no more
-    than that is sure.
+    while the scan shows the robot between two lines (:meth:`between_lines`:
+    in an aisle) is the field too, however far that is past the bed ends
+    known: the localiser's bed end can be a long gap's end where half a line
+    is hidden (a ragged canopy around the scan's height). Such a line counts
+    as far each way as the shorter of its two parts, before and behind the
+    robot: read with the heading half a turn wrong, its parts swap, and no
+    more than that is sure. A line beside a robot that is not between two
+    (one side's line ended at the bed ends) carries the extent no farther
+    than the bed ends known: an object in line with a plant line past the
+    bed end (a crate in the headland) looks like that line running on, and
+    riding along with the robot it would carry the field's edge with it
+    (issue 20, seeds 31 and 32 of the real fields left the field so).
     """
 
     def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8) -> None:
@@ -95,7 +101,8 @@ class FieldExtent:
         if not found.found:
             return
         before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi, self.beside_lo, self.beside_hi)
-        if self.between_lines(found):
+        in_aisle = self.between_lines(found)
+        if in_aisle:
             # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
             # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
             self.in_lo, self.in_hi = min(self.in_lo, pose.x), max(self.in_hi, pose.x)
@@ -108,7 +115,7 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
-            if lo <= 0.0 <= hi:
+            if in_aisle and lo <= 0.0 <= hi:  # a line beside a robot in an aisle (the class docstring)
                 sure = min(-lo, hi)
                 self.beside_lo = min(self.beside_lo, pose.x - sure)
                 self.beside_hi = max(self.beside_hi, pose.x + sure)
@@ -119,7 +126,7 @@ class FieldExtent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
         heading can push those past the bed ends), where the robot has been in an aisle, and at least as
-        far as the lines seen beside the robot."""
+        far as the lines seen beside the robot in an aisle."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
         return Extent(min(lo, self.in_lo, self.beside_lo, home_x), max(hi, self.in_hi, self.beside_hi, home_x),

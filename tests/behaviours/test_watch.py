@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.behaviours.watch import BeyondField, EndsRideAlong, NoProgress, RowsUnseen
@@ -24,9 +25,9 @@ def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way()
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
     assert h.tick() == Status.FAILURE  # lines from x 1 to 5 seen
-    h.set_key(keys.POSE, Pose(6.9, 0.0, 0.0))
-    assert h.tick() == Status.FAILURE  # 1.9 m past the lines' ends: within 1.5 + 0.5
-    h.set_key(keys.POSE, Pose(7.1, 0.0, 0.0))
+    h.set_key(keys.POSE, Pose(6.6, 0.0, 0.0))
+    assert h.tick() == Status.FAILURE  # 1.6 m past the lines' ends: the front within 1.5 + 0.5
+    h.set_key(keys.POSE, Pose(6.8, 0.0, 0.0))  # the front (0.3 m ahead) 2.1 m past them
     assert h.tick() == Status.SUCCESS and "beyond the far bed ends" in h.leaf.feedback_message
     h.set_key(keys.POSE, Pose(4.0, -1.9, 0.0))  # 1.45 m right of the right-most line, past 0.45 + 0.5
     assert h.tick() == Status.SUCCESS and "right of the right-most" in h.leaf.feedback_message
@@ -39,10 +40,25 @@ def test_beyond_field_by_default_allows_the_headland_parameter_and_half_an_aisle
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
     assert h.tick() == Status.FAILURE
-    for pose, beyond in ((Pose(6.45, 0.0, 0.0), False), (Pose(6.55, 0.0, 0.0), True),
+    half = DEFAULT_ROBOT.length / 2  # the footprint's front past the headland counts, not its middle
+    for pose, beyond in ((Pose(6.45 - half, 0.0, 0.0), False), (Pose(6.55 - half, 0.0, 0.0), True),
                          (Pose(3.0, 1.1, 0.0), False), (Pose(3.0, 1.2, 0.0), True)):
         h.set_key(keys.POSE, pose)
         assert h.tick() == (Status.SUCCESS if beyond else Status.FAILURE), pose
+
+
+def test_beyond_field_counts_the_robot_s_own_footprint_from_its_model() -> None:
+    def beyond(length: float, x: float) -> bool:
+        h = LeafHarness(BeyondField(robot=replace(DEFAULT_ROBOT, length=length)), {
+            keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, 5.0),
+            keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
+        h.tick()
+        h.set_key(keys.POSE, Pose(x, 0.0, 0.0))
+        return h.tick() == Status.SUCCESS
+
+    # the field's edge at 6.5: a 0.6 m robot calls with its middle past 6.2, a 1.2 m one past 5.9
+    assert not beyond(0.6, 6.15) and beyond(0.6, 6.25)
+    assert not beyond(1.2, 5.85) and beyond(1.2, 5.95)
 
 
 def test_rows_unseen_succeeds_after_its_seconds_and_starts_afresh_once_a_call_ends() -> None:

@@ -186,6 +186,22 @@ def test_a_plant_line_beside_the_robot_is_the_field_whatever_the_bed_ends_known(
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
 
 
+def test_one_line_beside_a_robot_not_between_two_carries_the_field_no_farther_than_the_bed_ends() -> None:
+    # Issue 20, seed 32: a crate 1.7 m past the bed ends (est 22.2), in line with the aisle's left plant
+    # line; its side, from behind the robot to ahead of it, looked like the line running on and rode along.
+    ext = FieldExtent()
+    lattice = Lattice(0.9, 1.7, 0.0, 22.2)
+    for x in (18.0, 20.0, 22.0):  # in the aisle: its two lines beside
+        ext.see(Pose(x, 0.0, 0.0), _aisle(near=-2.0, far=min(2.0, 22.2 - x)))
+    for x in (23.0, 24.0, 25.0, 26.0):  # past the bed ends: the crate's side beside it, nothing on the right
+        ext.see(Pose(x, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 30, -0.6, 0.6),), x, True))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(22.2)
+    assert ext.beyond(Pose(23.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    # the same line beside a robot between two lines (in an aisle past a gap's end taken for the bed end) counts
+    ext.see(Pose(26.0, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 30, -0.6, 0.6), Line(-0.45, 30, -0.6, 0.6)), 27.0, True))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(26.6)
+
+
 def _line_ahead(near: float, far: float, offset: float = 0.45, n: int = 30) -> Line:
     return Line(offset, n, near, far)
 
