@@ -62,19 +62,16 @@ class FieldExtent:
     may be a hedge or a crate): across, their offsets; along, their ends.
     The start and home are on the field too.
 
-    A plant line beside the robot (running from behind it to ahead of it)
-    while the scan shows the robot between two lines (:meth:`between_lines`:
-    in an aisle) is the field too, however far that is past the bed ends
-    known: the localiser's bed end can be a long gap's end where half a line
-    is hidden (a ragged canopy around the scan's height). Such a line counts
-    as far each way as the shorter of its two parts, before and behind the
-    robot: read with the heading half a turn wrong, its parts swap, and no
-    more than that is sure. A line beside a robot that is not between two
-    (one side's line ended at the bed ends) carries the extent no farther
-    than the bed ends known: an object in line with a plant line past the
-    bed end (a crate in the headland) looks like that line running on, and
-    riding along with the robot it would carry the field's edge with it
-    (issue 20, seeds 31 and 32 of the real fields left the field so).
+    Along, past the localiser's bed end on a side, only where the robot
+    stood between two plant lines counts (:meth:`between_lines`: a fact of
+    the scan): the localiser's bed end can be a long gap's end where half a
+    line is hidden (a ragged canopy around the scan's height), or an outer
+    aisle's end lies farther out on a curved field. A line seen beside the
+    robot carries the field no farther than that: the line fitted beside the
+    robot can run on over the bed end into an object in line with it (a
+    crate in the headland), and taken for the field it carried the field's
+    edge along with the robot (issue 20: seeds 31 and 32 of the real fields
+    left the field so).
     """
 
     def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8) -> None:
@@ -84,7 +81,6 @@ class FieldExtent:
         self.y_hi: float | None = None
         self.revision = 0  # counts the calls of see() that widened the extent (a caller's cache key)
         self.in_lo = self.in_hi = 0.0  # along: where the robot stood between two plant lines (the start too)
-        self.beside_lo = self.beside_hi = 0.0  # along, the lines seen beside the robot (the class docstring)
 
     def between_lines(self, found: PlantLines) -> bool:
         """Whether the scan shows the robot in an aisle: a plant line on each side within ``beside`` m,
@@ -100,9 +96,8 @@ class FieldExtent:
         """Widen the extent by the lines of one scan, placed by the pose estimate."""
         if not found.found:
             return
-        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi, self.beside_lo, self.beside_hi)
-        in_aisle = self.between_lines(found)
-        if in_aisle:
+        before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi)
+        if self.between_lines(found):
             # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
             # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
             self.in_lo, self.in_hi = min(self.in_lo, pose.x), max(self.in_hi, pose.x)
@@ -115,21 +110,16 @@ class FieldExtent:
             self.y_hi = y if self.y_hi is None else max(self.y_hi, y)
             self.x_lo = min(self.x_lo, pose.x + lo)
             self.x_hi = max(self.x_hi, pose.x + hi)
-            if in_aisle and lo <= 0.0 <= hi:  # a line beside a robot in an aisle (the class docstring)
-                sure = min(-lo, hi)
-                self.beside_lo = min(self.beside_lo, pose.x - sure)
-                self.beside_hi = max(self.beside_hi, pose.x + sure)
-        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi, self.beside_lo, self.beside_hi) != before:
+        if (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi) != before:
             self.revision += 1
 
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
-        heading can push those past the bed ends), where the robot has been in an aisle, and at least as
-        far as the lines seen beside the robot in an aisle."""
+        heading can push those past the bed ends), and where the robot has been in an aisle."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
-        return Extent(min(lo, self.in_lo, self.beside_lo, home_x), max(hi, self.in_hi, self.beside_hi, home_x),
+        return Extent(min(lo, self.in_lo, home_x), max(hi, self.in_hi, home_x),
                       self.y_lo, self.y_hi)
 
     def bounds(self, along: float, across: float, home_x: float = 0.0,

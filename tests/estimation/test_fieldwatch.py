@@ -115,11 +115,11 @@ def test_between_two_lines_the_robot_is_on_the_field_past_the_bed_ends_known() -
     for x in (30.0, 32.0, 34.0, 35.0):  # aisle 2, its far end at 35.2 (seen up to 1.5 m ahead)
         ext.see(Pose(x, -3.4, 0.0), _aisle(near=-2.0, far=min(1.5, 35.2 - x)))
     assert ext.in_hi == pytest.approx(35.0)  # where it stood between the lines
-    # The lines beside it (the class docstring's other rule) reach the far end itself, 0.2 m on.
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.2)
+    # The lines beside it, running on 0.2 m ahead, carry it no farther (the class docstring).
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.0)
     assert ext.beyond(Pose(35.0, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
-    assert ext.beyond(Pose(36.8, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
+    assert ext.beyond(Pose(36.4, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
+    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
 
 
 def test_lines_on_one_side_only_or_ending_ahead_are_not_between_lines() -> None:
@@ -164,42 +164,40 @@ def test_the_bounds_are_beyonds_own_test_and_the_revision_counts_what_widened_th
     agree()
 
 
-def test_a_plant_line_beside_the_robot_is_the_field_whatever_the_bed_ends_known() -> None:
+def test_between_a_plant_line_either_side_the_robot_is_on_the_field_whatever_the_bed_ends_known() -> None:
     # A ragged canopy around the scan's height: the localiser took a long gap's end at x 6.3 for
-    # the far bed ends, but the robot at x 7.9 still has plant lines running 0.5 m past it.
+    # the far bed ends, but the robot at x 7.9 still has plant lines either side, running 0.5 m past it.
     ext = FieldExtent()
     lattice = Lattice(0.9, 1.7, 0.0, 6.3)
     assert ext.beyond(Pose(7.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     ext.see(Pose(7.9, 0.0, 0.0), _aisle(near=-3.0, far=0.5))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)  # the shorter part: 0.5 m ahead
-    assert ext.beyond(Pose(9.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-    assert "beyond the far bed ends" in ext.beyond(Pose(10.0, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice)
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)  # where it stands, not where the lines end
+    assert ext.beyond(Pose(9.3, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+    assert "beyond the far bed ends" in ext.beyond(Pose(9.5, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice)
     # facing back, the same lines read the other way round: as far
     ext.see(Pose(7.9, 0.0, math.pi), _aisle(near=-0.5, far=3.0))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)
     # the start side likewise
     ext.see(Pose(-0.5, 0.0, 0.0), _aisle(near=-1.0, far=3.0))
-    assert ext.extent(lattice=lattice).x_lo == pytest.approx(-1.5)
-    # lines that end behind or start ahead of the robot are no line beside it
+    assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
+    # lines that end behind or start ahead of the robot are no aisle it is in
     ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=-3.0, far=-0.5))
     ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=0.5, far=3.0))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(8.4)
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)
 
 
-def test_one_line_beside_a_robot_not_between_two_carries_the_field_no_farther_than_the_bed_ends() -> None:
+def test_a_line_beside_the_robot_carries_the_field_no_farther_than_the_bed_ends() -> None:
     # Issue 20, seed 32: a crate 1.7 m past the bed ends (est 22.2), in line with the aisle's left plant
-    # line; its side, from behind the robot to ahead of it, looked like the line running on and rode along.
+    # line. The line fitted beside the robot in the aisle ran on over the gap into the crate's side (from
+    # 2.6 m behind the robot to 3.4 m ahead); past the bed ends the crate's side alone rode along with it.
     ext = FieldExtent()
     lattice = Lattice(0.9, 1.7, 0.0, 22.2)
-    for x in (18.0, 20.0, 22.0):  # in the aisle: its two lines beside
-        ext.see(Pose(x, 0.0, 0.0), _aisle(near=-2.0, far=min(2.0, 22.2 - x)))
+    ext.see(Pose(20.0, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 60, -2.6, 3.4), Line(-0.45, 40, -2.6, 2.2)), 1.0, True))
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(22.2)  # the localiser's bed end: not 22.6, not 23.4
     for x in (23.0, 24.0, 25.0, 26.0):  # past the bed ends: the crate's side beside it, nothing on the right
         ext.see(Pose(x, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 30, -0.6, 0.6),), x, True))
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(22.2)
     assert ext.beyond(Pose(23.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
-    # the same line beside a robot between two lines (in an aisle past a gap's end taken for the bed end) counts
-    ext.see(Pose(26.0, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 30, -0.6, 0.6), Line(-0.45, 30, -0.6, 0.6)), 27.0, True))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(26.6)
 
 
 def _line_ahead(near: float, far: float, offset: float = 0.45, n: int = 30) -> Line:
