@@ -35,8 +35,10 @@ class BeyondField(Leaf):
     Beyond it: the robot's footprint past the headland the mission may use
     (``headland``) plus ``tolerance`` beyond the lines' ends (the pose is the
     footprint's centre: it counts once the centre is more than the headland
-    less half the robot's length, from the robot model, past them, so the
-    call comes before any part of the robot leaves), or more than half the aisle
+    less the footprint's reach along the rows past them, half the robot's
+    length facing along the rows, half its width facing across, from the
+    robot model and the pose's heading, so the call comes before any part of
+    the robot leaves), or more than half the aisle
     width measured plus ``across_slack`` past the outermost plant line (a
     turn at the field's end aims half an aisle past it before it finds no
     aisle there).
@@ -66,7 +68,7 @@ class BeyondField(Leaf):
         if tolerance < 0 or across_slack < 0:
             raise ValueError("need tolerance >= 0 and across_slack >= 0")
         self.tolerance, self.across_slack = tolerance, across_slack
-        self.half_length = 0.5 * robot.length  # the footprint ahead of (and behind) the pose's point
+        self.half_length, self.half_width = 0.5 * robot.length, robot.half_width  # the footprint about the pose's point
         self.extent = FieldExtent()
         self._scan: float | None = None
         self._key: tuple | None = None  # what the box was made from
@@ -93,8 +95,9 @@ class BeyondField(Leaf):
             width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
             # Across: a turn at the field's end aims half an aisle past the outermost line before it
             # finds no aisle there (estimation/headland.py's provisional target); along: the headland
-            # the mission may use is all it may use, by the whole footprint (facing out of the rows, the
-            # front is half the robot's length ahead of the pose's point).
+            # the mission may use is all it may use, by the whole footprint: the box is for the farthest
+            # reach (half the robot's length, facing along the rows); outside it, the reach at the
+            # heading it has decides (driving along the headland, half its width).
             self._across = 0.5 * width + self.across_slack
             self._along = float(headland) + self.tolerance - self.half_length
             self._box = extent.bounds(self._along, self._across, float(home_x), lattice)
@@ -104,8 +107,13 @@ class BeyondField(Leaf):
         if x_min <= x <= x_max and y_min <= y <= y_max:
             self.feedback_message = "on the field"
             return FAILURE
-        # Outside the box (or a NaN pose): the extent's own test, and its words for the message.
-        why = extent.beyond(pose, self._along, self._across, float(home_x), lattice)
+        # Outside the box (or a NaN pose): the extent's own test at the footprint's reach along the
+        # rows at this heading, and its words for the message.
+        h = float(pose.heading)
+        reach = (self.half_length * abs(math.cos(h)) + self.half_width * abs(math.sin(h))
+                 if math.isfinite(h) else self.half_length)
+        along = float(headland) + self.tolerance - reach
+        why = extent.beyond(pose, along, self._across, float(home_x), lattice)
         self.feedback_message = why or "on the field"
         return FAILURE if why is None else SUCCESS
 

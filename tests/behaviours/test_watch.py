@@ -48,17 +48,20 @@ def test_beyond_field_by_default_allows_the_headland_parameter_and_half_an_aisle
 
 
 def test_beyond_field_counts_the_robot_s_own_footprint_from_its_model() -> None:
-    def beyond(length: float, x: float) -> bool:
+    def beyond(length: float, x: float, heading: float = 0.0) -> bool:
         h = LeafHarness(BeyondField(robot=replace(DEFAULT_ROBOT, length=length)), {
             keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, 5.0),
             keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
         h.tick()
-        h.set_key(keys.POSE, Pose(x, 0.0, 0.0))
+        h.set_key(keys.POSE, Pose(x, 0.0, heading))
         return h.tick() == Status.SUCCESS
 
-    # the field's edge at 6.5: a 0.6 m robot calls with its middle past 6.2, a 1.2 m one past 5.9
+    # the field's edge at 6.5: a 0.6 m robot facing out calls with its middle past 6.2, a 1.2 m one past 5.9
     assert not beyond(0.6, 6.15) and beyond(0.6, 6.25)
     assert not beyond(1.2, 5.85) and beyond(1.2, 5.95)
+    assert beyond(0.6, 6.25, math.pi)  # facing back into the rows: its back is as far out
+    # driving along the headland (a detour round a crate) the footprint reaches half its width (0.25 m) out
+    assert not beyond(1.2, 6.2, math.pi / 2) and beyond(1.2, 6.3, -math.pi / 2)
 
 
 def test_rows_unseen_succeeds_after_its_seconds_and_starts_afresh_once_a_call_ends() -> None:
