@@ -1,6 +1,6 @@
 """Instructions a simulated step costs, counted by Valgrind: a figure the machine's load cannot move.
 
-    python benchmarks/instructions.py [--duration S] [--against PYTHON] [--parts] [--quick]
+    python benchmarks/instructions.py [--duration S] [--against PYTHON] [--parts] [--leaves] [--quick]
 
 On a shared machine CPU time moves with the load (caches and cores are
 shared, ``benchmarks/sim.py``'s figures at a load of 8 spread by a third);
@@ -23,6 +23,15 @@ clearance watch), the LIDAR line's ``push``, and the tree's tick (the rest
 of the step: the leaves, the engine, and what they call, the LIDAR line's
 ``read`` and decoding among it).
 
+``--leaves`` says where the tree's tick goes, node by node: a run of this
+build alone (not ``--against``'s) in which every function the engine binds for
+a node, and the runner's own hooks, is called through a C function of its own
+(``benchmarks/probes.py``), whose inclusive count callgrind reports. What no
+probe holds is the engine's own work: its generated code, the checks and sets
+it writes out inline, the composites' bookkeeping. The probes add a few dozen
+instructions a call (counted outside them), so this run's step counts more
+than the plain one's.
+
 Needs Valgrind (``valgrind`` on PATH) and the compiled build (the counted
 function is mypyc's ``Simulation.run``). Under Valgrind a run is about fifty
 times slower: 100 simulated seconds take a few minutes. It asserts nothing. The child switches
@@ -37,6 +46,7 @@ both builds of ``--against``.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shutil
@@ -64,11 +74,34 @@ sim.run(float(sys.argv[1]))
 """
 
 
-def start(python: str, duration: float, out: str) -> subprocess.Popen[str]:
+#: --leaves: the same run with each node's bound functions and the runner's hooks probed (benchmarks/probes.py).
+CHILD_LEAVES = """
+import os
+import subprocess
+import sys
+sys.path.insert(0, sys.argv[3])
+import probes
+from rowpilot import compiled
+from rowpilot.app.sessions.sim import Simulation
+from rowpilot.sim.field import DEFAULT_FIELD, load_field
+from rowpilot.trees import FIELD_MISSION
+if not compiled.status().compiled:
+    sys.exit("not the compiled build: " + compiled.status().reason)
+labels = probes.Labels(probes.build(os.path.dirname(sys.argv[2])))
+probes.instrument_engine(labels)
+sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION, rate=100.0, seed=0)
+probes.instrument_runner(labels, sim.runner)
+labels.save(sys.argv[2])
+subprocess.run(["callgrind_control", "--instr=on", str(os.getpid())], check=True, capture_output=True)
+sim.run(float(sys.argv[1]))
+"""
+
+
+def start(python: str, duration: float, out: str, child: str = CHILD, *extra: str) -> subprocess.Popen[str]:
     """callgrind on one run of the loop, counting ``Simulation.run`` only."""
     return subprocess.Popen(
         ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", f"--toggle-collect={RUN_SYMBOL}", "--instr-atstart=no",
-         python, "-c", CHILD, str(duration)],
+         python, "-c", child, str(duration), *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tempfile.gettempdir())
 
 
@@ -115,16 +148,49 @@ def parts(counts: dict[str, int], steps: int) -> list[tuple[str, float]]:
     return out
 
 
+def leaves(counts: dict[str, int], labels: list[tuple[str, str]], steps: int, top: int) -> None:
+    """Print the tree's tick node by node (instructions a step, inclusive), from a --leaves run's counts."""
+    step = counts.get(STEP_SYMBOL, 0) / steps
+    per: dict[str, dict[str, float]] = {}
+    tree = 0.0
+    hooks: list[tuple[str, float]] = []
+    for k, (node, what) in enumerate(labels):
+        n = counts.get(f"probe_{k}", 0) / steps
+        if what == "whole":
+            tree = n
+        elif what == "hook":
+            hooks.append((node, n))
+        else:
+            per.setdefault(node, {})[what] = per.setdefault(node, {}).get(what, 0.0) + n
+    nodes = sorted(((sum(w.values()), node, w) for node, w in per.items()), reverse=True)
+    in_nodes = sum(n for n, _, _ in nodes)
+    print(f"the step {step:,.0f} instructions (probed: the probes' own calls included); the tree (engine.tick) "
+          f"{tree:,.0f} ({100 * tree / step:.1f} % of the step)")
+    print(f"  the nodes' own code (probed, {len(nodes)} nodes) {in_nodes:,.0f} ({100 * in_nodes / tree:.1f} % of the tree)")
+    print(f"  the engine's own (generated code, inline checks and sets, composites; the probes' calls) "
+          f"{tree - in_nodes:,.0f} ({100 * (tree - in_nodes) / tree:.1f} % of the tree)")
+    for node, n in sorted(hooks, key=lambda h: -h[1]):
+        print(f"  outside the tree, {node}: {n:,.0f}")
+    print(f"the nodes, costliest first (instructions a step, inclusive; % of the tree), the first {top}:")
+    for n, node, what in nodes[:top]:
+        parts_ = ", ".join(f"{w} {v:,.0f}" for w, v in sorted(what.items(), key=lambda x: -x[1]) if v >= 1)
+        print(f"  {n:>9,.0f} {100 * n / tree:5.1f} %  {node}  [{parts_}]")
+    rest = sum(n for n, _, _ in nodes[top:])
+    print(f"  {rest:>9,.0f} {100 * rest / tree:5.1f} %  the other {max(0, len(nodes) - top)} nodes")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=100.0, help="simulated seconds (default 100)")
     ap.add_argument("--against", metavar="PYTHON", help="also count another checkout's interpreter, at the same time")
     ap.add_argument("--parts", action="store_true", help="also where a step's instructions go (the world, the metrics, the tree)")
+    ap.add_argument("--leaves", action="store_true", help="also the tree's tick node by node (a probed run of this build)")
+    ap.add_argument("--top", type=int, default=30, help="--leaves: how many nodes to list (default 30)")
     ap.add_argument("--quick", action="store_true", help="a smoke run of 1 simulated second (tests/benchmarks/): not figures")
     args = ap.parse_args()
     if args.quick:
         args.duration = 1.0
-        args.parts = True  # (so the quick run exercises it)
+        args.parts = args.leaves = True  # (so the quick run exercises them)
     if shutil.which("valgrind") is None or shutil.which("callgrind_control") is None:
         sys.exit("valgrind (with callgrind_control) is not installed (apt-get install valgrind)")
     pythons = [sys.executable] + ([args.against] if args.against else [])
@@ -133,7 +199,16 @@ def main() -> None:
           f"{args.duration:g} s at 100 Hz, instructions of Simulation.run per step (tree tick + world):")
     with tempfile.TemporaryDirectory() as tmp:
         procs = [start(py, args.duration, os.path.join(tmp, f"callgrind.{i}")) for i, py in enumerate(pythons)]
+        if args.leaves:
+            labels_file = os.path.join(tmp, "labels.json")
+            procs.append(start(sys.executable, args.duration, os.path.join(tmp, "callgrind.leaves"), CHILD_LEAVES,
+                               labels_file, os.path.dirname(os.path.abspath(__file__))))
         counts = [collected(p) for p in procs]
+        if args.leaves:
+            counts.pop()
+            leaf_counts = inclusive(os.path.join(tmp, "callgrind.leaves"))
+            with open(labels_file) as f:
+                labels = [tuple(x) for x in json.load(f)]
         split = [parts(inclusive(os.path.join(tmp, f"callgrind.{i}")), steps) for i in range(len(pythons))] if args.parts else []
     for py, n in zip(pythons, counts):
         print(f"  {py}: {n / steps:,.0f} instructions a step ({n:,} in all)")
@@ -146,6 +221,9 @@ def main() -> None:
             label = row[0][0]
             figures = "  |  ".join(f"{n:>9,.0f} ({100 * n * steps / c:4.1f} %)" for (_, n), c in zip(row, counts))
             print(f"  {label:<68s} {figures}")
+    if args.leaves:
+        print("the tree's tick, node by node (this build, a probed run: benchmarks/probes.py):")
+        leaves(leaf_counts, labels, steps, args.top)
 
 
 if __name__ == "__main__":
