@@ -148,13 +148,14 @@ def parts(counts: dict[str, int], steps: int) -> list[tuple[str, float]]:
     return out
 
 
-def leaves(counts: dict[str, int], labels: list[tuple[str, str]], steps: int, top: int) -> None:
+def leaves(counts: dict[str, int], labels: list[tuple[str, str, int]], steps: int, top: int) -> None:
     """Print the tree's tick node by node (instructions a step, inclusive), from a --leaves run's counts."""
     step = counts.get(STEP_SYMBOL, 0) / steps
     per: dict[str, dict[str, float]] = {}
+    instances: dict[str, set[int]] = {}
     tree = 0.0
     hooks: list[tuple[str, float]] = []
-    for k, (node, what) in enumerate(labels):
+    for k, (node, what, which) in enumerate(labels):
         n = counts.get(f"probe_{k}", 0) / steps
         if what == "whole":
             tree = n
@@ -162,6 +163,7 @@ def leaves(counts: dict[str, int], labels: list[tuple[str, str]], steps: int, to
             hooks.append((node, n))
         else:
             per.setdefault(node, {})[what] = per.setdefault(node, {}).get(what, 0.0) + n
+            instances.setdefault(node, set()).add(which)
     nodes = sorted(((sum(w.values()), node, w) for node, w in per.items()), reverse=True)
     in_nodes = sum(n for n, _, _ in nodes)
     print(f"the step {step:,.0f} instructions (probed: the probes' own calls included); the tree (engine.tick) "
@@ -174,7 +176,8 @@ def leaves(counts: dict[str, int], labels: list[tuple[str, str]], steps: int, to
     print(f"the nodes, costliest first (instructions a step, inclusive; % of the tree), the first {top}:")
     for n, node, what in nodes[:top]:
         parts_ = ", ".join(f"{w} {v:,.0f}" for w, v in sorted(what.items(), key=lambda x: -x[1]) if v >= 1)
-        print(f"  {n:>9,.0f} {100 * n / tree:5.1f} %  {node}  [{parts_}]")
+        many = len(instances[node])
+        print(f"  {n:>9,.0f} {100 * n / tree:5.1f} %  {node}{f' x{many} nodes' if many > 1 else ''}  [{parts_}]")
     rest = sum(n for n, _, _ in nodes[top:])
     print(f"  {rest:>9,.0f} {100 * rest / tree:5.1f} %  the other {max(0, len(nodes) - top)} nodes")
 
@@ -208,7 +211,7 @@ def main() -> None:
             counts.pop()
             leaf_counts = inclusive(os.path.join(tmp, "callgrind.leaves"))
             with open(labels_file) as f:
-                labels = [tuple(x) for x in json.load(f)]
+                labels = [(str(a), str(b), int(c)) for a, b, c in json.load(f)]
         split = [parts(inclusive(os.path.join(tmp, f"callgrind.{i}")), steps) for i in range(len(pythons))] if args.parts else []
     for py, n in zip(pythons, counts):
         print(f"  {py}: {n / steps:,.0f} instructions a step ({n:,} in all)")

@@ -96,19 +96,19 @@ def build(folder: str) -> Any:
 
 
 class Labels:
-    """Hands out probes: slot k wraps one callable, labelled (node, what)."""
+    """Hands out probes: slot k wraps one callable, labelled (node, what, the node's id: nodes can share a name)."""
 
     def __init__(self, ext: Any) -> None:
         self.ext = ext
-        self.labels: list[tuple[str, str]] = []
+        self.labels: list[tuple[str, str, int]] = []
         self.by_id: dict[int, Any] = {}
 
-    def wrap(self, fn: Callable[..., Any], node: str, what: str) -> Any:
+    def wrap(self, fn: Callable[..., Any], node: str, what: str, which: int = 0) -> Any:
         known = self.by_id.get(id(fn))
         if known is not None:
             return known
         k = len(self.labels)
-        self.labels.append((node, what))
+        self.labels.append((node, what, which))
         probe = self.by_id[id(fn)] = self.ext.Probe(k, fn)
         return probe
 
@@ -139,7 +139,7 @@ def instrument_engine(labels: Labels) -> None:
     def ref_probed(self: Any, prefix: str, obj: Any) -> str:
         if prefix in PROBED and stack and callable(obj):
             node = stack[-1]
-            obj = labels.wrap(obj, f"{node.name} ({type(node).__name__})", PROBED[prefix])
+            obj = labels.wrap(obj, f"{node.name} ({type(node).__name__})", PROBED[prefix], id(node))
         return ref(self, prefix, obj)
 
     gen.tick, gen.ref = tick_probed, ref_probed
