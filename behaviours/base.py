@@ -70,10 +70,15 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
 
     def read(self, port: str, default: Any = None) -> Any:
         """A port's value, or ``default`` when it was never written (or holds None)."""
-        try:
-            value = getattr(self.bb, port)
-        except KeyError:  # never written: py_trees raises rather than returning None
-            return default
+        bb = self.bb
+        read_or = getattr(bb.__class__, "read_or", None)
+        if read_or is not None:  # the engine's bound view (engine/bound.py): no KeyError raised and caught
+            value = read_or(bb, port)
+        else:
+            try:
+                value = getattr(bb, port)
+            except KeyError:  # never written: py_trees raises rather than returning None
+                return default
         return default if value is None else value
 
     def register_extra(self, alias: str, key: str, access: py_trees.common.Access) -> None:

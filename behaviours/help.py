@@ -161,6 +161,7 @@ class Answered(Leaf):
         self.settle = settle
         self._pending = 0  # the answer count the settle below is for
         self._until: float | None = None  # the scan time the scan must reach (None: no answer pending)
+        self._said, self._said_for = "", -1  # the all-judged message and the count it was formatted for
 
     def setup(self, **kwargs: Any) -> None:
         self._pending, self._until = 0, None
@@ -170,7 +171,9 @@ class Answered(Leaf):
         t = float(self.read("time", -math.inf))
         if answers == int(self.read("judged", 0)):
             self._until = None  # (judged meanwhile by another branch: nothing pending here)
-            self.feedback_message = f"{answers} answered, every one judged"
+            if answers != self._said_for:  # (formatted when the count changes, not every tick)
+                self._said, self._said_for = f"{answers} answered, every one judged", answers
+            self.feedback_message = self._said
             return FAILURE
         if self._until is None or answers != self._pending:
             self._pending, self._until = answers, t + self.settle  # (a second answer while settling: from it)

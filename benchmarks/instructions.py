@@ -46,6 +46,7 @@ both builds of ``--against``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import re
@@ -189,6 +190,7 @@ def main() -> None:
     ap.add_argument("--parts", action="store_true", help="also where a step's instructions go (the world, the metrics, the tree)")
     ap.add_argument("--leaves", action="store_true", help="also the tree's tick node by node (a probed run of this build)")
     ap.add_argument("--top", type=int, default=30, help="--leaves: how many nodes to list (default 30)")
+    ap.add_argument("--keep", metavar="DIR", help="write callgrind's files into DIR (for callgrind_annotate) instead of a temporary folder")
     ap.add_argument("--quick", action="store_true", help="a smoke run of 1 simulated second (tests/benchmarks/): not figures")
     args = ap.parse_args()
     if args.quick:
@@ -200,7 +202,8 @@ def main() -> None:
     steps = round(args.duration * 100)
     print(f"load average {os.getloadavg()[0]:.1f} (it does not move these counts); field_mission.yaml, default field, "
           f"{args.duration:g} s at 100 Hz, instructions of Simulation.run per step (tree tick + world):")
-    with tempfile.TemporaryDirectory() as tmp:
+    with (contextlib.nullcontext(os.path.abspath(args.keep)) if args.keep else tempfile.TemporaryDirectory()) as tmp:
+        os.makedirs(tmp, exist_ok=True)
         procs = [start(py, args.duration, os.path.join(tmp, f"callgrind.{i}")) for i, py in enumerate(pythons)]
         if args.leaves:
             labels_file = os.path.join(tmp, "labels.json")

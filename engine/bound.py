@@ -31,7 +31,7 @@ import py_trees
 from py_trees.blackboard import Blackboard, Client
 from py_trees.common import Status
 
-__all__ = ["BoundClient", "bound_view", "fast_update", "inline_check", "inline_set", "InlineCheck"]
+__all__ = ["BoundClient", "bound_view", "constant_value", "fast_update", "inline_check", "inline_set", "InlineCheck"]
 
 _SUCCESS, _FAILURE = Status.SUCCESS, Status.FAILURE
 # py_trees' logging levels below this one print debug messages. A module constant: on Python 3.11 an
@@ -51,7 +51,9 @@ class BoundClient:
 
     Subclassed once per client by :func:`bound_view`: the subclass has one
     property per registered key (by the name the behaviour uses and by its
-    absolute name) and ``_writers``, the storage key of each writable one.
+    absolute name), ``_writers``, the storage key of each writable one, and
+    ``read_or(name, default)``, a registered key's value or ``default`` if it was
+    never written, without raising.
     """
 
     __slots__ = ("_client",)
@@ -124,6 +126,25 @@ def _writer(client: Client, writers: dict[str, str]) -> Callable[[BoundClient, s
     return __setattr__
 
 
+def _read_or(client: Client, readers: dict[str, str]) -> Callable[[BoundClient, str, Any], Any]:
+    """``BoundClient.read_or`` with this view's readable keys at hand."""
+    find = readers.get
+
+    def read_or(self: BoundClient, name: str, default: Any = None) -> Any:
+        """The key's value, or ``default`` if it was never written: ``getattr`` with ``except KeyError``,
+        without raising (a raise and catch is several thousand instructions, and leaves read optional
+        keys every tick: the answers of calls for help before the first call)."""
+        key = find(name)
+        if key is not None and Blackboard.activity_stream is None:
+            return Blackboard.storage.get(key, default)
+        try:
+            return getattr(self, name)
+        except KeyError:
+            return default
+
+    return read_or
+
+
 def _names(absolute: str, namespace: str) -> list[str]:
     """The attribute names a behaviour may use for a registered key (relative and absolute)."""
     names = [absolute]
@@ -138,15 +159,18 @@ def bound_view(client: Client) -> BoundClient:
     namespace = client.namespace
     props: dict[str, Any] = {}
     writers: dict[str, str] = {}
+    readers: dict[str, str] = {}
     for absolute, (key, writable) in _registered(client).items():
         for attr in _names(absolute, namespace):
-            if hasattr(Client, attr):  # a key named like a Client attribute: leave it to the client
+            if hasattr(Client, attr) or attr == "read_or":  # named like a Client attribute: left to the client
                 continue
             props[attr] = _reader(client, attr, key)
+            readers[attr] = key
             if writable:
                 writers[attr] = key
     cls = type(f"Bound_{client.name}", (BoundClient,),
-               {"__slots__": (), "_writers": writers, "__setattr__": _writer(client, writers), **props})
+               {"__slots__": (), "_writers": writers, "__setattr__": _writer(client, writers),
+                "read_or": _read_or(client, readers), **props})
     return cls(client)
 
 
@@ -251,6 +275,23 @@ def inline_check(node: py_trees.behaviour.Behaviour) -> InlineCheck | None:
     if key is None:
         return None
     return InlineCheck(key, node.check.value_generator, node.check.operator, {}, node.check.variable)
+
+
+#: py_trees' ``ComparisonExpression`` makes a constant value its ``value_generator`` as this lambda.
+_CONSTANT_QUALNAME = "ComparisonExpression.__init__.<locals>.<lambda>"
+
+
+def constant_value(generator: Callable[[], Any]) -> tuple[Any] | None:
+    """``(value,)`` when ``generator`` is py_trees' ``lambda: value`` over an immutable value, else None.
+
+    The code generator writes such a check's value in instead of calling the lambda every tick."""
+    if getattr(generator, "__qualname__", None) != _CONSTANT_QUALNAME or getattr(generator, "__module__", None) != "py_trees.common":
+        return None
+    cells = generator.__closure__
+    if cells is None or len(cells) != 1:
+        return None
+    value = cells[0].cell_contents
+    return (value,) if value.__class__ in _IMMUTABLE else None
 
 
 def inline_set(node: py_trees.behaviour.Behaviour) -> tuple[str, Callable[[], Any]] | None:

@@ -30,7 +30,7 @@ from py_trees.common import ParallelPolicy, Status
 
 from py_trees.blackboard import Blackboard
 
-from rowpilot.engine.bound import fast_update, inline_check, inline_set
+from rowpilot.engine.bound import constant_value, fast_update, inline_check, inline_set
 from rowpilot.engine.ticks import (
     KNOWN_STOPS, KNOWN_TICKS, Compiled, checked_status, fast_decorator_update, fast_terminate, own_method,
 )
@@ -185,13 +185,27 @@ class _Gen:
             out.append(f"{pad}if lhs.__class__ is not str or _BLACKBOARD.activity_stream is not None:")
             out.append(f"{pad}    s = {update}()")
             out.append(f"{pad}else:")
-            out.append(f"{pad}    rhs = {self.ref('rhs', check.rhs)}()")
-            out.append(f"{pad}    if {self.ref('op', check.op)}(lhs, rhs):")
-            out.append(f"{pad}        s = SUCCESS")
-            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, True)")
-            out.append(f"{pad}    else:")
-            out.append(f"{pad}        s = FAILURE")
-            out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, False)")
+            value = constant_value(check.rhs)
+            if value is None:
+                out.append(f"{pad}    rhs = {self.ref('rhs', check.rhs)}()")
+                out.append(f"{pad}    if {self.ref('op', check.op)}(lhs, rhs):")
+                out.append(f"{pad}        s = SUCCESS")
+                out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, True)")
+                out.append(f"{pad}    else:")
+                out.append(f"{pad}        s = FAILURE")
+                out.append(f"{pad}        {n}.feedback_message = {c}.message(lhs, rhs, False)")
+            else:
+                # py_trees' constant (its ``lambda: value``), immutable: the value itself, and the message of
+                # each value read looked up in a dict of this check's own (the same words as message()).
+                rhs, op = self.ref("rhs", value[0]), self.ref("op", check.op)
+                for ok, status in ((True, "SUCCESS"), (False, "FAILURE")):
+                    said = self.ref("said", {})
+                    out.append(f"{pad}    {'if' if ok else 'else'}{f' {op}(lhs, {rhs})' if ok else ''}:")
+                    out.append(f"{pad}        s = {status}")
+                    out.append(f"{pad}        m = {said}.get(lhs)")
+                    out.append(f"{pad}        if m is None:")
+                    out.append(f"{pad}            m = {said}[lhs] = {c}.message(lhs, {rhs}, {ok})")
+                    out.append(f"{pad}        {n}.feedback_message = m")
             out.append(f"{pad}{n}.status = s")
             return True
         setter = inline_set(node)
