@@ -43,7 +43,7 @@ from rowpilot.engine.bound import BoundClient, bound_view
 from rowpilot.engine.codegen import generate
 from rowpilot.engine.ticks import Compiled, compile_node
 
-__all__ = ["Engine", "ENGINES", "DEFAULT_ENGINE", "bind_clients", "unbind_clients"]
+__all__ = ["Engine", "ENGINES", "DEFAULT_ENGINE", "bind_clients", "unbind_clients", "combine_dicts"]
 
 #: The tick paths a Runner offers: this engine, or stock py_trees ticking.
 ENGINES = ("rowpilot", "py_trees")
@@ -79,6 +79,21 @@ def unbind_clients(root: py_trees.behaviour.Behaviour, attributes: Iterable[str]
                 setattr(node, attribute, view.client)
 
 
+def combine_dicts(root: py_trees.behaviour.Behaviour) -> None:
+    """Give every node a plain (combined) ``__dict__`` with the same attributes, in the same order.
+
+    CPython 3.11 keeps an instance's attributes in a split dict that shares its keys with the class
+    and specialises ``node.status = s`` and ``self.x`` reads for it, until something asks for the dict
+    itself: ``vars(node)`` (which the engine's compiler and py_trees' tools call) materialises it, and
+    the interpreter cannot specialise attribute access on a materialised split dict. Every
+    ``status``, ``feedback_message`` and ``self.<attribute>`` of every node then went the generic way,
+    about twice as slow (``benchmarks/instructions.py --leaves``: ~200 such stores a tick). A combined
+    dict (a copy) is specialised again.
+    """
+    for node in root.iterate():
+        node.__dict__ = dict(vars(node))
+
+
 class Engine:
     """Ticks ``root`` (and the tree around it) with py_trees' semantics; see the module docstring."""
 
@@ -95,6 +110,8 @@ class Engine:
         self._plain: Compiled = compile_node(self.root)
         self._tick, self.sources = generate(self._plain, self.root)
         self._visiting: Compiled | None = None
+        combine_dicts(self.root)
+
 
     @property
     def fallbacks(self) -> list[py_trees.behaviour.Behaviour]:
