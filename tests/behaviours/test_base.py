@@ -14,6 +14,7 @@ from rowpilot.behaviours.testing import LeafHarness
 from rowpilot.behaviours.turning import LastAisle, TrackHeadland
 from rowpilot.behaviours.watch import NoProgress, RowsUnseen
 from rowpilot.core import keys
+from rowpilot.engine.bound import bound_view
 
 TIMED = [PhaseTimer, FollowRoute, Localise, Stuck, TickedFor, ScanPoints, LastAisle, TrackHeadland, NoProgress, RowsUnseen]
 
@@ -35,9 +36,12 @@ def test_a_leaf_that_measures_time_reads_the_clock_it_was_given(kind: type[Leaf]
     assert leaf.clock is clock  # type: ignore[attr-defined]
 
 
-def test_read_gives_the_default_for_a_port_never_written_or_holding_none_and_the_value_otherwise() -> None:
+@pytest.mark.parametrize("view", ["py_trees client", "engine's bound view"])
+def test_read_gives_the_default_for_a_port_never_written_or_holding_none_and_the_value_otherwise(view: str) -> None:
     h = LeafHarness(RowsUnseen(), bindings={"clock": lambda: 0.0})
     leaf = h.leaf
+    if view != "py_trees client":
+        leaf.bb = bound_view(leaf.bb)  # as the engine binds it (its read_or: no KeyError raised)
     assert leaf.read("help", "none yet") == "none yet"  # never written: py_trees raises KeyError inside
     h.set_key(keys.HELP, None)
     assert leaf.read("help", "none yet") == "none yet"

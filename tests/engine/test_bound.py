@@ -9,7 +9,7 @@ import pytest
 from py_trees.blackboard import Blackboard, Client
 from py_trees.common import Access, ComparisonExpression, Status
 
-from rowpilot.engine.bound import bound_view, fast_update
+from rowpilot.engine.bound import bound_view, constant_value, fast_update
 
 STORAGE = Blackboard.storage
 
@@ -55,6 +55,36 @@ def test_a_missing_key_raises_py_trees_key_error() -> None:
     view = bound_view(client())
     with pytest.raises(KeyError, match="tried to access '/lidar/readings' but it does not yet exist"):
         view.readings
+
+
+def test_read_or_gives_the_default_for_a_key_never_written_and_the_value_once_it_is() -> None:
+    view = bound_view(client())
+    assert view.read_or("readings", "none") == "none" and view.read_or("readings") is None
+    STORAGE["/lidar/readings"] = None
+    assert view.read_or("readings", "none") is None  # written None: the value, as getattr gives it
+    STORAGE["/lidar/readings"] = (4,)
+    assert view.read_or("readings", "none") == (4,) and view.read_or("/readings") == (4,)
+    view.register_key("late", access=Access.READ)  # registered after the view: through the client
+    assert view.read_or("late", 7) == 7
+    STORAGE["/late"] = 8
+    assert view.read_or("late", 7) == 8
+
+
+def test_read_or_goes_through_the_client_while_the_activity_stream_is_on() -> None:
+    view = bound_view(client())
+    Blackboard.enable_activity_stream()
+    assert view.read_or("readings", "none") == "none"
+    STORAGE["/lidar/readings"] = (1,)
+    assert view.read_or("readings") == (1,)
+    kinds = [(a.key, a.activity_type) for a in Blackboard.activity_stream.data]
+    assert ("/lidar/readings", "READ") in kinds
+
+
+def test_a_checks_constant_value_is_found_only_for_py_trees_own_constant_of_an_immutable() -> None:
+    assert constant_value(ComparisonExpression("/x", "TURN", operator.eq).value_generator) == ("TURN",)
+    assert constant_value(ComparisonExpression("/x", 2.5, operator.eq).value_generator) == (2.5,)
+    assert constant_value(ComparisonExpression("/x", [1], operator.eq).value_generator) is None  # mutable
+    assert constant_value(ComparisonExpression("/x", lambda: "TURN", operator.eq).value_generator) is None
 
 
 def test_keys_registered_after_binding_and_methods_go_to_the_client() -> None:

@@ -149,3 +149,18 @@ def test_a_traceback_through_generated_code_shows_its_lines_and_the_source_goes_
     del engine, info, frames
     gc.collect()
     assert not names & set(linecache.cache), "the generated source outlived its engine"
+
+
+def test_compiling_keeps_every_nodes_attributes_in_their_order_and_ticks_them() -> None:
+    """The engine copies each node's ``__dict__`` (combine_dicts: a materialised split dict slows every
+    attribute access on CPython 3.11); nothing of a node may be lost or reordered, and the tick's writes land."""
+    leaf = py_trees.behaviours.Success("s")
+    leaf.extra = [1]
+    root = py_trees.composites.Sequence("root", memory=False, children=[leaf])
+    before = {id(n): list(vars(n).items()) for n in root.iterate()}
+    Engine(root)
+    for n in root.iterate():
+        assert list(vars(n).items()) == before[id(n)]
+    assert leaf.extra == [1] and leaf.extra is before[id(leaf)][-1][1]
+    Engine(root).tick()
+    assert leaf.status == root.status == Status.SUCCESS and vars(leaf)["status"] == Status.SUCCESS
