@@ -41,6 +41,9 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
     """Base class of rowpilot leaves (abstract: declares no ports itself)."""
 
     WIRING: ClassVar[dict[str, str]] = {}
+    # read(): the client it last read through, and that client's read_or (bound), if it has one.
+    _read_through: Any = None
+    _read_or: Any = None
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name=name or type(self).__name__)
@@ -71,9 +74,12 @@ class Leaf(PortsMixin, py_trees.behaviour.Behaviour):
     def read(self, port: str, default: Any = None) -> Any:
         """A port's value, or ``default`` when it was never written (or holds None)."""
         bb = self.bb
-        read_or = getattr(bb.__class__, "read_or", None)
+        if bb is not self._read_through:  # (the client, or the engine's view of it, changed: look again)
+            read_or = getattr(bb.__class__, "read_or", None)
+            self._read_through, self._read_or = bb, None if read_or is None else read_or.__get__(bb)
+        read_or = self._read_or
         if read_or is not None:  # the engine's bound view (engine/bound.py): no KeyError raised and caught
-            value = read_or(bb, port)
+            value = read_or(port)
         else:
             try:
                 value = getattr(bb, port)
