@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-HARNESSES = {"fast_vs_plain.py"}  # run through leaves.py and localise.py
+HARNESSES = {"fast_vs_plain.py", "probes.py"}  # run through leaves.py and localise.py; instructions.py --leaves
 SCRIPTS = sorted(p.name for p in (REPO / "benchmarks").glob("*.py") if p.name not in HARNESSES)
 # Over pseudo-terminals and sockets against the wall clock, mostly waiting: with the wall-clock set.
 WALLCLOCK = {"hardware.py", "safety.py"}
