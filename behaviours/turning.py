@@ -71,8 +71,9 @@ class TrackHeadland(Leaf):
 
     A ``back`` written (TurnBack's: the field's end on this side) turns the
     frame to the other side, past that many aisles, and is cleared. The
-    lines across of every turn are remembered in the localiser's rows frame,
-    so a turn knows when an earlier one saw an aisle beyond what it sees
+    lines across of every turn are remembered in the localiser's rows frame
+    (in pitches of its lattice, which it rescales ``y`` by), so a turn
+    knows when an earlier one saw an aisle beyond what it sees
     (``map.more``, EndClear's). Each scan also counts for or against open
     ground beyond the bed on the side away from the turn
     (``map.open_behind``, OuterStart's).
@@ -96,7 +97,7 @@ class TrackHeadland(Leaf):
         "next_turn": PortInformation(int, description="the side to turn to: +1 right, -1 left"),
             "lane": PortInformation(float, description="m from the bed ends to the middle of the headland lane"),
         "estimate": PortInformation(tuple, description="the localiser's pose, rows frame (x along the rows)"),
-        "lattice": PortInformation(Lattice, description="the localiser's bed ends' x (None: unseen)"),
+        "lattice": PortInformation(Lattice, description="the localiser's pitch and bed ends' x (None: unseen)"),
         "points": PortInformation(np.ndarray, description="the scan points, robot frame, m (open ground looked for)"),
         "aisle": PortInformation(int, description="the localiser's aisle (kept in the map: the aisle the turn left)"),
     }
@@ -142,7 +143,9 @@ class TrackHeadland(Leaf):
             self._scan = found.time
             frame.correct(found)
             frame.look_behind(self.read("points", None))
-            frame.remember(self.read("estimate", None), self.read("points", None))
+            lattice = self.read("lattice", None)  # the memory is kept in its pitches: the localiser rescales y by them
+            frame.remember(self.read("estimate", None), self.read("points", None),
+                           pitch=lattice.pitch if lattice is not None and lattice.pitch > 0 else 1.0)
             bb.map = frame.map
         elif bb.phase == "START":
             bb.map = frame.map

@@ -89,7 +89,10 @@ class HeadlandFrame:
         self.robot = robot
         self.min_aisle, self.max_aisle = min_aisle, max_aisle
         self.min_points, self.min_span = min_points, min_span
-        self.seen: list[float] = []  # plant lines seen across, every turn of the mission: y in the localiser's rows frame
+        # Plant lines seen across, every turn of the mission: y in the localiser's rows frame, in pitches of its
+        # lattice (y / pitch). The localiser scales y with each pitch it learns (the aisle it is in stays), so a
+        # line kept in metres would slide across the field by y times the pitch's change (0.3 m, 5 aisles out).
+        self.seen: list[float] = []
         self.more = False
         self.start(None, 1, 0.5, 0.0)
 
@@ -243,27 +246,28 @@ class HeadlandFrame:
         return y - sense * self.c, sense
 
     def remember(self, estimate: tuple[float, float, float] | None, points: np.ndarray | None = None,
-                 merge: float = 0.3, sight: float = 2.6, confirm: int = 3) -> None:
+                 merge: float = 0.3, sight: float = 2.6, confirm: int = 3, pitch: float = 1.0) -> None:
         """Keep this turn's lines across for the turns after it (in the rows frame); ``more`` for this one.
 
         A turn's map starts empty at each row end; what earlier turns saw
         beyond the last line this one has seen on its side says the field
         goes on there (``aisle_seen_beyond``). The memory is placed by the
-        localiser's ``y``, which can be off (by half a pitch where a bed is
-        as wide as an aisle, the lattice then nearly repeating every half
-        pitch): ``confirm`` scans in a row of this turn (``points``) that see
-        open ground where those remembered lines would end, within ``sight``
-        m, outweigh it (``places_open``); something seen there, and it holds
-        again.
+        localiser's ``y``, kept in its lattice's ``pitch`` (the localiser's,
+        now: y / pitch stays put when it learns a pitch). That ``y`` can be
+        off (by half a pitch where a bed is as wide as an aisle, the lattice
+        then nearly repeating every half pitch): ``confirm`` scans in a row
+        of this turn (``points``) that see open ground where those
+        remembered lines would end, within ``sight`` m, outweigh it
+        (``places_open``); something seen there, and it holds again.
         """
         if estimate is None:
             return
         y0, sense = self._to_rows(estimate)
         for c in self.lines:
             y = y0 + sense * c
-            if all(abs(y - m) >= merge for m in self.seen):
-                self.seen.append(y)
-        places = self.lines_beyond(estimate)
+            if all(abs(y - m * pitch) >= merge for m in self.seen):
+                self.seen.append(y / pitch)
+        places = self.lines_beyond(estimate, pitch=pitch)
         if not places:
             self.more, self.more_open = False, 0
             return
@@ -274,24 +278,26 @@ class HeadlandFrame:
             self.more_open += 1
         self.more = self.more_open < confirm
 
-    def aisle_seen_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3, reach: float = 3.0) -> bool:
+    def aisle_seen_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3, reach: float = 3.0,
+                          pitch: float = 1.0) -> bool:
         """Whether lines seen in earlier turns show an aisle beyond the last line this turn has seen on its side."""
-        return bool(self.lines_beyond(estimate, margin, reach))
+        return bool(self.lines_beyond(estimate, margin, reach, pitch))
 
     def lines_beyond(self, estimate: tuple[float, float, float], margin: float = 0.3,
-                     reach: float = 3.0) -> list[float]:
+                     reach: float = 3.0, pitch: float = 1.0) -> list[float]:
         """The remembered lines that show an aisle beyond the last line this turn has seen: across, this frame's c.
 
         Beyond the aisle's own line it takes two (the bed's far edge, the
         next aisle's far line: the nearest two); beyond a bed's far edge, one
         within an aisle's width of it (all such). Only lines ``margin`` m
         beyond and at most ``reach`` m beyond count (the same line,
-        re-measured; junk far off). Empty: no such evidence.
+        re-measured; junk far off). ``pitch`` is the localiser's now (the
+        memory is kept in pitches, ``remember``). Empty: no such evidence.
         """
         y0, sense = self._to_rows(estimate)
         side = self.side
         own = side * self.last <= 0.5 * self.width + 0.15
-        beyond = sorted(side * (sense * (y - y0)) - side * self.last for y in self.seen)
+        beyond = sorted(side * (sense * (m * pitch - y0)) - side * self.last for m in self.seen)
         beyond = [d for d in beyond if margin < d <= reach]
         if own:
             near = beyond[:2] if len(beyond) >= 2 else []

@@ -107,6 +107,39 @@ def test_remembered_lines_beyond_give_way_to_scans_that_see_open_ground_where_th
     assert f.map.more and f.more_open == 1
 
 
+def test_remembered_lines_keep_their_place_when_the_localiser_learns_a_pitch() -> None:
+    # The localiser puts aisle j at y = -j * pitch and scales y with each pitch it learns (learn_pitch): a line
+    # remembered in metres slides by y times the change. The field: aisles 1.7 m apart and 0.9 m wide, aisle 5
+    # the last, its outer bed's far line 1.25 m beyond its middle (terrain_bumps_4 in MuJoCo, seed 0, 649 s).
+    f = HeadlandFrame()
+    # Turn 1, far side, in aisle 4 driving +x, turning right (-c, -y), the localiser's pitch 1.64: y -6.56.
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)
+    f.lines = [-2.95, -2.15, -1.25, -0.45, 0.45]  # out to the field's last line (bed 6's far edge, c -2.95)
+    f.plan()
+    f.remember((36.0, -4 * 1.64, 0.0), pitch=1.64)
+    # Turn 2, start side, in the last aisle driving -x (its +c is -y), turning left (+c); the pitch learnt is
+    # 1.58 now (aisle 5 at y -7.9), and this turn sees its own lines and the bed's far edge: the field's end.
+    f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=10.0)
+    f.lines = [-0.45, 0.45, 1.25]
+    f.plan()
+    estimate = (-1.0, -5 * 1.58, math.pi)
+    assert f.lines_beyond(estimate, pitch=1.58) == []
+    f.remember(estimate, pitch=1.58)
+    assert not f.map.more  # turn 1's last line is this turn's: no aisle beyond
+    # Kept in metres (y -9.51 as seen), that line would lie 0.36 m beyond this turn's last: an aisle not there.
+    metres = HeadlandFrame()
+    metres.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=10.0)
+    metres.lines, metres.seen = [-0.45, 0.45, 1.25], [m * 1.64 for m in f.seen]
+    metres.plan()
+    assert metres.lines_beyond(estimate) == pytest.approx([1.61], abs=0.01)
+    # The memory still tells of aisles that are there: from aisle 3, turn 1's aisle 4 lies beyond.
+    f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=20.0)
+    f.lines = [-0.45, 0.45, 1.25]
+    f.plan()
+    f.remember((-1.0, -3 * 1.58, math.pi), pitch=1.58)
+    assert f.map.more
+
+
 def test_a_scan_whose_line_ends_agree_measures_the_bed_ends() -> None:
     f = HeadlandFrame()
     f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # 0.5 m out, facing out of the beds
