@@ -90,8 +90,9 @@ class HeadlandFrame:
         self.min_aisle, self.max_aisle = min_aisle, max_aisle
         self.min_points, self.min_span = min_points, min_span
         # Plant lines seen across, every turn of the mission: y in the localiser's rows frame, in pitches of its
-        # lattice (y / pitch). The localiser scales y with each pitch it learns (the aisle it is in stays), so a
-        # line kept in metres would slide across the field by y times the pitch's change (0.3 m, 5 aisles out).
+        # lattice (y / pitch). The localiser scales y with each pitch it learns, or pulls y onto the new lattice
+        # (the aisle it is in stays), so a line kept in metres would slide across the field by y times the pitch's
+        # change (0.3 m, 5 aisles out, on terrain_bumps_4 in MuJoCo).
         self.seen: list[float] = []
         self.more = False
         self.start(None, 1, 0.5, 0.0)
@@ -252,13 +253,14 @@ class HeadlandFrame:
         A turn's map starts empty at each row end; what earlier turns saw
         beyond the last line this one has seen on its side says the field
         goes on there (``aisle_seen_beyond``). The memory is placed by the
-        localiser's ``y``, kept in its lattice's ``pitch`` (the localiser's,
-        now: y / pitch stays put when it learns a pitch). That ``y`` can be
-        off (by half a pitch where a bed is as wide as an aisle, the lattice
-        then nearly repeating every half pitch): ``confirm`` scans in a row
-        of this turn (``points``) that see open ground where those
-        remembered lines would end, within ``sight`` m, outweigh it
-        (``places_open``); something seen there, and it holds again.
+        localiser's ``y``, kept in its lattice's ``pitch`` (the localiser's
+        now: y / pitch stays put when it learns a pitch; 1.0 keeps metres).
+        That ``y`` can be off (by half a pitch where a bed is as wide as an
+        aisle, the lattice then nearly repeating every half pitch):
+        ``confirm`` scans in a row of this turn (``points``) that see open
+        ground where those remembered lines would end, within ``sight`` m,
+        outweigh it (``places_open``); something seen there, and it holds
+        again.
         """
         if estimate is None:
             return
