@@ -12,8 +12,9 @@ that is clear (the module's closed loop turns again once past: a headland
 turn that steps out round a crate and turns back too soon is held off it),
 else a stop; finding another way then is the module's (it reads
 ``blocked``). Driving resumes by itself when the path is clear again
-(``resume_gap`` > ``stop_gap``: a hysteresis), so a person who walks away
-lets the robot go on. The distance straight ahead is written for the
+(``resume_gap`` > ``stop_gap``: a hysteresis) in this scan and the one
+before (stopped, the robot has not moved between them, and one scan can
+miss what the last saw), so a person who walks away lets the robot go on. The distance straight ahead is written for the
 modules that plan around it (a headland turn passes an obstacle when there
 is room).
 """
@@ -109,6 +110,7 @@ class ObstacleStop(Leaf):
     def setup(self, **kwargs: object) -> None:
         self._stopped = self._pivot_stopped = False
         self._points: np.ndarray | None = None
+        self._check: np.ndarray | None = None  # the points the motions are checked against (module docstring)
         self._ahead = math.inf
         self._clear = "clear"
         self._cache: dict[tuple[float, float], float] = {}  # travel per goals, for the current points
@@ -119,7 +121,7 @@ class ObstacleStop(Leaf):
         """m (driving) or rad (a pivot) the motion ``goals`` ask for goes before the footprint touches a point."""
         key = (goals.turning, goals.forward)
         if key not in self._cache:
-            points = self._points
+            points = self._check
             assert points is not None
             if abs(goals.forward) < self.pivot_below:
                 travel = pivot_distance(points, goals.turning, self.front, self.half_width, self.margin,
@@ -143,6 +145,12 @@ class ObstacleStop(Leaf):
         bb = self.bb
         goals, points = bb.goals, bb.points
         if points is not self._points:  # new points (ScanPoints writes a new array): measure again
+            # Stopped, the robot has not moved since the last scan, so that scan's points stand where they
+            # were: a motion resumes only when it is clear of both. One scan can miss what the last saw
+            # (the table's fresh angles leave a sector out): real field 178's pivot stopped, resumed on
+            # such a scan 0.1 s later and touched the canopy it had stopped for.
+            stood = self._stopped or self._pivot_stopped
+            self._check = points if not stood or self._points is None else np.hstack((points, self._points))
             self._points = points
             self._cache.clear()
             self._ahead = path_distance(points, self.front, self.half_width + self.margin, self.look)

@@ -49,7 +49,8 @@ class FitRows(Leaf):
     which the tracked direction does not follow: the first scan wholly made
     after it (``settle`` s on) is searched round the tracked direction and
     round the robot's heading (where an operator puts a robot back in its
-    aisle, as at the start), and the search that finds more line points wins.
+    aisle, as at the start); the search round the heading wins where it finds
+    more line points and an aisle round the robot, a line either side.
 
     Reads: ``points``, ``time``, ``goals``, ``answers``. Writes: ``lines`` (PlantLines),
     ``fit`` (AisleFit). Returns: SUCCESS.
@@ -143,8 +144,14 @@ class FitRows(Leaf):
             self._recheck = None
             along = find_lines(points, 0.0, self.max_search, math.radians(2.0), t, tolerance=self.tolerance,
                                reach=self.across)
+            # Along the robot only where that shows an aisle round it, a line either side (where an
+            # operator puts a robot back): in a headland, the bed ends in a row along the lane are
+            # a "line" along the robot too, and taken for the rows they turned the heading by 90
+            # degrees after an obstacle was taken away (issue 20: real field 40 then drove off the field).
             if sum(ln.n for ln in along.lines) > sum(ln.n for ln in found.lines):
-                found = along
+                round_robot = aisle(along, points, self.width, self.near, self.far, self.min_points, reach=self.reach)
+                if round_robot.left is not None and round_robot.right is not None:
+                    found = along
         if found.found:
             self._prior, self._searching = found.direction, self.search
         else:

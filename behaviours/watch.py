@@ -10,10 +10,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core import keys
 from rowpilot.core.io import Clock
-from rowpilot.core.values import Help, MotorCommand
+from rowpilot.core.values import Goals, Help, MotorCommand
 from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.localiser import Lattice, Pose
@@ -45,35 +47,45 @@ class BeyondField(Leaf):
     No constant of a field: the margins are the mission's parameter and
     what the localiser measured.
 
-    Reads: ``pose``, ``lines``, ``lattice``, ``headland``, ``home_x``.
+    Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``.
     Returns: SUCCESS while beyond (the feedback message says how far, which
     way), else FAILURE.
 
     Args:
         tolerance: m past the headland it may use before it counts (the pose estimate's error).
         across_slack: m past half an aisle beyond the outermost line before it counts.
+        home_slack: m round home the pose may go where that is past the headland (home is a place
+            in the headland, not a bed end: no headland lies beyond it).
+        clear_by: m inside the margins the pose must come back before it is on the field again,
+            once beyond (a hysteresis: one call, not one a scan).
     """
 
     INPUT_PORTS = {"pose": _POSE, "lines": _LINES,
+                   "points": PortInformation(np.ndarray, description="the scan points the lines were fitted to, robot frame, m"),
+                   "goals": PortInformation(Goals, description="the goals of the last tick: the speed driven since the aisle's last scan"),
                    "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x"),
                    "headland": PortInformation(float, description="m of headland beyond the bed ends it may use"),
                    "home_x": PortInformation(float, description="where home is: m along the rows from the start")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
-    WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE,
+    WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "points": keys.SCAN_POINTS, "goals": keys.GOALS,
+              "lattice": keys.POSE_LATTICE,
               "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
 
     def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25,
-                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 home_slack: float = 0.2, clear_by: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Beyond the field?")
-        if tolerance < 0 or across_slack < 0:
-            raise ValueError("need tolerance >= 0 and across_slack >= 0")
-        self.tolerance, self.across_slack = tolerance, across_slack
+        if tolerance < 0 or across_slack < 0 or home_slack < 0 or clear_by < 0:
+            raise ValueError("need tolerance >= 0, across_slack >= 0, home_slack >= 0 and clear_by >= 0")
+        self.tolerance, self.across_slack, self.clear_by = tolerance, across_slack, clear_by
+        self._beyond = False  # the last tick's verdict (the hysteresis)
         self.half_length, self.half_width = 0.5 * robot.length, robot.half_width  # the footprint about the pose's point
-        self.extent = FieldExtent()
+        self.robot = robot
+        self.extent = FieldExtent(home_slack=home_slack)
         self._scan: float | None = None
         self._key: tuple | None = None  # what the box was made from
         self._box = (0.0, 0.0, 0.0, 0.0)
         self._along = self._across = 0.0
+        self._home: tuple[float, float] | None = None  # home's depth past the aisle's end on its side, and that side
 
     def update(self) -> Status:
         pose = self.read("pose")
@@ -84,15 +96,27 @@ class BeyondField(Leaf):
         extent = self.extent
         if found is not None and found.time != self._scan:
             self._scan = found.time
-            extent.see(pose, found)
+            goals = self.read("goals")
+            extent.see(pose, found, self.read("points"), None if goals is None else self.robot.motion(goals)[0])
         lattice = self.read("lattice")
-        headland = self.read("headland", 0.0)
+        # Once beyond, back on the field only ``clear_by`` m inside the margins: standing still while it
+        # calls, the estimate's jitter and each scan's new aisle end would otherwise end the call and
+        # raise it again every scan (real field 78: 329 calls in 2,415 s, each lasting 0.1 s).
+        slack = self.clear_by if self._beyond else 0.0
+        headland = float(self.read("headland", 0.0)) - slack
         home_x = self.read("home_x", 0.0)
+        if self._home is None and extent.exits is not None:
+            # Home's depth past the aisle's end on its side, measured once, at the first scan between two
+            # lines (the start's aisle, its pose not yet drifted): home_x is fixed in the rows frame, so
+            # compared later with an end placed by a drifted pose it would lie metres off (seed 56: 2.4 m).
+            home = Pose(float(home_x), pose.y, 0.0)
+            self._home = max(((e.past(home), e.direction) for e in extent.exits), key=lambda p: p[0])
         # The box the pose must stay in changes once a scan at most (the extent, the lattice); the
         # pose every tick. The box is kept for what it was made from (Lattice compares by value).
         key = (extent.revision, lattice, headland, home_x)
         if key != self._key:
             width = lattice.aisle_width if lattice is not None and lattice.aisle_width > 0 else 0.0
+            width -= 2.0 * slack
             # Across: a turn at the field's end aims half an aisle past the outermost line before it
             # finds no aisle there (estimation/headland.py's provisional target); along: the headland
             # the mission may use is all it may use, by the whole footprint: the box is for the farthest
@@ -105,17 +129,47 @@ class BeyondField(Leaf):
         x_min, x_max, y_min, y_max = self._box
         x, y = pose.x, pose.y
         if x_min <= x <= x_max and y_min <= y <= y_max:
-            self.feedback_message = "on the field"
-            return FAILURE
+            why = self._past_exit(pose, float(headland), float(home_x))
+            self.feedback_message = why or "on the field"
+            self._beyond = why is not None
+            return FAILURE if why is None else SUCCESS
         # Outside the box (or a NaN pose): the extent's own test at the footprint's reach along the
         # rows at this heading, and its words for the message.
         h = float(pose.heading)
         reach = (self.half_length * abs(math.cos(h)) + self.half_width * abs(math.sin(h))
                  if math.isfinite(h) else self.half_length)
         along = float(headland) + self.tolerance - reach
-        why = extent.beyond(pose, along, self._across, float(home_x), lattice)
+        why = extent.beyond(pose, along, self._across, float(home_x), lattice) or self._past_exit(
+            pose, float(headland), float(home_x))
         self.feedback_message = why or "on the field"
+        self._beyond = why is not None
         return FAILURE if why is None else SUCCESS
+
+    def _past_exit(self, pose: Pose, headland: float, home_x: float) -> str | None:
+        """Why the pose is more than the headland past the end of the aisle it left, or None.
+
+        The box above is placed by the pose estimate at every visit, and the estimate along the rows
+        drifts between visits; measured from the aisle just left, over the metres since, it does not
+        (estimation/fieldwatch.py). Home, a place in the headland, is on the field with
+        ``home_slack`` round it however deep it lies past the start aisle's end (on another aisle,
+        ragged ends make that depth differ by the beds' stagger)."""
+        past = self.extent.past_exit(pose)
+        if past is None:
+            return None
+        d, end = past
+        h = float(pose.heading)
+        rel = h - end.direction
+        reach = (self.half_length * abs(math.cos(rel)) + self.half_width * abs(math.sin(rel))
+                 if math.isfinite(h) else self.half_length)
+        if d <= headland + self.tolerance - reach:
+            return None
+        if self._home is not None:
+            depth, side = self._home
+            if math.cos(end.direction - side) > 0 and d <= depth + self.extent.home_slack:
+                return None
+        if math.cos(end.direction) > 0:
+            return f"{d:.1f} m beyond the far bed ends (of the aisle it left)"
+        return f"{d:.1f} m behind the start side's bed ends (of the aisle it left)"
 
 
 class RowsUnseen(Leaf):

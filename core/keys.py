@@ -88,6 +88,10 @@ FIELD_AISLES = _k("/field/aisles", "int", "field mission parameter: aisles in th
 FIELD_LANE = _k("/field/lane", "float", "field mission parameter: m from the bed ends to the middle of the headland lane a turn drives along")
 FIELD_HEADLAND = _k("/field/headland", "float", "field mission parameter: m of headland it may use beyond the bed ends")
 AISLES_DONE = _k("/field/aisles_done", "int", "field mission: aisles driven to their end")
+FIELD_ACROSS = _k("/field/across", "Across(lines, visited)", "field mission: the plant lines seen across from inside "
+                  "the aisles (rows frame y, in pitches) and the aisles the robot was in (SeenAcross')")
+FIELD_END_CHECKED = _k("/field/end_checked", "bool", "field mission: the field's end called for help once, aisles "
+                       "seen and not picked (AislesLeft): it ends the next time")
 TURNED_BACK = _k("/field/turned_back", "bool", "field mission: the field's end was found on the side first turned to, "
                  "and the robot turned back for the aisles beyond its start aisle (one sweep each way)")
 FIELD_END = _k("/field/end", "str", "field mission: why it ended (all the aisles field/aisles counts, the field's end "

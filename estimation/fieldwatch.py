@@ -32,10 +32,12 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from rowpilot.estimation.localiser import Lattice, Pose, rows_lines
-from rowpilot.estimation.plantlines import PlantLines
+import numpy as np
 
-__all__ = ["Extent", "FieldExtent", "SightTimer", "ProgressTimer", "EndsWithRobot", "sees_rows"]
+from rowpilot.estimation.localiser import Lattice, Pose, rows_lines
+from rowpilot.estimation.plantlines import Line, PlantLines
+
+__all__ = ["Exit", "Extent", "aisle_lines", "unbroken", "FieldExtent", "SightTimer", "ProgressTimer", "EndsWithRobot", "sees_rows"]
 
 
 def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0.3) -> bool:
@@ -48,10 +50,65 @@ def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0
 class Extent(NamedTuple):
     """The field the robot knows, rows frame, m (None: no plant line seen yet)."""
 
-    x_lo: float  # the start side's bed ends (else the least x of a plant line seen), the start (0) or home
+    x_lo: float  # the start side's bed ends (else the least x of a plant line seen), or the start (0)
     x_hi: float  # the far side's, the greatest
     y_lo: float | None  # the right-most plant line seen
     y_hi: float | None  # the left-most
+    home_x: float = 0.0  # home: a place on the field, not a bed end (no headland lies beyond it)
+
+
+def aisle_lines(found: PlantLines, min_points: int = 8, beside: float = 0.8) -> tuple[Line, Line] | None:
+    """The robot's aisle by the scan alone: the nearest plant line either side (left, right) within ``beside`` m,
+    each of ``min_points`` or more points running from behind the robot to ahead of it; None when not so."""
+    left: Line | None = None
+    right: Line | None = None
+    for ln in found.lines:
+        if ln.n >= min_points and ln.near < -0.1 and ln.far > 0.1 and abs(ln.offset) <= beside:
+            if ln.offset > 0:
+                left = ln if left is None or ln.offset < left.offset else left
+            elif right is None or ln.offset > right.offset:
+                right = ln
+    return None if left is None or right is None else (left, right)
+
+
+def unbroken(points: np.ndarray, direction: float, offset: float, tol: float, step: float) -> tuple[float, float]:
+    """How far a plant line runs unbroken behind and ahead of the robot (m along ``direction``, robot frame).
+
+    The points within ``tol`` of the line at ``offset`` (robot frame, turned to ``direction``)
+    and the robot's own place (0) are walked each way until two neighbours lie more than
+    ``step`` apart. The plant-line finder joins a line across its gaps (a gap is not a row
+    end); this does not: past a bed end, a crate in line with the plants, beyond a gap, is no
+    part of the bed (issue 20: real fields 31, 32, 56 and 104).
+    """
+    c, s = math.cos(direction), math.sin(direction)
+    x, y = points[0], points[1]
+    along = x * c + y * s
+    mine = np.sort(along[np.abs(y * c - x * s - offset) <= tol])
+    at = int(np.searchsorted(mine, 0.0))
+    walk = np.concatenate((mine[:at], [0.0], mine[at:]))  # the robot's place among them
+    breaks = np.flatnonzero(np.diff(walk) > step)  # a break after index j
+    before, after = breaks[breaks < at], breaks[breaks >= at]
+    lo = float(walk[before[-1] + 1]) if before.size else float(walk[0])
+    hi = float(walk[after[0]]) if after.size else float(walk[-1])
+    return lo, hi
+
+
+class Exit(NamedTuple):
+    """Where the aisle the robot was last in ends, one way along it, as its last scan between two lines saw it.
+
+    The farther of its two plant lines' unbroken ends (:func:`unbroken`: ragged beds end
+    apart, and the field's edge lies the headland past the longer bed; a crate in line past
+    a bed end, beyond a gap, carries neither out), rows frame, m, and the rows' direction
+    there, outwards (rad): a pose more than the headland past it that way has left the field.
+    """
+
+    x: float
+    y: float
+    direction: float
+
+    def past(self, pose: Pose) -> float:
+        """m ``pose`` lies past the aisle's end, along the rows' direction (negative: short of it)."""
+        return (pose.x - self.x) * math.cos(self.direction) + (pose.y - self.y) * math.sin(self.direction)
 
 
 class FieldExtent:
@@ -60,7 +117,25 @@ class FieldExtent:
     Lines count once they are seen well (``min_points``, ``min_span``) and
     within ``reach`` m across of the robot (far lines are few points, and
     may be a hedge or a crate): across, their offsets; along, their ends.
-    The start and home are on the field too.
+    The start is on the field too (the mission starts in an aisle, between
+    two plant lines). So is home, but as a place, not a bed end: home stands
+    in the headland in front of its aisle, and the headland the mission may
+    use lies beyond the bed ends, not beyond home. Measured from home, the
+    box reached the home's depth of headland past the field's edge (issue 20:
+    six of the 200 real fields left the field at the start side so, home
+    0.7-1.1 m out of the beds); now the box takes in home and
+    ``home_slack`` m round it, no more.
+
+    The extent is placed by the pose estimate scan by scan, and the estimate
+    along the rows drifts between visits to a headland (the commands'
+    speed is not the ground's: 8 % on seed 104, 1.5 m between two visits
+    of seed 56's start side), so a box placed at one visit can lie past the
+    field's edge at the next (seed 56 left the field so), or 0.4 m short of
+    it (seed 104 called so). :meth:`past_exit` does not drift so: it
+    measures from the end of the aisle the robot has just left
+    (:class:`Exit`), over the few metres driven since. Once the robot has
+    been between two lines, the box bounds the pose across only, and
+    :meth:`past_exit` along.
 
     Along, past the localiser's bed end on a side, only where the robot
     stood between two plant lines counts (:meth:`between_lines`: a fact of
@@ -74,33 +149,74 @@ class FieldExtent:
     left the field so).
     """
 
-    def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8) -> None:
+    def __init__(self, min_points: int = 8, min_span: float = 0.3, reach: float = 3.0, beside: float = 0.8,
+                 home_slack: float = 0.2, step: float = 0.35, line_tol: float = 0.1) -> None:
+        if home_slack < 0 or step <= 0 or line_tol <= 0:
+            raise ValueError("need home_slack >= 0, step > 0 and line_tol > 0")
         self.min_points, self.min_span, self.reach, self.beside = min_points, min_span, reach, beside
+        self.home_slack, self.step, self.line_tol = home_slack, step, line_tol
         self.x_lo = self.x_hi = 0.0  # the start
         self.y_lo: float | None = None
         self.y_hi: float | None = None
         self.revision = 0  # counts the calls of see() that widened the extent (a caller's cache key)
         self.in_lo = self.in_hi = 0.0  # along: where the robot stood between two plant lines (the start too)
+        self.exits: tuple[Exit, Exit] | None = None  # the last aisle's two ends (ahead, behind), from its last scan
+        # Where the robot is since that scan, dead-reckoned from the speed asked along the estimate's heading
+        # (None: the estimate's own place). The estimate's x jumps where the localiser snaps it to a bed
+        # end it has seen (real field 78: 1.3 m in 4 s past a far end), and a jump is no metre driven.
+        self.reckoned: tuple[float, float] | None = None
+        self._when: float | None = None
 
     def between_lines(self, found: PlantLines) -> bool:
         """Whether the scan shows the robot in an aisle: a plant line on each side within ``beside`` m,
         each running from behind the robot to ahead of it. A fact of the scan alone, whatever the pose
         estimate says (the lines' own frame)."""
-        left = right = False
-        for ln in found.lines:
-            if ln.n >= self.min_points and ln.near < -0.1 and ln.far > 0.1 and abs(ln.offset) <= self.beside:
-                left, right = left or ln.offset > 0, right or ln.offset < 0
-        return left and right
+        return self._aisle_lines(found) is not None
 
-    def see(self, pose: Pose, found: PlantLines) -> None:
-        """Widen the extent by the lines of one scan, placed by the pose estimate."""
+    def _aisle_lines(self, found: PlantLines) -> tuple[Line, Line] | None:
+        return aisle_lines(found, self.min_points, self.beside)
+
+    def past_exit(self, pose: Pose) -> tuple[float, Exit] | None:
+        """How far ``pose`` lies past the end of the aisle it was last in (m, the larger of the two
+        ends'), and that end; None before the first scan between two lines. Where :meth:`see` is
+        given the speed, the place is the one reckoned since that aisle's last scan, not ``pose``'s."""
+        if self.exits is None:
+            return None
+        if self.reckoned is not None:
+            pose = Pose(self.reckoned[0], self.reckoned[1], pose.heading)
+        ahead, behind = self.exits
+        a, b = ahead.past(pose), behind.past(pose)
+        return (a, ahead) if a >= b else (b, behind)
+
+    def see(self, pose: Pose, found: PlantLines, points: np.ndarray | None = None, speed: float | None = None) -> None:
+        """Widen the extent by the lines of one scan, placed by the pose estimate (``points``: the
+        scan's, robot frame, for where the aisle's lines run unbroken; ``speed``: m/s asked since
+        the last scan, for the place reckoned since the aisle's last scan)."""
+        if speed is not None and self.reckoned is not None and self._when is not None:
+            dt = min(max(found.time - self._when, 0.0), 0.5)
+            x, y = self.reckoned
+            self.reckoned = (x + speed * dt * math.cos(pose.heading), y + speed * dt * math.sin(pose.heading))
+        self._when = found.time
         if not found.found:
             return
         before = (self.x_lo, self.x_hi, self.y_lo, self.y_hi, self.in_lo, self.in_hi)
-        if self.between_lines(found):
+        pair = self._aisle_lines(found)
+        if pair is not None:
             # In an aisle the robot is on the field, wherever the bed ends known lie: on a curved field
             # each aisle's far end is at another x of the rows frame (the outer aisles are longer).
             self.in_lo, self.in_hi = min(self.in_lo, pose.x), max(self.in_hi, pose.x)
+            # The aisle's two ends, the nearer line's each way, placed by this scan's pose: the lines'
+            # direction in the rows frame is the robot's heading less its heading to the lines.
+            d = pose.heading + found.direction
+            c, s_ = math.cos(d), math.sin(d)
+            if points is None:  # no points: the nearer of the lines' own ends (never past a crate)
+                fwd, back = min(ln.far for ln in pair), max(ln.near for ln in pair)
+            else:
+                runs = [unbroken(points, found.direction, ln.offset, self.line_tol, self.step) for ln in pair]
+                fwd, back = max(r[1] for r in runs), min(r[0] for r in runs)
+            self.exits = (Exit(pose.x + fwd * c, pose.y + fwd * s_, d),
+                          Exit(pose.x + back * c, pose.y + back * s_, d + math.pi))
+            self.reckoned = (pose.x, pose.y) if speed is not None else None
         _, lines = rows_lines(found, pose.heading)
         for v, n, lo, hi in lines:
             if n < self.min_points or hi - lo < self.min_span or abs(v) > self.reach:
@@ -116,11 +232,18 @@ class FieldExtent:
     def extent(self, home_x: float = 0.0, lattice: Lattice | None = None) -> Extent:
         """The extent; along, the localiser's bed ends where it has them (``lattice``: landmarks made
         from sightings that agree), else the ends of the lines seen (one scan read with a wrong
-        heading can push those past the bed ends), and where the robot has been in an aisle."""
+        heading can push those past the bed ends), and where the robot has been in an aisle;
+        home beside them (a place, see the class docstring)."""
         lo = lattice.x_lo if lattice is not None and lattice.x_lo is not None else self.x_lo
         hi = lattice.x_hi if lattice is not None and lattice.x_hi is not None else self.x_hi
-        return Extent(min(lo, self.in_lo, home_x), max(hi, self.in_hi, home_x),
-                      self.y_lo, self.y_hi)
+        return Extent(min(lo, self.in_lo), max(hi, self.in_hi), self.y_lo, self.y_hi, home_x)
+
+    def _along(self, e: Extent, along: float) -> tuple[float, float]:
+        """x_min, x_max: ``along`` m past the bed ends, and home with ``home_slack`` round it; once
+        the robot has been between two lines, no bound (:meth:`past_exit` measures along then)."""
+        if self.exits is not None:
+            return (-math.inf, math.inf)
+        return (min(e.x_lo - along, e.home_x - self.home_slack), max(e.x_hi + along, e.home_x + self.home_slack))
 
     def bounds(self, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> tuple[float, float, float, float]:
@@ -129,18 +252,21 @@ class FieldExtent:
         (:attr:`revision`) and the arguments, not with the pose: a caller that ticks faster than
         the scans come keeps it, and calls :meth:`beyond` only for a pose outside it."""
         e = self.extent(home_x, lattice)
-        return (e.x_lo - along, e.x_hi + along,
+        x_min, x_max = self._along(e, along)
+        return (x_min, x_max,
                 -math.inf if e.y_lo is None else e.y_lo - across,
                 math.inf if e.y_hi is None else e.y_hi + across)
 
     def beyond(self, pose: Pose, along: float, across: float, home_x: float = 0.0,
                lattice: Lattice | None = None) -> str | None:
         """Why ``pose`` is beyond the known field, or None: more than ``along`` m past the bed ends
-        (or the start or home), or more than ``across`` m past the outermost line."""
+        (or the start) and more than ``home_slack`` past home, or more than ``across`` m past the
+        outermost line."""
         e = self.extent(home_x, lattice)
-        if pose.x < e.x_lo - along:
+        x_min, x_max = self._along(e, along)
+        if pose.x < x_min:
             return f"{e.x_lo - pose.x:.1f} m behind the start side's bed ends"
-        if pose.x > e.x_hi + along:
+        if pose.x > x_max:
             return f"{pose.x - e.x_hi:.1f} m beyond the far bed ends"
         if e.y_lo is not None and pose.y < e.y_lo - across:
             return f"{e.y_lo - pose.y:.1f} m right of the right-most plant line seen"

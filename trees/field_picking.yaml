@@ -9,10 +9,12 @@
 #           no next aisle, and sure of it: END; a turn not done in 600 s:
 #           stand and call for help
 #   END     the field's end: stand in the headland, done (every aisle
-#           accounted for: the end found on both sides, or field/aisles)
+#           accounted for: the end found on both sides, or field/aisles);
+#           aisles seen beside and never picked: stand and call, once
 initial:
   field/state: FOLLOW
   turn/phase: DONE
+  field/end_checked: false
 
 tree:
   sequence: Picking
@@ -91,4 +93,19 @@ tree:
             goto: FOLLOW
           - when: {leaf: Check, key: turn/phase, value: END}    # no next aisle: the field's end
             goto: END
-        END: {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        END:
+          # Every aisle accounted for, or it says so: an aisle whose two plant lines were seen from the
+          # others (SeenAcross, from inside the aisles) and never picked means the turn's judgement of
+          # the field's end was wrong (ragged or curved bed ends hide the next aisle from the headland).
+          # Once a mission it stands and calls; answered (the robot put in an aisle), it picks on.
+          - when:
+              sequence: Aisles left
+              children:
+                - {leaf: Check, key: field/end_checked, value: false}
+                - {leaf: AislesLeft}
+            do:
+              - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+              - {leaf: CallForHelp, name: Call, reason: "the field's end unclear: aisles seen beside were never picked"}
+              - {leaf: Set, key: field/end_checked, value: true}
+            goto: FOLLOW
+          - {leaf: SetGoals, turning: 0.0, forward: 0.0}

@@ -26,7 +26,7 @@ from rowpilot.behaviours import blackboard as bb_leaves
 # Importing the leaf modules registers their classes with py_trees.ports.
 from rowpilot.behaviours import counters, direction, flags, goals, headland, lidar, motors, readings  # noqa: F401
 from rowpilot.behaviours import obstacles, rows, scan, turning  # noqa: F401  (the field mission)
-from rowpilot.behaviours import homing, pose, put_back  # noqa: F401
+from rowpilot.behaviours import across, homing, pose, put_back  # noqa: F401
 from rowpilot.behaviours import help as help_leaves, recovery, watch  # noqa: F401  (recovery, the call for help, the field watch)
 
 REQUIRED = inspect.Parameter.empty

@@ -11,7 +11,9 @@ the operator walks up and does what a farm hand would:
   in, else the aisle nearest where it stands: a farm hand carries the
   robot to the closest aisle, not to the one it last drove, which may be
   many aisles of headland away), facing along the aisle the way it faced,
-  at rest;
+  at rest; for a call that says aisles were never picked
+  (:data:`UNPICKED`), the nearest aisle no run has completed yet, at its
+  end nearest the robot, facing into it;
 
 then presses "resolved" (as on the web page), so the tree carries on. Each
 answer is one entry of :attr:`SimOperator.actions` (``operator`` in the
@@ -34,6 +36,9 @@ AHEAD = 1.0
 REACH = 1.0
 #: When placing the robot back: m kept from where its aisle's plants begin and end.
 END_KEEP = 0.6
+#: Words of a call that says aisles were left (trees/field_picking.yaml's END): the operator carries
+#: the robot to one of them.
+UNPICKED = "never picked"
 
 
 def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
@@ -109,7 +114,8 @@ class SimOperator:
         if nearest is not None and best <= REACH:
             world.remove_obstacle(nearest.index)
             return {**base, "action": "removed", "what": nearest.name, "distance_m": round(max(best, 0.0), 3)}
-        k = self._aisle(x, y)
+        left = self._unpicked() if UNPICKED in base["call"] else []
+        k = self._aisle(x, y, among=left)
         a = field.aisles[k]
         s, _ = field.to_field(x, y)
         lo = (a.x0 if a.both0 is None else a.both0) + END_KEEP
@@ -117,18 +123,28 @@ class SimOperator:
         s = min(max(s, lo), hi) if lo <= hi else (a.x0 + a.x1) / 2
         px, py = field.from_field(s, a.y)
         along = field.direction(s)
-        backwards = math.cos(h - along) < 0
+        if left:  # an aisle never picked: at its end nearest the robot, facing into it, as an operator would
+            backwards = s > 0.5 * (a.x0 + a.x1)
+        else:
+            backwards = math.cos(h - along) < 0
         heading = math.remainder(along + (math.pi if backwards else 0.0), math.tau)
         world.place(px, py, heading)
         return {**base, "action": "placed", "what": f"aisle {k}", "x": round(px, 3), "y": round(py, 3)}
 
-    def _aisle(self, x: float, y: float) -> int:
-        """The aisle (x, y) is in, else the aisle whose centre line (between its ends) is nearest (x, y)."""
+    def _unpicked(self) -> list[int]:
+        """The field's aisles no run along them completed yet (the metrics')."""
+        done = {int(a["aisle"]) for a in self.sim.metrics.aisles_completed}
+        return [a.index for a in self.sim.world.field.aisles if a.index not in done]
+
+    def _aisle(self, x: float, y: float, among: list[int] | None = None) -> int:
+        """The aisle (x, y) is in, else the aisle whose centre line (between its ends) is nearest (x, y);
+        with ``among``, the nearest of those aisles."""
         field = self.sim.world.field
         k = field.aisle_at(x, y)
-        if k is not None:
+        if k is not None and (not among or k in among):
             return int(k)
         s, n = field.to_field(x, y)
         if not field.aisles:
             return min(max(round(-n / field.pitch), 0), field.bed_count - 2)
-        return min(field.aisles, key=lambda a: math.hypot(max(a.x0 - s, 0.0, s - a.x1), n - a.y)).index
+        pool = [a for a in field.aisles if a.index in among] if among else field.aisles
+        return min(pool, key=lambda a: math.hypot(max(a.x0 - s, 0.0, s - a.x1), n - a.y)).index

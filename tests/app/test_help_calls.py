@@ -129,6 +129,25 @@ def test_a_robot_in_no_aisle_is_put_in_the_aisle_nearest_it_not_the_last_it_drov
     assert sim.world.pose[:2] == pytest.approx((8.0 - 0.6, -3 * 1.7))
 
 
+def test_aisles_never_picked_the_operator_puts_the_robot_in_the_nearest_of_them_facing_in(tmp_path) -> None:
+    # The field's end with aisles seen beside and never picked (trees/field_picking.yaml's END): a farm hand
+    # carries the robot to an aisle still to pick, not back into the one it has just done.
+    path = field_file(tmp_path)
+    path.write_text(path.read_text().replace("count: 2", "count: 5"), encoding="utf-8")
+    sim = Simulation(load_field(path), TREE, operator=0.0)
+    sim.world.remove_obstacle(0)
+    sim.metrics.aisles_completed.extend([{"aisle": 0}, {"aisle": 1}])
+    s = sim.world.tank.state
+    s.x, s.y, s.heading = 9.2, -0.2, -math.pi / 2  # in the far headland, at aisle 0's end
+    action = sim.operator.answer(Help("the field's end unclear: aisles seen beside were never picked",
+                                      math.nan, math.nan, None, 0.0))
+    assert action["action"] == "placed" and action["what"] == "aisle 2"
+    assert sim.world.pose == pytest.approx((8.0 - 0.6, -2 * 1.7, math.pi))  # at its far end, facing in
+    # any other call: the nearest aisle, done or not
+    s.x, s.y, s.heading = 9.2, -0.2, -math.pi / 2
+    assert sim.operator.answer(Help("lost", math.nan, math.nan, None, 0.0))["what"] == "aisle 0"
+
+
 @pytest.mark.slow  # rowpilot sim (and replay) as commands
 def test_on_help_runs_its_command_once_per_call_with_the_call_in_its_environment(tmp_path) -> None:
     out = tmp_path / "calls.txt"

@@ -42,6 +42,8 @@ def obstacle_update(self) -> Status:
     bb = self.bb
     goals, points = bb.goals, bb.points
     if points is not self._points:  # new points (ScanPoints writes a new array): measure again
+        stood = self._stopped or self._pivot_stopped  # stopped: the last scan's points still stand where they were
+        self._check = points if not stood or self._points is None else np.hstack((points, self._points))
         self._points = points
         self._cache.clear()
         self._ahead = path_distance(points, self.front, self.half_width + self.margin, self.look)

@@ -41,7 +41,9 @@ def test_it_stops_at_least_the_gap_before_an_obstacle_and_goes_on_when_it_is_gon
     assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED)
     h = run(np.hstack((AISLE, post(0.3 + 0.05 + 0.34))), drive, h)  # 0.34 m: still within the resume gap
     assert h.get(keys.GOALS) == Goals(0.0, 0.0)
-    h = run(AISLE.copy(), drive, h)  # gone
+    h = run(AISLE.copy(), drive, h)  # gone: but the last scan, made standing where it stands, saw it
+    assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED)
+    h = run(AISLE.copy(), drive, h)  # gone from two scans
     assert h.get(keys.GOALS) == drive and not h.get(keys.OBSTACLE_BLOCKED)
 
 
@@ -50,7 +52,28 @@ def test_a_pivot_stops_when_the_swept_circle_would_touch() -> None:
     h = run(post(0.35, -0.2), pivot)
     assert h.get(keys.GOALS) == Goals(0.0, 0.0)
     h = run(post(0.9, -0.2), pivot, h)
+    assert h.get(keys.GOALS) == Goals(0.0, 0.0)  # the scan before still stands
+    h = run(post(0.9, -0.2), pivot, h)
     assert h.get(keys.GOALS) == pivot
+
+
+def test_a_stopped_motion_does_not_resume_on_one_scan_that_misses_what_stopped_it() -> None:
+    # Real field 178: a pivot stopped for a canopy's end; the next scan's fresh angles left that sector
+    # out, the pivot resumed, and the scan after came too late: the corner touched the canopy.
+    pivot = Goals(-0.36, 0.0)
+    canopy = post(0.35, -0.2)
+    h = run(canopy, pivot)
+    assert h.get(keys.OBSTACLE_BLOCKED)
+    for seen in (np.zeros((2, 0)), canopy, post(2.0), canopy):  # every other scan misses it
+        h = run(seen, pivot, h)
+        assert h.get(keys.GOALS) == Goals(0.0, 0.0) and h.get(keys.OBSTACLE_BLOCKED), seen
+    drive = Goals(0.0, 1.0)
+    h = run(np.hstack((AISLE, post(0.3 + 0.05 + 0.2))), drive)  # driving alike
+    assert h.get(keys.OBSTACLE_BLOCKED)
+    h = run(AISLE.copy(), drive, h)
+    assert h.get(keys.OBSTACLE_BLOCKED)
+    h = run(AISLE.copy(), drive, h)
+    assert not h.get(keys.OBSTACLE_BLOCKED)
 
 
 def test_standing_still_is_never_blocked() -> None:

@@ -8,7 +8,7 @@ from dataclasses import replace
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.behaviours.watch import BeyondField, EndsRideAlong, NoProgress, RowsUnseen
 from rowpilot.core import keys
-from rowpilot.core.values import Help, MotorCommand
+from rowpilot.core.values import Goals, Help, MotorCommand
 from rowpilot.estimation.robot import DEFAULT_ROBOT
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
@@ -21,7 +21,7 @@ def _aisle(t: float) -> PlantLines:
 
 
 def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way() -> None:
-    h = LeafHarness(BeyondField(tolerance=0.5, across_slack=0.5), {
+    h = LeafHarness(BeyondField(tolerance=0.5, across_slack=0.5, clear_by=0.0), {
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
     assert h.tick() == Status.FAILURE  # lines from x 1 to 5 seen
@@ -36,7 +36,7 @@ def test_beyond_field_succeeds_past_the_headland_it_may_use_and_says_which_way()
 
 
 def test_beyond_field_by_default_allows_the_headland_parameter_and_half_an_aisle_across() -> None:
-    h = LeafHarness(BeyondField(), {
+    h = LeafHarness(BeyondField(clear_by=0.0), {
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
     assert h.tick() == Status.FAILURE
@@ -160,3 +160,83 @@ def test_ends_ride_along_stays_quiet_while_the_ends_come_nearer() -> None:
         end = 1.4 - now[0] * speed  # a bed end ahead, standing still on the field
         h.set_key(keys.ROW_LINES, PlantLines(0.0, (Line(0.45, 30, -1.4, end),), now[0], True))
         assert h.tick() == Status.FAILURE
+
+
+def test_beyond_field_measures_from_the_aisle_it_left_not_from_a_box_placed_at_an_earlier_visit() -> None:
+    # The start side's bed ends placed at x 0 by the first scans; the estimate then drifts 1.5 m along
+    # the rows (real field 56). Back at the start side, the aisle's end is where this visit's scans put it.
+    h = LeafHarness(BeyondField(), {
+        keys.POSE: Pose(1.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, 0.0, 20.0),
+        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -0.5})
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.POSE, Pose(-0.4, 0.0, math.pi))  # this visit: the lines end 1.0 m ahead, at -1.4 (drifted)
+    h.set_key(keys.ROW_LINES, PlantLines(0.0, (Line(-0.45, 40, -3.0, 1.0), Line(0.45, 40, -3.0, 1.0)), 0.2, True))
+    assert h.tick() == Status.FAILURE
+    half = DEFAULT_ROBOT.length / 2
+    h.set_key(keys.POSE, Pose(-1.4 - 1.5 + half + 0.05, 0.0, math.pi))
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.POSE, Pose(-1.4 - 1.5 + half - 0.05, 0.0, math.pi))  # the lattice's box would allow -1.5 + half
+    assert h.tick() == Status.SUCCESS and "behind the start side's bed ends" in h.leaf.feedback_message
+
+
+def test_beyond_field_keeps_home_on_the_field_however_deep_it_lies_measured_at_the_start() -> None:
+    def at(x: float, drift: float = 0.0) -> Status:
+        h = LeafHarness(BeyondField(home_slack=0.2), {
+            keys.POSE: Pose(1.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, 0.0, 20.0),
+            keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.6})  # home 1.6 m past the start side's bed end (x 0)
+        h.tick()
+        # a later visit, the estimate drifted by ``drift``: the lines end 1.0 m ahead of 1.0 + drift
+        h.set_key(keys.POSE, Pose(1.0 + drift, 0.0, math.pi))
+        h.set_key(keys.ROW_LINES, PlantLines(0.0, (Line(-0.45, 40, -3.0, 1.0), Line(0.45, 40, -3.0, 1.0)), 0.2, True))
+        h.tick()
+        h.set_key(keys.POSE, Pose(x + drift, 0.0, math.pi / 2))  # along the lane
+        return h.tick()
+
+    assert at(-1.7) == Status.FAILURE  # 1.7 m out, home is 1.6 m out: within home_slack
+    assert at(-1.95) == Status.SUCCESS
+    # home's depth is past the aisle's end, measured at the first scan: a drifted home_x changes nothing
+    assert at(-1.7, drift=1.5) == Status.FAILURE and at(-1.95, drift=1.5) == Status.SUCCESS
+
+
+def test_beyond_field_once_beyond_is_back_on_the_field_only_clear_by_inside() -> None:
+    # Standing while it calls, the estimate jitters about the margin: one call, not one a scan (real field 78).
+    h = LeafHarness(BeyondField(clear_by=0.1), {
+        keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
+        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5})
+    h.tick()
+    edge = 5.0 + 1.5 - DEFAULT_ROBOT.length / 2  # the far lines' end, the headland, less the footprint's reach
+    for x, beyond in ((edge - 0.02, False), (edge + 0.02, True), (edge - 0.02, True), (edge - 0.08, True),
+                      (edge - 0.12, False), (edge - 0.02, False)):
+        h.set_key(keys.POSE, Pose(x, 0.0, 0.0))
+        assert h.tick() == (Status.SUCCESS if beyond else Status.FAILURE), x
+    # across alike: half the aisle width plus across_slack, then clear_by less
+    h.set_key(keys.POSE, Pose(3.0, 1.2, 0.0))
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.POSE, Pose(3.0, 1.12, 0.0))
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.POSE, Pose(3.0, 1.0, 0.0))
+    assert h.tick() == Status.FAILURE
+
+
+def test_beyond_field_counts_the_metres_driven_since_the_aisle_not_a_jump_of_the_estimate() -> None:
+    # Real field 78: past a far end the localiser snapped its x 1.3 m on to a bed end it saw. The metres
+    # past the aisle's end are those the goals drove since its last scan (dead reckoning), not the jump.
+    def run(goals: Goals | None) -> list[Status]:
+        start = {keys.POSE: Pose(4.9, 0.0, 0.0), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
+                 keys.ROW_LINES: PlantLines(0.0, (Line(-0.45, 40, -3.0, 0.15), Line(0.45, 40, -3.0, 0.15)), 0.1, True),
+                 keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5}
+        if goals is not None:
+            start[keys.GOALS] = goals
+        h = LeafHarness(BeyondField(), start)
+        h.tick()  # the aisle's last scan: its far end at x 5.05
+        speed = DEFAULT_ROBOT.motion(Goals(0.0, 1.0))[0]
+        seen = []
+        for k in range(1, 41):  # 4 s: 0.7 m driven, the estimate 1.3 m ahead of that
+            t = 0.1 + 0.1 * k
+            h.set_key(keys.ROW_LINES, PlantLines(0.0, (Line(-1.2, 40, -3.0, -1.0),), t, True))  # no aisle round it
+            h.set_key(keys.POSE, Pose(4.9 + 1.3 + speed * (t - 0.1), 0.0, 0.0))
+            seen.append(h.tick())
+        return seen
+
+    assert set(run(Goals(0.0, 1.0))) == {Status.FAILURE}  # 0.7 m past the end: within the headland
+    assert run(None)[-1] == Status.SUCCESS  # no goals to reckon by: the estimate's 2.0 m past it

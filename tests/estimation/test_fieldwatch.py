@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows, unbroken
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
 
@@ -24,7 +25,8 @@ def test_the_extent_is_the_lines_seen_placed_by_the_pose() -> None:
     assert e.x_lo == pytest.approx(0.0) and e.x_hi == pytest.approx(5.0)  # the start (x 0) lies behind the lines
     ext.see(Pose(4.0, -1.7, 0.0), _aisle())
     assert ext.extent().x_hi == pytest.approx(7.0)
-    assert ext.extent(home_x=-1.5).x_lo == pytest.approx(-1.5)  # home is on the field too
+    assert ext.extent(home_x=-1.5).x_lo == pytest.approx(0.0)  # home is a place, not a bed end
+    assert ext.extent(home_x=-1.5).home_x == pytest.approx(-1.5)
 
 
 def test_facing_back_the_lines_left_is_the_rows_frames_right() -> None:
@@ -45,19 +47,34 @@ def test_weak_or_far_lines_do_not_widen_it() -> None:
     assert ext.extent().y_lo is None
 
 
+def _one_side(offset: float = 0.45, near: float = -2.0, far: float = 6.0, n: int = 40) -> PlantLines:
+    """One plant line beside the robot (robot frame): lines seen, but not between two of them."""
+    return PlantLines(0.0, (Line(offset, n, near, far),), 1.0, True)
+
+
 def test_a_pose_beyond_the_headland_or_past_the_outer_line_is_beyond() -> None:
+    # Before the robot has stood between two lines the box bounds it along too.
     ext = FieldExtent()
-    ext.see(Pose(2.0, 0.0, 0.0), _aisle(near=-2.0, far=6.0))  # lines from x 0 to 8, y -0.45 and 0.45
+    ext.see(Pose(2.0, 0.0, 0.0), _one_side(0.45))  # lines from x 0 to 8, y -0.45 and 0.45
+    ext.see(Pose(2.0, 0.0, 0.0), _one_side(-0.45))
+    assert ext.exits is None
     ok = [Pose(9.9, 0.0, 0.0), Pose(-1.9, 0.0, 0.0), Pose(4.0, 1.3, 0.0), Pose(4.0, -1.3, 0.0)]
     assert [ext.beyond(p, along=2.0, across=0.9) for p in ok] == [None] * 4
     assert "beyond the far bed ends" in ext.beyond(Pose(10.1, 0.0, 0.0), along=2.0, across=0.9)
     assert "start side" in ext.beyond(Pose(-2.1, 0.0, 0.0), along=2.0, across=0.9)
     assert "right of the right-most" in ext.beyond(Pose(4.0, -1.4, 0.0), along=2.0, across=0.9)
     assert "left of the left-most" in ext.beyond(Pose(4.0, 1.4, 0.0), along=2.0, across=0.9)
-    # home behind the start side widens it that way only
-    assert ext.beyond(Pose(-3.0, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is None
-    assert ext.beyond(Pose(-3.6, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is not None
-
+    # Home in the headland is on the field, with home_slack (0.2 m) round it, but no headland lies
+    # beyond it: the box along is the bed ends' headland (issue 20: home 0.9 m out of the beds
+    # carried the box 0.9 m past the field's edge).
+    assert ext.beyond(Pose(-1.9, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is None
+    assert ext.beyond(Pose(-2.1, 0.0, 0.0), along=2.0, across=0.9, home_x=-1.5) is not None
+    assert ext.beyond(Pose(-2.6, 0.0, 0.0), along=2.0, across=0.9, home_x=-2.5) is None  # home deeper than the headland
+    assert ext.beyond(Pose(-2.8, 0.0, 0.0), along=2.0, across=0.9, home_x=-2.5) is not None
+    # Between two lines once, the box bounds it across only: along, past_exit measures.
+    ext.see(Pose(2.0, 0.0, 0.0), _aisle(near=-2.0, far=6.0))
+    assert ext.beyond(Pose(10.1, 0.0, 0.0), along=2.0, across=0.9) is None
+    assert "right of the right-most" in ext.beyond(Pose(4.0, -1.4, 0.0), along=2.0, across=0.9)
 
 def test_nothing_seen_across_is_no_limit_across() -> None:
     assert FieldExtent().beyond(Pose(0.0, -50.0, 0.0), along=2.0, across=0.9) is None
@@ -97,15 +114,14 @@ def test_the_progress_timer_counts_still_time_and_restarts_on_a_move_a_turn_or_a
 
 def test_along_the_localisers_bed_ends_win_over_the_lines_ends() -> None:
     ext = FieldExtent()
-    ext.see(Pose(2.0, 0.0, 0.0), _aisle(near=-2.0, far=6.0))  # lines to x 8
-    ext.see(Pose(9.0, -0.5, math.pi), _aisle(near=-4.0, far=0.5))  # a scan read half a turn wrong: to x 13
+    ext.see(Pose(2.0, 0.0, 0.0), _one_side(near=-2.0, far=6.0))  # a line to x 8
+    ext.see(Pose(9.0, -0.5, math.pi), _one_side(near=-4.0, far=0.5))  # a scan read half a turn wrong: to x 13
     assert ext.extent().x_hi == pytest.approx(13.0)
     lattice = Lattice(0.9, 1.7, -0.5, 9.5)  # the bed ends the localiser made landmarks of
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(9.5)
     assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
     assert ext.beyond(Pose(11.2, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     assert ext.beyond(Pose(10.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-
 
 def test_between_two_lines_the_robot_is_on_the_field_past_the_bed_ends_known() -> None:
     # A curved field: the outer aisles are longer, their far ends at a greater x of the rows frame than the
@@ -115,12 +131,11 @@ def test_between_two_lines_the_robot_is_on_the_field_past_the_bed_ends_known() -
     for x in (30.0, 32.0, 34.0, 35.0):  # aisle 2, its far end at 35.2 (seen up to 1.5 m ahead)
         ext.see(Pose(x, -3.4, 0.0), _aisle(near=-2.0, far=min(1.5, 35.2 - x)))
     assert ext.in_hi == pytest.approx(35.0)  # where it stood between the lines
-    # The lines beside it, running on 0.2 m ahead, carry it no farther (the class docstring).
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(35.0)
-    assert ext.beyond(Pose(35.0, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-    assert ext.beyond(Pose(36.4, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # in its headland
-    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
-
+    # Along, from the end of the aisle it left (35.2): not from the lattice's 32.0
+    assert ext.beyond(Pose(36.6, -3.4, 0.0), along=1.5, across=0.7, lattice=lattice) is None
+    assert ext.past_exit(Pose(36.6, -3.4, 0.0))[0] == pytest.approx(1.4)
+    assert ext.past_exit(Pose(36.8, -3.4, 0.0))[0] == pytest.approx(1.6)
 
 def test_lines_on_one_side_only_or_ending_ahead_are_not_between_lines() -> None:
     ext = FieldExtent()
@@ -172,19 +187,21 @@ def test_between_a_plant_line_either_side_the_robot_is_on_the_field_whatever_the
     assert ext.beyond(Pose(7.9, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
     ext.see(Pose(7.9, 0.0, 0.0), _aisle(near=-3.0, far=0.5))
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)  # where it stands, not where the lines end
-    assert ext.beyond(Pose(9.3, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None
-    assert "beyond the far bed ends" in ext.beyond(Pose(9.5, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice)
-    # facing back, the same lines read the other way round: as far
+    assert ext.beyond(Pose(9.5, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is None  # along: past_exit's
+    assert ext.past_exit(Pose(9.5, 0.0, 0.0))[0] == pytest.approx(1.1)  # from the lines' end at 8.4
+    # facing back, the same lines read the other way round: the end ahead of it is the start side's
     ext.see(Pose(7.9, 0.0, math.pi), _aisle(near=-0.5, far=3.0))
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)
+    d, end = ext.past_exit(Pose(9.5, 0.0, math.pi))
+    assert d == pytest.approx(1.1) and math.cos(end.direction) > 0.99
     # the start side likewise
     ext.see(Pose(-0.5, 0.0, 0.0), _aisle(near=-1.0, far=3.0))
     assert ext.extent(lattice=lattice).x_lo == pytest.approx(-0.5)
-    # lines that end behind or start ahead of the robot are no aisle it is in
+    # lines that end behind or start ahead of the robot are no aisle it is in: the ends stay
+    before = ext.exits
     ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=-3.0, far=-0.5))
     ext.see(Pose(12.0, 0.0, 0.0), _aisle(near=0.5, far=3.0))
-    assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9)
-
+    assert ext.extent(lattice=lattice).x_hi == pytest.approx(7.9) and ext.exits == before
 
 def test_a_line_beside_the_robot_carries_the_field_no_farther_than_the_bed_ends() -> None:
     # Issue 20, seed 32: a crate 1.7 m past the bed ends (est 22.2), in line with the aisle's left plant
@@ -197,8 +214,8 @@ def test_a_line_beside_the_robot_carries_the_field_no_farther_than_the_bed_ends(
     for x in (23.0, 24.0, 25.0, 26.0):  # past the bed ends: the crate's side beside it, nothing on the right
         ext.see(Pose(x, 0.0, 0.0), PlantLines(0.0, (Line(0.45, 30, -0.6, 0.6),), x, True))
     assert ext.extent(lattice=lattice).x_hi == pytest.approx(22.2)
-    assert ext.beyond(Pose(23.8, 0.0, 0.0), along=1.5, across=0.7, lattice=lattice) is not None
-
+    # no points given: the end of the aisle it left is the nearer line's (22.2), never the crate's
+    assert ext.past_exit(Pose(23.8, 0.0, 0.0))[0] == pytest.approx(1.6)
 
 def _line_ahead(near: float, far: float, offset: float = 0.45, n: int = 30) -> Line:
     return Line(offset, n, near, far)
@@ -237,3 +254,56 @@ def test_lines_far_ahead_or_driving_across_them_or_a_turn_prove_nothing() -> Non
     assert not ends.update(0.0, 0.0, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 0.0, True))
     assert not ends.update(1.5, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 1.0, True))
     assert ends.update(2.6, 0.5, PlantLines(0.0, (_line_ahead(0.3, 1.2),), 2.0, True))
+
+
+def _points(*runs: tuple[float, float, float], step: float = 0.25) -> np.ndarray:
+    """Scan points (robot frame) every ``step`` m along x from a to b at y, per (y, a, b)."""
+    xs, ys = [], []
+    for y, a, b in runs:
+        n = int(round((b - a) / step)) + 1
+        xs += list(np.linspace(a, b, n))
+        ys += [y] * n
+    return np.array([xs, ys])
+
+
+def test_a_line_runs_unbroken_to_its_first_gap_either_way() -> None:
+    pts = _points((0.45, -2.0, 1.5), (0.45, 2.5, 3.0), (-0.45, -3.0, 3.0))
+    assert unbroken(pts, 0.0, 0.45, 0.1, 0.6) == pytest.approx((-2.0, 1.5))  # the 1 m gap ends it
+    assert unbroken(pts, 0.0, 0.45, 0.1, 1.2) == pytest.approx((-2.0, 3.0))  # a longer step bridges it
+    assert unbroken(pts, 0.0, -0.45, 0.1, 0.6) == pytest.approx((-3.0, 3.0))
+    assert unbroken(pts, 0.0, 1.5, 0.1, 0.6) == (0.0, 0.0)  # no such line: the robot's place
+    # a gap beside the robot: the line runs on neither way from it
+    assert unbroken(_points((0.45, -3.0, -1.0), (0.45, 1.0, 3.0)), 0.0, 0.45, 0.1, 0.6) == (0.0, 0.0)
+    # turned: lines at 30 degrees in the robot frame
+    d = math.radians(30.0)
+    rot = np.array([[math.cos(d), -math.sin(d)], [math.sin(d), math.cos(d)]])
+    assert unbroken(rot @ pts, d, 0.45, 0.1, 0.6) == pytest.approx((-2.0, 1.5))
+
+
+def test_the_end_of_the_aisle_left_is_the_longer_beds_and_never_a_crate_beyond_a_gap() -> None:
+    # Ragged ends: the left bed ends at x 10.0, the right at 9.4; a crate's side 1.2 m past the left
+    # bed end, in line with it (issue 20, real field 104). The finder joins the crate to the left line.
+    ext = FieldExtent()
+    pose = Pose(9.3, 0.0, 0.0)
+    pts = _points((0.45, 6.3, 10.0), (0.45, 11.2, 11.6), (-0.45, 6.3, 9.4)) - np.array([[9.3], [0.0]])
+    lines = PlantLines(0.0, (Line(0.45, 20, -3.0, 2.3), Line(-0.45, 14, -3.0, 0.12)), 1.0, True)
+    ext.see(pose, lines, pts)
+    ahead, behind = ext.exits
+    assert ahead.x == pytest.approx(10.0) and behind.x == pytest.approx(6.3)
+    assert ext.past_exit(Pose(11.5, 0.0, 0.0))[0] == pytest.approx(1.5)
+    # without the points, the nearer line's end: never the crate's
+    ext2 = FieldExtent()
+    ext2.see(pose, lines)
+    assert ext2.exits[0].x == pytest.approx(9.42)
+
+
+def test_the_end_of_the_aisle_left_does_not_drift_with_the_estimate() -> None:
+    # The estimate along the rows runs 8 % over (real field 104): placed by each scan's pose, the end
+    # of the aisle just left is where that pose put it, so the metres past it are those driven since.
+    ext = FieldExtent()
+    for k in range(20):
+        x = -1.08 * k  # driving -x at 1.08 m per true m
+        ext.see(Pose(x, 0.0, math.pi), _aisle(near=-3.0, far=min(3.0, 1.08 * (19 - k) + 0.1)))
+    end_x = ext.exits[0].x
+    assert end_x == pytest.approx(-1.08 * 19 - 0.1)
+    assert ext.past_exit(Pose(end_x - 1.0, 0.0, math.pi))[0] == pytest.approx(1.0)

@@ -8,7 +8,8 @@
   from the headland's edge at 1.76 m): it used to end in a call for help, the detour's room being a
   1.5 m constant and then the pivot beside it sliding off line. With the field's headland declared,
   a narrow gap passed in its middle and the pivot closed on the scans, the robot passes outside it
-  (0.11 m either side of its 0.5 m) with no call and no contact, and picks every aisle.
+  (0.11 m either side of its 0.5 m) with no contact, and picks every aisle. The row follower still
+  runs on beside the crate to the headland's edge: the field watch stops it there and calls.
 - ``nav_single_plants`` seed 1 (issue 19): standing while it pivoted towards its lane, the turn
   counted 20 scans without seeing the sparse next line 2 m away and declared the field's end after
   4 of 6 aisles. Now only a robot that moves along the headland votes: every aisle.
@@ -37,7 +38,12 @@ def test_real_fields_seed_4_passes_the_crate_in_the_headland_and_picks_every_ais
     sim = Simulation(field, FIELD_MISSION, seed=4, operator=60.0)
     result = sim.run(field.duration, on_tick=UntilDone())
     sim.close()
-    assert result["interventions"] == [] and result["operator"] == []  # passable: passed, no call
+    # The row still seems to end past the crate: the row follower drives on beside it until the field
+    # watch, measuring from the aisle it left, stops the robot with its front at the headland's edge
+    # (1.76 m) and calls; the operator takes the crate away and it picks on (it used to drive on to the
+    # edge and pass outside the crate, unsaid).
+    assert result["interventions"] and {c["reason"] for c in result["interventions"]} == {"beyond the field's known edge"}
+    assert result["left_field"] is None
     assert result["aisles_covered"] == 8 and result["collisions"] == 0
     assert result["mission_end"]["state"] == "END" and result["mission_end"]["said"].startswith("done")
 

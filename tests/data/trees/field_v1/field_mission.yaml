@@ -37,6 +37,7 @@ tree:
         - leaf: ScanPoints    # fresh table angles -> points ahead/left, m
         - leaf: FitRows       # the plant lines either side
         - leaf: Localise      # where the robot is (GoHome's route, a call for help's place)
+        - leaf: SeenAcross    # the plant lines seen across from the aisles, the aisles it was in
     - selector: Decide or stop
       children:
         - selector: Module

@@ -10,6 +10,7 @@
 initial:
   field/state: FOLLOW
   turn/phase: DONE
+  field/end_checked: false
 
 tree:
   sequence: Picking
@@ -171,6 +172,33 @@ tree:
             - leaf: Check
               key: field/state
               value: END
+            - selector: Aisles left?
+              memory: false
+              children:
+                - inverter: None left
+                  child:
+                    sequence: Aisles left
+                    memory: false
+                    children:
+                      - leaf: Check
+                        key: field/end_checked
+                        value: false
+                      - leaf: AislesLeft
+                - sequence: Call and FOLLOW
+                  memory: false
+                  children:
+                    - leaf: SetGoals
+                      turning: 0.0
+                      forward: 0.0
+                    - leaf: CallForHelp
+                      name: Call
+                      reason: "the field's end unclear: aisles seen beside were never picked"
+                    - leaf: Set
+                      key: field/end_checked
+                      value: true
+                    - leaf: Set
+                      key: field/state
+                      value: FOLLOW
             - leaf: SetGoals
               turning: 0.0
               forward: 0.0

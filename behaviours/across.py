@@ -1,0 +1,100 @@
+"""The field across the rows, as the aisles showed it: what the robot saw beside it, and whether it left an aisle out.
+
+``SeenAcross`` runs in the field mission's Sense, after ``Localise``: every
+scan made between two plant lines adds the lines it saw across and the
+aisle the robot is in (``estimation/across.py``), for the whole mission.
+``AislesLeft`` is the check the field's end makes with it
+(``trees/field_picking.yaml``): a mission that ends with an aisle seen and
+never picked has not found the field's end, and says so.
+"""
+
+from __future__ import annotations
+
+from rowpilot.core import keys
+from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
+from rowpilot.estimation.across import NO_ACROSS, Across, FieldAcross
+from rowpilot.estimation.localiser import Lattice, Pose
+from rowpilot.estimation.plantlines import PlantLines
+
+__all__ = ["SeenAcross", "AislesLeft"]
+
+_ACROSS = PortInformation(Across, description="the plant lines seen across from the aisles (rows frame y, in pitches) "
+                                              "and the aisles the robot was in")
+_LATTICE = PortInformation(Lattice, description="the localiser's aisle width and pitch, m")
+
+
+class SeenAcross(Leaf):
+    """Gather, once per scan, the plant lines seen across from inside an aisle and the aisles the robot was in.
+
+    Reads: ``pose``, ``lines``, ``lattice``, ``aisle`` (the localiser's).
+    Writes: ``across`` (an :class:`~rowpilot.estimation.across.Across`,
+    a new value only when it changed). Returns: SUCCESS.
+
+    Args:
+        confirm: scans between two lines that must see a line before it counts.
+        merge: m within which two sightings are the same line.
+    """
+
+    INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate, rows frame"),
+                   "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
+                   "lattice": _LATTICE,
+                   "aisle": PortInformation(int, description="the localiser's aisle: 0 the start aisle, counting to the right")}
+    OUTPUT_PORTS = {"across": _ACROSS}
+    WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE,
+              "across": keys.FIELD_ACROSS}
+
+    def __init__(self, name: str | None = None, confirm: int = 3, merge: float = 0.15) -> None:
+        super().__init__(name or "Seen across")
+        self.field = FieldAcross(merge=merge, confirm=confirm)
+        self.confirm, self.merge = confirm, merge
+        self._scan: float | None = None
+
+    def setup(self, **kwargs: object) -> None:
+        self.field = FieldAcross(merge=self.merge, confirm=self.confirm)
+        self._scan = None
+        self.bb.across = NO_ACROSS
+
+    def update(self) -> Status:
+        found, pose, lattice = self.read("lines"), self.read("pose"), self.read("lattice")
+        if found is None or pose is None or lattice is None or found.time == self._scan:
+            return SUCCESS
+        self._scan = found.time
+        if self.field.see(pose, found, lattice.pitch, self.read("aisle")):
+            value = self.field.value
+            self.bb.across = value
+            self.feedback_message = f"{len(value.lines)} lines across, in aisles {sorted(value.visited)}"
+        return SUCCESS
+
+
+class AislesLeft(Leaf):
+    """Test whether an aisle was seen from the others and never picked: a corridor between two lines seen, never in it.
+
+    The aisles are the localiser's lattice's (aisle ``k`` at ``y = -k *
+    pitch``; :meth:`~rowpilot.estimation.across.Across.unpicked`).
+
+    Reads: ``across``, ``lattice``. Returns: SUCCESS when such an aisle
+    exists (the feedback message names them), else FAILURE.
+
+    Args:
+        narrow: aisle widths; two lines seen closer are no aisle between them.
+        wide: aisle widths; nor are two farther apart (a line missed between).
+    """
+
+    INPUT_PORTS = {"across": _ACROSS, "lattice": _LATTICE}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"across": keys.FIELD_ACROSS, "lattice": keys.POSE_LATTICE}
+
+    def __init__(self, name: str | None = None, narrow: float = 0.5, wide: float = 1.5) -> None:
+        super().__init__(name or "Aisles seen, not picked?")
+        if not 0 < narrow < wide:
+            raise ValueError("need 0 < narrow < wide")
+        self.narrow, self.wide = narrow, wide
+
+    def update(self) -> Status:
+        across = self.read("across", NO_ACROSS)
+        left = (across or NO_ACROSS).unpicked(self.read("lattice"), self.narrow, self.wide)
+        if not left:
+            self.feedback_message = "every aisle seen was picked"
+            return FAILURE
+        self.feedback_message = f"aisles {', '.join(map(str, left))} seen beside, never picked"
+        return SUCCESS
