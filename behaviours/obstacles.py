@@ -14,9 +14,9 @@ else a stop; finding another way then is the module's (it reads
 ``blocked``). Driving resumes by itself when the path is clear again
 (``resume_gap`` > ``stop_gap``: a hysteresis) in this scan and the one
 before (stopped, the robot has not moved between them, and one scan can
-miss what the last saw), so a person who walks away lets the robot go on. The distance straight ahead is written for the
-modules that plan around it (a headland turn passes an obstacle when there
-is room).
+miss what the last saw), so a person who walks away lets the robot go on.
+The distance straight ahead is written for the modules that plan around it
+(a headland turn passes an obstacle when there is room).
 """
 
 from __future__ import annotations

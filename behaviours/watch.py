@@ -135,15 +135,18 @@ class BeyondField(Leaf):
             return FAILURE if why is None else SUCCESS
         # Outside the box (or a NaN pose): the extent's own test at the footprint's reach along the
         # rows at this heading, and its words for the message.
-        h = float(pose.heading)
-        reach = (self.half_length * abs(math.cos(h)) + self.half_width * abs(math.sin(h))
-                 if math.isfinite(h) else self.half_length)
-        along = float(headland) + self.tolerance - reach
+        along = float(headland) + self.tolerance - self._reach(float(pose.heading))
         why = extent.beyond(pose, along, self._across, float(home_x), lattice) or self._past_exit(
             pose, float(headland), float(home_x))
         self.feedback_message = why or "on the field"
         self._beyond = why is not None
         return FAILURE if why is None else SUCCESS
+
+    def _reach(self, rel: float) -> float:
+        """m the footprint reaches from the pose's point at ``rel`` rad to the rows (half its length along)."""
+        if not math.isfinite(rel):
+            return self.half_length
+        return self.half_length * abs(math.cos(rel)) + self.half_width * abs(math.sin(rel))
 
     def _past_exit(self, pose: Pose, headland: float, home_x: float) -> str | None:
         """Why the pose is more than the headland past the end of the aisle it left, or None.
@@ -157,11 +160,7 @@ class BeyondField(Leaf):
         if past is None:
             return None
         d, end = past
-        h = float(pose.heading)
-        rel = h - end.direction
-        reach = (self.half_length * abs(math.cos(rel)) + self.half_width * abs(math.sin(rel))
-                 if math.isfinite(h) else self.half_length)
-        if d <= headland + self.tolerance - reach:
+        if d <= headland + self.tolerance - self._reach(float(pose.heading) - end.direction):
             return None
         if self._home is not None:
             depth, side = self._home
