@@ -34,8 +34,8 @@ from rowpilot.behaviours.base import FAILURE, RUNNING, SUCCESS, Leaf, PortInform
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals, Help
 from rowpilot.estimation.headland import (
-    MAX_AISLE, MIN_AISLE, HeadlandFrame, HeadlandMap, HeadlandPose, beyond_bed_ends, next_line_in_sight, plan_lane,
-    view_blocked,
+    MAX_AISLE, MIN_AISLE, HeadlandFrame, HeadlandMap, HeadlandPose, beyond_bed_ends, ends_beyond, next_line_in_sight,
+    plan_lane, view_blocked,
 )
 from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.pivot import PivotControl
@@ -426,11 +426,13 @@ class LastAisle(Leaf):
     towards its lane, held by an obstacle) sees nothing new, and sparse
     single plants at a grazing angle 2 m off can stay unseen from one place
     for many scans. Such a scan neither votes nor starts the count again.
-    The count starts again at each turn (``map.started``) and after a gap of
+    A scan with plant points where the next aisle's lines would end
+    (``ends_beyond``: dense plants seen end on show too few for a line)
+    starts it again. The count starts again at each turn (``map.started``) and after a gap of
     more than ``max_gap`` s between two of its ticks (another phase or
     module ran).
 
-    Reads: ``pose``, ``map``, ``time``, the clock bound as ``clock``.
+    Reads: ``pose``, ``map``, ``time``, ``points``, the clock bound as ``clock``.
     Returns: SUCCESS at the field's end, else FAILURE.
 
     Args:
@@ -441,9 +443,10 @@ class LastAisle(Leaf):
     """
 
     INPUT_PORTS = {"pose": _POSE, "map": _MAP,
-                   "time": PortInformation(float, description="clock time of the scan points, s: one vote a scan")}
+                   "time": PortInformation(float, description="clock time of the scan points, s: one vote a scan"),
+                   "points": PortInformation(np.ndarray, description="the scan points, robot frame, m")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
-    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "time": keys.SCAN_TIME}
+    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "time": keys.SCAN_TIME, "points": keys.SCAN_POINTS}
 
     def __init__(self, name: str | None = None, sight: float = 2.6, end_votes: int = 20, max_gap: float = 0.2,
                  step: float = 0.01) -> None:
@@ -472,7 +475,8 @@ class LastAisle(Leaf):
         t = bb.time
         if t != self._scan:
             self._scan = t
-            if turn.found or not next_line_in_sight(pose, turn, self.sight):
+            if turn.found or not next_line_in_sight(pose, turn, self.sight) or \
+                    ends_beyond(pose, turn, self.read("points", None)):
                 self._votes, self._at = 0, pose.c
             elif self._at is None or turn.side * (pose.c - self._at) >= self.step:
                 self._votes, self._at = self._votes + 1, pose.c

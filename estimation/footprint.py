@@ -43,16 +43,22 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
 
     The footprint is ``|x| <= front``, ``|y| <= half_width + margin``: the
     margin widens the way ahead, as the strip of :func:`path_distance` does.
+    Without ``front_band`` (a pivot) the margin lengthens it too: a pivot's
+    corners sweep its front and back edges across what stands there, and
+    a thin plant line's end seen by no ray can sit at a corner (real field
+    178: a line's end 6 mm before the front edge, its nearest point seen
+    5 cm along it; the pivot touched it).
     A point beside or behind the robot at the start (``x < front - 0.05``
     with ``front_band``, else any point within the grown footprint) is being
     passed, not driven at: it counts only when the body itself
-    (``|y| <= half_width``) would reach it, as a tight arc's swinging tail
-    can. With ``front_band`` a point inside just behind the front edge is
-    touched at once. None when nothing is touched.
+    (``|x| <= front``, ``|y| <= half_width``) would reach it, as a tight arc's
+    swinging tail can. With ``front_band`` a point inside just behind the
+    front edge is touched at once. None when nothing is touched.
     """
     x, y = points
     grown = half_width + margin
-    start_in = (np.abs(y) <= grown) & (np.abs(x) <= front)
+    long = front if front_band else front + margin
+    start_in = (np.abs(y) <= grown) & (np.abs(x) <= long)
     if front_band and any_set(start_in & (x >= front - 0.05)):
         return 0
     passed = (x < front - 0.05) if front_band else start_in
@@ -60,7 +66,8 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     dx, dy = x[None, :] - px[:, None], y[None, :] - py[:, None]
     u, v = c * dx + s * dy, c * dy - s * dx  # each point in the footprint's frame at each pose
     along = np.abs(u) <= front
-    touched = np.where(passed[None, :], along & (np.abs(v) <= half_width), along & (np.abs(v) <= grown))
+    touched = np.where(passed[None, :], along & (np.abs(v) <= half_width),
+                       (np.abs(u) <= long) & (np.abs(v) <= grown))
     rows = touched.any(axis=1)
     return first_set(rows) if any_set(rows) else None
 
@@ -133,11 +140,11 @@ def pivot_distance(points: np.ndarray, direction: float, front: float, half_widt
     ``inf`` when nothing is touched within ``look`` rad.
     """
     x, y = points
-    reach = math.hypot(front, half_width + margin)
+    reach = math.hypot(front + margin, half_width + margin)
     near = x * x + y * y <= reach * reach
     if not any_set(near):
         return math.inf
-    step /= math.hypot(front, half_width + margin)  # rad: no corner moves more than ``step`` m
+    step /= reach  # rad: no corner moves more than ``step`` m
     th = math.copysign(1.0, direction) * np.arange(0.0, look + 0.5 * step, step)
     zero = np.zeros_like(th)
     i = first_touch(points[:, near], zero, zero, th, front, half_width, margin, front_band=False)

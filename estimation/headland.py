@@ -39,7 +39,7 @@ from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.core.values import Goals
 
 __all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_bed_ends", "view_blocked", "open_beyond",
-           "places_open", "MIN_AISLE", "MAX_AISLE"]
+           "places_open", "ends_beyond", "MIN_AISLE", "MAX_AISLE"]
 
 #: A corridor narrower than this is no aisle (an object's two sides), m.
 MIN_AISLE = 0.6
@@ -382,8 +382,8 @@ def view_blocked(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, lane
     return n if n >= min_points else 0
 
 
-def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight: float = 2.6, depth: float = 0.8,
-                margin: float = 0.15, min_points: int = 2) -> bool | None:
+def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight: float = 2.6, depth: float = 1.6,
+                margin: float = 0.15, min_points: int = 1) -> bool | None:
     """Whether this scan shows open ground where the next plant line beyond the far side's bed would be.
 
     The far side is the one away from the turn (``-turn.side``). Beyond the
@@ -391,13 +391,21 @@ def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight
     beyond it, within ``MAX_AISLE`` m: farther, a line between was missed);
     the next aisle's far line would lie an aisle width (``turn.width``, as
     measured) beyond it. The place looked at runs from half a width beyond
-    the bed's line to 0.25 m past where that line would be, from ``depth`` m
-    into the beds (ragged bed ends) to 0.1 m out of them.
+    the bed's line to an aisle width past where that line would be (the
+    next bed: a plant there says as much as one on the line), from
+    ``depth`` m into the beds to 0.1 m out of them: bed ends ragged by half
+    a metre either way lie up to a metre apart (real field 45: the next
+    line's first plant 1.05 m in, the next bed's far line 0.45 m in, both
+    missed by a place 0.8 m deep and 0.25 m wide; 4 of 9 aisles and "done").
 
     Returns None when it cannot tell (no bed line seen there, two or more
     lines beyond the aisle's own, or the line's end would lie beyond
     ``sight`` m of the robot), False when ``min_points`` or more scan points
-    lie there (something stands there), True when it is open.
+    lie there (something stands there), True when it is open. One point is
+    enough: a ragged bed end seen across the outer bed shows one plant now
+    and then (real field 62: one point in every other scan, none in two;
+    with two needed, 3 of 6 aisles picked and "done"), and open ground
+    shows none; a stray return costs a trip back, a missed side is not picked.
     """
     far = -turn.side
     own = 0.5 * turn.width + margin
@@ -411,7 +419,7 @@ def open_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray, sight
         return True
     s, c = to_frame(pose, points)
     d = far * c
-    n = int(np.count_nonzero((s > -depth) & (s < 0.1) & (d > behind[0] + 0.5 * turn.width) & (d < line + 0.25)))
+    n = int(np.count_nonzero((s > -depth) & (s < 0.1) & (d > behind[0] + 0.5 * turn.width) & (d < line + turn.width)))
     return n < min_points
 
 
@@ -436,6 +444,25 @@ def places_open(pose: HeadlandPose, turn: HeadlandMap, places: list[float], poin
         if int(np.count_nonzero(near & (np.abs(c - place) < within))) >= min_points:
             return False
     return True
+
+
+def ends_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray | None, near: float = 0.35,
+                far: float = MAX_AISLE + 0.3, depth: float = 1.6, out: float = 0.3) -> int:
+    """Scan points where the next aisle's lines would end: how many (0: none).
+
+    Across, ``near`` to ``far`` m beyond the last line seen on the turn
+    side (``turn.last``: nearer is its own plants); along, from ``depth`` m
+    into the beds to ``out`` m out of them. Dense plants at the bed ends,
+    seen end on from the headland, show only their first plant: too few
+    points for a line (real field 96: the next aisle's lines 0.2 m out of
+    the bed ends, one to three points a scan, none a line; the turn judged
+    the field's end, 6 of 8 aisles and "done"). Open ground shows none.
+    """
+    if points is None or points.size == 0:
+        return 0
+    s, c = to_frame(pose, points)
+    d = turn.side * (c - turn.last)
+    return int(np.count_nonzero((s > -depth) & (s < out) & (d > near) & (d < far)))
 
 
 def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> bool:

@@ -106,6 +106,12 @@ class Localiser:
     is learnt from the heading corrections of turns.
     """
 
+    #: A turn by hand (rad) past which "the shorter way" is unsure: a person facing the robot along
+    #: an aisle from across it may turn either way.
+    SURE_TURN = math.radians(50.0)
+    #: m a bed end may lie past the landmark (ragged ends) when the lines are fitted between the ends.
+    END_SLACK = 0.5
+
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, pitch: float = 1.7, heading_gain: float = 1.0,
                  lateral_gain: float = 0.4, along_gain: float = 0.3, end_reach: float = 1.5,
                  min_points: int = 8, min_span: float = 0.3, end_travel: float = 0.15) -> None:
@@ -145,6 +151,10 @@ class Localiser:
         to face along an aisle turns it the shorter way, so the heading's
         half turn (which the lines alone do not tell) is taken as the
         turn between that and the first scan after, within a quarter turn.
+        A turn of more than :attr:`SURE_TURN` (the robot stood across the
+        rows, as in a headland) may have gone either way: there the half
+        turn is the one whose lines fit between the bed ends it knows
+        nearer where it was (a person carries it to the nearest aisle).
 
         The lattice (aisle width, pitch, bed ends) is the field's and stays;
         the pose is dead reckoning's, which a lift does not tell. The next
@@ -201,9 +211,13 @@ class Localiser:
             self._start(measured, good)
             return True
         if self._moved_from is not None:
-            # Moved by hand: turned the shorter way to face along the rows (moved()'s docstring).
-            self.heading = math.remainder(self.heading + math.remainder(self._moved_from - found.direction, math.pi),
-                                          math.tau)
+            # Moved by hand: turned the shorter way to face along the rows (moved()'s docstring), or
+            # where that way is unsure (near a quarter turn), the half turn the bed ends tell.
+            turn = math.remainder(self._moved_from - found.direction, math.pi)
+            self.heading = math.remainder(self.heading + turn, math.tau)
+            if abs(turn) > self.SURE_TURN and self._farther(found, self.heading) > \
+                    self._farther(found, self.heading + math.pi) + self.END_SLACK:
+                self.heading = math.remainder(self.heading + math.pi, math.tau)
             self._moved_from = None
             measured, lines = rows_lines(found, self.heading)
             good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
@@ -230,6 +244,17 @@ class Localiser:
             self._measure_widths(good, lines)
         self._correct_along([ln for ln in near if ln[1] >= 20], correct=third or self._moved_along)
         return True
+
+    def _farther(self, found: PlantLines, heading: float) -> float:
+        """How far (m) the estimate's ``x`` lies from every ``x`` at which the lines, seen facing ``heading``,
+        fit between the bed ends it knows (0: they fit where it is; 0 too with no bed end known)."""
+        _, lines = rows_lines(found, heading)
+        good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+        if not good:
+            return 0.0
+        lo = -math.inf if self.x_lo is None else self.x_lo - self.END_SLACK - min(ln[2] for ln in good)
+        hi = math.inf if self.x_hi is None else self.x_hi + self.END_SLACK - max(ln[3] for ln in good)
+        return max(lo - self.x, self.x - hi, 0.0)
 
     def learn_pitch(self, measured: float, gain: float = 0.2) -> None:
         """Take a pitch measured across a headland (a turn's map: the next aisle's middle from this one's).

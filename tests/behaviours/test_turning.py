@@ -351,6 +351,24 @@ def test_a_scan_counts_only_once_the_robot_has_moved_along_the_headland() -> Non
     assert moving == [Status.FAILURE] * 4 + [Status.SUCCESS]
 
 
+def test_plant_points_where_the_next_aisle_s_lines_would_end_start_the_count_again() -> None:
+    # Dense plants seen end on from the headland: one plant at the bed ends, 1 m beyond the last line (at
+    # -0.45) on the turn side, too few points for a line; the field goes on, so no scan votes for its end.
+    def with_points(where: list[tuple[float, float]]) -> list[Status]:
+        h, clock = last_aisle()
+        out = []
+        for k in range(6):
+            pose = HeadlandPose(0.5, -0.6 - 0.02 * k, -math.pi / 2)  # facing -c: ahead is -c, left is +s
+            h.set_key(keys.SCAN_POINTS, np.array([[pose.c - c for s, c in where], [s - pose.s for s, c in where]]))
+            out.append(scan(h, clock, 0.01 * k, pose.c))
+        return out
+
+    assert with_points([(0.05, -1.45)]) == [Status.FAILURE] * 6
+    assert with_points([(-1.2, -1.45)]) == [Status.FAILURE] * 6  # a ragged end, 1.2 m into the beds
+    # The last line's own plants (0.2 m beyond it), and a crate out in the headland, are no line's end.
+    assert with_points([(0.05, -0.65), (1.2, -1.45)]) == [Status.FAILURE] * 3 + [Status.SUCCESS] * 3
+
+
 def test_slow_motion_votes_once_per_step_travelled_not_once_per_scan() -> None:
     h, clock = last_aisle(end_votes=3)
     # 4 mm a scan: a vote every third scan (0.01 m a vote); three votes take nine scans after the first.

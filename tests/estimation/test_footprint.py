@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.estimation.footprint import TableWay, arc_distance, path_distance, pivot_clearance
+from rowpilot.estimation.footprint import TableWay, arc_distance, path_distance, pivot_clearance, pivot_distance
 from tests.support.field_points import field_lines, segment_points
 
 AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)
@@ -50,6 +50,18 @@ def test_a_tight_arc_sees_its_swinging_tail() -> None:
     assert arc_distance(pts, 1 / 0.3, 0.3, 0.25, 0.04, 0.43) < 0.3
 
 
+def test_a_pivot_keeps_the_margin_off_its_front_and_back_edges_too() -> None:
+    # Real field 178: a plant line's end at the front-left corner, the nearest point seen 4 cm before the
+    # front edge and 2 cm outside the side. Pivoting right, the corner sweeps across it at once; the body
+    # alone (no margin ahead of the front edge) would pass it by.
+    post = np.array([[0.341], [0.272]])
+    assert pivot_distance(post, -1.0, 0.30, 0.25, 0.04, 0.35) < 0.05
+    assert pivot_distance(post, 1.0, 0.30, 0.25, 0.04, 0.35) == math.inf  # turning left swings away from it
+    assert pivot_distance(post, -1.0, 0.30, 0.25, 0.0, 0.35) == math.inf  # no margin: only the body counts
+    behind = -post  # the same at the back-right corner
+    assert pivot_distance(behind, -1.0, 0.30, 0.25, 0.04, 0.35) < 0.05
+
+
 def test_the_table_way_ahead_behind_and_round_a_pivot() -> None:
     way = TableWay(0.3, 0.25, 0.25)
     table = np.full(360, 3000, dtype=np.int32)
@@ -60,3 +72,4 @@ def test_the_table_way_ahead_behind_and_round_a_pivot() -> None:
     assert not way.blocked(table, np.full(360, -5.0), 0.1, 1)  # a stale reading is nothing
     table[0], table[90] = 3000, 350  # beside the robot, inside the pivot circle
     assert way.blocked(table, stamps, 0.1, 0) and not way.blocked(table, stamps, 0.1, 1)
+

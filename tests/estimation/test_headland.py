@@ -206,6 +206,8 @@ def test_open_ground_beyond_the_outer_bed_is_evidence_only_when_the_bed_s_line_w
     assert open_beyond(pose, f.map, frame_points(pose, [])) is True
     line = [(-0.05 - 0.1 * k, 2.15) for k in range(6)]  # a plant line there, its end in the beds
     assert open_beyond(pose, f.map, frame_points(pose, line)) is False
+    assert open_beyond(pose, f.map, frame_points(pose, [(-0.1, 2.1)])) is False  # one plant of a ragged bed end
+    assert open_beyond(pose, f.map, frame_points(pose, [(-0.1, 1.3)])) is True  # the outer bed's own line
     assert open_beyond(HeadlandPose(0.5, -1.0, 0.0), f.map, frame_points(pose, [])) is None  # out of sight
     f.lines = [-1.25, -0.45, 0.45, 1.25, 2.15]  # two lines beyond: a corridor, not an outer bed
     f.plan()

@@ -194,3 +194,24 @@ def test_moved_by_hand_the_half_turn_is_the_shorter_turn_from_where_the_rows_ran
     assert math.degrees(right.heading) == pytest.approx(0.0, abs=0.5) and right.x == pytest.approx(0.0, abs=0.05)
     guessed = turned(None)  # the nearest half turn to the estimate: facing -x, the wrong way
     assert abs(math.degrees(guessed.heading)) == pytest.approx(180.0, abs=0.5)
+
+
+def test_moved_by_hand_across_the_rows_the_bed_ends_tell_the_half_turn() -> None:
+    # Stood across the rows in the far headland (the estimate -92 deg, 1.5 m past the far bed end), the
+    # robot was carried into its aisle and turned 88 deg to face along it: "the shorter way" says -x, but
+    # a turn that near a quarter may have gone either way. Facing -x, the lines it sees would run 9 m
+    # past the far bed end from where it stood; facing +x they fit, 1.5 m off: +x.
+    def turned(x: float, true_x: float) -> Localiser:
+        loc = Localiser()
+        settled(loc, 9.4, 0.0, 0.0, 15)  # the far bed end a landmark 0.6 m ahead
+        loc.x, loc.heading = x, math.radians(-92.0)
+        loc.moved(math.radians(-88.0))
+        settled(loc, true_x, 0.0, 0.0, 15)
+        return loc
+
+    near_end = turned(2.1, 9.4)
+    assert math.degrees(near_end.heading) == pytest.approx(0.0, abs=0.5)
+    assert near_end.x == pytest.approx(0.0, abs=0.05)
+    # In the aisle's middle (5 m from both ends) the lines fit either way: the shorter way stands.
+    middle = turned(-4.4, 5.0)
+    assert abs(math.degrees(middle.heading)) == pytest.approx(180.0, abs=0.5)
