@@ -46,13 +46,8 @@ class BeyondField(Leaf):
     aisle there).
     No constant of a field: the margins are the mission's parameter and
     what the localiser measured.
-    A call answered ("resolved") while beyond, the robot left where it
-    stood (a crate taken away, the operator satisfied), vouches for that
-    place: within ``vouched`` m of it the robot is on the field, and the
-    same call is not raised again at once (real fields 143, 178: three calls
-    in a row at one place, the first answered by taking the crate away).
 
-    Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``, ``answers``.
+    Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``.
     Returns: SUCCESS while beyond (the feedback message says how far, which
     way), else FAILURE.
 
@@ -63,8 +58,6 @@ class BeyondField(Leaf):
             in the headland, not a bed end: no headland lies beyond it).
         clear_by: m inside the margins the pose must come back before it is on the field again,
             once beyond (a hysteresis: one call, not one a scan).
-        vouched: m round the place a call was answered at, beyond, that count as on the field
-            (0: an answer vouches for nothing).
     """
 
     INPUT_PORTS = {"pose": _POSE, "lines": _LINES,
@@ -72,22 +65,18 @@ class BeyondField(Leaf):
                    "goals": PortInformation(Goals, description="the goals of the last tick: the speed driven since the aisle's last scan"),
                    "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x"),
                    "headland": PortInformation(float, description="m of headland beyond the bed ends it may use"),
-                   "home_x": PortInformation(float, description="where home is: m along the rows from the start"),
-                   "answers": PortInformation(int, description="calls for help answered since the start")}
+                   "home_x": PortInformation(float, description="where home is: m along the rows from the start")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "points": keys.SCAN_POINTS, "goals": keys.GOALS,
               "lattice": keys.POSE_LATTICE,
-              "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X, "answers": keys.HELP_ANSWERS}
+              "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
 
     def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25,
-                 home_slack: float = 0.2, clear_by: float = 0.1, vouched: float = 0.5,
-                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 home_slack: float = 0.2, clear_by: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Beyond the field?")
-        if tolerance < 0 or across_slack < 0 or home_slack < 0 or clear_by < 0 or vouched < 0:
-            raise ValueError("need tolerance, across_slack, home_slack, clear_by and vouched >= 0")
-        self.tolerance, self.across_slack, self.clear_by, self.vouched = tolerance, across_slack, clear_by, vouched
-        self._answers: int | None = None
-        self._vouched_at: tuple[float, float] | None = None  # where a call was answered, beyond
+        if tolerance < 0 or across_slack < 0 or home_slack < 0 or clear_by < 0:
+            raise ValueError("need tolerance >= 0, across_slack >= 0, home_slack >= 0 and clear_by >= 0")
+        self.tolerance, self.across_slack, self.clear_by = tolerance, across_slack, clear_by
         self._beyond = False  # the last tick's verdict (the hysteresis)
         self.half_length, self.half_width = 0.5 * robot.length, robot.half_width  # the footprint about the pose's point
         self.robot = robot
@@ -103,17 +92,6 @@ class BeyondField(Leaf):
         if pose is None:
             self.feedback_message = "no pose yet"
             return FAILURE
-        answers = int(self.read("answers", 0))
-        if answers != self._answers:
-            if self._answers is not None and self._beyond:
-                self._vouched_at = (float(pose.x), float(pose.y))
-            self._answers = answers
-        if self._vouched_at is not None:
-            if math.hypot(pose.x - self._vouched_at[0], pose.y - self._vouched_at[1]) <= self.vouched:
-                self._beyond = False
-                self.feedback_message = "on the field: where a call was answered"
-                return FAILURE
-            self._vouched_at = None  # it has left that place: the usual margins again
         found = self.read("lines")
         extent = self.extent
         if found is not None and found.time != self._scan:

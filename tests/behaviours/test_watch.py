@@ -240,30 +240,3 @@ def test_beyond_field_counts_the_metres_driven_since_the_aisle_not_a_jump_of_the
 
     assert set(run(Goals(0.0, 1.0))) == {Status.FAILURE}  # 0.7 m past the end: within the headland
     assert run(None)[-1] == Status.SUCCESS  # no goals to reckon by: the estimate's 2.0 m past it
-
-
-def test_beyond_field_an_answer_while_beyond_vouches_for_that_place_only() -> None:
-    # Real fields 143 and 178: beyond the edge passing a crate, the call answered by taking the crate away;
-    # the robot still stood there and called again, twice. The operator's answer vouches for the place.
-    h = LeafHarness(BeyondField(clear_by=0.0, vouched=0.5), {
-        keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
-        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5, keys.HELP_ANSWERS: 0})
-    h.tick()
-    edge = 5.0 + 1.5 - DEFAULT_ROBOT.length / 2
-    h.set_key(keys.POSE, Pose(edge + 0.1, 0.0, 0.0))
-    assert h.tick() == Status.SUCCESS
-    h.set_key(keys.HELP_ANSWERS, 1)  # answered; the robot left where it was
-    assert h.tick() == Status.FAILURE and "answered" in h.leaf.feedback_message
-    h.set_key(keys.POSE, Pose(edge + 0.4, 0.0, 0.0))  # within 0.5 m of that place
-    assert h.tick() == Status.FAILURE
-    h.set_key(keys.POSE, Pose(edge + 0.7, 0.0, 0.0))  # farther out: the usual margins, a call again
-    assert h.tick() == Status.SUCCESS
-    h.set_key(keys.POSE, Pose(edge + 0.1, 0.0, 0.0))  # back at the place: it no longer vouches
-    assert h.tick() == Status.SUCCESS
-    # An answer to a call raised elsewhere (on the field) vouches for nothing.
-    h.set_key(keys.POSE, Pose(3.0, 0.0, 0.0))
-    assert h.tick() == Status.FAILURE
-    h.set_key(keys.HELP_ANSWERS, 2)
-    h.tick()
-    h.set_key(keys.POSE, Pose(edge + 0.1, 0.0, 0.0))
-    assert h.tick() == Status.SUCCESS
