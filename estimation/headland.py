@@ -446,12 +446,16 @@ def places_open(pose: HeadlandPose, turn: HeadlandMap, places: list[float], poin
     return True
 
 
-def ends_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray | None, near: float = 0.35,
+def ends_beyond(pose: HeadlandPose, turn: HeadlandMap, points: np.ndarray | None, near: float = MIN_AISLE,
                 far: float = MAX_AISLE + 0.3, depth: float = 1.6, out: float = 0.3) -> int:
     """Scan points where the next aisle's lines would end: how many (0: none).
 
     Across, ``near`` to ``far`` m beyond the last line seen on the turn
-    side (``turn.last``: nearer is its own plants); along, from ``depth`` m
+    side (``turn.last``): nearer is no next aisle's far line (a corridor
+    narrower than ``MIN_AISLE`` is no aisle), but may be the last bed's
+    own far line, seen before the turn has it as a line (the MuJoCo world's
+    ``terrain_across_3``: 0.4 m beyond, and at 0.35 the count never came to
+    the field's end); along, from ``depth`` m
     into the beds to ``out`` m out of them. Dense plants at the bed ends,
     seen end on from the headland, show only their first plant: too few
     points for a line (real field 96: the next aisle's lines 0.2 m out of

@@ -365,8 +365,8 @@ def test_plant_points_where_the_next_aisle_s_lines_would_end_start_the_count_aga
 
     assert with_points([(0.05, -1.45)]) == [Status.FAILURE] * 6
     assert with_points([(-1.2, -1.45)]) == [Status.FAILURE] * 6  # a ragged end, 1.2 m into the beds
-    # The last line's own plants (0.2 m beyond it), and a crate out in the headland, are no line's end.
-    assert with_points([(0.05, -0.65), (1.2, -1.45)]) == [Status.FAILURE] * 3 + [Status.SUCCESS] * 3
+    # The last bed's own plants (0.2 and 0.5 m beyond the last line), and a crate out in the headland, are no next aisle.
+    assert with_points([(0.05, -0.65), (0.0, -0.95), (1.2, -1.45)]) == [Status.FAILURE] * 3 + [Status.SUCCESS] * 3
 
 
 def test_slow_motion_votes_once_per_step_travelled_not_once_per_scan() -> None:
