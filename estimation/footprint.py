@@ -65,9 +65,8 @@ def first_touch(points: np.ndarray, px: np.ndarray, py: np.ndarray, pth: np.ndar
     c, s = np.cos(pth)[:, None], np.sin(pth)[:, None]
     dx, dy = x[None, :] - px[:, None], y[None, :] - py[:, None]
     u, v = c * dx + s * dy, c * dy - s * dx  # each point in the footprint's frame at each pose
-    along = np.abs(u) <= front
-    touched = np.where(passed[None, :], along & (np.abs(v) <= half_width),
-                       (np.abs(u) <= long) & (np.abs(v) <= grown))
+    au, av = np.abs(u), np.abs(v)
+    touched = np.where(passed[None, :], (au <= front) & (av <= half_width), (au <= long) & (av <= grown))
     rows = touched.any(axis=1)
     return first_set(rows) if any_set(rows) else None
 

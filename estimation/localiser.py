@@ -204,7 +204,7 @@ class Localiser:
         if not found.found:
             return False
         measured, lines = rows_lines(found, self.heading)
-        good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+        good = self._good(lines)
         if not good:
             return False
         if not self.started:
@@ -220,7 +220,7 @@ class Localiser:
                 self.heading = math.remainder(self.heading + math.pi, math.tau)
             self._moved_from = None
             measured, lines = rows_lines(found, self.heading)
-            good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+            good = self._good(lines)
         correction = math.remainder(measured - self.heading, math.tau)
         turned = math.remainder(self._odo - self._odo_at_fix, math.tau)  # odometry's turn since the last fix
         self._odo_at_fix = self._odo
@@ -245,11 +245,15 @@ class Localiser:
         self._correct_along([ln for ln in near if ln[1] >= 20], correct=third or self._moved_along)
         return True
 
+    def _good(self, lines: list[RowsLine]) -> list[RowsLine]:
+        """The lines seen well enough to correct from: ``min_points`` points over ``min_span`` m."""
+        return [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+
     def _farther(self, found: PlantLines, heading: float) -> float:
         """How far (m) the estimate's ``x`` lies from every ``x`` at which the lines, seen facing ``heading``,
         fit between the bed ends it knows (0: they fit where it is; 0 too with no bed end known)."""
         _, lines = rows_lines(found, heading)
-        good = [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+        good = self._good(lines)
         if not good:
             return 0.0
         lo = -math.inf if self.x_lo is None else self.x_lo - self.END_SLACK - min(ln[2] for ln in good)
