@@ -174,8 +174,9 @@ class PivotTo(Leaf):
     while the scans show the heading stalled, the drift from where the pivot
     began (each scan's points laid on the pivot's first scan's, a drift
     counted once consecutive scans and the odometry agree on it) is driven
-    back along the heading, and the pivot is done only once a scan made after
-    the heading came within ``tolerance`` confirms it. When
+    back along the heading (unless ObstacleStop stopped that drive back: it
+    turns on, the slide bound still counting), and the pivot is done only
+    once a scan made after the heading came within ``tolerance`` confirms it. When
     ObstacleStop holds the pivot (``blocked``) and there is room ahead
     (``ahead``), it creeps on at ``creep`` (the row ended early beside a
     crate; 0: it waits); the place it holds is then where the creep ended.
@@ -263,7 +264,7 @@ class PivotTo(Leaf):
                 self.control.observe(points, pose.psi)
         found = self.read("lines", None)
         scan = found.time if found is not None and found.found else None
-        step = self.control.step(pose, heading, now, scan)
+        step = self.control.step(pose, heading, now, scan, blocked=self.read("blocked", False))
         if step.state == "slid":
             self._slid = True
             bb.goals = _STOP
@@ -402,7 +403,9 @@ class DriveLane(Leaf):
             return SUCCESS
         lane = self.read("lane_now", 0.5)
         want = side * (math.pi / 2 + max(-math.pi / 2, min(0.5, 3.0 * (pose.s - lane))))
-        err = want - pose.psi
+        # The frame's psi is not wrapped (a turn back pivots through pi): the error is, or a robot facing
+        # the lane at psi = 3/2 pi would turn a whole turn the other way (MuJoCo terrain_across_6).
+        err = math.remainder(want - pose.psi, math.tau)
         if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
             bb.goals = Goals(self.robot.turning_for(pivot_rate(err, self.fastest, self.slowest)), 0.0)
             return RUNNING
@@ -614,7 +617,7 @@ class EnterAisle(Leaf):
         self._faced = False  # the last turn on the spot faced the aisle, and driving in was stopped after it
 
     def _pivot(self, psi: float, heading: float) -> Goals | None:
-        err = heading - psi
+        err = math.remainder(heading - psi, math.tau)  # psi is not wrapped (DriveLane)
         if abs(err) <= self.tolerance:
             return None
         return Goals(self.robot.turning_for(pivot_rate(err)), 0.0)
@@ -656,7 +659,7 @@ class EnterAisle(Leaf):
         else:
             # The new pass runs along -s; its left is -c.
             y = pose.c - turn.target  # the target's offset to the robot's left in the new pass
-            rate = self.lateral_gain * y - self.heading_gain * (pose.psi - side * math.pi)
+            rate = self.lateral_gain * y - self.heading_gain * math.remainder(pose.psi - side * math.pi, math.tau)
         bb.goals = Goals(self.robot.turning_for(rate), self.cruise)
         return SUCCESS if pose.s <= -self.depth else RUNNING
 

@@ -292,9 +292,12 @@ class HeadlandFrame:
                      reach: float = 3.0, pitch: float = 1.0) -> list[float]:
         """The remembered lines that show an aisle beyond the last line this turn has seen: across, this frame's c.
 
-        Beyond the aisle's own line it takes two (the bed's far edge, the
-        next aisle's far line: the nearest two); beyond a bed's far edge, one
-        within an aisle's width of it (all such). Only lines ``margin`` m
+        Beyond the aisle's own line it takes two an aisle's width apart (a
+        bed's far edge, the next aisle's far line: the nearest such pair, as
+        :meth:`plan` reads a map; two closer together are not an aisle: in
+        MuJoCo a bump that pitched the robot laid its scan plane on a raised
+        bed's top, a line along the bed's middle); beyond a bed's far edge,
+        one within an aisle's width of it (all such). Only lines ``margin`` m
         beyond and at most ``reach`` m beyond count (the same line,
         re-measured; junk far off). ``pitch`` is the localiser's now (the
         memory is kept in pitches, ``remember``). Empty: no such evidence.
@@ -305,7 +308,11 @@ class HeadlandFrame:
         beyond = sorted(side * (sense * (m * pitch - y0)) - side * self.last for m in self.seen)
         beyond = [d for d in beyond if margin < d <= reach]
         if own:
-            near = beyond[:2] if len(beyond) >= 2 else []
+            near = []
+            for a, b in zip(beyond, beyond[1:]):
+                if self.min_aisle <= b - a <= self.max_aisle:
+                    near = [a, b]
+                    break
         else:
             near = [d for d in beyond if self.min_aisle - margin <= d <= self.max_aisle]
         return [self.last + side * d for d in near]

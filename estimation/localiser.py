@@ -322,6 +322,8 @@ class Localiser:
         tol = max(0.12, min(0.25, 0.3 * min(self.aisle_width, p - self.aisle_width)))
         gain = self.lateral_gain
         if self._moved_across:  # moved by hand: the nearest aisle of the lattice, whole
+            if self._snap_to_aisle(near):
+                return
             tol, gain = 0.5 * min(self.aisle_width, p - self.aisle_width), 1.0
         res = []
         for v, *_ in near:
@@ -337,6 +339,29 @@ class Localiser:
         if res:
             self.y -= gain * median(res)
             self._moved_across = False
+
+    def _snap_to_aisle(self, near: list[RowsLine]) -> bool:
+        """Moved by hand: ``y`` onto the aisle middle nearest the middle of the two lines beside the robot.
+
+        A person puts the robot down in an aisle, so the two lines beside it
+        are one aisle's (their gap its width) and their middle is its
+        middle. Matching line by line cannot tell that where beds are about
+        as wide as aisles: every line then lies near some line of the
+        lattice half a pitch away too, and ``y`` settled on a bed's middle.
+        False (nothing done) without a line either side an aisle's width apart.
+        """
+        assert self.aisle_width is not None
+        left = [v for v, *_ in near if v > 0]
+        right = [v for v, *_ in near if v < 0]
+        if not left or not right:
+            return False
+        cl, cr = min(left), max(right)
+        if abs(cl - cr - self.aisle_width) > 0.25 * self.aisle_width:
+            return False
+        middle = self.y + 0.5 * (cl + cr)
+        self.y -= middle + round(-middle / self.pitch) * self.pitch
+        self._moved_across = False
+        return True
 
     def _correct_along(self, near: list[RowsLine], correct: bool = True) -> None:
         """Bed ends: where two or more lines near the robot end within ``end_reach`` of it, together.

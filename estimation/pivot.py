@@ -29,7 +29,11 @@ the position). So the control:
   no grip to spare, a rolling one has), until under half the deadband is
   left along the heading, then turns on (a slide across the heading comes
   into reach as the heading turns). Within the deadband a scan's small
-  corrections do not make the robot shuffle;
+  corrections do not make the robot shuffle. A drive back that something
+  stops (``step``'s ``blocked``: a raised bed's end face a few cm ahead,
+  the robot having slid towards it) is not asked again the same way until
+  the heading has turned ``unblock`` on: it turns on, the slide bound
+  still counting;
 - **is done** only when a scan taken after the heading came within
   ``tolerance``, the robot standing, confirms it (else it turns on);
 - **has slid** when the (agreed) drift passes ``slide`` m, or when turning and
@@ -93,7 +97,7 @@ class PivotControl:
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, slide: float = 0.3,
                  deadband: float = 0.05, max_hold: float = 0.5, stall: float = 2.0,
                  patience: float = 20.0, gain: float = math.radians(5.0), window: int = 5, agree: int = 3,
-                 observed: float = 0.2, budget: int | None = None) -> None:
+                 observed: float = 0.2, budget: int | None = None, unblock: float = math.radians(20.0)) -> None:
         if not 0 < slowest <= fastest or tolerance <= 0 or slide <= deadband or deadband <= 0:
             raise ValueError("need 0 < slowest <= fastest, tolerance > 0, 0 < deadband < slide")
         if not 0 < max_hold <= 1 or stall <= 0 or patience <= 0 or gain <= 0:
@@ -109,6 +113,7 @@ class PivotControl:
         self.tolerance, self.fastest, self.slowest = tolerance, fastest, slowest
         self.slide, self.deadband, self.max_hold, self.stall = slide, deadband, max_hold, stall
         self.window, self.agree, self.observed = window, agree, observed
+        self.unblock = unblock
         self.start(HeadlandPose(0.0, 0.0, 0.0), 0.0)
 
     def start(self, pose: HeadlandPose, now: float) -> None:
@@ -133,6 +138,8 @@ class PivotControl:
         self._seen: list[tuple[float, float, float, float]] = []  # the last measurements: (ds, dc) and the odometry then
         self._agreed: tuple[float, float, float, float] | None = None  # the last drift the scans agreed on, likewise
         self._holding = False
+        self._held = 0.0  # the sign of the drive back the last step asked (0: none)
+        self._stopped: tuple[float, float] | None = None  # (sign, |error|) of a drive back something stopped
         # the scan match under way: its steps, and what takes its answer
         self._job: tuple[Generator[None, None, Any], Callable[[Any], Match | None]] | None = None
 
@@ -210,9 +217,12 @@ class PivotControl:
         self._agreed = (mid[0], mid[1], *self._odo)
         return mid
 
-    def step(self, pose: HeadlandPose, heading: float, now: float, scan: float | None) -> PivotStep:
+    def step(self, pose: HeadlandPose, heading: float, now: float, scan: float | None,
+             blocked: bool = False) -> PivotStep:
         """The goals for this tick: turn to ``heading`` (frame rad); ``scan`` the clock time of the
-        last scan the pose was corrected by (None: none yet)."""
+        last scan the pose was corrected by (None: none yet); ``blocked``: the last step's goals were
+        stopped for an obstacle."""
+        held, self._held = self._held, 0.0
         if self._last is not None:
             dt = max(0.0, now - self._last)
             self._asked += abs(self._rate) * dt
@@ -236,11 +246,16 @@ class PivotControl:
             self._holding = True
         elif abs(along) <= 0.5 * self.deadband:
             self._holding = False
-        if self._holding:
+        if blocked and held:
+            self._stopped = (held, abs(err))
+        if self._stopped is not None and abs(err) < self._stopped[1] - self.unblock:
+            self._stopped = None  # turned on far enough: the way back is another
+        if self._holding and not (self._stopped is not None and self._hold(along) == self._stopped[0] * self.max_hold):
             # Back to the place, straight: no turning (its skid would leave the treads no grip).
             self._rate, self._settled_at, self._mark = 0.0, None, None
             goals = Goals(0.0, self._hold(along))
             self._speed = self.robot.motion(goals)[0]
+            self._held = math.copysign(1.0, goals.forward)
             return PivotStep(goals, "holding", err, drift, self.boost)
         if abs(err) <= self.tolerance:
             self._rate = 0.0

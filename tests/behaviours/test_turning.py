@@ -294,6 +294,18 @@ def test_the_lane_is_driven_to_the_next_aisle_s_middle() -> None:
     assert h.get(keys.GOALS).forward == pytest.approx(0.4) and abs(h.get(keys.GOALS).turning) < 0.05
 
 
+def test_the_lane_s_heading_is_the_same_whatever_whole_turns_the_frame_s_psi_holds() -> None:
+    # A turn back pivots from facing one way along the lane to the other through facing the beds: psi
+    # ends at 3/2 pi, not -pi/2 (the frame's psi is dead reckoning's, not wrapped). DriveLane turned a
+    # whole turn the other way, into the bed ends (MuJoCo terrain_across_6 seed 0).
+    for turns in (-1, 0, 1):
+        h = LeafHarness(DriveLane(), {keys.TURN_POSE: HeadlandPose(0.5, -0.5, -math.pi / 2 - 0.1 + turns * math.tau),
+                                      keys.TURN_MAP: turn_map(), keys.TURN_LANE: 0.5})
+        assert h.tick() == Status.RUNNING
+        g = h.get(keys.GOALS)
+        assert g.forward == pytest.approx(0.8) and 0 < g.turning < 0.3  # on along the lane, 0.1 rad left
+
+
 def test_an_obstacle_on_the_lane_is_passed_on_the_open_side_and_the_lane_kept_till_past() -> None:
     # Turning right along the lane (0.5 m out): a crate 0.6 m on, 0.3-0.7 m out of the bed ends.
     crate = [(s, -1.1 - 0.02 * k) for s in (0.3, 0.5, 0.7) for k in range(6)]
@@ -432,6 +444,19 @@ def test_at_the_aisle_mouth_it_steers_on_the_plant_lines_not_on_a_pose_that_is_o
     g = h.get(keys.GOALS)
     # The pose alone asks a hard turn (5.6 rad/s per m: 0.84 rad/s); the lines say it is on the middle, facing it.
     assert g.forward > 0 and abs(g.turning) < 0.1
+
+
+def test_entering_steers_the_same_whatever_whole_turns_the_frame_s_psi_holds() -> None:
+    goals = []
+    for turns in (-1, 0, 1):
+        h = entering(pose_c_error=0.0, heading_deg=176.0)
+        h.set_key(keys.ROW_FIT, None)  # on the pose alone
+        h.set_key(keys.TURN_POSE, h.get(keys.TURN_POSE)._replace(psi=math.radians(176.0) + turns * math.tau))
+        assert h.tick() == Status.RUNNING
+        goals.append(h.get(keys.GOALS))
+    assert goals[1].forward > 0 and 0 < goals[1].turning < 0.2  # 4 deg short of facing it: a little left
+    for g in (goals[0], goals[2]):
+        assert g.forward == goals[1].forward and g.turning == pytest.approx(goals[1].turning, abs=1e-9)
 
 
 def test_stopped_at_the_mouth_it_faces_the_aisle_then_backs_off_and_tries_again() -> None:

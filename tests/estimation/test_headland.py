@@ -69,6 +69,24 @@ def test_lines_seen_in_an_earlier_turn_show_an_aisle_beyond_what_this_turn_sees(
     assert not g.map.more
 
 
+def test_remembered_lines_beyond_the_aisle_s_own_show_an_aisle_only_an_aisle_s_width_apart() -> None:
+    # MuJoCo terrain_bumps_4 seed 0: crossing the headland over bumps, a scan laid on a raised bed's top saw
+    # a line along bed 0's middle; with bed 0's far edge that made two lines beyond the start aisle's own,
+    # "an aisle beyond", and the field's end after the trip back was unsure (a call for help).
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)  # driving +x in aisle 0, turning right
+    f.lines = [0.85, 1.25, -0.45, 0.45]  # ... and the bed-top line at y 0.85 (turn 1 faced +x: c is y)
+    f.plan()
+    f.remember((10.0, 0.0, 0.0))
+    f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=10.0)  # back in aisle 0, driving +x, turning left
+    f.lines = [-0.45, 0.45]
+    f.plan()
+    assert f.lines_beyond((-1.0, 0.0, 0.0)) == []  # 0.4 m apart: no aisle
+    f.lines = [-0.45, 0.45]
+    f.seen.append(2.15)  # the next aisle's far line as well: 0.9 m beyond the bed's far edge, an aisle
+    assert f.lines_beyond((-1.0, 0.0, 0.0)) == pytest.approx([1.25, 2.15])
+
+
 def test_remembered_lines_beyond_give_way_to_scans_that_see_open_ground_where_they_would_end() -> None:
     f = HeadlandFrame()
     # Turn 1 saw lines out to y = 4.2 (as above); a localiser that slid across by half a pitch between turns

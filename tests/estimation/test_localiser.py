@@ -215,3 +215,20 @@ def test_moved_by_hand_across_the_rows_the_bed_ends_tell_the_half_turn() -> None
     # In the aisle's middle (5 m from both ends) the lines fit either way: the shorter way stands.
     middle = turned(-4.4, 5.0)
     assert abs(math.degrees(middle.heading)) == pytest.approx(180.0, abs=0.5)
+
+
+def test_moved_by_hand_y_is_an_aisle_middle_from_the_two_lines_beside() -> None:
+    # default.yaml's beds (0.8 m) are nearly as wide as its aisles (0.9 m): put back 0.7 m across from
+    # where dead reckoning has it, every line it sees lies within half a bed of some line of the lattice,
+    # and matched line by line they settled y half a pitch off, on a bed's middle (field seed 176). The
+    # robot stands in an aisle: the middle of the two lines beside it is an aisle's middle.
+    loc = Localiser()
+    settled(loc, 9.4, 0.0, 0.0, 15)
+    loc.y = -0.7
+    loc.moved()
+    settled(loc, 9.4, 0.0, 0.0, 15)
+    assert loc.y == pytest.approx(0.0, abs=0.02) and loc.aisle == 0
+    loc.y = -1.0  # nearer the next aisle's middle than this one's: that aisle, whole
+    loc.moved()
+    settled(loc, 9.4, 0.0, 0.0, 15)
+    assert loc.y == pytest.approx(-1.7, abs=0.02) and loc.aisle == 1

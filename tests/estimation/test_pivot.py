@@ -246,3 +246,31 @@ def test_scans_that_disagree_a_while_leave_the_next_guess_where_they_last_agreed
     for c in (-0.15, -0.18, -0.21):  # on down the slope
         _seen_at(pivot, 0.5, c, 0.0)
     assert pivot.drift() == pytest.approx((0.0, -0.21), abs=0.015)
+
+
+def test_a_drive_back_that_is_stopped_is_not_asked_again_until_it_has_turned_on() -> None:
+    # MuJoCo terrain_across_6: slid 0.1 m down the slope mid-pivot, facing a raised bed's end face 0.15 m
+    # ahead; the drive back (forward) was stopped by ObstacleStop tick after tick until the patience ran out.
+    pivot = PivotControl(deadband=0.05, max_hold=0.5)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    _seen_at(pivot, 0.5, -0.1, math.pi / 4)
+    here = HeadlandPose(0.5, 0.0, math.pi / 4)
+    assert pivot.step(here, QUARTER, 0.1, None).goals == (0.0, 0.5)  # behind it: forward
+    assert pivot.step(here, QUARTER, 0.11, None, blocked=False).goals == (0.0, 0.5)  # not stopped: on
+    step = pivot.step(here, QUARTER, 0.12, None, blocked=True)  # stopped: it turns on instead
+    assert step.state == "turning" and step.goals.turning > 0 and step.drift == pytest.approx(0.1, abs=0.01)
+    assert pivot.step(here, QUARTER, 0.13, None, blocked=False).state == "turning"  # its turn was not stopped
+    # turned on 20 deg (the drift the same): the drive back is asked again
+    _seen_at(pivot, 0.5, -0.1, math.pi / 4 + 0.36)
+    step = pivot.step(HeadlandPose(0.5, 0.0, math.pi / 4 + 0.36), QUARTER, 0.2, None)
+    assert step.state == "holding"
+    # the slide bound still counts while it turns on instead
+    pivot = PivotControl(deadband=0.05, max_hold=0.5, slide=0.12)
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    pivot.observe(_scan(0.5, 0.0, 0.0), 0.0)
+    _seen_at(pivot, 0.5, -0.1, math.pi / 4)
+    pivot.step(here, QUARTER, 0.1, None)
+    assert pivot.step(here, QUARTER, 0.11, None, blocked=True).state == "turning"
+    _seen_at(pivot, 0.5, -0.15, math.pi / 4)
+    assert pivot.step(here, QUARTER, 0.12, None, blocked=True).state == "slid"
