@@ -297,7 +297,8 @@ class HeadlandFrame:
         :meth:`plan` reads a map; two closer together are not an aisle: in
         MuJoCo a bump that pitched the robot laid its scan plane on a raised
         bed's top, a line along the bed's middle); beyond a bed's far edge,
-        one within an aisle's width of it (all such). Only lines ``margin`` m
+        one an aisle's width from it (``min_aisle`` to ``max_aisle``: all
+        such; nearer is the same bed, a line on its top or its canopy). Only lines ``margin`` m
         beyond and at most ``reach`` m beyond count (the same line,
         re-measured; junk far off). ``pitch`` is the localiser's now (the
         memory is kept in pitches, ``remember``). Empty: no such evidence.
@@ -314,7 +315,7 @@ class HeadlandFrame:
                     near = [a, b]
                     break
         else:
-            near = [d for d in beyond if self.min_aisle - margin <= d <= self.max_aisle]
+            near = [d for d in beyond if self.min_aisle <= d <= self.max_aisle]
         return [self.last + side * d for d in near]
 
     def plan(self) -> None:

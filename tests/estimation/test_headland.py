@@ -82,9 +82,17 @@ def test_remembered_lines_beyond_the_aisle_s_own_show_an_aisle_only_an_aisle_s_w
     f.lines = [-0.45, 0.45]
     f.plan()
     assert f.lines_beyond((-1.0, 0.0, 0.0)) == []  # 0.4 m apart: no aisle
-    f.lines = [-0.45, 0.45]
     f.seen.append(2.15)  # the next aisle's far line as well: 0.9 m beyond the bed's far edge, an aisle
     assert f.lines_beyond((-1.0, 0.0, 0.0)) == pytest.approx([1.25, 2.15])
+    # Past a bed's far edge one line beyond tells an aisle, but only an aisle's width beyond: the same
+    # seed's trip back ended with the bed-top line (y 0.85) the last line seen, and bed 0's far edge
+    # (y 1.25) 0.4 m beyond it read as the next aisle's far line.
+    f.seen.remove(2.15)
+    f.lines = [-0.45, 0.45, 0.85]
+    f.plan()
+    assert f.map.last == pytest.approx(0.85) and f.lines_beyond((-1.0, 0.0, 0.0)) == []
+    f.seen.append(1.55)  # 0.7 m beyond: an aisle (the narrowest shipped fields' is 0.7 m)
+    assert f.lines_beyond((-1.0, 0.0, 0.0)) == pytest.approx([1.55])
 
 
 def test_remembered_lines_beyond_give_way_to_scans_that_see_open_ground_where_they_would_end() -> None:
@@ -149,6 +157,8 @@ def test_remembered_lines_keep_their_place_when_the_localiser_learns_a_pitch() -
     metres.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=10.0)
     metres.lines, metres.seen = [-0.45, 0.45, 1.25], [m * 1.64 for m in f.seen]
     metres.plan()
+    assert metres.lines_beyond(estimate) == []  # 0.36 m is no aisle's width: refused on that count too
+    metres.min_aisle = 0.3  # (the bound before: 0.3 m beyond a bed's far edge was taken for an aisle's far line)
     assert metres.lines_beyond(estimate) == pytest.approx([1.61], abs=0.01)
     # The memory still tells of aisles that are there: from aisle 3, turn 1's aisle 4 lies beyond.
     f.start(row_end(-0.5, -0.5), next_turn=-1, lane=0.5, now=20.0)
