@@ -324,9 +324,18 @@ class HeadlandFrame:
         A pair of lines closer than an aisle is an object's two sides (a crate
         beside the aisle's mouth), not a bed's edge and the next aisle's far
         line: skip past it rather than aim half a width beyond its near side.
+
+        The pitch is measured between the lines that face an aisle: this
+        aisle's own line on the turn side and the next aisle's far line (a
+        bed and an aisle). A bed's far edge, seen from across its end, shows
+        its plants' side away from that aisle: single plants' 0.24 m short on
+        real field 176, which made the pitch 1.39 m where it is 1.51 m.
+        Without the own line seen, from this aisle's middle (the frame's c 0).
         """
         side = self.side
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
+        mine = [m for m in self.lines if 0 < side * m <= own]
+        mine_line = max(mine, key=lambda m: side * m) if mine else None
         beyond = sorted((m for m in self.lines if side * m > own), key=lambda m: side * m)
         self.last = beyond[-1] if beyond else side * 0.5 * self.width
         skip, i = self.skip, 0
@@ -340,7 +349,7 @@ class HeadlandFrame:
             if gap > self.max_aisle:
                 break
             if self.pitch is None:  # the first aisle beyond: the lattice's pitch, measured (the localiser's)
-                self.pitch = abs(0.5 * (near + far))
+                self.pitch = abs(far - mine_line) if mine_line is not None else abs(0.5 * (near + far))
             if skip == 0:
                 self.target, self.found = 0.5 * (near + far), True
                 return

@@ -208,12 +208,21 @@ def test_the_pitch_is_the_first_aisle_beyond_seen_whole_whichever_aisle_the_turn
     f.lines.sort()
     f.plan()
     assert f.map.pitch is None and not f.map.found
-    f.lines = sorted([-0.45, 0.45, -1.5, -2.55, -3.5, -4.55])  # aisle 1 whole (middle -2.025), aisle 2 whole
+    f.lines = sorted([-0.45, 0.45, -1.5, -2.4, -3.45, -4.35])  # aisle 1 whole (middle -1.95), aisle 2 whole
     f.plan()
-    assert f.map.found and f.map.target == pytest.approx(-2.025) and f.map.pitch == pytest.approx(2.025)
+    assert f.map.found and f.map.target == pytest.approx(-1.95) and f.map.pitch == pytest.approx(1.95)
     f.skip = 1  # aiming past aisle 1 (done) for aisle 2, as a turn back does: the pitch is still aisle 1's middle
     f.plan()
-    assert f.map.target == pytest.approx(-4.025) and f.map.pitch == pytest.approx(2.025)
+    assert f.map.target == pytest.approx(-3.9) and f.map.pitch == pytest.approx(1.95)
+    # Single plants: the bed's far edge seen from across its end shows the plants' inner side, 0.24 m short
+    # (real field 176). The pitch is between the lines facing an aisle: this one's own, the next one's far line.
+    f.skip = 0
+    f.lines = sorted([-0.45, 0.45, -1.26, -2.4])
+    f.plan()
+    assert f.map.pitch == pytest.approx(1.95)  # (its middle from the two lines would say 1.83)
+    f.lines = [-1.26, -2.4]  # the own line not in the map: from the frame's c 0, this aisle's middle
+    f.plan()
+    assert f.map.pitch == pytest.approx(1.83)
 
 
 def frame_points(pose: HeadlandPose, where: list[tuple[float, float]]) -> np.ndarray:
