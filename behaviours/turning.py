@@ -177,9 +177,11 @@ class PivotTo(Leaf):
     back along the heading (unless ObstacleStop stopped that drive back: it
     turns on, the slide bound still counting), and the pivot is done only
     once a scan made after the heading came within ``tolerance`` confirms it. When
-    ObstacleStop holds the pivot (``blocked``) and there is room ahead
-    (``ahead``), it creeps on at ``creep`` (the row ended early beside a
-    crate; 0: it waits); the place it holds is then where the creep ended.
+    ObstacleStop holds the pivot (``blocked``), it creeps out into the
+    headland at ``creep`` (0: it waits): on, facing out of the field, when
+    there is room ahead (``ahead``: the row ended early beside a crate);
+    back, facing the beds (ObstacleStop judges the way behind); the place
+    it holds is then where the creep ended.
 
     A pivot that slides more than ``slide`` m from its place (a slope, the
     ground giving way) stops: FAILURE, and the tree calls for help. It stays
@@ -198,7 +200,7 @@ class PivotTo(Leaf):
         tolerance: degrees; the pivot is done within it.
         fastest: rad/s, the fastest pivot asked (before a stall's boost).
         slowest: rad/s, the slowest (below it one tread stays in the controller's deadband).
-        creep: the forward goal to creep on at while a blocked pivot has room ahead (0: wait).
+        creep: the forward goal (on, or back facing the beds) to creep out at while a pivot is blocked (0: wait).
         room: m clear ahead that creeping on needs.
         slide: m the robot may drift from where the pivot began before it stops and fails.
         match_steps: the scan match's steps a tick (each one ICP iteration or a block of the reference,
@@ -248,14 +250,18 @@ class PivotTo(Leaf):
             self.feedback_message = "slid: waiting for the call to be answered"
             return FAILURE
         heading = turn.side * self.quarter * math.pi / 2
-        if (self.creep and self.read("blocked", False) and self.read("ahead", math.inf) > self.room
+        if (self.creep and self.read("blocked", False)
                 and abs(math.remainder(heading - pose.psi, math.tau)) > self.control.tolerance):
             # The pivot would touch something (plants missing to the bed end made the row end early,
-            # a crate beside): creep on until there is room to turn; the place to hold is then here.
-            self.control.hold_here()
-            bb.goals = Goals(0.0, self.creep)
-            self.feedback_message = "blocked: creeping on"
-            return RUNNING
+            # a crate beside, ragged bed ends): creep out into the headland until there is room to turn,
+            # on when facing out, back when facing the beds (creeping on then took it nearer them: real
+            # field 176); the place to hold is then here. Backing, ObstacleStop judges the way behind.
+            out = math.cos(pose.psi) >= 0.0  # +s, the frame's out of the field, lies ahead
+            if not out or self.read("ahead", math.inf) > self.room:
+                self.control.hold_here()
+                bb.goals = Goals(0.0, self.creep if out else -self.creep)
+                self.feedback_message = "blocked: creeping on" if out else "blocked: backing out"
+                return RUNNING
         at = self.read("time", None)
         if at is not None and at != self._points_at:
             self._points_at = at

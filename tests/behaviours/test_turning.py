@@ -232,6 +232,23 @@ def test_a_pivot_faces_along_the_headland_once_a_scan_confirms_it_and_creeps_on_
     assert into.tick() == Status.RUNNING and into.get(keys.GOALS).turning < 0  # on to -pi: right again
 
 
+def test_a_blocked_pivot_facing_the_beds_backs_out_into_the_headland() -> None:
+    # Real field 176: a turn back pivots from facing along the lane one way to the other, through facing
+    # the beds; held by ragged bed ends 0.57 m from the lane, it crept on, nearer them, and stood there.
+    clock = Clock()
+    bb = {keys.TURN_POSE: HeadlandPose(0.57, -0.3, math.radians(-106.0)), keys.TURN_MAP: turn_map(side=1),
+          keys.OBSTACLE_BLOCKED: True, keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+    h = LeafHarness(PivotTo(to="along", creep=0.5), bb, bindings={"clock": clock})
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, -0.5)
+    assert h.leaf.feedback_message == "blocked: backing out"
+    h.set_key(keys.OBSTACLE_AHEAD, 0.2)  # (what lies ahead does not matter: it backs)
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, -0.5)
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.57, -0.3, math.radians(-60.0)))  # facing out, no room ahead
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).forward == 0.0  # waits for the pivot's way
+    h.set_key(keys.OBSTACLE_BLOCKED, False)
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning > 0 and h.get(keys.GOALS).forward == 0.0
+
+
 def _points(s: float, c: float, psi: float, seed: int = 0) -> np.ndarray:
     """What the LIDAR sees of plants 0.15 m apart from (s, c, psi) in the headland frame (the bed ends at x = 10)."""
     return segment_points(field_lines(), 10.0 + s, c, math.degrees(psi), step=0.15, reach=4.0, noise=0.005, seed=seed)
