@@ -135,7 +135,7 @@ class Localise(Leaf):
             turn = self.read("turn")  # None before the first headland turn
             if turn is not None and turn is not self._turn and turn.found and turn.pitch is not None:
                 self._turn = turn
-                loc.learn_pitch(turn.pitch)
+                loc.learn_pitch(turn.pitch, turn=turn.started)
         bb.pose = loc.pose
         bb.aisle = aisle = loc.aisle
         if fixed or not loc.started:

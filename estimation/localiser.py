@@ -111,6 +111,10 @@ class Localiser:
     SURE_TURN = math.radians(50.0)
     #: m a bed end may lie past the landmark (ragged ends) when the lines are fitted between the ends.
     END_SLACK = 0.5
+    #: The share of the pitch past which a turn's measure is a change to confirm (learn_pitch).
+    PITCH_JUMP = 0.1
+    #: The share within which two turns' measures of such a change agree.
+    PITCH_AGREE = 0.05
 
     def __init__(self, robot: RobotModel = DEFAULT_ROBOT, pitch: float = 1.7, heading_gain: float = 1.0,
                  lateral_gain: float = 0.4, along_gain: float = 0.3, end_reach: float = 1.5,
@@ -132,6 +136,8 @@ class Localiser:
         self.x_lo: float | None = None
         self.x_hi: float | None = None
         self.turn_scale = 1.0
+        self._pitch_taken: float | None = None  # the last turn's measure of the pitch taken
+        self._pitch_held: tuple[float, float] | None = None  # a measure far off it, and its turn
         self._quality: dict[str, float] = {}  # per landmark: how far along it was sighted from
         self._pending: dict[str, list[tuple[float, float]]] = {}  # per end not yet a landmark: (x seen, robot's x)
         self._fixes = 0
@@ -260,16 +266,31 @@ class Localiser:
         hi = math.inf if self.x_hi is None else self.x_hi + self.END_SLACK - max(ln[3] for ln in good)
         return max(lo - self.x, self.x - hi, 0.0)
 
-    def learn_pitch(self, measured: float, gain: float = 0.2) -> None:
+    def learn_pitch(self, measured: float, gain: float = 0.2, turn: float | None = None) -> None:
         """Take a pitch measured across a headland (a turn's map: the next aisle's middle from this one's).
 
         ``y`` is scaled with the pitch about the start aisle's middle: it was
         matched to the old lattice, so the aisle it is in stays the same
         (``y`` of an aisle K away from the start is K pitches). Measurements
         outside what a field can be (0.7 to 3.2 m, more than an aisle) are dropped.
+
+        ``turn`` names the turn measuring (its map's ``started``). Once a
+        turn's measure has been taken, one more than :attr:`PITCH_JUMP` off
+        the last measure taken is taken only when a measure of another turn
+        agrees with it (within :attr:`PITCH_AGREE`): one map's stray line (MuJoCo
+        terrain_across_6 seed 3: a line on the slope read as an aisle's
+        edge, 1.39 m for 1.70) would else scale ``y`` 18 % for the rest of
+        the run, and the trip home stopped 0.7 m short of home.
         """
         if not 0.7 < measured < 3.2 or (self.aisle_width is not None and measured < self.aisle_width + 0.2):
             return
+        if turn is not None:
+            taken, held = self._pitch_taken, self._pitch_held
+            if taken is not None and abs(measured - taken) > self.PITCH_JUMP * taken:
+                if held is None or held[1] == turn or abs(measured - held[0]) > self.PITCH_AGREE * held[0]:
+                    self._pitch_held = (measured, turn)  # a turn's stray, or the first sign of a change
+                    return
+            self._pitch_taken, self._pitch_held = measured, None
         new = self.pitch + gain * (measured - self.pitch)
         self.y *= new / self.pitch
         self.pitch = new

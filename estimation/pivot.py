@@ -104,6 +104,8 @@ class PivotControl:
             raise ValueError("need max_hold in (0, 1], stall > 0, patience > 0, gain > 0")
         if not 1 <= agree <= window:
             raise ValueError("need 1 <= agree <= window")
+        if unblock <= 0:
+            raise ValueError("need unblock > 0")
         if budget is not None and budget < 1:
             raise ValueError("need budget >= 1 (or None)")
         self.budget = budget
@@ -250,12 +252,13 @@ class PivotControl:
             self._stopped = (held, abs(err))
         if self._stopped is not None and abs(err) < self._stopped[1] - self.unblock:
             self._stopped = None  # turned on far enough: the way back is another
-        if self._holding and not (self._stopped is not None and self._hold(along) == self._stopped[0] * self.max_hold):
+        back = self._hold(along)
+        if self._holding and not (self._stopped is not None and math.copysign(1.0, back) == self._stopped[0]):
             # Back to the place, straight: no turning (its skid would leave the treads no grip).
             self._rate, self._settled_at, self._mark = 0.0, None, None
-            goals = Goals(0.0, self._hold(along))
+            goals = Goals(0.0, back)
             self._speed = self.robot.motion(goals)[0]
-            self._held = math.copysign(1.0, goals.forward)
+            self._held = math.copysign(1.0, back)
             return PivotStep(goals, "holding", err, drift, self.boost)
         if abs(err) <= self.tolerance:
             self._rate = 0.0

@@ -91,7 +91,7 @@ def test_remembered_lines_beyond_the_aisle_s_own_show_an_aisle_only_an_aisle_s_w
     f.lines = [-0.45, 0.45, 0.85]
     f.plan()
     assert f.map.last == pytest.approx(0.85) and f.lines_beyond((-1.0, 0.0, 0.0)) == []
-    f.seen.append(1.55)  # 0.7 m beyond: an aisle (the narrowest shipped fields' is 0.7 m)
+    f.seen.append(1.55)  # 0.7 m beyond: an aisle (the narrowest shipped fields' is 0.75 m)
     assert f.lines_beyond((-1.0, 0.0, 0.0)) == pytest.approx([1.55])
 
 

@@ -232,3 +232,26 @@ def test_moved_by_hand_y_is_an_aisle_middle_from_the_two_lines_beside() -> None:
     loc.moved()
     settled(loc, 9.4, 0.0, 0.0, 15)
     assert loc.y == pytest.approx(-1.7, abs=0.02) and loc.aisle == 1
+
+
+def test_a_turn_s_pitch_far_off_the_last_taken_waits_for_another_turn_to_agree() -> None:
+    # MuJoCo terrain_across_6 seed 3: two turns measured 1.70 m, then a line on the slope made the second
+    # turn's map say 1.39 m, scan after scan; taken, it scaled y 18 % and the trip home stopped 0.7 m short.
+    loc = Localiser()
+    for _ in range(30):
+        loc.learn_pitch(1.45, turn=10.0)  # the first turn's measure is taken, however far from the guess
+    assert loc.pitch == pytest.approx(1.45, abs=1e-3)
+    for _ in range(30):
+        loc.learn_pitch(1.46, turn=60.0)  # within 10 %: taken
+    assert loc.pitch == pytest.approx(1.46, abs=1e-3)
+    for _ in range(30):
+        loc.learn_pitch(1.20, turn=60.0)  # the same turn's stray: held
+    assert loc.pitch == pytest.approx(1.46, abs=1e-3)
+    for _ in range(30):
+        loc.learn_pitch(1.47, turn=110.0)  # the next turn's disagrees with it: the stray is dropped
+    assert loc.pitch == pytest.approx(1.47, abs=1e-3)
+    loc.learn_pitch(1.72, turn=160.0)  # a change: held until another turn agrees
+    assert loc.pitch == pytest.approx(1.47, abs=1e-3)
+    for _ in range(30):
+        loc.learn_pitch(1.70, turn=210.0)
+    assert loc.pitch == pytest.approx(1.70, abs=1e-3)  # taken, and its own turn's measures after it too

@@ -152,6 +152,8 @@ def test_bad_bounds_are_refused() -> None:
         PivotControl(window=2, agree=3)
     with pytest.raises(ValueError):
         PivotControl(budget=0)
+    with pytest.raises(ValueError):
+        PivotControl(unblock=0.0)
 
 
 def _ticks(pivot: PivotControl, pose: HeadlandPose, t: float, n: int) -> float:
