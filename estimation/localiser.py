@@ -97,6 +97,13 @@ def aisle_pair_pitch(lines: list[float], aisle_width: float | None, tol: float =
     return median(found) if found else None
 
 
+def _beside(offsets: list[float]) -> tuple[float, float] | None:
+    """The nearest line offsets left (> 0) and right (< 0) of the robot, or None without one either side."""
+    left = [v for v in offsets if v > 0]
+    right = [v for v in offsets if v < 0]
+    return (min(left), max(right)) if left and right else None
+
+
 class Localiser:
     """The pose in the rows frame, predicted from the motor commands and corrected by each scan's lines.
 
@@ -297,11 +304,10 @@ class Localiser:
 
     def _start(self, heading: float, lines: list[RowsLine]) -> None:
         """The first scan fixes the frame: heading along the rows, y = 0 midway between the two lines beside."""
-        left = [v for v, *_ in lines if v > 0]
-        right = [v for v, *_ in lines if v < 0]
+        beside = _beside([v for v, *_ in lines])
         self.heading = heading
-        if left and right:
-            cl, cr = min(left), max(right)
+        if beside is not None:
+            cl, cr = beside
             if 0.4 < cl - cr < 1.6:
                 self.aisle_width = cl - cr
                 self.y = -(cl + cr) / 2.0
@@ -315,11 +321,9 @@ class Localiser:
 
     def _measure_widths(self, good: list[RowsLine], lines: list[RowsLine]) -> None:
         """The aisle width from the good lines beside the robot; the pitch from every line of the scan."""
-        vs = [v for v, *_ in good]
-        left = [v for v in vs if v > 0]
-        right = [v for v in vs if v < 0]
-        if left and right and self._in_rows():
-            w = min(left) - max(right)
+        beside = _beside([v for v, *_ in good])
+        if beside is not None and self._in_rows():
+            w = beside[0] - beside[1]
             if self.aisle_width is None:
                 if 0.4 < w < 1.6:
                     self.aisle_width = w
@@ -372,11 +376,10 @@ class Localiser:
         False (nothing done) without a line either side an aisle's width apart.
         """
         assert self.aisle_width is not None
-        left = [v for v, *_ in near if v > 0]
-        right = [v for v, *_ in near if v < 0]
-        if not left or not right:
+        beside = _beside([v for v, *_ in near])
+        if beside is None:
             return False
-        cl, cr = min(left), max(right)
+        cl, cr = beside
         if abs(cl - cr - self.aisle_width) > 0.25 * self.aisle_width:
             return False
         middle = self.y + 0.5 * (cl + cr)
