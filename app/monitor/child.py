@@ -107,7 +107,17 @@ class _Failed(Exception):
 async def _serve(config: MonitorConfig, feed: socket.socket, out: DatagramSender, trees: socket.socket) -> None:
     loop = asyncio.get_running_loop()
     stop = asyncio.Event()
-    loop.add_signal_handler(signal.SIGTERM, stop.set)
+
+    def on_term(signum: int, frame: Any) -> None:
+        # Not loop.add_signal_handler: its wakeup fd is written from C, and a SIGTERM that comes while the loop
+        # closes (the control process closes our sockets, then terminates us) printed a traceback to the
+        # run's terminal. This handler runs in Python, between two of our own steps.
+        try:
+            loop.call_soon_threadsafe(stop.set)
+        except RuntimeError:  # the loop has closed: we are ending anyway
+            pass
+
+    signal.signal(signal.SIGTERM, on_term)
     latest = Latest(LatestReceiver(feed), config.version)
     loop.add_reader(feed.fileno(), latest.take)
     web_app = groot = None
