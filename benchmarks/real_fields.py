@@ -18,7 +18,7 @@ each target (docs/real-fields.md) with its figure and PASS or FAIL:
 - no silent stop: no run ends with aisles left undone and no call for help standing (a robot that
   stands still without a word is the failure the calls for help are there to prevent).
 
-and the worst run's ``rowpilot sim`` command (with ``--plot-worst``, its plot).
+the calls for help counted by reason, and the worst run's ``rowpilot sim`` command (with ``--plot-worst``, its plot).
 It asserts nothing; tests/sim/test_real_fields_mission.py holds the
 mission to the issue's cases (a crate passed, a pallet that ends in a call
 for help, any start aisle).
@@ -127,6 +127,19 @@ def targets(rows: list[dict]) -> list[tuple[str, str, bool]]:
     return out
 
 
+def calls_by_reason(rows: list[dict]) -> list[tuple[str, int, list[str]]]:
+    """(reason, calls, seeds) for each kind of call for help (its text before the first colon), most calls first."""
+    calls: dict[str, int] = {}
+    seeds: dict[str, list[str]] = {}
+    for r in rows:
+        for reason in filter(None, (r.get("interventions.reason") or "").split(" | ")):
+            kind = reason.split(":")[0].strip()
+            calls[kind] = calls.get(kind, 0) + 1
+            if r["seed"] not in seeds.setdefault(kind, []):
+                seeds[kind].append(r["seed"])
+    return sorted(((k, n, seeds[k]) for k, n in calls.items()), key=lambda t: (-t[1], t[0]))
+
+
 def worst(rows: list[dict]) -> dict | None:
     ok = [r for r in rows if not r.get("error")]
     if not ok:
@@ -169,6 +182,11 @@ def main() -> None:
     print("\ntargets:")
     for what, figure, met in targets(rows):
         print(f"  {'PASS' if met else 'FAIL'}  {what}: {figure}")
+    reasons = calls_by_reason(rows)
+    if reasons:
+        print("\ncalls for help by reason (calls, runs):")
+        for kind, n, where in reasons:
+            print(f"  {n:4d}  {len(where):3d} runs  {kind}  (seeds {', '.join(where[:12])}{' ...' if len(where) > 12 else ''})")
     w = worst(rows)
     if w is not None:
         n = int(w["seed"])

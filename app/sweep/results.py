@@ -11,7 +11,10 @@ to three items becomes ``a.0 .. a.2`` (a point); any other list becomes
 ``a.count`` and, for a list of mappings (``headland_turns``,
 ``collision_list``, ``go_home_episodes`` ...), ``a.KEY.max`` for each numeric
 key, ``a.KEY.true`` for each true/false key and ``a.KEY.null`` (how many
-items have none) for each key that is sometimes null. Strings stay strings.
+items have none) for each key that is sometimes null, and ``a.KEY`` for each
+text key: its values in order, joined by `` | `` (the reasons of a run's calls
+for help, ``interventions.reason``, are then one column a table can count).
+Strings stay strings.
 """
 
 from __future__ import annotations
@@ -87,6 +90,8 @@ def _flatten_list(col: str, items: list[Any]) -> dict[str, Any]:
             out[f"{col}.{k}.true"] = sum(present)
         elif present and all(_is_number(v) for v in present):
             out[f"{col}.{k}.max"] = max(present)
+        elif present and all(isinstance(v, str) for v in present):
+            out[f"{col}.{k}"] = " | ".join(present)
     return out
 
 

@@ -33,11 +33,12 @@ def test_flatten_nested_points_and_lists():
         "min_clearance_at.0": 9.74, "min_clearance_at.1": 0.08,
         "module_seconds.Picking": 55.0, "module_seconds.Idle": 0.3,
         "collision_list.count": 1, "collision_list.t.max": 56.5, "collision_list.x.max": 9.74,
+        "collision_list.object": "plant line",
         "go_home.states.count": 2, "go_home.at.0": 1.0, "go_home.at.1": 2.0,
         "go_home_episodes.count": 3, "go_home_episodes.start_s.max": 300.0,
         "go_home_episodes.arrived_s.null": 1, "go_home_episodes.arrived_s.max": 330.0,
         "go_home_episodes.stop_error_m.null": 1, "go_home_episodes.stop_error_m.max": 0.25,
-        "go_home_episodes.resumed_aisle.true": 2,
+        "go_home_episodes.resumed_aisle.true": 2, "go_home_episodes.flag": "basketFull | batteryLow | basketFull",
     }
     assert all(not isinstance(v, (list, dict)) for v in flat.values())
 
