@@ -45,6 +45,10 @@ __all__ = ["HeadlandPose", "HeadlandMap", "HeadlandFrame", "to_frame", "beyond_b
 MIN_AISLE = 0.6
 #: Nor is one wider than this (a bed and an aisle together, a line not seen between), m.
 MAX_AISLE = 1.5
+#: How far (a share of the aisle width measured before the turn) the first aisle beyond may differ from it
+#: and still measure the pitch: canopies' edges vary by a few cm, single plants seen across a bed's end show
+#: their far side (0.24 m wider on real field 176); an aisle of a stray line differs by more.
+PITCH_PAIR_TOL = 0.4
 
 
 class HeadlandPose(NamedTuple):
@@ -331,6 +335,13 @@ class HeadlandFrame:
         its plants' side away from that aisle: single plants' 0.24 m short on
         real field 176, which made the pitch 1.39 m where it is 1.51 m.
         Without the own line seen, from this aisle's middle (the frame's c 0).
+        No pitch is measured when the first aisle beyond is not as wide as
+        this one (:data:`PITCH_PAIR_TOL`): one of its lines is something
+        else. MuJoCo terrain_worst seed 0: a raised bed's top, met by the
+        scan plane on the 6 degree slope 0.21 m in from its edge, paired
+        with the next aisle's far line as a 1.49 m "aisle" beside a 0.90 m
+        one, and the pitch learnt from it (1.41 m for 1.70) put the trip
+        home 0.3 m off across.
         """
         side = self.side
         own = 0.5 * self.width + 0.15  # the current aisle's own line on the turn side lies within this
@@ -339,7 +350,7 @@ class HeadlandFrame:
         beyond = sorted((m for m in self.lines if side * m > own), key=lambda m: side * m)
         self.last = beyond[-1] if beyond else side * 0.5 * self.width
         skip, i = self.skip, 0
-        self.pitch = None
+        self.pitch, first_pair = None, True
         while i + 1 < len(beyond):
             near, far = beyond[i], beyond[i + 1]
             gap = abs(far - near)
@@ -348,8 +359,10 @@ class HeadlandFrame:
                 continue
             if gap > self.max_aisle:
                 break
-            if self.pitch is None:  # the first aisle beyond: the lattice's pitch, measured (the localiser's)
-                self.pitch = abs(far - mine_line) if mine_line is not None else abs(0.5 * (near + far))
+            if first_pair:  # the first aisle beyond: the lattice's pitch, measured (the localiser's)
+                first_pair = False
+                if abs(gap - self.width) <= PITCH_PAIR_TOL * self.width:
+                    self.pitch = abs(far - mine_line) if mine_line is not None else abs(0.5 * (near + far))
             if skip == 0:
                 self.target, self.found = 0.5 * (near + far), True
                 return

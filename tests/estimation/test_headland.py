@@ -225,6 +225,22 @@ def test_the_pitch_is_the_first_aisle_beyond_seen_whole_whichever_aisle_the_turn
     assert f.map.pitch == pytest.approx(1.83)
 
 
+def test_no_pitch_from_a_first_aisle_beyond_much_wider_than_this_one() -> None:
+    # MuJoCo terrain_worst seed 0: on the 6 degree slope the scan plane met bed 0's top 0.21 m in from its
+    # edge; with the own line and the bed's far edge unseen, that and the next aisle's far line made a 1.49 m
+    # "aisle" beside a 0.90 m one. The turn still aims between them; the pitch is not measured from it.
+    f = HeadlandFrame()
+    f.start(row_end(-0.5, -0.5), next_turn=1, lane=0.5, now=0.0)
+    f.width = 0.9
+    f.lines = sorted([0.45, -0.66, -2.15])
+    f.plan()
+    assert f.map.found and f.map.target == pytest.approx(-1.405)
+    assert f.map.pitch is None
+    f.lines = sorted([0.45, -0.66, -1.25, -2.15])  # the bed's far edge too: aisle 1 as wide as this one
+    f.plan()
+    assert f.map.pitch == pytest.approx(1.70)
+
+
 def frame_points(pose: HeadlandPose, where: list[tuple[float, float]]) -> np.ndarray:
     """Points at (s, c) of the headland frame, in the robot frame of ``pose`` (heading along +s)."""
     assert pose.psi == 0.0
