@@ -180,8 +180,9 @@ class PivotTo(Leaf):
     ObstacleStop holds the pivot (``blocked``), it creeps out into the
     headland at ``creep`` (0: it waits): on, facing out of the field, when
     there is room ahead (``ahead``: the row ended early beside a crate);
-    back, facing the beds (ObstacleStop judges the way behind); the place
-    it holds is then where the creep ended.
+    back, facing the beds (ObstacleStop judges the way behind), for
+    ``creep_s`` before the pivot is tried again; the place it holds is then
+    where the creep ended.
 
     A pivot that slides more than ``slide`` m from its place (a slope, the
     ground giving way) stops: FAILURE, and the tree calls for help. It stays
@@ -201,6 +202,7 @@ class PivotTo(Leaf):
         fastest: rad/s, the fastest pivot asked (before a stall's boost).
         slowest: rad/s, the slowest (below it one tread stays in the controller's deadband).
         creep: the forward goal (on, or back facing the beds) to creep out at while a pivot is blocked (0: wait).
+        creep_s: s a creep goes on, once blocked, before the pivot is tried again.
         room: m clear ahead that creeping on needs.
         slide: m the robot may drift from where the pivot began before it stops and fails.
         match_steps: the scan match's steps a tick (each one ICP iteration or a block of the reference,
@@ -220,18 +222,22 @@ class PivotTo(Leaf):
 
     def __init__(self, name: str | None = None, to: Literal["along", "into"] = "along", tolerance: float = 1.72,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, creep: float = 0.0, room: float = 0.45,
-                 slide: float = 0.3, match_steps: int = 2, robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 slide: float = 0.3, match_steps: int = 2, creep_s: float = 1.0,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or f"Pivot {to}")
-        if not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0 or match_steps < 1:
-            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1, slide > 0, match_steps >= 1")
+        if (not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0 or match_steps < 1
+                or creep_s < 0):
+            raise ValueError("need 0 < slowest <= fastest, tolerance > 0, creep in 0..1, slide > 0, match_steps >= 1, "
+                             "creep_s >= 0")
         self.quarter = 1.0 if to == "along" else 2.0  # quarter turns from +s, towards the turn side
-        self.creep, self.room = creep, room
+        self.creep, self.room, self.creep_s = creep, room, creep_s
         self.control = PivotControl(robot, math.radians(tolerance), fastest, slowest, slide=slide, budget=match_steps)
         self.clock: Clock | None = None
         self._turn: float | None = None  # map.started of the pivot under way (None: none)
         self._slid = False
         self._calling = False
         self._points_at: float | None = None  # clock time of the last scan observed
+        self._creep_until: float | None = None  # clock time a creep goes on until (None: not creeping)
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = self.bound_clock(kwargs)
@@ -243,25 +249,33 @@ class PivotTo(Leaf):
         calling = self.read("help", None) is not None
         answered, self._calling = self._calling and not calling, calling
         if turn.started != self._turn or answered:
-            self._turn, self._slid = turn.started, False
+            self._turn, self._slid, self._creep_until = turn.started, False, None
             self.control.start(pose, now)
         if self._slid:
             bb.goals = _STOP
             self.feedback_message = "slid: waiting for the call to be answered"
             return FAILURE
         heading = turn.side * self.quarter * math.pi / 2
-        if (self.creep and self.read("blocked", False)
+        blocked = self.read("blocked", False)
+        creeping = self._creep_until is not None and now < self._creep_until
+        if (self.creep and (blocked or creeping)
                 and abs(math.remainder(heading - pose.psi, math.tau)) > self.control.tolerance):
             # The pivot would touch something (plants missing to the bed end made the row end early,
             # a crate beside, ragged bed ends): creep out into the headland until there is room to turn,
             # on when facing out, back when facing the beds (creeping on then took it nearer them: real
             # field 176); the place to hold is then here. Backing, ObstacleStop judges the way behind.
+            # A creep goes on for creep_s before the pivot is tried again: tried every other tick, the
+            # treads' ramps never evened out after the one turning tick let through, and the straight
+            # creep turned the robot 40 degrees into the crate it was creeping past (real field 83).
             out = math.cos(pose.psi) >= 0.0  # +s, the frame's out of the field, lies ahead
             if not out or self.read("ahead", math.inf) > self.room:
+                if blocked:
+                    self._creep_until = now + self.creep_s
                 self.control.hold_here()
                 bb.goals = Goals(0.0, self.creep if out else -self.creep)
                 self.feedback_message = "blocked: creeping on" if out else "blocked: backing out"
                 return RUNNING
+        self._creep_until = None
         at = self.read("time", None)
         if at is not None and at != self._points_at:
             self._points_at = at

@@ -249,6 +249,30 @@ def test_a_blocked_pivot_facing_the_beds_backs_out_into_the_headland() -> None:
     assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning > 0 and h.get(keys.GOALS).forward == 0.0
 
 
+def test_a_blocked_pivot_creeps_on_for_creep_s_before_it_is_tried_again() -> None:
+    # Real field 83: tried again every other tick, the pivot's one turning tick left the treads' speeds
+    # apart and the ramps never evened them out between a stop and a creep: the straight creep turned the
+    # robot 40 degrees into the crate beside the aisle's mouth.
+    clock = Clock()
+    bb = {keys.TURN_POSE: HeadlandPose(0.5, 0.0, 0.0), keys.TURN_MAP: turn_map(), keys.OBSTACLE_BLOCKED: True,
+          keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+    h = LeafHarness(PivotTo(to="along", creep=0.5, creep_s=1.0), bb, bindings={"clock": clock})
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5)
+    h.set_key(keys.OBSTACLE_BLOCKED, False)  # the creep itself is clear
+    for t in (0.01, 0.5, 0.99):
+        clock.t = t
+        assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5), t
+    clock.t = 1.01
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0 and h.get(keys.GOALS).forward == 0.0
+    h.set_key(keys.OBSTACLE_BLOCKED, True)  # held again: another creep_s
+    clock.t = 1.02
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS) == Goals(0.0, 0.5)
+    h.set_key(keys.OBSTACLE_BLOCKED, False)
+    h.set_key(keys.OBSTACLE_AHEAD, 0.2)  # no room ahead now: the creep ends, the pivot is tried
+    clock.t = 1.5
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0
+
+
 def _points(s: float, c: float, psi: float, seed: int = 0) -> np.ndarray:
     """What the LIDAR sees of plants 0.15 m apart from (s, c, psi) in the headland frame (the bed ends at x = 10)."""
     return segment_points(field_lines(), 10.0 + s, c, math.degrees(psi), step=0.15, reach=4.0, noise=0.005, seed=seed)
