@@ -5,7 +5,9 @@ the operator walks up and does what a farm hand would:
 
 - takes away the obstacle nearest the robot's path (the obstacle whose
   nearest point is closest to the stretch from the robot's reference point
-  to 1 m ahead of it), if one lies within :data:`REACH` of that stretch;
+  to 1 m ahead of it), if one lies within :data:`REACH` of that stretch and
+  the call does not say the robot is off the field (:data:`OFF_FIELD`: taking
+  a crate away there left it where it was, still beyond, and it called again);
 - otherwise (nothing blocks it: the robot is lost, or stuck on a plant)
   lifts the robot back onto the centre line of its aisle (the aisle it is
   in, else the aisle nearest where it stands: a farm hand carries the
@@ -28,7 +30,7 @@ from typing import Any
 
 from rowpilot.core import keys
 
-__all__ = ["SimOperator", "REACH", "AHEAD"]
+__all__ = ["SimOperator", "REACH", "AHEAD", "OFF_FIELD", "UNPICKED"]
 
 #: m ahead of the reference point that count as the robot's path.
 AHEAD = 1.0
@@ -39,6 +41,9 @@ END_KEEP = 0.6
 #: Words of a call that says aisles were left (trees/field_picking.yaml's END): the operator carries
 #: the robot to one of them.
 UNPICKED = "never picked"
+#: Words of a call that says the robot is off the field (trees/field_watch.yaml's): the operator carries it
+#: back to an aisle, whatever stands near it.
+OFF_FIELD = "beyond the field's known edge"
 
 
 def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
@@ -111,7 +116,7 @@ class SimOperator:
             if d < best:
                 best, nearest = d, o
         base = {"t": round(world.time, 2), "call": str(getattr(call, "reason", call))}
-        if nearest is not None and best <= REACH:
+        if nearest is not None and best <= REACH and OFF_FIELD not in base["call"]:
             world.remove_obstacle(nearest.index)
             return {**base, "action": "removed", "what": nearest.name, "distance_m": round(max(best, 0.0), 3)}
         left = self._unpicked() if UNPICKED in base["call"] else []

@@ -114,6 +114,19 @@ def test_when_nothing_blocks_the_operator_puts_the_robot_back_in_the_middle_of_i
     assert sim.world.pose == pytest.approx((2.0, 0.0, math.pi))
 
 
+def test_a_robot_beyond_the_field_is_carried_back_whatever_stands_near_it(tmp_path) -> None:
+    # Real fields 56, 104, 168: a call "beyond the field's known edge" answered by taking a crate away left
+    # the robot where it was, still beyond, and it called again; a farm hand carries it back to an aisle.
+    sim = Simulation(load_field(field_file(tmp_path)), TREE, operator=0.0)
+    s = sim.world.tank.state
+    s.x, s.y, s.heading = 2.4, 0.1, 0.0  # the crate (3.0 m) 0.6 m ahead
+    action = sim.operator.answer(Help("beyond the field's known edge", math.nan, math.nan, None, 0.0))
+    assert action["action"] == "placed" and action["what"] == "aisle 0"
+    assert sim.world.obstacles_present() and sim.world.pose == pytest.approx((2.4, 0.0, 0.0))
+    action = sim.operator.answer(Help("stopped by an obstacle: no way past", math.nan, math.nan, None, 0.0))
+    assert action["action"] == "removed" and action["what"] == "crate"
+
+
 def test_a_robot_in_no_aisle_is_put_in_the_aisle_nearest_it_not_the_last_it_drove(tmp_path) -> None:
     # issue 20, seed 32: the robot called from the far headland five aisles from the aisle it last drove
     path = field_file(tmp_path)
