@@ -47,7 +47,13 @@ class BeyondField(Leaf):
     No constant of a field: the margins are the mission's parameter and
     what the localiser measured.
 
-    Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``.
+    After a call is answered (``answers`` counts one more: the operator may
+    have carried the robot back) it judges afresh from the next scan on:
+    until then the pose is the one from before the answer, and a call it
+    raised would end at that scan (real field 56: a second call 0.02 s
+    after the robot was put back, lasting 0.08 s).
+
+    Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``, ``answers``.
     Returns: SUCCESS while beyond (the feedback message says how far, which
     way), else FAILURE.
 
@@ -65,11 +71,12 @@ class BeyondField(Leaf):
                    "goals": PortInformation(Goals, description="the goals of the last tick: the speed driven since the aisle's last scan"),
                    "lattice": PortInformation(Lattice, description="aisle width and pitch, m, and the bed ends' x"),
                    "headland": PortInformation(float, description="m of headland beyond the bed ends it may use"),
-                   "home_x": PortInformation(float, description="where home is: m along the rows from the start")}
+                   "home_x": PortInformation(float, description="where home is: m along the rows from the start"),
+                   "answers": PortInformation(int, description="calls for help answered since the start")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "points": keys.SCAN_POINTS, "goals": keys.GOALS,
               "lattice": keys.POSE_LATTICE,
-              "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X}
+              "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X, "answers": keys.HELP_ANSWERS}
 
     def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25,
                  home_slack: float = 0.2, clear_by: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
@@ -86,6 +93,8 @@ class BeyondField(Leaf):
         self._box = (0.0, 0.0, 0.0, 0.0)
         self._along = self._across = 0.0
         self._home: tuple[float, float] | None = None  # home's depth past the aisle's end on its side, and that side
+        self._answers = 0  # calls answered, as last read
+        self._after_answer: float | None = None  # the scan before the last answer, until a newer one (None: none)
 
     def update(self) -> Status:
         pose = self.read("pose")
@@ -93,6 +102,15 @@ class BeyondField(Leaf):
             self.feedback_message = "no pose yet"
             return FAILURE
         found = self.read("lines")
+        answers = int(self.read("answers", 0) or 0)
+        if answers != self._answers:
+            self._answers, self._beyond = answers, False
+            self._after_answer = -math.inf if found is None else found.time
+        if self._after_answer is not None:
+            if found is None or found.time == self._after_answer:
+                self.feedback_message = "answered: judging afresh from the next scan"
+                return FAILURE
+            self._after_answer = None
         extent = self.extent
         if found is not None and found.time != self._scan:
             self._scan = found.time

@@ -5,9 +5,10 @@ the operator walks up and does what a farm hand would:
 
 - takes away the obstacle nearest the robot's path (the obstacle whose
   nearest point is closest to the stretch from the robot's reference point
-  to 1 m ahead of it), if one lies within :data:`REACH` of that stretch and
-  the call does not say the robot is off the field (:data:`OFF_FIELD`: taking
-  a crate away there left it where it was, still beyond, and it called again);
+  to 1 m ahead of it), if one lies within :data:`REACH` of that stretch;
+  and for a call that says the robot is off the field (:data:`OFF_FIELD`)
+  lifts it back as well (below): a crate taken away there left it where it
+  was, still beyond, and it called again (real fields 56, 104, 168);
 - otherwise (nothing blocks it: the robot is lost, or stuck on a plant)
   lifts the robot back onto the centre line of its aisle (the aisle it is
   in, else the aisle nearest where it stands: a farm hand carries the
@@ -42,7 +43,7 @@ END_KEEP = 0.6
 #: the robot to one of them.
 UNPICKED = "never picked"
 #: Words of a call that says the robot is off the field (trees/field_watch.yaml's): the operator carries it
-#: back to an aisle, whatever stands near it.
+#: back to an aisle, and takes away what stood in its way.
 OFF_FIELD = "beyond the field's known edge"
 
 
@@ -116,9 +117,12 @@ class SimOperator:
             if d < best:
                 best, nearest = d, o
         base = {"t": round(world.time, 2), "call": str(getattr(call, "reason", call))}
-        if nearest is not None and best <= REACH and OFF_FIELD not in base["call"]:
+        if nearest is not None and best <= REACH:
             world.remove_obstacle(nearest.index)
-            return {**base, "action": "removed", "what": nearest.name, "distance_m": round(max(best, 0.0), 3)}
+            removed = {"action": "removed", "what": nearest.name, "distance_m": round(max(best, 0.0), 3)}
+            if OFF_FIELD not in base["call"]:
+                return {**base, **removed}
+            base["removed"] = nearest.name
         left = self._unpicked() if UNPICKED in base["call"] else []
         k = self._aisle(x, y, among=left)
         a = field.aisles[k]

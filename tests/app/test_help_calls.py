@@ -114,17 +114,20 @@ def test_when_nothing_blocks_the_operator_puts_the_robot_back_in_the_middle_of_i
     assert sim.world.pose == pytest.approx((2.0, 0.0, math.pi))
 
 
-def test_a_robot_beyond_the_field_is_carried_back_whatever_stands_near_it(tmp_path) -> None:
+def test_a_robot_beyond_the_field_is_carried_back_and_what_stood_in_its_way_taken_away(tmp_path) -> None:
     # Real fields 56, 104, 168: a call "beyond the field's known edge" answered by taking a crate away left
-    # the robot where it was, still beyond, and it called again; a farm hand carries it back to an aisle.
-    sim = Simulation(load_field(field_file(tmp_path)), TREE, operator=0.0)
+    # the robot where it was, still beyond, and it called again; put back only, real field 56's robot
+    # followed the crate's side out of the aisle again, 28 times. A farm hand does both.
+    sim = Simulation(load_field(field_file(tmp_path, second=True)), TREE, operator=0.0)
     s = sim.world.tank.state
     s.x, s.y, s.heading = 2.4, 0.1, 0.0  # the crate (3.0 m) 0.6 m ahead
     action = sim.operator.answer(Help("beyond the field's known edge", math.nan, math.nan, None, 0.0))
-    assert action["action"] == "placed" and action["what"] == "aisle 0"
-    assert sim.world.obstacles_present() and sim.world.pose == pytest.approx((2.4, 0.0, 0.0))
+    assert action["action"] == "placed" and action["what"] == "aisle 0" and action["removed"] == "crate"
+    assert sim.world.pose == pytest.approx((2.4, 0.0, 0.0))
+    assert [sim.world.field.obstacles[i].name for i in sim.world.obstacles_present()] == ["bucket"]
+    s.x, s.y = 5.0, 0.1  # any other call: what stands in the way is taken away, the robot left where it is
     action = sim.operator.answer(Help("stopped by an obstacle: no way past", math.nan, math.nan, None, 0.0))
-    assert action["action"] == "removed" and action["what"] == "crate"
+    assert action["action"] == "removed" and action["what"] == "bucket" and sim.world.pose[:2] == (5.0, 0.1)
 
 
 def test_a_robot_in_no_aisle_is_put_in_the_aisle_nearest_it_not_the_last_it_drove(tmp_path) -> None:

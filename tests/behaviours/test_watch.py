@@ -240,3 +240,19 @@ def test_beyond_field_counts_the_metres_driven_since_the_aisle_not_a_jump_of_the
 
     assert set(run(Goals(0.0, 1.0))) == {Status.FAILURE}  # 0.7 m past the end: within the headland
     assert run(None)[-1] == Status.SUCCESS  # no goals to reckon by: the estimate's 2.0 m past it
+
+
+def test_beyond_field_after_an_answer_judges_afresh_from_the_next_scan() -> None:
+    # Real field 56: put back in an aisle, the pose was still the one from before the answer until the next
+    # scan; the watch called again 0.02 s after the answer, a call that ended at that scan.
+    h = LeafHarness(BeyondField(clear_by=0.0), {
+        keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
+        keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5, keys.HELP_ANSWERS: 0})
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.POSE, Pose(8.0, 0.0, 0.0))
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP_ANSWERS, 1)  # answered: the pose estimate not yet re-judged
+    assert h.tick() == Status.FAILURE and "afresh" in h.leaf.feedback_message
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.ROW_LINES, PlantLines(0.0, (), 0.2, False))  # the next scan (no line): judged again, beyond
+    assert h.tick() == Status.SUCCESS
