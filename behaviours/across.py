@@ -2,7 +2,8 @@
 
 ``SeenAcross`` runs in the field mission's Sense, after ``Localise``: every
 scan made between two plant lines adds the lines it saw across and the
-aisle the robot is in (``estimation/across.py``), for the whole mission.
+aisle the robot is in, an aisle counting as visited once the robot ran
+along it (``estimation/across.py``), for the whole mission.
 ``AislesLeft`` is the check the field's end makes with it
 (``trees/field_picking.yaml``): a mission that ends with an aisle seen and
 never picked has not found the field's end, and says so.
@@ -24,7 +25,7 @@ _LATTICE = PortInformation(Lattice, description="the localiser's aisle width and
 
 
 class SeenAcross(Leaf):
-    """Gather, once per scan, the plant lines seen across from inside an aisle and the aisles the robot was in.
+    """Gather, once per scan, the plant lines seen across from inside an aisle and the aisles the robot ran along.
 
     Reads: ``pose``, ``lines``, ``lattice``, ``aisle`` (the localiser's).
     Writes: ``across`` (an :class:`~rowpilot.estimation.across.Across`,
@@ -33,6 +34,8 @@ class SeenAcross(Leaf):
     Args:
         confirm: scans between two lines that must see a line before it counts.
         merge: m within which two sightings are the same line.
+        run: m the robot must run along an aisle, between its lines, before it counts as visited (a robot put
+            back at an aisle's end facing out leaves it after a metre: no visit).
     """
 
     INPUT_PORTS = {"pose": PortInformation(Pose, description="the pose estimate, rows frame"),
@@ -43,14 +46,14 @@ class SeenAcross(Leaf):
     WIRING = {"pose": keys.POSE, "lines": keys.ROW_LINES, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE,
               "across": keys.FIELD_ACROSS}
 
-    def __init__(self, name: str | None = None, confirm: int = 3, merge: float = 0.15) -> None:
+    def __init__(self, name: str | None = None, confirm: int = 3, merge: float = 0.15, run: float = 3.0) -> None:
         super().__init__(name or "Seen across")
-        self.field = FieldAcross(merge=merge, confirm=confirm)
-        self.confirm, self.merge = confirm, merge
+        self.field = FieldAcross(merge=merge, confirm=confirm, run=run)
+        self.confirm, self.merge, self.run = confirm, merge, run
         self._scan: float | None = None
 
     def setup(self, **kwargs: object) -> None:
-        self.field = FieldAcross(merge=self.merge, confirm=self.confirm)
+        self.field = FieldAcross(merge=self.merge, confirm=self.confirm, run=self.run)
         self._scan = None
         self.bb.across = NO_ACROSS
 

@@ -7,7 +7,10 @@ field 152 judged the end one aisle past its start, and the mission said
 aisles is the other witness: following an aisle, the LIDAR sees the plant
 lines of the aisles beside it, up to its reach. An aisle of the localiser's
 lattice seen so (a corridor between two lines seen), that the robot has
-never been in, is an aisle left: a mission that ends with one is not done, and says so.
+never run along, is an aisle left: a mission that ends with one is not done, and says so.
+Being in an aisle is not running along it: a robot put back by the operator at
+an aisle's end, facing out of it, leaves it after a metre (issue 20: generated
+field 186 said "done" with that aisle never picked).
 
 Plain Python, no py_trees: ``behaviours/across.py`` holds its leaves.
 Lines are kept in the localiser's rows frame in pitches of its lattice (as
@@ -27,7 +30,7 @@ __all__ = ["Across", "FieldAcross", "NO_ACROSS"]
 
 
 class Across(NamedTuple):
-    """What the aisles showed across: plant lines (rows frame ``y`` in pitches), the aisles the robot was in."""
+    """What the aisles showed across: plant lines (rows frame ``y`` in pitches), the aisles the robot ran along."""
 
     lines: tuple[float, ...]
     visited: frozenset[int]
@@ -58,31 +61,49 @@ NO_ACROSS = Across((), frozenset())
 
 
 class FieldAcross:
-    """Gather the plant lines seen across from inside aisles, and the aisles the robot was in.
+    """Gather the plant lines seen across from inside aisles, and the aisles the robot ran along.
 
     A scan counts only with the robot between two plant lines (a fact of
     the scan, :func:`~rowpilot.estimation.fieldwatch.aisle_lines`): there the
     localiser's ``y`` is an aisle's. A line counts once ``confirm`` such scans
     saw it within ``merge`` m (one scan's stray line is not a bed), seen well
-    (``min_points`` over ``min_span`` m) and within ``reach`` m across.
+    (``min_points`` over ``min_span`` m) and within ``reach`` m across. An
+    aisle counts as visited once the robot has run ``run`` m along it between
+    its lines (the span of the localiser's ``x`` over each stretch of such
+    scans in that aisle, added up; a step of more than ``max_step`` m between
+    two scans is a re-fix of ``x``, not a run, and starts a new stretch): the
+    run-out of a put-back at an aisle's end, facing out, is no visit.
     """
 
     def __init__(self, merge: float = 0.15, confirm: int = 3, min_points: int = 8, min_span: float = 0.5,
-                 reach: float = 3.0) -> None:
-        if merge <= 0 or confirm < 1:
-            raise ValueError("need merge > 0 and confirm >= 1")
+                 reach: float = 3.0, run: float = 3.0, max_step: float = 0.5) -> None:
+        if merge <= 0 or confirm < 1 or run < 0 or max_step <= 0:
+            raise ValueError("need merge > 0, confirm >= 1, run >= 0 and max_step > 0")
         self.merge, self.confirm, self.min_points, self.min_span, self.reach = merge, confirm, min_points, min_span, reach
+        self.run, self.max_step = run, max_step
         self._lines: list[list[float]] = []  # [y / pitch, sightings]
         self._visited: set[int] = set()
+        self._runs: dict[int, float] = {}  # m run along each aisle between its lines, stretches ended
+        self._stretch: tuple[int, float, float, float] | None = None  # this stretch: aisle, x lowest, highest, last
         self.value = NO_ACROSS
 
     def see(self, pose: Pose, found: PlantLines, pitch: float, aisle: int | None) -> bool:
         """Count one scan; True when :attr:`value` changed."""
         if not found.found or pitch <= 0 or aisle_lines(found, self.min_points) is None:
             return False
-        changed = aisle is not None and aisle not in self._visited
+        changed = False
         if aisle is not None:
-            self._visited.add(aisle)
+            x, st = pose.x, self._stretch
+            if st is not None and st[0] == aisle and abs(x - st[3]) <= self.max_step:
+                st = (aisle, min(st[1], x), max(st[2], x), x)
+            else:
+                if st is not None:
+                    self._runs[st[0]] = self._runs.get(st[0], 0.0) + st[2] - st[1]
+                st = (aisle, x, x, x)
+            self._stretch = st
+            if aisle not in self._visited and self._runs.get(aisle, 0.0) + st[2] - st[1] >= self.run:
+                self._visited.add(aisle)
+                changed = True
         _, lines = rows_lines(found, pose.heading)
         for v, n, lo, hi in lines:
             if n < self.min_points or hi - lo < self.min_span or abs(v) > self.reach:

@@ -24,8 +24,9 @@ def _left(across: object) -> LeafHarness:
 
 
 def test_seen_across_gathers_once_per_scan_and_aisles_left_names_the_aisle_never_picked() -> None:
-    seen = LeafHarness(SeenAcross(confirm=3), {keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _scan(0.0),
-                                                keys.POSE_LATTICE: LATTICE, keys.POSE_AISLE: 0})
+    # run=0: a scan in an aisle is a visit (the run along it counted: tests/estimation/test_across.py)
+    seen = LeafHarness(SeenAcross(confirm=3, run=0.0), {keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _scan(0.0),
+                                                        keys.POSE_LATTICE: LATTICE, keys.POSE_AISLE: 0})
     assert seen.get(keys.FIELD_ACROSS) == NO_ACROSS
     for _ in range(5):  # the same scan ticked again counts once
         assert seen.tick() == Status.SUCCESS

@@ -20,17 +20,18 @@ def _scan(offsets: list[float], near: float = -2.0, far: float = 2.0, t: float =
 def test_an_aisle_seen_beside_and_never_visited_is_left() -> None:
     # In aisle 0: its own lines (+-0.45), the bed's far line (-1.25) and aisle 1's far line (-2.15).
     field = FieldAcross(confirm=3)
-    for k in range(3):
-        field.see(Pose(2.0 + k, 0.0, 0.0), _scan([0.45, -0.45, -1.25, -2.15], t=k), 1.7, 0)
+    for k in range(7):  # 3 m along it, half a metre a scan
+        field.see(Pose(2.0 + 0.5 * k, 0.0, 0.0), _scan([0.45, -0.45, -1.25, -2.15], t=k), 1.7, 0)
     assert field.value.visited == {0}
     assert field.value.unpicked(LATTICE) == [1]
-    # once in aisle 1, nothing is left
-    field.see(Pose(5.0, -1.7, 0.0), _scan([0.45, -0.45]), 1.7, 1)
+    # once it ran along aisle 1, nothing is left
+    for k in range(7):
+        field.see(Pose(8.0 - 0.5 * k, -1.7, math.pi), _scan([0.45, -0.45], t=10 + k), 1.7, 1)
     assert field.value.unpicked(LATTICE) == []
 
 
 def test_a_line_counts_after_confirm_scans_and_only_from_inside_an_aisle() -> None:
-    field = FieldAcross(confirm=3)
+    field = FieldAcross(confirm=3, run=0.0)  # a scan in an aisle is a visit
     for k in range(2):
         field.see(Pose(2.0, 0.0, 0.0), _scan([0.45, -0.45, -1.25, -2.15], t=k), 1.7, 0)
     assert field.value.unpicked(LATTICE) == []  # two sightings: not yet
@@ -52,17 +53,39 @@ def test_a_bed_or_a_missed_line_is_no_aisle() -> None:
 
 
 def test_lines_seen_facing_back_lie_on_the_rows_frames_other_side() -> None:
-    field = FieldAcross(confirm=1)
+    field = FieldAcross(confirm=1, run=0.0)
     field.see(Pose(8.0, 0.0, math.pi), _scan([-0.45, 0.45, 1.25, 2.15]), 1.7, 0)  # facing -x: its left is -y
     assert field.value.unpicked(LATTICE) == [1]
 
 
 def test_lines_are_kept_in_pitches_so_a_pitch_learnt_later_moves_them_with_the_aisles() -> None:
-    field = FieldAcross(confirm=1)
+    field = FieldAcross(confirm=1, run=0.0)
     field.see(Pose(2.0, 0.0, 0.0), _scan([0.45, -0.45, -1.25, -2.15]), 1.7, 0)
     # the localiser learns a 1.8 m pitch and rescales y by it: aisle 1 is at -1.8, and so are its lines
     assert field.value.unpicked(Lattice(0.9, 1.8, 0.0, 20.0)) == [1]
     assert field.value.lines[0] * 1.8 == pytest.approx(-2.15 * 1.8 / 1.7)
+
+
+def test_an_aisle_put_back_into_at_its_end_and_left_after_a_metre_is_not_visited() -> None:
+    # Issue 20, generated field 186: lost in the headland, the robot was put back 0.76 m inside aisle 0
+    # (the localiser's -1), facing out of it; it drove out, turned and never came back, and the mission
+    # said "done". Aisle 0 (its index 0 here) was seen from aisle 1 and only stood in: it is left.
+    field = FieldAcross(confirm=3)
+    for k in range(40):  # aisle 1 run along, 0.1 m a scan: aisle 0's lines seen beside
+        field.see(Pose(1.0 + 0.1 * k, -1.7, 0.0), _scan([0.45, -0.45, 1.25, 2.15], t=k), 1.7, 1)
+    assert field.value.unpicked(LATTICE) == [0]
+    for k in range(12):  # put back at x = 1.2 in aisle 0 facing -x, out by x = 0: still left
+        field.see(Pose(1.2 - 0.1 * k, 0.0, math.pi), _scan([0.45, -0.45], near=-2.0, far=1.2 - 0.1 * k, t=50 + k),
+                  1.7, 0)
+    assert 0 not in field.value.visited and field.value.unpicked(LATTICE) == [0]
+    # a re-fix of x after the move (the localiser took the far bed end: x from 1.2 to 18.8) is no run
+    field.see(Pose(18.8, 0.0, 0.0), _scan([0.45, -0.45], t=70), 1.7, 0)
+    field.see(Pose(18.9, 0.0, 0.0), _scan([0.45, -0.45], t=71), 1.7, 0)
+    assert field.value.unpicked(LATTICE) == [0]
+    # run along it, it is picked
+    for k in range(30):
+        field.see(Pose(19.0 - 0.1 * k, 0.0, math.pi), _scan([0.45, -0.45], t=80 + k), 1.7, 0)
+    assert field.value.visited == {0, 1} and field.value.unpicked(LATTICE) == []
 
 
 def test_bad_parameters_are_refused() -> None:
@@ -70,3 +93,7 @@ def test_bad_parameters_are_refused() -> None:
         FieldAcross(merge=0.0)
     with pytest.raises(ValueError):
         FieldAcross(confirm=0)
+    with pytest.raises(ValueError):
+        FieldAcross(run=-1.0)
+    with pytest.raises(ValueError):
+        FieldAcross(max_step=0.0)
