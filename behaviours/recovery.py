@@ -25,7 +25,7 @@ class Stuck(Leaf):
     Stuck: ObstacleStop stopped the motion asked, and the robot has not got
     on since (``progress`` m from where it was stopped; ``free_s`` s without
     being stopped; a call for help answered; with a call standing, the path
-    ahead clear for ``clear`` m again). Ticked every tick before the modules
+    ahead clear for ``clear`` m again, for ``clear_s`` s on end). Ticked every tick before the modules
     (a recovery's first child), so it sees every tick's ``blocked``.
 
     Reads: ``blocked``, ``ahead``, ``pose`` (where, when written), ``help``,
@@ -37,6 +37,7 @@ class Stuck(Leaf):
         progress: m from where it was stopped at which the robot has got on.
         free_s: s without being stopped at which the robot has got on.
         clear: m of free path ahead at which, with a call standing, the cause is gone.
+        clear_s: s the path ahead must stay clear for that (one scan's noise is not the cause gone).
     """
 
     INPUT_PORTS = {
@@ -50,12 +51,12 @@ class Stuck(Leaf):
               "help": keys.HELP, "stuck_s": keys.STUCK_S}
 
     def __init__(self, name: str | None = None, after: float = 0.0, progress: float = 1.0, free_s: float = 10.0,
-                 clear: float = 1.0) -> None:
+                 clear: float = 1.0, clear_s: float = 1.0) -> None:
         super().__init__(name or f"Stuck {after:g} s?")
         if after < 0:
             raise ValueError("need after >= 0")
         self.after = after
-        self.timer = StuckTimer(progress, free_s, clear)
+        self.timer = StuckTimer(progress, free_s, clear, clear_s)
         self.clock: Clock | None = None
 
     def setup(self, **kwargs: Any) -> None:

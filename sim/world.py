@@ -206,6 +206,26 @@ class World:
         self.removed.append((t, o.name))
         self._objects_changed(t)
 
+    def remove_circles(self, indices: list[int]) -> None:
+        """Take circles ``indices`` (Field.circles: clumps of canopy a grower tucked back) away now."""
+        if not indices:
+            return
+        t = self.time
+        times = self._circle_times
+        if times is None:
+            times = np.tile(np.array([-math.inf, math.inf]), (len(self.field.circles), 1))
+        for i in indices:
+            times[i, 1] = min(float(times[i, 1]), t)
+        self._circle_times = times
+        self._objects_changed(t)
+
+    def circles_present(self) -> list[int]:
+        """Indices (Field.circles) of the circles there now."""
+        times, t = self._circle_times, self.time
+        if times is None:
+            return list(range(len(self.field.circles)))
+        return [i for i in range(len(self.field.circles)) if float(times[i, 0]) <= t < float(times[i, 1])]
+
     def obstacles_present(self) -> list[int]:
         """Indices (Field.obstacles) of the obstacles there now."""
         t = self.time

@@ -9,6 +9,11 @@ the operator walks up and does what a farm hand would:
   and for a call that says the robot is off the field (:data:`OFF_FIELD`)
   lifts it back as well (below): a crate taken away there left it where it
   was, still beyond, and it called again (real fields 56, 104, 168);
+- otherwise, for a call that says the robot was stopped in its path
+  (:data:`STOPPED`) in an aisle, facing along it, pushes back into their beds the clumps of overhanging
+  canopy that come within :data:`TUCK` of the robot's sides along that
+  stretch, if there are any (what a grower does for a robot held by
+  leaves: putting it down where it stands changes nothing, seed 130);
 - otherwise (nothing blocks it: the robot is lost, or stuck on a plant)
   lifts the robot back onto the centre line of its aisle (the aisle it is
   in, else the aisle nearest where it stands: a farm hand carries the
@@ -31,7 +36,7 @@ from typing import Any
 
 from rowpilot.core import keys
 
-__all__ = ["SimOperator", "REACH", "AHEAD", "OFF_FIELD", "UNPICKED"]
+__all__ = ["SimOperator", "REACH", "AHEAD", "OFF_FIELD", "UNPICKED", "STOPPED", "TUCK"]
 
 #: m ahead of the reference point that count as the robot's path.
 AHEAD = 1.0
@@ -45,6 +50,10 @@ UNPICKED = "never picked"
 #: Words of a call that says the robot is off the field (trees/field_watch.yaml's): the operator carries it
 #: back to an aisle, and takes away what stood in its way.
 OFF_FIELD = "beyond the field's known edge"
+#: Words of a call that says the robot was stopped in its path (trees/field_recover.yaml's call).
+STOPPED = "stopped by an obstacle"
+#: m beside the robot's sides within which overhanging canopy along the path ahead is tucked back.
+TUCK = 0.05
 
 
 def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
@@ -123,6 +132,11 @@ class SimOperator:
             if OFF_FIELD not in base["call"]:
                 return {**base, **removed}
             base["removed"] = nearest.name
+        s_here, _ = field.to_field(x, y)
+        along_aisle = field.aisle_at(x, y) is not None and abs(math.cos(h - field.direction(s_here))) > 0.9
+        tucked = self._tuck_canopy(path) if STOPPED in base["call"] and along_aisle else []
+        if tucked:
+            return {**base, "action": "tucked", "what": ", ".join(tucked)}
         left = self._unpicked() if UNPICKED in base["call"] else []
         k = self._aisle(x, y, among=left)
         a = field.aisles[k]
@@ -139,6 +153,17 @@ class SimOperator:
         heading = math.remainder(along + (math.pi if backwards else 0.0), math.tau)
         world.place(px, py, heading)
         return {**base, "action": "placed", "what": f"aisle {k}", "x": round(px, 3), "y": round(py, 3)}
+
+    def _tuck_canopy(self, path: tuple[float, float, float, float]) -> list[str]:
+        """Push back into its bed the overhanging canopy that comes within TUCK of the robot's sides along
+        the path ahead (what a grower does for a robot held by leaves in its aisle); what was tucked."""
+        world = self.sim.world
+        field = world.field
+        side = field.robot.width / 2 + TUCK
+        hits = [i for i in world.circles_present() if field.circle_kinds[i].startswith("plant overhang")
+                and _point_segment(*field.circles[i, :2].tolist(), *path) - float(field.circles[i, 2]) < side]
+        world.remove_circles(hits)
+        return [field.circle_kinds[i] for i in hits]
 
     def _unpicked(self) -> list[int]:
         """The field's aisles no run along them completed yet (the metrics')."""

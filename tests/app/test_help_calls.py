@@ -130,6 +130,32 @@ def test_a_robot_beyond_the_field_is_carried_back_and_what_stood_in_its_way_take
     assert action["action"] == "removed" and action["what"] == "bucket" and sim.world.pose[:2] == (5.0, 0.1)
 
 
+def test_held_by_overhanging_canopy_the_operator_tucks_it_back_rather_than_put_the_robot_where_it_stands(tmp_path) -> None:
+    # issue 20, seed 130: canopy reaching to the footprint's margin held the robot in its aisle; with no
+    # obstacle to take away, the operator "placed" it on its aisle's centre line where it already stood,
+    # which changed nothing (two answers, eight calls). A grower pushes the leaves back into their bed.
+    path = tmp_path / "canopy.yaml"
+    path.write_text(textwrap.dedent("""
+        beds: {count: 2, width: 0.8, length: 8.0}
+        aisle_width: 0.8
+        headland: 3.0
+        plants: {overhang: {probability: 1.0, depth: 0.12}}
+        obstacles: []
+        start: {aisle: 0, x: 0.8, heading: 0}
+        home: {aisle: 0, x: -1.0}
+        lidar: {noise: 0, dropout: 0, missed: 0}
+        """).lstrip(), encoding="utf-8")
+    sim = Simulation(load_field(path), TREE, operator=0.0)
+    sim.world.place(3.92, 0.0, math.pi)  # beside a clump 0.03 m from its side, facing back along the aisle
+    clump = "plant overhang (bed 0 lower, x 3.92)"
+    before = sim.world.clearance
+    assert sim.world.nearest == clump and before < 0.05
+    action = sim.operator.answer(Help("stopped by an obstacle: no way past", math.nan, math.nan, None, 0.0))
+    assert action["action"] == "tucked" and action["what"] == clump  # only what comes within 5 cm of the path
+    assert sim.world.nearest != clump and sim.world.clearance > before
+    assert sim.world.pose == pytest.approx((3.92, 0.0, math.pi))  # the robot is not moved
+
+
 def test_a_robot_in_no_aisle_is_put_in_the_aisle_nearest_it_not_the_last_it_drove(tmp_path) -> None:
     # issue 20, seed 32: the robot called from the far headland five aisles from the aisle it last drove
     path = field_file(tmp_path)

@@ -39,10 +39,28 @@ def test_a_call_standing_keeps_it_until_answered_or_the_path_ahead_is_clear_agai
     t.update(0.0, True, HERE, False, 0.1)
     assert t.update(45.0, False, HERE, True, 0.1) == 45.0
     assert t.update(100.0, False, HERE, True, 0.1) == 100.0  # standing, motors stopped: never "free"
-    assert t.update(101.0, False, HERE, True, 2.0) == 0.0  # what stood ahead is gone
+    assert t.update(101.0, False, HERE, True, 2.0) == 101.0  # what stood ahead is gone ...
+    assert t.update(101.5, False, HERE, True, 2.0) == 101.5
+    assert t.update(102.0, False, HERE, True, 2.0) == 0.0  # ... and stayed gone for clear_s (1 s)
     t.update(200.0, True, HERE, False, 0.1)
     t.update(250.0, False, HERE, True, 0.1)
     assert t.update(251.0, False, HERE, False, 0.1) == 0.0  # the call answered: afresh
+
+
+def test_one_clear_scan_while_a_call_stands_is_not_the_cause_gone() -> None:
+    """Seed 130: a canopy grazing the footprint's margin, left out of one noisy scan in ten; each such scan
+    ended the call, the robot drove 5 cm, was stopped again and called again 45 s later, eight times."""
+    t = StuckTimer(clear=1.0, clear_s=1.0)
+    t.update(0.0, True, HERE, False, 0.05)
+    t.update(45.0, False, HERE, True, 0.05)
+    now = 45.0
+    for k in range(200):  # 20 s of scans, every tenth clear
+        now = round(now + 0.1, 6)
+        assert t.update(now, False, HERE, True, math.inf if k % 10 == 0 else 0.05) == pytest.approx(now)
+    for k in range(10):
+        now = round(now + 0.1, 6)
+        assert t.update(now, False, HERE, True, math.inf) > 0.0  # clear for 0.1 s to 0.9 s: still standing
+    assert t.update(round(now + 0.1, 6), False, HERE, True, math.inf) == 0.0  # clear for 1 s on end: gone
 
 
 def test_it_needs_positive_limits() -> None:

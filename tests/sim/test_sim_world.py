@@ -131,3 +131,24 @@ def test_hand_toggled_flags_flip_the_schedule() -> None:
     sim.flags.toggle("batteryLow")
     sim.step()
     assert sim.flags.last == frozenset()
+
+
+def test_circles_taken_away_are_no_longer_seen_or_touched(tmp_path) -> None:
+    # The operator tucking canopy back (app/sessions/operator.py): a clump gone from the LIDAR and the footprint.
+    path = tmp_path / "canopy.yaml"
+    path.write_text("beds: {count: 2, width: 0.8, length: 8.0}\naisle_width: 0.8\nheadland: 3.0\n"
+                    "plants: {overhang: {probability: 1.0, depth: 0.12}}\nobstacles: []\n"
+                    "start: {aisle: 0, x: 0.8, heading: 0}\nhome: {aisle: 0, x: -1.0}\n"
+                    "lidar: {noise: 0, dropout: 0, missed: 0}\n", encoding="utf-8")
+    world = World(load_field(path), seed=0)
+    world.place(3.92, 0.0, math.pi)
+    everything = world.circles_present()
+    assert everything == list(range(len(world.field.circles)))
+    near = world.nearest
+    index = world.field.circle_kinds.index(near)
+    before = world.clearance
+    world.remove_circles([index])
+    assert world.circles_present() == [i for i in everything if i != index]
+    assert world.nearest != near and world.clearance > before
+    world.remove_circles([])  # nothing to take: nothing changes
+    assert len(world.circles_present()) == len(everything) - 1

@@ -81,8 +81,23 @@ def test_the_call_ends_by_itself_when_what_stood_ahead_is_gone(tmp_path: Path) -
     STORAGE[keys.OBSTACLE_BLOCKED] = True
     run(tree, now, 50.0)
     STORAGE[keys.OBSTACLE_AHEAD] = math.inf  # the crate taken away
-    ticks = run(tree, now, 51.0, blocked=False)
+    ticks = run(tree, now, 51.5, blocked=False)  # (clear for Stuck's clear_s, 1 s, on end)
     assert ticks[-1][1] == py_trees.common.Status.FAILURE and STORAGE[keys.STUCK_S] == 0.0
+
+
+def test_one_clear_scan_does_not_end_the_call(tmp_path: Path) -> None:
+    """A scan whose noise leaves out what stands ahead (a canopy at the footprint's margin, seed 130) is not
+    the cause gone: the call stands (it was cleared and raised again 45 s later, eight times at one place)."""
+    tree, now = recover_tree(tmp_path)
+    STORAGE[keys.OBSTACLE_BLOCKED] = True
+    run(tree, now, 50.0)
+    call = STORAGE[keys.HELP]
+    assert call is not None
+    STORAGE[keys.OBSTACLE_AHEAD] = math.inf
+    run(tree, now, 50.2, blocked=False)
+    STORAGE[keys.OBSTACLE_AHEAD] = 0.05
+    ticks = run(tree, now, 55.0, blocked=False)
+    assert all(st == py_trees.common.Status.RUNNING for _, st, _, _ in ticks) and STORAGE[keys.HELP] is call
 
 
 def test_in_a_headland_turn_it_does_not_back_off(tmp_path: Path) -> None:
