@@ -14,6 +14,7 @@ import numpy as np
 
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core import keys
+from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals, Help, MotorCommand
 from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
@@ -48,10 +49,11 @@ class BeyondField(Leaf):
     what the localiser measured.
 
     After a call is answered (``answers`` counts one more: the operator may
-    have carried the robot back) it judges afresh from the next scan on:
-    until then the pose is the one from before the answer, and a call it
-    raised would end at that scan (real field 56: a second call 0.02 s
-    after the robot was put back, lasting 0.08 s).
+    have carried the robot back) it judges afresh from the scan ``settle``
+    s after the answer's, the one Localise fixes the pose on again: until
+    then the pose is the one from before the answer, and a call it raised
+    would end once the pose is fixed (real field 56: a second call 0.02 s
+    after the robot was put back, lasting 0.08 s; real field 3: 0.1 s after).
 
     Reads: ``pose``, ``lines``, ``points``, ``goals``, ``lattice``, ``headland``, ``home_x``, ``answers``.
     Returns: SUCCESS while beyond (the feedback message says how far, which
@@ -64,6 +66,7 @@ class BeyondField(Leaf):
             in the headland, not a bed end: no headland lies beyond it).
         clear_by: m inside the margins the pose must come back before it is on the field again,
             once beyond (a hysteresis: one call, not one a scan).
+        settle: s of scans after an answer before the pose is judged again (Localise's own wait).
     """
 
     INPUT_PORTS = {"pose": _POSE, "lines": _LINES,
@@ -79,11 +82,12 @@ class BeyondField(Leaf):
               "headland": keys.FIELD_HEADLAND, "home_x": keys.HOME_X, "answers": keys.HELP_ANSWERS}
 
     def __init__(self, name: str | None = None, tolerance: float = 0.0, across_slack: float = 0.25,
-                 home_slack: float = 0.2, clear_by: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 home_slack: float = 0.2, clear_by: float = 0.1, settle: float = STALE_AFTER,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Beyond the field?")
-        if tolerance < 0 or across_slack < 0 or home_slack < 0 or clear_by < 0:
-            raise ValueError("need tolerance >= 0, across_slack >= 0, home_slack >= 0 and clear_by >= 0")
-        self.tolerance, self.across_slack, self.clear_by = tolerance, across_slack, clear_by
+        if tolerance < 0 or across_slack < 0 or home_slack < 0 or clear_by < 0 or settle < 0:
+            raise ValueError("need tolerance >= 0, across_slack >= 0, home_slack >= 0, clear_by >= 0 and settle >= 0")
+        self.tolerance, self.across_slack, self.clear_by, self.settle = tolerance, across_slack, clear_by, settle
         self._beyond = False  # the last tick's verdict (the hysteresis)
         self.half_length, self.half_width = 0.5 * robot.length, robot.half_width  # the footprint about the pose's point
         self.robot = robot
@@ -107,8 +111,8 @@ class BeyondField(Leaf):
             self._answers, self._beyond = answers, False
             self._after_answer = -math.inf if found is None else found.time
         if self._after_answer is not None:
-            if found is None or found.time == self._after_answer:
-                self.feedback_message = "answered: judging afresh from the next scan"
+            if found is None or found.time < self._after_answer + self.settle - 1e-9:
+                self.feedback_message = "answered: judging afresh once the scan is of where the robot is now"
                 return FAILURE
             self._after_answer = None
         extent = self.extent

@@ -243,8 +243,9 @@ def test_beyond_field_counts_the_metres_driven_since_the_aisle_not_a_jump_of_the
 
 
 def test_beyond_field_after_an_answer_judges_afresh_from_the_next_scan() -> None:
-    # Real field 56: put back in an aisle, the pose was still the one from before the answer until the next
-    # scan; the watch called again 0.02 s after the answer, a call that ended at that scan.
+    # Real fields 56 and 3: put back in an aisle, the pose was still the one from before the answer until
+    # Localise fixed it (the scan settle s after the answer's); the watch called again 0.02 and 0.1 s after
+    # the answer, a call that ended once the pose was fixed.
     h = LeafHarness(BeyondField(clear_by=0.0), {
         keys.POSE: Pose(2.0, 0.0, 0.0), keys.ROW_LINES: _aisle(0.1), keys.POSE_LATTICE: Lattice(0.9, 1.7, None, None),
         keys.FIELD_HEADLAND: 1.5, keys.HOME_X: -1.5, keys.HELP_ANSWERS: 0})
@@ -254,5 +255,7 @@ def test_beyond_field_after_an_answer_judges_afresh_from_the_next_scan() -> None
     h.set_key(keys.HELP_ANSWERS, 1)  # answered: the pose estimate not yet re-judged
     assert h.tick() == Status.FAILURE and "afresh" in h.leaf.feedback_message
     assert h.tick() == Status.FAILURE
-    h.set_key(keys.ROW_LINES, PlantLines(0.0, (), 0.2, False))  # the next scan (no line): judged again, beyond
+    h.set_key(keys.ROW_LINES, PlantLines(0.0, (), 0.5, False))  # the next scans (no line), within settle (0.5 s)
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.ROW_LINES, PlantLines(0.0, (), 0.6, False))  # the one Localise fixes the pose on: judged again
     assert h.tick() == Status.SUCCESS
