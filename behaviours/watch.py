@@ -98,7 +98,7 @@ class BeyondField(Leaf):
         self._along = self._across = 0.0
         self._home: tuple[float, float] | None = None  # home's depth past the aisle's end on its side, and that side
         self._answers = 0  # calls answered, as last read
-        self._after_answer: float | None = None  # the scan before the last answer, until a newer one (None: none)
+        self._after_answer: float | None = None  # the scan time at the last answer, until settle s on (None: none)
 
     def update(self) -> Status:
         pose = self.read("pose")

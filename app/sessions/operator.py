@@ -132,9 +132,7 @@ class SimOperator:
             if OFF_FIELD not in base["call"]:
                 return {**base, **removed}
             base["removed"] = nearest.name
-        s_here, _ = field.to_field(x, y)
-        along_aisle = field.aisle_at(x, y) is not None and abs(math.cos(h - field.direction(s_here))) > 0.9
-        tucked = self._tuck_canopy(path) if STOPPED in base["call"] and along_aisle else []
+        tucked = self._tuck_canopy(path) if STOPPED in base["call"] and self._along_aisle(x, y, h) else []
         if tucked:
             return {**base, "action": "tucked", "what": ", ".join(tucked)}
         left = self._unpicked() if UNPICKED in base["call"] else []
@@ -153,6 +151,11 @@ class SimOperator:
         heading = math.remainder(along + (math.pi if backwards else 0.0), math.tau)
         world.place(px, py, heading)
         return {**base, "action": "placed", "what": f"aisle {k}", "x": round(px, 3), "y": round(py, 3)}
+
+    def _along_aisle(self, x: float, y: float, h: float) -> bool:
+        """Whether (x, y) lies in an aisle and heading ``h`` runs along it."""
+        field = self.sim.world.field
+        return field.aisle_at(x, y) is not None and abs(math.cos(h - field.direction(field.to_field(x, y)[0]))) > 0.9
 
     def _tuck_canopy(self, path: tuple[float, float, float, float]) -> list[str]:
         """Push back into its bed the overhanging canopy that comes within TUCK of the robot's sides along
