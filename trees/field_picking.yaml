@@ -27,8 +27,9 @@ tree:
     # it again at its end) and turning at its end to the side of the field the turn went, past the aisles
     # between this one and the one the turn was going to (a turn back's done aisles). Elsewhere
     # (in the headland, the crate taken away) the turn goes on from the pose it has.
-    # Following an aisle (or at the field's end) there is nothing to re-judge: the answer is taken at
-    # once, no stand (FitRows and Localise start afresh on their own).
+    # Following an aisle (or at the field's end) there is nothing to re-judge, but the answer is taken
+    # only once the scan is of the robot's place now, standing until then: on a fit from before the
+    # move RowEnded counted a row end 0.17 s after the robot was put back (real field 186).
     - selector: Where after an answer
       children:
         - sequence: Not in a turn
@@ -36,7 +37,7 @@ tree:
             - inverter: Not turning
               child: {leaf: Check, key: field/state, value: TURN}
             - failure_is_success: Answer taken
-              child: {leaf: Answered, name: "Answered (nothing to re-judge)?", settle: 0.0}
+              child: {leaf: Answered, name: "Answered (nothing to re-judge)?"}
         - inverter: No answer to judge
           child: {leaf: Answered}
         - sequence: Put back in an aisle

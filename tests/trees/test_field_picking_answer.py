@@ -91,11 +91,19 @@ def test_an_answer_while_following_keeps_following(tmp_path: Path) -> None:
     assert answer_and_tick(tree, now)[-1] == "FOLLOW" and STORAGE[keys.AISLES_DONE] == 4
 
 
-def test_an_answer_while_following_is_taken_at_once_without_a_stand(tmp_path: Path) -> None:
+def test_an_answer_while_following_stands_until_the_scan_is_of_the_new_place(tmp_path: Path) -> None:
+    # real field 186: put back at an aisle's end, RowEnded counted the aisle 0.17 s later on the fit
+    # from before the move; now nothing in FOLLOW runs until the scan has settled
     tree, now = picking(tmp_path, "FOLLOW", "DONE", AISLE)
     STORAGE[keys.HELP_ANSWERS] += 1
-    tree.tick()
-    assert STORAGE[keys.GOALS].forward > 0  # FollowRow drove on this very tick
+    forward = []
+    for _ in range(7):
+        tree.tick()
+        forward.append(STORAGE[keys.GOALS].forward)
+        now[0] = round(now[0] + 0.1, 6)
+        STORAGE[keys.SCAN_TIME] = now[0]
+    assert forward[:5] == [0.0] * 5  # the scan of 0.0-0.4 s holds angles measured before the answer
+    assert forward[5] > 0  # the scan 0.5 s after the answer's: FollowRow drives on
     assert STORAGE[keys.HELP_JUDGED] == 1  # judged: the turn at this aisle's end will not stand for it
 
 
