@@ -11,11 +11,11 @@ from __future__ import annotations
 import hashlib
 import os
 from pathlib import Path
-from typing import Iterable
+from typing import Any, Iterable
 
 from rowpilot import __version__
 from rowpilot.core.capture import Provenance
-from rowpilot.core.yamlfile import Parsed, recorded
+from rowpilot.core.yamlfile import Parsed, Where, recorded
 from rowpilot.trees import LoadedTree, load_tree
 
 
@@ -27,12 +27,14 @@ def tree_digest(parsed: dict[str, Parsed], files: Iterable[Path]) -> str:
     return outer.hexdigest()
 
 
-def load_recorded(path: str | Path) -> tuple[LoadedTree, Provenance]:
-    """Load a tree, and say which one it is: its absolute path, its digest and this rowpilot's version."""
+def load_recorded(path: str | Path, robot_base: tuple[dict[str, Any], Where] | None = None
+                  ) -> tuple[LoadedTree, Provenance]:
+    """Load a tree, and say which one it is: its absolute path, its digest and this rowpilot's version
+    (and the robot model's fields set before its own ``robot:``, ``robot_base``: the simulated robot's)."""
     with recorded() as parsed:
-        tree = load_tree(path)
-    return tree, Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__)
+        tree = load_tree(path, robot_base=robot_base)
+    return tree, provenance_of(path, parsed, tree)
 
 
 def provenance_of(path: str | Path, parsed: dict[str, Parsed], tree: LoadedTree) -> Provenance:
-    return Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__)
+    return Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__, dict(tree.robot_base))

@@ -281,7 +281,8 @@ class TreeWatcher:
         from rowpilot.app.monitor.channel import FrameReader, stream_pair
 
         ours, theirs = stream_pair()
-        self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views), [theirs],
+        self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views,
+                                                                   dict(runner.loaded.robot_base)), [theirs],
                               "reload")
         theirs.close()
         self._reader = FrameReader(ours, max_frame=MAX_MESSAGE_BYTES)
@@ -361,7 +362,7 @@ class TreeWatcher:
                 handed, views, made = pickle.loads(payload)
                 parsed = pickle.loads(handed)
                 with preloaded(parsed):
-                    loaded = load_tree(self.path)
+                    loaded = load_tree(self.path, robot_base=_base(self.runner.loaded.robot_base, self.path))
                 plan = plan_swap(root, loaded)
                 plan.views, plan.provenance = views, made
                 self._prepared = plan
@@ -416,9 +417,15 @@ def _stat(files: list[str]) -> dict[str, int]:
     return out
 
 
-def reload_main(path: str, mtimes: dict[str, int], views: str | None, sock: socket.socket) -> None:
+def _base(robot_base: dict[str, Any], path: str | Path) -> tuple[dict[str, Any], Where] | None:
+    """The running tree's robot base (the simulated robot's geometry) for the tree built again."""
+    return (dict(robot_base), Where(str(path), 1, 1)) if robot_base else None
+
+
+def reload_main(path: str, mtimes: dict[str, int], views: str | None, robot_base: dict[str, Any],
+                sock: socket.socket) -> None:
     """The reload process: watch the files in ``mtimes`` (path -> st_mtime_ns when the tree was loaded), and send
-    each saved version of the tree, parsed, or its error."""
+    each saved version of the tree, parsed, or its error, built on ``robot_base`` as the running one was."""
     import signal
 
     from rowpilot.app.monitor.channel import write_frame_blocking
@@ -434,7 +441,7 @@ def reload_main(path: str, mtimes: dict[str, int], views: str | None, sock: sock
         time.sleep(POLL_EVERY / 2)  # let a save settle (an editor may write in pieces)
         try:
             with recorded() as parsed:
-                loaded = load_tree(path)
+                loaded = load_tree(path, robot_base=_base(robot_base, path))
             shown = None
             if views is not None:
                 from rowpilot.app.monitor.views import tree_views

@@ -24,6 +24,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.io import Clock
 from rowpilot.estimation.footprint import TableWay
+from rowpilot.estimation.scan import mount
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.route import Leg, in_aisle, leg_to_go, plan_route
 from rowpilot.core.values import Goals
@@ -187,7 +188,7 @@ class FollowRoute(Leaf):
         self.settle, self.slow_within = settle, slow_within
         self.half_length, self.half_width = length / 2, width / 2
         self.stop_distance = stop_distance
-        self.way = TableWay(self.half_length, self.half_width, stop_distance)
+        self.way = TableWay(self.half_length, self.half_width, stop_distance, mount(robot.lidar.offset, robot.lidar.yaw))
         self.clock: Clock | None = None
         self._settled_since: float | None = None
 

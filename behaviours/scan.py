@@ -19,7 +19,7 @@ from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
-from rowpilot.estimation.scan import table_points
+from rowpilot.estimation.scan import mount, table_points
 
 __all__ = ["ScanPoints", "table_points"]
 
@@ -32,7 +32,7 @@ class ScanPoints(Leaf):
     rest of the tree). The motion used for de-skewing is what the goals of
     the previous tick ask of the robot model (``RobotModel.motion``: 0.175
     m/s at forward 1 and 1.25 rad/s at turning 1 for the tank); the range
-    limits are its LIDAR's (``robot.lidar``).
+    limits and the mounting pose (offset, yaw) are its LIDAR's (``robot.lidar``).
 
     Reads: ``table``, ``stamps``, ``goals``, the clock bound as ``clock``.
     Writes: ``points`` ((2, n) float array, m), ``time`` (clock time of the points).
@@ -66,6 +66,7 @@ class ScanPoints(Leaf):
         self.period, self.stale_after = period, stale_after
         self.max_range, self.min_range = robot.lidar.max_range_mm, robot.lidar.min_range_mm
         self.speed_per_forward, self.rate_per_turning = robot.speed_per_forward, robot.rate_per_turning
+        self.at = mount(robot.lidar.offset, robot.lidar.yaw)
         self.clock: Clock | None = None
         self._next = float("-inf")
 
@@ -87,7 +88,7 @@ class ScanPoints(Leaf):
         except KeyError:  # first tick: nothing has asked for motion yet
             goals = Goals(0.0, 0.0)
         pts = table_points(bb.table, bb.stamps, now, self.stale_after, self.max_range, self.min_range,
-                           goals.forward * self.speed_per_forward, goals.turning * self.rate_per_turning)
+                           goals.forward * self.speed_per_forward, goals.turning * self.rate_per_turning, self.at)
         bb.points = pts
         bb.time = now
         self.feedback_message = f"{pts.shape[1]} points"

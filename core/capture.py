@@ -72,9 +72,15 @@ class Provenance:
     tree: str
     sha256: str
     rowpilot: str
+    # The robot model's fields the run set before the tree's robot: (the simulated robot's geometry,
+    # app/sessions/field_robot.py), so a replay builds the same leaves; none for the original tank.
+    robot: dict[str, Any] = field(default_factory=dict, hash=False)
 
-    def keys(self) -> dict[str, str]:
-        return {"rowpilot": self.rowpilot, "tree": self.tree, "tree_sha256": self.sha256}
+    def keys(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"rowpilot": self.rowpilot, "tree": self.tree, "tree_sha256": self.sha256}
+        if self.robot:
+            out["robot"] = dict(self.robot)
+        return out
 
 
 @dataclass(frozen=True, init=False)
@@ -335,7 +341,11 @@ def _provenance(obj: dict[str, Any], text: str, file: str, line: int) -> Provena
                                f"'{key}' must be a non-empty string (with {', '.join(_PROVENANCE_KEYS)} together)")
     if not _SHA256.fullmatch(obj["tree_sha256"]):
         raise CaptureError(Where(file, line, _column(text, "tree_sha256")), "'tree_sha256' must be 64 hexadecimal digits")
-    return Provenance(obj["tree"], obj["tree_sha256"], obj["rowpilot"])
+    robot = obj.get("robot", {})
+    if not isinstance(robot, dict) or not all(isinstance(k, str) for k in robot):
+        raise CaptureError(Where(file, line, _column(text, "robot")),
+                           "'robot' must be an object of the robot model's dotted fields")
+    return Provenance(obj["tree"], obj["tree_sha256"], obj["rowpilot"], robot)
 
 
 def _from_object(obj: Any, text: str, file: str, line: int) -> CaptureTick:

@@ -19,6 +19,7 @@ import numpy as np
 
 from rowpilot.core.freshness import fresh_mask
 from rowpilot.estimation.masks import any_set, first_set
+from rowpilot.estimation.scan import AT_CENTRE, Mount
 
 __all__ = ["path_distance", "first_touch", "arc_distance", "pivot_distance", "pivot_clearance", "RING_SLACK",
            "TableWay"]
@@ -171,8 +172,10 @@ class TableWay:
     way, so most ticks (nothing near) cost three numpy calls.
     """
 
-    def __init__(self, half_length: float, half_width: float, stop_distance: float) -> None:
+    def __init__(self, half_length: float, half_width: float, stop_distance: float,
+                 at: Mount = AT_CENTRE) -> None:
         self.half_length, self.half_width, self.stop_distance = half_length, half_width, stop_distance
+        self.at = at  # where the LIDAR is mounted (estimation/scan.py)
         self._near = self._reach()
 
     def _reach(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -209,14 +212,21 @@ class TableWay:
             t = t.astype(float)
         # Fast path: most ticks nothing is near the way at all; the exact test below (about 15 numpy
         # calls) is made only over the angles whose distance could put a point in it (_reach).
-        lo, hi = self._near[direction]
-        near = (t > lo) & (t < hi)
-        if not any_set(near):
-            return False
-        ok = near & fresh_mask(np.asarray(stamps, dtype=float), now)
-        r = t[ok] / 1000.0
-        a = _RADIANS[ok]
-        px, py = r * np.cos(a), r * np.sin(a)
+        if self.at is AT_CENTRE:
+            lo, hi = self._near[direction]
+            near = (t > lo) & (t < hi)
+            if not any_set(near):
+                return False
+            ok = near & fresh_mask(np.asarray(stamps, dtype=float), now)
+            r = t[ok] / 1000.0
+            a = _RADIANS[ok]
+            px, py = r * np.cos(a), r * np.sin(a)
+        else:
+            # A sensor mounted off the centre or turned: every fresh return placed from where it is (the
+            # fast path's distance bounds hold for a sensor at the centre only).
+            ok = (t > 0) & fresh_mask(np.asarray(stamps, dtype=float), now)
+            r = t[ok] / 1000.0
+            px, py = r * self.at.cos[ok] + self.at.ahead, r * self.at.sin[ok] + self.at.left
         if direction == 0:
             return any_set(np.hypot(px, py) < math.hypot(self.half_length, self.half_width) + 0.03)
         ahead = px * direction

@@ -56,10 +56,27 @@ class GoalMapping:
 
 @dataclass(frozen=True)
 class LidarModel:
-    """The LIDAR as the mission reads it. Its mounting pose (offset, rotation) belongs here too."""
+    """The LIDAR as the mission reads it: its range and where it is mounted on the robot.
+
+    The table is indexed by the sensor's own angle (0 = where its zero
+    points, counter-clockwise); the mounting pose carries a return into the
+    robot frame: ``offset + R(yaw) (r cos a, r sin a)``. The order the sensor
+    samples its angles in (its spin, its first angle) needs no model: each
+    angle's stamp says when it was measured (``core/freshness.py``).
+    """
 
     range: float = field(default=3.0, metadata=_doc("farthest return; the table stores this for no return", "m"))
     min_range: float = field(default=0.10, metadata=_doc("nearer returns are not points (the blind zone)", "m"))
+    offset: tuple[float, float] = field(default=(0.0, 0.0), metadata=_doc(
+        "where the sensor's centre is: [ahead of, left of] the reference point (the footprint's centre)", "m"))
+    yaw: float = field(default=0.0, metadata=_doc(
+        "the mounting rotation: where the sensor's angle 0 points, counter-clockwise from the robot's heading "
+        "(-180..180)", "deg"))
+
+    @property
+    def mounted(self) -> bool:
+        """The sensor is not at the reference point facing ahead: its returns need the mounting pose."""
+        return self.offset != (0.0, 0.0) or self.yaw != 0.0
 
     @property
     def max_range_mm(self) -> int:
@@ -109,6 +126,11 @@ class RobotModel:
             out.append(("goals.turn_gain", f"must be in (0, 1], not {self.goals.turn_gain}"))
         if not 0 <= self.lidar.min_range < self.lidar.range:
             out.append(("lidar.min_range", f"must be in 0 .. range ({self.lidar.range}), not {self.lidar.min_range}"))
+        if not -180.0 <= self.lidar.yaw <= 180.0:
+            out.append(("lidar.yaw", f"must be in -180 .. 180 degrees, not {self.lidar.yaw:g}"))
+        if not all(abs(v) <= max(self.length, self.width) for v in self.lidar.offset):
+            out.append(("lidar.offset", f"{list(self.lidar.offset)} puts the sensor off the robot "
+                                        f"(the footprint is {self.length} x {self.width} m)"))
         return out
 
     # -- what follows from the fields ---------------------------------------------

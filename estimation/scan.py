@@ -9,15 +9,46 @@ writes the result for every leaf that works on points.
 
 from __future__ import annotations
 
+from functools import lru_cache
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from rowpilot.core.freshness import STALE_AFTER, fresh_mask
 from rowpilot.estimation.masks import set_indices
 
-__all__ = ["table_points", "window_median"]
+__all__ = ["table_points", "window_median", "Mount", "AT_CENTRE", "mount"]
 
 _ANGLES = np.radians(np.arange(360, dtype=float))
 _COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
+
+
+class Mount(NamedTuple):
+    """Where the LIDAR sits on the robot, as the table's angles need it: each angle's direction in the
+    robot frame (cos, sin of the sensor's angle plus its mounting yaw) and the sensor's centre (m)."""
+
+    cos: np.ndarray
+    sin: np.ndarray
+    ahead: float
+    left: float
+
+
+#: A sensor at the reference point, its angle 0 ahead (the original tank's).
+AT_CENTRE = Mount(_COS, _SIN, 0.0, 0.0)
+
+
+@lru_cache(maxsize=8)
+def mount(offset: tuple[float, float] = (0.0, 0.0), yaw_deg: float = 0.0) -> Mount:
+    """The :class:`Mount` of a sensor ``offset`` m (ahead, left) from the reference point, its angle 0
+    ``yaw_deg`` counter-clockwise from the heading (``RobotModel.lidar``). At the centre facing ahead it is
+    :data:`AT_CENTRE` itself, so the original tank's points are the same floats as before."""
+    if offset == (0.0, 0.0) and yaw_deg == 0.0:
+        return AT_CENTRE
+    turned = _ANGLES + np.radians(yaw_deg)
+    cos, sin = np.cos(turned), np.sin(turned)
+    for arr in (cos, sin):
+        arr.flags.writeable = False
+    return Mount(cos, sin, float(offset[0]), float(offset[1]))
 
 
 def table_points(
@@ -29,13 +60,17 @@ def table_points(
     min_range: int = 100,
     speed: float = 0.0,
     rate: float = 0.0,
+    at: Mount = AT_CENTRE,
 ) -> np.ndarray:
     """The fresh returns of ``table`` as a (2, n) array of robot-frame points, m.
 
-    ``speed`` (m/s ahead) and ``rate`` (rad/s, left positive) are the robot's
-    motion since the samples were taken; a point ``age`` s old is moved back
-    by ``speed * age`` and turned by ``-rate * age``. With ``now`` None
-    (no clock) every angle counts and nothing is de-skewed.
+    ``at`` is where the sensor is mounted (:func:`mount`): a return is
+    placed from the sensor's centre along its angle turned by the mounting
+    yaw. ``speed`` (m/s ahead) and ``rate`` (rad/s, left positive) are the
+    robot's motion since the samples were taken; a point ``age`` s old is
+    moved back by ``speed * age`` and turned by ``-rate * age`` about the
+    reference point (the sensor went round it with the robot). With ``now``
+    None (no clock) every angle counts and nothing is de-skewed.
     """
     r = np.asarray(table)
     ok = (r > min_range) & (r < max_range)
@@ -47,9 +82,13 @@ def table_points(
     # every element is the same product as before, bit for bit.
     out = np.empty((2, idx.shape[0]))
     x, y = out
+    cos, sin = at.cos, at.sin
     if now is not None and (speed or rate):
-        x[:] = d * _COS[idx]
-        y[:] = d * _SIN[idx]
+        x[:] = d * cos[idx]
+        y[:] = d * sin[idx]
+        if at is not AT_CENTRE:
+            x += at.ahead
+            y += at.left
         age = now - stamps[idx]
         x -= speed * age
         turn = -rate * age
@@ -60,8 +99,11 @@ def table_points(
         y *= c
         y += xs
     else:
-        np.multiply(d, _COS[idx], out=x)
-        np.multiply(d, _SIN[idx], out=y)
+        np.multiply(d, cos[idx], out=x)
+        np.multiply(d, sin[idx], out=y)
+        if at is not AT_CENTRE:
+            x += at.ahead
+            y += at.left
     return out
 
 

@@ -154,6 +154,9 @@ class LoadedTree:
     # Initial values set from outside the files (a sweep's ``initial:`` override): what the simulator tells
     # a tree of its field (app/sessions/sim.py's tell_home, tell_headland) never overwrites them.
     pinned: frozenset[str] = frozenset()
+    # The dotted fields of the model set before the tree's own robot: (the simulated robot's geometry,
+    # app/sessions/field_robot.py): a reload or a replay builds the tree on the same.
+    robot_base: dict[str, Any] = field(default_factory=dict)
     _keys: MissionKeys | None = field(default=None, repr=False, compare=False)
 
     def mission_keys(self) -> MissionKeys:
@@ -194,8 +197,12 @@ class Builder:
     """Builds one tree file (and its includes); with ``collect`` it gathers every error instead of the first."""
 
     def __init__(self, leaf_types: dict[str, LeafType] | None = None, collect: bool = False,
-                 robot_overrides: tuple[dict[str, Any], Where] | None = None) -> None:
-        self.robot = DEFAULT_ROBOT
+                 robot_overrides: tuple[dict[str, Any], Where] | None = None,
+                 robot_base: tuple[dict[str, Any], Where] | None = None) -> None:
+        # The model the tree's robot: (and a sweep's overrides) change: the original tank's, with what the
+        # world the tree is bound to says of the robot first (robot_base: the field file's geometry).
+        self.robot_base = dict(robot_base[0]) if robot_base is not None else {}
+        self.robot = DEFAULT_ROBOT if robot_base is None else apply_overrides(DEFAULT_ROBOT, *robot_base)
         self.robot_overrides = robot_overrides  # dotted field -> value, and where they were asked (a sweep)
         self.leaf_types = leaf_types if leaf_types is not None else builtin_leaf_types()
         self.known_keys: dict[str, str] = {k: v.doc for k, v in keymod.KEYS.items()}
@@ -223,7 +230,7 @@ class Builder:
             raise self.errors[0] if len(self.errors) == 1 else FileErrors(_unique(self.errors))
         values = {k: self.key_values[k] for k in self.extra_keys if k in self.key_values}
         return LoadedTree(root, self.initial, self.files, self.extra_keys, _unique(self.warnings), self.details, values,
-                          self.robot, frozenset(self.noisy))
+                          self.robot, frozenset(self.noisy), robot_base=self.robot_base)
 
     def _fail(self, exc: FileError) -> None:
         """Record an error and go on (collect mode), or raise it."""
@@ -319,7 +326,7 @@ class Builder:
             if not top:
                 raise FileError(f.data.key_at("robot"), "'robot:' is the mission's: declare it in the top tree file "
                                 "(an included tree uses the robot of the tree that includes it)")
-            self.robot = read_robot(f.data["robot"], f.data.at("robot"), f.path, f.display)
+            self.robot = read_robot(f.data["robot"], f.data.at("robot"), f.path, f.display, base=self.robot)
         if top and self.robot_overrides is not None:
             self.robot = apply_overrides(self.robot, *self.robot_overrides)
 
@@ -804,12 +811,14 @@ def _unique(errors: list[FileError]) -> list[FileError]:
     return out
 
 
-def load_tree(path: str | Path, collect: bool = False) -> LoadedTree:
+def load_tree(path: str | Path, collect: bool = False,
+              robot_base: tuple[dict[str, Any], Where] | None = None) -> LoadedTree:
     """Build the tree in ``path``; raises :class:`FileError` on any problem in the files.
 
     With ``collect`` every error found is raised at once (:class:`FileErrors`), as ``validate`` reports them.
+    ``robot_base``: dotted fields of the robot model set before the tree's ``robot:`` (:class:`Builder`).
     """
-    return Builder(collect=collect).load(path)
+    return Builder(collect=collect, robot_base=robot_base).load(path)
 
 
 __all__ = ["load_tree", "LoadedTree", "Builder", "FileError", "type_problem", "type_name"]

@@ -10,7 +10,7 @@ robot file beside it (a YAML mapping of the same fields)::
       tread_speed: 0.5      # m/s of a tread at tread percent 1
       command: {neutral: 95, span: 70, deadband: [90, 95], stop: 90}
       goals: {speed_multiplier: 0.35, turn_gain: 0.5}
-      lidar: {range: 3.0, min_range: 0.10}
+      lidar: {range: 3.0, min_range: 0.10, offset: [0.0, 0.0], yaw: 0.0}   # offset m ahead, left; yaw deg
 
     robot: tank.yaml        # or: the same mapping in a file of its own
 
@@ -44,6 +44,10 @@ def _section_type(f: dataclasses.Field) -> type | None:
 def _value(f: dataclasses.Field, value: Any, where: Where, name: str) -> Any:
     """One field's value from the file, checked by the kind of its default: a pair of ints (or null), an int, a number."""
     default = f.default
+    if isinstance(default, tuple) and all(isinstance(v, float) for v in default):
+        if not (isinstance(value, list) and len(value) == 2 and all(is_number(v) for v in value)):
+            raise FileError(where, f"'{name}' is [ahead, left], two numbers, not {value!r}")
+        return (float(value[0]), float(value[1]))
     if isinstance(default, tuple):
         if value is None:
             return None
@@ -60,9 +64,10 @@ def _value(f: dataclasses.Field, value: Any, where: Where, name: str) -> Any:
     return float(value)
 
 
-def _read(cls: type, m: Any, where: Where, prefix: str, at: dict[str, Where]) -> Any:
+def _read(cls: type, m: Any, where: Where, prefix: str, at: dict[str, Where], base: Any = None) -> Any:
     if not isinstance(m, MarkedDict):
         raise FileError(where, f"'{prefix.rstrip('.') or 'robot'}' must be a mapping of the robot's fields")
+    start = cls() if base is None else base  # what the file's fields replace (a field file's robot, in the simulator)
     known = _sections(cls)
     kwargs: dict[str, Any] = {}
     for key in m:
@@ -75,14 +80,15 @@ def _read(cls: type, m: Any, where: Where, prefix: str, at: dict[str, Where]) ->
         at[name] = m.at(key)
         section = _section_type(f)
         if section is not None:
-            kwargs[key] = _read(section, m[key], m.at(key), name + ".", at)
+            kwargs[key] = _read(section, m[key], m.at(key), name + ".", at, getattr(start, key))
         else:
             kwargs[key] = _value(f, m[key], m.at(key), name)
-    return dataclasses.replace(cls(), **kwargs)
+    return dataclasses.replace(start, **kwargs)
 
 
-def read_robot(value: Any, where: Where, tree_path: Path, display: str) -> RobotModel:
-    """The model a tree file's ``robot:`` declares (a mapping, or a robot file's name), checked."""
+def read_robot(value: Any, where: Where, tree_path: Path, display: str, base: RobotModel = DEFAULT_ROBOT) -> RobotModel:
+    """The model a tree file's ``robot:`` declares (a mapping, or a robot file's name), checked; the fields
+    it does not name are ``base``'s (the original tank's, or the simulated robot's geometry)."""
     at: dict[str, Where] = {}
     if isinstance(value, str):
         path = tree_path.parent / value
@@ -90,10 +96,10 @@ def read_robot(value: Any, where: Where, tree_path: Path, display: str) -> Robot
             raise FileError(where, f"no such robot file: {value} (a robot file is named relative to the tree file)")
         shown = str(Path(display).parent / value)
         data = load_yaml(path, shown)
-        model = _read(RobotModel, data, data.where, "", at)
+        model = _read(RobotModel, data, data.where, "", at, base)
         section = data.where
     else:
-        model = _read(RobotModel, value, where, "", at)
+        model = _read(RobotModel, value, where, "", at, base)
         section = where
     for name, problem in model.problems():
         raise FileError(at.get(name, section), f"robot.{name} {problem}")
@@ -139,6 +145,9 @@ def robot_schema() -> dict[str, Any]:
             text = f"{doc} ({unit})" if unit else doc
             if dataclasses.is_dataclass(value):
                 props[f.name] = {**section(type(value), value), "description": text}
+            elif isinstance(f.default, tuple) and all(isinstance(v, float) for v in f.default):
+                props[f.name] = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
+                                 "default": list(value), "description": text}
             elif isinstance(f.default, tuple):
                 props[f.name] = {"anyOf": [{"type": "array", "items": {"type": "integer"}, "minItems": 2, "maxItems": 2},
                                            {"type": "null"}], "default": list(value) if value else None,

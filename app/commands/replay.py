@@ -127,7 +127,7 @@ def replay(capture: Path, tree: Path | LoadedTree | None = None, render: bool = 
 def _choose_tree(tree: Path | LoadedTree | None, made: Provenance | None, name: str, warn: Any) -> Any:
     """The tree to replay with: the one given, else the one the capture names (checked), else mission.yaml."""
     from rowpilot.app.provenance import load_recorded
-    from rowpilot.core.yamlfile import FileError
+    from rowpilot.core.yamlfile import FileError, Where
 
     if isinstance(tree, LoadedTree):  # a scenario's tree, built with its stand-ins: what the user asked for
         return tree
@@ -140,7 +140,7 @@ def _choose_tree(tree: Path | LoadedTree | None, made: Provenance | None, name: 
     if not Path(made.tree).exists():
         raise UsageError(f"{name}: recorded with the tree {made.tree}, which is not here; give --tree TREE")
     try:
-        loaded, now = load_recorded(made.tree)
+        loaded, now = load_recorded(made.tree, robot_base=(made.robot, Where(name, 1, 1)) if made.robot else None)
     except FileError as exc:
         raise UsageError(f"{name}: recorded with the tree {made.tree}, which no longer loads: {exc}") from None
     print(f"replay: with the tree the capture was recorded with, {made.tree} (rowpilot {made.rowpilot})", file=warn)

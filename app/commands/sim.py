@@ -24,6 +24,7 @@ from rowpilot.app.flag_schedule import flag_window
 from rowpilot.app.help_calls import add_on_help_argument
 from rowpilot.app.loggers import attach as transition_log
 from rowpilot.app.testing import coverage
+from rowpilot.app.sessions.field_robot import describe_base, robot_base
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -191,7 +192,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.flags:
         field = dataclasses.replace(field, flags=tuple(flag_window(spec) for spec in args.flags))
     tree_path = args.tree or FIELD_MISSION
-    tree, made = load_recorded(tree_path)  # and which tree it is, for the capture
+    # The mission's robot model on the field's geometry (footprint, LIDAR mount), as a robot file would say it
+    base = robot_base(field)
+    tree, made = load_recorded(tree_path, robot_base=base)  # and which tree it is, for the capture
     duration = args.duration or field.duration or 300.0
     stdout_taken = "-" in (str(args.trace), str(args.metrics))
     report = sys.stderr if stdout_taken or args.live else sys.stdout
@@ -281,6 +284,9 @@ def _run(args: argparse.Namespace) -> int:
             if interrupted is not None else ""
         print(f"rowpilot sim: {field.name} ({name}), tree {Path(tree_path).name}, {result['sim_time']:.0f} s{stopped} "
               f"at {args.rate:g} Hz, seed {args.seed}{world}", file=report)
+        if base is not None:
+            print(f"  robot model            the field's geometry: {describe_base(base[0])} "
+                  f"(the tree's robot: names what it assumes otherwise)", file=report)
         print(summary_text(result), file=report)
         if "mission_end" in result:
             print(f"  mission at the end     {result['mission_end']['said']}", file=report)

@@ -28,6 +28,7 @@ from rowpilot.core.capture import CaptureTick, CaptureWriter
 from rowpilot.engine import DEFAULT_ENGINE
 from rowpilot.app.help_calls import HelpWatch
 from rowpilot.app.runner import Runner
+from rowpilot.app.sessions.field_robot import check_built_for, robot_base
 from rowpilot.app.sessions.operator import SimOperator
 from rowpilot.sim.field import Field
 from rowpilot.sim.lidar import LidarByteSource
@@ -139,7 +140,11 @@ class Simulation:
         self.lidar = LidarByteSource(field.lidar, self.clock)
         self.flags = SimFlags(built)
         self.motors = SimMotors()
-        tree = tree if isinstance(tree, LoadedTree) else load_tree(tree)
+        # The mission's robot model takes the field's geometry (footprint, LIDAR mount: field_robot.py).
+        if isinstance(tree, LoadedTree):
+            check_built_for(tree, field)
+        else:
+            tree = load_tree(tree, robot_base=robot_base(field))
         tell_home(tree, field)
         tell_headland(tree, field)
         self.runner = Runner(

@@ -116,9 +116,10 @@ class _WrappedTypes(dict):
 
 
 def _build(path: str | Path, patches: dict[int, dict[str, Any]] | None = None,
-           robot: tuple[dict[str, Any], Where] | None = None) -> tuple[LoadedTree, _Recorder]:
+           robot: tuple[dict[str, Any], Where] | None = None,
+           base: tuple[dict[str, Any], Where] | None = None) -> tuple[LoadedTree, _Recorder]:
     recorder = _Recorder(patches)
-    loaded = Builder(leaf_types=_WrappedTypes(recorder), robot_overrides=robot).load(path)
+    loaded = Builder(leaf_types=_WrappedTypes(recorder), robot_overrides=robot, robot_base=base).load(path)
     return loaded, recorder
 
 
@@ -156,15 +157,17 @@ def _is_key_param(annotation: Any) -> bool:
     return annotation is KeyName or typing.get_args(annotation) == (KeyName,)
 
 
-def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, display: str | None = None) -> LoadedTree:
-    """Load the tree in ``path`` with ``settings`` (Override -> value) applied.
+def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, display: str | None = None,
+               robot_base: tuple[dict[str, Any], Where] | None = None) -> LoadedTree:
+    """Load the tree in ``path`` with ``settings`` (Override -> value) applied, on ``robot_base`` (the simulated
+    robot's geometry, app/sessions/field_robot.py: set before the tree's ``robot:`` and the overrides).
 
     Every problem is a :class:`FileError`: those in the tree files at their
     place, those of an override (no such leaf, no such parameter, a value of
     the wrong type) at the override's place in the sweep spec.
     """
     tree_name = display or str(path)
-    loaded, rec = _build(path)
+    loaded, rec = _build(path, base=robot_base)
     if not settings:
         return loaded
     paths = _paths(loaded.root)
@@ -206,7 +209,7 @@ def build_tree(path: str | Path, settings: dict[Override, Any] | None = None, di
     if patches or robot:
         model = (robot, next(ov.where for ov in settings if not ov.initial)) if robot else None
         try:
-            loaded, rec2 = _build(path, patches, model)
+            loaded, rec2 = _build(path, patches, model, robot_base)
         except FileError as exc:  # the leaf's own __init__ (or the robot model's check) refused the value
             bad = next(ov for ov in settings if not ov.initial)
             if model is not None and exc.where == model[1]:

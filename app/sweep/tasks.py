@@ -105,12 +105,14 @@ def simulate(run: Run, field_path: Path, tree_path: Path, overrides: dict[str, O
     """The metrics of ``rowpilot sim FIELD --tree TREE --seed S --duration D --rate R [--flag ...] [--world W] --metrics``."""
     from rowpilot.app.flag_schedule import flag_window
     from rowpilot.sim.field import load_field
+    from rowpilot.app.sessions.field_robot import robot_base
     from rowpilot.app.sessions.sim import Simulation
 
     field = load_field(field_path)
     if run.flags is not None:
         field = dataclasses.replace(field, flags=tuple(flag_window(f) for f in run.flags))
-    tree = build_tree(tree_path, {overrides[name]: value for name, value in run.overrides}, display=run.tree)
+    tree = build_tree(tree_path, {overrides[name]: value for name, value in run.overrides}, display=run.tree,
+                      robot_base=robot_base(field))  # the mission's model on the field's geometry
     sim = Simulation(field, tree, rate=run.rate, seed=run.seed, operator=run.operator, world=run.world)
     try:
         if run.until_done:

@@ -167,7 +167,13 @@ class _Reader:
         rate = _number(world, "rate", 100.0, 1e-9)
         tree_path = _rel(self.base, d["tree"], d.at("tree"), "tree") if "tree" in d else (
             MISSION if capture is not None else FIELD_MISSION)
-        loaded = load_tree(tree_path)
+        base = None
+        if capture is None:  # a simulated field: the mission's model on its robot's geometry (as rowpilot sim)
+            from rowpilot.app.sessions.field_robot import robot_base
+            from rowpilot.sim.field import load_field
+
+            base = robot_base(load_field(field_path))
+        loaded = load_tree(tree_path, robot_base=base)
         flags = None
         if "flags" in d:
             if capture is not None:

@@ -23,7 +23,9 @@ What it holds (docs/mujoco.md has the reasons and the figures):
   tread-ground friction ``robot.friction`` (static friction held by MuJoCo's
   noslip pass); skid, slip and sinking come from the contacts.
 - **The LIDAR's site**: ``lidar.offset`` ahead/left of the reference point,
-  ``lidar.height`` above the ground, pitched ``lidar.tilt_deg``.
+  ``lidar.height`` above the ground, its angle 0 turned ``lidar.yaw`` from the
+  heading, and the scan plane pitched ``lidar.tilt_deg`` about the robot's
+  left axis (the robot's front dips, whichever way the sensor faces).
 
 A contact sensor counts the robot's contacts with the solids each step
 (the world reads one number; the contacts themselves only when it rises).
@@ -204,9 +206,12 @@ def _mjcf(field: Field) -> tuple[str, tuple[int, int]]:
                   mass=repr(spec.mass - n * wheel_mass), contype=str(CONTACT_GROUND | CONTACT_SOLID),
                   conaffinity=str(CONTACT_GROUND | CONTACT_SOLID))
     fx, fy = lidar.offset
-    tilt = math.radians(lidar.tilt_deg)
+    tilt, yaw = math.radians(lidar.tilt_deg), math.radians(lidar.yaw)
+    # The mount turned by yaw about the body's z, then pitched about its y: q_tilt * q_yaw (at yaw 0 the
+    # tilt's own quaternion, as before).
+    ct, st, cy, sy = math.cos(tilt / 2), math.sin(tilt / 2), math.cos(yaw / 2), math.sin(yaw / 2)
     ET.SubElement(tank, "site", name="lidar", pos=_fmt(fx, fy, lidar.height),
-                  quat=_fmt(math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0))
+                  quat=_fmt(ct * cy, st * sy, st * cy, ct * sy))
     actuator = ET.SubElement(root, "actuator")
     for side, y in (("left", spec.track_width / 2), ("right", -spec.track_width / 2)):
         for i, x in enumerate(along):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from rowpilot.estimation.scan import mount
 from rowpilot.estimation.footprint import TableWay, arc_distance, path_distance, pivot_clearance, pivot_distance
 from tests.support.field_points import field_lines, segment_points
 
@@ -73,3 +74,16 @@ def test_the_table_way_ahead_behind_and_round_a_pivot() -> None:
     table[0], table[90] = 3000, 350  # beside the robot, inside the pivot circle
     assert way.blocked(table, stamps, 0.1, 0) and not way.blocked(table, stamps, 0.1, 1)
 
+
+
+def test_the_table_way_of_a_sensor_mounted_backwards_ahead_of_the_centre() -> None:
+    # the LIDAR 0.25 m ahead, facing backwards: a post 0.15 m ahead of the front is 0.2 m from it, at its 180
+    way = TableWay(0.3, 0.25, 0.25, mount((0.25, 0.0), 180.0))
+    table = np.full(360, 3000, dtype=np.int32)
+    stamps = np.zeros(360)
+    assert not any(way.blocked(table, stamps, 0.1, d) for d in (-1, 0, 1))
+    table[180] = 200
+    assert way.blocked(table, stamps, 0.1, 1) and not way.blocked(table, stamps, 0.1, -1)
+    assert not TableWay(0.3, 0.25, 0.25).blocked(table, stamps, 0.1, 1)  # read as at the centre: behind
+    table[180], table[0] = 3000, 750  # 0.5 m behind the centre: 0.2 m behind the back
+    assert way.blocked(table, stamps, 0.1, -1) and not way.blocked(table, stamps, 0.1, 1)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.estimation.scan import table_points
+from rowpilot.estimation.scan import AT_CENTRE, mount, table_points
 
 
 def wall_table(distance_mm: int = 1000) -> np.ndarray:
@@ -53,3 +53,25 @@ def test_a_point_taken_while_driving_is_nearer_by_the_distance_driven() -> None:
     stamps = np.full(360, 0.6)
     pts = table_points(table, stamps, 1.0, speed=0.2)
     assert pts[0, 0] == pytest.approx(1.0 - 0.2 * 0.4)
+
+
+def test_a_mounted_sensor_s_returns_are_placed_from_where_it_sits() -> None:
+    # a LIDAR 0.2 m ahead and 0.05 m right of the centre, its angle 0 facing backwards: a return 1 m
+    # at its angle 0 is 0.8 m behind the centre; at its angle 90 (its left: the robot's right) 0.5 m
+    table = np.full(360, 3000, dtype=np.int32)
+    table[0], table[90] = 1000, 500
+    at = mount((0.2, -0.05), 180.0)
+    pts = table_points(table, np.zeros(360), 0.1, at=at)
+    got = sorted((round(float(x), 6), round(float(y), 6)) for x, y in pts.T)
+    assert got == sorted([(-0.8, -0.05), (0.2, -0.55)])
+    moving = table_points(table, np.zeros(360), 0.1, speed=0.5, rate=0.0, at=at)
+    assert moving[0] == pytest.approx(pts[0] - 0.05)  # de-skewed about the centre as before: 0.1 s at 0.5 m/s
+
+
+def test_at_the_centre_facing_ahead_the_points_are_the_original_s_floats() -> None:
+    assert mount((0.0, 0.0), 0.0) is AT_CENTRE
+    table = np.random.default_rng(3).integers(200, 2900, 360).astype(np.int32)
+    stamps = np.linspace(-0.3, 0.0, 360)
+    a = table_points(table, stamps, 0.05, speed=0.2, rate=0.4)
+    b = table_points(table, stamps, 0.05, speed=0.2, rate=0.4, at=mount())
+    assert a.tobytes() == b.tobytes()

@@ -64,6 +64,9 @@ def test_a_robot_file_the_tree_names(tmp_path: Path) -> None:
     ("robot:\n  command: {deadband: [95]}\n", 2, 23, r"'command.deadband' is \[low, high\]"),
     ("robot:\n  width: 0.3\n", 2, 3, "robot.track_width 0.4 is wider than the footprint's width 0.3"),
     ("robot:\n  track_width: 0.6\n", 2, 16, "robot.track_width 0.6 is wider"),
+    ("robot:\n  lidar: {offset: 0.2}\n", 2, 19, r"'lidar.offset' is \[ahead, left\], two numbers"),
+    ("robot:\n  lidar: {yaw: 270}\n", 2, 16, r"robot.lidar.yaw must be in -180 .. 180 degrees, not 270"),
+    ("robot:\n  lidar: {offset: [2.0, 0]}\n", 2, 19, r"robot.lidar.offset \[2.0, 0.0\] puts the sensor off the robot"),
     ("robot: [0.6]\n", 1, 8, "'robot' must be a mapping"),
     ("robot: nowhere.yaml\n", 1, 8, "no such robot file: nowhere.yaml"),
 ])
@@ -96,3 +99,33 @@ def test_the_schema_describes_every_robot_field(capsys: pytest.CaptureFixture[st
     robot = schema["properties"]["robot"]["anyOf"][1]["properties"]
     assert robot["length"]["default"] == 0.6 and "(m)" in robot["length"]["description"]
     assert robot["command"]["properties"]["stop"]["type"] == "integer"
+
+
+def test_the_lidar_mount_reaches_the_leaves_that_place_returns(tmp_path: Path) -> None:
+    p = write(tmp_path, """
+        robot: {lidar: {offset: [0.2, -0.05], yaw: 180}}
+        tree:
+          sequence: Sense
+          children:
+            - leaf: ScanPoints
+            - leaf: FollowRoute
+        """)
+    loaded = load_tree(p)
+    assert loaded.robot.lidar.offset == (0.2, -0.05) and loaded.robot.lidar.yaw == 180.0
+    scan, route = list(loaded.root.children)
+    for at in (scan.at, route.way.at):
+        assert (at.ahead, at.left) == (0.2, -0.05)
+        assert at.cos[0] == pytest.approx(-1.0) and at.sin[90] == pytest.approx(-1.0)
+
+
+def test_a_robot_base_is_what_the_tree_s_robot_changes(tmp_path: Path) -> None:
+    # the simulator builds the tree on its robot's geometry; the tree's own robot: wins where it names a field
+    from rowpilot.core.yamlfile import Where
+
+    p = write(tmp_path, TREE)
+    base = ({"length": 0.7, "lidar.yaw": 90.0}, Where("field.yaml", 1, 1))
+    loaded = load_tree(p, robot_base=base)
+    assert loaded.robot.length == 0.8  # the tree's
+    assert loaded.robot.lidar.yaw == 90.0 and loaded.robot.goals.speed_multiplier == 0.3
+    assert loaded.robot_base == {"length": 0.7, "lidar.yaw": 90.0}
+    assert load_tree(p).robot.lidar.yaw == 0.0

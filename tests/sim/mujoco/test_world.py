@@ -155,6 +155,15 @@ lidar: {noise: 0, dropout: 0, missed: 0, height: 0.25}
     assert scan[90] == 0 and scan[270] == 0  # the plants are below the scan: the rows are not seen
 
 
+def test_a_lidar_mounted_turned_sees_the_wall_at_its_own_angle(write_field) -> None:
+    # a wall 1 m ahead of the reference point; the LIDAR 0.2 m ahead, its angle 0 facing the robot's left
+    wall = OPEN + "obstacles: [{name: wall, box: [4.0, -5.0, 4.1, 5.0], height: 0.5}]\n"
+    turned = load_field(write_field(wall.replace("missed: 0}", "missed: 0, offset: [0.2, 0.0], yaw: 90}")))
+    seen = dict(_drive(MujocoWorld(turned, 0), 1.0, 90, 90))
+    assert seen[270] / 1000 == pytest.approx(0.8, abs=0.01)  # its angle 270: the robot's heading
+    assert seen[0] == 0 or seen[0] / 1000 > 2.5  # its angle 0: along the wall, no return near
+
+
 def test_a_contact_with_a_wall_is_a_collision_the_ground_is_not(write_field) -> None:
     f = load_field(write_field(OPEN + "obstacles: [{name: wall, box: [4.0, -5.0, 4.1, 5.0], height: 0.5}]\n"))
     world = MujocoWorld(f, seed=0)
