@@ -10,13 +10,18 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core import keys
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Help
-from rowpilot.estimation.recovery import StuckTimer
+from rowpilot.estimation.localiser import Pose
+from rowpilot.estimation.plantlines import AisleFit
+from rowpilot.estimation.recovery import Sidestep, StuckTimer, squeeze_target
+from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
-__all__ = ["Stuck", "TickedFor"]
+__all__ = ["Stuck", "TickedFor", "SqueezePast"]
 
 
 class Stuck(Leaf):
@@ -119,3 +124,68 @@ class TickedFor(Leaf):
         held = now - self._since
         self.feedback_message = f"{held:.1f} of {self.seconds:g} s"
         return SUCCESS if held >= self.seconds else FAILURE
+
+
+class SqueezePast(Leaf):
+    """Plan a way past what stands beside the path in an aisle: hold the robot off the middle, away from it.
+
+    Canopy reaching into the aisle, a crate against one bed: the robot is
+    stopped though the aisle has room beside it. From the scan points
+    between the aisle's two plant lines over the robot's length and
+    ``look`` m ahead (``estimation/recovery.py``'s ``squeeze_target``), the
+    robot's centre must keep its half width and ``margin`` from everything
+    left of the aisle's middle and everything right of it; the place within
+    those bounds nearest where it is now is where ``FollowRow`` holds it
+    (``sidestep``), in this aisle and this way along it, until its back is
+    past the farthest point it passes. No room (something in the middle, or
+    on both sides, or the lines too close for the robot) and it writes
+    nothing: the recovery goes on to its call for help.
+
+    Reads: ``points``, ``fit``, ``pose``, ``aisle``. Writes: ``sidestep``.
+    Returns: SUCCESS with a sidestep written, FAILURE when there is no room
+    or nothing to pass (the robot already where it could).
+
+    Args:
+        margin: m kept between the footprint and anything beside it (more than ObstacleStop's 0.04).
+        look: m past the front over which what stands ahead counts.
+        min_shift: m; a sidestep smaller than this is none (the robot is where it could pass).
+    """
+
+    INPUT_PORTS = {
+        "points": PortInformation(np.ndarray, description="the scan points, robot frame (x ahead, y left), m"),
+        "fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')"),
+        "pose": PortInformation(Pose, description="the pose estimate: x m along the rows, y m left, heading rad"),
+        "aisle": PortInformation(int, description="the aisle the pose is in (0 the start aisle, counting right)"),
+    }
+    OUTPUT_PORTS = {"sidestep": PortInformation(Sidestep, description="where FollowRow holds the robot to pass, or None")}
+    WIRING = {"points": keys.SCAN_POINTS, "fit": keys.ROW_FIT, "pose": keys.POSE, "aisle": keys.POSE_AISLE,
+              "sidestep": keys.SIDESTEP}
+
+    def __init__(self, name: str | None = None, margin: float = 0.05, look: float = 0.6, min_shift: float = 0.01,
+                 robot: RobotModel = DEFAULT_ROBOT) -> None:
+        super().__init__(name or "Squeeze past?")
+        if margin < 0 or look <= 0 or min_shift < 0:
+            raise ValueError("need margin >= 0, look > 0 and min_shift >= 0")
+        self.margin, self.look, self.min_shift = margin, look, min_shift
+        self.front, self.half_width, self.length = robot.front, robot.half_width, robot.length
+
+    def update(self) -> Status:
+        fit, pose = self.read("fit", None), self.read("pose", None)
+        if fit is None or pose is None or fit.left is None or fit.right is None:
+            self.feedback_message = "no aisle either side: nothing to squeeze past by"
+            return FAILURE
+        found = squeeze_target(self.read("points"), fit.left, fit.right, fit.slope or 0.0, self.front, self.half_width,
+                               self.margin, self.look)
+        if found is None:
+            self.feedback_message = "no room beside it"
+            return FAILURE
+        target, far = found
+        if abs(target) < self.min_shift:
+            self.feedback_message = "nothing beside the path to pass"
+            return FAILURE
+        bias = target - 0.5 * (fit.left + fit.right)
+        direction = 1 if math.cos(pose.heading) >= 0 else -1
+        past = far + self.front + 0.1  # the robot's back past the farthest point it passes
+        self.bb.sidestep = Sidestep(bias, int(self.read("aisle", 0)), direction, pose.x, pose.x + direction * past)
+        self.feedback_message = f"{abs(target):.2f} m to the {'left' if target > 0 else 'right'}, for {past:.1f} m"
+        return SUCCESS

@@ -25,7 +25,9 @@ from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.core.values import Goals
 from rowpilot.estimation.headland import MAX_AISLE, MIN_AISLE
+from rowpilot.estimation.localiser import Pose
 from rowpilot.estimation.plantlines import NO_AISLE, NO_LINES, AisleFit, PlantLines, aisle, find_lines
+from rowpilot.estimation.recovery import Sidestep
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import LATERAL_GAIN, HEADING_GAIN, steer_rate
 
@@ -182,7 +184,12 @@ class FollowRow(Leaf):
     line ends behind the robot (the run-out past a bed end) it drives
     straight on.
 
-    Reads: ``fit``. Writes: ``goals``. Returns: SUCCESS.
+    A sidestep the recovery planned (``sidestep``: squeezing past canopy or
+    a crate beside the path, ``SqueezePast``) holds the robot that far off
+    the middle while the pose is in its aisle, going its way, short of its
+    end.
+
+    Reads: ``fit``, ``sidestep``, ``pose``, ``aisle``. Writes: ``goals``. Returns: SUCCESS.
 
     Args:
         forward: the forward goal, 0..1.
@@ -192,9 +199,14 @@ class FollowRow(Leaf):
         max_turning: the largest turning goal it asks.
     """
 
-    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')")}
+    INPUT_PORTS = {"fit": PortInformation(AisleFit, description="the aisle's plant lines (FitRows')"),
+                   "sidestep": PortInformation(Sidestep, description="where to hold the robot off the middle to pass "
+                                               "something beside the path (SqueezePast's), or None"),
+                   "pose": PortInformation(Pose, description="the pose estimate: x m along the rows, heading rad"),
+                   "aisle": PortInformation(int, description="the aisle the pose is in")}
     OUTPUT_PORTS = {"goals": PortInformation(Goals, description="the goals it asks: turning -1..1, forward 0..1")}
-    WIRING = {"fit": keys.ROW_FIT, "goals": keys.GOALS}
+    WIRING = {"fit": keys.ROW_FIT, "sidestep": keys.SIDESTEP, "pose": keys.POSE, "aisle": keys.POSE_AISLE,
+              "goals": keys.GOALS}
 
     def __init__(
         self,
@@ -212,21 +224,37 @@ class FollowRow(Leaf):
         self.lateral_gain, self.heading_gain = lateral_gain, heading_gain
         self.rate_per_turning, self.max_turning = robot.rate_per_turning, max_turning
         self._fit: AisleFit | None = None
+        self._held = 0.0  # the sidestep's bias the goals were steered with
 
     def update(self) -> Status:
         bb = self.bb
         fit = bb.fit
-        if fit is not self._fit:  # a new fit (once a scan): the goals it asks, kept for the ticks until the next
-            self._fit = fit
-            self._goals, self._message = self._steer(fit)
+        bias = self._bias()
+        if fit is not self._fit or bias != self._held:  # a new fit (once a scan): the goals it asks, kept till the next
+            self._fit, self._held = fit, bias
+            self._goals, self._message = self._steer(fit, bias)
         bb.goals = self._goals
         self.feedback_message = self._message  # every path says what it did: no message outlives its tick
         return SUCCESS
 
     def setup(self, **kwargs: object) -> None:
         self._fit: AisleFit | None = None
+        self._held = 0.0
 
-    def _steer(self, fit: AisleFit) -> tuple[Goals, str]:
+    def _bias(self) -> float:
+        """The sidestep's bias while it holds (this aisle, this way along it, short of its end), else 0."""
+        step = self.read("sidestep", None)
+        if step is None:
+            return 0.0
+        pose = self.read("pose", None)
+        if pose is None or self.read("aisle", None) != step.aisle:
+            return 0.0
+        d = step.direction
+        if (1 if math.cos(pose.heading) >= 0 else -1) != d or not step.x_from * d - 0.5 <= pose.x * d < step.x_to * d:
+            return 0.0
+        return step.bias
+
+    def _steer(self, fit: AisleFit, bias: float = 0.0) -> tuple[Goals, str]:
         if fit.middle() is None:  # no plant line: never drive blind
             return Goals(0.0, 0.0), "no plant line: stopped"
         ends = [e for e in (fit.left_end, fit.right_end) if e is not None]
@@ -234,8 +262,10 @@ class FollowRow(Leaf):
             # Past the line ends: what is left beside is a stub (or an object in line with one);
             # drive straight out rather than steer on it.
             return Goals(0.0, self.forward), "past the line ends: straight out"
-        rate = steer_rate(fit, self.lateral_gain, self.heading_gain)
+        rate = steer_rate(fit, self.lateral_gain, self.heading_gain, bias)
         turning = max(-self.max_turning, min(self.max_turning, rate / self.rate_per_turning))
+        if bias:
+            return Goals(turning, self.forward), f"on the plant lines, {abs(bias):.2f} m {'left' if bias > 0 else 'right'} of the middle to pass"
         return Goals(turning, self.forward), "on the plant lines"
 
 

@@ -114,6 +114,11 @@ HELP_AFTER = _k("/recover/help_after", "float", "field mission parameter: s stuc
 STUCK_S = _k("/recover/stuck_s", "float", "field mission: s since the robot was first stopped by an obstacle without "
              "getting on since (0: not stuck; Stuck, behaviours/recovery.py)")
 
+SIDESTEP = _k("/recover/sidestep", "Sidestep(bias, aisle, direction, x_from, x_to) | None",
+              "field mission: squeezing past what stands in the aisle: FollowRow holds the robot bias m left of the "
+              "aisle's middle while the pose is in that aisle, that way along the rows, from x_from to x_to "
+              "(Sidestep, behaviours/recovery.py)")
+
 # Where the robot is, without GPS (behaviours/pose.py) and the field GoHome (trees/field_go_home.yaml)
 POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")
 POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "what the localiser measured of the field: aisle width, pitch, bed ends' x (None until seen)")

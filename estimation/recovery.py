@@ -17,8 +17,52 @@ nothing changed, seed 130's eight calls in aisle 1). Plain Python: the leaf
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
-__all__ = ["StuckTimer"]
+import numpy as np
+
+__all__ = ["StuckTimer", "Sidestep", "squeeze_target"]
+
+
+class Sidestep(NamedTuple):
+    """Where the aisle follower holds the robot off the aisle's middle to pass something beside its path."""
+
+    bias: float  # m left of the aisle's middle (negative: right)
+    aisle: int  # the aisle it is for (the pose's)
+    direction: int  # +1 driving +x along the rows, -1 driving -x
+    x_from: float  # the pose's x (m along the rows) where it was decided
+    x_to: float  # the pose's x past which it ends: the robot's back past the farthest point it passes
+
+
+def squeeze_target(points: np.ndarray, left: float, right: float, slope: float, front: float, half_width: float,
+                   margin: float = 0.05, look: float = 0.6, line_tol: float = 0.03) -> tuple[float, float] | None:
+    """Where across the robot's centre must be to pass what stands in the aisle ahead, and how far ahead it is.
+
+    ``points`` ((2, n), robot frame, m) are the scan; ``left`` and
+    ``right`` the aisle's plant lines' y at x = 0, ``slope`` their dy/dx
+    (``AisleFit``). Over the corridor from the robot's back (``-front``) to
+    ``look`` m past its front, every point inside the aisle by more than
+    ``line_tol`` (the lines' own points, with their noise, are the lines),
+    and the lines themselves, bound the centre: one left of the aisle's middle from above,
+    one right of it from below, each by ``half_width + margin``. Returns
+    (the y nearest 0 within the bounds, the farthest point's x ahead), or
+    None when the bounds cross (no room: something in the middle, or on both
+    sides) or nothing stands in the corridor ahead.
+    """
+    x, y = points[0], points[1]
+    mid = 0.5 * (left + right)
+    across = y - slope * x  # each point's offset at x = 0 along the lines' direction (to first order)
+    # In the corridor and inside the aisle by more than the scan's noise: the lines' own points are the lines.
+    inside = (x >= -front) & (x <= front + look) & (across < left - line_tol) & (across > right + line_tol)
+    if not np.any(inside & (x > front)):
+        return None
+    a, xs = across[inside], x[inside]
+    hi = min(left, float(np.min(a[a >= mid]))) if np.any(a >= mid) else left
+    lo = max(right, float(np.max(a[a < mid]))) if np.any(a < mid) else right
+    upper, lower = hi - half_width - margin, lo + half_width + margin
+    if lower > upper:
+        return None
+    return min(max(0.0, lower), upper), float(np.max(xs))
 
 
 class StuckTimer:

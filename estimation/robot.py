@@ -10,8 +10,12 @@ takes a ``robot`` argument.
 This is what the *mission assumes*. The simulator's field files carry a
 ``robot:`` of their own (``sim/field.py``'s ``RobotSpec``: the simulated
 tank's true dynamics, slip, skid and acceleration included): that is the
-*world's truth*, which the mission never reads. The two share names where
-they mean the same quantity, so a model can be checked against a world.
+*world's truth*. The mission never reads its dynamics; its geometry (the
+footprint, the track width, the LIDAR's mounting pose), which an installer
+measures and writes in the robot file, the simulator gives the mission's
+model before the tree's own ``robot:`` (``app/sessions/field_robot.py``).
+The two share names where they mean the same quantity, so a model can be
+checked against a world.
 
 The motor mapping (the original's goals -> servo commands, and its inverse,
 servo commands -> tread speeds) lives here too, so the formula is written once.

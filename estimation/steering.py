@@ -24,11 +24,15 @@ def lane_rate(middle: float, heading: float, lateral_gain: float = LATERAL_GAIN,
     return lateral_gain * middle + heading_gain * heading
 
 
-def steer_rate(fit: AisleFit, lateral_gain: float = LATERAL_GAIN, heading_gain: float = HEADING_GAIN) -> float:
-    """rad/s to hold the aisle's middle: ``lateral_gain * middle + heading_gain * heading`` (0 with no line)."""
+def steer_rate(fit: AisleFit, lateral_gain: float = LATERAL_GAIN, heading_gain: float = HEADING_GAIN,
+               bias: float = 0.0) -> float:
+    """rad/s to hold the aisle's middle: ``lateral_gain * middle + heading_gain * heading`` (0 with no line);
+    with ``bias``, to hold the robot ``bias`` m left of the middle (squeezing past, estimation/recovery.py)."""
     m = fit.middle()
     if m is None:
         return 0.0
+    if bias:
+        m += bias
     return lane_rate(m, fit.heading, lateral_gain, heading_gain)
 
 

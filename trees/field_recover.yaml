@@ -6,7 +6,10 @@
 #              finds the way past: PassObstacle passes on whichever side has
 #              room within the headland seen)
 #   5 to 8 s   back off (in an aisle, picking): reverse, for a fresh look
-#   8 s on     try again: the modules drive on
+#   8 s on     try again: the modules drive on; in an aisle, picking, with room
+#              beside what stands in the way (canopy reaching in, a crate
+#              against one bed), squeezing past it: FollowRow holds the robot
+#              off the middle, away from it, until past (SqueezePast)
 #   help_after stand still, motors stopped, and call for help (/mission/help,
 #              the reason and the place) until the cause is gone (the path
 #              ahead clear again) or the operator presses "resolved"
@@ -34,3 +37,9 @@ tree:
             - {leaf: Check, key: go_home/phase, value: IDLE}     # frame), picking
             - {leaf: Set, key: module, value: Recover}
             - {leaf: SetGoals, turning: 0.0, forward: -0.4}
+        - sequence: Squeeze past
+          children:
+            - {leaf: Check, key: field/state, value: FOLLOW}
+            - {leaf: Check, key: go_home/phase, value: IDLE}
+            - success_is_failure: Then drive on   # the way past planned or not, the modules drive
+              child: {leaf: SqueezePast}

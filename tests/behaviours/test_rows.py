@@ -58,6 +58,23 @@ def steer(fit: AisleFit) -> float:
     return h.get(keys.GOALS).turning
 
 
+def test_follow_row_holds_a_sidestep_in_its_aisle_its_way_until_past() -> None:
+    from rowpilot.estimation.localiser import Pose
+    from rowpilot.estimation.recovery import Sidestep
+
+    fit = fit_rows(aisle_points(5.0), 0.9)  # centred
+    step = Sidestep(-0.05, 0, 1, 5.0, 6.0)  # 5 cm right of the middle, driving +x from x 5 to 6
+    h = LeafHarness(FollowRow(), {keys.ROW_FIT: fit, keys.SIDESTEP: step, keys.POSE: Pose(5.2, 0.0, 0.0),
+                                  keys.POSE_AISLE: 0})
+    h.tick()
+    assert h.get(keys.GOALS).turning < -0.1 and "0.05 m right of the middle" in h.leaf.feedback_message
+    for pose, aisle_ in ((Pose(6.1, 0.0, 0.0), 0), (Pose(5.2, 0.0, math.pi), 0), (Pose(5.2, 0.0, 0.0), 1)):
+        h.set_key(keys.POSE, pose)
+        h.set_key(keys.POSE_AISLE, aisle_)
+        h.tick()  # past it, the other way along, another aisle: the middle again
+        assert abs(h.get(keys.GOALS).turning) < 0.02 and h.leaf.feedback_message == "on the plant lines"
+
+
 def test_follow_row_steers_back_to_the_middle_and_the_heading() -> None:
     assert steer(fit_rows(aisle_points(5.0, y=0.1), 0.9)) < -0.1  # left of the middle: turn right
     assert steer(fit_rows(aisle_points(5.0, y=-0.1), 0.9)) > 0.1

@@ -6,7 +6,9 @@ import math
 
 import pytest
 
-from rowpilot.estimation.recovery import StuckTimer
+import numpy as np
+
+from rowpilot.estimation.recovery import StuckTimer, squeeze_target
 
 HERE = (5.0, 0.0)
 
@@ -76,3 +78,29 @@ def test_stuck_says_an_episode_is_under_way_and_none_means_update_changes_nothin
     assert t.update(1.0, True, (0.0, 0.0), False, 0.5) == 0.0 and t.stuck
     assert t.update(3.0, False, (0.0, 0.0), False, 0.5) == 2.0 and t.stuck  # unblocked, still stuck
     assert t.update(14.0, False, (0.0, 0.0), False, 0.5) == 0.0 and not t.stuck  # free for 10 s: got on
+
+
+def _aisle_with(*clumps: tuple[float, float]) -> np.ndarray:
+    """Plant lines at y = +-0.45 from x = -1 to 3 (every 5 cm), and clump points at (x, y)."""
+    xs = np.arange(-1.0, 3.0, 0.05)
+    pts = [(x, 0.45) for x in xs] + [(x, -0.45) for x in xs] + list(clumps)
+    return np.array(pts).T
+
+
+def test_squeezing_past_canopy_from_one_side_keeps_the_margin_from_it() -> None:
+    # canopy 0.6 m ahead reaching to y 0.28 from the left line: the centre at most 0.28 - 0.25 - 0.05
+    got = squeeze_target(_aisle_with((0.6, 0.30), (0.62, 0.28)), 0.45, -0.45, 0.0, 0.3, 0.25)
+    assert got is not None
+    target, far = got
+    assert target == pytest.approx(-0.02) and far == pytest.approx(0.62)
+    right = squeeze_target(_aisle_with((0.6, -0.26)), 0.45, -0.45, 0.0, 0.3, 0.25)
+    assert right is not None and right[0] == pytest.approx(0.04)  # from the right: move left
+
+
+def test_no_room_in_the_middle_or_from_both_sides_and_nothing_to_pass_with_the_aisle_clear() -> None:
+    assert squeeze_target(_aisle_with((0.6, 0.05), (0.6, -0.05)), 0.45, -0.45, 0.0, 0.3, 0.25) is None  # a person
+    assert squeeze_target(_aisle_with((0.6, 0.2), (0.7, -0.2)), 0.45, -0.45, 0.0, 0.3, 0.25) is None
+    # too wide a robot for the aisle itself
+    assert squeeze_target(_aisle_with((0.6, 0.30)), 0.45, -0.45, 0.0, 0.3, 0.42) is None
+    # nothing inside the corridor ahead: only the lines (and canopy level with them, within the noise)
+    assert squeeze_target(_aisle_with((0.6, 0.43)), 0.45, -0.45, 0.0, 0.3, 0.25) is None
