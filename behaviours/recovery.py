@@ -137,7 +137,9 @@ class SqueezePast(Leaf):
     left of the aisle's middle and everything right of it; the place within
     those bounds nearest where it is now is where ``FollowRow`` holds it
     (``sidestep``), in this aisle and this way along it, until its back is
-    past the farthest point it passes. No room (something in the middle, or
+    past the farthest point it passes. Only what stands short of where the
+    plant lines end ahead counts: past the bed ends passing is the headland
+    turn's (a crate in the lane beside an aisle's mouth). No room (something in the middle, or
     on both sides, or the lines too close for the robot) and it writes
     nothing: the recovery goes on to its call for help.
 
@@ -174,8 +176,9 @@ class SqueezePast(Leaf):
         if fit is None or pose is None or fit.left is None or fit.right is None:
             self.feedback_message = "no aisle either side: nothing to squeeze past by"
             return FAILURE
+        ends = min((e for e in (fit.left_end, fit.right_end) if e is not None), default=math.inf)
         found = squeeze_target(self.read("points"), fit.left, fit.right, fit.slope or 0.0, self.front, self.half_width,
-                               self.margin, self.look)
+                               self.margin, self.look, ends=ends)
         if found is None:
             self.feedback_message = "no room beside it"
             return FAILURE

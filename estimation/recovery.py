@@ -35,7 +35,8 @@ class Sidestep(NamedTuple):
 
 
 def squeeze_target(points: np.ndarray, left: float, right: float, slope: float, front: float, half_width: float,
-                   margin: float = 0.05, look: float = 0.6, line_tol: float = 0.03) -> tuple[float, float] | None:
+                   margin: float = 0.05, look: float = 0.6, line_tol: float = 0.03,
+                   ends: float = math.inf) -> tuple[float, float] | None:
     """Where across the robot's centre must be to pass what stands in the aisle ahead, and how far ahead it is.
 
     ``points`` ((2, n), robot frame, m) are the scan; ``left`` and
@@ -44,7 +45,9 @@ def squeeze_target(points: np.ndarray, left: float, right: float, slope: float, 
     ``look`` m past its front, every point inside the aisle by more than
     ``line_tol`` (the lines' own points, with their noise, are the lines),
     and the lines themselves, bound the centre: one left of the aisle's middle from above,
-    one right of it from below, each by ``half_width + margin``. Returns
+    one right of it from below, each by ``half_width + margin``. Only what
+    stands short of ``ends`` (x, m, where the lines end ahead) counts: past
+    the bed ends, in the headland, passing is the headland turn's. Returns
     (the y nearest 0 within the bounds, the farthest point's x ahead), or
     None when the bounds cross (no room: something in the middle, or on both
     sides) or nothing stands in the corridor ahead.
@@ -53,7 +56,8 @@ def squeeze_target(points: np.ndarray, left: float, right: float, slope: float, 
     mid = 0.5 * (left + right)
     across = y - slope * x  # each point's offset at x = 0 along the lines' direction (to first order)
     # In the corridor and inside the aisle by more than the scan's noise: the lines' own points are the lines.
-    inside = (x >= -front) & (x <= front + look) & (across < left - line_tol) & (across > right + line_tol)
+    inside = ((x >= -front) & (x <= min(front + look, ends)) & (across < left - line_tol)
+              & (across > right + line_tol))
     if not np.any(inside & (x > front)):
         return None
     a, xs = across[inside], x[inside]

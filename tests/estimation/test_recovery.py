@@ -104,3 +104,10 @@ def test_no_room_in_the_middle_or_from_both_sides_and_nothing_to_pass_with_the_a
     assert squeeze_target(_aisle_with((0.6, 0.30)), 0.45, -0.45, 0.0, 0.3, 0.42) is None
     # nothing inside the corridor ahead: only the lines (and canopy level with them, within the noise)
     assert squeeze_target(_aisle_with((0.6, 0.43)), 0.45, -0.45, 0.0, 0.3, 0.25) is None
+
+
+def test_what_stands_past_the_bed_ends_is_the_headland_turn_s_to_pass() -> None:
+    # the lines end 0.5 m ahead; a crate 0.7 m ahead, in the headland lane beside the aisle's mouth
+    pts = _aisle_with((0.7, 0.3), (0.75, 0.28))
+    assert squeeze_target(pts, 0.45, -0.45, 0.0, 0.3, 0.25) is not None
+    assert squeeze_target(pts, 0.45, -0.45, 0.0, 0.3, 0.25, ends=0.5) is None
