@@ -139,9 +139,9 @@ class SqueezePast(Leaf):
     (``sidestep``), in this aisle and this way along it, until its back is
     past the farthest point it passes. Only what stands short of where the
     plant lines end ahead counts: past the bed ends passing is the headland
-    turn's (a crate in the lane beside an aisle's mouth). No room (something in the middle, or
-    on both sides, or the lines too close for the robot) and it writes
-    nothing: the recovery goes on to its call for help.
+    turn's (a crate in the lane beside an aisle's mouth). No room (something
+    in the middle, or on both sides, or the lines too close for the robot)
+    and it writes nothing: the recovery goes on to its call for help.
 
     Reads: ``points``, ``fit``, ``pose``, ``aisle``. Writes: ``sidestep``.
     Returns: SUCCESS with a sidestep written, FAILURE when there is no room
@@ -169,7 +169,7 @@ class SqueezePast(Leaf):
         if margin < 0 or look <= 0 or min_shift < 0:
             raise ValueError("need margin >= 0, look > 0 and min_shift >= 0")
         self.margin, self.look, self.min_shift = margin, look, min_shift
-        self.front, self.half_width, self.length = robot.front, robot.half_width, robot.length
+        self.front, self.half_width = robot.front, robot.half_width
 
     def update(self) -> Status:
         fit, pose = self.read("fit", None), self.read("pose", None)

@@ -24,7 +24,7 @@ from rowpilot.app.flag_schedule import flag_window
 from rowpilot.app.help_calls import add_on_help_argument
 from rowpilot.app.loggers import attach as transition_log
 from rowpilot.app.testing import coverage
-from rowpilot.app.sessions.field_robot import describe_base, robot_base
+from rowpilot.app.sessions.field_robot import describe_base, mismatches, robot_base
 from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 
@@ -287,6 +287,8 @@ def _run(args: argparse.Namespace) -> int:
         if base is not None:
             print(f"  robot model            the field's geometry: {describe_base(base[0])} "
                   f"(the tree's robot: names what it assumes otherwise)", file=report)
+        for differs in mismatches(tree.robot, field):
+            print(f"  warning                the tree's robot: assumes {differs}", file=report)
         print(summary_text(result), file=report)
         if "mission_end" in result:
             print(f"  mission at the end     {result['mission_end']['said']}", file=report)

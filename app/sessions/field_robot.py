@@ -24,21 +24,25 @@ from rowpilot.core.yamlfile import Where
 from rowpilot.estimation.robot import DEFAULT_ROBOT
 from rowpilot.sim.field import Field
 
-__all__ = ["robot_base", "describe_base", "check_built_for"]
+__all__ = ["robot_base", "describe_base", "check_built_for", "mismatches"]
+
+
+def _geometry(model: Any) -> dict[str, Any]:
+    """The geometry fields of a robot model (the mission's RobotModel) as dotted names."""
+    return {"length": model.length, "width": model.width, "track_width": model.track_width,
+            "lidar.offset": list(model.lidar.offset), "lidar.yaw": model.lidar.yaw}
+
+
+def _truth(field: Field) -> dict[str, Any]:
+    r, lidar = field.robot, field.lidar
+    return {"length": float(r.length), "width": float(r.width), "track_width": float(r.track_width),
+            "lidar.offset": [float(lidar.offset[0]), float(lidar.offset[1])], "lidar.yaw": float(lidar.yaw)}
 
 
 def robot_base(field: Field) -> tuple[dict[str, Any], Where] | None:
     """The field's robot geometry that differs from the original tank's, as dotted model fields (None: none)."""
-    r, lidar = field.robot, field.lidar
-    truth: dict[str, Any] = {
-        "length": float(r.length), "width": float(r.width), "track_width": float(r.track_width),
-        "lidar.offset": [float(lidar.offset[0]), float(lidar.offset[1])], "lidar.yaw": float(lidar.yaw),
-    }
-    tank: dict[str, Any] = {
-        "length": DEFAULT_ROBOT.length, "width": DEFAULT_ROBOT.width, "track_width": DEFAULT_ROBOT.track_width,
-        "lidar.offset": list(DEFAULT_ROBOT.lidar.offset), "lidar.yaw": DEFAULT_ROBOT.lidar.yaw,
-    }
-    told = {k: v for k, v in truth.items() if v != tank[k]}
+    tank = _geometry(DEFAULT_ROBOT)
+    told = {k: v for k, v in _truth(field).items() if v != tank[k]}
     if not told:
         return None
     return told, Where(str(field.path) if field.path is not None else field.name, 1, 1)
@@ -57,3 +61,10 @@ def check_built_for(tree: Any, field: Field) -> None:
         built = tree.robot_base or "the original tank's"
         raise ValueError(f"the tree was built on the robot geometry {built}, the field's is "
                          f"{want or 'the original tank'}: build it with robot_base(field)")
+
+
+def mismatches(model: Any, field: Field) -> list[str]:
+    """Where the mission's model (after the tree's own ``robot:``) says other than the field of the robot's
+    geometry: ``"lidar.yaw 0.0 (the field's 90.0)"`` each (a tree that assumes another robot than it drives)."""
+    truth = _truth(field)
+    return [f"{k} {v} (the field's {truth[k]})" for k, v in _geometry(model).items() if v != truth[k]]

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from rowpilot.app.cli import main
-from rowpilot.app.sessions.field_robot import robot_base
+from rowpilot.app.sessions.field_robot import mismatches, robot_base
 from rowpilot.app.sessions.sim import Simulation
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, Field, load_field
 from rowpilot.trees import FIELD_MISSION, load_tree
@@ -96,3 +96,16 @@ def _with_lidar(text: str, lidar: str) -> str:
             skip = False
         out.append(line)
     return "\n".join(out) + "\n"
+
+
+def test_a_tree_whose_robot_says_otherwise_is_warned_of(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    field = tmp_path / "mounted.yaml"
+    field.write_text(_with_lidar(DEFAULT_FIELD.read_text(), BACKWARDS_AHEAD))
+    tree = tmp_path / "t.yaml"
+    tree.write_text("robot: {lidar: {yaw: 0.0}}\ntree: {subtree: " + str(FIELD_MISSION) + "}\n")
+    loaded = load_tree(tree, robot_base=robot_base(load_field(field)))
+    assert loaded.robot.lidar.yaw == 0.0 and loaded.robot.lidar.offset == (0.2, 0.0)  # the tree's word wins
+    assert mismatches(loaded.robot, load_field(field)) == ["lidar.yaw 0.0 (the field's 180.0)"]
+    assert main(["sim", str(field), "--tree", str(tree), "--duration", "1"]) == 0
+    assert "warning                the tree's robot: assumes lidar.yaw 0.0 (the field's 180.0)" in capsys.readouterr().out
+    assert mismatches(load_tree(FIELD_MISSION).robot, load_field(DEFAULT_FIELD)) == []
