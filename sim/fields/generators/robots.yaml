@@ -39,7 +39,7 @@ start: {aisle: any, x: [0.3, 1.0]}  # wherever the operator put it down, facing 
 home: {aisle: start, depth: [0.3, 0.6]}  # in the headland behind the start, this fraction of its depth
 robot:
   tread_speed: [0.35, 0.65]     # the mission assumes 0.5 m/s at tread percent 1
-  width: [0.45, 0.58]           # footprint (the tank: 0.50 x 0.60 m, treads 0.40 m apart)
+  width: [0.47, 0.58]           # footprint (the tank: 0.50 x 0.60 m, treads 0.40 m apart)
   length: [0.5, 0.8]
   track_width: [0.34, 0.46]
   accel: {choose: [null, [0.5, 2.0]]}

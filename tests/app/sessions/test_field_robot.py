@@ -109,3 +109,22 @@ def test_a_tree_whose_robot_says_otherwise_is_warned_of(tmp_path: Path, capsys: 
     assert main(["sim", str(field), "--tree", str(tree), "--duration", "1"]) == 0
     assert "warning                the tree's robot: assumes lidar.yaw 0.0 (the field's 180.0)" in capsys.readouterr().out
     assert mismatches(load_tree(FIELD_MISSION).robot, load_field(DEFAULT_FIELD)) == []
+
+
+def test_the_robots_generator_draws_robots_the_mission_s_model_takes() -> None:
+    # sim/fields/generators/robots.yaml: every robot it draws is a sound model (treads within the footprint,
+    # the LIDAR on the robot), so no run of sweeps/robots.yaml is refused
+    from rowpilot.core.yamlfile import loads
+    from rowpilot.sim.field import field_from_dict
+    from rowpilot.sim.generate import field_text, load_generator
+    from rowpilot.trees.robot_file import apply_overrides
+    from rowpilot.estimation.robot import DEFAULT_ROBOT
+
+    spec = load_generator(FIELDS_DIR / "generators" / "robots.yaml")
+    yaws = []
+    for n in range(1000, 1060):
+        base = robot_base(field_from_dict(loads(field_text(spec, n), f"robots-{n}.yaml")))
+        assert base is not None
+        model = apply_overrides(DEFAULT_ROBOT, *base)
+        yaws.append(model.lidar.yaw)
+    assert min(yaws) < -90 and max(yaws) > 90  # the LIDAR turned every way
