@@ -17,7 +17,6 @@
 initial:
   recover/help_after: 45.0   # s stuck before the call for help (the issue's bound: within 60 s)
   recover/stuck_s: 0.0
-  recover/sidestep: null     # no squeeze past planned (SqueezePast writes one; FollowRow reads it every tick)
 
 tree:
   sequence: Recover
