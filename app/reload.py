@@ -282,7 +282,7 @@ class TreeWatcher:
 
         ours, theirs = stream_pair()
         self.process = Helper("rowpilot.app.reload:reload_main", (str(self.path), self._mtimes, self.views,
-                                                                   dict(runner.loaded.robot_base)), [theirs],
+                                                                   dict(self.runner.loaded.robot_base)), [theirs],
                               "reload")
         theirs.close()
         self._reader = FrameReader(ours, max_frame=MAX_MESSAGE_BYTES)
