@@ -18,7 +18,7 @@ from rowpilot.core.io import Clock
 from rowpilot.core.values import Help
 from rowpilot.estimation.localiser import Pose
 from rowpilot.estimation.plantlines import AisleFit
-from rowpilot.estimation.recovery import Sidestep, StuckTimer, squeeze_target
+from rowpilot.estimation.recovery import Sidestep, StuckTimer, facing, squeeze_target
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 
 __all__ = ["Stuck", "TickedFor", "SqueezePast"]
@@ -187,7 +187,7 @@ class SqueezePast(Leaf):
             self.feedback_message = "nothing beside the path to pass"
             return FAILURE
         bias = target - 0.5 * (fit.left + fit.right)
-        direction = 1 if math.cos(pose.heading) >= 0 else -1
+        direction = facing(pose.heading)
         past = far + self.front + 0.1  # the robot's back past the farthest point it passes
         self.bb.sidestep = Sidestep(bias, int(self.read("aisle", 0)), direction, pose.x, pose.x + direction * past)
         self.feedback_message = f"{abs(target):.2f} m to the {'left' if target > 0 else 'right'}, for {past:.1f} m"

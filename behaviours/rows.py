@@ -247,12 +247,7 @@ class FollowRow(Leaf):
         if step is None:
             return 0.0
         pose = self.read("pose", None)
-        if pose is None or self.read("aisle", None) != step.aisle:
-            return 0.0
-        d = step.direction
-        if (1 if math.cos(pose.heading) >= 0 else -1) != d or not step.x_from * d - 0.5 <= pose.x * d < step.x_to * d:
-            return 0.0
-        return step.bias
+        return 0.0 if pose is None else step.bias_at(pose.x, pose.heading, self.read("aisle", None))
 
     def _steer(self, fit: AisleFit, bias: float = 0.0) -> tuple[Goals, str]:
         if fit.middle() is None:  # no plant line: never drive blind

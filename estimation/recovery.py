@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["StuckTimer", "Sidestep", "squeeze_target"]
+__all__ = ["StuckTimer", "Sidestep", "facing", "squeeze_target"]
 
 
 class Sidestep(NamedTuple):
@@ -32,6 +32,19 @@ class Sidestep(NamedTuple):
     direction: int  # +1 driving +x along the rows, -1 driving -x
     x_from: float  # the pose's x (m along the rows) where it was decided
     x_to: float  # the pose's x past which it ends: the robot's back past the farthest point it passes
+
+    def bias_at(self, x: float, heading: float, aisle: int | None) -> float:
+        """The bias while it holds for a pose (``x``, ``heading``) in ``aisle``: that aisle, that way along
+        the rows, from ``x_from`` (0.5 m of slack behind it) to short of ``x_to``; else 0."""
+        d = self.direction
+        if aisle != self.aisle or facing(heading) != d or not self.x_from * d - 0.5 <= x * d < self.x_to * d:
+            return 0.0
+        return self.bias
+
+
+def facing(heading: float) -> int:
+    """+1 for a heading (rad, rows frame) with a part along +x, -1 along -x."""
+    return 1 if math.cos(heading) >= 0 else -1
 
 
 def squeeze_target(points: np.ndarray, left: float, right: float, slope: float, front: float, half_width: float,
