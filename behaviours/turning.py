@@ -302,22 +302,23 @@ class PivotTo(Leaf):
 
 
 class PassObstacle(Leaf):
-    """Choose the lane along the headland: the usual one, or one that passes an obstacle ahead with room.
+    """Choose the lane along the headland: the usual one, or one that passes what stands on it with room.
 
-    An obstacle in the usual lane's strip ahead, between here and the next
-    aisle, is passed on the bed side when there is room between it and the
-    bed ends (``min_lane``), else on the open side when the headland
-    (``headland``: the field's, as declared; the simulator tells the field
-    file's) has room, in the middle of a narrow gap when the footprint keeps
-    ``tight`` m either side; with room on neither side the lane stays and
-    ObstacleStop holds the robot until it is gone. A detour is kept until the
-    robot's middle is past the obstacle's far side (re-measured every scan
-    while passing: its far side shows only once the robot is beside it),
-    through the one turn (``map.started``).
+    The lane comes from the free corridors across the headland over the
+    stretch the footprint is about to sweep, from its tail to 1.6 m ahead
+    (:func:`~rowpilot.estimation.headland.plan_lane`): an obstacle ahead or
+    beside, a ragged bed end reaching out, or both, are passed on whichever
+    side has room between them, the bed ends (``min_lane``) and the
+    headland's edge (``headland``: the field's, as declared; the simulator
+    tells the field file's), ``clearance`` m off them where the gap allows, in
+    a narrower gap's middle when the footprint keeps ``tight`` m either side;
+    with room nowhere the lane stays and ObstacleStop holds the robot until
+    the way clears. A detour is kept until the robot's middle is past what
+    made it, looked at afresh every scan, through the one turn
+    (``map.started``).
 
-    Reads: ``pose``, ``map``, ``points``, ``time``, ``ahead``, ``headland``,
-    ``lane``. Writes: ``lane_now`` (m from the bed ends to drive at).
-    Returns: SUCCESS.
+    Reads: ``pose``, ``map``, ``points``, ``time``, ``headland``, ``lane``.
+    Writes: ``lane_now`` (m from the bed ends to drive at). Returns: SUCCESS.
 
     Args:
         min_lane: m; the nearest lane to the bed ends a detour may take (footprint half width + clearance).
@@ -330,13 +331,12 @@ class PassObstacle(Leaf):
         "pose": _POSE, "map": _MAP,
         "points": PortInformation(np.ndarray, description="the scan points, robot frame, m"),
         "time": PortInformation(float, description="clock time of the points, s"),
-        "ahead": _AHEAD,
         "headland": PortInformation(float, description="m of headland beyond the bed ends a detour may use"),
         "lane": PortInformation(float, description="m from the bed ends to the middle of the usual lane"),
     }
     OUTPUT_PORTS = {"lane_now": PortInformation(float, description="m from the bed ends to drive along, this tick")}
     WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "points": keys.SCAN_POINTS, "time": keys.SCAN_TIME,
-              "ahead": keys.OBSTACLE_AHEAD, "headland": keys.FIELD_HEADLAND, "lane": keys.FIELD_LANE,
+              "headland": keys.FIELD_HEADLAND, "lane": keys.FIELD_LANE,
               "lane_now": keys.TURN_LANE}
 
     def __init__(self, name: str | None = None, min_lane: float = 0.4, clearance: float = 0.15, tight: float = 0.08,
@@ -345,7 +345,7 @@ class PassObstacle(Leaf):
         if min_lane <= 0 or clearance < 0 or not 0 <= tight <= clearance or edge < 0:
             raise ValueError("need min_lane > 0, clearance >= 0, 0 <= tight <= clearance and edge >= 0")
         self.min_lane, self.clearance, self.half_width = min_lane, clearance, robot.half_width
-        self.tight, self.edge = tight, edge
+        self.tight, self.edge, self.half_length = tight, edge, robot.front
         self._turn: float | None = None
         self._lane = 0.5
         self._until: float | None = None
@@ -359,8 +359,8 @@ class PassObstacle(Leaf):
         t = bb.time
         self._lane, self._until = plan_lane(
             bb.pose, turn.side, bb.points, lane, self._lane, self._until, self.read("headland", 1.5),
-            self.half_width, self.clearance, self.min_lane, self.read("ahead", math.inf), new_scan=t != self._scan,
-            tight=self.tight, edge=self.edge)
+            self.half_width, self.clearance, self.min_lane, new_scan=t != self._scan,
+            tight=self.tight, edge=self.edge, half_length=self.half_length)
         self._scan = t
         bb.lane_now = self._lane
         self.feedback_message = "usual lane" if self._until is None else f"passing at {self._lane:.2f} m"
@@ -373,15 +373,20 @@ class DriveLane(Leaf):
     It holds the lane (``lane_now`` m from the bed ends): heading towards the
     beds when beyond it, out into the headland when short of it, up to
     straight out to step past an obstacle; far off the heading wanted it
-    turns on the spot first. It slows over the last quarter metre.
+    turns on the spot first. It slows over the last quarter metre. When
+    ObstacleStop holds that pivot (``blocked``: something beside is in its
+    sweep) while the robot faces along the lane, it creeps on along it at
+    ``creep`` for ``creep_s`` before the pivot is tried again: the way on is
+    ObstacleStop's to judge, and past what held it the pivot has room (a
+    robot squeezed between a bed end and a crate stood there till a call).
 
     With no next aisle planned (no line seen beyond the aisle's own on the
     turn side) it drives on along the lane at ``search`` to look for one:
     standing, it would see nothing new, and LastAisle counts only the scans
     of a robot that moves along the headland.
 
-    Reads: ``pose``, ``map`` (the side, the next aisle), ``lane_now``.
-    Writes: ``goals``. Returns: RUNNING until the robot's middle is within
+    Reads: ``pose``, ``map`` (the side, the next aisle), ``lane_now``,
+    ``blocked``, the clock bound as ``clock``. Writes: ``goals``. Returns: RUNNING until the robot's middle is within
     ``tolerance`` of the next aisle's, then SUCCESS (goals 0).
 
     Args:
@@ -390,22 +395,37 @@ class DriveLane(Leaf):
         fastest: rad/s, the fastest pivot asked when far off the heading.
         slowest: rad/s, the slowest pivot asked.
         search: the forward goal along the lane while no next aisle is planned, 0..1.
+        creep: the forward goal to creep on at while a pivot is held (0: wait).
+        creep_s: s a creep goes on, once held, before the pivot is tried again.
+        along: degrees; the robot creeps only when facing along the lane within it.
     """
 
-    INPUT_PORTS = {"pose": _POSE, "map": _MAP,
+    INPUT_PORTS = {"pose": _POSE, "map": _MAP, "blocked": _BLOCKED,
                    "lane_now": PortInformation(float, description="m from the bed ends to drive along")}
     OUTPUT_PORTS = {"goals": _GOALS}
-    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "lane_now": keys.TURN_LANE, "goals": keys.GOALS}
+    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP, "lane_now": keys.TURN_LANE, "blocked": keys.OBSTACLE_BLOCKED,
+              "goals": keys.GOALS}
 
     def __init__(self, name: str | None = None, cruise: float = CRUISE, tolerance: float = 0.01,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, search: float = 0.4,
+                 creep: float = 0.4, creep_s: float = 1.0, along: float = 30.0,
                  robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Drive the lane")
-        if not 0 < cruise <= 1 or tolerance <= 0 or not 0 < slowest <= fastest or not 0 < search <= 1:
-            raise ValueError("need cruise in (0, 1], tolerance > 0, 0 < slowest <= fastest, search in (0, 1]")
+        if (not 0 < cruise <= 1 or tolerance <= 0 or not 0 < slowest <= fastest or not 0 < search <= 1
+                or not 0 <= creep <= 1 or creep_s < 0 or not 0 <= along < 90):
+            raise ValueError("need cruise in (0, 1], tolerance > 0, 0 < slowest <= fastest, search in (0, 1], "
+                             "creep in 0..1, creep_s >= 0, along in 0..90")
         self.cruise, self.tolerance, self.fastest, self.slowest = cruise, tolerance, fastest, slowest
-        self.search = search
+        self.search, self.creep, self.creep_s, self.along = search, creep, creep_s, math.radians(along)
         self.robot = robot
+        self.clock: Clock | None = None
+        self._creep_until: float | None = None  # clock time a creep goes on until (None: not creeping)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.clock = self.bound_clock(kwargs)
+
+    def initialise(self) -> None:
+        self._creep_until = None
 
     def update(self) -> Status:
         bb = self.bb
@@ -427,6 +447,16 @@ class DriveLane(Leaf):
         # the lane at psi = 3/2 pi would turn a whole turn the other way (MuJoCo terrain_across_6).
         err = math.remainder(want - pose.psi, math.tau)
         if abs(err) > 0.3:  # far off the heading wanted: turn on the spot first
+            assert self.clock is not None, "setup() binds the clock"
+            now = self.clock()
+            facing = abs(math.remainder(side * math.pi / 2 - pose.psi, math.tau)) < self.along
+            if self.creep and facing and self.read("blocked", False) and (
+                    self._creep_until is None or now >= self._creep_until):
+                self._creep_until = now + self.creep_s
+            if self._creep_until is not None and now < self._creep_until and facing:
+                bb.goals = Goals(0.0, self.creep)
+                self.feedback_message += ": the pivot held, creeping on"
+                return RUNNING
             bb.goals = Goals(self.robot.turning_for(pivot_rate(err, self.fastest, self.slowest)), 0.0)
             return RUNNING
         if turn.target is None:

@@ -505,53 +505,88 @@ def next_line_in_sight(pose: HeadlandPose, turn: HeadlandMap, sight: float) -> b
     return math.hypot(pose.s + 0.2, probe - pose.c) < sight
 
 
-def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray, lane: float, current: float, until: float | None,
-              headland: float, half_width: float, clearance: float, min_lane: float, ahead: float,
-              new_scan: bool = True, tight: float = 0.08, edge: float = 0.1) -> tuple[float, float | None]:
+def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray | None, lane: float, current: float,
+              until: float | None, headland: float, half_width: float, clearance: float, min_lane: float,
+              new_scan: bool = True, tight: float = 0.08, edge: float = 0.1, half_length: float = 0.3,
+              reach: float = 1.6, unseen: float = 0.6) -> tuple[float, float | None]:
     """The lane to drive along the headland, and where a detour ends: ``(lane m from the bed ends, until c or None)``.
 
-    ``current`` and ``until`` are the last answer. A detour lane is kept until
-    the robot's middle is past the obstacle's far side (``side * c > until``),
-    re-measured every scan while passing (its far side shows only once the
-    robot is beside it). With no detour, an obstacle in the lane's strip
-    between here and 1.6 m on (only looked for within 1 m ahead, ``ahead``)
-    is passed on the bed side if ``min_lane`` leaves room, else on the open
-    side if the ``headland`` has room (``clearance`` m from the obstacle,
-    ``edge`` m from the headland's edge); a gap there narrower than that but
-    wide enough for the footprint with ``tight`` m either side is passed in
-    its middle; else the lane stays. Only a new scan is looked at
-    (``new_scan``).
+    The lane is chosen from the free corridors across the headland over the
+    stretch the footprint is about to sweep: from its tail (``half_length`` +
+    0.15 m behind its middle: beside and just behind count, or a robot
+    beside a crate steers back into it) to ``reach`` m ahead. Every scan
+    point there, out of the bed ends (``s`` > 0.1) and inside the headland,
+    is something to keep clear of, and so, beside the robot, is its shadow
+    (``unseen`` m on along the ray: behind a surface seen from beside is not
+    known to be free); the gaps between them (and the bed ends
+    and the headland's edge, ``headland``) wide enough for the footprint with
+    ``tight`` m either side are corridors, each allowing lanes ``clearance``
+    off its walls (``min_lane`` from the bed ends, ``edge`` from the
+    headland's edge), or only its middle when narrower. The usual lane stays
+    when a corridor allows it, else the lane last chosen (``current``: no
+    flapping between two ways), else the allowed lane nearest the usual one;
+    with no corridor at all the usual lane stays and ObstacleStop holds the
+    robot until the way clears. One rule for an obstacle ahead, beside the
+    robot, a ragged bed end reaching out, or both with a way between them.
+
+    ``current`` and ``until`` are the last answer. A detour is kept until the
+    robot's middle is past the last point that made it (``side * c >
+    until``), and looked at afresh every new scan (``new_scan``).
     """
     if until is not None and side * pose.c > until:
         until, current = None, lane
-    if (ahead > 1.0 and until is None) or not new_scan:
+    if not new_scan or points is None or points.size == 0:
         return current, until
     s, c = to_frame(pose, points)
+    near = (s > 0.1) & (s < headland)
     rel = side * (c - pose.c)
-    keep = half_width + clearance
-    if until is not None:
-        # Passing: the obstacle is whatever stands in the usual lane's strip, beside or ahead.
-        beside = (s > 0.1) & (rel > -0.6) & (rel < 1.6) & (np.abs(s - lane) < keep)
-        if any_set(beside):
-            until = max(until, float((side * c[beside]).max()) + keep)
-        return current, until
-    blockers = (s > 0.1) & (rel > 0.0) & (rel < 1.6) & (np.abs(s - current) < keep)
-    if not any_set(blockers):
-        return current, until
-    # The obstacle's extent out from the beds: its points beside the strip too (the strip shows only
-    # the part in the lane; a crate reaching farther out would be touched by a lane just past it).
-    lo, hi = float(rel[blockers].min()) - 0.1, float(rel[blockers].max()) + 0.1
-    body = (s > 0.1) & (s < headland + 0.5) & (rel > lo) & (rel < hi)
-    inner = float(s[blockers].min()) - keep
-    far_side = float(s[body].max())
-    outer = far_side + keep
-    room = headland - half_width - edge
-    if inner >= min_lane:
-        current = inner
-    elif outer <= room:
-        current = outer
-    elif headland - far_side >= 2.0 * (half_width + tight):  # a narrower gap: its middle, the spare shared
-        current = 0.5 * (far_side + headland)
+    near &= (rel > -(half_length + 0.15)) & (rel < reach)
+    if not any_set(near):
+        return lane, None
+    s, c, rel = s[near], c[near], rel[near]
+    # Beside the robot, what stands behind a surface the LIDAR sees is unknown, not free: each point's
+    # shadow, ``unseen`` m on along its ray, counts as solid (real field 165: beside a crate only its outer
+    # face shows, and a lane inside it looked open). Ahead, the robot will see round it as it comes.
+    ds, dc = s - pose.s, c - pose.c
+    far = s + np.where(rel < half_length, unseen, 0.0) * ds / np.maximum(np.hypot(ds, dc), 1e-6)
+    order = np.argsort(np.minimum(s, far))
+    starts = np.minimum(s, far)[order]
+    ends = np.maximum.accumulate(np.maximum(s, far)[order])
+    lo_walls = np.concatenate(([0.0], ends))
+    hi_walls = np.concatenate((starts, [headland]))
+    ranges = corridors(lo_walls, hi_walls, 2.0 * (half_width + tight), half_width, clearance, min_lane, edge)
+    if not ranges:
+        return lane, None  # no room: ObstacleStop holds the robot until it is gone
+    if _within(ranges, lane):
+        return lane, None
+    if until is not None and _within(ranges, current):
+        chosen = current
     else:
-        return current, until  # no room: ObstacleStop holds the robot until it is gone
-    return current, float((side * c[blockers]).max()) + keep
+        chosen = min((min(max(lane, lo), hi) for lo, hi in ranges), key=lambda x: abs(x - lane))
+    # Kept till the middle is past what stands between the usual lane and the one chosen.
+    band = (s > min(lane, chosen) - half_width - clearance) & (s < max(lane, chosen) + half_width + clearance)
+    last = float((side * c[band]).max()) if any_set(band) else side * pose.c
+    return chosen, last + half_length + 0.15
+
+
+def corridors(lo_walls: np.ndarray, hi_walls: np.ndarray, need: float, half_width: float, clearance: float,
+              min_lane: float, edge: float) -> list[tuple[float, float]]:
+    """The lanes (lo, hi) the gaps from ``lo_walls[i]`` to ``hi_walls[i]`` allow: the bed ends' first, the edge's last.
+
+    A gap narrower than ``need`` allows none; one narrower than the
+    clearances (``min_lane`` from the bed ends, ``edge`` from the headland's
+    edge, ``clearance`` from anything else) allows only its middle.
+    """
+    gaps = np.flatnonzero(hi_walls - lo_walls >= need)
+    last = lo_walls.size - 1
+    out = []
+    for i in gaps.tolist():
+        a, b = float(lo_walls[i]), float(hi_walls[i])
+        lo = min_lane if i == 0 else a + half_width + clearance
+        hi = b - half_width - (edge if i == last else clearance)
+        out.append((lo, hi) if lo <= hi else (0.5 * (a + b),) * 2)
+    return out
+
+
+def _within(ranges: list[tuple[float, float]], x: float) -> bool:
+    return any(lo - 1e-9 <= x <= hi + 1e-9 for lo, hi in ranges)

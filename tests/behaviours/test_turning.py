@@ -326,7 +326,7 @@ def test_a_pivot_that_slides_from_its_place_fails_until_the_call_is_answered() -
 
 def test_the_lane_is_driven_to_the_next_aisle_s_middle() -> None:
     h = LeafHarness(DriveLane(), {keys.TURN_POSE: HeadlandPose(0.5, -0.5, -math.pi / 2), keys.TURN_MAP: turn_map(),
-                                  keys.TURN_LANE: 0.5})
+                                  keys.TURN_LANE: 0.5}, bindings={"clock": Clock()})
     assert h.tick() == Status.RUNNING and h.get(keys.GOALS).forward == pytest.approx(0.8)
     h.set_key(keys.TURN_POSE, HeadlandPose(0.5, -1.695, -math.pi / 2))
     assert h.tick() == Status.SUCCESS and h.get(keys.GOALS) == Goals(0.0, 0.0)
@@ -341,10 +341,40 @@ def test_the_lane_s_heading_is_the_same_whatever_whole_turns_the_frame_s_psi_hol
     # whole turn the other way, into the bed ends (MuJoCo terrain_across_6 seed 0).
     for turns in (-1, 0, 1):
         h = LeafHarness(DriveLane(), {keys.TURN_POSE: HeadlandPose(0.5, -0.5, -math.pi / 2 - 0.1 + turns * math.tau),
-                                      keys.TURN_MAP: turn_map(), keys.TURN_LANE: 0.5})
+                                      keys.TURN_MAP: turn_map(), keys.TURN_LANE: 0.5}, bindings={"clock": Clock()})
         assert h.tick() == Status.RUNNING
         g = h.get(keys.GOALS)
         assert g.forward == pytest.approx(0.8) and 0 < g.turning < 0.3  # on along the lane, 0.1 rad left
+
+
+def test_a_pivot_back_to_the_lane_held_by_an_obstacle_creeps_on_along_the_lane_then_tries_again() -> None:
+    # Real field 21: 0.22 m inside its lane between a bed end and a crate, facing along the lane; the
+    # pivot back out was held (the crate in its sweep) while the way straight on was clear: it stood
+    # till a call for help.
+    clock = Clock()
+    h = LeafHarness(DriveLane(creep=0.4, creep_s=1.0), {
+        keys.TURN_POSE: HeadlandPose(0.28, -0.5, -math.pi / 2), keys.TURN_MAP: turn_map(), keys.TURN_LANE: 0.5,
+        keys.OBSTACLE_BLOCKED: False}, bindings={"clock": clock})
+    h.tick()
+    pivot = h.get(keys.GOALS)
+    assert pivot.forward == 0.0 and pivot.turning != 0.0  # 0.66 rad off the heading wanted: a pivot
+    h.set_key(keys.OBSTACLE_BLOCKED, True)  # ObstacleStop held it
+    clock.t = 0.1
+    h.tick()
+    assert h.get(keys.GOALS) == Goals(0.0, 0.4) and "creeping on" in h.leaf.feedback_message
+    h.set_key(keys.OBSTACLE_BLOCKED, False)  # creeping, nothing held: on till creep_s is up
+    clock.t = 0.9
+    h.tick()
+    assert h.get(keys.GOALS) == Goals(0.0, 0.4)
+    clock.t = 1.2
+    h.tick()
+    assert h.get(keys.GOALS) == pivot  # then the pivot again
+    # Facing the beds (not along the lane), a held pivot waits: creeping on would drive into them.
+    h.set_key(keys.TURN_POSE, HeadlandPose(0.28, -0.5, -math.pi))
+    h.set_key(keys.OBSTACLE_BLOCKED, True)
+    clock.t = 5.0
+    h.tick()
+    assert h.get(keys.GOALS).forward == 0.0
 
 
 def test_an_obstacle_on_the_lane_is_passed_on_the_open_side_and_the_lane_kept_till_past() -> None:

@@ -292,10 +292,50 @@ def test_a_gap_beyond_an_obstacle_narrower_than_the_clearances_is_passed_in_its_
     crate = [(s, -1.3 - 0.05 * k) for s in (0.44, 0.74, 1.04) for k in range(5)]
     points = np.array([[pose.c - c for _, c in crate], [s - pose.s for s, _ in crate]])
     plan = dict(side=-1, points=points, lane=0.5, current=0.5, until=None, half_width=0.25, clearance=0.15,
-                min_lane=0.4, ahead=0.5)
+                min_lane=0.4)
     lane, until = plan_lane(pose, headland=2.0, **plan)  # room for the clearances: 0.4 m beyond the crate
     assert lane == pytest.approx(1.04 + 0.4) and until is not None
     lane, until = plan_lane(pose, headland=1.76, **plan)  # 0.72 m beyond it for a 0.5 m footprint: its middle
     assert lane == pytest.approx(0.5 * (1.04 + 1.76)) and until is not None
     lane, until = plan_lane(pose, headland=1.6, **plan)  # 0.56 m: no room, the lane stays (ObstacleStop holds)
     assert lane == 0.5 and until is None
+
+
+def lane_points(pose: HeadlandPose, things: list[tuple[float, float, float, float]]) -> np.ndarray:
+    """Robot-frame points (facing -c along the lane) on the outlines of boxes (s0, s1, c0, c1) in the headland frame."""
+    pts = [(s, c) for s0, s1, c0, c1 in things for s in np.linspace(s0, s1, 6) for c in np.linspace(c0, c1, 4)]
+    return np.array([[pose.c - c for _, c in pts], [s - pose.s for s, _ in pts]])
+
+
+def test_a_crate_beside_the_robot_keeps_it_out_beyond_the_crate_not_steering_back_into_it() -> None:
+    # Real field 165: the pivot out crept past a crate 0.3-0.8 m out of the bed ends; beside it, at 1.16 m,
+    # the usual lane (0.5) had the robot pivot back towards the beds, into the crate, until the call.
+    pose = HeadlandPose(1.16, -0.6, -math.pi / 2)
+    face = lane_points(pose, [(0.8, 0.8, -0.4, -0.85)])  # beside it only its outer face shows
+    lane, until = plan_lane(pose, -1, face, 0.5, 0.5, None, headland=2.9, half_width=0.25, clearance=0.15,
+                            min_lane=0.4)
+    assert lane == pytest.approx(0.8 + 0.4) and until == pytest.approx(0.85 + 0.45)
+    # Taken for all there is, the face left a 0.8 m way inside it (the footprint 0.5 m): the crate's body.
+    lane, _ = plan_lane(pose, -1, face, 0.5, 0.5, None, headland=2.9, half_width=0.25, clearance=0.15,
+                        min_lane=0.4, unseen=0.0)
+    assert lane == pytest.approx(0.4)
+    # Past it (its points behind the tail): the usual lane again.
+    pose = HeadlandPose(1.2, -1.5, -math.pi / 2)
+    lane, until = plan_lane(pose, -1, lane_points(pose, [(0.3, 0.8, -0.4, -0.85)]), 0.5, lane, until, headland=2.9,
+                            half_width=0.25, clearance=0.15, min_lane=0.4)
+    assert lane == 0.5 and until is None
+
+
+def test_between_a_ragged_bed_end_and_a_crate_the_way_is_the_corridor_between_them() -> None:
+    # A neighbouring bed reaching 0.3 m out, a crate from 1.05 m out to 1.5 m: the lane threads between
+    # (0.75 m for a 0.5 m footprint: the middle), not outside the crate (the headland ends at 1.7 m).
+    pose = HeadlandPose(0.5, -0.6, -math.pi / 2)
+    points = lane_points(pose, [(0.1, 0.3, -1.0, -1.9), (1.05, 1.5, -1.3, -1.7)])
+    lane, until = plan_lane(pose, -1, points, 0.5, 0.5, None, headland=1.7, half_width=0.25, clearance=0.15,
+                            min_lane=0.4)
+    assert lane == pytest.approx(0.5 * (0.3 + 1.05)) and until is not None
+    # A crate 0.7 m out of the bed ends with no room outside: the narrow way inside, in its middle.
+    points = lane_points(pose, [(0.7, 1.2, -1.3, -1.7)])
+    lane, until = plan_lane(pose, -1, points, 0.5, 0.5, None, headland=1.7, half_width=0.25, clearance=0.15,
+                            min_lane=0.4)
+    assert lane == pytest.approx(0.35) and until is not None
