@@ -15,6 +15,12 @@ each target (docs/real-fields.md) with its figure and PASS or FAIL:
 - no contact, no run leaving the field;
 - the interior cross-track RMS of every run <= 3 cm (<= 5 cm with curved rows);
 - metres driven per call for help >= 5,000, pooled over all runs;
+- no call where a way past was (the issue's "no intervention at all where every blockage could be
+  passed"): each call is judged by its answer against the field's truth (sim/blockages.py): the
+  operator took away an obstacle that left no way past (a call the mission needed), one that
+  blocked an aisle's end (passable only by backing out along the aisle, which the mission does not
+  do), one that left room, or placed the robot back (nothing to take away: the mission was lost or
+  stuck); the metres per call the mission could have spared are printed beside;
 - no silent stop: no run ends with aisles left undone and no call for help standing (a robot that
   stands still without a word is the failure the calls for help are there to prevent).
 
@@ -43,6 +49,7 @@ SEEDS = range(200)
 AISLES_PCT = 99.5
 RMS_CM, RMS_CURVED_CM = 3.0, 5.0
 M_PER_CALL = 5000.0
+NO_WAY = "no way past"  # sim/blockages.py's class of an obstacle nothing gets past
 
 
 def chosen_seeds(per_profile: int | None) -> list[int]:
@@ -122,8 +129,43 @@ def targets(rows: list[dict]) -> list[tuple[str, str, bool]]:
               and num(r, "interventions.resolved_s.null") in (None, 0.0)]
     out.append(("all: silent stops (aisles left, no call standing at the end)",
                 f"{len(silent)}" + (f" (seeds {', '.join(silent)})" if silent else ""), not silent))
+    judged = judge_calls(ok)
+    needed = judged.get(NO_WAY, 0)
+    spare = calls - needed
+    out.append(("all: calls where a way past was (all calls but those for an obstacle that left none)",
+                f"{spare:.0f} of {calls:.0f}: {distance / spare if spare else float('inf'):,.0f} m per such call",
+                spare == 0))
     failed = len(rows) - len(ok)
     out.append(("all: runs that raised", f"{failed}", failed == 0))
+    return out
+
+
+def judge_calls(rows: list[dict]) -> dict[str, int]:
+    """Calls for help by what their answer shows (sim/blockages.py): the obstacle's way past, or the operator's act.
+
+    Keys: "no way past", "blocks an aisle's end", "room" (an obstacle taken
+    away), "placed" (the robot put back in its aisle, nothing in the way),
+    "tucked" (canopy tucked back), "unanswered" (no answer recorded: it
+    cleared by itself, or the run ended first).
+    """
+    from rowpilot.sim.blockages import way_past
+    from rowpilot.sim.generate import generated_field, load_generator
+
+    spec = load_generator(SPEC)
+    out: dict[str, int] = {}
+    for r in rows:
+        calls = int(num(r, "interventions.count") or 0)
+        if not calls:
+            continue
+        field = generated_field(spec, int(r["seed"]))
+        by_name = {o.name: o for o in field.obstacles}
+        acts = [a for a in (r.get("operator.action") or "").split(" | ") if a]
+        whats = (r.get("operator.what") or "").split(" | ")
+        for act, what in zip(acts, whats):
+            kind = way_past(field, by_name[what]) if act == "removed" and what in by_name else act
+            out[kind] = out.get(kind, 0) + 1
+        if calls > len(acts):
+            out["unanswered"] = out.get("unanswered", 0) + calls - len(acts)
     return out
 
 
@@ -182,6 +224,11 @@ def main() -> None:
     print("\ntargets:")
     for what, figure, met in targets(rows):
         print(f"  {'PASS' if met else 'FAIL'}  {what}: {figure}")
+    judged = judge_calls([r for r in rows if not r.get("error")])
+    if judged:
+        print("\ncalls for help by their answer (sim/blockages.py):")
+        for kind, n in sorted(judged.items(), key=lambda kv: -kv[1]):
+            print(f"  {n:4d}  {kind}")
     reasons = calls_by_reason(rows)
     if reasons:
         print("\ncalls for help by reason (calls, runs):")

@@ -525,8 +525,8 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray | None, lane: fl
     headland's edge), or only its middle when narrower. The usual lane stays
     when a corridor allows it, else the lane last chosen (``current``: no
     flapping between two ways), else the allowed lane nearest the usual one;
-    with no corridor at all the usual lane stays and ObstacleStop holds the
-    robot until the way clears. One rule for an obstacle ahead, beside the
+    with no corridor at all a detour under way stays, else the usual lane,
+    and ObstacleStop holds the robot until the way clears. One rule for an obstacle ahead, beside the
     robot, a ragged bed end reaching out, or both with a way between them.
 
     ``current`` and ``until`` are the last answer. A detour is kept until the
@@ -556,7 +556,10 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray | None, lane: fl
     hi_walls = np.concatenate((starts, [headland]))
     ranges = corridors(lo_walls, hi_walls, 2.0 * (half_width + tight), half_width, clearance, min_lane, edge)
     if not ranges:
-        return lane, None  # no room: ObstacleStop holds the robot until it is gone
+        # No room this scan: a detour under way stays (a narrow gap's far side, seen scan by scan, comes
+        # and goes by a centimetre: real field 4 flapped between it and the blocked usual lane), else the
+        # usual lane, and ObstacleStop holds the robot until the way clears.
+        return (current, until) if until is not None else (lane, None)
     if _within(ranges, lane):
         return lane, None
     if until is not None and _within(ranges, current):

@@ -34,7 +34,7 @@ import numpy as np
 
 from rowpilot.estimation.masks import set_indices
 
-__all__ = ["Line", "PlantLines", "NO_LINES", "find_lines", "AisleFit", "NO_AISLE", "aisle", "median"]
+__all__ = ["Line", "PlantLines", "NO_LINES", "find_lines", "AisleFit", "NO_AISLE", "aisle", "line_run", "median"]
 
 
 class Line(NamedTuple):
@@ -231,8 +231,8 @@ NO_AISLE = AisleFit(None, None, None, None, None, 0, 0.9)
 
 
 def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2, far: float = 0.8,
-          min_points: int = 6, min_span: float = 0.6, reach: float = 1.5, max_heading: float = math.radians(45.0)
-          ) -> AisleFit:
+          min_points: int = 6, min_span: float = 0.6, reach: float = 1.5, max_heading: float = math.radians(45.0),
+          gap: float = 0.35, tol: float = 0.1) -> AisleFit:
     """The aisle the robot is in: the nearest line either side ``near..far`` m across, from ``found``.
 
     A line steered on has ``min_points`` points spanning ``min_span`` m
@@ -241,6 +241,16 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
     are no aisle it is in. ``ahead`` counts the points in the side bands
     beyond ``reach`` ahead (where a row that goes on after a gap shows).
     ``width`` is the caller's running measure of the aisle width.
+
+    A line's end is its farthest point, unless a part of it past a gap
+    (neighbours more than ``gap`` m apart, within ``tol`` of the line)
+    begins beyond where the other line has ended: a bed does not go on
+    alone past the other bed's end after a gap, but a crate in line with it
+    in the headland does (issue 20: real field 4 drove out to the crate's
+    far side, then past the field's known edge). Its end is then where its
+    points end before that gap (one within ``reach``: farther, the points
+    thin out to a gap's size at a grazing angle). A gap in one line mid-row
+    leaves it alone: the other line runs on beside it.
     """
     x, y = points[0], points[1]
     ay = np.abs(y)
@@ -265,7 +275,31 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
     def at_zero(line: Line | None) -> float | None:
         return None if line is None else line.offset / cos_d
 
-    def end(line: Line | None) -> float | None:
-        return None if line is None else line.far * cos_d - line.offset * math.sin(d)
+    sin_d = math.sin(d)
+    along = x * cos_d + y * sin_d
 
-    return AisleFit(math.tan(d), at_zero(left), at_zero(right), end(left), end(right), ahead, width)
+    def end(line: Line | None, other: Line | None) -> float | None:
+        if line is None:
+            return None
+        far_x = line.far
+        if other is not None and other.far < far_x:
+            run = line_run(along[np.abs(y * cos_d - x * sin_d - line.offset) <= tol], gap, other.far)
+            # Only a gap within ``reach``: farther on, a line's points thin out to the gap's size at a grazing angle.
+            if run is not None and run < reach:
+                far_x = run
+        return far_x * cos_d - line.offset * sin_d
+
+    return AisleFit(math.tan(d), at_zero(left), at_zero(right), end(left, right), end(right, left), ahead, width)
+
+
+def line_run(along: np.ndarray, gap: float, after: float) -> float | None:
+    """Where a line's points end before its first gap (neighbours more than ``gap`` m apart) past ``after``.
+
+    ``along`` holds the line's points along it (m, robot at 0). The part
+    past such a gap begins beyond ``after`` (where the other line ends);
+    None when no gap has its far side there.
+    """
+    mine = np.sort(along)
+    breaks = np.flatnonzero(np.diff(mine) > gap)
+    past = breaks[mine[breaks + 1] > after]
+    return None if past.size == 0 else float(mine[past[0]])

@@ -95,3 +95,22 @@ def test_median() -> None:
     assert median([3.0, 1.0, 2.0]) == 2.0 and median([4.0, 1.0, 2.0, 3.0]) == 2.5
     with pytest.raises(ValueError):
         median([])
+
+
+def test_a_crate_in_line_with_one_plant_line_past_the_bed_end_does_not_carry_the_line_on() -> None:
+    # Real field 4: 0.6 m out of the beds, a crate 0.4-1.0 m beyond them in line with the left line.
+    # The line finder joins it to the line (a gap is no row end); the row's end is the bed end.
+    crate = [(10.4, 0.45, 11.0, 0.45)]
+    pts = segment_points(field_lines() + crate, 10.6, 0.0, 0.0, step=0.05, noise=0.01)
+    found = find_lines(pts, 0.0)
+    left = min((ln for ln in found.lines if ln.offset > 0), key=lambda ln: ln.offset)
+    assert left.far == pytest.approx(0.4, abs=0.05)  # the finder's line reaches the crate's far side
+    fit = aisle(found, pts, 0.9)
+    assert fit.left_end == pytest.approx(-0.6, abs=0.05) and fit.right_end == pytest.approx(-0.6, abs=0.05)
+
+
+def test_a_gap_in_one_line_mid_row_keeps_its_end_where_its_points_end() -> None:
+    # The left line (line 1) broken from 5.4 to 6.0 m, the robot at 5 m: the right line runs on beside it.
+    pts = segment_points(field_lines(gaps={1: [(5.4, 6.0)]}), 5.0, 0.0, 0.0, step=0.05, noise=0.01)
+    fit = aisle(find_lines(pts, 0.0), pts, 0.9)
+    assert fit.left_end == pytest.approx(fit.right_end, abs=0.1) and fit.left_end > 2.0
