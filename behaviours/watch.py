@@ -17,12 +17,12 @@ from rowpilot.core import keys
 from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
 from rowpilot.core.values import Goals, Help, MotorCommand
-from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
+from rowpilot.estimation.fieldwatch import AisleLength, EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import PlantLines
 
-__all__ = ["BeyondField", "RowsUnseen", "NoProgress", "EndsRideAlong"]
+__all__ = ["BeyondField", "RowsUnseen", "NoProgress", "EndsRideAlong", "AisleTooLong"]
 
 _POSE = PortInformation(Pose, description="the pose estimate, rows frame: x m along the rows, y m left, heading rad")
 _LINES = PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')")
@@ -383,4 +383,64 @@ class EndsRideAlong(Leaf):
         if count != self._count:  # formatted when it changes, not every tick
             self._count, self._message = count, f"{count} stretches with the ends kept in place"
         self.feedback_message = self._message
+        return SUCCESS if self._held else FAILURE
+
+
+class AisleTooLong(Leaf):
+    """Succeed once the robot has gone farther along this aisle than any aisle before it could be long.
+
+    The scan of an aisle of continuous plant lines with no bed end in reach
+    is the same wherever the robot stands in it, so a robot pinned by
+    something its LIDAR does not see dead-reckons on and every other sign
+    stays quiet (:class:`~rowpilot.estimation.fieldwatch.AisleLength`: the
+    bound is ``factor`` times the longest aisle finished before, plus
+    ``slack`` m). Following an aisle is ``state`` FOLLOW with no trip home
+    under way (``phase`` IDLE); the aisle is ``aisles_done``'s count. Once it
+    has succeeded it keeps succeeding (the call it led to stands, the motors
+    stopped) until the call is answered; the aisle is then counted afresh
+    from where the robot stands.
+
+    Reads: ``pose``, ``state``, ``phase``, ``aisles_done``, ``help``.
+    Returns: SUCCESS once the aisle is too long, else FAILURE.
+
+    Args:
+        factor: the longest aisle before, times this, is the most an aisle may be.
+        slack: m added to that bound.
+    """
+
+    INPUT_PORTS = {"pose": _POSE, "help": _HELP,
+                   "state": PortInformation(str, description="the picking state (FOLLOW, TURN, END)"),
+                   "phase": PortInformation(str, description="GoHome's phase (IDLE: no trip home)"),
+                   "aisles_done": PortInformation(int, description="aisles driven to their end")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"pose": keys.POSE, "help": keys.HELP, "state": keys.FIELD_STATE, "phase": keys.GO_HOME_PHASE,
+              "aisles_done": keys.AISLES_DONE}
+
+    def __init__(self, name: str | None = None, factor: float = 1.25, slack: float = 2.0) -> None:
+        super().__init__(name or "Aisle too long?")
+        self.lengths = AisleLength(factor, slack)
+        self._held = False
+        self._calling = False
+        self._said: tuple[float, float | None] | None = None
+
+    def update(self) -> Status:
+        pose = self.read("pose")
+        calling = self.read("help") is not None
+        answered, self._calling = self._calling and not calling, calling
+        if answered:
+            self._held = False
+            self.lengths.restart(None if pose is None else pose.x)
+        if self._held:
+            self.feedback_message = "farther along this aisle than any before: the call stands until answered"
+            return SUCCESS
+        if pose is None:
+            self.feedback_message = "no pose yet"
+            return FAILURE
+        following = self.read("state") == "FOLLOW" and self.read("phase", "IDLE") == "IDLE"
+        self._held = self.lengths.update(following, self.read("aisles_done", 0), pose.x)
+        said = (round(self.lengths.length, 1), self.lengths.bound)
+        if said != self._said:  # formatted when it changes, not every tick
+            self._said = said
+            self.feedback_message = (f"{said[0]:.1f} m along this aisle"
+                                     + ("" if said[1] is None else f" (at most {said[1]:.1f})"))
         return SUCCESS if self._held else FAILURE

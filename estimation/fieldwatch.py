@@ -37,7 +37,8 @@ import numpy as np
 from rowpilot.estimation.localiser import Lattice, Pose, rows_lines
 from rowpilot.estimation.plantlines import Line, PlantLines
 
-__all__ = ["Exit", "Extent", "aisle_lines", "unbroken", "FieldExtent", "SightTimer", "ProgressTimer", "EndsWithRobot", "sees_rows"]
+__all__ = ["Exit", "Extent", "aisle_lines", "unbroken", "FieldExtent", "SightTimer", "ProgressTimer", "EndsWithRobot", "AisleLength",
+           "sees_rows"]
 
 
 def sees_rows(found: PlantLines | None, min_points: int = 8, min_span: float = 0.3) -> bool:
@@ -384,3 +385,56 @@ class EndsWithRobot:
             self.count += 1
         self._ref = (travel, turned, nears)
         return self.count >= self.stretches
+
+
+class AisleLength:
+    """How far along the rows the robot has gone in this aisle, against the longest aisle before it.
+
+    In an aisle of continuous plant lines with no bed end in the LIDAR's
+    reach, the scan cannot tell a robot that drives from one that stands:
+    both see the same two lines beside them. Pinned by something the LIDAR
+    does not see (a stone under its plane, a rut), the robot's estimate runs
+    on by dead reckoning and no other sign fires. What the field does tell is
+    how long its aisles are: one driven much farther than any before it is
+    not being driven. ``update`` is told, each tick, whether the robot is
+    following an aisle, which aisle (a count that changes when a new one
+    begins) and its place along the rows (m); an aisle is too long once it
+    is ``factor`` times the longest one finished before it plus ``slack`` m
+    (rows bend: a curved field's outer aisles are longer, a few per cent an
+    aisle; ragged bed ends differ by up to a metre). Only aisles followed for
+    ``min_aisle`` m or more count as finished ones; before the first there
+    is no bound (said in docs/real-fields.md).
+    """
+
+    def __init__(self, factor: float = 1.25, slack: float = 2.0, min_aisle: float = 2.0) -> None:
+        if factor < 1 or slack < 0 or min_aisle <= 0:
+            raise ValueError("need factor >= 1, slack >= 0 and min_aisle > 0")
+        self.factor, self.slack, self.min_aisle = factor, slack, min_aisle
+        self.longest: float | None = None  # m, the longest aisle finished so far
+        self._aisle: object = None
+        self._entry: float | None = None  # x where this aisle's following began (None: not following)
+        self.length = 0.0  # m along the rows in this aisle so far
+
+    def restart(self, x: float | None) -> None:
+        """Count this aisle afresh from ``x`` (the operator moved the robot; None: from the next tick)."""
+        self._entry, self.length = x, 0.0
+
+    def update(self, following: bool, aisle: object, x: float) -> bool:
+        """Whether this aisle is too long now (class docstring)."""
+        if aisle != self._aisle or not following:
+            if self._entry is not None and self.length >= self.min_aisle:
+                self.longest = self.length if self.longest is None else max(self.longest, self.length)
+            self._aisle = aisle
+            self._entry = None
+            self.length = 0.0
+        if not following:
+            return False
+        if self._entry is None:
+            self._entry = x
+        self.length = abs(x - self._entry)
+        return self.longest is not None and self.length > self.factor * self.longest + self.slack
+
+    @property
+    def bound(self) -> float | None:
+        """m along the rows this aisle may reach (None: no aisle finished yet)."""
+        return None if self.longest is None else self.factor * self.longest + self.slack

@@ -38,7 +38,8 @@ the position). So the control:
   ``tolerance``, the robot standing, confirms it (else it turns on);
 - **has slid** when the (agreed) drift passes ``slide`` m, or when turning and
   holding its place have got the heading no ``gain`` nearer in ``patience``
-  s (each burst of turning slides it, and driving back undoes the turn):
+  s (each burst of turning slides it, and driving back undoes the turn; the
+  time ObstacleStop holds it does not count: held, it has not slid):
   the caller stops and says so (the tree calls for help) rather than carry
   the turn on from a place it did not choose, or shuffle for ever.
 
@@ -240,6 +241,11 @@ class PivotControl:
         drift = math.hypot(ds, dc)
         if self._best is None or abs(err) <= self._best[0] - self.gain:
             self._best = (abs(err), now)
+        elif blocked:
+            # Held by ObstacleStop, the pivot is not getting nowhere by itself: the patience waits (the
+            # recovery's stuck count calls for help for the obstacle, and says so; "slid" said it of a
+            # pivot a crate held: 13 calls of the 200 real fields).
+            self._best = (self._best[0], now)
         if drift > self.slide or (abs(err) > self.tolerance and now - self._best[1] > self.patience):
             self._rate = 0.0
             return PivotStep(Goals(0.0, 0.0), "slid", err, drift, self.boost)

@@ -11,6 +11,11 @@
 #   scan rides along   driving 2 m along the plant lines, their ends kept their place in
 #                      the robot frame (EndsRideAlong: a tilted LIDAR's horizon on the
 #                      plants' tops or the ground, or treads slipping): the scan is not the field
+#   aisle too long     followed farther along this aisle than 1.25 times the longest
+#                      aisle before it, plus 2 m (AisleTooLong): in continuous plant
+#                      lines with no bed end in reach the scan is the same wherever the
+#                      robot stands, so a robot pinned by something the LIDAR does not
+#                      see dead-reckons on; none before the first aisle is finished
 #   no progress        the pose estimate still for 50 s with no call standing (NoProgress's
 #                      seconds: after field_recover.yaml's 45 s at an obstacle, within 60 s),
 #                      other than at home while a flag holds it there or at the field's
@@ -38,6 +43,12 @@ tree:
         - {leaf: Set, key: module, value: Watch}
         - {leaf: SetGoals, turning: 0.0, forward: 0.0}
         - {leaf: CallForHelp, reason: "the scan is not the field: the plant lines ride along with the robot (a tilted LIDAR, slipping treads)"}
+    - sequence: Aisle too long
+      children:
+        - {leaf: AisleTooLong, factor: 1.25, slack: 2.0}
+        - {leaf: Set, key: module, value: Watch}
+        - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+        - {leaf: CallForHelp, reason: "farther along this aisle than any before it: is the robot moving? (pinned by something the LIDAR does not see, or its treads slipping)"}
     - sequence: No progress
       children:
         - selector: Not at the field's end

@@ -6,7 +6,7 @@ import math
 from dataclasses import replace
 
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.watch import BeyondField, EndsRideAlong, NoProgress, RowsUnseen
+from rowpilot.behaviours.watch import AisleTooLong, BeyondField, EndsRideAlong, NoProgress, RowsUnseen
 from rowpilot.core import keys
 from rowpilot.core.values import Goals, Help, MotorCommand
 from rowpilot.estimation.robot import DEFAULT_ROBOT
@@ -259,3 +259,31 @@ def test_beyond_field_after_an_answer_judges_afresh_from_the_next_scan() -> None
     assert h.tick() == Status.FAILURE
     h.set_key(keys.ROW_LINES, PlantLines(0.0, (), 0.6, False))  # the one Localise fixes the pose on: judged again
     assert h.tick() == Status.SUCCESS
+
+
+def test_aisle_too_long_holds_until_the_call_is_answered_then_counts_afresh() -> None:
+    bb = {keys.POSE: Pose(0.0, 0.0, 0.0), keys.HELP: None, keys.FIELD_STATE: "FOLLOW", keys.GO_HOME_PHASE: "IDLE",
+          keys.AISLES_DONE: 0}
+    h = LeafHarness(AisleTooLong(factor=1.25, slack=2.0), bb)
+    for x in (0.0, 5.0, 10.0):
+        h.set_key(keys.POSE, Pose(x, 0.0, 0.0))
+        assert h.tick() == Status.FAILURE
+    h.set_key(keys.FIELD_STATE, "TURN")
+    h.set_key(keys.AISLES_DONE, 1)
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.FIELD_STATE, "FOLLOW")
+    h.set_key(keys.GO_HOME_PHASE, "OUT")  # a trip home is no aisle followed
+    h.set_key(keys.POSE, Pose(-20.0, -1.7, math.pi))
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.GO_HOME_PHASE, "IDLE")
+    h.set_key(keys.POSE, Pose(10.0, -1.7, math.pi))
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.POSE, Pose(-4.6, -1.7, math.pi))  # 14.6 m along it: more than 1.25 x 10 + 2
+    assert h.tick() == Status.SUCCESS and "at most 14.5" in h.leaf.feedback_message
+    h.set_key(keys.HELP, Help("farther along this aisle", -4.6, -1.7, 1, 100.0))
+    h.set_key(keys.POSE, Pose(-4.0, -1.7, math.pi))  # what the estimate does meanwhile is no answer
+    assert h.tick() == Status.SUCCESS
+    h.set_key(keys.HELP, None)  # answered: counted afresh from here
+    assert h.tick() == Status.FAILURE
+    h.set_key(keys.POSE, Pose(-18.0, -1.7, math.pi))
+    assert h.tick() == Status.FAILURE

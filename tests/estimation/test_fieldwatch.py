@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from rowpilot.estimation.fieldwatch import EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows, unbroken
+from rowpilot.estimation.fieldwatch import (AisleLength, EndsWithRobot, FieldExtent, ProgressTimer, SightTimer, sees_rows,
+                                            unbroken)
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import NO_LINES, Line, PlantLines
 
@@ -307,3 +308,24 @@ def test_the_end_of_the_aisle_left_does_not_drift_with_the_estimate() -> None:
     end_x = ext.exits[0].x
     assert end_x == pytest.approx(-1.08 * 19 - 0.1)
     assert ext.past_exit(Pose(end_x - 1.0, 0.0, math.pi))[0] == pytest.approx(1.0)
+
+
+def test_an_aisle_driven_farther_than_any_before_it_by_a_quarter_and_two_metres_is_too_long() -> None:
+    lengths = AisleLength(factor=1.25, slack=2.0)
+    for x in np.arange(0.0, 10.01, 0.5):  # aisle 0: 10 m, no bound yet however far
+        assert not lengths.update(True, 0, float(x))
+    assert lengths.bound is None
+    assert not lengths.update(False, 1, 10.5)  # the turn: aisle 0 finished
+    assert lengths.longest == pytest.approx(10.0) and lengths.bound == pytest.approx(14.5)
+    # Aisle 1, driven back down the rows (x falling): too long past 14.5 m.
+    assert not lengths.update(True, 1, 10.0) and not lengths.update(True, 1, -4.4)
+    assert lengths.update(True, 1, -4.6)
+    # A trip home out of an aisle and back: the part after counts afresh, the bound the same.
+    lengths = AisleLength()
+    lengths.update(True, 0, 0.0), lengths.update(True, 0, 10.0), lengths.update(False, 1, 10.0)
+    lengths.update(True, 1, 10.0), lengths.update(True, 1, 4.0)
+    lengths.update(False, 1, 4.0)  # home and back
+    assert not lengths.update(True, 1, 4.0) and not lengths.update(True, 1, -9.0)  # 13 m from where it came back
+    assert lengths.longest == pytest.approx(10.0)
+    lengths.restart(-9.0)  # the operator answered a call: this aisle from here
+    assert not lengths.update(True, 1, -20.0) and lengths.update(True, 1, -24.6)

@@ -212,6 +212,22 @@ def test_turning_and_holding_that_get_nowhere_for_its_patience_is_a_slide() -> N
     assert state == "slid" and 20.0 < t < 23.0
 
 
+def test_a_pivot_held_by_an_obstacle_is_not_a_slide_however_long_it_is_held() -> None:
+    # Real field 22: the pivot into the next aisle held by a crate in its sweep for 30 s was called
+    # "the pivot slid"; the recovery's call says what it is (an obstacle).
+    pivot = PivotControl(patience=20.0, gain=math.radians(5.0))
+    pivot.start(HeadlandPose(0.5, 0.0, 0.0), 0.0)
+    here = HeadlandPose(0.5, 0.0, -math.radians(50.0))
+    states = {pivot.step(here, -QUARTER, 0.1 * k, None, blocked=True).state for k in range(600)}
+    assert "slid" not in states
+    # Let go, it gets nowhere: the patience counts from then.
+    t = 60.0
+    while pivot.step(here, -QUARTER, t, None).state != "slid":
+        t += 0.1
+        assert t < 90.0
+    assert t == pytest.approx(80.0, abs=0.2)
+
+
 def test_along_continuous_lines_the_odometry_stands_and_across_them_a_slide_still_shows() -> None:
     # the default field's continuous plant lines (issue 21): where the last ray hits a line's end moves
     # with the heading, and read as 6 cm of drift along the lines that was not there
