@@ -38,3 +38,22 @@ def load_recorded(path: str | Path, robot_base: tuple[dict[str, Any], Where] | N
 
 def provenance_of(path: str | Path, parsed: dict[str, Parsed], tree: LoadedTree) -> Provenance:
     return Provenance(str(Path(path).resolve()), tree_digest(parsed, tree.files), __version__, dict(tree.robot_base))
+
+
+def recorded_base(made: Provenance | None, name: str) -> tuple[dict[str, Any], Where] | None:
+    """The robot base a capture's first line records (``robot``: the simulated robot's geometry the mission
+    was built on), as ``load_tree``'s ``robot_base``; None when it records none (the tank's, or no tree)."""
+    return (dict(made.robot), Where(name, 1, 1)) if made is not None and made.robot else None
+
+
+def capture_base(capture: str | Path) -> tuple[dict[str, Any], Where] | None:
+    """:func:`recorded_base` of the capture file ``capture``, read from its first line only."""
+    from rowpilot.core.capture import CaptureReader
+
+    reader = CaptureReader(capture)
+    ticks = iter(reader)
+    try:
+        next(ticks, None)
+    finally:
+        ticks.close()  # type: ignore[attr-defined]
+    return recorded_base(reader.provenance, reader.name)

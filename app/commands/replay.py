@@ -29,7 +29,7 @@ from rowpilot.app.monitor import attach as monitor
 from rowpilot.engine import DEFAULT_ENGINE, ENGINES
 from rowpilot.app.runner import Runner
 from rowpilot.app.trace_line import TraceEncoder
-from rowpilot.trees import MISSION, LoadedTree
+from rowpilot.trees import MISSION, LoadedTree, load_tree
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -126,21 +126,29 @@ def replay(capture: Path, tree: Path | LoadedTree | None = None, render: bool = 
 
 def _choose_tree(tree: Path | LoadedTree | None, made: Provenance | None, name: str, warn: Any) -> Any:
     """The tree to replay with: the one given, else the one the capture names (checked), else mission.yaml."""
-    from rowpilot.app.provenance import load_recorded
-    from rowpilot.core.yamlfile import FileError, Where
+    from rowpilot.app.provenance import load_recorded, recorded_base
+    from rowpilot.core.yamlfile import FileError
 
     if isinstance(tree, LoadedTree):  # a scenario's tree, built with its stand-ins: what the user asked for
         return tree
     if tree is not None:
         if made is not None and Path(tree).resolve() != Path(made.tree):
             print(f"replay: the capture was recorded with {made.tree}; replaying with {tree}, as asked", file=warn)
-        return tree
+        base = recorded_base(made, name)
+        if base is None:
+            return tree
+        # The capture's robot (its geometry, as the simulator told the mission): the leaves are built
+        # for it, as in the run, whichever tree replays it.
+        try:
+            return load_tree(tree, robot_base=base)
+        except FileError as exc:
+            raise UsageError(str(exc)) from None
     if made is None:
         return MISSION  # the original's captures name no tree: they are mission.yaml's
     if not Path(made.tree).exists():
         raise UsageError(f"{name}: recorded with the tree {made.tree}, which is not here; give --tree TREE")
     try:
-        loaded, now = load_recorded(made.tree, robot_base=(made.robot, Where(name, 1, 1)) if made.robot else None)
+        loaded, now = load_recorded(made.tree, robot_base=recorded_base(made, name))
     except FileError as exc:
         raise UsageError(f"{name}: recorded with the tree {made.tree}, which no longer loads: {exc}") from None
     print(f"replay: with the tree the capture was recorded with, {made.tree} (rowpilot {made.rowpilot})", file=warn)

@@ -167,12 +167,19 @@ class _Reader:
         rate = _number(world, "rate", 100.0, 1e-9)
         tree_path = _rel(self.base, d["tree"], d.at("tree"), "tree") if "tree" in d else (
             MISSION if capture is not None else FIELD_MISSION)
-        base = None
         if capture is None:  # a simulated field: the mission's model on its robot's geometry (as rowpilot sim)
             from rowpilot.app.sessions.field_robot import robot_base
             from rowpilot.sim.field import load_field
 
             base = robot_base(load_field(field_path))
+        else:  # a capture: the robot it records, as replay builds it
+            from rowpilot.app.provenance import capture_base
+            from rowpilot.core.capture import CaptureError
+
+            try:
+                base = capture_base(capture)
+            except CaptureError as exc:
+                raise FileError(world.at("capture"), f"the capture {capture}: {exc}") from None
         loaded = load_tree(tree_path, robot_base=base)
         flags = None
         if "flags" in d:

@@ -9,6 +9,7 @@ import pytest
 
 from rowpilot.core import keys
 from rowpilot.core.io import BufferSource, RecordingSink, StaticFlags
+from rowpilot.core.yamlfile import Where
 from rowpilot.app.reload import TreeWatcher, swap
 from rowpilot.app.runner import Runner
 from rowpilot.trees import TREES_DIR, load_tree
@@ -83,6 +84,30 @@ def test_the_watcher_reloads_a_saved_file_and_keeps_the_tree_on_an_error(running
         assert not watcher.poll() and f"{path}:" in watcher.status and "SetGoals" in watcher.status
         runner.tick()
         assert runner.get(keys.GOALS).forward == 0.5  # the running tree went on
+    finally:
+        watcher.close()
+
+
+def test_a_reload_builds_the_saved_tree_on_the_running_tree_s_robot_base(tmp_path: Path) -> None:
+    # The simulator builds the mission on the simulated robot's geometry (a LIDAR turned round here);
+    # the reload process takes it as an argument: a saved tree built on the tank's instead would read
+    # every scan turned the wrong way.
+    path = tmp_path / "t.yaml"
+    path.write_text(tree_text(1.0))
+    now = [0.0]
+    base = ({"lidar.yaw": 180.0}, Where(str(path), 1, 1))
+    runner = Runner(load_tree(path, robot_base=base), {"lidar": BufferSource(), "flags": StaticFlags(),
+                                                       "motors": RecordingSink(), "clock": lambda: now[0]})
+    runner.tick()
+    watcher = TreeWatcher(runner, path).start()
+    try:
+        time.sleep(0.3)
+        path.write_text(tree_text(0.5))
+        deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
+        while not watcher.poll() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert watcher.swaps == 1, watcher.status
+        assert runner.loaded.robot_base == {"lidar.yaw": 180.0} and runner.loaded.robot.lidar.yaw == 180.0
     finally:
         watcher.close()
 

@@ -11,6 +11,7 @@ import pytest
 from rowpilot.app.cli import main
 from rowpilot.app.sessions.field_robot import mismatches, robot_base
 from rowpilot.app.sessions.sim import Simulation
+from rowpilot.app.testing.scenario import load_scenario
 from rowpilot.sim.field import DEFAULT_FIELD, FIELDS_DIR, Field, load_field
 from rowpilot.trees import FIELD_MISSION, load_tree
 
@@ -79,6 +80,24 @@ def test_a_replay_of_a_mounted_run_builds_the_same_leaves(tmp_path: Path) -> Non
     assert first["robot"] == {"lidar.offset": [0.2, 0.0], "lidar.yaw": 180.0}
     assert main(["replay", str(cap), "--trace", str(again)]) == 0
     assert again.read_text() == trace.read_text()
+
+
+def test_a_replay_with_a_tree_named_or_in_a_scenario_builds_on_the_capture_s_robot(tmp_path: Path) -> None:
+    # The capture's first line records the robot the mission was built on; a replay given --tree, and a
+    # scenario that replays the capture, built the tree on the original tank (leaves reading the LIDAR as
+    # at the centre, facing forwards): another trace.
+    field = tmp_path / "mounted.yaml"
+    field.write_text(_with_lidar(DEFAULT_FIELD.read_text(), BACKWARDS_AHEAD))
+    cap, trace, again = tmp_path / "c.jsonl", tmp_path / "t.jsonl", tmp_path / "t2.jsonl"
+    assert main(["sim", str(field), "--duration", "8", "--record", str(cap), "--trace", str(trace), "--quiet"]) == 0
+    assert main(["replay", str(cap), "--tree", str(FIELD_MISSION), "--trace", str(again)]) == 0
+    assert again.read_text() == trace.read_text()
+    scenario = tmp_path / "replayed.yaml"
+    scenario.write_text(f"scenario: the mounted run replayed\nworld: {{capture: c.jsonl}}\ntree: {FIELD_MISSION}\n"
+                        "expect:\n  - at_end: field/state == FOLLOW\n")
+    _, loaded = load_scenario(scenario)
+    assert loaded.robot_base == {"lidar.offset": [0.2, 0.0], "lidar.yaw": 180.0}
+    assert loaded.robot.lidar.yaw == 180.0
 
 
 def _with_lidar(text: str, lidar: str) -> str:
