@@ -188,7 +188,9 @@ class PivotTo(Leaf):
     ground giving way) stops: FAILURE, and the tree calls for help. It stays
     failed for this turn (``map.started``) until a call for help ends
     (``help`` cleared: answered, the robot put back), then pivots afresh from
-    where the robot is.
+    where the robot is; so it does after a gap of more than ``resume_after``
+    s between two of its ticks with no call standing (another module held
+    the robot meanwhile).
 
     Reads: ``pose``, ``map``, ``lines`` (the time of the scan the pose was
     corrected by), ``points`` and ``time`` (the scan the drift is measured
@@ -205,6 +207,7 @@ class PivotTo(Leaf):
         creep_s: s a creep goes on, once blocked, before the pivot is tried again.
         room: m clear ahead that creeping on needs.
         slide: m the robot may drift from where the pivot began before it stops and fails.
+        resume_after: s without a tick (another module had the robot) after which the pivot starts afresh.
         match_steps: the scan match's steps a tick (each one ICP iteration or a block of the reference,
             bounded in points: ``estimation/scanmatch.py``), so that no tick pays for a whole match; a
             scan's drift is measured some ticks after it came (carried from then by the odometry).
@@ -222,7 +225,7 @@ class PivotTo(Leaf):
 
     def __init__(self, name: str | None = None, to: Literal["along", "into"] = "along", tolerance: float = 1.72,
                  fastest: float = PIVOT_RATE, slowest: float = MIN_PIVOT_RATE, creep: float = 0.0, room: float = 0.45,
-                 slide: float = 0.3, match_steps: int = 2, creep_s: float = 1.0,
+                 slide: float = 0.3, match_steps: int = 2, creep_s: float = 1.0, resume_after: float = 1.0,
                  robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or f"Pivot {to}")
         if (not 0 < slowest <= fastest or tolerance <= 0 or not 0 <= creep <= 1 or slide <= 0 or match_steps < 1
@@ -238,6 +241,8 @@ class PivotTo(Leaf):
         self._calling = False
         self._points_at: float | None = None  # clock time of the last scan observed
         self._creep_until: float | None = None  # clock time a creep goes on until (None: not creeping)
+        self.resume_after = resume_after
+        self._ticked: float | None = None  # clock time of the last tick
 
     def setup(self, **kwargs: Any) -> None:
         self.clock = self.bound_clock(kwargs)
@@ -248,7 +253,12 @@ class PivotTo(Leaf):
         now, pose, turn = self.clock(), bb.pose, bb.map
         calling = self.read("help", None) is not None
         answered, self._calling = self._calling and not calling, calling
-        if turn.started != self._turn or answered:
+        # Not ticked for a while (another module had the robot: the recovery's call for help, answered by
+        # taking the crate away): the pivot starts afresh from here; its patience had counted the wait
+        # (real field 21: "slid" the tick it came back, 60 s later).
+        away = self._ticked is not None and now - self._ticked > self.resume_after and not calling
+        self._ticked = now
+        if turn.started != self._turn or answered or away:
             self._turn, self._slid, self._creep_until = turn.started, False, None
             self.control.start(pose, now)
         if self._slid:

@@ -273,6 +273,29 @@ def test_a_blocked_pivot_creeps_on_for_creep_s_before_it_is_tried_again() -> Non
     assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning < 0
 
 
+def test_a_pivot_not_ticked_while_another_module_held_the_robot_starts_afresh_not_slid() -> None:
+    # Real field 21: the recovery's call for help (a crate in the pivot's sweep) held the robot 60 s; the
+    # pivot, ticked again once the crate was taken away, counted those 60 s against its patience and
+    # called "slid" on the spot.
+    clock = Clock()
+    bb = {keys.TURN_POSE: HeadlandPose(0.33, -1.7, math.radians(-158.0)), keys.TURN_MAP: turn_map(),
+          keys.OBSTACLE_BLOCKED: False, keys.OBSTACLE_AHEAD: math.inf, keys.ROW_LINES: _scan(0.0), keys.HELP: None}
+    h = LeafHarness(PivotTo(to="into"), bb, bindings={"clock": clock})
+    for k in range(5):
+        clock.t = 0.1 * k
+        assert h.tick() == Status.RUNNING
+    clock.t = 60.0  # the recovery's call, answered: ticked again
+    assert h.tick() == Status.RUNNING and h.get(keys.GOALS).turning != 0.0
+    # Counting the gap (resume_after longer than it), the same ticks end in "slid".
+    clock2 = Clock()
+    h2 = LeafHarness(PivotTo(to="into", resume_after=100.0), dict(bb), bindings={"clock": clock2})
+    for k in range(5):
+        clock2.t = 0.1 * k
+        assert h2.tick() == Status.RUNNING
+    clock2.t = 60.0
+    assert h2.tick() == Status.FAILURE and h2.leaf.feedback_message.startswith("slid")
+
+
 def _points(s: float, c: float, psi: float, seed: int = 0) -> np.ndarray:
     """What the LIDAR sees of plants 0.15 m apart from (s, c, psi) in the headland frame (the bed ends at x = 10)."""
     return segment_points(field_lines(), 10.0 + s, c, math.degrees(psi), step=0.15, reach=4.0, noise=0.005, seed=seed)
