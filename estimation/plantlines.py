@@ -248,8 +248,10 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
     alone past the other bed's end after a gap, but a crate in line with it
     in the headland does (issue 20: real field 4 drove out to the crate's
     far side, then past the field's known edge). Its end is then where its
-    points end before that gap (one within ``reach``: farther, the points
-    thin out to a gap's size at a grazing angle). A gap in one line mid-row
+    points end before that gap, when that gap lies within ``reach`` (farther,
+    the points thin out to a gap's size at a grazing angle) and this line ran
+    on at least as far as the other, within a gap (a line broken well short of
+    the other's end is a hole in a ragged canopy). A gap in one line mid-row
     leaves it alone: the other line runs on beside it.
     """
     x, y = points[0], points[1]
@@ -284,8 +286,11 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
         far_x = line.far
         if other is not None and other.far < far_x:
             run = line_run(along[np.abs(y * cos_d - x * sin_d - line.offset) <= tol], gap, other.far)
-            # Only a gap within ``reach``: farther on, a line's points thin out to the gap's size at a grazing angle.
-            if run is not None and run < reach:
+            # Only a gap within ``reach`` (farther on, a line's points thin out to the gap's size at a grazing
+            # angle), and only where this line runs on at least as far as the other, within a gap: a line
+            # broken well short of where the other ends is a hole in a ragged canopy, not a bed end (the
+            # MuJoCo world's canopy_straddle turned inside its first aisle, a metre short of the end).
+            if run is not None and other.far - gap <= run < reach:
                 far_x = run
         return far_x * cos_d - line.offset * sin_d
 

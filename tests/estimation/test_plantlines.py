@@ -114,3 +114,12 @@ def test_a_gap_in_one_line_mid_row_keeps_its_end_where_its_points_end() -> None:
     pts = segment_points(field_lines(gaps={1: [(5.4, 6.0)]}), 5.0, 0.0, 0.0, step=0.05, noise=0.01)
     fit = aisle(find_lines(pts, 0.0), pts, 0.9)
     assert fit.left_end == pytest.approx(fit.right_end, abs=0.1) and fit.left_end > 2.0
+
+
+def test_a_hole_in_a_ragged_canopy_beside_the_robot_is_no_bed_end() -> None:
+    # The MuJoCo world's canopy_straddle: canopies round the scan's height leave holes. The left line
+    # seen up to the robot (a hole from there), the right broken from 1.5 m behind it to 0.1 m ahead and
+    # going on: the right line ran well short of the left's end, so its part ahead is the row's.
+    pts = segment_points(field_lines(gaps={1: [(8.5, 10.0)], 2: [(7.0, 8.6)]}), 8.5, 0.0, 0.0, step=0.05, noise=0.01)
+    fit = aisle(find_lines(pts, 0.0), pts, 0.9)
+    assert fit.right_end == pytest.approx(1.5, abs=0.1)
