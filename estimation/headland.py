@@ -518,16 +518,17 @@ def plan_lane(pose: HeadlandPose, side: int, points: np.ndarray | None, lane: fl
     point there, out of the bed ends (``s`` > 0.1) and inside the headland,
     is something to keep clear of, and so, beside the robot, is its shadow
     (``unseen`` m on along the ray: behind a surface seen from beside is not
-    known to be free); the gaps between them (and the bed ends
-    and the headland's edge, ``headland``) wide enough for the footprint with
+    known to be free); the gaps between them (and the bed ends and the
+    headland's edge, ``headland``) wide enough for the footprint with
     ``tight`` m either side are corridors, each allowing lanes ``clearance``
     off its walls (``min_lane`` from the bed ends, ``edge`` from the
     headland's edge), or only its middle when narrower. The usual lane stays
     when a corridor allows it, else the lane last chosen (``current``: no
     flapping between two ways), else the allowed lane nearest the usual one;
     with no corridor at all a detour under way stays, else the usual lane,
-    and ObstacleStop holds the robot until the way clears. One rule for an obstacle ahead, beside the
-    robot, a ragged bed end reaching out, or both with a way between them.
+    and ObstacleStop holds the robot until the way clears. One rule for an
+    obstacle ahead, beside the robot, a ragged bed end reaching out, or both
+    with a way between them.
 
     ``current`` and ``until`` are the last answer. A detour is kept until the
     robot's middle is past the last point that made it (``side * c >
