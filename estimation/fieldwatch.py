@@ -398,12 +398,19 @@ class AisleLength:
     how long its aisles are: one driven much farther than any before it is
     not being driven. ``update`` is told, each tick, whether the robot is
     following an aisle, which aisle (a count that changes when a new one
-    begins) and its place along the rows (m); an aisle is too long once it
-    is ``factor`` times the longest one finished before it plus ``slack`` m
-    (rows bend: a curved field's outer aisles are longer, a few per cent an
-    aisle; ragged bed ends differ by up to a metre). Only aisles followed for
-    ``min_aisle`` m or more count as finished ones; before the first there
-    is no bound (said in docs/real-fields.md).
+    begins, at a row end) and its place along the rows (m); an aisle is too
+    long once it is ``factor`` times the longest one finished before it plus
+    ``slack`` m (rows bend: a curved field's outer aisles are longer, a few
+    per cent an aisle; ragged bed ends differ by up to a metre).
+
+    Only an aisle followed from its start to its row end without a break
+    counts as a finished one: one left mid-way (a trip home) or counted
+    afresh (:meth:`restart`: a call for help answered, the robot perhaps
+    moved) is not, and neither is one shorter than ``min_aisle`` m (real
+    field 30: an aisle crate's call, counted afresh from the answer, made
+    the first aisle 6.4 m of its 12.8, and the next aisles too long).
+    Before the first finished aisle there is no bound; after a break the
+    aisle is counted from where following resumed.
     """
 
     def __init__(self, factor: float = 1.25, slack: float = 2.0, min_aisle: float = 2.0) -> None:
@@ -413,21 +420,23 @@ class AisleLength:
         self.longest: float | None = None  # m, the longest aisle finished so far
         self._aisle: object = None
         self._entry: float | None = None  # x where this aisle's following began (None: not following)
+        self._whole = True  # this aisle followed without a break so far
         self.length = 0.0  # m along the rows in this aisle so far
 
     def restart(self, x: float | None) -> None:
-        """Count this aisle afresh from ``x`` (the operator moved the robot; None: from the next tick)."""
-        self._entry, self.length = x, 0.0
+        """Count this aisle afresh from ``x`` (the operator may have moved the robot; None: from the next tick)."""
+        self._entry, self.length, self._whole = x, 0.0, False
 
     def update(self, following: bool, aisle: object, x: float) -> bool:
         """Whether this aisle is too long now (class docstring)."""
-        if aisle != self._aisle or not following:
-            if self._entry is not None and self.length >= self.min_aisle:
+        if aisle != self._aisle:  # a new aisle: the last one finished at its row end
+            if self._whole and self._entry is not None and self.length >= self.min_aisle:
                 self.longest = self.length if self.longest is None else max(self.longest, self.length)
-            self._aisle = aisle
-            self._entry = None
-            self.length = 0.0
+            self._aisle, self._entry, self.length, self._whole = aisle, None, 0.0, True
         if not following:
+            if self._entry is not None:
+                self._whole = False  # left mid-way: the part after counts afresh, and the aisle is no measure
+            self._entry = None
             return False
         if self._entry is None:
             self._entry = x

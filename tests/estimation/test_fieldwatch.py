@@ -329,3 +329,21 @@ def test_an_aisle_driven_farther_than_any_before_it_by_a_quarter_and_two_metres_
     assert lengths.longest == pytest.approx(10.0)
     lengths.restart(-9.0)  # the operator answered a call: this aisle from here
     assert not lengths.update(True, 1, -20.0) and lengths.update(True, 1, -24.6)
+
+
+def test_an_aisle_with_a_break_is_no_measure_of_the_aisles() -> None:
+    # Real field 30: an aisle crate's call in the first aisle (12.8 m), counted afresh from the answer,
+    # made that aisle 6.4 m; the next aisles were "too long" at 10 m.
+    lengths = AisleLength(factor=1.25, slack=2.0)
+    lengths.update(True, 0, 0.7), lengths.update(True, 0, 7.0)
+    lengths.restart(7.0)  # the call answered: counted afresh
+    lengths.update(True, 0, 13.1)
+    assert not lengths.update(False, 1, 13.5) and lengths.longest is None  # no measure: no bound yet
+    for x in np.arange(13.0, -0.01, -0.5):  # aisle 1, whole: 13 m
+        assert not lengths.update(True, 1, float(x))
+    lengths.update(False, 2, -0.5)
+    assert lengths.longest == pytest.approx(13.0) and lengths.bound == pytest.approx(18.25)
+    # Aisle 2 left mid-way for a trip home: the part before and after are no measure either.
+    lengths.update(True, 2, 0.0), lengths.update(True, 2, 5.0), lengths.update(False, 2, 5.0)
+    lengths.update(True, 2, 5.0), lengths.update(True, 2, 6.0), lengths.update(False, 3, 6.0)
+    assert lengths.longest == pytest.approx(13.0)
