@@ -102,10 +102,12 @@ def test_the_original_mission_runs_bit_for_bit_as_from_source() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("field, seconds, shows", [
-    # the default field with every path early (tests/data/fields/short_mission.yaml): the first turn's curve
-    # straightened round a crate (71 s), GoHome (96 s), stopped by a person in the lane home (162 s), back (185 s)
+    # the default field with every path early (tests/data/fields/short_mission.yaml): the first turn round a
+    # crate (71 s), GoHome (96 s), stopped by a person in the lane home (162 s), back (185 s). The turn's lane
+    # now steps out round the crate before a curve would touch it, so no curve is straightened here:
+    # tests/behaviours/test_fast_leaves.py holds that branch to its plain formulation.
     pytest.param(str(DATA_FIELDS / "short_mission.yaml"), 190.0,
-                 ("straightened to turning", "stopped: obstacle", "[v: BACK][e: BACK]"), id="short_mission-190.0"),
+                 ("stopped: obstacle", "[v: BACK][e: BACK]"), id="short_mission-190.0"),
     pytest.param("variants/nav_post_aisle.yaml", 35.0, ("stopped: obstacle",), id="nav_post_aisle-35.0"),  # a post: 27 s
     # (nav_single_plants and nav_tank_worst ran the same code paths again; tests/sim and the fast-path tests run them)
 ])

@@ -65,6 +65,31 @@ def test_a_field_mission_run_records_the_same_bytes_on_the_plain_leaves(monkeypa
     compare(monkeypatch, field_file, seconds, flags, shows)
 
 
+def test_a_curve_straightened_round_a_crate_is_the_same_on_the_plain_leaves(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The field mission's runs no longer straighten a curve on the shipped fields (the headland's lane is
+    # planned round what stands beside it: estimation/headland.plan_lane), so the straightening branch is
+    # held to its plain formulation here, on tests/behaviours/test_obstacles.py's case: the turn swinging
+    # back too soon past a crate on its right, then a post straight ahead as well.
+    a = np.linspace(0, 2 * math.pi, 24, endpoint=False)
+    crate = np.vstack((0.15 + 0.02 * np.cos(a), -0.36 + 0.02 * np.sin(a)))
+    ahead = np.vstack((0.6 + 0.05 * np.cos(a), 0.05 * np.sin(a)))
+
+    def ticks() -> list[tuple[Goals, bool, str]]:
+        h = LeafHarness(obstacles.ObstacleStop(), {keys.GOALS: Goals(-0.35, 0.8), keys.SCAN_POINTS: crate})
+        out = []
+        for points in (crate, np.hstack((crate, ahead)), crate):
+            h.set_key(keys.GOALS, Goals(-0.35, 0.8))
+            h.set_key(keys.SCAN_POINTS, points)
+            h.tick()
+            out.append((h.get(keys.GOALS), h.get(keys.OBSTACLE_BLOCKED), h.leaf.feedback_message))
+        return out
+
+    fast = ticks()
+    assert "straightened to turning" in fast[0][2] and fast[1][1]  # the branch, then a stop
+    plain_leaves.patch(monkeypatch)
+    assert ticks() == fast
+
+
 # --- ObstacleStop: the ring before the sweep --------------------------------------------------------------
 
 AISLE = segment_points(field_lines(), 5.0, 0.0, 0.0, noise=0.005)

@@ -38,11 +38,11 @@ def test_real_fields_seed_4_passes_the_crate_in_the_headland_and_picks_every_ais
     sim = Simulation(field, FIELD_MISSION, seed=4, operator=60.0)
     result = sim.run(field.duration, on_tick=UntilDone())
     sim.close()
-    # The row still seems to end past the crate: the row follower drives on beside it until the field
-    # watch, measuring from the aisle it left, stops the robot with its front at the headland's edge
-    # (1.76 m) and calls; the operator takes the crate away and it picks on (it used to drive on to the
-    # edge and pass outside the crate, unsaid).
-    assert result["interventions"] and {c["reason"] for c in result["interventions"]} == {"beyond the field's known edge"}
+    # The crate in line with a plant line past the bed end is no bed (estimation/plantlines.aisle): the row
+    # ends at the bed end, the turn passes the crate in the narrow way outside it, and no call is needed
+    # (the row once seemed to end past the crate: the robot drove out beside it until the field watch
+    # called "beyond the field's known edge"; before that, it passed outside the crate unsaid).
+    assert result["interventions"] == []
     assert result["left_field"] is None
     assert result["aisles_covered"] == 8 and result["collisions"] == 0
     assert result["mission_end"]["state"] == "END" and result["mission_end"]["said"].startswith("done")
