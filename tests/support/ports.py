@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import socket
+from typing import Callable, TypeVar
+
+T = TypeVar("T")
 
 
 def free_port() -> int:
@@ -17,3 +20,17 @@ def free_port() -> int:
             except OSError:
                 continue
         return port
+
+
+def on_free_port(start: Callable[[int], T], tries: int = 5) -> tuple[int, T]:
+    """``start(port)`` on a :func:`free_port`, tried on another when the port was taken between the look and the
+    bind (another test's connection drew it from the ephemeral range: "Address already in use"); the port and
+    what ``start`` returned."""
+    for attempt in range(tries):
+        port = free_port()
+        try:
+            return port, start(port)
+        except Exception as exc:  # the server's own error type is the caller's (UsageError, OSError)
+            if "in use" not in str(exc) or attempt == tries - 1:
+                raise
+    raise AssertionError("unreachable")

@@ -16,7 +16,7 @@ from rowpilot.trees import MISSION
 from rowpilot.core.wire.lidar_ascii import encode
 
 from tests.support.groot2_client import Groot2Client
-from tests.support.ports import free_port
+from tests.support.ports import on_free_port
 
 pytestmark = pytest.mark.wallclock  # threads, ptys, sockets or processes, timed against the wall clock
 
@@ -28,8 +28,8 @@ RUNNING, SUCCESS, FAILURE = 1, 2, 3
 def monitored():
     src, flags = BufferSource(), StaticFlags()
     runner = Runner(MISSION, {"lidar": src, "flags": flags, "motors": RecordingSink()})
-    port = free_port()
-    monitors = Monitors(argparse.Namespace(groot=port, web=None), runner, publish_every=0)  # every tick is published
+    port, monitors = on_free_port(  # every tick is published
+        lambda p: Monitors(argparse.Namespace(groot=p, web=None), runner, publish_every=0))
     client = Groot2Client(port)
     yield runner, src, flags, client
     client.close()
@@ -155,8 +155,8 @@ def test_requests_are_answered_at_a_bounded_rate() -> None:
     from rowpilot.app.monitor.groot2 import GrootLimits
 
     runner = Runner(MISSION, {"lidar": BufferSource(), "flags": StaticFlags(), "motors": RecordingSink()})
-    port = free_port()
-    monitors = Monitors(argparse.Namespace(groot=port, web=None), runner, groot_limits=GrootLimits(rate=50))
+    port, monitors = on_free_port(
+        lambda p: Monitors(argparse.Namespace(groot=p, web=None), runner, groot_limits=GrootLimits(rate=50)))
     client = Groot2Client(port)
     try:
         client.statuses()
@@ -174,8 +174,7 @@ def test_during_a_headland_turn_groot2_sees_the_running_path_and_the_phase() -> 
 
     sim = Simulation(load_field(DEFAULT_FIELD), FIELD_MISSION)  # the first headland turn: ~56-80 s
     sim.run(70.0)
-    port = free_port()
-    monitors = Monitors(argparse.Namespace(groot=port, web=None), sim.runner)
+    port, monitors = on_free_port(lambda p: Monitors(argparse.Namespace(groot=p, web=None), sim.runner))
     client = Groot2Client(port)
     try:
         sim.step()  # a tick with the monitor attached: its snapshot
