@@ -65,15 +65,20 @@ def test_a_swap_keeps_the_blackboard_and_the_io_leaves_state(running) -> None:
     assert sink.stops == 0  # driving from the first tick, and the swap wrote no stop
 
 
+def save_and_wait(watcher: TreeWatcher, path: Path, text: str) -> None:
+    """Save ``text`` as the watched tree and wait until the watcher has swapped it in, or 20 s."""
+    time.sleep(0.3)
+    path.write_text(text)
+    deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
+    while not watcher.poll() and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
 def test_the_watcher_reloads_a_saved_file_and_keeps_the_tree_on_an_error(running) -> None:
     path, runner, src, sink, now = running
     watcher = TreeWatcher(runner, path).start()
     try:
-        time.sleep(0.3)
-        path.write_text(tree_text(0.5))
-        deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
-        while not watcher.poll() and time.monotonic() < deadline:
-            time.sleep(0.05)
+        save_and_wait(watcher, path, tree_text(0.5))
         assert watcher.swaps == 1 and "reloaded" in watcher.status
         runner.tick()
         assert runner.get(keys.GOALS).forward == 0.5
@@ -101,11 +106,7 @@ def test_a_reload_builds_the_saved_tree_on_the_running_tree_s_robot_base(tmp_pat
     runner.tick()
     watcher = TreeWatcher(runner, path).start()
     try:
-        time.sleep(0.3)
-        path.write_text(tree_text(0.5))
-        deadline = time.monotonic() + 20  # the reload process starts in seconds on a loaded machine
-        while not watcher.poll() and time.monotonic() < deadline:
-            time.sleep(0.05)
+        save_and_wait(watcher, path, tree_text(0.5))
         assert watcher.swaps == 1, watcher.status
         assert runner.loaded.robot_base == {"lidar.yaw": 180.0} and runner.loaded.robot.lidar.yaw == 180.0
     finally:
