@@ -6,18 +6,21 @@ aisle the robot is in, an aisle counting as visited once the robot ran
 along it (``estimation/across.py``), for the whole mission.
 ``AislesLeft`` is the check the field's end makes with it
 (``trees/field_picking.yaml``): a mission that ends with an aisle seen and
-never picked has not found the field's end, and says so.
+never picked has not found the field's end, and says so; ``AskToPutIn``
+names, for the call it makes then, the aisle left that the operator is
+to put the robot in.
 """
 
 from __future__ import annotations
 
 from rowpilot.core import keys
+from rowpilot.core.values import PutIn
 from rowpilot.behaviours.base import FAILURE, SUCCESS, Leaf, PortInformation, Status
 from rowpilot.estimation.across import NO_ACROSS, Across, FieldAcross
 from rowpilot.estimation.localiser import Lattice, Pose
 from rowpilot.estimation.plantlines import PlantLines
 
-__all__ = ["SeenAcross", "AislesLeft"]
+__all__ = ["SeenAcross", "AislesLeft", "AskToPutIn"]
 
 _ACROSS = PortInformation(Across, description="the plant lines seen across from the aisles (rows frame y, in pitches) "
                                               "and the aisles the robot was in")
@@ -100,4 +103,49 @@ class AislesLeft(Leaf):
             self.feedback_message = "every aisle seen was picked"
             return FAILURE
         self.feedback_message = f"aisles {', '.join(map(str, left))} seen beside, never picked"
+        return SUCCESS
+
+
+class AskToPutIn(Leaf):
+    """Name the aisle a call for help asks the operator to put the robot in: the aisle left nearest the robot.
+
+    A person answering "aisles seen beside were never picked" carries the
+    robot to one of them, often several aisles from where it stood; the
+    localiser, which otherwise puts the robot in the aisle nearest its
+    estimate, takes it to be in this one at the answer (``put_in``, with the
+    answers count it is for: a later call's answer does not take it).
+
+    Reads: ``across``, ``lattice``, ``aisle`` (the localiser's now),
+    ``answers``. Writes: ``put_in``. Returns: SUCCESS when an aisle is left
+    (the feedback message names it), else FAILURE (``put_in`` untouched).
+
+    Args:
+        narrow: aisle widths; two lines seen closer are no aisle between them.
+        wide: aisle widths; nor are two farther apart (a line missed between).
+    """
+
+    INPUT_PORTS = {"across": _ACROSS, "lattice": _LATTICE,
+                   "aisle": PortInformation(int, description="the localiser's aisle: 0 the start aisle, counting to the right"),
+                   "answers": PortInformation(int, description="calls for help answered since the start")}
+    OUTPUT_PORTS = {"put_in": PortInformation(PutIn, description="the aisle the call asks the robot to be put in, "
+                                                                 "and the answers count it is for")}
+    WIRING = {"across": keys.FIELD_ACROSS, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE,
+              "answers": keys.HELP_ANSWERS, "put_in": keys.POSE_PUT_IN}
+
+    def __init__(self, name: str | None = None, narrow: float = 0.5, wide: float = 1.5) -> None:
+        super().__init__(name or "Ask to be put in the aisle left")
+        if not 0 < narrow < wide:
+            raise ValueError("need 0 < narrow < wide")
+        self.narrow, self.wide = narrow, wide
+
+    def update(self) -> Status:
+        across = self.read("across", NO_ACROSS)
+        left = (across or NO_ACROSS).unpicked(self.read("lattice"), self.narrow, self.wide)
+        if not left:
+            self.feedback_message = "no aisle left"
+            return FAILURE
+        here = self.read("aisle", 0)
+        aisle = min(left, key=lambda k: (abs(k - here), k))
+        self.bb.put_in = PutIn(aisle, int(self.read("answers", 0)))
+        self.feedback_message = f"put in aisle {aisle}"
         return SUCCESS

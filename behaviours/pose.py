@@ -14,7 +14,7 @@ from rowpilot.core import keys
 from rowpilot.behaviours.base import Leaf, PortInformation, Status
 from rowpilot.core.freshness import STALE_AFTER
 from rowpilot.core.io import Clock
-from rowpilot.core.values import MotorCommand
+from rowpilot.core.values import MotorCommand, PutIn
 from rowpilot.estimation.headland import HeadlandMap
 from rowpilot.estimation.localiser import Lattice, Localiser, Pose
 from rowpilot.estimation.plantlines import PlantLines
@@ -42,10 +42,12 @@ class Localise(Leaf):
     A call for help answered (``answers`` changed: the operator may have
     moved the robot) makes the localiser find its pose afresh on the
     lattice (``Localiser.moved``, told where the rows ran in the last scan
-    before); the scans of the first ``settle`` s after it still hold points
-    from before a move and fix nothing.
+    before, and the aisle the call asked to be put in, ``put_in``, when it
+    named one for this answer); the scans of the first ``settle`` s after
+    it still hold points from before a move and fix nothing.
 
-    Reads: ``command``, ``lines``, ``turn`` (optional), ``answers``, the clock bound as ``clock``.
+    Reads: ``command``, ``lines``, ``turn`` (optional), ``answers``, ``put_in`` (optional), the clock bound as
+    ``clock``.
     Writes: ``pose`` (Pose in the rows frame), ``lattice`` (Lattice),
     ``aisle`` (the nearest aisle's index, 0 = start aisle, counting to the
     right). Returns: SUCCESS (RUNNING-free: it never holds the tree).
@@ -66,6 +68,7 @@ class Localise(Leaf):
         "lines": PortInformation(PlantLines, description="the plant lines of the last scan (FitRows')"),
         "turn": PortInformation(HeadlandMap, description="the headland turn's map (TrackHeadland's): the pitch it measured"),
         "answers": PortInformation(int, description="calls for help answered since the start (the robot may have been moved)"),
+        "put_in": PortInformation(PutIn, description="the aisle a call asked the operator to put the robot in (AskToPutIn)"),
     }
     OUTPUT_PORTS = {
         "pose": PortInformation(Pose, description="x m along the rows, y m left of the start aisle, heading rad"),
@@ -73,7 +76,7 @@ class Localise(Leaf):
         "aisle": PortInformation(int, description="the nearest aisle: 0 the start aisle, counting to the right"),
     }
     WIRING = {"command": keys.MOTORS, "lines": keys.ROW_LINES, "turn": keys.TURN_MAP, "answers": keys.HELP_ANSWERS,
-              "pose": keys.POSE, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE}
+              "put_in": keys.POSE_PUT_IN, "pose": keys.POSE, "lattice": keys.POSE_LATTICE, "aisle": keys.POSE_AISLE}
 
     def __init__(
         self,
@@ -125,8 +128,10 @@ class Localise(Leaf):
         answers = self.read("answers", 0)
         if answers != self._answers:
             # The lines now are of the last scan before the answer (FitRows waits as long): where the rows ran.
+            asked = self.read("put_in")  # the call answered named an aisle to be put in
+            put_in = asked.aisle if asked is not None and asked.answers == self._answers else None
             self._answers = answers
-            loc.moved(found.direction if found is not None and found.found else None)
+            loc.moved(found.direction if found is not None and found.found else None, put_in)
             self._quiet_until = (found.time if found is not None else now) + self.settle
         fixed = found is not None and found.time != self._scan and found.time >= self._quiet_until - 1e-9
         if fixed:

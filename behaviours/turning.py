@@ -41,9 +41,12 @@ from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.pivot import PivotControl
 from rowpilot.estimation.plantlines import AisleFit, PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
-from rowpilot.estimation.steering import HEADING_GAIN, LATERAL_GAIN, MIN_PIVOT_RATE, PIVOT_RATE, pivot_rate, steer_rate
+from rowpilot.estimation.steering import (
+    HEADING_GAIN, LATERAL_GAIN, MIN_PIVOT_RATE, PIVOT_RATE, approach_rate, pivot_rate, steer_rate,
+)
 
-__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EndClear", "EnterAisle", "TurnBack",
+__all__ = ["TrackHeadland", "PivotTo", "PassObstacle", "DriveLane", "LastAisle", "EndClear", "OffNextAisle", "EnterAisle",
+           "TurnBack",
            "OuterStart"]
 
 #: The forward goal along the headland and into an aisle.
@@ -624,6 +627,45 @@ class EndClear(Leaf):
         return SUCCESS
 
 
+class OffNextAisle(Leaf):
+    """Test whether the next aisle's middle lies more than ``widths`` aisle widths across from the robot.
+
+    The lane was driven to the next aisle's middle, but the map re-plans it
+    at every scan: a line seen in the aisle's mouth while pivoting in is an
+    object there, and the next aisle becomes the one beyond, a pitch along
+    the lane. Pivoting in or entering there, the robot would drive across
+    the bed ends (real field 100: 530 s of driving in and backing out, or
+    before it circles). The tree then goes back to the lane
+    (``trees/field_turn.yaml``: PIVOT_IN and ENTER, back to CROSS).
+
+    Reads: ``pose``, ``map`` (``target``, ``width``). Returns: SUCCESS when
+    off it by more than ``widths * map.width``, FAILURE within it or with no
+    next aisle planned.
+
+    Args:
+        widths: the share of the aisle's width the robot's middle may be off the next aisle's.
+    """
+
+    INPUT_PORTS = {"pose": _POSE, "map": _MAP}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    WIRING = {"pose": keys.TURN_POSE, "map": keys.TURN_MAP}
+
+    def __init__(self, name: str | None = None, widths: float = 0.5) -> None:
+        super().__init__(name or "Off the next aisle?")
+        if widths <= 0:
+            raise ValueError("need widths > 0")
+        self.widths = widths
+
+    def update(self) -> Status:
+        pose, turn = self.read("pose"), self.read("map")
+        if pose is None or turn is None or turn.target is None:
+            self.feedback_message = "no next aisle planned"
+            return FAILURE
+        off = abs(pose.c - turn.target)
+        self.feedback_message = f"{off:.2f} m off the next aisle's middle"
+        return SUCCESS if off > self.widths * turn.width else FAILURE
+
+
 class EnterAisle(Leaf):
     """Drive into the next aisle: on its plant lines once the row fit sees them, else on the headland pose.
 
@@ -719,7 +761,8 @@ class EnterAisle(Leaf):
         else:
             # The new pass runs along -s; its left is -c.
             y = pose.c - turn.target  # the target's offset to the robot's left in the new pass
-            rate = self.lateral_gain * y - self.heading_gain * math.remainder(pose.psi - side * math.pi, math.tau)
+            rate = approach_rate(y, math.remainder(pose.psi - side * math.pi, math.tau), self.lateral_gain,
+                                 self.heading_gain)
         bb.goals = Goals(self.robot.turning_for(rate), self.cruise)
         return SUCCESS if pose.s <= -self.depth else RUNNING
 

@@ -123,6 +123,10 @@ SIDESTEP = _k("/recover/sidestep", "Sidestep(bias, aisle, direction, x_from, x_t
 POSE = _k("/pose/estimate", "Pose(x, y, heading)", "dead-reckoned pose in the rows frame: x m along the rows from the start, y m left of the start aisle's centre, heading rad")
 POSE_LATTICE = _k("/pose/lattice", "Lattice(aisle_width, pitch, x_lo, x_hi)", "what the localiser measured of the field: aisle width, pitch, bed ends' x (None until seen)")
 POSE_AISLE = _k("/pose/aisle", "int", "the nearest aisle by the pose estimate: 0 the start aisle, counting to the right")
+POSE_PUT_IN = _k("/pose/put_in", "PutIn(aisle, answers)",
+                 "the aisle a call for help asks the operator to put the robot in (the field's end: the nearest aisle "
+                 "left): at that call's answer the localiser takes the robot to be in it, not in the aisle nearest "
+                 "where it stood")
 GO_HOME_FLAGS = _k("/go_home/flags", "list[str]", "field GoHome: the flags that send the robot home (any one raised), "
                    "declared once in the tree's initial:", annotation=list[FlagName])
 HOME_X = _k("/go_home/home_x", "float", "where home is: m along the rows from the start pose (an operator's figure; rowpilot sim passes the field's)")

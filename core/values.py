@@ -43,6 +43,13 @@ class Help(NamedTuple):
     since: float  # clock time the call was raised
 
 
+class PutIn(NamedTuple):
+    """Where a call for help asks the operator to put the robot (``/pose/put_in``): the localiser takes it at the answer."""
+
+    aisle: int  # the localiser's aisle index: 0 the start aisle, counting to the right
+    answers: int  # the answers count while the call stood (``/mission/answers``): the answer after it is this one's
+
+
 class MotorCommand(NamedTuple):
     left: int  # servo angle; 90 is the controller's stop, lower is forward
     right: int

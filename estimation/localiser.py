@@ -156,7 +156,7 @@ class Localiser:
         self._moved_from: float | None = None  # and the rows' direction in the robot frame before it
         self._moved_along = False  # nor x against a bed end it knows
 
-    def moved(self, direction: float | None = None) -> None:
+    def moved(self, direction: float | None = None, aisle: int | None = None) -> None:
         """The robot may have been moved by hand (a call for help answered): find the pose afresh on what it knows.
 
         ``direction`` is the rows' direction in the robot frame (the lines'
@@ -177,8 +177,14 @@ class Localiser:
         whole, however far from the estimate. Bed-end sightings not yet a
         landmark are dropped (some were made before the move), and the turn
         ratio learns nothing from the move's turn.
+
+        ``aisle``, when given, is the aisle the robot was put in (a call for
+        help asked for it, maybe aisles away): ``y`` starts from that
+        aisle's middle, so the fixes find it on that aisle.
         """
         self._pending.clear()
+        if aisle is not None and self.started:
+            self.y = -aisle * self.pitch
         self._odo_at_fix = self._odo
         self._moved_across = self._moved_along = self.started
         self._moved_from = direction if self.started else None
@@ -228,9 +234,16 @@ class Localiser:
             # where that way is unsure (near a quarter turn), the half turn the bed ends tell.
             turn = math.remainder(self._moved_from - found.direction, math.pi)
             self.heading = math.remainder(self.heading + turn, math.tau)
+            flipped = math.remainder(self.heading + math.pi, math.tau)
             if abs(turn) > self.SURE_TURN and self._farther(found, self.heading) > \
-                    self._farther(found, self.heading + math.pi) + self.END_SLACK:
-                self.heading = math.remainder(self.heading + math.pi, math.tau)
+                    self._farther(found, flipped) + self.END_SLACK:
+                self.heading = flipped
+            elif self._end_says_flip(found, flipped):
+                # A bed end seen near, behind or ahead, says more than the scan before the lift: facing the
+                # wrong way it is the other end's, the field's length off. Real field 46: stood across the
+                # rows beside a crate, the scan before read the crate and headland as rows along the
+                # robot, and the put-back was taken as facing the far end (x 19.4 m for 0.6).
+                self.heading = flipped
             self._moved_from = None
             measured, lines = rows_lines(found, self.heading)
             good = self._good(lines)
@@ -261,6 +274,41 @@ class Localiser:
     def _good(self, lines: list[RowsLine]) -> list[RowsLine]:
         """The lines seen well enough to correct from: ``min_points`` points over ``min_span`` m."""
         return [ln for ln in lines if ln[1] >= self.min_points and ln[3] - ln[2] >= self.min_span]
+
+    def _end_says_flip(self, found: PlantLines, flipped: float) -> bool:
+        """Whether a bed end seen near puts the robot, facing as it does, more than twice (and END_SLACK) as far
+        from its estimate as it does facing ``flipped``: both ways on a landmark it knows (an end not yet
+        a landmark tells nothing: the estimate may be off along by metres, it is the end seen that tells)."""
+        here, there = self._jump_by_end(found, self.heading), self._jump_by_end(found, flipped)
+        return here is not None and there is not None and here > 2.0 * there + self.END_SLACK
+
+    def _jump_by_end(self, found: PlantLines, heading: float) -> float | None:
+        """How far (m) a bed end the lines, seen facing ``heading``, show near (as :meth:`_correct_along` finds
+        one) would move the estimate's ``x`` to put it on the landmark it knows; None with no such end."""
+        _, lines = rows_lines(found, heading)
+        near = [ln for ln in self._good(lines) if abs(ln[0]) < 1.6 and ln[1] >= 20]
+        jump = None
+        for which, at in self._ends_seen(near):
+            mark = getattr(self, which)
+            if mark is not None and abs(at) < self.end_reach / 2:
+                jump = max(jump or 0.0, abs(mark - (self.x + at)))
+        return jump
+
+    def _ends_seen(self, near: list[RowsLine]) -> list[tuple[str, float]]:
+        """Bed ends where two or more of the lines ``near`` end within ``end_reach`` of the robot, together:
+        ("x_lo", m along from the robot) where the lines begin, ("x_hi", ...) where they end."""
+        reach = self.end_reach
+        starts = [lo for v, n, lo, hi in near if -reach < lo < reach]  # lines begin here: the beds go on in +x
+        ends = [hi for v, n, lo, hi in near if -reach < hi < reach]  # lines end here
+        seen = []
+        for found, which in ((starts, "x_lo"), (ends, "x_hi")):
+            if len(found) < 2:
+                continue
+            found.sort()
+            if found[-1] - found[0] > 0.3 and len(found) < 3:
+                continue  # two lines that do not end together: a gap, not a bed end
+            seen.append((which, median(found)))
+        return seen
 
     def _farther(self, found: PlantLines, heading: float) -> float:
         """How far (m) the estimate's ``x`` lies from every ``x`` at which the lines, seen facing ``heading``,
@@ -396,15 +444,7 @@ class Localiser:
         ``correct`` false, only ends not yet landmarks are looked for.
         """
         reach = self.end_reach
-        starts = [lo for v, n, lo, hi in near if -reach < lo < reach]  # lines begin here: the beds go on in +x
-        ends = [hi for v, n, lo, hi in near if -reach < hi < reach]  # lines end here
-        for found, which in ((starts, "x_lo"), (ends, "x_hi")):
-            if len(found) < 2:
-                continue
-            found.sort()
-            at = median(found)
-            if found[-1] - found[0] > 0.3 and len(found) < 3:
-                continue  # two lines that do not end together: a gap, not a bed end
+        for which, at in self._ends_seen(near):
             seen = self.x + at
             mark = getattr(self, which)
             if mark is not None and not correct:

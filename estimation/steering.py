@@ -11,7 +11,8 @@ import math
 
 from rowpilot.estimation.plantlines import AisleFit
 
-__all__ = ["LATERAL_GAIN", "HEADING_GAIN", "PIVOT_RATE", "MIN_PIVOT_RATE", "steer_rate", "lane_rate", "pivot_rate"]
+__all__ = ["LATERAL_GAIN", "HEADING_GAIN", "APPROACH", "PIVOT_RATE", "MIN_PIVOT_RATE", "steer_rate", "lane_rate",
+           "approach_rate", "pivot_rate"]
 
 #: rad/s per m of offset and per rad of heading error: critically damped at 1 rad/s for the tank's
 #: 0.175 m/s cruise (wn^2 / v and 2 wn).
@@ -22,6 +23,25 @@ def lane_rate(middle: float, heading: float, lateral_gain: float = LATERAL_GAIN,
               heading_gain: float = HEADING_GAIN) -> float:
     """rad/s (left positive) to turn towards a middle ``middle`` m to the left, the lanes ``heading`` rad left."""
     return lateral_gain * middle + heading_gain * heading
+
+
+#: rad: the steepest a line far off is approached (60 degrees). Nearer than
+#: ``APPROACH * HEADING_GAIN / LATERAL_GAIN`` (0.37 m) :func:`approach_rate` is :func:`lane_rate`'s law.
+APPROACH = math.pi / 3
+
+
+def approach_rate(offset: float, heading_error: float, lateral_gain: float = LATERAL_GAIN,
+                  heading_gain: float = HEADING_GAIN, approach: float = APPROACH) -> float:
+    """rad/s (left positive) towards a line ``offset`` m to the left, the robot ``heading_error`` rad left of it.
+
+    :func:`lane_rate`'s law with the lateral term read as a heading to hold
+    and that heading held to ``approach`` off the line: unbounded, a line
+    more than ``pi * heading_gain / lateral_gain`` (1.1 m) away asks a
+    heading more than a half turn off, and the robot drives in circles
+    (real field 100: a target a pitch away, 550 s in the headland).
+    """
+    want = max(-approach, min(approach, lateral_gain * offset / heading_gain))
+    return -heading_gain * math.remainder(heading_error - want, math.tau)
 
 
 def steer_rate(fit: AisleFit, lateral_gain: float = LATERAL_GAIN, heading_gain: float = HEADING_GAIN,

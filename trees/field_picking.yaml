@@ -77,8 +77,10 @@ tree:
         TURN:
           # A turn that does not end (an entry tried again and again, a lane it cannot find) is not
           # waited out for ever: 600 s is more than a turn back across 30 aisles takes. It stands and
-          # calls; answered (the robot put back in an aisle), it picks on from there. Not while the
-          # turn's own call stands (turn/unclear) or another module runs (the count starts again).
+          # calls; answered, the place is judged afresh as for any call in a turn (put back in an aisle:
+          # it picks on from there, to the side the sweep went; else the turn goes on, 600 s more: the
+          # answer is judged standing, so the count starts again). Not while the turn's own call stands
+          # (turn/unclear) or another module runs (the count starts again).
           - when:
               sequence: Turn stalled
               children:
@@ -87,7 +89,6 @@ tree:
             do:
               - {leaf: SetGoals, turning: 0.0, forward: 0.0}
               - {leaf: CallForHelp, name: Call, reason: "headland turn not done in 600 s"}
-            goto: FOLLOW
           - subtree: field_turn.yaml     # RUNNING while a phase runs; SUCCESS as one ends
           - when: {leaf: Check, key: turn/phase, value: DONE}   # inside the next aisle
             do: {leaf: FlipNextTurn}
@@ -106,6 +107,7 @@ tree:
                 - {leaf: AislesLeft}
             do:
               - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+              - leaf: AskToPutIn     # the nearest aisle left: the localiser takes the robot to be in it once answered
               - {leaf: CallForHelp, name: Call, reason: "the field's end unclear: aisles seen beside were never picked"}
               - {leaf: Set, key: field/end_checked, value: true}
             goto: FOLLOW

@@ -5,7 +5,8 @@
 # the turn); one case of the switch on /turn/phase per phase, each a few
 # small leaves:
 #   START      a new turn (the frame is made from the row fit): on, unless
-#              field/aisles says the field is done
+#              field/aisles says the field is done, or the aisles left at
+#              the field's end (called for, put in one) are all picked
 #   PIVOT_OUT  turn on the spot to face along the headland (creeping on when
 #              something beside blocks the pivot and there is room ahead),
 #              closed loop on the scan; slid from its place: stand and call
@@ -22,7 +23,9 @@
 #              by an earlier turn); unsure, it stands and
 #              calls for help, and looks afresh once answered
 #   PIVOT_IN   turn on the spot to face into the next aisle
-#   ENTER      drive into it on its plant lines, until inside
+#   ENTER      drive into it on its plant lines, until inside; in both, the
+#              next aisle re-planned more than half an aisle's width across
+#              from the robot (a line seen in its mouth): back to CROSS
 #   DONE / END in the next aisle / at the field's end: SUCCESS
 # RUNNING while it turns; the leaves read and write /turn/pose, /turn/map
 # and /turn/lane (docs/field-mission.md).
@@ -48,6 +51,17 @@ tree:
                   - {leaf: Compare, key: field/aisles_done, op: ">=", other: field/aisles}
                   - {leaf: SetGoals, turning: 0.0, forward: 0.0}
                   - {leaf: Set, key: field/end, value: "all the aisles field/aisles counts done"}
+                  - goto: END
+              # The field's end was reached once with aisles left (field_picking.yaml's END: called,
+              # the robot put in one): once none is left, this row end is the field's end, not a
+              # turn into aisles done
+              - sequence: The aisles left picked
+                children:
+                  - {leaf: Check, key: field/end_checked, value: true}
+                  - inverter: None left
+                    child: {leaf: AislesLeft}
+                  - {leaf: SetGoals, turning: 0.0, forward: 0.0}
+                  - {leaf: Set, key: field/end, value: "every aisle seen picked, the ones left after the call too"}
                   - goto: END
               - goto: PIVOT_OUT
         PIVOT_OUT:
@@ -104,6 +118,8 @@ tree:
         PIVOT_IN:
           selector: Pivot in or call
           children:
+            - sequence: The next aisle moved     # re-planned a pitch along the lane: drive there first
+              children: [{leaf: OffNextAisle}, {goto: CROSS}]
             - sequence: Pivot in
               children:
                 - {leaf: PivotTo, name: Face the next aisle, to: into}
@@ -113,7 +129,11 @@ tree:
                 - {leaf: SetGoals, turning: 0.0, forward: 0.0}
                 - {leaf: CallForHelp, reason: "the pivot slid: it could not turn and hold its place in the headland"}
         ENTER:
-          - leaf: EnterAisle
-          - goto: DONE
+          selector: Enter or back to the lane
+          children:
+            - sequence: The next aisle moved
+              children: [{leaf: OffNextAisle}, {goto: CROSS}]
+            - sequence: Enter
+              children: [{leaf: EnterAisle}, {goto: DONE}]
         DONE: {leaf: Success, name: In the next aisle}
         END: {leaf: SetGoals, name: At the field's end, turning: 0.0, forward: 0.0}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rowpilot.behaviours.across import AislesLeft, SeenAcross
+from rowpilot.behaviours.across import AislesLeft, AskToPutIn, SeenAcross
 from rowpilot.behaviours.testing import LeafHarness, Status
 from rowpilot.core import keys
 from rowpilot.estimation.across import NO_ACROSS
@@ -50,3 +50,19 @@ def test_seen_across_gathers_once_per_scan_and_aisles_left_names_the_aisle_never
 def test_aisles_left_refuses_a_corridor_narrower_than_wide() -> None:
     with pytest.raises(ValueError):
         AislesLeft(narrow=1.5, wide=0.5)
+
+
+def test_ask_to_put_in_names_the_aisle_left_nearest_the_robot_for_the_call_standing() -> None:
+    from rowpilot.estimation.across import Across
+    from rowpilot.core.values import PutIn
+
+    # lines in pitches (1.7 m): aisles 2 and 5 seen (corridors 0.9 m wide), never visited; the robot in aisle 6
+    lines = tuple(v / 1.7 for k in (2, 5) for v in (-k * 1.7 + 0.45, -k * 1.7 - 0.45))
+    across = Across(lines, frozenset({0, 1, 3, 4, 6}))
+    h = LeafHarness(AskToPutIn(), {keys.FIELD_ACROSS: across, keys.POSE_LATTICE: LATTICE, keys.POSE_AISLE: 6,
+                                   keys.HELP_ANSWERS: 3})
+    assert h.tick() == Status.SUCCESS and h.get(keys.POSE_PUT_IN) == PutIn(5, 3)
+    h.set_key(keys.POSE_AISLE, 1)
+    assert h.tick() == Status.SUCCESS and h.get(keys.POSE_PUT_IN) == PutIn(2, 3)
+    h.set_key(keys.FIELD_ACROSS, across._replace(visited=frozenset(range(7))))
+    assert h.tick() == Status.FAILURE and h.get(keys.POSE_PUT_IN) == PutIn(2, 3)  # nothing left: untouched

@@ -81,3 +81,27 @@ def test_the_pitch_a_headland_turn_measured_is_taken_once_a_map() -> None:
         h.set_key(keys.ROW_LINES, lines_at(0.5, 0.0, 0.0, time=clock.t))
         h.tick()
     assert h.get(keys.POSE_LATTICE).pitch == pytest.approx(1.7 + 0.2 * 0.32)
+
+
+def test_an_answer_to_a_call_that_named_an_aisle_puts_the_robot_in_it() -> None:
+    from rowpilot.core.values import PutIn
+
+    def answered(put_in: PutIn | None) -> int:
+        clock = Clock()
+        h = LeafHarness(Localise(), {keys.ROW_LINES: lines_at(5.0, 0.0, 0.0), keys.MOTORS: MotorCommand(95, 95),
+                                     keys.HELP_ANSWERS: 1, keys.POSE_PUT_IN: put_in}, bindings={"clock": clock})
+        for k in range(10):  # in aisle 0 (the first answer's settling over)
+            clock.t = 0.1 * k
+            h.set_key(keys.ROW_LINES, lines_at(5.0, 0.0, 0.0, time=clock.t))
+            h.tick()
+        assert h.get(keys.POSE_AISLE) == 0
+        h.set_key(keys.HELP_ANSWERS, 2)  # the call answered: carried into aisle 2
+        for k in range(10, 30):
+            clock.t = 0.1 * k
+            h.set_key(keys.ROW_LINES, lines_at(5.0, -3.4, 0.0, time=clock.t))
+            h.tick()
+        return h.get(keys.POSE_AISLE)
+
+    assert answered(PutIn(2, 1)) == 2  # named while that call stood
+    assert answered(PutIn(2, 0)) == 0  # named for an earlier call: the aisle nearest where it was
+    assert answered(None) == 0

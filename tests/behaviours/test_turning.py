@@ -12,7 +12,8 @@ import pytest
 
 from rowpilot.core import keys
 from rowpilot.behaviours.testing import LeafHarness, Status
-from rowpilot.behaviours.turning import (DriveLane, EnterAisle, LastAisle, OuterStart, PassObstacle, PivotTo, TrackHeadland,
+from rowpilot.behaviours.turning import (DriveLane, EnterAisle, LastAisle, OffNextAisle, OuterStart, PassObstacle, PivotTo,
+                                         TrackHeadland,
                                          TurnBack)
 from rowpilot.core.values import Goals, Help
 from rowpilot.estimation.headland import HeadlandMap, HeadlandPose
@@ -192,6 +193,27 @@ def test_a_skip_kept_at_a_put_back_is_the_next_turn_s_once() -> None:
     assert h.get(keys.TURN_MAP).skip == 3 and h.get(keys.TURN_SKIP) is None  # applied, and cleared
     h.tick()  # the next turn's start: nothing kept, nothing passed over
     assert h.get(keys.TURN_MAP).skip == 0
+
+
+def test_after_the_field_s_end_called_for_aisles_left_the_row_end_of_the_last_is_the_field_s_end(tmp_path: Path) -> None:
+    # Real field 100: put in the aisle left at the field's end, it turned at that aisle's end into the
+    # aisles done and picked two again before its time ran out.
+    from rowpilot.estimation.across import Across
+    from rowpilot.estimation.localiser import Lattice
+
+    def first_phase(visited: frozenset[int]) -> str:
+        tree = turn_tree(tmp_path, 0, 5, 1)
+        lines = tuple(v / 1.7 for k in range(3) for v in (-k * 1.7 + 0.45, -k * 1.7 - 0.45))
+        STORAGE.update({keys.FIELD_END_CHECKED: True, keys.FIELD_ACROSS: Across(lines, visited),
+                        keys.POSE_LATTICE: Lattice(0.9, 1.7, 0.0, 10.0), keys.SCAN_POINTS: np.zeros((2, 0)),
+                        keys.SCAN_TIME: 0.0, keys.GOALS: Goals(0.0, 0.0), keys.ROW_FIT: None})
+        tree.setup(clock=Clock())
+        tree.tick()
+        return STORAGE[keys.TURN_PHASE]
+
+    assert first_phase(frozenset({0, 1, 2})) == "END"
+    assert STORAGE[keys.FIELD_END] == "every aisle seen picked, the ones left after the call too"
+    assert first_phase(frozenset({0, 2})) == "PIVOT_OUT"  # aisle 1 still left: on
 
 
 def test_a_given_number_of_aisles_ends_the_field_without_turning(tmp_path: Path) -> None:
@@ -567,3 +589,27 @@ def test_stopped_at_the_mouth_it_faces_the_aisle_then_backs_off_and_tries_again(
     assert leaf.feedback_message == "face" and h.get(keys.GOALS).forward == 0.0
     leaf.initialise()  # a new ENTER: driving in again
     assert leaf._mode == "drive"
+
+
+def test_off_the_next_aisle_once_the_map_re_plans_it_a_pitch_along_the_lane() -> None:
+    # Real field 100: pivoting in at the next aisle's middle, a line seen in its mouth made the map's
+    # next aisle the one beyond; ENTER steered for it 2 m across and circled for 550 s.
+    h = LeafHarness(OffNextAisle(), {keys.TURN_POSE: HeadlandPose(0.47, -1.65, math.pi), keys.TURN_MAP: turn_map()})
+    assert h.tick() == Status.FAILURE  # 0.05 m off: in front of it
+    h.set_key(keys.TURN_MAP, turn_map(target=-3.4))
+    assert h.tick() == Status.SUCCESS and "1.75 m off" in h.leaf.feedback_message
+    h.set_key(keys.TURN_MAP, turn_map(target=None))
+    assert h.tick() == Status.FAILURE
+    with pytest.raises(ValueError):
+        OffNextAisle(widths=0.0)
+
+
+def test_entering_on_the_pose_a_target_a_pitch_away_is_approached_at_most_60_degrees_off() -> None:
+    h = entering(pose_c_error=1.75, heading_deg=180.0 + 80.0)  # turned 80 degrees towards the target (left)
+    h.set_key(keys.ROW_FIT, None)
+    h.tick()
+    assert h.get(keys.GOALS).turning < 0  # back towards the aisle's way: 60 degrees is the steepest
+    h = entering(pose_c_error=1.75, heading_deg=180.0 + 40.0)
+    h.set_key(keys.ROW_FIT, None)
+    h.tick()
+    assert h.get(keys.GOALS).turning > 0  # short of 60 degrees: on towards it

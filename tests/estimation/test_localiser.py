@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import pytest
@@ -232,6 +233,49 @@ def test_moved_by_hand_y_is_an_aisle_middle_from_the_two_lines_beside() -> None:
     loc.moved()
     settled(loc, 9.4, 0.0, 0.0, 15)
     assert loc.y == pytest.approx(-1.7, abs=0.02) and loc.aisle == 1
+
+
+def test_moved_by_hand_a_bed_end_seen_near_outweighs_a_wrong_heading_before_the_lift() -> None:
+    # Real field 46: standing across the rows beside a crate, the estimate had the robot facing -x
+    # (90 degrees off) in the near headland, and the scan before the lift read rows along the robot
+    # (5 degrees: "sure"). Put back 0.6 m into the aisle facing +x, the near bed end 0.6 m behind:
+    # taken as facing -x it is the far end's, and x jumped 10 m there.
+    loc = Localiser()
+    settled(loc, 0.6, 0.0, 0.0, 15)  # the frame's x 0 at true 0.6: the near bed end a landmark at -0.6
+    loc.x = 8.8
+    settled(loc, 9.4, 0.0, 0.0, 15)  # and the far one at 9.4
+    assert loc.x_lo == pytest.approx(-0.6, abs=0.1) and loc.x_hi == pytest.approx(9.4, abs=0.1)
+
+    def put_back(x: float, heading_deg: float) -> Localiser:
+        moved = copy.deepcopy(loc)
+        moved.x, moved.heading = x, math.radians(heading_deg)
+        moved.moved(math.radians(-5.0))
+        settled(moved, 0.6, 0.0, 0.0, 15)
+        return moved
+
+    wrong = put_back(-2.0, 175.0)  # the estimate 2 m out in the near headland, facing -x
+    assert math.degrees(wrong.heading) == pytest.approx(0.0, abs=0.5) and wrong.x == pytest.approx(0.0, abs=0.05)
+    # In the middle of the aisle no bed end is near: the shorter turn stands, wrong or not.
+    middle = copy.deepcopy(loc)
+    middle.x, middle.heading = 4.4, math.radians(175.0)
+    middle.moved(math.radians(-5.0))
+    settled(middle, 5.0, 0.0, 0.0, 15)
+    assert abs(math.degrees(middle.heading)) == pytest.approx(180.0, abs=0.5)
+
+
+def test_moved_by_hand_into_the_aisle_a_call_named_y_is_found_on_that_aisle() -> None:
+    # Real field 100: called for an aisle left at the field's end, the operator carried the robot two
+    # aisles over into it; found on the aisle nearest the estimate, every aisle after was one off.
+    def put_in(aisle: int | None) -> Localiser:
+        loc = Localiser()
+        settled(loc, 5.0, 0.0, 0.0, 15)
+        loc.moved(None, aisle)
+        settled(loc, 5.0, -3.4, 0.0, 15)  # truly in aisle 2
+        return loc
+
+    told = put_in(2)
+    assert told.y == pytest.approx(-3.4, abs=0.02) and told.aisle == 2
+    assert put_in(None).aisle == 0  # untold: the aisle nearest where it was
 
 
 def test_a_turn_s_pitch_far_off_the_last_taken_waits_for_another_turn_to_agree() -> None:

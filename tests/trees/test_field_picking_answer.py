@@ -115,3 +115,50 @@ def test_stopped_by_an_obstacle_on_the_run_out_the_row_ends_once_its_lines_end_b
     STORAGE[keys.OBSTACLE_BLOCKED] = True  # a crate in the headland before the aisle's mouth
     tree.tick()
     assert STORAGE[keys.FIELD_STATE] == "TURN" and STORAGE[keys.AISLES_DONE] == 5
+
+
+def test_a_turn_stalled_600_s_calls_and_put_back_in_an_aisle_picks_on_to_the_side_the_sweep_went(tmp_path: Path) -> None:
+    # issue 20, real field 100: the call of a turn not done in 600 s went to FOLLOW at once, so its
+    # answer (the robot put back in an aisle) was never judged as a turn's: the sweep's side was lost
+    # and the mission re-picked the aisles done
+    tree, now = picking(tmp_path, "TURN", "ENTER", HEADLAND)
+    for _ in range(6010):
+        tree.tick()
+        now[0] = round(now[0] + 0.1, 6)
+        STORAGE[keys.SCAN_TIME] = now[0]
+    call = STORAGE[keys.HELP]
+    assert call is not None and call.reason == "headland turn not done in 600 s"
+    assert STORAGE[keys.FIELD_STATE] == "TURN" and STORAGE[keys.GOALS] == Goals(0.0, 0.0)
+    # put back in aisle 4, facing -x: the turn had left aisle 3 facing +x for the next aisle to its right
+    # (the map as a turn begun at a row end has it; this one began in ENTER, with no heading)
+    STORAGE.update({keys.TURN_MAP: TURN_MAP, keys.ROW_FIT: AISLE, keys.POSE_AISLE: 4, keys.POSE: Pose(30.0, -6.8, 3.1)})
+    STORAGE[keys.HELP_RESOLVED] = True
+    states = []
+    for _ in range(10):
+        tree.tick()
+        states.append(STORAGE[keys.FIELD_STATE])
+        now[0] = round(now[0] + 0.1, 6)
+        STORAGE[keys.SCAN_TIME] = now[0]
+    assert states[-1] == "FOLLOW" and STORAGE[keys.HELP] is None  # no second call at once
+    assert STORAGE[keys.NEXT_TURN] == -1  # facing -x: left is the side of the field the turn went
+    assert STORAGE[keys.AISLES_DONE] == 4  # another aisle than the one the turn left: the count stands
+
+
+def test_a_turn_stalled_600_s_answered_in_the_headland_goes_on_600_s_more_before_calling_again(tmp_path: Path) -> None:
+    tree, now = picking(tmp_path, "TURN", "ENTER", HEADLAND)
+
+    def run(seconds: float) -> None:
+        for _ in range(round(seconds / 0.1)):
+            tree.tick()
+            now[0] = round(now[0] + 0.1, 6)
+            STORAGE[keys.SCAN_TIME] = now[0]
+
+    run(601.0)
+    assert STORAGE[keys.HELP] is not None
+    STORAGE[keys.HELP_RESOLVED] = True  # answered, the robot left where it stands (a crate taken away)
+    run(1.0)
+    assert STORAGE[keys.HELP] is None and STORAGE[keys.FIELD_STATE] == "TURN"  # the turn goes on
+    run(590.0)
+    assert STORAGE[keys.HELP] is None
+    run(20.0)
+    assert STORAGE[keys.HELP] is not None and STORAGE[keys.HELP].reason == "headland turn not done in 600 s"
