@@ -628,7 +628,7 @@ class EndClear(Leaf):
 
 
 class OffNextAisle(Leaf):
-    """Test whether the next aisle's middle lies more than ``widths`` aisle widths across from the robot.
+    """Test whether the next aisle's middle lies more than ``widths`` aisle widths on along the lane from the robot.
 
     The lane was driven to the next aisle's middle, but the map re-plans it
     at every scan: a line seen in the aisle's mouth while pivoting in is an
@@ -636,11 +636,16 @@ class OffNextAisle(Leaf):
     the lane. Pivoting in or entering there, the robot would drive across
     the bed ends (real field 100: 530 s of driving in and backing out, or
     before it circles). The tree then goes back to the lane
-    (``trees/field_turn.yaml``: PIVOT_IN and ENTER, back to CROSS).
+    (``trees/field_turn.yaml``: PIVOT_IN and ENTER, back to CROSS). Only on
+    along the lane: ``DriveLane`` is done at a middle it has passed, so a
+    middle re-planned behind the robot would send it to the lane and back
+    tick after tick (real fields 8, 15, 91 and 143 stood so until the field
+    watch called); there the entry steers for it.
 
-    Reads: ``pose``, ``map`` (``target``, ``width``). Returns: SUCCESS when
-    off it by more than ``widths * map.width``, FAILURE within it or with no
-    next aisle planned.
+    Reads: ``pose``, ``map`` (``side``, ``target``, ``width``). Returns:
+    SUCCESS when the next aisle's middle is more than ``widths * map.width``
+    on along the lane (towards ``map.side``), FAILURE nearer, behind, or
+    with no next aisle planned.
 
     Args:
         widths: the share of the aisle's width the robot's middle may be off the next aisle's.
@@ -661,9 +666,9 @@ class OffNextAisle(Leaf):
         if pose is None or turn is None or turn.target is None:
             self.feedback_message = "no next aisle planned"
             return FAILURE
-        off = abs(pose.c - turn.target)
-        self.feedback_message = f"{off:.2f} m off the next aisle's middle"
-        return SUCCESS if off > self.widths * turn.width else FAILURE
+        on = turn.side * (turn.target - pose.c)
+        self.feedback_message = f"the next aisle's middle {on:.2f} m on along the lane"
+        return SUCCESS if on > self.widths * turn.width else FAILURE
 
 
 class EnterAisle(Leaf):

@@ -24,8 +24,8 @@
 #              calls for help, and looks afresh once answered
 #   PIVOT_IN   turn on the spot to face into the next aisle
 #   ENTER      drive into it on its plant lines, until inside; in both, the
-#              next aisle re-planned more than half an aisle's width across
-#              from the robot (a line seen in its mouth): back to CROSS
+#              next aisle re-planned more than half an aisle's width on
+#              along the lane (a line seen in its mouth): back to CROSS
 #   DONE / END in the next aisle / at the field's end: SUCCESS
 # RUNNING while it turns; the leaves read and write /turn/pose, /turn/map
 # and /turn/lane (docs/field-mission.md).

@@ -597,7 +597,11 @@ def test_off_the_next_aisle_once_the_map_re_plans_it_a_pitch_along_the_lane() ->
     h = LeafHarness(OffNextAisle(), {keys.TURN_POSE: HeadlandPose(0.47, -1.65, math.pi), keys.TURN_MAP: turn_map()})
     assert h.tick() == Status.FAILURE  # 0.05 m off: in front of it
     h.set_key(keys.TURN_MAP, turn_map(target=-3.4))
-    assert h.tick() == Status.SUCCESS and "1.75 m off" in h.leaf.feedback_message
+    assert h.tick() == Status.SUCCESS and "1.75 m on along the lane" in h.leaf.feedback_message
+    # Re-planned behind the robot (real field 15): DriveLane is done at a middle it passed, so back to the
+    # lane would come straight back, tick after tick; the entry steers for it.
+    h.set_key(keys.TURN_MAP, turn_map(target=-0.85))
+    assert h.tick() == Status.FAILURE
     h.set_key(keys.TURN_MAP, turn_map(target=None))
     assert h.tick() == Status.FAILURE
     with pytest.raises(ValueError):
