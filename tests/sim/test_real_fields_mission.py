@@ -114,14 +114,13 @@ def test_with_the_operator_the_blocked_field_is_finished_and_on_help_runs_once_p
     assert lines[0].split("|")[0] == calls[0]["reason"]
 
 
-@pytest.mark.parametrize("seed, calls", [(46, 1), (100, 2)])
-def test_real_fields_the_sweep_missed_are_picked_each_aisle_once_after_their_calls(seed: int, calls: int) -> None:
-    # Drawn from sim/fields/generators/realistic.yaml (tests/data/fields/realistic_N.yaml). Seed 46: put back
-    # after a call in the headland, the localiser took the robot as facing the far bed end (the scan before
-    # the lift was misread), re-picked aisles and called the field done with one left. Seed 100: a stalled
+def test_real_field_100_is_picked_each_aisle_once_after_its_calls() -> None:
+    # Drawn from sim/fields/generators/realistic.yaml (tests/data/fields/realistic_100.yaml): a stalled
     # turn's answer lost the sweep's side; EnterAisle circled 550 s for a target re-planned a pitch along
     # the lane; put in the aisle left at the field's end, the localiser took the aisle nearest its estimate.
-    sim, r = run(f"realistic_{seed}", operator=60.0, seed=seed)
-    assert r["aisles_covered"] == r["aisles"] and r["aisles_completed"] == r["aisles"]  # every aisle, once
+    # (Real field 46, the put-back's sense along the aisle, is tests/estimation/test_localiser.py's: its
+    # whole run would add half a minute to the slow set.)
+    sim, r = run("realistic_100", operator=60.0, seed=100)
+    assert r["aisles_covered"] == r["aisles"] == 8 and r["aisles_completed"] == 8  # every aisle, once
     assert r["mission_end"]["state"] == "END" and r["mission_end"]["help"] is None
-    assert len(r["interventions"]) == calls and r["collisions"] == 0 and r["left_field"] is None
+    assert len(r["interventions"]) == 2 and r["collisions"] == 0 and r["left_field"] is None
