@@ -96,9 +96,13 @@ class AislesLeft(Leaf):
             raise ValueError("need 0 < narrow < wide")
         self.narrow, self.wide = narrow, wide
 
-    def update(self) -> Status:
+    def aisles_left(self) -> list[int]:
+        """The aisles of the lattice seen beside and never picked."""
         across = self.read("across", NO_ACROSS)
-        left = (across or NO_ACROSS).unpicked(self.read("lattice"), self.narrow, self.wide)
+        return (across or NO_ACROSS).unpicked(self.read("lattice"), self.narrow, self.wide)
+
+    def update(self) -> Status:
+        left = self.aisles_left()
         if not left:
             self.feedback_message = "every aisle seen was picked"
             return FAILURE
@@ -106,8 +110,10 @@ class AislesLeft(Leaf):
         return SUCCESS
 
 
-class AskToPutIn(Leaf):
+class AskToPutIn(AislesLeft):
     """Name the aisle a call for help asks the operator to put the robot in: the aisle left nearest the robot.
+
+    ``AislesLeft``'s aisles, with its ``narrow`` and ``wide``.
 
     A person answering "aisles seen beside were never picked" carries the
     robot to one of them, often several aisles from where it stood; the
@@ -133,14 +139,10 @@ class AskToPutIn(Leaf):
               "answers": keys.HELP_ANSWERS, "put_in": keys.POSE_PUT_IN}
 
     def __init__(self, name: str | None = None, narrow: float = 0.5, wide: float = 1.5) -> None:
-        super().__init__(name or "Ask to be put in the aisle left")
-        if not 0 < narrow < wide:
-            raise ValueError("need 0 < narrow < wide")
-        self.narrow, self.wide = narrow, wide
+        super().__init__(name or "Ask to be put in the aisle left", narrow, wide)
 
     def update(self) -> Status:
-        across = self.read("across", NO_ACROSS)
-        left = (across or NO_ACROSS).unpicked(self.read("lattice"), self.narrow, self.wide)
+        left = self.aisles_left()
         if not left:
             self.feedback_message = "no aisle left"
             return FAILURE
