@@ -39,6 +39,7 @@ from rowpilot.estimation.headland import (
 )
 from rowpilot.estimation.localiser import Lattice
 from rowpilot.estimation.pivot import PivotControl
+from rowpilot.estimation.pivot_place import pivot_place
 from rowpilot.estimation.plantlines import AisleFit, PlantLines
 from rowpilot.estimation.robot import DEFAULT_ROBOT, RobotModel
 from rowpilot.estimation.steering import (
@@ -328,7 +329,13 @@ class PassObstacle(Leaf):
     with room nowhere the lane stays and ObstacleStop holds the robot until
     the way clears. A detour is kept until the robot's middle is past what
     made it, looked at afresh every scan, through the one turn
-    (``map.started``).
+    (``map.started``). Within ``place_within`` m of the next aisle's middle
+    the lane ends where the pivot into the aisle has room
+    (:func:`~rowpilot.estimation.pivot_place.pivot_place`): the lane itself
+    when its pivot's sweep is clear, else the clear place nearest it within
+    ``place_span`` (a crate just beyond the aisle's mouth held the pivot a
+    few cm from room); none clear, the lane stays (ObstacleStop holds the
+    pivot, the recovery calls).
 
     Reads: ``pose``, ``map``, ``points``, ``time``, ``headland``, ``lane``.
     Writes: ``lane_now`` (m from the bed ends to drive at). Returns: SUCCESS.
@@ -338,6 +345,10 @@ class PassObstacle(Leaf):
         clearance: m kept between the footprint and an obstacle it passes, where the gap allows.
         tight: m the footprint keeps from the obstacle and the headland's edge in a narrower gap.
         edge: m kept from the headland's edge, where the gap allows.
+        place_within: m before the next aisle's middle from which the pivot's place is planned (0: never).
+        place_span: m either side of the lane the pivot's place may move.
+        margin: m the pivot's footprint is grown by (ObstacleStop's margin).
+        stop_gap: m clear ahead of the footprint that driving to the pivot's place needs (ObstacleStop's).
     """
 
     INPUT_PORTS = {
@@ -353,30 +364,56 @@ class PassObstacle(Leaf):
               "lane_now": keys.TURN_LANE}
 
     def __init__(self, name: str | None = None, min_lane: float = 0.4, clearance: float = 0.15, tight: float = 0.08,
-                 edge: float = 0.1, robot: RobotModel = DEFAULT_ROBOT) -> None:
+                 edge: float = 0.1, place_within: float = 1.2, place_span: float = 0.15, margin: float = 0.04,
+                 stop_gap: float = 0.3, robot: RobotModel = DEFAULT_ROBOT) -> None:
         super().__init__(name or "Pass an obstacle")
-        if min_lane <= 0 or clearance < 0 or not 0 <= tight <= clearance or edge < 0:
-            raise ValueError("need min_lane > 0, clearance >= 0, 0 <= tight <= clearance and edge >= 0")
+        if (min_lane <= 0 or clearance < 0 or not 0 <= tight <= clearance or edge < 0 or place_within < 0
+                or place_span < 0 or margin < 0 or stop_gap < 0):
+            raise ValueError("need min_lane > 0, clearance >= 0, 0 <= tight <= clearance, edge >= 0, "
+                             "place_within >= 0, place_span >= 0, margin >= 0 and stop_gap >= 0")
         self.min_lane, self.clearance, self.half_width = min_lane, clearance, robot.half_width
         self.tight, self.edge, self.half_length = tight, edge, robot.front
+        self.place_within, self.place_span, self.margin, self.stop_gap = place_within, place_span, margin, stop_gap
         self._turn: float | None = None
         self._lane = 0.5
         self._until: float | None = None
         self._scan: float | None = None
+        self._place: float | None = None  # the pivot's place chosen (None: none, or none clear)
+        self._place_for: float | None = None  # the lane it was chosen from
 
     def update(self) -> Status:
         bb = self.bb
         lane, turn = self.read("lane", 0.5), bb.map
         if turn.started != self._turn:  # a new turn: the usual lane
             self._turn, self._lane, self._until, self._scan = turn.started, lane, None, None
+            self._place = self._place_for = None
         t = bb.time
+        new_scan = t != self._scan
+        pose = bb.pose
         self._lane, self._until = plan_lane(
-            bb.pose, turn.side, bb.points, lane, self._lane, self._until, self.read("headland", 1.5),
-            self.half_width, self.clearance, self.min_lane, new_scan=t != self._scan,
+            pose, turn.side, bb.points, lane, self._lane, self._until, self.read("headland", 1.5),
+            self.half_width, self.clearance, self.min_lane, new_scan=new_scan,
             tight=self.tight, edge=self.edge, half_length=self.half_length)
         self._scan = t
-        bb.lane_now = self._lane
         self.feedback_message = "usual lane" if self._until is None else f"passing at {self._lane:.2f} m"
+        drive = self._lane
+        if turn.target is not None and -0.1 <= turn.side * (turn.target - pose.c) <= self.place_within:
+            if new_scan or self._place_for != self._lane:
+                # the place kept only while the lane it was planned from stays (a detour chosen meanwhile
+                # plans afresh: the place must not lead back to what the detour passes)
+                kept = self._place if self._place_for == self._lane else None
+                self._place = pivot_place(pose, turn.side, turn.target, bb.points, self._lane, kept,
+                                          self.half_length, self.half_width, self.margin, self.stop_gap,
+                                          self.place_span)
+                self._place_for = self._lane
+            if self._place is None:
+                self.feedback_message += "; no room to pivot in at the next aisle"
+            elif abs(self._place - self._lane) > 1e-9:
+                drive = self._place
+                self.feedback_message += f"; pivoting in at {drive:.2f} m, where it has room"
+        else:
+            self._place = self._place_for = None
+        bb.lane_now = drive
         return SUCCESS
 
 

@@ -262,15 +262,13 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
     if not found.lines or abs(d) > max_heading:
         return AisleFit(None, None, None, None, None, ahead, width)
     cos_d = math.cos(d)
-    left = right = None
-    for line in found.lines:
-        if line.n < min_points or line.span < min_span:
-            continue
-        off = line.offset
-        if near <= off <= far and (left is None or off < left.offset):
-            left = line
-        elif -far <= off <= -near and (right is None or off > right.offset):
-            right = line
+    steered = [line for line in found.lines if line.n >= min_points and line.span >= min_span]
+    # The nearest line either side; but not one that begins only past where a line farther out on its side
+    # ends: that lies beyond the bed end (a crate's side face in the headland, in the aisle's mouth, read as
+    # the line: real field 17 drove 1.3 m past the bed end beside one, to the field's known edge).
+    lefts = sorted((line for line in steered if near <= line.offset <= far), key=lambda line: line.offset)
+    rights = sorted((line for line in steered if -far <= line.offset <= -near), key=lambda line: -line.offset)
+    left, right = _aisle_line(lefts), _aisle_line(rights)
     if left is None and right is None:
         return AisleFit(None, None, None, None, None, ahead, width)
 
@@ -295,6 +293,15 @@ def aisle(found: PlantLines, points: np.ndarray, width: float, near: float = 0.2
         return far_x * cos_d - line.offset * sin_d
 
     return AisleFit(math.tan(d), at_zero(left), at_zero(right), end(left, right), end(right, left), ahead, width)
+
+
+def _aisle_line(side: list[Line], gap: float = 0.05) -> Line | None:
+    """The aisle's line among the candidates of one side (nearest first): the nearest that does not begin
+    past the far end of one farther out (within ``gap`` m)."""
+    for i, line in enumerate(side):
+        if not any(line.near > outer.far - gap for outer in side[i + 1:]):
+            return line
+    return None
 
 
 def line_run(along: np.ndarray, gap: float, after: float) -> float | None:

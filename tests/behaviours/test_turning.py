@@ -617,3 +617,46 @@ def test_entering_on_the_pose_a_target_a_pitch_away_is_approached_at_most_60_deg
     h.set_key(keys.ROW_FIT, None)
     h.tick()
     assert h.get(keys.GOALS).turning > 0  # short of 60 degrees: on towards it
+
+
+def test_near_the_next_aisle_the_lane_ends_where_the_pivot_into_it_has_room() -> None:
+    # Turning right (-c) to the aisle whose middle is at c = -1.7: its bed ends at s = 0, a crate's inner face
+    # 0.9 m out of them across the aisle's middle and its left half (a pivot on the 0.5 m lane would touch it).
+    target = -1.7
+    sc = [(s, c) for c in (target - 0.45, target + 0.45) for s in np.arange(-1.0, 0.001, 0.05)]
+    sc += [(0.9, c) for c in np.arange(target - 0.02, target + 0.35, 0.02)]
+
+    def seen_from(pose: HeadlandPose) -> np.ndarray:
+        ds, dc = np.array([p[0] for p in sc]) - pose.s, np.array([p[1] for p in sc]) - pose.c
+        cp, sp = math.cos(pose.psi), math.sin(pose.psi)
+        return np.vstack((cp * ds + sp * dc, -sp * ds + cp * dc))
+
+    far = HeadlandPose(0.5, -0.2, -math.pi / 2)  # 1.5 m before the aisle: the lane as planned
+    bb = {keys.TURN_POSE: far, keys.TURN_MAP: turn_map(target=target), keys.SCAN_POINTS: seen_from(far),
+          keys.SCAN_TIME: 1.0, keys.FIELD_HEADLAND: 2.0, keys.FIELD_LANE: 0.5}
+    h = LeafHarness(PassObstacle(), bb)
+    h.tick()
+    assert h.get(keys.TURN_LANE) == 0.5
+    near = HeadlandPose(0.5, -0.9, -math.pi / 2)  # 0.8 m before it
+    h.set_key(keys.TURN_POSE, near)
+    h.set_key(keys.SCAN_POINTS, seen_from(near))
+    h.set_key(keys.SCAN_TIME, 1.1)
+    h.tick()
+    assert 0.35 <= h.get(keys.TURN_LANE) < 0.5 and "where it has room" in h.leaf.feedback_message
+    chosen = h.get(keys.TURN_LANE)
+    # The crate gone (taken away, or a scan's noise): the place chosen stays while it is clear, no flapping.
+    crate = sc[-19:]
+    del sc[-19:]
+    h.set_key(keys.SCAN_POINTS, seen_from(near))
+    h.set_key(keys.SCAN_TIME, 1.2)
+    h.tick()
+    assert h.get(keys.TURN_LANE) == chosen
+    # A turn without the crate: the usual lane to the end.
+    h3 = LeafHarness(PassObstacle(), dict(bb, **{keys.TURN_POSE: near, keys.SCAN_POINTS: seen_from(near)}))
+    h3.tick()
+    assert h3.get(keys.TURN_LANE) == 0.5
+    sc += crate
+    # Planning switched off: the lane as planned, crate or not.
+    h2 = LeafHarness(PassObstacle(place_within=0.0), dict(bb, **{keys.TURN_POSE: near, keys.SCAN_POINTS: seen_from(near)}))
+    h2.tick()
+    assert h2.get(keys.TURN_LANE) == 0.5

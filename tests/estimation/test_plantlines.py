@@ -109,6 +109,24 @@ def test_a_crate_in_line_with_one_plant_line_past_the_bed_end_does_not_carry_the
     assert fit.left_end == pytest.approx(-0.6, abs=0.05) and fit.right_end == pytest.approx(-0.6, abs=0.05)
 
 
+def test_a_crate_s_side_in_the_aisle_s_mouth_past_the_bed_end_is_not_the_aisle_s_line() -> None:
+    # Real field 17: a crate 0.5-1.2 m beyond the bed ends, its side face 0.2 m inside the left line (over
+    # the bed's end and the aisle's mouth). Its side is a line of its own, nearer than the plant line; it
+    # begins only past the plant line's end, so the plant line stays the aisle's and the row ends there.
+    crate = [(10.5, 0.25, 11.2, 0.25), (10.5, 0.25, 10.5, 0.7)]
+    pts = segment_points(field_lines() + crate, 9.6, 0.0, 0.0, step=0.05, noise=0.01)
+    found = find_lines(pts, 0.0)
+    assert any(abs(ln.offset - 0.25) < 0.05 and ln.near > 0.5 for ln in found.lines)  # the crate's side, found
+    fit = aisle(found, pts, 0.9)
+    assert fit.left == pytest.approx(0.45, abs=0.03) and fit.right == pytest.approx(-0.45, abs=0.03)
+    assert fit.left_end == pytest.approx(0.4, abs=0.06) and fit.right_end == pytest.approx(0.4, abs=0.06)
+    # Beside the robot, a crate against the bed inside the aisle, with the plant line running on past it,
+    # is the nearest line still (the follower keeps off it).
+    inside = [(9.4, 0.25, 10.1, 0.25)]
+    pts = segment_points(field_lines() + inside, 8.0, 0.0, 0.0, step=0.05, noise=0.01)
+    assert aisle(find_lines(pts, 0.0), pts, 0.9).left == pytest.approx(0.25, abs=0.03)
+
+
 def test_a_gap_in_one_line_mid_row_keeps_its_end_where_its_points_end() -> None:
     # The left line (line 1) broken from 5.4 to 6.0 m, the robot at 5 m: the right line runs on beside it.
     pts = segment_points(field_lines(gaps={1: [(5.4, 6.0)]}), 5.0, 0.0, 0.0, step=0.05, noise=0.01)
