@@ -124,3 +124,12 @@ def test_real_field_100_is_picked_each_aisle_once_after_its_calls() -> None:
     assert r["aisles_covered"] == r["aisles"] == 8 and r["aisles_completed"] == 8  # every aisle, once
     assert r["mission_end"]["state"] == "END" and r["mission_end"]["help"] is None
     assert len(r["interventions"]) == 2 and r["collisions"] == 0 and r["left_field"] is None
+
+
+def test_real_field_25_pivots_into_the_aisle_beside_a_crate_where_it_has_room() -> None:
+    # tests/data/fields/realistic_25.yaml: a crate 0.74 m beyond an aisle's mouth in the far headland. On the
+    # 0.5 m lane the pivot into the aisle swept 1 cm into it and stood held until the call for help; 4 cm
+    # nearer the bed ends its corners sweep the aisle's mouth and the crate is clear (PassObstacle's place).
+    sim, r = run("realistic_25", operator=60.0, seed=25)
+    assert r["aisles_completed"] == r["aisles"] == 6
+    assert r["interventions"] == [] and r["collisions"] == 0 and r["left_field"] is None
