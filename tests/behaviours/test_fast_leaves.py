@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import Phase, given, settings
+from hypothesis import Phase, example, given, settings
 from hypothesis import strategies as st
 
 from rowpilot.behaviours import homing, obstacles
@@ -257,12 +257,23 @@ def _lidar_run(ticks: list[tuple[bytes, float, bool]], windows: tuple = ()) -> l
     return out
 
 
+def clean_ticks(turns: int = 3, per_tick: int = 115) -> list[tuple[bytes, float, bool]]:
+    """A clean stream: ``turns`` whole turns, one packet an angle, cut into ticks of ``per_tick`` bytes, 10 ms
+    apart (about the 960 samples/s the LIDAR sends at a 100 Hz tick), never late."""
+    stream = b"".join(encode(a % 360, 1000 + (a * 7) % 900) for a in range(360 * turns))
+    return [(stream[i:i + per_tick], 0.01 * (k + 1), False) for k, i in enumerate(range(0, len(stream), per_tick))]
+
+
 def test_lidar_in_writes_and_stamps_what_the_plain_leaf_does() -> None:
-    locked: list[bool] = []  # whether a generated stream was ever believed and fresh: else it tests little
+    locked: list[bool] = []  # whether a stream was ever believed and fresh: else it tests little
 
     # Shrinking a failure of these long generated streams takes minutes and says little: the seed reproduces it.
+    # The explicit clean stream makes sure the believed, fresh path is compared on every run: 120 generated
+    # examples started small can all miss it (CI's run with --randomly-seed=2796089279 did).
     @settings(max_examples=120, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
     @given(lidar_ticks(), st.sampled_from(((), ((88, 89, 90, 91, 92, 93, 94),), ((10,), (200, 201, 202)))))
+    @example(clean_ticks(), ())
+    @example(clean_ticks(), ((88, 89, 90, 91, 92, 93, 94),))
     def same(ticks: list[tuple[bytes, float, bool]], windows: tuple) -> None:
         fast = _lidar_run(ticks, windows)
         with pytest.MonkeyPatch.context() as m:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as hs
 
 from rowpilot.core.wire import lidar_ascii
@@ -147,11 +147,15 @@ def test_limits_are_plausible_for_the_sensors_they_describe() -> None:
 def test_the_inline_steady_state_decides_exactly_as_sample_by_sample() -> None:
     locked_runs: list[bool] = []  # whether a generated stream was ever believed: else the test tests little
 
+    # The explicit clean streams (four turns, no trouble) make sure a believed stream is compared on every run:
+    # generated examples start small and can all miss it (a guard like this one failed so in CI elsewhere).
     @settings(max_examples=80, deadline=None)
     @given(hs.integers(0, 1500), hs.sampled_from([1.0, 0.9, 2.0]),
            hs.lists(hs.tuples(hs.integers(0, 1499), hs.sampled_from([0.0, 0.5, 3.0, 9.0, -0.5, 30.0, 181.0]),
                               hs.booleans()), max_size=12),
            hs.sampled_from([ASCII_LIMITS, RPLIDAR_LIMITS]), hs.integers(1, 60))
+    @example(1500, 1.0, [], ASCII_LIMITS, 10)
+    @example(1500, 2.0, [(700, 30.0, True)], RPLIDAR_LIMITS, 25)
     def same(n, base, perturb, limits, per_tick) -> None:
         steps = [(base, False)] * n
         for at, step, stray in perturb:
