@@ -7,7 +7,9 @@ it knows only its scans. The geometry is the field file's and the robot's
 footprint, kept ``margin`` m clear (ObstacleStop's margin):
 
 - ``"no way past"``: in an aisle, the obstacle leaves less than the
-  footprint's width between it and both plant lines; in a headland, less
+  footprint's width between it and both plant lines' canopies (single
+  plants reach their radius into the aisle; an aisle narrower than that
+  width between its canopies needs only its own); in a headland, less
   between it and the bed ends (the beds beside it, ragged ends included)
   and between it and the headland's edge.
 - ``"blocks an aisle's end"``: in a headland, before an aisle's mouth
@@ -40,15 +42,18 @@ def way_past(field: Field, obstacle: Obstacle, margin: float = 0.04) -> str:
     width = robot.width + 2 * margin
     s, n = field.to_field(obstacle.x, obstacle.y)
     along, across = obstacle.length / 2, obstacle.width / 2  # a box is laid along the beds (or a circle)
+    reach = canopy(field)  # the plant lines' canopies reach this far into each aisle
     if 0.0 <= s <= field.bed_length:
         for aisle in field.aisles:
             if abs(n - aisle.y) <= aisle.half_width:
-                gaps = (aisle.y + aisle.half_width - (n + across), n - across - (aisle.y - aisle.half_width))
-                return ROOM if max(gaps) >= width else NO_WAY
+                gaps = (aisle.y + aisle.half_width - reach - (n + across),
+                        n - across - (aisle.y - aisle.half_width + reach))
+                # (an aisle narrower than the footprint and its margins, canopies in, is driven all the same)
+                return ROOM if max(gaps) >= min(width, 2 * (aisle.half_width - reach)) else NO_WAY
         return ROOM  # over a bed: nothing the robot drives through
     far = s > field.bed_length
     pitch = field.pitch
-    reach = robot.length / 2  # the footprint along the lane, either side of its middle
+    half_length = robot.length / 2  # the footprint along the lane, either side of its middle
 
     def bed_end(lo: float, hi: float) -> float | None:
         """The end (on this side) of the beds whose plant strip overlaps n in [lo, hi], the nearest the obstacle."""
@@ -63,7 +68,7 @@ def way_past(field: Field, obstacle: Obstacle, margin: float = 0.04) -> str:
         return max(ends) if far else min(ends)
 
     inner_face = s - along if far else s + along
-    end = bed_end(n - across - reach, n + across + reach)
+    end = bed_end(n - across - half_length, n + across + half_length)
     inside = math.inf if end is None else abs(inner_face - end)
     outside = (field.bed_length + field.headland - (s + along)) if far else (s - along + field.headland)
     if max(inside, outside) < width:
@@ -81,3 +86,11 @@ def way_past(field: Field, obstacle: Obstacle, margin: float = 0.04) -> str:
         if mouth is not None and abs(inner_face - mouth) < turn:
             return AISLE_END
     return ROOM
+
+
+def canopy(field: Field) -> float:
+    """m the plant lines' canopies reach into an aisle past the line: the largest single plant's radius
+    (``plants.radius``; a line of segments, ``edges``, has none). Canopy reaching farther at places
+    (``plants.overhang``) is passed by squeezing or tucked back by the operator: not counted."""
+    radii = [float(r) for (_, _, r), kind in zip(field.circles.tolist(), field.circle_kinds) if kind.startswith("plant (")]
+    return max(radii, default=0.0)

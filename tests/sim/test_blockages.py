@@ -10,7 +10,7 @@ from rowpilot.sim.blockages import AISLE_END, LEAVES, NO_WAY, ROOM, way_past
 from rowpilot.sim.field import load_field
 
 
-def field(tmp_path: Path, obstacle: str, headland: float = 2.0) -> object:
+def field(tmp_path: Path, obstacle: str, headland: float = 2.0, plants: str = "{layout: edges}") -> object:
     """The default field's layout (7 beds 0.8 m wide, 10 m long, aisles 0.9 m; the 0.6 x 0.5 m tank) with one obstacle."""
     p = tmp_path / "f.yaml"
     p.write_text(f"""
@@ -19,7 +19,7 @@ beds: {{count: 7, width: 0.8, length: 10.0}}
 aisle_width: 0.9
 headland: {headland}
 margin: 0.9
-plants: {{layout: edges}}
+plants: {plants}
 obstacles: [{obstacle}]
 start: {{aisle: 0, x: 0.5, heading: 0}}
 home: {{aisle: 0, x: -1.0}}
@@ -36,6 +36,14 @@ def test_in_an_aisle_a_crate_leaves_room_only_when_the_footprint_fits_beside_it(
     # (0.5 m) with 4 cm either side fits; one in the middle leaves 0.3 m each side: nothing gets past.
     assert only(field(tmp_path, "{box: [4.0, 0.15, 4.4, 0.45]}")) == ROOM
     assert only(field(tmp_path, "{box: [4.0, -0.15, 4.4, 0.15]}")) == NO_WAY
+
+
+def test_single_plants_canopies_narrow_the_room_beside_an_aisle_crate(tmp_path: Path) -> None:
+    # The same crate against the upper line: single plants of 0.1 m radius on the lines leave 0.5 m between
+    # the crate and the lower line's canopy, under the tank's 0.58 m; plants of 0.01 m leave room.
+    crate = "{box: [4.0, 0.15, 4.4, 0.45]}"
+    assert only(field(tmp_path, crate, plants="{layout: plants, spacing: 0.3, radius: 0.1}")) == NO_WAY
+    assert only(field(tmp_path, crate, plants="{layout: plants, spacing: 0.3, radius: 0.01}")) == ROOM
 
 
 def test_a_crate_that_walks_away_is_no_blockage(tmp_path: Path) -> None:
