@@ -11,8 +11,9 @@
 #              against one bed), squeezing past it: FollowRow holds the robot
 #              off the middle, away from it, until past (SqueezePast)
 #   help_after stand still, motors stopped, and call for help (/mission/help,
-#              the reason and the place) until the cause is gone (the path
-#              ahead clear again) or the operator presses "resolved"
+#              the reason and the place), if something still holds it,
+#              until the cause is gone (the path ahead clear again) or the
+#              operator presses "resolved"
 # For the module selector of trees/field_mission.yaml, after Idle.
 initial:
   recover/help_after: 45.0   # s stuck before the call for help (the issue's bound: within 60 s)
@@ -27,6 +28,13 @@ tree:
         - sequence: Call for help
           children:
             - {leaf: Compare, key: recover/stuck_s, op: ">=", other: recover/help_after}
+            # only while something holds the robot, or once the call stands (its motors stopped, nothing
+            # is held): a robot going again within the episode is not stuck (real field 21 called 0.85 m
+            # into the aisle it had just entered, a held pivot freed 6 s before)
+            - selector: Held, or called
+              children:
+                - {leaf: Check, name: "Held?", key: obstacle/blocked, value: true}
+                - {leaf: Check, name: "Called?", key: mission/help, op: "!=", value: null}
             - {leaf: Set, key: module, value: Recover}
             - {leaf: SetGoals, turning: 0.0, forward: 0.0}
             - {leaf: CallForHelp, reason: "stopped by an obstacle: no way past"}
