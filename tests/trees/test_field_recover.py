@@ -105,3 +105,18 @@ def test_in_a_headland_turn_it_does_not_back_off(tmp_path: Path) -> None:
     STORAGE[keys.OBSTACLE_BLOCKED] = True
     ticks = run(tree, now, 10.0)
     assert all(g.forward >= 0 for _, _, g, _ in ticks)
+
+
+def test_no_call_while_nothing_holds_the_robot_though_the_episode_runs_on(tmp_path: Path) -> None:
+    """Real field 21: a pivot held 36 s by a crate freed, the robot entered the aisle, and 6 s later, 0.85 m
+    in (the episode ends 1 m on, or 10 s unstopped), the clock reached 45 s: the call came, and cleared 1 s
+    later. The call is raised only while something holds the robot."""
+    tree, now = recover_tree(tmp_path)
+    STORAGE[keys.OBSTACLE_BLOCKED] = True
+    run(tree, now, 38.0)
+    free = run(tree, now, 47.0, blocked=False)  # going again: nothing stops the modules
+    assert STORAGE[keys.STUCK_S] >= 45.0  # the episode runs on (under 10 s unstopped) ...
+    assert all(c is None for _, _, _, c in free)  # ... but no call
+    held = run(tree, now, 48.0)  # held again at 47 s: the call at once
+    called = [t for t, _, _, c in held if c is not None]
+    assert called and called[0] <= 47.2
