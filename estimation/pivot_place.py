@@ -17,6 +17,7 @@ Python on the headland frame (``estimation/headland.py``); the leaf
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -40,8 +41,7 @@ def place_clear(s: np.ndarray, c: np.ndarray, place: float, target: float, side:
     # Each point in the frame of the robot standing there, facing along the lane: x ahead, y left.
     x = side * (c - target)
     y = -side * (s - place)
-    grown, long = half_width + margin, front + margin
-    if any_set((np.abs(y) <= grown) & (x >= -(front + approach)) & (x <= front + stop_gap)):
+    if any_set((np.abs(y) <= half_width + margin) & (x >= -(front + approach)) & (x <= front + stop_gap)):
         return False  # in the way there, on the last stretch of the lane, or too near ahead to drive there
     return math.isinf(pivot_distance(np.vstack((x, y)), side, front, half_width, margin, math.pi / 2 + slack))
 
@@ -68,13 +68,18 @@ def pivot_place(pose: HeadlandPose, side: int, target: float, points: np.ndarray
 
     if current is not None and clear(current):
         return current
-    if clear(lane):
+
+    @functools.cache
+    def clear_at(k: int) -> bool:  # (each place is asked up to three times: itself and as a neighbour)
+        return clear(lane + k * step)
+
+    if clear_at(0):
         return lane
     n = int(round(span / step))
     for k in sorted(range(-n, n + 1), key=lambda k: (abs(k), -k)):  # nearest first; outwards first on a tie
         p = lane + k * step
         if k == 0 or p < min_place:
             continue
-        if clear(p) and clear(p - step) and clear(p + step):
+        if clear_at(k) and clear_at(k - 1) and clear_at(k + 1):
             return p
     return None

@@ -21,7 +21,7 @@ from rowpilot.estimation.plantlines import AisleFit, Line, PlantLines, aisle, fi
 from rowpilot.trees import TREES_DIR, load_tree
 
 from tests.support.blackboard import write_initial
-from tests.support.field_points import field_lines, segment_points
+from tests.support.field_points import field_lines, seen_in_headland, segment_points
 
 STORAGE = py_trees.blackboard.Blackboard.storage
 
@@ -627,9 +627,7 @@ def test_near_the_next_aisle_the_lane_ends_where_the_pivot_into_it_has_room() ->
     sc += [(0.9, c) for c in np.arange(target - 0.02, target + 0.35, 0.02)]
 
     def seen_from(pose: HeadlandPose) -> np.ndarray:
-        ds, dc = np.array([p[0] for p in sc]) - pose.s, np.array([p[1] for p in sc]) - pose.c
-        cp, sp = math.cos(pose.psi), math.sin(pose.psi)
-        return np.vstack((cp * ds + sp * dc, -sp * ds + cp * dc))
+        return seen_in_headland(np.array([p[0] for p in sc]), np.array([p[1] for p in sc]), *pose)
 
     far = HeadlandPose(0.5, -0.2, -math.pi / 2)  # 1.5 m before the aisle: the lane as planned
     bb = {keys.TURN_POSE: far, keys.TURN_MAP: turn_map(target=target), keys.SCAN_POINTS: seen_from(far),

@@ -9,6 +9,7 @@ import pytest
 
 from rowpilot.estimation.headland import HeadlandPose
 from rowpilot.estimation.pivot_place import pivot_place, place_clear
+from tests.support.field_points import seen_in_headland
 
 FRONT, HALF_WIDTH, MARGIN = 0.3, 0.25, 0.04  # the original tank's footprint, ObstacleStop's margin
 TARGET, SIDE = 1.0, 1  # the next aisle's middle 1 m on along the lane, to the left (+c)
@@ -29,9 +30,7 @@ def field(crate_s: float | None, crate_c: tuple[float, float] = (TARGET - 0.35, 
 
 def robot_frame(pose: HeadlandPose, sc: np.ndarray) -> np.ndarray:
     """The headland frame's points as the robot at ``pose`` sees them (x ahead, y left)."""
-    ds, dc = sc[0] - pose.s, sc[1] - pose.c
-    cp, sp = math.cos(pose.psi), math.sin(pose.psi)
-    return np.vstack((cp * ds + sp * dc, -sp * ds + cp * dc))
+    return seen_in_headland(sc[0], sc[1], *pose)
 
 
 def sweep_touches(sc: np.ndarray, place: float) -> bool:

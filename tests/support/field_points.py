@@ -44,3 +44,11 @@ def field_lines(beds: int = 7, bed_width: float = 0.8, aisle: float = 0.9, lengt
             spans = [s for s0, s1 in spans for s in ((s0, min(s1, a)), (max(s0, b), s1)) if s[1] - s[0] > 1e-9]
         lines += [(s0, ly, s1, ly) for s0, s1 in spans]
     return lines
+
+
+def seen_in_headland(s: np.ndarray, c: np.ndarray, s0: float, c0: float, psi: float) -> np.ndarray:
+    """Headland-frame points (``s``, ``c``, m) as the robot at (``s0``, ``c0``, heading ``psi``) sees them,
+    robot frame ((2, n): x ahead, y left): the inverse of ``estimation/headland.py``'s ``to_frame``."""
+    ds, dc = np.asarray(s) - s0, np.asarray(c) - c0
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.vstack((cp * ds + sp * dc, -sp * ds + cp * dc))
