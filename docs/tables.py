@@ -39,7 +39,7 @@ class Table:
 _ISSUE_20 = ("km", "calls", "m per call")
 
 TABLES = {
-    "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md", _ISSUE_20),
+    "sweep-nav": Table("sweeps/field_mission.yaml", "design/field-mission.md"),
     "sweep-home": Table("sweeps/go_home.yaml", "design/go-home.md", _ISSUE_20),
     # Issue 19's stratified parts (seed 0 of each field), on docs/field-mission.md:
     "field-mission-home": Table("sweeps/go_home_seed0.yaml", "field-mission.md"),
